@@ -1,0 +1,162 @@
+//! The command line: flags, and the run that wires scenario, simulation and
+//! outputs together.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Parser;
+
+use crate::output::OutputError;
+use crate::output::csv::CsvWriter;
+use crate::scenario::{Overrides, Scenario, ScenarioError};
+use crate::sim::run::RunStats;
+use crate::sim::{Integrator, SimError, Simulation};
+
+/// Simulate a quadrotor from first principles and write what it does.
+#[derive(Debug, Parser)]
+#[command(name = "quadframe", version, about, long_about = None)]
+pub struct Args {
+    /// Scenario to run: a built-in name (see --list-scenarios) or a path to
+    /// a scenario .toml file (format in docs/scenario-format.md).
+    #[arg(long, short = 's', value_name = "NAME|FILE", required_unless_present = "list_scenarios")]
+    pub scenario: Option<String>,
+
+    /// List the built-in scenarios with a line on each, then exit.
+    #[arg(long)]
+    pub list_scenarios: bool,
+
+    /// Write the trajectory to FILE as CSV, one row per output sample:
+    /// t,x,y,z,vx,vy,vz,wx,wy,wz,r11..r33 (s, m NED, m/s NED, rad/s body,
+    /// R body-to-inertial row by row). Default: no CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+
+    /// Simulated span, seconds. Default: the scenario's `duration`.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+
+    /// Largest integration step, seconds; shrunk so that a whole number of
+    /// steps fits in one output interval. Default: the scenario's `dt`
+    /// (0.001 s where it gives none).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub dt: Option<f64>,
+
+    /// Output samples per second of simulated time. Default: the
+    /// scenario's `fps` (60 where it gives none).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    pub fps: Option<i64>,
+
+    /// Integration scheme: rkmk4 (4th order), lie-euler (the report's, 1st
+    /// order) or lgvi (variational, 2nd order, keeps momentum). Default: the
+    /// scenario's `integrator` (rkmk4 where it gives none).
+    #[arg(long, value_name = "NAME")]
+    pub integrator: Option<Integrator>,
+
+    /// Print nothing but errors.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// Why a run failed. Bad input exits 2, anything else 1.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The scenario or a flag was wrong.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The simulation failed.
+    #[error(transparent)]
+    Simulation(#[from] SimError),
+    /// An output could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+impl Error {
+    /// Process exit code: 2 for bad input, 1 for a failed run.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Error::Scenario(_) => 2,
+            Error::Simulation(_) | Error::Output(_) => 1,
+        }
+    }
+}
+
+/// Run the command line.
+pub fn run(args: &Args) -> Result<(), Error> {
+    if args.list_scenarios {
+        list_scenarios();
+        return Ok(());
+    }
+    let name = args.scenario.as_deref().unwrap_or_default();
+    let overrides = Overrides {
+        duration: args.duration,
+        dt: args.dt,
+        fps: args.fps,
+        integrator: args.integrator,
+    };
+    let scenario = Scenario::load(name)?.with_overrides(&overrides)?;
+    simulate(&scenario, args)
+}
+
+fn list_scenarios() {
+    let mut out = std::io::stdout().lock();
+    for name in Scenario::built_in_names() {
+        let description = Scenario::built_in(name)
+            .and_then(Result::ok)
+            .map(|s| s.description)
+            .unwrap_or_default();
+        let _ = writeln!(out, "{name:<8} {description}");
+    }
+}
+
+fn simulate(scenario: &Scenario, args: &Args) -> Result<(), Error> {
+    let started = Instant::now();
+    let mut csv = args.csv.as_deref().map(CsvWriter::create).transpose()?;
+    let mut simulation = Simulation::new(&scenario.spec);
+    let mut failure = None;
+    for sample in simulation.by_ref() {
+        match sample {
+            Ok(sample) => {
+                if let Some(csv) = csv.as_mut() {
+                    csv.write(&sample)?;
+                }
+            }
+            Err(e) => failure = Some(e),
+        }
+    }
+    // The rows written before a failure are complete: keep them.
+    let written = csv.map(CsvWriter::finish).transpose()?;
+    if !args.quiet {
+        print_summary(scenario, &simulation.stats(), started.elapsed().as_secs_f64());
+        if let Some(path) = written {
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    match failure {
+        Some(e) => Err(e.into()),
+        None => Ok(()),
+    }
+}
+
+fn print_summary(scenario: &Scenario, stats: &RunStats, wall: f64) {
+    let spec = &scenario.spec;
+    eprintln!(
+        "{}: {} steps of {:.3e} s ({}), {:.3} s simulated in {:.3} s wall, {:.3e} steps/s",
+        scenario.name,
+        stats.steps,
+        spec.step(),
+        spec.integrator,
+        stats.simulated_time,
+        wall,
+        stats.steps as f64 / wall.max(1e-9),
+    );
+    eprint!(
+        "max |R^T R - I| = {:.2e}",
+        stats.max_orthogonality_error
+    );
+    if let (Some(e), Some(m)) = (stats.energy_drift, stats.momentum_drift) {
+        eprint!(", torque-free drift: energy {e:.2e}, angular momentum {m:.2e} (relative)");
+    }
+    eprintln!();
+}

@@ -1,0 +1,10 @@
+//! quadframe: a quadrotor simulated from first principles and rendered
+//! headless.
+//!
+//! Data flows one way: [`scenario`] -> [`sim`] (samples) -> [`output`]
+//! (files); [`cli`] wires the parts together for the binary.
+
+pub mod cli;
+pub mod output;
+pub mod scenario;
+pub mod sim;

@@ -1,0 +1,176 @@
+//! The three integrators. Each maps a state to the state one step later
+//! under a wrench held constant over the step; none re-orthonormalises R.
+
+use std::fmt;
+use std::str::FromStr;
+
+use nalgebra::Matrix3;
+use serde::{Deserialize, Serialize};
+
+use super::dynamics::{Model, Wrench};
+use super::so3::{exp, hat, rodrigues_coefficients};
+use super::state::State;
+
+/// Choice of integration scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// Runge-Kutta-Munthe-Kaas, fourth order; R stays orthogonal to roundoff.
+    #[default]
+    Rkmk4,
+    /// The report's scheme: hold w over the step, `R+ = R exp(h hat(w))`,
+    /// explicit Euler for the vectors. First order.
+    LieEuler,
+    /// Lee-Leok-McClamroch Lie group variational integrator: second order,
+    /// keeps the free body's angular momentum to roundoff and its energy
+    /// bounded over any span.
+    Lgvi,
+}
+
+impl Integrator {
+    /// Every integrator, default first.
+    pub const ALL: [Integrator; 3] = [Integrator::Rkmk4, Integrator::LieEuler, Integrator::Lgvi];
+
+    /// The name used in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Rkmk4 => "rkmk4",
+            Integrator::LieEuler => "lie-euler",
+            Integrator::Lgvi => "lgvi",
+        }
+    }
+
+    /// Order of accuracy of the scheme.
+    pub fn order(self) -> u32 {
+        match self {
+            Integrator::Rkmk4 => 4,
+            Integrator::LieEuler => 1,
+            Integrator::Lgvi => 2,
+        }
+    }
+
+    /// Advance `state` by `h` seconds under a constant `wrench`.
+    #[inline]
+    pub fn step(self, model: &Model, state: &State, wrench: &Wrench, h: f64) -> State {
+        match self {
+            Integrator::Rkmk4 => rkmk4_step(model, state, wrench, h),
+            Integrator::LieEuler => lie_euler_step(model, state, wrench, h),
+            Integrator::Lgvi => lgvi_step(model, state, wrench, h),
+        }
+    }
+}
+
+impl fmt::Display for Integrator {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Error for an integrator name that is not one of [`Integrator::ALL`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown integrator `{0}`; expected one of: rkmk4, lie-euler, lgvi")]
+pub struct UnknownIntegrator(pub String);
+
+impl FromStr for Integrator {
+    type Err = UnknownIntegrator;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Integrator::ALL
+            .into_iter()
+            .find(|i| i.name() == s)
+            .ok_or_else(|| UnknownIntegrator(s.to_string()))
+    }
+}
+
+/// RKMK4 for `Rdot = R hat(w)` with RK4 on x, v, w (`shared/physics.md`):
+/// stage rotations `R_i = R exp(hat(s_i))` with `s2 = h/2 k1`,
+/// `s3 = h/2 k2 + h^2/8 (k1 x k2)`, `s4 = h k3`, and
+/// `R+ = R exp(hat(h/6 (k1 + 2k2 + 2k3 + k4) + h^2/12 (k1 x k4)))`.
+fn rkmk4_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> State {
+    let half = 0.5 * h;
+    let r = &s.rotation;
+
+    let k1 = s.body_rate;
+    let a1 = model.acceleration(r, wrench);
+    let al1 = model.angular_acceleration(&k1, wrench);
+
+    let r2 = r * exp(&(k1 * half));
+    let v2 = s.velocity + a1 * half;
+    let k2 = s.body_rate + al1 * half;
+    let a2 = model.acceleration(&r2, wrench);
+    let al2 = model.angular_acceleration(&k2, wrench);
+
+    let r3 = r * exp(&(k2 * half + k1.cross(&k2) * (h * h / 8.0)));
+    let v3 = s.velocity + a2 * half;
+    let k3 = s.body_rate + al2 * half;
+    let a3 = model.acceleration(&r3, wrench);
+    let al3 = model.angular_acceleration(&k3, wrench);
+
+    let r4 = r * exp(&(k3 * h));
+    let v4 = s.velocity + a3 * h;
+    let k4 = s.body_rate + al3 * h;
+    let a4 = model.acceleration(&r4, wrench);
+    let al4 = model.angular_acceleration(&k4, wrench);
+
+    let sixth = h / 6.0;
+    let theta = (k1 + (k2 + k3) * 2.0 + k4) * sixth + k1.cross(&k4) * (h * h / 12.0);
+    State {
+        position: s.position + (s.velocity + (v2 + v3) * 2.0 + v4) * sixth,
+        velocity: s.velocity + (a1 + (a2 + a3) * 2.0 + a4) * sixth,
+        rotation: r * exp(&theta),
+        body_rate: s.body_rate + (al1 + (al2 + al3) * 2.0 + al4) * sixth,
+    }
+}
+
+/// The report's first-order scheme.
+fn lie_euler_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> State {
+    State {
+        position: s.position + s.velocity * h,
+        velocity: s.velocity + model.acceleration(&s.rotation, wrench) * h,
+        rotation: s.rotation * exp(&(s.body_rate * h)),
+        body_rate: s.body_rate + model.angular_acceleration(&s.body_rate, wrench) * h,
+    }
+}
+
+/// Most Newton iterations the LGVI attitude solve takes. Each cuts the
+/// error by about `|h w|^2`, so at `|h w| < 0.3` twenty are ample.
+const LGVI_MAX_ITERATIONS: usize = 30;
+
+/// Lee, Leok & McClamroch (2005), body-frame form:
+/// `h hat(J w_k) + h^2/2 hat(tau) = F J_d - J_d F^T` solved for
+/// `F = exp(hat(f))`, that is `g = a J f + b f x J f` with
+/// `g = h J w_k + h^2/2 tau` and Rodrigues' `a`, `b`; then `R+ = R F`,
+/// `J w+ = F^T (J w_k + h/2 tau) + h/2 tau`, and Stormer-Verlet for x, v.
+fn lgvi_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> State {
+    let j = &model.inertia;
+    let tau = wrench.torque;
+    let momentum_half = j * s.body_rate + tau * (0.5 * h);
+    let g = momentum_half * h;
+
+    let mut f = model.inertia_inv * g;
+    for _ in 0..LGVI_MAX_ITERATIONS {
+        let (a, b) = rodrigues_coefficients(f.norm_squared());
+        let jf = j * f;
+        let residual = g - (jf * a + f.cross(&jf) * b);
+        // Jacobian of J f + f x J f / 2, the residual's leading terms.
+        let jacobian: Matrix3<f64> = j + (hat(&f) * j - hat(&jf)) * 0.5;
+        let Some(correction) = jacobian.lu().solve(&residual) else {
+            break;
+        };
+        f += correction;
+        if correction.norm() <= 1e-16 * f.norm() {
+            break;
+        }
+    }
+    let step_rotation = exp(&f);
+    let rotation = s.rotation * step_rotation;
+    let momentum = step_rotation.transpose() * momentum_half + tau * (0.5 * h);
+
+    let a0 = model.acceleration(&s.rotation, wrench);
+    let a1 = model.acceleration(&rotation, wrench);
+    State {
+        position: s.position + s.velocity * h + a0 * (0.5 * h * h),
+        velocity: s.velocity + (a0 + a1) * (0.5 * h),
+        rotation,
+        body_rate: model.inertia_inv * momentum,
+    }
+}

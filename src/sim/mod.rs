@@ -1,0 +1,17 @@
+//! Pure physics: vehicle parameters, SO(3) maths, the rigid-body dynamics,
+//! the integrators and the sampled run loop. Nothing here does I/O.
+
+pub mod dynamics;
+pub mod integrator;
+pub mod params;
+pub mod rotors;
+pub mod run;
+pub mod so3;
+pub mod state;
+
+pub use dynamics::Wrench;
+pub use integrator::Integrator;
+pub use params::VehicleParams;
+pub use rotors::{RotorCommand, RotorLayout};
+pub use run::{RunStats, SimError, Simulation};
+pub use state::{Sample, State};

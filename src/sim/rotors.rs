@@ -1,0 +1,91 @@
+//! The rotor model: geometry, spin directions and commanded speeds.
+
+use nalgebra::Vector3;
+
+use super::params::VehicleParams;
+
+/// Rotor positions and spin senses, fixed by the report's torque rows:
+/// rotor 1 front-right, 2 front-left, 3 rear-left, 4 rear-right, each at
+/// `(+-d/sqrt2, +-d/sqrt2, 0)` in the body frame; rotors 2 and 4 spin so that
+/// their reaction moment is `+e3`, rotors 1 and 3 so that it is `-e3`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RotorLayout {
+    /// Rotor hub positions r_i relative to the centre of mass, m, body frame.
+    pub positions: [Vector3<f64>; 4],
+    /// Sign s_i of each rotor's reaction moment along body e3.
+    pub spin_signs: [f64; 4],
+}
+
+impl RotorLayout {
+    /// The X layout at arm length `d`, m.
+    pub fn x_layout(arm_length: f64) -> Self {
+        let a = arm_length / std::f64::consts::SQRT_2;
+        RotorLayout {
+            positions: [
+                Vector3::new(a, a, 0.0),   // 1 front-right
+                Vector3::new(a, -a, 0.0),  // 2 front-left
+                Vector3::new(-a, -a, 0.0), // 3 rear-left
+                Vector3::new(-a, a, 0.0),  // 4 rear-right
+            ],
+            spin_signs: [-1.0, 1.0, -1.0, 1.0],
+        }
+    }
+
+    /// Layout of the given vehicle.
+    pub fn of(params: &VehicleParams) -> Self {
+        Self::x_layout(params.arm_length)
+    }
+}
+
+/// One point of a rotor schedule: from time `t` on, the rotors turn at `rpm`
+/// until the next point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SchedulePoint {
+    /// Time the speeds take effect, s.
+    pub t: f64,
+    /// Rotor speeds, rpm, rotors 1..4.
+    pub rpm: [f64; 4],
+}
+
+/// What the rotors are told to do over the run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RotorCommand {
+    /// Four constant speeds, rpm.
+    Constant([f64; 4]),
+    /// Piecewise-constant speeds: points sorted by time; before the first
+    /// point its speeds hold.
+    Schedule(Vec<SchedulePoint>),
+}
+
+impl RotorCommand {
+    /// Speeds in force at time `t`, rpm. At a point's own time its new
+    /// speeds are already in force.
+    pub fn rpm_at(&self, t: f64) -> [f64; 4] {
+        match self {
+            RotorCommand::Constant(rpm) => *rpm,
+            RotorCommand::Schedule(points) => {
+                let after = points.partition_point(|p| p.t <= t);
+                points[after.saturating_sub(1)].rpm
+            }
+        }
+    }
+
+    /// The first time strictly after `t` at which the speeds change, if any.
+    pub fn next_change_after(&self, t: f64) -> Option<f64> {
+        match self {
+            RotorCommand::Constant(_) => None,
+            RotorCommand::Schedule(points) => {
+                let after = points.partition_point(|p| p.t <= t);
+                points.get(after).map(|p| p.t)
+            }
+        }
+    }
+
+    /// Every speed the command ever asks for, rpm.
+    pub fn all_speeds(&self) -> Vec<f64> {
+        match self {
+            RotorCommand::Constant(rpm) => rpm.to_vec(),
+            RotorCommand::Schedule(points) => points.iter().flat_map(|p| p.rpm).collect(),
+        }
+    }
+}

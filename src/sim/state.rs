@@ -1,0 +1,56 @@
+//! The simulated state and the plain snapshot sent to the renderer and writers.
+
+use nalgebra::{Matrix3, Vector3};
+
+/// Full rigid-body state of the vehicle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State {
+    /// Centre-of-mass position x, m, inertial NED frame.
+    pub position: Vector3<f64>,
+    /// Centre-of-mass velocity xdot, m/s, inertial NED frame.
+    pub velocity: Vector3<f64>,
+    /// Rotation R from body to inertial coordinates (`x_I = R x_B`): column j
+    /// is body axis j written in the inertial frame.
+    pub rotation: Matrix3<f64>,
+    /// Body angular velocity w, rad/s, body frame.
+    pub body_rate: Vector3<f64>,
+}
+
+impl State {
+    /// At rest at the origin, level, nose north.
+    pub fn at_rest() -> Self {
+        State {
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+            rotation: Matrix3::identity(),
+            body_rate: Vector3::zeros(),
+        }
+    }
+
+    /// True when every component is a finite number.
+    pub fn is_finite(&self) -> bool {
+        self.position.iter().all(|v| v.is_finite())
+            && self.velocity.iter().all(|v| v.is_finite())
+            && self.rotation.iter().all(|v| v.is_finite())
+            && self.body_rate.iter().all(|v| v.is_finite())
+    }
+
+    /// Orthogonality defect `max |R^T R - I|` (largest entry), dimensionless.
+    pub fn orthogonality_error(&self) -> f64 {
+        (self.rotation.transpose() * self.rotation - Matrix3::identity()).amax()
+    }
+}
+
+/// One output sample: a plain `Copy` snapshot of the run at time `t`, the
+/// only thing that crosses from the simulation to the renderer and writers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Index of the sample in the run, k in `t = k / fps`.
+    pub index: u64,
+    /// Simulated time, s.
+    pub t: f64,
+    /// State at time `t`.
+    pub state: State,
+    /// Rotor speeds commanded at time `t`, rpm, rotors 1..4.
+    pub rotor_rpm: [f64; 4],
+}
