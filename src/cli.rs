@@ -9,6 +9,7 @@ use clap::Parser;
 
 use crate::output::OutputError;
 use crate::output::csv::CsvWriter;
+use crate::render::{Backend, Background, CameraMode, RenderError, View};
 use crate::scenario::{Overrides, Scenario, ScenarioError};
 use crate::sim::run::RunStats;
 use crate::sim::{Integrator, SimError, Simulation};
@@ -53,9 +54,75 @@ pub struct Args {
     #[arg(long, value_name = "NAME")]
     pub integrator: Option<Integrator>,
 
+    /// Render the run as PNG frames into DIR (created if missing): one
+    /// frame per output sample, DIR/frame_000000.png ..., and
+    /// DIR/manifest.json. Earlier frames in DIR are removed first; nothing
+    /// else there is touched. Default: no frames.
+    #[arg(long, value_name = "DIR")]
+    pub frames: Option<PathBuf>,
+
+    /// Camera: fit (fixed, frames the whole run) or follow (centred on the
+    /// vehicle). Default: fit.
+    #[arg(long, value_name = "MODE", default_value = "fit")]
+    pub camera: CameraMode,
+
+    /// View direction: iso (from south-west, above), front (from the
+    /// south), side (from the east) or top (from above, north up).
+    /// Default: iso.
+    #[arg(long, value_name = "VIEW", default_value = "iso")]
+    pub view: View,
+
+    /// Frame size, pixels, as WIDTHxHEIGHT. Default: 1280x720.
+    #[arg(long, value_name = "WxH", default_value = "1280x720", value_parser = parse_size)]
+    pub size: Size,
+
+    /// Background: light (suits printed reports) or dark. Default: light.
+    #[arg(long, value_name = "SHADE", default_value = "light")]
+    pub background: Background,
+
+    /// Graphics API: auto (a GPU first, else a CPU rasteriser; honours
+    /// WGPU_BACKEND), vulkan or gl. Default: auto.
+    #[arg(long, value_name = "API", default_value = "auto")]
+    pub backend: Backend,
+
+    /// MSAA samples per pixel: 1 or 4. Default: 4 on a GPU, 1 on a CPU
+    /// rasteriser (lines and text are anti-aliased by their shaders anyway).
+    #[arg(long, value_name = "N", value_parser = parse_msaa)]
+    pub msaa: Option<u32>,
+
     /// Print nothing but errors.
     #[arg(long, short = 'q')]
     pub quiet: bool,
+}
+
+/// An image size, pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Size {
+    /// Width, pixels.
+    pub width: u32,
+    /// Height, pixels.
+    pub height: u32,
+}
+
+/// Parse an MSAA sample count: 1 or 4.
+pub fn parse_msaa(text: &str) -> Result<u32, String> {
+    match text.trim() {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        _ => Err(format!("expected 1 or 4, not {text:?}")),
+    }
+}
+
+/// Parse `WIDTHxHEIGHT`, both positive whole numbers of pixels.
+pub fn parse_size(text: &str) -> Result<Size, String> {
+    let bad = || format!("expected WIDTHxHEIGHT in pixels, such as 1280x720, not {text:?}");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    if w == 0 || h == 0 {
+        return Err(format!("width and height must be at least 1 pixel, not {text:?}"));
+    }
+    Ok(Size { width: w, height: h })
 }
 
 /// Why a run failed. Bad input exits 2, anything else 1.
@@ -70,6 +137,9 @@ pub enum Error {
     /// An output could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// Rendering failed, or the request exceeds what the adapter can do.
+    #[error(transparent)]
+    Render(#[from] RenderError),
 }
 
 impl Error {
@@ -77,7 +147,8 @@ impl Error {
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Scenario(_) => 2,
-            Error::Simulation(_) | Error::Output(_) => 1,
+            Error::Render(e) if e.is_bad_input() => 2,
+            Error::Simulation(_) | Error::Output(_) | Error::Render(_) => 1,
         }
     }
 }
@@ -96,7 +167,13 @@ pub fn run(args: &Args) -> Result<(), Error> {
         integrator: args.integrator,
     };
     let scenario = Scenario::load(name)?.with_overrides(&overrides)?;
-    simulate(&scenario, args)
+    match &args.frames {
+        Some(dir) => {
+            let options = crate::pipeline::FramesOptions::from_args(args, dir);
+            crate::pipeline::render_frames(&scenario, &options).map(|_| ())
+        },
+        None => simulate(&scenario, args),
+    }
 }
 
 fn list_scenarios() {
@@ -139,7 +216,7 @@ fn simulate(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     }
 }
 
-fn print_summary(scenario: &Scenario, stats: &RunStats, wall: f64) {
+pub(crate) fn print_summary(scenario: &Scenario, stats: &RunStats, wall: f64) {
     let spec = &scenario.spec;
     eprintln!(
         "{}: {} steps of {:.3e} s ({}), {:.3} s simulated in {:.3} s wall, {:.3e} steps/s",

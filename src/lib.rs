@@ -6,5 +6,7 @@
 
 pub mod cli;
 pub mod output;
+pub mod pipeline;
+pub mod render;
 pub mod scenario;
 pub mod sim;

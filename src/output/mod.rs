@@ -3,6 +3,7 @@
 
 pub mod atomic;
 pub mod csv;
+pub mod frames;
 
 pub use atomic::AtomicFile;
 
