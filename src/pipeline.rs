@@ -15,7 +15,7 @@ use crate::render::{
     Trace, TracePoint,
 };
 use crate::scenario::Scenario;
-use crate::sim::Simulation;
+use crate::sim::{Sample, SimError, Simulation};
 
 /// What a frames run needs beyond the scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -107,16 +107,43 @@ struct Manifest<'a> {
     inertial_axis_length_m: f64,
 }
 
+/// What frame `sample` of `scenario` shows: the vehicle at the sample, the
+/// trace so far, and the overlay line (name, time, frame number).
+pub fn frame_content(scenario: &Scenario, sample: &Sample, trace: &Trace) -> SceneContent {
+    let last = scenario.spec.sample_count().saturating_sub(1);
+    SceneContent {
+        poses: vec![PoseMark {
+            position: sample.state.position,
+            rotation: sample.state.rotation,
+            alpha: 1.0,
+            label: None,
+        }],
+        trace: trace.points(),
+        time: sample.t,
+        overlay: vec![format!(
+            "{}   t = {:.3} s   frame {} / {}",
+            scenario.name, sample.t, sample.index, last
+        )],
+    }
+}
+
+/// The bounding box of the centre of mass over the whole run: a first
+/// pass of the simulation (millions of steps a second, so cheap).
+pub fn trajectory_bounds(scenario: &Scenario) -> Result<Bounds, SimError> {
+    let mut bounds = Bounds::point(scenario.spec.initial.position);
+    for sample in Simulation::new(&scenario.spec) {
+        bounds.include(sample?.state.position);
+    }
+    Ok(bounds)
+}
+
 /// Render `scenario` to PNG frames as `options` says.
 pub fn render_frames(scenario: &Scenario, options: &FramesOptions) -> Result<FramesReport, Error> {
     let started = Instant::now();
     let spec = &scenario.spec;
 
     // First pass: the bounding box of the centre of mass, for the camera.
-    let mut bounds = Bounds::point(spec.initial.position);
-    for sample in Simulation::new(spec) {
-        bounds.include(sample?.state.position);
-    }
+    let bounds = trajectory_bounds(scenario)?;
     let mut simulate = started.elapsed();
 
     let mut renderer = Renderer::new(&options.render)?;
@@ -131,7 +158,6 @@ pub fn render_frames(scenario: &Scenario, options: &FramesOptions) -> Result<Fra
     let mut writer = FrameWriter::create(&options.dir, options.workers)?;
     let mut csv = options.csv.as_deref().map(CsvWriter::create).transpose()?;
 
-    let total = spec.sample_count();
     let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
     let mut simulation = Simulation::new(spec);
     loop {
@@ -147,23 +173,7 @@ pub fn render_frames(scenario: &Scenario, options: &FramesOptions) -> Result<Fra
             t: sample.t,
             position: sample.state.position,
         });
-        let content = SceneContent {
-            poses: vec![PoseMark {
-                position: sample.state.position,
-                rotation: sample.state.rotation,
-                alpha: 1.0,
-                label: None,
-            }],
-            trace: trace.points(),
-            time: sample.t,
-            overlay: vec![format!(
-                "{}   t = {:.3} s   frame {} / {}",
-                scenario.name,
-                sample.t,
-                sample.index,
-                total.saturating_sub(1)
-            )],
-        };
+        let content = frame_content(scenario, &sample, &trace);
         if let Some(frame) = renderer.render(&stage, &content)? {
             writer.write(frame)?;
         }

@@ -1,0 +1,97 @@
+//! Helpers shared by the rendering tests.
+#![allow(dead_code)]
+
+use quadframe::pipeline::{frame_content, trajectory_bounds};
+use quadframe::render::{Frame, RenderError, RenderOptions, Renderer, SceneContent, Stage, Trace, TracePoint};
+use quadframe::scenario::Scenario;
+use quadframe::sim::Simulation;
+
+/// Set to 1 (CI does) to make a missing adapter a failure, not a skip.
+pub const REQUIRE_ADAPTER: &str = "QUADFRAME_REQUIRE_ADAPTER";
+
+/// A renderer for `options`, or `None` (after printing why) where no
+/// adapter exists at all and `QUADFRAME_REQUIRE_ADAPTER` is not 1.
+pub fn renderer(options: &RenderOptions) -> Option<Renderer> {
+    match Renderer::new(options) {
+        Ok(r) => Some(r),
+        Err(e @ RenderError::NoAdapter { .. }) => {
+            if std::env::var(REQUIRE_ADAPTER).as_deref() == Ok("1") {
+                panic!("{REQUIRE_ADAPTER}=1 but: {e}");
+            }
+            eprintln!("SKIPPED: no graphics adapter on this machine ({e})");
+            None
+        }
+        Err(e) => panic!("cannot create the renderer: {e}"),
+    }
+}
+
+/// True where an adapter exists (or it is required); prints the skip reason otherwise.
+pub fn have_adapter() -> bool {
+    renderer(&small()).is_some()
+}
+
+/// The small size the tests render at.
+pub fn small() -> RenderOptions {
+    RenderOptions {
+        width: 320,
+        height: 180,
+        // QUADFRAME_TEST_MSAA=4 renders the tests with 4x MSAA even on a
+        // CPU rasteriser, to see how far edges move against the goldens.
+        msaa: std::env::var("QUADFRAME_TEST_MSAA").ok().and_then(|v| v.parse().ok()),
+        ..RenderOptions::default()
+    }
+}
+
+/// Render one picture and wait for it.
+pub fn render_one(renderer: &mut Renderer, stage: &Stage, content: &SceneContent) -> Frame {
+    let mut frames: Vec<Frame> = renderer.render(stage, content).unwrap().into_iter().collect();
+    frames.extend(renderer.finish().unwrap());
+    frames.pop().expect("one frame back")
+}
+
+/// Frames `indices` (ascending) of a built-in scenario as the pipeline
+/// draws them, with the stage and the content of each.
+pub fn scenario_frames(
+    renderer: &mut Renderer,
+    name: &str,
+    indices: &[u64],
+) -> Vec<(Frame, Stage, SceneContent)> {
+    let scenario = Scenario::load(name).unwrap();
+    let bounds = trajectory_bounds(&scenario).unwrap();
+    let stage = Stage::new(bounds, &scenario.spec.params, renderer.options());
+    let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
+    let mut out = Vec::new();
+    for sample in Simulation::new(&scenario.spec) {
+        let sample = sample.unwrap();
+        trace.push(TracePoint {
+            t: sample.t,
+            position: sample.state.position,
+        });
+        if indices.contains(&sample.index) {
+            let content = frame_content(&scenario, &sample, &trace);
+            let mut frame = render_one(renderer, &stage, &content);
+            // Number it by sample, not by the renderer's submission count.
+            frame.index = sample.index;
+            out.push((frame, stage.clone(), content));
+        }
+    }
+    assert_eq!(out.len(), indices.len(), "{name}: frames {indices:?} not all in the run");
+    out
+}
+
+/// RGBA of pixel (x, y).
+pub fn pixel(frame: &Frame, x: i64, y: i64) -> Option<[u8; 4]> {
+    if x < 0 || y < 0 || x >= i64::from(frame.width) || y >= i64::from(frame.height) {
+        return None;
+    }
+    let i = 4 * (y as usize * frame.width as usize + x as usize);
+    frame.rgba.get(i..i + 4).map(|p| [p[0], p[1], p[2], p[3]])
+}
+
+/// True when some pixel within `radius` of (x, y) satisfies `test`.
+pub fn any_near(frame: &Frame, x: f64, y: f64, radius: i64, test: impl Fn([u8; 4]) -> bool) -> bool {
+    let (cx, cy) = (x.floor() as i64, y.floor() as i64);
+    (-radius..=radius).any(|dy| {
+        (-radius..=radius).any(|dx| dx * dx + dy * dy <= radius * radius && pixel(frame, cx + dx, cy + dy).is_some_and(&test))
+    })
+}
