@@ -115,21 +115,33 @@ pub struct Camera {
 const FIT_MARGIN: f64 = 0.06;
 
 impl Camera {
-    /// A camera that shows all of `bounds` from `view`, centred in the
-    /// band of the image between `insets` (pixels kept free at the top and
-    /// at the bottom, for text panels), with a small margin.
-    pub fn fit(bounds: &Bounds, view: View, width: u32, height: u32, insets: (f64, f64)) -> Camera {
+    /// A camera that shows every sphere of `spheres` (centre, radius, m)
+    /// from `view`, centred in the band of the image between `insets`
+    /// (pixels kept free at the top and at the bottom, for text panels),
+    /// with a small margin; everything in `depth_box` lies within the depth
+    /// range.
+    pub fn fit(
+        spheres: &[(Vector3<f64>, f64)],
+        depth_box: &Bounds,
+        view: View,
+        width: u32,
+        height: u32,
+        insets: (f64, f64),
+    ) -> Camera {
         let (towards_eye, up) = view.axes();
-        let center = bounds.center();
-        let radius = bounds.size().norm().max(1e-6);
+        let center = depth_box.center();
+        let radius = depth_box.size().norm().max(1e-6);
         let look = look_at(center + towards_eye * radius * 2.0, center, up);
-        // Extent of the box in view space.
+        // Extent of the spheres in view space.
         let mut lo = Vector3::repeat(f64::INFINITY);
         let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-        for c in bounds.corners() {
-            let v = look.transform_point(&Point3::from(c)).coords;
-            lo = lo.inf(&v);
-            hi = hi.sup(&v);
+        for (c, r) in spheres {
+            let v = look.transform_point(&Point3::from(*c)).coords;
+            lo = lo.inf(&(v - Vector3::repeat(*r)));
+            hi = hi.sup(&(v + Vector3::repeat(*r)));
+        }
+        if spheres.is_empty() {
+            (lo, hi) = (-Vector3::repeat(1.0), Vector3::repeat(1.0));
         }
         let full = f64::from(height.max(1));
         let (top, bottom) = insets;
@@ -140,12 +152,13 @@ impl Camera {
         let band_half = (half_h.max(half_w / band_aspect)).max(1e-3) / (1.0 - 2.0 * FIT_MARGIN);
         let half_height = band_half * full / band;
         let aspect = f64::from(width) / full;
-        // Re-centre on the box's projected middle.
+        // Re-centre on the spheres' projected middle.
         let shift = Vector3::new(0.5 * (hi.x + lo.x), 0.5 * (hi.y + lo.y), 0.0);
         let view_matrix = Matrix4::new_translation(&-shift) * look;
-        // The eye sits 2 r from the centre: the box lies within r of it.
-        let near = (-hi.z - radius).max(1e-3 * radius);
-        let far = -lo.z + radius;
+        // The eye sits 2 r from the box centre: the box lies within r of it,
+        // and so do the spheres, which it holds.
+        let near = 0.5 * radius;
+        let far = 3.5 * radius;
         // Move the picture's centre to the middle of the band.
         let band_centre = top + 0.5 * band;
         let ndc_y = 1.0 - 2.0 * band_centre / full;
@@ -225,6 +238,10 @@ fn orthographic(half_width: f64, half_height: f64, near: f64, far: f64) -> Matri
 mod tests {
     use super::*;
 
+    fn corners(b: &Bounds) -> Vec<(Vector3<f64>, f64)> {
+        b.corners().iter().map(|c| (*c, 0.0)).collect()
+    }
+
     fn unit_box() -> Bounds {
         let mut b = Bounds::point(Vector3::new(-1.0, -1.0, -1.0));
         b.include(Vector3::new(1.0, 1.0, 1.0));
@@ -234,7 +251,7 @@ mod tests {
     #[test]
     fn down_is_down_on_screen_in_side_views() {
         for view in [View::Iso, View::Front, View::Side] {
-            let cam = Camera::fit(&unit_box(), view, 320, 180, (0.0, 0.0));
+            let cam = Camera::fit(&corners(&unit_box()), &unit_box(), view, 320, 180, (0.0, 0.0));
             let (_, y_up, _) = cam.project(Vector3::new(0.0, 0.0, -1.0));
             let (_, y_down, _) = cam.project(Vector3::new(0.0, 0.0, 1.0));
             assert!(y_down > y_up + 10.0, "{view:?}: {y_up} {y_down}");
@@ -243,7 +260,7 @@ mod tests {
 
     #[test]
     fn screen_directions_of_each_view() {
-        let cam = |v| Camera::fit(&unit_box(), v, 200, 200, (0.0, 0.0));
+        let cam = |v| Camera::fit(&corners(&unit_box()), &unit_box(), v, 200, 200, (0.0, 0.0));
         let o = Vector3::zeros();
         let (n, e) = (Vector3::x(), Vector3::y());
         let d = |c: &Camera, p| {
@@ -265,7 +282,7 @@ mod tests {
         let mut b = Bounds::point(Vector3::new(0.0, 0.0, 0.0));
         b.include(Vector3::new(2.0, 0.3, -1.3));
         for view in [View::Iso, View::Front, View::Side, View::Top] {
-            let cam = Camera::fit(&b, view, 320, 180, (20.0, 30.0));
+            let cam = Camera::fit(&corners(&b), &b, view, 320, 180, (20.0, 30.0));
             for c in b.corners() {
                 let (x, y, z) = cam.project(c);
                 assert!((0.0..=320.0).contains(&x) && (20.0..=150.0).contains(&y), "{view:?} {x} {y}");

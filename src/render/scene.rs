@@ -245,9 +245,14 @@ pub struct SceneContent {
 pub struct Stage {
     /// Bounding box of the centre of mass over the run, NED, m.
     pub trajectory: Bounds,
-    /// Everything drawn in fit mode (trajectory, drone reach, inertial
-    /// triad, grid plane), NED, m.
+    /// Everything drawn (trajectory, drone reach, inertial triad, grid),
+    /// NED, m: the depth range holds it.
     pub scene: Bounds,
+    /// What the fit camera frames: spheres (centre, radius, m) round the
+    /// trajectory box's corners (radius: the drone's reach) and the
+    /// inertial triad's origin and tips. The grid is not framed: it runs
+    /// on under the picture's edges.
+    pub fit_spheres: Vec<(Vector3<f64>, f64)>,
     /// Rotor positions and spin senses of the vehicle, true size.
     pub rotors: RotorLayout,
     /// Drawn size over true size of the drone (the vehicle is drawn larger
@@ -310,10 +315,13 @@ pub fn round_up_nice(x: f64) -> f64 {
 impl Stage {
     /// Lay out a run whose centre of mass stays in `trajectory`.
     pub fn new(trajectory: Bounds, params: &VehicleParams, options: &RenderOptions) -> Stage {
-        let extent = trajectory.size().max();
-        // The inertial triad reads as a yardstick: a fifth of the run, at
-        // least 0.3 m so that a vehicle at rest still has a scale.
-        let inertial_axis_length = (0.22 * extent).max(0.3);
+        let mut with_origin = trajectory;
+        with_origin.include(Vector3::zeros());
+        let extent = with_origin.size().max();
+        // The inertial triad reads as a yardstick: a third of the span of
+        // the run and the origin, at least 0.3 m so that a vehicle at rest
+        // at the origin still has a scale.
+        let inertial_axis_length = (0.35 * extent).max(0.3);
         let body_axis_length = 0.9 * inertial_axis_length;
         // Rotor tips reach 1.55 arm lengths; keep them inside the body triad.
         let drawn_arm = body_axis_length / 2.2;
@@ -346,13 +354,20 @@ impl Stage {
             let k = v / grid.spacing;
             (if up { k.ceil() } else { k.floor() }) * grid.spacing
         };
+        // Two cells beyond the scene on every side, so that the grid runs
+        // on under the picture's edges rather than stopping inside it.
+        let more = 2.0 * grid.spacing;
         grid.extent = [
-            snap(scene.min[a], false),
-            snap(scene.max[a], true),
-            snap(scene.min[b], false),
-            snap(scene.max[b], true),
+            snap(scene.min[a] - more, false),
+            snap(scene.max[a] + more, true),
+            snap(scene.min[b] - more, false),
+            snap(scene.max[b] + more, true),
         ];
-        // Fit the whole grid, so that no grid line is cut at the edge.
+        let mut fit_spheres: Vec<_> = trajectory.corners().iter().map(|c| (*c, reach)).collect();
+        fit_spheres.push((Vector3::zeros(), 0.1 * inertial_axis_length));
+        for axis in 0..3 {
+            fit_spheres.push((Vector3::ith(axis, inertial_axis_length), 0.15 * inertial_axis_length));
+        }
         for (u, v) in [(0, 2), (1, 3)] {
             let mut corner = on_plane;
             corner[a] = grid.extent[u];
@@ -362,6 +377,7 @@ impl Stage {
         Stage {
             trajectory,
             scene,
+            fit_spheres,
             rotors: RotorLayout::of(params),
             drone_scale,
             inertial_axis_length,
@@ -387,7 +403,14 @@ impl Stage {
                 self.width,
                 self.height,
             ),
-            _ => Camera::fit(&self.scene, self.view, self.width, self.height, self.insets()),
+            _ => Camera::fit(
+                &self.fit_spheres,
+                &self.scene,
+                self.view,
+                self.width,
+                self.height,
+                self.insets(),
+            ),
         }
     }
 
@@ -409,13 +432,20 @@ impl Stage {
         (line + 1.5 * em, self.legend().len() as f64 * line + 1.5 * em)
     }
 
-    /// Legend lines written bottom left: what each mark means.
+    /// Legend lines written bottom left: what each mark means. Images
+    /// under 360 rows get one short line, so the scene keeps the room.
     pub fn legend(&self) -> Vec<String> {
+        let grid = format_length(self.grid.spacing);
+        if self.height < 360 {
+            return vec![format!(
+                "thin NED inertial, thick b1 b2 b3 body; grid {grid} m; drone x{:.1}",
+                self.drone_scale
+            )];
+        }
         vec![
             "thin N E D: inertial axes (NED)   thick b1 b2 b3: body axes = columns of R".to_string(),
             format!(
-                "rotors: orange CW, violet CCW from above   grid {} m   drone drawn x{:.1}",
-                format_length(self.grid.spacing),
+                "rotors: orange CW, violet CCW from above   grid {grid} m   drone drawn x{:.1}",
                 self.drone_scale
             ),
         ]

@@ -95,3 +95,12 @@ pub fn any_near(frame: &Frame, x: f64, y: f64, radius: i64, test: impl Fn([u8; 4
         (-radius..=radius).any(|dx| dx * dx + dy * dy <= radius * radius && pixel(frame, cx + dx, cy + dy).is_some_and(&test))
     })
 }
+
+/// Write `frame` under the target folder for a person to look at; returns the path.
+pub fn save_for_inspection(name: &str, frame: &Frame) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("render-failures");
+    let _ = std::fs::create_dir_all(&dir);
+    let path = dir.join(format!("{name}.png"));
+    let _ = image::save_buffer(&path, &frame.rgba, frame.width, frame.height, image::ExtendedColorType::Rgba8);
+    path
+}

@@ -1,0 +1,144 @@
+//! Geometric checks of rendered frames that do not depend on a golden:
+//! marks appear where the simulation and the camera put them.
+
+mod common;
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use quadframe::render::{Bounds, PoseMark, RenderOptions, SceneContent, Stage, TracePoint, View};
+use quadframe::sim::VehicleParams;
+
+/// Does a pixel look like axis `axis`'s body colour (red, green, blue),
+/// allowing for shading (0.6 to 1.0 of the colour in linear light)?
+fn body_colour(axis: usize) -> impl Fn([u8; 4]) -> bool {
+    move |p: [u8; 4]| {
+        let c = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
+        let (main, others) = (c[axis], [c[(axis + 1) % 3], c[(axis + 2) % 3]]);
+        main > 110 && others.iter().all(|&o| main > o + 60)
+    }
+}
+
+#[test]
+fn body_triad_arrow_tips_appear_where_r_and_the_camera_put_them() {
+    let Some(mut renderer) = common::renderer(&common::small()) else {
+        return;
+    };
+    let position = Vector3::new(0.6, 0.4, -0.5);
+    let mut bounds = Bounds::point(Vector3::zeros());
+    bounds.include(position);
+    let stage = Stage::new(bounds, &VehicleParams::default(), renderer.options());
+    let mut checked = 0;
+    for k in 0..12 {
+        let angles = (0.7 * k as f64, 1.3 * k as f64 + 0.2, 0.4 - 0.9 * k as f64);
+        let rotation: Matrix3<f64> = Rotation3::from_euler_angles(angles.0, angles.1, angles.2).into_inner();
+        let pose = PoseMark { position, rotation, alpha: 1.0, label: None };
+        let content = SceneContent { poses: vec![pose.clone()], ..Default::default() };
+        let camera = stage.camera_for(&content);
+        let frame = common::render_one(&mut renderer, &stage, &content);
+        let heads: Vec<_> = (0..3)
+            .map(|axis| {
+                let dir = rotation.column(axis).into_owned();
+                // A point inside the arrow head, a little short of the tip.
+                let inside = stage.body_axis_tip(&pose, axis) - dir * (0.08 * stage.body_axis_length);
+                camera.project(inside)
+            })
+            .collect();
+        for axis in 0..3 {
+            let dir = rotation.column(axis).into_owned();
+            let (x, y, depth) = heads[axis];
+            // Axes nearly along the line of sight are foreshortened to a
+            // point over the drone, and a head with another one just in
+            // front of it on screen is hidden: nothing to find there.
+            let hidden = (0..3).any(|other| {
+                let (ox, oy, od) = heads[other];
+                other != axis && od < depth && (ox - x).hypot(oy - y) < 10.0
+            });
+            if dir.dot(&camera.towards_eye()).abs() > 0.8 || hidden {
+                continue;
+            }
+            assert!(
+                common::any_near(&frame, x, y, 3, body_colour(axis)),
+                "pose {k}: no b{} colour near ({x:.1}, {y:.1}); frame in {}",
+                axis + 1,
+                common::save_for_inspection(&format!("body-triad-{k}"), &frame).display()
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 24, "only {checked} arrow tips checked");
+}
+
+#[test]
+fn trace_passes_through_the_projected_centre_of_mass_positions() {
+    // From the side the parabola is drawn clear of the inertial triad.
+    let options = RenderOptions { view: View::Side, ..common::small() };
+    let Some(mut renderer) = common::renderer(&options) else {
+        return;
+    };
+    let frames = common::scenario_frames(&mut renderer, "tumble", &[60]);
+    let (frame, stage, content) = &frames[0];
+    let camera = stage.camera_for(content);
+    let trace: &[TracePoint] = &content.trace;
+    assert!(trace.len() > 50);
+    // Teal, fading towards the background with age: blue and green above red.
+    let teal = |p: [u8; 4]| i32::from(p[2]) > i32::from(p[0]) + 25 && i32::from(p[1]) > i32::from(p[0]) + 15;
+    let mut checked = 0;
+    for point in trace.iter().filter(|p| (0.15..=0.8).contains(&p.t)) {
+        let (x, y, _) = camera.project(point.position);
+        assert!(
+            common::any_near(frame, x, y, 1, teal),
+            "no trace at t = {:.3} s, pixel ({x:.1}, {y:.1}); frame in {}",
+            point.t,
+            common::save_for_inspection("trace", frame).display()
+        );
+        checked += 1;
+    }
+    assert!(checked > 30);
+}
+
+#[test]
+fn inertial_triad_does_not_move_between_frames() {
+    let Some(mut renderer) = common::renderer(&common::small()) else {
+        return;
+    };
+    // yaw spins the vehicle in place 1 m above the origin: whatever the
+    // drone does, the triad at the origin must come out the same.
+    let frames = common::scenario_frames(&mut renderer, "yaw", &[0, 90, 180]);
+    let (first, stage, content) = &frames[0];
+    let camera = stage.camera_for(content);
+    let mut compared = 0;
+    for axis in 0..3 {
+        for s in [0.25, 0.5, 0.7] {
+            let p = Vector3::ith(axis, s * stage.inertial_axis_length);
+            let (x, y, _) = camera.project(p);
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let (px, py) = (x.floor() as i64 + dx, y.floor() as i64 + dy);
+                    let a = common::pixel(first, px, py);
+                    for (other, _, _) in &frames[1..] {
+                        assert_eq!(a, common::pixel(other, px, py), "axis {axis} at ({px}, {py})");
+                    }
+                    compared += 1;
+                }
+            }
+        }
+        // And it is drawn: the shaft's colour is there, not the background.
+        let (x, y, _) = camera.project(Vector3::ith(axis, 0.5 * stage.inertial_axis_length));
+        let bg = stage.palette.background;
+        assert!(common::any_near(first, x, y, 1, |p| (0..3).any(|c| p[c].abs_diff(bg[c]) > 60)));
+    }
+    assert_eq!(compared, 81);
+}
+
+#[test]
+fn down_is_down_on_screen() {
+    let Some(mut renderer) = common::renderer(&common::small()) else {
+        return;
+    };
+    // ascend climbs: the drone ends higher on screen than it starts.
+    let frames = common::scenario_frames(&mut renderer, "ascend", &[0, 180]);
+    let y = |i: usize| {
+        let (_, stage, content) = &frames[i];
+        stage.camera_for(content).project(content.poses[0].position).1
+    };
+    assert!(y(1) < y(0) - 20.0, "start y {}, end y {}", y(0), y(1));
+}
