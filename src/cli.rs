@@ -20,7 +20,12 @@ use crate::sim::{Integrator, SimError, Simulation};
 pub struct Args {
     /// Scenario to run: a built-in name (see --list-scenarios) or a path to
     /// a scenario .toml file (format in docs/scenario-format.md).
-    #[arg(long, short = 's', value_name = "NAME|FILE", required_unless_present = "list_scenarios")]
+    #[arg(
+        long,
+        short = 's',
+        value_name = "NAME|FILE",
+        required_unless_present = "list_scenarios"
+    )]
     pub scenario: Option<String>,
 
     /// List the built-in scenarios with a line on each, then exit.
@@ -120,9 +125,14 @@ pub fn parse_size(text: &str) -> Result<Size, String> {
     let w: u32 = w.trim().parse().map_err(|_| bad())?;
     let h: u32 = h.trim().parse().map_err(|_| bad())?;
     if w == 0 || h == 0 {
-        return Err(format!("width and height must be at least 1 pixel, not {text:?}"));
+        return Err(format!(
+            "width and height must be at least 1 pixel, not {text:?}"
+        ));
     }
-    Ok(Size { width: w, height: h })
+    Ok(Size {
+        width: w,
+        height: h,
+    })
 }
 
 /// Why a run failed. Bad input exits 2, anything else 1.
@@ -171,7 +181,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         Some(dir) => {
             let options = crate::pipeline::FramesOptions::from_args(args, dir);
             crate::pipeline::render_frames(&scenario, &options).map(|_| ())
-        },
+        }
         None => simulate(&scenario, args),
     }
 }
@@ -205,7 +215,11 @@ fn simulate(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     // The rows written before a failure are complete: keep them.
     let written = csv.map(CsvWriter::finish).transpose()?;
     if !args.quiet {
-        print_summary(scenario, &simulation.stats(), started.elapsed().as_secs_f64());
+        print_summary(
+            scenario,
+            &simulation.stats(),
+            started.elapsed().as_secs_f64(),
+        );
         if let Some(path) = written {
             eprintln!("wrote {}", path.display());
         }
@@ -228,10 +242,7 @@ pub(crate) fn print_summary(scenario: &Scenario, stats: &RunStats, wall: f64) {
         wall,
         stats.steps as f64 / wall.max(1e-9),
     );
-    eprint!(
-        "max |R^T R - I| = {:.2e}",
-        stats.max_orthogonality_error
-    );
+    eprint!("max |R^T R - I| = {:.2e}", stats.max_orthogonality_error);
     if let (Some(e), Some(m)) = (stats.energy_drift, stats.momentum_drift) {
         eprint!(", torque-free drift: energy {e:.2e}, angular momentum {m:.2e} (relative)");
     }

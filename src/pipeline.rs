@@ -55,7 +55,9 @@ impl FramesOptions {
 
 /// One encoder thread per core.
 pub fn default_workers() -> usize {
-    std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
 }
 
 /// Where a frames run spent its time.
@@ -247,5 +249,9 @@ fn print_report(scenario: &Scenario, options: &FramesOptions, r: &FramesReport) 
         r.write.workers,
         ms(r.write.blocked),
     );
-    eprintln!("wrote {} frames and manifest.json to {}", r.frames, options.dir.display());
+    eprintln!(
+        "wrote {} frames and manifest.json to {}",
+        r.frames,
+        options.dir.display()
+    );
 }

@@ -66,7 +66,14 @@ fn difference(a: &[u8], b: &[u8]) -> (f64, u8, Vec<u8>) {
 }
 
 fn save(path: &Path, frame: &Frame, rgba: &[u8]) {
-    image::save_buffer(path, rgba, frame.width, frame.height, image::ExtendedColorType::Rgba8).unwrap();
+    image::save_buffer(
+        path,
+        rgba,
+        frame.width,
+        frame.height,
+        image::ExtendedColorType::Rgba8,
+    )
+    .unwrap();
 }
 
 #[test]
@@ -90,7 +97,11 @@ fn every_built_in_scenario_matches_its_golden_frames() {
             let golden = image::open(&path)
                 .unwrap_or_else(|e| panic!("{}: {e}; bless with QUADFRAME_BLESS=1", path.display()))
                 .to_rgba8();
-            assert_eq!((golden.width(), golden.height()), (frame.width, frame.height), "{file}");
+            assert_eq!(
+                (golden.width(), golden.height()),
+                (frame.width, frame.height),
+                "{file}"
+            );
             let (mean, p99, diff) = difference(golden.as_raw(), &frame.rgba);
             eprintln!("{file}: mean {mean:.3}, p99.7 {p99}");
             if mean > MEAN_MAX || p99 > P997_MAX {
@@ -108,7 +119,11 @@ fn every_built_in_scenario_matches_its_golden_frames() {
             }
         }
     }
-    assert!(failures.is_empty(), "golden mismatches:\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "golden mismatches:\n{}",
+        failures.join("\n")
+    );
 }
 
 #[test]
@@ -119,5 +134,8 @@ fn tolerance_rejects_the_next_frame() {
     let frames = common::scenario_frames(&mut renderer, "spin", &[120, 121]);
     let (mean, p99, _) = difference(&frames[0].0.rgba, &frames[1].0.rgba);
     eprintln!("spin 120 against 121: mean {mean:.3}, p99.7 {p99}");
-    assert!(mean > MEAN_MAX || p99 > P997_MAX, "mean {mean:.3}, p99.7 {p99}");
+    assert!(
+        mean > MEAN_MAX || p99 > P997_MAX,
+        "mean {mean:.3}, p99.7 {p99}"
+    );
 }

@@ -29,16 +29,26 @@ fn body_triad_arrow_tips_appear_where_r_and_the_camera_put_them() {
     let mut checked = 0;
     for k in 0..12 {
         let angles = (0.7 * k as f64, 1.3 * k as f64 + 0.2, 0.4 - 0.9 * k as f64);
-        let rotation: Matrix3<f64> = Rotation3::from_euler_angles(angles.0, angles.1, angles.2).into_inner();
-        let pose = PoseMark { position, rotation, alpha: 1.0, label: None };
-        let content = SceneContent { poses: vec![pose.clone()], ..Default::default() };
+        let rotation: Matrix3<f64> =
+            Rotation3::from_euler_angles(angles.0, angles.1, angles.2).into_inner();
+        let pose = PoseMark {
+            position,
+            rotation,
+            alpha: 1.0,
+            label: None,
+        };
+        let content = SceneContent {
+            poses: vec![pose.clone()],
+            ..Default::default()
+        };
         let camera = stage.camera_for(&content);
         let frame = common::render_one(&mut renderer, &stage, &content);
         let heads: Vec<_> = (0..3)
             .map(|axis| {
                 let dir = rotation.column(axis).into_owned();
                 // A point inside the arrow head, a little short of the tip.
-                let inside = stage.body_axis_tip(&pose, axis) - dir * (0.08 * stage.body_axis_length);
+                let inside =
+                    stage.body_axis_tip(&pose, axis) - dir * (0.08 * stage.body_axis_length);
                 camera.project(inside)
             })
             .collect();
@@ -70,7 +80,10 @@ fn body_triad_arrow_tips_appear_where_r_and_the_camera_put_them() {
 #[test]
 fn trace_passes_through_the_projected_centre_of_mass_positions() {
     // From the side the parabola is drawn clear of the inertial triad.
-    let options = RenderOptions { view: View::Side, ..common::small() };
+    let options = RenderOptions {
+        view: View::Side,
+        ..common::small()
+    };
     let Some(mut renderer) = common::renderer(&options) else {
         return;
     };
@@ -80,7 +93,9 @@ fn trace_passes_through_the_projected_centre_of_mass_positions() {
     let trace: &[TracePoint] = &content.trace;
     assert!(trace.len() > 50);
     // Teal, fading towards the background with age: blue and green above red.
-    let teal = |p: [u8; 4]| i32::from(p[2]) > i32::from(p[0]) + 25 && i32::from(p[1]) > i32::from(p[0]) + 15;
+    let teal = |p: [u8; 4]| {
+        i32::from(p[2]) > i32::from(p[0]) + 25 && i32::from(p[1]) > i32::from(p[0]) + 15
+    };
     let mut checked = 0;
     for point in trace.iter().filter(|p| (0.15..=0.8).contains(&p.t)) {
         let (x, y, _) = camera.project(point.position);
@@ -115,7 +130,11 @@ fn inertial_triad_does_not_move_between_frames() {
                     let (px, py) = (x.floor() as i64 + dx, y.floor() as i64 + dy);
                     let a = common::pixel(first, px, py);
                     for (other, _, _) in &frames[1..] {
-                        assert_eq!(a, common::pixel(other, px, py), "axis {axis} at ({px}, {py})");
+                        assert_eq!(
+                            a,
+                            common::pixel(other, px, py),
+                            "axis {axis} at ({px}, {py})"
+                        );
                     }
                     compared += 1;
                 }
@@ -124,7 +143,8 @@ fn inertial_triad_does_not_move_between_frames() {
         // And it is drawn: the shaft's colour is there, not the background.
         let (x, y, _) = camera.project(Vector3::ith(axis, 0.5 * stage.inertial_axis_length));
         let bg = stage.palette.background;
-        assert!(common::any_near(first, x, y, 1, |p| (0..3).any(|c| p[c].abs_diff(bg[c]) > 60)));
+        assert!(common::any_near(first, x, y, 1, |p| (0..3)
+            .any(|c| p[c].abs_diff(bg[c]) > 60)));
     }
     assert_eq!(compared, 81);
 }
@@ -138,7 +158,10 @@ fn down_is_down_on_screen() {
     let frames = common::scenario_frames(&mut renderer, "ascend", &[0, 180]);
     let y = |i: usize| {
         let (_, stage, content) = &frames[i];
-        stage.camera_for(content).project(content.poses[0].position).1
+        stage
+            .camera_for(content)
+            .project(content.poses[0].position)
+            .1
     };
     assert!(y(1) < y(0) - 20.0, "start y {}, end y {}", y(0), y(1));
 }

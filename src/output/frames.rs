@@ -38,7 +38,12 @@ pub fn is_frame_name(name: &str) -> bool {
 pub fn write_png(path: &Path, frame: &Frame) -> Result<(), OutputError> {
     let mut file = AtomicFile::create(path)?;
     PngEncoder::new_with_quality(&mut file, CompressionType::Fast, FilterType::Up)
-        .write_image(&frame.rgba, frame.width, frame.height, image::ExtendedColorType::Rgba8)
+        .write_image(
+            &frame.rgba,
+            frame.width,
+            frame.height,
+            image::ExtendedColorType::Rgba8,
+        )
         .map_err(|e| OutputError::new(path, std::io::Error::other(e)))?;
     file.commit()?;
     Ok(())
@@ -216,7 +221,14 @@ mod tests {
         let mut writer = FrameWriter::create(dir.path(), 2).unwrap();
         for index in 0..3 {
             let rgba = vec![index as u8; 4 * 8 * 4];
-            writer.write(Frame { index, width: 8, height: 4, rgba }).unwrap();
+            writer
+                .write(Frame {
+                    index,
+                    width: 8,
+                    height: 4,
+                    rgba,
+                })
+                .unwrap();
         }
         assert_eq!(writer.finish().unwrap().frames, 3);
         let mut names: Vec<_> = std::fs::read_dir(dir.path())
@@ -224,7 +236,15 @@ mod tests {
             .map(|e| e.unwrap().file_name().into_string().unwrap())
             .collect();
         names.sort();
-        assert_eq!(names, ["frame_000000.png", "frame_000001.png", "frame_000002.png", "keep.txt"]);
+        assert_eq!(
+            names,
+            [
+                "frame_000000.png",
+                "frame_000001.png",
+                "frame_000002.png",
+                "keep.txt"
+            ]
+        );
         let img = image::open(dir.path().join("frame_000002.png")).unwrap();
         assert_eq!((img.width(), img.height()), (8, 4));
     }

@@ -175,7 +175,14 @@ impl Camera {
     /// A camera centred on `target` that shows `half_height` metres above
     /// and below it, from `view`; `depth` m of scene either side of the
     /// target stay inside the depth range.
-    pub fn follow(target: Vector3<f64>, half_height: f64, depth: f64, view: View, width: u32, height: u32) -> Camera {
+    pub fn follow(
+        target: Vector3<f64>,
+        half_height: f64,
+        depth: f64,
+        view: View,
+        width: u32,
+        height: u32,
+    ) -> Camera {
         let aspect = f64::from(width) / f64::from(height.max(1));
         let (towards_eye, up) = view.axes();
         let distance = depth.max(half_height).max(1e-3) * 2.0;
@@ -227,10 +234,22 @@ fn look_at(eye: Vector3<f64>, target: Vector3<f64>, up: Vector3<f64>) -> Matrix4
 fn orthographic(half_width: f64, half_height: f64, near: f64, far: f64) -> Matrix4<f64> {
     let depth = (far - near).max(1e-9);
     Matrix4::new(
-        1.0 / half_width, 0.0, 0.0, 0.0,
-        0.0, 1.0 / half_height, 0.0, 0.0,
-        0.0, 0.0, -1.0 / depth, -near / depth,
-        0.0, 0.0, 0.0, 1.0,
+        1.0 / half_width,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        1.0 / half_height,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -1.0 / depth,
+        -near / depth,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
     )
 }
 
@@ -251,7 +270,14 @@ mod tests {
     #[test]
     fn down_is_down_on_screen_in_side_views() {
         for view in [View::Iso, View::Front, View::Side] {
-            let cam = Camera::fit(&corners(&unit_box()), &unit_box(), view, 320, 180, (0.0, 0.0));
+            let cam = Camera::fit(
+                &corners(&unit_box()),
+                &unit_box(),
+                view,
+                320,
+                180,
+                (0.0, 0.0),
+            );
             let (_, y_up, _) = cam.project(Vector3::new(0.0, 0.0, -1.0));
             let (_, y_down, _) = cam.project(Vector3::new(0.0, 0.0, 1.0));
             assert!(y_down > y_up + 10.0, "{view:?}: {y_up} {y_down}");
@@ -285,7 +311,10 @@ mod tests {
             let cam = Camera::fit(&corners(&b), &b, view, 320, 180, (20.0, 30.0));
             for c in b.corners() {
                 let (x, y, z) = cam.project(c);
-                assert!((0.0..=320.0).contains(&x) && (20.0..=150.0).contains(&y), "{view:?} {x} {y}");
+                assert!(
+                    (0.0..=320.0).contains(&x) && (20.0..=150.0).contains(&y),
+                    "{view:?} {x} {y}"
+                );
                 assert!((0.0..=1.0).contains(&z), "{view:?} depth {z}");
             }
         }

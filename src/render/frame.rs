@@ -57,7 +57,12 @@ impl Targets {
             })
         };
         let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let output = texture("output", COLOR_FORMAT, 1, attachment | wgpu::TextureUsages::COPY_SRC);
+        let output = texture(
+            "output",
+            COLOR_FORMAT,
+            1,
+            attachment | wgpu::TextureUsages::COPY_SRC,
+        );
         let output_view = output.create_view(&Default::default());
         let (color, resolve) = if samples > 1 {
             let msaa = texture("msaa colour", COLOR_FORMAT, samples, attachment);
@@ -65,7 +70,8 @@ impl Targets {
         } else {
             (output_view, None)
         };
-        let depth = texture("depth", DEPTH_FORMAT, samples, attachment).create_view(&Default::default());
+        let depth =
+            texture("depth", DEPTH_FORMAT, samples, attachment).create_view(&Default::default());
         Targets {
             color,
             resolve,
@@ -163,9 +169,10 @@ impl Readback {
     pub fn submitted(&mut self, index: u64, submission: wgpu::SubmissionIndex) {
         let slot = &mut self.slots[self.next];
         let (sender, mapped) = mpsc::channel();
-        slot.buffer.map_async(wgpu::MapMode::Read, .., move |result| {
-            let _ = sender.send(result);
-        });
+        slot.buffer
+            .map_async(wgpu::MapMode::Read, .., move |result| {
+                let _ = sender.send(result);
+            });
         slot.in_flight = Some(InFlight {
             index,
             submission,
@@ -186,7 +193,11 @@ impl Readback {
         Ok(frames)
     }
 
-    fn collect(&mut self, device: &wgpu::Device, slot: usize) -> Result<Option<Frame>, RenderError> {
+    fn collect(
+        &mut self,
+        device: &wgpu::Device,
+        slot: usize,
+    ) -> Result<Option<Frame>, RenderError> {
         let Some(flight) = self.slots[slot].in_flight.take() else {
             return Ok(None);
         };
@@ -210,7 +221,9 @@ impl Readback {
         let padded = padded_row_bytes(self.width) as usize;
         let mut rgba = Vec::with_capacity(row * self.height as usize);
         {
-            let view = buffer.get_mapped_range(..).map_err(|e| fail(e.to_string()))?;
+            let view = buffer
+                .get_mapped_range(..)
+                .map_err(|e| fail(e.to_string()))?;
             for line in view.chunks_exact(padded) {
                 rgba.extend_from_slice(&line[..row]);
             }

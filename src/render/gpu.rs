@@ -30,7 +30,11 @@ pub struct AdapterSummary {
 
 impl std::fmt::Display for AdapterSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} ({}, {}, driver {})", self.name, self.backend, self.device_type, self.driver)
+        write!(
+            f,
+            "{} ({}, {}, driver {})",
+            self.name, self.backend, self.device_type, self.driver
+        )
     }
 }
 
@@ -102,12 +106,27 @@ pub fn open(
         name: info.name.clone(),
         backend: format!("{:?}", info.backend),
         device_type: format!("{:?}", info.device_type),
-        driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
+        driver: format!("{} {}", info.driver, info.driver_info)
+            .trim()
+            .to_string(),
     };
     let limits = adapter.limits();
-    let wanted = msaa.unwrap_or(if info.device_type == wgpu::DeviceType::Cpu { 1 } else { 4 });
-    let supported = |f| adapter.get_texture_format_features(f).flags.sample_count_supported(wanted);
-    let sample_count = if wanted > 1 && supported(color) && supported(depth) { wanted } else { 1 };
+    let wanted = msaa.unwrap_or(if info.device_type == wgpu::DeviceType::Cpu {
+        1
+    } else {
+        4
+    });
+    let supported = |f| {
+        adapter
+            .get_texture_format_features(f)
+            .flags
+            .sample_count_supported(wanted)
+    };
+    let sample_count = if wanted > 1 && supported(color) && supported(depth) {
+        wanted
+    } else {
+        1
+    };
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("quadframe"),
         required_limits: limits.clone(),

@@ -80,7 +80,9 @@ pub enum RenderError {
         backend: Backend,
     },
     /// The image is larger than the adapter's textures can be.
-    #[error("image size {width}x{height} exceeds the adapter's texture limit of {limit} pixels per side")]
+    #[error(
+        "image size {width}x{height} exceeds the adapter's texture limit of {limit} pixels per side"
+    )]
     SizeTooLarge {
         /// Requested width, pixels.
         width: u32,
@@ -116,6 +118,9 @@ pub enum RenderError {
 impl RenderError {
     /// True for errors caused by the request (a size), not the machine.
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, RenderError::SizeTooLarge { .. } | RenderError::EmptySize { .. })
+        matches!(
+            self,
+            RenderError::SizeTooLarge { .. } | RenderError::EmptySize { .. }
+        )
     }
 }

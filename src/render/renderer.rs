@@ -186,7 +186,11 @@ impl Renderer {
         let gpu = gpu::open(options.backend, options.msaa, COLOR_FORMAT, DEPTH_FORMAT)?;
         let limit = gpu.max_texture_dimension;
         if width > limit || height > limit {
-            return Err(RenderError::SizeTooLarge { width, height, limit });
+            return Err(RenderError::SizeTooLarge {
+                width,
+                height,
+                limit,
+            });
         }
         let device = &gpu.device;
         let samples = gpu.sample_count;
@@ -318,15 +322,49 @@ impl Renderer {
             depth_test,
             samples,
         };
-        let mesh = pipeline(device, spec("mesh", &mesh_shader, &scene_layout, mesh_layout(), true, true));
+        let mesh = pipeline(
+            device,
+            spec(
+                "mesh",
+                &mesh_shader,
+                &scene_layout,
+                mesh_layout(),
+                true,
+                true,
+            ),
+        );
         let translucent = pipeline(
             device,
-            spec("translucent", &mesh_shader, &scene_layout, mesh_layout(), false, true),
+            spec(
+                "translucent",
+                &mesh_shader,
+                &scene_layout,
+                mesh_layout(),
+                false,
+                true,
+            ),
         );
-        let lines = pipeline(device, spec("lines", &line_shader, &scene_layout, line_layout(), true, true));
+        let lines = pipeline(
+            device,
+            spec(
+                "lines",
+                &line_shader,
+                &scene_layout,
+                line_layout(),
+                true,
+                true,
+            ),
+        );
         let text = pipeline(
             device,
-            spec("text", &text_shader, &text_pipeline_layout, text_layout(), false, false),
+            spec(
+                "text",
+                &text_shader,
+                &text_pipeline_layout,
+                text_layout(),
+                false,
+                false,
+            ),
         );
         let targets = Targets::new(device, width, height, samples);
         let readback = Readback::new(device, width, height);
@@ -381,7 +419,11 @@ impl Renderer {
     /// [`RING_DEPTH`](super::frame::RING_DEPTH) calls earlier, once it is
     /// back, or `None` while the ring fills; [`Renderer::finish`] returns
     /// the rest. `stage` must be laid out for this renderer's size.
-    pub fn render(&mut self, stage: &Stage, content: &SceneContent) -> Result<Option<Frame>, RenderError> {
+    pub fn render(
+        &mut self,
+        stage: &Stage,
+        content: &SceneContent,
+    ) -> Result<Option<Frame>, RenderError> {
         let started = Instant::now();
         let geometry = scene::build(stage, content, &self.atlas);
         let camera = stage.camera_for(content);
@@ -399,17 +441,24 @@ impl Renderer {
             viewport: [stage.width as f32, stage.height as f32, 0.0, 0.0],
             light: [light.x, light.y, light.z, 0.0],
         };
-        self.gpu.queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
-        self.opaque_stream.upload(&self.gpu, bytemuck::cast_slice(&geometry.opaque));
+        self.gpu
+            .queue
+            .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        self.opaque_stream
+            .upload(&self.gpu, bytemuck::cast_slice(&geometry.opaque));
         self.translucent_stream
             .upload(&self.gpu, bytemuck::cast_slice(&geometry.translucent));
-        self.line_stream.upload(&self.gpu, bytemuck::cast_slice(&geometry.lines));
-        self.text_stream.upload(&self.gpu, bytemuck::cast_slice(&geometry.text));
+        self.line_stream
+            .upload(&self.gpu, bytemuck::cast_slice(&geometry.lines));
+        self.text_stream
+            .upload(&self.gpu, bytemuck::cast_slice(&geometry.text));
 
         let mut encoder = self
             .gpu
             .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
         {
             let bg = linear(stage.palette.background, 1.0);
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {

@@ -366,7 +366,10 @@ impl Stage {
         let mut fit_spheres: Vec<_> = trajectory.corners().iter().map(|c| (*c, reach)).collect();
         fit_spheres.push((Vector3::zeros(), 0.1 * inertial_axis_length));
         for axis in 0..3 {
-            fit_spheres.push((Vector3::ith(axis, inertial_axis_length), 0.15 * inertial_axis_length));
+            fit_spheres.push((
+                Vector3::ith(axis, inertial_axis_length),
+                0.15 * inertial_axis_length,
+            ));
         }
         for (u, v) in [(0, 2), (1, 3)] {
             let mut corner = on_plane;
@@ -429,7 +432,10 @@ impl Stage {
     pub fn insets(&self) -> (f64, f64) {
         let em = f64::from(self.font_size());
         let line = 1.17 * em;
-        (line + 1.5 * em, self.legend().len() as f64 * line + 1.5 * em)
+        (
+            line + 1.5 * em,
+            self.legend().len() as f64 * line + 1.5 * em,
+        )
     }
 
     /// Legend lines written bottom left: what each mark means. Images
@@ -443,7 +449,8 @@ impl Stage {
             )];
         }
         vec![
-            "thin N E D: inertial axes (NED)   thick b1 b2 b3: body axes = columns of R".to_string(),
+            "thin N E D: inertial axes (NED)   thick b1 b2 b3: body axes = columns of R"
+                .to_string(),
             format!(
                 "rotors: orange CW, violet CCW from above   grid {grid} m   drone drawn x{:.1}",
                 self.drone_scale
@@ -595,13 +602,26 @@ impl Builder<'_> {
 
     /// An arrow from `base` along `dir` (unit) of `length` m: a shaft line
     /// and a cone head.
-    fn arrow(&mut self, base: Vector3<f64>, dir: Vector3<f64>, length: f64, width: f32, color: [f32; 4]) {
+    fn arrow(
+        &mut self,
+        base: Vector3<f64>,
+        dir: Vector3<f64>,
+        length: f64,
+        width: f32,
+        color: [f32; 4],
+    ) {
         let head = 0.2 * length;
         let radius = 0.065 * length;
         let neck = base + dir * (length - head);
         self.line(base, neck + dir * (0.3 * head), width, color);
         let tip = base + dir * length;
-        let u = dir.cross(&if dir.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() }).normalize();
+        let u = dir
+            .cross(&if dir.x.abs() < 0.9 {
+                Vector3::x()
+            } else {
+                Vector3::y()
+            })
+            .normalize();
         let v = dir.cross(&u);
         const SIDES: usize = 16;
         let ring: Vec<_> = (0..SIDES)
@@ -622,7 +642,11 @@ impl Builder<'_> {
         let (x0, y0, _) = self.camera.project(from);
         let (dx, dy) = (x - x0, y - y0);
         let len = (dx * dx + dy * dy).sqrt();
-        let (ux, uy) = if len > 1e-6 { (dx / len, dy / len) } else { (0.7, -0.7) };
+        let (ux, uy) = if len > 1e-6 {
+            (dx / len, dy / len)
+        } else {
+            (0.7, -0.7)
+        };
         // Centre the label a little beyond the tip, along the arrow on screen.
         let gap = f64::from(self.atlas.size) * 0.9;
         let w = f64::from(self.atlas.measure(text));
@@ -664,8 +688,13 @@ impl Builder<'_> {
             let (x, y, _) = self.camera.project(pose.position);
             let color = linear(s.palette.text, 1.0);
             let offset = f64::from(self.atlas.size);
-            self.atlas
-                .layout(text, (x + offset) as f32, (y + 2.0 * offset) as f32, color, &mut self.out.text);
+            self.atlas.layout(
+                text,
+                (x + offset) as f32,
+                (y + 2.0 * offset) as f32,
+                color,
+                &mut self.out.text,
+            );
         }
     }
 
@@ -710,7 +739,11 @@ impl Builder<'_> {
             self.line(centre, hub, arm_width, frame);
             // Reaction moment s e3 means the rotor turns about -s e3: with
             // e3 down, s = +1 is anticlockwise seen from above.
-            let colour = if sign > 0.0 { s.palette.rotor_ccw } else { s.palette.rotor_cw };
+            let colour = if sign > 0.0 {
+                s.palette.rotor_ccw
+            } else {
+                s.palette.rotor_cw
+            };
             let radius = 0.55 * arm;
             const SEGMENTS: usize = 24;
             let rim: Vec<_> = (0..SEGMENTS)
@@ -754,7 +787,10 @@ impl Builder<'_> {
         let pad = (0.5 * atlas.size).round();
         let line = atlas.line_height.round();
         let block = |lines: &[String]| {
-            let w = lines.iter().map(|l| atlas.measure(l)).fold(0.0f32, f32::max);
+            let w = lines
+                .iter()
+                .map(|l| atlas.measure(l))
+                .fold(0.0f32, f32::max);
             (w + 2.0 * pad, lines.len() as f32 * line + pad)
         };
         if !content.overlay.is_empty() {
@@ -768,7 +804,11 @@ impl Builder<'_> {
         let legend = s.legend();
         let (w, h) = block(&legend);
         let top = s.height as f32 - h - pad;
-        atlas.panel([0.0, top, w + pad, s.height as f32], panel, &mut self.out.text);
+        atlas.panel(
+            [0.0, top, w + pad, s.height as f32],
+            panel,
+            &mut self.out.text,
+        );
         for (i, l) in legend.iter().enumerate() {
             let baseline = top + pad + atlas.ascent + i as f32 * line;
             atlas.layout(l, pad, baseline, text, &mut self.out.text);
@@ -799,7 +839,10 @@ mod tests {
         let mut trace = Trace::new(64);
         for k in 0..100_000u64 {
             let t = k as f64 / 60.0;
-            trace.push(TracePoint { t, position: Vector3::new(t, 0.0, 0.0) });
+            trace.push(TracePoint {
+                t,
+                position: Vector3::new(t, 0.0, 0.0),
+            });
             assert!(trace.len() <= 64);
         }
         let points = trace.points();
@@ -830,10 +873,21 @@ mod tests {
             label: None,
         };
         let trace = vec![
-            TracePoint { t: 0.0, position: Vector3::zeros() },
-            TracePoint { t: 0.5, position: pose.position },
+            TracePoint {
+                t: 0.0,
+                position: Vector3::zeros(),
+            },
+            TracePoint {
+                t: 0.5,
+                position: pose.position,
+            },
         ];
-        let content = SceneContent { poses: vec![pose], trace, time: 0.5, overlay: vec!["spin".into()] };
+        let content = SceneContent {
+            poses: vec![pose],
+            trace,
+            time: 0.5,
+            overlay: vec!["spin".into()],
+        };
         let g = build(&s, &content, &atlas);
         // Six arrow heads of 16 sides, two triangles a side, plus the hub and nose.
         assert_eq!(g.opaque.len(), 3 * (6 * 16 * 2 + 12 + 1));

@@ -131,7 +131,14 @@ impl GlyphAtlas {
 
     /// Append the quads of `text` with its baseline starting at pixel
     /// `(x, baseline)`. Glyphs are placed on whole pixels so they stay sharp.
-    pub fn layout(&self, text: &str, x: f32, baseline: f32, color: [f32; 4], out: &mut Vec<TextVertex>) {
+    pub fn layout(
+        &self,
+        text: &str,
+        x: f32,
+        baseline: f32,
+        color: [f32; 4],
+        out: &mut Vec<TextVertex>,
+    ) {
         let mut pen = x.round();
         let baseline = baseline.round();
         let (aw, ah) = (self.width as f32, self.height as f32);

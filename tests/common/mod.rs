@@ -2,7 +2,9 @@
 #![allow(dead_code)]
 
 use quadframe::pipeline::{frame_content, trajectory_bounds};
-use quadframe::render::{Frame, RenderError, RenderOptions, Renderer, SceneContent, Stage, Trace, TracePoint};
+use quadframe::render::{
+    Frame, RenderError, RenderOptions, Renderer, SceneContent, Stage, Trace, TracePoint,
+};
 use quadframe::scenario::Scenario;
 use quadframe::sim::Simulation;
 
@@ -37,14 +39,20 @@ pub fn small() -> RenderOptions {
         height: 180,
         // QUADFRAME_TEST_MSAA=4 renders the tests with 4x MSAA even on a
         // CPU rasteriser, to see how far edges move against the goldens.
-        msaa: std::env::var("QUADFRAME_TEST_MSAA").ok().and_then(|v| v.parse().ok()),
+        msaa: std::env::var("QUADFRAME_TEST_MSAA")
+            .ok()
+            .and_then(|v| v.parse().ok()),
         ..RenderOptions::default()
     }
 }
 
 /// Render one picture and wait for it.
 pub fn render_one(renderer: &mut Renderer, stage: &Stage, content: &SceneContent) -> Frame {
-    let mut frames: Vec<Frame> = renderer.render(stage, content).unwrap().into_iter().collect();
+    let mut frames: Vec<Frame> = renderer
+        .render(stage, content)
+        .unwrap()
+        .into_iter()
+        .collect();
     frames.extend(renderer.finish().unwrap());
     frames.pop().expect("one frame back")
 }
@@ -75,7 +83,11 @@ pub fn scenario_frames(
             out.push((frame, stage.clone(), content));
         }
     }
-    assert_eq!(out.len(), indices.len(), "{name}: frames {indices:?} not all in the run");
+    assert_eq!(
+        out.len(),
+        indices.len(),
+        "{name}: frames {indices:?} not all in the run"
+    );
     out
 }
 
@@ -89,10 +101,19 @@ pub fn pixel(frame: &Frame, x: i64, y: i64) -> Option<[u8; 4]> {
 }
 
 /// True when some pixel within `radius` of (x, y) satisfies `test`.
-pub fn any_near(frame: &Frame, x: f64, y: f64, radius: i64, test: impl Fn([u8; 4]) -> bool) -> bool {
+pub fn any_near(
+    frame: &Frame,
+    x: f64,
+    y: f64,
+    radius: i64,
+    test: impl Fn([u8; 4]) -> bool,
+) -> bool {
     let (cx, cy) = (x.floor() as i64, y.floor() as i64);
     (-radius..=radius).any(|dy| {
-        (-radius..=radius).any(|dx| dx * dx + dy * dy <= radius * radius && pixel(frame, cx + dx, cy + dy).is_some_and(&test))
+        (-radius..=radius).any(|dx| {
+            dx * dx + dy * dy <= radius * radius
+                && pixel(frame, cx + dx, cy + dy).is_some_and(&test)
+        })
     })
 }
 
@@ -101,6 +122,12 @@ pub fn save_for_inspection(name: &str, frame: &Frame) -> std::path::PathBuf {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("render-failures");
     let _ = std::fs::create_dir_all(&dir);
     let path = dir.join(format!("{name}.png"));
-    let _ = image::save_buffer(&path, &frame.rgba, frame.width, frame.height, image::ExtendedColorType::Rgba8);
+    let _ = image::save_buffer(
+        &path,
+        &frame.rgba,
+        frame.width,
+        frame.height,
+        image::ExtendedColorType::Rgba8,
+    );
     path
 }
