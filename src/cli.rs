@@ -19,7 +19,12 @@ use crate::sim::{Integrator, SimError, Simulation};
 pub struct Args {
     /// Scenario to run: a built-in name (see --list-scenarios) or a path to
     /// a scenario .toml file (format in docs/scenario-format.md).
-    #[arg(long, short = 's', value_name = "NAME|FILE", required_unless_present = "list_scenarios")]
+    #[arg(
+        long,
+        short = 's',
+        value_name = "NAME|FILE",
+        required_unless_present = "list_scenarios"
+    )]
     pub scenario: Option<String>,
 
     /// List the built-in scenarios with a line on each, then exit.
@@ -128,7 +133,11 @@ fn simulate(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     // The rows written before a failure are complete: keep them.
     let written = csv.map(CsvWriter::finish).transpose()?;
     if !args.quiet {
-        print_summary(scenario, &simulation.stats(), started.elapsed().as_secs_f64());
+        print_summary(
+            scenario,
+            &simulation.stats(),
+            started.elapsed().as_secs_f64(),
+        );
         if let Some(path) = written {
             eprintln!("wrote {}", path.display());
         }
@@ -151,10 +160,7 @@ fn print_summary(scenario: &Scenario, stats: &RunStats, wall: f64) {
         wall,
         stats.steps as f64 / wall.max(1e-9),
     );
-    eprint!(
-        "max |R^T R - I| = {:.2e}",
-        stats.max_orthogonality_error
-    );
+    eprint!("max |R^T R - I| = {:.2e}", stats.max_orthogonality_error);
     if let (Some(e), Some(m)) = (stats.energy_drift, stats.momentum_drift) {
         eprint!(", torque-free drift: energy {e:.2e}, angular momentum {m:.2e} (relative)");
     }

@@ -18,8 +18,11 @@ pub struct AtomicFile {
 }
 
 impl AtomicFile {
-    /// Start writing `destination`.
+    /// Start writing `destination`, creating its folder if missing.
     pub fn create(destination: &Path) -> Result<Self, OutputError> {
+        if let Some(parent) = destination.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).map_err(|e| OutputError::new(parent, e))?;
+        }
         let name = destination
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())

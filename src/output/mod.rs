@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 /// A file that could not be written.
 #[derive(Debug, thiserror::Error)]
-#[error("cannot write {}: {source}", .path.display())]
+#[error("cannot write {}", .path.display())]
 pub struct OutputError {
     /// The file or folder concerned.
     pub path: PathBuf,

@@ -49,7 +49,7 @@ pub enum ScenarioError {
         valid: Vec<&'static str>,
     },
     /// The file could not be read.
-    #[error("cannot read scenario file {}: {source}", .path.display())]
+    #[error("cannot read scenario file {}", .path.display())]
     Read {
         /// The path given.
         path: PathBuf,

@@ -28,13 +28,13 @@ impl Wrench {
     pub fn from_rotors(params: &VehicleParams, layout: &RotorLayout, rpm: &[f64; 4]) -> Self {
         let mut thrust_total = 0.0;
         let mut torque = Vector3::zeros();
-        for i in 0..4 {
-            let omega2 = rpm[i] * rpm[i];
+        for ((omega, position), spin) in rpm.iter().zip(&layout.positions).zip(&layout.spin_signs) {
+            let omega2 = omega * omega;
             let thrust = params.thrust_coefficient * omega2;
             let moment = params.moment_coefficient * omega2;
             thrust_total += thrust;
-            torque += layout.positions[i].cross(&Vector3::new(0.0, 0.0, -thrust));
-            torque.z += layout.spin_signs[i] * moment;
+            torque += position.cross(&Vector3::new(0.0, 0.0, -thrust));
+            torque.z += spin * moment;
         }
         Wrench {
             thrust_total,

@@ -64,13 +64,13 @@ pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
         return skew * (th / sin_th);
     }
     // Near pi the skew part vanishes; recover the axis from the symmetric
-    // part, R + I = 2 a a^T (1 - cos th) + 2 cos th I + ..., taking the
-    // largest diagonal entry for accuracy.
-    let b = (r + Matrix3::identity()) * 0.5;
+    // part, (R + R^T)/2 = cos th I + (1 - cos th) a a^T, taking the column
+    // of a a^T with the largest diagonal entry for accuracy.
+    let outer = ((r + r.transpose()) * 0.5 - Matrix3::identity() * cos_th) / (1.0 - cos_th);
     let i = (0..3)
-        .max_by(|&i, &j| b[(i, i)].total_cmp(&b[(j, j)]))
+        .max_by(|&i, &j| outer[(i, i)].total_cmp(&outer[(j, j)]))
         .unwrap_or(0);
-    let mut axis = b.column(i).into_owned();
+    let mut axis = outer.column(i).into_owned();
     axis /= axis.norm();
     // Fix the sign from the (small) skew part.
     if axis.dot(&skew) < 0.0 {
@@ -114,7 +114,16 @@ mod tests {
 
     #[test]
     fn exp_is_orthogonal_and_log_inverts_it_across_angles() {
-        for &scale in &[1e-9, 1e-5, 9.9e-4, 1.1e-3, 0.1, 1.0, 3.0, 3.14159] {
+        for &scale in &[
+            1e-9,
+            1e-5,
+            9.9e-4,
+            1.1e-3,
+            0.1,
+            1.0,
+            3.0,
+            std::f64::consts::PI - 1e-5,
+        ] {
             let v = Vector3::new(0.48, -0.6, 0.64) * scale; // unit direction
             let r = exp(&v);
             let defect = (r.transpose() * r - Matrix3::identity()).amax();

@@ -1,0 +1,378 @@
+//! The real binary, run in a temporary folder: CSV output, built-in and
+//! example scenarios, and every kind of bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use quadframe::scenario::Scenario;
+use quadframe::sim::Simulation;
+
+fn quadframe(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_quadframe"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("binary runs")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+const GOOD: &str = r#"
+name = "custom"
+duration = 0.5
+dt = 0.001
+fps = 20
+integrator = "rkmk4"
+
+[vehicle]
+mass = 0.03
+
+[initial]
+velocity = [1.0, 0.0, -2.0]
+angular_velocity = [0.5, 2.0, 0.1]
+
+[rotors]
+rpm = [15000, 15000, 15000, 15000]
+"#;
+
+#[test]
+fn csv_has_the_columns_and_rows_that_read_back_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("custom.toml"), GOOD).unwrap();
+    let out = quadframe(
+        dir.path(),
+        &["--scenario", "custom.toml", "--csv", "run.csv"],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(dir.path().join("run.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t,x,y,z,vx,vy,vz,wx,wy,wz,r11,r12,r13,r21,r22,r23,r31,r32,r33"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // 0.5 s at 20 samples per second: k = 0..=10.
+    assert_eq!(rows.len(), 11);
+    let scenario = Scenario::load(dir.path().join("custom.toml").to_str().unwrap()).unwrap();
+    for (row, sample) in rows.iter().zip(Simulation::new(&scenario.spec)) {
+        let s = sample.unwrap();
+        assert_eq!(row.len(), 19);
+        assert_eq!(row[0], s.index as f64 / 20.0);
+        let st = &s.state;
+        let expected = [
+            st.position.x,
+            st.position.y,
+            st.position.z,
+            st.velocity.x,
+            st.velocity.y,
+            st.velocity.z,
+            st.body_rate.x,
+            st.body_rate.y,
+            st.body_rate.z,
+        ];
+        // Bit-exact: the text reads back to the same f64.
+        assert_eq!(&row[1..10], &expected);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert_eq!(row[10 + 3 * i + j], st.rotation[(i, j)]);
+            }
+        }
+    }
+    // The summary says what the issue asks for.
+    let err = stderr(&out);
+    for needle in [
+        "steps",
+        "simulated",
+        "wall",
+        "steps/s",
+        "|R^T R - I|",
+        "energy",
+    ] {
+        assert!(err.contains(needle), "summary lacks {needle}: {err}");
+    }
+}
+
+#[test]
+fn flags_override_the_scenario() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = quadframe(
+        dir.path(),
+        &[
+            "--scenario",
+            "hover",
+            "--csv",
+            "h.csv",
+            "--duration",
+            "0.25",
+            "--fps",
+            "8",
+            "--dt",
+            "0.01",
+            "--integrator",
+            "lgvi",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(dir.path().join("h.csv")).unwrap();
+    // 0.25 s at 8 samples per second: t = 0, 0.125, 0.25.
+    assert_eq!(text.lines().count(), 1 + 3);
+    assert!(stderr(&out).contains("(lgvi)"));
+}
+
+#[test]
+fn every_built_in_and_every_example_file_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let list = quadframe(dir.path(), &["--list-scenarios"]);
+    assert!(list.status.success());
+    let listed = String::from_utf8(list.stdout).unwrap();
+    let names = Scenario::built_in_names();
+    assert_eq!(listed.lines().count(), names.len());
+    for name in &names {
+        let line = listed.lines().find(|l| l.starts_with(name)).unwrap();
+        assert!(line.len() > name.len() + 10, "{name} has a description");
+        let out = quadframe(dir.path(), &["--scenario", name, "--csv", "b.csv"]);
+        assert!(out.status.success(), "{name}: {}", stderr(&out));
+    }
+    let mut files = 0;
+    for entry in std::fs::read_dir(repo().join("scenarios")).unwrap() {
+        let path = entry.unwrap().path();
+        let out = quadframe(
+            dir.path(),
+            &["--scenario", path.to_str().unwrap(), "--csv", "f.csv"],
+        );
+        assert!(out.status.success(), "{}: {}", path.display(), stderr(&out));
+        // Each example file is exactly its built-in.
+        let stem = path.file_stem().unwrap().to_str().unwrap();
+        let from_file = Scenario::load(path.to_str().unwrap()).unwrap();
+        assert_eq!(from_file, Scenario::built_in(stem).unwrap().unwrap());
+        files += 1;
+    }
+    assert_eq!(files, names.len());
+}
+
+/// Run a scenario file with `body` and expect exit 2 with every needle in
+/// the error.
+fn rejects(body: &str, needles: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bad.toml"), body).unwrap();
+    let out = quadframe(dir.path(), &["--scenario", "bad.toml", "--csv", "out.csv"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{body}\n{err}");
+    for needle in needles {
+        assert!(err.contains(needle), "expected `{needle}` in: {err}");
+    }
+    assert!(!dir.path().join("out.csv").exists(), "no CSV for bad input");
+}
+
+#[test]
+fn toml_syntax_error_names_file_and_line() {
+    rejects("duration = 1.0\nfps = = 3\n", &["bad.toml:2:"]);
+}
+
+#[test]
+fn unknown_field_is_named_with_the_expected_ones() {
+    rejects("duration = 1.0\nfsp = 30\n", &["bad.toml:2:", "fsp", "fps"]);
+    rejects(
+        "duration = 1.0\n[vehicle]\nmas = 0.03\n",
+        &["bad.toml:3:", "mas", "mass"],
+    );
+}
+
+#[test]
+fn wrong_array_length_is_rejected() {
+    rejects(
+        "duration = 1.0\n[initial]\nvelocity = [1.0, 2.0]\n",
+        &["bad.toml:3:", "3"],
+    );
+    rejects(
+        "duration = 1.0\n[rotors]\nrpm = [1, 2, 3]\n",
+        &["bad.toml:3:", "4"],
+    );
+}
+
+#[test]
+fn non_finite_numbers_are_rejected() {
+    rejects(
+        "duration = 1.0\n[initial]\nposition = [0.0, inf, 0.0]\n",
+        &["bad.toml:3:", "initial.position", "finite", "entry 2"],
+    );
+    rejects("duration = nan\n", &["bad.toml:1:", "duration", "finite"]);
+}
+
+#[test]
+fn non_positive_mass_and_inertia_are_rejected() {
+    rejects(
+        "duration = 1.0\n[vehicle]\nmass = 0.0\n",
+        &["bad.toml:3:", "vehicle.mass", "greater than zero"],
+    );
+    rejects(
+        "duration = 1.0\n[vehicle]\ninertia = [1e-5, -1e-5, 1e-5]\n",
+        &["bad.toml:3:", "vehicle.inertia", "positive", "J2"],
+    );
+}
+
+#[test]
+fn inertia_violating_the_triangle_inequality_is_rejected() {
+    rejects(
+        "duration = 1.0\n[vehicle]\ninertia = [1e-5, 1e-5, 3e-5]\n",
+        &["bad.toml:3:", "triangle inequality", "J3"],
+    );
+}
+
+#[test]
+fn bad_timing_is_rejected() {
+    rejects(
+        "duration = 1.0\ndt = 0.0\n",
+        &["bad.toml:2:", "dt", "greater than zero"],
+    );
+    rejects("duration = 1.0\ndt = -0.001\n", &["bad.toml:2:", "dt"]);
+    rejects("duration = 0.0\n", &["bad.toml:1:", "duration"]);
+    rejects("duration = -1.0\n", &["bad.toml:1:", "duration"]);
+    rejects("duration = 1e9\n", &["bad.toml:1:", "duration", "one day"]);
+    rejects(
+        "duration = 1.0\nfps = 0\n",
+        &["bad.toml:2:", "fps", "from 1"],
+    );
+    rejects("fps = 30\n", &["bad.toml", "duration"]);
+}
+
+#[test]
+fn improper_rotations_are_rejected() {
+    rejects(
+        "duration = 1.0\n[initial]\nrotation = [[1,0,0],[0,1,0],[0,0.1,1]]\n",
+        &["bad.toml:3:", "initial.rotation", "not orthonormal"],
+    );
+    rejects(
+        "duration = 1.0\n[initial]\nrotation = [[1,0,0],[0,1,0],[0,0,-1]]\n",
+        &["bad.toml:3:", "initial.rotation", "determinant"],
+    );
+    rejects(
+        "duration = 1.0\n[initial]\nrotation = [[1,0,0],[0,1,0],[0,0,1]]\neuler_deg = [0, 0, 0]\n",
+        &["bad.toml:3:", "not both"],
+    );
+}
+
+#[test]
+fn a_nearly_orthonormal_rotation_is_accepted_and_made_exact() {
+    let dir = tempfile::tempdir().unwrap();
+    // A rotation about e3 by 30 degrees, printed to 8 digits (error ~1e-9).
+    let body = "duration = 0.1\n[initial]\nrotation = [[0.86602540, -0.5, 0], [0.5, 0.86602540, 0], [0, 0, 1]]\n";
+    std::fs::write(dir.path().join("near.toml"), body).unwrap();
+    let scenario = Scenario::load(dir.path().join("near.toml").to_str().unwrap()).unwrap();
+    let r = scenario.spec.initial.rotation;
+    assert!((r.transpose() * r - nalgebra::Matrix3::identity()).amax() < 1e-15);
+}
+
+#[test]
+fn negative_rpm_is_rejected() {
+    rejects(
+        "duration = 1.0\n[rotors]\nrpm = [1000, -5, 1000, 1000]\n",
+        &["bad.toml:3:", "rotors.rpm", "rotor 2", "negative"],
+    );
+    rejects(
+        "duration = 1.0\n[[rotors.schedule]]\nt = 0.0\nrpm = [1, 1, 1, 1]\n[[rotors.schedule]]\nt = 0.5\nrpm = [1, -1, 1, 1]\n",
+        &["bad.toml:7:", "rotors.schedule.rpm", "negative"],
+    );
+    rejects(
+        "duration = 1.0\n[[rotors.schedule]]\nt = 0.5\nrpm = [1, 1, 1, 1]\n[[rotors.schedule]]\nt = 0.2\nrpm = [1, 1, 1, 1]\n",
+        &["bad.toml:6:", "increasing"],
+    );
+}
+
+#[test]
+fn unknown_integrator_is_rejected_in_files_and_flags() {
+    rejects(
+        "duration = 1.0\nintegrator = \"rk4\"\n",
+        &["bad.toml:2:", "rk4", "rkmk4, lie-euler, lgvi"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let out = quadframe(dir.path(), &["--scenario", "spin", "--integrator", "euler"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("lie-euler"));
+}
+
+#[test]
+fn bad_flag_values_are_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    for (flag, value, needle) in [
+        ("--dt", "0", "--dt"),
+        ("--dt", "-1", "--dt"),
+        ("--duration", "-2", "--duration"),
+        ("--fps", "0", "--fps"),
+        ("--fps", "abc", "--fps"),
+    ] {
+        let out = quadframe(dir.path(), &["--scenario", "spin", flag, value]);
+        assert_eq!(out.status.code(), Some(2), "{flag} {value}");
+        assert!(stderr(&out).contains(needle), "{}", stderr(&out));
+    }
+}
+
+#[test]
+fn unknown_scenario_lists_the_valid_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = quadframe(dir.path(), &["--scenario", "spinn"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    for name in Scenario::built_in_names() {
+        assert!(err.contains(name), "{err}");
+    }
+}
+
+#[test]
+fn unreadable_file_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = quadframe(dir.path(), &["--scenario", "missing.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("missing.toml"), "{}", stderr(&out));
+}
+
+#[test]
+fn a_run_that_blows_up_stops_with_the_time_and_keeps_complete_rows() {
+    // A body rate far beyond what a 100 ms step can follow: RK4's stability
+    // limit is |h lambda| < 2.8, here it is ~1e4, so the state overflows
+    // within a few samples.
+    let dir = tempfile::tempdir().unwrap();
+    let body =
+        "duration = 5.0\ndt = 0.1\nfps = 10\n[initial]\nangular_velocity = [3e4, 5e4, 1e4]\n";
+    std::fs::write(dir.path().join("blow.toml"), body).unwrap();
+    let out = quadframe(dir.path(), &["--scenario", "blow.toml", "--csv", "b.csv"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(err.contains("non-finite at t = "), "{err}");
+    let text = std::fs::read_to_string(dir.path().join("b.csv")).unwrap();
+    assert!(text.ends_with('\n'));
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert!(!rows.is_empty() && rows.len() < 51, "{} rows", rows.len());
+    for row in rows {
+        let values: Vec<f64> = row.split(',').map(|v| v.parse().unwrap()).collect();
+        assert_eq!(values.len(), 19);
+        assert!(values.iter().all(|v| v.is_finite()), "{row}");
+    }
+}
+
+#[test]
+fn help_explains_every_flag_with_its_default() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = quadframe(dir.path(), &["--help"]);
+    assert!(out.status.success());
+    let help = String::from_utf8(out.stdout).unwrap();
+    for flag in [
+        "--scenario",
+        "--csv",
+        "--duration",
+        "--dt",
+        "--fps",
+        "--integrator",
+    ] {
+        assert!(help.contains(flag), "{flag}");
+    }
+    assert!(help.contains("Default"));
+}
