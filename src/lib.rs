@@ -5,6 +5,8 @@
 //! (files); [`cli`] wires the parts together for the binary.
 
 pub mod cli;
+pub mod interrupt;
 pub mod output;
+pub mod progress;
 pub mod scenario;
 pub mod sim;

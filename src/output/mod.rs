@@ -3,6 +3,7 @@
 
 pub mod atomic;
 pub mod csv;
+pub mod video;
 
 pub use atomic::AtomicFile;
 

@@ -1,0 +1,25 @@
+//! Ctrl-C (SIGINT), SIGTERM and SIGHUP as a flag the run loop polls, so that
+//! a stopped run finishes what it has written instead of dying mid-file.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static REQUESTED: AtomicBool = AtomicBool::new(false);
+
+/// Route the stop signals to the flag. Safe to call more than once: only
+/// the first call installs the handler.
+pub fn install() {
+    static INSTALLED: std::sync::Once = std::sync::Once::new();
+    INSTALLED.call_once(|| {
+        // Where a handler cannot be installed the signals keep their
+        // default action (the process ends), which is no worse than before.
+        let _ = ctrlc::set_handler(|| REQUESTED.store(true, Ordering::SeqCst));
+    });
+}
+
+/// True once a stop signal has arrived.
+pub fn requested() -> bool {
+    REQUESTED.load(Ordering::SeqCst)
+}
+
+/// Exit code of a run stopped by a signal (128 + SIGINT).
+pub const EXIT_CODE: u8 = 130;
