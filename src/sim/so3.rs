@@ -64,9 +64,11 @@ pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
         return skew * (th / sin_th);
     }
     // Near pi the skew part vanishes; recover the axis from the symmetric
-    // part, R + I = 2 a a^T (1 - cos th) + 2 cos th I + ..., taking the
-    // largest diagonal entry for accuracy.
-    let b = (r + Matrix3::identity()) * 0.5;
+    // part alone, (R + R^T)/2 - cos th I = (1 - cos th) a a^T, taking the
+    // column of the largest diagonal entry for accuracy. (Using R + I here
+    // kept the skew part, sin th hat(a), in the column: an axis error of
+    // order sin th, 3e-6 rad at th = pi - 3e-6.)
+    let b = (r + r.transpose()) * 0.5 - Matrix3::identity() * cos_th;
     let i = (0..3)
         .max_by(|&i, &j| b[(i, i)].total_cmp(&b[(j, j)]))
         .unwrap_or(0);
