@@ -1,7 +1,9 @@
 //! Pure physics: vehicle parameters, SO(3) maths, the rigid-body dynamics,
 //! the integrators and the sampled run loop. Nothing here does I/O.
 
+pub mod compare;
 pub mod dynamics;
+pub mod exact;
 pub mod integrator;
 pub mod params;
 pub mod rotors;
@@ -10,8 +12,9 @@ pub mod so3;
 pub mod state;
 
 pub use dynamics::Wrench;
+pub use exact::ExactSolution;
 pub use integrator::Integrator;
 pub use params::VehicleParams;
 pub use rotors::{RotorCommand, RotorLayout};
-pub use run::{RunStats, SimError, Simulation};
+pub use run::{Invariants, RunStats, SimError, Simulation};
 pub use state::{Sample, State};

@@ -90,11 +90,34 @@ pub struct RunStats {
     pub momentum_drift: Option<f64>,
 }
 
-/// Invariants of a torque-free run, for the drift figures.
-#[derive(Debug, Clone, Copy)]
-struct Invariants {
-    energy: f64,
-    momentum: Vector3<f64>,
+/// Invariants of a torque-free, spinning run at t = 0, against which the
+/// drift figures (summary and plots) are measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Invariants {
+    /// Rotational energy `w.Jw/2` at t = 0, J.
+    pub energy: f64,
+    /// Inertial angular momentum `R J w` at t = 0, kg m^2/s.
+    pub momentum: Vector3<f64>,
+}
+
+impl Invariants {
+    /// The invariants of `spec`, where it is torque-free and spinning
+    /// (otherwise relative drift is undefined or meaningless).
+    pub fn of(spec: &RunSpec, model: &Model) -> Option<Self> {
+        (spec.is_torque_free() && spec.initial.body_rate != Vector3::zeros()).then(|| Invariants {
+            energy: model.rotational_energy(&spec.initial),
+            momentum: model.angular_momentum(&spec.initial),
+        })
+    }
+
+    /// Relative drift of `state` from these invariants:
+    /// (`|E - E0| / E0`, `|R J w - (R J w)0| / |J w0|`), dimensionless.
+    pub fn drift(&self, model: &Model, state: &State) -> (f64, f64) {
+        let energy = (model.rotational_energy(state) - self.energy).abs() / self.energy;
+        let momentum =
+            (model.angular_momentum(state) - self.momentum).norm() / self.momentum.norm();
+        (energy, momentum)
+    }
 }
 
 /// A run in progress: an iterator of samples. The first item is the
@@ -126,11 +149,7 @@ impl Simulation {
         let model = Model::new(spec.params);
         let layout = RotorLayout::of(&spec.params);
         let wrench_rpm = spec.rotors.rpm_at(0.0);
-        let invariants = (spec.is_torque_free() && spec.initial.body_rate != Vector3::zeros())
-            .then(|| Invariants {
-                energy: model.rotational_energy(&spec.initial),
-                momentum: model.angular_momentum(&spec.initial),
-            });
+        let invariants = Invariants::of(spec, &model);
         Simulation {
             wrench: Wrench::from_rotors(&spec.params, &layout, &wrench_rpm),
             wrench_rpm,
@@ -209,9 +228,7 @@ impl Simulation {
             .max_orthogonality_error
             .max(s.orthogonality_error());
         if let Some(inv) = self.invariants {
-            let energy = (self.model.rotational_energy(s) - inv.energy).abs() / inv.energy;
-            let momentum =
-                (self.model.angular_momentum(s) - inv.momentum).norm() / inv.momentum.norm();
+            let (energy, momentum) = inv.drift(&self.model, s);
             let drift = |old: Option<f64>, new: f64| old.map(|o| o.max(new));
             self.stats.energy_drift = drift(self.stats.energy_drift, energy);
             self.stats.momentum_drift = drift(self.stats.momentum_drift, momentum);
