@@ -9,6 +9,7 @@ use clap::Parser;
 
 use crate::output::OutputError;
 use crate::output::csv::CsvWriter;
+use crate::output::plots::{self, PlotError, PlotReport, PlotSize, TimeSeries};
 use crate::scenario::{Overrides, Scenario, ScenarioError};
 use crate::sim::run::RunStats;
 use crate::sim::{Integrator, SimError, Simulation};
@@ -19,7 +20,12 @@ use crate::sim::{Integrator, SimError, Simulation};
 pub struct Args {
     /// Scenario to run: a built-in name (see --list-scenarios) or a path to
     /// a scenario .toml file (format in docs/scenario-format.md).
-    #[arg(long, short = 's', value_name = "NAME|FILE", required_unless_present = "list_scenarios")]
+    #[arg(
+        long,
+        short = 's',
+        value_name = "NAME|FILE",
+        required_unless_present = "list_scenarios"
+    )]
     pub scenario: Option<String>,
 
     /// List the built-in scenarios with a line on each, then exit.
@@ -53,6 +59,29 @@ pub struct Args {
     #[arg(long, value_name = "NAME")]
     pub integrator: Option<Integrator>,
 
+    /// Write time-series figures into DIR (created if missing), each as
+    /// PNG and SVG: position.*, velocity.*, body-rate.*, attitude.* (ZYX
+    /// roll/pitch/yaw, deg), rotors.*, orthogonality.* (|R^T R - I|, log)
+    /// and, where the run is torque-free and spinning, drift.* (relative
+    /// energy and angular-momentum drift, log). See docs/plots.md.
+    /// Default: no figures.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
+
+    /// Also run the scenario with every integrator at the same step and
+    /// write integrator-comparison.png/.svg: attitude error (rad) and
+    /// position error (m) against time, log axes, measured against the
+    /// exact solution where the scenario has one, else against rkmk4 at a
+    /// 16 times smaller step. Written into the --plots DIR, or
+    /// out/<scenario>/ when --plots is not given.
+    #[arg(long)]
+    pub compare_integrators: bool,
+
+    /// Size of every figure, WIDTHxHEIGHT in pixels (the SVGs use the same
+    /// units), each side 240 to 8000. Default: 1200x800.
+    #[arg(long, value_name = "WxH", default_value_t = PlotSize::DEFAULT)]
+    pub plot_size: PlotSize,
+
     /// Print nothing but errors.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -70,6 +99,9 @@ pub enum Error {
     /// An output could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// A figure could not be made.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
 }
 
 impl Error {
@@ -77,7 +109,7 @@ impl Error {
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Scenario(_) => 2,
-            Error::Simulation(_) | Error::Output(_) => 1,
+            Error::Simulation(_) | Error::Output(_) | Error::Plot(_) => 1,
         }
     }
 }
@@ -113,6 +145,7 @@ fn list_scenarios() {
 fn simulate(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     let started = Instant::now();
     let mut csv = args.csv.as_deref().map(CsvWriter::create).transpose()?;
+    let mut figures = args.plots.as_ref().map(|_| TimeSeries::new(scenario));
     let mut simulation = Simulation::new(&scenario.spec);
     let mut failure = None;
     for sample in simulation.by_ref() {
@@ -121,22 +154,85 @@ fn simulate(scenario: &Scenario, args: &Args) -> Result<(), Error> {
                 if let Some(csv) = csv.as_mut() {
                     csv.write(&sample)?;
                 }
+                if let Some(figures) = figures.as_mut() {
+                    figures.push(&sample);
+                }
             }
-            Err(e) => failure = Some(e),
+            Err(e) => {
+                if let Some(figures) = figures.as_mut() {
+                    figures.end_early(&e);
+                }
+                failure = Some(e);
+            }
         }
     }
-    // The rows written before a failure are complete: keep them.
+    // The rows written before a failure are complete: keep them, and plot
+    // what the run reached.
     let written = csv.map(CsvWriter::finish).transpose()?;
+    let plotted = match (figures, args.plots.as_deref()) {
+        (Some(figures), Some(dir)) => Some(figures.write(dir, args.plot_size)?),
+        _ => None,
+    };
     if !args.quiet {
-        print_summary(scenario, &simulation.stats(), started.elapsed().as_secs_f64());
+        print_summary(
+            scenario,
+            &simulation.stats(),
+            started.elapsed().as_secs_f64(),
+        );
         if let Some(path) = written {
             eprintln!("wrote {}", path.display());
+        }
+        if let (Some(report), Some(dir)) = (&plotted, args.plots.as_deref()) {
+            print_plot_report("plots", report, dir);
+        }
+    }
+    if args.compare_integrators {
+        let dir = args
+            .plots
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
+        let (comparison, report) = plots::write_comparison(scenario, &dir, args.plot_size)?;
+        if !args.quiet {
+            eprintln!(
+                "compare: attitude against {}, position against {}",
+                comparison.attitude_reference, comparison.position_reference
+            );
+            for run in &comparison.runs {
+                eprint!(
+                    "compare: {:<9} max attitude error {:.2e} rad, max position error {:.2e} m",
+                    run.integrator.name(),
+                    run.max_attitude,
+                    run.max_position
+                );
+                match run.ended_at {
+                    Some(t) => eprintln!(", non-finite at t = {t:.6} s"),
+                    None => eprintln!(),
+                }
+            }
+            print_plot_report("compare", &report, &dir);
         }
     }
     match failure {
         Some(e) => Err(e.into()),
         None => Ok(()),
     }
+}
+
+fn print_plot_report(what: &str, report: &PlotReport, dir: &std::path::Path) {
+    for dropped in &report.dropped {
+        eprintln!("{what}: {dropped}");
+    }
+    if let Some(t) = report.ended_at {
+        eprintln!("{what}: the figures end at t = {t:.6} s, where the state became non-finite");
+    }
+    for skipped in &report.skipped {
+        eprintln!("{what}: {skipped}");
+    }
+    eprintln!(
+        "{what}: wrote {} files into {}",
+        report.files.len(),
+        dir.display()
+    );
 }
 
 fn print_summary(scenario: &Scenario, stats: &RunStats, wall: f64) {
@@ -151,10 +247,7 @@ fn print_summary(scenario: &Scenario, stats: &RunStats, wall: f64) {
         wall,
         stats.steps as f64 / wall.max(1e-9),
     );
-    eprint!(
-        "max |R^T R - I| = {:.2e}",
-        stats.max_orthogonality_error
-    );
+    eprint!("max |R^T R - I| = {:.2e}", stats.max_orthogonality_error);
     if let (Some(e), Some(m)) = (stats.energy_drift, stats.momentum_drift) {
         eprint!(", torque-free drift: energy {e:.2e}, angular momentum {m:.2e} (relative)");
     }

@@ -3,6 +3,7 @@
 
 pub mod atomic;
 pub mod csv;
+pub mod plots;
 
 pub use atomic::AtomicFile;
 
