@@ -142,19 +142,9 @@ impl<'a> Reader<'a> {
     fn vehicle(&self, file: Option<&FileVehicle>) -> Result<VehicleParams, ScenarioError> {
         let mut p = VehicleParams::default();
         let Some(v) = file else { return Ok(p) };
-        let scalars: [(
-            &Option<Spanned<f64>>,
-            &str,
-            &mut f64,
-            fn(f64) -> Result<(), String>,
-        ); 5] = [
+        let scalars: [(&Option<Spanned<f64>>, &str, &mut f64, fn(f64) -> Result<(), String>); 5] = [
             (&v.mass, "mass", &mut p.mass, limits::positive),
-            (
-                &v.arm_length,
-                "arm_length",
-                &mut p.arm_length,
-                limits::positive,
-            ),
+            (&v.arm_length, "arm_length", &mut p.arm_length, limits::positive),
             (
                 &v.thrust_coefficient,
                 "thrust_coefficient",
@@ -186,11 +176,7 @@ impl<'a> Reader<'a> {
         let vectors = [
             (&i.position, "initial.position", &mut s.position),
             (&i.velocity, "initial.velocity", &mut s.velocity),
-            (
-                &i.angular_velocity,
-                "initial.angular_velocity",
-                &mut s.body_rate,
-            ),
+            (&i.angular_velocity, "initial.angular_velocity", &mut s.body_rate),
         ];
         for (value, name, slot) in vectors {
             if let Some(value) = value {

@@ -12,6 +12,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::text::CrispText;
 use super::{PlotError, PlotSize};
 use crate::output::AtomicFile;
 
@@ -22,7 +23,7 @@ use crate::output::AtomicFile;
 const FONT_FAMILY: &str = "DejaVu Sans, sans-serif";
 
 /// DejaVu Sans (licence in `assets/DejaVuSans-LICENSE.txt`).
-const FONT_BYTES: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
+pub(super) const FONT_BYTES: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
 
 /// Smallest value drawn on a log axis: exact zeros and anything below are
 /// drawn here. It lies below double-precision roundoff of quantities of
@@ -68,6 +69,14 @@ pub struct Figure {
     pub t_end: f64,
 }
 
+impl Panel {
+    /// Whether two of the panel's lines have exactly the same points.
+    fn has_coinciding_lines(&self) -> bool {
+        let s = &self.series;
+        (0..s.len()).any(|i| (i + 1..s.len()).any(|j| s[i].1 == s[j].1))
+    }
+}
+
 fn ensure_font() -> Result<(), PlotError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
@@ -86,6 +95,22 @@ impl Figure {
         })
     }
 
+    /// Append the notes the data call for: values on a log floor, lines
+    /// drawn on top of each other.
+    pub fn add_automatic_notes(&mut self) {
+        if self.uses_floor() {
+            self.notes.push(format!(
+                "Log axis: values below {LOG_FLOOR:.0e}, exact zeros included, are drawn at {LOG_FLOOR:.0e}."
+            ));
+        }
+        if self.panels.iter().any(Panel::has_coinciding_lines) {
+            self.notes.push(
+                "Lines that coincide are drawn wider the earlier they come in the legend, so each stays visible."
+                    .to_string(),
+            );
+        }
+    }
+
     /// Write `DIR/<stem>.png` and `DIR/<stem>.svg`, each under a temporary
     /// name until complete.
     pub fn write(&self, dir: &Path, size: PlotSize) -> Result<[PathBuf; 2], PlotError> {
@@ -96,7 +121,8 @@ impl Figure {
 
         let mut pixels = vec![255u8; w as usize * h as usize * 3];
         {
-            let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
+            let root =
+                CrispText(BitMapBackend::with_buffer(&mut pixels, (w, h))).into_drawing_area();
             self.draw(&root).map_err(|e| draw_error(&png_path, e))?;
             root.present().map_err(|e| draw_error(&png_path, e))?;
         }
@@ -258,9 +284,16 @@ impl Figure {
         }
         mesh.draw()?;
 
+        let n = panel.series.len();
+        let stacked = panel.has_coinciding_lines();
         for (i, (_, points)) in panel.series.iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()];
-            let style = color.stroke_width(px(2.0));
+            let width = if stacked {
+                2.0 + 2.5 * (n - 1 - i) as f64
+            } else {
+                2.0
+            };
+            let style = color.stroke_width(px(width));
             let floor = |&(t, y): &(f64, f64)| (t, if log { y.max(LOG_FLOOR) } else { y });
             chart.draw_series(LineSeries::new(points.iter().map(floor), style))?;
         }

@@ -10,6 +10,7 @@
 
 mod draw;
 pub mod series;
+mod text;
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -394,19 +395,11 @@ impl TimeSeries {
                 notes,
                 t_end: self.t_end,
             };
-            if figure.uses_floor() {
-                figure.notes.push(floor_note());
-            }
+            figure.add_automatic_notes();
             report.files.extend(figure.write(dir, size)?);
         }
         Ok(report)
     }
-}
-
-fn floor_note() -> String {
-    format!(
-        "Log axis: values below {LOG_FLOOR:.0e}, exact zeros included, are drawn at {LOG_FLOOR:.0e}."
-    )
 }
 
 fn decimation_note(samples: u64) -> String {
@@ -502,9 +495,7 @@ pub fn write_comparison(
         notes,
         t_end: (n.saturating_sub(1)) as f64 / f64::from(spec.fps),
     };
-    if figure.uses_floor() {
-        figure.notes.push(floor_note());
-    }
+    figure.add_automatic_notes();
     report.files.extend(figure.write(dir, size)?);
     Ok((comparison, report))
 }
