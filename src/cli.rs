@@ -78,7 +78,7 @@ pub struct Args {
     pub compare_integrators: bool,
 
     /// Size of every figure, WIDTHxHEIGHT in pixels (the SVGs use the same
-    /// units), each side 240 to 8000. Default: 1200x800.
+    /// units), each side 240 to 8000.
     #[arg(long, value_name = "WxH", default_value_t = PlotSize::DEFAULT)]
     pub plot_size: PlotSize,
 
