@@ -9,6 +9,7 @@ use clap::Parser;
 
 use crate::output::OutputError;
 use crate::output::csv::CsvWriter;
+use crate::output::plots::{self, PlotError, PlotReport, PlotSize, TimeSeries};
 use crate::render::{Backend, Background, CameraMode, RenderError, View};
 use crate::scenario::{Overrides, Scenario, ScenarioError};
 use crate::sim::run::RunStats;
@@ -95,6 +96,29 @@ pub struct Args {
     #[arg(long, value_name = "N", value_parser = parse_msaa)]
     pub msaa: Option<u32>,
 
+    /// Write time-series figures into DIR (created if missing), each as
+    /// PNG and SVG: position.*, velocity.*, body-rate.*, attitude.* (ZYX
+    /// roll/pitch/yaw, deg), rotors.*, orthogonality.* (|R^T R - I|, log)
+    /// and, where the run is torque-free and spinning, drift.* (relative
+    /// energy and angular-momentum drift, log). See docs/plots.md.
+    /// Default: no figures.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
+
+    /// Also run the scenario with every integrator at the same step and
+    /// write integrator-comparison.png/.svg: attitude error (rad) and
+    /// position error (m) against time, log axes, measured against the
+    /// exact solution where the scenario has one, else against rkmk4 at a
+    /// 16 times smaller step. Written into the --plots DIR, or
+    /// out/<scenario>/ when --plots is not given.
+    #[arg(long)]
+    pub compare_integrators: bool,
+
+    /// Size of every figure, WIDTHxHEIGHT in pixels (the SVGs use the same
+    /// units), each side 240 to 8000.
+    #[arg(long, value_name = "WxH", default_value_t = PlotSize::DEFAULT)]
+    pub plot_size: PlotSize,
+
     /// Print nothing but errors.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -150,6 +174,15 @@ pub enum Error {
     /// Rendering failed, or the request exceeds what the adapter can do.
     #[error(transparent)]
     Render(#[from] RenderError),
+    /// A stop signal arrived; the frames written so far are complete.
+    #[error("stopped by a signal after {frames} complete frames")]
+    Interrupted {
+        /// Frames written.
+        frames: u64,
+    },
+    /// A figure could not be made.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
 }
 
 impl Error {
@@ -158,7 +191,8 @@ impl Error {
         match self {
             Error::Scenario(_) => 2,
             Error::Render(e) if e.is_bad_input() => 2,
-            Error::Simulation(_) | Error::Output(_) | Error::Render(_) => 1,
+            Error::Interrupted { .. } => crate::interrupt::EXIT_CODE,
+            Error::Simulation(_) | Error::Output(_) | Error::Plot(_) | Error::Render(_) => 1,
         }
     }
 }
@@ -177,13 +211,21 @@ pub fn run(args: &Args) -> Result<(), Error> {
         integrator: args.integrator,
     };
     let scenario = Scenario::load(name)?.with_overrides(&overrides)?;
-    match &args.frames {
-        Some(dir) => {
-            let options = crate::pipeline::FramesOptions::from_args(args, dir);
-            crate::pipeline::render_frames(&scenario, &options).map(|_| ())
+    if let Some(dir) = &args.frames {
+        let options = crate::pipeline::FramesOptions::from_args(args, dir);
+        let report = crate::pipeline::render_frames(&scenario, &options)?;
+        if report.interrupted {
+            return Err(Error::Interrupted {
+                frames: report.frames,
+            });
         }
-        None => simulate(&scenario, args),
+        // CSV and figures come from their own pass: it costs little next
+        // to the rendering, and keeps one code path for them.
+        if args.csv.is_none() && args.plots.is_none() && !args.compare_integrators {
+            return Ok(());
+        }
     }
+    simulate(&scenario, args)
 }
 
 fn list_scenarios() {
@@ -200,6 +242,7 @@ fn list_scenarios() {
 fn simulate(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     let started = Instant::now();
     let mut csv = args.csv.as_deref().map(CsvWriter::create).transpose()?;
+    let mut figures = args.plots.as_ref().map(|_| TimeSeries::new(scenario));
     let mut simulation = Simulation::new(&scenario.spec);
     let mut failure = None;
     for sample in simulation.by_ref() {
@@ -208,12 +251,25 @@ fn simulate(scenario: &Scenario, args: &Args) -> Result<(), Error> {
                 if let Some(csv) = csv.as_mut() {
                     csv.write(&sample)?;
                 }
+                if let Some(figures) = figures.as_mut() {
+                    figures.push(&sample);
+                }
             }
-            Err(e) => failure = Some(e),
+            Err(e) => {
+                if let Some(figures) = figures.as_mut() {
+                    figures.end_early(&e);
+                }
+                failure = Some(e);
+            }
         }
     }
-    // The rows written before a failure are complete: keep them.
+    // The rows written before a failure are complete: keep them, and plot
+    // what the run reached.
     let written = csv.map(CsvWriter::finish).transpose()?;
+    let plotted = match (figures, args.plots.as_deref()) {
+        (Some(figures), Some(dir)) => Some(figures.write(dir, args.plot_size)?),
+        _ => None,
+    };
     if !args.quiet {
         print_summary(
             scenario,
@@ -223,11 +279,57 @@ fn simulate(scenario: &Scenario, args: &Args) -> Result<(), Error> {
         if let Some(path) = written {
             eprintln!("wrote {}", path.display());
         }
+        if let (Some(report), Some(dir)) = (&plotted, args.plots.as_deref()) {
+            print_plot_report("plots", report, dir);
+        }
+    }
+    if args.compare_integrators {
+        let dir = args
+            .plots
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
+        let (comparison, report) = plots::write_comparison(scenario, &dir, args.plot_size)?;
+        if !args.quiet {
+            eprintln!(
+                "compare: attitude against {}, position against {}",
+                comparison.attitude_reference, comparison.position_reference
+            );
+            for run in &comparison.runs {
+                eprint!(
+                    "compare: {:<9} max attitude error {:.2e} rad, max position error {:.2e} m",
+                    run.integrator.name(),
+                    run.max_attitude,
+                    run.max_position
+                );
+                match run.ended_at {
+                    Some(t) => eprintln!(", non-finite at t = {t:.6} s"),
+                    None => eprintln!(),
+                }
+            }
+            print_plot_report("compare", &report, &dir);
+        }
     }
     match failure {
         Some(e) => Err(e.into()),
         None => Ok(()),
     }
+}
+
+fn print_plot_report(what: &str, report: &PlotReport, dir: &std::path::Path) {
+    for dropped in &report.dropped {
+        eprintln!("{what}: {dropped}");
+    }
+    if let Some(t) = report.ended_at {
+        eprintln!("{what}: the figures end at t = {t:.6} s, where the state became non-finite");
+    }
+    for skipped in &report.skipped {
+        eprintln!("{what}: {skipped}");
+    }
+    eprintln!(
+        "{what}: wrote {} files into {}",
+        report.files.len(),
+        dir.display()
+    );
 }
 
 pub(crate) fn print_summary(scenario: &Scenario, stats: &RunStats, wall: f64) {

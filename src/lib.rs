@@ -5,8 +5,10 @@
 //! (files); [`cli`] wires the parts together for the binary.
 
 pub mod cli;
+pub mod interrupt;
 pub mod output;
 pub mod pipeline;
+pub mod progress;
 pub mod render;
 pub mod scenario;
 pub mod sim;

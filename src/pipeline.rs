@@ -10,6 +10,7 @@ use crate::cli::{Args, Error};
 use crate::output::csv::CsvWriter;
 use crate::output::frames::{FrameWriter, WriteStats};
 use crate::output::{AtomicFile, OutputError};
+use crate::progress::Progress;
 use crate::render::{
     AdapterSummary, Bounds, PoseMark, RenderOptions, RenderTimings, Renderer, SceneContent, Stage,
     Trace, TracePoint,
@@ -46,7 +47,8 @@ impl FramesOptions {
                 backend: args.backend,
                 msaa: args.msaa,
             },
-            csv: args.csv.clone(),
+            // The command line writes its CSV in the simulation pass.
+            csv: None,
             workers: default_workers(),
             verbose: !args.quiet,
         }
@@ -73,6 +75,8 @@ pub struct FramesReport {
     pub render: RenderTimings,
     /// Encoder threads: encoding and writing, and the producer's waits.
     pub write: WriteStats,
+    /// True when a stop signal ended the run early.
+    pub interrupted: bool,
 }
 
 impl FramesReport {
@@ -162,7 +166,14 @@ pub fn render_frames(scenario: &Scenario, options: &FramesOptions) -> Result<Fra
 
     let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
     let mut simulation = Simulation::new(spec);
+    crate::interrupt::install();
+    let progress = Progress::new(spec.sample_count(), !options.verbose);
+    let mut interrupted = false;
     loop {
+        if crate::interrupt::requested() {
+            interrupted = true;
+            break;
+        }
         let t0 = Instant::now();
         let next = simulation.next();
         simulate += t0.elapsed();
@@ -178,12 +189,15 @@ pub fn render_frames(scenario: &Scenario, options: &FramesOptions) -> Result<Fra
         let content = frame_content(scenario, &sample, &trace);
         if let Some(frame) = renderer.render(&stage, &content)? {
             writer.write(frame)?;
+            progress.inc();
         }
     }
     for frame in renderer.finish()? {
         writer.write(frame)?;
+        progress.inc();
     }
     let write = writer.finish()?;
+    progress.finish();
     if let Some(csv) = csv {
         csv.finish()?;
     }
@@ -223,6 +237,7 @@ pub fn render_frames(scenario: &Scenario, options: &FramesOptions) -> Result<Fra
         simulate,
         render: renderer.timings(),
         write,
+        interrupted,
     };
     if options.verbose {
         print_report(scenario, options, &report);

@@ -13,7 +13,9 @@
 //! - mean per-channel RGB difference at most 0.45 (of 255);
 //! - 99.7th percentile of the per-pixel largest channel difference at
 //!   most 48, i.e. at most 0.3% of pixels off by more than 48.
+//!
 //! The test `tolerance_rejects_the_next_frame` keeps the second claim true.
+//!
 //! `QUADFRAME_BLESS=1 cargo test --release --test golden` rewrites the
 //! goldens. On failure the actual image and an amplified difference are
 //! written under the target folder, and their paths printed.

@@ -4,6 +4,8 @@
 pub mod atomic;
 pub mod csv;
 pub mod frames;
+pub mod plots;
+pub mod video;
 
 pub use atomic::AtomicFile;
 
@@ -11,7 +13,7 @@ use std::path::PathBuf;
 
 /// A file that could not be written.
 #[derive(Debug, thiserror::Error)]
-#[error("cannot write {}: {source}", .path.display())]
+#[error("cannot write {}", .path.display())]
 pub struct OutputError {
     /// The file or folder concerned.
     pub path: PathBuf,

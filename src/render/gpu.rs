@@ -99,7 +99,7 @@ pub fn open(
     let adapter = [preferred, backends & wgpu::Backends::GL]
         .into_iter()
         .filter(|b| !b.is_empty())
-        .find_map(|b| best_adapter(b))
+        .find_map(best_adapter)
         .ok_or(RenderError::NoAdapter { backend })?;
     let info = adapter.get_info();
     let summary = AdapterSummary {

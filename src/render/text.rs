@@ -191,8 +191,8 @@ mod tests {
         assert!(atlas.line_height > 14.0 && atlas.ascent > 7.0);
         let mut quads = Vec::new();
         atlas.layout("t = 1.234 s", 10.0, 20.0, [1.0; 4], &mut quads);
-        // Nine visible glyphs (spaces make none), six vertices each.
-        assert_eq!(quads.len(), 9 * 6);
+        // Eight visible glyphs (spaces make none), six vertices each.
+        assert_eq!(quads.len(), 8 * 6);
         assert!(quads[6].position[0] > quads[0].position[0]);
         assert!(atlas.measure("abc") > atlas.measure("ab"));
         assert!(atlas.pixels.iter().any(|&p| p > 200));
