@@ -69,26 +69,46 @@ pub struct Args {
 
     /// Camera: fit (fixed, frames the whole run) or follow (centred on the
     /// vehicle). Default: fit.
-    #[arg(long, value_name = "MODE", default_value = "fit")]
+    #[arg(
+        long,
+        value_name = "MODE",
+        default_value = "fit",
+        hide_default_value = true
+    )]
     pub camera: CameraMode,
 
     /// View direction: iso (from south-west, above), front (from the
     /// south), side (from the east) or top (from above, north up).
     /// Default: iso.
-    #[arg(long, value_name = "VIEW", default_value = "iso")]
+    #[arg(
+        long,
+        value_name = "VIEW",
+        default_value = "iso",
+        hide_default_value = true
+    )]
     pub view: View,
 
     /// Frame size, pixels, as WIDTHxHEIGHT. Default: 1280x720.
-    #[arg(long, value_name = "WxH", default_value = "1280x720", value_parser = parse_size)]
+    #[arg(long, value_name = "WxH", default_value = "1280x720", value_parser = parse_size, hide_default_value = true)]
     pub size: Size,
 
     /// Background: light (suits printed reports) or dark. Default: light.
-    #[arg(long, value_name = "SHADE", default_value = "light")]
+    #[arg(
+        long,
+        value_name = "SHADE",
+        default_value = "light",
+        hide_default_value = true
+    )]
     pub background: Background,
 
     /// Graphics API: auto (a GPU first, else a CPU rasteriser; honours
     /// WGPU_BACKEND), vulkan or gl. Default: auto.
-    #[arg(long, value_name = "API", default_value = "auto")]
+    #[arg(
+        long,
+        value_name = "API",
+        default_value = "auto",
+        hide_default_value = true
+    )]
     pub backend: Backend,
 
     /// MSAA samples per pixel: 1 or 4. Default: 4 on a GPU, 1 on a CPU
