@@ -356,12 +356,16 @@ impl Stage {
         };
         // Two cells beyond the scene on every side, so that the grid runs
         // on under the picture's edges rather than stopping inside it.
+        // Each in-plane range is widened to twice the larger span, centred,
+        // since a wide image shows more than a narrow run.
         let more = 2.0 * grid.spacing;
+        let half = size[a].max(size[b]) + more;
+        let (ca, cb) = (scene.center()[a], scene.center()[b]);
         grid.extent = [
-            snap(scene.min[a] - more, false),
-            snap(scene.max[a] + more, true),
-            snap(scene.min[b] - more, false),
-            snap(scene.max[b] + more, true),
+            snap(ca - half, false),
+            snap(ca + half, true),
+            snap(cb - half, false),
+            snap(cb + half, true),
         ];
         let mut fit_spheres: Vec<_> = trajectory.corners().iter().map(|c| (*c, reach)).collect();
         fit_spheres.push((Vector3::zeros(), 0.1 * inertial_axis_length));

@@ -117,9 +117,9 @@ pub fn any_near(
     })
 }
 
-/// Write `frame` under the target folder for a person to look at; returns the path.
+/// Write `frame` under `target/tmp/render-images/` for a person to look at; returns the path.
 pub fn save_for_inspection(name: &str, frame: &Frame) -> std::path::PathBuf {
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("render-failures");
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("render-images");
     let _ = std::fs::create_dir_all(&dir);
     let path = dir.join(format!("{name}.png"));
     let _ = image::save_buffer(
