@@ -170,14 +170,21 @@ fn down_is_down_on_screen() {
 fn several_poses_draw_a_stroboscopic_figure() {
     // The report's figure reuses the scene with several faint poses along
     // the path, some labelled with their time.
-    let options = RenderOptions { width: 640, height: 360, view: View::Side, ..common::small() };
+    let options = RenderOptions {
+        width: 640,
+        height: 360,
+        view: View::Side,
+        ..common::small()
+    };
     let Some(mut renderer) = common::renderer(&options) else {
         return;
     };
     let frames = common::scenario_frames(&mut renderer, "tumble", &[60]);
     let (_, stage, content) = &frames[0];
     let scenario = quadframe::scenario::Scenario::load("tumble").unwrap();
-    let samples: Vec<_> = quadframe::sim::Simulation::new(&scenario.spec).map(Result::unwrap).collect();
+    let samples: Vec<_> = quadframe::sim::Simulation::new(&scenario.spec)
+        .map(Result::unwrap)
+        .collect();
     let poses: Vec<PoseMark> = samples
         .iter()
         .step_by(12)
@@ -189,7 +196,10 @@ fn several_poses_draw_a_stroboscopic_figure() {
             label: (i % 2 == 0).then(|| format!("{:.1} s", s.t)),
         })
         .collect();
-    let strobe = SceneContent { poses: poses.clone(), ..content.clone() };
+    let strobe = SceneContent {
+        poses: poses.clone(),
+        ..content.clone()
+    };
     let frame = common::render_one(&mut renderer, stage, &strobe);
     let path = common::save_for_inspection("strobe", &frame);
     let camera = stage.camera_for(&strobe);
@@ -197,7 +207,8 @@ fn several_poses_draw_a_stroboscopic_figure() {
     for pose in &poses {
         let (x, y, _) = camera.project(pose.position);
         assert!(
-            common::any_near(&frame, x, y, 3, |p| (0..3).any(|c| p[c].abs_diff(bg[c]) > 40)),
+            common::any_near(&frame, x, y, 3, |p| (0..3)
+                .any(|c| p[c].abs_diff(bg[c]) > 40)),
             "no ghost at ({x:.0}, {y:.0}); frame in {}",
             path.display()
         );
