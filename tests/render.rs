@@ -214,3 +214,31 @@ fn several_poses_draw_a_stroboscopic_figure() {
         );
     }
 }
+
+#[test]
+fn single_sample_frames_are_not_blank() {
+    // Symptom: every frame came out as plain background at 1x MSAA.
+    // Cause: the colour target was stored with StoreOp::Discard, right for
+    // a multisampled target that is resolved, wrong for the output itself.
+    for msaa in [1, 4] {
+        let options = RenderOptions {
+            msaa: Some(msaa),
+            ..common::small()
+        };
+        let Some(mut renderer) = common::renderer(&options) else {
+            return;
+        };
+        let frames = common::scenario_frames(&mut renderer, "spin", &[0]);
+        let (frame, stage, _) = &frames[0];
+        let bg = stage.palette.background;
+        let drawn = frame
+            .rgba
+            .chunks_exact(4)
+            .filter(|p| (0..3).any(|c| p[c].abs_diff(bg[c]) > 30))
+            .count();
+        assert!(
+            drawn > 500,
+            "{msaa}x MSAA: only {drawn} pixels differ from the background"
+        );
+    }
+}
