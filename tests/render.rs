@@ -240,5 +240,21 @@ fn single_sample_frames_are_not_blank() {
             drawn > 500,
             "{msaa}x MSAA: only {drawn} pixels differ from the background"
         );
+        // A discarded target reads back as transparent black, which
+        // differs from the background everywhere: require the background
+        // over most of the image, and opaque pixels.
+        let background = frame
+            .rgba
+            .chunks_exact(4)
+            .filter(|p| (0..3).all(|c| p[c] == bg[c]))
+            .count();
+        assert!(
+            background > frame.rgba.len() / 8,
+            "{msaa}x MSAA: {background} background pixels"
+        );
+        assert!(
+            frame.rgba.chunks_exact(4).all(|p| p[3] == 255),
+            "{msaa}x MSAA: transparent pixels"
+        );
     }
 }
