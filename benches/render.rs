@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use quadframe::pipeline::{
-    FramesOptions, FramesReport, frame_content, render_frames, trajectory_bounds,
+    Outputs, RunOptions, RunReport, Window, frame_content, run, trajectory_bounds,
 };
 use quadframe::render::{RenderOptions, Renderer, Stage, Trace, TracePoint};
 use quadframe::scenario::Scenario;
@@ -43,14 +43,17 @@ fn whole_run(c: &mut Criterion) {
     }
     let frames = scenario.spec.sample_count();
     let dir = tempfile::tempdir().expect("temporary folder");
-    let run_options = FramesOptions {
-        dir: dir.path().to_path_buf(),
+    let run_options = RunOptions {
+        outputs: Outputs {
+            frames: Some(dir.path().to_path_buf()),
+            ..Outputs::default()
+        },
+        window: Window::default(),
         render: options(),
-        csv: None,
         workers: quadframe::pipeline::default_workers(),
         verbose: false,
     };
-    let mut reports: Vec<FramesReport> = Vec::new();
+    let mut reports: Vec<RunReport> = Vec::new();
     let mut group = c.benchmark_group("spin_1280x720_png");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(30));
@@ -59,7 +62,7 @@ fn whole_run(c: &mut Criterion) {
         b.iter_custom(|iterations| {
             let mut total = Duration::ZERO;
             for _ in 0..iterations {
-                let report = render_frames(black_box(&scenario), &run_options).expect("run");
+                let report = run(black_box(&scenario), &run_options).expect("run");
                 total += report.wall;
                 reports.push(report);
             }
@@ -68,7 +71,7 @@ fn whole_run(c: &mut Criterion) {
     });
     group.finish();
 
-    let per_frame = |f: &dyn Fn(&FramesReport) -> Duration| {
+    let per_frame = |f: &dyn Fn(&RunReport) -> Duration| {
         median(
             reports
                 .iter()
@@ -82,7 +85,7 @@ fn whole_run(c: &mut Criterion) {
          encode {:.2} ms of worker time on {} workers ({:.2} ms per frame of wall if perfectly parallel); \
          render thread waited {:.2} ms for the encoders",
         reports.len(),
-        median(reports.iter().map(FramesReport::fps).collect()),
+        median(reports.iter().map(RunReport::fps).collect()),
         per_frame(&|r| r.simulate),
         per_frame(&|r| r.render.build),
         per_frame(&|r| r.render.submit),
@@ -102,7 +105,7 @@ fn one_frame(c: &mut Criterion) {
         eprintln!("SKIPPED: no graphics adapter");
         return;
     };
-    let bounds = trajectory_bounds(&scenario).expect("bounds");
+    let bounds = trajectory_bounds(&scenario);
     let stage = Stage::new(bounds, &scenario.spec.params, renderer.options());
     let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
     let mut content = None;

@@ -3,17 +3,17 @@
 
 use std::io::Write;
 use std::path::PathBuf;
-use std::time::Instant;
 
 use clap::Parser;
 
 use crate::output::OutputError;
-use crate::output::csv::CsvWriter;
-use crate::output::plots::{self, PlotError, PlotReport, PlotSize, TimeSeries};
-use crate::render::{Backend, Background, CameraMode, RenderError, View};
-use crate::scenario::{Overrides, Scenario, ScenarioError};
+use crate::output::plots::{self, PlotError, PlotReport, PlotSize};
+use crate::output::video::VideoError;
+use crate::pipeline::{self, Outputs, RunOptions, RunReport, Window};
+use crate::render::{Backend, Background, CameraMode, RenderError, RenderOptions, View};
+use crate::scenario::{Origin, Overrides, Scenario, ScenarioError};
 use crate::sim::run::RunStats;
-use crate::sim::{Integrator, SimError, Simulation};
+use crate::sim::{Integrator, SimError};
 
 /// Simulate a quadrotor from first principles and write what it does.
 #[derive(Debug, Parser)]
@@ -63,9 +63,37 @@ pub struct Args {
     /// Render the run as PNG frames into DIR (created if missing): one
     /// frame per output sample, DIR/frame_000000.png ..., and
     /// DIR/manifest.json. Earlier frames in DIR are removed first; nothing
-    /// else there is touched. Default: no frames.
+    /// else there is touched. Default: with no output flag at all
+    /// (--frames, --video, --csv, --plots, --compare-integrators), frames
+    /// go to out/<scenario name>/.
     #[arg(long, value_name = "DIR")]
     pub frames: Option<PathBuf>,
+
+    /// Render the run as a video FILE: .mp4 (H.264, yuv420p; needs ffmpeg),
+    /// .webm (VP9; needs ffmpeg) or .gif (written in pure Rust, at most 50
+    /// frames per second: faster runs keep one frame in ceil(fps/50) for
+    /// the GIF, so 60 fps gives a 30 fps GIF). Plays at
+    /// the scenario's fps divided by --every, so in real time. May be given
+    /// with --frames: both come from the same pixels. Default: no video.
+    #[arg(long, value_name = "FILE")]
+    pub video: Option<PathBuf>,
+
+    /// Draw frames from this simulated time on, seconds (the run is still
+    /// simulated from 0, and the trace includes the path before it).
+    /// Default: 0.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub start: Option<f64>,
+
+    /// End the run at this simulated time, seconds: simulation, frames,
+    /// video, CSV and figures all stop there. Default: the scenario's
+    /// duration.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub end: Option<f64>,
+
+    /// Draw every Nth output sample only (the trace still uses them all).
+    /// Default: 1.
+    #[arg(long, value_name = "N", default_value_t = 1, hide_default_value = true, value_parser = clap::value_parser!(u64).range(1..))]
+    pub every: u64,
 
     /// Camera: fit (fixed, frames the whole run) or follow (centred on the
     /// vehicle). Default: fit.
@@ -194,8 +222,8 @@ pub enum Error {
     /// Rendering failed, or the request exceeds what the adapter can do.
     #[error(transparent)]
     Render(#[from] RenderError),
-    /// A stop signal arrived; the frames written so far are complete.
-    #[error("stopped by a signal after {frames} complete frames")]
+    /// A stop signal arrived; everything written so far is complete.
+    #[error("stopped by a signal after {frames} frames; every file written is complete")]
     Interrupted {
         /// Frames written.
         frames: u64,
@@ -203,6 +231,9 @@ pub enum Error {
     /// A figure could not be made.
     #[error(transparent)]
     Plot(#[from] PlotError),
+    /// The video could not be written, or cannot be (bad format, no ffmpeg).
+    #[error(transparent)]
+    Video(#[from] VideoError),
 }
 
 impl Error {
@@ -211,8 +242,13 @@ impl Error {
         match self {
             Error::Scenario(_) => 2,
             Error::Render(e) if e.is_bad_input() => 2,
+            Error::Video(e) if e.is_bad_input() => 2,
             Error::Interrupted { .. } => crate::interrupt::EXIT_CODE,
-            Error::Simulation(_) | Error::Output(_) | Error::Plot(_) | Error::Render(_) => 1,
+            Error::Simulation(_)
+            | Error::Output(_)
+            | Error::Plot(_)
+            | Error::Render(_)
+            | Error::Video(_) => 1,
         }
     }
 }
@@ -230,22 +266,107 @@ pub fn run(args: &Args) -> Result<(), Error> {
         fps: args.fps,
         integrator: args.integrator,
     };
-    let scenario = Scenario::load(name)?.with_overrides(&overrides)?;
-    if let Some(dir) = &args.frames {
-        let options = crate::pipeline::FramesOptions::from_args(args, dir);
-        let report = crate::pipeline::render_frames(&scenario, &options)?;
-        if report.interrupted {
-            return Err(Error::Interrupted {
-                frames: report.frames,
-            });
+    let mut scenario = Scenario::load(name)?.with_overrides(&overrides)?;
+    let window = window(args, &mut scenario)?;
+    let options = RunOptions {
+        outputs: outputs(args, &scenario),
+        window,
+        render: RenderOptions {
+            width: args.size.width,
+            height: args.size.height,
+            view: args.view,
+            camera: args.camera,
+            background: args.background,
+            backend: args.backend,
+            msaa: args.msaa,
+        },
+        workers: pipeline::default_workers(),
+        verbose: !args.quiet,
+    };
+    let report = pipeline::run(&scenario, &options)?;
+    if !args.quiet {
+        print_summary(
+            &scenario,
+            &report.stats,
+            report.simulate.as_secs_f64(),
+            report.wall.as_secs_f64(),
+        );
+        if let (Some(plotted), Some((dir, _))) = (&report.plots, &options.outputs.plots) {
+            print_plot_report("plots", plotted, dir);
         }
-        // CSV and figures come from their own pass: it costs little next
-        // to the rendering, and keeps one code path for them.
-        if args.csv.is_none() && args.plots.is_none() && !args.compare_integrators {
-            return Ok(());
-        }
+        print_written(&report);
     }
-    simulate(&scenario, args)
+    if report.interrupted {
+        return Err(Error::Interrupted {
+            frames: report.frames,
+        });
+    }
+    if let Some(failure) = report.failure {
+        return Err(failure.into());
+    }
+    if args.compare_integrators {
+        compare_integrators(&scenario, args)?;
+    }
+    Ok(())
+}
+
+/// The outputs asked for; with none at all, frames into `out/<name>/`.
+fn outputs(args: &Args, scenario: &Scenario) -> Outputs {
+    let mut outputs = Outputs {
+        csv: args.csv.clone(),
+        plots: args.plots.clone().map(|dir| (dir, args.plot_size)),
+        frames: args.frames.clone(),
+        video: args.video.clone(),
+    };
+    let asked = outputs.csv.is_some()
+        || outputs.plots.is_some()
+        || outputs.renders()
+        || args.compare_integrators;
+    if !asked {
+        let dir = PathBuf::from("out").join(&scenario.name);
+        if !args.quiet {
+            eprintln!(
+                "no output flag given: writing frames to {}/ (see --help for --frames, --video, --csv, --plots)",
+                dir.display()
+            );
+        }
+        outputs.frames = Some(dir);
+    }
+    outputs
+}
+
+/// Check `--start` and `--end` against the run, and apply `--end`.
+fn window(args: &Args, scenario: &mut Scenario) -> Result<Window, Error> {
+    let invalid = |flag: &'static str, message: String| {
+        Error::Scenario(ScenarioError::Invalid {
+            origin: Origin::Flag(flag),
+            message,
+        })
+    };
+    let duration = scenario.spec.duration;
+    if let Some(end) = args.end {
+        if !(end > 0.0 && end <= duration) {
+            return Err(invalid(
+                "--end",
+                format!(
+                    "end must be after 0 s and at most the run's duration, {duration} s; got {end}"
+                ),
+            ));
+        }
+        scenario.spec.duration = end;
+    }
+    let start = args.start.unwrap_or(0.0);
+    let end = scenario.spec.duration;
+    if !(start >= 0.0 && start <= end) {
+        return Err(invalid(
+            "--start",
+            format!("start must be from 0 s to the end of the run, {end} s; got {start}"),
+        ));
+    }
+    Ok(Window {
+        start,
+        every: args.every,
+    })
 }
 
 fn list_scenarios() {
@@ -259,80 +380,81 @@ fn list_scenarios() {
     }
 }
 
-fn simulate(scenario: &Scenario, args: &Args) -> Result<(), Error> {
-    let started = Instant::now();
-    let mut csv = args.csv.as_deref().map(CsvWriter::create).transpose()?;
-    let mut figures = args.plots.as_ref().map(|_| TimeSeries::new(scenario));
-    let mut simulation = Simulation::new(&scenario.spec);
-    let mut failure = None;
-    for sample in simulation.by_ref() {
-        match sample {
-            Ok(sample) => {
-                if let Some(csv) = csv.as_mut() {
-                    csv.write(&sample)?;
-                }
-                if let Some(figures) = figures.as_mut() {
-                    figures.push(&sample);
-                }
-            }
-            Err(e) => {
-                if let Some(figures) = figures.as_mut() {
-                    figures.end_early(&e);
-                }
-                failure = Some(e);
-            }
-        }
-    }
-    // The rows written before a failure are complete: keep them, and plot
-    // what the run reached.
-    let written = csv.map(CsvWriter::finish).transpose()?;
-    let plotted = match (figures, args.plots.as_deref()) {
-        (Some(figures), Some(dir)) => Some(figures.write(dir, args.plot_size)?),
-        _ => None,
-    };
+fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
+    let dir = args
+        .plots
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
+    let (comparison, report) = plots::write_comparison(scenario, &dir, args.plot_size)?;
     if !args.quiet {
-        print_summary(
-            scenario,
-            &simulation.stats(),
-            started.elapsed().as_secs_f64(),
+        eprintln!(
+            "compare: attitude against {}, position against {}",
+            comparison.attitude_reference, comparison.position_reference
         );
-        if let Some(path) = written {
-            eprintln!("wrote {}", path.display());
-        }
-        if let (Some(report), Some(dir)) = (&plotted, args.plots.as_deref()) {
-            print_plot_report("plots", report, dir);
-        }
-    }
-    if args.compare_integrators {
-        let dir = args
-            .plots
-            .clone()
-            .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-        let (comparison, report) = plots::write_comparison(scenario, &dir, args.plot_size)?;
-        if !args.quiet {
-            eprintln!(
-                "compare: attitude against {}, position against {}",
-                comparison.attitude_reference, comparison.position_reference
+        for run in &comparison.runs {
+            eprint!(
+                "compare: {:<9} max attitude error {:.2e} rad, max position error {:.2e} m",
+                run.integrator.name(),
+                run.max_attitude,
+                run.max_position
             );
-            for run in &comparison.runs {
-                eprint!(
-                    "compare: {:<9} max attitude error {:.2e} rad, max position error {:.2e} m",
-                    run.integrator.name(),
-                    run.max_attitude,
-                    run.max_position
-                );
-                match run.ended_at {
-                    Some(t) => eprintln!(", non-finite at t = {t:.6} s"),
-                    None => eprintln!(),
-                }
+            match run.ended_at {
+                Some(t) => eprintln!(", non-finite at t = {t:.6} s"),
+                None => eprintln!(),
             }
-            print_plot_report("compare", &report, &dir);
         }
+        print_plot_report("compare", &report, &dir);
     }
-    match failure {
-        Some(e) => Err(e.into()),
-        None => Ok(()),
+    Ok(())
+}
+
+/// The closing line: frames, wall time, frames per second, bytes written
+/// and where they went, and the peak memory.
+fn print_written(report: &RunReport) {
+    let places: Vec<String> = report
+        .written
+        .iter()
+        .map(|(path, _)| path.display().to_string())
+        .collect();
+    if places.is_empty() {
+        return;
     }
+    let mut line = String::new();
+    if report.frames > 0 {
+        line += &format!(
+            "{} frames in {:.2} s ({:.1} frames/s), ",
+            report.frames,
+            report.wall.as_secs_f64(),
+            report.fps()
+        );
+    }
+    line += &format!(
+        "{} written to {}",
+        human_bytes(report.bytes()),
+        places.join(", ")
+    );
+    if let Some(peak) = peak_memory_bytes() {
+        line += &format!("; peak memory {}", human_bytes(peak));
+    }
+    eprintln!("{line}");
+}
+
+fn human_bytes(bytes: u64) -> String {
+    match bytes {
+        b if b >= 1 << 30 => format!("{:.2} GB", b as f64 / f64::from(1u32 << 30)),
+        b if b >= 1 << 20 => format!("{:.1} MB", b as f64 / f64::from(1u32 << 20)),
+        b if b >= 1 << 10 => format!("{:.1} kB", b as f64 / 1024.0),
+        b => format!("{b} B"),
+    }
+}
+
+/// Peak resident memory of this process (`VmHWM`), bytes, where Linux
+/// tells it.
+pub fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
 }
 
 fn print_plot_report(what: &str, report: &PlotReport, dir: &std::path::Path) {
@@ -352,17 +474,21 @@ fn print_plot_report(what: &str, report: &PlotReport, dir: &std::path::Path) {
     );
 }
 
-pub(crate) fn print_summary(scenario: &Scenario, stats: &RunStats, wall: f64) {
+/// The simulation's summary: steps, simulated time, the time spent
+/// stepping (`stepping`, s) and the whole run's wall time (`wall`, s),
+/// steps per second of stepping, and the invariants.
+pub(crate) fn print_summary(scenario: &Scenario, stats: &RunStats, stepping: f64, wall: f64) {
     let spec = &scenario.spec;
     eprintln!(
-        "{}: {} steps of {:.3e} s ({}), {:.3} s simulated in {:.3} s wall, {:.3e} steps/s",
+        "{}: {} steps of {:.3e} s ({}), {:.3} s simulated; stepping took {:.4} s ({:.3e} steps/s), the whole run {:.3} s wall",
         scenario.name,
         stats.steps,
         spec.step(),
         spec.integrator,
         stats.simulated_time,
+        stepping,
+        stats.steps as f64 / stepping.max(1e-9),
         wall,
-        stats.steps as f64 / wall.max(1e-9),
     );
     eprint!("max |R^T R - I| = {:.2e}", stats.max_orthogonality_error);
     if let (Some(e), Some(m)) = (stats.energy_drift, stats.momentum_drift) {

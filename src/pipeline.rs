@@ -1,58 +1,116 @@
-//! The frames run: a first pass of the simulation for the trajectory's
-//! bounding box, then simulation -> renderer -> PNG writer, and the
-//! manifest. Data flows one way; each stage only reads what the one
-//! before it hands over (plain `Copy` samples, then RGBA frames).
+//! The run as a streaming pipeline of threads:
+//!
+//! ```text
+//! simulation thread --samples--> render thread --frames--> PNG encoder pool
+//!   (CSV rows, plot series)        (trace, GPU)        \--> video thread (ffmpeg / GIF)
+//! ```
+//!
+//! Every channel is bounded, so memory does not grow with the length of the
+//! run, and the stages overlap: the run goes as fast as its slowest stage.
+//! A first, cheap pass of the simulation gives the trajectory's bounding
+//! box for the camera. Data flows one way; each stage only reads what the
+//! one before it hands over (plain `Copy` samples, then RGBA frames).
 
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crate::cli::{Args, Error};
+use crate::cli::Error;
 use crate::output::csv::CsvWriter;
 use crate::output::frames::{FrameWriter, WriteStats};
+use crate::output::plots::{PlotReport, PlotSize, TimeSeries};
+use crate::output::video::{VideoError, VideoWriter};
 use crate::output::{AtomicFile, OutputError};
 use crate::progress::Progress;
 use crate::render::{
-    AdapterSummary, Bounds, PoseMark, RenderOptions, RenderTimings, Renderer, SceneContent, Stage,
-    Trace, TracePoint,
+    AdapterSummary, Bounds, Frame, PoseMark, RenderOptions, RenderTimings, Renderer, SceneContent,
+    Stage, Trace, TracePoint,
 };
 use crate::scenario::Scenario;
+use crate::sim::run::RunStats;
 use crate::sim::{Sample, SimError, Simulation};
 
-/// What a frames run needs beyond the scenario.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FramesOptions {
-    /// Folder the frames and manifest go to.
-    pub dir: PathBuf,
-    /// Size, view, camera, background and backend.
-    pub render: RenderOptions,
-    /// Also write the trajectory CSV here.
-    pub csv: Option<PathBuf>,
-    /// Encoder threads. Default: one per core.
-    pub workers: usize,
-    /// Print the adapter and the summary to stderr.
-    pub verbose: bool,
+/// Samples in flight between the simulation and the render thread. A
+/// sample is a few hundred bytes, so this bounds memory at well under 1 MB
+/// while letting the simulation run ahead of a slow frame.
+const SAMPLE_QUEUE: usize = 256;
+
+/// Frames in flight to the video thread (each `4 * width * height` bytes).
+const VIDEO_QUEUE: usize = 4;
+
+/// Which samples become frames: from `start` on, every `every`-th. (The end
+/// of the window is the end of the run: `--end` shortens the simulation.)
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Window {
+    /// First simulated time drawn, s.
+    pub start: f64,
+    /// Draw one sample in this many.
+    pub every: u64,
 }
 
-impl FramesOptions {
-    /// Options from the command line.
-    pub fn from_args(args: &Args, dir: &Path) -> FramesOptions {
-        FramesOptions {
-            dir: dir.to_path_buf(),
-            render: RenderOptions {
-                width: args.size.width,
-                height: args.size.height,
-                view: args.view,
-                camera: args.camera,
-                background: args.background,
-                backend: args.backend,
-                msaa: args.msaa,
-            },
-            // The command line writes its CSV in the simulation pass.
-            csv: None,
-            workers: default_workers(),
-            verbose: !args.quiet,
+impl Default for Window {
+    fn default() -> Self {
+        Window {
+            start: 0.0,
+            every: 1,
         }
     }
+}
+
+impl Window {
+    /// Index of the first sample drawn at `fps`.
+    fn first_index(&self, fps: u32) -> u64 {
+        // The 1e-9 keeps a start that falls on a sample (0.5 s at 60 fps)
+        // from rounding up to the next one.
+        (self.start * f64::from(fps) - 1e-9).ceil().max(0.0) as u64
+    }
+
+    /// Number of frames drawn from `samples` samples at `fps`.
+    pub fn frame_count(&self, samples: u64, fps: u32) -> u64 {
+        samples
+            .saturating_sub(self.first_index(fps))
+            .div_ceil(self.every)
+    }
+
+    fn draws(&self, index: u64, first: u64) -> bool {
+        index >= first && (index - first).is_multiple_of(self.every)
+    }
+}
+
+/// What a run writes.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Outputs {
+    /// Trajectory CSV.
+    pub csv: Option<PathBuf>,
+    /// Time-series figures into this folder, at this size.
+    pub plots: Option<(PathBuf, PlotSize)>,
+    /// PNG sequence and manifest into this folder.
+    pub frames: Option<PathBuf>,
+    /// Video file: .mp4, .webm or .gif.
+    pub video: Option<PathBuf>,
+}
+
+impl Outputs {
+    /// True when the run draws pictures.
+    pub fn renders(&self) -> bool {
+        self.frames.is_some() || self.video.is_some()
+    }
+}
+
+/// How to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// What to write.
+    pub outputs: Outputs,
+    /// Which samples become frames.
+    pub window: Window,
+    /// Size, view, camera, background and backend.
+    pub render: RenderOptions,
+    /// PNG encoder threads (at least one).
+    pub workers: usize,
+    /// Print the adapter, a progress bar and the summary to stderr.
+    pub verbose: bool,
 }
 
 /// One encoder thread per core.
@@ -62,27 +120,42 @@ pub fn default_workers() -> usize {
         .unwrap_or(1)
 }
 
-/// Where a frames run spent its time.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct FramesReport {
-    /// Frames written.
+/// What a run did.
+#[derive(Debug, Clone, Default)]
+pub struct RunReport {
+    /// Figures of the simulation.
+    pub stats: RunStats,
+    /// Frames drawn (each written to every picture output).
     pub frames: u64,
-    /// Wall time of the whole run, from the first pass to the manifest.
+    /// Wall time of the whole run, from the first pass to the last file.
     pub wall: Duration,
-    /// Both simulation passes.
+    /// Time spent stepping the simulation (the main pass; the first pass
+    /// for the camera costs about as much again).
     pub simulate: Duration,
     /// Renderer: geometry build, submit and read-back.
     pub render: RenderTimings,
-    /// Encoder threads: encoding and writing, and the producer's waits.
+    /// PNG encoder threads.
     pub write: WriteStats,
-    /// True when a stop signal ended the run early.
+    /// Files written, with their sizes in bytes (a frame folder counts
+    /// once, with all its files).
+    pub written: Vec<(PathBuf, u64)>,
+    /// The figures, where asked for.
+    pub plots: Option<PlotReport>,
+    /// Set when a stop signal ended the run early.
     pub interrupted: bool,
+    /// Set when the state became non-finite; everything before is written.
+    pub failure: Option<SimError>,
 }
 
-impl FramesReport {
+impl RunReport {
     /// Frames per second of wall time, end to end.
     pub fn fps(&self) -> f64 {
         self.frames as f64 / self.wall.as_secs_f64().max(1e-9)
+    }
+
+    /// Bytes written, all files together.
+    pub fn bytes(&self) -> u64 {
+        self.written.iter().map(|(_, b)| b).sum()
     }
 }
 
@@ -97,9 +170,14 @@ struct Manifest<'a> {
     step_s: f64,
     duration_s: f64,
     fps: u32,
+    start_s: f64,
+    every: u64,
     width: u32,
     height: u32,
+    /// Frames this run wrote (fewer than planned when interrupted).
     frame_count: u64,
+    /// True when a stop signal (Ctrl-C, SIGTERM) ended the run early.
+    interrupted: bool,
     frame_pattern: &'static str,
     adapter: &'a AdapterSummary,
     msaa_samples: u32,
@@ -133,26 +211,39 @@ pub fn frame_content(scenario: &Scenario, sample: &Sample, trace: &Trace) -> Sce
     }
 }
 
-/// The bounding box of the centre of mass over the whole run: a first
-/// pass of the simulation (millions of steps a second, so cheap).
-pub fn trajectory_bounds(scenario: &Scenario) -> Result<Bounds, SimError> {
+/// The bounding box of the centre of mass over the whole run, up to the
+/// first non-finite state if any: a first pass of the simulation (millions
+/// of steps a second, so cheap).
+pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
     let mut bounds = Bounds::point(scenario.spec.initial.position);
-    for sample in Simulation::new(&scenario.spec) {
-        bounds.include(sample?.state.position);
+    for sample in Simulation::new(&scenario.spec).map_while(Result::ok) {
+        bounds.include(sample.state.position);
     }
-    Ok(bounds)
+    bounds
 }
 
-/// Render `scenario` to PNG frames as `options` says.
-pub fn render_frames(scenario: &Scenario, options: &FramesOptions) -> Result<FramesReport, Error> {
+/// Run `scenario`, writing what `options` asks for.
+pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error> {
     let started = Instant::now();
-    let spec = &scenario.spec;
+    let outputs = &options.outputs;
+    crate::interrupt::install();
+
+    // Everything that can be refused is refused before any work: the video
+    // format and ffmpeg, the adapter and the size, the output folders.
+    if let Some(path) = &outputs.video {
+        crate::output::video::check(path, options.render.width, options.render.height)?;
+    }
+    let mut csv = outputs.csv.as_deref().map(CsvWriter::create).transpose()?;
+    let series = outputs.plots.as_ref().map(|_| TimeSeries::new(scenario));
+
+    if !outputs.renders() {
+        let outcome = simulate(scenario, csv.take(), series, None, options.window);
+        return finish(scenario, options, started, outcome, None);
+    }
 
     // First pass: the bounding box of the centre of mass, for the camera.
-    let bounds = trajectory_bounds(scenario)?;
-    let mut simulate = started.elapsed();
-
-    let mut renderer = Renderer::new(&options.render)?;
+    let bounds = trajectory_bounds(scenario);
+    let renderer = Renderer::new(&options.render)?;
     if options.verbose {
         eprintln!(
             "adapter: {} ({}x MSAA)",
@@ -160,14 +251,58 @@ pub fn render_frames(scenario: &Scenario, options: &FramesOptions) -> Result<Fra
             renderer.sample_count()
         );
     }
-    let stage = Stage::new(bounds, &spec.params, &options.render);
-    let mut writer = FrameWriter::create(&options.dir, options.workers)?;
-    let mut csv = options.csv.as_deref().map(CsvWriter::create).transpose()?;
+    let frames = outputs
+        .frames
+        .as_deref()
+        .map(|dir| FrameWriter::create(dir, options.workers))
+        .transpose()?;
+    let fps = f64::from(scenario.spec.fps) / options.window.every as f64;
+    let video = outputs
+        .video
+        .as_deref()
+        .map(|path| VideoSink::start(path, options.render.width, options.render.height, fps))
+        .transpose()?;
+    let stage = Stage::new(bounds, &scenario.spec.params, &options.render);
 
-    let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
-    let mut simulation = Simulation::new(spec);
-    crate::interrupt::install();
-    let progress = Progress::new(spec.sample_count(), !options.verbose);
+    let (sender, receiver) = sync_channel(SAMPLE_QUEUE);
+    let window = options.window;
+    let simulation = std::thread::scope(|scope| {
+        let producer = scope.spawn(|| simulate(scenario, csv, series, Some(sender), window));
+        let drawn = draw(scenario, options, renderer, &stage, receiver, frames, video);
+        let outcome = producer
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (outcome, drawn)
+    });
+    let (outcome, drawn) = simulation;
+    finish(scenario, options, started, outcome, Some(drawn?))
+}
+
+/// What the simulation thread hands back.
+struct SimOutcome {
+    stats: RunStats,
+    busy: Duration,
+    csv: Result<Option<(PathBuf, u64)>, OutputError>,
+    series: Option<TimeSeries>,
+    failure: Option<SimError>,
+    interrupted: bool,
+}
+
+/// The simulation stage: steps the run, writes the CSV rows and collects
+/// the plot series, and hands every sample (marked when it is drawn) to the
+/// render thread. Stops at a stop signal, or when the render thread hangs up.
+fn simulate(
+    scenario: &Scenario,
+    mut csv: Option<CsvWriter>,
+    mut series: Option<TimeSeries>,
+    sender: Option<SyncSender<(Sample, bool)>>,
+    window: Window,
+) -> SimOutcome {
+    let mut busy = Duration::ZERO;
+    let mut simulation = Simulation::new(&scenario.spec);
+    let first = window.first_index(scenario.spec.fps);
+    let mut failure = None;
+    let mut csv_error = None;
     let mut interrupted = false;
     loop {
         if crate::interrupt::requested() {
@@ -176,33 +311,155 @@ pub fn render_frames(scenario: &Scenario, options: &FramesOptions) -> Result<Fra
         }
         let t0 = Instant::now();
         let next = simulation.next();
-        simulate += t0.elapsed();
-        let Some(sample) = next else { break };
-        let sample = sample?;
-        if let Some(csv) = csv.as_mut() {
-            csv.write(&sample)?;
+        busy += t0.elapsed();
+        let Some(next) = next else { break };
+        let sample = match next {
+            Ok(sample) => sample,
+            Err(e) => {
+                if let Some(series) = series.as_mut() {
+                    series.end_early(&e);
+                }
+                failure = Some(e);
+                break;
+            }
+        };
+        if let Some(writer) = csv.as_mut()
+            && let Err(e) = writer.write(&sample)
+        {
+            csv_error = Some(e);
+            break;
+        }
+        if let Some(series) = series.as_mut() {
+            series.push(&sample);
+        }
+        if let Some(sender) = &sender
+            && sender
+                .send((sample, window.draws(sample.index, first)))
+                .is_err()
+        {
+            break; // the render thread stopped: its error says why
+        }
+    }
+    drop(sender);
+    // The rows written before a failure or a stop are complete: keep them.
+    let csv = match (csv_error, csv) {
+        (Some(e), _) => Err(e),
+        (None, Some(writer)) => writer.finish().map(|path| Some(with_size(path))),
+        (None, None) => Ok(None),
+    };
+    SimOutcome {
+        stats: simulation.stats(),
+        busy,
+        csv,
+        series,
+        failure,
+        interrupted,
+    }
+}
+
+/// What the render thread hands back.
+struct Drawn {
+    frames: u64,
+    render: RenderTimings,
+    write: WriteStats,
+    written: Vec<(PathBuf, u64)>,
+    interrupted: bool,
+}
+
+/// The render stage: keeps the trace, draws the marked samples, and hands
+/// each frame to the PNG pool and the video thread.
+fn draw(
+    scenario: &Scenario,
+    options: &RunOptions,
+    mut renderer: Renderer,
+    stage: &Stage,
+    samples: Receiver<(Sample, bool)>,
+    mut frames: Option<FrameWriter>,
+    mut video: Option<VideoSink>,
+) -> Result<Drawn, Error> {
+    let spec = &scenario.spec;
+    let planned = options.window.frame_count(spec.sample_count(), spec.fps);
+    let progress = Progress::new(planned, !options.verbose);
+    let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
+    let mut interrupted = false;
+    let mut deliver = |frame: Frame, time: f64| -> Result<(), Error> {
+        if let Some(video) = video.as_mut() {
+            video.send(time, &frame)?;
+        }
+        if let Some(frames) = frames.as_mut() {
+            frames.write(frame)?;
+        }
+        progress.inc();
+        Ok(())
+    };
+    // Times of the frames in flight in the renderer's read-back ring.
+    let mut times = std::collections::VecDeque::new();
+    for (sample, drawn) in samples.iter() {
+        if crate::interrupt::requested() {
+            interrupted = true;
+            break;
         }
         trace.push(TracePoint {
             t: sample.t,
             position: sample.state.position,
         });
+        if !drawn {
+            continue;
+        }
+        times.push_back(sample.t);
         let content = frame_content(scenario, &sample, &trace);
-        if let Some(frame) = renderer.render(&stage, &content)? {
-            writer.write(frame)?;
-            progress.inc();
+        if let Some(frame) = renderer.render(stage, &content)? {
+            let time = times.pop_front().unwrap_or(sample.t);
+            deliver(frame, time)?;
         }
     }
+    // Hang up first, so that a simulation still running stops now.
+    drop(samples);
     for frame in renderer.finish()? {
-        writer.write(frame)?;
-        progress.inc();
+        let time = times.pop_front().unwrap_or_default();
+        deliver(frame, time)?;
     }
-    let write = writer.finish()?;
     progress.finish();
-    if let Some(csv) = csv {
-        csv.finish()?;
+    let mut written = Vec::new();
+    let mut write = WriteStats::default();
+    if let Some(frames) = frames {
+        let dir = frames.dir().to_path_buf();
+        write = frames.finish()?;
+        let manifest = manifest(
+            scenario,
+            options,
+            &renderer,
+            stage,
+            write.frames,
+            interrupted,
+        );
+        let path = write_manifest(&dir, &manifest)?;
+        written.push((dir, write.bytes + with_size(path).1));
     }
+    if let Some(video) = video {
+        // Finished, not discarded, after a stop too: the frames so far make
+        // a complete video.
+        written.push(with_size(video.finish()?));
+    }
+    Ok(Drawn {
+        frames: renderer.timings().frames,
+        render: renderer.timings(),
+        write,
+        written,
+        interrupted,
+    })
+}
 
-    let manifest = Manifest {
+fn manifest<'a>(
+    scenario: &'a Scenario,
+    options: &RunOptions,
+    renderer: &'a Renderer,
+    stage: &Stage,
+    frame_count: u64,
+    interrupted: bool,
+) -> Manifest<'a> {
+    let spec = &scenario.spec;
+    Manifest {
         quadframe_version: env!("CARGO_PKG_VERSION"),
         scenario: &scenario.name,
         description: &scenario.description,
@@ -211,9 +468,12 @@ pub fn render_frames(scenario: &Scenario, options: &FramesOptions) -> Result<Fra
         step_s: spec.step(),
         duration_s: spec.duration,
         fps: spec.fps,
+        start_s: options.window.start,
+        every: options.window.every,
         width: options.render.width,
         height: options.render.height,
-        frame_count: write.frames,
+        frame_count,
+        interrupted,
         frame_pattern: "frame_%06d.png",
         adapter: renderer.adapter(),
         msaa_samples: renderer.sample_count(),
@@ -224,38 +484,128 @@ pub fn render_frames(scenario: &Scenario, options: &FramesOptions) -> Result<Fra
         grid_spacing_m: stage.grid.spacing,
         body_axis_length_m: stage.body_axis_length,
         inertial_axis_length_m: stage.inertial_axis_length,
-    };
-    let path = options.dir.join("manifest.json");
-    let mut file = AtomicFile::create(&path)?;
-    serde_json::to_writer_pretty(&mut file, &manifest)
-        .map_err(|e| OutputError::new(&path, std::io::Error::other(e)))?;
-    file.commit()?;
+    }
+}
 
-    let report = FramesReport {
-        frames: write.frames,
-        wall: started.elapsed(),
-        simulate,
-        render: renderer.timings(),
-        write,
-        interrupted,
+fn write_manifest(dir: &Path, manifest: &Manifest<'_>) -> Result<PathBuf, OutputError> {
+    let path = dir.join("manifest.json");
+    let mut file = AtomicFile::create(&path)?;
+    serde_json::to_writer_pretty(&mut file, manifest)
+        .map_err(|e| OutputError::new(&path, std::io::Error::other(e)))?;
+    file.commit()
+}
+
+/// A path with its size on disk, bytes (0 if it cannot be read).
+fn with_size(path: PathBuf) -> (PathBuf, u64) {
+    let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+    (path, size)
+}
+
+/// The video stage: a thread that feeds frames, in order, to a
+/// [`VideoWriter`], behind a bounded channel.
+struct VideoSink {
+    path: PathBuf,
+    sender: Option<SyncSender<(f64, Vec<u8>)>>,
+    thread: Option<JoinHandle<Result<PathBuf, VideoError>>>,
+}
+
+impl VideoSink {
+    fn start(path: &Path, width: u32, height: u32, fps: f64) -> Result<VideoSink, VideoError> {
+        let mut writer = VideoWriter::create(path, width, height, fps)?;
+        let (sender, receiver) = sync_channel::<(f64, Vec<u8>)>(VIDEO_QUEUE);
+        let thread = std::thread::spawn(move || {
+            for (time, rgba) in receiver {
+                writer.write_frame(time, &rgba)?;
+            }
+            writer.finish()
+        });
+        Ok(VideoSink {
+            path: path.to_path_buf(),
+            sender: Some(sender),
+            thread: Some(thread),
+        })
+    }
+
+    /// Queue a copy of `frame`; when the thread has stopped, its error.
+    fn send(&mut self, time: f64, frame: &Frame) -> Result<(), VideoError> {
+        let sent = self
+            .sender
+            .as_ref()
+            .map(|s| s.send((time, frame.rgba.clone())));
+        match sent {
+            Some(Ok(())) => Ok(()),
+            // The writer failed (ffmpeg died, the disk filled): say why.
+            _ => Err(self.join().err().unwrap_or_else(|| {
+                OutputError::new(
+                    &self.path,
+                    std::io::Error::other("the video writer stopped"),
+                )
+                .into()
+            })),
+        }
+    }
+
+    /// Close the input and wait for the writer to end.
+    fn join(&mut self) -> Result<PathBuf, VideoError> {
+        drop(self.sender.take());
+        match self.thread.take().map(JoinHandle::join) {
+            Some(Ok(result)) => result,
+            Some(Err(panic)) => std::panic::resume_unwind(panic),
+            None => Ok(self.path.clone()),
+        }
+    }
+
+    /// Close the input and wait for the file to be finished.
+    fn finish(mut self) -> Result<PathBuf, VideoError> {
+        self.join()
+    }
+}
+
+/// The end of a run: the CSV's fate, the figures, the report.
+fn finish(
+    scenario: &Scenario,
+    options: &RunOptions,
+    started: Instant,
+    outcome: SimOutcome,
+    drawn: Option<Drawn>,
+) -> Result<RunReport, Error> {
+    let mut report = RunReport {
+        stats: outcome.stats,
+        simulate: outcome.busy,
+        failure: outcome.failure,
+        interrupted: outcome.interrupted,
+        ..RunReport::default()
     };
-    if options.verbose {
-        print_report(scenario, options, &report);
+    if let Some(written) = outcome.csv? {
+        report.written.push(written);
+    }
+    if let (Some(series), Some((dir, size))) = (outcome.series, &options.outputs.plots) {
+        let plotted = series.write(dir, *size)?;
+        report.plots = Some(plotted);
+    }
+    if let Some(drawn) = drawn {
+        report.frames = drawn.frames;
+        report.render = drawn.render;
+        report.write = drawn.write;
+        report.written.extend(drawn.written);
+        report.interrupted |= drawn.interrupted;
+    }
+    report.wall = started.elapsed();
+    if options.verbose && options.outputs.renders() {
+        print_stages(scenario, options, &report);
     }
     Ok(report)
 }
 
-fn print_report(scenario: &Scenario, options: &FramesOptions, r: &FramesReport) {
+fn print_stages(scenario: &Scenario, options: &RunOptions, r: &RunReport) {
     let ms = |d: Duration| d.as_secs_f64() * 1e3 / r.frames.max(1) as f64;
     eprintln!(
-        "{}: {} frames {}x{} in {:.2} s = {:.1} fps; per frame: simulate {:.2} ms, build {:.2} ms, \
-         submit {:.2} ms, read back {:.2} ms, encode {:.2} ms on {} threads (producer waited {:.2} ms)",
+        "{}: {} frames {}x{}; per frame: simulate {:.2} ms, build {:.2} ms, submit {:.2} ms, \
+         read back {:.2} ms, encode {:.2} ms on {} threads (render thread waited {:.2} ms)",
         scenario.name,
         r.frames,
         options.render.width,
         options.render.height,
-        r.wall.as_secs_f64(),
-        r.fps(),
         ms(r.simulate),
         ms(r.render.build),
         ms(r.render.submit),
@@ -263,10 +613,5 @@ fn print_report(scenario: &Scenario, options: &FramesOptions, r: &FramesReport) 
         ms(r.write.encode),
         r.write.workers,
         ms(r.write.blocked),
-    );
-    eprintln!(
-        "wrote {} frames and manifest.json to {}",
-        r.frames,
-        options.dir.display()
     );
 }

@@ -15,6 +15,8 @@ pub struct AtomicFile {
     writer: Option<BufWriter<File>>,
     temporary: PathBuf,
     destination: PathBuf,
+    bytes: u64,
+    committed: bool,
 }
 
 impl AtomicFile {
@@ -33,6 +35,8 @@ impl AtomicFile {
             writer: Some(BufWriter::with_capacity(1 << 16, file)),
             temporary,
             destination: destination.to_path_buf(),
+            bytes: 0,
+            committed: false,
         })
     }
 
@@ -41,27 +45,37 @@ impl AtomicFile {
         &self.destination
     }
 
-    /// Flush, sync and rename into place.
+    /// Bytes written so far.
+    pub fn bytes_written(&self) -> u64 {
+        self.bytes
+    }
+
+    /// Flush and rename into place. On failure the temporary file is
+    /// removed (when `self` drops) and nothing appears under the final name.
+    /// (No fsync: the rename already keeps a killed run from leaving a
+    /// truncated file, and a sync per frame would cost more than the frame.)
     pub fn commit(mut self) -> Result<PathBuf, OutputError> {
         let writer = self.writer.take().expect("writer present until commit");
         let file = writer
             .into_inner()
             .map_err(|e| OutputError::new(&self.destination, e.into_error()))?;
-        file.sync_data()
-            .map_err(|e| OutputError::new(&self.destination, e))?;
         drop(file);
         std::fs::rename(&self.temporary, &self.destination)
             .map_err(|e| OutputError::new(&self.destination, e))?;
+        self.committed = true;
         Ok(self.destination.clone())
     }
 }
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.writer
+        let n = self
+            .writer
             .as_mut()
             .expect("writer present until commit")
-            .write(buf)
+            .write(buf)?;
+        self.bytes += n as u64;
+        Ok(n)
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
@@ -74,7 +88,8 @@ impl Write for AtomicFile {
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if self.writer.take().is_some() {
+        if !self.committed {
+            drop(self.writer.take());
             let _ = std::fs::remove_file(&self.temporary);
         }
     }

@@ -35,7 +35,8 @@ pub fn is_frame_name(name: &str) -> bool {
 /// 1280x720, Up encodes in 9 ms a frame against 12-14 ms for Sub, Paeth
 /// or adaptive, at about the same size (300 kB); no filter is slower and
 /// ten times larger, since fast deflate relies on the filter's zero runs.
-pub fn write_png(path: &Path, frame: &Frame) -> Result<(), OutputError> {
+/// Returns the bytes written.
+pub fn write_png(path: &Path, frame: &Frame) -> Result<u64, OutputError> {
     let mut file = AtomicFile::create(path)?;
     PngEncoder::new_with_quality(&mut file, CompressionType::Fast, FilterType::Up)
         .write_image(
@@ -45,8 +46,9 @@ pub fn write_png(path: &Path, frame: &Frame) -> Result<(), OutputError> {
             image::ExtendedColorType::Rgba8,
         )
         .map_err(|e| OutputError::new(path, std::io::Error::other(e)))?;
+    let bytes = file.bytes_written();
     file.commit()?;
-    Ok(())
+    Ok(bytes)
 }
 
 /// Writes frames on worker threads. Frames are queued on a bounded
@@ -55,7 +57,7 @@ pub fn write_png(path: &Path, frame: &Frame) -> Result<(), OutputError> {
 pub struct FrameWriter {
     dir: PathBuf,
     sender: Option<SyncSender<Frame>>,
-    workers: Vec<JoinHandle<Result<(u64, Duration), OutputError>>>,
+    workers: Vec<JoinHandle<Result<WorkerTally, OutputError>>>,
     /// The first error any worker met, so that the producer stops early.
     failed: Arc<Mutex<Option<String>>>,
     queued: u64,
@@ -67,6 +69,8 @@ pub struct FrameWriter {
 pub struct WriteStats {
     /// Frames written.
     pub frames: u64,
+    /// Bytes of PNG written, all frames together.
+    pub bytes: u64,
     /// Time the workers spent encoding and writing, summed over workers.
     pub encode: Duration,
     /// Time the producer waited for a free place in the queue.
@@ -147,9 +151,10 @@ impl FrameWriter {
         let mut first_error = None;
         for handle in self.workers.drain(..) {
             match handle.join() {
-                Ok(Ok((frames, busy))) => {
-                    stats.frames += frames;
-                    stats.encode += busy;
+                Ok(Ok(tally)) => {
+                    stats.frames += tally.frames;
+                    stats.bytes += tally.bytes;
+                    stats.encode += tally.busy;
                 }
                 Ok(Err(e)) => {
                     first_error.get_or_insert(e);
@@ -169,31 +174,41 @@ impl FrameWriter {
     }
 }
 
+/// What one encoder thread did.
+#[derive(Debug, Clone, Copy, Default)]
+struct WorkerTally {
+    frames: u64,
+    bytes: u64,
+    busy: Duration,
+}
+
 fn work(
     dir: &Path,
     receiver: &Mutex<Receiver<Frame>>,
     failed: &Mutex<Option<String>>,
-) -> Result<(u64, Duration), OutputError> {
-    let mut written = 0;
-    let mut busy = Duration::ZERO;
+) -> Result<WorkerTally, OutputError> {
+    let mut tally = WorkerTally::default();
     loop {
         let next = match receiver.lock() {
             Ok(r) => r.recv(),
-            Err(_) => return Ok((written, busy)),
+            Err(_) => return Ok(tally),
         };
         let Ok(frame) = next else {
-            return Ok((written, busy));
+            return Ok(tally);
         };
         let started = Instant::now();
         let path = dir.join(frame_name(frame.index));
-        if let Err(e) = write_png(&path, &frame) {
-            if let Ok(mut f) = failed.lock() {
-                f.get_or_insert_with(|| e.to_string());
+        match write_png(&path, &frame) {
+            Ok(bytes) => tally.bytes += bytes,
+            Err(e) => {
+                if let Ok(mut f) = failed.lock() {
+                    f.get_or_insert_with(|| e.to_string());
+                }
+                return Err(e);
             }
-            return Err(e);
         }
-        busy += started.elapsed();
-        written += 1;
+        tally.busy += started.elapsed();
+        tally.frames += 1;
     }
 }
 

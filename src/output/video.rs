@@ -149,7 +149,8 @@ pub fn check(path: &Path, width: u32, height: u32) -> Result<VideoKind, VideoErr
 }
 
 /// Largest GIF frame rate written: browsers slow GIFs with frame delays
-/// under 2 centiseconds down to 10, so faster runs drop frames for the GIF.
+/// under 2 centiseconds down to 10, so faster runs keep one frame in
+/// `ceil(fps / 50)` for the GIF (60 fps: every second frame, at 30 fps).
 pub const GIF_MAX_FPS: f64 = 50.0;
 
 /// A video being written, one RGBA frame at a time, in order.
@@ -177,6 +178,10 @@ struct GifState {
     /// Centiseconds of the last frame written, and of the run's first.
     last_centis: Option<i64>,
     start_t: Option<f64>,
+    /// Keep one frame in `stride`, so that the GIF stays at or under
+    /// [`GIF_MAX_FPS`]; `offered` counts the frames handed in.
+    stride: u64,
+    offered: u64,
     /// Frame kept back until the next one tells its delay.
     pending: Option<gif::Frame<'static>>,
     /// Delay of the last frame, centiseconds: one frame interval.
@@ -419,8 +424,10 @@ impl GifState {
             encoder,
             last_centis: None,
             start_t: None,
+            stride: (fps / GIF_MAX_FPS).ceil().max(1.0) as u64,
+            offered: 0,
             pending: None,
-            final_delay: (100.0 / fps.min(GIF_MAX_FPS)).round() as u16,
+            final_delay: (100.0 * (fps / GIF_MAX_FPS).ceil().max(1.0) / fps).round() as u16,
             index_buffer: Vec::new(),
         })
     }
@@ -433,15 +440,16 @@ impl GifState {
         t: f64,
         rgba: &[u8],
     ) -> Result<(), VideoError> {
+        let keep = self.offered.is_multiple_of(self.stride);
+        self.offered += 1;
+        if !keep {
+            return Ok(());
+        }
+        // Delays in whole centiseconds from the frame times, so that
+        // rounding does not add up over the run (30 fps: 3, 3, 4, ...).
         let start = *self.start_t.get_or_insert(t);
-        // Frame times in centiseconds; a frame that would follow its
-        // predecessor by less than 1/GIF_MAX_FPS is dropped.
         let centis = ((t - start) * 100.0).round() as i64;
-        let min_gap = (100.0 / GIF_MAX_FPS).round() as i64;
         if let Some(last) = self.last_centis {
-            if centis - last < min_gap {
-                return Ok(());
-            }
             self.flush_pending(path, (centis - last) as u16)?;
         }
         self.last_centis = Some(centis);

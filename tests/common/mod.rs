@@ -65,7 +65,7 @@ pub fn scenario_frames(
     indices: &[u64],
 ) -> Vec<(Frame, Stage, SceneContent)> {
     let scenario = Scenario::load(name).unwrap();
-    let bounds = trajectory_bounds(&scenario).unwrap();
+    let bounds = trajectory_bounds(&scenario);
     let stage = Stage::new(bounds, &scenario.spec.params, renderer.options());
     let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
     let mut out = Vec::new();

@@ -1,0 +1,491 @@
+//! The streaming pipeline through the real binary: each output kind
+//! decoded, the time window, the default output, stop signals, failures on
+//! the way out, and flat memory.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_quadframe"))
+}
+
+fn run_in(dir: &Path, args: &[&str]) -> Output {
+    bin()
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run quadframe")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    names
+}
+
+fn frame_files(dir: &Path) -> Vec<String> {
+    names(dir)
+        .into_iter()
+        .filter(|n| n.starts_with("frame_"))
+        .collect()
+}
+
+fn have_ffmpeg() -> bool {
+    let found = quadframe::output::video::find_ffmpeg().is_some();
+    if !found {
+        eprintln!("SKIPPED: ffmpeg is not installed (apt-get install ffmpeg)");
+        assert!(std::env::var_os("CI").is_none(), "CI installs ffmpeg");
+    }
+    found
+}
+
+/// GIF frames with their delays, centiseconds.
+fn gif_delays(path: &Path) -> (u16, u16, Vec<u16>) {
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(path).unwrap())
+        .unwrap();
+    let (w, h) = (decoder.width(), decoder.height());
+    let mut delays = Vec::new();
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        delays.push(frame.delay);
+    }
+    (w, h, delays)
+}
+
+/// Decoded frame count, size and duration (s) of a video, by ffprobe.
+fn probe(path: &Path) -> (u64, u32, u32, f64) {
+    let out = Command::new("ffprobe")
+        .args(["-v", "error", "-select_streams", "v:0", "-count_frames"])
+        .args([
+            "-show_entries",
+            "stream=nb_read_frames,width,height:format=duration",
+        ])
+        .args(["-of", "default=nw=1"])
+        .arg(path)
+        .output()
+        .expect("ffprobe runs");
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let field = |key: &str| -> String {
+        text.lines()
+            .find_map(|l| l.strip_prefix(&format!("{key}=")))
+            .unwrap_or_else(|| panic!("ffprobe gave no {key}: {text}"))
+            .to_string()
+    };
+    (
+        field("nb_read_frames").parse().unwrap(),
+        field("width").parse().unwrap(),
+        field("height").parse().unwrap(),
+        field("duration").parse().unwrap(),
+    )
+}
+
+#[test]
+fn frames_gif_and_mp4_come_from_one_run() {
+    if !common::have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mp4 = have_ffmpeg();
+    let mut args = vec![
+        "--scenario",
+        "tumble",
+        "--duration",
+        "0.5",
+        "--fps",
+        "20",
+        "--size",
+        "160x90",
+        "--frames",
+        "frames",
+        "--video",
+        "run.gif",
+    ];
+    let out = run_in(dir.path(), &args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    // 0.5 s at 20 fps: samples 0..=10.
+    assert_eq!(frame_files(&dir.path().join("frames")).len(), 11);
+    let (w, h, delays) = gif_delays(&dir.path().join("run.gif"));
+    assert_eq!((w, h), (160, 90));
+    assert_eq!(delays.len(), 11);
+    assert!(
+        delays.iter().all(|&d| d == 5),
+        "20 fps is 5 cs a frame: {delays:?}"
+    );
+    // The GIF's first frame is the first PNG, quantised.
+    let png = image::open(dir.path().join("frames/frame_000000.png"))
+        .unwrap()
+        .to_rgba8();
+    let gif_first = {
+        use image::AnimationDecoder;
+        let file =
+            std::io::BufReader::new(std::fs::File::open(dir.path().join("run.gif")).unwrap());
+        let frames = image::codecs::gif::GifDecoder::new(file)
+            .unwrap()
+            .into_frames()
+            .collect_frames()
+            .unwrap();
+        frames[0].buffer().clone()
+    };
+    let mean: f64 = png
+        .as_raw()
+        .iter()
+        .zip(gif_first.as_raw())
+        .map(|(a, b)| f64::from(a.abs_diff(*b)))
+        .sum::<f64>()
+        / png.as_raw().len() as f64;
+    assert!(
+        mean < 4.0,
+        "GIF frame differs from the PNG by {mean} on average"
+    );
+    let stderr_text = stderr(&out);
+    assert!(stderr_text.contains("11 frames in"), "{stderr_text}");
+    assert!(stderr_text.contains("written to"), "{stderr_text}");
+
+    if mp4 {
+        *args.last_mut().unwrap() = "run.mp4";
+        let out = run_in(dir.path(), &args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let (count, w, h, duration) = probe(&dir.path().join("run.mp4"));
+        assert_eq!((count, w, h), (11, 160, 90));
+        assert!((duration - 11.0 / 20.0).abs() < 0.06, "duration {duration}");
+    }
+    assert!(
+        names(dir.path()).iter().all(|n| !n.ends_with(".partial")),
+        "{:?}",
+        names(dir.path())
+    );
+}
+
+#[test]
+fn start_end_and_every_choose_the_frames() {
+    if !common::have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_in(
+        dir.path(),
+        &[
+            "--scenario",
+            "spin",
+            "--fps",
+            "20",
+            "--start",
+            "0.5",
+            "--end",
+            "1.5",
+            "--every",
+            "3",
+            "--size",
+            "96x64",
+            "--frames",
+            "w",
+            "--csv",
+            "w.csv",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    // Samples 10..=30 (t = 0.5 .. 1.5 s at 20 fps), every third: 10, 13, ..., 28.
+    assert_eq!(frame_files(&dir.path().join("w")).len(), 7);
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("w/manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(manifest["frame_count"], 7);
+    assert_eq!(manifest["every"], 3);
+    assert_eq!(manifest["start_s"], 0.5);
+    assert_eq!(manifest["interrupted"], false);
+    // The CSV covers the whole simulated span, 0 to --end.
+    let csv = std::fs::read_to_string(dir.path().join("w.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 31);
+    assert!(csv.lines().last().unwrap().starts_with("1.5,"));
+
+    for (flag, value) in [("--end", "99"), ("--start", "-1"), ("--every", "0")] {
+        let out = run_in(
+            dir.path(),
+            &["--scenario", "spin", "--frames", "x", flag, value],
+        );
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{flag} {value}: {}",
+            stderr(&out)
+        );
+        assert!(stderr(&out).contains(flag), "{}", stderr(&out));
+    }
+}
+
+#[test]
+fn with_no_output_flag_frames_go_to_out_scenario() {
+    if !common::have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_in(
+        dir.path(),
+        &[
+            "--scenario",
+            "hover",
+            "--duration",
+            "0.1",
+            "--size",
+            "64x48",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let frames = dir.path().join("out/hover");
+    assert_eq!(frame_files(&frames).len(), 7);
+    assert!(frames.join("manifest.json").exists());
+    assert!(stderr(&out).contains("out/hover"), "{}", stderr(&out));
+}
+
+/// Start a long run writing frames and a video, wait until `min_frames`
+/// frames exist, then send `signal`.
+fn interrupt(signal: &str, video: &str) -> (tempfile::TempDir, Output) {
+    let dir = tempfile::tempdir().unwrap();
+    let child: Child = bin()
+        .args([
+            "--scenario",
+            "flip",
+            "--duration",
+            "600",
+            "--size",
+            "96x64",
+            "--frames",
+            "f",
+            "--video",
+            video,
+        ])
+        .current_dir(dir.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let frames = dir.path().join("f");
+    let started = Instant::now();
+    while frames.read_dir().map(|d| d.count()).unwrap_or(0) < 20 {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "no frames appeared"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let status = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let signalled = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    // "Within a second" of work; allow for a loaded CI machine.
+    assert!(
+        signalled.elapsed() < Duration::from_secs(5),
+        "took {:?} to stop",
+        signalled.elapsed()
+    );
+    (dir, out)
+}
+
+fn assert_clean_stop(dir: &Path, out: &Output, video: &str) {
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(out));
+    assert!(
+        stderr(out).contains("stopped by a signal"),
+        "{}",
+        stderr(out)
+    );
+    let frames_dir = dir.join("f");
+    let files = frame_files(&frames_dir);
+    assert!(files.len() >= 20);
+    for name in &files {
+        assert!(!name.ends_with(".partial"), "left {name}");
+        image::open(frames_dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(frames_dir.join("manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(manifest["interrupted"], true);
+    assert_eq!(manifest["frame_count"], files.len() as u64);
+    // The video was finished, with the same frames.
+    let names = names(dir);
+    assert!(names.iter().all(|n| !n.contains("partial")), "{names:?}");
+    let path = dir.join(video);
+    if video.ends_with(".gif") {
+        let (_, _, delays) = gif_delays(&path);
+        assert_eq!(
+            delays.len(),
+            files.len().div_ceil(2),
+            "every 2nd frame at 60 fps"
+        );
+    } else {
+        let (count, ..) = probe(&path);
+        assert_eq!(count, files.len() as u64);
+    }
+}
+
+#[test]
+fn sigint_mid_run_leaves_only_valid_files_and_exits_130() {
+    if !common::have_adapter() {
+        return;
+    }
+    let video = if have_ffmpeg() { "v.mp4" } else { "v.gif" };
+    let (dir, out) = interrupt("-INT", video);
+    assert_clean_stop(dir.path(), &out, video);
+}
+
+#[test]
+fn sigterm_mid_run_finishes_the_gif() {
+    if !common::have_adapter() {
+        return;
+    }
+    let (dir, out) = interrupt("-TERM", "v.gif");
+    assert_clean_stop(dir.path(), &out, "v.gif");
+}
+
+#[test]
+fn missing_ffmpeg_is_said_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args([
+            "--scenario",
+            "spin",
+            "--video",
+            "v.mp4",
+            "--frames",
+            "f",
+            "--csv",
+            "c.csv",
+        ])
+        .current_dir(dir.path())
+        .env("PATH", empty.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("ffmpeg") && err.contains("apt-get install ffmpeg"),
+        "{err}"
+    );
+    assert!(err.contains(".gif"), "names the GIF alternative: {err}");
+    assert!(
+        names(dir.path()).is_empty(),
+        "no work done: {:?}",
+        names(dir.path())
+    );
+}
+
+#[test]
+fn ffmpeg_failing_mid_run_reports_its_stderr() {
+    if !common::have_adapter() {
+        return;
+    }
+    // A stand-in ffmpeg that takes some input, complains and dies.
+    let dir = tempfile::tempdir().unwrap();
+    let bin_dir = tempfile::tempdir().unwrap();
+    let fake = bin_dir.path().join("ffmpeg");
+    std::fs::write(
+        &fake,
+        "#!/bin/sh\nhead -c 100000 >/dev/null\necho 'Conversion failed: simulated encoder crash' >&2\nexit 1\n",
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!("{}:/usr/bin:/bin", bin_dir.path().display());
+    let out = bin()
+        .args(["--scenario", "spin", "--size", "160x90", "--video", "v.mp4"])
+        .current_dir(dir.path())
+        .env("PATH", path)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("simulated encoder crash"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
+}
+
+#[test]
+fn an_output_folder_that_cannot_be_created_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("plain-file"), b"not a folder").unwrap();
+    for flag in ["--frames", "--video", "--csv"] {
+        let target = match flag {
+            "--video" => "plain-file/v.gif",
+            "--csv" => "plain-file/c.csv",
+            _ => "plain-file/frames",
+        };
+        let out = run_in(dir.path(), &["--scenario", "hover", flag, target]);
+        assert_eq!(out.status.code(), Some(1), "{flag}: {}", stderr(&out));
+        assert!(stderr(&out).contains("plain-file"), "{}", stderr(&out));
+    }
+    assert_eq!(names(dir.path()), ["plain-file"]);
+}
+
+/// Peak memory from the closing line, bytes.
+fn peak_memory(out: &Output) -> f64 {
+    let err = stderr(out);
+    let tail = err
+        .rsplit("peak memory ")
+        .next()
+        .unwrap_or_else(|| panic!("no peak memory in: {err}"));
+    let mut words = tail.split_whitespace();
+    let value: f64 = words.next().unwrap().parse().unwrap();
+    let unit = match words.next().unwrap() {
+        "GB" => 1024.0 * 1024.0 * 1024.0,
+        "MB" => 1024.0 * 1024.0,
+        "kB" => 1024.0,
+        _ => 1.0,
+    };
+    value * unit
+}
+
+#[test]
+fn a_long_run_peaks_at_the_memory_of_a_short_one() {
+    if !common::have_adapter() {
+        return;
+    }
+    // 60 against 3000 frames (the trace fills its 2048 points and starts
+    // decimating). Everything in flight is bounded, so the peak must not
+    // grow with the run: allow 15% + 8 MB for allocator noise.
+    let dir = tempfile::tempdir().unwrap();
+    let run = |duration: &str| {
+        let out = run_in(
+            dir.path(),
+            &[
+                "--scenario",
+                "flip",
+                "--duration",
+                duration,
+                "--size",
+                "128x72",
+                "--video",
+                "v.gif",
+                "--frames",
+                "f",
+                "--plots",
+                "p",
+            ],
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+        peak_memory(&out)
+    };
+    let short = run("1");
+    let long = run("50");
+    println!("peak memory: short {short:.0} B, long {long:.0} B");
+    assert!(
+        long <= short * 1.15 + 8.0 * 1024.0 * 1024.0,
+        "short run {short} B, long run {long} B"
+    );
+}
