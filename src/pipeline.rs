@@ -561,6 +561,14 @@ impl VideoSink {
     }
 }
 
+impl Drop for VideoSink {
+    /// On a run's error path, still wait for the writer, so that the video
+    /// is finished (or removed) before the process exits, not cut off.
+    fn drop(&mut self) {
+        let _ = self.join();
+    }
+}
+
 /// The end of a run: the CSV's fate, the figures, the report.
 fn finish(
     scenario: &Scenario,

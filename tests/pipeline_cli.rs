@@ -489,3 +489,60 @@ fn a_long_run_peaks_at_the_memory_of_a_short_one() {
         "short run {short} B, long run {long} B"
     );
 }
+
+/// A 1 MB tmpfs mounted on a fresh folder, unmounted on drop; `None` (after
+/// saying why) where mounting is not allowed.
+struct SmallDisk {
+    dir: tempfile::TempDir,
+}
+
+impl SmallDisk {
+    fn mount() -> Option<SmallDisk> {
+        let dir = tempfile::tempdir().unwrap();
+        let status = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", "size=1m", "tmpfs"])
+            .arg(dir.path())
+            .stderr(Stdio::null())
+            .status();
+        if !status.is_ok_and(|s| s.success()) {
+            eprintln!("SKIPPED: cannot mount a small tmpfs here (needs root)");
+            return None;
+        }
+        Some(SmallDisk { dir })
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(self.dir.path()).status();
+    }
+}
+
+#[test]
+fn a_full_disk_stops_the_run_naming_the_file_and_leaves_no_truncated_file() {
+    if !common::have_adapter() {
+        return;
+    }
+    let Some(disk) = SmallDisk::mount() else {
+        return;
+    };
+    let frames = disk.dir.path().join("frames");
+    let out = bin()
+        .args(["--scenario", "tumble", "--size", "320x180", "--frames"])
+        .arg(&frames)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains(frames.to_str().unwrap()),
+        "names the path: {err}"
+    );
+    assert!(err.contains("No space left"), "{err}");
+    // What is there under a final name is whole.
+    for name in frame_files(&frames) {
+        assert!(!name.ends_with(".partial"), "left {name}");
+        image::open(frames.join(&name)).unwrap_or_else(|e| panic!("{name} is truncated: {e}"));
+    }
+    drop(disk);
+}

@@ -58,8 +58,8 @@ pub struct FrameWriter {
     dir: PathBuf,
     sender: Option<SyncSender<Frame>>,
     workers: Vec<JoinHandle<Result<WorkerTally, OutputError>>>,
-    /// The first error any worker met, so that the producer stops early.
-    failed: Arc<Mutex<Option<String>>>,
+    /// Set when a worker fails, so that the producer stops early.
+    failed: Arc<Mutex<bool>>,
     queued: u64,
     blocked: Duration,
 }
@@ -97,7 +97,7 @@ impl FrameWriter {
         let workers = workers.max(1);
         let (sender, receiver) = sync_channel::<Frame>(2 * workers);
         let receiver = Arc::new(Mutex::new(receiver));
-        let failed = Arc::new(Mutex::new(None));
+        let failed = Arc::new(Mutex::new(false));
         let handles = (0..workers)
             .map(|_| {
                 let receiver = Arc::clone(&receiver);
@@ -121,27 +121,31 @@ impl FrameWriter {
         &self.dir
     }
 
-    /// Queue a frame; blocks while the queue is full. Fails early when a
-    /// worker has failed (the error itself comes from [`FrameWriter::finish`]).
+    /// Queue a frame; blocks while the queue is full. When a worker has
+    /// failed, stops the others and returns that worker's error.
     pub fn write(&mut self, frame: Frame) -> Result<(), OutputError> {
         let started = Instant::now();
         let sent = self.sender.as_ref().map(|s| s.send(frame));
         self.blocked += started.elapsed();
-        let failed = self.failed.lock().map(|f| f.clone()).unwrap_or(None);
-        match (sent, failed) {
-            (Some(Ok(())), None) => {
+        let failed = self.failed.lock().map(|f| *f).unwrap_or(true);
+        match sent {
+            Some(Ok(())) if !failed => {
                 self.queued += 1;
                 Ok(())
             }
-            (_, message) => Err(OutputError::new(
-                &self.dir,
-                std::io::Error::other(message.unwrap_or_else(|| "frame writer stopped".into())),
-            )),
+            _ => Err(self.join().err().unwrap_or_else(|| {
+                OutputError::new(&self.dir, std::io::Error::other("frame writer stopped"))
+            })),
         }
     }
 
     /// Wait for every queued frame to be written.
     pub fn finish(mut self) -> Result<WriteStats, OutputError> {
+        self.join()
+    }
+
+    /// Close the queue and wait for the workers; the first error wins.
+    fn join(&mut self) -> Result<WriteStats, OutputError> {
         drop(self.sender.take());
         let mut stats = WriteStats {
             blocked: self.blocked,
@@ -185,7 +189,7 @@ struct WorkerTally {
 fn work(
     dir: &Path,
     receiver: &Mutex<Receiver<Frame>>,
-    failed: &Mutex<Option<String>>,
+    failed: &Mutex<bool>,
 ) -> Result<WorkerTally, OutputError> {
     let mut tally = WorkerTally::default();
     loop {
@@ -202,7 +206,7 @@ fn work(
             Ok(bytes) => tally.bytes += bytes,
             Err(e) => {
                 if let Ok(mut f) = failed.lock() {
-                    f.get_or_insert_with(|| e.to_string());
+                    *f = true;
                 }
                 return Err(e);
             }
