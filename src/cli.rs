@@ -139,6 +139,25 @@ pub struct Args {
     #[arg(long, value_name = "WxH", default_value_t = PlotSize::DEFAULT)]
     pub plot_size: PlotSize,
 
+    /// Write one large picture of the whole run to FILE.png: the
+    /// centre-of-mass path, the body triad and a faint drone at
+    /// --still-count evenly spaced times with their times beside them, the
+    /// inertial triad, the grid, a title and a legend (see
+    /// docs/rendering.md). Uses --view, --background and --backend; its
+    /// size is --still-size. Default: no still.
+    #[arg(long, value_name = "FILE.png", value_parser = crate::still::parse_path)]
+    pub still: Option<PathBuf>,
+
+    /// Poses drawn in the still, 1 to 64, evenly spaced in time from t = 0
+    /// to the end. Default: 8.
+    #[arg(long, value_name = "N", default_value_t = crate::still::DEFAULT_COUNT, value_parser = crate::still::parse_count, hide_default_value = true)]
+    pub still_count: usize,
+
+    /// Size of the still, pixels, as WIDTHxHEIGHT (text and lines scale
+    /// with the height). Default: 2400x1600.
+    #[arg(long, value_name = "WxH", default_value = "2400x1600", value_parser = parse_size, hide_default_value = true)]
+    pub still_size: Size,
+
     /// Print nothing but errors.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -231,6 +250,13 @@ pub fn run(args: &Args) -> Result<(), Error> {
         integrator: args.integrator,
     };
     let scenario = Scenario::load(name)?.with_overrides(&overrides)?;
+    if let Some(path) = &args.still {
+        crate::still::render_still(&scenario, &crate::still::StillOptions::from_args(args, path))?;
+        let more = args.frames.is_some() || args.csv.is_some() || args.plots.is_some();
+        if !more && !args.compare_integrators {
+            return Ok(());
+        }
+    }
     if let Some(dir) = &args.frames {
         let options = crate::pipeline::FramesOptions::from_args(args, dir);
         let report = crate::pipeline::render_frames(&scenario, &options)?;

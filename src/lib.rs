@@ -12,3 +12,4 @@ pub mod progress;
 pub mod render;
 pub mod scenario;
 pub mod sim;
+pub mod still;

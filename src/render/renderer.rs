@@ -76,15 +76,19 @@ pub struct Renderer {
     mesh: wgpu::RenderPipeline,
     translucent: wgpu::RenderPipeline,
     lines: wgpu::RenderPipeline,
+    translucent_lines: wgpu::RenderPipeline,
     text: wgpu::RenderPipeline,
     globals: wgpu::Buffer,
     globals_group: wgpu::BindGroup,
+    atlas_layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
     atlas_group: wgpu::BindGroup,
     targets: Targets,
     readback: Readback,
     opaque_stream: Stream,
     translucent_stream: Stream,
     line_stream: Stream,
+    translucent_line_stream: Stream,
     text_stream: Stream,
     next_index: u64,
     timings: RenderTimings,
@@ -230,37 +234,6 @@ impl Renderer {
             }],
         });
 
-        let atlas = GlyphAtlas::new(super::scene::font_size(height))?;
-        let atlas_size = wgpu::Extent3d {
-            width: atlas.width,
-            height: atlas.height,
-            depth_or_array_layers: 1,
-        };
-        let atlas_texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("glyph atlas"),
-            size: atlas_size,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::R8Unorm,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        gpu.queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture: &atlas_texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            &atlas.pixels,
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(atlas.width),
-                rows_per_image: Some(atlas.height),
-            },
-            atlas_size,
-        );
         let atlas_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("atlas"),
             entries: &[
@@ -287,21 +260,8 @@ impl Renderer {
             label: Some("atlas"),
             ..Default::default()
         });
-        let atlas_view = atlas_texture.create_view(&Default::default());
-        let atlas_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("atlas"),
-            layout: &atlas_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&atlas_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(&sampler),
-                },
-            ],
-        });
+        let atlas = GlyphAtlas::new(super::scene::font_size(height))?;
+        let atlas_group = upload_atlas(&gpu, &atlas_layout, &sampler, &atlas);
 
         let scene_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("scene"),
@@ -355,6 +315,17 @@ impl Renderer {
                 true,
             ),
         );
+        let translucent_lines = pipeline(
+            device,
+            spec(
+                "translucent lines",
+                &line_shader,
+                &scene_layout,
+                line_layout(),
+                false,
+                true,
+            ),
+        );
         let text = pipeline(
             device,
             spec(
@@ -372,6 +343,7 @@ impl Renderer {
             opaque_stream: Stream::new(device, "opaque"),
             translucent_stream: Stream::new(device, "translucent"),
             line_stream: Stream::new(device, "lines"),
+            translucent_line_stream: Stream::new(device, "translucent lines"),
             text_stream: Stream::new(device, "text"),
             gpu,
             options: *options,
@@ -379,9 +351,12 @@ impl Renderer {
             mesh,
             translucent,
             lines,
+            translucent_lines,
             text,
             globals,
             globals_group,
+            atlas_layout,
+            sampler,
             atlas_group,
             targets,
             readback,
@@ -425,6 +400,13 @@ impl Renderer {
         content: &SceneContent,
     ) -> Result<Option<Frame>, RenderError> {
         let started = Instant::now();
+        // A stage may ask for larger text than the frames' (the still does).
+        let font_size = stage.font_size();
+        if self.atlas.size != font_size {
+            self.atlas = GlyphAtlas::new(font_size)?;
+            self.atlas_group =
+                upload_atlas(&self.gpu, &self.atlas_layout, &self.sampler, &self.atlas);
+        }
         let geometry = scene::build(stage, content, &self.atlas);
         let camera = stage.camera_for(content);
         let built = Instant::now();
@@ -450,6 +432,8 @@ impl Renderer {
             .upload(&self.gpu, bytemuck::cast_slice(&geometry.translucent));
         self.line_stream
             .upload(&self.gpu, bytemuck::cast_slice(&geometry.lines));
+        self.translucent_line_stream
+            .upload(&self.gpu, bytemuck::cast_slice(&geometry.translucent_lines));
         self.text_stream
             .upload(&self.gpu, bytemuck::cast_slice(&geometry.text));
 
@@ -507,6 +491,11 @@ impl Renderer {
                 pass.set_vertex_buffer(0, self.line_stream.buffer.slice(..));
                 pass.draw(0..6, 0..count(geometry.lines.len()));
             }
+            if !geometry.translucent_lines.is_empty() {
+                pass.set_pipeline(&self.translucent_lines);
+                pass.set_vertex_buffer(0, self.translucent_line_stream.buffer.slice(..));
+                pass.draw(0..6, 0..count(geometry.translucent_lines.len()));
+            }
             if !geometry.translucent.is_empty() {
                 pass.set_pipeline(&self.translucent);
                 pass.set_vertex_buffer(0, self.translucent_stream.buffer.slice(..));
@@ -535,4 +524,59 @@ impl Renderer {
         self.timings.readback += started.elapsed();
         frames
     }
+}
+
+/// Copy `atlas` into a new texture and bind it with `sampler`.
+fn upload_atlas(
+    gpu: &Gpu,
+    layout: &wgpu::BindGroupLayout,
+    sampler: &wgpu::Sampler,
+    atlas: &GlyphAtlas,
+) -> wgpu::BindGroup {
+    let device = &gpu.device;
+    let atlas_size = wgpu::Extent3d {
+        width: atlas.width,
+        height: atlas.height,
+        depth_or_array_layers: 1,
+    };
+    let atlas_texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("glyph atlas"),
+        size: atlas_size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::R8Unorm,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    gpu.queue.write_texture(
+        wgpu::TexelCopyTextureInfo {
+            texture: &atlas_texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        &atlas.pixels,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(atlas.width),
+            rows_per_image: Some(atlas.height),
+        },
+        atlas_size,
+    );
+    let atlas_view = atlas_texture.create_view(&Default::default());
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("atlas"),
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&atlas_view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::Sampler(sampler),
+            },
+        ],
+    })
 }

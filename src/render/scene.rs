@@ -274,6 +274,14 @@ pub struct Stage {
     pub width: u32,
     /// Image height, pixels.
     pub height: u32,
+    /// Text size over the frames' size (see [`font_size`]). Default 1;
+    /// the still uses more, so that it reads when printed small.
+    pub text_scale: f32,
+    /// Lines of overlay text the fit camera keeps free at the top. Default 1.
+    pub overlay_lines: usize,
+    /// Legend lines written bottom left instead of the frames' legend
+    /// ([`Stage::legend`]). Default `None`.
+    pub legend_lines: Option<Vec<String>>,
 }
 
 /// A square grid in a plane normal to one inertial axis.
@@ -395,7 +403,18 @@ impl Stage {
             palette: Palette::of(options.background),
             width: options.width,
             height: options.height,
+            text_scale: 1.0,
+            overlay_lines: 1,
+            legend_lines: None,
         }
+    }
+
+    /// Draw the body triad `length` m long, and the drone to match (its
+    /// rotor tips stay inside the triad), leaving the camera as it is.
+    pub fn set_body_axis_length(&mut self, length: f64) {
+        let arm = self.rotors.positions[0].norm().max(1e-6);
+        self.body_axis_length = length;
+        self.drone_scale = length / 2.2 / arm;
     }
 
     /// The camera for a picture: fixed in fit mode, centred on the first
@@ -428,7 +447,7 @@ impl Stage {
 
     /// Font size of the overlay, pixels per em.
     pub fn font_size(&self) -> f32 {
-        font_size(self.height)
+        (font_size(self.height) * self.text_scale).round()
     }
 
     /// Pixels the fit camera keeps free at the top (one overlay line) and
@@ -437,7 +456,7 @@ impl Stage {
         let em = f64::from(self.font_size());
         let line = 1.17 * em;
         (
-            line + 1.5 * em,
+            self.overlay_lines as f64 * line + 1.5 * em,
             self.legend().len() as f64 * line + 1.5 * em,
         )
     }
@@ -445,6 +464,9 @@ impl Stage {
     /// Legend lines written bottom left: what each mark means. Images
     /// under 360 rows get one short line, so the scene keeps the room.
     pub fn legend(&self) -> Vec<String> {
+        if let Some(lines) = &self.legend_lines {
+            return lines.clone();
+        }
         let grid = format_length(self.grid.spacing);
         if self.height < 360 {
             return vec![format!(
@@ -495,10 +517,13 @@ fn format_length(v: f64) -> String {
 pub struct SceneGeometry {
     /// Opaque shaded triangles.
     pub opaque: Vec<MeshVertex>,
-    /// Lines, drawn after the opaque triangles.
+    /// Opaque lines, drawn after the opaque triangles.
     pub lines: Vec<LineInstance>,
-    /// Translucent triangles (rotor discs), drawn last in 3D without
-    /// writing depth.
+    /// Translucent lines (a faint pose's arms and rims), drawn after the
+    /// opaque lines without writing depth, so that they hide nothing.
+    pub translucent_lines: Vec<LineInstance>,
+    /// Translucent triangles (rotor discs, a faint pose's hub), drawn last
+    /// in 3D without writing depth.
     pub translucent: Vec<MeshVertex>,
     /// Screen-space text and panels, drawn on top.
     pub text: Vec<TextVertex>,
@@ -528,6 +553,7 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
         b.drone(pose);
         b.body_triad(pose);
     }
+    b.pose_labels(content);
     b.overlay(content);
     b.out
 }
@@ -539,7 +565,14 @@ fn f32x3(v: Vector3<f64>) -> [f32; 3] {
 impl Builder<'_> {
     fn line(&mut self, a: Vector3<f64>, b: Vector3<f64>, width: f32, color: [f32; 4]) {
         let (a, b) = (f32x3(a), f32x3(b));
-        self.out.lines.push(LineInstance {
+        // Faint marks must not write depth, or a ghost would hide the
+        // path and the triads drawn after it.
+        let target = if color[3] < 0.99 {
+            &mut self.out.translucent_lines
+        } else {
+            &mut self.out.lines
+        };
+        target.push(LineInstance {
             start_width: [a[0], a[1], a[2], width],
             end_pad: [b[0], b[1], b[2], 0.0],
             color,
@@ -549,7 +582,7 @@ impl Builder<'_> {
     fn triangle(&mut self, p: [Vector3<f64>; 3], color: [f32; 4], translucent: bool) {
         let n = (p[1] - p[0]).cross(&(p[2] - p[0]));
         let n = f32x3(n.try_normalize(1e-12).unwrap_or(Vector3::z()));
-        let target = if translucent {
+        let target = if translucent || color[3] < 0.99 {
             &mut self.out.translucent
         } else {
             &mut self.out.opaque
@@ -680,23 +713,126 @@ impl Builder<'_> {
     fn body_triad(&mut self, pose: &PoseMark) {
         let s = self.stage;
         let width = (6.0 * self.px).max(2.5);
+        // The triad stays opaque on a faint pose: it is what a
+        // stroboscopic figure is read by; only the drone fades.
         for (axis, name) in ["b1", "b2", "b3"].iter().enumerate() {
-            let color = linear(s.palette.body[axis], pose.alpha);
+            let color = linear(s.palette.body[axis], 1.0);
             let dir = pose.rotation.column(axis).into_owned();
             self.arrow(pose.position, dir, s.body_axis_length, width, color);
             if pose.alpha >= 0.99 {
                 self.label(s.body_axis_tip(pose, axis), pose.position, name, color);
             }
         }
-        if let Some(text) = &pose.label {
-            let (x, y, _) = self.camera.project(pose.position);
-            let color = linear(s.palette.text, 1.0);
-            let offset = f64::from(self.atlas.size);
-            self.atlas.layout(
+    }
+
+    /// Write each pose's label beside it, on a light panel, where it
+    /// overlaps no other label, no pose's triad, no stretch of the path
+    /// and no text panel; a label with no free place is left out.
+    /// The first and last poses are placed first, so they keep theirs.
+    fn pose_labels(&mut self, content: &SceneContent) {
+        let poses = &content.poses;
+        if poses.iter().all(|p| p.label.is_none()) {
+            return;
+        }
+        let s = self.stage;
+        let atlas = self.atlas;
+        let camera = self.camera;
+        let per_metre = 1.0 / camera.metres_per_pixel().max(1e-12);
+        let radius = 1.05 * s.body_axis_length * per_metre;
+        let centres: Vec<(f64, f64)> = poses
+            .iter()
+            .map(|p| {
+                let (x, y, _) = camera.project(p.position);
+                (x, y)
+            })
+            .collect();
+        // The inertial triad's arrows and letters are in the way too.
+        let em = f64::from(atlas.size);
+        let mut marks: Vec<(f64, f64, f64)> = Vec::new();
+        for axis in 0..3 {
+            for k in 1..=4 {
+                let p = s.inertial_axis_tip(axis) * (0.25 * f64::from(k));
+                let (x, y, _) = camera.project(p);
+                marks.push((x, y, if k == 4 { 2.0 * em } else { 0.3 * em }));
+            }
+        }
+        let step = (content.trace.len() / 400).max(1);
+        let path: Vec<(f64, f64)> = content
+            .trace
+            .iter()
+            .step_by(step)
+            .map(|p| {
+                let (x, y, _) = camera.project(p.position);
+                (x, y)
+            })
+            .collect();
+        let (top, bottom) = s.insets();
+        let (width, height) = (f64::from(s.width), f64::from(s.height));
+        let pad = 0.25 * f64::from(atlas.size);
+        let mut order: Vec<usize> = (0..poses.len()).collect();
+        if poses.len() > 1 {
+            order.swap(1, poses.len() - 1);
+        }
+        let mut placed: Vec<[f64; 4]> = Vec::new();
+        for i in order {
+            let Some(text) = &poses[i].label else {
+                continue;
+            };
+            let w = f64::from(atlas.measure(text)) + 2.0 * pad;
+            let h = f64::from(atlas.ascent) + 2.0 * pad;
+            let (cx, cy) = centres[i];
+            // Below first (away from the title), then round the pose.
+            const DIRECTIONS: [(f64, f64); 8] = [
+                (0.0, 1.0),
+                (0.7071, 0.7071),
+                (-0.7071, 0.7071),
+                (1.0, 0.0),
+                (-1.0, 0.0),
+                (0.7071, -0.7071),
+                (-0.7071, -0.7071),
+                (0.0, -1.0),
+            ];
+            let free = |r: &[f64; 4]| {
+                let inside = r[0] >= 0.0 && r[2] <= width && r[1] >= top && r[3] <= height - bottom;
+                let clear_of_poses = centres.iter().all(|&(x, y)| {
+                    let dx = x - x.clamp(r[0], r[2]);
+                    let dy = y - y.clamp(r[1], r[3]);
+                    dx.hypot(dy) > radius
+                });
+                let clear_of_marks = marks.iter().all(|&(x, y, m)| {
+                    let dx = x - x.clamp(r[0], r[2]);
+                    let dy = y - y.clamp(r[1], r[3]);
+                    dx.hypot(dy) > m
+                });
+                let clear_of_path = path
+                    .iter()
+                    .all(|&(x, y)| x < r[0] - pad || x > r[2] + pad || y < r[1] - pad || y > r[3] + pad);
+                let clear_of_labels = placed
+                    .iter()
+                    .all(|q| r[2] < q[0] || r[0] > q[2] || r[3] < q[1] || r[1] > q[3]);
+                inside && clear_of_poses && clear_of_marks && clear_of_path && clear_of_labels
+            };
+            let spot = [1.15, 1.6, 2.2, 3.0].iter().find_map(|&reach| {
+                DIRECTIONS.iter().find_map(|&(ux, uy)| {
+                    let ax = cx + ux * (reach * radius + pad);
+                    let ay = cy + uy * (reach * radius + pad);
+                    let x0 = ax - 0.5 * w + ux * 0.5 * w;
+                    let y0 = ay - 0.5 * h + uy * 0.5 * h;
+                    let r = [x0, y0, x0 + w, y0 + h];
+                    free(&r).then_some(r)
+                })
+            });
+            let Some(r) = spot else {
+                continue;
+            };
+            placed.push(r);
+            let rect = r.map(|v| v as f32);
+            atlas.panel(rect, linear(s.palette.background, 0.85), &mut self.out.text);
+            atlas.layout(
                 text,
-                (x + offset) as f32,
-                (y + 2.0 * offset) as f32,
-                color,
+                rect[0] + pad as f32,
+                rect[3] - pad as f32,
+                linear(s.palette.text, 1.0),
                 &mut self.out.text,
             );
         }
