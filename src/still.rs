@@ -292,7 +292,7 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
     stage.legend_lines = Some(legend.iter().flat_map(|l| wrap(l, &atlas, room)).collect());
     stage.overlay_lines = title.len();
 
-    let poses = samples
+    let mut poses: Vec<PoseMark> = samples
         .iter()
         .zip(&positions)
         .map(|(s, &position)| PoseMark {
@@ -302,6 +302,38 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
             label: Some(format!("t = {:.*} s", time_decimals, s.t)),
         })
         .collect();
+    // Label every k-th pose, k such that neighbouring labels fit beside
+    // each other at the typical gap between poses on screen (side by side
+    // for a row, one above the other for a column); always the last.
+    let camera = stage.camera_for(&SceneContent::default());
+    let widest = poses
+        .iter()
+        .filter_map(|p| p.label.as_deref())
+        .map(|l| atlas.measure(l))
+        .fold(0.0f32, f32::max);
+    let (across, over) = (
+        f64::from(widest + atlas.size),
+        f64::from(atlas.ascent + atlas.size),
+    );
+    let mut ratios: Vec<f64> = poses
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (camera.project(w[0].position), camera.project(w[1].position));
+            let (dx, dy) = ((a.0 - b.0).abs(), (a.1 - b.1).abs());
+            let needed = if dx > dy { across } else { over };
+            needed / dx.hypot(dy).max(1.0)
+        })
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    if let Some(&ratio) = ratios.get(ratios.len() / 2) {
+        let k = (ratio.ceil() as usize).clamp(1, poses.len());
+        let last = poses.len() - 1;
+        for (i, pose) in poses.iter_mut().enumerate() {
+            if i != last && (i % k != 0 || last - i < k) {
+                pose.label = None;
+            }
+        }
+    }
     let content = SceneContent {
         poses,
         // The picture's time is the path's start, so that no part of the

@@ -1,0 +1,234 @@
+//! `--still` through the real binary: the picture it writes, where its
+//! marks are, and its errors.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use clap::Parser;
+use quadframe::cli::Args;
+use quadframe::render::Frame;
+use quadframe::scenario::Scenario;
+use quadframe::still::{Still, StillOptions};
+
+fn quadframe(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_quadframe"))
+        .args(args)
+        .output()
+        .expect("run quadframe")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn entries(dir: &Path) -> Vec<String> {
+    let mut names: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Run the binary with `flags` plus `--still PATH`, decode the still, and
+/// lay it out again from the same flags through the library, so that the
+/// test projects with the very stage and camera the binary used.
+fn still(dir: &Path, flags: &[&str]) -> (Frame, Still) {
+    let path = dir.join("figure.png");
+    let mut args: Vec<&str> = flags.to_vec();
+    args.extend(["--still", path.to_str().unwrap(), "-q"]);
+    let out = quadframe(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let image = image::open(&path).expect("the still decodes").to_rgba8();
+    let frame = Frame {
+        index: 0,
+        width: image.width(),
+        height: image.height(),
+        rgba: image.into_raw(),
+    };
+    let parsed = Args::try_parse_from(std::iter::once("quadframe").chain(args.iter().copied()))
+        .expect("flags parse");
+    let scenario = Scenario::load(parsed.scenario.as_deref().unwrap()).unwrap();
+    let options = StillOptions::from_args(&parsed, &path);
+    (frame, quadframe::still::layout(&scenario, &options).unwrap())
+}
+
+/// Body-axis colour (red, green or blue, shaded), as tests/render.rs uses.
+fn body_colour(p: [u8; 4]) -> bool {
+    let c = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
+    (0..3).any(|axis| {
+        let (main, others) = (c[axis], [c[(axis + 1) % 3], c[(axis + 2) % 3]]);
+        main > 110 && others.iter().all(|&o| main > o + 60)
+    })
+}
+
+/// Teal, as tests/render.rs finds the trace: blue and green above red.
+fn teal(p: [u8; 4]) -> bool {
+    i32::from(p[2]) > i32::from(p[0]) + 25 && i32::from(p[1]) > i32::from(p[0]) + 15
+}
+
+/// Checks every still must pass: its size, not blank, the path under the
+/// projected centre-of-mass positions, a triad at every pose.
+fn check(name: &str, frame: &Frame, still: &Still, size: (u32, u32), poses: usize) {
+    assert_eq!((frame.width, frame.height), size, "{name}");
+    let inspect = || common::save_for_inspection(&format!("still-{name}"), frame);
+    let bg = still.stage.palette.background;
+    let drawn = frame
+        .rgba
+        .chunks_exact(4)
+        .filter(|p| (0..3).any(|c| p[c].abs_diff(bg[c]) > 40))
+        .count();
+    assert!(drawn > frame.rgba.len() / 4 / 50, "{name}: nearly blank");
+    let camera = still.stage.camera_for(&still.content);
+    // The path: between the poses (where a triad may cover it), every
+    // kept point has the trace colour within 2 pixels.
+    let per_metre = 1.0 / camera.metres_per_pixel();
+    let clear = 0.6 * still.stage.body_axis_length * per_metre;
+    let centres: Vec<_> = still
+        .content
+        .poses
+        .iter()
+        .map(|p| camera.project(p.position))
+        .collect();
+    let mut checked = 0;
+    for point in &still.content.trace {
+        let (x, y, _) = camera.project(point.position);
+        if centres.iter().any(|c| (c.0 - x).hypot(c.1 - y) < clear) {
+            continue;
+        }
+        assert!(
+            common::any_near(frame, x, y, 2, teal),
+            "{name}: no path at t = {:.3} s, pixel ({x:.0}, {y:.0}); still in {}",
+            point.t,
+            inspect().display()
+        );
+        checked += 1;
+    }
+    assert!(checked > 10, "{name}: only {checked} path points checked");
+    // The poses: as many as asked for, each with body-axis colours round
+    // its projected centre of mass.
+    assert_eq!(still.content.poses.len(), poses, "{name}");
+    let reach = (0.6 * still.stage.body_axis_length * per_metre) as i64;
+    for (pose, &(x, y, _)) in still.content.poses.iter().zip(&centres) {
+        assert!(
+            common::any_near(frame, x, y, reach.max(3), body_colour),
+            "{name}: no body triad near ({x:.0}, {y:.0}) for the pose at {:?}; still in {}",
+            pose.label,
+            inspect().display()
+        );
+    }
+}
+
+#[test]
+fn still_of_a_moving_run_has_its_size_the_path_and_every_pose() {
+    if !common::have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let flags = [
+        "-s",
+        "tumble",
+        "--view",
+        "side",
+        "--still-size",
+        "600x400",
+        "--still-count",
+        "5",
+    ];
+    let (frame, still) = still(dir.path(), &flags);
+    assert!(still.spread.is_none());
+    check("tumble", &frame, &still, (600, 400), 5);
+    // Only the still is left in the folder: no temporary file.
+    assert_eq!(entries(dir.path()), ["figure.png"]);
+}
+
+#[test]
+fn still_of_a_run_in_place_draws_the_poses_side_by_side() {
+    if !common::have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let flags = ["-s", "yaw", "--still-size", "480x320", "--still-count", "4"];
+    let (frame, still) = still(dir.path(), &flags);
+    assert!(still.spread.is_some(), "yaw stays put: poses are spread");
+    check("yaw", &frame, &still, (480, 320), 4);
+}
+
+#[test]
+fn still_comes_with_csv_and_frames_from_one_command() {
+    if !common::have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (still, csv, frames) = (
+        dir.path().join("s.png"),
+        dir.path().join("t.csv"),
+        dir.path().join("frames"),
+    );
+    let out = quadframe(&[
+        "-s",
+        "spin",
+        "--duration",
+        "0.1",
+        "--size",
+        "160x90",
+        "--still-size",
+        "300x200",
+        "--still",
+        still.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--frames",
+        frames.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains("still: wrote"), "{}", stderr(&out));
+    let image = image::open(&still).unwrap();
+    assert_eq!((image.width(), image.height()), (300, 200));
+    assert!(csv.exists());
+    assert!(frames.join("frame_000006.png").exists());
+}
+
+#[test]
+fn bad_still_flags_exit_2_with_a_clear_message_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("s.png");
+    let png = png.to_str().unwrap();
+    let jpg = dir.path().join("s.jpg");
+    for (flags, says) in [
+        (vec!["--still", png, "--still-count", "0"], "from 1 to 64"),
+        (vec!["--still", png, "--still-count", "65"], "from 1 to 64"),
+        (vec!["--still", png, "--still-count", "many"], "from 1 to 64"),
+        (vec!["--still", jpg.to_str().unwrap()], "ending in .png"),
+        (vec!["--still", png, "--still-size", "0x10"], "at least 1 pixel"),
+    ] {
+        let mut args = vec!["-s", "hover"];
+        args.extend(&flags);
+        let out = quadframe(&args);
+        assert_eq!(out.status.code(), Some(2), "{flags:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(says), "{flags:?}: {}", stderr(&out));
+        assert!(entries(dir.path()).is_empty(), "{flags:?} left files");
+    }
+}
+
+#[test]
+fn a_still_too_large_for_the_adapter_exits_2_and_leaves_nothing() {
+    if !common::have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("sub/s.png");
+    let out = quadframe(&[
+        "-s",
+        "hover",
+        "--still",
+        png.to_str().unwrap(),
+        "--still-size",
+        "100000x100",
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("texture limit"), "{}", stderr(&out));
+    assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
+}
