@@ -251,7 +251,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
     };
     let scenario = Scenario::load(name)?.with_overrides(&overrides)?;
     if let Some(path) = &args.still {
-        crate::still::render_still(&scenario, &crate::still::StillOptions::from_args(args, path))?;
+        crate::still::render_still(
+            &scenario,
+            &crate::still::StillOptions::from_args(args, path),
+        )?;
         let more = args.frames.is_some() || args.csv.is_some() || args.plots.is_some();
         if !more && !args.compare_integrators {
             return Ok(());

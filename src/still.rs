@@ -224,11 +224,18 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
     // is mostly empty), with room for the triads round it.
     let reach = 1.15 * axis_length;
     let every = (path.len() / 64).max(1);
-    let mut spheres: Vec<_> = path.iter().step_by(every).map(|p| (p.position, reach)).collect();
+    let mut spheres: Vec<_> = path
+        .iter()
+        .step_by(every)
+        .map(|p| (p.position, reach))
+        .collect();
     spheres.extend(positions.iter().map(|&p| (p, reach)));
     spheres.push((Vector3::zeros(), 0.1 * stage.inertial_axis_length));
     for axis in 0..3 {
-        spheres.push((stage.inertial_axis_tip(axis), 0.3 * stage.inertial_axis_length));
+        spheres.push((
+            stage.inertial_axis_tip(axis),
+            0.3 * stage.inertial_axis_length,
+        ));
     }
     stage.fit_spheres = spheres;
 
@@ -383,7 +390,12 @@ pub fn render_still(scenario: &Scenario, options: &StillOptions) -> Result<Still
     let path = &options.path;
     let mut file = AtomicFile::create(path)?;
     PngEncoder::new_with_quality(&mut file, CompressionType::Default, FilterType::Adaptive)
-        .write_image(&rgb, frame.width, frame.height, image::ExtendedColorType::Rgb8)
+        .write_image(
+            &rgb,
+            frame.width,
+            frame.height,
+            image::ExtendedColorType::Rgb8,
+        )
         .map_err(|e| OutputError::new(path, std::io::Error::other(e)))?;
     file.commit()?;
     let report = StillReport {
@@ -412,7 +424,11 @@ pub fn render_still(scenario: &Scenario, options: &StillOptions) -> Result<Still
 fn trim_number(v: f64) -> String {
     let s = format!("{v:.6}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".to_string() } else { s.to_string() }
+    if s == "-0" {
+        "0".to_string()
+    } else {
+        s.to_string()
+    }
 }
 
 /// Three significant figures: 0.362, 2.1, 140.

@@ -52,7 +52,10 @@ fn still(dir: &Path, flags: &[&str]) -> (Frame, Still) {
         .expect("flags parse");
     let scenario = Scenario::load(parsed.scenario.as_deref().unwrap()).unwrap();
     let options = StillOptions::from_args(&parsed, &path);
-    (frame, quadframe::still::layout(&scenario, &options).unwrap())
+    (
+        frame,
+        quadframe::still::layout(&scenario, &options).unwrap(),
+    )
 }
 
 /// Body-axis colour (red, green or blue, shaded), as tests/render.rs uses.
@@ -200,9 +203,15 @@ fn bad_still_flags_exit_2_with_a_clear_message_and_write_nothing() {
     for (flags, says) in [
         (vec!["--still", png, "--still-count", "0"], "from 1 to 64"),
         (vec!["--still", png, "--still-count", "65"], "from 1 to 64"),
-        (vec!["--still", png, "--still-count", "many"], "from 1 to 64"),
+        (
+            vec!["--still", png, "--still-count", "many"],
+            "from 1 to 64",
+        ),
         (vec!["--still", jpg.to_str().unwrap()], "ending in .png"),
-        (vec!["--still", png, "--still-size", "0x10"], "at least 1 pixel"),
+        (
+            vec!["--still", png, "--still-size", "0x10"],
+            "at least 1 pixel",
+        ),
     ] {
         let mut args = vec!["-s", "hover"];
         args.extend(&flags);

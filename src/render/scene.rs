@@ -782,14 +782,15 @@ impl Builder<'_> {
             let h = f64::from(atlas.ascent) + 2.0 * pad;
             let (cx, cy) = centres[i];
             // Below first (away from the title), then round the pose.
+            const D: f64 = std::f64::consts::FRAC_1_SQRT_2;
             const DIRECTIONS: [(f64, f64); 8] = [
                 (0.0, 1.0),
-                (0.7071, 0.7071),
-                (-0.7071, 0.7071),
+                (D, D),
+                (-D, D),
                 (1.0, 0.0),
                 (-1.0, 0.0),
-                (0.7071, -0.7071),
-                (-0.7071, -0.7071),
+                (D, -D),
+                (-D, -D),
                 (0.0, -1.0),
             ];
             let free = |r: &[f64; 4]| {
@@ -804,9 +805,9 @@ impl Builder<'_> {
                     let dy = y - y.clamp(r[1], r[3]);
                     dx.hypot(dy) > m
                 });
-                let clear_of_path = path
-                    .iter()
-                    .all(|&(x, y)| x < r[0] - pad || x > r[2] + pad || y < r[1] - pad || y > r[3] + pad);
+                let clear_of_path = path.iter().all(|&(x, y)| {
+                    x < r[0] - pad || x > r[2] + pad || y < r[1] - pad || y > r[3] + pad
+                });
                 let clear_of_labels = placed
                     .iter()
                     .all(|q| r[2] < q[0] || r[0] > q[2] || r[3] < q[1] || r[1] > q[3]);
