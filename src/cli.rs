@@ -64,7 +64,7 @@ pub struct Args {
     /// frame per output sample, DIR/frame_000000.png ..., and
     /// DIR/manifest.json. Earlier frames in DIR are removed first; nothing
     /// else there is touched. Default: with no output flag at all
-    /// (--frames, --video, --csv, --plots, --compare-integrators), frames
+    /// (--frames, --video, --still, --csv, --plots, --compare-integrators), frames
     /// go to out/<scenario name>/.
     #[arg(long, value_name = "DIR")]
     pub frames: Option<PathBuf>,
@@ -166,6 +166,25 @@ pub struct Args {
     /// units), each side 240 to 8000.
     #[arg(long, value_name = "WxH", default_value_t = PlotSize::DEFAULT)]
     pub plot_size: PlotSize,
+
+    /// Write one large picture of the whole run to FILE.png: the
+    /// centre-of-mass path, the body triad and a faint drone at
+    /// --still-count evenly spaced times with their times beside them, the
+    /// inertial triad, the grid, a title and a legend (see
+    /// docs/rendering.md). Uses --view, --background and --backend; its
+    /// size is --still-size. Default: no still.
+    #[arg(long, value_name = "FILE.png", value_parser = crate::still::parse_path)]
+    pub still: Option<PathBuf>,
+
+    /// Poses drawn in the still, 1 to 64, evenly spaced in time from t = 0
+    /// to the end. Default: 8.
+    #[arg(long, value_name = "N", default_value_t = crate::still::DEFAULT_COUNT, value_parser = crate::still::parse_count, hide_default_value = true)]
+    pub still_count: usize,
+
+    /// Size of the still, pixels, as WIDTHxHEIGHT (text and lines scale
+    /// with the height). Default: 2400x1600.
+    #[arg(long, value_name = "WxH", default_value = "2400x1600", value_parser = parse_size, hide_default_value = true)]
+    pub still_size: Size,
 
     /// Print nothing but errors.
     #[arg(long, short = 'q')]
@@ -304,6 +323,12 @@ pub fn run(args: &Args) -> Result<(), Error> {
     if let Some(failure) = report.failure {
         return Err(failure.into());
     }
+    if let Some(path) = &args.still {
+        crate::still::render_still(
+            &scenario,
+            &crate::still::StillOptions::from_args(args, path),
+        )?;
+    }
     if args.compare_integrators {
         compare_integrators(&scenario, args)?;
     }
@@ -321,6 +346,7 @@ fn outputs(args: &Args, scenario: &Scenario) -> Outputs {
     let asked = outputs.csv.is_some()
         || outputs.plots.is_some()
         || outputs.renders()
+        || args.still.is_some()
         || args.compare_integrators;
     if !asked {
         let dir = PathBuf::from("out").join(&scenario.name);
