@@ -211,10 +211,9 @@ pub fn parse_msaa(text: &str) -> Result<u32, String> {
 
 /// Parse `WIDTHxHEIGHT`, both positive whole numbers of pixels.
 pub fn parse_size(text: &str) -> Result<Size, String> {
-    let bad = || format!("expected WIDTHxHEIGHT in pixels, such as 1280x720, not {text:?}");
-    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
-    let w: u32 = w.trim().parse().map_err(|_| bad())?;
-    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    let (w, h) = crate::output::parse_wxh(text).ok_or_else(|| {
+        format!("expected WIDTHxHEIGHT in pixels, such as 1280x720, not {text:?}")
+    })?;
     if w == 0 || h == 0 {
         return Err(format!(
             "width and height must be at least 1 pixel, not {text:?}"

@@ -2,6 +2,8 @@
 
 mod common;
 
+use common::{names, stderr};
+
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -10,19 +12,6 @@ fn quadframe(args: &[&str]) -> Output {
         .args(args)
         .output()
         .expect("run quadframe")
-}
-
-fn names(dir: &Path) -> Vec<String> {
-    let mut names: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    names.sort();
-    names
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
 #[test]

@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::{names, stderr};
+
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -17,19 +19,6 @@ fn quadframe(args: &[&str]) -> Output {
         .args(args)
         .output()
         .expect("run quadframe")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn entries(dir: &Path) -> Vec<String> {
-    let mut names: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    names.sort();
-    names
 }
 
 /// Run the binary with `flags` plus `--still PATH`, decode the still, and
@@ -144,7 +133,7 @@ fn still_of_a_moving_run_has_its_size_the_path_and_every_pose() {
     assert!(still.spread.is_none());
     check("tumble", &frame, &still, (600, 400), 5);
     // Only the still is left in the folder: no temporary file.
-    assert_eq!(entries(dir.path()), ["figure.png"]);
+    assert_eq!(names(dir.path()), ["figure.png"]);
 }
 
 #[test]
@@ -218,7 +207,7 @@ fn bad_still_flags_exit_2_with_a_clear_message_and_write_nothing() {
         let out = quadframe(&args);
         assert_eq!(out.status.code(), Some(2), "{flags:?}: {}", stderr(&out));
         assert!(stderr(&out).contains(says), "{flags:?}: {}", stderr(&out));
-        assert!(entries(dir.path()).is_empty(), "{flags:?} left files");
+        assert!(names(dir.path()).is_empty(), "{flags:?} left files");
     }
 }
 
@@ -239,5 +228,5 @@ fn a_still_too_large_for_the_adapter_exits_2_and_leaves_nothing() {
     ]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("texture limit"), "{}", stderr(&out));
-    assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
+    assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
 }

@@ -31,3 +31,10 @@ impl OutputError {
         }
     }
 }
+
+/// `WIDTHxHEIGHT` in whole pixels (`x` or `X`, spaces allowed around the
+/// numbers), or `None` when the text is not of that form.
+pub fn parse_wxh(text: &str) -> Option<(u32, u32)> {
+    let (w, h) = text.split_once(['x', 'X'])?;
+    Some((w.trim().parse().ok()?, h.trim().parse().ok()?))
+}

@@ -72,19 +72,11 @@ pub struct InvalidPlotSize(pub String);
 impl FromStr for PlotSize {
     type Err = InvalidPlotSize;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let invalid = || InvalidPlotSize(s.to_string());
-        let (w, h) = s.split_once(['x', 'X']).ok_or_else(invalid)?;
-        let side = |v: &str| {
-            v.trim()
-                .parse::<u32>()
-                .ok()
-                .filter(|v| (PlotSize::MIN_SIDE..=PlotSize::MAX_SIDE).contains(v))
-                .ok_or_else(invalid)
-        };
-        Ok(PlotSize {
-            width: side(w)?,
-            height: side(h)?,
-        })
+        let range = PlotSize::MIN_SIDE..=PlotSize::MAX_SIDE;
+        let (width, height) = crate::output::parse_wxh(s)
+            .filter(|(w, h)| range.contains(w) && range.contains(h))
+            .ok_or_else(|| InvalidPlotSize(s.to_string()))?;
+        Ok(PlotSize { width, height })
     }
 }
 
