@@ -236,6 +236,9 @@ fn with_no_output_flag_frames_go_to_out_scenario() {
     assert_eq!(frame_files(&frames).len(), 7);
     assert!(frames.join("manifest.json").exists());
     assert!(stderr(&out).contains("out/hover"), "{}", stderr(&out));
+    // A clean run says nothing that reads as an error (libwayland's
+    // XDG_RUNTIME_DIR complaint on headless machines used to).
+    assert!(!stderr(&out).contains("error"), "{}", stderr(&out));
 }
 
 /// Start a long run writing frames and a video, wait until `min_frames`
