@@ -311,21 +311,24 @@ fn draw_error<E: std::error::Error + Send + Sync>(
     }
 }
 
-/// Whole decades around the panel's values, floored at [`LOG_FLOOR`].
-fn log_range(panel: &Panel) -> (f64, f64) {
+/// Smallest and largest value of the panel's series, if it has any.
+fn extent(panel: &Panel) -> Option<(f64, f64)> {
     let values = panel
         .series
         .iter()
         .flat_map(|(_, p)| p.iter().map(|&(_, y)| y));
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for y in values {
-        let y = y.max(LOG_FLOOR);
-        lo = lo.min(y);
-        hi = hi.max(y);
-    }
-    if !lo.is_finite() {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+        (lo.min(y), hi.max(y))
+    });
+    lo.is_finite().then_some((lo, hi))
+}
+
+/// Whole decades around the panel's values, floored at [`LOG_FLOOR`].
+fn log_range(panel: &Panel) -> (f64, f64) {
+    let Some((lo, hi)) = extent(panel) else {
         return (LOG_FLOOR, 1.0);
-    }
+    };
+    let (lo, hi) = (lo.max(LOG_FLOOR), hi.max(LOG_FLOOR));
     // The 1e-9 keeps an exact power of ten (the floor) on its own decade.
     let lo = 10f64.powi((lo.log10() + 1e-9).floor() as i32);
     // At least four decades, so that the axis always carries labels.
@@ -337,18 +340,9 @@ fn log_range(panel: &Panel) -> (f64, f64) {
 /// least `1e-6` or `1e-3` of its value, so roundoff is not blown up to fill
 /// the axes.
 fn linear_range(panel: &Panel) -> (f64, f64) {
-    let values = panel
-        .series
-        .iter()
-        .flat_map(|(_, p)| p.iter().map(|&(_, y)| y));
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for y in values {
-        lo = lo.min(y);
-        hi = hi.max(y);
-    }
-    if !lo.is_finite() {
+    let Some((lo, hi)) = extent(panel) else {
         return (-1.0, 1.0);
-    }
+    };
     let centre = 0.5 * (lo + hi);
     let half = (0.5 * (hi - lo)).max(1e-6).max(1e-3 * centre.abs());
     (centre - 1.05 * half, centre + 1.05 * half)
