@@ -215,11 +215,10 @@ pub fn frame_content(scenario: &Scenario, sample: &Sample, trace: &Trace) -> Sce
 /// first non-finite state if any: a first pass of the simulation (millions
 /// of steps a second, so cheap).
 pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
-    let mut bounds = Bounds::point(scenario.spec.initial.position);
-    for sample in Simulation::new(&scenario.spec).map_while(Result::ok) {
-        bounds.include(sample.state.position);
-    }
-    bounds
+    let positions = Simulation::new(&scenario.spec)
+        .map_while(Result::ok)
+        .map(|sample| sample.state.position);
+    Bounds::point(scenario.spec.initial.position).including(positions)
 }
 
 /// Run `scenario`, writing what `options` asks for.
@@ -233,11 +232,11 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
     if let Some(path) = &outputs.video {
         crate::output::video::check(path, options.render.width, options.render.height)?;
     }
-    let mut csv = outputs.csv.as_deref().map(CsvWriter::create).transpose()?;
+    let csv = outputs.csv.as_deref().map(CsvWriter::create).transpose()?;
     let series = outputs.plots.as_ref().map(|_| TimeSeries::new(scenario));
 
     if !outputs.renders() {
-        let outcome = simulate(scenario, csv.take(), series, None, options.window);
+        let outcome = simulate(scenario, csv, series, None, options.window);
         return finish(scenario, options, started, outcome, None);
     }
 
@@ -359,7 +358,7 @@ fn simulate(
 
 /// What the render thread hands back.
 struct Drawn {
-    frames: u64,
+    /// Timings, with the frame count drawn.
     render: RenderTimings,
     write: WriteStats,
     written: Vec<(PathBuf, u64)>,
@@ -442,7 +441,6 @@ fn draw(
         written.push(with_size(video.finish()?));
     }
     Ok(Drawn {
-        frames: renderer.timings().frames,
         render: renderer.timings(),
         write,
         written,
@@ -592,7 +590,7 @@ fn finish(
         report.plots = Some(plotted);
     }
     if let Some(drawn) = drawn {
-        report.frames = drawn.frames;
+        report.frames = drawn.render.frames;
         report.render = drawn.render;
         report.write = drawn.write;
         report.written.extend(drawn.written);

@@ -164,10 +164,8 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         }
     }
     let mut path = trace.points();
-    let mut bounds = Bounds::point(spec.initial.position);
-    for p in &path {
-        bounds.include(p.position);
-    }
+    let mut bounds =
+        Bounds::point(spec.initial.position).including(path.iter().map(|p| p.position));
 
     // Poses closer than about a drone apart stack on one spot: move them
     // apart along the image's horizontal, 2.6 triad lengths a pose.
@@ -189,10 +187,7 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         for p in &mut path {
             p.position = spread.apply(p.position, p.t);
         }
-        bounds = Bounds::point(path[0].position);
-        for p in &path {
-            bounds.include(p.position);
-        }
+        bounds = Bounds::point(path[0].position).including(path.iter().map(|p| p.position));
     }
     let positions: Vec<Vector3<f64>> = samples
         .iter()

@@ -68,6 +68,14 @@ impl Bounds {
         self.max = self.max.sup(&p);
     }
 
+    /// This box grown to hold every one of `points`.
+    pub fn including(mut self, points: impl IntoIterator<Item = Vector3<f64>>) -> Self {
+        for p in points {
+            self.include(p);
+        }
+        self
+    }
+
     /// Grow by `margin` metres on every side.
     pub fn expanded(&self, margin: f64) -> Self {
         let m = Vector3::repeat(margin);
