@@ -6,14 +6,13 @@ use std::path::PathBuf;
 
 use clap::Parser;
 
-use crate::output::OutputError;
-use crate::output::plots::{self, PlotError, PlotReport, PlotSize};
-use crate::output::video::VideoError;
+use crate::error::Error;
+use crate::output::plots::{self, PlotReport, PlotSize};
 use crate::pipeline::{self, Outputs, RunOptions, RunReport, Window};
-use crate::render::{Backend, Background, CameraMode, RenderError, RenderOptions, View};
+use crate::render::{Backend, Background, CameraMode, RenderOptions, View};
 use crate::scenario::{Origin, Overrides, Scenario, ScenarioError};
+use crate::sim::Integrator;
 use crate::sim::run::RunStats;
-use crate::sim::{Integrator, SimError};
 
 /// Simulate a quadrotor from first principles and write what it does.
 #[derive(Debug, Parser)]
@@ -223,52 +222,6 @@ pub fn parse_size(text: &str) -> Result<Size, String> {
         width: w,
         height: h,
     })
-}
-
-/// Why a run failed. Bad input exits 2, anything else 1.
-#[derive(Debug, thiserror::Error)]
-pub enum Error {
-    /// The scenario or a flag was wrong.
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    /// The simulation failed.
-    #[error(transparent)]
-    Simulation(#[from] SimError),
-    /// An output could not be written.
-    #[error(transparent)]
-    Output(#[from] OutputError),
-    /// Rendering failed, or the request exceeds what the adapter can do.
-    #[error(transparent)]
-    Render(#[from] RenderError),
-    /// A stop signal arrived; everything written so far is complete.
-    #[error("stopped by a signal after {frames} frames; every file written is complete")]
-    Interrupted {
-        /// Frames written.
-        frames: u64,
-    },
-    /// A figure could not be made.
-    #[error(transparent)]
-    Plot(#[from] PlotError),
-    /// The video could not be written, or cannot be (bad format, no ffmpeg).
-    #[error(transparent)]
-    Video(#[from] VideoError),
-}
-
-impl Error {
-    /// Process exit code: 2 for bad input, 1 for a failed run.
-    pub fn exit_code(&self) -> u8 {
-        match self {
-            Error::Scenario(_) => 2,
-            Error::Render(e) if e.is_bad_input() => 2,
-            Error::Video(e) if e.is_bad_input() => 2,
-            Error::Interrupted { .. } => crate::interrupt::EXIT_CODE,
-            Error::Simulation(_)
-            | Error::Output(_)
-            | Error::Plot(_)
-            | Error::Render(_)
-            | Error::Video(_) => 1,
-        }
-    }
 }
 
 /// Run the command line.

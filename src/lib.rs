@@ -4,7 +4,9 @@
 //! Data flows one way: [`scenario`] -> [`sim`] (samples) -> [`output`]
 //! (files); [`cli`] wires the parts together for the binary.
 
+pub mod assets;
 pub mod cli;
+pub mod error;
 pub mod interrupt;
 pub mod output;
 pub mod pipeline;

@@ -16,7 +16,7 @@ use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crate::cli::Error;
+use crate::error::Error;
 use crate::output::csv::CsvWriter;
 use crate::output::frames::{FrameWriter, WriteStats};
 use crate::output::plots::{PlotReport, PlotSize, TimeSeries};

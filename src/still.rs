@@ -17,7 +17,8 @@ use image::ImageEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use nalgebra::Vector3;
 
-use crate::cli::{Args, Error};
+use crate::cli::Args;
+use crate::error::Error;
 use crate::output::{AtomicFile, OutputError};
 use crate::render::text::GlyphAtlas;
 use crate::render::{

@@ -6,7 +6,7 @@
 use super::RenderError;
 
 /// The embedded font.
-pub const FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+pub const FONT_BYTES: &[u8] = crate::assets::FONT_TTF;
 
 /// Where one glyph lies in the atlas and how it sits on the baseline.
 #[derive(Debug, Clone, Copy, Default)]

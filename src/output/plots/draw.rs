@@ -23,7 +23,7 @@ use crate::output::AtomicFile;
 const FONT_FAMILY: &str = "DejaVu Sans, sans-serif";
 
 /// DejaVu Sans (licence in `assets/DejaVuSans-LICENSE.txt`).
-pub(super) const FONT_BYTES: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
+pub(super) const FONT_BYTES: &[u8] = crate::assets::FONT_TTF;
 
 /// Smallest value drawn on a log axis: exact zeros and anything below are
 /// drawn here. It lies below double-precision roundoff of quantities of

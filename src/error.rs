@@ -1,0 +1,55 @@
+//! The run's error: every layer's error in one type, with the exit code
+//! each maps to (2 for bad input, 1 for a failed run, 130 for a signal).
+
+use crate::output::OutputError;
+use crate::output::plots::PlotError;
+use crate::output::video::VideoError;
+use crate::render::RenderError;
+use crate::scenario::ScenarioError;
+use crate::sim::SimError;
+
+/// Why a run failed. Bad input exits 2, anything else 1.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The scenario or a flag was wrong.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The simulation failed.
+    #[error(transparent)]
+    Simulation(#[from] SimError),
+    /// An output could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// Rendering failed, or the request exceeds what the adapter can do.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// A stop signal arrived; everything written so far is complete.
+    #[error("stopped by a signal after {frames} frames; every file written is complete")]
+    Interrupted {
+        /// Frames written.
+        frames: u64,
+    },
+    /// A figure could not be made.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    /// The video could not be written, or cannot be (bad format, no ffmpeg).
+    #[error(transparent)]
+    Video(#[from] VideoError),
+}
+
+impl Error {
+    /// Process exit code: 2 for bad input, 1 for a failed run.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Error::Scenario(_) => 2,
+            Error::Render(e) if e.is_bad_input() => 2,
+            Error::Video(e) if e.is_bad_input() => 2,
+            Error::Interrupted { .. } => crate::interrupt::EXIT_CODE,
+            Error::Simulation(_)
+            | Error::Output(_)
+            | Error::Plot(_)
+            | Error::Render(_)
+            | Error::Video(_) => 1,
+        }
+    }
+}
