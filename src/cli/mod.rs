@@ -1,0 +1,227 @@
+//! The face: the flags (each defined once, with its help text, default and
+//! unit), and the run that reads them ([`run`]) and the report it prints
+//! ([`report`]). Nothing below this layer sees the command line.
+
+mod paths;
+mod report;
+mod run;
+
+use std::path::PathBuf;
+
+use clap::Parser;
+
+pub use run::run;
+
+use crate::output::plots::PlotSize;
+use crate::render::{Backend, Background, CameraMode, View};
+use crate::sim::Integrator;
+
+/// Simulate a quadrotor from first principles and write what it does.
+#[derive(Debug, Parser)]
+#[command(name = "quadframe", version, about, long_about = None)]
+pub struct Args {
+    /// Scenario to run: a built-in name (see --list-scenarios) or a path to
+    /// a scenario .toml file (format in docs/scenario-format.md).
+    #[arg(
+        long,
+        short = 's',
+        value_name = "NAME|FILE",
+        required_unless_present = "list_scenarios"
+    )]
+    pub scenario: Option<String>,
+
+    /// List the built-in scenarios with a line on each, then exit.
+    #[arg(long)]
+    pub list_scenarios: bool,
+
+    /// Write the trajectory to FILE as CSV, one row per output sample:
+    /// t,x,y,z,vx,vy,vz,wx,wy,wz,r11..r33 (s, m NED, m/s NED, rad/s body,
+    /// R body-to-inertial row by row). Default: no CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+
+    /// Simulated span, seconds. Default: the scenario's `duration`.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+
+    /// Largest integration step, seconds; shrunk so that a whole number of
+    /// steps fits in one output interval. Default: the scenario's `dt`
+    /// (0.001 s where it gives none).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub dt: Option<f64>,
+
+    /// Output samples per second of simulated time. Default: the
+    /// scenario's `fps` (60 where it gives none).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    pub fps: Option<i64>,
+
+    /// Integration scheme: rkmk4 (4th order), lie-euler (the report's, 1st
+    /// order) or lgvi (variational, 2nd order, keeps momentum). Default: the
+    /// scenario's `integrator` (rkmk4 where it gives none).
+    #[arg(long, value_name = "NAME")]
+    pub integrator: Option<Integrator>,
+
+    /// Render the run as PNG frames into DIR (created if missing): one
+    /// frame per output sample, DIR/frame_000000.png ..., and
+    /// DIR/manifest.json. Earlier frames in DIR are removed first; nothing
+    /// else there is touched. Default: with no output flag at all
+    /// (--frames, --video, --still, --csv, --plots, --compare-integrators), frames
+    /// go to out/<scenario name>/.
+    #[arg(long, value_name = "DIR")]
+    pub frames: Option<PathBuf>,
+
+    /// Render the run as a video FILE: .mp4 (H.264, yuv420p; needs ffmpeg),
+    /// .webm (VP9; needs ffmpeg) or .gif (written in pure Rust, at most 50
+    /// frames per second: faster runs keep one frame in ceil(fps/50) for
+    /// the GIF, so 60 fps gives a 30 fps GIF). Plays at
+    /// the scenario's fps divided by --every, so in real time. May be given
+    /// with --frames: both come from the same pixels. Default: no video.
+    #[arg(long, value_name = "FILE")]
+    pub video: Option<PathBuf>,
+
+    /// Draw frames from this simulated time on, seconds (the run is still
+    /// simulated from 0, and the trace includes the path before it).
+    /// Default: 0.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub start: Option<f64>,
+
+    /// End the run at this simulated time, seconds: simulation, frames,
+    /// video, CSV and figures all stop there. Default: the scenario's
+    /// duration.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub end: Option<f64>,
+
+    /// Draw every Nth output sample only (the trace still uses them all).
+    /// Default: 1.
+    #[arg(long, value_name = "N", default_value_t = 1, hide_default_value = true, value_parser = clap::value_parser!(u64).range(1..))]
+    pub every: u64,
+
+    /// Camera: fit (fixed, frames the whole run) or follow (centred on the
+    /// vehicle). Default: fit.
+    #[arg(
+        long,
+        value_name = "MODE",
+        default_value = "fit",
+        hide_default_value = true
+    )]
+    pub camera: CameraMode,
+
+    /// View direction: iso (from south-west, above), front (from the
+    /// south), side (from the east) or top (from above, north up).
+    /// Default: iso.
+    #[arg(
+        long,
+        value_name = "VIEW",
+        default_value = "iso",
+        hide_default_value = true
+    )]
+    pub view: View,
+
+    /// Frame size, pixels, as WIDTHxHEIGHT. Default: 1280x720.
+    #[arg(long, value_name = "WxH", default_value = "1280x720", value_parser = parse_size, hide_default_value = true)]
+    pub size: Size,
+
+    /// Background: light (suits printed reports) or dark. Default: light.
+    #[arg(
+        long,
+        value_name = "SHADE",
+        default_value = "light",
+        hide_default_value = true
+    )]
+    pub background: Background,
+
+    /// Graphics API: auto (a GPU first, else a CPU rasteriser; honours
+    /// WGPU_BACKEND), vulkan or gl. Default: auto.
+    #[arg(
+        long,
+        value_name = "API",
+        default_value = "auto",
+        hide_default_value = true
+    )]
+    pub backend: Backend,
+
+    /// MSAA samples per pixel: 1 or 4. Default: 4 on a GPU, 1 on a CPU
+    /// rasteriser (lines and text are anti-aliased by their shaders anyway).
+    #[arg(long, value_name = "N", value_parser = parse_msaa)]
+    pub msaa: Option<u32>,
+
+    /// Write time-series figures into DIR (created if missing), each as
+    /// PNG and SVG: position.*, velocity.*, body-rate.*, attitude.* (ZYX
+    /// roll/pitch/yaw, deg), rotors.*, orthogonality.* (|R^T R - I|, log)
+    /// and, where the run is torque-free and spinning, drift.* (relative
+    /// energy and angular-momentum drift, log). See docs/plots.md.
+    /// Default: no figures.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
+
+    /// Also run the scenario with every integrator at the same step and
+    /// write integrator-comparison.png/.svg: attitude error (rad) and
+    /// position error (m) against time, log axes, measured against the
+    /// exact solution where the scenario has one, else against rkmk4 at a
+    /// 16 times smaller step. Written into the --plots DIR, or
+    /// out/<scenario>/ when --plots is not given.
+    #[arg(long)]
+    pub compare_integrators: bool,
+
+    /// Size of every figure, WIDTHxHEIGHT in pixels (the SVGs use the same
+    /// units), each side 240 to 8000.
+    #[arg(long, value_name = "WxH", default_value_t = PlotSize::DEFAULT)]
+    pub plot_size: PlotSize,
+
+    /// Write one large picture of the whole run to FILE.png: the
+    /// centre-of-mass path, the body triad and a faint drone at
+    /// --still-count evenly spaced times with their times beside them, the
+    /// inertial triad, the grid, a title and a legend (see
+    /// docs/rendering.md). Uses --view, --background and --backend; its
+    /// size is --still-size. Default: no still.
+    #[arg(long, value_name = "FILE.png", value_parser = crate::still::parse_path)]
+    pub still: Option<PathBuf>,
+
+    /// Poses drawn in the still, 1 to 64, evenly spaced in time from t = 0
+    /// to the end. Default: 8.
+    #[arg(long, value_name = "N", default_value_t = crate::still::DEFAULT_COUNT, value_parser = crate::still::parse_count, hide_default_value = true)]
+    pub still_count: usize,
+
+    /// Size of the still, pixels, as WIDTHxHEIGHT (text and lines scale
+    /// with the height). Default: 2400x1600.
+    #[arg(long, value_name = "WxH", default_value = "2400x1600", value_parser = parse_size, hide_default_value = true)]
+    pub still_size: Size,
+
+    /// Print nothing but errors.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// An image size, pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Size {
+    /// Width, pixels.
+    pub width: u32,
+    /// Height, pixels.
+    pub height: u32,
+}
+
+/// Parse an MSAA sample count: 1 or 4.
+pub fn parse_msaa(text: &str) -> Result<u32, String> {
+    match text.trim() {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        _ => Err(format!("expected 1 or 4, not {text:?}")),
+    }
+}
+
+/// Parse `WIDTHxHEIGHT`, both positive whole numbers of pixels.
+pub fn parse_size(text: &str) -> Result<Size, String> {
+    let (w, h) = crate::output::parse_wxh(text).ok_or_else(|| {
+        format!("expected WIDTHxHEIGHT in pixels, such as 1280x720, not {text:?}")
+    })?;
+    if w == 0 || h == 0 {
+        return Err(format!(
+            "width and height must be at least 1 pixel, not {text:?}"
+        ));
+    }
+    Ok(Size {
+        width: w,
+        height: h,
+    })
+}

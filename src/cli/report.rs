@@ -1,0 +1,118 @@
+//! The closing report on stderr: the simulation's summary, the figures
+//! written, the pipeline's stages, bytes written and peak memory.
+
+use std::time::Duration;
+
+use crate::output::plots::PlotReport;
+use crate::pipeline::{RunOptions, RunReport};
+use crate::scenario::Scenario;
+use crate::sim::run::RunStats;
+
+/// The closing line: frames, wall time, frames per second, bytes written
+/// and where they went, and the peak memory.
+pub(super) fn print_written(report: &RunReport) {
+    let places: Vec<String> = report
+        .written
+        .iter()
+        .map(|(path, _)| path.display().to_string())
+        .collect();
+    if places.is_empty() {
+        return;
+    }
+    let mut line = String::new();
+    if report.frames > 0 {
+        line += &format!(
+            "{} frames in {:.2} s ({:.1} frames/s), ",
+            report.frames,
+            report.wall.as_secs_f64(),
+            report.fps()
+        );
+    }
+    line += &format!(
+        "{} written to {}",
+        human_bytes(report.bytes()),
+        places.join(", ")
+    );
+    if let Some(peak) = peak_memory_bytes() {
+        line += &format!("; peak memory {}", human_bytes(peak));
+    }
+    eprintln!("{line}");
+}
+
+fn human_bytes(bytes: u64) -> String {
+    match bytes {
+        b if b >= 1 << 30 => format!("{:.2} GB", b as f64 / f64::from(1u32 << 30)),
+        b if b >= 1 << 20 => format!("{:.1} MB", b as f64 / f64::from(1u32 << 20)),
+        b if b >= 1 << 10 => format!("{:.1} kB", b as f64 / 1024.0),
+        b => format!("{b} B"),
+    }
+}
+
+/// Peak resident memory of this process (`VmHWM`), bytes, where Linux
+/// tells it.
+pub fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+pub(super) fn print_plot_report(what: &str, report: &PlotReport, dir: &std::path::Path) {
+    for dropped in &report.dropped {
+        eprintln!("{what}: {dropped}");
+    }
+    if let Some(t) = report.ended_at {
+        eprintln!("{what}: the figures end at t = {t:.6} s, where the state became non-finite");
+    }
+    for skipped in &report.skipped {
+        eprintln!("{what}: {skipped}");
+    }
+    eprintln!(
+        "{what}: wrote {} files into {}",
+        report.files.len(),
+        dir.display()
+    );
+}
+
+/// The simulation's summary: steps, simulated time, the time spent
+/// stepping (`stepping`, s) and the whole run's wall time (`wall`, s),
+/// steps per second of stepping, and the invariants.
+pub(super) fn print_summary(scenario: &Scenario, stats: &RunStats, stepping: f64, wall: f64) {
+    let spec = &scenario.spec;
+    eprintln!(
+        "{}: {} steps of {:.3e} s ({}), {:.3} s simulated; stepping took {:.4} s ({:.3e} steps/s), the whole run {:.3} s wall",
+        scenario.name,
+        stats.steps,
+        spec.step(),
+        spec.integrator,
+        stats.simulated_time,
+        stepping,
+        stats.steps as f64 / stepping.max(1e-9),
+        wall,
+    );
+    eprint!("max |R^T R - I| = {:.2e}", stats.max_orthogonality_error);
+    if let (Some(e), Some(m)) = (stats.energy_drift, stats.momentum_drift) {
+        eprint!(", torque-free drift: energy {e:.2e}, angular momentum {m:.2e} (relative)");
+    }
+    eprintln!();
+}
+
+/// Per-frame time of each stage of a run that drew pictures.
+pub(super) fn print_stages(scenario: &Scenario, options: &RunOptions, r: &RunReport) {
+    let ms = |d: Duration| d.as_secs_f64() * 1e3 / r.frames.max(1) as f64;
+    eprintln!(
+        "{}: {} frames {}x{}; per frame: simulate {:.2} ms, build {:.2} ms, submit {:.2} ms, \
+         read back {:.2} ms, encode {:.2} ms on {} threads (render thread waited {:.2} ms)",
+        scenario.name,
+        r.frames,
+        options.render.width,
+        options.render.height,
+        ms(r.simulate),
+        ms(r.render.build),
+        ms(r.render.submit),
+        ms(r.render.readback),
+        ms(r.write.encode),
+        r.write.workers,
+        ms(r.write.blocked),
+    );
+}

@@ -1,0 +1,240 @@
+//! The run the flags ask for: the scenario with its overrides, the option
+//! structs the lower layers take, the pipeline, the still, the comparison.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use super::Args;
+use super::paths::{self, Written};
+use super::report;
+use crate::error::Error;
+use crate::output::plots;
+use crate::pipeline::{self, FrameSelection, Outputs, RunOptions};
+use crate::render::{CameraMode, RenderOptions, Renderer};
+use crate::scenario::{Origin, Overrides, Scenario, ScenarioError};
+use crate::still::StillOptions;
+
+/// The folder a scenario's outputs go to when no flag names one:
+/// `out/<scenario name>/`.
+fn default_dir(scenario: &Scenario) -> PathBuf {
+    PathBuf::from("out").join(&scenario.name)
+}
+
+/// Run the command line.
+pub fn run(args: &Args) -> Result<(), Error> {
+    if args.list_scenarios {
+        list_scenarios();
+        return Ok(());
+    }
+    let name = args.scenario.as_deref().unwrap_or_default();
+    let overrides = Overrides {
+        duration: args.duration,
+        dt: args.dt,
+        fps: args.fps,
+        integrator: args.integrator,
+    };
+    let mut scenario = Scenario::load(name)?.with_overrides(&overrides)?;
+    let selection = selection(args, &mut scenario)?;
+    let options = RunOptions {
+        outputs: outputs(args, &scenario),
+        selection,
+        render: RenderOptions {
+            width: args.size.width,
+            height: args.size.height,
+            view: args.view,
+            camera: args.camera,
+            background: args.background,
+            backend: args.backend,
+            msaa: args.msaa,
+        },
+        workers: pipeline::default_workers(),
+        verbose: !args.quiet,
+    };
+    let still = args.still.as_deref().map(|path| still_options(args, path));
+    let input = Scenario::built_in(name).is_none().then(|| Path::new(name));
+    paths::check_clashes(&written(args, &options, &scenario), input)?;
+    if let Some(still) = &still {
+        // Refused now, not after the main run has written everything else.
+        Renderer::new(&still.render)?;
+    }
+
+    let report = pipeline::run(&scenario, &options)?;
+    if !args.quiet {
+        report::print_summary(
+            &scenario,
+            &report.stats,
+            report.simulate.as_secs_f64(),
+            report.wall.as_secs_f64(),
+        );
+        if options.outputs.renders() {
+            report::print_stages(&scenario, &options, &report);
+        }
+        if let (Some(plotted), Some((dir, _))) = (&report.plots, &options.outputs.plots) {
+            report::print_plot_report("plots", plotted, dir);
+        }
+        report::print_written(&report);
+    }
+    if report.interrupted {
+        return Err(Error::Interrupted {
+            frames: report.frames,
+        });
+    }
+    if let Some(failure) = report.failure {
+        return Err(failure.into());
+    }
+    if let Some(still) = &still {
+        crate::still::render_still(&scenario, still)?;
+    }
+    if args.compare_integrators {
+        compare_integrators(&scenario, args)?;
+    }
+    Ok(())
+}
+
+/// The still's options from the flags: its own size, 4x MSAA unless
+/// `--msaa` says otherwise (one picture affords it even on a CPU), and
+/// always the fit camera.
+fn still_options(args: &Args, path: &Path) -> StillOptions {
+    StillOptions {
+        path: path.to_path_buf(),
+        render: RenderOptions {
+            width: args.still_size.width,
+            height: args.still_size.height,
+            view: args.view,
+            camera: CameraMode::Fit,
+            background: args.background,
+            backend: args.backend,
+            msaa: Some(args.msaa.unwrap_or(4)),
+        },
+        count: args.still_count,
+        verbose: !args.quiet,
+    }
+}
+
+/// Every path the run will write, with the flag that asks for it.
+fn written(args: &Args, options: &RunOptions, scenario: &Scenario) -> Vec<(&'static str, Written)> {
+    let outputs = &options.outputs;
+    let mut written = Vec::new();
+    if let Some(path) = &outputs.csv {
+        written.push(("--csv", Written::File(path.clone())));
+    }
+    if let Some(path) = &outputs.video {
+        written.push(("--video", Written::File(path.clone())));
+    }
+    if let Some(path) = &args.still {
+        written.push(("--still", Written::File(path.clone())));
+    }
+    if let Some(dir) = &outputs.frames {
+        written.push(("--frames", Written::Frames(dir.clone())));
+    }
+    if let Some((dir, _)) = &outputs.plots {
+        written.push((
+            "--plots",
+            Written::Figures(dir.clone(), paths::time_series_figures()),
+        ));
+    }
+    if args.compare_integrators {
+        let dir = args.plots.clone().unwrap_or_else(|| default_dir(scenario));
+        written.push((
+            "--compare-integrators",
+            Written::Figures(dir, paths::comparison_figures()),
+        ));
+    }
+    written
+}
+
+/// The outputs asked for; with none at all, frames into `out/<name>/`.
+fn outputs(args: &Args, scenario: &Scenario) -> Outputs {
+    let mut outputs = Outputs {
+        csv: args.csv.clone(),
+        plots: args.plots.clone().map(|dir| (dir, args.plot_size)),
+        frames: args.frames.clone(),
+        video: args.video.clone(),
+    };
+    let asked = outputs.csv.is_some()
+        || outputs.plots.is_some()
+        || outputs.renders()
+        || args.still.is_some()
+        || args.compare_integrators;
+    if !asked {
+        let dir = default_dir(scenario);
+        if !args.quiet {
+            eprintln!(
+                "no output flag given: writing frames to {}/ (see --help for --frames, --video, --csv, --plots)",
+                dir.display()
+            );
+        }
+        outputs.frames = Some(dir);
+    }
+    outputs
+}
+
+/// Check `--start` and `--end` against the run, and apply `--end`.
+fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Error> {
+    let invalid = |flag: &'static str, message: String| {
+        Error::Scenario(ScenarioError::Invalid {
+            origin: Origin::Flag(flag),
+            message,
+        })
+    };
+    let duration = scenario.spec.duration;
+    if let Some(end) = args.end {
+        if !(end > 0.0 && end <= duration) {
+            return Err(invalid(
+                "--end",
+                format!(
+                    "end must be after 0 s and at most the run's duration, {duration} s; got {end}"
+                ),
+            ));
+        }
+        scenario.spec.duration = end;
+    }
+    let start = args.start.unwrap_or(0.0);
+    let end = scenario.spec.duration;
+    if !(start >= 0.0 && start <= end) {
+        return Err(invalid(
+            "--start",
+            format!("start must be from 0 s to the end of the run, {end} s; got {start}"),
+        ));
+    }
+    Ok(FrameSelection {
+        start,
+        every: args.every,
+    })
+}
+
+fn list_scenarios() {
+    let mut out = std::io::stdout().lock();
+    for name in Scenario::built_in_names() {
+        let description = Scenario::built_in(name)
+            .and_then(Result::ok)
+            .map(|s| s.description)
+            .unwrap_or_default();
+        let _ = writeln!(out, "{name:<8} {description}");
+    }
+}
+
+fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
+    let dir = args.plots.clone().unwrap_or_else(|| default_dir(scenario));
+    let (comparison, report) = plots::write_comparison(scenario, &dir, args.plot_size)?;
+    if !args.quiet {
+        eprintln!(
+            "compare: attitude against {}, position against {}",
+            comparison.attitude_reference, comparison.position_reference
+        );
+        for run in &comparison.runs {
+            eprint!(
+                "compare: {:<9} max attitude error {:.2e} rad, max position error {:.2e} m",
+                run.integrator.name(),
+                run.max_attitude,
+                run.max_position
+            );
+            match run.ended_at {
+                Some(t) => eprintln!(", non-finite at t = {t:.6} s"),
+                None => eprintln!(),
+            }
+        }
+        report::print_plot_report("compare", &report, &dir);
+    }
+    Ok(())
+}

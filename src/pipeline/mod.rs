@@ -1,0 +1,161 @@
+//! The run as a streaming pipeline of threads:
+//!
+//! ```text
+//! simulation thread --samples--> render thread --frames--> PNG encoder pool
+//!   (CSV rows, plot series)        (trace, GPU)        \--> video thread (ffmpeg / GIF)
+//! ```
+//!
+//! Every channel is bounded, so memory does not grow with the length of the
+//! run, and the stages overlap: the run goes as fast as its slowest stage.
+//! A first, cheap pass of the simulation gives the trajectory's bounding
+//! box for the camera. Data flows one way; each stage only reads what the
+//! one before it hands over (plain `Copy` samples, then RGBA frames).
+
+mod draw;
+mod options;
+mod simulate;
+
+use std::path::PathBuf;
+use std::sync::mpsc::sync_channel;
+use std::time::Instant;
+
+pub use options::{FrameSelection, Outputs, RunOptions, RunReport, default_workers};
+
+use crate::error::Error;
+use crate::output::csv::CsvWriter;
+use crate::output::frames::FrameWriter;
+use crate::output::plots::TimeSeries;
+use crate::render::{Bounds, PoseMark, Renderer, SceneContent, Stage, Trace};
+use crate::scenario::Scenario;
+use crate::sim::{Sample, Simulation};
+use draw::{Drawn, VideoSink, draw};
+use simulate::{SimOutcome, simulate};
+
+/// Samples in flight between the simulation and the render thread. A
+/// sample is a few hundred bytes, so this bounds memory at well under 1 MB
+/// while letting the simulation run ahead of a slow frame.
+const SAMPLE_QUEUE: usize = 256;
+
+/// What frame `sample` of `scenario` shows: the vehicle at the sample, the
+/// trace so far, and the overlay line (name, time, frame number).
+pub fn frame_content(scenario: &Scenario, sample: &Sample, trace: &Trace) -> SceneContent {
+    let last = scenario.spec.sample_count().saturating_sub(1);
+    SceneContent {
+        poses: vec![PoseMark {
+            position: sample.state.position,
+            rotation: sample.state.rotation,
+            alpha: 1.0,
+            label: None,
+        }],
+        trace: trace.points(),
+        time: sample.t,
+        overlay: vec![format!(
+            "{}   t = {:.3} s   frame {} / {}",
+            scenario.name, sample.t, sample.index, last
+        )],
+    }
+}
+
+/// The bounding box of the centre of mass over the whole run, up to the
+/// first non-finite state if any: a first pass of the simulation (millions
+/// of steps a second, so cheap).
+pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
+    let positions = Simulation::new(&scenario.spec)
+        .map_while(Result::ok)
+        .map(|sample| sample.state.position);
+    Bounds::point(scenario.spec.initial.position).including(positions)
+}
+
+/// Run `scenario`, writing what `options` asks for.
+pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error> {
+    let started = Instant::now();
+    let outputs = &options.outputs;
+    crate::interrupt::install();
+
+    // Everything that can be refused is refused before any work: the video
+    // format and ffmpeg, the adapter and the size, the output folders.
+    if let Some(path) = &outputs.video {
+        crate::output::video::check(path, options.render.width, options.render.height)?;
+    }
+    let csv = outputs.csv.as_deref().map(CsvWriter::create).transpose()?;
+    let series = outputs.plots.as_ref().map(|_| TimeSeries::new(scenario));
+
+    if !outputs.renders() {
+        let outcome = simulate(scenario, csv, series, None, options.selection);
+        return finish(options, started, outcome, None);
+    }
+
+    // First pass: the bounding box of the centre of mass, for the camera.
+    let bounds = trajectory_bounds(scenario);
+    let renderer = Renderer::new(&options.render)?;
+    if options.verbose {
+        eprintln!(
+            "adapter: {} ({}x MSAA)",
+            renderer.adapter(),
+            renderer.sample_count()
+        );
+    }
+    let frames = outputs
+        .frames
+        .as_deref()
+        .map(|dir| FrameWriter::create(dir, options.workers))
+        .transpose()?;
+    let fps = f64::from(scenario.spec.fps) / options.selection.every as f64;
+    let video = outputs
+        .video
+        .as_deref()
+        .map(|path| VideoSink::start(path, options.render.width, options.render.height, fps))
+        .transpose()?;
+    let stage = Stage::new(bounds, &scenario.spec.params, &options.render);
+
+    let (sender, receiver) = sync_channel(SAMPLE_QUEUE);
+    let selection = options.selection;
+    let simulation = std::thread::scope(|scope| {
+        let producer = scope.spawn(|| simulate(scenario, csv, series, Some(sender), selection));
+        let drawn = draw(scenario, options, renderer, &stage, receiver, frames, video);
+        let outcome = producer
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (outcome, drawn)
+    });
+    let (outcome, drawn) = simulation;
+    finish(options, started, outcome, Some(drawn?))
+}
+
+/// A path with its size on disk, bytes (0 if it cannot be read).
+fn with_size(path: PathBuf) -> (PathBuf, u64) {
+    let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+    (path, size)
+}
+
+/// The end of a run: the CSV's fate, the figures, the report.
+fn finish(
+    options: &RunOptions,
+    started: Instant,
+    outcome: SimOutcome,
+    drawn: Option<Drawn>,
+) -> Result<RunReport, Error> {
+    let mut report = RunReport {
+        stats: outcome.stats,
+        simulate: outcome.busy,
+        failure: outcome.failure,
+        interrupted: outcome.interrupted,
+        ..RunReport::default()
+    };
+    if let Some(written) = outcome.csv? {
+        report.written.push(written);
+    }
+    if let (Some(series), Some((dir, size))) = (outcome.series, &options.outputs.plots) {
+        let plotted = series.write(dir, *size)?;
+        report.plots = Some(plotted);
+    }
+    if let Some(drawn) = drawn {
+        report.frames = drawn.render.frames;
+        report.render = drawn.render;
+        report.write = drawn.write;
+        report.written.extend(drawn.written);
+        report.interrupted |= drawn.interrupted;
+    }
+    report.wall = started.elapsed();
+    Ok(report)
+}

@@ -1,0 +1,94 @@
+//! The simulation stage: steps the run, writes the CSV rows, collects the
+//! plot series and hands each sample to the render thread.
+
+use std::path::PathBuf;
+use std::sync::mpsc::SyncSender;
+use std::time::{Duration, Instant};
+
+use super::FrameSelection;
+use super::with_size;
+use crate::output::OutputError;
+use crate::output::csv::CsvWriter;
+use crate::output::plots::TimeSeries;
+use crate::scenario::Scenario;
+use crate::sim::run::RunStats;
+use crate::sim::{Sample, SimError, Simulation};
+
+/// What the simulation thread hands back.
+pub(super) struct SimOutcome {
+    pub(super) stats: RunStats,
+    pub(super) busy: Duration,
+    pub(super) csv: Result<Option<(PathBuf, u64)>, OutputError>,
+    pub(super) series: Option<TimeSeries>,
+    pub(super) failure: Option<SimError>,
+    pub(super) interrupted: bool,
+}
+
+/// The simulation stage: steps the run, writes the CSV rows and collects
+/// the plot series, and hands every sample (marked when it is drawn) to the
+/// render thread. Stops at a stop signal, or when the render thread hangs up.
+pub(super) fn simulate(
+    scenario: &Scenario,
+    mut csv: Option<CsvWriter>,
+    mut series: Option<TimeSeries>,
+    sender: Option<SyncSender<(Sample, bool)>>,
+    selection: FrameSelection,
+) -> SimOutcome {
+    let mut busy = Duration::ZERO;
+    let mut simulation = Simulation::new(&scenario.spec);
+    let first = selection.first_index(scenario.spec.fps);
+    let mut failure = None;
+    let mut csv_error = None;
+    let mut interrupted = false;
+    loop {
+        if crate::interrupt::requested() {
+            interrupted = true;
+            break;
+        }
+        let t0 = Instant::now();
+        let next = simulation.next();
+        busy += t0.elapsed();
+        let Some(next) = next else { break };
+        let sample = match next {
+            Ok(sample) => sample,
+            Err(e) => {
+                if let Some(series) = series.as_mut() {
+                    series.end_early(&e);
+                }
+                failure = Some(e);
+                break;
+            }
+        };
+        if let Some(writer) = csv.as_mut()
+            && let Err(e) = writer.write(&sample)
+        {
+            csv_error = Some(e);
+            break;
+        }
+        if let Some(series) = series.as_mut() {
+            series.push(&sample);
+        }
+        if let Some(sender) = &sender
+            && sender
+                .send((sample, selection.draws(sample.index, first)))
+                .is_err()
+        {
+            break; // the render thread stopped: its error says why
+        }
+    }
+    drop(sender);
+    // The rows written before a failure or a stop are complete: keep them.
+    let csv = match (csv_error, csv) {
+        (Some(e), _) => Err(e),
+        (None, Some(writer)) => writer.finish().map(|path| Some(with_size(path))),
+        (None, None) => Ok(None),
+    };
+    SimOutcome {
+        stats: simulation.stats(),
+        busy,
+        csv,
+        series,
+        failure,
+        interrupted,
+    }
+}
