@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use quadframe::pipeline::{
-    Outputs, RunOptions, RunReport, Window, frame_content, run, trajectory_bounds,
+    FrameSelection, Outputs, RunOptions, RunReport, frame_content, run, trajectory_bounds,
 };
 use quadframe::render::{RenderOptions, Renderer, Stage, Trace, TracePoint};
 use quadframe::scenario::Scenario;
@@ -48,7 +48,7 @@ fn whole_run(c: &mut Criterion) {
             frames: Some(dir.path().to_path_buf()),
             ..Outputs::default()
         },
-        window: Window::default(),
+        selection: FrameSelection::default(),
         render: options(),
         workers: quadframe::pipeline::default_workers(),
         verbose: false,
