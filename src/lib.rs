@@ -6,6 +6,7 @@
 
 pub mod assets;
 pub mod cli;
+pub mod diag;
 pub mod error;
 pub mod interrupt;
 pub mod output;

@@ -18,7 +18,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let code = e.exit_code();
-            eprintln!("error: {:#}", anyhow::Error::new(e));
+            quadframe::note!("error: {:#}", anyhow::Error::new(e));
             ExitCode::from(code)
         }
     }

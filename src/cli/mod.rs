@@ -52,7 +52,7 @@ pub struct Args {
 
     /// Output samples per second of simulated time. Default: the
     /// scenario's `fps` (60 where it gives none).
-    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_whole_fps)]
     pub fps: Option<i64>,
 
     /// Integration scheme: rkmk4 (4th order), lie-euler (the report's, 1st
@@ -93,7 +93,7 @@ pub struct Args {
 
     /// Draw every Nth output sample only (the trace still uses them all).
     /// Default: 1.
-    #[arg(long, value_name = "N", default_value_t = 1, hide_default_value = true, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_name = "N", default_value_t = 1, hide_default_value = true, allow_negative_numbers = true, value_parser = parse_every)]
     pub every: u64,
 
     /// Camera: fit (fixed, frames the whole run) or follow (centred on the
@@ -142,7 +142,7 @@ pub struct Args {
 
     /// MSAA samples per pixel: 1 or 4. Default: 4 on a GPU, 1 on a CPU
     /// rasteriser (lines and text are anti-aliased by their shaders anyway).
-    #[arg(long, value_name = "N", value_parser = parse_msaa)]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_msaa)]
     pub msaa: Option<u32>,
 
     /// Write time-series figures into DIR (created if missing), each as
@@ -179,7 +179,7 @@ pub struct Args {
 
     /// Poses drawn in the still, 1 to 64, evenly spaced in time from t = 0
     /// to the end. Default: 8.
-    #[arg(long, value_name = "N", default_value_t = crate::still::DEFAULT_COUNT, value_parser = crate::still::parse_count, hide_default_value = true)]
+    #[arg(long, value_name = "N", default_value_t = crate::still::DEFAULT_COUNT, allow_negative_numbers = true, value_parser = crate::still::parse_count, hide_default_value = true)]
     pub still_count: usize,
 
     /// Size of the still, pixels, as WIDTHxHEIGHT (text and lines scale
@@ -199,6 +199,24 @@ pub struct Size {
     pub width: u32,
     /// Height, pixels.
     pub height: u32,
+}
+
+/// Parse `--fps`: a whole number (the range is checked with the
+/// scenario's own `fps`, so that both say the same).
+pub fn parse_whole_fps(text: &str) -> Result<i64, String> {
+    text.trim().parse().map_err(|_| {
+        format!("expected a whole number of frames per second, such as 60, not {text:?}")
+    })
+}
+
+/// Parse `--every`: a whole number of output samples, 1 or more.
+pub fn parse_every(text: &str) -> Result<u64, String> {
+    match text.trim().parse::<u64>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!(
+            "expected a whole number of samples, 1 or more (1 draws every sample), not {text:?}"
+        )),
+    }
 }
 
 /// Parse an MSAA sample count: 1 or 4.

@@ -36,7 +36,7 @@ pub(super) fn print_written(report: &RunReport) {
     if let Some(peak) = peak_memory_bytes() {
         line += &format!("; peak memory {}", human_bytes(peak));
     }
-    eprintln!("{line}");
+    crate::note!("{line}");
 }
 
 fn human_bytes(bytes: u64) -> String {
@@ -59,15 +59,15 @@ pub fn peak_memory_bytes() -> Option<u64> {
 
 pub(super) fn print_plot_report(what: &str, report: &PlotReport, dir: &std::path::Path) {
     for dropped in &report.dropped {
-        eprintln!("{what}: {dropped}");
+        crate::note!("{what}: {dropped}");
     }
     if let Some(t) = report.ended_at {
-        eprintln!("{what}: the figures end at t = {t:.6} s, where the state became non-finite");
+        crate::note!("{what}: the figures end at t = {t:.6} s, where the state became non-finite");
     }
     for skipped in &report.skipped {
-        eprintln!("{what}: {skipped}");
+        crate::note!("{what}: {skipped}");
     }
-    eprintln!(
+    crate::note!(
         "{what}: wrote {} files into {}",
         report.files.len(),
         dir.display()
@@ -79,7 +79,7 @@ pub(super) fn print_plot_report(what: &str, report: &PlotReport, dir: &std::path
 /// steps per second of stepping, and the invariants.
 pub(super) fn print_summary(scenario: &Scenario, stats: &RunStats, stepping: f64, wall: f64) {
     let spec = &scenario.spec;
-    eprintln!(
+    crate::note!(
         "{}: {} steps of {:.3e} s ({}), {:.3} s simulated; stepping took {:.4} s ({:.3e} steps/s), the whole run {:.3} s wall",
         scenario.name,
         stats.steps,
@@ -90,17 +90,17 @@ pub(super) fn print_summary(scenario: &Scenario, stats: &RunStats, stepping: f64
         stats.steps as f64 / stepping.max(1e-9),
         wall,
     );
-    eprint!("max |R^T R - I| = {:.2e}", stats.max_orthogonality_error);
+    crate::note_inline!("max |R^T R - I| = {:.2e}", stats.max_orthogonality_error);
     if let (Some(e), Some(m)) = (stats.energy_drift, stats.momentum_drift) {
-        eprint!(", torque-free drift: energy {e:.2e}, angular momentum {m:.2e} (relative)");
+        crate::note_inline!(", torque-free drift: energy {e:.2e}, angular momentum {m:.2e} (relative)");
     }
-    eprintln!();
+    crate::note!();
 }
 
 /// Per-frame time of each stage of a run that drew pictures.
 pub(super) fn print_stages(scenario: &Scenario, options: &RunOptions, r: &RunReport) {
     let ms = |d: Duration| d.as_secs_f64() * 1e3 / r.frames.max(1) as f64;
-    eprintln!(
+    crate::note!(
         "{}: {} frames {}x{}; per frame: simulate {:.2} ms, build {:.2} ms, submit {:.2} ms, \
          read back {:.2} ms, encode {:.2} ms on {} threads (render thread waited {:.2} ms)",
         scenario.name,

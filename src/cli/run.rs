@@ -159,7 +159,7 @@ fn outputs(args: &Args, scenario: &Scenario) -> Outputs {
     if !asked {
         let dir = default_dir(scenario);
         if !args.quiet {
-            eprintln!(
+            crate::note!(
                 "no output flag given: writing frames to {}/ (see --help for --frames, --video, --csv, --plots)",
                 dir.display()
             );
@@ -218,20 +218,20 @@ fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     let dir = args.plots.clone().unwrap_or_else(|| default_dir(scenario));
     let (comparison, report) = plots::write_comparison(scenario, &dir, args.plot_size)?;
     if !args.quiet {
-        eprintln!(
+        crate::note!(
             "compare: attitude against {}, position against {}",
             comparison.attitude_reference, comparison.position_reference
         );
         for run in &comparison.runs {
-            eprint!(
+            crate::note_inline!(
                 "compare: {:<9} max attitude error {:.2e} rad, max position error {:.2e} m",
                 run.integrator.name(),
                 run.max_attitude,
                 run.max_position
             );
             match run.ended_at {
-                Some(t) => eprintln!(", non-finite at t = {t:.6} s"),
-                None => eprintln!(),
+                Some(t) => crate::note!(", non-finite at t = {t:.6} s"),
+                None => crate::note!(),
             }
         }
         report::print_plot_report("compare", &report, &dir);

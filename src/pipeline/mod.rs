@@ -89,7 +89,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
     let bounds = trajectory_bounds(scenario);
     let renderer = Renderer::new(&options.render)?;
     if options.verbose {
-        eprintln!(
+        crate::note!(
             "adapter: {} ({}x MSAA)",
             renderer.adapter(),
             renderer.sample_count()
