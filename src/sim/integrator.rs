@@ -52,9 +52,24 @@ impl Integrator {
     /// Advance `state` by `h` seconds under a constant `wrench`.
     #[inline]
     pub fn step(self, model: &Model, state: &State, wrench: &Wrench, h: f64) -> State {
+        self.step_checked(model, state, wrench, h).0
+    }
+
+    /// [`Integrator::step`], and whether its implicit solve converged: always
+    /// true for the explicit schemes; for LGVI, false where the Newton solve
+    /// for the attitude step ended (after [`LGVI_MAX_ITERATIONS`], or on a
+    /// singular Jacobian) with a correction above [`LGVI_TOLERANCE`].
+    #[inline]
+    pub fn step_checked(
+        self,
+        model: &Model,
+        state: &State,
+        wrench: &Wrench,
+        h: f64,
+    ) -> (State, bool) {
         match self {
-            Integrator::Rkmk4 => rkmk4_step(model, state, wrench, h),
-            Integrator::LieEuler => lie_euler_step(model, state, wrench, h),
+            Integrator::Rkmk4 => (rkmk4_step(model, state, wrench, h), true),
+            Integrator::LieEuler => (lie_euler_step(model, state, wrench, h), true),
             Integrator::Lgvi => lgvi_step(model, state, wrench, h),
         }
     }
@@ -133,20 +148,32 @@ fn lie_euler_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> State {
 
 /// Most Newton iterations the LGVI attitude solve takes. Each cuts the
 /// error by about `|h w|^2`, so at `|h w| < 0.3` twenty are ample.
-const LGVI_MAX_ITERATIONS: usize = 30;
+pub const LGVI_MAX_ITERATIONS: usize = 30;
+
+/// Largest last Newton correction, relative to `|f|`, of a solve that
+/// counts as converged. The loop itself stops only at `1e-16`, below one
+/// ulp, so a solve that has converged often ends its iterations trading
+/// corrections of an ulp or two (about 1.4 % of the steps of a torque-free
+/// spin at `h |w| = 0.006`, with last corrections near 1.3e-16 |f|); 1e-12
+/// counts those as converged and leaves four orders of magnitude between
+/// roundoff and a solve that is really failing (whose corrections stay at
+/// a few tenths of `|f|` once `h |w|` nears 1).
+pub const LGVI_TOLERANCE: f64 = 1e-12;
 
 /// Lee, Leok & McClamroch (2005), body-frame form:
 /// `h hat(J w_k) + h^2/2 hat(tau) = F J_d - J_d F^T` solved for
 /// `F = exp(hat(f))`, that is `g = a J f + b f x J f` with
 /// `g = h J w_k + h^2/2 tau` and Rodrigues' `a`, `b`; then `R+ = R F`,
 /// `J w+ = F^T (J w_k + h/2 tau) + h/2 tau`, and Stormer-Verlet for x, v.
-fn lgvi_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> State {
+/// The flag says whether the solve converged (see [`LGVI_TOLERANCE`]).
+fn lgvi_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> (State, bool) {
     let j = &model.inertia;
     let tau = wrench.torque;
     let momentum_half = j * s.body_rate + tau * (0.5 * h);
     let g = momentum_half * h;
 
     let mut f = model.inertia_inv * g;
+    let mut converged = false;
     for _ in 0..LGVI_MAX_ITERATIONS {
         let (a, b) = rodrigues_coefficients(f.norm_squared());
         let jf = j * f;
@@ -157,9 +184,12 @@ fn lgvi_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> State {
             break;
         };
         f += correction;
-        if correction.norm() <= 1e-16 * f.norm() {
+        let (size, scale) = (correction.norm(), f.norm());
+        if size <= 1e-16 * scale {
+            converged = true;
             break;
         }
+        converged = size <= LGVI_TOLERANCE * scale;
     }
     let step_rotation = exp(&f);
     let rotation = s.rotation * step_rotation;
@@ -167,10 +197,94 @@ fn lgvi_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> State {
 
     let a0 = model.acceleration(&s.rotation, wrench);
     let a1 = model.acceleration(&rotation, wrench);
-    State {
+    let next = State {
         position: s.position + s.velocity * h + a0 * (0.5 * h * h),
         velocity: s.velocity + (a0 + a1) * (0.5 * h),
         rotation,
         body_rate: model.inertia_inv * momentum,
+    };
+    (next, converged)
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector3;
+
+    use super::*;
+    use crate::sim::params::VehicleParams;
+    use crate::sim::rotors::RotorLayout;
+
+    fn model() -> Model {
+        Model::new(VehicleParams::default())
+    }
+
+    /// Residual of Lee, Leok & McClamroch's implicit equation in its matrix
+    /// form, `h hat(J w) + h^2/2 hat(tau) - (F J_d - J_d F^T)` with the
+    /// nonstandard inertia `J_d = tr(J)/2 I - J`, at the `F` the step took,
+    /// relative to `h |J w| + h^2/2 |tau|`. The step solves the vector form
+    /// `g = a J f + b f x J f`; this is the other derivation of the same
+    /// equation, so a wrong solve (or a wrong vector form) shows here.
+    fn implicit_residual(model: &Model, w: Vector3<f64>, wrench: &Wrench, h: f64) -> f64 {
+        let mut s = State::at_rest();
+        s.body_rate = w;
+        let (next, converged) = lgvi_step(model, &s, wrench, h);
+        assert!(converged, "w={w:?} h={h}");
+        let f = next.rotation; // R_k = I, so R_{k+1} = F.
+        let j = model.inertia;
+        let j_d = Matrix3::identity() * (0.5 * j.trace()) - j;
+        let lhs = hat(&(j * w)) * h + hat(&wrench.torque) * (0.5 * h * h);
+        let rhs = f * j_d - j_d * f.transpose();
+        let scale = (j * w).norm() * h + wrench.torque.norm() * 0.5 * h * h;
+        (lhs - rhs).amax() / scale
+    }
+
+    #[test]
+    fn lgvi_step_solves_its_implicit_equation() {
+        // Symptom guarded: a wrong implicit solve still keeps R J w (any F
+        // does, R F F^T Pi = R Pi), so only the equation itself can see it.
+        // Roundoff in F (~1e-16) times |J_d| / |J w| h, over the three
+        // cases: 1e-12 holds with room; stopping Newton one iteration
+        // early leaves ~|h w|^2 ~ 1e-5 (h |w| = 0.006) to 1e-2.
+        let m = model();
+        let params = VehicleParams::default();
+        let torque = Wrench::from_rotors(
+            &params,
+            &RotorLayout::of(&params),
+            &[15_000.0, 14_000.0, 15_500.0, 14_200.0],
+        );
+        for (w, wrench, h) in [
+            (Vector3::new(3.0, -2.0, 5.0), Wrench::ZERO, 1e-3),
+            (Vector3::new(2.0, -1.5, 4.0), torque, 1e-2),
+            (Vector3::new(30.0, -20.0, 50.0), Wrench::ZERO, 1e-2),
+        ] {
+            let r = implicit_residual(&m, w, &wrench, h);
+            assert!(r < 1e-12, "w={w:?} h={h}: relative residual {r:e}");
+        }
+        // The check can fail: the first Newton guess F = exp(J^-1 g) is off.
+        let w = Vector3::new(30.0, -20.0, 50.0);
+        let (h, j) = (1e-2, m.inertia);
+        let f = exp(&(m.inertia_inv * (j * w) * h));
+        let j_d = Matrix3::identity() * (0.5 * j.trace()) - j;
+        let wrong =
+            (hat(&(j * w)) * h - (f * j_d - j_d * f.transpose())).amax() / ((j * w).norm() * h);
+        assert!(wrong > 1e-4, "{wrong:e}");
+    }
+
+    #[test]
+    fn lgvi_reports_a_newton_solve_that_does_not_converge() {
+        // Symptom guarded: a solve that ran out of iterations passed as a
+        // good step. At h |w| = 4 rad a step the Newton iteration (with its
+        // approximate Jacobian) does not settle; at 0.06 rad it does.
+        let m = model();
+        let mut s = State::at_rest();
+        s.body_rate = Vector3::new(2.0, -1.5, 4.0);
+        let (_, ok) = Integrator::Lgvi.step_checked(&m, &s, &Wrench::ZERO, 0.01);
+        assert!(ok);
+        s.body_rate = Vector3::new(120.0, -80.0, 200.0);
+        let (_, ok) = Integrator::Lgvi.step_checked(&m, &s, &Wrench::ZERO, 0.016);
+        assert!(!ok, "h |w| = 4 must not pass as converged");
+        for i in [Integrator::Rkmk4, Integrator::LieEuler] {
+            assert!(i.step_checked(&m, &s, &Wrench::ZERO, 0.016).1);
+        }
     }
 }

@@ -1,6 +1,8 @@
 //! The sampled run: steps the integrator and yields a [`Sample`] at every
 //! output time `t = k / fps`.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use nalgebra::Vector3;
 
 use super::dynamics::{Model, Wrench};
@@ -43,9 +45,25 @@ impl RunSpec {
         1.0 / (f64::from(self.fps) * self.steps_per_sample() as f64)
     }
 
-    /// Number of output samples, counting the one at t = 0.
+    /// Number of output samples, counting the one at t = 0. Saturates at
+    /// `u64::MAX` for a span beyond reason (validation refuses those).
     pub fn sample_count(&self) -> u64 {
-        (self.duration * f64::from(self.fps) * (1.0 + 1e-12)).floor() as u64 + 1
+        ((self.duration * f64::from(self.fps) * (1.0 + 1e-12)).floor() as u64).saturating_add(1)
+    }
+
+    /// Total integration steps of the run, `(sample_count - 1) *
+    /// steps_per_sample`, in floating point so that it neither wraps nor
+    /// saturates where the integer forms would: exact below 2^53, and
+    /// `+inf` only where the count itself is beyond f64 (a subnormal `dt`
+    /// such as 1e-320 s, whose steps per 1/60 s interval are ~1.7e318).
+    /// A rotor schedule point inside a step splits it, so a scheduled run
+    /// may take up to one more step per point.
+    pub fn step_count(&self) -> f64 {
+        let intervals = (self.duration * f64::from(self.fps) * (1.0 + 1e-12)).floor();
+        let interval = 1.0 / f64::from(self.fps);
+        // The same rounding as `steps_per_sample`, without the cast to u64.
+        let per_sample = ((interval / self.dt) * (1.0 - 1e-9)).ceil().max(1.0);
+        intervals * per_sample
     }
 
     /// True when no rotor command ever makes a torque, so that rotational
@@ -88,6 +106,13 @@ pub struct RunStats {
     /// Largest `|R J w - (R J w)0| / |J w0|` over the samples, where the run
     /// is torque-free and spinning.
     pub momentum_drift: Option<f64>,
+    /// Steps whose implicit solve (LGVI's attitude Newton iteration) ended
+    /// without converging: their attitude is not the scheme's. Zero for the
+    /// explicit schemes, and for LGVI wherever `h |w|` is moderate.
+    pub unconverged_steps: u64,
+    /// True when the run ended early because its stop flag was set
+    /// ([`Simulation::with_stop`]).
+    pub stopped: bool,
 }
 
 /// Invariants of a torque-free, spinning run at t = 0, against which the
@@ -120,8 +145,14 @@ impl Invariants {
     }
 }
 
+/// Integration steps between two looks at the stop flag inside one sample
+/// interval. A step takes ~0.1-0.3 us, so a stop is seen within ~20 ms; a
+/// power of two, so that the check is a mask on the step counter.
+pub const STOP_CHECK_INTERVAL: u64 = 1 << 16;
+
 /// A run in progress: an iterator of samples. The first item is the
-/// sample at t = 0; after an error it ends.
+/// sample at t = 0; after an error, or once its stop flag is seen set, it
+/// ends.
 #[derive(Debug, Clone)]
 pub struct Simulation {
     model: Model,
@@ -140,6 +171,7 @@ pub struct Simulation {
     invariants: Option<Invariants>,
     stats: RunStats,
     failed: bool,
+    stop: Option<&'static AtomicBool>,
 }
 
 impl Simulation {
@@ -170,7 +202,25 @@ impl Simulation {
                 ..RunStats::default()
             },
             failed: false,
+            stop: None,
         }
+    }
+
+    /// Let `flag` stop the run: it is read before each sample and every
+    /// [`STOP_CHECK_INTERVAL`] steps within one, and once it is seen set the
+    /// iterator ends (`next()` gives `None`, partway through an interval if
+    /// need be) and [`RunStats::stopped`] is true.
+    pub fn with_stop(mut self, flag: &'static AtomicBool) -> Self {
+        self.stop = Some(flag);
+        self
+    }
+
+    /// True (and noted in the stats) when the stop flag is set.
+    fn stop_requested(&mut self) -> bool {
+        if self.stop.is_some_and(|flag| flag.load(Ordering::Relaxed)) {
+            self.stats.stopped = true;
+        }
+        self.stats.stopped
     }
 
     /// Total samples the run yields when it does not fail.
@@ -206,18 +256,22 @@ impl Simulation {
     /// that the wrench is constant over every step.
     fn advance(&mut self, mut t0: f64, t1: f64) {
         while let Some(change) = self.rotors.next_change_after(t0).filter(|&c| c < t1) {
-            let wrench = self.wrench_at(t0);
-            self.state = self
-                .integrator
-                .step(&self.model, &self.state, &wrench, change - t0);
-            self.stats.steps += 1;
+            self.step_once(t0, change - t0);
             t0 = change;
         }
+        self.step_once(t0, t1 - t0);
+    }
+
+    /// One step of `h` seconds from time `t0`.
+    #[inline]
+    fn step_once(&mut self, t0: f64, h: f64) {
         let wrench = self.wrench_at(t0);
-        self.state = self
+        let (state, converged) = self
             .integrator
-            .step(&self.model, &self.state, &wrench, t1 - t0);
+            .step_checked(&self.model, &self.state, &wrench, h);
+        self.state = state;
         self.stats.steps += 1;
+        self.stats.unconverged_steps += u64::from(!converged);
     }
 
     fn record(&mut self, t: f64) {
@@ -240,7 +294,7 @@ impl Iterator for Simulation {
     type Item = Result<Sample, SimError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        if self.failed || self.next_index >= self.sample_count {
+        if self.failed || self.next_index >= self.sample_count || self.stop_requested() {
             return None;
         }
         let k = self.next_index;
@@ -248,6 +302,9 @@ impl Iterator for Simulation {
         if k > 0 {
             let t_prev = (k - 1) as f64 / self.fps;
             for j in 0..self.steps_per_sample {
+                if j % STOP_CHECK_INTERVAL == STOP_CHECK_INTERVAL - 1 && self.stop_requested() {
+                    return None;
+                }
                 let t0 = t_prev + j as f64 * self.step;
                 let t1 = if j + 1 == self.steps_per_sample {
                     t
@@ -274,5 +331,90 @@ impl Iterator for Simulation {
     fn size_hint(&self) -> (usize, Option<usize>) {
         let left = (self.sample_count - self.next_index) as usize;
         (0, Some(left))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::{Duration, Instant};
+
+    use super::*;
+
+    fn free_spin(dt: f64, fps: u32, duration: f64) -> RunSpec {
+        let mut initial = State::at_rest();
+        initial.body_rate = Vector3::new(3.0, -2.0, 5.0);
+        RunSpec {
+            params: VehicleParams::default(),
+            initial,
+            rotors: RotorCommand::Constant([0.0; 4]),
+            integrator: Integrator::Rkmk4,
+            duration,
+            dt,
+            fps,
+        }
+    }
+
+    #[test]
+    fn a_huge_sample_interval_stops_promptly_when_the_flag_is_set() {
+        // Symptom guarded: a tiny dt (1e12 steps a sample) ran on after
+        // Ctrl-C, because the flag was read only between samples.
+        static STOP: AtomicBool = AtomicBool::new(false);
+        let spec = free_spin(1e-12, 1, 10.0);
+        assert!(spec.steps_per_sample() > 999_000_000_000);
+        let mut sim = Simulation::new(&spec).with_stop(&STOP);
+        assert!(matches!(sim.next(), Some(Ok(_))), "sample 0 costs no step");
+        let setter = std::thread::spawn(|| {
+            std::thread::sleep(Duration::from_millis(50));
+            STOP.store(true, Ordering::Relaxed);
+        });
+        let start = Instant::now();
+        assert!(sim.next().is_none(), "a stopped run yields no more samples");
+        let waited = start.elapsed();
+        setter.join().unwrap();
+        // 50 ms, plus at most one check interval (~20 ms) and the CI's
+        // scheduling: 2 s is far below the ~3 days the interval would take.
+        assert!(waited < Duration::from_secs(2), "took {waited:?}");
+        let stats = sim.stats();
+        assert!(stats.stopped);
+        assert!(stats.steps >= STOP_CHECK_INTERVAL - 1 && stats.steps < spec.steps_per_sample());
+        assert!(sim.next().is_none(), "and stays ended");
+    }
+
+    #[test]
+    fn a_run_without_its_flag_set_is_not_stopped() {
+        static NEVER: AtomicBool = AtomicBool::new(false);
+        let spec = free_spin(1e-3, 60, 0.5);
+        let with = Simulation::new(&spec).with_stop(&NEVER);
+        let without = Simulation::new(&spec);
+        let (a, b): (Vec<_>, Vec<_>) = (with.collect(), without.collect());
+        assert_eq!(a, b, "the flag leaves the run bit for bit unchanged");
+        let mut sim = Simulation::new(&spec).with_stop(&NEVER);
+        sim.by_ref().for_each(drop);
+        assert!(!sim.stats().stopped);
+    }
+
+    #[test]
+    fn step_count_is_the_steps_a_run_takes() {
+        // 60 fps at dt = 1 ms: 17 steps a sample, 60 intervals a second.
+        let spec = free_spin(1e-3, 60, 2.0);
+        assert_eq!(spec.step_count(), 120.0 * 17.0);
+        let mut sim = Simulation::new(&spec);
+        sim.by_ref().for_each(drop);
+        assert_eq!(sim.stats().steps as f64, spec.step_count());
+        assert_eq!(sim.stats().unconverged_steps, 0);
+    }
+
+    #[test]
+    fn step_count_of_a_subnormal_dt_is_beyond_any_limit_not_wrapped() {
+        // Symptom guarded: dt = 1e-320 s ran forever; the count that lets
+        // validation refuse it must not wrap, saturate low or be NaN.
+        let spec = free_spin(1e-320, 60, 0.2);
+        let n = spec.step_count();
+        assert!(n > 1e10 && !n.is_nan(), "{n}");
+        let spec = free_spin(1e-12, 60, 1e6);
+        let n = spec.step_count();
+        assert!((n / 1e18 - 1.0).abs() < 1e-6, "{n}");
+        // A duration beyond reason saturates the sample count, not wraps it.
+        assert_eq!(free_spin(1e-3, 60, 1e300).sample_count(), u64::MAX);
     }
 }
