@@ -29,6 +29,23 @@ pub enum Error {
         /// Frames written.
         frames: u64,
     },
+    /// The frames asked for cannot fit in the free space of their disk.
+    #[error(
+        "{frames} frames into {} need at least {} but its disk has {} free: shorten the run, \
+         lower --fps or --size, or draw fewer frames with --every",
+        .path.display(), crate::pipeline::human_bytes(*.needed as f64),
+        crate::pipeline::human_bytes(*.available as f64)
+    )]
+    WontFit {
+        /// The frames folder.
+        path: std::path::PathBuf,
+        /// Frames planned.
+        frames: u64,
+        /// Fewest bytes they take.
+        needed: u64,
+        /// Free bytes on its file system.
+        available: u64,
+    },
     /// A figure could not be made.
     #[error(transparent)]
     Plot(#[from] PlotError),
@@ -41,7 +58,7 @@ impl Error {
     /// Process exit code: 2 for bad input, 1 for a failed run.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Error::Scenario(_) => 2,
+            Error::Scenario(_) | Error::WontFit { .. } => 2,
             Error::Render(e) if e.is_bad_input() => 2,
             Error::Video(e) if e.is_bad_input() => 2,
             Error::Interrupted { .. } => crate::interrupt::EXIT_CODE,

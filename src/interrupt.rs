@@ -16,6 +16,12 @@ pub fn install() {
     });
 }
 
+/// The flag itself, for loops that poll it where a function call per
+/// look would cost (the simulation's steps).
+pub fn flag() -> &'static AtomicBool {
+    &REQUESTED
+}
+
 /// True once a stop signal has arrived.
 pub fn requested() -> bool {
     REQUESTED.load(Ordering::SeqCst)

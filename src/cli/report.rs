@@ -4,7 +4,7 @@
 use std::time::Duration;
 
 use crate::output::plots::PlotReport;
-use crate::pipeline::{RunOptions, RunReport};
+use crate::pipeline::{RunOptions, RunReport, human_bytes};
 use crate::scenario::Scenario;
 use crate::sim::run::RunStats;
 
@@ -30,22 +30,13 @@ pub(super) fn print_written(report: &RunReport) {
     }
     line += &format!(
         "{} written to {}",
-        human_bytes(report.bytes()),
+        human_bytes(report.bytes() as f64),
         places.join(", ")
     );
     if let Some(peak) = peak_memory_bytes() {
-        line += &format!("; peak memory {}", human_bytes(peak));
+        line += &format!("; peak memory {}", human_bytes(peak as f64));
     }
     crate::note!("{line}");
-}
-
-fn human_bytes(bytes: u64) -> String {
-    match bytes {
-        b if b >= 1 << 30 => format!("{:.2} GB", b as f64 / f64::from(1u32 << 30)),
-        b if b >= 1 << 20 => format!("{:.1} MB", b as f64 / f64::from(1u32 << 20)),
-        b if b >= 1 << 10 => format!("{:.1} kB", b as f64 / 1024.0),
-        b => format!("{b} B"),
-    }
 }
 
 /// Peak resident memory of this process (`VmHWM`), bytes, where Linux
@@ -92,7 +83,9 @@ pub(super) fn print_summary(scenario: &Scenario, stats: &RunStats, stepping: f64
     );
     crate::note_inline!("max |R^T R - I| = {:.2e}", stats.max_orthogonality_error);
     if let (Some(e), Some(m)) = (stats.energy_drift, stats.momentum_drift) {
-        crate::note_inline!(", torque-free drift: energy {e:.2e}, angular momentum {m:.2e} (relative)");
+        crate::note_inline!(
+            ", torque-free drift: energy {e:.2e}, angular momentum {m:.2e} (relative)"
+        );
     }
     crate::note!();
 }

@@ -220,7 +220,8 @@ fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     if !args.quiet {
         crate::note!(
             "compare: attitude against {}, position against {}",
-            comparison.attitude_reference, comparison.position_reference
+            comparison.attitude_reference,
+            comparison.position_reference
         );
         for run in &comparison.runs {
             crate::note_inline!(

@@ -13,6 +13,7 @@
 
 mod draw;
 mod options;
+mod plan;
 mod simulate;
 
 use std::path::PathBuf;
@@ -20,6 +21,7 @@ use std::sync::mpsc::sync_channel;
 use std::time::Instant;
 
 pub use options::{FrameSelection, Outputs, RunOptions, RunReport, default_workers};
+pub use plan::{Plan, human_bytes};
 
 use crate::error::Error;
 use crate::output::csv::CsvWriter;
@@ -60,7 +62,12 @@ pub fn frame_content(scenario: &Scenario, sample: &Sample, trace: &Trace) -> Sce
 /// first non-finite state if any: a first pass of the simulation (millions
 /// of steps a second, so cheap).
 pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
-    let positions = Simulation::new(&scenario.spec)
+    bounds_of(scenario, &mut Simulation::new(&scenario.spec))
+}
+
+/// The bounding box of the positions `simulation` yields, from the start.
+fn bounds_of(scenario: &Scenario, simulation: &mut Simulation) -> Bounds {
+    let positions = simulation
         .map_while(Result::ok)
         .map(|sample| sample.state.position);
     Bounds::point(scenario.spec.initial.position).including(positions)
@@ -85,8 +92,36 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         return finish(options, started, outcome, None);
     }
 
+    let spec = &scenario.spec;
+    let plan = Plan::new(
+        options.selection.frame_count(spec.sample_count(), spec.fps),
+        options.render.width,
+        options.render.height,
+    );
+    if let Some(dir) = &outputs.frames {
+        plan.check_space(dir)?;
+    }
+    if options.verbose && plan.is_large() {
+        crate::note!(
+            "this run draws {} frames{}; Ctrl-C stops it with every file complete",
+            plan.frames,
+            match &outputs.frames {
+                Some(dir) => format!(
+                    ", about {} of PNG into {}",
+                    human_bytes(plan.bytes_typical),
+                    dir.display()
+                ),
+                None => String::new(),
+            }
+        );
+    }
     // First pass: the bounding box of the centre of mass, for the camera.
-    let bounds = trajectory_bounds(scenario);
+    // A stop here ends the run before any output folder is touched.
+    let mut first_pass = Simulation::new(spec).with_stop(crate::interrupt::flag());
+    let bounds = bounds_of(scenario, &mut first_pass);
+    if first_pass.stats().stopped {
+        return Err(Error::Interrupted { frames: 0 });
+    }
     let renderer = Renderer::new(&options.render)?;
     if options.verbose {
         crate::note!(

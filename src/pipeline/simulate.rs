@@ -35,7 +35,7 @@ pub(super) fn simulate(
     selection: FrameSelection,
 ) -> SimOutcome {
     let mut busy = Duration::ZERO;
-    let mut simulation = Simulation::new(&scenario.spec);
+    let mut simulation = Simulation::new(&scenario.spec).with_stop(crate::interrupt::flag());
     let first = selection.first_index(scenario.spec.fps);
     let mut failure = None;
     let mut csv_error = None;
@@ -48,7 +48,11 @@ pub(super) fn simulate(
         let t0 = Instant::now();
         let next = simulation.next();
         busy += t0.elapsed();
-        let Some(next) = next else { break };
+        let Some(next) = next else {
+            // A stop inside a long sample interval ends the iterator too.
+            interrupted = simulation.stats().stopped;
+            break;
+        };
         let sample = match next {
             Ok(sample) => sample,
             Err(e) => {
