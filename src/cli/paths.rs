@@ -90,6 +90,39 @@ pub(super) fn resolve(path: &Path) -> PathBuf {
     }
 }
 
+/// Refuse an output file that is an existing folder, or whose folder is a
+/// file, now rather than after the run has worked for it.
+pub(super) fn check_places(outputs: &[(&'static str, Written)]) -> Result<(), ScenarioError> {
+    for (flag, written) in outputs {
+        let path = written.path();
+        if path == Path::new("-") {
+            continue;
+        }
+        let problem = match written {
+            Written::File(_) if path.is_dir() => Some("is a folder; give a file name".to_string()),
+            Written::File(_) => None,
+            _ if path.exists() && !path.is_dir() => {
+                Some("is a file, not a folder; give a folder to write into".to_string())
+            }
+            _ => None,
+        };
+        let problem = problem.or_else(|| {
+            path.ancestors()
+                .skip(1)
+                .find(|a| !a.as_os_str().is_empty() && a.exists())
+                .filter(|a| !a.is_dir())
+                .map(|a| format!("cannot be made: {} is a file, not a folder", a.display()))
+        });
+        if let Some(problem) = problem {
+            return Err(ScenarioError::Invalid {
+                origin: Origin::Flag(flag),
+                message: format!("{} {problem}", path.display()),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Refuse, with both flags named, any two outputs that would write the same
 /// file, and any output that would overwrite `input` (the scenario file).
 pub(super) fn check_clashes(

@@ -52,7 +52,9 @@ pub fn run(args: &Args) -> Result<(), Error> {
     };
     let still = args.still.as_deref().map(|path| still_options(args, path));
     let input = Scenario::built_in(name).is_none().then(|| Path::new(name));
-    paths::check_clashes(&written(args, &options, &scenario), input)?;
+    let written = written(args, &options, &scenario);
+    paths::check_places(&written)?;
+    paths::check_clashes(&written, input)?;
     if let Some(still) = &still {
         // Refused now, not after the main run has written everything else.
         Renderer::new(&still.render)?;
