@@ -4,23 +4,11 @@
 
 mod common;
 
-use common::{names, stderr};
+use common::{bin, names, run_in, stderr};
 
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_quadframe"))
-}
-
-fn run_in(dir: &Path, args: &[&str]) -> Output {
-    bin()
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run quadframe")
-}
 
 fn frame_files(dir: &Path) -> Vec<String> {
     names(dir)
@@ -533,6 +521,7 @@ fn a_full_disk_stops_the_run_naming_the_file_and_leaves_no_truncated_file() {
             "--frames",
         ])
         .arg(&frames)
+        .current_dir(disk.dir.path())
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
@@ -559,8 +548,17 @@ fn a_run_that_cannot_fit_on_its_disk_is_refused_before_any_work() {
     };
     let frames = disk.dir.path().join("frames");
     let out = bin()
-        .args(["-s", "tumble", "--duration", "4", "--size", "320x180", "--frames"])
+        .args([
+            "-s",
+            "tumble",
+            "--duration",
+            "4",
+            "--size",
+            "320x180",
+            "--frames",
+        ])
         .arg(&frames)
+        .current_dir(disk.dir.path())
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));

@@ -1,5 +1,9 @@
-//! Helpers shared by the rendering tests.
+//! Helpers shared by the tests: the binary runner (always in a folder the
+//! test owns, never the checkout), the renderer and pixel probes.
 #![allow(dead_code)]
+
+use std::path::Path;
+use std::process::{Command, Output};
 
 use quadframe::pipeline::{frame_content, trajectory_bounds};
 use quadframe::render::{
@@ -130,6 +134,21 @@ pub fn save_for_inspection(name: &str, frame: &Frame) -> std::path::PathBuf {
         image::ExtendedColorType::Rgba8,
     );
     path
+}
+
+/// The quadframe binary, to be given a `current_dir`.
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_quadframe"))
+}
+
+/// Run quadframe with `args` in `dir` (a temporary folder of the test's)
+/// and wait for it.
+pub fn run_in(dir: &Path, args: &[&str]) -> Output {
+    bin()
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run quadframe")
 }
 
 /// What a run printed on stderr.
