@@ -5,12 +5,14 @@
 mod paths;
 mod report;
 mod run;
+mod values;
 
 use std::path::PathBuf;
 
 use clap::Parser;
 
 pub use run::run;
+pub use values::{FlagError, Size, parse_every, parse_msaa, parse_size, parse_whole_fps};
 
 use crate::output::plots::PlotSize;
 use crate::render::{Backend, Background, CameraMode, View};
@@ -190,56 +192,4 @@ pub struct Args {
     /// Print nothing but errors.
     #[arg(long, short = 'q')]
     pub quiet: bool,
-}
-
-/// An image size, pixels.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Size {
-    /// Width, pixels.
-    pub width: u32,
-    /// Height, pixels.
-    pub height: u32,
-}
-
-/// Parse `--fps`: a whole number (the range is checked with the
-/// scenario's own `fps`, so that both say the same).
-pub fn parse_whole_fps(text: &str) -> Result<i64, String> {
-    text.trim().parse().map_err(|_| {
-        format!("expected a whole number of frames per second, such as 60, not {text:?}")
-    })
-}
-
-/// Parse `--every`: a whole number of output samples, 1 or more.
-pub fn parse_every(text: &str) -> Result<u64, String> {
-    match text.trim().parse::<u64>() {
-        Ok(n) if n >= 1 => Ok(n),
-        _ => Err(format!(
-            "expected a whole number of samples, 1 or more (1 draws every sample), not {text:?}"
-        )),
-    }
-}
-
-/// Parse an MSAA sample count: 1 or 4.
-pub fn parse_msaa(text: &str) -> Result<u32, String> {
-    match text.trim() {
-        "1" => Ok(1),
-        "4" => Ok(4),
-        _ => Err(format!("expected 1 or 4, not {text:?}")),
-    }
-}
-
-/// Parse `WIDTHxHEIGHT`, both positive whole numbers of pixels.
-pub fn parse_size(text: &str) -> Result<Size, String> {
-    let (w, h) = crate::output::parse_wxh(text).ok_or_else(|| {
-        format!("expected WIDTHxHEIGHT in pixels, such as 1280x720, not {text:?}")
-    })?;
-    if w == 0 || h == 0 {
-        return Err(format!(
-            "width and height must be at least 1 pixel, not {text:?}"
-        ));
-    }
-    Ok(Size {
-        width: w,
-        height: h,
-    })
 }

@@ -1,0 +1,119 @@
+//! The values of the flags that clap cannot check alone, each with a
+//! typed error that says what was expected.
+
+use std::fmt;
+
+/// A flag's value that is not of the form expected.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum FlagError {
+    /// Not a whole number of frames per second.
+    #[error("expected a whole number of frames per second, such as 60, not {0:?}")]
+    Fps(String),
+    /// Not a whole number of samples, 1 or more.
+    #[error("expected a whole number of samples, 1 or more (1 draws every sample), not {0:?}")]
+    Every(String),
+    /// Not an MSAA sample count.
+    #[error("expected 1 or 4, not {0:?}")]
+    Msaa(String),
+    /// Not `WIDTHxHEIGHT`.
+    #[error("expected WIDTHxHEIGHT in pixels, such as 1280x720, not {0:?}")]
+    Size(String),
+    /// A side of no pixels.
+    #[error("width and height must be at least 1 pixel, not {0:?}")]
+    EmptySize(String),
+}
+
+/// An image size, pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Size {
+    /// Width, pixels.
+    pub width: u32,
+    /// Height, pixels.
+    pub height: u32,
+}
+
+impl fmt::Display for Size {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}x{}", self.width, self.height)
+    }
+}
+
+/// Parse `--fps`: a whole number (the range is checked with the
+/// scenario's own `fps`, so that both say the same).
+pub fn parse_whole_fps(text: &str) -> Result<i64, FlagError> {
+    text.trim()
+        .parse()
+        .map_err(|_| FlagError::Fps(text.to_string()))
+}
+
+/// Parse `--every`: a whole number of output samples, 1 or more.
+pub fn parse_every(text: &str) -> Result<u64, FlagError> {
+    match text.trim().parse::<u64>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(FlagError::Every(text.to_string())),
+    }
+}
+
+/// Parse an MSAA sample count: 1 or 4.
+pub fn parse_msaa(text: &str) -> Result<u32, FlagError> {
+    match text.trim() {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        _ => Err(FlagError::Msaa(text.to_string())),
+    }
+}
+
+/// Parse `WIDTHxHEIGHT`, both positive whole numbers of pixels.
+pub fn parse_size(text: &str) -> Result<Size, FlagError> {
+    let (width, height) =
+        crate::output::parse_wxh(text).ok_or_else(|| FlagError::Size(text.to_string()))?;
+    if width == 0 || height == 0 {
+        return Err(FlagError::EmptySize(text.to_string()));
+    }
+    Ok(Size { width, height })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_are_checked_with_what_was_expected() {
+        assert_eq!(
+            parse_size("320x180"),
+            Ok(Size {
+                width: 320,
+                height: 180
+            })
+        );
+        assert_eq!(
+            parse_size("0x180"),
+            Err(FlagError::EmptySize("0x180".into()))
+        );
+        assert!(
+            parse_size("big")
+                .unwrap_err()
+                .to_string()
+                .contains("WIDTHxHEIGHT")
+        );
+        assert_eq!(parse_every("0"), Err(FlagError::Every("0".into())));
+        assert_eq!(parse_every("3"), Ok(3));
+        assert_eq!(parse_msaa("4"), Ok(4));
+        assert!(parse_msaa("2").is_err());
+        assert_eq!(parse_whole_fps("-3"), Ok(-3)); // the range is the scenario's check
+        assert!(
+            parse_whole_fps("2.5")
+                .unwrap_err()
+                .to_string()
+                .contains("whole number")
+        );
+        assert_eq!(
+            Size {
+                width: 2,
+                height: 3
+            }
+            .to_string(),
+            "2x3"
+        );
+    }
+}
