@@ -2,13 +2,7 @@
 // screen space into a quad (two triangles, six vertices) with round caps;
 // the fragment stage turns the distance to the segment into coverage.
 
-struct Globals {
-    view_proj: mat4x4<f32>,
-    viewport: vec4<f32>,
-    light: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> globals: Globals;
+// `Globals` and `globals` (group 0) come from globals.wgsl.
 
 struct Segment {
     // Endpoints in world space (NED, metres), widths in pixels.

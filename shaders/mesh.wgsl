@@ -1,15 +1,7 @@
 // Shaded triangles in world space (NED, metres): arrow heads, the drone's
 // hub, nose and rotor discs. Colours arrive in linear RGB with alpha.
 
-struct Globals {
-    view_proj: mat4x4<f32>,
-    // Target size in pixels (x, y), then unused.
-    viewport: vec4<f32>,
-    // Direction towards the light, world frame, unit length.
-    light: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> globals: Globals;
+// `Globals` and `globals` (group 0) come from globals.wgsl.
 
 struct VertexIn {
     @location(0) position: vec3<f32>,

@@ -1,13 +1,7 @@
 // Screen-space text and panels: quads in pixel coordinates (origin top
 // left, y down) sampling a one-channel glyph coverage atlas.
 
-struct Globals {
-    view_proj: mat4x4<f32>,
-    viewport: vec4<f32>,
-    light: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> globals: Globals;
+// `Globals` and `globals` (group 0) come from globals.wgsl.
 @group(1) @binding(0) var atlas: texture_2d<f32>;
 @group(1) @binding(1) var atlas_sampler: sampler;
 

@@ -23,3 +23,36 @@ fn every_shader_validates_with_naga() {
         );
     }
 }
+
+#[test]
+fn the_wgsl_globals_struct_has_the_size_of_the_rust_one() {
+    // Symptom: a field added on one side only shifts every uniform after it.
+    // Cause: the Globals struct was copied into each shader and the renderer.
+    let source = quadframe::render::GLOBALS_WGSL;
+    let module = naga::front::wgsl::parse_str(source)
+        .unwrap_or_else(|e| panic!("globals.wgsl: {}", e.emit_to_string(source)));
+    let span = module
+        .types
+        .iter()
+        .find_map(|(_, ty)| match (&ty.name, &ty.inner) {
+            (Some(name), naga::TypeInner::Struct { span, .. }) if name == "Globals" => Some(*span),
+            _ => None,
+        })
+        .expect("globals.wgsl defines struct Globals");
+    assert_eq!(
+        span as usize,
+        std::mem::size_of::<quadframe::render::Globals>(),
+        "WGSL Globals and render::Globals differ in size"
+    );
+    for (name, source) in quadframe::render::SHADERS {
+        assert!(
+            source.starts_with(quadframe::render::GLOBALS_WGSL),
+            "{name}"
+        );
+        assert_eq!(
+            source.matches("struct Globals").count(),
+            1,
+            "{name} defines Globals again"
+        );
+    }
+}

@@ -8,7 +8,7 @@
 use nalgebra::{Matrix4, Point3, Vector3};
 
 /// Where the camera looks from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum View {
     /// From south-west and above, looking north-east and down.
@@ -21,6 +21,13 @@ pub enum View {
     /// From above, looking down: north up, east to the right.
     Top,
 }
+
+crate::render::names::named!(View, "view", {
+    Iso => "iso",
+    Front => "front",
+    Side => "side",
+    Top => "top",
+});
 
 impl View {
     /// Unit vector from the target towards the eye, and the world direction
@@ -37,7 +44,7 @@ impl View {
 }
 
 /// How the camera moves over a run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum CameraMode {
     /// Fixed: frames the bounding box of the whole run.
@@ -46,6 +53,11 @@ pub enum CameraMode {
     /// Centred on the vehicle, at a fixed zoom.
     Follow,
 }
+
+crate::render::names::named!(CameraMode, "camera", {
+    Fit => "fit",
+    Follow => "follow",
+});
 
 /// An axis-aligned box in the NED frame, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]

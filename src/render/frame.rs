@@ -2,7 +2,7 @@
 
 use std::sync::mpsc;
 
-use super::RenderError;
+use super::{ReadbackError, RenderError};
 
 /// Colour format of the resolved image: 8-bit RGBA, sRGB-encoded.
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -201,29 +201,25 @@ impl Readback {
         let Some(flight) = self.slots[slot].in_flight.take() else {
             return Ok(None);
         };
-        let fail = |message: String| RenderError::Readback {
-            frame: flight.index,
-            message,
-        };
+        let frame = flight.index;
+        let fail = |source: ReadbackError| RenderError::Readback { frame, source };
         device
             .poll(wgpu::PollType::Wait {
                 submission_index: Some(flight.submission.clone()),
                 timeout: None,
             })
-            .map_err(|e| fail(e.to_string()))?;
+            .map_err(|e| fail(e.into()))?;
         flight
             .mapped
             .recv()
-            .map_err(|e| fail(e.to_string()))?
-            .map_err(|e| fail(e.to_string()))?;
+            .map_err(|e| fail(e.into()))?
+            .map_err(|e| fail(e.into()))?;
         let buffer = &self.slots[slot].buffer;
         let row = (self.width * 4) as usize;
         let padded = padded_row_bytes(self.width) as usize;
         let mut rgba = Vec::with_capacity(row * self.height as usize);
         {
-            let view = buffer
-                .get_mapped_range(..)
-                .map_err(|e| fail(e.to_string()))?;
+            let view = buffer.get_mapped_range(..).map_err(|e| fail(e.into()))?;
             for line in view.chunks_exact(padded) {
                 rgba.extend_from_slice(&line[..row]);
             }

@@ -3,7 +3,7 @@
 use super::RenderError;
 
 /// Which graphics API to ask for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
     /// Any: a GPU first, then a CPU rasteriser; `WGPU_BACKEND` narrows it.
@@ -13,6 +13,46 @@ pub enum Backend {
     Vulkan,
     /// OpenGL ES / EGL only (llvmpipe where no GPU exists).
     Gl,
+}
+
+crate::render::names::named!(Backend, "backend", {
+    Auto => "auto",
+    Vulkan => "vulkan",
+    Gl => "gl",
+});
+
+/// The environment variable that narrows [`Backend::Auto`], as wgpu reads it.
+pub const BACKEND_VARIABLE: &str = "WGPU_BACKEND";
+/// The names wgpu accepts in [`BACKEND_VARIABLE`], comma-separated.
+pub const BACKEND_VARIABLE_NAMES: &[&str] = &[
+    "vulkan", "vk", "dx12", "d3d12", "metal", "mtl", "opengl", "gles", "gl", "webgpu", "noop",
+];
+
+/// The backends `WGPU_BACKEND` asks for: `None` when it is unset or
+/// blank, an error naming the variable when any of its names is unknown
+/// (wgpu would skip it, and then find no adapter at all).
+pub fn backends_from_env() -> Result<Option<wgpu::Backends>, RenderError> {
+    let Some(value) = std::env::var_os(BACKEND_VARIABLE) else {
+        return Ok(None);
+    };
+    let bad = |value: String| RenderError::BackendVariable {
+        value: value.chars().take(80).collect(),
+        accepted: BACKEND_VARIABLE_NAMES.join(", "),
+    };
+    let value = value
+        .into_string()
+        .map_err(|v| bad(v.to_string_lossy().into_owned()))?;
+    if value.trim().is_empty() {
+        return Ok(None);
+    }
+    let lower = value.to_lowercase();
+    if lower
+        .split(',')
+        .any(|name| !BACKEND_VARIABLE_NAMES.contains(&name.trim()))
+    {
+        return Err(bad(value));
+    }
+    Ok(Some(wgpu::Backends::from_comma_list(&lower)))
 }
 
 /// What the manifest and the log say about the adapter.
@@ -89,7 +129,7 @@ pub fn open(
     depth: wgpu::TextureFormat,
 ) -> Result<Gpu, RenderError> {
     let backends = match backend {
-        Backend::Auto => wgpu::Backends::all().with_env(),
+        Backend::Auto => backends_from_env()?.unwrap_or(wgpu::Backends::all()),
         Backend::Vulkan => wgpu::Backends::VULKAN,
         Backend::Gl => wgpu::Backends::GL,
     };
@@ -131,8 +171,7 @@ pub fn open(
         label: Some("quadframe"),
         required_limits: limits.clone(),
         ..Default::default()
-    }))
-    .map_err(|e| RenderError::Device(e.to_string()))?;
+    }))?;
     Ok(Gpu {
         device,
         queue,

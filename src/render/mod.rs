@@ -5,28 +5,60 @@
 //! - [`gpu`]: instance, adapter choice, the adapter summary;
 //! - [`camera`]: NED-correct orthographic views, fit and follow;
 //! - [`scene`]: the picture as CPU geometry (testable without a GPU);
+//! - [`still`]: the layout of the stroboscopic still, from plain data;
 //! - [`text`]: the embedded font's glyph atlas;
+//! - [`format`]: numbers as the pictures print them;
+//! - [`wrap`]: text cut and broken to a width, bounded;
+//! - [`names`]: the choices' names (`FromStr` / `Display`);
 //! - [`frame`]: render targets and read-back;
 //! - [`renderer`]: the pipelines and the per-frame draw.
 
 pub mod camera;
+pub mod format;
 pub mod frame;
 pub mod gpu;
+pub mod names;
 pub mod renderer;
 pub mod scene;
+pub mod still;
 pub mod text;
+pub mod wrap;
 
 pub use camera::{Bounds, Camera, CameraMode, View};
 pub use frame::Frame;
 pub use gpu::{AdapterSummary, Backend};
-pub use renderer::{RenderTimings, Renderer};
+pub use names::UnknownName;
+pub use renderer::{Globals, RenderTimings, Renderer};
 pub use scene::{Background, PoseMark, SceneContent, Stage, Trace, TracePoint};
 
-/// The WGSL sources, one per pipeline: (file name, text).
+/// The uniforms every pipeline reads, the WGSL twin of [`Globals`]:
+/// written once, in front of each pipeline's source.
+pub const GLOBALS_WGSL: &str = include_str!("../../shaders/globals.wgsl");
+
+/// Each pipeline's WGSL source as compiled: `shaders/globals.wgsl`
+/// followed by the pipeline's file. (file name, text).
 pub const SHADERS: [(&str, &str); 3] = [
-    ("mesh.wgsl", include_str!("../../shaders/mesh.wgsl")),
-    ("line.wgsl", include_str!("../../shaders/line.wgsl")),
-    ("text.wgsl", include_str!("../../shaders/text.wgsl")),
+    (
+        "mesh.wgsl",
+        concat!(
+            include_str!("../../shaders/globals.wgsl"),
+            include_str!("../../shaders/mesh.wgsl")
+        ),
+    ),
+    (
+        "line.wgsl",
+        concat!(
+            include_str!("../../shaders/globals.wgsl"),
+            include_str!("../../shaders/line.wgsl")
+        ),
+    ),
+    (
+        "text.wgsl",
+        concat!(
+            include_str!("../../shaders/globals.wgsl"),
+            include_str!("../../shaders/text.wgsl")
+        ),
+    ),
 ];
 
 /// How to render.
@@ -71,7 +103,7 @@ impl Default for RenderOptions {
 pub enum RenderError {
     /// No adapter of the requested kind exists.
     #[error(
-        "no graphics adapter found for backend {backend:?}; without a GPU install Mesa's CPU rasterisers: \
+        "no graphics adapter found for backend {backend}; without a GPU install Mesa's CPU rasterisers: \
          `apt-get install mesa-vulkan-drivers libvulkan1` (Vulkan, lavapipe) or \
          `apt-get install libegl1 libgl1-mesa-dri` (GL, llvmpipe)"
     )]
@@ -99,20 +131,52 @@ pub enum RenderError {
         /// Requested height, pixels.
         height: u32,
     },
+    /// `WGPU_BACKEND` names a backend wgpu does not know.
+    #[error(
+        "WGPU_BACKEND={value:?} names no graphics backend: expected a comma-separated list of \
+         {accepted} (or leave WGPU_BACKEND unset)"
+    )]
+    BackendVariable {
+        /// The variable's value (its first characters).
+        value: String,
+        /// The names wgpu accepts.
+        accepted: String,
+    },
     /// The device could not be opened.
     #[error("cannot open the graphics device: {0}")]
-    Device(String),
-    /// The embedded font could not be read.
+    Device(#[from] wgpu::RequestDeviceError),
+    /// The embedded font could not be read (fontdue's reason).
     #[error("cannot load the embedded font: {0}")]
-    Font(String),
+    Font(&'static str),
     /// Reading a frame back from the GPU failed.
-    #[error("cannot read frame {frame} back from the GPU: {message}")]
+    #[error("cannot read frame {frame} back from the GPU: {source}")]
     Readback {
         /// Frame index.
         frame: u64,
         /// What went wrong.
-        message: String,
+        #[source]
+        source: ReadbackError,
     },
+}
+
+/// Why a picture did not come back from the GPU.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadbackError {
+    /// Waiting for the device failed.
+    #[error("waiting for the device failed: {0}")]
+    Poll(#[from] wgpu::PollError),
+    /// The staging buffer could not be mapped.
+    #[error("the staging buffer could not be mapped: {0}")]
+    Map(#[from] wgpu::BufferAsyncError),
+    /// The device dropped the mapping callback without calling it.
+    #[error("the device dropped the mapping request")]
+    Dropped(#[from] std::sync::mpsc::RecvError),
+    /// The mapped range could not be read.
+    #[error("the mapped range could not be read: {0}")]
+    Range(#[from] wgpu::MapRangeError),
+    /// A picture was submitted but none came back.
+    #[error("no picture came back")]
+    Missing,
 }
 
 impl RenderError {
@@ -120,7 +184,9 @@ impl RenderError {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            RenderError::SizeTooLarge { .. } | RenderError::EmptySize { .. }
+            RenderError::SizeTooLarge { .. }
+                | RenderError::EmptySize { .. }
+                | RenderError::BackendVariable { .. }
         )
     }
 }

@@ -4,17 +4,21 @@ use std::time::{Duration, Instant};
 
 use super::frame::{COLOR_FORMAT, DEPTH_FORMAT, Frame, Readback, Targets};
 use super::gpu::{self, AdapterSummary, Gpu};
-use super::scene::{self, LineInstance, MeshVertex, SceneContent, Stage, linear};
+use super::scene::{self, LineInstance, MeshVertex, SceneContent, Stage, srgb_to_linear};
 use super::text::{GlyphAtlas, TextVertex};
 use super::{RenderError, RenderOptions, SHADERS};
 
-/// Uniforms shared by every pipeline (see `shaders/*.wgsl`).
+/// Uniforms shared by every pipeline: the Rust twin of
+/// `shaders/globals.wgsl` (tests/shaders.rs checks their sizes agree).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Globals {
-    view_proj: [[f32; 4]; 4],
-    viewport: [f32; 4],
-    light: [f32; 4],
+pub struct Globals {
+    /// World (NED, metres) to clip space, column-major.
+    pub view_proj: [[f32; 4]; 4],
+    /// Target size in pixels (x, y), then unused.
+    pub viewport: [f32; 4],
+    /// Direction towards the light, world frame, unit length; then unused.
+    pub light: [f32; 4],
 }
 
 /// Where the renderer's time went, summed over the frames so far.
@@ -402,8 +406,23 @@ impl Renderer {
         let started = Instant::now();
         // A stage may ask for larger text than the frames' (the still does).
         let font_size = stage.font_size();
+        let mut changed = false;
         if self.atlas.size != font_size {
             self.atlas = GlyphAtlas::new(font_size)?;
+            changed = true;
+        }
+        // Characters beyond ASCII join the atlas the first time they show.
+        let texts = content.overlay.iter().map(String::as_str);
+        let labels = content.poses.iter().filter_map(|p| p.label.as_deref());
+        let legend = stage.legend_lines.iter().flatten().map(String::as_str);
+        for text in texts
+            .take(scene::MAX_TEXT_LINES)
+            .chain(labels.take(scene::MAX_POSES))
+            .chain(legend.take(scene::MAX_TEXT_LINES))
+        {
+            changed |= self.atlas.ensure(text)?;
+        }
+        if changed {
             self.atlas_group =
                 upload_atlas(&self.gpu, &self.atlas_layout, &self.sampler, &self.atlas);
         }
@@ -444,7 +463,7 @@ impl Renderer {
                 label: Some("frame"),
             });
         {
-            let bg = linear(stage.palette.background, 1.0);
+            let bg = srgb_to_linear(stage.palette.background, 1.0);
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("scene"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {

@@ -1,12 +1,45 @@
-//! Text: printable ASCII rasterised once with fontdue from the embedded
-//! DejaVu Sans (`assets/DejaVuSans.ttf`, licence beside it) into a
-//! one-channel coverage atlas, and laid out on the CPU into pixel quads.
-//! No system font is read, so images are the same on every machine.
+//! Text: glyphs rasterised with fontdue from the embedded DejaVu Sans
+//! (`assets/DejaVuSans.ttf`, licence beside it) into a one-channel
+//! coverage atlas, and laid out on the CPU into pixel quads, with the
+//! font's kerning pairs. No system font is read, so images are the same
+//! on every machine.
+//!
+//! The atlas starts with printable ASCII; any other character the font
+//! has (`ω`, `°`, `é`, ...) is rasterised into it the first time
+//! [`GlyphAtlas::ensure`] sees it. A character the font lacks, a control
+//! character, or one beyond the atlas's room prints as `?`.
+//!
+//! Layout is bounded whatever it is given: a frame's text holds at most
+//! [`MAX_TEXT_VERTICES`] vertices, and glyphs past the right edge given to
+//! [`GlyphAtlas::layout_clipped`] are not laid out.
+
+use std::collections::HashMap;
+use std::sync::OnceLock;
 
 use super::RenderError;
 
 /// The embedded font.
 pub const FONT_BYTES: &[u8] = crate::assets::FONT_TTF;
+
+/// Most text vertices (six a glyph or panel) one list receives: 65,536
+/// quads, 12 MB, far more than any image shows and well inside every
+/// device's buffer limit.
+pub const MAX_TEXT_VERTICES: usize = 6 * 65_536;
+/// Characters of one string looked at by [`GlyphAtlas::ensure`]: more
+/// than any line of any image shows.
+const ENSURE_SCAN: usize = 4096;
+/// Most rows the atlas grows to (within every adapter's texture limit).
+const MAX_HEIGHT: u32 = 2048;
+/// Atlas width, pixels.
+const WIDTH: u32 = 512;
+
+/// The embedded font, parsed once per process.
+fn font() -> Result<&'static fontdue::Font, RenderError> {
+    static FONT: OnceLock<Result<fontdue::Font, &'static str>> = OnceLock::new();
+    FONT.get_or_init(|| fontdue::Font::from_bytes(FONT_BYTES, fontdue::FontSettings::default()))
+        .as_ref()
+        .map_err(|&reason| RenderError::Font(reason))
+}
 
 /// Where one glyph lies in the atlas and how it sits on the baseline.
 #[derive(Debug, Clone, Copy, Default)]
@@ -19,6 +52,8 @@ struct Glyph {
     top: f32,
     /// Pen advance, pixels.
     advance: f32,
+    /// The font's glyph index, for kerning.
+    index: u16,
 }
 
 /// One vertex of a screen-space quad: pixel position (origin top left,
@@ -37,7 +72,12 @@ pub struct TextVertex {
 /// A glyph atlas for one pixel size.
 #[derive(Debug, Clone)]
 pub struct GlyphAtlas {
-    glyphs: Vec<Glyph>,
+    /// Printable ASCII, from the space on.
+    ascii: Vec<Glyph>,
+    /// Every other character seen so far (`?`'s glyph where none is drawn).
+    others: HashMap<char, Glyph>,
+    /// Shelf packing: where the next glyph goes, and the shelf's height.
+    cursor: (u32, u32, u32),
     /// Atlas width, pixels.
     pub width: u32,
     /// Atlas height, pixels.
@@ -60,73 +100,172 @@ const SOLID: u32 = 4;
 impl GlyphAtlas {
     /// Rasterise the printable ASCII range at `size` pixels per em.
     pub fn new(size: f32) -> Result<GlyphAtlas, RenderError> {
-        let font = fontdue::Font::from_bytes(FONT_BYTES, fontdue::FontSettings::default())
-            .map_err(|e| RenderError::Font(e.to_string()))?;
-        let rasters: Vec<_> = (FIRST..=LAST)
-            .map(|c| font.rasterize(char::from(c), size))
-            .collect();
-        // Shelf packing into a fixed-width atlas.
-        let width = 512u32;
-        let (mut x, mut y, mut shelf) = (SOLID + 1, 0u32, SOLID + 1);
-        let mut glyphs = Vec::with_capacity(rasters.len());
-        for (metrics, _) in &rasters {
-            let (w, h) = (metrics.width as u32, metrics.height as u32);
-            if x + w + 1 > width {
-                x = 0;
-                y += shelf;
-                shelf = 0;
-            }
-            glyphs.push(Glyph {
-                rect: [x, y, w, h],
-                left: metrics.xmin as f32,
-                top: metrics.ymin as f32 + h as f32,
-                advance: metrics.advance_width,
-            });
-            x += w + 1;
-            shelf = shelf.max(h + 1);
-        }
-        let height = (y + shelf).next_power_of_two().max(8);
-        let mut pixels = vec![0u8; (width * height) as usize];
-        for row in 0..SOLID {
-            let start = (row * width) as usize;
-            pixels[start..start + SOLID as usize].fill(255);
-        }
-        for (glyph, (_, bitmap)) in glyphs.iter().zip(&rasters) {
-            let [gx, gy, w, _] = glyph.rect;
-            for (r, line) in bitmap.chunks_exact(w.max(1) as usize).enumerate() {
-                let start = ((gy + r as u32) * width + gx) as usize;
-                pixels[start..start + line.len()].copy_from_slice(line);
-            }
-        }
-        let line = font
-            .horizontal_line_metrics(size)
-            .map(|m| m.new_line_size)
-            .unwrap_or(size * 1.2);
-        let ascent = font.metrics('H', size).height as f32;
-        Ok(GlyphAtlas {
-            glyphs,
-            width,
-            height,
-            pixels,
+        let font = font()?;
+        let mut atlas = GlyphAtlas {
+            ascii: Vec::with_capacity(usize::from(LAST - FIRST) + 1),
+            others: HashMap::new(),
+            cursor: (SOLID + 1, 0, SOLID + 1),
+            width: WIDTH,
+            height: 0,
+            pixels: Vec::new(),
             size,
-            line_height: line,
-            ascent,
-        })
+            line_height: font
+                .horizontal_line_metrics(size)
+                .map(|m| m.new_line_size)
+                .unwrap_or(size * 1.2),
+            ascent: font.metrics('H', size).height as f32,
+        };
+        let rasters: Vec<_> = (FIRST..=LAST)
+            .map(|c| (char::from(c), font.rasterize(char::from(c), size)))
+            .collect();
+        // Wider than 512 only for glyphs wider than that (a huge still).
+        let widest = rasters.iter().map(|(_, (m, _))| m.width as u32).max();
+        let needed = widest.unwrap_or(0) + SOLID + 2;
+        if needed > atlas.width {
+            atlas.width = needed.next_power_of_two();
+        }
+        for (c, (metrics, _)) in &rasters {
+            let glyph = atlas
+                .place(font, *c, metrics, u32::MAX)
+                .expect("the atlas is as wide as the widest glyph");
+            atlas.ascii.push(glyph);
+        }
+        let (_, y, shelf) = atlas.cursor;
+        atlas.height = (y + shelf).next_power_of_two().max(8);
+        atlas.pixels = vec![0u8; (atlas.width * atlas.height) as usize];
+        for row in 0..SOLID {
+            let start = (row * atlas.width) as usize;
+            atlas.pixels[start..start + SOLID as usize].fill(255);
+        }
+        for (i, (_, (_, bitmap))) in rasters.iter().enumerate() {
+            let glyph = atlas.ascii[i];
+            atlas.blit(&glyph, bitmap);
+        }
+        Ok(atlas)
     }
 
-    fn glyph(&self, c: char) -> Glyph {
-        let code = u32::from(c);
-        let index = if (u32::from(FIRST)..=u32::from(LAST)).contains(&code) {
-            code - u32::from(FIRST)
-        } else {
-            u32::from(b'?' - FIRST)
+    /// Make room on the shelves for a glyph of `metrics`; `None` when the
+    /// atlas is full.
+    fn place(
+        &mut self,
+        font: &fontdue::Font,
+        c: char,
+        metrics: &fontdue::Metrics,
+        max_height: u32,
+    ) -> Option<Glyph> {
+        let (w, h) = (metrics.width as u32, metrics.height as u32);
+        let (mut x, mut y, mut shelf) = self.cursor;
+        if w + 1 > self.width {
+            return None;
+        }
+        if x + w + 1 > self.width {
+            x = 0;
+            y += shelf;
+            shelf = 0;
+        }
+        if y + h + 1 > max_height {
+            return None;
+        }
+        let glyph = Glyph {
+            rect: [x, y, w, h],
+            left: metrics.xmin as f32,
+            top: metrics.ymin as f32 + h as f32,
+            advance: metrics.advance_width,
+            index: font.lookup_glyph_index(c),
         };
-        self.glyphs[index as usize]
+        self.cursor = (x + w + 1, y, shelf.max(h + 1));
+        Some(glyph)
+    }
+
+    /// Copy a glyph's coverage into its rectangle.
+    fn blit(&mut self, glyph: &Glyph, bitmap: &[u8]) {
+        let [gx, gy, w, _] = glyph.rect;
+        for (r, line) in bitmap.chunks_exact(w.max(1) as usize).enumerate() {
+            let start = ((gy + r as u32) * self.width + gx) as usize;
+            self.pixels[start..start + line.len()].copy_from_slice(line);
+        }
+    }
+
+    /// Rasterise every character of `text` not yet in the atlas that the
+    /// font has. Returns true when the atlas changed (upload it again).
+    pub fn ensure(&mut self, text: &str) -> Result<bool, RenderError> {
+        let mut changed = false;
+        for c in text.chars().take(ENSURE_SCAN) {
+            if is_ascii_glyph(c) || self.others.contains_key(&c) {
+                continue;
+            }
+            let font = font()?;
+            let fallback = self.question_mark();
+            let glyph = if c.is_control() || !font.has_glyph(c) {
+                fallback
+            } else {
+                let (metrics, bitmap) = font.rasterize(c, self.size);
+                let limit = MAX_HEIGHT.max(self.height);
+                match self.place(font, c, &metrics, limit) {
+                    Some(glyph) => {
+                        let rows = glyph.rect[1] + glyph.rect[3] + 1;
+                        if rows > self.height {
+                            self.height = rows.next_power_of_two().min(limit);
+                            self.pixels.resize((self.width * self.height) as usize, 0);
+                        }
+                        self.blit(&glyph, &bitmap);
+                        changed = true;
+                        glyph
+                    }
+                    None => fallback,
+                }
+            };
+            self.others.insert(c, glyph);
+        }
+        Ok(changed)
+    }
+
+    /// The glyph of `c`: `?` for one not (yet) in the atlas.
+    fn glyph(&self, c: char) -> Glyph {
+        if is_ascii_glyph(c) {
+            self.ascii[(u32::from(c) - u32::from(FIRST)) as usize]
+        } else {
+            self.others
+                .get(&c)
+                .copied()
+                .unwrap_or_else(|| self.question_mark())
+        }
+    }
+
+    /// What a character with no glyph prints as.
+    fn question_mark(&self) -> Glyph {
+        self.ascii[usize::from(b'?' - FIRST)]
+    }
+
+    /// The kerning between two glyphs, pixels.
+    fn kern(&self, left: Option<Glyph>, right: &Glyph) -> f32 {
+        match (left, font()) {
+            (Some(left), Ok(font)) => font
+                .horizontal_kern_indexed(left.index, right.index, self.size)
+                .unwrap_or(0.0),
+            _ => 0.0,
+        }
     }
 
     /// Width of `text` set on one line, pixels.
     pub fn measure(&self, text: &str) -> f32 {
-        text.chars().map(|c| self.glyph(c).advance).sum()
+        self.measure_within(text, f32::INFINITY)
+    }
+
+    /// Width of `text` set on one line, pixels, measured no further than
+    /// `limit`: a longer text returns a width at or beyond `limit`.
+    pub fn measure_within(&self, text: &str, limit: f32) -> f32 {
+        let mut pen = 0.0;
+        let mut previous = None;
+        for c in text.chars() {
+            if pen >= limit {
+                break;
+            }
+            let g = self.glyph(c);
+            pen += self.kern(previous, &g) + g.advance;
+            previous = Some(g);
+        }
+        pen
     }
 
     /// Append the quads of `text` with its baseline starting at pixel
@@ -139,14 +278,38 @@ impl GlyphAtlas {
         color: [f32; 4],
         out: &mut Vec<TextVertex>,
     ) {
+        self.layout_clipped(text, x, baseline, f32::INFINITY, color, out);
+    }
+
+    /// As [`GlyphAtlas::layout`], stopping at the first glyph that would
+    /// start at or beyond pixel column `right`, and once `out` holds
+    /// [`MAX_TEXT_VERTICES`].
+    pub fn layout_clipped(
+        &self,
+        text: &str,
+        x: f32,
+        baseline: f32,
+        right: f32,
+        color: [f32; 4],
+        out: &mut Vec<TextVertex>,
+    ) {
         let mut pen = x.round();
         let baseline = baseline.round();
         let (aw, ah) = (self.width as f32, self.height as f32);
+        let mut previous = None;
         for c in text.chars() {
+            if out.len() + 6 > MAX_TEXT_VERTICES {
+                break;
+            }
             let g = self.glyph(c);
+            pen += self.kern(previous, &g);
+            previous = Some(g);
+            let x0 = pen + g.left;
+            if x0 >= right {
+                break;
+            }
             let [gx, gy, w, h] = g.rect;
             if w > 0 && h > 0 {
-                let x0 = pen + g.left;
                 let y0 = baseline - g.top;
                 let (x1, y1) = (x0 + w as f32, y0 + h as f32);
                 let (u0, v0) = (gx as f32 / aw, gy as f32 / ah);
@@ -159,11 +322,18 @@ impl GlyphAtlas {
 
     /// Append a solid rectangle `[x0, y0, x1, y1]`, pixels.
     pub fn panel(&self, rect: [f32; 4], color: [f32; 4], out: &mut Vec<TextVertex>) {
+        if out.len() + 6 > MAX_TEXT_VERTICES {
+            return;
+        }
         let (aw, ah) = (self.width as f32, self.height as f32);
         // Sample the middle of the solid block, away from its edges.
         let uv = [1.0 / aw, 1.0 / ah, 3.0 / aw, 3.0 / ah];
         push_quad(out, rect, uv, color);
     }
+}
+
+fn is_ascii_glyph(c: char) -> bool {
+    (char::from(FIRST)..=char::from(LAST)).contains(&c)
 }
 
 fn push_quad(out: &mut Vec<TextVertex>, p: [f32; 4], uv: [f32; 4], color: [f32; 4]) {
@@ -196,5 +366,51 @@ mod tests {
         assert!(quads[6].position[0] > quads[0].position[0]);
         assert!(atlas.measure("abc") > atlas.measure("ab"));
         assert!(atlas.pixels.iter().any(|&p| p > 200));
+    }
+
+    #[test]
+    fn greek_and_degree_signs_get_their_own_glyphs_not_question_marks() {
+        // Symptom: a description with ω or ° printed ? in the still. Cause:
+        // the atlas held printable ASCII only.
+        let mut atlas = GlyphAtlas::new(20.0).unwrap();
+        let question = atlas.glyph('?');
+        assert!(atlas.ensure("ω = 2 rad/s, 30°, é").unwrap());
+        for c in ['ω', '°', 'é'] {
+            let g = atlas.glyph(c);
+            assert_ne!(g.rect, question.rect, "{c}");
+            let [x, y, w, h] = g.rect;
+            let inked = (y..y + h).any(|r| {
+                (x..x + w).any(|col| atlas.pixels[(r * atlas.width + col) as usize] > 128)
+            });
+            assert!(inked, "{c} has no coverage");
+        }
+        // Seen once, not rasterised again; a control character stays `?`.
+        assert!(!atlas.ensure("ω°é").unwrap());
+        atlas.ensure("\u{7}").unwrap();
+        assert_eq!(atlas.glyph('\u{7}').rect, question.rect);
+    }
+
+    #[test]
+    fn kerning_pairs_move_the_pen() {
+        let atlas = GlyphAtlas::new(40.0).unwrap();
+        let apart = atlas.measure("A") + atlas.measure("V");
+        assert!(atlas.measure("AV") < apart - 0.5, "AV is not kerned");
+    }
+
+    #[test]
+    fn text_layout_is_bounded_whatever_it_is_given() {
+        let atlas = GlyphAtlas::new(14.0).unwrap();
+        let huge = "W".repeat(10_000_000);
+        let mut quads = Vec::new();
+        atlas.layout_clipped(&huge, 0.0, 20.0, 1280.0, [1.0; 4], &mut quads);
+        assert!(
+            quads.len() < 6 * 200,
+            "{} vertices for one line",
+            quads.len()
+        );
+        let mut quads = Vec::new();
+        atlas.layout(&huge, 0.0, 20.0, [1.0; 4], &mut quads);
+        assert_eq!(quads.len(), MAX_TEXT_VERTICES);
+        assert!(atlas.measure_within(&huge, 500.0) < 600.0);
     }
 }

@@ -1,0 +1,258 @@
+//! The 3D marks as vertices and line instances: the grid, the trace, the
+//! triads (arrows), the drone.
+
+use nalgebra::Vector3;
+
+use super::palette::{mix, srgb_to_linear as linear};
+use super::{Builder, PoseMark, SceneContent, Trace};
+
+/// One vertex of a shaded triangle: world position (NED, m), normal, linear RGBA.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct MeshVertex {
+    /// NED, metres.
+    pub position: [f32; 3],
+    /// World frame, need not be unit.
+    pub normal: [f32; 3],
+    /// Linear RGBA.
+    pub color: [f32; 4],
+}
+
+/// One thick segment: endpoints in world space (NED, m), width in pixels.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct LineInstance {
+    /// Start x, y, z, then the width in pixels.
+    pub start_width: [f32; 4],
+    /// End x, y, z, then unused.
+    pub end_pad: [f32; 4],
+    /// Linear RGBA.
+    pub color: [f32; 4],
+}
+
+impl Builder<'_> {
+    fn line(&mut self, a: Vector3<f64>, b: Vector3<f64>, width: f32, color: [f32; 4]) {
+        let (a, b) = (f32x3(a), f32x3(b));
+        // Faint marks must not write depth, or a ghost would hide the
+        // path and the triads drawn after it.
+        let target = if color[3] < 0.99 {
+            &mut self.out.translucent_lines
+        } else {
+            &mut self.out.lines
+        };
+        target.push(LineInstance {
+            start_width: [a[0], a[1], a[2], width],
+            end_pad: [b[0], b[1], b[2], 0.0],
+            color,
+        });
+    }
+
+    fn triangle(&mut self, p: [Vector3<f64>; 3], color: [f32; 4], translucent: bool) {
+        let n = (p[1] - p[0]).cross(&(p[2] - p[0]));
+        let n = f32x3(n.try_normalize(1e-12).unwrap_or(Vector3::z()));
+        let target = if translucent || color[3] < 0.99 {
+            &mut self.out.translucent
+        } else {
+            &mut self.out.opaque
+        };
+        for v in p {
+            target.push(MeshVertex {
+                position: f32x3(v),
+                normal: n,
+                color,
+            });
+        }
+    }
+
+    pub(super) fn grid(&mut self) {
+        let s = self.stage;
+        let g = s.grid;
+        let color = linear(s.palette.grid, 1.0);
+        let axis = linear(mix(s.palette.grid, s.palette.text, 0.25), 1.0);
+        let (a, b) = g.plane_axes();
+        let [a0, a1, b0, b1] = g.extent;
+        let width = (1.5 * self.px).max(1.0);
+        let point = |u: f64, v: f64| {
+            let mut p = Vector3::ith(g.normal_axis, g.offset);
+            p[a] = u;
+            p[b] = v;
+            p
+        };
+        for i in 0..g.line_count(a0, a1) {
+            let u = a0 + i as f64 * g.spacing;
+            let c = if u.abs() < 1e-9 { axis } else { color };
+            self.line(point(u, b0), point(u, b1), width, c);
+        }
+        for i in 0..g.line_count(b0, b1) {
+            let v = b0 + i as f64 * g.spacing;
+            let c = if v.abs() < 1e-9 { axis } else { color };
+            self.line(point(a0, v), point(a1, v), width, c);
+        }
+    }
+
+    pub(super) fn trace(&mut self, content: &SceneContent) {
+        let s = self.stage;
+        let Some(first) = content.trace.first() else {
+            return;
+        };
+        let span = (content.time - first.t).max(1.0);
+        let width = (4.0 * self.px).max(1.5);
+        // A trace longer than any Trace keeps is thinned to that many points.
+        let step = content.trace.len().div_ceil(Trace::MAX_CAPACITY).max(1);
+        let mut previous = first.position;
+        for point in content.trace.iter().step_by(step).skip(1) {
+            let age = (content.time - point.t).max(0.0) / span;
+            let c = mix(s.palette.trace, s.palette.background, 0.8 * age);
+            self.line(previous, point.position, width, linear(c, 1.0));
+            previous = point.position;
+        }
+    }
+
+    /// An arrow from `base` along `dir` (unit) of `length` m: a shaft line
+    /// and a cone head.
+    fn arrow(
+        &mut self,
+        base: Vector3<f64>,
+        dir: Vector3<f64>,
+        length: f64,
+        width: f32,
+        color: [f32; 4],
+    ) {
+        let head = 0.2 * length;
+        let radius = 0.065 * length;
+        let neck = base + dir * (length - head);
+        self.line(base, neck + dir * (0.3 * head), width, color);
+        let tip = base + dir * length;
+        let u = dir
+            .cross(&if dir.x.abs() < 0.9 {
+                Vector3::x()
+            } else {
+                Vector3::y()
+            })
+            .normalize();
+        let v = dir.cross(&u);
+        const SIDES: usize = 16;
+        let ring: Vec<_> = (0..SIDES)
+            .map(|i| {
+                let a = i as f64 / SIDES as f64 * std::f64::consts::TAU;
+                neck + (u * a.cos() + v * a.sin()) * radius
+            })
+            .collect();
+        for i in 0..SIDES {
+            let (p, q) = (ring[i], ring[(i + 1) % SIDES]);
+            self.triangle([p, q, tip], color, false);
+            self.triangle([q, p, neck], color, false);
+        }
+    }
+
+    pub(super) fn inertial_triad(&mut self) {
+        let s = self.stage;
+        let width = (2.5 * self.px).max(1.5);
+        for (axis, name) in ["N", "E", "D"].iter().enumerate() {
+            let color = linear(s.palette.inertial[axis], 1.0);
+            let dir = Vector3::ith(axis, 1.0);
+            self.arrow(Vector3::zeros(), dir, s.inertial_axis_length, width, color);
+            self.label(s.inertial_axis_tip(axis), Vector3::zeros(), name, color);
+        }
+    }
+
+    pub(super) fn body_triad(&mut self, pose: &PoseMark) {
+        let s = self.stage;
+        let width = (6.0 * self.px).max(2.5);
+        // The triad stays opaque on a faint pose: it is what a
+        // stroboscopic figure is read by; only the drone fades.
+        for (axis, name) in ["b1", "b2", "b3"].iter().enumerate() {
+            let color = linear(s.palette.body[axis], 1.0);
+            let dir = pose.rotation.column(axis).into_owned();
+            self.arrow(pose.position, dir, s.body_axis_length, width, color);
+            if pose.alpha >= 0.99 {
+                self.label(s.body_axis_tip(pose, axis), pose.position, name, color);
+            }
+        }
+    }
+
+    pub(super) fn drone(&mut self, pose: &PoseMark) {
+        let s = self.stage;
+        let arm = s.rotors.positions[0].norm();
+        let a = pose.alpha;
+        let frame = linear(s.palette.frame, a);
+        // Hub: a flat box, 0.5 arm across and 0.16 arm thick.
+        let (hw, ht) = (0.25 * arm, 0.08 * arm);
+        let corner = |i: usize| {
+            let p = Vector3::new(
+                if i & 1 == 0 { -hw } else { hw },
+                if i & 2 == 0 { -hw } else { hw },
+                if i & 4 == 0 { -ht } else { ht },
+            );
+            s.body_point(pose, p)
+        };
+        for face in [
+            [0, 1, 3, 2],
+            [4, 6, 7, 5],
+            [0, 4, 5, 1],
+            [2, 3, 7, 6],
+            [0, 2, 6, 4],
+            [1, 5, 7, 3],
+        ] {
+            let [p, q, r, t] = face.map(corner);
+            self.triangle([p, q, r], frame, false);
+            self.triangle([p, r, t], frame, false);
+        }
+        // Nose: a flat arrowhead on top of the hub pointing along b1.
+        let nose = linear(s.palette.nose, a);
+        let up = -1.02 * ht;
+        let tip = s.body_point(pose, Vector3::new(0.95 * arm, 0.0, up));
+        let l = s.body_point(pose, Vector3::new(0.1 * arm, -0.2 * arm, up));
+        let r = s.body_point(pose, Vector3::new(0.1 * arm, 0.2 * arm, up));
+        self.triangle([l, tip, r], nose, false);
+        let arm_width = (5.0 * self.px).max(2.0);
+        let centre = pose.position;
+        for (&p, &sign) in s.rotors.positions.iter().zip(&s.rotors.spin_signs) {
+            let hub = s.body_point(pose, p);
+            self.line(centre, hub, arm_width, frame);
+            // Reaction moment s e3 means the rotor turns about -s e3: with
+            // e3 down, s = +1 is anticlockwise seen from above.
+            let colour = if sign > 0.0 {
+                s.palette.rotor_ccw
+            } else {
+                s.palette.rotor_cw
+            };
+            let radius = 0.55 * arm;
+            const SEGMENTS: usize = 24;
+            let rim: Vec<_> = (0..SEGMENTS)
+                .map(|k| {
+                    let t = k as f64 / SEGMENTS as f64 * std::f64::consts::TAU;
+                    let q = p + Vector3::new(t.cos(), t.sin(), 0.0) * radius;
+                    s.body_point(pose, q + Vector3::new(0.0, 0.0, -0.5 * ht))
+                })
+                .collect();
+            let disc = linear(colour, 0.35 * a);
+            let rim_colour = linear(colour, a);
+            let rim_width = (2.0 * self.px).max(1.2);
+            for k in 0..SEGMENTS {
+                let (p0, p1) = (rim[k], rim[(k + 1) % SEGMENTS]);
+                self.triangle([hub, p0, p1], disc, true);
+                self.line(p0, p1, rim_width, rim_colour);
+            }
+            // Chevron on the outer rim showing the sense of rotation:
+            // velocity of a rim point is -s e3 x r = s (sin t, -cos t, 0).
+            let outward = p.xy().normalize();
+            let t = outward.y.atan2(outward.x);
+            let at = p + Vector3::new(t.cos(), t.sin(), 0.0) * radius;
+            let along = Vector3::new(t.sin(), -t.cos(), 0.0) * sign;
+            let back = along * (-0.28 * radius);
+            let out_dir = Vector3::new(t.cos(), t.sin(), 0.0) * (0.2 * radius);
+            let z = Vector3::new(0.0, 0.0, -0.5 * ht);
+            let apex = s.body_point(pose, at + along * (0.1 * radius) + z);
+            let w0 = s.body_point(pose, at + back + out_dir + z);
+            let w1 = s.body_point(pose, at + back - out_dir + z);
+            let chevron = (3.0 * self.px).max(1.5);
+            self.line(w0, apex, chevron, rim_colour);
+            self.line(w1, apex, chevron, rim_colour);
+        }
+    }
+}
+
+fn f32x3(v: Vector3<f64>) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
+}

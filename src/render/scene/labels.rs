@@ -1,0 +1,199 @@
+//! Text in the picture: the triads' letters, the poses' labels (placed
+//! where they overlap nothing), and the overlay and legend panels. Every
+//! block is bounded: at most [`MAX_TEXT_LINES`] lines, glyphs past the
+//! image's right edge are not laid out, and the atlas caps the quads.
+
+use nalgebra::Vector3;
+
+use super::palette::srgb_to_linear as linear;
+use super::{Builder, MAX_POSES, SceneContent};
+
+/// Most lines of one text block (overlay, legend) drawn: more fit on no image.
+pub const MAX_TEXT_LINES: usize = 256;
+
+impl Builder<'_> {
+    pub(super) fn label(
+        &mut self,
+        at: Vector3<f64>,
+        from: Vector3<f64>,
+        text: &str,
+        color: [f32; 4],
+    ) {
+        let (x, y, _) = self.camera.project(at);
+        let (x0, y0, _) = self.camera.project(from);
+        let (dx, dy) = (x - x0, y - y0);
+        let len = (dx * dx + dy * dy).sqrt();
+        let (ux, uy) = if len > 1e-6 {
+            (dx / len, dy / len)
+        } else {
+            (0.7, -0.7)
+        };
+        // Centre the label a little beyond the tip, along the arrow on screen.
+        let gap = f64::from(self.atlas.size) * 0.9;
+        let w = f64::from(self.atlas.measure_within(text, self.stage.width as f32));
+        let h = f64::from(self.atlas.ascent);
+        let cx = x + ux * (gap + 0.3 * w);
+        let cy = y + uy * gap;
+        self.atlas.layout_clipped(
+            text,
+            (cx - 0.5 * w) as f32,
+            (cy + 0.5 * h) as f32,
+            self.stage.width as f32,
+            color,
+            &mut self.out.text,
+        );
+    }
+
+    /// Write each pose's label beside it, on a light panel, where it
+    /// overlaps no other label, no pose's triad, no stretch of the path
+    /// and no text panel; a label with no free place is left out.
+    /// The first and last poses are placed first, so they keep theirs.
+    pub(super) fn pose_labels(&mut self, content: &SceneContent) {
+        let poses = &content.poses[..content.poses.len().min(MAX_POSES)];
+        if poses.iter().all(|p| p.label.is_none()) {
+            return;
+        }
+        let s = self.stage;
+        let atlas = self.atlas;
+        let camera = self.camera;
+        let per_metre = 1.0 / camera.metres_per_pixel().max(1e-12);
+        let radius = 1.05 * s.body_axis_length * per_metre;
+        let centres: Vec<(f64, f64)> = poses
+            .iter()
+            .map(|p| {
+                let (x, y, _) = camera.project(p.position);
+                (x, y)
+            })
+            .collect();
+        // The inertial triad's arrows and letters are in the way too.
+        let em = f64::from(atlas.size);
+        let mut marks: Vec<(f64, f64, f64)> = Vec::new();
+        for axis in 0..3 {
+            for k in 1..=4 {
+                let p = s.inertial_axis_tip(axis) * (0.25 * f64::from(k));
+                let (x, y, _) = camera.project(p);
+                marks.push((x, y, if k == 4 { 2.0 * em } else { 0.3 * em }));
+            }
+        }
+        let step = (content.trace.len() / 400).max(1);
+        let path: Vec<(f64, f64)> = content
+            .trace
+            .iter()
+            .step_by(step)
+            .map(|p| {
+                let (x, y, _) = camera.project(p.position);
+                (x, y)
+            })
+            .collect();
+        let (top, bottom) = s.insets();
+        let (width, height) = (f64::from(s.width), f64::from(s.height));
+        let pad = 0.25 * f64::from(atlas.size);
+        let mut order: Vec<usize> = (0..poses.len()).collect();
+        if poses.len() > 1 {
+            order.swap(1, poses.len() - 1);
+        }
+        let mut placed: Vec<[f64; 4]> = Vec::new();
+        for i in order {
+            let Some(text) = &poses[i].label else {
+                continue;
+            };
+            let w = f64::from(atlas.measure_within(text, s.width as f32)) + 2.0 * pad;
+            let h = f64::from(atlas.ascent) + 2.0 * pad;
+            let (cx, cy) = centres[i];
+            // Below first (away from the title), then round the pose.
+            const D: f64 = std::f64::consts::FRAC_1_SQRT_2;
+            const DIRECTIONS: [(f64, f64); 8] = [
+                (0.0, 1.0),
+                (D, D),
+                (-D, D),
+                (1.0, 0.0),
+                (-1.0, 0.0),
+                (D, -D),
+                (-D, -D),
+                (0.0, -1.0),
+            ];
+            let free = |r: &[f64; 4]| {
+                let inside = r[0] >= 0.0 && r[2] <= width && r[1] >= top && r[3] <= height - bottom;
+                let clear_of_poses = centres.iter().all(|&(x, y)| {
+                    let dx = x - x.clamp(r[0], r[2]);
+                    let dy = y - y.clamp(r[1], r[3]);
+                    dx.hypot(dy) > radius
+                });
+                let clear_of_marks = marks.iter().all(|&(x, y, m)| {
+                    let dx = x - x.clamp(r[0], r[2]);
+                    let dy = y - y.clamp(r[1], r[3]);
+                    dx.hypot(dy) > m
+                });
+                let clear_of_path = path.iter().all(|&(x, y)| {
+                    x < r[0] - pad || x > r[2] + pad || y < r[1] - pad || y > r[3] + pad
+                });
+                let clear_of_labels = placed
+                    .iter()
+                    .all(|q| r[2] < q[0] || r[0] > q[2] || r[3] < q[1] || r[1] > q[3]);
+                inside && clear_of_poses && clear_of_marks && clear_of_path && clear_of_labels
+            };
+            let spot = [1.15, 1.6, 2.2, 3.0].iter().find_map(|&reach| {
+                DIRECTIONS.iter().find_map(|&(ux, uy)| {
+                    let ax = cx + ux * (reach * radius + pad);
+                    let ay = cy + uy * (reach * radius + pad);
+                    let x0 = ax - 0.5 * w + ux * 0.5 * w;
+                    let y0 = ay - 0.5 * h + uy * 0.5 * h;
+                    let r = [x0, y0, x0 + w, y0 + h];
+                    free(&r).then_some(r)
+                })
+            });
+            let Some(r) = spot else {
+                continue;
+            };
+            placed.push(r);
+            let rect = r.map(|v| v as f32);
+            atlas.panel(rect, linear(s.palette.background, 0.85), &mut self.out.text);
+            atlas.layout_clipped(
+                text,
+                rect[0] + pad as f32,
+                rect[3] - pad as f32,
+                s.width as f32,
+                linear(s.palette.text, 1.0),
+                &mut self.out.text,
+            );
+        }
+    }
+
+    pub(super) fn overlay(&mut self, content: &SceneContent) {
+        let s = self.stage;
+        let atlas = self.atlas;
+        let text = linear(s.palette.text, 1.0);
+        let panel = linear(s.palette.background, 0.8);
+        let pad = (0.5 * atlas.size).round();
+        let line = atlas.line_height.round();
+        let right = s.width as f32;
+        let block = |lines: &[String]| {
+            let lines = &lines[..lines.len().min(MAX_TEXT_LINES)];
+            let w = lines
+                .iter()
+                .map(|l| atlas.measure_within(l, right))
+                .fold(0.0f32, f32::max);
+            (w + 2.0 * pad, lines.len() as f32 * line + pad)
+        };
+        if !content.overlay.is_empty() {
+            let (w, h) = block(&content.overlay);
+            atlas.panel([0.0, 0.0, w + pad, h + pad], panel, &mut self.out.text);
+            for (i, l) in content.overlay.iter().take(MAX_TEXT_LINES).enumerate() {
+                let baseline = pad + atlas.ascent + i as f32 * line;
+                atlas.layout_clipped(l, pad, baseline, right, text, &mut self.out.text);
+            }
+        }
+        let legend = s.legend();
+        let (w, h) = block(&legend);
+        let top = s.height as f32 - h - pad;
+        atlas.panel(
+            [0.0, top, w + pad, s.height as f32],
+            panel,
+            &mut self.out.text,
+        );
+        for (i, l) in legend.iter().take(MAX_TEXT_LINES).enumerate() {
+            let baseline = top + pad + atlas.ascent + i as f32 * line;
+            atlas.layout_clipped(l, pad, baseline, right, text, &mut self.out.text);
+        }
+    }
+}

@@ -1,0 +1,227 @@
+//! The scene as plain CPU data: from a [`Stage`] (what is fixed for a run)
+//! and a [`SceneContent`] (what one picture shows) to vertex and instance
+//! arrays for the three pipelines. No GPU here, so all of it is testable.
+//! Every count that comes from the content is bounded (poses, trace
+//! points, grid lines, text lines and glyphs), whatever it is given.
+//!
+//! - [`palette`]: the colours and the sRGB-to-linear conversion;
+//! - [`trace`]: the centre-of-mass path in bounded memory;
+//! - [`stage`]: what is fixed for a run: grid, legend, insets, camera;
+//! - `geometry`: the grid, trace, triads and drone as vertices;
+//! - `labels`: the letters, the pose labels and the text panels.
+//!
+//! What is drawn, in the NED world frame:
+//! - the inertial triad at the origin, thin and dark, labelled N, E, D;
+//! - for each [`PoseMark`]: the body triad along the columns of R (thick,
+//!   labelled b1, b2, b3; e1 red, e2 green, e3 blue) and the drone (hub,
+//!   arms to the four rotor positions, rotor discs coloured by spin sense
+//!   with a chevron showing it, a nose marker along b1);
+//! - the centre-of-mass trace, fading towards the background with age;
+//! - a grid at a round spacing behind everything: below it (seen from
+//!   iso or top), or in the vertical plane at the back (front, side);
+//! - text: the overlay lines top left, the legend bottom left.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::camera::Camera;
+use super::text::{GlyphAtlas, TextVertex};
+
+mod geometry;
+mod labels;
+pub mod palette;
+pub mod stage;
+pub mod trace;
+
+pub use geometry::{LineInstance, MeshVertex};
+pub use labels::MAX_TEXT_LINES;
+pub use palette::{Background, Palette, Srgb, srgb_to_linear};
+pub use stage::{Grid, MAX_GRID_LINES, Stage, font_size, round_up_nice};
+pub use trace::{Trace, TracePoint};
+
+/// Most poses one picture draws (the still draws at most 64).
+pub const MAX_POSES: usize = 256;
+
+/// The drone, or a faint copy of it, at one instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseMark {
+    /// Centre of mass, NED, m.
+    pub position: Vector3<f64>,
+    /// R, body to inertial.
+    pub rotation: Matrix3<f64>,
+    /// Opacity, 0 to 1: 1 for the current pose, less for ghosts.
+    pub alpha: f32,
+    /// Text written beside the pose (a time, for stroboscopic figures).
+    pub label: Option<String>,
+}
+
+/// What one picture shows.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SceneContent {
+    /// Drone poses to draw; the first one is the one a follow camera tracks.
+    pub poses: Vec<PoseMark>,
+    /// Centre-of-mass path, oldest first.
+    pub trace: Vec<TracePoint>,
+    /// Simulated time of the picture, s: the trace fades with age from it.
+    pub time: f64,
+    /// Lines written at the top left.
+    pub overlay: Vec<String>,
+}
+
+/// Everything one picture draws, ready for the GPU.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SceneGeometry {
+    /// Opaque shaded triangles.
+    pub opaque: Vec<MeshVertex>,
+    /// Opaque lines, drawn after the opaque triangles.
+    pub lines: Vec<LineInstance>,
+    /// Translucent lines (a faint pose's arms and rims), drawn after the
+    /// opaque lines without writing depth, so that they hide nothing.
+    pub translucent_lines: Vec<LineInstance>,
+    /// Translucent triangles (rotor discs, a faint pose's hub), drawn last
+    /// in 3D without writing depth.
+    pub translucent: Vec<MeshVertex>,
+    /// Screen-space text and panels, drawn on top.
+    pub text: Vec<TextVertex>,
+}
+
+struct Builder<'a> {
+    stage: &'a Stage,
+    camera: Camera,
+    atlas: &'a GlyphAtlas,
+    px: f32,
+    out: SceneGeometry,
+}
+
+/// Build the geometry of one picture.
+pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> SceneGeometry {
+    let mut b = Builder {
+        stage,
+        camera: stage.camera_for(content),
+        atlas,
+        px: stage.pixel_scale(),
+        out: SceneGeometry::default(),
+    };
+    b.grid();
+    b.trace(content);
+    b.inertial_triad();
+    for pose in content.poses.iter().take(MAX_POSES) {
+        b.drone(pose);
+        b.body_triad(pose);
+    }
+    b.pose_labels(content);
+    b.overlay(content);
+    b.out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::{Bounds, CameraMode, RenderOptions, View};
+
+    fn pose_at(position: Vector3<f64>) -> PoseMark {
+        PoseMark {
+            position,
+            rotation: Matrix3::identity(),
+            alpha: 1.0,
+            label: None,
+        }
+    }
+
+    #[test]
+    fn geometry_has_triads_drone_trace_and_text() {
+        let s = stage::tests::stage();
+        let atlas = GlyphAtlas::new(s.font_size()).unwrap();
+        let pose = pose_at(Vector3::new(1.0, 0.0, -1.0));
+        let trace = vec![
+            TracePoint {
+                t: 0.0,
+                position: Vector3::zeros(),
+            },
+            TracePoint {
+                t: 0.5,
+                position: pose.position,
+            },
+        ];
+        let content = SceneContent {
+            poses: vec![pose],
+            trace,
+            time: 0.5,
+            overlay: vec!["spin".into()],
+        };
+        let g = build(&s, &content, &atlas);
+        // Six arrow heads of 16 sides, two triangles a side, plus the hub and nose.
+        assert_eq!(g.opaque.len(), 3 * (6 * 16 * 2 + 12 + 1));
+        assert_eq!(g.translucent.len(), 3 * 4 * 24);
+        assert!(g.lines.len() > 4 * 24 + 6);
+        assert!(!g.text.is_empty());
+    }
+
+    #[test]
+    fn a_huge_position_builds_a_bounded_picture_promptly() {
+        // Symptom: position=[1e308,0,0] hung in the grid builder, growing
+        // memory 1 GB/s. Cause: grid lines counted from an unbounded extent.
+        let far = Vector3::new(1e308, 0.0, 0.0);
+        for view in View::ALL {
+            for camera in CameraMode::ALL {
+                let options = RenderOptions {
+                    view: *view,
+                    camera: *camera,
+                    ..RenderOptions::default()
+                };
+                let b = Bounds::point(Vector3::zeros()).including([far]);
+                let s = Stage::new(b, &crate::sim::VehicleParams::default(), &options);
+                let atlas = GlyphAtlas::new(s.font_size()).unwrap();
+                let content = SceneContent {
+                    poses: vec![pose_at(far)],
+                    trace: vec![
+                        TracePoint {
+                            t: 0.0,
+                            position: far
+                        };
+                        3
+                    ],
+                    time: 0.0,
+                    overlay: vec!["far".into()],
+                };
+                let started = std::time::Instant::now();
+                let g = build(&s, &content, &atlas);
+                assert!(started.elapsed().as_secs_f64() < 1.0);
+                assert!(g.lines.len() + g.translucent_lines.len() < 2 * MAX_GRID_LINES + 200);
+            }
+        }
+    }
+
+    #[test]
+    fn huge_text_lays_out_a_bounded_number_of_quads() {
+        // Symptom: a 10 MB name or description made wgpu panic ("Buffer size
+        // 34359738368 is greater than ..."). Cause: a quad per character, unbounded.
+        let s = stage::tests::stage();
+        let atlas = GlyphAtlas::new(s.font_size()).unwrap();
+        let huge = "W".repeat(10_000_000);
+        let words = "word ".repeat(2_000_000);
+        let content = SceneContent {
+            poses: vec![PoseMark {
+                label: Some(huge.clone()),
+                ..pose_at(Vector3::new(1.0, 0.0, -1.0))
+            }],
+            trace: Vec::new(),
+            time: 0.0,
+            overlay: std::iter::once(huge.clone())
+                .chain(std::iter::repeat_n("a line".to_string(), 100_000))
+                .collect(),
+        };
+        let mut s = s;
+        s.legend_lines = Some(
+            std::iter::once(words)
+                .chain(std::iter::repeat_n(huge, 3))
+                .chain(std::iter::repeat_n("a line".to_string(), 100_000))
+                .collect(),
+        );
+        let started = std::time::Instant::now();
+        let g = build(&s, &content, &atlas);
+        assert!(started.elapsed().as_secs_f64() < 5.0);
+        let bytes = std::mem::size_of_val(g.text.as_slice());
+        assert!(g.text.len() <= crate::render::text::MAX_TEXT_VERTICES);
+        assert!(bytes < 64 << 20, "{bytes} bytes of text vertices");
+    }
+}

@@ -1,0 +1,98 @@
+//! The colours: the two palettes, and the conversion from the sRGB
+//! values they are written in to the linear light the shaders work in.
+
+/// Background and the colours that go with it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Background {
+    /// Near-white, for printed reports.
+    #[default]
+    Light,
+    /// Near-black.
+    Dark,
+}
+
+crate::render::names::named!(Background, "background", {
+    Light => "light",
+    Dark => "dark",
+});
+/// An sRGB colour, 8 bits per channel.
+pub type Srgb = [u8; 3];
+
+/// The colours of a scene, sRGB.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Palette {
+    /// Clear colour.
+    pub background: Srgb,
+    /// Overlay text.
+    pub text: Srgb,
+    /// Grid lines.
+    pub grid: Srgb,
+    /// Body triad e1, e2, e3.
+    pub body: [Srgb; 3],
+    /// Inertial triad e1, e2, e3.
+    pub inertial: [Srgb; 3],
+    /// Drone arms and hub.
+    pub frame: Srgb,
+    /// Nose marker.
+    pub nose: Srgb,
+    /// Rotor discs spinning clockwise seen from above (rotors 1 and 3).
+    pub rotor_cw: Srgb,
+    /// Rotor discs spinning anticlockwise seen from above (rotors 2 and 4).
+    pub rotor_ccw: Srgb,
+    /// Newest part of the trace.
+    pub trace: Srgb,
+}
+
+impl Palette {
+    /// The palette for a background.
+    pub fn of(background: Background) -> Palette {
+        match background {
+            Background::Light => Palette {
+                background: [250, 250, 247],
+                text: [30, 30, 35],
+                grid: [205, 207, 212],
+                body: [[220, 30, 30], [20, 160, 40], [30, 80, 230]],
+                inertial: [[120, 40, 40], [40, 100, 45], [40, 60, 125]],
+                frame: [55, 55, 62],
+                nose: [250, 190, 0],
+                rotor_cw: [245, 140, 30],
+                rotor_ccw: [150, 80, 220],
+                trace: [0, 150, 170],
+            },
+            Background::Dark => Palette {
+                background: [22, 24, 28],
+                text: [230, 230, 230],
+                grid: [62, 66, 74],
+                body: [[255, 70, 70], [60, 220, 80], [80, 140, 255]],
+                inertial: [[170, 95, 95], [95, 160, 100], [100, 120, 185]],
+                frame: [190, 190, 200],
+                nose: [255, 210, 40],
+                rotor_cw: [245, 150, 50],
+                rotor_ccw: [170, 110, 240],
+                trace: [40, 200, 220],
+            },
+        }
+    }
+}
+
+/// sRGB 8-bit to linear RGBA with alpha `a`: undoes the sRGB transfer
+/// curve (the targets are sRGB-encoded, so the
+/// shaders work in linear light).
+pub fn srgb_to_linear(c: Srgb, a: f32) -> [f32; 4] {
+    let f = |v: u8| {
+        let v = f32::from(v) / 255.0;
+        if v <= 0.04045 {
+            v / 12.92
+        } else {
+            ((v + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    [f(c[0]), f(c[1]), f(c[2]), a]
+}
+
+/// `a` blended towards `b` by `t` (0 to 1), in sRGB.
+pub fn mix(a: Srgb, b: Srgb, t: f64) -> Srgb {
+    let t = t.clamp(0.0, 1.0);
+    std::array::from_fn(|i| (f64::from(a[i]) * (1.0 - t) + f64::from(b[i]) * t).round() as u8)
+}

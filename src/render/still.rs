@@ -1,0 +1,416 @@
+//! The layout of the stroboscopic still: one large picture of a whole run
+//! for a report. The centre-of-mass path, the body triad and a faint
+//! drone at evenly spaced times along it, the time beside each pose that
+//! has room, the inertial triad, the grid, a title and a legend. It is
+//! laid out here from plain data (the samples at the poses, the path, the
+//! names), drawn by the same scene code and renderer as the frames; the
+//! run layer (`crate::still`) simulates and writes the PNG.
+//!
+//! A vehicle that stays near one point (hover, yaw, spin, flip) would
+//! stack every pose on the same spot, so there the poses and the path are
+//! moved apart along the image's horizontal in proportion to time, and
+//! the legend says by how much: position is then read along the other
+//! screen axis only, and the attitudes read side by side.
+//!
+//! Text is bounded whatever it is given (see [`super::wrap`]): a few
+//! lines a block, the last ending in `…` where text was left out.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::format::{significant, trim_number};
+use super::text::GlyphAtlas;
+use super::wrap::{bounded, wrap};
+use super::{Bounds, PoseMark, RenderError, RenderOptions, SceneContent, Stage, TracePoint};
+use crate::sim::VehicleParams;
+
+/// Default number of poses drawn.
+pub const DEFAULT_COUNT: usize = 8;
+/// Most poses a still draws: beyond this the triads only blur together.
+pub const MAX_COUNT: usize = 64;
+/// Text size over the frames' text size at the same image height: 60 px
+/// per em at 1600 rows, which prints at about 9 pt when the image is set
+/// 6.5 in wide (a page column) and 6 pt at 3.5 in (a two-column paper).
+pub const TEXT_SCALE: f32 = 1.5;
+/// Opacity of the drone drawn at each pose; the triad stays opaque.
+pub const DRONE_ALPHA: f32 = 0.3;
+/// Points kept of the path, enough for a smooth curve at 2400 px.
+pub const TRACE_CAPACITY: usize = 8192;
+/// Lines the title's first line (name, poses, integrator) may wrap to.
+const TITLE_LINES: usize = 3;
+/// Lines the description may wrap to.
+const DESCRIPTION_LINES: usize = 4;
+/// Lines each legend entry may wrap to.
+const LEGEND_LINES: usize = 2;
+
+/// The state of the vehicle at one pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseSample {
+    /// Simulated time, s.
+    pub t: f64,
+    /// Centre of mass, NED, m.
+    pub position: Vector3<f64>,
+    /// R, body to inertial.
+    pub rotation: Matrix3<f64>,
+}
+
+/// What the layout is given: plain data of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StillInput<'a> {
+    /// Scenario name, for the title.
+    pub name: &'a str,
+    /// Scenario description, written under the title (may be empty).
+    pub description: &'a str,
+    /// Integrator name, for the title.
+    pub integrator: &'a str,
+    /// Integration step, s.
+    pub step: f64,
+    /// The vehicle, for the drone's size and rotors.
+    pub params: &'a VehicleParams,
+    /// Initial centre of mass, NED, m.
+    pub initial_position: Vector3<f64>,
+    /// The samples at the poses, in time order (see [`pose_indices`]).
+    pub poses: &'a [PoseSample],
+    /// The whole path, oldest first (a [`Trace`](super::Trace)'s points).
+    pub path: &'a [TracePoint],
+}
+
+/// How far the poses were moved apart, where the vehicle stays put.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spread {
+    /// World direction they were moved along (the image's horizontal), unit.
+    pub direction: Vector3<f64>,
+    /// Displacement at t = 0, m: one pose spacing where the vehicle sits
+    /// at the origin, so that the inertial triad stands clear of it.
+    pub start: f64,
+    /// Displacement per second of simulated time, m/s.
+    pub rate: f64,
+}
+
+impl Spread {
+    /// Where a point at `position` at time `t` is drawn, NED, m.
+    pub fn apply(&self, position: Vector3<f64>, t: f64) -> Vector3<f64> {
+        position + self.direction * (self.start + self.rate * t)
+    }
+}
+
+/// The laid-out still: what the renderer is given, and what a test needs
+/// to find the marks in the picture.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Still {
+    /// The stage, laid out for the still's size, text and triad length.
+    pub stage: Stage,
+    /// The poses, the whole path, the title.
+    pub content: SceneContent,
+    /// Simulated times of the poses, s (`content.poses` in the same order).
+    pub times: Vec<f64>,
+    /// Set where the poses were moved apart in time.
+    pub spread: Option<Spread>,
+}
+
+/// Sample indices of `count` poses (at most [`MAX_COUNT`]) evenly spaced
+/// over `samples` samples, both ends included.
+pub fn pose_indices(samples: u64, count: usize) -> Vec<u64> {
+    let count = count.min(MAX_COUNT);
+    let last = samples.saturating_sub(1);
+    let mut indices: Vec<u64> = if count <= 1 {
+        vec![0]
+    } else {
+        (0..count)
+            .map(|k| ((k as f64) * last as f64 / (count - 1) as f64).round() as u64)
+            .collect()
+    };
+    indices.dedup();
+    indices
+}
+
+/// Lay out the still: place the path, the poses, the labels, the title
+/// and the legend for a picture of `render`'s size and view.
+pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, RenderError> {
+    let samples = &input.poses[..input.poses.len().min(MAX_COUNT)];
+    let mut path = input.path.to_vec();
+    let mut bounds =
+        Bounds::point(input.initial_position).including(path.iter().map(|p| p.position));
+
+    // Poses closer than about a drone apart stack on one spot: move them
+    // apart along the image's horizontal, 2.6 triad lengths a pose.
+    let arm = input.params.arm_length.max(1e-6);
+    let duration = samples.last().map_or(0.0, |s| s.t);
+    let stays_put = bounds.size().max() < 2.0 * arm;
+    let spread_axis_length = 4.0 * arm;
+    let spread = (stays_put && samples.len() > 1 && duration > 0.0).then(|| {
+        let (towards_eye, up) = render.view.axes();
+        let spacing = 2.6 * spread_axis_length;
+        let near_origin = input.initial_position.norm() < spacing;
+        Spread {
+            direction: up.cross(&towards_eye).normalize(),
+            start: if near_origin { spacing } else { 0.0 },
+            rate: (samples.len() - 1) as f64 * spacing / duration,
+        }
+    });
+    if let Some(spread) = spread {
+        for p in &mut path {
+            p.position = spread.apply(p.position, p.t);
+        }
+        if let Some(first) = path.first() {
+            bounds = Bounds::point(first.position).including(path.iter().map(|p| p.position));
+        }
+    }
+    let positions: Vec<Vector3<f64>> = samples
+        .iter()
+        .map(|s| match spread {
+            Some(spread) => spread.apply(s.position, s.t),
+            None => s.position,
+        })
+        .collect();
+
+    let mut stage = Stage::new(bounds, input.params, render);
+    stage.text_scale = TEXT_SCALE;
+    // Triads short enough that neighbours do not run into each other:
+    // under half the typical gap between poses, but not lost in the figure.
+    let axis_length = if spread.is_some() {
+        spread_axis_length
+    } else {
+        let mut gaps: Vec<f64> = positions.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
+        gaps.sort_by(f64::total_cmp);
+        let median = gaps.get(gaps.len() / 2).copied().unwrap_or(f64::INFINITY);
+        (0.45 * median).max(0.08 * bounds.size().max())
+    };
+    let axis_length = axis_length.min(stage.body_axis_length);
+    stage.set_body_axis_length(axis_length);
+    if spread.is_some() {
+        // A yardstick to the poses' scale, not to the row's length.
+        stage.inertial_axis_length = 1.5 * axis_length;
+    }
+    // Frame the path itself, not its bounding box (a diagonal row's box
+    // is mostly empty), with room for the triads round it.
+    let reach = 1.15 * axis_length;
+    let every = (path.len() / 64).max(1);
+    let mut spheres: Vec<_> = path
+        .iter()
+        .step_by(every)
+        .map(|p| (p.position, reach))
+        .collect();
+    spheres.extend(positions.iter().map(|&p| (p, reach)));
+    spheres.push((Vector3::zeros(), 0.1 * stage.inertial_axis_length));
+    for axis in 0..3 {
+        spheres.push((
+            stage.inertial_axis_tip(axis),
+            0.3 * stage.inertial_axis_length,
+        ));
+    }
+    stage.fit_spheres = spheres;
+
+    let mut atlas = GlyphAtlas::new(stage.font_size())?;
+    let name = bounded(input.name);
+    let description = bounded(input.description);
+    for text in [name.as_str(), description.as_str(), input.integrator, "…"] {
+        atlas.ensure(text)?;
+    }
+    let room = stage.width as f32 - 2.0 * atlas.size;
+    let step_between = if samples.len() > 1 {
+        duration / (samples.len() - 1) as f64
+    } else {
+        0.0
+    };
+    let time_decimals = if step_between >= 1.0 { 1 } else { 2 };
+    let mut title = wrap(
+        &format!(
+            "{}: {} over {} s, {}, step {} s",
+            name,
+            if samples.len() == 1 {
+                "1 pose".to_string()
+            } else {
+                format!("{} poses", samples.len())
+            },
+            trim_number(duration),
+            input.integrator,
+            trim_number(input.step)
+        ),
+        &atlas,
+        room,
+        TITLE_LINES,
+    );
+    if !description.is_empty() {
+        title.extend(wrap(&description, &atlas, room, DESCRIPTION_LINES));
+    }
+    let legend = legend(
+        duration,
+        samples.len(),
+        time_decimals,
+        step_between,
+        &stage,
+        spread,
+        input.initial_position,
+    );
+    stage.legend_lines = Some(
+        legend
+            .iter()
+            .flat_map(|l| wrap(l, &atlas, room, LEGEND_LINES))
+            .collect(),
+    );
+    stage.overlay_lines = title.len();
+
+    let mut poses: Vec<PoseMark> = samples
+        .iter()
+        .zip(&positions)
+        .map(|(s, &position)| PoseMark {
+            position,
+            rotation: s.rotation,
+            alpha: DRONE_ALPHA,
+            label: Some(format!("t = {:.*} s", time_decimals, s.t)),
+        })
+        .collect();
+    thin_labels(&mut poses, &stage, &atlas);
+    let content = SceneContent {
+        poses,
+        // The picture's time is the path's start, so that no part of the
+        // path is faded for its age: the whole run is equally the subject.
+        time: path.first().map_or(0.0, |p| p.t),
+        trace: path,
+        overlay: title,
+    };
+    Ok(Still {
+        stage,
+        content,
+        times: samples.iter().map(|s| s.t).collect(),
+        spread,
+    })
+}
+
+/// The legend's entries, before wrapping.
+fn legend(
+    duration: f64,
+    poses: usize,
+    time_decimals: usize,
+    step_between: f64,
+    stage: &Stage,
+    spread: Option<Spread>,
+    initial: Vector3<f64>,
+) -> Vec<String> {
+    let mut legend = vec![format!(
+        "teal line: centre-of-mass path from t = 0 to {} s",
+        trim_number(duration)
+    )];
+    if poses > 1 {
+        legend.push(format!(
+            "a pose every {:.*} s: body axes b1 red, b2 green, b3 blue",
+            time_decimals, step_between
+        ));
+    } else {
+        legend.push("the pose at t = 0: body axes b1 red, b2 green, b3 blue".to_string());
+    }
+    legend.push(format!(
+        "faint drone drawn x{:.1}: rotors orange CW, violet CCW from above",
+        stage.drone_scale
+    ));
+    legend.push(format!(
+        "thin N E D: inertial axes at the origin (NED); grid {} m",
+        trim_number(stage.grid.spacing)
+    ));
+    if let Some(spread) = spread {
+        let p = initial;
+        legend.push(format!(
+            "position stays at ({}, {}, {}) m: poses drawn side by side, {} m right per s",
+            trim_number(p.x),
+            trim_number(p.y),
+            trim_number(p.z),
+            significant(spread.rate)
+        ));
+    }
+    legend
+}
+
+/// Label every k-th pose, k such that neighbouring labels fit beside
+/// each other at the typical gap between poses on screen (side by side
+/// for a row, one above the other for a column); always the last.
+fn thin_labels(poses: &mut [PoseMark], stage: &Stage, atlas: &GlyphAtlas) {
+    let camera = stage.camera_for(&SceneContent::default());
+    let widest = poses
+        .iter()
+        .filter_map(|p| p.label.as_deref())
+        .map(|l| atlas.measure(l))
+        .fold(0.0f32, f32::max);
+    let (across, over) = (
+        f64::from(widest + atlas.size),
+        f64::from(atlas.ascent + atlas.size),
+    );
+    let mut ratios: Vec<f64> = poses
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (camera.project(w[0].position), camera.project(w[1].position));
+            let (dx, dy) = ((a.0 - b.0).abs(), (a.1 - b.1).abs());
+            let needed = if dx > dy { across } else { over };
+            needed / dx.hypot(dy).max(1.0)
+        })
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    if let Some(&ratio) = ratios.get(ratios.len() / 2) {
+        let k = (ratio.ceil() as usize).clamp(1, poses.len());
+        let last = poses.len() - 1;
+        for (i, pose) in poses.iter_mut().enumerate() {
+            if i != last && (i % k != 0 || last - i < k) {
+                pose.label = None;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pose_times_are_evenly_spaced_and_include_both_ends() {
+        assert_eq!(pose_indices(61, 4), vec![0, 20, 40, 60]);
+        assert_eq!(pose_indices(61, 1), vec![0]);
+        assert_eq!(pose_indices(3, 8), vec![0, 1, 2]);
+        assert_eq!(pose_indices(u64::MAX, usize::MAX).len(), MAX_COUNT);
+    }
+
+    #[test]
+    fn a_layout_of_plain_data_has_the_poses_title_and_legend() {
+        let params = VehicleParams::default();
+        let path: Vec<TracePoint> = (0..=100)
+            .map(|k| TracePoint {
+                t: f64::from(k) * 0.01,
+                position: Vector3::new(f64::from(k) * 0.02, 0.0, -f64::from(k) * 0.01),
+            })
+            .collect();
+        let poses: Vec<PoseSample> = [0, 50, 100]
+            .iter()
+            .map(|&k| PoseSample {
+                t: path[k].t,
+                position: path[k].position,
+                rotation: Matrix3::identity(),
+            })
+            .collect();
+        let input = StillInput {
+            name: "climb",
+            description: "ω = 2 rad/s about b3, tilted 30°",
+            integrator: "rkmk4",
+            step: 0.001,
+            params: &params,
+            initial_position: Vector3::zeros(),
+            poses: &poses,
+            path: &path,
+        };
+        let options = RenderOptions {
+            width: 1600,
+            height: 900,
+            ..RenderOptions::default()
+        };
+        let still = layout(&input, &options).unwrap();
+        assert_eq!(still.content.poses.len(), 3);
+        assert_eq!(still.times, vec![0.0, 0.5, 1.0]);
+        assert!(still.spread.is_none());
+        assert!(still.content.overlay[0].starts_with("climb: 3 poses over 1 s, rkmk4"));
+        assert!(
+            still
+                .content
+                .overlay
+                .iter()
+                .any(|l| l.contains('ω') && l.contains('°'))
+        );
+        assert!(still.stage.legend_lines.as_ref().unwrap().len() >= 4);
+    }
+}
