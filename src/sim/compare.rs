@@ -196,19 +196,15 @@ pub fn compare_integrators(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::Scenario;
     use crate::sim::Wrench;
     use crate::sim::rotors::{RotorCommand, RotorLayout};
-
-    fn built_in(name: &str) -> RunSpec {
-        Scenario::built_in(name).unwrap().unwrap().spec
-    }
+    use crate::sim::test_specs;
 
     #[test]
     fn lie_euler_yaw_error_is_a_h_t_over_2_and_rkmk4_is_exact() {
         // physics.md: under a constant yaw acceleration a, lie-euler's yaw
         // error after time t is exactly a h t / 2.
-        let spec = built_in("yaw");
+        let spec = test_specs::yaw();
         let mut samples = 0;
         let c = compare_integrators(&spec, |_, _| samples += 1);
         assert_eq!(samples, 3 * spec.sample_count());
@@ -235,7 +231,7 @@ mod tests {
 
     #[test]
     fn spin_is_measured_against_a_fine_rkmk4_run() {
-        let mut spec = built_in("spin");
+        let mut spec = test_specs::spin();
         spec.duration = 1.0;
         let c = compare_integrators(&spec, |_, e| assert!(e.attitude.is_finite()));
         assert!(matches!(c.attitude_reference, Reference::Fine { .. }));

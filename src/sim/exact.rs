@@ -197,68 +197,103 @@ impl ExactSolution {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::Scenario;
+    use crate::sim::dynamics::Model;
     use crate::sim::so3::hat as skew;
+    use crate::sim::test_specs;
     use crate::sim::{Integrator, Simulation, so3};
 
-    fn built_in(name: &str) -> RunSpec {
-        Scenario::built_in(name).unwrap().unwrap().spec
+    /// Largest mismatch, over `times`, between a law and the equations of
+    /// motion of `model` under `wrench`, by central differences of the law
+    /// itself: `Rdot - R hat(w)`, `wdot - J^-1 (tau - w x J w)` (both per
+    /// second) and `xddot - (g e3 - T/m R e3)` (m/s^2), each relative to
+    /// the size of its terms. This is a derivation independent of the
+    /// closed forms: it knows only the model's right-hand side.
+    fn equation_residuals(e: &ExactSolution, spec: &RunSpec, times: &[f64]) -> [f64; 3] {
+        let model = Model::new(spec.params);
+        let RotorCommand::Constant(rpm) = spec.rotors else {
+            panic!("constant rotors")
+        };
+        let wrench = Wrench::from_rotors(&spec.params, &RotorLayout::of(&spec.params), &rpm);
+        let mut worst = [0.0f64; 3];
+        for &t in times {
+            // h = 1e-5 s: truncation h^2/6 |w|^2 ~ 4e-9 relative at |w| =
+            // 15 rad/s, roundoff ~1e-16 / h ~ 1e-11.
+            let h = 1e-5;
+            if let Some(r) = e.rotation(t) {
+                let w = e.body_rate(t).unwrap();
+                let rdot = (e.rotation(t + h).unwrap() - e.rotation(t - h).unwrap()) / (2.0 * h);
+                let scale = w.norm().max(1.0);
+                worst[0] = worst[0].max((rdot - r * skew(&w)).amax() / scale);
+                let wdot = (e.body_rate(t + h).unwrap() - e.body_rate(t - h).unwrap()) / (2.0 * h);
+                let expected = model.angular_acceleration(&w, &wrench);
+                let scale = expected.norm().max(w.norm_squared()).max(1.0);
+                worst[1] = worst[1].max((wdot - expected).norm() / scale);
+            }
+            if let Some(x) = e.position(t) {
+                // x is quadratic in t: the second difference is exact up to
+                // roundoff, 1e-16 |x| / h^2 ~ 1e-9 at h = 1e-3 s.
+                let h = 1e-3;
+                let xddot =
+                    (e.position(t + h).unwrap() - x * 2.0 + e.position(t - h).unwrap()) / (h * h);
+                let rotation = e.rotation(t).unwrap_or(spec.initial.rotation);
+                let expected = model.acceleration(&rotation, &wrench);
+                worst[2] = worst[2].max((xddot - expected).norm() / expected.norm().max(1.0));
+            }
+        }
+        worst
     }
 
     #[test]
-    fn laws_found_for_the_built_ins() {
-        let law = |n| {
-            let e = ExactSolution::of(&built_in(n));
+    fn each_law_is_found_where_its_conditions_hold() {
+        let law = |spec: &RunSpec| {
+            let e = ExactSolution::of(spec);
             (e.position_law(), e.attitude_law())
         };
         let spin_e3 = Some("spin about body e3 under constant torque");
         let fixed = Some("constant thrust along a fixed axis");
-        assert_eq!(law("yaw"), (fixed, spin_e3));
-        assert_eq!(law("ascend"), (fixed, spin_e3));
-        assert_eq!(law("hover"), (fixed, spin_e3));
-        assert_eq!(law("tumble"), (Some("free fall"), None));
-        assert_eq!(law("spin"), (Some("free fall"), None));
-        assert_eq!(law("flip"), (Some("free fall"), None));
+        assert_eq!(law(&test_specs::yaw()), (fixed, spin_e3));
+        assert_eq!(law(&test_specs::ascend()), (fixed, spin_e3));
+        assert_eq!(law(&test_specs::tumble()), (Some("free fall"), None));
+        assert_eq!(law(&test_specs::spin()), (Some("free fall"), None));
+        // A rate off e3 under thrust: neither law holds.
+        let mut off_axis = test_specs::ascend();
+        off_axis.initial.body_rate.x = 0.1;
+        assert_eq!(law(&off_axis), (None, None));
     }
 
     #[test]
-    fn yaw_law_matches_physics_md() {
-        // w = (0, 0, tau3 t / J3), yaw angle tau3 t^2 / (2 J3), x constant.
-        let spec = built_in("yaw");
+    fn yaw_law_satisfies_the_equations_of_motion() {
+        // The law is checked against the model's right-hand side, not
+        // against its own formula: Rdot = R hat(w), J wdot = tau - w x Jw,
+        // xddot = g e3 - T/m R e3 (= 0 at hover thrust). Tolerances from
+        // the difference quotients (see `equation_residuals`): measured
+        // 3e-9, 1e-12 and 0; a yaw law off by a factor in t^2 gives ~1.
+        let spec = test_specs::yaw();
         let e = ExactSolution::of(&spec);
-        let layout = RotorLayout::of(&spec.params);
-        let RotorCommand::Constant(rpm) = spec.rotors else {
-            panic!("yaw has constant rotors")
-        };
-        let tau3 = Wrench::from_rotors(&spec.params, &layout, &rpm).torque.z;
-        let j3 = spec.params.inertia[2];
-        let t = 2.5;
-        let yaw = so3::to_euler_zyx(&e.rotation(t).unwrap())[2];
-        let expected = (tau3 * t * t / (2.0 * j3) + std::f64::consts::PI)
-            .rem_euclid(2.0 * std::f64::consts::PI)
-            - std::f64::consts::PI;
-        assert!((yaw - expected).abs() < 1e-12, "{yaw} vs {expected}");
-        assert_eq!(
-            e.body_rate(t).unwrap(),
-            Vector3::new(0.0, 0.0, tau3 * t / j3)
-        );
-        let drift = (e.position(t).unwrap() - spec.initial.position).norm();
-        assert!(drift < 1e-12, "{drift}");
+        let [rotation, rate, position] = equation_residuals(&e, &spec, &[0.5, 1.7, 2.9]);
+        assert!(rotation < 1e-8, "Rdot: {rotation:e}");
+        assert!(rate < 1e-10, "wdot: {rate:e}");
+        assert!(position < 1e-8, "xddot: {position:e}");
+        // And it starts where the run does.
+        assert_eq!(e.rotation(0.0), Some(spec.initial.rotation));
+        assert_eq!(e.position(0.0), Some(spec.initial.position));
+        assert_eq!(e.body_rate(0.0), Some(spec.initial.body_rate));
     }
 
     #[test]
-    fn ascent_climbs_at_g_minus_thrust_over_mass() {
-        let spec = built_in("ascend");
-        let p = &spec.params;
-        let zddot = p.gravity - 4.0 * p.thrust_coefficient * 16000.0f64.powi(2) / p.mass;
-        let z = ExactSolution::of(&spec).position(2.0).unwrap().z;
-        assert!((z - 0.5 * zddot * 4.0).abs() < 1e-12, "{z}");
-        assert!(zddot < -2.0, "climbs: {zddot}");
+    fn ascent_law_satisfies_the_equations_of_motion() {
+        let spec = test_specs::ascend();
+        let e = ExactSolution::of(&spec);
+        let [rotation, rate, position] = equation_residuals(&e, &spec, &[0.3, 2.0]);
+        assert!(rotation == 0.0 && rate == 0.0, "{rotation:e} {rate:e}");
+        // Measured 4e-10: roundoff 1e-16 |x| / h^2 on a climb of ~4 m.
+        assert!(position < 1e-8, "xddot: {position:e}");
+        assert!(e.position(2.0).unwrap().z < -2.0, "it climbs");
     }
 
     #[test]
     fn free_fall_is_the_parabola() {
-        let spec = built_in("tumble");
+        let spec = test_specs::tumble();
         let t = 0.7;
         let expected = spec.initial.position
             + spec.initial.velocity * t
@@ -268,24 +303,41 @@ mod tests {
 
     #[test]
     fn rkmk4_matches_the_laws_it_should() {
-        for name in ["yaw", "ascend", "tumble"] {
-            let spec = built_in(name);
+        // Every case here is integrated exactly by RKMK4 in real numbers
+        // (x quadratic in t; w along e3 and linear in t, so the commutator
+        // terms vanish), so only roundoff remains, summed over 3,000 steps:
+        // measured 9.6e-14 m (on a climb of ~10 m) and 7.3e-13 rad (on a
+        // yaw of ~23 rad, whose ulp is 3.6e-15). 1e-12 m and 2e-12 rad hold
+        // with margins of ten and three; any truncation error (a first-order
+        // term a h t / 2 is 8e-3 rad here) is far above them.
+        let mut worst = (0.0f64, 0.0f64);
+        for spec in [
+            test_specs::yaw(),
+            test_specs::ascend(),
+            test_specs::tumble(),
+        ] {
             let e = ExactSolution::of(&spec);
             for s in Simulation::new(&spec) {
                 let s = s.unwrap();
                 let dx = (s.state.position - e.position(s.t).unwrap()).norm();
-                assert!(dx < 1e-9, "{name} t={} dx={dx}", s.t);
+                worst.0 = worst.0.max(dx);
                 if let Some(r) = e.rotation(s.t) {
                     let da = so3::angle(&(r.transpose() * s.state.rotation));
-                    assert!(da < 1e-9, "{name} t={} da={da}", s.t);
+                    worst.1 = worst.1.max(da);
                 }
             }
         }
+        println!(
+            "largest position error {:e} m, attitude {:e} rad",
+            worst.0, worst.1
+        );
+        assert!(worst.0 < 1e-12, "position error {:e}", worst.0);
+        assert!(worst.1 < 2e-12, "attitude error {:e}", worst.1);
     }
 
     #[test]
     fn axisymmetric_precession_satisfies_the_equations() {
-        let mut spec = built_in("spin");
+        let mut spec = test_specs::spin();
         spec.params.inertia = [1.4e-5, 1.4e-5, 2.2e-5];
         let e = ExactSolution::of(&spec);
         assert_eq!(
@@ -295,12 +347,14 @@ mod tests {
         // At t = 0 the law starts where the run does.
         assert!((e.rotation(0.0).unwrap() - spec.initial.rotation).amax() < 1e-15);
         assert!((e.body_rate(0.0).unwrap() - spec.initial.body_rate).norm() < 1e-12);
-        // Rdot = R hat(w), by central differences.
-        let (t, h) = (1.3, 1e-5);
-        let rdot = (e.rotation(t + h).unwrap() - e.rotation(t - h).unwrap()) / (2.0 * h);
-        let rhs = e.rotation(t).unwrap() * skew(&e.body_rate(t).unwrap());
-        assert!((rdot - rhs).amax() < 1e-7, "{}", (rdot - rhs).amax());
-        // And a fine rkmk4 run follows it.
+        // Rdot = R hat(w) and J wdot = -w x Jw, by central differences:
+        // measured 3e-10 and 2e-11 (truncation at h = 1e-5 s).
+        let [rotation, rate, position] = equation_residuals(&e, &spec, &[0.4, 1.3, 3.1]);
+        assert!(rotation < 1e-8, "Rdot: {rotation:e}");
+        assert!(rate < 1e-10, "wdot: {rate:e}");
+        assert!(position < 1e-8, "xddot: {position:e}");
+        // And a rkmk4 run follows it: its own error at h |w| ~ 0.004,
+        // ~(h|w|)^5 a step over 4,000 steps, is ~1e-10.
         spec.integrator = Integrator::Rkmk4;
         for s in Simulation::new(&spec) {
             let s = s.unwrap();

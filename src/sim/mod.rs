@@ -10,6 +10,8 @@ pub mod rotors;
 pub mod run;
 pub mod so3;
 pub mod state;
+#[cfg(test)]
+mod test_specs;
 
 pub use dynamics::Wrench;
 pub use exact::ExactSolution;
