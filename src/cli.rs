@@ -363,7 +363,11 @@ fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
         .plots
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
-    let (comparison, report) = plots::write_comparison(scenario, &dir, args.plot_size)?;
+    let spec = &scenario.spec;
+    let mut plot = plots::ComparisonPlot::new(&scenario.name, spec.sample_count(), spec.fps);
+    let comparison =
+        crate::sim::compare::compare_integrators(spec, |integrator, e| plot.push(integrator, e));
+    let report = plot.write(&comparison, &dir, args.plot_size)?;
     if !args.quiet {
         eprintln!(
             "compare: attitude against {}, position against {}",

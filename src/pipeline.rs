@@ -11,21 +11,21 @@
 //! box for the camera. Data flows one way; each stage only reads what the
 //! one before it hands over (plain `Copy` samples, then RGBA frames).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::error::Error;
+use crate::output::OutputError;
 use crate::output::csv::CsvWriter;
 use crate::output::frames::{FrameWriter, WriteStats};
-use crate::output::plots::{PlotReport, PlotSize, TimeSeries};
-use crate::output::video::{VideoError, VideoWriter};
-use crate::output::{AtomicFile, OutputError};
+use crate::output::manifest::{AdapterInfo, Manifest};
+use crate::output::plots::{PlotReport, PlotSize, SeriesSetup, TimeSeries};
+use crate::output::video::VideoSink;
 use crate::progress::Progress;
 use crate::render::{
-    AdapterSummary, Bounds, Frame, PoseMark, RenderOptions, RenderTimings, Renderer, SceneContent,
-    Stage, Trace, TracePoint,
+    Bounds, Frame, PoseMark, RenderOptions, RenderTimings, Renderer, SceneContent, Stage, Trace,
+    TracePoint,
 };
 use crate::scenario::Scenario;
 use crate::sim::run::RunStats;
@@ -35,9 +35,6 @@ use crate::sim::{Sample, SimError, Simulation};
 /// sample is a few hundred bytes, so this bounds memory at well under 1 MB
 /// while letting the simulation run ahead of a slow frame.
 const SAMPLE_QUEUE: usize = 256;
-
-/// Frames in flight to the video thread (each `4 * width * height` bytes).
-const VIDEO_QUEUE: usize = 4;
 
 /// Which samples become frames: from `start` on, every `every`-th. (The end
 /// of the window is the end of the run: `--end` shortens the simulation.)
@@ -159,38 +156,6 @@ impl RunReport {
     }
 }
 
-/// The manifest written beside the frames.
-#[derive(Debug, serde::Serialize)]
-struct Manifest<'a> {
-    quadframe_version: &'static str,
-    scenario: &'a str,
-    description: &'a str,
-    vehicle: &'a crate::sim::VehicleParams,
-    integrator: String,
-    step_s: f64,
-    duration_s: f64,
-    fps: u32,
-    start_s: f64,
-    every: u64,
-    width: u32,
-    height: u32,
-    /// Frames this run wrote (fewer than planned when interrupted).
-    frame_count: u64,
-    /// True when a stop signal (Ctrl-C, SIGTERM) ended the run early.
-    interrupted: bool,
-    frame_pattern: &'static str,
-    adapter: &'a AdapterSummary,
-    msaa_samples: u32,
-    view: crate::render::View,
-    camera: crate::render::CameraMode,
-    background: crate::render::Background,
-    /// Drawn size over true size of the drone.
-    drone_scale: f64,
-    grid_spacing_m: f64,
-    body_axis_length_m: f64,
-    inertial_axis_length_m: f64,
-}
-
 /// What frame `sample` of `scenario` shows: the vehicle at the sample, the
 /// trace so far, and the overlay line (name, time, frame number).
 pub fn frame_content(scenario: &Scenario, sample: &Sample, trace: &Trace) -> SceneContent {
@@ -233,7 +198,10 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         crate::output::video::check(path, options.render.width, options.render.height)?;
     }
     let csv = outputs.csv.as_deref().map(CsvWriter::create).transpose()?;
-    let series = outputs.plots.as_ref().map(|_| TimeSeries::new(scenario));
+    let series = outputs
+        .plots
+        .as_ref()
+        .map(|_| TimeSeries::new(SeriesSetup::of(&scenario.name, &scenario.spec)));
 
     if !outputs.renders() {
         let outcome = simulate(scenario, csv, series, None, options.window);
@@ -253,7 +221,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
     let frames = outputs
         .frames
         .as_deref()
-        .map(|dir| FrameWriter::create(dir, options.workers))
+        .map(|dir| FrameWriter::create(dir, options.workers, &scenario.name))
         .transpose()?;
     let fps = f64::from(scenario.spec.fps) / options.window.every as f64;
     let video = outputs
@@ -383,10 +351,10 @@ fn draw(
     let mut interrupted = false;
     let mut deliver = |frame: Frame, time: f64| -> Result<(), Error> {
         if let Some(video) = video.as_mut() {
-            video.send(time, &frame)?;
+            video.send(time, frame.rgba.clone())?;
         }
         if let Some(frames) = frames.as_mut() {
-            frames.write(frame)?;
+            frames.write(frame.index, frame.width, frame.height, frame.rgba)?;
         }
         progress.inc();
         Ok(())
@@ -423,16 +391,9 @@ fn draw(
     let mut write = WriteStats::default();
     if let Some(frames) = frames {
         let dir = frames.dir().to_path_buf();
-        write = frames.finish()?;
-        let manifest = manifest(
-            scenario,
-            options,
-            &renderer,
-            stage,
-            write.frames,
-            interrupted,
-        );
-        let path = write_manifest(&dir, &manifest)?;
+        let manifest = manifest(scenario, options, &renderer, stage, interrupted);
+        let (stats, path) = frames.finish(manifest)?;
+        write = stats;
         written.push((dir, write.bytes + with_size(path).1));
     }
     if let Some(video) = video {
@@ -448,20 +409,21 @@ fn draw(
     })
 }
 
-fn manifest<'a>(
-    scenario: &'a Scenario,
+fn manifest(
+    scenario: &Scenario,
     options: &RunOptions,
-    renderer: &'a Renderer,
+    renderer: &Renderer,
     stage: &Stage,
-    frame_count: u64,
     interrupted: bool,
-) -> Manifest<'a> {
+) -> Manifest {
     let spec = &scenario.spec;
+    let adapter = renderer.adapter();
+    // The lowercase variant names, as serde wrote them before.
+    let name = |debug: String| debug.to_lowercase();
     Manifest {
-        quadframe_version: env!("CARGO_PKG_VERSION"),
-        scenario: &scenario.name,
-        description: &scenario.description,
-        vehicle: &spec.params,
+        scenario: scenario.name.clone(),
+        description: scenario.description.clone(),
+        vehicle: spec.params,
         integrator: spec.integrator.to_string(),
         step_s: spec.step(),
         duration_s: spec.duration,
@@ -470,14 +432,18 @@ fn manifest<'a>(
         every: options.window.every,
         width: options.render.width,
         height: options.render.height,
-        frame_count,
+        frame_count: 0,
         interrupted,
-        frame_pattern: "frame_%06d.png",
-        adapter: renderer.adapter(),
+        adapter: AdapterInfo {
+            name: adapter.name.clone(),
+            backend: adapter.backend.clone(),
+            device_type: adapter.device_type.clone(),
+            driver: adapter.driver.clone(),
+        },
         msaa_samples: renderer.sample_count(),
-        view: options.render.view,
-        camera: options.render.camera,
-        background: options.render.background,
+        view: name(format!("{:?}", options.render.view)),
+        camera: name(format!("{:?}", options.render.camera)),
+        background: name(format!("{:?}", options.render.background)),
         drone_scale: stage.drone_scale,
         grid_spacing_m: stage.grid.spacing,
         body_axis_length_m: stage.body_axis_length,
@@ -485,86 +451,10 @@ fn manifest<'a>(
     }
 }
 
-fn write_manifest(dir: &Path, manifest: &Manifest<'_>) -> Result<PathBuf, OutputError> {
-    let path = dir.join("manifest.json");
-    let mut file = AtomicFile::create(&path)?;
-    serde_json::to_writer_pretty(&mut file, manifest)
-        .map_err(|e| OutputError::new(&path, std::io::Error::other(e)))?;
-    file.commit()
-}
-
 /// A path with its size on disk, bytes (0 if it cannot be read).
 fn with_size(path: PathBuf) -> (PathBuf, u64) {
     let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
     (path, size)
-}
-
-/// The video stage: a thread that feeds frames, in order, to a
-/// [`VideoWriter`], behind a bounded channel.
-struct VideoSink {
-    path: PathBuf,
-    sender: Option<SyncSender<(f64, Vec<u8>)>>,
-    thread: Option<JoinHandle<Result<PathBuf, VideoError>>>,
-}
-
-impl VideoSink {
-    fn start(path: &Path, width: u32, height: u32, fps: f64) -> Result<VideoSink, VideoError> {
-        let mut writer = VideoWriter::create(path, width, height, fps)?;
-        let (sender, receiver) = sync_channel::<(f64, Vec<u8>)>(VIDEO_QUEUE);
-        let thread = std::thread::spawn(move || {
-            for (time, rgba) in receiver {
-                writer.write_frame(time, &rgba)?;
-            }
-            writer.finish()
-        });
-        Ok(VideoSink {
-            path: path.to_path_buf(),
-            sender: Some(sender),
-            thread: Some(thread),
-        })
-    }
-
-    /// Queue a copy of `frame`; when the thread has stopped, its error.
-    fn send(&mut self, time: f64, frame: &Frame) -> Result<(), VideoError> {
-        let sent = self
-            .sender
-            .as_ref()
-            .map(|s| s.send((time, frame.rgba.clone())));
-        match sent {
-            Some(Ok(())) => Ok(()),
-            // The writer failed (ffmpeg died, the disk filled): say why.
-            _ => Err(self.join().err().unwrap_or_else(|| {
-                OutputError::new(
-                    &self.path,
-                    std::io::Error::other("the video writer stopped"),
-                )
-                .into()
-            })),
-        }
-    }
-
-    /// Close the input and wait for the writer to end.
-    fn join(&mut self) -> Result<PathBuf, VideoError> {
-        drop(self.sender.take());
-        match self.thread.take().map(JoinHandle::join) {
-            Some(Ok(result)) => result,
-            Some(Err(panic)) => std::panic::resume_unwind(panic),
-            None => Ok(self.path.clone()),
-        }
-    }
-
-    /// Close the input and wait for the file to be finished.
-    fn finish(mut self) -> Result<PathBuf, VideoError> {
-        self.join()
-    }
-}
-
-impl Drop for VideoSink {
-    /// On a run's error path, still wait for the writer, so that the video
-    /// is finished (or removed) before the process exits, not cut off.
-    fn drop(&mut self) {
-        let _ = self.join();
-    }
 }
 
 /// The end of a run: the CSV's fate, the figures, the report.

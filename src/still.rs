@@ -13,13 +13,11 @@
 
 use std::path::{Path, PathBuf};
 
-use image::ImageEncoder;
-use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use nalgebra::Vector3;
 
 use crate::cli::Args;
 use crate::error::Error;
-use crate::output::{AtomicFile, OutputError};
+use crate::output::png::{Channels, Speed, write_png};
 use crate::render::text::GlyphAtlas;
 use crate::render::{
     Bounds, CameraMode, PoseMark, RenderError, RenderOptions, Renderer, SceneContent, Stage, Trace,
@@ -384,16 +382,14 @@ pub fn render_still(scenario: &Scenario, options: &StillOptions) -> Result<Still
         .flat_map(|p| [p[0], p[1], p[2]])
         .collect();
     let path = &options.path;
-    let mut file = AtomicFile::create(path)?;
-    PngEncoder::new_with_quality(&mut file, CompressionType::Default, FilterType::Adaptive)
-        .write_image(
-            &rgb,
-            frame.width,
-            frame.height,
-            image::ExtendedColorType::Rgb8,
-        )
-        .map_err(|e| OutputError::new(path, std::io::Error::other(e)))?;
-    file.commit()?;
+    write_png(
+        path,
+        frame.width,
+        frame.height,
+        &rgb,
+        Channels::Rgb,
+        Speed::Best,
+    )?;
     let report = StillReport {
         path: path.clone(),
         poses: still.content.poses.len(),

@@ -1,54 +1,101 @@
 //! The PNG sequence: `DIR/frame_000000.png`, ... encoded on a pool of
-//! worker threads, and `DIR/manifest.json` at the end.
+//! worker threads, and `DIR/manifest.json`.
+//!
+//! [`FrameWriter::create`] checks the folder, locks it against a second
+//! run ([`FolderLock`]), marks it in progress (a manifest saying so
+//! replaces the last run's), removes the last run's frames, and starts the
+//! encoders; [`FrameWriter::finish`] writes the final manifest. A writer
+//! dropped unfinished (a run's error path) marks the manifest failed.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use image::ImageEncoder;
-use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+use super::atomic::final_name_of_temporary;
+use super::lock::FolderLock;
+use super::manifest::{self, Manifest};
+use super::png::{Channels, Speed, write_png};
+use super::{OutputError, describe};
 
-use super::{AtomicFile, OutputError};
-use crate::render::Frame;
+/// Frame file names: this prefix, the index in at least this many digits
+/// (zero-padded), this suffix. The manifest's `frame_pattern` is made from
+/// the same three ([`FRAME_PATTERN`]).
+pub const FRAME_PREFIX: &str = "frame_";
+/// Digits of a frame index, at least.
+pub const FRAME_DIGITS: usize = 6;
+/// Suffix of a frame file name.
+pub const FRAME_SUFFIX: &str = ".png";
 
 /// File name of frame `index`.
 pub fn frame_name(index: u64) -> String {
-    format!("frame_{index:06}.png")
+    format!("{FRAME_PREFIX}{index:0FRAME_DIGITS$}{FRAME_SUFFIX}")
 }
+
+/// The frame names as a printf pattern, for the manifest (a test checks it
+/// is made of the three constants above).
+pub const FRAME_PATTERN: &str = "frame_%06d.png";
 
 /// True for names this writer produces: `frame_` then six or more digits
-/// then `.png`, and their temporary `.frame_NNNNNN.png.partial` forms.
+/// then `.png`, and their temporary forms (`.frame_000003.png.RANDOM.partial`,
+/// and `.frame_000003.png.partial` of earlier versions).
 pub fn is_frame_name(name: &str) -> bool {
-    let name = name
-        .strip_prefix('.')
-        .and_then(|n| n.strip_suffix(".partial"))
+    let name = final_name_of_temporary(name)
+        .or_else(|| {
+            name.strip_prefix('.')
+                .and_then(|n| n.strip_suffix(super::atomic::TEMPORARY_SUFFIX))
+        })
         .unwrap_or(name);
-    name.strip_prefix("frame_")
-        .and_then(|n| n.strip_suffix(".png"))
-        .is_some_and(|digits| digits.len() >= 6 && digits.bytes().all(|b| b.is_ascii_digit()))
+    name.strip_prefix(FRAME_PREFIX)
+        .and_then(|n| n.strip_suffix(FRAME_SUFFIX))
+        .is_some_and(|digits| {
+            digits.len() >= FRAME_DIGITS && digits.bytes().all(|b| b.is_ascii_digit())
+        })
 }
 
-/// Encode one frame as PNG into `path`, under a temporary name renamed
-/// into place. Fast deflate with the Up filter: measured on spin at
-/// 1280x720, Up encodes in 9 ms a frame against 12-14 ms for Sub, Paeth
-/// or adaptive, at about the same size (300 kB); no filter is slower and
-/// ten times larger, since fast deflate relies on the filter's zero runs.
-/// Returns the bytes written.
-pub fn write_png(path: &Path, frame: &Frame) -> Result<u64, OutputError> {
-    let mut file = AtomicFile::create(path)?;
-    PngEncoder::new_with_quality(&mut file, CompressionType::Fast, FilterType::Up)
-        .write_image(
-            &frame.rgba,
-            frame.width,
-            frame.height,
-            image::ExtendedColorType::Rgba8,
-        )
-        .map_err(|e| OutputError::new(path, std::io::Error::other(e)))?;
-    let bytes = file.bytes_written();
-    file.commit()?;
-    Ok(bytes)
+/// Refuse, before any work, a frames folder that cannot be used: a path
+/// that exists and is not a folder, one under a regular file, or a folder
+/// holding a sub-folder (or anything but a regular file) named like a frame.
+pub fn check_frames_dir(dir: &Path) -> Result<(), OutputError> {
+    match std::fs::metadata(dir) {
+        Ok(meta) if meta.is_dir() => {}
+        Ok(meta) => {
+            return Err(OutputError::NotAFolder {
+                path: dir.to_path_buf(),
+                found: describe(meta.file_type()),
+            });
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return super::atomic::check_parents(dir, dir);
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotADirectory => {
+            super::atomic::check_parents(dir, dir)?;
+            return Err(OutputError::new(dir, e));
+        }
+        Err(e) => return Err(OutputError::new(dir, e)),
+    }
+    for entry in std::fs::read_dir(dir).map_err(|e| OutputError::new(dir, e))? {
+        let entry = entry.map_err(|e| OutputError::new(dir, e))?;
+        let is_frame = entry.file_name().to_str().is_some_and(is_frame_name);
+        let kind = entry.file_type().map_err(|e| OutputError::new(dir, e))?;
+        if is_frame && !kind.is_file() {
+            return Err(OutputError::NamedLikeAFrame {
+                path: entry.path(),
+                found: describe(kind),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// One frame to write: RGBA, rows top to bottom without padding.
+struct Job {
+    index: u64,
+    width: u32,
+    height: u32,
+    rgba: Vec<u8>,
 }
 
 /// Writes frames on worker threads. Frames are queued on a bounded
@@ -56,12 +103,16 @@ pub fn write_png(path: &Path, frame: &Frame) -> Result<u64, OutputError> {
 /// memory, however long the run.
 pub struct FrameWriter {
     dir: PathBuf,
-    sender: Option<SyncSender<Frame>>,
+    scenario: String,
+    sender: Option<SyncSender<Job>>,
     workers: Vec<JoinHandle<Result<WorkerTally, OutputError>>>,
     /// Set when a worker fails, so that the producer stops early.
-    failed: Arc<Mutex<bool>>,
+    failed: Arc<AtomicBool>,
     queued: u64,
     blocked: Duration,
+    finished: bool,
+    /// Held until the writer is gone (declared last: dropped last).
+    _lock: FolderLock,
 }
 
 /// What a finished writer did.
@@ -80,24 +131,29 @@ pub struct WriteStats {
 }
 
 impl FrameWriter {
-    /// Create `dir` if missing, remove the frames of an earlier run from
-    /// it (files matching the frame pattern only), and start `workers`
-    /// encoder threads (at least one).
-    pub fn create(dir: &Path, workers: usize) -> Result<FrameWriter, OutputError> {
+    /// Check `dir` ([`check_frames_dir`]), create it if missing, lock it
+    /// for a run of `scenario` (a second run gets [`OutputError::Locked`]),
+    /// mark it in progress, remove the frames of an earlier run (files
+    /// matching the frame pattern only), and start `workers` encoder
+    /// threads (at least one).
+    pub fn create(dir: &Path, workers: usize, scenario: &str) -> Result<FrameWriter, OutputError> {
+        check_frames_dir(dir)?;
         std::fs::create_dir_all(dir).map_err(|e| OutputError::new(dir, e))?;
+        let lock = FolderLock::acquire(dir, scenario)?;
+        manifest::write_in_progress(dir, scenario)?;
         for entry in std::fs::read_dir(dir).map_err(|e| OutputError::new(dir, e))? {
             let entry = entry.map_err(|e| OutputError::new(dir, e))?;
             let name = entry.file_name();
             let is_file = entry.file_type().map(|t| t.is_file()).unwrap_or(false);
             if is_file && name.to_str().is_some_and(is_frame_name) {
                 let path = entry.path();
-                std::fs::remove_file(&path).map_err(|e| OutputError::new(&path, e))?;
+                std::fs::remove_file(&path).map_err(|e| OutputError::remove(&path, e))?;
             }
         }
         let workers = workers.max(1);
-        let (sender, receiver) = sync_channel::<Frame>(2 * workers);
+        let (sender, receiver) = sync_channel::<Job>(2 * workers);
         let receiver = Arc::new(Mutex::new(receiver));
-        let failed = Arc::new(Mutex::new(false));
+        let failed = Arc::new(AtomicBool::new(false));
         let handles = (0..workers)
             .map(|_| {
                 let receiver = Arc::clone(&receiver);
@@ -108,11 +164,14 @@ impl FrameWriter {
             .collect();
         Ok(FrameWriter {
             dir: dir.to_path_buf(),
+            scenario: scenario.to_string(),
             sender: Some(sender),
             workers: handles,
             failed,
             queued: 0,
             blocked: Duration::ZERO,
+            finished: false,
+            _lock: lock,
         })
     }
 
@@ -121,15 +180,27 @@ impl FrameWriter {
         &self.dir
     }
 
-    /// Queue a frame; blocks while the queue is full. When a worker has
+    /// Queue frame `index` (`width * height * 4` bytes of RGBA, rows top
+    /// to bottom); blocks while the queue is full. When a worker has
     /// failed, stops the others and returns that worker's error.
-    pub fn write(&mut self, frame: Frame) -> Result<(), OutputError> {
+    pub fn write(
+        &mut self,
+        index: u64,
+        width: u32,
+        height: u32,
+        rgba: Vec<u8>,
+    ) -> Result<(), OutputError> {
+        let job = Job {
+            index,
+            width,
+            height,
+            rgba,
+        };
         let started = Instant::now();
-        let sent = self.sender.as_ref().map(|s| s.send(frame));
+        let sent = self.sender.as_ref().map(|s| s.send(job));
         self.blocked += started.elapsed();
-        let failed = self.failed.lock().map(|f| *f).unwrap_or(true);
         match sent {
-            Some(Ok(())) if !failed => {
+            Some(Ok(())) if !self.failed.load(Ordering::Acquire) => {
                 self.queued += 1;
                 Ok(())
             }
@@ -139,9 +210,15 @@ impl FrameWriter {
         }
     }
 
-    /// Wait for every queued frame to be written.
-    pub fn finish(mut self) -> Result<WriteStats, OutputError> {
-        self.join()
+    /// Wait for every queued frame to be written, then write the final
+    /// manifest, `manifest` with its `frame_count` set to the frames
+    /// written. Returns what the encoders did and the manifest's path.
+    pub fn finish(mut self, mut manifest: Manifest) -> Result<(WriteStats, PathBuf), OutputError> {
+        let stats = self.join()?;
+        manifest.frame_count = stats.frames;
+        let path = manifest::write(&self.dir, &manifest)?;
+        self.finished = true;
+        Ok((stats, path))
     }
 
     /// Close the queue and wait for the workers; the first error wins.
@@ -178,6 +255,17 @@ impl FrameWriter {
     }
 }
 
+impl Drop for FrameWriter {
+    /// Dropped unfinished (the run failed): let the encoders end, and say
+    /// in the manifest that the frames are incomplete.
+    fn drop(&mut self) {
+        if !self.finished {
+            let _ = self.join();
+            let _ = manifest::write_failed(&self.dir, &self.scenario);
+        }
+    }
+}
+
 /// What one encoder thread did.
 #[derive(Debug, Clone, Copy, Default)]
 struct WorkerTally {
@@ -188,8 +276,8 @@ struct WorkerTally {
 
 fn work(
     dir: &Path,
-    receiver: &Mutex<Receiver<Frame>>,
-    failed: &Mutex<bool>,
+    receiver: &Mutex<Receiver<Job>>,
+    failed: &AtomicBool,
 ) -> Result<WorkerTally, OutputError> {
     let mut tally = WorkerTally::default();
     loop {
@@ -197,17 +285,23 @@ fn work(
             Ok(r) => r.recv(),
             Err(_) => return Ok(tally),
         };
-        let Ok(frame) = next else {
+        let Ok(job) = next else {
             return Ok(tally);
         };
         let started = Instant::now();
-        let path = dir.join(frame_name(frame.index));
-        match write_png(&path, &frame) {
+        let path = dir.join(frame_name(job.index));
+        let written = write_png(
+            &path,
+            job.width,
+            job.height,
+            &job.rgba,
+            Channels::Rgba,
+            Speed::Fast,
+        );
+        match written {
             Ok(bytes) => tally.bytes += bytes,
             Err(e) => {
-                if let Ok(mut f) = failed.lock() {
-                    *f = true;
-                }
+                failed.store(true, Ordering::Release);
                 return Err(e);
             }
         }
@@ -217,54 +311,5 @@ fn work(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn frame_pattern() {
-        assert!(is_frame_name("frame_000000.png"));
-        assert!(is_frame_name("frame_1234567.png"));
-        assert!(is_frame_name(".frame_000003.png.partial"));
-        assert!(!is_frame_name("frame_12.png"));
-        assert!(!is_frame_name("frame_00000a.png"));
-        assert!(!is_frame_name("notes.txt"));
-        assert!(!is_frame_name("myframe_000000.png"));
-        assert!(!is_frame_name("manifest.json"));
-    }
-
-    #[test]
-    fn writes_frames_and_clears_old_ones_only() {
-        let dir = tempfile::tempdir().unwrap();
-        std::fs::write(dir.path().join("frame_000099.png"), b"old").unwrap();
-        std::fs::write(dir.path().join("keep.txt"), b"mine").unwrap();
-        let mut writer = FrameWriter::create(dir.path(), 2).unwrap();
-        for index in 0..3 {
-            let rgba = vec![index as u8; 4 * 8 * 4];
-            writer
-                .write(Frame {
-                    index,
-                    width: 8,
-                    height: 4,
-                    rgba,
-                })
-                .unwrap();
-        }
-        assert_eq!(writer.finish().unwrap().frames, 3);
-        let mut names: Vec<_> = std::fs::read_dir(dir.path())
-            .unwrap()
-            .map(|e| e.unwrap().file_name().into_string().unwrap())
-            .collect();
-        names.sort();
-        assert_eq!(
-            names,
-            [
-                "frame_000000.png",
-                "frame_000001.png",
-                "frame_000002.png",
-                "keep.txt"
-            ]
-        );
-        let img = image::open(dir.path().join("frame_000002.png")).unwrap();
-        assert_eq!((img.width(), img.height()), (8, 4));
-    }
-}
+#[path = "frames_tests.rs"]
+mod tests;

@@ -5,7 +5,6 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use image::ImageEncoder;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
@@ -15,6 +14,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::text::CrispText;
 use super::{PlotError, PlotSize};
 use crate::output::AtomicFile;
+use crate::output::png::{Channels, Speed, write_png};
 
 /// The font family every text of a figure uses. The name is what the SVG
 /// files ask for (a CSS font list, falling back to any sans-serif face);
@@ -126,14 +126,7 @@ impl Figure {
             self.draw(&root).map_err(|e| draw_error(&png_path, e))?;
             root.present().map_err(|e| draw_error(&png_path, e))?;
         }
-        let mut file = AtomicFile::create(&png_path)?;
-        image::codecs::png::PngEncoder::new(&mut file)
-            .write_image(&pixels, w, h, image::ExtendedColorType::Rgb8)
-            .map_err(|source| PlotError::Encode {
-                path: png_path.clone(),
-                source,
-            })?;
-        let png = file.commit()?;
+        write_png(&png_path, w, h, &pixels, Channels::Rgb, Speed::Best)?;
 
         let mut text = String::new();
         {
@@ -145,7 +138,7 @@ impl Figure {
         file.write_all(text.as_bytes())
             .map_err(|e| crate::output::OutputError::new(&svg_path, e))?;
         let svg = file.commit()?;
-        Ok([png, svg])
+        Ok([png_path, svg])
     }
 
     fn draw<DB: DrawingBackend>(

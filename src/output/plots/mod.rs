@@ -8,6 +8,7 @@
 //! and reported ([`Dropped`]); a run that ended early is plotted up to its
 //! last finite sample, and the figures say so.
 
+mod comparison;
 mod draw;
 pub mod series;
 mod text;
@@ -16,16 +17,16 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+pub use comparison::ComparisonPlot;
 pub use draw::LOG_FLOOR;
 use draw::{Figure, Panel};
 pub use series::MAX_POINTS_PER_SERIES;
 use series::{Series, Unwrap};
 
 use super::OutputError;
-use crate::scenario::Scenario;
-use crate::sim::compare::{Comparison, compare_integrators};
 use crate::sim::dynamics::Model;
-use crate::sim::{Integrator, Invariants, Sample, SimError, so3};
+use crate::sim::run::RunSpec;
+use crate::sim::{Integrator, Invariants, Sample, SimError, VehicleParams, so3};
 
 /// Size of every figure, pixels (the SVG's user units are the same).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -93,15 +94,6 @@ pub enum PlotError {
         path: PathBuf,
         /// Plotters' description.
         message: String,
-    },
-    /// The PNG encoder failed.
-    #[error("cannot encode {}: {source}", .path.display())]
-    Encode {
-        /// The figure's file.
-        path: PathBuf,
-        /// Why.
-        #[source]
-        source: image::ImageError,
     },
     /// The embedded font did not load (a broken build).
     #[error("the embedded font assets/DejaVuSans.ttf is not a valid font")]
@@ -198,6 +190,41 @@ pub const TIME_SERIES_FIGURES: [&str; 7] = [
 /// File stem of the integrator comparison figure.
 pub const COMPARISON_FIGURE: &str = "integrator-comparison";
 
+/// What the time-series figures are of: plain data about the run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeriesSetup {
+    /// Scenario name, for the titles.
+    pub scenario: String,
+    /// Integrator, for the titles.
+    pub integrator: Integrator,
+    /// Integration step used, s.
+    pub step: f64,
+    /// Output samples the run will give.
+    pub samples: u64,
+    /// Output samples per second of simulated time.
+    pub fps: u32,
+    /// The vehicle.
+    pub params: VehicleParams,
+    /// The invariants at t = 0 where the run is torque-free and spinning:
+    /// then the drift figure is drawn.
+    pub invariants: Option<Invariants>,
+}
+
+impl SeriesSetup {
+    /// The setup of a run of `spec` named `scenario`.
+    pub fn of(scenario: &str, spec: &RunSpec) -> Self {
+        SeriesSetup {
+            scenario: scenario.to_string(),
+            integrator: spec.integrator,
+            step: spec.step(),
+            samples: spec.sample_count(),
+            fps: spec.fps,
+            params: spec.params,
+            invariants: Invariants::of(spec, &Model::new(spec.params)),
+        }
+    }
+}
+
 /// The time-series figures of one run, filled sample by sample.
 pub struct TimeSeries {
     scenario: String,
@@ -213,12 +240,11 @@ pub struct TimeSeries {
 }
 
 impl TimeSeries {
-    /// Ready to take the samples of `scenario`'s run.
-    pub fn new(scenario: &Scenario) -> Self {
-        let spec = &scenario.spec;
-        let n = spec.sample_count();
-        let model = Model::new(spec.params);
-        let invariants = Invariants::of(spec, &model);
+    /// Ready to take the samples of the run `setup` describes.
+    pub fn new(setup: SeriesSetup) -> Self {
+        let n = setup.samples;
+        let model = Model::new(setup.params);
+        let invariants = setup.invariants;
         let mut groups = vec![
             Group::new(
                 "position",
@@ -285,11 +311,11 @@ impl TimeSeries {
             ));
         }
         TimeSeries {
-            scenario: scenario.name.clone(),
-            integrator: spec.integrator,
-            step: spec.step(),
+            scenario: setup.scenario,
+            integrator: setup.integrator,
+            step: setup.step,
             samples: n,
-            t_end: (n.saturating_sub(1)) as f64 / f64::from(spec.fps),
+            t_end: (n.saturating_sub(1)) as f64 / f64::from(setup.fps),
             model,
             invariants,
             yaw: Unwrap::default(),
@@ -394,117 +420,17 @@ impl TimeSeries {
     }
 }
 
-fn decimation_note(samples: u64) -> String {
+pub(super) fn decimation_note(samples: u64) -> String {
     format!(
         "{samples} samples: each line keeps the smallest and largest value of every {} consecutive samples.",
         samples.div_ceil(MAX_POINTS_PER_SERIES / 2)
     )
 }
 
-/// Run `scenario` with every integrator at its step, write the comparison
-/// figure (attitude and position error against time, log axes) into `dir`
-/// (created if missing), and return the comparison with what was written.
-pub fn write_comparison(
-    scenario: &Scenario,
-    dir: &Path,
-    size: PlotSize,
-) -> Result<(Comparison, PlotReport), PlotError> {
-    std::fs::create_dir_all(dir).map_err(|e| OutputError::new(dir, e))?;
-    let spec = &scenario.spec;
-    let n = spec.sample_count();
-    let mut attitude: Vec<Series> = Integrator::ALL
-        .iter()
-        .map(|i| Series::new(series_label(*i), n))
-        .collect();
-    let mut position = attitude.clone();
-    let index = |i: Integrator| Integrator::ALL.iter().position(|&x| x == i).unwrap_or(0);
-    let comparison = compare_integrators(spec, |integrator, e| {
-        let k = index(integrator);
-        attitude[k].push(e.t, e.attitude);
-        position[k].push(e.t, e.position);
-    });
-
-    let mut report = PlotReport {
-        ended_at: comparison.reference_ended_at,
-        ..PlotReport::default()
-    };
-    let mut notes = vec![
-        format!("Attitude reference: {}.", comparison.attitude_reference),
-        format!("Position reference: {}.", comparison.position_reference),
-    ];
-    if let Some(t) = comparison.reference_ended_at {
-        notes.push(format!(
-            "The reference run became non-finite at t = {t:.4} s; errors end there."
-        ));
-    }
-    for run in &comparison.runs {
-        if let Some(t) = run.ended_at {
-            notes.push(format!(
-                "{} became non-finite at t = {t:.4} s; its lines end there.",
-                run.integrator
-            ));
-        }
-    }
-    let mut panels = Vec::new();
-    for (quantity, y_label, series) in [
-        (
-            "attitude error",
-            "attitude error ∠(R_refᵀR) (rad)",
-            attitude,
-        ),
-        ("position error", "position error |x − x_ref| (m)", position),
-    ] {
-        let mut kept = Vec::new();
-        for s in series {
-            if let Some((count, first_t)) = s.dropped() {
-                let d = Dropped {
-                    figure: COMPARISON_FIGURE.to_string(),
-                    quantity: format!("{quantity} of {}", s.label),
-                    count,
-                    first_t,
-                };
-                notes.push(format!("Left out, not finite: {d}."));
-                report.dropped.push(d);
-            }
-            kept.push(s.finish());
-        }
-        panels.push(Panel {
-            y_label: y_label.to_string(),
-            log: true,
-            series: kept,
-        });
-    }
-    if n > MAX_POINTS_PER_SERIES {
-        notes.push(decimation_note(n));
-    }
-    let mut figure = Figure {
-        stem: COMPARISON_FIGURE.to_string(),
-        title: format!(
-            "Integrator error — {}, every scheme at h = {:.3e} s",
-            scenario.name, comparison.step
-        ),
-        panels,
-        notes,
-        t_end: (n.saturating_sub(1)) as f64 / f64::from(spec.fps),
-    };
-    figure.add_automatic_notes();
-    report.files.extend(figure.write(dir, size)?);
-    Ok((comparison, report))
-}
-
-fn series_label(integrator: Integrator) -> String {
-    let order = match integrator.order() {
-        1 => "1st",
-        2 => "2nd",
-        3 => "3rd",
-        _ => "4th",
-    };
-    format!("{integrator} ({order} order)")
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::Scenario;
     use crate::sim::Simulation;
 
     #[test]
@@ -524,7 +450,7 @@ mod tests {
     #[test]
     fn nan_values_are_dropped_and_reported_not_plotted() {
         let scenario = Scenario::built_in("spin").unwrap().unwrap();
-        let mut plots = TimeSeries::new(&scenario);
+        let mut plots = TimeSeries::new(SeriesSetup::of(&scenario.name, &scenario.spec));
         let samples: Vec<Sample> = Simulation::new(&scenario.spec)
             .take(10)
             .map(Result::unwrap)
