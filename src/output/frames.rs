@@ -42,16 +42,18 @@ pub const FRAME_PATTERN: &str = "frame_%06d.png";
 /// then `.png`, and their temporary forms (`.frame_000003.png.RANDOM.partial`,
 /// and `.frame_000003.png.partial` of earlier versions).
 pub fn is_frame_name(name: &str) -> bool {
-    let name = final_name_of_temporary(name)
-        .or_else(|| {
-            name.strip_prefix('.')
-                .and_then(|n| n.strip_suffix(super::atomic::TEMPORARY_SUFFIX))
-        })
-        .unwrap_or(name);
-    name.strip_prefix(FRAME_PREFIX)
-        .and_then(|n| n.strip_suffix(FRAME_SUFFIX))
-        .is_some_and(|digits| {
-            digits.len() >= FRAME_DIGITS && digits.bytes().all(|b| b.is_ascii_digit())
+    let legacy = name
+        .strip_prefix('.')
+        .and_then(|n| n.strip_suffix(super::atomic::TEMPORARY_SUFFIX));
+    [Some(name), final_name_of_temporary(name), legacy]
+        .into_iter()
+        .flatten()
+        .any(|name| {
+            name.strip_prefix(FRAME_PREFIX)
+                .and_then(|n| n.strip_suffix(FRAME_SUFFIX))
+                .is_some_and(|digits| {
+                    digits.len() >= FRAME_DIGITS && digits.bytes().all(|b| b.is_ascii_digit())
+                })
         })
 }
 
