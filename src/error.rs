@@ -44,6 +44,7 @@ impl Error {
             Error::Scenario(_) => 2,
             Error::Render(e) if e.is_bad_input() => 2,
             Error::Video(e) if e.is_bad_input() => 2,
+            Error::Output(e) if e.is_bad_input() => 2,
             Error::Interrupted { .. } => crate::interrupt::EXIT_CODE,
             Error::Simulation(_)
             | Error::Output(_)

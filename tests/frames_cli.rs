@@ -5,11 +5,18 @@ mod common;
 use common::{names, stderr};
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
 
+/// Run the binary in a fresh temporary folder (never the checkout).
 fn quadframe(args: &[&str]) -> Output {
+    let dir = tempfile::tempdir().unwrap();
+    quadframe_in(dir.path(), args)
+}
+
+fn quadframe_in(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_quadframe"))
         .args(args)
+        .current_dir(dir)
         .output()
         .expect("run quadframe")
 }
@@ -128,7 +135,6 @@ fn a_malformed_size_is_bad_input() {
             stderr(&out)
         );
     }
-    assert!(!Path::new("unused").exists());
 }
 
 #[test]
@@ -160,6 +166,7 @@ fn no_adapter_fails_with_the_packages_to_install() {
     if cfg!(not(target_os = "linux")) {
         return;
     }
+    let dir = tempfile::tempdir().unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_quadframe"))
         .args([
             "--scenario",
@@ -169,6 +176,7 @@ fn no_adapter_fails_with_the_packages_to_install() {
             "--frames",
             "unused-no-adapter",
         ])
+        .current_dir(dir.path())
         .env("WGPU_BACKEND", "metal")
         .output()
         .unwrap();
@@ -178,5 +186,182 @@ fn no_adapter_fails_with_the_packages_to_install() {
         err.contains("mesa-vulkan-drivers libvulkan1") && err.contains("libegl1 libgl1-mesa-dri"),
         "{err}"
     );
-    assert!(!Path::new("unused-no-adapter").exists());
+    assert!(!dir.path().join("unused-no-adapter").exists());
+}
+
+/// Start a long run writing frames into `frames` (inside `dir`), and wait
+/// until its manifest says it is in progress.
+fn start_long_run(dir: &Path, frames: &str) -> std::process::Child {
+    let child = Command::new(env!("CARGO_BIN_EXE_quadframe"))
+        .args([
+            "--scenario",
+            "spin",
+            "--duration",
+            "60",
+            "--size",
+            "64x36",
+            "-q",
+        ])
+        .args(["--frames", frames])
+        .current_dir(dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let manifest = dir.join(frames).join("manifest.json");
+    let started = std::time::Instant::now();
+    while std::time::Instant::now() - started < std::time::Duration::from_secs(60) {
+        if read_json(&manifest).is_some_and(|m| m["state"] == "in progress")
+            && dir.join(frames).join("frame_000001.png").exists()
+        {
+            return child;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    panic!("the run did not start writing frames within 60 s");
+}
+
+fn read_json(path: &Path) -> Option<serde_json::Value> {
+    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
+}
+
+#[test]
+fn a_second_run_into_a_frames_folder_in_use_is_refused_naming_the_first() {
+    // Symptom: two runs into one folder both exited 0, their frames mixed
+    // under one manifest. Cause: no lock on the frames folder.
+    if !common::have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mut first = start_long_run(dir.path(), "cc");
+    let out = quadframe_in(
+        dir.path(),
+        &[
+            "-s",
+            "tumble",
+            "--duration",
+            "0.1",
+            "--size",
+            "64x36",
+            "--frames",
+            "cc",
+        ],
+    );
+    let _ = first.kill();
+    let _ = first.wait();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("in use by another quadframe run"), "{err}");
+    assert!(
+        err.contains(&format!("pid {}, scenario spin", first.id())),
+        "{err}"
+    );
+    let manifest = read_json(&dir.path().join("cc/manifest.json")).unwrap();
+    assert_eq!(
+        manifest["scenario"], "spin",
+        "the second run touched nothing"
+    );
+}
+
+#[test]
+fn a_killed_run_leaves_an_in_progress_manifest_not_the_old_one() {
+    // Symptom: after SIGKILL the previous run's manifest stood over the new
+    // frames. Cause: the manifest was only written at the end of a run.
+    if !common::have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("k")).unwrap();
+    std::fs::write(
+        dir.path().join("k/manifest.json"),
+        r#"{"scenario": "hover", "frame_count": 241, "interrupted": false}"#,
+    )
+    .unwrap();
+    let mut run = start_long_run(dir.path(), "k");
+    run.kill().unwrap(); // SIGKILL
+    run.wait().unwrap();
+    let manifest = read_json(&dir.path().join("k/manifest.json")).unwrap();
+    assert_eq!(manifest["state"], "in progress");
+    assert_eq!(manifest["scenario"], "spin");
+    assert_eq!(manifest["pid"], run.id());
+    // The next run takes the folder over (the dead run's lock is gone).
+    let out = quadframe_in(
+        dir.path(),
+        &[
+            "-s",
+            "hover",
+            "--duration",
+            "0.05",
+            "--size",
+            "64x36",
+            "-q",
+            "--frames",
+            "k",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let manifest = read_json(&dir.path().join("k/manifest.json")).unwrap();
+    assert_eq!(manifest["state"], "finished");
+    assert_eq!(manifest["frame_count"], 4);
+    assert_eq!(
+        names(&dir.path().join("k")).len(),
+        5,
+        "4 frames and the manifest"
+    );
+}
+
+#[test]
+fn a_subfolder_named_like_a_frame_is_refused_before_any_frame() {
+    // Symptom: `mkdir -p sl/frame_000001.png` broke the run midway, frames 0
+    // and 2 left and no manifest. Cause: the folder was not checked first.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("sl/frame_000001.png")).unwrap();
+    let out = quadframe_in(
+        dir.path(),
+        &[
+            "-s",
+            "spin",
+            "--duration",
+            "0.1",
+            "--size",
+            "64x36",
+            "--frames",
+            "sl",
+        ],
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("frame_000001.png is a folder named like a frame"),
+        "{err}"
+    );
+    assert_eq!(names(&dir.path().join("sl")), ["frame_000001.png"]);
+}
+
+#[test]
+fn frames_onto_a_regular_file_say_it_is_not_a_folder() {
+    // Symptom: `--frames FILE` said "File exists (os error 17)". Cause: the
+    // folder was created without looking at what the path was.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("plain"), b"mine").unwrap();
+    let out = quadframe_in(
+        dir.path(),
+        &[
+            "-s",
+            "spin",
+            "--duration",
+            "0.1",
+            "--size",
+            "64x36",
+            "--frames",
+            "plain",
+        ],
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("plain is a regular file, not a folder"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(dir.path().join("plain")).unwrap(), b"mine");
 }

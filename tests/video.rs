@@ -109,6 +109,7 @@ fn mp4_has_frames_size_and_rate() {
 #[test]
 fn odd_size_mp4_is_refused_before_any_work() {
     if video::find_ffmpeg().is_none() {
+        eprintln!("skipped: ffmpeg is not installed (apt-get install ffmpeg)");
         return;
     }
     let err = video::check(Path::new("a.mp4"), 65, 48).unwrap_err();
@@ -120,6 +121,7 @@ fn dropped_writer_leaves_nothing() {
     let dir = tempfile::tempdir().unwrap();
     for name in ["a.gif", "a.mp4"] {
         if name.ends_with("mp4") && video::find_ffmpeg().is_none() {
+            eprintln!("{name} skipped: ffmpeg is not installed (apt-get install ffmpeg)");
             continue;
         }
         let path = dir.path().join(name);
@@ -128,4 +130,76 @@ fn dropped_writer_leaves_nothing() {
         drop(writer);
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn two_videos_written_at_once_to_one_path_end_as_one_complete_file() {
+    // Symptom: concurrent writers of one file corrupted it. Cause: the
+    // temporary name (`.NAME.partial`) was the same for every writer.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("same.gif");
+    let mut a = VideoWriter::create(&path, 32, 32, 10.0).unwrap();
+    let mut b = VideoWriter::create(&path, 32, 32, 10.0).unwrap();
+    for k in 0..10 {
+        a.write_frame(f64::from(k) / 10.0, &frame(32, 32, k))
+            .unwrap();
+        if k < 4 {
+            b.write_frame(f64::from(k) / 10.0, &frame(32, 32, k))
+                .unwrap();
+        }
+    }
+    b.finish().unwrap();
+    a.finish().unwrap();
+    let decoder = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(
+        std::fs::File::open(&path).unwrap(),
+    ))
+    .unwrap();
+    use image::AnimationDecoder;
+    let frames = decoder.into_frames().collect_frames().unwrap();
+    assert_eq!(frames.len(), 10, "the last writer's file, whole");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn a_video_symlink_stays_a_link_and_its_target_gets_the_video() {
+    // Symptom: an output that was a symbolic link was replaced by a file.
+    // Cause: the finished file was renamed over the link itself.
+    let dir = tempfile::tempdir().unwrap();
+    let link = dir.path().join("link.gif");
+    std::os::unix::fs::symlink("real.gif", &link).unwrap();
+    write(&link, 32, 32, 10.0, 3).unwrap();
+    assert!(link.symlink_metadata().unwrap().file_type().is_symlink());
+    assert!(image::open(dir.path().join("real.gif")).is_ok());
+    if video::find_ffmpeg().is_none() {
+        eprintln!("mp4 part skipped: ffmpeg is not installed (apt-get install ffmpeg)");
+        return;
+    }
+    let link = dir.path().join("link.mp4");
+    std::os::unix::fs::symlink("real.mp4", &link).unwrap();
+    write(&link, 64, 48, 25.0, 5).unwrap();
+    assert!(link.symlink_metadata().unwrap().file_type().is_symlink());
+    assert_eq!(
+        ffprobe(&dir.path().join("real.mp4"), "stream=nb_read_frames"),
+        "5"
+    );
+    // Nothing but the two links and their targets.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 4);
+}
+
+#[test]
+fn a_video_path_that_is_an_existing_folder_is_refused_before_the_run() {
+    // Symptom: `--video dirx.mp4` with a folder `dirx.mp4/` failed only
+    // after the whole render, exit 1. Cause: the path was not checked first.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("dirx.gif")).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_quadframe"))
+        .args(["--scenario", "spin", "--duration", "0.2", "--size", "64x36"])
+        .args(["--csv", "c.csv", "--video", "dirx.gif"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("dirx.gif is an existing folder"), "{err}");
+    assert!(!dir.path().join("c.csv").exists(), "no work done: {err}");
 }
