@@ -61,6 +61,7 @@ impl Error {
             Error::Scenario(_) | Error::WontFit { .. } => 2,
             Error::Render(e) if e.is_bad_input() => 2,
             Error::Video(e) if e.is_bad_input() => 2,
+            Error::Output(e) if e.is_bad_input() => 2,
             Error::Interrupted { .. } => crate::interrupt::EXIT_CODE,
             Error::Simulation(_)
             | Error::Output(_)

@@ -5,12 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
-use image::ImageEncoder;
-use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-
 use crate::cli::Args;
 use crate::error::Error;
-use crate::output::{AtomicFile, OutputError};
+use crate::output::png::{Channels, Speed, write_png};
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still, TEXT_SCALE};
 use crate::render::still::{PoseSample, StillInput, TRACE_CAPACITY, pose_indices};
 use crate::render::{
@@ -144,16 +141,14 @@ pub fn render_still(scenario: &Scenario, options: &StillOptions) -> Result<Still
         .flat_map(|p| [p[0], p[1], p[2]])
         .collect();
     let path = &options.path;
-    let mut file = AtomicFile::create(path)?;
-    PngEncoder::new_with_quality(&mut file, CompressionType::Default, FilterType::Adaptive)
-        .write_image(
-            &rgb,
-            frame.width,
-            frame.height,
-            image::ExtendedColorType::Rgb8,
-        )
-        .map_err(|e| OutputError::new(path, std::io::Error::other(e)))?;
-    file.commit()?;
+    write_png(
+        path,
+        frame.width,
+        frame.height,
+        &rgb,
+        Channels::Rgb,
+        Speed::Best,
+    )?;
     let report = StillReport {
         path: path.clone(),
         poses: still.content.poses.len(),

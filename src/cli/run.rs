@@ -218,7 +218,11 @@ fn list_scenarios() {
 
 fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     let dir = args.plots.clone().unwrap_or_else(|| default_dir(scenario));
-    let (comparison, report) = plots::write_comparison(scenario, &dir, args.plot_size)?;
+    let spec = &scenario.spec;
+    let mut plot = plots::ComparisonPlot::new(&scenario.name, spec.sample_count(), spec.fps);
+    let comparison =
+        crate::sim::compare::compare_integrators(spec, |integrator, e| plot.push(integrator, e));
+    let report = plot.write(&comparison, &dir, args.plot_size)?;
     if !args.quiet {
         crate::note!(
             "compare: attitude against {}, position against {}",

@@ -26,11 +26,12 @@ pub use plan::{Plan, human_bytes};
 use crate::error::Error;
 use crate::output::csv::CsvWriter;
 use crate::output::frames::FrameWriter;
-use crate::output::plots::TimeSeries;
+use crate::output::plots::{SeriesSetup, TimeSeries};
+use crate::output::video::VideoSink;
 use crate::render::{Bounds, PoseMark, Renderer, SceneContent, Stage, Trace};
 use crate::scenario::Scenario;
 use crate::sim::{Sample, Simulation};
-use draw::{Drawn, VideoSink, draw};
+use draw::{Drawn, draw};
 use simulate::{SimOutcome, simulate};
 
 /// Samples in flight between the simulation and the render thread. A
@@ -85,7 +86,10 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         crate::output::video::check(path, options.render.width, options.render.height)?;
     }
     let csv = outputs.csv.as_deref().map(CsvWriter::create).transpose()?;
-    let series = outputs.plots.as_ref().map(|_| TimeSeries::new(scenario));
+    let series = outputs
+        .plots
+        .as_ref()
+        .map(|_| TimeSeries::new(SeriesSetup::of(&scenario.name, &scenario.spec)));
 
     if !outputs.renders() {
         let outcome = simulate(scenario, csv, series, None, options.selection);
@@ -133,7 +137,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
     let frames = outputs
         .frames
         .as_deref()
-        .map(|dir| FrameWriter::create(dir, options.workers))
+        .map(|dir| FrameWriter::create(dir, options.workers, &scenario.name))
         .transpose()?;
     let fps = f64::from(scenario.spec.fps) / options.selection.every as f64;
     let video = outputs
