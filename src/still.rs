@@ -3,16 +3,13 @@
 //! ([`crate::render::still`], which says what the figure shows), render
 //! it, and write the PNG.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use crate::cli::Args;
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still, TEXT_SCALE};
 use crate::render::still::{PoseSample, StillInput, TRACE_CAPACITY, pose_indices};
-use crate::render::{
-    CameraMode, ReadbackError, RenderError, RenderOptions, Renderer, Trace, TracePoint,
-};
+use crate::render::{ReadbackError, RenderError, RenderOptions, Renderer, Trace, TracePoint};
 use crate::scenario::Scenario;
 use crate::sim::Simulation;
 
@@ -30,51 +27,6 @@ pub struct StillOptions {
     pub verbose: bool,
 }
 
-impl StillOptions {
-    /// Options from the command line.
-    pub fn from_args(args: &Args, path: &Path) -> StillOptions {
-        StillOptions {
-            path: path.to_path_buf(),
-            render: RenderOptions {
-                width: args.still_size.width,
-                height: args.still_size.height,
-                view: args.view,
-                camera: CameraMode::Fit,
-                background: args.background,
-                backend: args.backend,
-                // One picture: afford 4x MSAA even on a CPU rasteriser.
-                msaa: Some(args.msaa.unwrap_or(4)),
-            },
-            count: args.still_count,
-            verbose: !args.quiet,
-        }
-    }
-}
-
-/// Parse `--still`'s path: it must end in `.png`.
-pub fn parse_path(text: &str) -> Result<PathBuf, String> {
-    let path = PathBuf::from(text);
-    let is_png = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    if !is_png || path.file_stem().is_none() {
-        return Err(format!(
-            "the still is written as PNG: give a file name ending in .png, not {text:?}"
-        ));
-    }
-    Ok(path)
-}
-
-/// Parse `--still-count`: a whole number from 1 to [`MAX_COUNT`].
-pub fn parse_count(text: &str) -> Result<usize, String> {
-    match text.trim().parse::<usize>() {
-        Ok(n) if (1..=MAX_COUNT).contains(&n) => Ok(n),
-        _ => Err(format!(
-            "expected a whole number of poses from 1 to {MAX_COUNT}, not {text:?}"
-        )),
-    }
-}
-
 /// Lay out the still of `scenario`: simulate the run once, keep the
 /// samples at the poses and the path, and let the renderer place them.
 pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Error> {
@@ -82,7 +34,8 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
     let indices = pose_indices(spec.sample_count(), options.count);
     let mut trace = Trace::new(TRACE_CAPACITY);
     let mut poses = Vec::with_capacity(indices.len());
-    for sample in Simulation::new(spec) {
+    let mut simulation = Simulation::new(spec).with_stop(crate::interrupt::flag());
+    for sample in simulation.by_ref() {
         let sample = sample?;
         trace.push(TracePoint {
             t: sample.t,
@@ -95,6 +48,9 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
                 rotation: sample.state.rotation,
             });
         }
+    }
+    if simulation.stats().stopped {
+        return Err(Error::Interrupted { frames: 0 });
     }
     let integrator = spec.integrator.to_string();
     let input = StillInput {

@@ -756,8 +756,11 @@ fn an_output_that_is_a_folder_is_refused_before_the_run() {
     for (args, what) in [
         (&["--video", "dirx.gif"][..], "is a folder"),
         (&["--csv", "dirx.gif"][..], "is a folder"),
-        (&["--frames", "plain"][..], "is a file, not a folder"),
-        (&["--csv", "plain/run.csv"][..], "plain is a file"),
+        (
+            &["--frames", "plain"][..],
+            "is a regular file, not a folder",
+        ),
+        (&["--csv", "plain/run.csv"][..], "plain is a regular file"),
     ] {
         let mut all = vec!["-s", "spin", "--duration", "0.2", "--size", "160x90"];
         all.extend_from_slice(args);

@@ -40,7 +40,7 @@ fn still(dir: &Path, flags: &[&str]) -> (Frame, Still) {
     let parsed = Args::try_parse_from(std::iter::once("quadframe").chain(args.iter().copied()))
         .expect("flags parse");
     let scenario = Scenario::load(parsed.scenario.as_deref().unwrap()).unwrap();
-    let options = StillOptions::from_args(&parsed, &path);
+    let options = quadframe::cli::still_options(&parsed, &path);
     (
         frame,
         quadframe::still::layout(&scenario, &options).unwrap(),

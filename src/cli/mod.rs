@@ -11,8 +11,11 @@ use std::path::PathBuf;
 
 use clap::Parser;
 
-pub use run::run;
-pub use values::{FlagError, Size, parse_every, parse_msaa, parse_size, parse_whole_fps};
+pub use run::{run, still_options};
+pub use values::{
+    FlagError, Size, parse_every, parse_msaa, parse_size, parse_still_count, parse_still_path,
+    parse_whole_fps,
+};
 
 use crate::output::plots::PlotSize;
 use crate::render::{Backend, Background, CameraMode, View};
@@ -176,12 +179,12 @@ pub struct Args {
     /// inertial triad, the grid, a title and a legend (see
     /// docs/rendering.md). Uses --view, --background and --backend; its
     /// size is --still-size. Default: no still.
-    #[arg(long, value_name = "FILE.png", value_parser = crate::still::parse_path)]
+    #[arg(long, value_name = "FILE.png", value_parser = parse_still_path)]
     pub still: Option<PathBuf>,
 
     /// Poses drawn in the still, 1 to 64, evenly spaced in time from t = 0
     /// to the end. Default: 8.
-    #[arg(long, value_name = "N", default_value_t = crate::still::DEFAULT_COUNT, allow_negative_numbers = true, value_parser = crate::still::parse_count, hide_default_value = true)]
+    #[arg(long, value_name = "N", default_value_t = crate::still::DEFAULT_COUNT, allow_negative_numbers = true, value_parser = parse_still_count, hide_default_value = true)]
     pub still_count: usize,
 
     /// Size of the still, pixels, as WIDTHxHEIGHT (text and lines scale

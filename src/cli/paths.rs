@@ -5,7 +5,8 @@
 
 use std::path::{Component, Path, PathBuf};
 
-use crate::output::frames::is_frame_name;
+use crate::output::check_output_file;
+use crate::output::frames::{check_frames_dir, is_frame_name};
 use crate::output::plots::{COMPARISON_FIGURE, TIME_SERIES_FIGURES};
 use crate::scenario::{Origin, ScenarioError};
 
@@ -90,35 +91,20 @@ pub(super) fn resolve(path: &Path) -> PathBuf {
     }
 }
 
-/// Refuse an output file that is an existing folder, or whose folder is a
-/// file, now rather than after the run has worked for it.
+/// Refuse, now rather than after the run has worked for it, an output
+/// file that is an existing folder or lies under a file, and a folder
+/// output that is a file or holds a folder named like a frame; the flag
+/// is named with the writer's own reason.
 pub(super) fn check_places(outputs: &[(&'static str, Written)]) -> Result<(), ScenarioError> {
     for (flag, written) in outputs {
-        let path = written.path();
-        if path == Path::new("-") {
-            continue;
-        }
-        let problem = match written {
-            Written::File(_) if path.is_dir() => Some("is a folder; give a file name".to_string()),
-            Written::File(_) => None,
-            _ if path.exists() && !path.is_dir() => {
-                Some("is a file, not a folder; give a folder to write into".to_string())
-            }
-            _ => None,
+        let checked = match written {
+            Written::File(path) => check_output_file(path),
+            Written::Frames(dir) | Written::Figures(dir, _) => check_frames_dir(dir),
         };
-        let problem = problem.or_else(|| {
-            path.ancestors()
-                .skip(1)
-                .find(|a| !a.as_os_str().is_empty() && a.exists())
-                .filter(|a| !a.is_dir())
-                .map(|a| format!("cannot be made: {} is a file, not a folder", a.display()))
-        });
-        if let Some(problem) = problem {
-            return Err(ScenarioError::Invalid {
-                origin: Origin::Flag(flag),
-                message: format!("{} {problem}", path.display()),
-            });
-        }
+        checked.map_err(|e| ScenarioError::Invalid {
+            origin: Origin::Flag(flag),
+            message: e.to_string(),
+        })?;
     }
     Ok(())
 }

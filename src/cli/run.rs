@@ -96,7 +96,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
 /// The still's options from the flags: its own size, 4x MSAA unless
 /// `--msaa` says otherwise (one picture affords it even on a CPU), and
 /// always the fit camera.
-fn still_options(args: &Args, path: &Path) -> StillOptions {
+pub fn still_options(args: &Args, path: &Path) -> StillOptions {
     StillOptions {
         path: path.to_path_buf(),
         render: RenderOptions {

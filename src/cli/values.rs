@@ -2,6 +2,9 @@
 //! typed error that says what was expected.
 
 use std::fmt;
+use std::path::PathBuf;
+
+use crate::still::MAX_COUNT;
 
 /// A flag's value that is not of the form expected.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -18,6 +21,12 @@ pub enum FlagError {
     /// Not `WIDTHxHEIGHT`.
     #[error("expected WIDTHxHEIGHT in pixels, such as 1280x720, not {0:?}")]
     Size(String),
+    /// The still is not a `.png` file name.
+    #[error("the still is written as PNG: give a file name ending in .png, not {0:?}")]
+    StillPath(String),
+    /// Not a number of poses the still can draw.
+    #[error("expected a whole number of poses from 1 to {MAX_COUNT}, not {0:?}")]
+    StillCount(String),
     /// A side of no pixels.
     #[error("width and height must be at least 1 pixel, not {0:?}")]
     EmptySize(String),
@@ -51,6 +60,26 @@ pub fn parse_every(text: &str) -> Result<u64, FlagError> {
     match text.trim().parse::<u64>() {
         Ok(n) if n >= 1 => Ok(n),
         _ => Err(FlagError::Every(text.to_string())),
+    }
+}
+
+/// Parse `--still`'s path: it must end in `.png`.
+pub fn parse_still_path(text: &str) -> Result<PathBuf, FlagError> {
+    let path = PathBuf::from(text);
+    let is_png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !is_png || path.file_stem().is_none() {
+        return Err(FlagError::StillPath(text.to_string()));
+    }
+    Ok(path)
+}
+
+/// Parse `--still-count`: a whole number from 1 to [`MAX_COUNT`].
+pub fn parse_still_count(text: &str) -> Result<usize, FlagError> {
+    match text.trim().parse::<usize>() {
+        Ok(n) if (1..=MAX_COUNT).contains(&n) => Ok(n),
+        _ => Err(FlagError::StillCount(text.to_string())),
     }
 }
 
