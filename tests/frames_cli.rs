@@ -192,7 +192,7 @@ fn no_adapter_fails_with_the_packages_to_install() {
 /// Start a long run writing frames into `frames` (inside `dir`), and wait
 /// until its manifest says it is in progress.
 fn start_long_run(dir: &Path, frames: &str) -> std::process::Child {
-    let child = Command::new(env!("CARGO_BIN_EXE_quadframe"))
+    let mut child = Command::new(env!("CARGO_BIN_EXE_quadframe"))
         .args([
             "--scenario",
             "spin",
@@ -218,6 +218,8 @@ fn start_long_run(dir: &Path, frames: &str) -> std::process::Child {
         }
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
+    let _ = child.kill();
+    let _ = child.wait();
     panic!("the run did not start writing frames within 60 s");
 }
 

@@ -12,21 +12,18 @@ mod comparison;
 mod draw;
 pub mod series;
 mod text;
+mod time_series;
 
 use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::str::FromStr;
 
 pub use comparison::ComparisonPlot;
 pub use draw::LOG_FLOOR;
-use draw::{Figure, Panel};
 pub use series::MAX_POINTS_PER_SERIES;
-use series::{Series, Unwrap};
+pub use time_series::{SeriesSetup, TimeSeries};
 
 use super::OutputError;
-use crate::sim::dynamics::Model;
-use crate::sim::run::RunSpec;
-use crate::sim::{Integrator, Invariants, Sample, SimError, VehicleParams, so3};
 
 /// Size of every figure, pixels (the SVG's user units are the same).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -141,40 +138,6 @@ pub struct PlotReport {
     pub skipped: Vec<String>,
 }
 
-/// One figure's quantities while samples come in.
-struct Group {
-    stem: &'static str,
-    quantity: &'static str,
-    y_label: &'static str,
-    log: bool,
-    series: Vec<Series>,
-}
-
-impl Group {
-    fn new(
-        stem: &'static str,
-        quantity: &'static str,
-        y_label: &'static str,
-        log: bool,
-        labels: &[&str],
-        expected: u64,
-    ) -> Self {
-        Group {
-            stem,
-            quantity,
-            y_label,
-            log,
-            series: labels.iter().map(|l| Series::new(*l, expected)).collect(),
-        }
-    }
-
-    fn push(&mut self, t: f64, values: &[f64]) {
-        for (series, &v) in self.series.iter_mut().zip(values) {
-            series.push(t, v);
-        }
-    }
-}
-
 /// File stems of the time-series figures, in the order they are written.
 /// `drift` is written only where the run is torque-free and spinning.
 pub const TIME_SERIES_FIGURES: [&str; 7] = [
@@ -190,236 +153,6 @@ pub const TIME_SERIES_FIGURES: [&str; 7] = [
 /// File stem of the integrator comparison figure.
 pub const COMPARISON_FIGURE: &str = "integrator-comparison";
 
-/// What the time-series figures are of: plain data about the run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SeriesSetup {
-    /// Scenario name, for the titles.
-    pub scenario: String,
-    /// Integrator, for the titles.
-    pub integrator: Integrator,
-    /// Integration step used, s.
-    pub step: f64,
-    /// Output samples the run will give.
-    pub samples: u64,
-    /// Output samples per second of simulated time.
-    pub fps: u32,
-    /// The vehicle.
-    pub params: VehicleParams,
-    /// The invariants at t = 0 where the run is torque-free and spinning:
-    /// then the drift figure is drawn.
-    pub invariants: Option<Invariants>,
-}
-
-impl SeriesSetup {
-    /// The setup of a run of `spec` named `scenario`.
-    pub fn of(scenario: &str, spec: &RunSpec) -> Self {
-        SeriesSetup {
-            scenario: scenario.to_string(),
-            integrator: spec.integrator,
-            step: spec.step(),
-            samples: spec.sample_count(),
-            fps: spec.fps,
-            params: spec.params,
-            invariants: Invariants::of(spec, &Model::new(spec.params)),
-        }
-    }
-}
-
-/// The time-series figures of one run, filled sample by sample.
-pub struct TimeSeries {
-    scenario: String,
-    integrator: Integrator,
-    step: f64,
-    samples: u64,
-    t_end: f64,
-    model: Model,
-    invariants: Option<Invariants>,
-    yaw: Unwrap,
-    groups: Vec<Group>,
-    ended_at: Option<f64>,
-}
-
-impl TimeSeries {
-    /// Ready to take the samples of the run `setup` describes.
-    pub fn new(setup: SeriesSetup) -> Self {
-        let n = setup.samples;
-        let model = Model::new(setup.params);
-        let invariants = setup.invariants;
-        let mut groups = vec![
-            Group::new(
-                "position",
-                "Position",
-                "position (m, inertial NED)",
-                false,
-                &["x (north)", "y (east)", "z (down)"],
-                n,
-            ),
-            Group::new(
-                "velocity",
-                "Velocity",
-                "velocity (m/s, inertial NED)",
-                false,
-                &["vx (north)", "vy (east)", "vz (down)"],
-                n,
-            ),
-            Group::new(
-                "body-rate",
-                "Body rates",
-                "body angular velocity ω (rad/s, body frame)",
-                false,
-                &["ω1 (nose)", "ω2 (starboard)", "ω3 (down)"],
-                n,
-            ),
-            Group::new(
-                "attitude",
-                "Attitude",
-                "ZYX Euler angles (deg)",
-                false,
-                &["roll φ", "pitch θ", "yaw ψ (unwrapped)"],
-                n,
-            ),
-            Group::new(
-                "rotors",
-                "Rotor speeds",
-                "rotor speed Ω (rpm)",
-                false,
-                &[
-                    "Ω1 front-right",
-                    "Ω2 front-left",
-                    "Ω3 rear-left",
-                    "Ω4 rear-right",
-                ],
-                n,
-            ),
-            Group::new(
-                "orthogonality",
-                "Orthogonality of R",
-                "largest entry of |RᵀR − I|",
-                true,
-                &["|RᵀR − I|"],
-                n,
-            ),
-        ];
-        if invariants.is_some() {
-            groups.push(Group::new(
-                "drift",
-                "Drift of the torque-free invariants",
-                "relative drift",
-                true,
-                &["energy |E − E₀| / E₀", "momentum |L − L₀| / |L₀|"],
-                n,
-            ));
-        }
-        TimeSeries {
-            scenario: setup.scenario,
-            integrator: setup.integrator,
-            step: setup.step,
-            samples: n,
-            t_end: (n.saturating_sub(1)) as f64 / f64::from(setup.fps),
-            model,
-            invariants,
-            yaw: Unwrap::default(),
-            groups,
-            ended_at: None,
-        }
-    }
-
-    /// Take one sample. Any of its values may be non-finite: those are
-    /// left out of their lines and reported.
-    pub fn push(&mut self, sample: &Sample) {
-        let t = sample.t;
-        let s = &sample.state;
-        let [roll, pitch, yaw] = so3::to_euler_zyx(&s.rotation);
-        let yaw = self.yaw.next(yaw);
-        let rpm = sample.rotor_rpm;
-        let drift = self.invariants.map(|inv| inv.drift(&self.model, s));
-        let values: [&[f64]; 6] = [
-            s.position.as_slice(),
-            s.velocity.as_slice(),
-            s.body_rate.as_slice(),
-            &[roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()],
-            &rpm,
-            &[s.orthogonality_error()],
-        ];
-        for (group, v) in self.groups.iter_mut().zip(values) {
-            group.push(t, v);
-        }
-        if let (Some((energy, momentum)), Some(group)) = (drift, self.groups.get_mut(6)) {
-            group.push(t, &[energy, momentum]);
-        }
-    }
-
-    /// Note that the run stopped with `error` (the figures then end at its
-    /// last finite sample and say so).
-    pub fn end_early(&mut self, error: &SimError) {
-        let SimError::NonFinite { t } = error;
-        self.ended_at = Some(*t);
-    }
-
-    /// Write every figure into `dir` (created if missing).
-    pub fn write(self, dir: &Path, size: PlotSize) -> Result<PlotReport, PlotError> {
-        std::fs::create_dir_all(dir).map_err(|e| OutputError::new(dir, e))?;
-        let mut report = PlotReport {
-            ended_at: self.ended_at,
-            ..PlotReport::default()
-        };
-        if self.invariants.is_none() {
-            report.skipped.push(
-                "drift: not drawn, the run is not torque-free and spinning, so energy and angular momentum are not invariants"
-                    .to_string(),
-            );
-        }
-        let mut common_notes = Vec::new();
-        if let Some(t) = self.ended_at {
-            common_notes.push(format!(
-                "The run stopped at t = {t:.4} s: its state became non-finite. Lines end at the last finite sample."
-            ));
-        }
-        if self.samples > MAX_POINTS_PER_SERIES {
-            common_notes.push(decimation_note(self.samples));
-        }
-        let suffix = format!(
-            "{} ({}, h = {:.3e} s)",
-            self.scenario, self.integrator, self.step
-        );
-        for group in self.groups {
-            let mut notes = common_notes.clone();
-            let mut series = Vec::new();
-            for s in group.series {
-                if let Some((count, first_t)) = s.dropped() {
-                    let d = Dropped {
-                        figure: group.stem.to_string(),
-                        quantity: s.label.clone(),
-                        count,
-                        first_t,
-                    };
-                    notes.push(format!(
-                        "Left out, not finite: {count} value{} of {}, from t = {first_t:.4} s.",
-                        if count == 1 { "" } else { "s" },
-                        d.quantity
-                    ));
-                    report.dropped.push(d);
-                }
-                series.push(s.finish());
-            }
-            let mut figure = Figure {
-                stem: group.stem.to_string(),
-                title: format!("{} — {suffix}", group.quantity),
-                panels: vec![Panel {
-                    y_label: group.y_label.to_string(),
-                    log: group.log,
-                    series,
-                }],
-                notes,
-                t_end: self.t_end,
-            };
-            figure.add_automatic_notes();
-            report.files.extend(figure.write(dir, size)?);
-        }
-        Ok(report)
-    }
-}
-
 pub(super) fn decimation_note(samples: u64) -> String {
     format!(
         "{samples} samples: each line keeps the smallest and largest value of every {} consecutive samples.",
@@ -430,8 +163,6 @@ pub(super) fn decimation_note(samples: u64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::Scenario;
-    use crate::sim::Simulation;
 
     #[test]
     fn plot_size_parses_and_checks_its_sides() {
@@ -445,34 +176,5 @@ mod tests {
         assert!("640".parse::<PlotSize>().is_err());
         assert!("100x480".parse::<PlotSize>().is_err());
         assert!("640x99999".parse::<PlotSize>().is_err());
-    }
-
-    #[test]
-    fn nan_values_are_dropped_and_reported_not_plotted() {
-        let scenario = Scenario::built_in("spin").unwrap().unwrap();
-        let mut plots = TimeSeries::new(SeriesSetup::of(&scenario.name, &scenario.spec));
-        let samples: Vec<Sample> = Simulation::new(&scenario.spec)
-            .take(10)
-            .map(Result::unwrap)
-            .collect();
-        for (k, sample) in samples.iter().enumerate() {
-            let mut sample = *sample;
-            if k >= 6 {
-                sample.state.position.x = f64::NAN;
-            }
-            plots.push(&sample);
-        }
-        let dir = tempfile::tempdir().unwrap();
-        let report = plots.write(dir.path(), "320x240".parse().unwrap()).unwrap();
-        assert_eq!(
-            report.dropped,
-            vec![Dropped {
-                figure: "position".into(),
-                quantity: "x (north)".into(),
-                count: 4,
-                first_t: samples[6].t,
-            }]
-        );
-        assert_eq!(report.files.len(), 2 * TIME_SERIES_FIGURES.len());
     }
 }
