@@ -20,7 +20,8 @@ pub struct CsvWriter {
 }
 
 impl CsvWriter {
-    /// Start a CSV file at `path`; it appears there on [`CsvWriter::finish`].
+    /// Start a CSV file at `path` (`-`: standard output); a regular file
+    /// appears there on [`CsvWriter::finish`] (see [`AtomicFile`]).
     pub fn create(path: &Path) -> Result<Self, OutputError> {
         let file = AtomicFile::create(path)?;
         let mut writer = csv::Writer::from_writer(file);
