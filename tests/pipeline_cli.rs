@@ -419,7 +419,8 @@ fn an_output_folder_that_cannot_be_created_is_named() {
             _ => "plain-file/frames",
         };
         let out = run_in(dir.path(), &["--scenario", "hover", flag, target]);
-        assert_eq!(out.status.code(), Some(1), "{flag}: {}", stderr(&out));
+        // A path under a regular file is bad input, refused at the start.
+        assert_eq!(out.status.code(), Some(2), "{flag}: {}", stderr(&out));
         assert!(stderr(&out).contains("plain-file"), "{}", stderr(&out));
     }
     assert_eq!(names(dir.path()), ["plain-file"]);
