@@ -16,7 +16,7 @@ use crate::sim::compare::{Comparison, ErrorSample};
 
 /// The comparison figure's lines, filled error sample by error sample.
 ///
-/// ```ignore
+/// ```text
 /// let mut plot = ComparisonPlot::new(&scenario.name, spec.sample_count(), spec.fps);
 /// let comparison = compare_integrators(spec, |i, e| plot.push(i, e));
 /// let report = plot.write(&comparison, dir, size)?;
