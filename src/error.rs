@@ -55,6 +55,22 @@ pub enum Error {
 }
 
 impl Error {
+    /// True when the run ended because the reader of a pipe it wrote to
+    /// (`--csv - | head`) went away: what the reader wanted it has had, so
+    /// the run ends quietly, as `ripgrep` does.
+    pub fn is_broken_pipe(&self) -> bool {
+        let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(self);
+        while let Some(e) = cause {
+            if e.downcast_ref::<std::io::Error>()
+                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+            {
+                return true;
+            }
+            cause = e.source();
+        }
+        false
+    }
+
     /// Process exit code: 2 for bad input, 1 for a failed run.
     pub fn exit_code(&self) -> u8 {
         match self {

@@ -16,6 +16,7 @@ fn main() -> ExitCode {
     let args = quadframe::cli::Args::parse();
     match quadframe::cli::run(&args) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is_broken_pipe() => ExitCode::SUCCESS,
         Err(e) => {
             let code = e.exit_code();
             quadframe::note!("error: {:#}", anyhow::Error::new(e));

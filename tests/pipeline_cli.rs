@@ -799,3 +799,26 @@ fn a_still_beyond_the_texture_limit_is_refused_before_any_other_output() {
     assert!(err.contains("texture limit"), "{err}");
     assert!(!dir.path().join("c.csv").exists());
 }
+
+#[test]
+fn a_csv_on_stdout_whose_reader_goes_away_ends_the_run_quietly() {
+    // `--csv - | head -1` exited 1 with "cannot write -: Broken pipe": the
+    // reader has had what it wanted, so the run ends cleanly (as ripgrep).
+    use std::io::BufRead;
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = bin()
+        .args(["-s", "spin", "--duration", "600", "--csv", "-"])
+        .current_dir(dir.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut header = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut header)
+        .unwrap();
+    assert!(header.starts_with("t,x,y,z,"), "{header}");
+    let out = child.wait_with_output().unwrap(); // the reader is dropped
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("error"), "{}", stderr(&out));
+}

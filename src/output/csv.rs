@@ -27,7 +27,7 @@ impl CsvWriter {
         let mut writer = csv::Writer::from_writer(file);
         writer
             .write_record(COLUMNS)
-            .map_err(|e| OutputError::new(path, e.into()))?;
+            .map_err(|e| OutputError::new(path, io_error(e)))?;
         Ok(CsvWriter { writer, rows: 0 })
     }
 
@@ -62,7 +62,7 @@ impl CsvWriter {
         ];
         // Rust's `Display` for f64 is the shortest text that reads back exactly.
         let result = self.writer.write_record(values.iter().map(f64::to_string));
-        result.map_err(|e| OutputError::new(self.path().to_path_buf(), e.into()))?;
+        result.map_err(|e| OutputError::new(self.path().to_path_buf(), io_error(e)))?;
         self.rows += 1;
         Ok(())
     }
@@ -81,4 +81,14 @@ impl CsvWriter {
             .map_err(|e| OutputError::new(&path, e.into_error()))?;
         file.commit()
     }
+}
+
+/// A CSV error as an I/O error of the kind inside it, where there is one
+/// (so that a broken pipe reads as one).
+fn io_error(e: csv::Error) -> std::io::Error {
+    let kind = match e.kind() {
+        csv::ErrorKind::Io(io) => io.kind(),
+        _ => std::io::ErrorKind::Other,
+    };
+    std::io::Error::new(kind, e)
 }

@@ -163,7 +163,12 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
 
 /// A path with its size on disk, bytes (0 if it cannot be read).
 fn with_size(path: PathBuf) -> (PathBuf, u64) {
-    let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+    // Standard output has no size to look up (a file named `-` is not it).
+    let stdout = path.as_os_str() == crate::output::atomic::STDOUT;
+    let size = match std::fs::metadata(&path) {
+        Ok(meta) if !stdout && meta.is_file() => meta.len(),
+        _ => 0,
+    };
     (path, size)
 }
 
