@@ -13,6 +13,10 @@ use crate::render::{ReadbackError, RenderError, RenderOptions, Renderer, Trace, 
 use crate::scenario::Scenario;
 use crate::sim::Simulation;
 
+/// The still's default size, pixels (width, height): a full page width
+/// at 300 dpi is 8 inches.
+pub const DEFAULT_SIZE: (u32, u32) = (2400, 1600);
+
 /// What a still needs beyond the scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StillOptions {

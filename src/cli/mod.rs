@@ -18,7 +18,8 @@ pub use values::{
 };
 
 use crate::output::plots::PlotSize;
-use crate::render::{Backend, Background, CameraMode, View};
+use crate::pipeline::FrameSelection;
+use crate::render::{Backend, Background, CameraMode, RenderOptions, View};
 use crate::sim::Integrator;
 
 /// Simulate a quadrotor from first principles and write what it does.
@@ -97,52 +98,30 @@ pub struct Args {
     pub end: Option<f64>,
 
     /// Draw every Nth output sample only (the trace still uses them all).
-    /// Default: 1.
-    #[arg(long, value_name = "N", default_value_t = 1, hide_default_value = true, allow_negative_numbers = true, value_parser = parse_every)]
+    #[arg(long, value_name = "N", default_value_t = FrameSelection::default().every, allow_negative_numbers = true, value_parser = parse_every)]
     pub every: u64,
 
     /// Camera: fit (fixed, frames the whole run) or follow (centred on the
-    /// vehicle). Default: fit.
-    #[arg(
-        long,
-        value_name = "MODE",
-        default_value = "fit",
-        hide_default_value = true
-    )]
+    /// vehicle).
+    #[arg(long, value_name = "MODE", default_value_t = RenderOptions::DEFAULT.camera)]
     pub camera: CameraMode,
 
     /// View direction: iso (from south-west, above), front (from the
     /// south), side (from the east) or top (from above, north up).
-    /// Default: iso.
-    #[arg(
-        long,
-        value_name = "VIEW",
-        default_value = "iso",
-        hide_default_value = true
-    )]
+    #[arg(long, value_name = "VIEW", default_value_t = RenderOptions::DEFAULT.view)]
     pub view: View,
 
-    /// Frame size, pixels, as WIDTHxHEIGHT. Default: 1280x720.
-    #[arg(long, value_name = "WxH", default_value = "1280x720", value_parser = parse_size, hide_default_value = true)]
+    /// Frame size, pixels, as WIDTHxHEIGHT.
+    #[arg(long, value_name = "WxH", default_value_t = Size::FRAMES, value_parser = parse_size)]
     pub size: Size,
 
-    /// Background: light (suits printed reports) or dark. Default: light.
-    #[arg(
-        long,
-        value_name = "SHADE",
-        default_value = "light",
-        hide_default_value = true
-    )]
+    /// Background: light (suits printed reports) or dark.
+    #[arg(long, value_name = "SHADE", default_value_t = RenderOptions::DEFAULT.background)]
     pub background: Background,
 
     /// Graphics API: auto (a GPU first, else a CPU rasteriser; honours
-    /// WGPU_BACKEND), vulkan or gl. Default: auto.
-    #[arg(
-        long,
-        value_name = "API",
-        default_value = "auto",
-        hide_default_value = true
-    )]
+    /// WGPU_BACKEND), vulkan or gl.
+    #[arg(long, value_name = "API", default_value_t = RenderOptions::DEFAULT.backend)]
     pub backend: Backend,
 
     /// MSAA samples per pixel: 1 or 4. Default: 4 on a GPU, 1 on a CPU
@@ -183,13 +162,13 @@ pub struct Args {
     pub still: Option<PathBuf>,
 
     /// Poses drawn in the still, 1 to 64, evenly spaced in time from t = 0
-    /// to the end. Default: 8.
-    #[arg(long, value_name = "N", default_value_t = crate::still::DEFAULT_COUNT, allow_negative_numbers = true, value_parser = parse_still_count, hide_default_value = true)]
+    /// to the end.
+    #[arg(long, value_name = "N", default_value_t = crate::still::DEFAULT_COUNT, allow_negative_numbers = true, value_parser = parse_still_count)]
     pub still_count: usize,
 
     /// Size of the still, pixels, as WIDTHxHEIGHT (text and lines scale
-    /// with the height). Default: 2400x1600.
-    #[arg(long, value_name = "WxH", default_value = "2400x1600", value_parser = parse_size, hide_default_value = true)]
+    /// with the height).
+    #[arg(long, value_name = "WxH", default_value_t = Size::STILL, value_parser = parse_size)]
     pub still_size: Size,
 
     /// Print nothing but errors.

@@ -4,6 +4,7 @@
 use std::fmt;
 use std::path::PathBuf;
 
+use crate::render::RenderOptions;
 use crate::still::MAX_COUNT;
 
 /// A flag's value that is not of the form expected.
@@ -39,6 +40,19 @@ pub struct Size {
     pub width: u32,
     /// Height, pixels.
     pub height: u32,
+}
+
+impl Size {
+    /// The frames' default size, the renderer's own.
+    pub const FRAMES: Size = Size {
+        width: RenderOptions::DEFAULT.width,
+        height: RenderOptions::DEFAULT.height,
+    };
+    /// The still's default size.
+    pub const STILL: Size = Size {
+        width: crate::still::DEFAULT_SIZE.0,
+        height: crate::still::DEFAULT_SIZE.1,
+    };
 }
 
 impl fmt::Display for Size {

@@ -61,40 +61,47 @@ pub const SHADERS: [(&str, &str); 3] = [
     ),
 ];
 
-/// How to render.
+/// How to render. Each field's default is in [`RenderOptions::DEFAULT`],
+/// the one place the command line's defaults come from too.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RenderOptions {
-    /// Image width, pixels. Default 1280.
+    /// Image width, pixels.
     pub width: u32,
-    /// Image height, pixels. Default 720.
+    /// Image height, pixels.
     pub height: u32,
-    /// Where the camera looks from. Default iso.
+    /// Where the camera looks from.
     pub view: View,
-    /// Fixed (fit) or following camera. Default fit.
+    /// Fixed (fit) or following camera.
     pub camera: CameraMode,
-    /// Light or dark background. Default light.
+    /// Light or dark background.
     pub background: Background,
-    /// Graphics API. Default auto.
+    /// Graphics API.
     pub backend: Backend,
     /// MSAA samples per pixel, 1 or 4 (used where the adapter supports
-    /// it). Default `None`: 4 on a GPU, 1 on a CPU rasteriser, where 4x
-    /// costs five times the fill time (52 ms against 10 ms a frame at
-    /// 1280x720 on llvmpipe) while lines and text are anti-aliased by
-    /// their own shaders either way.
+    /// it); `None`: 4 on a GPU, 1 on a CPU rasteriser, where 4x costs five
+    /// times the fill time (52 ms against 10 ms a frame at 1280x720 on
+    /// llvmpipe) while lines and text are anti-aliased by their own
+    /// shaders either way.
     pub msaa: Option<u32>,
+}
+
+impl RenderOptions {
+    /// The defaults: 1280x720, iso view, fit camera, light background, any
+    /// backend, MSAA by the adapter's kind.
+    pub const DEFAULT: RenderOptions = RenderOptions {
+        width: 1280,
+        height: 720,
+        view: View::Iso,
+        camera: CameraMode::Fit,
+        background: Background::Light,
+        backend: Backend::Auto,
+        msaa: None,
+    };
 }
 
 impl Default for RenderOptions {
     fn default() -> Self {
-        RenderOptions {
-            width: 1280,
-            height: 720,
-            view: View::Iso,
-            camera: CameraMode::Fit,
-            background: Background::Light,
-            backend: Backend::Auto,
-            msaa: None,
-        }
+        Self::DEFAULT
     }
 }
 
