@@ -149,27 +149,78 @@ fn inertial_triad_does_not_move_between_frames() {
     assert_eq!(compared, 81);
 }
 
+/// Orange-ish: a CW rotor's colour, full or faint over the light
+/// background (red above blue, green above blue: not the red b1 axis).
+fn rotor_cw(p: [u8; 4]) -> bool {
+    let [r, g, b] = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
+    r > b + 35 && r > g + 20 && g > b + 8
+}
+
+/// Violet-ish: a CCW rotor's colour, full or faint (blue above green, red
+/// above green: not the blue b3 axis, whose red is below its green).
+fn rotor_ccw(p: [u8; 4]) -> bool {
+    let [r, g, b] = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
+    b > g + 25 && r > g + 8
+}
+
+/// Mean pixel row of the pixels matching `colour`, and how many there are.
+fn mean_row(frame: &quadframe::render::Frame, colour: impl Fn([u8; 4]) -> bool) -> (f64, usize) {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (i, p) in frame.rgba.chunks_exact(4).enumerate() {
+        if colour([p[0], p[1], p[2], p[3]]) {
+            sum += (i / frame.width as usize) as f64;
+            n += 1;
+        }
+    }
+    (sum / n.max(1) as f64, n)
+}
+
 #[test]
 fn down_is_down_on_screen() {
     let Some(mut renderer) = common::renderer(&common::small()) else {
         return;
     };
-    // ascend climbs: the drone ends higher on screen than it starts.
+    // ascend climbs: the drone's rotors are drawn higher in the picture at
+    // the end than at the start, read from the pixels, and where the
+    // camera projects the vehicle.
     let frames = common::scenario_frames(&mut renderer, "ascend", &[0, 180]);
-    let y = |i: usize| {
-        let (_, stage, content) = &frames[i];
-        stage
-            .camera_for(content)
-            .project(content.poses[0].position)
-            .1
-    };
-    assert!(y(1) < y(0) - 20.0, "start y {}, end y {}", y(0), y(1));
+    let rows: Vec<(f64, f64)> = frames
+        .iter()
+        .map(|(frame, stage, content)| {
+            let (row, n) = mean_row(frame, |p| rotor_cw(p) || rotor_ccw(p));
+            assert!(
+                n > 20,
+                "frame {}: only {n} rotor pixels; frame in {}",
+                frame.index,
+                common::save_for_inspection("down-is-down", frame).display()
+            );
+            let projected = stage
+                .camera_for(content)
+                .project(content.poses[0].position)
+                .1;
+            (row, projected)
+        })
+        .collect();
+    let (start, end) = (rows[0], rows[1]);
+    assert!(
+        end.0 < start.0 - 20.0,
+        "rotors at row {:.1} at the start, {:.1} at the end",
+        start.0,
+        end.0
+    );
+    for (row, projected) in rows {
+        assert!(
+            (row - projected).abs() < 15.0,
+            "rotors at row {row:.1}, vehicle at {projected:.1}"
+        );
+    }
 }
 
 #[test]
 fn several_poses_draw_a_stroboscopic_figure() {
     // The report's figure reuses the scene with several faint poses along
-    // the path, some labelled with their time.
+    // the path, some labelled with their time. The trace is left out, so
+    // that only a drawn drone (its rotors' colours) can pass the check.
     let options = RenderOptions {
         width: 640,
         height: 360,
@@ -185,34 +236,121 @@ fn several_poses_draw_a_stroboscopic_figure() {
     let samples: Vec<_> = quadframe::sim::Simulation::new(&scenario.spec)
         .map(Result::unwrap)
         .collect();
-    let poses: Vec<PoseMark> = samples
-        .iter()
-        .step_by(12)
-        .enumerate()
-        .map(|(i, s)| PoseMark {
-            position: s.state.position,
-            rotation: s.state.rotation,
-            alpha: 0.45,
-            label: (i % 2 == 0).then(|| format!("{:.1} s", s.t)),
-        })
-        .collect();
-    let strobe = SceneContent {
-        poses: poses.clone(),
+    let strobe = |alpha: f32| SceneContent {
+        poses: samples
+            .iter()
+            .step_by(12)
+            .enumerate()
+            .map(|(i, s)| PoseMark {
+                position: s.state.position,
+                rotation: s.state.rotation,
+                alpha,
+                label: (i % 2 == 0).then(|| format!("{:.1} s", s.t)),
+            })
+            .collect(),
+        trace: Vec::new(),
         ..content.clone()
     };
-    let frame = common::render_one(&mut renderer, stage, &strobe);
-    let path = common::save_for_inspection("strobe", &frame);
-    let camera = stage.camera_for(&strobe);
-    let bg = stage.palette.background;
-    for pose in &poses {
-        let (x, y, _) = camera.project(pose.position);
-        assert!(
-            common::any_near(&frame, x, y, 3, |p| (0..3)
-                .any(|c| p[c].abs_diff(bg[c]) > 40)),
-            "no ghost at ({x:.0}, {y:.0}); frame in {}",
-            path.display()
-        );
+    let camera = stage.camera_for(&strobe(0.45));
+    let per_metre = 1.0 / camera.metres_per_pixel();
+    let arm = scenario.spec.params.arm_length;
+    let reach = (1.7 * arm * stage.drone_scale * per_metre).ceil() as i64;
+    // Per pose, the fewer of its CW-rotor and CCW-rotor coloured pixels
+    // round it (where triads cross, their blended edges make a few).
+    let mut rotor_pixels = |alpha: f32| {
+        let content = strobe(alpha);
+        let frame = common::render_one(&mut renderer, stage, &content);
+        let path = common::save_for_inspection(&format!("strobe-{alpha}"), &frame);
+        let counts: Vec<usize> = content
+            .poses
+            .iter()
+            .map(|pose| {
+                let (x, y, _) = camera.project(pose.position);
+                let count = |colour: fn([u8; 4]) -> bool| {
+                    let (cx, cy) = (x.floor() as i64, y.floor() as i64);
+                    (cy - reach..=cy + reach)
+                        .flat_map(|py| (cx - reach..=cx + reach).map(move |px| (px, py)))
+                        .filter(|&(px, py)| common::pixel(&frame, px, py).is_some_and(colour))
+                        .count()
+                };
+                count(rotor_cw).min(count(rotor_ccw))
+            })
+            .collect();
+        (counts, path)
+    };
+    const ENOUGH: usize = 12;
+    let (ghosts, path) = rotor_pixels(0.45);
+    assert!(
+        ghosts.iter().all(|&n| n >= ENOUGH),
+        "a ghost without rotors: {ghosts:?}; frame in {}",
+        path.display()
+    );
+    // And the check can fail: with the drones invisible only the triads
+    // are drawn, and no pose has the rotors' colours round it.
+    let (bare, path) = rotor_pixels(0.0);
+    assert!(
+        bare.iter().all(|&n| n < ENOUGH),
+        "rotor colours without a drone: {bare:?} (ghosts {ghosts:?}); frame in {}",
+        path.display()
+    );
+    eprintln!("rotor pixels: ghosts {ghosts:?}, without drones {bare:?}");
+}
+
+#[test]
+fn an_unknown_wgpu_backend_exits_2_naming_the_variable() {
+    // Symptom: WGPU_BACKEND=bogus advised installing Mesa. Cause: wgpu
+    // skips unknown names, so no adapter was found and that was reported.
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_quadframe"))
+        .current_dir(dir.path())
+        .env("WGPU_BACKEND", "bogus")
+        .args(["-s", "spin", "--duration", "0.1", "--size", "160x90", "-q"])
+        .args(["--frames", "f"])
+        .output()
+        .unwrap();
+    let stderr = common::stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("WGPU_BACKEND")
+            && stderr.contains("\"bogus\"")
+            && stderr.contains("vulkan"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("apt-get"), "{stderr}");
+}
+
+#[test]
+fn an_unknown_view_exits_2_listing_the_views() {
+    // The renderer's choices parse through FromStr, not clap's ValueEnum:
+    // the flag still refuses a wrong name with the accepted ones.
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_quadframe"))
+            .current_dir(dir.path())
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let out = run(&["-s", "spin", "--view", "bogus", "--csv", "c.csv"]);
+    let stderr = common::stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("--view") && stderr.contains("iso, front, side, top"),
+        "{stderr}"
+    );
+    for (flag, names) in [
+        ("--camera", "fit, follow"),
+        ("--background", "light, dark"),
+        ("--backend", "auto, vulkan, gl"),
+    ] {
+        let out = run(&["-s", "spin", flag, "bogus", "--csv", "c.csv"]);
+        let stderr = common::stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {stderr}");
+        assert!(stderr.contains(names), "{flag}: {stderr}");
     }
+    assert!(common::names(dir.path()).is_empty());
+    let help = run(&["--help"]);
+    assert!(help.status.success());
 }
 
 #[test]

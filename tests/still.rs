@@ -230,3 +230,50 @@ fn a_still_too_large_for_the_adapter_exits_2_and_leaves_nothing() {
     assert!(stderr(&out).contains("texture limit"), "{}", stderr(&out));
     assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
 }
+
+#[test]
+fn a_description_with_greek_letters_and_degrees_prints_them_not_question_marks() {
+    // Symptom: "ω" or "°" in a description printed "?" in the still's title.
+    // Cause: the GPU text atlas held printable ASCII only.
+    if !common::have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let title = |description: &str| {
+        let scenario = dir.path().join("s.toml");
+        std::fs::write(
+            &scenario,
+            format!("name = \"s\"\ndescription = \"{description}\"\nduration = 0.2\n"),
+        )
+        .unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_quadframe"))
+            .current_dir(dir.path())
+            .args([
+                "-s",
+                "s.toml",
+                "--still",
+                "s.png",
+                "--still-size",
+                "640x360",
+                "-q",
+            ])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+        let image = image::open(dir.path().join("s.png")).unwrap().to_rgb8();
+        // The title's rows: the top fifth of the picture.
+        let rows = image.height() / 5;
+        image.into_raw()[..(rows * 640 * 3) as usize].to_vec()
+    };
+    let greek = title("ω ω ω ° ° °");
+    let question = title("? ? ? ? ? ?");
+    let differing = greek
+        .chunks_exact(3)
+        .zip(question.chunks_exact(3))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        differing > 20,
+        "only {differing} title pixels differ from question marks"
+    );
+}
