@@ -114,6 +114,10 @@ impl Builder<'_> {
             ];
             let free = |r: &[f64; 4]| {
                 let inside = r[0] >= 0.0 && r[2] <= width && r[1] >= top && r[3] <= height - bottom;
+                // Out of the picture, or not finite (a pose at 1e308 m): no place.
+                if !inside || !r.iter().all(|v| v.is_finite()) {
+                    return false;
+                }
                 let clear_of_poses = centres.iter().all(|&(x, y)| {
                     let dx = x - x.clamp(r[0], r[2]);
                     let dy = y - y.clamp(r[1], r[3]);
@@ -130,7 +134,7 @@ impl Builder<'_> {
                 let clear_of_labels = placed
                     .iter()
                     .all(|q| r[2] < q[0] || r[0] > q[2] || r[3] < q[1] || r[1] > q[3]);
-                inside && clear_of_poses && clear_of_marks && clear_of_path && clear_of_labels
+                clear_of_poses && clear_of_marks && clear_of_path && clear_of_labels
             };
             let spot = [1.15, 1.6, 2.2, 3.0].iter().find_map(|&reach| {
                 DIRECTIONS.iter().find_map(|&(ux, uy)| {

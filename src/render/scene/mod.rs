@@ -172,7 +172,16 @@ mod tests {
                 let s = Stage::new(b, &crate::sim::VehicleParams::default(), &options);
                 let atlas = GlyphAtlas::new(s.font_size()).unwrap();
                 let content = SceneContent {
-                    poses: vec![pose_at(far)],
+                    poses: vec![
+                        PoseMark {
+                            label: Some("t = 0.00 s".into()),
+                            ..pose_at(far)
+                        },
+                        PoseMark {
+                            label: Some("t = 0.10 s".into()),
+                            ..pose_at(Vector3::repeat(f64::NAN))
+                        },
+                    ],
                     trace: vec![
                         TracePoint {
                             t: 0.0,
