@@ -11,13 +11,15 @@
 //! - [`wrap`]: text cut and broken to a width, bounded;
 //! - [`names`]: the choices' names (`FromStr` / `Display`);
 //! - [`frame`]: render targets and read-back;
-//! - [`renderer`]: the pipelines and the per-frame draw.
+//! - [`renderer`]: the pipelines and the per-frame draw;
+//! - `pipelines`: vertex streams, layouts, pipeline creation, atlas upload.
 
 pub mod camera;
 pub mod format;
 pub mod frame;
 pub mod gpu;
 pub mod names;
+mod pipelines;
 pub mod renderer;
 pub mod scene;
 pub mod still;

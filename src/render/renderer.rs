@@ -1,11 +1,15 @@
-//! The pipelines and the per-frame draw.
+//! The renderer: its pipelines (built from [`super::pipelines`]) and the
+//! per-frame draw.
 
 use std::time::{Duration, Instant};
 
 use super::frame::{COLOR_FORMAT, DEPTH_FORMAT, Frame, Readback, Targets};
 use super::gpu::{self, AdapterSummary, Gpu};
-use super::scene::{self, LineInstance, MeshVertex, SceneContent, Stage, srgb_to_linear};
-use super::text::{GlyphAtlas, TextVertex};
+use super::pipelines::{
+    PipelineSpec, Stream, line_layout, mesh_layout, pipeline, text_layout, upload_atlas,
+};
+use super::scene::{self, SceneContent, Stage, srgb_to_linear};
+use super::text::GlyphAtlas;
 use super::{RenderError, RenderOptions, SHADERS};
 
 /// Uniforms shared by every pipeline: the Rust twin of
@@ -34,44 +38,6 @@ pub struct RenderTimings {
     pub frames: u64,
 }
 
-/// A growable vertex buffer.
-struct Stream {
-    buffer: wgpu::Buffer,
-    capacity: u64,
-    label: &'static str,
-}
-
-impl Stream {
-    fn new(device: &wgpu::Device, label: &'static str) -> Stream {
-        let capacity = 1 << 16;
-        Stream {
-            buffer: Self::create(device, label, capacity),
-            capacity,
-            label,
-        }
-    }
-
-    fn create(device: &wgpu::Device, label: &'static str, size: u64) -> wgpu::Buffer {
-        device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(label),
-            size,
-            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        })
-    }
-
-    fn upload(&mut self, gpu: &Gpu, bytes: &[u8]) {
-        let needed = bytes.len() as u64;
-        if needed > self.capacity {
-            self.capacity = needed.next_power_of_two();
-            self.buffer = Self::create(&gpu.device, self.label, self.capacity);
-        }
-        if needed > 0 {
-            gpu.queue.write_buffer(&self.buffer, 0, bytes);
-        }
-    }
-}
-
 /// Draws scenes into RGBA frames, headless.
 pub struct Renderer {
     gpu: Gpu,
@@ -96,91 +62,6 @@ pub struct Renderer {
     text_stream: Stream,
     next_index: u64,
     timings: RenderTimings,
-}
-
-fn mesh_layout() -> wgpu::VertexBufferLayout<'static> {
-    const ATTRIBUTES: [wgpu::VertexAttribute; 3] =
-        wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
-    wgpu::VertexBufferLayout {
-        array_stride: std::mem::size_of::<MeshVertex>() as u64,
-        step_mode: wgpu::VertexStepMode::Vertex,
-        attributes: &ATTRIBUTES,
-    }
-}
-
-fn line_layout() -> wgpu::VertexBufferLayout<'static> {
-    const ATTRIBUTES: [wgpu::VertexAttribute; 3] =
-        wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4];
-    wgpu::VertexBufferLayout {
-        array_stride: std::mem::size_of::<LineInstance>() as u64,
-        step_mode: wgpu::VertexStepMode::Instance,
-        attributes: &ATTRIBUTES,
-    }
-}
-
-fn text_layout() -> wgpu::VertexBufferLayout<'static> {
-    const ATTRIBUTES: [wgpu::VertexAttribute; 3] =
-        wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x2, 2 => Float32x4];
-    wgpu::VertexBufferLayout {
-        array_stride: std::mem::size_of::<TextVertex>() as u64,
-        step_mode: wgpu::VertexStepMode::Vertex,
-        attributes: &ATTRIBUTES,
-    }
-}
-
-struct PipelineSpec<'a> {
-    label: &'a str,
-    shader: &'a wgpu::ShaderModule,
-    layout: &'a wgpu::PipelineLayout,
-    buffer: wgpu::VertexBufferLayout<'static>,
-    depth_write: bool,
-    depth_test: bool,
-    samples: u32,
-}
-
-fn pipeline(device: &wgpu::Device, spec: PipelineSpec<'_>) -> wgpu::RenderPipeline {
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(spec.label),
-        layout: Some(spec.layout),
-        vertex: wgpu::VertexState {
-            module: spec.shader,
-            entry_point: Some("vs_main"),
-            compilation_options: Default::default(),
-            buffers: &[Some(spec.buffer)],
-        },
-        primitive: wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleList,
-            cull_mode: None,
-            ..Default::default()
-        },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(spec.depth_write),
-            depth_compare: Some(if spec.depth_test {
-                wgpu::CompareFunction::LessEqual
-            } else {
-                wgpu::CompareFunction::Always
-            }),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
-        multisample: wgpu::MultisampleState {
-            count: spec.samples,
-            ..Default::default()
-        },
-        fragment: Some(wgpu::FragmentState {
-            module: spec.shader,
-            entry_point: Some("fs_main"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: COLOR_FORMAT,
-                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
 }
 
 impl Renderer {
@@ -543,59 +424,4 @@ impl Renderer {
         self.timings.readback += started.elapsed();
         frames
     }
-}
-
-/// Copy `atlas` into a new texture and bind it with `sampler`.
-fn upload_atlas(
-    gpu: &Gpu,
-    layout: &wgpu::BindGroupLayout,
-    sampler: &wgpu::Sampler,
-    atlas: &GlyphAtlas,
-) -> wgpu::BindGroup {
-    let device = &gpu.device;
-    let atlas_size = wgpu::Extent3d {
-        width: atlas.width,
-        height: atlas.height,
-        depth_or_array_layers: 1,
-    };
-    let atlas_texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("glyph atlas"),
-        size: atlas_size,
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::R8Unorm,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    gpu.queue.write_texture(
-        wgpu::TexelCopyTextureInfo {
-            texture: &atlas_texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        &atlas.pixels,
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(atlas.width),
-            rows_per_image: Some(atlas.height),
-        },
-        atlas_size,
-    );
-    let atlas_view = atlas_texture.create_view(&Default::default());
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("atlas"),
-        layout,
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::TextureView(&atlas_view),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: wgpu::BindingResource::Sampler(sampler),
-            },
-        ],
-    })
 }
