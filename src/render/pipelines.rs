@@ -44,7 +44,6 @@ impl Stream {
     }
 }
 
-
 pub(super) fn mesh_layout() -> wgpu::VertexBufferLayout<'static> {
     const ATTRIBUTES: [wgpu::VertexAttribute; 3] =
         wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
@@ -129,7 +128,6 @@ pub(super) fn pipeline(device: &wgpu::Device, spec: PipelineSpec<'_>) -> wgpu::R
         cache: None,
     })
 }
-
 
 /// Copy `atlas` into a new texture and bind it with `sampler`.
 pub(super) fn upload_atlas(
