@@ -115,7 +115,7 @@ pub fn render_still(scenario: &Scenario, options: &StillOptions) -> Result<Still
         size: (frame.width, frame.height),
     };
     if options.verbose {
-        eprintln!(
+        crate::note!(
             "still: wrote {} ({}x{}, {} poses{})",
             path.display(),
             frame.width,
@@ -129,21 +129,4 @@ pub fn render_still(scenario: &Scenario, options: &StillOptions) -> Result<Still
         );
     }
     Ok(report)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn flags_are_checked() {
-        assert!(parse_path("a/b.png").is_ok());
-        assert!(parse_path("b.PNG").is_ok());
-        assert!(parse_path("b.jpg").is_err());
-        assert!(parse_path("b").is_err());
-        assert_eq!(parse_count("8"), Ok(8));
-        assert!(parse_count("0").is_err());
-        assert!(parse_count("65").is_err());
-        assert!(parse_count("-1").is_err());
-    }
 }

@@ -12,7 +12,7 @@ use clap::Parser;
 use quadframe::cli::Args;
 use quadframe::render::Frame;
 use quadframe::scenario::Scenario;
-use quadframe::still::{Still, StillOptions};
+use quadframe::still::Still;
 
 fn quadframe(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_quadframe"))
