@@ -3,6 +3,7 @@
 
 pub mod compare;
 pub mod dynamics;
+pub mod elliptic;
 pub mod exact;
 pub mod integrator;
 pub mod params;
