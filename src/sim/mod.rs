@@ -11,6 +11,7 @@ pub mod rotors;
 pub mod run;
 pub mod so3;
 pub mod state;
+pub mod stats;
 #[cfg(test)]
 mod test_specs;
 
