@@ -7,6 +7,7 @@
 //! flat for any run length. Nothing here does I/O.
 
 use std::fmt;
+use std::sync::atomic::AtomicBool;
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -86,6 +87,9 @@ pub struct Comparison {
     /// Where the reference run itself became non-finite (and the
     /// comparison stopped), the time, s.
     pub reference_ended_at: Option<f64>,
+    /// True when the stop flag ended the comparison early
+    /// ([`compare_integrators_until`]).
+    pub stopped: bool,
 }
 
 impl Comparison {
@@ -100,8 +104,23 @@ impl Comparison {
 /// then the next time).
 pub fn compare_integrators(
     spec: &RunSpec,
+    sink: impl FnMut(Integrator, &ErrorSample),
+) -> Comparison {
+    compare_integrators_until(spec, None, sink)
+}
+
+/// [`compare_integrators`], ending early (with [`Comparison::stopped`])
+/// once `stop` is set: every run reads it as [`Simulation::with_stop`]
+/// does, so that a tiny step stays interruptible here too.
+pub fn compare_integrators_until(
+    spec: &RunSpec,
+    stop: Option<&'static AtomicBool>,
     mut sink: impl FnMut(Integrator, &ErrorSample),
 ) -> Comparison {
+    let start = |run_spec: &RunSpec| match stop {
+        Some(flag) => Simulation::new(run_spec).with_stop(flag),
+        None => Simulation::new(run_spec),
+    };
     let exact = ExactSolution::of(spec);
     let step = spec.step();
     let fine_reference = Reference::Fine {
@@ -121,7 +140,7 @@ pub fn compare_integrators(
         let mut fine_spec = spec.clone();
         fine_spec.integrator = Integrator::Rkmk4;
         fine_spec.dt = step / f64::from(REFERENCE_REFINEMENT);
-        Simulation::new(&fine_spec)
+        start(&fine_spec)
     });
 
     let mut runs: Vec<(Simulation, RunErrors)> = Integrator::ALL
@@ -137,12 +156,15 @@ pub fn compare_integrators(
                 last: None,
                 ended_at: None,
             };
-            (Simulation::new(&run_spec), errors)
+            (start(&run_spec), errors)
         })
         .collect();
 
     let mut reference_ended_at = None;
     for _ in 0..spec.sample_count() {
+        if runs.iter().any(|(s, _)| s.stats().stopped) {
+            break;
+        }
         let fine_state = match fine.as_mut().map(Iterator::next) {
             None => None,
             Some(Some(Ok(sample))) => Some(sample.state),
@@ -184,12 +206,16 @@ pub fn compare_integrators(
             sink(errors.integrator, &e);
         }
     }
+    // A run that saw the flag says so; one that finished first does not.
+    let stopped = runs.iter().any(|(s, _)| s.stats().stopped)
+        || fine.as_ref().is_some_and(|s| s.stats().stopped);
     Comparison {
         step,
         attitude_reference,
         position_reference,
         runs: runs.into_iter().map(|(_, e)| e).collect(),
         reference_ended_at,
+        stopped,
     }
 }
 
@@ -244,5 +270,31 @@ mod tests {
             "rkmk4 {rk}, lgvi {lgvi}, lie-euler {lie}"
         );
         assert!(rk > 0.0, "a fine reference differs from rkmk4 at h");
+    }
+
+    #[test]
+    fn a_comparison_at_a_tiny_step_stops_promptly_when_the_flag_is_set() {
+        // Symptom guarded: the comparison's four runs (one at h/16) ran on
+        // after Ctrl-C at a tiny dt, as the main run did.
+        use std::sync::atomic::Ordering;
+        use std::time::{Duration, Instant};
+        static STOP: AtomicBool = AtomicBool::new(false);
+        let mut spec = test_specs::spin();
+        spec.dt = 1e-12;
+        let setter = std::thread::spawn(|| {
+            std::thread::sleep(Duration::from_millis(50));
+            STOP.store(true, Ordering::Relaxed);
+        });
+        let start = Instant::now();
+        let c = compare_integrators_until(&spec, Some(&STOP), |_, _| {});
+        let waited = start.elapsed();
+        setter.join().unwrap();
+        assert!(waited < Duration::from_secs(2), "took {waited:?}");
+        assert!(c.stopped);
+        // Without the flag set, a comparison is not stopped.
+        static NEVER: AtomicBool = AtomicBool::new(false);
+        let mut short = test_specs::yaw();
+        short.duration = 0.1;
+        assert!(!compare_integrators_until(&short, Some(&NEVER), |_, _| {}).stopped);
     }
 }
