@@ -275,12 +275,14 @@ mod tests {
     #[test]
     fn a_comparison_at_a_tiny_step_stops_promptly_when_the_flag_is_set() {
         // Symptom guarded: the comparison's four runs (one at h/16) ran on
-        // after Ctrl-C at a tiny dt, as the main run did.
+        // after Ctrl-C at a tiny dt, as the main run did. At dt = 1e-7 s the
+        // reference takes 1.6e8 steps a sample, 8 s or more: without the
+        // check this fails rather than hangs.
         use std::sync::atomic::Ordering;
         use std::time::{Duration, Instant};
         static STOP: AtomicBool = AtomicBool::new(false);
         let mut spec = test_specs::spin();
-        spec.dt = 1e-12;
+        (spec.dt, spec.fps, spec.duration) = (1e-7, 1, 1.0);
         let setter = std::thread::spawn(|| {
             std::thread::sleep(Duration::from_millis(50));
             STOP.store(true, Ordering::Relaxed);

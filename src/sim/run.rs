@@ -303,11 +303,13 @@ mod tests {
 
     #[test]
     fn a_huge_sample_interval_stops_promptly_when_the_flag_is_set() {
-        // Symptom guarded: a tiny dt (1e12 steps a sample) ran on after
-        // Ctrl-C, because the flag was read only between samples.
+        // Symptom guarded: a tiny dt ran on after Ctrl-C, because the flag
+        // was read only between samples. 2e8 steps a sample take 10 s or
+        // more (a step is 50-300 ns), so without the check this fails
+        // rather than hangs.
         static STOP: AtomicBool = AtomicBool::new(false);
-        let spec = free_spin(1e-12, 1, 10.0);
-        assert!(spec.steps_per_sample() > 999_000_000_000);
+        let spec = free_spin(5e-9, 1, 1.0);
+        assert!(spec.steps_per_sample() > 199_000_000);
         let mut sim = Simulation::new(&spec).with_stop(&STOP);
         assert!(matches!(sim.next(), Some(Ok(_))), "sample 0 costs no step");
         let setter = std::thread::spawn(|| {
@@ -318,8 +320,8 @@ mod tests {
         assert!(sim.next().is_none(), "a stopped run yields no more samples");
         let waited = start.elapsed();
         setter.join().unwrap();
-        // 50 ms, plus at most one check interval (~20 ms) and the CI's
-        // scheduling: 2 s is far below the ~3 days the interval would take.
+        // 50 ms, plus at most one check interval (~20 ms) and a busy
+        // machine's scheduling: 2 s, against 10 s or more for the interval.
         assert!(waited < Duration::from_secs(2), "took {waited:?}");
         let stats = sim.stats();
         assert!(stats.stopped);
