@@ -33,12 +33,27 @@ pub struct RunSpec {
 }
 
 impl RunSpec {
-    /// Number of integration steps per output interval.
+    /// Number of integration steps per output interval (saturating at
+    /// `u64::MAX` for a `dt` beyond reason; see [`RunSpec::step_count`]).
     pub fn steps_per_sample(&self) -> u64 {
-        let interval = 1.0 / f64::from(self.fps);
-        // The 1e-9 keeps a dt that divides the interval exactly (1 ms at
-        // 60 fps does not; 1 ms at 50 fps does) from taking one step more.
-        ((interval / self.dt) * (1.0 - 1e-9)).ceil().max(1.0) as u64
+        self.steps_per_interval() as u64
+    }
+
+    /// Steps per output interval as a float: the one rule behind
+    /// [`RunSpec::steps_per_sample`] and [`RunSpec::step_count`].
+    fn steps_per_interval(&self) -> f64 {
+        let exact = (1.0 / f64::from(self.fps)) / self.dt;
+        // The margin keeps a dt that divides the interval exactly (1 ms at
+        // 60 fps does not; 1 ms at 50 fps does) from taking one step more
+        // through the roundoff of the division: 1e-9 relative, but never
+        // more than half a step, so that above 5e8 steps an interval (dt =
+        // 1e-12 s at 1 fps) does not lose steps to it and outrun dt.
+        let below = if exact < 5e8 {
+            exact * (1.0 - 1e-9)
+        } else {
+            exact - 0.5
+        };
+        below.ceil().max(1.0)
     }
 
     /// Integration step actually used, s.
@@ -61,10 +76,7 @@ impl RunSpec {
     /// may take up to one more step per point.
     pub fn step_count(&self) -> f64 {
         let intervals = (self.duration * f64::from(self.fps) * (1.0 + 1e-12)).floor();
-        let interval = 1.0 / f64::from(self.fps);
-        // The same rounding as `steps_per_sample`, without the cast to u64.
-        let per_sample = ((interval / self.dt) * (1.0 - 1e-9)).ceil().max(1.0);
-        intervals * per_sample
+        intervals * self.steps_per_interval()
     }
 
     /// True when no rotor command ever makes a torque, so that rotational
@@ -309,7 +321,7 @@ mod tests {
         // rather than hangs.
         static STOP: AtomicBool = AtomicBool::new(false);
         let spec = free_spin(5e-9, 1, 1.0);
-        assert!(spec.steps_per_sample() > 199_000_000);
+        assert_eq!(spec.steps_per_sample(), 200_000_000);
         let mut sim = Simulation::new(&spec).with_stop(&STOP);
         assert!(matches!(sim.next(), Some(Ok(_))), "sample 0 costs no step");
         let setter = std::thread::spawn(|| {
@@ -363,6 +375,13 @@ mod tests {
         let spec = free_spin(1e-12, 60, 1e6);
         let n = spec.step_count();
         assert!((n / 1e18 - 1.0).abs() < 1e-6, "{n}");
+        // Above 5e8 steps an interval the margin is half a step, not 1e-9
+        // of the count (which lost 1,000 steps of 1e12 and outran dt).
+        assert_eq!(
+            free_spin(1e-12, 1, 1.0).steps_per_sample(),
+            1_000_000_000_000
+        );
+        assert!(free_spin(1e-12, 1, 1.0).step() <= 1e-12);
         // A duration beyond reason saturates the sample count, not wraps it.
         assert_eq!(free_spin(1e-3, 60, 1e300).sample_count(), u64::MAX);
     }
