@@ -59,13 +59,16 @@ pub enum RotorCommand {
 
 impl RotorCommand {
     /// Speeds in force at time `t`, rpm. At a point's own time its new
-    /// speeds are already in force.
+    /// speeds are already in force. An empty schedule (refused where
+    /// scenarios are read) is all rotors off, not a panic.
     pub fn rpm_at(&self, t: f64) -> [f64; 4] {
         match self {
             RotorCommand::Constant(rpm) => *rpm,
             RotorCommand::Schedule(points) => {
                 let after = points.partition_point(|p| p.t <= t);
-                points[after.saturating_sub(1)].rpm
+                points
+                    .get(after.saturating_sub(1))
+                    .map_or([0.0; 4], |p| p.rpm)
             }
         }
     }
@@ -87,5 +90,38 @@ impl RotorCommand {
             RotorCommand::Constant(rpm) => rpm.to_vec(),
             RotorCommand::Schedule(points) => points.iter().flat_map(|p| p.rpm).collect(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_empty_schedule_is_rotors_off_not_a_panic() {
+        let empty = RotorCommand::Schedule(Vec::new());
+        assert_eq!(empty.rpm_at(0.0), [0.0; 4]);
+        assert_eq!(empty.next_change_after(0.0), None);
+        assert!(empty.all_speeds().is_empty());
+    }
+
+    #[test]
+    fn a_schedule_holds_its_first_speeds_before_its_first_point() {
+        let points = vec![
+            SchedulePoint {
+                t: 0.5,
+                rpm: [1.0; 4],
+            },
+            SchedulePoint {
+                t: 1.0,
+                rpm: [2.0; 4],
+            },
+        ];
+        let s = RotorCommand::Schedule(points);
+        assert_eq!(s.rpm_at(0.0), [1.0; 4]);
+        assert_eq!(s.rpm_at(0.99), [1.0; 4]);
+        assert_eq!(s.rpm_at(1.0), [2.0; 4]);
+        assert_eq!(s.next_change_after(0.5), Some(1.0));
+        assert_eq!(s.next_change_after(1.0), None);
     }
 }
