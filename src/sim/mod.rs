@@ -3,6 +3,7 @@
 
 pub mod compare;
 pub mod dynamics;
+pub mod elliptic;
 pub mod exact;
 pub mod integrator;
 pub mod params;
@@ -10,6 +11,7 @@ pub mod rotors;
 pub mod run;
 pub mod so3;
 pub mod state;
+pub mod stats;
 #[cfg(test)]
 mod test_specs;
 

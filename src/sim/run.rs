@@ -10,6 +10,7 @@ use super::integrator::Integrator;
 use super::params::VehicleParams;
 use super::rotors::{RotorCommand, RotorLayout};
 use super::state::{Sample, State};
+pub use super::stats::{Invariants, RunStats};
 
 /// What a run needs: the vehicle, its start, its rotors and the timing.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,12 +33,27 @@ pub struct RunSpec {
 }
 
 impl RunSpec {
-    /// Number of integration steps per output interval.
+    /// Number of integration steps per output interval (saturating at
+    /// `u64::MAX` for a `dt` beyond reason; see [`RunSpec::step_count`]).
     pub fn steps_per_sample(&self) -> u64 {
-        let interval = 1.0 / f64::from(self.fps);
-        // The 1e-9 keeps a dt that divides the interval exactly (1 ms at
-        // 60 fps does not; 1 ms at 50 fps does) from taking one step more.
-        ((interval / self.dt) * (1.0 - 1e-9)).ceil().max(1.0) as u64
+        self.steps_per_interval() as u64
+    }
+
+    /// Steps per output interval as a float: the one rule behind
+    /// [`RunSpec::steps_per_sample`] and [`RunSpec::step_count`].
+    fn steps_per_interval(&self) -> f64 {
+        let exact = (1.0 / f64::from(self.fps)) / self.dt;
+        // The margin keeps a dt that divides the interval exactly (1 ms at
+        // 60 fps does not; 1 ms at 50 fps does) from taking one step more
+        // through the roundoff of the division: 1e-9 relative, but never
+        // more than half a step, so that above 5e8 steps an interval (dt =
+        // 1e-12 s at 1 fps) does not lose steps to it and outrun dt.
+        let below = if exact < 5e8 {
+            exact * (1.0 - 1e-9)
+        } else {
+            exact - 0.5
+        };
+        below.ceil().max(1.0)
     }
 
     /// Integration step actually used, s.
@@ -60,10 +76,7 @@ impl RunSpec {
     /// may take up to one more step per point.
     pub fn step_count(&self) -> f64 {
         let intervals = (self.duration * f64::from(self.fps) * (1.0 + 1e-12)).floor();
-        let interval = 1.0 / f64::from(self.fps);
-        // The same rounding as `steps_per_sample`, without the cast to u64.
-        let per_sample = ((interval / self.dt) * (1.0 - 1e-9)).ceil().max(1.0);
-        intervals * per_sample
+        intervals * self.steps_per_interval()
     }
 
     /// True when no rotor command ever makes a torque, so that rotational
@@ -89,60 +102,6 @@ pub enum SimError {
         /// Time of the first sample found non-finite, s.
         t: f64,
     },
-}
-
-/// Figures about a run, for the summary.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct RunStats {
-    /// Integration steps taken.
-    pub steps: u64,
-    /// Simulated time reached, s.
-    pub simulated_time: f64,
-    /// Largest `max |R^T R - I|` over the samples.
-    pub max_orthogonality_error: f64,
-    /// Largest `|E - E0| / E0` of the rotational energy over the samples,
-    /// where the run is torque-free and spinning.
-    pub energy_drift: Option<f64>,
-    /// Largest `|R J w - (R J w)0| / |J w0|` over the samples, where the run
-    /// is torque-free and spinning.
-    pub momentum_drift: Option<f64>,
-    /// Steps whose implicit solve (LGVI's attitude Newton iteration) ended
-    /// without converging: their attitude is not the scheme's. Zero for the
-    /// explicit schemes, and for LGVI wherever `h |w|` is moderate.
-    pub unconverged_steps: u64,
-    /// True when the run ended early because its stop flag was set
-    /// ([`Simulation::with_stop`]).
-    pub stopped: bool,
-}
-
-/// Invariants of a torque-free, spinning run at t = 0, against which the
-/// drift figures (summary and plots) are measured.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Invariants {
-    /// Rotational energy `w.Jw/2` at t = 0, J.
-    pub energy: f64,
-    /// Inertial angular momentum `R J w` at t = 0, kg m^2/s.
-    pub momentum: Vector3<f64>,
-}
-
-impl Invariants {
-    /// The invariants of `spec`, where it is torque-free and spinning
-    /// (otherwise relative drift is undefined or meaningless).
-    pub fn of(spec: &RunSpec, model: &Model) -> Option<Self> {
-        (spec.is_torque_free() && spec.initial.body_rate != Vector3::zeros()).then(|| Invariants {
-            energy: model.rotational_energy(&spec.initial),
-            momentum: model.angular_momentum(&spec.initial),
-        })
-    }
-
-    /// Relative drift of `state` from these invariants:
-    /// (`|E - E0| / E0`, `|R J w - (R J w)0| / |J w0|`), dimensionless.
-    pub fn drift(&self, model: &Model, state: &State) -> (f64, f64) {
-        let energy = (model.rotational_energy(state) - self.energy).abs() / self.energy;
-        let momentum =
-            (model.angular_momentum(state) - self.momentum).norm() / self.momentum.norm();
-        (energy, momentum)
-    }
 }
 
 /// Integration steps between two looks at the stop flag inside one sample
@@ -356,11 +315,13 @@ mod tests {
 
     #[test]
     fn a_huge_sample_interval_stops_promptly_when_the_flag_is_set() {
-        // Symptom guarded: a tiny dt (1e12 steps a sample) ran on after
-        // Ctrl-C, because the flag was read only between samples.
+        // Symptom guarded: a tiny dt ran on after Ctrl-C, because the flag
+        // was read only between samples. 2e8 steps a sample take 10 s or
+        // more (a step is 50-300 ns), so without the check this fails
+        // rather than hangs.
         static STOP: AtomicBool = AtomicBool::new(false);
-        let spec = free_spin(1e-12, 1, 10.0);
-        assert!(spec.steps_per_sample() > 999_000_000_000);
+        let spec = free_spin(5e-9, 1, 1.0);
+        assert_eq!(spec.steps_per_sample(), 200_000_000);
         let mut sim = Simulation::new(&spec).with_stop(&STOP);
         assert!(matches!(sim.next(), Some(Ok(_))), "sample 0 costs no step");
         let setter = std::thread::spawn(|| {
@@ -371,8 +332,8 @@ mod tests {
         assert!(sim.next().is_none(), "a stopped run yields no more samples");
         let waited = start.elapsed();
         setter.join().unwrap();
-        // 50 ms, plus at most one check interval (~20 ms) and the CI's
-        // scheduling: 2 s is far below the ~3 days the interval would take.
+        // 50 ms, plus at most one check interval (~20 ms) and a busy
+        // machine's scheduling: 2 s, against 10 s or more for the interval.
         assert!(waited < Duration::from_secs(2), "took {waited:?}");
         let stats = sim.stats();
         assert!(stats.stopped);
@@ -414,6 +375,13 @@ mod tests {
         let spec = free_spin(1e-12, 60, 1e6);
         let n = spec.step_count();
         assert!((n / 1e18 - 1.0).abs() < 1e-6, "{n}");
+        // Above 5e8 steps an interval the margin is half a step, not 1e-9
+        // of the count (which lost 1,000 steps of 1e12 and outran dt).
+        assert_eq!(
+            free_spin(1e-12, 1, 1.0).steps_per_sample(),
+            1_000_000_000_000
+        );
+        assert!(free_spin(1e-12, 1, 1.0).step() <= 1e-12);
         // A duration beyond reason saturates the sample count, not wraps it.
         assert_eq!(free_spin(1e-3, 60, 1e300).sample_count(), u64::MAX);
     }
