@@ -754,8 +754,8 @@ fn an_output_that_is_a_folder_is_refused_before_the_run() {
     std::fs::create_dir(dir.path().join("dirx.gif")).unwrap();
     std::fs::write(dir.path().join("plain"), "").unwrap();
     for (args, what) in [
-        (&["--video", "dirx.gif"][..], "is a folder"),
-        (&["--csv", "dirx.gif"][..], "is a folder"),
+        (&["--video", "dirx.gif"][..], "is an existing folder"),
+        (&["--csv", "dirx.gif"][..], "is an existing folder"),
         (
             &["--frames", "plain"][..],
             "is a regular file, not a folder",

@@ -88,6 +88,14 @@ pub(super) fn print_summary(scenario: &Scenario, stats: &RunStats, stepping: f64
         );
     }
     crate::note!();
+    if stats.unconverged_steps > 0 {
+        crate::note!(
+            "warning: {} of {} steps ended their implicit (LGVI) solve unconverged: \
+             their attitude is not the scheme's; a smaller --dt converges",
+            stats.unconverged_steps,
+            stats.steps
+        );
+    }
 }
 
 /// Per-frame time of each stage of a run that drew pictures.

@@ -26,6 +26,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         list_scenarios();
         return Ok(());
     }
+    crate::interrupt::install();
     let name = args.scenario.as_deref().unwrap_or_default();
     let overrides = Overrides {
         duration: args.duration,
@@ -220,8 +221,14 @@ fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     let dir = args.plots.clone().unwrap_or_else(|| default_dir(scenario));
     let spec = &scenario.spec;
     let mut plot = plots::ComparisonPlot::new(&scenario.name, spec.sample_count(), spec.fps);
-    let comparison =
-        crate::sim::compare::compare_integrators(spec, |integrator, e| plot.push(integrator, e));
+    let comparison = crate::sim::compare::compare_integrators_until(
+        spec,
+        Some(crate::interrupt::flag()),
+        |integrator, e| plot.push(integrator, e),
+    );
+    if comparison.stopped {
+        return Err(Error::Interrupted { frames: 0 });
+    }
     let report = plot.write(&comparison, &dir, args.plot_size)?;
     if !args.quiet {
         crate::note!(
