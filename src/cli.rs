@@ -236,8 +236,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
         dt: args.dt,
         fps: args.fps,
         integrator: args.integrator,
+        // The lead wires this to `--allow-long-run`.
+        allow_long_run: false,
     };
-    let mut scenario = Scenario::load(name)?.with_overrides(&overrides)?;
+    let mut scenario = Scenario::load_with(name, &overrides)?;
     let window = window(args, &mut scenario)?;
     let options = RunOptions {
         outputs: outputs(args, &scenario),

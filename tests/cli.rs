@@ -202,7 +202,11 @@ fn wrong_array_length_is_rejected() {
 fn non_finite_numbers_are_rejected() {
     rejects(
         "duration = 1.0\n[initial]\nposition = [0.0, inf, 0.0]\n",
-        &["bad.toml:3:", "initial.position", "finite", "entry 2"],
+        &[
+            "bad.toml:3:",
+            "initial.position",
+            "entry 2 must be a finite number",
+        ],
     );
     rejects("duration = nan\n", &["bad.toml:1:", "duration", "finite"]);
 }
@@ -215,7 +219,11 @@ fn non_positive_mass_and_inertia_are_rejected() {
     );
     rejects(
         "duration = 1.0\n[vehicle]\ninertia = [1e-5, -1e-5, 1e-5]\n",
-        &["bad.toml:3:", "vehicle.inertia", "positive", "J2"],
+        &[
+            "bad.toml:3:",
+            "vehicle.inertia",
+            "J2 must be greater than zero",
+        ],
     );
 }
 
@@ -236,7 +244,10 @@ fn bad_timing_is_rejected() {
     rejects("duration = 1.0\ndt = -0.001\n", &["bad.toml:2:", "dt"]);
     rejects("duration = 0.0\n", &["bad.toml:1:", "duration"]);
     rejects("duration = -1.0\n", &["bad.toml:1:", "duration"]);
-    rejects("duration = 1e9\n", &["bad.toml:1:", "duration", "one day"]);
+    rejects(
+        "duration = 1e9\n",
+        &["bad.toml:1:", "duration", "1e9 s", "86400 s", "one day"],
+    );
     rejects(
         "duration = 1.0\nfps = 0\n",
         &["bad.toml:2:", "fps", "from 1"],
@@ -336,12 +347,12 @@ fn unreadable_file_is_named() {
 
 #[test]
 fn a_run_that_blows_up_stops_with_the_time_and_keeps_complete_rows() {
-    // A body rate far beyond what a 100 ms step can follow: RK4's stability
-    // limit is |h lambda| < 2.8, here it is ~1e4, so the state overflows
-    // within a few samples.
+    // A body rate far beyond what a 100 ms step can follow (within the
+    // accepted 1e4 rad/s): RK4's stability limit is |h lambda| < 2.8, here
+    // it is ~500, so the state overflows within a few samples.
     let dir = tempfile::tempdir().unwrap();
     let body =
-        "duration = 5.0\ndt = 0.1\nfps = 10\n[initial]\nangular_velocity = [3e4, 5e4, 1e4]\n";
+        "duration = 5.0\ndt = 0.1\nfps = 10\n[initial]\nangular_velocity = [3e3, 5e3, 1e3]\n";
     std::fs::write(dir.path().join("blow.toml"), body).unwrap();
     let out = quadframe(dir.path(), &["--scenario", "blow.toml", "--csv", "b.csv"]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));

@@ -3,6 +3,8 @@
 use std::fmt;
 use std::path::PathBuf;
 
+use super::limits::{MAX_FPS, MAX_STEPS, ROTATION_TOLERANCE};
+
 /// Where a bad value came from: a place in a scenario file, or a flag.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Origin {
@@ -56,12 +58,189 @@ pub enum ScenarioError {
         /// Why.
         source: std::io::Error,
     },
-    /// A syntax error, an unknown field, or a value out of range.
+    /// The file is larger than any scenario.
+    #[error(
+        "scenario file {} is more than the {} MiB accepted",
+        .path.display(), .max >> 20
+    )]
+    TooBig {
+        /// The path given.
+        path: PathBuf,
+        /// The most accepted.
+        max: u64,
+    },
+    /// A value out of range, in a file or a flag.
+    #[error("{origin}: `{field}` {problem}")]
+    Field {
+        /// Where.
+        origin: Origin,
+        /// The field, dotted (`initial.position`).
+        field: String,
+        /// What is wrong and what was expected.
+        problem: LimitError,
+    },
+    /// A syntax error, an unknown field, a wrong type, or fields that
+    /// contradict each other.
     #[error("{origin}: {message}")]
     Invalid {
         /// Where.
         origin: Origin,
         /// What is wrong and what was expected.
         message: String,
+    },
+}
+
+/// A number as messages print it: plain near 1, in exponent form far from
+/// it (1e308 rather than 309 digits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || !a.is_finite() || (1e-4..1e6).contains(&a) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
+/// Why a value is refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LimitError {
+    /// Infinite or NaN.
+    #[error("must be a finite number, got {}", Num(*.0))]
+    NotFinite(f64),
+    /// Zero or negative where only positive values make sense.
+    #[error("must be greater than zero, got {}", Num(*.0))]
+    NotPositive(f64),
+    /// Negative where zero and more are accepted.
+    #[error("must not be negative, got {}", Num(*.0))]
+    Negative(f64),
+    /// Below the bound.
+    #[error("is {} {unit}, less than the {} {unit} accepted ({why})", Num(*.value), Num(*.min))]
+    TooSmall {
+        /// The value.
+        value: f64,
+        /// The least accepted.
+        min: f64,
+        /// Its unit.
+        unit: &'static str,
+        /// Why.
+        why: &'static str,
+    },
+    /// Above the bound.
+    #[error("is {} {unit}, more than the {} {unit} accepted ({why})", Num(*.value), Num(*.max))]
+    TooLarge {
+        /// The value.
+        value: f64,
+        /// The most accepted.
+        max: f64,
+        /// Its unit.
+        unit: &'static str,
+        /// Why.
+        why: &'static str,
+    },
+    /// One entry of an array is refused.
+    #[error("{label}{entry} {problem}")]
+    Entry {
+        /// What an entry is called, with its separator ("entry ", "J").
+        label: &'static str,
+        /// 1-based index.
+        entry: usize,
+        /// Why.
+        problem: Box<LimitError>,
+    },
+    /// An output rate out of range.
+    #[error("must be a whole number of samples per second from 1 to {MAX_FPS}, got {0}")]
+    Fps(i64),
+    /// Principal moments no rigid body has.
+    #[error(
+        "violates the triangle inequality: J{axis} = {} kg m^2 exceeds the sum of the other two, {} kg m^2; no rigid body has such moments",
+        Num(*.value), Num(*.others)
+    )]
+    Triangle {
+        /// 1-based axis.
+        axis: usize,
+        /// Its moment.
+        value: f64,
+        /// The sum of the other two.
+        others: f64,
+    },
+    /// A rotation matrix that is not orthonormal.
+    #[error(
+        "is not orthonormal: max |R^T R - I| is {defect:.3e}, more than the {ROTATION_TOLERANCE:e} accepted"
+    )]
+    NotOrthonormal {
+        /// `max |R^T R - I|`.
+        defect: f64,
+    },
+    /// An orthonormal matrix with determinant -1.
+    #[error("has determinant {det:.6}, not +1: it is a reflection, not a rotation")]
+    Reflection {
+        /// The determinant.
+        det: f64,
+    },
+    /// The polar decomposition failed.
+    #[error("could not be decomposed into a rotation")]
+    NotDecomposed,
+    /// Too much text.
+    #[error("is {chars} characters long, more than the {max} accepted ({why})")]
+    TooLong {
+        /// Its length, characters.
+        chars: usize,
+        /// The most accepted.
+        max: usize,
+        /// Why.
+        why: &'static str,
+    },
+    /// A character a field does not accept.
+    #[error("has {found:?} at character {at}; {expected}")]
+    BadCharacter {
+        /// The character.
+        found: char,
+        /// 1-based position, characters.
+        at: usize,
+        /// What the field accepts.
+        expected: &'static str,
+    },
+    /// An empty name.
+    #[error("is empty; {expected}")]
+    Empty {
+        /// What the field accepts.
+        expected: &'static str,
+    },
+    /// Too many entries in a list.
+    #[error("has {count} entries, more than the {max} accepted")]
+    TooMany {
+        /// Entries given.
+        count: usize,
+        /// The most accepted.
+        max: usize,
+    },
+    /// A step that does not advance the clock.
+    #[error(
+        "makes an integration step of {} s, too small to advance the clock at t = {} s (t + step == t); give a larger dt",
+        Num(*.step), Num(*.duration)
+    )]
+    StepTooSmall {
+        /// The step used, s.
+        step: f64,
+        /// The run's span, s.
+        duration: f64,
+    },
+    /// A run of more steps than anyone waits for.
+    #[error(
+        "makes a run of {} integration steps ({} s in steps of {} s), more than the {} accepted; give a larger dt or a shorter duration, or pass --allow-long-run if you mean it",
+        Num(*.steps), Num(*.duration), Num(*.step), Num(MAX_STEPS)
+    )]
+    TooManySteps {
+        /// Steps the run would take.
+        steps: f64,
+        /// Its span, s.
+        duration: f64,
+        /// The step used, s.
+        step: f64,
     },
 }

@@ -1,27 +1,38 @@
 //! The scenario file format (TOML) and its validation.
 //!
 //! Every field is read with its position in the file, so that a value out
-//! of range is reported at its own line and column.
+//! of range is reported at its own line and column; the command-line
+//! overrides are applied and checked here too, so that the whole run can
+//! be checked once, naming whichever value makes it unrunnable.
 
 use std::ops::Range;
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::error::{Origin, ScenarioError};
-use super::{Scenario, limits};
+use super::error::{LimitError, Origin, ScenarioError};
+use super::limits::{self, Bound};
+use super::values::{Array, List, Number, WholeFps};
+use super::{Overrides, Scenario, keys, text};
 use crate::sim::rotors::SchedulePoint;
 use crate::sim::{Integrator, RotorCommand, State, VehicleParams, run::RunSpec, so3};
 
+/// Longest message of the TOML parser passed on, characters (an unknown
+/// key is quoted in it, and a key can be megabytes long).
+const MAX_MESSAGE_CHARS: usize = 400;
+
+type Vec3 = Spanned<Array<Number, 3>>;
+type Rpm = Spanned<Array<Number, 4>>;
+
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table of scenario fields")]
 struct FileScenario {
-    name: Option<String>,
-    description: Option<String>,
-    duration: Spanned<f64>,
-    dt: Option<Spanned<f64>>,
-    fps: Option<Spanned<i64>>,
+    name: Option<Spanned<String>>,
+    description: Option<Spanned<String>>,
+    duration: Spanned<Number>,
+    dt: Option<Spanned<Number>>,
+    fps: Option<Spanned<WholeFps>>,
     integrator: Option<Spanned<String>>,
     vehicle: Option<FileVehicle>,
     initial: Option<FileInitial>,
@@ -29,47 +40,42 @@ struct FileScenario {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table of vehicle parameters")]
 struct FileVehicle {
-    mass: Option<Spanned<f64>>,
-    arm_length: Option<Spanned<f64>>,
-    inertia: Option<Spanned<[f64; 3]>>,
-    thrust_coefficient: Option<Spanned<f64>>,
-    moment_coefficient: Option<Spanned<f64>>,
-    gravity: Option<Spanned<f64>>,
+    mass: Option<Spanned<Number>>,
+    arm_length: Option<Spanned<Number>>,
+    inertia: Option<Vec3>,
+    thrust_coefficient: Option<Spanned<Number>>,
+    moment_coefficient: Option<Spanned<Number>>,
+    gravity: Option<Spanned<Number>>,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table of initial state fields")]
 struct FileInitial {
-    position: Option<Spanned<[f64; 3]>>,
-    velocity: Option<Spanned<[f64; 3]>>,
-    rotation: Option<Spanned<[[f64; 3]; 3]>>,
-    euler_deg: Option<Spanned<[f64; 3]>>,
-    angular_velocity: Option<Spanned<[f64; 3]>>,
+    position: Option<Vec3>,
+    velocity: Option<Vec3>,
+    rotation: Option<Spanned<Array<Array<Number, 3>, 3>>>,
+    euler_deg: Option<Vec3>,
+    angular_velocity: Option<Vec3>,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table of rotor fields")]
 struct FileRotors {
-    rpm: Option<Spanned<[f64; 4]>>,
-    schedule: Option<Spanned<Vec<FileSchedulePoint>>>,
+    rpm: Option<Rpm>,
+    schedule: Option<Spanned<List<FileSchedulePoint>>>,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a schedule point: a table with `t` and `rpm`"
+)]
 struct FileSchedulePoint {
-    t: Spanned<f64>,
-    rpm: Spanned<[f64; 4]>,
+    t: Spanned<Number>,
+    rpm: Rpm,
 }
-
-/// A scalar vehicle field: its value in the file, name, slot and check.
-type ScalarField<'v> = (
-    &'v Option<Spanned<f64>>,
-    &'static str,
-    &'v mut f64,
-    fn(f64) -> Result<(), String>,
-);
 
 /// Reads and checks scenario text. `path` names it in errors.
 pub(super) struct Reader<'a> {
@@ -96,32 +102,91 @@ impl<'a> Reader<'a> {
         }
     }
 
-    /// Check a field with `check`, reporting at the field's position.
-    fn field<T: Copy>(
+    /// `result` for field `field` at `span`.
+    fn at<T>(
         &self,
-        value: &Spanned<T>,
-        name: &str,
-        check: impl Fn(T) -> Result<(), String>,
+        span: Range<usize>,
+        field: &str,
+        result: Result<T, LimitError>,
     ) -> Result<T, ScenarioError> {
-        let v = *value.get_ref();
-        check(v).map_err(|m| self.invalid(Some(value.span()), format!("`{name}` {m}")))?;
-        Ok(v)
+        result.map_err(|problem| ScenarioError::Field {
+            origin: self.origin(Some(span)),
+            field: field.to_string(),
+            problem,
+        })
     }
 
-    pub(super) fn read(&self, fallback_name: &str) -> Result<Scenario, ScenarioError> {
-        let file: FileScenario = toml::from_str(self.text)
-            .map_err(|e| self.invalid(e.span(), e.message().trim_end().to_string()))?;
+    fn scalar(
+        &self,
+        value: &Spanned<Number>,
+        field: &str,
+        bound: &Bound,
+    ) -> Result<f64, ScenarioError> {
+        let v = value.get_ref().0;
+        self.at(value.span(), field, bound.check(v).map(|()| v))
+    }
 
-        let duration = self.field(&file.duration, "duration", limits::duration)?;
-        let dt = match &file.dt {
-            Some(v) => self.field(v, "dt", limits::dt)?,
+    fn vector<const N: usize>(
+        &self,
+        value: &Spanned<Array<Number, N>>,
+        field: &str,
+        bound: &Bound,
+        label: &'static str,
+    ) -> Result<[f64; N], ScenarioError> {
+        let v = value.get_ref().values();
+        self.at(value.span(), field, bound.check_all(&v, label).map(|()| v))
+    }
+
+    pub(super) fn read(
+        &self,
+        fallback_name: &str,
+        overrides: &Overrides,
+    ) -> Result<Scenario, ScenarioError> {
+        let file: FileScenario = toml::from_str(self.text).map_err(|e| {
+            let message = capped(e.message().trim_end());
+            let tables_only = message.starts_with("missing field");
+            let field = e
+                .span()
+                .and_then(|s| keys::field_at(self.text, &s, tables_only));
+            match (field, e.span()) {
+                (Some(f), span) => self.invalid(span, format!("`{}`: {message}", capped(&f))),
+                // The parser names no key in this one.
+                (None, Some(span)) if message == "duplicate key" => {
+                    let key = self.text.get(span.clone()).unwrap_or_default();
+                    self.invalid(Some(span), format!("duplicate key `{}`", capped(key)))
+                }
+                (None, span) => self.invalid(span, message),
+            }
+        })?;
+
+        let name = match &file.name {
+            Some(n) => {
+                let v = n.get_ref();
+                self.at(n.span(), "name", text::name(v).map(|()| v.clone()))?
+            }
+            None => text::name_from_stem(fallback_name),
+        };
+        let description = match &file.description {
+            Some(d) => {
+                let v = d.get_ref();
+                self.at(
+                    d.span(),
+                    "description",
+                    text::description(v).map(|()| v.clone()),
+                )?
+            }
+            None => String::new(),
+        };
+        let mut duration = self.scalar(&file.duration, "duration", &limits::DURATION)?;
+        let mut dt = match &file.dt {
+            Some(v) => self.scalar(v, "dt", &limits::DT)?,
             None => limits::DEFAULT_DT,
         };
-        let fps = match &file.fps {
-            Some(v) => self.field(v, "fps", limits::fps)? as u32,
+        let mut fps = match &file.fps {
+            Some(v) => self.at(v.span(), "fps", limits::fps(v.get_ref().0))?,
             None => limits::DEFAULT_FPS,
         };
-        let integrator = match &file.integrator {
+        let mut integrator = match &file.integrator {
             Some(v) => v
                 .get_ref()
                 .parse::<Integrator>()
@@ -132,53 +197,82 @@ impl<'a> Reader<'a> {
         let initial = self.initial(file.initial.as_ref())?;
         let rotors = self.rotors(file.rotors.as_ref())?;
 
+        if let Some(v) = overrides.duration {
+            duration = from_flag(
+                "--duration",
+                "duration",
+                limits::DURATION.check(v).map(|()| v),
+            )?;
+        }
+        if let Some(v) = overrides.dt {
+            dt = from_flag("--dt", "dt", limits::DT.check(v).map(|()| v))?;
+        }
+        if let Some(v) = overrides.fps {
+            fps = from_flag("--fps", "fps", limits::fps(v))?;
+        }
+        if let Some(v) = overrides.integrator {
+            integrator = v;
+        }
+        let spec = RunSpec {
+            params,
+            initial,
+            rotors,
+            integrator,
+            duration,
+            dt,
+            fps,
+        };
+        // The whole run, blamed on the value the user gave last.
+        let whole = limits::run_length(&spec, overrides.allow_long_run);
+        match (overrides.dt, overrides.duration, &file.dt) {
+            (Some(_), _, _) => from_flag("--dt", "dt", whole)?,
+            (None, Some(_), _) => from_flag("--duration", "duration", whole)?,
+            (None, None, Some(v)) => self.at(v.span(), "dt", whole)?,
+            (None, None, None) => self.at(file.duration.span(), "duration", whole)?,
+        }
         Ok(Scenario {
-            name: file.name.unwrap_or_else(|| fallback_name.to_string()),
-            description: file.description.unwrap_or_default(),
-            spec: RunSpec {
-                params,
-                initial,
-                rotors,
-                integrator,
-                duration,
-                dt,
-                fps,
-            },
+            name,
+            description,
+            spec,
         })
     }
 
     fn vehicle(&self, file: Option<&FileVehicle>) -> Result<VehicleParams, ScenarioError> {
         let mut p = VehicleParams::default();
         let Some(v) = file else { return Ok(p) };
-        let scalars: [ScalarField; 5] = [
-            (&v.mass, "mass", &mut p.mass, limits::positive),
+        let scalars = [
+            (&v.mass, "mass", &mut p.mass, &limits::MASS),
             (
                 &v.arm_length,
                 "arm_length",
                 &mut p.arm_length,
-                limits::positive,
+                &limits::ARM_LENGTH,
             ),
             (
                 &v.thrust_coefficient,
                 "thrust_coefficient",
                 &mut p.thrust_coefficient,
-                limits::non_negative,
+                &limits::THRUST_COEFFICIENT,
             ),
             (
                 &v.moment_coefficient,
                 "moment_coefficient",
                 &mut p.moment_coefficient,
-                limits::non_negative,
+                &limits::MOMENT_COEFFICIENT,
             ),
-            (&v.gravity, "gravity", &mut p.gravity, limits::non_negative),
+            (&v.gravity, "gravity", &mut p.gravity, &limits::GRAVITY),
         ];
-        for (value, name, slot, check) in scalars {
+        for (value, name, slot, bound) in scalars {
             if let Some(value) = value {
-                *slot = self.field(value, &format!("vehicle.{name}"), check)?;
+                *slot = self.scalar(value, &format!("vehicle.{name}"), bound)?;
             }
         }
-        if let Some(inertia) = &v.inertia {
-            p.inertia = self.field(inertia, "vehicle.inertia", limits::inertia)?;
+        if let Some(j) = &v.inertia {
+            p.inertia = self.at(
+                j.span(),
+                "vehicle.inertia",
+                limits::inertia(j.get_ref().values()).map(|()| j.get_ref().values()),
+            )?;
         }
         Ok(p)
     }
@@ -187,17 +281,28 @@ impl<'a> Reader<'a> {
         let mut s = State::at_rest();
         let Some(i) = file else { return Ok(s) };
         let vectors = [
-            (&i.position, "initial.position", &mut s.position),
-            (&i.velocity, "initial.velocity", &mut s.velocity),
+            (
+                &i.position,
+                "initial.position",
+                &mut s.position,
+                &limits::POSITION,
+            ),
+            (
+                &i.velocity,
+                "initial.velocity",
+                &mut s.velocity,
+                &limits::VELOCITY,
+            ),
             (
                 &i.angular_velocity,
                 "initial.angular_velocity",
                 &mut s.body_rate,
+                &limits::ANGULAR_VELOCITY,
             ),
         ];
-        for (value, name, slot) in vectors {
+        for (value, name, slot, bound) in vectors {
             if let Some(value) = value {
-                *slot = Vector3::from(self.field(value, name, limits::finite_all)?);
+                *slot = Vector3::from(self.vector(value, name, bound, "entry ")?);
             }
         }
         match (&i.rotation, &i.euler_deg) {
@@ -208,15 +313,13 @@ impl<'a> Reader<'a> {
                 ));
             }
             (Some(r), None) => {
-                let rows = self.field(r, "initial.rotation", |rows| {
-                    limits::finite_all(rows.concat().try_into().unwrap_or([0.0; 9]))
-                })?;
-                let m = Matrix3::from_fn(|i, j| rows[i][j]);
-                s.rotation = limits::proper_rotation(&m)
-                    .map_err(|e| self.invalid(Some(r.span()), format!("`initial.rotation` {e}")))?;
+                let rows = r.get_ref().0.map(|row| row.values());
+                s.rotation =
+                    self.at(r.span(), "initial.rotation", limits::proper_rotation(&rows))?;
             }
             (None, Some(e)) => {
-                let [roll, pitch, yaw] = self.field(e, "initial.euler_deg", limits::finite_all)?;
+                let [roll, pitch, yaw] =
+                    self.vector(e, "initial.euler_deg", &limits::EULER_DEG, "entry ")?;
                 s.rotation =
                     so3::from_euler_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians());
             }
@@ -234,40 +337,81 @@ impl<'a> Reader<'a> {
                 Some(rpm.span()),
                 "give either `rotors.rpm` or `[[rotors.schedule]]` entries, not both",
             )),
-            (Some(rpm), None) => Ok(RotorCommand::Constant(self.field(
+            (Some(rpm), None) => Ok(RotorCommand::Constant(self.vector(
                 rpm,
                 "rotors.rpm",
-                limits::rpm,
+                &limits::RPM,
+                "rotor ",
             )?)),
-            (None, Some(schedule)) => {
-                let entries = schedule.get_ref();
-                if entries.is_empty() {
-                    return Err(self.invalid(
-                        Some(schedule.span()),
-                        "`rotors.schedule` is empty; expected at least one entry with `t` and `rpm`",
-                    ));
-                }
-                let mut points = Vec::with_capacity(entries.len());
-                for (n, entry) in entries.iter().enumerate() {
-                    let t = self.field(&entry.t, "rotors.schedule.t", limits::non_negative)?;
-                    if let Some(prev) = points.last().map(|p: &SchedulePoint| p.t)
-                        && t <= prev
-                    {
-                        return Err(self.invalid(
-                            Some(entry.t.span()),
-                            format!(
-                                "`rotors.schedule.t` of entry {} is {t} s, not after the previous entry's {prev} s; entries must be in increasing time",
-                                n + 1
-                            ),
-                        ));
-                    }
-                    let rpm = self.field(&entry.rpm, "rotors.schedule.rpm", limits::rpm)?;
-                    points.push(SchedulePoint { t, rpm });
-                }
-                Ok(RotorCommand::Schedule(points))
-            }
+            (None, Some(schedule)) => self.schedule(schedule),
             (None, None) => Ok(RotorCommand::Constant([0.0; 4])),
         }
+    }
+
+    fn schedule(
+        &self,
+        schedule: &Spanned<List<FileSchedulePoint>>,
+    ) -> Result<RotorCommand, ScenarioError> {
+        let entries = &schedule.get_ref().0;
+        if entries.is_empty() {
+            return Err(self.invalid(
+                Some(schedule.span()),
+                "`rotors.schedule` is empty; expected at least one entry with `t` and `rpm`",
+            ));
+        }
+        if entries.len() > limits::MAX_SCHEDULE_POINTS {
+            return Err(self.at(
+                schedule.span(),
+                "rotors.schedule",
+                Err(LimitError::TooMany {
+                    count: entries.len(),
+                    max: limits::MAX_SCHEDULE_POINTS,
+                }),
+            )?);
+        }
+        let mut points = Vec::with_capacity(entries.len());
+        for (n, entry) in entries.iter().enumerate() {
+            let t = self.scalar(&entry.t, "rotors.schedule.t", &limits::SCHEDULE_T)?;
+            if let Some(prev) = points.last().map(|p: &SchedulePoint| p.t)
+                && t <= prev
+            {
+                return Err(self.invalid(
+                    Some(entry.t.span()),
+                    format!(
+                        "`rotors.schedule.t` of entry {} is {} s, not after the previous entry's {} s; entries must be in increasing time",
+                        n + 1,
+                        limits::Num(t),
+                        limits::Num(prev)
+                    ),
+                ));
+            }
+            let rpm = self.vector(&entry.rpm, "rotors.schedule.rpm", &limits::RPM, "rotor ")?;
+            points.push(SchedulePoint { t, rpm });
+        }
+        Ok(RotorCommand::Schedule(points))
+    }
+}
+
+/// `result` for the flag `flag` that overrides `field`.
+fn from_flag<T>(
+    flag: &'static str,
+    field: &str,
+    result: Result<T, LimitError>,
+) -> Result<T, ScenarioError> {
+    result.map_err(|problem| ScenarioError::Field {
+        origin: Origin::Flag(flag),
+        field: field.to_string(),
+        problem,
+    })
+}
+
+/// `message` cut to [`MAX_MESSAGE_CHARS`] characters.
+fn capped(message: &str) -> String {
+    let mut chars = message.chars();
+    let head: String = chars.by_ref().take(MAX_MESSAGE_CHARS).collect();
+    match chars.count() {
+        0 => head,
+        more => format!("{head}... ({more} more characters)"),
     }
 }
 

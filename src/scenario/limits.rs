@@ -1,153 +1,282 @@
-//! What a valid scenario value is: one check per kind of field, used both
-//! for scenario files and for the command-line flags that override them.
-//! Each returns the end of a sentence that starts with the field's name.
+//! What a valid scenario value is: one bound per field, used both for
+//! scenario files and for the command-line flags that override them.
+//! docs/scenario-format.md lists each bound and why it is where it is.
+//!
+//! Every check returns a [`LimitError`], the end of a sentence that starts
+//! with the field's name ("`vehicle.mass` must be greater than zero, got 0").
 
 use nalgebra::Matrix3;
+
+pub use super::error::{LimitError, Num};
+use crate::sim::RotorCommand;
+use crate::sim::run::RunSpec;
 
 /// Default integration step, s.
 pub const DEFAULT_DT: f64 = 0.001;
 /// Default output samples per second.
 pub const DEFAULT_FPS: u32 = 60;
-/// Longest simulated span accepted, s (one day: far past any battery).
-pub const MAX_DURATION: f64 = 86_400.0;
-/// Largest integration step accepted, s.
-pub const MAX_DT: f64 = 1.0;
 /// Largest output rate accepted, samples per second.
 pub const MAX_FPS: i64 = 10_000;
 /// How far from orthonormal a given initial rotation may be, `max |R^T R - I|`.
 pub const ROTATION_TOLERANCE: f64 = 1e-6;
+/// Most integration steps a run may take unless the user says they mean it
+/// (`Overrides::allow_long_run`): about three hours at today's speed.
+pub const MAX_STEPS: f64 = 1e10;
+/// Longest scenario file read, bytes.
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+/// Most points in a rotor schedule.
+pub const MAX_SCHEDULE_POINTS: usize = 100_000;
 
-fn finite(v: f64) -> Result<(), String> {
-    if v.is_finite() {
+/// The lowest value a field accepts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Min {
+    /// Greater than zero, with no smallest value.
+    Positive,
+    /// At least this (inclusive).
+    AtLeast(f64),
+}
+
+/// The values one field accepts, with the unit its messages give.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bound {
+    /// Lowest value.
+    pub min: Min,
+    /// Highest value, inclusive.
+    pub max: f64,
+    /// Unit, as printed after a number ("m/s").
+    pub unit: &'static str,
+    /// Why the limit is there, as printed after it.
+    pub why: &'static str,
+}
+
+impl Bound {
+    const fn symmetric(max: f64, unit: &'static str, why: &'static str) -> Bound {
+        Bound {
+            min: Min::AtLeast(-max),
+            max,
+            unit,
+            why,
+        }
+    }
+
+    /// True when `v` is accepted.
+    pub fn contains(&self, v: f64) -> bool {
+        self.check(v).is_ok()
+    }
+
+    /// Check one value.
+    pub fn check(&self, v: f64) -> Result<(), LimitError> {
+        if !v.is_finite() {
+            return Err(LimitError::NotFinite(v));
+        }
+        let (unit, why) = (self.unit, self.why);
+        match self.min {
+            Min::Positive if v <= 0.0 => return Err(LimitError::NotPositive(v)),
+            Min::AtLeast(m) if v < m && m == 0.0 => return Err(LimitError::Negative(v)),
+            Min::AtLeast(m) if v < m && m > 0.0 && v <= 0.0 => {
+                return Err(LimitError::NotPositive(v));
+            }
+            Min::AtLeast(min) if v < min => {
+                return Err(LimitError::TooSmall {
+                    value: v,
+                    min,
+                    unit,
+                    why,
+                });
+            }
+            _ => {}
+        }
+        if v > self.max {
+            return Err(LimitError::TooLarge {
+                value: v,
+                max: self.max,
+                unit,
+                why,
+            });
+        }
         Ok(())
-    } else {
-        Err(format!("must be a finite number, got {v}"))
+    }
+
+    /// Check every entry of an array, naming the first bad one as
+    /// `label` and its 1-based index.
+    pub fn check_all(&self, v: &[f64], label: &'static str) -> Result<(), LimitError> {
+        in_entries(v, label, |x| self.check(*x))
     }
 }
 
-/// A simulated span: positive and at most [`MAX_DURATION`].
-pub fn duration(v: f64) -> Result<(), String> {
-    positive(v)?;
-    if v > MAX_DURATION {
-        return Err(format!(
-            "is {v} s, more than the {MAX_DURATION} s (one day) accepted"
-        ));
+fn in_entries<T>(
+    v: &[T],
+    label: &'static str,
+    check: impl Fn(&T) -> Result<(), LimitError>,
+) -> Result<(), LimitError> {
+    for (i, x) in v.iter().enumerate() {
+        check(x).map_err(|e| LimitError::Entry {
+            label,
+            entry: i + 1,
+            problem: Box::new(e),
+        })?;
     }
     Ok(())
 }
 
-/// An integration step: positive and at most [`MAX_DT`].
-pub fn dt(v: f64) -> Result<(), String> {
-    positive(v)?;
-    if v > MAX_DT {
-        return Err(format!("is {v} s, more than the {MAX_DT} s accepted"));
-    }
-    Ok(())
-}
+/// Simulated span, s: one day is far past any battery.
+pub const DURATION: Bound = Bound {
+    min: Min::Positive,
+    max: 86_400.0,
+    unit: "s",
+    why: "one day",
+};
+/// Largest integration step, s.
+pub const DT: Bound = Bound {
+    min: Min::Positive,
+    max: 1.0,
+    unit: "s",
+    why: "a step longer than a second resolves no motion of a drone",
+};
+/// Mass, kg: from a gram-scale flapping robot to a heavy-lift helicopter.
+pub const MASS: Bound = Bound {
+    min: Min::AtLeast(1e-6),
+    max: 1e5,
+    unit: "kg",
+    why: "from a milligram to a hundred tonnes",
+};
+/// Centre of mass to each rotor axis, m.
+pub const ARM_LENGTH: Bound = Bound {
+    min: Min::AtLeast(1e-4),
+    max: 100.0,
+    unit: "m",
+    why: "from a tenth of a millimetre to a hundred metres",
+};
+/// Each principal moment of inertia, kg m^2.
+pub const INERTIA: Bound = Bound {
+    min: Min::AtLeast(1e-12),
+    max: 1e7,
+    unit: "kg m^2",
+    why: "a milligram at a millimetre to a hundred tonnes at ten metres",
+};
+/// Thrust per rpm squared, N/rpm^2 (the Crazyflie's is 3.2e-10).
+pub const THRUST_COEFFICIENT: Bound = Bound {
+    min: Min::AtLeast(0.0),
+    max: 1e-3,
+    unit: "N/rpm^2",
+    why: "a thousand times a heavy-lift rotor's",
+};
+/// Reaction moment per rpm squared, N m/rpm^2 (the Crazyflie's is 7.9e-12).
+pub const MOMENT_COEFFICIENT: Bound = Bound {
+    min: Min::AtLeast(0.0),
+    max: 1e-3,
+    unit: "N m/rpm^2",
+    why: "a thousand times a heavy-lift rotor's",
+};
+/// Gravity, m/s^2: the Sun's surface has 274.
+pub const GRAVITY: Bound = Bound {
+    min: Min::AtLeast(0.0),
+    max: 1e3,
+    unit: "m/s^2",
+    why: "more than three times the Sun's surface gravity",
+};
+/// Each initial position component, m.
+pub const POSITION: Bound = Bound::symmetric(1e6, "m", "a thousand kilometres from the origin");
+/// Each initial velocity component, m/s.
+pub const VELOCITY: Bound = Bound::symmetric(1e4, "m/s", "faster than an orbiting satellite");
+/// Each initial body rate component, rad/s.
+pub const ANGULAR_VELOCITY: Bound = Bound::symmetric(1e4, "rad/s", "about 95,000 rpm of tumbling");
+/// Each initial Euler angle, degrees.
+pub const EULER_DEG: Bound = Bound::symmetric(1e4, "deg", "about 28 turns");
+/// Each entry of a given initial rotation: orthonormal rows have
+/// entries within [-1, 1]; the orthonormality check does the rest.
+pub const ROTATION_ENTRY: Bound =
+    Bound::symmetric(2.0, "", "an orthonormal matrix has no entry beyond 1");
+/// Each rotor speed, rpm (a Crazyflie reaches 21,666).
+pub const RPM: Bound = Bound {
+    min: Min::AtLeast(0.0),
+    max: 1e6,
+    unit: "rpm",
+    why: "ten times the fastest small motor",
+};
+/// A rotor schedule point's time, s.
+pub const SCHEDULE_T: Bound = Bound {
+    min: Min::AtLeast(0.0),
+    max: DURATION.max,
+    unit: "s",
+    why: "the longest run",
+};
 
 /// An output rate: a whole number from 1 to [`MAX_FPS`].
-pub fn fps(v: i64) -> Result<(), String> {
+pub fn fps(v: i64) -> Result<u32, LimitError> {
     if (1..=MAX_FPS).contains(&v) {
-        Ok(())
+        Ok(v as u32)
     } else {
-        Err(format!(
-            "must be a whole number of samples per second from 1 to {MAX_FPS}, got {v}"
-        ))
+        Err(LimitError::Fps(v))
     }
 }
 
-/// Finite and greater than zero.
-pub fn positive(v: f64) -> Result<(), String> {
-    finite(v)?;
-    if v > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("must be greater than zero, got {v}"))
-    }
-}
-
-/// Finite and not negative.
-pub fn non_negative(v: f64) -> Result<(), String> {
-    finite(v)?;
-    if v >= 0.0 {
-        Ok(())
-    } else {
-        Err(format!("must not be negative, got {v}"))
-    }
-}
-
-/// Every component finite.
-pub fn finite_all<const N: usize>(v: [f64; N]) -> Result<(), String> {
-    match v.iter().position(|x| !x.is_finite()) {
-        None => Ok(()),
-        Some(i) => Err(format!(
-            "must hold finite numbers, but entry {} is {}",
-            i + 1,
-            v[i]
-        )),
-    }
-}
-
-/// Rotor speeds: finite and not negative, rpm.
-pub fn rpm(v: [f64; 4]) -> Result<(), String> {
-    finite_all(v)?;
-    match v.iter().position(|&x| x < 0.0) {
-        None => Ok(()),
-        Some(i) => Err(format!(
-            "must not be negative, but rotor {} is {} rpm",
-            i + 1,
-            v[i]
-        )),
-    }
-}
-
-/// Principal moments of inertia: positive, and each at most the sum of the
-/// other two (the triangle inequality every rigid body satisfies).
-pub fn inertia(j: [f64; 3]) -> Result<(), String> {
-    finite_all(j)?;
-    if let Some(i) = j.iter().position(|&x| x <= 0.0) {
-        return Err(format!(
-            "must be positive, but J{} is {} kg m^2",
-            i + 1,
-            j[i]
-        ));
-    }
+/// Principal moments of inertia: each within [`INERTIA`], and each at most
+/// the sum of the other two (the triangle inequality every rigid body satisfies).
+pub fn inertia(j: [f64; 3]) -> Result<(), LimitError> {
+    INERTIA.check_all(&j, "J")?;
     for k in 0..3 {
         let others = j[(k + 1) % 3] + j[(k + 2) % 3];
         // A thin plate has J3 = J1 + J2 exactly; allow it within rounding.
         if j[k] > others * (1.0 + 1e-12) {
-            return Err(format!(
-                "violates the triangle inequality: J{} = {} kg m^2 exceeds the sum of the other two, {} kg m^2; no rigid body has such moments",
-                k + 1,
-                j[k],
-                others
-            ));
+            return Err(LimitError::Triangle {
+                axis: k + 1,
+                value: j[k],
+                others,
+            });
         }
     }
     Ok(())
 }
 
-/// A proper rotation within [`ROTATION_TOLERANCE`]: returns the nearest
-/// exact rotation (polar factor) so that the run starts orthogonal to roundoff.
-pub fn proper_rotation(m: &Matrix3<f64>) -> Result<Matrix3<f64>, String> {
+/// A proper rotation within [`ROTATION_TOLERANCE`], given by rows: returns
+/// the nearest exact rotation (polar factor) so that the run starts
+/// orthogonal to roundoff.
+pub fn proper_rotation(rows: &[[f64; 3]; 3]) -> Result<Matrix3<f64>, LimitError> {
+    in_entries(rows, "row ", |row| ROTATION_ENTRY.check_all(row, "column "))?;
+    let m = Matrix3::from_fn(|i, j| rows[i][j]);
     let defect = (m.transpose() * m - Matrix3::identity()).amax();
     if defect > ROTATION_TOLERANCE {
-        return Err(format!(
-            "is not orthonormal: max |R^T R - I| is {defect:.3e}, more than the {ROTATION_TOLERANCE:e} accepted"
-        ));
+        return Err(LimitError::NotOrthonormal { defect });
     }
     let det = m.determinant();
     if det < 0.0 {
-        return Err(format!(
-            "has determinant {det:.6}, not +1: it is a reflection, not a rotation"
-        ));
+        return Err(LimitError::Reflection { det });
     }
     if defect <= f64::EPSILON {
-        return Ok(*m);
+        return Ok(m);
     }
     let svd = m.svd(true, true);
     match (svd.u, svd.v_t) {
         (Some(u), Some(v_t)) => Ok(u * v_t),
-        _ => Err("could not be decomposed".to_string()),
+        _ => Err(LimitError::NotDecomposed),
     }
+}
+
+/// Integration steps `spec` takes: every sample interval's steps, plus one
+/// more at each rotor schedule point (steps are split there).
+pub fn step_count(spec: &RunSpec) -> f64 {
+    let schedule = match &spec.rotors {
+        RotorCommand::Schedule(points) => points.len(),
+        RotorCommand::Constant(_) => 0,
+    };
+    (spec.sample_count() - 1) as f64 * spec.steps_per_sample() as f64 + schedule as f64
+}
+
+/// A whole run: its step advances the clock up to its last sample, and it
+/// takes at most [`MAX_STEPS`] steps unless `allow_long_run`.
+pub fn run_length(spec: &RunSpec, allow_long_run: bool) -> Result<(), LimitError> {
+    let (step, duration) = (spec.step(), spec.duration);
+    if !step.is_normal() || duration + step == duration {
+        return Err(LimitError::StepTooSmall { step, duration });
+    }
+    let steps = step_count(spec);
+    if !allow_long_run && steps > MAX_STEPS {
+        return Err(LimitError::TooManySteps {
+            steps,
+            duration,
+            step,
+        });
+    }
+    Ok(())
 }

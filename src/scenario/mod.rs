@@ -6,11 +6,15 @@
 
 mod error;
 mod file;
+mod keys;
 pub mod limits;
+pub mod text;
+mod values;
 
+use std::io::Read;
 use std::path::Path;
 
-pub use error::{Origin, ScenarioError};
+pub use error::{LimitError, Num, Origin, ScenarioError};
 
 use crate::sim::Integrator;
 use crate::sim::run::RunSpec;
@@ -36,7 +40,8 @@ pub const BUILT_IN: [(&str, &str); 6] = [
     ("flip", include_str!("../../scenarios/flip.toml")),
 ];
 
-/// Command-line values that replace the scenario's own.
+/// Command-line values that replace the scenario's own, checked against
+/// the same bounds as the file's fields.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Overrides {
     /// `--duration`, s.
@@ -47,6 +52,9 @@ pub struct Overrides {
     pub fps: Option<i64>,
     /// `--integrator`.
     pub integrator: Option<Integrator>,
+    /// `--allow-long-run`: accept a run of more than
+    /// [`limits::MAX_STEPS`] integration steps.
+    pub allow_long_run: bool,
 }
 
 impl Scenario {
@@ -60,19 +68,37 @@ impl Scenario {
         BUILT_IN
             .iter()
             .find(|(n, _)| *n == name)
-            .map(|(n, text)| Scenario::parse(&format!("scenarios/{n}.toml (built in)"), text, n))
+            .map(|(n, text)| Scenario::parse(&built_in_path(n), text, n))
     }
 
     /// Parse scenario text; `path` names it in errors, `fallback_name` is
-    /// its name when the text gives none.
+    /// its name when the text gives none (made a safe folder name by
+    /// [`text::name_from_stem`]).
     pub fn parse(path: &str, text: &str, fallback_name: &str) -> Result<Scenario, ScenarioError> {
-        file::Reader::new(path, text).read(fallback_name)
+        Scenario::parse_with(path, text, fallback_name, &Overrides::default())
+    }
+
+    /// [`Scenario::parse`], with `overrides` applied and checked, and then
+    /// the whole run checked ([`limits::run_length`]).
+    pub fn parse_with(
+        path: &str,
+        text: &str,
+        fallback_name: &str,
+        overrides: &Overrides,
+    ) -> Result<Scenario, ScenarioError> {
+        file::Reader::new(path, text).read(fallback_name, overrides)
     }
 
     /// A built-in name, or else a path to a scenario file.
     pub fn load(name_or_path: &str) -> Result<Scenario, ScenarioError> {
-        if let Some(found) = Scenario::built_in(name_or_path) {
-            return found;
+        Scenario::load_with(name_or_path, &Overrides::default())
+    }
+
+    /// [`Scenario::load`], with `overrides` applied and checked, and then
+    /// the whole run checked.
+    pub fn load_with(name_or_path: &str, overrides: &Overrides) -> Result<Scenario, ScenarioError> {
+        if let Some((n, text)) = BUILT_IN.iter().find(|(n, _)| *n == name_or_path) {
+            return Scenario::parse_with(&built_in_path(n), text, n, overrides);
         }
         let path = Path::new(name_or_path);
         let looks_like_path = path.extension().is_some() || name_or_path.contains('/');
@@ -82,38 +108,44 @@ impl Scenario {
                 valid: Scenario::built_in_names(),
             });
         }
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_bounded(path)?;
         let stem = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "scenario".to_string());
-        Scenario::parse(name_or_path, &text, &stem)
+            .unwrap_or_default();
+        Scenario::parse_with(name_or_path, &text, &stem, overrides)
     }
+}
 
-    /// Apply command-line overrides, checked as the file's fields are.
-    pub fn with_overrides(mut self, o: &Overrides) -> Result<Scenario, ScenarioError> {
-        let invalid = |flag: &'static str, m: String| ScenarioError::Invalid {
-            origin: Origin::Flag(flag),
-            message: m,
-        };
-        if let Some(v) = o.duration {
-            limits::duration(v).map_err(|m| invalid("--duration", format!("duration {m}")))?;
-            self.spec.duration = v;
-        }
-        if let Some(v) = o.dt {
-            limits::dt(v).map_err(|m| invalid("--dt", format!("dt {m}")))?;
-            self.spec.dt = v;
-        }
-        if let Some(v) = o.fps {
-            limits::fps(v).map_err(|m| invalid("--fps", format!("fps {m}")))?;
-            self.spec.fps = v as u32;
-        }
-        if let Some(v) = o.integrator {
-            self.spec.integrator = v;
-        }
-        Ok(self)
+fn built_in_path(name: &str) -> String {
+    format!("scenarios/{name}.toml (built in)")
+}
+
+/// The text of the file at `path`, refused past [`limits::MAX_FILE_BYTES`]
+/// (so that `/dev/zero` or a huge file is not read into memory).
+fn read_bounded(path: &Path) -> Result<String, ScenarioError> {
+    let read_error = |source| ScenarioError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(read_error)?;
+    let mut bytes = Vec::new();
+    file.take(limits::MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(read_error)?;
+    if bytes.len() as u64 > limits::MAX_FILE_BYTES {
+        return Err(ScenarioError::TooBig {
+            path: path.to_path_buf(),
+            max: limits::MAX_FILE_BYTES,
+        });
     }
+    String::from_utf8(bytes).map_err(|e| {
+        read_error(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "not UTF-8 text (byte {} is not)",
+                e.utf8_error().valid_up_to() + 1
+            ),
+        ))
+    })
 }

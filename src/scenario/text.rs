@@ -1,0 +1,85 @@
+//! The scenario's text fields: a name that is one plain path segment, and
+//! a one-line description, each of bounded length.
+
+use super::error::LimitError;
+
+/// Longest scenario name, characters (it names a folder).
+pub const MAX_NAME_CHARS: usize = 64;
+/// Longest description, characters (it is one line of a title).
+pub const MAX_DESCRIPTION_CHARS: usize = 1000;
+
+/// What a scenario name may be.
+pub const NAME_RULE: &str = "a name is 1 to 64 ASCII letters, digits, `-`, `_` or `.`, not starting with `.` (it names the folder out/<name>/)";
+
+/// A scenario name: one plain path segment (see [`NAME_RULE`]).
+pub fn name(text: &str) -> Result<(), LimitError> {
+    let allowed = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
+    if text.is_empty() {
+        return Err(LimitError::Empty {
+            expected: NAME_RULE,
+        });
+    }
+    if let Some((i, c)) = text
+        .chars()
+        .enumerate()
+        .find(|&(i, c)| !allowed(c) || (i == 0 && c == '.'))
+    {
+        return Err(LimitError::BadCharacter {
+            found: c,
+            at: i + 1,
+            expected: NAME_RULE,
+        });
+    }
+    let chars = text.chars().count();
+    if chars > MAX_NAME_CHARS {
+        return Err(LimitError::TooLong {
+            chars,
+            max: MAX_NAME_CHARS,
+            why: "it names a folder",
+        });
+    }
+    Ok(())
+}
+
+/// The name a file without one gets from its file stem: every character
+/// [`name`] refuses becomes `_`, leading dots go, and it is cut to
+/// [`MAX_NAME_CHARS`]; `scenario` if nothing is left.
+pub fn name_from_stem(stem: &str) -> String {
+    let cleaned: String = stem
+        .trim_start_matches('.')
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .take(MAX_NAME_CHARS)
+        .collect();
+    if cleaned.is_empty() {
+        "scenario".to_string()
+    } else {
+        cleaned
+    }
+}
+
+/// A description: one line of at most [`MAX_DESCRIPTION_CHARS`] characters.
+pub fn description(text: &str) -> Result<(), LimitError> {
+    let chars = text.chars().count();
+    if chars > MAX_DESCRIPTION_CHARS {
+        return Err(LimitError::TooLong {
+            chars,
+            max: MAX_DESCRIPTION_CHARS,
+            why: "it is one line of a title",
+        });
+    }
+    match text.chars().enumerate().find(|(_, c)| c.is_control()) {
+        Some((i, c)) => Err(LimitError::BadCharacter {
+            found: c,
+            at: i + 1,
+            expected: "a description is one line, without control characters",
+        }),
+        None => Ok(()),
+    }
+}
