@@ -290,6 +290,22 @@ fn messages_speak_the_files_terms() {
 }
 
 #[test]
+fn a_huge_unknown_integrator_gives_a_bounded_message() {
+    // Symptom (found by tests/scenario_fuzz.rs): a 200,000-character
+    // integrator name was echoed whole. Cause: the message quoted all of it.
+    let err = refused(
+        &format!("duration=0.2\nintegrator=\"{}\"\n", "a".repeat(200_000)),
+        &["--csv", "c.csv"],
+        &["bad.toml:2:12", "`integrator`", "rkmk4, lie-euler, lgvi"],
+    );
+    assert!(
+        err.len() < 500,
+        "a bounded message, not {} bytes",
+        err.len()
+    );
+}
+
+#[test]
 fn a_file_larger_than_any_scenario_is_not_read_whole() {
     // Symptom: any file, however large, was read into memory. Cause: an
     // unbounded read.

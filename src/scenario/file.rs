@@ -13,7 +13,7 @@ use toml::Spanned;
 
 use super::error::{LimitError, Origin, ScenarioError};
 use super::limits::{self, Bound};
-use super::values::{Array, List, Number, WholeFps};
+use super::values::{Array, List, Number, WholeFps, quote};
 use super::{Overrides, Scenario, keys, text};
 use crate::sim::rotors::SchedulePoint;
 use crate::sim::{Integrator, RotorCommand, State, VehicleParams, run::RunSpec, so3};
@@ -190,7 +190,7 @@ impl<'a> Reader<'a> {
             Some(v) => v
                 .get_ref()
                 .parse::<Integrator>()
-                .map_err(|e| self.invalid(Some(v.span()), format!("`integrator`: {e}")))?,
+                .map_err(|_| self.unknown_integrator(v))?,
             None => Integrator::default(),
         };
         let params = self.vehicle(file.vehicle.as_ref())?;
@@ -235,6 +235,20 @@ impl<'a> Reader<'a> {
             description,
             spec,
         })
+    }
+
+    /// The integrator's own message quotes all it was given; this one
+    /// quotes a bounded piece.
+    fn unknown_integrator(&self, given: &Spanned<String>) -> ScenarioError {
+        let names: Vec<&str> = Integrator::ALL.iter().map(|i| i.name()).collect();
+        self.invalid(
+            Some(given.span()),
+            format!(
+                "`integrator`: unknown integrator {}; expected one of: {}",
+                quote(given.get_ref()),
+                names.join(", ")
+            ),
+        )
     }
 
     fn vehicle(&self, file: Option<&FileVehicle>) -> Result<VehicleParams, ScenarioError> {
