@@ -6,9 +6,9 @@
 //! within every documented bound, or a bounded `ScenarioError` message
 //! naming the file or the flag.
 //!
-//! It runs PROPTEST_CASES inputs per target (256 by default, a few
-//! seconds); QUADFRAME_FUZZ_SECONDS=600 runs each target for that long
-//! instead and prints how many inputs ran.
+//! It runs PROPTEST_CASES inputs per target (4096 by default, under a
+//! second); QUADFRAME_FUZZ_SECONDS=600 runs each target for that long
+//! instead and prints how many inputs ran (`-- --nocapture` shows it).
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
@@ -19,107 +19,10 @@ use quadframe::scenario::limits::{self, Bound};
 use quadframe::scenario::{BUILT_IN, Overrides, Scenario, text};
 use quadframe::sim::{Integrator, Simulation};
 
-/// Numbers, and things that are not, that a hostile file might hold.
-const EXTREMES: &[&str] = &[
-    "1e308",
-    "-1e308",
-    "1.7976931348623157e308",
-    "5e-324",
-    "1e-320",
-    "0",
-    "-0.0",
-    "nan",
-    "-nan",
-    "inf",
-    "-inf",
-    "1e6",
-    "1e6001",
-    "9223372036854775807",
-    "-9223372036854775808",
-    "99999999999999999999",
-    "1e-9",
-    "86400",
-    "86400.0000001",
-    "10000",
-    "10001",
-    "1e4",
-    "1.0000001e4",
-    "2.5",
-    "\"x\"",
-    "[]",
-    "[1,2,3,4,5]",
-    "{}",
-    "true",
-    "1979-05-27",
-    "0x10",
-    "1_000",
-    "+1",
-    "1e-12",
-    "3e-5",
-];
+#[path = "scenario_fuzz/mutate.rs"]
+mod mutate;
 
-/// Pieces of TOML to build arbitrary text from.
-const TOKENS: &[&str] = &[
-    "name",
-    "description",
-    "duration",
-    "dt",
-    "fps",
-    "integrator",
-    "vehicle",
-    "mass",
-    "arm_length",
-    "inertia",
-    "thrust_coefficient",
-    "moment_coefficient",
-    "gravity",
-    "initial",
-    "position",
-    "velocity",
-    "rotation",
-    "euler_deg",
-    "angular_velocity",
-    "rotors",
-    "rpm",
-    "schedule",
-    "t",
-    "[vehicle]\n",
-    "[initial]\n",
-    "[rotors]\n",
-    "[[rotors.schedule]]\n",
-    "[[initial]]\n",
-    " = ",
-    "=",
-    "[",
-    "]",
-    "{",
-    "}",
-    ",",
-    ".",
-    "\"",
-    "'''",
-    "\"\"\"",
-    "\n",
-    " ",
-    "#",
-    "\\",
-    "\"rkmk4\"",
-    "\"lgvi\"",
-    "\"../x\"",
-    "\"\\n\"",
-    "\"\\u0000\"",
-    "ω",
-    "1",
-    "0.5",
-    "-3",
-    "1e308",
-    "nan",
-    "inf",
-    "1e-320",
-    "[1,2,3]",
-    "[0,0,0,0]",
-    "[[1,0,0],[0,1,0],[0,0,1]]",
-];
+use mutate::{EXTREMES, Mutation, TOKENS, apply, mutation};
 
 /// Run `check` on inputs from `strategy`: PROPTEST_CASES of them, or for
 /// QUADFRAME_FUZZ_SECONDS seconds. Returns how many ran.
@@ -140,7 +43,11 @@ fn fuzz<S: Strategy>(
     let mut ran = 0u64;
     match seconds {
         None => {
-            let cases = Config::default().cases;
+            // An input takes some 20 us: 4096 of them are well under a second.
+            let cases = match std::env::var_os("PROPTEST_CASES") {
+                Some(_) => Config::default().cases,
+                None => 4096,
+            };
             let mut runner = TestRunner::new(config(cases));
             if let Err(e) = runner.run(&strategy, &check) {
                 panic!("{target}: {e}");
@@ -194,108 +101,6 @@ fn overrides() -> impl Strategy<Value = Overrides> {
             allow_long_run,
         },
     )
-}
-
-/// One edit of a scenario file.
-#[derive(Debug, Clone)]
-enum Mutation {
-    /// Replace the nth number-like token with an extreme.
-    Number(usize, &'static str),
-    DropLine(usize),
-    DuplicateLine(usize),
-    /// Add an entry before the nth `]`.
-    Lengthen(usize),
-    /// Remove the entry before the nth `]`.
-    Shorten(usize),
-    /// Make the nth string this many characters long.
-    HugeString(usize, usize),
-    /// Insert a line of tokens.
-    Insert(usize, String),
-}
-
-fn mutation() -> impl Strategy<Value = Mutation> {
-    let n = 0usize..64;
-    prop_oneof![
-        4 => (n.clone(), prop::sample::select(EXTREMES)).prop_map(|(i, v)| Mutation::Number(i, v)),
-        1 => n.clone().prop_map(Mutation::DropLine),
-        1 => n.clone().prop_map(Mutation::DuplicateLine),
-        1 => n.clone().prop_map(Mutation::Lengthen),
-        1 => n.clone().prop_map(Mutation::Shorten),
-        1 => (n.clone(), prop_oneof![0usize..2000, Just(70), Just(1001), Just(200_000)])
-            .prop_map(|(i, len)| Mutation::HugeString(i, len)),
-        1 => (n, prop::collection::vec(prop::sample::select(TOKENS), 0..8))
-            .prop_map(|(i, t)| Mutation::Insert(i, t.concat())),
-    ]
-}
-
-/// Byte ranges of number-like tokens in `text`.
-fn numbers(text: &str) -> Vec<(usize, usize)> {
-    let b = text.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < b.len() {
-        let starts = b[i].is_ascii_digit()
-            || (matches!(b[i], b'-' | b'+') && b.get(i + 1).is_some_and(u8::is_ascii_digit));
-        if starts && (i == 0 || !b[i - 1].is_ascii_alphanumeric() && b[i - 1] != b'_') {
-            let start = i;
-            i += 1;
-            while i < b.len() && (b[i].is_ascii_alphanumeric() || b"._+-".contains(&b[i])) {
-                i += 1;
-            }
-            out.push((start, i));
-        } else {
-            i += 1;
-        }
-    }
-    out
-}
-
-fn nth_of<T: Copy>(items: &[T], n: usize) -> Option<T> {
-    (!items.is_empty()).then(|| items[n % items.len()])
-}
-
-fn apply(text: &str, m: &Mutation) -> String {
-    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    let closing: Vec<usize> = text.match_indices(']').map(|(i, _)| i).collect();
-    let quotes: Vec<usize> = text.match_indices('"').map(|(i, _)| i).collect();
-    let len = lines.len().max(1);
-    let line = |n: usize| n % len;
-    match m {
-        Mutation::Number(n, v) => match nth_of(&numbers(text), *n) {
-            Some((a, b)) => format!("{}{v}{}", &text[..a], &text[b..]),
-            None => text.to_string(),
-        },
-        Mutation::DropLine(n) if !lines.is_empty() => {
-            lines.remove(line(*n));
-            lines.join("\n")
-        }
-        Mutation::DuplicateLine(n) if !lines.is_empty() => {
-            let i = line(*n);
-            lines.insert(i, lines[i].clone());
-            lines.join("\n")
-        }
-        Mutation::Lengthen(n) => match nth_of(&closing, *n) {
-            Some(i) => format!("{}, 0{}", &text[..i], &text[i..]),
-            None => text.to_string(),
-        },
-        Mutation::Shorten(n) => match nth_of(&closing, *n) {
-            Some(i) => match text[..i].rfind([',', '[']) {
-                Some(j) => format!("{}{}", &text[..j], &text[i..]),
-                None => text.to_string(),
-            },
-            None => text.to_string(),
-        },
-        Mutation::HugeString(n, len) => match nth_of(&quotes, *n) {
-            Some(i) => format!("{}{}{}", &text[..=i], "a".repeat(*len), &text[i + 1..]),
-            None => text.to_string(),
-        },
-        Mutation::Insert(n, t) => {
-            let i = line(*n).min(lines.len());
-            lines.insert(i, t.clone());
-            lines.join("\n")
-        }
-        _ => text.to_string(),
-    }
 }
 
 fn within(b: &Bound, v: f64, what: &str) -> Result<(), TestCaseError> {

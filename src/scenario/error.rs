@@ -76,8 +76,8 @@ pub enum ScenarioError {
         origin: Origin,
         /// The field, dotted (`initial.position`).
         field: String,
-        /// What is wrong and what was expected.
-        problem: LimitError,
+        /// What is wrong and what was expected (boxed: errors travel far).
+        problem: Box<LimitError>,
     },
     /// A syntax error, an unknown field, a wrong type, or fields that
     /// contradict each other.

@@ -8,12 +8,12 @@
 use std::ops::Range;
 
 use nalgebra::Vector3;
-use serde::Deserialize;
 use toml::Spanned;
 
 use super::error::{LimitError, Origin, ScenarioError};
+use super::format::{FileInitial, FileRotors, FileScenario, FileSchedulePoint, FileVehicle};
 use super::limits::{self, Bound};
-use super::values::{Array, List, Number, WholeFps, quote};
+use super::values::{Array, List, Number, quote};
 use super::{Overrides, Scenario, keys, text};
 use crate::sim::rotors::SchedulePoint;
 use crate::sim::{Integrator, RotorCommand, State, VehicleParams, run::RunSpec, so3};
@@ -21,61 +21,6 @@ use crate::sim::{Integrator, RotorCommand, State, VehicleParams, run::RunSpec, s
 /// Longest message of the TOML parser passed on, characters (an unknown
 /// key is quoted in it, and a key can be megabytes long).
 const MAX_MESSAGE_CHARS: usize = 400;
-
-type Vec3 = Spanned<Array<Number, 3>>;
-type Rpm = Spanned<Array<Number, 4>>;
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields, expecting = "a table of scenario fields")]
-struct FileScenario {
-    name: Option<Spanned<String>>,
-    description: Option<Spanned<String>>,
-    duration: Spanned<Number>,
-    dt: Option<Spanned<Number>>,
-    fps: Option<Spanned<WholeFps>>,
-    integrator: Option<Spanned<String>>,
-    vehicle: Option<FileVehicle>,
-    initial: Option<FileInitial>,
-    rotors: Option<FileRotors>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields, expecting = "a table of vehicle parameters")]
-struct FileVehicle {
-    mass: Option<Spanned<Number>>,
-    arm_length: Option<Spanned<Number>>,
-    inertia: Option<Vec3>,
-    thrust_coefficient: Option<Spanned<Number>>,
-    moment_coefficient: Option<Spanned<Number>>,
-    gravity: Option<Spanned<Number>>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields, expecting = "a table of initial state fields")]
-struct FileInitial {
-    position: Option<Vec3>,
-    velocity: Option<Vec3>,
-    rotation: Option<Spanned<Array<Array<Number, 3>, 3>>>,
-    euler_deg: Option<Vec3>,
-    angular_velocity: Option<Vec3>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields, expecting = "a table of rotor fields")]
-struct FileRotors {
-    rpm: Option<Rpm>,
-    schedule: Option<Spanned<List<FileSchedulePoint>>>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(
-    deny_unknown_fields,
-    expecting = "a schedule point: a table with `t` and `rpm`"
-)]
-struct FileSchedulePoint {
-    t: Spanned<Number>,
-    rpm: Rpm,
-}
 
 /// Reads and checks scenario text. `path` names it in errors.
 pub(super) struct Reader<'a> {
@@ -112,7 +57,7 @@ impl<'a> Reader<'a> {
         result.map_err(|problem| ScenarioError::Field {
             origin: self.origin(Some(span)),
             field: field.to_string(),
-            problem,
+            problem: Box::new(problem),
         })
     }
 
@@ -415,7 +360,7 @@ fn from_flag<T>(
     result.map_err(|problem| ScenarioError::Field {
         origin: Origin::Flag(flag),
         field: field.to_string(),
-        problem,
+        problem: Box::new(problem),
     })
 }
 

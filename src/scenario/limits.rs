@@ -20,7 +20,8 @@ pub const MAX_FPS: i64 = 10_000;
 /// How far from orthonormal a given initial rotation may be, `max |R^T R - I|`.
 pub const ROTATION_TOLERANCE: f64 = 1e-6;
 /// Most integration steps a run may take unless the user says they mean it
-/// (`Overrides::allow_long_run`): about three hours at today's speed.
+/// (`Overrides::allow_long_run`): over half an hour of stepping at the
+/// ~5e6 steps/s a run makes today.
 pub const MAX_STEPS: f64 = 1e10;
 /// Longest scenario file read, bytes.
 pub const MAX_FILE_BYTES: u64 = 16 << 20;
@@ -279,4 +280,35 @@ pub fn run_length(spec: &RunSpec, allow_long_run: bool) -> Result<(), LimitError
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_in_messages_are_compact_far_from_one() {
+        assert_eq!(Num(f64::MAX).to_string(), "1.7976931348623157e308");
+        assert_eq!(Num(1e-320).to_string(), "1e-320");
+        assert_eq!(Num(86_400.0).to_string(), "86400");
+        assert_eq!(Num(-0.5).to_string(), "-0.5");
+        assert_eq!(Num(f64::NAN).to_string(), "NaN");
+    }
+
+    #[test]
+    fn a_bound_says_which_side_was_crossed() {
+        assert_eq!(MASS.check(0.0), Err(LimitError::NotPositive(0.0)));
+        assert!(matches!(MASS.check(1e-9), Err(LimitError::TooSmall { .. })));
+        assert!(matches!(MASS.check(1e9), Err(LimitError::TooLarge { .. })));
+        assert_eq!(RPM.check(-1.0), Err(LimitError::Negative(-1.0)));
+        assert!(matches!(
+            POSITION.check(-2e6),
+            Err(LimitError::TooSmall { .. })
+        ));
+        assert!(POSITION.contains(-1e6) && POSITION.contains(1e6));
+        assert_eq!(
+            DT.check(f64::INFINITY),
+            Err(LimitError::NotFinite(f64::INFINITY))
+        );
+    }
 }

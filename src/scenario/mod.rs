@@ -6,6 +6,7 @@
 
 mod error;
 mod file;
+mod format;
 mod keys;
 pub mod limits;
 pub mod text;

@@ -83,3 +83,45 @@ pub fn description(text: &str) -> Result<(), LimitError> {
         None => Ok(()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_name_is_one_plain_path_segment() {
+        for good in ["spin", "my-case_2", "a.b", &"x".repeat(64)] {
+            assert_eq!(name(good), Ok(()), "{good}");
+        }
+        for bad in [
+            "",
+            ".",
+            "..",
+            "../x",
+            "/x",
+            "a/b",
+            "a\\b",
+            "a b",
+            "a\n",
+            "ω",
+            &"x".repeat(65),
+        ] {
+            assert!(name(bad).is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn a_file_stem_becomes_a_valid_name() {
+        for (stem, expected) in [
+            ("my case", "my_case"),
+            ("..hidden", "hidden"),
+            ("", "scenario"),
+            ("...", "scenario"),
+            ("a\nb/c", "a_b_c"),
+        ] {
+            assert_eq!(name_from_stem(stem), expected);
+            assert_eq!(name(&name_from_stem(stem)), Ok(()));
+        }
+        assert_eq!(name_from_stem(&"y".repeat(100)).len(), MAX_NAME_CHARS);
+    }
+}
