@@ -272,6 +272,11 @@ fn messages_speak_the_files_terms() {
         &["bad.toml:2:5", "`fps`", "whole number of frames per second"],
     );
     assert!(!err.contains("i64"), "{err}");
+    // A number where a string or a table belongs: serde's own message.
+    for body in ["name=1e308\nduration=1\n", "duration=1\ninitial=1e308\n"] {
+        let err = refused(body, &["--csv", "c.csv"], &["`1e308`"]);
+        assert!(!err.contains("00000000"), "{err}");
+    }
     refused(
         "duration=0.2\nduration=3\n",
         &["--csv", "c.csv"],

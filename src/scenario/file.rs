@@ -88,7 +88,7 @@ impl<'a> Reader<'a> {
         overrides: &Overrides,
     ) -> Result<Scenario, ScenarioError> {
         let file: FileScenario = toml::from_str(self.text).map_err(|e| {
-            let message = capped(e.message().trim_end());
+            let message = capped(&compact_numbers(e.message().trim_end()));
             let tables_only = message.starts_with("missing field");
             let field = e
                 .span()
@@ -364,6 +364,23 @@ fn from_flag<T>(
     })
 }
 
+/// `message` with every long number it quotes in backticks (serde writes
+/// 1e308 as `100000...0`, 309 digits) written as [`limits::Num`] writes it.
+fn compact_numbers(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    for (i, piece) in message.split('`').enumerate() {
+        if i > 0 {
+            out.push('`');
+        }
+        match piece.parse::<f64>() {
+            // Odd pieces are the quoted ones.
+            Ok(v) if i % 2 == 1 && piece.len() > 12 => out.push_str(&limits::Num(v).to_string()),
+            _ => out.push_str(piece),
+        }
+    }
+    out
+}
+
 /// `message` cut to [`MAX_MESSAGE_CHARS`] characters.
 fn capped(message: &str) -> String {
     let mut chars = message.chars();
@@ -384,7 +401,21 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
 
 #[cfg(test)]
 mod tests {
-    use super::line_column;
+    use super::{compact_numbers, line_column};
+
+    #[test]
+    fn long_numbers_in_parser_messages_are_compact() {
+        let long = format!(
+            "invalid type: floating point `1{}.0`, expected a string",
+            "0".repeat(308)
+        );
+        assert_eq!(
+            compact_numbers(&long),
+            "invalid type: floating point `1e308`, expected a string"
+        );
+        let short = "unknown field `fsp`, expected `fps`, 12345";
+        assert_eq!(compact_numbers(short), short);
+    }
 
     #[test]
     fn line_column_counts_from_one() {
