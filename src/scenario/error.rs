@@ -106,6 +106,18 @@ impl fmt::Display for Num {
     }
 }
 
+/// A number and its unit, if it has one ("1e308 m", "1.5").
+struct WithUnit<'u>(f64, &'u str);
+
+impl fmt::Display for WithUnit<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.1 {
+            "" => write!(f, "{}", Num(self.0)),
+            unit => write!(f, "{} {unit}", Num(self.0)),
+        }
+    }
+}
+
 /// Why a value is refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LimitError {
@@ -119,7 +131,7 @@ pub enum LimitError {
     #[error("must not be negative, got {}", Num(*.0))]
     Negative(f64),
     /// Below the bound.
-    #[error("is {} {unit}, less than the {} {unit} accepted ({why})", Num(*.value), Num(*.min))]
+    #[error("is {}, less than the {} accepted ({why})", WithUnit(*.value, unit), WithUnit(*.min, unit))]
     TooSmall {
         /// The value.
         value: f64,
@@ -131,7 +143,7 @@ pub enum LimitError {
         why: &'static str,
     },
     /// Above the bound.
-    #[error("is {} {unit}, more than the {} {unit} accepted ({why})", Num(*.value), Num(*.max))]
+    #[error("is {}, more than the {} accepted ({why})", WithUnit(*.value, unit), WithUnit(*.max, unit))]
     TooLarge {
         /// The value.
         value: f64,
