@@ -61,6 +61,12 @@ pub struct Args {
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_whole_fps)]
     pub fps: Option<i64>,
 
+    /// Accept a run of more than 10^10 integration steps (duration / step;
+    /// such a run is refused without it, since at a few million steps a
+    /// second it takes hours). Ctrl-C still stops it within a second.
+    #[arg(long)]
+    pub allow_long_run: bool,
+
     /// Integration scheme: rkmk4 (4th order), lie-euler (the report's, 1st
     /// order) or lgvi (variational, 2nd order, keeps momentum). Default: the
     /// scenario's `integrator` (rkmk4 where it gives none).

@@ -11,7 +11,7 @@ use crate::error::Error;
 use crate::output::plots;
 use crate::pipeline::{self, FrameSelection, Outputs, RunOptions};
 use crate::render::{CameraMode, RenderOptions, Renderer};
-use crate::scenario::{Origin, Overrides, Scenario, ScenarioError};
+use crate::scenario::{Num, Origin, Overrides, Scenario, ScenarioError};
 use crate::still::StillOptions;
 
 /// The folder a scenario's outputs go to when no flag names one:
@@ -33,8 +33,9 @@ pub fn run(args: &Args) -> Result<(), Error> {
         dt: args.dt,
         fps: args.fps,
         integrator: args.integrator,
+        allow_long_run: args.allow_long_run,
     };
-    let mut scenario = Scenario::load(name)?.with_overrides(&overrides)?;
+    let mut scenario = Scenario::load_with(name, &overrides)?;
     let selection = selection(args, &mut scenario)?;
     let options = RunOptions {
         outputs: outputs(args, &scenario),
@@ -186,7 +187,9 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
             return Err(invalid(
                 "--end",
                 format!(
-                    "end must be after 0 s and at most the run's duration, {duration} s; got {end}"
+                    "end must be after 0 s and at most the run's duration, {} s; got {}",
+                    Num(duration),
+                    Num(end)
                 ),
             ));
         }
@@ -197,7 +200,11 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
     if !(start >= 0.0 && start <= end) {
         return Err(invalid(
             "--start",
-            format!("start must be from 0 s to the end of the run, {end} s; got {start}"),
+            format!(
+                "start must be from 0 s to the end of the run, {} s; got {}",
+                Num(end),
+                Num(start)
+            ),
         ));
     }
     Ok(FrameSelection {

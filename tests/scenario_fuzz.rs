@@ -1,0 +1,241 @@
+//! A property test of the scenario parser and its validation: arbitrary
+//! TOML-ish text, and the built-in scenario files mutated (numbers replaced
+//! with extremes, arrays lengthened and shortened, lines dropped and
+//! duplicated, strings made huge), each with arbitrary override flags.
+//! No input panics, and each one either yields a scenario whose run is
+//! within every documented bound, or a bounded `ScenarioError` message
+//! naming the file or the flag.
+//!
+//! It runs PROPTEST_CASES inputs per target (4096 by default, under a
+//! second); QUADFRAME_FUZZ_SECONDS=600 runs each target for that long
+//! instead and prints how many inputs ran (`-- --nocapture` shows it).
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use quadframe::scenario::limits::{self, Bound};
+use quadframe::scenario::{BUILT_IN, Overrides, Scenario, text};
+use quadframe::sim::{Integrator, Simulation};
+
+#[path = "scenario_fuzz/mutate.rs"]
+mod mutate;
+
+use mutate::{EXTREMES, Mutation, TOKENS, apply, mutation};
+
+/// Run `check` on inputs from `strategy`: PROPTEST_CASES of them, or for
+/// QUADFRAME_FUZZ_SECONDS seconds. Returns how many ran.
+fn fuzz<S: Strategy>(
+    target: &str,
+    strategy: S,
+    check: impl Fn(S::Value) -> Result<(), TestCaseError>,
+) -> u64 {
+    let seconds: Option<u64> = std::env::var("QUADFRAME_FUZZ_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok());
+    // Failures are reported, not saved into the checkout.
+    let config = |cases| Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let mut ran = 0u64;
+    match seconds {
+        None => {
+            // An input takes some 20 us: 4096 of them are well under a second.
+            let cases = match std::env::var_os("PROPTEST_CASES") {
+                Some(_) => Config::default().cases,
+                None => 4096,
+            };
+            let mut runner = TestRunner::new(config(cases));
+            if let Err(e) = runner.run(&strategy, &check) {
+                panic!("{target}: {e}");
+            }
+            ran += u64::from(cases);
+        }
+        Some(s) => {
+            let end = Instant::now() + Duration::from_secs(s);
+            while Instant::now() < end {
+                // A fresh runner, with a fresh random seed, per batch.
+                let mut runner = TestRunner::new(config(1000));
+                if let Err(e) = runner.run(&strategy, &check) {
+                    panic!("{target} after {ran} inputs: {e}");
+                }
+                ran += 1000;
+            }
+        }
+    }
+    eprintln!(
+        "{target}: {ran} inputs, no finding ({} accepted so far in this process)",
+        ACCEPTED.load(Ordering::Relaxed)
+    );
+    ran
+}
+
+fn overrides() -> impl Strategy<Value = Overrides> {
+    // Mostly no flag, so that the file's own values are seen too.
+    let float = prop_oneof![
+        6 => Just(None),
+        1 => any::<f64>().prop_map(Some),
+        2 => prop::sample::select(vec![1e-320, 1e-9, 1e-4, 0.01, 1.0, 2.0, 86_400.0, 1e308])
+            .prop_map(Some),
+    ];
+    let fps = prop_oneof![
+        Just(None),
+        any::<i64>().prop_map(Some),
+        (0i64..20_000).prop_map(Some)
+    ];
+    let integrator = prop::sample::select(vec![
+        None,
+        Some(Integrator::Rkmk4),
+        Some(Integrator::LieEuler),
+        Some(Integrator::Lgvi),
+    ]);
+    (float.clone(), float, fps, integrator, any::<bool>()).prop_map(
+        |(duration, dt, fps, integrator, allow_long_run)| Overrides {
+            duration,
+            dt,
+            fps,
+            integrator,
+            allow_long_run,
+        },
+    )
+}
+
+fn within(b: &Bound, v: f64, what: &str) -> Result<(), TestCaseError> {
+    prop_assert!(
+        b.contains(v),
+        "{what} = {v:e} passed outside its bound {b:?}"
+    );
+    Ok(())
+}
+
+/// Inputs accepted, so far, by this test process (printed with the counts:
+/// a property that only ever sees errors tests little).
+static ACCEPTED: AtomicU64 = AtomicU64::new(0);
+
+/// The property: `text` with `o` gives a runnable scenario or a clear error.
+fn check(text: &str, o: &Overrides) -> Result<(), TestCaseError> {
+    let s = match Scenario::parse_with("fuzz.toml", text, "fuzz", o) {
+        Err(e) => {
+            let m = e.to_string();
+            prop_assert!(
+                m.starts_with("fuzz.toml") || m.starts_with("--"),
+                "error names neither file nor flag: {m}"
+            );
+            prop_assert!(
+                m.chars().count() < 4000,
+                "unbounded message: {} chars",
+                m.len()
+            );
+            return Ok(());
+        }
+        Ok(s) => {
+            ACCEPTED.fetch_add(1, Ordering::Relaxed);
+            s
+        }
+    };
+    prop_assert!(text::name(&s.name).is_ok(), "bad name {:?}", s.name);
+    prop_assert!(text::description(&s.description).is_ok());
+    let spec = &s.spec;
+    within(&limits::DURATION, spec.duration, "duration")?;
+    within(&limits::DT, spec.dt, "dt")?;
+    prop_assert!(limits::fps(i64::from(spec.fps)).is_ok());
+    let p = &spec.params;
+    within(&limits::MASS, p.mass, "mass")?;
+    within(&limits::ARM_LENGTH, p.arm_length, "arm_length")?;
+    within(&limits::GRAVITY, p.gravity, "gravity")?;
+    within(&limits::THRUST_COEFFICIENT, p.thrust_coefficient, "c_T")?;
+    within(&limits::MOMENT_COEFFICIENT, p.moment_coefficient, "c_M")?;
+    prop_assert!(
+        limits::inertia(p.inertia).is_ok(),
+        "inertia {:?}",
+        p.inertia
+    );
+    let st = &spec.initial;
+    for i in 0..3 {
+        within(&limits::POSITION, st.position[i], "position")?;
+        within(&limits::VELOCITY, st.velocity[i], "velocity")?;
+        within(&limits::ANGULAR_VELOCITY, st.body_rate[i], "body rate")?;
+    }
+    let r = st.rotation;
+    prop_assert!((r.transpose() * r - nalgebra::Matrix3::identity()).amax() < 1e-12);
+    prop_assert!(r.determinant() > 0.0);
+    for rpm in spec.rotors.all_speeds() {
+        within(&limits::RPM, rpm, "rpm")?;
+    }
+    prop_assert!(limits::run_length(spec, o.allow_long_run).is_ok());
+    prop_assert!(o.allow_long_run || limits::step_count(spec) <= limits::MAX_STEPS);
+    // The first interval runs, when short enough to try (it may blow up:
+    // that is a failed run, exit 1, not bad input).
+    if spec.steps_per_sample() <= 20_000 {
+        let mut sim = Simulation::new(spec);
+        prop_assert!(sim.next().is_some_and(|first| first.is_ok()));
+        let _ = sim.next();
+    }
+    Ok(())
+}
+
+#[test]
+fn arbitrary_text_never_panics_and_is_runnable_or_refused() {
+    let tokens =
+        prop::collection::vec(prop::sample::select(TOKENS), 0..80).prop_map(|t| t.concat());
+    let chars = prop::collection::vec(any::<char>(), 0..200).prop_map(String::from_iter);
+    // Lines of `key = value` under random headers: well-formed TOML that
+    // reaches the checks of each field.
+    let headers = prop::sample::select(vec![
+        "",
+        "[vehicle]\n",
+        "[initial]\n",
+        "[rotors]\n",
+        "[[rotors.schedule]]\n",
+    ]);
+    let keys = prop::sample::select(&TOKENS[..23]);
+    let values = prop_oneof![prop::sample::select(EXTREMES), prop::sample::select(TOKENS)];
+    let line = (headers, keys, values).prop_map(|(h, k, v)| format!("{h}{k} = {v}\n"));
+    let lines = (any::<bool>(), prop::collection::vec(line, 0..12)).prop_map(|(d, l)| {
+        let start = if d { "duration = 0.5\n" } else { "" };
+        format!("{start}{}", l.concat())
+    });
+    let text = prop_oneof![3 => tokens, 1 => chars, 4 => lines];
+    fuzz("arbitrary text", (text, overrides()), |(t, o)| {
+        check(&t, &o)
+    });
+}
+
+#[test]
+fn mutated_built_in_scenarios_are_runnable_or_refused() {
+    let files: Vec<&str> = BUILT_IN.iter().map(|(_, t)| *t).collect();
+    let strategy = (
+        prop::sample::select(files),
+        prop::collection::vec(mutation(), 1..4),
+        overrides(),
+    );
+    fuzz("mutated built-ins", strategy, |(file, ms, o)| {
+        let text = ms.iter().fold(file.to_string(), |t, m| apply(&t, m));
+        check(&text, &o)
+    });
+}
+
+#[test]
+fn the_mutations_do_change_the_files() {
+    // The property above is only as good as its edits: each kind must bite.
+    let spin = BUILT_IN.iter().find(|(n, _)| *n == "spin").unwrap().1;
+    let original = Scenario::parse("spin.toml", spin, "spin").ok();
+    assert!(original.is_some());
+    for m in [
+        Mutation::Number(3, "1e308"),
+        Mutation::DropLine(6),
+        Mutation::DuplicateLine(6),
+        Mutation::Lengthen(0),
+        Mutation::Shorten(0),
+        Mutation::HugeString(0, 10),
+        Mutation::Insert(0, "x = 1".into()),
+    ] {
+        let edited = apply(spin, &m);
+        assert_ne!(edited, spin, "{m:?} changed nothing");
+        let parsed = Scenario::parse("spin.toml", &edited, "spin").ok();
+        assert_ne!(parsed, original, "{m:?} left the scenario the same");
+    }
+}
