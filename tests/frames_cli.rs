@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{names, stderr};
+use common::{names, run_in, stderr};
 
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
@@ -10,15 +10,7 @@ use std::process::{Command, Output, Stdio};
 /// Run the binary in a fresh temporary folder (never the checkout).
 fn quadframe(args: &[&str]) -> Output {
     let dir = tempfile::tempdir().unwrap();
-    quadframe_in(dir.path(), args)
-}
-
-fn quadframe_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_quadframe"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run quadframe")
+    run_in(dir.path(), args)
 }
 
 #[test]
@@ -236,7 +228,7 @@ fn a_second_run_into_a_frames_folder_in_use_is_refused_naming_the_first() {
     }
     let dir = tempfile::tempdir().unwrap();
     let mut first = start_long_run(dir.path(), "cc");
-    let out = quadframe_in(
+    let out = run_in(
         dir.path(),
         &[
             "-s",
@@ -287,7 +279,7 @@ fn a_killed_run_leaves_an_in_progress_manifest_not_the_old_one() {
     assert_eq!(manifest["scenario"], "spin");
     assert_eq!(manifest["pid"], run.id());
     // The next run takes the folder over (the dead run's lock is gone).
-    let out = quadframe_in(
+    let out = run_in(
         dir.path(),
         &[
             "-s",
@@ -318,7 +310,7 @@ fn a_subfolder_named_like_a_frame_is_refused_before_any_frame() {
     // and 2 left and no manifest. Cause: the folder was not checked first.
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir_all(dir.path().join("sl/frame_000001.png")).unwrap();
-    let out = quadframe_in(
+    let out = run_in(
         dir.path(),
         &[
             "-s",
@@ -346,7 +338,7 @@ fn frames_onto_a_regular_file_say_it_is_not_a_folder() {
     // folder was created without looking at what the path was.
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("plain"), b"mine").unwrap();
-    let out = quadframe_in(
+    let out = run_in(
         dir.path(),
         &[
             "-s",

@@ -4,21 +4,12 @@
 //! one file leave one complete file. Only ever inside a temporary folder:
 //! FIFOs and links stand in for devices, which a test must never touch.
 
+mod common;
+
+use common::{run_in, stderr};
 use std::os::unix::fs::FileTypeExt;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-
-fn quadframe(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_quadframe"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run quadframe")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+use std::process::{Command, Stdio};
 
 fn mkfifo(path: &Path) {
     let status = Command::new("mkfifo").arg(path).status().expect("mkfifo");
@@ -49,7 +40,7 @@ fn csv_onto_a_fifo_is_written_through_it_not_replaced() {
         let fifo = fifo.clone();
         std::thread::spawn(move || std::fs::read_to_string(&fifo).unwrap())
     };
-    let out = quadframe(
+    let out = run_in(
         dir.path(),
         &["-s", "spin", "--duration", "0.2", "--csv", "pipe"],
     );
@@ -66,7 +57,7 @@ fn csv_onto_a_symlink_writes_its_target_and_keeps_the_link() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("data")).unwrap();
     std::os::unix::fs::symlink("data/run.csv", dir.path().join("link.csv")).unwrap();
-    let out = quadframe(
+    let out = run_in(
         dir.path(),
         &["-s", "spin", "--duration", "0.2", "--csv", "link.csv"],
     );
@@ -81,7 +72,7 @@ fn csv_onto_a_symlink_writes_its_target_and_keeps_the_link() {
 fn csv_dash_writes_to_standard_output() {
     // Symptom: `--csv -` wrote a file named `-`. Cause: no path meant stdout.
     let dir = tempfile::tempdir().unwrap();
-    let out = quadframe(
+    let out = run_in(
         dir.path(),
         &["-s", "spin", "--duration", "0.2", "-q", "--csv", "-"],
     );
@@ -138,7 +129,7 @@ fn two_runs_writing_one_csv_end_with_one_complete_file() {
 fn a_csv_under_a_regular_file_is_refused_naming_the_file() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("plain"), b"x").unwrap();
-    let out = quadframe(
+    let out = run_in(
         dir.path(),
         &["-s", "spin", "--duration", "0.2", "--csv", "plain/c.csv"],
     );

@@ -4,9 +4,11 @@
 //! than rkmk4, and a run that blows up plots what it can and says what it
 //! dropped.
 
+mod common;
+
+use common::run_in;
 use std::collections::BTreeSet;
 use std::path::Path;
-use std::process::{Command, Output};
 
 use quadframe::output::plots::{COMPARISON_FIGURE, TIME_SERIES_FIGURES};
 use quadframe::scenario::Scenario;
@@ -15,14 +17,6 @@ use quadframe::sim::compare::compare_integrators;
 
 const WIDTH: u32 = 480;
 const HEIGHT: u32 = 320;
-
-fn quadframe(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_quadframe"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
 
 fn size_arg() -> String {
     format!("{WIDTH}x{HEIGHT}")
@@ -96,7 +90,7 @@ fn check_figure(dir: &Path, stem: &str, panels: usize, quantities: usize) {
 fn every_time_series_figure_is_a_png_and_an_svg_with_one_line_per_quantity() {
     let dir = tempfile::tempdir().unwrap();
     // spin is torque-free and spinning, so the drift figure is drawn too.
-    let out = quadframe(
+    let out = run_in(
         dir.path(),
         &[
             "-s",
@@ -131,7 +125,7 @@ fn every_time_series_figure_is_a_png_and_an_svg_with_one_line_per_quantity() {
 #[test]
 fn drift_figure_is_left_out_where_the_run_is_not_torque_free() {
     let dir = tempfile::tempdir().unwrap();
-    let out = quadframe(
+    let out = run_in(
         dir.path(),
         &[
             "-s",
@@ -159,7 +153,7 @@ fn drift_figure_is_left_out_where_the_run_is_not_torque_free() {
 #[test]
 fn compare_integrators_on_yaw_shows_lie_euler_worse_than_rkmk4() {
     let dir = tempfile::tempdir().unwrap();
-    let out = quadframe(
+    let out = run_in(
         dir.path(),
         &[
             "-s",
@@ -198,7 +192,7 @@ fn compare_integrators_on_yaw_shows_lie_euler_worse_than_rkmk4() {
 #[test]
 fn compare_integrators_without_plots_writes_into_out_scenario() {
     let dir = tempfile::tempdir().unwrap();
-    let out = quadframe(
+    let out = run_in(
         dir.path(),
         &[
             "-s",
@@ -240,7 +234,7 @@ angular_velocity = [300.0, 200.0, 100.0]
 "#,
     )
     .unwrap();
-    let out = quadframe(
+    let out = run_in(
         dir.path(),
         &[
             "-s",

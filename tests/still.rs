@@ -14,11 +14,11 @@ use quadframe::render::Frame;
 use quadframe::scenario::Scenario;
 use quadframe::still::Still;
 
+/// Run the binary in a fresh temporary folder (the paths given are
+/// absolute, so nothing lands in the checkout).
 fn quadframe(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_quadframe"))
-        .args(args)
-        .output()
-        .expect("run quadframe")
+    let cwd = tempfile::tempdir().unwrap();
+    common::run_in(cwd.path(), args)
 }
 
 /// Run the binary with `flags` plus `--still PATH`, decode the still, and
