@@ -1,23 +1,13 @@
 //! The real binary, run in a temporary folder: CSV output, built-in and
 //! example scenarios, and every kind of bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{run_in, stderr};
+use std::path::PathBuf;
 
 use quadframe::scenario::Scenario;
 use quadframe::sim::Simulation;
-
-fn quadframe(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_quadframe"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("binary runs")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -45,7 +35,7 @@ rpm = [15000, 15000, 15000, 15000]
 fn csv_has_the_columns_and_rows_that_read_back_exactly() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("custom.toml"), GOOD).unwrap();
-    let out = quadframe(
+    let out = run_in(
         dir.path(),
         &["--scenario", "custom.toml", "--csv", "run.csv"],
     );
@@ -103,7 +93,7 @@ fn csv_has_the_columns_and_rows_that_read_back_exactly() {
 #[test]
 fn flags_override_the_scenario() {
     let dir = tempfile::tempdir().unwrap();
-    let out = quadframe(
+    let out = run_in(
         dir.path(),
         &[
             "--scenario",
@@ -130,7 +120,7 @@ fn flags_override_the_scenario() {
 #[test]
 fn every_built_in_and_every_example_file_runs() {
     let dir = tempfile::tempdir().unwrap();
-    let list = quadframe(dir.path(), &["--list-scenarios"]);
+    let list = run_in(dir.path(), &["--list-scenarios"]);
     assert!(list.status.success());
     let listed = String::from_utf8(list.stdout).unwrap();
     let names = Scenario::built_in_names();
@@ -138,13 +128,13 @@ fn every_built_in_and_every_example_file_runs() {
     for name in &names {
         let line = listed.lines().find(|l| l.starts_with(name)).unwrap();
         assert!(line.len() > name.len() + 10, "{name} has a description");
-        let out = quadframe(dir.path(), &["--scenario", name, "--csv", "b.csv"]);
+        let out = run_in(dir.path(), &["--scenario", name, "--csv", "b.csv"]);
         assert!(out.status.success(), "{name}: {}", stderr(&out));
     }
     let mut files = 0;
     for entry in std::fs::read_dir(repo().join("scenarios")).unwrap() {
         let path = entry.unwrap().path();
-        let out = quadframe(
+        let out = run_in(
             dir.path(),
             &["--scenario", path.to_str().unwrap(), "--csv", "f.csv"],
         );
@@ -163,7 +153,7 @@ fn every_built_in_and_every_example_file_runs() {
 fn rejects(body: &str, needles: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("bad.toml"), body).unwrap();
-    let out = quadframe(dir.path(), &["--scenario", "bad.toml", "--csv", "out.csv"]);
+    let out = run_in(dir.path(), &["--scenario", "bad.toml", "--csv", "out.csv"]);
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{body}\n{err}");
     for needle in needles {
@@ -305,7 +295,7 @@ fn unknown_integrator_is_rejected_in_files_and_flags() {
         &["bad.toml:2:", "rk4", "rkmk4, lie-euler, lgvi"],
     );
     let dir = tempfile::tempdir().unwrap();
-    let out = quadframe(dir.path(), &["--scenario", "spin", "--integrator", "euler"]);
+    let out = run_in(dir.path(), &["--scenario", "spin", "--integrator", "euler"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("lie-euler"));
 }
@@ -320,7 +310,7 @@ fn bad_flag_values_are_rejected() {
         ("--fps", "0", "--fps"),
         ("--fps", "abc", "--fps"),
     ] {
-        let out = quadframe(dir.path(), &["--scenario", "spin", flag, value]);
+        let out = run_in(dir.path(), &["--scenario", "spin", flag, value]);
         assert_eq!(out.status.code(), Some(2), "{flag} {value}");
         assert!(stderr(&out).contains(needle), "{}", stderr(&out));
     }
@@ -329,7 +319,7 @@ fn bad_flag_values_are_rejected() {
 #[test]
 fn unknown_scenario_lists_the_valid_names() {
     let dir = tempfile::tempdir().unwrap();
-    let out = quadframe(dir.path(), &["--scenario", "spinn"]);
+    let out = run_in(dir.path(), &["--scenario", "spinn"]);
     assert_eq!(out.status.code(), Some(2));
     let err = stderr(&out);
     for name in Scenario::built_in_names() {
@@ -340,7 +330,7 @@ fn unknown_scenario_lists_the_valid_names() {
 #[test]
 fn unreadable_file_is_named() {
     let dir = tempfile::tempdir().unwrap();
-    let out = quadframe(dir.path(), &["--scenario", "missing.toml"]);
+    let out = run_in(dir.path(), &["--scenario", "missing.toml"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("missing.toml"), "{}", stderr(&out));
 }
@@ -354,7 +344,7 @@ fn a_run_that_blows_up_stops_with_the_time_and_keeps_complete_rows() {
     let body =
         "duration = 5.0\ndt = 0.1\nfps = 10\n[initial]\nangular_velocity = [3e3, 5e3, 1e3]\n";
     std::fs::write(dir.path().join("blow.toml"), body).unwrap();
-    let out = quadframe(dir.path(), &["--scenario", "blow.toml", "--csv", "b.csv"]);
+    let out = run_in(dir.path(), &["--scenario", "blow.toml", "--csv", "b.csv"]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     let err = stderr(&out);
     assert!(err.contains("non-finite at t = "), "{err}");
@@ -372,7 +362,7 @@ fn a_run_that_blows_up_stops_with_the_time_and_keeps_complete_rows() {
 #[test]
 fn help_explains_every_flag_with_its_default() {
     let dir = tempfile::tempdir().unwrap();
-    let out = quadframe(dir.path(), &["--help"]);
+    let out = run_in(dir.path(), &["--help"]);
     assert!(out.status.success());
     let help = String::from_utf8(out.stdout).unwrap();
     for flag in [

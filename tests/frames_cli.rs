@@ -159,7 +159,7 @@ fn no_adapter_fails_with_the_packages_to_install() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_quadframe"))
+    let out = common::bin()
         .args([
             "--scenario",
             "hover",
@@ -184,7 +184,7 @@ fn no_adapter_fails_with_the_packages_to_install() {
 /// Start a long run writing frames into `frames` (inside `dir`), and wait
 /// until its manifest says it is in progress.
 fn start_long_run(dir: &Path, frames: &str) -> std::process::Child {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_quadframe"))
+    let mut child = common::bin()
         .args([
             "--scenario",
             "spin",

@@ -91,7 +91,7 @@ fn two_runs_writing_one_csv_end_with_one_complete_file() {
     // row. Cause: both used the fixed temporary name `.NAME.partial`.
     let dir = tempfile::tempdir().unwrap();
     let spawn = |duration: &str| {
-        Command::new(env!("CARGO_BIN_EXE_quadframe"))
+        common::bin()
             .args([
                 "-s",
                 "spin",

@@ -301,7 +301,7 @@ fn an_unknown_wgpu_backend_exits_2_naming_the_variable() {
     // Symptom: WGPU_BACKEND=bogus advised installing Mesa. Cause: wgpu
     // skips unknown names, so no adapter was found and that was reported.
     let dir = tempfile::tempdir().unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_quadframe"))
+    let out = common::bin()
         .current_dir(dir.path())
         .env("WGPU_BACKEND", "bogus")
         .args(["-s", "spin", "--duration", "0.1", "--size", "160x90", "-q"])
@@ -325,7 +325,7 @@ fn an_unknown_view_exits_2_listing_the_views() {
     // the flag still refuses a wrong name with the accepted ones.
     let dir = tempfile::tempdir().unwrap();
     let run = |args: &[&str]| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_quadframe"))
+        common::bin()
             .current_dir(dir.path())
             .args(args)
             .output()

@@ -4,19 +4,10 @@
 
 mod common;
 
-use std::path::Path;
-use std::process::{Command, Output};
+use common::run_in;
 
 use common::stderr;
 use quadframe::scenario::{Overrides, Scenario};
-
-fn quadframe(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_quadframe"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("binary runs")
-}
 
 /// Write `body` as `bad.toml` in a fresh temporary folder, run it with
 /// `args`, expect exit 2 with every needle in the message and no output.
@@ -25,7 +16,7 @@ fn refused(body: &str, args: &[&str], needles: &[&str]) -> String {
     std::fs::write(dir.path().join("bad.toml"), body).unwrap();
     let mut all = vec!["--scenario", "bad.toml"];
     all.extend_from_slice(args);
-    let out = quadframe(dir.path(), &all);
+    let out = run_in(dir.path(), &all);
     let err = stderr(&out);
     let shown: String = body.chars().take(200).collect();
     assert_eq!(out.status.code(), Some(2), "{shown}\n{err}");
@@ -248,7 +239,7 @@ fn a_file_without_a_name_gets_a_safe_folder_name_from_its_stem() {
     // fallback skipped the name rule.
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join(".my case\u{3c9}.toml"), "duration=0.05\n").unwrap();
-    let out = quadframe(
+    let out = run_in(
         dir.path(),
         &["--scenario", ".my case\u{3c9}.toml", "--csv", "c.csv"],
     );

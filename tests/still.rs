@@ -6,7 +6,7 @@ mod common;
 use common::{names, stderr};
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use clap::Parser;
 use quadframe::cli::Args;
@@ -246,7 +246,7 @@ fn a_description_with_greek_letters_and_degrees_prints_them_not_question_marks()
             format!("name = \"s\"\ndescription = \"{description}\"\nduration = 0.2\n"),
         )
         .unwrap();
-        let out = Command::new(env!("CARGO_BIN_EXE_quadframe"))
+        let out = common::bin()
             .current_dir(dir.path())
             .args([
                 "-s",

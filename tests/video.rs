@@ -1,6 +1,8 @@
 //! The video writers through the library, on synthetic frames: what they
 //! write decodes, with the right frame count, size and duration.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -192,7 +194,7 @@ fn a_video_path_that_is_an_existing_folder_is_refused_before_the_run() {
     // after the whole render, exit 1. Cause: the path was not checked first.
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("dirx.gif")).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_quadframe"))
+    let out = common::bin()
         .args(["--scenario", "spin", "--duration", "0.2", "--size", "64x36"])
         .args(["--csv", "c.csv", "--video", "dirx.gif"])
         .current_dir(dir.path())
