@@ -5,7 +5,7 @@ mod common;
 use common::{names, run_in, stderr};
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 
 /// Run the binary in a fresh temporary folder (never the checkout).
 fn quadframe(args: &[&str]) -> Output {
