@@ -54,7 +54,15 @@ struct Glyph {
     advance: f32,
     /// The font's glyph index, for kerning.
     index: u16,
+    /// Position in the printable ASCII range, for the kerning table;
+    /// [`NOT_ASCII`] for any other character.
+    slot: u8,
 }
+
+/// [`Glyph::slot`] of a character outside printable ASCII.
+const NOT_ASCII: u8 = u8::MAX;
+/// Printable ASCII characters, from the space to the tilde.
+const ASCII_COUNT: usize = (b'~' - b' ') as usize + 1;
 
 /// One vertex of a screen-space quad: pixel position (origin top left,
 /// y down), atlas coordinates and linear RGBA colour.
@@ -76,6 +84,10 @@ pub struct GlyphAtlas {
     ascii: Vec<Glyph>,
     /// Every other character seen so far (`?`'s glyph where none is drawn).
     others: HashMap<char, Glyph>,
+    /// Kerning between every two printable ASCII glyphs, pixels, row by
+    /// left glyph: looked up once here, since a frame's text kerns a few
+    /// hundred pairs and the font's own lookup is a hash map's.
+    ascii_kern: Vec<f32>,
     /// Shelf packing: where the next glyph goes, and the shelf's height.
     cursor: (u32, u32, u32),
     /// Atlas width, pixels.
@@ -104,6 +116,7 @@ impl GlyphAtlas {
         let mut atlas = GlyphAtlas {
             ascii: Vec::with_capacity(usize::from(LAST - FIRST) + 1),
             others: HashMap::new(),
+            ascii_kern: Vec::new(),
             cursor: (SOLID + 1, 0, SOLID + 1),
             width: WIDTH,
             height: 0,
@@ -130,6 +143,16 @@ impl GlyphAtlas {
                 .expect("the atlas is as wide as the widest glyph");
             atlas.ascii.push(glyph);
         }
+        atlas.ascii_kern = atlas
+            .ascii
+            .iter()
+            .flat_map(|left| {
+                atlas.ascii.iter().map(|right| {
+                    font.horizontal_kern_indexed(left.index, right.index, size)
+                        .unwrap_or(0.0)
+                })
+            })
+            .collect();
         let (_, y, shelf) = atlas.cursor;
         atlas.height = (y + shelf).next_power_of_two().max(8);
         atlas.pixels = vec![0u8; (atlas.width * atlas.height) as usize];
@@ -172,6 +195,10 @@ impl GlyphAtlas {
             top: metrics.ymin as f32 + h as f32,
             advance: metrics.advance_width,
             index: font.lookup_glyph_index(c),
+            slot: u8::try_from(c)
+                .ok()
+                .filter(|b| (FIRST..=LAST).contains(b))
+                .map_or(NOT_ASCII, |b| b - FIRST),
         };
         self.cursor = (x + w + 1, y, shelf.max(h + 1));
         Some(glyph)
@@ -239,6 +266,12 @@ impl GlyphAtlas {
 
     /// The kerning between two glyphs, pixels.
     fn kern(&self, left: Option<Glyph>, right: &Glyph) -> f32 {
+        if let Some(left) = left
+            && left.slot != NOT_ASCII
+            && right.slot != NOT_ASCII
+        {
+            return self.ascii_kern[usize::from(left.slot) * ASCII_COUNT + usize::from(right.slot)];
+        }
         match (left, font()) {
             (Some(left), Ok(font)) => font
                 .horizontal_kern_indexed(left.index, right.index, self.size)
