@@ -269,6 +269,9 @@ pub fn step_count(spec: &RunSpec) -> f64 {
 pub fn run_length(spec: &RunSpec, allow_long_run: bool) -> Result<(), LimitError> {
     let (step, duration) = (spec.step(), spec.duration);
     if !step.is_normal() || duration + step == duration {
+        // Where the steps per sample saturate, the step computed from them
+        // is larger than the dt asked for: name the dt.
+        let step = step.min(spec.dt);
         return Err(LimitError::StepTooSmall { step, duration });
     }
     let steps = step_count(spec);
