@@ -11,14 +11,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{SmallDisk, bin, names, run_in, stderr};
-
-fn frame_files(dir: &Path) -> Vec<String> {
-    names(dir)
-        .into_iter()
-        .filter(|n| n.starts_with("frame_"))
-        .collect()
-}
+use common::{SmallDisk, bin, frame_files, names, run_in, stderr};
 
 #[test]
 fn a_run_that_cannot_fit_on_its_disk_is_refused_before_any_work() {

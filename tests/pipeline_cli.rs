@@ -4,18 +4,11 @@
 
 mod common;
 
-use common::{bin, names, run_in, stderr};
+use common::{bin, frame_files, names, run_in, stderr};
 
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-fn frame_files(dir: &Path) -> Vec<String> {
-    names(dir)
-        .into_iter()
-        .filter(|n| n.starts_with("frame_"))
-        .collect()
-}
 
 fn have_ffmpeg() -> bool {
     let found = quadframe::output::video::find_ffmpeg().is_some();

@@ -156,6 +156,14 @@ pub fn stderr(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
+/// The frame files (`frame_*`) in a folder, sorted.
+pub fn frame_files(dir: &Path) -> Vec<String> {
+    names(dir)
+        .into_iter()
+        .filter(|n| n.starts_with("frame_"))
+        .collect()
+}
+
 /// The names in a folder, sorted.
 pub fn names(dir: &std::path::Path) -> Vec<String> {
     let mut names: Vec<_> = std::fs::read_dir(dir)
