@@ -1,5 +1,6 @@
 //! The renderer: its pipelines (built from [`super::pipelines`]) and the
-//! per-frame draw.
+//! per-frame draw. (A little over 400 lines: the draw is one sequence of
+//! uploads and passes that reads best in one place.)
 
 use std::time::{Duration, Instant};
 

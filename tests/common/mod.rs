@@ -2,6 +2,8 @@
 //! test owns, never the checkout), the renderer and pixel probes.
 #![allow(dead_code)]
 
+pub mod media;
+
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
