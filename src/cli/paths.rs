@@ -18,7 +18,7 @@ pub(super) enum Written {
     /// Frames and the manifest in a folder.
     Frames(PathBuf),
     /// Figures (`NAME.png`, `NAME.svg`) in a folder.
-    Figures(PathBuf, Vec<&'static str>),
+    Figures(PathBuf, &'static [&'static str]),
 }
 
 /// The file names a [`Written`] folder holds, for a test of membership.
@@ -42,17 +42,10 @@ impl Written {
     }
 }
 
-/// The figures `--plots` writes, and the comparison's.
-pub(super) fn time_series_figures() -> Vec<&'static str> {
-    let mut names = TIME_SERIES_FIGURES.to_vec();
-    names.push("drift");
-    names
-}
-
-/// The comparison figure's names.
-pub(super) fn comparison_figures() -> Vec<&'static str> {
-    vec![COMPARISON_FIGURE]
-}
+/// The figures `--plots` writes.
+pub(super) const TIME_SERIES: &[&str] = &TIME_SERIES_FIGURES;
+/// The figure `--compare-integrators` writes.
+pub(super) const COMPARISON: &[&str] = &[COMPARISON_FIGURE];
 
 /// `path` made absolute and resolved: `.` and `..` applied lexically,
 /// then the longest existing ancestor canonicalised (symlinks followed)

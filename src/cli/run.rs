@@ -132,16 +132,13 @@ fn written(args: &Args, options: &RunOptions, scenario: &Scenario) -> Vec<(&'sta
         written.push(("--frames", Written::Frames(dir.clone())));
     }
     if let Some((dir, _)) = &outputs.plots {
-        written.push((
-            "--plots",
-            Written::Figures(dir.clone(), paths::time_series_figures()),
-        ));
+        written.push(("--plots", Written::Figures(dir.clone(), paths::TIME_SERIES)));
     }
     if args.compare_integrators {
         let dir = args.plots.clone().unwrap_or_else(|| default_dir(scenario));
         written.push((
             "--compare-integrators",
-            Written::Figures(dir, paths::comparison_figures()),
+            Written::Figures(dir, paths::COMPARISON),
         ));
     }
     written
