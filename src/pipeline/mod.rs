@@ -85,6 +85,17 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
     if let Some(path) = &outputs.video {
         crate::output::video::check(path, options.render.width, options.render.height)?;
     }
+    let spec = &scenario.spec;
+    if outputs.renders() {
+        // Before any file is opened: a run too large for its disk is
+        // refused, a very large one says what it will write.
+        Plan::new(
+            options.selection.frame_count(spec.sample_count(), spec.fps),
+            options.render.width,
+            options.render.height,
+        )
+        .check_before_start(outputs.frames.as_deref(), options.verbose)?;
+    }
     let csv = outputs.csv.as_deref().map(CsvWriter::create).transpose()?;
     let series = outputs
         .plots
@@ -96,29 +107,6 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         return finish(options, started, outcome, None);
     }
 
-    let spec = &scenario.spec;
-    let plan = Plan::new(
-        options.selection.frame_count(spec.sample_count(), spec.fps),
-        options.render.width,
-        options.render.height,
-    );
-    if let Some(dir) = &outputs.frames {
-        plan.check_space(dir)?;
-    }
-    if options.verbose && plan.is_large() {
-        crate::note!(
-            "this run draws {} frames{}; Ctrl-C stops it with every file complete",
-            plan.frames,
-            match &outputs.frames {
-                Some(dir) => format!(
-                    ", about {} of PNG into {}",
-                    human_bytes(plan.bytes_typical),
-                    dir.display()
-                ),
-                None => String::new(),
-            }
-        );
-    }
     // First pass: the bounding box of the centre of mass, for the camera.
     // A stop here ends the run before any output folder is touched.
     let mut first_pass = Simulation::new(spec).with_stop(crate::interrupt::flag());

@@ -45,6 +45,29 @@ impl Plan {
         self.frames > LARGE_FRAME_COUNT || self.bytes_typical > LARGE_BYTES as f64
     }
 
+    /// Before the run: refuse frames into `frames` that cannot fit, and,
+    /// when `verbose`, say what a very large run will write.
+    pub fn check_before_start(&self, frames: Option<&Path>, verbose: bool) -> Result<(), Error> {
+        if let Some(dir) = frames {
+            self.check_space(dir)?;
+        }
+        if verbose && self.is_large() {
+            crate::note!(
+                "this run draws {} frames{}; Ctrl-C stops it with every file complete",
+                self.frames,
+                match frames {
+                    Some(dir) => format!(
+                        ", about {} of PNG into {}",
+                        human_bytes(self.bytes_typical),
+                        dir.display()
+                    ),
+                    None => String::new(),
+                }
+            );
+        }
+        Ok(())
+    }
+
     /// Refuse frames into `dir` that cannot fit in its file system's free
     /// space (where it can be read).
     pub fn check_space(&self, dir: &Path) -> Result<(), Error> {
