@@ -361,3 +361,25 @@ fn figure_eight_with_full_feedforward_is_tracked_to_the_first_order_hold_error()
     assert!((coarse / fine - 2.0).abs() < 0.1, "{coarse:e} {fine:e}");
     assert!(coarse < 1e-4 && without > 5e-2, "{coarse:e} {without:e}");
 }
+
+#[test]
+fn free_fall_and_sideways_references_give_a_finite_command() {
+    // Symptom guarded: |A| = 0 (the reference falls freely) or b3d along b1d
+    // (a horizontal thrust towards the heading) would divide by zero in the
+    // unit vectors b3d, b2d; the current body axes stand in instead.
+    let params = VehicleParams::default();
+    let gains = GeometricGains::default_for(&params);
+    let state = State::at_rest();
+    let mut falling = Flat::hold(Vector3::zeros(), 0.0);
+    falling.acceleration = Vector3::new(0.0, 0.0, params.gravity);
+    let command = geometric(&params, &gains, &state, &falling);
+    assert_eq!(command.thrust, 0.0);
+    assert_eq!(command.desired, Matrix3::identity());
+    let mut sideways = falling;
+    sideways.acceleration.x = -5.0; // A = m (-5, 0, 0): b3d = e1 = b1d
+    let command = geometric(&params, &gains, &state, &sideways);
+    assert!(command.moment.iter().all(|v| v.is_finite()), "{command:?}");
+    let rd = command.desired;
+    assert_eq!(rd.column(2).into_owned(), Vector3::x());
+    assert!((rd.transpose() * rd - Matrix3::identity()).amax() < 1e-15);
+}
