@@ -383,3 +383,62 @@ fn free_fall_and_sideways_references_give_a_finite_command() {
     assert_eq!(rd.column(2).into_owned(), Vector3::x());
     assert!((rd.transpose() * rd - Matrix3::identity()).amax() < 1e-15);
 }
+
+#[test]
+fn default_gains_keep_the_test_paths_inside_the_rotor_limits() {
+    // The command on the circle and eight above, turned into rotor speeds by
+    // inverting the linear map Omega_i^2 -> (f, M) of `Wrench::from_rotors`,
+    // stays within 0..21,702 rpm (gym-pybullet-drones' Crazyflie limit).
+    use crate::sim::rotors::RotorLayout;
+    let params = VehicleParams::default();
+    let gains = GeometricGains::default_for(&params);
+    let layout = RotorLayout::of(&params);
+    let mut map = nalgebra::Matrix4::zeros();
+    for i in 0..4 {
+        let mut unit = [0.0; 4];
+        unit[i] = 1.0; // Omega_i^2 = 1 rpm^2
+        let w = Wrench::from_rotors(&params, &layout, &unit);
+        map.set_column(
+            i,
+            &nalgebra::Vector4::new(w.thrust_total, w.torque.x, w.torque.y, w.torque.z),
+        );
+    }
+    let inverse = map.try_inverse().expect("the X layout's map is invertible");
+    let paths = [
+        Reference::Circle {
+            centre: [0.0, 0.0],
+            radius: 1.0,
+            period: 4.0,
+            z: -1.0,
+            yaw: YawLaw::Tangent,
+        },
+        Reference::FigureEight {
+            centre: [0.0, 0.0],
+            half_length: 1.0,
+            half_width: 0.6,
+            period: 5.0,
+            z: -1.0,
+            yaw: YawLaw::Tangent,
+        },
+    ];
+    for path in paths {
+        for n in 0..100 {
+            let flat = path.at(0.05 * n as f64);
+            let command = geometric(
+                &params,
+                &gains,
+                &on_reference(&params, &gains, &flat),
+                &flat,
+            );
+            let m = command.moment;
+            let squares = inverse * nalgebra::Vector4::new(command.thrust, m.x, m.y, m.z);
+            for s in squares.iter() {
+                assert!(
+                    *s > 0.0 && s.sqrt() < 21_702.0,
+                    "{path:?} n {n}: {}",
+                    s.sqrt()
+                );
+            }
+        }
+    }
+}
