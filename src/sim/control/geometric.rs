@@ -289,3 +289,7 @@ fn unit_with_derivatives(
 #[cfg(test)]
 #[path = "geometric_tests.rs"]
 mod tests;
+
+#[cfg(test)]
+#[path = "geometric_tracking_tests.rs"]
+mod tracking_tests;
