@@ -21,7 +21,10 @@
 //! `f_dot`). On the reference (zero errors) this is the differential
 //! flatness map. Without the feedforward (`wd = wd_dot = 0`) the attitude
 //! loop has to chase a moving `Rd` by feedback alone: on a 1 m, 4 s circle
-//! it lags by millimetres instead of tracking to roundoff (see the tests).
+//! it lags by 4.6 cm instead of tracking to roundoff, and by 9.4 cm on a
+//! 1 m x 0.6 m, 5 s figure eight (where, with the feedforward, the error
+//! left is the command's zero-order hold: 5.9e-5 m at 500 Hz, first order
+//! in the step). See the tests.
 //!
 //! Gains are per axis (diagonal matrices stored as vectors); the stability
 //! proof and the Lyapunov identity in the tests are for scalar gains.
