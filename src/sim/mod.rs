@@ -2,6 +2,7 @@
 //! the integrators and the sampled run loop. Nothing here does I/O.
 
 pub mod compare;
+pub mod control;
 pub mod dynamics;
 pub mod elliptic;
 pub mod exact;
