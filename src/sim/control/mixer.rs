@@ -8,11 +8,16 @@
 //! `(1, -r_i2, r_i1, s_i c_M / c_T)`; `A` is inverted once, when the mixer
 //! is built.
 //!
-//! Limits. A command whose thrusts fall outside `[c_T min^2, c_T max^2]` is
-//! given up in this order: yaw first (scaled down until the thrusts fit),
-//! then roll/pitch (scaled together, so the direction of the moment is
-//! kept, yaw then taking what room is left), the collective thrust last
-//! (brought into what four rotors can give). A limit is never exceeded.
+//! Limits. A command whose thrusts all lie in `[c_T min^2, c_T max^2]` is
+//! mixed exactly. Otherwise, writing the thrusts as
+//! `T = T_f + a T_rp + b T_yaw` (the shares of f, of (M1, M2) and of M3),
+//! the command is given up in this order: yaw first (the largest `b` in
+//! [0, 1] that fits, thrust and roll/pitch whole), then roll/pitch (scaled
+//! together, so the moment keeps its direction: the largest `a` for which
+//! some `b` fits, then the largest such `b`; a 2-variable linear programme
+//! solved by eliminating `b`), the collective thrust last (brought into what
+//! four rotors can give, where `T_f` alone does not fit). A limit is never
+//! exceeded, for any input.
 //!
 //! Note on the Crazyflie firmware: its `power_distribution_quadrotor.c`
 //! (bitcraze/crazyflie-firmware, `powerDistributionCap`, since PR #1147)

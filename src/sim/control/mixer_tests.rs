@@ -309,3 +309,41 @@ fn a_mixer_for_impossible_limits_or_a_degenerate_vehicle_is_refused() {
         Err(MixerError::Unbalanced)
     );
 }
+
+#[test]
+fn a_roll_pitch_that_fits_only_with_its_yaw_is_met_in_full() {
+    // Symptom: unequal speeds mixed back 1.6% off, unflagged; cause: roll/pitch
+    // was tested for fit before yaw was added, though the yaw made the room.
+    let (p, l) = vehicle();
+    let rpm = [
+        5_729.349_205_896_689,
+        19_594.301_610_946_77,
+        4_353.598_052_200_287,
+        8_954.722_979_154_314,
+    ];
+    let mixed = default_mixer().mix(&Wrench::from_rotors(&p, &l, &rpm));
+    assert_eq!(mixed.saturated, [false; 4]);
+    for i in 0..4 {
+        assert!((mixed.rpm[i] - rpm[i]).abs() <= TOL * rpm[i], "{mixed:?}");
+    }
+}
+
+#[test]
+fn pure_roll_beyond_the_limits_is_cut_to_what_the_rotors_give() {
+    // Hover thrust, no yaw: the rotors slowed reach 0 rpm first (f/4 is
+    // below the room to the top), at |M1| = 4 a (f/4) = a f.
+    let (p, l) = vehicle();
+    let mg = p.mass * p.gravity;
+    let arm = p.arm_length / std::f64::consts::SQRT_2;
+    for sign in [1.0, -1.0] {
+        let mixed = default_mixer().mix(&wrench(mg, sign * 10.0 * arm * mg, 0.0, 0.0));
+        let got = Wrench::from_rotors(&p, &l, &mixed.rpm);
+        let want = wrench(mg, sign * arm * mg, 0.0, 0.0);
+        assert!(wrench_error(&p, &want, &got) <= TOL, "{got:?}");
+        assert_eq!(
+            mixed.saturated.iter().filter(|&&s| s).count(),
+            2,
+            "{mixed:?}"
+        );
+    }
+}
