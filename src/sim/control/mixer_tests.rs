@@ -323,8 +323,8 @@ fn a_roll_pitch_that_fits_only_with_its_yaw_is_met_in_full() {
     ];
     let mixed = default_mixer().mix(&Wrench::from_rotors(&p, &l, &rpm));
     assert_eq!(mixed.saturated, [false; 4]);
-    for i in 0..4 {
-        assert!((mixed.rpm[i] - rpm[i]).abs() <= TOL * rpm[i], "{mixed:?}");
+    for (got, want) in mixed.rpm.iter().zip(rpm) {
+        assert!((got - want).abs() <= TOL * want, "{mixed:?}");
     }
 }
 
