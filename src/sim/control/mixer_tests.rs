@@ -347,3 +347,57 @@ fn pure_roll_beyond_the_limits_is_cut_to_what_the_rotors_give() {
         );
     }
 }
+
+#[test]
+fn yaw_alone_is_given_up_wherever_that_suffices_over_random_commands() {
+    // Where the command without yaw fits, thrust and roll/pitch must come
+    // out whole; elsewhere thrust stays whole and roll/pitch keep their
+    // direction. Yaw never reverses or grows.
+    let (p, l) = vehicle();
+    let mixer = default_mixer();
+    let mg = p.mass * p.gravity;
+    let arm = p.arm_length / std::f64::consts::SQRT_2;
+    let k = p.moment_coefficient / p.thrust_coefficient;
+    let mut n = Numbers(0x2545_f491_4f6c_dd1d);
+    let (mut yaw_only, mut roll_pitch_cut) = (0, 0);
+    for _ in 0..20_000 {
+        let f = mg * (1.0 + 0.7 * n.signed());
+        let (m1, m2, m3) = (
+            0.6 * arm * f * n.signed(),
+            0.6 * arm * f * n.signed(),
+            4.0 * k * f * n.signed(),
+        );
+        let command = wrench(f, m1, m2, m3);
+        let mixed = mixer.mix(&command);
+        let got = Wrench::from_rotors(&p, &l, &mixed.rpm);
+        assert!(
+            (got.thrust_total - f).abs() <= TOL * f,
+            "{command:?} -> {got:?}"
+        );
+        assert!(got.torque.z * m3 >= -TOL * k * f, "{command:?} -> {got:?}");
+        assert!(
+            got.torque.z.abs() <= m3.abs() + TOL * k * f,
+            "{command:?} -> {got:?}"
+        );
+        if mixer.mix(&wrench(f, m1, m2, 0.0)).saturated == [false; 4] {
+            let kept = wrench(f, m1, m2, got.torque.z);
+            assert!(
+                wrench_error(&p, &kept, &got) <= TOL,
+                "{command:?} -> {got:?}"
+            );
+            yaw_only += 1;
+        } else {
+            let (want, have) = (command.torque.xy(), got.torque.xy());
+            let scale = have.dot(&want) / want.norm_squared();
+            // Up to 1: a yaw share may make the room roll/pitch lacked alone.
+            assert!(scale > 0.0 && scale <= 1.0 + TOL, "{command:?}: {scale}");
+            assert!((have - scale * want).norm() <= TOL * arm * f, "{command:?}");
+            roll_pitch_cut += 1;
+        }
+    }
+    // Both branches are exercised.
+    assert!(
+        yaw_only > 1_000 && roll_pitch_cut > 1_000,
+        "{yaw_only} {roll_pitch_cut}"
+    );
+}
