@@ -1,8 +1,13 @@
-//! Closed-loop control: the geometric tracking controller on SE(3) and the
-//! flat reference trajectories it follows. Pure functions of the state and
-//! the reference, no I/O and no allocation.
+//! Closed-loop flight, the sim-layer parts: the geometric tracking
+//! controller on SE(3) and the flat reference trajectories it follows, the
+//! mixer from a commanded thrust and moment to rotor speeds within their
+//! limits, and the first-order lag of each rotor's speed behind its
+//! command. Pure functions of the state and the reference: no I/O, no
+//! allocation. Not yet wired into scenarios or the run (issue 10).
 
 pub mod geometric;
+pub mod mixer;
+pub mod motor;
 pub mod reference;
 
 pub use geometric::{Command, Flat, GeometricGains, TrackingErrors, geometric};
