@@ -135,23 +135,15 @@ fn figure_eight_with_full_feedforward_is_tracked_to_the_first_order_hold_error()
 #[test]
 fn default_gains_keep_the_test_paths_inside_the_rotor_limits() {
     // The command on the circle and eight above, turned into rotor speeds by
-    // inverting the linear map Omega_i^2 -> (f, M) of `Wrench::from_rotors`,
-    // stays within 0..21,702 rpm (gym-pybullet-drones' Crazyflie limit).
+    // the mixer (the exact inverse of `Wrench::from_rotors`), is met in full
+    // strictly inside 0..21,702 rpm (gym-pybullet-drones' Crazyflie limit).
+    use crate::sim::control::mixer::{Mixer, RotorLimits};
     use crate::sim::rotors::RotorLayout;
     let params = VehicleParams::default();
     let gains = GeometricGains::default_for(&params);
-    let layout = RotorLayout::of(&params);
-    let mut map = nalgebra::Matrix4::zeros();
-    for i in 0..4 {
-        let mut unit = [0.0; 4];
-        unit[i] = 1.0; // Omega_i^2 = 1 rpm^2
-        let w = Wrench::from_rotors(&params, &layout, &unit);
-        map.set_column(
-            i,
-            &nalgebra::Vector4::new(w.thrust_total, w.torque.x, w.torque.y, w.torque.z),
-        );
-    }
-    let inverse = map.try_inverse().expect("the X layout's map is invertible");
+    let limits = RotorLimits::CRAZYFLIE_2;
+    let mixer = Mixer::new(&params, &RotorLayout::of(&params), limits)
+        .expect("the Crazyflie's X layout mixes");
     let paths = [
         Reference::Circle {
             centre: [0.0, 0.0],
@@ -178,13 +170,12 @@ fn default_gains_keep_the_test_paths_inside_the_rotor_limits() {
                 &on_reference(&params, &gains, &flat),
                 &flat,
             );
-            let m = command.moment;
-            let squares = inverse * nalgebra::Vector4::new(command.thrust, m.x, m.y, m.z);
-            for s in squares.iter() {
+            let mixed = mixer.mix(&command.wrench());
+            assert_eq!(mixed.saturated, [false; 4], "{path:?} n {n}: {mixed:?}");
+            for rpm in mixed.rpm {
                 assert!(
-                    *s > 0.0 && s.sqrt() < 21_702.0,
-                    "{path:?} n {n}: {}",
-                    s.sqrt()
+                    rpm > limits.min_rpm && rpm < limits.max_rpm,
+                    "{path:?} n {n}: {rpm}"
                 );
             }
         }
