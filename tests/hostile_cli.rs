@@ -8,7 +8,7 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 use common::{SmallDisk, bin, frame_files, names, run_in, stderr};
@@ -63,11 +63,7 @@ fn ctrl_c_in_the_cameras_first_pass_stops_at_once_and_touches_nothing() {
         .unwrap();
     // The first pass of 86.4 million steps takes several seconds.
     std::thread::sleep(Duration::from_millis(700));
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    common::send_signal(&child, "-INT");
     let signalled = Instant::now();
     let out = child.wait_with_output().unwrap();
     assert!(

@@ -4,7 +4,7 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use common::media::{gif_delays, have_ffmpeg, probe};
@@ -41,11 +41,7 @@ fn interrupt(signal: &str, video: &str) -> (tempfile::TempDir, Output) {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    let status = Command::new("kill")
-        .args([signal, &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    common::send_signal(&child, signal);
     let signalled = Instant::now();
     let out = child.wait_with_output().unwrap();
     // "Within a second" of work; allow for a loaded CI machine.

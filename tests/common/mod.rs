@@ -153,6 +153,15 @@ pub fn run_in(dir: &Path, args: &[&str]) -> Output {
         .expect("run quadframe")
 }
 
+/// Send `signal` (`-INT`, `-TERM`, ...) to `child` with kill(1).
+pub fn send_signal(child: &std::process::Child, signal: &str) {
+    let status = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .expect("run kill");
+    assert!(status.success(), "kill {signal} failed");
+}
+
 /// What a run printed on stderr.
 pub fn stderr(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
