@@ -166,6 +166,7 @@ impl<'a> Reader<'a> {
             duration,
             dt,
             fps,
+            controller: None,
         };
         // The whole run, blamed on the value the user gave last.
         let whole = limits::run_length(&spec, overrides.allow_long_run);

@@ -5,6 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector3;
 
+use super::control::ClosedLoop;
 use super::dynamics::{Model, Wrench};
 use super::integrator::Integrator;
 use super::params::VehicleParams;
@@ -19,8 +20,11 @@ pub struct RunSpec {
     pub params: VehicleParams,
     /// State at t = 0.
     pub initial: State,
-    /// Rotor speeds over the run.
+    /// Rotor speeds over the run, open loop (unused where `controller`
+    /// flies it).
     pub rotors: RotorCommand,
+    /// The closed loop that flies the run, if any.
+    pub controller: Option<ClosedLoop>,
     /// Integration scheme.
     pub integrator: Integrator,
     /// Simulated span, s. Samples run from 0 to the last `k / fps` not past it.
@@ -284,6 +288,8 @@ impl Iterator for Simulation {
             t,
             state: self.state,
             rotor_rpm: self.rotors.rpm_at(t),
+            command: self.wrench_at(t),
+            control: None,
         }))
     }
 
@@ -310,6 +316,7 @@ mod tests {
             duration,
             dt,
             fps,
+            controller: None,
         }
     }
 

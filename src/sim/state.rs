@@ -2,6 +2,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::control::ControlSample;
+use super::dynamics::Wrench;
+
 /// Full rigid-body state of the vehicle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct State {
@@ -51,6 +54,12 @@ pub struct Sample {
     pub t: f64,
     /// State at time `t`.
     pub state: State,
-    /// Rotor speeds commanded at time `t`, rpm, rotors 1..4.
+    /// Rotor speeds at time `t`, rpm, rotors 1..4: the commanded ones of
+    /// an open-loop run, the actual (lagged) ones of a closed-loop run.
     pub rotor_rpm: [f64; 4],
+    /// Thrust and moment commanded at time `t`: the controller's `(f, M)`
+    /// in force, or, open loop, the wrench of the commanded rotor speeds.
+    pub command: Wrench,
+    /// What the controller was doing, where one flies the run.
+    pub control: Option<ControlSample>,
 }

@@ -3,6 +3,7 @@
 
 use nalgebra::Vector3;
 
+use super::control::ControlStats;
 use super::dynamics::Model;
 use super::run::RunSpec;
 use super::state::State;
@@ -29,6 +30,8 @@ pub struct RunStats {
     /// True when the run ended early because its stop flag was set
     /// ([`Simulation::with_stop`](super::run::Simulation::with_stop)).
     pub stopped: bool,
+    /// The controller's figures, where one flies the run.
+    pub control: Option<ControlStats>,
 }
 
 /// Invariants of a torque-free, spinning run at t = 0, against which the

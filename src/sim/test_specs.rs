@@ -22,6 +22,7 @@ fn spec(initial: State, rpm: [f64; 4]) -> RunSpec {
         duration: 3.0,
         dt: 0.001,
         fps: 60,
+        controller: None,
     }
 }
 

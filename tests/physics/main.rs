@@ -31,5 +31,6 @@ fn spec_with(initial: State, rotors: [f64; 4], params: VehicleParams) -> RunSpec
         duration: 2.0,
         dt: 0.001,
         fps: 50,
+        controller: None,
     }
 }

@@ -35,6 +35,7 @@ fn convergence_orders_match_each_scheme() {
         duration: 1.0,
         dt: 0.01,
         fps: 10,
+        controller: None,
     };
     let last = |spec: &RunSpec| *samples(spec).last().unwrap();
     let reference = last(&RunSpec {

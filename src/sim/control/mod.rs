@@ -3,12 +3,14 @@
 //! mixer from a commanded thrust and moment to rotor speeds within their
 //! limits, and the first-order lag of each rotor's speed behind its
 //! command. Pure functions of the state and the reference: no I/O, no
-//! allocation. Not yet wired into scenarios or the run (issue 10).
+//! allocation. The run ([`crate::sim::Simulation`]) drives them.
 
+pub mod closed_loop;
 pub mod geometric;
 pub mod mixer;
 pub mod motor;
 pub mod reference;
 
+pub use closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats};
 pub use geometric::{Command, Flat, GeometricGains, TrackingErrors, geometric};
 pub use reference::{Reference, YawLaw};

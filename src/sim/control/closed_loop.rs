@@ -1,0 +1,79 @@
+//! What a closed-loop run is given: the controller's gains and rate, the
+//! rotor limits the mixer keeps to, the motors' lag and the reference to
+//! follow. The run itself ([`crate::sim::Simulation`]) evaluates the law,
+//! mixes, holds the command between updates and lags the rotors.
+
+use super::geometric::GeometricGains;
+use super::mixer::RotorLimits;
+use super::motor::MotorLag;
+use super::reference::Reference;
+
+/// How often the controller computes a new command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControlRate {
+    /// A new command this many times a second, held in between (zero-order
+    /// hold). Updates fall exactly on `k / rate` s: the integration step is
+    /// chosen so that they lie on its grid.
+    Hz(u32),
+    /// The law evaluated as a continuous-time feedback at every stage of
+    /// the integrator: the idealised loop the stability proofs are about
+    /// (and the exact checks use). Needs instant motors.
+    Continuous,
+}
+
+impl ControlRate {
+    /// The Crazyflie's attitude loop rate, 500 Hz.
+    pub const DEFAULT: ControlRate = ControlRate::Hz(500);
+}
+
+impl Default for ControlRate {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// A closed-loop flight: the geometric controller, flying `reference`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosedLoop {
+    /// The law's gains, per axis.
+    pub gains: GeometricGains,
+    /// How often the law runs.
+    pub rate: ControlRate,
+    /// Rotor speed limits the mixer keeps to.
+    pub limits: RotorLimits,
+    /// The rotors' lag behind their commanded speeds.
+    pub motor: MotorLag,
+    /// What to follow.
+    pub reference: Reference,
+}
+
+/// What the controller was doing at one output sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlSample {
+    /// Reference position xd at the sample's time, m, inertial NED.
+    pub reference: nalgebra::Vector3<f64>,
+    /// Desired attitude Rd of the law evaluated at the sample's state and
+    /// time (body to inertial).
+    pub desired_rotation: nalgebra::Matrix3<f64>,
+    /// Position error `ex = x - xd` at the sample, m.
+    pub position_error: nalgebra::Vector3<f64>,
+    /// Attitude error `eR` at the sample, dimensionless, body.
+    pub attitude_error: nalgebra::Vector3<f64>,
+    /// Rotor speeds commanded by the mixer and held at the sample, rpm.
+    pub rpm_command: [f64; 4],
+    /// Rotor `i` was held at a speed limit by the command in force.
+    pub saturated: [bool; 4],
+}
+
+/// Figures of a closed-loop run, for the summary and the sweep tables.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControlStats {
+    /// Controller updates made (for a continuous law: integrator stages).
+    pub updates: u64,
+    /// Updates whose command held rotor `i` at a limit.
+    pub saturated_updates: [u64; 4],
+    /// Times rotor `i` went from within its limits to held at one.
+    pub saturation_episodes: [u64; 4],
+    /// Simulated time rotor `i` spent held at a limit, s.
+    pub saturated_time: [f64; 4],
+}
