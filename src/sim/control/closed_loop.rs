@@ -43,6 +43,9 @@ pub struct ClosedLoop {
     pub limits: RotorLimits,
     /// The rotors' lag behind their commanded speeds.
     pub motor: MotorLag,
+    /// Rotor speeds at t = 0 where the motors lag, rpm; `None`: the first
+    /// command (the rotors already spun up to it). Unused for instant motors.
+    pub initial_rpm: Option<[f64; 4]>,
     /// What to follow.
     pub reference: Reference,
 }
