@@ -66,6 +66,7 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         initial_position: spec.initial.position,
         poses: &poses,
         path: &trace.points(),
+        reference: &crate::pipeline::reference_path(spec),
     };
     Ok(crate::render::still::layout(&input, &options.render)?)
 }

@@ -31,12 +31,7 @@ fn body_triad_arrow_tips_appear_where_r_and_the_camera_put_them() {
         let angles = (0.7 * k as f64, 1.3 * k as f64 + 0.2, 0.4 - 0.9 * k as f64);
         let rotation: Matrix3<f64> =
             Rotation3::from_euler_angles(angles.0, angles.1, angles.2).into_inner();
-        let pose = PoseMark {
-            position,
-            rotation,
-            alpha: 1.0,
-            label: None,
-        };
+        let pose = PoseMark::new(position, rotation, 1.0);
         let content = SceneContent {
             poses: vec![pose.clone()],
             ..Default::default()
@@ -242,10 +237,8 @@ fn several_poses_draw_a_stroboscopic_figure() {
             .step_by(12)
             .enumerate()
             .map(|(i, s)| PoseMark {
-                position: s.state.position,
-                rotation: s.state.rotation,
-                alpha,
                 label: (i % 2 == 0).then(|| format!("{:.1} s", s.t)),
+                ..PoseMark::new(s.state.position, s.state.rotation, alpha)
             })
             .collect(),
         trace: Vec::new(),

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::sync::mpsc::Receiver;
 
-use super::{RunOptions, frame_content, with_size};
+use super::{RunOptions, frame_content_with, reference_path, with_size};
 use crate::error::Error;
 use crate::output::frames::{FrameWriter, WriteStats};
 use crate::output::manifest::{AdapterInfo, Manifest};
@@ -38,6 +38,8 @@ pub(super) fn draw(
     let planned = options.selection.frame_count(spec.sample_count(), spec.fps);
     let progress = Progress::new(planned, !options.verbose);
     let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
+    // Fixed for the run: computed once, shared by every frame.
+    let reference = reference_path(spec);
     let mut interrupted = false;
     let mut deliver = |frame: Frame, time: f64| -> Result<(), Error> {
         if let Some(video) = video.as_mut() {
@@ -64,7 +66,7 @@ pub(super) fn draw(
             continue;
         }
         times.push_back(sample.t);
-        let content = frame_content(scenario, &sample, &trace);
+        let content = frame_content_with(scenario, &sample, &trace, &reference);
         if let Some(frame) = renderer.render(stage, &content)? {
             let time = times.pop_front().unwrap_or(sample.t);
             deliver(frame, time)?;

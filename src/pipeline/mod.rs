@@ -17,6 +17,7 @@ mod plan;
 mod simulate;
 
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::mpsc::sync_channel;
 use std::time::Instant;
 
@@ -28,8 +29,9 @@ use crate::output::csv::CsvWriter;
 use crate::output::frames::FrameWriter;
 use crate::output::plots::{SeriesSetup, TimeSeries};
 use crate::output::video::VideoSink;
-use crate::render::{Bounds, PoseMark, Renderer, SceneContent, Stage, Trace};
+use crate::render::{Bounds, PoseMark, Renderer, SceneContent, Stage, Trace, TracePoint};
 use crate::scenario::Scenario;
+use crate::sim::run::RunSpec;
 use crate::sim::{Sample, Simulation};
 use draw::{Drawn, draw};
 use simulate::{SimOutcome, simulate};
@@ -39,16 +41,33 @@ use simulate::{SimOutcome, simulate};
 /// while letting the simulation run ahead of a slow frame.
 const SAMPLE_QUEUE: usize = 256;
 
-/// What frame `sample` of `scenario` shows: the vehicle at the sample, the
-/// trace so far, and the overlay line (name, time, frame number).
+/// Most points of a run's reference path ([`reference_path`]).
+pub const REFERENCE_POINTS: usize = 2000;
+
+/// What frame `sample` of `scenario` shows (see [`frame_content_with`]),
+/// with the run's reference path computed here: a caller drawing many
+/// frames computes it once with [`reference_path`] instead.
 pub fn frame_content(scenario: &Scenario, sample: &Sample, trace: &Trace) -> SceneContent {
+    frame_content_with(scenario, sample, trace, &reference_path(&scenario.spec))
+}
+
+/// What frame `sample` of `scenario` shows: the vehicle at the sample
+/// (with the desired attitude and the saturated rotors where a controller
+/// flies it), the trace so far, the run's `reference` path (shared, not
+/// copied), and the overlay line (name, time, frame number).
+pub fn frame_content_with(
+    scenario: &Scenario,
+    sample: &Sample,
+    trace: &Trace,
+    reference: &Arc<[TracePoint]>,
+) -> SceneContent {
     let last = scenario.spec.sample_count().saturating_sub(1);
+    let control = sample.control.as_ref();
     SceneContent {
         poses: vec![PoseMark {
-            position: sample.state.position,
-            rotation: sample.state.rotation,
-            alpha: 1.0,
-            label: None,
+            desired_rotation: control.map(|c| c.desired_rotation),
+            saturated: control.map_or([false; 4], |c| c.saturated),
+            ..PoseMark::new(sample.state.position, sample.state.rotation, 1.0)
         }],
         trace: trace.points(),
         time: sample.t,
@@ -56,22 +75,57 @@ pub fn frame_content(scenario: &Scenario, sample: &Sample, trace: &Trace) -> Sce
             "{}   t = {:.3} s   frame {} / {}",
             scenario.name, sample.t, sample.index, last
         )],
+        reference: Arc::clone(reference),
+    }
+}
+
+/// The reference path of a run, oldest first: the controller's reference
+/// position at every sample (at `fps`), or at [`REFERENCE_POINTS`] times
+/// evenly over `[0, duration]` where the run has more samples. Empty
+/// without a controller. Non-finite positions are kept (the renderer
+/// leaves them out).
+pub fn reference_path(spec: &RunSpec) -> Arc<[TracePoint]> {
+    let Some(control) = &spec.controller else {
+        return Arc::default();
+    };
+    let samples = spec.sample_count();
+    let point = |t: f64| TracePoint {
+        t,
+        position: control.reference.at(t).position,
+    };
+    if samples <= REFERENCE_POINTS as u64 {
+        let fps = f64::from(spec.fps);
+        (0..samples).map(|k| point(k as f64 / fps)).collect()
+    } else {
+        let last = (REFERENCE_POINTS - 1) as f64;
+        (0..REFERENCE_POINTS)
+            .map(|k| point(spec.duration * k as f64 / last))
+            .collect()
     }
 }
 
 /// The bounding box of the centre of mass over the whole run, up to the
-/// first non-finite state if any: a first pass of the simulation (millions
-/// of steps a second, so cheap).
+/// first non-finite state if any (a first pass of the simulation, millions
+/// of steps a second, so cheap), and of the reference path, so that the
+/// camera keeps it in view.
 pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
     bounds_of(scenario, &mut Simulation::new(&scenario.spec))
 }
 
-/// The bounding box of the positions `simulation` yields, from the start.
+/// The bounding box of the positions `simulation` yields, from the start,
+/// and of the finite points of the run's reference path.
 fn bounds_of(scenario: &Scenario, simulation: &mut Simulation) -> Bounds {
     let positions = simulation
         .map_while(Result::ok)
         .map(|sample| sample.state.position);
-    Bounds::point(scenario.spec.initial.position).including(positions)
+    let reference = reference_path(&scenario.spec);
+    let wanted = reference
+        .iter()
+        .map(|p| p.position)
+        .filter(|p| p.iter().all(|v| v.is_finite()));
+    Bounds::point(scenario.spec.initial.position)
+        .including(positions)
+        .including(wanted)
 }
 
 /// Run `scenario`, writing what `options` asks for.
@@ -133,7 +187,8 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         .as_deref()
         .map(|path| VideoSink::start(path, options.render.width, options.render.height, fps))
         .transpose()?;
-    let stage = Stage::new(bounds, &scenario.spec.params, &options.render);
+    let mut stage = Stage::new(bounds, &scenario.spec.params, &options.render);
+    stage.closed_loop = spec.controller.is_some();
 
     let (sender, receiver) = sync_channel(SAMPLE_QUEUE);
     let selection = options.selection;

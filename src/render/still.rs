@@ -1,7 +1,8 @@
 //! The layout of the stroboscopic still: one large picture of a whole run
 //! for a report. The centre-of-mass path, the body triad and a faint
 //! drone at evenly spaced times along it, the time beside each pose that
-//! has room, the inertial triad, the grid, a title and a legend. It is
+//! has room, the inertial triad, the grid, a title and a legend; where a
+//! controller flies the run, its reference path dashed beside the path. It is
 //! laid out here from plain data (the samples at the poses, the path, the
 //! names), drawn by the same scene code and renderer as the frames; the
 //! run layer (`crate::still`) simulates and writes the PNG.
@@ -18,6 +19,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::format::{significant, trim_number};
+use super::scene::MAX_REFERENCE_POINTS;
 use super::text::GlyphAtlas;
 use super::wrap::{bounded, wrap};
 use super::{Bounds, PoseMark, RenderError, RenderOptions, SceneContent, Stage, TracePoint};
@@ -72,6 +74,9 @@ pub struct StillInput<'a> {
     pub poses: &'a [PoseSample],
     /// The whole path, oldest first (a [`Trace`](super::Trace)'s points).
     pub path: &'a [TracePoint],
+    /// The reference path a controller follows, oldest first; empty open
+    /// loop. Drawn dashed, framed with the path, and named in the legend.
+    pub reference: &'a [TracePoint],
 }
 
 /// How far the poses were moved apart, where the vehicle stays put.
@@ -128,8 +133,20 @@ pub fn pose_indices(samples: u64, count: usize) -> Vec<u64> {
 pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, RenderError> {
     let samples = &input.poses[..input.poses.len().min(MAX_COUNT)];
     let mut path = input.path.to_vec();
-    let mut bounds =
-        Bounds::point(input.initial_position).including(path.iter().map(|p| p.position));
+    let step = input.reference.len().div_ceil(MAX_REFERENCE_POINTS).max(1);
+    let mut reference: Vec<TracePoint> = input
+        .reference
+        .iter()
+        .step_by(step)
+        .filter(|p| p.position.iter().all(|v| v.is_finite()))
+        .copied()
+        .collect();
+    let framed = |path: &[TracePoint], reference: &[TracePoint], start: Vector3<f64>| {
+        Bounds::point(start)
+            .including(path.iter().map(|p| p.position))
+            .including(reference.iter().map(|p| p.position))
+    };
+    let mut bounds = framed(&path, &reference, input.initial_position);
 
     // Poses closer than about a drone apart stack on one spot: move them
     // apart along the image's horizontal, 2.6 triad lengths a pose.
@@ -148,11 +165,11 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         }
     });
     if let Some(spread) = spread {
-        for p in &mut path {
+        for p in path.iter_mut().chain(&mut reference) {
             p.position = spread.apply(p.position, p.t);
         }
         if let Some(first) = path.first() {
-            bounds = Bounds::point(first.position).including(path.iter().map(|p| p.position));
+            bounds = framed(&path, &reference, first.position);
         }
     }
     let positions: Vec<Vector3<f64>> = samples
@@ -191,6 +208,8 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         .map(|p| (p.position, reach))
         .collect();
     spheres.extend(positions.iter().map(|&p| (p, reach)));
+    let every = (reference.len() / 64).max(1);
+    spheres.extend(reference.iter().step_by(every).map(|p| (p.position, reach)));
     spheres.push((Vector3::zeros(), 0.1 * stage.inertial_axis_length));
     for axis in 0..3 {
         spheres.push((
@@ -241,6 +260,7 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         &stage,
         spread,
         input.initial_position,
+        !reference.is_empty(),
     );
     stage.legend_lines = Some(
         legend
@@ -254,10 +274,8 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         .iter()
         .zip(&positions)
         .map(|(s, &position)| PoseMark {
-            position,
-            rotation: s.rotation,
-            alpha: DRONE_ALPHA,
             label: Some(format!("t = {:.*} s", time_decimals, s.t)),
+            ..PoseMark::new(position, s.rotation, DRONE_ALPHA)
         })
         .collect();
     thin_labels(&mut poses, &stage, &atlas);
@@ -268,6 +286,7 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         time: path.first().map_or(0.0, |p| p.t),
         trace: path,
         overlay: title,
+        reference: reference.into(),
     };
     Ok(Still {
         stage,
@@ -286,11 +305,15 @@ fn legend(
     stage: &Stage,
     spread: Option<Spread>,
     initial: Vector3<f64>,
+    reference: bool,
 ) -> Vec<String> {
     let mut legend = vec![format!(
         "teal line: centre-of-mass path from t = 0 to {} s",
         trim_number(duration)
     )];
+    if reference {
+        legend.push("dashed magenta line: the reference path the controller follows".to_string());
+    }
     if poses > 1 {
         legend.push(format!(
             "a pose every {:.*} s: body axes b1 red, b2 green, b3 blue",

@@ -36,6 +36,7 @@ fn a_layout_of_plain_data_has_the_poses_title_and_legend() {
         initial_position: Vector3::zeros(),
         poses: &poses,
         path: &path,
+        reference: &[],
     };
     let options = RenderOptions {
         width: 1600,

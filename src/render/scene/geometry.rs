@@ -31,7 +31,7 @@ pub struct LineInstance {
 }
 
 impl Builder<'_> {
-    fn line(&mut self, a: Vector3<f64>, b: Vector3<f64>, width: f32, color: [f32; 4]) {
+    pub(super) fn line(&mut self, a: Vector3<f64>, b: Vector3<f64>, width: f32, color: [f32; 4]) {
         let (a, b) = (f32x3(a), f32x3(b));
         // Faint marks must not write depth, or a ghost would hide the
         // path and the triads drawn after it.
@@ -47,7 +47,7 @@ impl Builder<'_> {
         });
     }
 
-    fn triangle(&mut self, p: [Vector3<f64>; 3], color: [f32; 4], translucent: bool) {
+    pub(super) fn triangle(&mut self, p: [Vector3<f64>; 3], color: [f32; 4], translucent: bool) {
         let n = (p[1] - p[0]).cross(&(p[2] - p[0]));
         let n = f32x3(n.try_normalize(1e-12).unwrap_or(Vector3::z()));
         let target = if translucent || color[3] < 0.99 {
@@ -110,7 +110,7 @@ impl Builder<'_> {
 
     /// An arrow from `base` along `dir` (unit) of `length` m: a shaft line
     /// and a cone head.
-    fn arrow(
+    pub(super) fn arrow(
         &mut self,
         base: Vector3<f64>,
         dir: Vector3<f64>,
@@ -207,7 +207,8 @@ impl Builder<'_> {
         self.triangle([l, tip, r], nose, false);
         let arm_width = (5.0 * self.px).max(2.0);
         let centre = pose.position;
-        for (&p, &sign) in s.rotors.positions.iter().zip(&s.rotors.spin_signs) {
+        let rotors = s.rotors.positions.iter().zip(&s.rotors.spin_signs);
+        for ((&p, &sign), &saturated) in rotors.zip(&pose.saturated) {
             let hub = s.body_point(pose, p);
             self.line(centre, hub, arm_width, frame);
             // Reaction moment s e3 means the rotor turns about -s e3: with
@@ -229,10 +230,22 @@ impl Builder<'_> {
             let disc = linear(colour, 0.35 * a);
             let rim_colour = linear(colour, a);
             let rim_width = (2.0 * self.px).max(1.2);
+            // A rotor held at a speed limit: disc and a thicker rim in the
+            // warning colour; the chevron keeps the spin colour.
+            let (disc, rim_paint, rim_width) = if saturated {
+                let warning = s.palette.saturated;
+                (
+                    linear(warning, 0.6 * a),
+                    linear(warning, a),
+                    (4.0 * self.px).max(2.0),
+                )
+            } else {
+                (disc, rim_colour, rim_width)
+            };
             for k in 0..SEGMENTS {
                 let (p0, p1) = (rim[k], rim[(k + 1) % SEGMENTS]);
                 self.triangle([hub, p0, p1], disc, true);
-                self.line(p0, p1, rim_width, rim_colour);
+                self.line(p0, p1, rim_width, rim_paint);
             }
             // Chevron on the outer rim showing the sense of rotation:
             // velocity of a rim point is -s e3 x r = s (sin t, -cos t, 0).
@@ -253,6 +266,6 @@ impl Builder<'_> {
     }
 }
 
-fn f32x3(v: Vector3<f64>) -> [f32; 3] {
+pub(super) fn f32x3(v: Vector3<f64>) -> [f32; 3] {
     [v.x as f32, v.y as f32, v.z as f32]
 }

@@ -8,6 +8,7 @@
 //! - [`trace`]: the centre-of-mass path in bounded memory;
 //! - [`stage`]: what is fixed for a run: grid, legend, insets, camera;
 //! - `geometry`: the grid, trace, triads and drone as vertices;
+//! - `control`: the reference path and the ghost triad;
 //! - `labels`: the letters, the pose labels and the text panels.
 //!
 //! What is drawn, in the NED world frame:
@@ -17,21 +18,30 @@
 //!   arms to the four rotor positions, rotor discs coloured by spin sense
 //!   with a chevron showing it, a nose marker along b1);
 //! - the centre-of-mass trace, fading towards the background with age;
+//! - where a controller flies the run ([`control`]): the reference path,
+//!   thin and dashed in its own colour (a cross where it is one point),
+//!   the desired attitude Rd of each pose as a ghost triad (thin,
+//!   translucent, no heads' labels), and each rotor held at a speed limit
+//!   with its rim and disc in the warning colour;
 //! - a grid at a round spacing behind everything: below it (seen from
 //!   iso or top), or in the vertical plane at the back (front, side);
 //! - text: the overlay lines top left, the legend bottom left.
+
+use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 
 use super::camera::Camera;
 use super::text::{GlyphAtlas, TextVertex};
 
+mod control;
 mod geometry;
 mod labels;
 pub mod palette;
 pub mod stage;
 pub mod trace;
 
+pub use control::{MAX_DASHES, MAX_REFERENCE_POINTS};
 pub use geometry::{LineInstance, MeshVertex};
 pub use labels::MAX_TEXT_LINES;
 pub use palette::{Background, Palette, Srgb, srgb_to_linear};
@@ -52,6 +62,27 @@ pub struct PoseMark {
     pub alpha: f32,
     /// Text written beside the pose (a time, for stroboscopic figures).
     pub label: Option<String>,
+    /// The attitude a controller asks for (Rd, body to inertial), drawn
+    /// as a ghost triad at the pose; `None` open loop.
+    pub desired_rotation: Option<Matrix3<f64>>,
+    /// Rotor `i` is held at a speed limit (drawn in the warning colour);
+    /// all false open loop.
+    pub saturated: [bool; 4],
+}
+
+impl PoseMark {
+    /// A pose with nothing of a controller: no ghost triad, no rotor at
+    /// a limit.
+    pub fn new(position: Vector3<f64>, rotation: Matrix3<f64>, alpha: f32) -> PoseMark {
+        PoseMark {
+            position,
+            rotation,
+            alpha,
+            label: None,
+            desired_rotation: None,
+            saturated: [false; 4],
+        }
+    }
 }
 
 /// What one picture shows.
@@ -65,6 +96,10 @@ pub struct SceneContent {
     pub time: f64,
     /// Lines written at the top left.
     pub overlay: Vec<String>,
+    /// The reference path a controller follows, oldest first (fixed for
+    /// a run, shared between its frames, not faded); empty open loop. At
+    /// most [`MAX_REFERENCE_POINTS`] of it are drawn.
+    pub reference: Arc<[TracePoint]>,
 }
 
 /// Everything one picture draws, ready for the GPU.
@@ -103,10 +138,12 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
     };
     b.grid();
     b.trace(content);
+    b.reference(content);
     b.inertial_triad();
     for pose in content.poses.iter().take(MAX_POSES) {
         b.drone(pose);
         b.body_triad(pose);
+        b.desired_triad(pose);
     }
     b.pose_labels(content);
     b.overlay(content);
@@ -119,12 +156,7 @@ mod tests {
     use crate::render::{Bounds, CameraMode, RenderOptions, View};
 
     fn pose_at(position: Vector3<f64>) -> PoseMark {
-        PoseMark {
-            position,
-            rotation: Matrix3::identity(),
-            alpha: 1.0,
-            label: None,
-        }
+        PoseMark::new(position, Matrix3::identity(), 1.0)
     }
 
     #[test]
@@ -147,6 +179,7 @@ mod tests {
             trace,
             time: 0.5,
             overlay: vec!["spin".into()],
+            ..Default::default()
         };
         let g = build(&s, &content, &atlas);
         // Six arrow heads of 16 sides, two triangles a side, plus the hub and nose.
@@ -191,6 +224,14 @@ mod tests {
                     ],
                     time: 0.0,
                     overlay: vec!["far".into()],
+                    reference: vec![
+                        TracePoint {
+                            t: 0.0,
+                            position: far
+                        };
+                        3
+                    ]
+                    .into(),
                 };
                 let started = std::time::Instant::now();
                 let g = build(&s, &content, &atlas);
@@ -218,6 +259,7 @@ mod tests {
             overlay: std::iter::once(huge.clone())
                 .chain(std::iter::repeat_n("a line".to_string(), 100_000))
                 .collect(),
+            ..Default::default()
         };
         let mut s = s;
         s.legend_lines = Some(

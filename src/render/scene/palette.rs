@@ -42,6 +42,11 @@ pub struct Palette {
     pub rotor_ccw: Srgb,
     /// Newest part of the trace.
     pub trace: Srgb,
+    /// The reference path a controller follows (dashed), and the
+    /// setpoint's cross.
+    pub reference: Srgb,
+    /// A rotor held at a speed limit: its rim and disc.
+    pub saturated: Srgb,
 }
 
 impl Palette {
@@ -59,6 +64,8 @@ impl Palette {
                 rotor_cw: [245, 140, 30],
                 rotor_ccw: [150, 80, 220],
                 trace: [0, 150, 170],
+                reference: [200, 40, 150],
+                saturated: [255, 45, 0],
             },
             Background::Dark => Palette {
                 background: [22, 24, 28],
@@ -71,6 +78,8 @@ impl Palette {
                 rotor_cw: [245, 150, 50],
                 rotor_ccw: [170, 110, 240],
                 trace: [40, 200, 220],
+                reference: [240, 100, 200],
+                saturated: [255, 70, 20],
             },
         }
     }

@@ -57,6 +57,10 @@ pub struct Stage {
     /// Legend lines written bottom left instead of the frames' legend
     /// ([`Stage::legend`]). Default `None`.
     pub legend_lines: Option<Vec<String>>,
+    /// A controller flies the run: the frames' legend says what the
+    /// reference path, the ghost triad and the warning colour mean.
+    /// Default false.
+    pub closed_loop: bool,
 }
 
 /// A square grid in a plane normal to one inertial axis.
@@ -192,6 +196,7 @@ impl Stage {
             text_scale: 1.0,
             overlay_lines: 1,
             legend_lines: None,
+            closed_loop: false,
         }
     }
 
@@ -255,19 +260,31 @@ impl Stage {
         }
         let grid = trim_number(self.grid.spacing);
         if self.height < 360 {
-            return vec![format!(
+            let mut line = format!(
                 "thin NED inertial, thick b1 b2 b3 body; grid {grid} m; drone x{:.1}",
                 self.drone_scale
-            )];
+            );
+            if self.closed_loop {
+                line.push_str("; dashed: reference");
+            }
+            return vec![line];
         }
-        vec![
+        let mut lines = vec![
             "thin N E D: inertial axes (NED)   thick b1 b2 b3: body axes = columns of R"
                 .to_string(),
             format!(
                 "rotors: orange CW, violet CCW from above   grid {grid} m   drone drawn x{:.1}",
                 self.drone_scale
             ),
-        ]
+        ];
+        if self.closed_loop {
+            lines.push(
+                "dashed magenta: reference path   faint axes: desired frame Rd   \
+                 red-orange rotor: at its speed limit"
+                    .to_string(),
+            );
+        }
+        lines
     }
 
     /// Body-frame point `p` (m, true size) of a pose, in world coordinates

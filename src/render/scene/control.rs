@@ -1,0 +1,235 @@
+//! The marks of a closed-loop run: the reference path (thin, dashed, in
+//! its own colour; a cross where it is a single point, a setpoint) and
+//! the desired attitude Rd as a ghost triad (thin, translucent arrows in
+//! the body triad's colours). Saturated rotors are drawn with the drone
+//! (`geometry`). Open-loop content has none of these, and draws nothing
+//! here.
+
+use nalgebra::Vector3;
+
+use super::geometry::f32x3;
+use super::palette::srgb_to_linear as linear;
+use super::{Builder, PoseMark, SceneContent};
+
+/// Most points of a reference path drawn: a longer one is thinned to
+/// this many (the pipeline hands over at most about 2,000).
+pub const MAX_REFERENCE_POINTS: usize = 4096;
+/// Most dashes along a reference path: a path longer than this many
+/// dash periods gets longer dashes. With [`MAX_REFERENCE_POINTS`] this
+/// bounds the path's segments at about 4,900.
+pub const MAX_DASHES: usize = 400;
+/// Length of a dash and the gap after it on screen, design pixels (at
+/// 720 rows; never under [`MIN_DASH_PIXELS`] pixels).
+const DASH_PIXELS: f32 = 18.0;
+/// Shortest dash period, pixels, so that small images still show gaps.
+const MIN_DASH_PIXELS: f32 = 9.0;
+/// Part of each dash period drawn.
+const DASH_ON: f64 = 0.55;
+/// Opacity of the ghost triad.
+pub(super) const GHOST_ALPHA: f32 = 0.45;
+
+impl Builder<'_> {
+    /// The reference path, dashed, drawn over the trace where they meet
+    /// (the trace of a well-tracked run lies on it).
+    pub(super) fn reference(&mut self, content: &SceneContent) {
+        let s = self.stage;
+        let all = &content.reference;
+        let step = all.len().div_ceil(MAX_REFERENCE_POINTS).max(1);
+        let finite = |p: &Vector3<f64>| f32x3(*p).iter().all(|v| v.is_finite());
+        let mut path: Vec<Vector3<f64>> = all.iter().step_by(step).map(|p| p.position).collect();
+        if let Some(last) = all.last()
+            && (all.len() - 1) % step != 0
+        {
+            path.push(last.position);
+        }
+        path.retain(finite);
+        let Some(&first) = path.first() else {
+            return;
+        };
+        let colour = linear(s.palette.reference, 1.0);
+        let width = (2.5 * self.px).max(1.2);
+        let total: f64 = path.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+        let extent = s.trajectory.size().max();
+        if !(total > 1e-9 * extent.max(1.0)) {
+            // A setpoint: a cross of the three inertial directions.
+            let half = 0.25 * s.body_axis_length;
+            for axis in 0..3 {
+                let d = Vector3::ith(axis, half);
+                self.line(first - d, first + d, width, colour);
+            }
+            return;
+        }
+        let on_screen = f64::from((DASH_PIXELS * self.px).max(MIN_DASH_PIXELS));
+        let period = (on_screen * self.camera.metres_per_pixel()).max(total / MAX_DASHES as f64);
+        if !(period.is_finite() && period > 0.0) {
+            return;
+        }
+        let on = DASH_ON * period;
+        // Distance into the current dash period; each pass of the inner
+        // loop either ends the segment or ends a dash or a gap, so the
+        // passes are bounded by the segments plus twice the dashes.
+        let mut phase = 0.0;
+        for w in path.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let length = (b - a).norm();
+            if !(length > 0.0 && length.is_finite()) {
+                continue;
+            }
+            let at = |u: f64| a + (b - a) * (u / length);
+            let mut u = 0.0;
+            while u < length {
+                if phase < on {
+                    let end = u + (on - phase);
+                    if end <= length {
+                        self.line(at(u), at(end), width, colour);
+                        phase = on;
+                        u = end;
+                    } else {
+                        self.line(at(u), b, width, colour);
+                        phase += length - u;
+                        u = length;
+                    }
+                } else {
+                    let end = u + (period - phase);
+                    if end <= length {
+                        phase = 0.0;
+                        u = end;
+                    } else {
+                        phase += length - u;
+                        u = length;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The desired attitude Rd of a pose, where a controller gives one:
+    /// thin translucent arrows along its columns, as long as the body
+    /// triad's, so that the two triads' tips show the attitude error.
+    pub(super) fn desired_triad(&mut self, pose: &PoseMark) {
+        let s = self.stage;
+        let Some(rd) = pose.desired_rotation else {
+            return;
+        };
+        let width = (3.0 * self.px).max(1.5);
+        for axis in 0..3 {
+            let Some(dir) = rd.column(axis).into_owned().try_normalize(1e-9) else {
+                continue;
+            };
+            if !f32x3(dir).iter().all(|v| v.is_finite()) {
+                continue;
+            }
+            let colour = linear(s.palette.body[axis], GHOST_ALPHA);
+            self.arrow(pose.position, dir, s.body_axis_length, width, colour);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f64::consts::TAU;
+
+    use nalgebra::Matrix3;
+
+    use super::super::{TracePoint, build, stage};
+    use super::*;
+    use crate::render::text::GlyphAtlas;
+
+    fn circle(n: usize, radius: f64) -> Vec<TracePoint> {
+        (0..n)
+            .map(|k| {
+                let a = k as f64 / (n - 1) as f64 * TAU;
+                TracePoint {
+                    t: a,
+                    position: Vector3::new(radius * a.cos(), radius * a.sin(), -1.0),
+                }
+            })
+            .collect()
+    }
+
+    fn reference_lines(content: &SceneContent) -> usize {
+        let s = stage::tests::stage();
+        let atlas = GlyphAtlas::new(s.font_size()).unwrap();
+        let colour = linear(s.palette.reference, 1.0);
+        build(&s, content, &atlas)
+            .lines
+            .iter()
+            .filter(|l| l.color == colour)
+            .count()
+    }
+
+    #[test]
+    fn a_reference_path_is_dashed_and_its_segments_bounded() {
+        let content = SceneContent {
+            reference: circle(2000, 1.0).into(),
+            ..Default::default()
+        };
+        let n = reference_lines(&content);
+        // About 55% of 2,000 segments drawn, plus one piece per dash.
+        assert!((1000..1400).contains(&n), "{n} segments");
+        // A path a million times longer than the scene: longer dashes,
+        // still bounded, and promptly.
+        let huge = SceneContent {
+            reference: circle(1_000_000, 1e6).into(),
+            ..Default::default()
+        };
+        let started = std::time::Instant::now();
+        let n = reference_lines(&huge);
+        assert!(started.elapsed().as_secs_f64() < 1.0);
+        assert!(n <= MAX_REFERENCE_POINTS + 2 * MAX_DASHES, "{n} segments");
+        assert!(n > 100, "{n} segments");
+    }
+
+    #[test]
+    fn a_setpoint_draws_a_cross_and_non_finite_points_nothing() {
+        let point = TracePoint {
+            t: 0.0,
+            position: Vector3::new(1.0, 0.0, -1.0),
+        };
+        let setpoint = SceneContent {
+            reference: vec![point; 50].into(),
+            ..Default::default()
+        };
+        assert_eq!(reference_lines(&setpoint), 3);
+        let nan = TracePoint {
+            position: Vector3::repeat(f64::NAN),
+            ..point
+        };
+        let broken = SceneContent {
+            reference: vec![nan; 50].into(),
+            ..Default::default()
+        };
+        assert_eq!(reference_lines(&broken), 0);
+    }
+
+    #[test]
+    fn open_loop_content_builds_what_it_built_before() {
+        // The reference, the ghost triad and the warning colour are extra
+        // marks: none of them appear without a controller's data.
+        let s = stage::tests::stage();
+        let atlas = GlyphAtlas::new(s.font_size()).unwrap();
+        let pose = PoseMark::new(Vector3::new(1.0, 0.0, -1.0), Matrix3::identity(), 1.0);
+        let plain = SceneContent {
+            poses: vec![pose.clone()],
+            ..Default::default()
+        };
+        let g = build(&s, &plain, &atlas);
+        let ghost = SceneContent {
+            poses: vec![PoseMark {
+                desired_rotation: Some(Matrix3::identity()),
+                saturated: [true, false, false, false],
+                ..pose
+            }],
+            ..Default::default()
+        };
+        let h = build(&s, &ghost, &atlas);
+        assert_eq!(g.opaque, h.opaque);
+        assert_eq!(g.lines.len(), h.lines.len());
+        // Three ghost shafts, and three heads of 16 sides, two triangles a side.
+        assert_eq!(h.translucent_lines.len(), g.translucent_lines.len() + 3);
+        assert_eq!(h.translucent.len(), g.translucent.len() + 3 * 3 * 32);
+        let warning = linear(s.palette.saturated, 1.0);
+        assert_eq!(h.lines.iter().filter(|l| l.color == warning).count(), 24);
+        assert!(g.lines.iter().all(|l| l.color != warning));
+    }
+}

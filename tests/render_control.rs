@@ -1,0 +1,281 @@
+//! The marks of a closed-loop run, through the real renderer: the
+//! reference path in its own colour where the path is and nowhere else,
+//! the desired attitude as a ghost triad, saturated rotors in the
+//! warning colour; and the run's reference path and camera bounds.
+
+mod common;
+
+use std::f64::consts::{PI, TAU};
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use quadframe::pipeline::{REFERENCE_POINTS, reference_path, trajectory_bounds};
+use quadframe::render::{
+    Bounds, Frame, PoseMark, RenderOptions, SceneContent, Stage, TracePoint, View,
+};
+use quadframe::scenario::Scenario;
+use quadframe::sim::VehicleParams;
+use quadframe::sim::control::mixer::RotorLimits;
+use quadframe::sim::control::motor::MotorLag;
+use quadframe::sim::control::{ClosedLoop, ControlRate, GeometricGains, Reference, YawLaw};
+
+fn options(view: View) -> RenderOptions {
+    RenderOptions {
+        width: 480,
+        height: 270,
+        view,
+        ..common::small()
+    }
+}
+
+/// The reference colour (magenta, full or anti-aliased against the
+/// light background): red and blue well above green, red above blue.
+fn magenta(p: [u8; 4]) -> bool {
+    let [r, g, b] = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
+    r > g + 50 && b > g + 30 && r > b
+}
+
+/// The warning colour at full strength (a saturated rotor's rim): not
+/// the b1 axis red (220, 30, 30) nor a CW rotor's orange (245, 140, 30).
+fn warning(p: [u8; 4]) -> bool {
+    p[0] > 235 && p[1] < 100 && p[2] < 60
+}
+
+fn count(frame: &Frame, test: impl Fn([u8; 4]) -> bool) -> usize {
+    frame
+        .rgba
+        .chunks_exact(4)
+        .filter(|p| test([p[0], p[1], p[2], p[3]]))
+        .count()
+}
+
+fn circle(n: usize) -> Vec<TracePoint> {
+    (0..n)
+        .map(|k| {
+            let a = k as f64 / (n - 1) as f64 * TAU;
+            TracePoint {
+                t: a,
+                position: Vector3::new(2.0 + a.cos(), a.sin(), -1.0),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn a_reference_path_shows_in_its_colour_where_the_path_is_and_nowhere_else() {
+    let Some(mut renderer) = common::renderer(&options(View::Top)) else {
+        return;
+    };
+    let path = circle(2000);
+    let bounds = Bounds::point(path[0].position).including(path.iter().map(|p| p.position));
+    let stage = Stage::new(bounds, &VehicleParams::default(), renderer.options());
+    let content = SceneContent {
+        reference: path.clone().into(),
+        ..Default::default()
+    };
+    let frame = common::render_one(&mut renderer, &stage, &content);
+    let camera = stage.camera_for(&content);
+    let projected: Vec<(f64, f64)> = path
+        .iter()
+        .map(|p| {
+            let (x, y, _) = camera.project(p.position);
+            (x, y)
+        })
+        .collect();
+    let saved = || {
+        common::save_for_inspection("reference-path", &frame)
+            .display()
+            .to_string()
+    };
+    // Dashed: about half the path's points lie on a dash, not all.
+    let on = projected
+        .iter()
+        .filter(|(x, y)| common::any_near(&frame, *x, *y, 0, magenta))
+        .count();
+    assert!(
+        (800..1700).contains(&on),
+        "{on} of 2000 path points on a dash; frame in {}",
+        saved()
+    );
+    // Nowhere else: every pixel of the colour lies within 3 px of the path.
+    let mut n = 0;
+    for (i, p) in frame.rgba.chunks_exact(4).enumerate() {
+        if magenta([p[0], p[1], p[2], p[3]]) {
+            let (x, y) = ((i % 480) as f64 + 0.5, (i / 480) as f64 + 0.5);
+            let near = projected
+                .iter()
+                .any(|(px, py)| (px - x).hypot(py - y) < 3.0);
+            assert!(
+                near,
+                "reference colour at ({x}, {y}), off the path; frame in {}",
+                saved()
+            );
+            n += 1;
+        }
+    }
+    assert!(n > 300, "{n} pixels of the reference colour");
+    // And without a reference path, none of it at all.
+    let plain = common::render_one(&mut renderer, &stage, &SceneContent::default());
+    assert_eq!(count(&plain, magenta), 0);
+}
+
+#[test]
+fn a_desired_rotation_unlike_the_pose_shows_a_ghost_triad() {
+    let Some(mut renderer) = common::renderer(&options(View::Iso)) else {
+        return;
+    };
+    let position = Vector3::new(0.6, 0.4, -0.5);
+    let bounds = Bounds::point(Vector3::zeros()).including([position]);
+    let stage = Stage::new(bounds, &VehicleParams::default(), renderer.options());
+    // Rd turned half a turn about b1: its b2 and b3 point opposite to the
+    // pose's, where nothing else is drawn.
+    let desired: Matrix3<f64> = Rotation3::from_axis_angle(&Vector3::x_axis(), PI).into_inner();
+    let pose = PoseMark::new(position, Matrix3::identity(), 1.0);
+    let ghost = SceneContent {
+        poses: vec![PoseMark {
+            desired_rotation: Some(desired),
+            ..pose.clone()
+        }],
+        ..Default::default()
+    };
+    let plain = SceneContent {
+        poses: vec![pose.clone()],
+        ..Default::default()
+    };
+    let with = common::render_one(&mut renderer, &stage, &ghost);
+    let without = common::render_one(&mut renderer, &stage, &plain);
+    let camera = stage.camera_for(&ghost);
+    for axis in [1, 2] {
+        // A point in the ghost arrow's head, a little short of its tip.
+        let at = position + desired.column(axis) * (0.9 * stage.body_axis_length);
+        let (x, y, _) = camera.project(at);
+        let tinted = |p: [u8; 4]| {
+            let c = p.map(i32::from);
+            let others = [c[(axis + 1) % 3], c[(axis + 2) % 3]];
+            others.iter().all(|&o| c[axis] > o + 12)
+        };
+        assert!(
+            common::any_near(&with, x, y, 2, tinted),
+            "no ghost b{} near ({x:.1}, {y:.1}); frame in {}",
+            axis + 1,
+            common::save_for_inspection("ghost-triad", &with).display()
+        );
+        assert!(!common::any_near(&without, x, y, 2, tinted));
+    }
+}
+
+#[test]
+fn a_saturated_rotor_carries_the_warning_colour_and_the_others_do_not() {
+    let Some(mut renderer) = common::renderer(&options(View::Top)) else {
+        return;
+    };
+    let position = Vector3::new(0.0, 0.0, -0.5);
+    let bounds = Bounds::point(position);
+    let stage = Stage::new(bounds, &VehicleParams::default(), renderer.options());
+    let arm = stage.rotors.positions[0].norm();
+    for saturated in 0..4 {
+        let mut flags = [false; 4];
+        flags[saturated] = true;
+        let content = SceneContent {
+            poses: vec![PoseMark {
+                saturated: flags,
+                ..PoseMark::new(position, Matrix3::identity(), 1.0)
+            }],
+            ..Default::default()
+        };
+        let frame = common::render_one(&mut renderer, &stage, &content);
+        let camera = stage.camera_for(&content);
+        let (cx, cy, _) = camera.project(position);
+        let scale = stage.drone_scale;
+        for (i, p) in stage.rotors.positions.iter().enumerate() {
+            let (x, y, _) = camera.project(position + p * scale);
+            // The rim's radius on screen, and its pixels within 3 px of it.
+            let (rx, ry, _) = camera.project(position + (p + Vector3::x() * 0.55 * arm) * scale);
+            let radius = (rx - x).hypot(ry - y) + 3.0;
+            let mut n = 0;
+            for dy in -(radius as i64)..=radius as i64 {
+                for dx in -(radius as i64)..=radius as i64 {
+                    let (px, py) = (x + dx as f64, y + dy as f64);
+                    // Leave out the hub side, where the triad starts.
+                    if (px - cx).hypot(py - cy) < 0.5 * (x - cx).hypot(y - cy) {
+                        continue;
+                    }
+                    if (dx * dx + dy * dy) as f64 <= radius * radius
+                        && common::pixel(&frame, px as i64, py as i64).is_some_and(warning)
+                    {
+                        n += 1;
+                    }
+                }
+            }
+            let name = format!("saturated-rotor-{}", saturated + 1);
+            if i == saturated {
+                assert!(
+                    n > 20,
+                    "rotor {}: {n} warning pixels; frame in {}",
+                    i + 1,
+                    common::save_for_inspection(&name, &frame).display()
+                );
+            } else {
+                assert_eq!(
+                    n,
+                    0,
+                    "rotor {} not saturated but in the warning colour; frame in {}",
+                    i + 1,
+                    common::save_for_inspection(&name, &frame).display()
+                );
+            }
+        }
+    }
+    // Open loop: no warning colour anywhere.
+    let content = SceneContent {
+        poses: vec![PoseMark::new(position, Matrix3::identity(), 1.0)],
+        ..Default::default()
+    };
+    let frame = common::render_one(&mut renderer, &stage, &content);
+    assert_eq!(count(&frame, warning), 0);
+}
+
+fn closed_loop(reference: Reference) -> ClosedLoop {
+    ClosedLoop {
+        gains: GeometricGains::default_for(&VehicleParams::default()),
+        rate: ControlRate::DEFAULT,
+        limits: RotorLimits::default(),
+        motor: MotorLag::INSTANT,
+        initial_rpm: None,
+        reference,
+    }
+}
+
+#[test]
+fn the_reference_path_is_bounded_sampled_over_the_run_and_framed() {
+    let mut scenario = Scenario::load("hover").unwrap();
+    assert!(reference_path(&scenario.spec).is_empty());
+    let circle = Reference::Circle {
+        centre: [3.0, 0.0],
+        radius: 1.5,
+        period: 4.0,
+        z: -2.0,
+        yaw: YawLaw::Fixed(0.0),
+    };
+    scenario.spec.controller = Some(closed_loop(circle));
+    scenario.spec.duration = 4.0;
+    scenario.spec.fps = 60;
+    // At fps where the run has fewer samples than the bound.
+    let path = reference_path(&scenario.spec);
+    assert_eq!(path.len() as u64, scenario.spec.sample_count());
+    assert_eq!(path[60].t, 1.0);
+    assert!((path[60].position - circle.at(1.0).position).norm() < 1e-15);
+    // A long run: at most the bound, over the whole run.
+    scenario.spec.duration = 1000.0;
+    let path = reference_path(&scenario.spec);
+    assert_eq!(path.len(), REFERENCE_POINTS);
+    assert_eq!(path.last().map(|p| p.t), Some(1000.0));
+    // The camera's box holds the reference though the vehicle's path may not.
+    scenario.spec.duration = 4.0;
+    let bounds = trajectory_bounds(&scenario);
+    for p in reference_path(&scenario.spec).iter() {
+        assert!(
+            (0..3).all(|i| bounds.min[i] - 1e-12 <= p.position[i]
+                && p.position[i] <= bounds.max[i] + 1e-12)
+        );
+    }
+}
