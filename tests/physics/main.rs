@@ -1,6 +1,7 @@
 //! The physics against the exact solutions of `shared/physics.md`, through
 //! the public API. Each tolerance says why it is what it is.
 
+mod closed_loop;
 mod exact_motions;
 mod free_body;
 mod schemes;
