@@ -13,7 +13,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::exact::ExactSolution;
 use super::integrator::Integrator;
-use super::run::{RunSpec, SimError, Simulation};
+use super::run::{RunSpec, Simulation};
 use super::so3;
 
 /// How much smaller the reference run's step is than the compared runs',
@@ -168,8 +168,8 @@ pub fn compare_integrators_until(
         let fine_state = match fine.as_mut().map(Iterator::next) {
             None => None,
             Some(Some(Ok(sample))) => Some(sample.state),
-            Some(Some(Err(SimError::NonFinite { t }))) => {
-                reference_ended_at = Some(t);
+            Some(Some(Err(error))) => {
+                reference_ended_at = Some(error.time());
                 break;
             }
             Some(None) => break,
@@ -180,8 +180,8 @@ pub fn compare_integrators_until(
             }
             let sample = match simulation.next() {
                 Some(Ok(sample)) => sample,
-                Some(Err(SimError::NonFinite { t })) => {
-                    errors.ended_at = Some(t);
+                Some(Err(error)) => {
+                    errors.ended_at = Some(error.time());
                     continue;
                 }
                 None => continue,

@@ -1,10 +1,11 @@
 //! The three integrators. Each maps a state to the state one step later
-//! under a wrench held constant over the step; none re-orthonormalises R.
+//! under a wrench from a [`Forcing`] source (a constant [`Wrench`] in the
+//! open-loop case); none re-orthonormalises R.
 
 use std::fmt;
 use std::str::FromStr;
 
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::dynamics::{Model, Wrench};
@@ -49,6 +50,31 @@ impl Integrator {
         }
     }
 
+    /// Advance `state` by `h` seconds under the wrench of `forcing`, asked
+    /// at the stages each scheme evaluates: RKMK4 at offsets 0, h/2, h/2, h
+    /// with its stage states; Lie-Euler at 0 only; LGVI at 0 and, where the
+    /// forcing depends on time only ([`Forcing::depends_on_state`] false),
+    /// at h for the end-of-step half kick. LGVI's end-of-step wrench of a
+    /// state-dependent forcing would make the step implicit in it: the
+    /// start-of-step wrench serves both halves instead (first order in the
+    /// forcing's change over the step). A constant [`Wrench`] gives exactly
+    /// the floating-point operations of [`Integrator::step_checked`].
+    /// Returns the new state and whether LGVI's solve converged.
+    #[inline]
+    pub fn step_forced<F: Forcing>(
+        self,
+        model: &Model,
+        state: &State,
+        forcing: &mut F,
+        h: f64,
+    ) -> (State, bool) {
+        match self {
+            Integrator::Rkmk4 => (rkmk4_step(model, state, forcing, h), true),
+            Integrator::LieEuler => (lie_euler_step(model, state, forcing, h), true),
+            Integrator::Lgvi => lgvi_step(model, state, forcing, h),
+        }
+    }
+
     /// Advance `state` by `h` seconds under a constant `wrench`.
     #[inline]
     pub fn step(self, model: &Model, state: &State, wrench: &Wrench, h: f64) -> State {
@@ -67,11 +93,31 @@ impl Integrator {
         wrench: &Wrench,
         h: f64,
     ) -> (State, bool) {
-        match self {
-            Integrator::Rkmk4 => (rkmk4_step(model, state, wrench, h), true),
-            Integrator::LieEuler => (lie_euler_step(model, state, wrench, h), true),
-            Integrator::Lgvi => lgvi_step(model, state, wrench, h),
-        }
+        self.step_forced(model, state, &mut { *wrench }, h)
+    }
+}
+
+/// Where the wrench of a step comes from: a function of the offset into
+/// the step and of the (stage) state there.
+pub trait Forcing {
+    /// The wrench `offset` s (0 <= offset <= h) into the step, at `state`
+    /// (the integrator's stage state at that offset).
+    fn wrench_at(&mut self, offset: f64, state: &State) -> Wrench;
+
+    /// True where the wrench depends on the state, not on time alone.
+    fn depends_on_state(&self) -> bool;
+}
+
+/// A wrench held constant over the step.
+impl Forcing for Wrench {
+    #[inline]
+    fn wrench_at(&mut self, _offset: f64, _state: &State) -> Wrench {
+        *self
+    }
+
+    #[inline]
+    fn depends_on_state(&self) -> bool {
+        false
     }
 }
 
@@ -100,31 +146,35 @@ impl FromStr for Integrator {
 /// stage rotations `R_i = R exp(hat(s_i))` with `s2 = h/2 k1`,
 /// `s3 = h/2 k2 + h^2/8 (k1 x k2)`, `s4 = h k3`, and
 /// `R+ = R exp(hat(h/6 (k1 + 2k2 + 2k3 + k4) + h^2/12 (k1 x k4)))`.
-fn rkmk4_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> State {
+fn rkmk4_step<F: Forcing>(model: &Model, s: &State, forcing: &mut F, h: f64) -> State {
     let half = 0.5 * h;
     let r = &s.rotation;
 
     let k1 = s.body_rate;
-    let a1 = model.acceleration(r, wrench);
-    let al1 = model.angular_acceleration(&k1, wrench);
+    let w1 = forcing.wrench_at(0.0, s);
+    let a1 = model.acceleration(r, &w1);
+    let al1 = model.angular_acceleration(&k1, &w1);
 
     let r2 = r * exp(&(k1 * half));
     let v2 = s.velocity + a1 * half;
     let k2 = s.body_rate + al1 * half;
-    let a2 = model.acceleration(&r2, wrench);
-    let al2 = model.angular_acceleration(&k2, wrench);
+    let w2 = forcing.wrench_at(half, &stage(s.position + s.velocity * half, v2, r2, k2));
+    let a2 = model.acceleration(&r2, &w2);
+    let al2 = model.angular_acceleration(&k2, &w2);
 
     let r3 = r * exp(&(k2 * half + k1.cross(&k2) * (h * h / 8.0)));
     let v3 = s.velocity + a2 * half;
     let k3 = s.body_rate + al2 * half;
-    let a3 = model.acceleration(&r3, wrench);
-    let al3 = model.angular_acceleration(&k3, wrench);
+    let w3 = forcing.wrench_at(half, &stage(s.position + v2 * half, v3, r3, k3));
+    let a3 = model.acceleration(&r3, &w3);
+    let al3 = model.angular_acceleration(&k3, &w3);
 
     let r4 = r * exp(&(k3 * h));
     let v4 = s.velocity + a3 * h;
     let k4 = s.body_rate + al3 * h;
-    let a4 = model.acceleration(&r4, wrench);
-    let al4 = model.angular_acceleration(&k4, wrench);
+    let w4 = forcing.wrench_at(h, &stage(s.position + v3 * h, v4, r4, k4));
+    let a4 = model.acceleration(&r4, &w4);
+    let al4 = model.angular_acceleration(&k4, &w4);
 
     let sixth = h / 6.0;
     let theta = (k1 + (k2 + k3) * 2.0 + k4) * sixth + k1.cross(&k4) * (h * h / 12.0);
@@ -136,8 +186,25 @@ fn rkmk4_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> State {
     }
 }
 
+/// An RKMK4 stage state (`x` by RK4 from the previous stage's velocity).
+#[inline]
+fn stage(
+    position: Vector3<f64>,
+    velocity: Vector3<f64>,
+    rotation: Matrix3<f64>,
+    body_rate: Vector3<f64>,
+) -> State {
+    State {
+        position,
+        velocity,
+        rotation,
+        body_rate,
+    }
+}
+
 /// The report's first-order scheme.
-fn lie_euler_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> State {
+fn lie_euler_step<F: Forcing>(model: &Model, s: &State, forcing: &mut F, h: f64) -> State {
+    let wrench = &forcing.wrench_at(0.0, s);
     State {
         position: s.position + s.velocity * h,
         velocity: s.velocity + model.acceleration(&s.rotation, wrench) * h,
@@ -166,8 +233,9 @@ pub const LGVI_TOLERANCE: f64 = 1e-12;
 /// `g = h J w_k + h^2/2 tau` and Rodrigues' `a`, `b`; then `R+ = R F`,
 /// `J w+ = F^T (J w_k + h/2 tau) + h/2 tau`, and Stormer-Verlet for x, v.
 /// The flag says whether the solve converged (see [`LGVI_TOLERANCE`]).
-fn lgvi_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> (State, bool) {
+fn lgvi_step<F: Forcing>(model: &Model, s: &State, forcing: &mut F, h: f64) -> (State, bool) {
     let j = &model.inertia;
+    let wrench = forcing.wrench_at(0.0, s);
     let tau = wrench.torque;
     let momentum_half = j * s.body_rate + tau * (0.5 * h);
     let g = momentum_half * h;
@@ -191,12 +259,19 @@ fn lgvi_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> (State, bool)
         }
         converged = size <= LGVI_TOLERANCE * scale;
     }
+    // The end-of-step wrench: the forcing at h where it depends on time
+    // only, else (it would be implicit) the start-of-step one.
+    let end = if forcing.depends_on_state() {
+        wrench
+    } else {
+        forcing.wrench_at(h, s)
+    };
     let step_rotation = exp(&f);
     let rotation = s.rotation * step_rotation;
-    let momentum = step_rotation.transpose() * momentum_half + tau * (0.5 * h);
+    let momentum = step_rotation.transpose() * momentum_half + end.torque * (0.5 * h);
 
-    let a0 = model.acceleration(&s.rotation, wrench);
-    let a1 = model.acceleration(&rotation, wrench);
+    let a0 = model.acceleration(&s.rotation, &wrench);
+    let a1 = model.acceleration(&rotation, &end);
     let next = State {
         position: s.position + s.velocity * h + a0 * (0.5 * h * h),
         velocity: s.velocity + (a0 + a1) * (0.5 * h),
@@ -208,8 +283,6 @@ fn lgvi_step(model: &Model, s: &State, wrench: &Wrench, h: f64) -> (State, bool)
 
 #[cfg(test)]
 mod tests {
-    use nalgebra::Vector3;
-
     use super::*;
     use crate::sim::params::VehicleParams;
     use crate::sim::rotors::RotorLayout;
@@ -227,7 +300,7 @@ mod tests {
     fn implicit_residual(model: &Model, w: Vector3<f64>, wrench: &Wrench, h: f64) -> f64 {
         let mut s = State::at_rest();
         s.body_rate = w;
-        let (next, converged) = lgvi_step(model, &s, wrench, h);
+        let (next, converged) = lgvi_step(model, &s, &mut { *wrench }, h);
         assert!(converged, "w={w:?} h={h}");
         let f = next.rotation; // R_k = I, so R_{k+1} = F.
         let j = model.inertia;

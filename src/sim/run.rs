@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector3;
 
-use super::control::ClosedLoop;
+use super::control::{ClosedLoop, ControlRate, ControllerError, Flight};
 use super::dynamics::{Model, Wrench};
 use super::integrator::Integrator;
 use super::params::VehicleParams;
@@ -30,7 +30,9 @@ pub struct RunSpec {
     /// Simulated span, s. Samples run from 0 to the last `k / fps` not past it.
     pub duration: f64,
     /// Largest integration step, s. The step used is the largest one that
-    /// divides a frame interval `1/fps` into a whole number of steps.
+    /// divides a frame interval `1/fps` into a whole number of steps; with
+    /// a controller at r Hz, the largest that divides `1/lcm(fps, r)` so,
+    /// putting both samples and updates on its grid.
     pub dt: f64,
     /// Output samples per second of simulated time.
     pub fps: u32,
@@ -44,20 +46,36 @@ impl RunSpec {
     }
 
     /// Steps per output interval as a float: the one rule behind
-    /// [`RunSpec::steps_per_sample`] and [`RunSpec::step_count`].
+    /// [`RunSpec::steps_per_sample`] and [`RunSpec::step_count`]. With a
+    /// controller at r Hz, `L = lcm(fps, r)` and `n` steps of `1/(L n)` per
+    /// `1/L` (the smallest `n` with a step `<= dt`, by the rule of
+    /// [`whole_steps`]): `(L / fps) n` a sample and `(L / r) n` an update.
     fn steps_per_interval(&self) -> f64 {
-        let exact = (1.0 / f64::from(self.fps)) / self.dt;
-        // The margin keeps a dt that divides the interval exactly (1 ms at
-        // 60 fps does not; 1 ms at 50 fps does) from taking one step more
-        // through the roundoff of the division: 1e-9 relative, but never
-        // more than half a step, so that above 5e8 steps an interval (dt =
-        // 1e-12 s at 1 fps) does not lose steps to it and outrun dt.
-        let below = if exact < 5e8 {
-            exact * (1.0 - 1e-9)
-        } else {
-            exact - 0.5
+        match self.update_grid() {
+            None => whole_steps(1.0 / f64::from(self.fps), self.dt),
+            Some((l, n)) => (l / u64::from(self.fps)) as f64 * n,
+        }
+    }
+
+    /// `(L, n)` of a controller at r Hz (see [`RunSpec::steps_per_interval`]).
+    fn update_grid(&self) -> Option<(u64, f64)> {
+        let rate = match self.controller.as_ref()?.rate {
+            ControlRate::Hz(r) if r > 0 => u64::from(r),
+            _ => return None,
         };
-        below.ceil().max(1.0)
+        let fps = u64::from(self.fps).max(1);
+        let l = fps / gcd(fps, rate) * rate;
+        Some((l, whole_steps(1.0 / l as f64, self.dt)))
+    }
+
+    /// Integration steps between two controller updates, where a controller
+    /// runs at a rate in Hz: `(L / r) n` (saturating at `u64::MAX`).
+    pub fn steps_per_update(&self) -> Option<u64> {
+        let (l, n) = self.update_grid()?;
+        let ControlRate::Hz(rate) = self.controller.as_ref()?.rate else {
+            return None;
+        };
+        Some(((l / u64::from(rate)) as f64 * n) as u64)
     }
 
     /// Integration step actually used, s.
@@ -85,7 +103,11 @@ impl RunSpec {
 
     /// True when no rotor command ever makes a torque, so that rotational
     /// energy and angular momentum are invariants of the exact motion.
+    /// A closed-loop run never is.
     pub fn is_torque_free(&self) -> bool {
+        if self.controller.is_some() {
+            return false;
+        }
         let layout = RotorLayout::of(&self.params);
         let speeds = self.rotors.all_speeds();
         speeds.chunks_exact(4).all(|rpm| {
@@ -93,6 +115,30 @@ impl RunSpec {
             Wrench::from_rotors(&self.params, &layout, &rpm).torque == Vector3::zeros()
         })
     }
+}
+
+/// Steps of at most `dt` in an interval, as a float.
+fn whole_steps(interval: f64, dt: f64) -> f64 {
+    let exact = interval / dt;
+    // The margin keeps a dt that divides the interval exactly (1 ms at
+    // 60 fps does not; 1 ms at 50 fps does) from taking one step more
+    // through the roundoff of the division: 1e-9 relative, but never
+    // more than half a step, so that above 5e8 steps an interval (dt =
+    // 1e-12 s at 1 fps) does not lose steps to it and outrun dt.
+    let below = if exact < 5e8 {
+        exact * (1.0 - 1e-9)
+    } else {
+        exact - 0.5
+    };
+    below.ceil().max(1.0)
+}
+
+/// Greatest common divisor (of positive numbers).
+fn gcd(mut a: u64, mut b: u64) -> u64 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
 }
 
 /// A run that went wrong.
@@ -106,6 +152,21 @@ pub enum SimError {
         /// Time of the first sample found non-finite, s.
         t: f64,
     },
+    /// The run's controller cannot fly its vehicle (yielded as the first
+    /// item, before any sample).
+    #[error("{0}")]
+    Controller(#[from] ControllerError),
+}
+
+impl SimError {
+    /// Simulated time at which the run failed, s (0 for a controller that
+    /// could not start).
+    pub fn time(&self) -> f64 {
+        match self {
+            SimError::NonFinite { t } => *t,
+            SimError::Controller(_) => 0.0,
+        }
+    }
 }
 
 /// Integration steps between two looks at the stop flag inside one sample
@@ -133,19 +194,42 @@ pub struct Simulation {
     wrench: Wrench,
     invariants: Option<Invariants>,
     stats: RunStats,
+    /// The closed loop flying the run, if any.
+    flight: Option<Flight>,
+    /// An error to yield first (a controller that cannot start).
+    pending: Option<SimError>,
     failed: bool,
     stop: Option<&'static AtomicBool>,
 }
 
 impl Simulation {
     /// Start a run. The spec is taken as valid (scenarios are checked where
-    /// they are read).
+    /// they are read), except that a controller that cannot fly the vehicle
+    /// (see [`ClosedLoop::mixer`]) is yielded as the first item,
+    /// [`SimError::Controller`], not a panic.
     pub fn new(spec: &RunSpec) -> Self {
         let model = Model::new(spec.params);
         let layout = RotorLayout::of(&spec.params);
         let wrench_rpm = spec.rotors.rpm_at(0.0);
         let invariants = Invariants::of(spec, &model);
+        let flight = spec.controller.as_ref().map(|closed_loop| {
+            let per_update = spec.steps_per_update().unwrap_or(1);
+            Flight::new(
+                closed_loop,
+                &spec.params,
+                &spec.initial,
+                spec.step(),
+                per_update,
+            )
+        });
+        let (flight, pending) = match flight {
+            None => (None, None),
+            Some(Ok(flight)) => (Some(flight), None),
+            Some(Err(e)) => (None, Some(SimError::Controller(e))),
+        };
         Simulation {
+            flight,
+            pending,
             wrench: Wrench::from_rotors(&spec.params, &layout, &wrench_rpm),
             wrench_rpm,
             model,
@@ -198,7 +282,10 @@ impl Simulation {
 
     /// Figures so far.
     pub fn stats(&self) -> RunStats {
-        self.stats
+        RunStats {
+            control: self.flight.as_ref().map(Flight::stats),
+            ..self.stats
+        }
     }
 
     /// The physical model of the run.
@@ -257,6 +344,10 @@ impl Iterator for Simulation {
     type Item = Result<Sample, SimError>;
 
     fn next(&mut self) -> Option<Self::Item> {
+        if let Some(error) = self.pending.take() {
+            self.failed = true;
+            return Some(Err(error));
+        }
         if self.failed || self.next_index >= self.sample_count || self.stop_requested() {
             return None;
         }
@@ -274,7 +365,16 @@ impl Iterator for Simulation {
                 } else {
                     t_prev + (j + 1) as f64 * self.step
                 };
-                self.advance(t0, t1);
+                if let Some(flight) = &mut self.flight {
+                    let n = (k - 1) * self.steps_per_sample + j;
+                    let (state, converged) =
+                        flight.step(self.integrator, &self.model, &self.state, t0, t1 - t0, n);
+                    self.state = state;
+                    self.stats.steps += 1;
+                    self.stats.unconverged_steps += u64::from(!converged);
+                } else {
+                    self.advance(t0, t1);
+                }
             }
         }
         self.next_index += 1;
@@ -283,6 +383,18 @@ impl Iterator for Simulation {
             return Some(Err(SimError::NonFinite { t }));
         }
         self.record(t);
+        if let Some(flight) = &mut self.flight {
+            let n = k * self.steps_per_sample;
+            let (rotor_rpm, command, control) = flight.sample(n, t, &self.state);
+            return Some(Ok(Sample {
+                index: k,
+                t,
+                state: self.state,
+                rotor_rpm,
+                command,
+                control: Some(control),
+            }));
+        }
         Some(Ok(Sample {
             index: k,
             t,
@@ -300,96 +412,5 @@ impl Iterator for Simulation {
 }
 
 #[cfg(test)]
-mod tests {
-    use std::time::{Duration, Instant};
-
-    use super::*;
-
-    fn free_spin(dt: f64, fps: u32, duration: f64) -> RunSpec {
-        let mut initial = State::at_rest();
-        initial.body_rate = Vector3::new(3.0, -2.0, 5.0);
-        RunSpec {
-            params: VehicleParams::default(),
-            initial,
-            rotors: RotorCommand::Constant([0.0; 4]),
-            integrator: Integrator::Rkmk4,
-            duration,
-            dt,
-            fps,
-            controller: None,
-        }
-    }
-
-    #[test]
-    fn a_huge_sample_interval_stops_promptly_when_the_flag_is_set() {
-        // Symptom guarded: a tiny dt ran on after Ctrl-C, because the flag
-        // was read only between samples. 2e8 steps a sample take 10 s or
-        // more (a step is 50-300 ns), so without the check this fails
-        // rather than hangs.
-        static STOP: AtomicBool = AtomicBool::new(false);
-        let spec = free_spin(5e-9, 1, 1.0);
-        assert_eq!(spec.steps_per_sample(), 200_000_000);
-        let mut sim = Simulation::new(&spec).with_stop(&STOP);
-        assert!(matches!(sim.next(), Some(Ok(_))), "sample 0 costs no step");
-        let setter = std::thread::spawn(|| {
-            std::thread::sleep(Duration::from_millis(50));
-            STOP.store(true, Ordering::Relaxed);
-        });
-        let start = Instant::now();
-        assert!(sim.next().is_none(), "a stopped run yields no more samples");
-        let waited = start.elapsed();
-        setter.join().unwrap();
-        // 50 ms, plus at most one check interval (~20 ms) and a busy
-        // machine's scheduling: 2 s, against 10 s or more for the interval.
-        assert!(waited < Duration::from_secs(2), "took {waited:?}");
-        let stats = sim.stats();
-        assert!(stats.stopped);
-        assert!(stats.steps >= STOP_CHECK_INTERVAL - 1 && stats.steps < spec.steps_per_sample());
-        assert!(sim.next().is_none(), "and stays ended");
-    }
-
-    #[test]
-    fn a_run_without_its_flag_set_is_not_stopped() {
-        static NEVER: AtomicBool = AtomicBool::new(false);
-        let spec = free_spin(1e-3, 60, 0.5);
-        let with = Simulation::new(&spec).with_stop(&NEVER);
-        let without = Simulation::new(&spec);
-        let (a, b): (Vec<_>, Vec<_>) = (with.collect(), without.collect());
-        assert_eq!(a, b, "the flag leaves the run bit for bit unchanged");
-        let mut sim = Simulation::new(&spec).with_stop(&NEVER);
-        sim.by_ref().for_each(drop);
-        assert!(!sim.stats().stopped);
-    }
-
-    #[test]
-    fn step_count_is_the_steps_a_run_takes() {
-        // 60 fps at dt = 1 ms: 17 steps a sample, 60 intervals a second.
-        let spec = free_spin(1e-3, 60, 2.0);
-        assert_eq!(spec.step_count(), 120.0 * 17.0);
-        let mut sim = Simulation::new(&spec);
-        sim.by_ref().for_each(drop);
-        assert_eq!(sim.stats().steps as f64, spec.step_count());
-        assert_eq!(sim.stats().unconverged_steps, 0);
-    }
-
-    #[test]
-    fn step_count_of_a_subnormal_dt_is_beyond_any_limit_not_wrapped() {
-        // Symptom guarded: dt = 1e-320 s ran forever; the count that lets
-        // validation refuse it must not wrap, saturate low or be NaN.
-        let spec = free_spin(1e-320, 60, 0.2);
-        let n = spec.step_count();
-        assert!(n > 1e10 && !n.is_nan(), "{n}");
-        let spec = free_spin(1e-12, 60, 1e6);
-        let n = spec.step_count();
-        assert!((n / 1e18 - 1.0).abs() < 1e-6, "{n}");
-        // Above 5e8 steps an interval the margin is half a step, not 1e-9
-        // of the count (which lost 1,000 steps of 1e12 and outran dt).
-        assert_eq!(
-            free_spin(1e-12, 1, 1.0).steps_per_sample(),
-            1_000_000_000_000
-        );
-        assert!(free_spin(1e-12, 1, 1.0).step() <= 1e-12);
-        // A duration beyond reason saturates the sample count, not wraps it.
-        assert_eq!(free_spin(1e-3, 60, 1e300).sample_count(), u64::MAX);
-    }
-}
+#[path = "run_tests.rs"]
+mod tests;

@@ -42,7 +42,10 @@ fn open_loop_runs_are_bit_for_bit_the_recorded_ones() {
                 duration: 1.0,
                 ..built_in(name).spec
             };
-            found.push(format!("{name}/{integrator}: {:016x}", digest(&samples(&spec))));
+            found.push(format!(
+                "{name}/{integrator}: {:016x}",
+                digest(&samples(&spec))
+            ));
         }
     }
     let found = found.join("\n");

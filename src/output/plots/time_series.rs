@@ -209,8 +209,7 @@ impl TimeSeries {
     /// Note that the run stopped with `error` (the figures then end at its
     /// last finite sample and say so).
     pub fn end_early(&mut self, error: &SimError) {
-        let SimError::NonFinite { t } = error;
-        self.ended_at = Some(*t);
+        self.ended_at = Some(error.time());
     }
 
     /// Write every figure into `dir` (created if missing).

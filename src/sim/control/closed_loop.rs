@@ -4,9 +4,11 @@
 //! mixes, holds the command between updates and lags the rotors.
 
 use super::geometric::GeometricGains;
-use super::mixer::RotorLimits;
+use super::mixer::{Mixer, MixerError, RotorLimits};
 use super::motor::MotorLag;
 use super::reference::Reference;
+use crate::sim::params::VehicleParams;
+use crate::sim::rotors::RotorLayout;
 
 /// How often the controller computes a new command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -17,7 +19,11 @@ pub enum ControlRate {
     Hz(u32),
     /// The law evaluated as a continuous-time feedback at every stage of
     /// the integrator: the idealised loop the stability proofs are about
-    /// (and the exact checks use). Needs instant motors.
+    /// (and the exact checks use). Needs instant motors: a run given a
+    /// motor lag with it flies instant motors (the scenario layer refuses
+    /// the pair). With LGVI the end-of-step wrench would be implicit, so
+    /// the start-of-step one serves the whole step (the scenario layer
+    /// refuses that pair too); see [`crate::sim::Integrator::step_forced`].
     Continuous,
 }
 
@@ -79,4 +85,29 @@ pub struct ControlStats {
     pub saturation_episodes: [u64; 4],
     /// Simulated time rotor `i` spent held at a limit, s.
     pub saturated_time: [f64; 4],
+}
+
+/// Why a closed loop cannot fly a vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ControllerError {
+    /// No mixer can be built for the vehicle and the rotor limits.
+    #[error("the controller cannot mix rotor speeds: {0}")]
+    Mixer(#[from] MixerError),
+    /// A controller rate of 0 Hz.
+    #[error("controller rate 0 Hz: expected a whole number of updates a second, at least 1")]
+    ZeroRate,
+}
+
+impl ClosedLoop {
+    /// The mixer this loop flies `params` with, or why there is none (a
+    /// rate of 0 Hz, rotor limits out of order, `c_T` or `c_M` not positive,
+    /// a rotor layout that cannot make every wrench). What
+    /// [`crate::sim::Simulation::new`] checks before it starts; the scenario
+    /// layer calls it to refuse such a file up front.
+    pub fn mixer(&self, params: &VehicleParams) -> Result<Mixer, ControllerError> {
+        if self.rate == ControlRate::Hz(0) {
+            return Err(ControllerError::ZeroRate);
+        }
+        Ok(Mixer::new(params, &RotorLayout::of(params), self.limits)?)
+    }
 }

@@ -6,11 +6,13 @@
 //! allocation. The run ([`crate::sim::Simulation`]) drives them.
 
 pub mod closed_loop;
+mod flight;
 pub mod geometric;
 pub mod mixer;
 pub mod motor;
 pub mod reference;
 
-pub use closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats};
+pub use closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats, ControllerError};
+pub(crate) use flight::Flight;
 pub use geometric::{Command, Flat, GeometricGains, TrackingErrors, geometric};
 pub use reference::{Reference, YawLaw};

@@ -1,0 +1,93 @@
+//! Unit tests of the sampled run: the stop flag and the step counts.
+
+use std::time::{Duration, Instant};
+
+use super::*;
+
+fn free_spin(dt: f64, fps: u32, duration: f64) -> RunSpec {
+    let mut initial = State::at_rest();
+    initial.body_rate = Vector3::new(3.0, -2.0, 5.0);
+    RunSpec {
+        params: VehicleParams::default(),
+        initial,
+        rotors: RotorCommand::Constant([0.0; 4]),
+        integrator: Integrator::Rkmk4,
+        duration,
+        dt,
+        fps,
+        controller: None,
+    }
+}
+
+#[test]
+fn a_huge_sample_interval_stops_promptly_when_the_flag_is_set() {
+    // Symptom guarded: a tiny dt ran on after Ctrl-C, because the flag
+    // was read only between samples. 2e8 steps a sample take 10 s or
+    // more (a step is 50-300 ns), so without the check this fails
+    // rather than hangs.
+    static STOP: AtomicBool = AtomicBool::new(false);
+    let spec = free_spin(5e-9, 1, 1.0);
+    assert_eq!(spec.steps_per_sample(), 200_000_000);
+    let mut sim = Simulation::new(&spec).with_stop(&STOP);
+    assert!(matches!(sim.next(), Some(Ok(_))), "sample 0 costs no step");
+    let setter = std::thread::spawn(|| {
+        std::thread::sleep(Duration::from_millis(50));
+        STOP.store(true, Ordering::Relaxed);
+    });
+    let start = Instant::now();
+    assert!(sim.next().is_none(), "a stopped run yields no more samples");
+    let waited = start.elapsed();
+    setter.join().unwrap();
+    // 50 ms, plus at most one check interval (~20 ms) and a busy
+    // machine's scheduling: 2 s, against 10 s or more for the interval.
+    assert!(waited < Duration::from_secs(2), "took {waited:?}");
+    let stats = sim.stats();
+    assert!(stats.stopped);
+    assert!(stats.steps >= STOP_CHECK_INTERVAL - 1 && stats.steps < spec.steps_per_sample());
+    assert!(sim.next().is_none(), "and stays ended");
+}
+
+#[test]
+fn a_run_without_its_flag_set_is_not_stopped() {
+    static NEVER: AtomicBool = AtomicBool::new(false);
+    let spec = free_spin(1e-3, 60, 0.5);
+    let with = Simulation::new(&spec).with_stop(&NEVER);
+    let without = Simulation::new(&spec);
+    let (a, b): (Vec<_>, Vec<_>) = (with.collect(), without.collect());
+    assert_eq!(a, b, "the flag leaves the run bit for bit unchanged");
+    let mut sim = Simulation::new(&spec).with_stop(&NEVER);
+    sim.by_ref().for_each(drop);
+    assert!(!sim.stats().stopped);
+}
+
+#[test]
+fn step_count_is_the_steps_a_run_takes() {
+    // 60 fps at dt = 1 ms: 17 steps a sample, 60 intervals a second.
+    let spec = free_spin(1e-3, 60, 2.0);
+    assert_eq!(spec.step_count(), 120.0 * 17.0);
+    let mut sim = Simulation::new(&spec);
+    sim.by_ref().for_each(drop);
+    assert_eq!(sim.stats().steps as f64, spec.step_count());
+    assert_eq!(sim.stats().unconverged_steps, 0);
+}
+
+#[test]
+fn step_count_of_a_subnormal_dt_is_beyond_any_limit_not_wrapped() {
+    // Symptom guarded: dt = 1e-320 s ran forever; the count that lets
+    // validation refuse it must not wrap, saturate low or be NaN.
+    let spec = free_spin(1e-320, 60, 0.2);
+    let n = spec.step_count();
+    assert!(n > 1e10 && !n.is_nan(), "{n}");
+    let spec = free_spin(1e-12, 60, 1e6);
+    let n = spec.step_count();
+    assert!((n / 1e18 - 1.0).abs() < 1e-6, "{n}");
+    // Above 5e8 steps an interval the margin is half a step, not 1e-9
+    // of the count (which lost 1,000 steps of 1e12 and outran dt).
+    assert_eq!(
+        free_spin(1e-12, 1, 1.0).steps_per_sample(),
+        1_000_000_000_000
+    );
+    assert!(free_spin(1e-12, 1, 1.0).step() <= 1e-12);
+    // A duration beyond reason saturates the sample count, not wraps it.
+    assert_eq!(free_spin(1e-3, 60, 1e300).sample_count(), u64::MAX);
+}
