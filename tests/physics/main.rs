@@ -2,6 +2,7 @@
 //! the public API. Each tolerance says why it is what it is.
 
 mod closed_loop;
+mod closed_loop_run;
 mod exact_motions;
 mod free_body;
 mod schemes;
