@@ -279,3 +279,93 @@ fn the_reference_path_is_bounded_sampled_over_the_run_and_framed() {
         );
     }
 }
+
+/// The `circle`-like run the pipeline tests fly: the hover vehicle on a
+/// 1 m circle at 1 m height, started on it at its speed.
+fn circle_run() -> Scenario {
+    let mut scenario = Scenario::load("hover").unwrap();
+    let circle = Reference::Circle {
+        centre: [0.0, 0.0],
+        radius: 1.0,
+        period: 4.0,
+        z: -1.0,
+        yaw: YawLaw::Fixed(0.0),
+    };
+    scenario.name = "circle-test".into();
+    scenario.spec.initial.position = circle.at(0.0).position;
+    scenario.spec.initial.velocity = circle.at(0.0).velocity;
+    scenario.spec.controller = Some(closed_loop(circle));
+    scenario.spec.duration = 2.0;
+    scenario.spec.fps = 30;
+    scenario
+}
+
+#[test]
+fn closed_loop_frames_carry_the_reference_the_desired_frame_and_the_rotor_limits() {
+    let scenario = circle_run();
+    let reference = reference_path(&scenario.spec);
+    assert_eq!(reference.len() as u64, scenario.spec.sample_count());
+    let mut trace = quadframe::render::Trace::new(64);
+    let mut checked = 0;
+    for sample in quadframe::sim::Simulation::new(&scenario.spec) {
+        let sample = sample.unwrap();
+        trace.push(TracePoint {
+            t: sample.t,
+            position: sample.state.position,
+        });
+        let control = sample.control.expect("a controller flies the run");
+        let content =
+            quadframe::pipeline::frame_content_with(&scenario, &sample, &trace, &reference);
+        let pose = &content.poses[0];
+        assert_eq!(pose.desired_rotation, Some(control.desired_rotation));
+        assert_eq!(pose.saturated, control.saturated);
+        assert!(std::sync::Arc::ptr_eq(&content.reference, &reference));
+        checked += 1;
+    }
+    assert_eq!(checked, 61);
+}
+
+#[test]
+fn closed_loop_frames_through_the_pipeline_show_the_reference_open_loop_ones_do_not() {
+    if !common::have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let magenta_in_last_frame = |scenario: &Scenario, name: &str| {
+        let out = dir.path().join(name);
+        let options = quadframe::pipeline::RunOptions {
+            outputs: quadframe::pipeline::Outputs {
+                frames: Some(out.clone()),
+                ..Default::default()
+            },
+            selection: quadframe::pipeline::FrameSelection::default(),
+            render: options(View::Iso),
+            workers: 1,
+            verbose: false,
+        };
+        let report = quadframe::pipeline::run(scenario, &options).unwrap();
+        assert_eq!(report.frames, scenario.spec.sample_count());
+        let mut files = common::frame_files(&out);
+        files.retain(|f| f.ends_with(".png"));
+        let last = image::open(out.join(files.last().unwrap()))
+            .unwrap()
+            .to_rgba8();
+        let n = last.pixels().filter(|p| magenta(p.0)).count();
+        let saved = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join("render-images")
+            .join(format!("pipeline-{name}.png"));
+        let _ = std::fs::create_dir_all(saved.parent().unwrap());
+        let _ = last.save(&saved);
+        (n, saved)
+    };
+    let (closed, saved) = magenta_in_last_frame(&circle_run(), "closed");
+    assert!(
+        closed > 60,
+        "{closed} reference pixels; frame in {}",
+        saved.display()
+    );
+    let mut open = circle_run();
+    open.spec.controller = None;
+    let (open, saved) = magenta_in_last_frame(&open, "open");
+    assert_eq!(open, 0, "frame in {}", saved.display());
+}

@@ -30,7 +30,8 @@ pub(super) const GHOST_ALPHA: f32 = 0.45;
 
 impl Builder<'_> {
     /// The reference path, dashed, drawn over the trace where they meet
-    /// (the trace of a well-tracked run lies on it).
+    /// (the trace of a well-tracked run lies on it), bounded: at most
+    /// [`MAX_REFERENCE_POINTS`] points and [`MAX_DASHES`] dashes.
     pub(super) fn reference(&mut self, content: &SceneContent) {
         let s = self.stage;
         let all = &content.reference;
@@ -43,6 +44,13 @@ impl Builder<'_> {
             path.push(last.position);
         }
         path.retain(finite);
+        // Pulled a few pixels' depth towards the eye (the camera is
+        // orthographic: same place on screen), so that the trace of a
+        // well-tracked run, a hair in front of it, does not hide it.
+        let lift = self.camera.towards_eye() * (6.0 * self.camera.metres_per_pixel());
+        if lift.iter().all(|v| v.is_finite()) {
+            path.iter_mut().for_each(|p| *p += lift);
+        }
         let Some(&first) = path.first() else {
             return;
         };
