@@ -277,3 +277,81 @@ fn a_description_with_greek_letters_and_degrees_prints_them_not_question_marks()
         "only {differing} title pixels differ from question marks"
     );
 }
+
+#[test]
+fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
+    use quadframe::sim::VehicleParams;
+    use quadframe::sim::control::mixer::RotorLimits;
+    use quadframe::sim::control::motor::MotorLag;
+    use quadframe::sim::control::{ClosedLoop, ControlRate, GeometricGains, Reference, YawLaw};
+    if !common::have_adapter() {
+        return;
+    }
+    let circle = Reference::Circle {
+        centre: [0.0, 0.0],
+        radius: 1.0,
+        period: 4.0,
+        z: -1.0,
+        yaw: YawLaw::Fixed(0.0),
+    };
+    let mut scenario = Scenario::load("hover").unwrap();
+    scenario.spec.initial.position = circle.at(0.0).position;
+    scenario.spec.initial.velocity = circle.at(0.0).velocity;
+    scenario.spec.duration = 3.0;
+    scenario.spec.controller = Some(ClosedLoop {
+        gains: GeometricGains::default_for(&VehicleParams::default()),
+        rate: ControlRate::DEFAULT,
+        limits: RotorLimits::default(),
+        motor: MotorLag::INSTANT,
+        initial_rpm: None,
+        reference: circle,
+    });
+    let dir = tempfile::tempdir().unwrap();
+    // Magenta, the reference's colour: red and blue well above green.
+    let magenta = |p: &image::Rgb<u8>| {
+        let [r, g, b] = p.0.map(i32::from);
+        r > g + 50 && b > g + 30 && r > b
+    };
+    let drawn = |scenario: &Scenario, name: &str| {
+        let options = quadframe::still::StillOptions {
+            path: dir.path().join(name),
+            render: quadframe::render::RenderOptions {
+                width: 900,
+                height: 600,
+                ..Default::default()
+            },
+            count: 4,
+            verbose: false,
+        };
+        quadframe::still::render_still(scenario, &options).unwrap();
+        let still = quadframe::still::layout(scenario, &options).unwrap();
+        let image = image::open(&options.path).unwrap().to_rgb8();
+        (image, still)
+    };
+    let (image, still) = drawn(&scenario, "closed.png");
+    let legend = still.stage.legend_lines.as_ref().unwrap();
+    assert!(legend.iter().any(|l| l.contains("reference path")));
+    // Dashed: about half of the reference's points lie on a dash.
+    let camera = still.stage.camera_for(&still.content);
+    let points = &still.content.reference;
+    assert!(points.len() > 100);
+    let on = points
+        .iter()
+        .filter(|p| {
+            let (x, y, _) = camera.project(p.position);
+            image
+                .get_pixel_checked(x as u32, y as u32)
+                .is_some_and(magenta)
+        })
+        .count();
+    assert!(
+        on * 10 > points.len() * 3,
+        "{on} of {} reference points drawn",
+        points.len()
+    );
+    scenario.spec.controller = None;
+    let (_, still) = drawn(&scenario, "open.png");
+    assert!(still.content.reference.is_empty());
+    let legend = still.stage.legend_lines.unwrap();
+    assert!(!legend.iter().any(|l| l.contains("reference")));
+}
