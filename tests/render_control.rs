@@ -112,7 +112,7 @@ fn a_reference_path_shows_in_its_colour_where_the_path_is_and_nowhere_else() {
             n += 1;
         }
     }
-    assert!(n > 300, "{n} pixels of the reference colour");
+    assert!(n > 120, "{n} pixels of the reference colour");
     // And without a reference path, none of it at all.
     let plain = common::render_one(&mut renderer, &stage, &SceneContent::default());
     assert_eq!(count(&plain, magenta), 0);

@@ -23,6 +23,8 @@ pub const MAX_DASHES: usize = 400;
 const DASH_PIXELS: f32 = 18.0;
 /// Shortest dash period, pixels, so that small images still show gaps.
 const MIN_DASH_PIXELS: f32 = 9.0;
+/// Least distance between the points of a reference path drawn, pixels.
+const THIN_PIXELS: f64 = 3.0;
 /// Part of each dash period drawn.
 const DASH_ON: f64 = 0.55;
 /// Opacity of the ghost triad.
@@ -50,6 +52,24 @@ impl Builder<'_> {
         let lift = self.camera.towards_eye() * (6.0 * self.camera.metres_per_pixel());
         if lift.iter().all(|v| v.is_finite()) {
             path.iter_mut().for_each(|p| *p += lift);
+        }
+        // Points closer than a few pixels add segments (each one costs
+        // fill time on a CPU rasteriser) but no shape: a chord of 3 px
+        // strays 0.01 px from a circle 80 px across. The ends are kept.
+        let gap = THIN_PIXELS * self.camera.metres_per_pixel();
+        if gap.is_finite() && gap > 0.0 && path.len() > 2 {
+            let end = path[path.len() - 1];
+            let mut kept = path[0];
+            path.retain(|&p| {
+                let keep = p == kept || (p - kept).norm() >= gap;
+                if keep {
+                    kept = p;
+                }
+                keep
+            });
+            if path.last() != Some(&end) {
+                path.push(end);
+            }
         }
         let Some(&first) = path.first() else {
             return;
@@ -173,8 +193,8 @@ mod tests {
             ..Default::default()
         };
         let n = reference_lines(&content);
-        // About 55% of 2,000 segments drawn, plus one piece per dash.
-        assert!((1000..1400).contains(&n), "{n} segments");
+        // Thinned to a point every 3 px or so: a few pieces a dash.
+        assert!((60..600).contains(&n), "{n} segments");
         // A path a million times longer than the scene: longer dashes,
         // still bounded, and promptly.
         let huge = SceneContent {
