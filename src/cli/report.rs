@@ -6,6 +6,7 @@ use std::time::Duration;
 use crate::output::plots::PlotReport;
 use crate::pipeline::{RunOptions, RunReport, human_bytes};
 use crate::scenario::Scenario;
+use crate::sim::control::{ControlRate, ControlStats};
 use crate::sim::run::RunStats;
 
 /// The closing line: frames, wall time, frames per second, bytes written
@@ -88,6 +89,9 @@ pub(super) fn print_summary(scenario: &Scenario, stats: &RunStats, stepping: f64
         );
     }
     crate::note!();
+    if let (Some(control), Some(closed)) = (&stats.control, &spec.controller) {
+        print_control(control, closed.rate);
+    }
     if stats.unconverged_steps > 0 {
         crate::note!(
             "warning: {} of {} steps ended their implicit (LGVI) solve unconverged: \
@@ -96,6 +100,40 @@ pub(super) fn print_summary(scenario: &Scenario, stats: &RunStats, stepping: f64
             stats.steps
         );
     }
+}
+
+/// The controller's line: its rate, its updates and how long each rotor
+/// was held at a speed limit.
+fn print_control(control: &ControlStats, rate: ControlRate) {
+    let rate = match rate {
+        ControlRate::Hz(hz) => format!("at {hz} Hz"),
+        ControlRate::Continuous => "continuous".to_string(),
+    };
+    crate::note_inline!(
+        "controller: geometric {rate}, {} updates; ",
+        control.updates
+    );
+    if control.saturated_updates.iter().all(|&n| n == 0) {
+        crate::note!("no rotor reached a speed limit");
+        return;
+    }
+    let rotors: Vec<String> = (0..4)
+        .filter(|&i| control.saturated_updates[i] > 0)
+        .map(|i| {
+            format!(
+                "rotor {} {:.3} s in {} spell{}",
+                i + 1,
+                control.saturated_time[i],
+                control.saturation_episodes[i],
+                if control.saturation_episodes[i] == 1 {
+                    ""
+                } else {
+                    "s"
+                }
+            )
+        })
+        .collect();
+    crate::note!("held at a speed limit: {}", rotors.join(", "));
 }
 
 /// Per-frame time of each stage of a run that drew pictures.
