@@ -1,13 +1,21 @@
-//! One integration step of each scheme, and a whole 10 s `tumble` run.
+//! One integration step of each scheme, open loop and with the geometric
+//! controller evaluated at every step, and whole 10 s runs.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use quadframe::scenario::Scenario;
+use quadframe::sim::control::mixer::{Mixer, RotorLimits};
+use quadframe::sim::control::motor::MotorLag;
+use quadframe::sim::control::{
+    ClosedLoop, ControlRate, GeometricGains, Reference, YawLaw, geometric,
+};
 use quadframe::sim::dynamics::Model;
 use quadframe::sim::run::RunSpec;
-use quadframe::sim::{Integrator, RotorLayout, Simulation, State, VehicleParams, Wrench};
+use quadframe::sim::{
+    Integrator, RotorCommand, RotorLayout, Simulation, State, VehicleParams, Wrench,
+};
 
 fn one_step(c: &mut Criterion) {
     let params = VehicleParams::default();
@@ -36,6 +44,45 @@ fn one_step(c: &mut Criterion) {
     group.finish();
 }
 
+/// The 1 m, 4 s circle with its tangent heading.
+fn circle() -> Reference {
+    Reference::Circle {
+        centre: [0.0, 0.0],
+        radius: 1.0,
+        period: 4.0,
+        z: -1.0,
+        yaw: YawLaw::Tangent,
+    }
+}
+
+/// The worst case of a closed-loop step: the controller at every step
+/// (reference, law with full feedforward, mixer, rotor map) and an RKMK4
+/// step under the wrench of the mixed speeds.
+fn closed_loop_step(c: &mut Criterion) {
+    let params = VehicleParams::default();
+    let model = Model::new(params);
+    let layout = RotorLayout::of(&params);
+    let gains = GeometricGains::default_for(&params);
+    let mixer = Mixer::new(&params, &layout, RotorLimits::CRAZYFLIE_2).unwrap();
+    let reference = circle();
+    let mut state = State::at_rest();
+    state.position = Vector3::new(0.9, 0.1, -1.05);
+    state.velocity = Vector3::new(0.1, 1.5, 0.0);
+    state.body_rate = Vector3::new(0.3, -0.2, 1.5);
+    let mut group = c.benchmark_group("step");
+    group.throughput(Throughput::Elements(1));
+    group.bench_function("rkmk4_closed_loop", |b| {
+        b.iter(|| {
+            let (state, t) = (black_box(&state), black_box(0.37));
+            let command = geometric(&params, &gains, state, &reference.at(t));
+            let mixed = mixer.mix(&command.wrench());
+            let wrench = Wrench::from_rotors(&params, &layout, &mixed.rpm);
+            Integrator::Rkmk4.step(black_box(&model), state, &wrench, black_box(1e-3))
+        })
+    });
+    group.finish();
+}
+
 fn tumble_run(c: &mut Criterion) {
     let scenario = Scenario::built_in("tumble").unwrap().unwrap();
     let spec = RunSpec {
@@ -58,5 +105,48 @@ fn tumble_run(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, one_step, tumble_run);
+/// 10 s of the circle through `Simulation` with the controller at every
+/// 1 ms step (1 kHz), and with the continuous law (four evaluations a step).
+fn circle_run(c: &mut Criterion) {
+    let params = VehicleParams::default();
+    let mut initial = State::at_rest();
+    initial.position = circle().at(0.0).position;
+    let spec = |rate| RunSpec {
+        params,
+        initial,
+        rotors: RotorCommand::Constant([0.0; 4]),
+        controller: Some(ClosedLoop {
+            gains: GeometricGains::default_for(&params),
+            rate,
+            limits: RotorLimits::CRAZYFLIE_2,
+            motor: MotorLag::INSTANT,
+            initial_rpm: None,
+            reference: circle(),
+        }),
+        integrator: Integrator::Rkmk4,
+        duration: 10.0,
+        dt: 1e-3,
+        fps: 50,
+    };
+    let steps = 10_000;
+    let mut group = c.benchmark_group("run");
+    group.throughput(Throughput::Elements(steps));
+    for (name, rate) in [
+        ("circle_10s_1khz", ControlRate::Hz(1000)),
+        ("circle_10s_continuous", ControlRate::Continuous),
+    ] {
+        let spec = spec(rate);
+        assert_eq!(spec.steps_per_sample() * (spec.sample_count() - 1), steps);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut sim = Simulation::new(black_box(&spec));
+                let last = sim.by_ref().last();
+                black_box(last)
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, one_step, closed_loop_step, tumble_run, circle_run);
 criterion_main!(benches);

@@ -139,15 +139,15 @@ fn lagged_rotors_follow_the_held_command_exactly_sample_to_sample() {
     for pair in run.windows(2) {
         let (before, after) = (&pair[0], &pair[1]);
         let command = before.control.unwrap().rpm_command;
-        for i in 0..4 {
-            let expected = command[i] + (before.rotor_rpm[i] - command[i]) * decay;
+        for (i, &c) in command.iter().enumerate() {
+            let expected = c + (before.rotor_rpm[i] - c) * decay;
             let err = (after.rotor_rpm[i] - expected).abs();
             assert!(
                 err < 64.0 * f64::EPSILON * 21_702.0,
                 "t {} rotor {i}: {err:e}",
                 after.t
             );
-            moved = moved.max((after.rotor_rpm[i] - command[i]).abs());
+            moved = moved.max((after.rotor_rpm[i] - c).abs());
         }
     }
     // The lag is real: the speeds trail their commands by whole rpm.
@@ -172,11 +172,11 @@ fn a_step_from_initial_rpm_follows_one_minus_exp() {
     assert!(command.iter().all(|&c| c > 1e4), "{command:?}");
     for s in &run {
         assert_eq!(s.control.unwrap().rpm_command, command);
-        for i in 0..4 {
-            let expected = command[i] * -(-s.t / tau).exp_m1();
+        for (i, &c) in command.iter().enumerate() {
+            let expected = c * -(-s.t / tau).exp_m1();
             let err = (s.rotor_rpm[i] - expected).abs();
             assert!(
-                err <= 8.0 * f64::EPSILON * command[i],
+                err <= 8.0 * f64::EPSILON * c,
                 "t {} rotor {i}: {err:e}",
                 s.t
             );

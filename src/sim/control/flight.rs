@@ -65,8 +65,8 @@ struct Counters {
 impl Counters {
     fn count(&mut self, saturated: &[bool; 4]) {
         self.stats.updates += 1;
-        for i in 0..4 {
-            if saturated[i] {
+        for (i, &now) in saturated.iter().enumerate() {
+            if now {
                 self.stats.saturated_updates[i] += 1;
                 self.stats.saturation_episodes[i] += u64::from(!self.was_saturated[i]);
             }
@@ -109,6 +109,8 @@ pub(crate) struct Flight {
 impl Flight {
     /// Start `closed_loop` from `initial`: the update at t = 0 is made here.
     /// `steps_per_update` is the run's (unused for a continuous law).
+    // The clone: `Reference` stops being `Copy` where it holds a spline.
+    #[allow(clippy::clone_on_copy)]
     pub(crate) fn new(
         closed_loop: &ClosedLoop,
         params: &VehicleParams,
@@ -226,9 +228,9 @@ impl Flight {
                 };
                 let result = integrator.step_forced(model, state, &mut live, h);
                 let (stages, saturated) = (live.stages.max(1), live.saturated_stages);
-                for i in 0..4 {
-                    let share = f64::from(saturated[i]) / f64::from(stages);
-                    self.counters.stats.saturated_time[i] += share * h;
+                let time = &mut self.counters.stats.saturated_time;
+                for (time, &count) in time.iter_mut().zip(&saturated) {
+                    *time += f64::from(count) / f64::from(stages) * h;
                 }
                 result
             }
