@@ -6,11 +6,15 @@
 //! allocation. The run ([`crate::sim::Simulation`]) drives them.
 
 pub mod closed_loop;
+pub mod feasibility;
 pub mod geometric;
 pub mod mixer;
 pub mod motor;
 pub mod reference;
+pub mod spline;
 
 pub use closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats};
+pub use feasibility::{Peak, peak_thrust};
 pub use geometric::{Command, Flat, GeometricGains, TrackingErrors, geometric};
 pub use reference::{Reference, YawLaw};
+pub use spline::{Knot, MAX_KNOTS, Spline, SplineError};

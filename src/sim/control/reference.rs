@@ -1,12 +1,15 @@
 //! Reference trajectories for the controller, each evaluated exactly (in
 //! closed form) with its derivatives up to snap, as the flat outputs the
-//! geometric controller's feedforward needs.
+//! geometric controller's feedforward needs. Waypoints and sampled paths
+//! are a [`Spline`] (a seventh-order polynomial per leg, C3 at the knots:
+//! see [`super::spline`]).
 
 use std::f64::consts::TAU;
 
 use nalgebra::Vector3;
 
 use super::geometric::Flat;
+use super::spline::Spline;
 
 /// How the desired heading moves along a path.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,8 +25,8 @@ pub enum YawLaw {
 
 /// A reference trajectory: a function of time to a [`Flat`] sample.
 /// Dimensions (radius, period) must be positive and finite; that is
-/// checked where scenarios are read.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// checked where scenarios are read. Not `Copy`: a spline holds its knots.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Reference {
     /// Hold a position (m, inertial NED) and a heading (rad).
     Setpoint {
@@ -66,9 +69,21 @@ pub enum Reference {
         /// Heading law.
         yaw: YawLaw,
     },
+    /// A C3 path through timed knots (waypoints or user-given samples),
+    /// holding the first knot before it and the last after it.
+    Spline(Spline),
 }
 
 impl Reference {
+    /// The time span of a spline (first and last knot times, s); `None` for
+    /// the others, which are defined for all time.
+    pub fn span(&self) -> Option<(f64, f64)> {
+        match self {
+            Reference::Spline(spline) => Some(spline.span()),
+            _ => None,
+        }
+    }
+
     /// The reference and its derivatives up to snap at time `t`, s.
     pub fn at(&self, t: f64) -> Flat {
         match *self {
@@ -99,6 +114,7 @@ impl Reference {
                 let east = harmonic_sin(half_width, 2.0 * w, t);
                 planar(centre, z, north, east, yaw)
             }
+            Reference::Spline(ref spline) => spline.at(t),
         }
     }
 }
@@ -252,7 +268,7 @@ mod tests {
 
     #[test]
     fn circle_is_on_its_radius_and_tangent_heading_turns_at_the_lap_rate() {
-        let reference = references()[0];
+        let [reference, ..] = references();
         for k in 0..20 {
             let flat = reference.at(0.31 * k as f64);
             let offset = flat.position - Vector3::new(0.3, -0.2, -1.0);
