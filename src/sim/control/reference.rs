@@ -279,6 +279,26 @@ mod tests {
     }
 
     #[test]
+    fn spline_reference_is_its_spline_over_its_span_and_the_others_have_none() {
+        use crate::sim::control::spline::{Knot, Spline};
+        let knot = |t: f64, north: f64| Knot {
+            t,
+            position: Vector3::new(north, 0.0, -1.0),
+            yaw: 0.1 * t,
+        };
+        let spline = Spline::through(&[knot(1.0, 0.0), knot(2.0, 1.0), knot(4.0, 0.5)])
+            .expect("valid knots");
+        let reference = Reference::Spline(spline.clone());
+        assert_eq!(reference.span(), Some((1.0, 4.0)));
+        for t in [0.0, 1.0, 1.7, 2.0, 3.1, 4.0, 5.0] {
+            assert_eq!(reference.at(t), spline.at(t), "t {t}");
+        }
+        for other in references() {
+            assert_eq!(other.span(), None);
+        }
+    }
+
+    #[test]
     fn setpoint_is_still() {
         let position = Vector3::new(1.0, 2.0, -3.0);
         let flat = Reference::Setpoint { position, yaw: 0.5 }.at(7.0);

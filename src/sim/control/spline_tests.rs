@@ -156,12 +156,18 @@ fn knots_of_a_quadratic_give_that_quadratic_between_interior_knots() {
     let times = [0.0, 0.4, 1.3, 1.9, 3.0, 3.25, 4.5];
     let knots = knots_of(|t| quadratic(t).0, &times);
     let spline = Spline::through(&knots).expect("valid knots");
-    for i in 1..times.len() - 1 {
-        let flat = spline.at(times[i]);
-        let (_, v, a) = quadratic(times[i]);
+    for &t in &times[1..times.len() - 1] {
+        let flat = spline.at(t);
+        let (_, v, a) = quadratic(t);
         for c in 0..4 {
-            assert!((derivative(&flat, 1)[c] - v[c]).abs() < 1e-13, "knot {i}");
-            assert!((derivative(&flat, 2)[c] - a[c]).abs() < 1e-12, "knot {i}");
+            assert!(
+                (derivative(&flat, 1)[c] - v[c]).abs() < 1e-13,
+                "knot at {t}"
+            );
+            assert!(
+                (derivative(&flat, 2)[c] - a[c]).abs() < 1e-12,
+                "knot at {t}"
+            );
         }
     }
     // Each leg from its start up to (not at) its end: at a knot the leg to
