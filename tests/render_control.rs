@@ -256,7 +256,7 @@ fn the_reference_path_is_bounded_sampled_over_the_run_and_framed() {
         z: -2.0,
         yaw: YawLaw::Fixed(0.0),
     };
-    scenario.spec.controller = Some(closed_loop(circle));
+    scenario.spec.controller = Some(closed_loop(circle.clone()));
     scenario.spec.duration = 4.0;
     scenario.spec.fps = 60;
     // At fps where the run has fewer samples than the bound.
@@ -368,4 +368,33 @@ fn closed_loop_frames_through_the_pipeline_show_the_reference_open_loop_ones_do_
     open.spec.controller = None;
     let (open, saved) = magenta_in_last_frame(&open, "open");
     assert_eq!(open, 0, "frame in {}", saved.display());
+}
+
+#[test]
+fn a_spline_reference_path_passes_through_its_knots() {
+    use quadframe::sim::control::{Knot, Spline};
+    let knot = |t: f64, north: f64, east: f64| Knot {
+        t,
+        position: Vector3::new(north, east, -1.0),
+        yaw: 0.0,
+    };
+    // Knots off the 60 fps sample grid, one after the run's end.
+    let knots = [
+        knot(0.0, 0.0, 0.0),
+        knot(0.5071, 1.0, 0.0),
+        knot(1.2113, 1.0, 1.0),
+        knot(9.0, 0.0, 1.0),
+    ];
+    let mut scenario = Scenario::load("hover").unwrap();
+    scenario.spec.duration = 2.0;
+    scenario.spec.fps = 60;
+    let spline = Spline::through(&knots).unwrap();
+    scenario.spec.controller = Some(closed_loop(Reference::Spline(spline)));
+    let path = reference_path(&scenario.spec);
+    assert_eq!(path.len() as u64, scenario.spec.sample_count() + 2);
+    assert!(path.windows(2).all(|w| w[0].t < w[1].t));
+    for k in &knots[1..3] {
+        let at = path.iter().find(|p| p.t == k.t).expect("the knot's time");
+        assert!((at.position - k.position).norm() < 1e-12);
+    }
 }

@@ -31,6 +31,7 @@ use crate::output::plots::{SeriesSetup, TimeSeries};
 use crate::output::video::VideoSink;
 use crate::render::{Bounds, PoseMark, Renderer, SceneContent, Stage, Trace, TracePoint};
 use crate::scenario::Scenario;
+use crate::sim::control::Reference;
 use crate::sim::run::RunSpec;
 use crate::sim::{Sample, Simulation};
 use draw::{Drawn, draw};
@@ -81,27 +82,44 @@ pub fn frame_content_with(
 
 /// The reference path of a run, oldest first: the controller's reference
 /// position at every sample (at `fps`), or at [`REFERENCE_POINTS`] times
-/// evenly over `[0, duration]` where the run has more samples. Empty
-/// without a controller. Non-finite positions are kept (the renderer
-/// leaves them out).
+/// evenly over `[0, duration]` where the run has more samples, and at the
+/// knots of a spline reference inside the run (at most
+/// [`REFERENCE_POINTS`] of them), so that its corners are drawn where they
+/// are. Empty without a controller. Non-finite positions are kept (the
+/// renderer leaves them out).
 pub fn reference_path(spec: &RunSpec) -> Arc<[TracePoint]> {
     let Some(control) = &spec.controller else {
         return Arc::default();
     };
     let samples = spec.sample_count();
-    let point = |t: f64| TracePoint {
-        t,
-        position: control.reference.at(t).position,
-    };
-    if samples <= REFERENCE_POINTS as u64 {
+    let mut times: Vec<f64> = if samples <= REFERENCE_POINTS as u64 {
         let fps = f64::from(spec.fps);
-        (0..samples).map(|k| point(k as f64 / fps)).collect()
+        (0..samples).map(|k| k as f64 / fps).collect()
     } else {
         let last = (REFERENCE_POINTS - 1) as f64;
         (0..REFERENCE_POINTS)
-            .map(|k| point(spec.duration * k as f64 / last))
+            .map(|k| spec.duration * k as f64 / last)
             .collect()
+    };
+    if let Reference::Spline(spline) = &control.reference {
+        let inside: Vec<f64> = spline
+            .knots()
+            .iter()
+            .map(|k| k.t)
+            .filter(|t| (0.0..=spec.duration).contains(t))
+            .collect();
+        let step = inside.len().div_ceil(REFERENCE_POINTS).max(1);
+        times.extend(inside.iter().step_by(step));
+        times.sort_by(f64::total_cmp);
+        times.dedup();
     }
+    times
+        .into_iter()
+        .map(|t| TracePoint {
+            t,
+            position: control.reference.at(t).position,
+        })
+        .collect()
 }
 
 /// The bounding box of the centre of mass over the whole run, up to the
