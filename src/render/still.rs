@@ -252,7 +252,7 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
     if !description.is_empty() {
         title.extend(wrap(&description, &atlas, room, DESCRIPTION_LINES));
     }
-    let legend = legend(
+    let mut legend = legend(
         duration,
         samples.len(),
         time_decimals,
@@ -260,8 +260,11 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         &stage,
         spread,
         input.initial_position,
-        !reference.is_empty(),
     );
+    if !reference.is_empty() {
+        let entry = "dashed magenta line: the reference path the controller follows";
+        legend.insert(1, entry.to_string());
+    }
     stage.legend_lines = Some(
         legend
             .iter()
@@ -305,15 +308,11 @@ fn legend(
     stage: &Stage,
     spread: Option<Spread>,
     initial: Vector3<f64>,
-    reference: bool,
 ) -> Vec<String> {
     let mut legend = vec![format!(
         "teal line: centre-of-mass path from t = 0 to {} s",
         trim_number(duration)
     )];
-    if reference {
-        legend.push("dashed magenta line: the reference path the controller follows".to_string());
-    }
     if poses > 1 {
         legend.push(format!(
             "a pose every {:.*} s: body axes b1 red, b2 green, b3 blue",

@@ -41,7 +41,7 @@ impl Builder<'_> {
         let finite = |p: &Vector3<f64>| f32x3(*p).iter().all(|v| v.is_finite());
         let mut path: Vec<Vector3<f64>> = all.iter().step_by(step).map(|p| p.position).collect();
         if let Some(last) = all.last()
-            && (all.len() - 1) % step != 0
+            && !(all.len() - 1).is_multiple_of(step)
         {
             path.push(last.position);
         }
@@ -78,7 +78,8 @@ impl Builder<'_> {
         let width = (2.5 * self.px).max(1.2);
         let total: f64 = path.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
         let extent = s.trajectory.size().max();
-        if !(total > 1e-9 * extent.max(1.0)) {
+        let moves = total > 1e-9 * extent.max(1.0);
+        if !moves {
             // A setpoint: a cross of the three inertial directions.
             let half = 0.25 * s.body_axis_length;
             for axis in 0..3 {
