@@ -264,11 +264,21 @@ fn the_reference_path_is_bounded_sampled_over_the_run_and_framed() {
     assert_eq!(path.len() as u64, scenario.spec.sample_count());
     assert_eq!(path[60].t, 1.0);
     assert!((path[60].position - circle.at(1.0).position).norm() < 1e-15);
-    // A long run: at most the bound, over the whole run.
+    // A long run of a closed path: one lap, drawn once.
     scenario.spec.duration = 1000.0;
+    let path = reference_path(&scenario.spec);
+    assert_eq!(path.len(), 241);
+    assert_eq!(path.last().map(|p| p.t), Some(4.0));
+    // A long run of an open one: at most the bound, over the whole run.
+    let far = Reference::Setpoint {
+        position: Vector3::new(9.0, 0.0, -1.0),
+        yaw: 0.0,
+    };
+    scenario.spec.controller = Some(closed_loop(far));
     let path = reference_path(&scenario.spec);
     assert_eq!(path.len(), REFERENCE_POINTS);
     assert_eq!(path.last().map(|p| p.t), Some(1000.0));
+    scenario.spec.controller = Some(closed_loop(circle.clone()));
     // The camera's box holds the reference though the vehicle's path may not.
     scenario.spec.duration = 4.0;
     let bounds = trajectory_bounds(&scenario);

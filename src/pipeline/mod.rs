@@ -81,8 +81,9 @@ pub fn frame_content_with(
 }
 
 /// The reference path of a run, oldest first: the controller's reference
-/// position at every sample (at `fps`), or at [`REFERENCE_POINTS`] times
-/// evenly over `[0, duration]` where the run has more samples, and at the
+/// position at every `1/fps` s over the run (one lap of a circle or a
+/// figure eight: a closed path is drawn once), or at [`REFERENCE_POINTS`]
+/// times evenly over it where that is more, ending at its end, and at the
 /// knots of a spline reference inside the run (at most
 /// [`REFERENCE_POINTS`] of them), so that its corners are drawn where they
 /// are. Empty without a controller. Non-finite positions are kept (the
@@ -91,22 +92,33 @@ pub fn reference_path(spec: &RunSpec) -> Arc<[TracePoint]> {
     let Some(control) = &spec.controller else {
         return Arc::default();
     };
-    let samples = spec.sample_count();
-    let mut times: Vec<f64> = if samples <= REFERENCE_POINTS as u64 {
-        let fps = f64::from(spec.fps);
-        (0..samples).map(|k| k as f64 / fps).collect()
+    // A closed path is drawn once: laps drawn over each other would fill
+    // each other's dash gaps.
+    let horizon = match control.reference {
+        Reference::Circle { period, .. } | Reference::FigureEight { period, .. } => {
+            spec.duration.min(period)
+        }
+        _ => spec.duration,
+    };
+    let fps = f64::from(spec.fps);
+    let samples = (horizon * fps * (1.0 + 1e-12)).floor() + 1.0;
+    let mut times: Vec<f64> = if samples <= REFERENCE_POINTS as f64 {
+        (0..samples as u64).map(|k| k as f64 / fps).collect()
     } else {
         let last = (REFERENCE_POINTS - 1) as f64;
         (0..REFERENCE_POINTS)
-            .map(|k| spec.duration * k as f64 / last)
+            .map(|k| horizon * k as f64 / last)
             .collect()
     };
+    if times.last().is_some_and(|&t| t < horizon) {
+        times.push(horizon);
+    }
     if let Reference::Spline(spline) = &control.reference {
         let inside: Vec<f64> = spline
             .knots()
             .iter()
             .map(|k| k.t)
-            .filter(|t| (0.0..=spec.duration).contains(t))
+            .filter(|t| (0.0..=horizon).contains(t))
             .collect();
         let step = inside.len().div_ceil(REFERENCE_POINTS).max(1);
         times.extend(inside.iter().step_by(step));
