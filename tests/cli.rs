@@ -44,7 +44,8 @@ fn csv_has_the_columns_and_rows_that_read_back_exactly() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "t,x,y,z,vx,vy,vz,wx,wy,wz,r11,r12,r13,r21,r22,r23,r31,r32,r33"
+        "t,x,y,z,vx,vy,vz,wx,wy,wz,r11,r12,r13,r21,r22,r23,r31,r32,r33,\
+         xd,yd,zd,rpm1,rpm2,rpm3,rpm4,thrust,mx,my,mz"
     );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
@@ -54,7 +55,7 @@ fn csv_has_the_columns_and_rows_that_read_back_exactly() {
     let scenario = Scenario::load(dir.path().join("custom.toml").to_str().unwrap()).unwrap();
     for (row, sample) in rows.iter().zip(Simulation::new(&scenario.spec)) {
         let s = sample.unwrap();
-        assert_eq!(row.len(), 19);
+        assert_eq!(row.len(), 30);
         assert_eq!(row[0], s.index as f64 / 20.0);
         let st = &s.state;
         let expected = [
@@ -75,6 +76,17 @@ fn csv_has_the_columns_and_rows_that_read_back_exactly() {
                 assert_eq!(row[10 + 3 * i + j], st.rotation[(i, j)]);
             }
         }
+        // Open loop: no reference (zeros), the scenario's rotor speeds and
+        // the wrench they make.
+        assert_eq!(&row[19..22], &[0.0; 3]);
+        assert_eq!(&row[22..26], &[15000.0; 4]);
+        assert_eq!(&row[22..26], &s.rotor_rpm);
+        assert_eq!(row[26], s.command.thrust_total);
+        assert_eq!(&row[27..30], s.command.torque.as_slice());
+        let k = scenario.spec.params.thrust_coefficient;
+        let thrust = 4.0 * k * 15000.0_f64.powi(2);
+        assert!((row[26] - thrust).abs() <= 1e-12 * thrust, "{}", row[26]);
+        assert!(row[27..30].iter().all(|m| m.abs() < 1e-12), "{row:?}");
     }
     // The summary says what the issue asks for.
     let err = stderr(&out);
@@ -354,7 +366,7 @@ fn a_run_that_blows_up_stops_with_the_time_and_keeps_complete_rows() {
     assert!(!rows.is_empty() && rows.len() < 51, "{} rows", rows.len());
     for row in rows {
         let values: Vec<f64> = row.split(',').map(|v| v.parse().unwrap()).collect();
-        assert_eq!(values.len(), 19);
+        assert_eq!(values.len(), 30);
         assert!(values.iter().all(|v| v.is_finite()), "{row}");
     }
 }

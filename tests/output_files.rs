@@ -16,7 +16,7 @@ fn mkfifo(path: &Path) {
     assert!(status.success());
 }
 
-/// Data rows of a CSV text, after checking each has the 19 columns.
+/// Data rows of a CSV text, after checking each has the 30 columns.
 fn checked_rows(text: &str) -> usize {
     let mut lines = text.lines();
     assert!(
@@ -24,7 +24,7 @@ fn checked_rows(text: &str) -> usize {
         "{text:.200}"
     );
     lines
-        .map(|row| assert_eq!(row.split(',').count(), 19, "ragged row {row:?}"))
+        .map(|row| assert_eq!(row.split(',').count(), 30, "ragged row {row:?}"))
         .count()
 }
 

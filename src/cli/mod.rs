@@ -42,7 +42,10 @@ pub struct Args {
 
     /// Write the trajectory to FILE as CSV, one row per output sample:
     /// t,x,y,z,vx,vy,vz,wx,wy,wz,r11..r33 (s, m NED, m/s NED, rad/s body,
-    /// R body-to-inertial row by row). Default: no CSV.
+    /// R body-to-inertial row by row), then xd,yd,zd (reference position,
+    /// m NED; 0 without a controller), rpm1..rpm4 (rotor speeds, rpm) and
+    /// thrust,mx,my,mz (commanded thrust N, moment N m body). See
+    /// docs/files.md. Default: no CSV.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
 
