@@ -1,8 +1,9 @@
 //! The figures, made by the real binary in a temporary folder: each PNG
 //! decodes at the requested size and is not blank, each SVG has one line
 //! per plotted quantity, the integrator comparison shows lie-euler worse
-//! than rkmk4, and a run that blows up plots what it can and says what it
-//! dropped.
+//! than rkmk4, a run that blows up plots what it can and says what it
+//! dropped, and the closed-loop figures appear exactly where a controller
+//! flies the run.
 
 mod common;
 
@@ -10,10 +11,14 @@ use common::run_in;
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use quadframe::output::plots::{COMPARISON_FIGURE, TIME_SERIES_FIGURES};
+use quadframe::output::plots::{
+    COMPARISON_FIGURE, CONTROL_FIGURES, ControlSetup, SeriesSetup, TIME_SERIES_FIGURES, TimeSeries,
+};
 use quadframe::scenario::Scenario;
-use quadframe::sim::Integrator;
 use quadframe::sim::compare::compare_integrators;
+use quadframe::sim::control::ControlSample;
+use quadframe::sim::control::mixer::RotorLimits;
+use quadframe::sim::{Integrator, Simulation};
 
 const WIDTH: u32 = 480;
 const HEIGHT: u32 = 320;
@@ -148,6 +153,15 @@ fn drift_figure_is_left_out_where_the_run_is_not_torque_free() {
     assert!(!figs.join("drift.png").exists() && !figs.join("drift.svg").exists());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("drift: not drawn"), "{stderr}");
+    // Open loop: none of the closed-loop figures, and stderr says why.
+    for stem in CONTROL_FIGURES {
+        assert!(!figs.join(format!("{stem}.png")).exists(), "{stem}");
+        assert!(!figs.join(format!("{stem}.svg")).exists(), "{stem}");
+    }
+    assert!(
+        stderr.contains("tracking-error, attitude-error, rotor-limits, thrust-moment: not drawn, no controller flies the run"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -269,4 +283,104 @@ angular_velocity = [300.0, 200.0, 100.0]
         drift.contains("Left out, not finite"),
         "the figure says so too"
     );
+}
+
+/// Fill colour of each `<rect>` of an SVG (legend swatches, span bars).
+fn svg_rect_fills(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.split("<rect")
+        .skip(1)
+        .filter_map(|rest| {
+            let tag = &rest[..rest.find("/>")?];
+            let start = tag.find("fill=\"")? + 6;
+            Some(tag[start..start + tag[start..].find('"')?].to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn closed_loop_figures_with_zeros_on_log_axes_and_saturated_spans_are_drawn() {
+    // Samples of a hover run, each given a controller's record by hand: a
+    // tracking error that decays and is exactly zero from t = 0.5 s, an
+    // attitude error that is zero throughout (R = R_d), and rotors 1 and 3
+    // held at a limit over two stretches.
+    let hover = Scenario::built_in("hover").unwrap().unwrap();
+    let mut spec = hover.spec.clone();
+    spec.duration = 1.0;
+    let limits = RotorLimits {
+        min_rpm: 1000.0,
+        max_rpm: 20000.0,
+    };
+    let setup = SeriesSetup {
+        control: Some(ControlSetup { limits }),
+        ..SeriesSetup::of("hover", &spec)
+    };
+    let mut plots = TimeSeries::new(setup);
+    for sample in Simulation::new(&spec) {
+        let mut sample = sample.unwrap();
+        let t = sample.t;
+        let ex = if t < 0.5 {
+            0.1 * (-10.0 * t).exp()
+        } else {
+            0.0
+        };
+        sample.control = Some(ControlSample {
+            reference: sample.state.position,
+            desired_rotation: sample.state.rotation,
+            position_error: nalgebra::Vector3::new(ex, 0.0, 0.0),
+            attitude_error: nalgebra::Vector3::zeros(),
+            rpm_command: sample.rotor_rpm,
+            saturated: [
+                (0.1..0.3).contains(&t),
+                false,
+                (0.6..0.7).contains(&t) || (0.8..0.9).contains(&t),
+                false,
+            ],
+        });
+        plots.push(&sample);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let size = size_arg().parse().unwrap();
+    let report = plots.write(dir.path(), size).unwrap();
+
+    // Every figure of the run plus the four closed-loop ones, each listed.
+    let expected = TIME_SERIES_FIGURES.len() - 1 + CONTROL_FIGURES.len();
+    assert_eq!(report.files.len(), 2 * expected, "{:?}", report.files);
+    for stem in CONTROL_FIGURES {
+        for ext in ["png", "svg"] {
+            let path = dir.path().join(format!("{stem}.{ext}"));
+            assert!(report.files.contains(&path), "{path:?} not listed");
+        }
+    }
+    assert!(!report.skipped.iter().any(|s| s.contains("tracking-error")));
+    check_figure(dir.path(), "tracking-error", 1, 1);
+    check_figure(dir.path(), "attitude-error", 1, 2);
+    // Four speeds; the limits are black dashed lines, not data lines.
+    check_figure(dir.path(), "rotor-limits", 1, 4);
+    // Thrust (1 line) over moment (3): four legend entries, four colours.
+    let lines = svg_lines(&dir.path().join("thrust-moment.svg"));
+    let colours: BTreeSet<[u8; 3]> = lines.iter().map(|&(c, _)| c).collect();
+    assert_eq!((lines.len(), colours.len()), (4, 4), "{lines:?}");
+    check_png(
+        &dir.path().join("thrust-moment.png"),
+        &colours.into_iter().collect::<Vec<_>>(),
+    );
+
+    // Zeros on a log axis are drawn on the floor and the figure says so.
+    for stem in ["tracking-error", "attitude-error"] {
+        let svg = std::fs::read_to_string(dir.path().join(format!("{stem}.svg"))).unwrap();
+        assert!(
+            svg.contains("exact zeros included, are drawn at 1e-17"),
+            "{stem}"
+        );
+    }
+    // The limits are labelled, and the held stretches are bars in the
+    // colour of their rotor: rotor 1 one bar, rotor 3 two, besides the
+    // legend swatch of each.
+    let svg = std::fs::read_to_string(dir.path().join("rotor-limits.svg")).unwrap();
+    assert!(svg.contains("min 1000 rpm") && svg.contains("max 20000 rpm"));
+    let fills = svg_rect_fills(&dir.path().join("rotor-limits.svg"));
+    let count = |c: &str| fills.iter().filter(|f| f.eq_ignore_ascii_case(c)).count();
+    let palette = ["#0072B2", "#D55E00", "#009E73", "#CC79A7"];
+    assert_eq!(palette.map(count), [2, 1, 3, 1], "{fills:?}");
 }

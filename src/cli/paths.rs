@@ -7,7 +7,7 @@ use std::path::{Component, Path, PathBuf};
 
 use crate::output::check_output_file;
 use crate::output::frames::{check_frames_dir, is_frame_name};
-use crate::output::plots::{COMPARISON_FIGURE, TIME_SERIES_FIGURES};
+use crate::output::plots::{COMPARISON_FIGURE, PLOTS_FIGURES};
 use crate::scenario::{Origin, ScenarioError};
 
 /// What one flag writes.
@@ -42,8 +42,8 @@ impl Written {
     }
 }
 
-/// The figures `--plots` writes.
-pub(super) const TIME_SERIES: &[&str] = &TIME_SERIES_FIGURES;
+/// The figures `--plots` may write.
+pub(super) const TIME_SERIES: &[&str] = &PLOTS_FIGURES;
 /// The figure `--compare-integrators` writes.
 pub(super) const COMPARISON: &[&str] = &[COMPARISON_FIGURE];
 

@@ -120,9 +120,9 @@ mod tests {
     use nalgebra::{Matrix3, Vector3};
 
     use super::*;
+    use crate::sim::State;
     use crate::sim::control::ControlSample;
     use crate::sim::dynamics::Wrench;
-    use crate::sim::State;
 
     fn sample(control: Option<ControlSample>) -> Sample {
         Sample {

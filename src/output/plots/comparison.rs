@@ -114,9 +114,8 @@ impl ComparisonPlot {
                 kept.push(s.finish());
             }
             panels.push(Panel {
-                y_label: y_label.to_string(),
-                log: true,
                 series: kept,
+                ..Panel::new(y_label, true)
             });
         }
         if self.samples > MAX_POINTS_PER_SERIES {

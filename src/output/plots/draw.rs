@@ -11,6 +11,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::axes::{SPAN_BAND, at_fraction, linear_tick, y_range};
 use super::text::CrispText;
 use super::{PlotError, PlotSize};
 use crate::output::AtomicFile;
@@ -49,8 +50,34 @@ pub struct Panel {
     pub y_label: String,
     /// Logarithmic y axis.
     pub log: bool,
-    /// The series, by legend entry: label and points `(t, y)`.
+    /// The series: label and points `(t, y)`. Series of the same label in
+    /// different panels share a legend entry and a colour.
     pub series: Vec<(String, Vec<(f64, f64)>)>,
+    /// Horizontal reference lines (limits), drawn dashed and labelled.
+    pub guides: Vec<Guide>,
+    /// Time spans marked for a series, as bars in its colour in a band
+    /// above the data (one row per series, the first on top).
+    pub spans: Vec<Span>,
+}
+
+/// A labelled horizontal line at a fixed value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Guide {
+    /// Text drawn at the line's right end, above it.
+    pub label: String,
+    /// Where it is, in the panel's y unit.
+    pub value: f64,
+}
+
+/// A stretch of time marked for one series of a panel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Span {
+    /// Index of the series in its panel.
+    pub series: usize,
+    /// Start, s.
+    pub from: f64,
+    /// End, s.
+    pub to: f64,
 }
 
 /// A figure: a title, stacked panels sharing the time axis and the legend
@@ -70,6 +97,17 @@ pub struct Figure {
 }
 
 impl Panel {
+    /// An empty panel: no series, guides or spans.
+    pub fn new(y_label: impl Into<String>, log: bool) -> Self {
+        Panel {
+            y_label: y_label.into(),
+            log,
+            series: Vec::new(),
+            guides: Vec::new(),
+            spans: Vec::new(),
+        }
+    }
+
     /// Whether two of the panel's lines have exactly the same points.
     fn has_coinciding_lines(&self) -> bool {
         let s = &self.series;
@@ -86,6 +124,18 @@ fn ensure_font() -> Result<(), PlotError> {
 }
 
 impl Figure {
+    /// The legend's labels: every series label, in order of first
+    /// appearance over the panels. A series' colour is its label's place.
+    pub fn legend(&self) -> Vec<&str> {
+        let mut labels: Vec<&str> = Vec::new();
+        for (label, _) in self.panels.iter().flat_map(|p| &p.series) {
+            if !labels.contains(&label.as_str()) {
+                labels.push(label);
+            }
+        }
+        labels
+    }
+
     /// Whether any log panel has a value below [`LOG_FLOOR`].
     pub fn uses_floor(&self) -> bool {
         self.panels.iter().filter(|p| p.log).any(|p| {
@@ -171,11 +221,7 @@ impl Figure {
         let legend_style = font(20.0).color(&BLACK);
         let swatch = px(34.0);
         let gap = px(10.0);
-        let labels: Vec<&str> = self
-            .panels
-            .first()
-            .map(|p| p.series.iter().map(|(l, _)| l.as_str()).collect())
-            .unwrap_or_default();
+        let labels = self.legend();
         let mut label_w = 0;
         for label in &labels {
             label_w = label_w.max(plot_area.estimate_text_size(label, &legend_style)?.0);
@@ -188,12 +234,24 @@ impl Figure {
         let panels = axes_area.split_evenly((self.panels.len().max(1), 1));
         for (i, (panel, area)) in self.panels.iter().zip(&panels).enumerate() {
             let last = i + 1 == self.panels.len();
+            let (lo, hi) = y_range(panel);
+            let colours: Vec<RGBColor> = panel
+                .series
+                .iter()
+                .map(|(label, _)| {
+                    let entry = labels.iter().position(|l| l == label).unwrap_or(0);
+                    PALETTE[entry % PALETTE.len()]
+                })
+                .collect();
+            let look = Look {
+                colours: &colours,
+                with_time_label: last,
+                scale: s,
+            };
             if panel.log {
-                let (lo, hi) = log_range(panel);
-                self.draw_panel(area, panel, (lo..hi).log_scale(), last, s, true)?;
+                self.draw_panel(area, panel, (lo..hi).log_scale(), &look)?;
             } else {
-                let (lo, hi) = linear_range(panel);
-                self.draw_panel(area, panel, lo..hi, last, s, false)?;
+                self.draw_panel(area, panel, lo..hi, &look)?;
             }
         }
 
@@ -232,14 +290,13 @@ impl Figure {
         area: &DrawingArea<DB, Shift>,
         panel: &Panel,
         y_coord: Y,
-        with_time_label: bool,
-        s: f64,
-        log: bool,
+        look: &Look,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
     where
         Y: AsRangedCoord<Value = f64>,
         Y::CoordDescType: ValueFormatter<f64>,
     {
+        let (with_time_label, s, log) = (look.with_time_label, look.scale, panel.log);
         let px = |v: f64| (v * s).round().max(1.0) as u32;
         let font = |size: f64| (FONT_FAMILY, size * s).into_font();
         let mut chart = ChartBuilder::on(area)
@@ -279,8 +336,35 @@ impl Figure {
 
         let n = panel.series.len();
         let stacked = panel.has_coinciding_lines();
+        let t_end = self.t_end.max(f64::MIN_POSITIVE);
+        let y = chart.y_range();
+        // Span bars: row i of the band above the data for series i.
+        let rows = panel.spans.iter().map(|m| m.series + 1).max().unwrap_or(0);
+        for span in &panel.spans {
+            let row = |k: f64| 1.0 - SPAN_BAND * (span.series as f64 + k) / rows as f64;
+            let (top, bottom) = (row(0.15), row(0.85));
+            let at = |f| at_fraction(y.start, y.end, f, log);
+            let colour = look.colours.get(span.series).copied().unwrap_or(BLACK);
+            let (from, to) = (span.from.clamp(0.0, t_end), span.to.clamp(0.0, t_end));
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(from, at(top)), (to, at(bottom))],
+                colour.filled(),
+            )))?;
+        }
+        for guide in &panel.guides {
+            let style = BLACK.stroke_width(px(1.5));
+            let line = [(0.0, guide.value), (t_end, guide.value)];
+            chart.draw_series(DashedLineSeries::new(line, px(10.0), px(6.0), style))?;
+            chart.draw_series(std::iter::once(Text::new(
+                guide.label.clone(),
+                (t_end, guide.value),
+                font(17.0)
+                    .color(&BLACK)
+                    .pos(Pos::new(HPos::Right, VPos::Bottom)),
+            )))?;
+        }
         for (i, (_, points)) in panel.series.iter().enumerate() {
-            let color = PALETTE[i % PALETTE.len()];
+            let color = look.colours.get(i).copied().unwrap_or(BLACK);
             let width = if stacked {
                 2.0 + 2.5 * (n - 1 - i) as f64
             } else {
@@ -294,6 +378,14 @@ impl Figure {
     }
 }
 
+/// How one panel is drawn: its series' colours, whether it carries the
+/// time axis label, and the figure's scale (1 at 1200x800).
+struct Look<'a> {
+    colours: &'a [RGBColor],
+    with_time_label: bool,
+    scale: f64,
+}
+
 fn draw_error<E: std::error::Error + Send + Sync>(
     path: &Path,
     e: DrawingAreaErrorKind<E>,
@@ -301,93 +393,5 @@ fn draw_error<E: std::error::Error + Send + Sync>(
     PlotError::Draw {
         path: path.to_path_buf(),
         message: e.to_string(),
-    }
-}
-
-/// Smallest and largest value of the panel's series, if it has any.
-fn extent(panel: &Panel) -> Option<(f64, f64)> {
-    let values = panel
-        .series
-        .iter()
-        .flat_map(|(_, p)| p.iter().map(|&(_, y)| y));
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
-        (lo.min(y), hi.max(y))
-    });
-    lo.is_finite().then_some((lo, hi))
-}
-
-/// Whole decades around the panel's values, floored at [`LOG_FLOOR`].
-fn log_range(panel: &Panel) -> (f64, f64) {
-    let Some((lo, hi)) = extent(panel) else {
-        return (LOG_FLOOR, 1.0);
-    };
-    let (lo, hi) = (lo.max(LOG_FLOOR), hi.max(LOG_FLOOR));
-    // The 1e-9 keeps an exact power of ten (the floor) on its own decade.
-    let lo = 10f64.powi((lo.log10() + 1e-9).floor() as i32);
-    // At least four decades, so that the axis always carries labels.
-    let hi = 10f64.powi((hi.log10() - 1e-9).ceil() as i32).max(lo * 1e4);
-    (lo, hi)
-}
-
-/// The panel's values with 5% padding; a flat series gets a span of at
-/// least `1e-6` or `1e-3` of its value, so roundoff is not blown up to fill
-/// the axes.
-fn linear_range(panel: &Panel) -> (f64, f64) {
-    let Some((lo, hi)) = extent(panel) else {
-        return (-1.0, 1.0);
-    };
-    let centre = 0.5 * (lo + hi);
-    let half = (0.5 * (hi - lo)).max(1e-6).max(1e-3 * centre.abs());
-    (centre - 1.05 * half, centre + 1.05 * half)
-}
-
-/// A tick label with as many decimals as the axis span needs.
-fn linear_tick(v: f64, span: f64) -> String {
-    let magnitude = v.abs().max(span);
-    if magnitude >= 1e6 || (span < 1e-3 && magnitude < 1e-2) {
-        return format!("{v:.2e}");
-    }
-    let step = span / 8.0;
-    let decimals = if step > 0.0 {
-        (-step.log10().floor()).clamp(0.0, 6.0) as usize
-    } else {
-        0
-    };
-    // No "-0" for a tick at zero.
-    let v = if v.abs() < 0.5 * 10f64.powi(-(decimals as i32)) {
-        0.0
-    } else {
-        v
-    };
-    format!("{v:.decimals$}")
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn tick_labels_fit_the_span() {
-        assert_eq!(linear_tick(2.0, 3.0), "2.0");
-        assert_eq!(linear_tick(-0.000001, 3.0), "0.0");
-        assert_eq!(linear_tick(14480.0, 30.0), "14480");
-        assert_eq!(linear_tick(0.25, 0.5), "0.25");
-    }
-
-    #[test]
-    fn log_range_is_whole_decades_with_zeros_on_the_floor() {
-        let panel = Panel {
-            y_label: String::new(),
-            log: true,
-            series: vec![("a".into(), vec![(0.0, 0.0), (1.0, 3e-16), (2.0, 2e-3)])],
-        };
-        let (lo, hi) = log_range(&panel);
-        assert!((lo / LOG_FLOOR - 1.0).abs() < 1e-12 && (hi / 1e-2 - 1.0).abs() < 1e-12);
-        let zeros = Panel {
-            series: vec![("a".into(), vec![(0.0, 0.0)])],
-            ..panel
-        };
-        let (lo, hi) = log_range(&zeros);
-        assert!((hi / lo / 1e4 - 1.0).abs() < 1e-9);
     }
 }

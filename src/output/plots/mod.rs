@@ -8,7 +8,9 @@
 //! and reported ([`Dropped`]); a run that ended early is plotted up to its
 //! last finite sample, and the figures say so.
 
+mod axes;
 mod comparison;
+mod control;
 mod draw;
 pub mod series;
 mod text;
@@ -19,6 +21,7 @@ use std::path::PathBuf;
 use std::str::FromStr;
 
 pub use comparison::ComparisonPlot;
+pub use control::{CONTROL_FIGURES, ControlSetup};
 pub use draw::LOG_FLOOR;
 pub use series::MAX_POINTS_PER_SERIES;
 pub use time_series::{SeriesSetup, TimeSeries};
@@ -150,8 +153,52 @@ pub const TIME_SERIES_FIGURES: [&str; 7] = [
     "drift",
 ];
 
+/// Every figure `--plots` may write: the time series, then the
+/// closed-loop figures.
+pub const PLOTS_FIGURES: [&str; 11] = [
+    "position",
+    "velocity",
+    "body-rate",
+    "attitude",
+    "rotors",
+    "orthogonality",
+    "drift",
+    "tracking-error",
+    "attitude-error",
+    "rotor-limits",
+    "thrust-moment",
+];
+
 /// File stem of the integrator comparison figure.
 pub const COMPARISON_FIGURE: &str = "integrator-comparison";
+
+/// The kept points of each of `series` of the figure `stem`, with a note
+/// in `notes` and an entry in `dropped` for each that had non-finite values.
+fn finish_series(
+    stem: &str,
+    series: Vec<series::Series>,
+    notes: &mut Vec<String>,
+    dropped: &mut Vec<Dropped>,
+) -> Vec<(String, Vec<(f64, f64)>)> {
+    let mut kept = Vec::with_capacity(series.len());
+    for s in series {
+        if let Some((count, first_t)) = s.dropped() {
+            notes.push(format!(
+                "Left out, not finite: {count} value{} of {}, from t = {first_t:.4} s.",
+                if count == 1 { "" } else { "s" },
+                s.label
+            ));
+            dropped.push(Dropped {
+                figure: stem.to_string(),
+                quantity: s.label.clone(),
+                count,
+                first_t,
+            });
+        }
+        kept.push(s.finish());
+    }
+    kept
+}
 
 pub(super) fn decimation_note(samples: u64) -> String {
     format!(
@@ -163,6 +210,16 @@ pub(super) fn decimation_note(samples: u64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn plots_figures_are_the_time_series_then_the_closed_loop_ones() {
+        let all: Vec<&str> = TIME_SERIES_FIGURES
+            .iter()
+            .chain(&CONTROL_FIGURES)
+            .copied()
+            .collect();
+        assert_eq!(all, PLOTS_FIGURES);
+    }
 
     #[test]
     fn plot_size_parses_and_checks_its_sides() {

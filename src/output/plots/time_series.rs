@@ -1,13 +1,17 @@
 //! The time-series figures of one run (position, velocity, body rates,
-//! attitude, rotor speeds, orthogonality of R, and the drift of the
-//! torque-free invariants), filled sample by sample from plain data.
+//! attitude, rotor speeds, orthogonality of R, the drift of the
+//! torque-free invariants, and the closed-loop figures of `control.rs`
+//! where a controller flies the run), filled sample by sample from plain
+//! data.
 
 use std::path::Path;
 
+use super::control::{CONTROL_FIGURES, ControlSeries, ControlSetup};
 use super::draw::{Figure, Panel};
 use super::series::{Series, Unwrap};
 use super::{
-    Dropped, MAX_POINTS_PER_SERIES, OutputError, PlotError, PlotReport, PlotSize, decimation_note,
+    MAX_POINTS_PER_SERIES, OutputError, PlotError, PlotReport, PlotSize, decimation_note,
+    finish_series,
 };
 use crate::sim::dynamics::Model;
 use crate::sim::run::RunSpec;
@@ -65,6 +69,9 @@ pub struct SeriesSetup {
     /// The invariants at t = 0 where the run is torque-free and spinning:
     /// then the drift figure is drawn.
     pub invariants: Option<Invariants>,
+    /// The controller, where one flies the run: then the closed-loop
+    /// figures are drawn.
+    pub control: Option<ControlSetup>,
 }
 
 impl SeriesSetup {
@@ -78,6 +85,7 @@ impl SeriesSetup {
             fps: spec.fps,
             params: spec.params,
             invariants: Invariants::of(spec, &Model::new(spec.params)),
+            control: ControlSetup::of(spec),
         }
     }
 }
@@ -93,6 +101,7 @@ pub struct TimeSeries {
     invariants: Option<Invariants>,
     yaw: Unwrap,
     groups: Vec<Group>,
+    control: Option<ControlSeries>,
     ended_at: Option<f64>,
 }
 
@@ -177,6 +186,7 @@ impl TimeSeries {
             invariants,
             yaw: Unwrap::default(),
             groups,
+            control: setup.control.map(|c| ControlSeries::new(c, n, setup.fps)),
             ended_at: None,
         }
     }
@@ -204,6 +214,9 @@ impl TimeSeries {
         if let (Some((energy, momentum)), Some(group)) = (drift, self.groups.get_mut(6)) {
             group.push(t, &[energy, momentum]);
         }
+        if let Some(control) = self.control.as_mut() {
+            control.push(sample);
+        }
     }
 
     /// Note that the run stopped with `error` (the figures then end at its
@@ -226,6 +239,12 @@ impl TimeSeries {
                     .to_string(),
             );
         }
+        if self.control.is_none() {
+            report.skipped.push(format!(
+                "{}: not drawn, no controller flies the run",
+                CONTROL_FIGURES.join(", ")
+            ));
+        }
         let mut common_notes = Vec::new();
         if let Some(t) = self.ended_at {
             common_notes.push(format!(
@@ -239,37 +258,31 @@ impl TimeSeries {
             "{} ({}, h = {:.3e} s)",
             self.scenario, self.integrator, self.step
         );
+        let mut figures = Vec::new();
         for group in self.groups {
             let mut notes = common_notes.clone();
-            let mut series = Vec::new();
-            for s in group.series {
-                if let Some((count, first_t)) = s.dropped() {
-                    let d = Dropped {
-                        figure: group.stem.to_string(),
-                        quantity: s.label.clone(),
-                        count,
-                        first_t,
-                    };
-                    notes.push(format!(
-                        "Left out, not finite: {count} value{} of {}, from t = {first_t:.4} s.",
-                        if count == 1 { "" } else { "s" },
-                        d.quantity
-                    ));
-                    report.dropped.push(d);
-                }
-                series.push(s.finish());
-            }
-            let mut figure = Figure {
+            let series = finish_series(group.stem, group.series, &mut notes, &mut report.dropped);
+            let figure = Figure {
                 stem: group.stem.to_string(),
                 title: format!("{} — {suffix}", group.quantity),
                 panels: vec![Panel {
-                    y_label: group.y_label.to_string(),
-                    log: group.log,
                     series,
+                    ..Panel::new(group.y_label, group.log)
                 }],
                 notes,
                 t_end: self.t_end,
             };
+            figures.push(figure);
+        }
+        if let Some(control) = self.control {
+            figures.extend(control.figures(
+                &suffix,
+                &common_notes,
+                self.t_end,
+                &mut report.dropped,
+            ));
+        }
+        for mut figure in figures {
             figure.add_automatic_notes();
             report.files.extend(figure.write(dir, size)?);
         }
@@ -280,7 +293,7 @@ impl TimeSeries {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::plots::TIME_SERIES_FIGURES;
+    use crate::output::plots::{Dropped, TIME_SERIES_FIGURES};
     use crate::scenario::Scenario;
     use crate::sim::Simulation;
 

@@ -1,0 +1,299 @@
+//! The figures of a closed-loop run: the position tracking error and the
+//! attitude error (log axes), the rotor speeds against their limits with
+//! the spans a rotor was held at one, and the commanded thrust and moment.
+//! Filled sample by sample from plain data, like the other time series.
+
+use super::MAX_POINTS_PER_SERIES;
+use super::draw::{Figure, Guide, Panel, Span};
+use super::finish_series;
+use super::series::Series;
+use crate::sim::Sample;
+use crate::sim::control::mixer::RotorLimits;
+use crate::sim::run::RunSpec;
+
+/// File stems of the closed-loop figures, in the order they are written.
+pub const CONTROL_FIGURES: [&str; 4] = [
+    "tracking-error",
+    "attitude-error",
+    "rotor-limits",
+    "thrust-moment",
+];
+
+/// What the closed-loop figures need to know of the controller: plain
+/// data, filled where the run's plot setup is made.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlSetup {
+    /// The rotor speed limits the mixer keeps to, rpm.
+    pub limits: RotorLimits,
+}
+
+impl ControlSetup {
+    /// The setup of the controller flying `spec`, if one does.
+    pub fn of(spec: &RunSpec) -> Option<Self> {
+        spec.controller
+            .as_ref()
+            .map(|c| ControlSetup { limits: c.limits })
+    }
+}
+
+/// Rotor labels, as in the `rotors` figure.
+const ROTORS: [&str; 4] = [
+    "Ω1 front-right",
+    "Ω2 front-left",
+    "Ω3 rear-left",
+    "Ω4 rear-right",
+];
+
+/// Which stretches of the run a rotor was held at a limit: the run cut
+/// into at most [`MAX_POINTS_PER_SERIES`] buckets of consecutive samples,
+/// each marked if any of its samples was held, so memory stays flat.
+#[derive(Debug, Clone)]
+struct Held {
+    bucket_len: u64,
+    buckets: Vec<bool>,
+    samples: u64,
+}
+
+impl Held {
+    fn new(samples: u64) -> Self {
+        let bucket_len = samples.div_ceil(MAX_POINTS_PER_SERIES).max(1);
+        Held {
+            bucket_len,
+            buckets: vec![false; samples.div_ceil(bucket_len) as usize],
+            samples: 0,
+        }
+    }
+
+    fn push(&mut self, index: u64) {
+        if let Some(b) = self.buckets.get_mut((index / self.bucket_len) as usize) {
+            *b = true;
+        }
+        self.samples += 1;
+    }
+
+    /// The marked stretches, s: from half a sample interval before the
+    /// first sample of a run of marked buckets to half one after its last.
+    fn spans(&self, series: usize, fps: u32, last_index: u64) -> Vec<Span> {
+        let t = |k: u64| k as f64 / f64::from(fps);
+        let half = 0.5 / f64::from(fps);
+        let mut spans = Vec::new();
+        let mut start = None;
+        for (b, &marked) in self.buckets.iter().chain([&false]).enumerate() {
+            let b = b as u64;
+            match (marked, start) {
+                (true, None) => start = Some(b),
+                (false, Some(first)) => {
+                    let last = (b * self.bucket_len).min(last_index + 1) - 1;
+                    spans.push(Span {
+                        series,
+                        from: t(first * self.bucket_len) - half,
+                        to: t(last) + half,
+                    });
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        spans
+    }
+}
+
+/// The closed-loop figures' series while samples come in.
+pub(super) struct ControlSeries {
+    limits: RotorLimits,
+    fps: u32,
+    last_index: u64,
+    tracking: Vec<Series>,
+    attitude: Vec<Series>,
+    rotors: Vec<Series>,
+    thrust: Vec<Series>,
+    moment: Vec<Series>,
+    held: [Held; 4],
+}
+
+impl ControlSeries {
+    /// Ready for a run of `samples` output samples at `fps`.
+    pub(super) fn new(setup: ControlSetup, samples: u64, fps: u32) -> Self {
+        let series = |labels: &[&str]| -> Vec<Series> {
+            labels.iter().map(|l| Series::new(*l, samples)).collect()
+        };
+        ControlSeries {
+            limits: setup.limits,
+            fps,
+            last_index: samples.saturating_sub(1),
+            tracking: series(&["|eₓ| = |x − x_d|"]),
+            attitude: series(&["|e_R|", "Ψ = tr(I − R_dᵀR)/2"]),
+            rotors: series(&ROTORS),
+            thrust: series(&["f (thrust)"]),
+            moment: series(&["M1 (roll)", "M2 (pitch)", "M3 (yaw)"]),
+            held: std::array::from_fn(|_| Held::new(samples)),
+        }
+    }
+
+    /// Take one sample; one without a controller's record (`control`
+    /// `None`) adds only its rotor speeds and command.
+    pub(super) fn push(&mut self, sample: &Sample) {
+        let t = sample.t;
+        for (series, rpm) in self.rotors.iter_mut().zip(sample.rotor_rpm) {
+            series.push(t, rpm);
+        }
+        self.thrust[0].push(t, sample.command.thrust_total);
+        for (series, m) in self.moment.iter_mut().zip(sample.command.torque.iter()) {
+            series.push(t, *m);
+        }
+        let Some(control) = &sample.control else {
+            return;
+        };
+        self.tracking[0].push(t, control.position_error.norm());
+        self.attitude[0].push(t, control.attitude_error.norm());
+        let relative = control.desired_rotation.transpose() * sample.state.rotation;
+        self.attitude[1].push(t, 0.5 * (3.0 - relative.trace()));
+        for (held, saturated) in self.held.iter_mut().zip(control.saturated) {
+            if saturated {
+                held.push(sample.index);
+            }
+        }
+    }
+
+    /// The four figures, each with `common` notes first; what was dropped
+    /// for not being finite goes into `dropped`.
+    pub(super) fn figures(
+        self,
+        title_suffix: &str,
+        common: &[String],
+        t_end: f64,
+        dropped: &mut Vec<super::Dropped>,
+    ) -> Vec<Figure> {
+        let mut figures = Vec::with_capacity(CONTROL_FIGURES.len());
+        let mut figure = |stem: &str, quantity: &str, panels: Vec<(Panel, Vec<Series>)>| {
+            let mut notes = common.to_vec();
+            let panels = panels
+                .into_iter()
+                .map(|(panel, series)| Panel {
+                    series: finish_series(stem, series, &mut notes, dropped),
+                    ..panel
+                })
+                .collect();
+            Figure {
+                stem: stem.to_string(),
+                title: format!("{quantity} — {title_suffix}"),
+                panels,
+                notes,
+                t_end,
+            }
+        };
+        let [tracking, attitude, rotors, thrust_moment] = CONTROL_FIGURES;
+        figures.push(figure(
+            tracking,
+            "Position tracking error",
+            vec![(
+                Panel::new("position error |x − x_d| (m)", true),
+                self.tracking,
+            )],
+        ));
+        let mut f = figure(
+            attitude,
+            "Attitude error",
+            vec![(
+                Panel::new("attitude error (dimensionless)", true),
+                self.attitude,
+            )],
+        );
+        f.notes.push(
+            "e_R = vee(R_dᵀR − RᵀR_d)/2, so |e_R| = |sin θ| for the angle θ between R and R_d (small again near 180°); Ψ = 1 − cos θ grows all the way to 180°."
+                .to_string(),
+        );
+        figures.push(f);
+
+        let limits = self.limits;
+        let mut panel = Panel::new("rotor speed Ω (rpm)", false);
+        panel.guides = vec![
+            Guide {
+                label: format!("min {} rpm", limits.min_rpm),
+                value: limits.min_rpm,
+            },
+            Guide {
+                label: format!("max {} rpm", limits.max_rpm),
+                value: limits.max_rpm,
+            },
+        ];
+        let mut held_note = Vec::new();
+        for (i, held) in self.held.iter().enumerate() {
+            panel.spans.extend(held.spans(i, self.fps, self.last_index));
+            if held.samples > 0 {
+                held_note.push(format!("Ω{} {}", i + 1, held.samples));
+            }
+        }
+        let mut f = figure(
+            rotors,
+            "Rotor speeds against their limits",
+            vec![(panel, self.rotors)],
+        );
+        f.notes.push(if held_note.is_empty() {
+            "No rotor was held at a limit at any sample.".to_string()
+        } else {
+            format!(
+                "Bars on top (Ω1 first): samples whose command held the rotor at a limit ({}).",
+                held_note.join(", ")
+            )
+        });
+        figures.push(f);
+
+        let mut f = figure(
+            thrust_moment,
+            "Commanded thrust and moment",
+            vec![
+                (Panel::new("thrust f (N)", false), self.thrust),
+                (Panel::new("moment M (N m, body)", false), self.moment),
+            ],
+        );
+        f.notes.push(
+            "The controller's command (f, M), held between its updates; the rotors give it where none is held at a limit."
+                .to_string(),
+        );
+        figures.push(f);
+        figures
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn held_stretches_are_runs_of_samples_widened_by_half_an_interval() {
+        let mut held = Held::new(10);
+        for k in [2, 3, 4, 9] {
+            held.push(k);
+        }
+        let spans = held.spans(1, 10, 9);
+        assert_eq!(spans.len(), 2, "{spans:?}");
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(
+            close(spans[0].from, 0.15) && close(spans[0].to, 0.45),
+            "{spans:?}"
+        );
+        assert!(
+            close(spans[1].from, 0.85) && close(spans[1].to, 0.95),
+            "{spans:?}"
+        );
+        assert!(spans.iter().all(|s| s.series == 1));
+        assert_eq!(held.samples, 4);
+    }
+
+    #[test]
+    fn a_long_run_keeps_at_most_the_bucket_limit() {
+        let n = 100_000;
+        let mut held = Held::new(n);
+        assert!(held.buckets.len() as u64 <= MAX_POINTS_PER_SERIES);
+        for k in (0..n).filter(|k| k % 3 == 0) {
+            held.push(k);
+        }
+        // Every bucket has a held sample: one stretch over the whole run.
+        let spans = held.spans(0, 60, n - 1);
+        assert_eq!(spans.len(), 1);
+        assert!((spans[0].to - ((n - 1) as f64 + 0.5) / 60.0).abs() < 1e-9);
+        // An index past the run is ignored, not a panic.
+        held.push(n + 5);
+    }
+}
