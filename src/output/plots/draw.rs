@@ -340,6 +340,7 @@ impl Figure {
         let y = chart.y_range();
         // Span bars: row i of the band above the data for series i.
         let rows = panel.spans.iter().map(|m| m.series + 1).max().unwrap_or(0);
+        let rows = rows.max(panel.series.len());
         for span in &panel.spans {
             let row = |k: f64| 1.0 - SPAN_BAND * (span.series as f64 + k) / rows as f64;
             let (top, bottom) = (row(0.15), row(0.85));
