@@ -103,6 +103,9 @@ pub struct TimeSeries {
     groups: Vec<Group>,
     control: Option<ControlSeries>,
     ended_at: Option<f64>,
+    /// Why the run stopped early, for the note: "its state became
+    /// non-finite", or the controller's error.
+    end_reason: String,
 }
 
 impl TimeSeries {
@@ -188,6 +191,7 @@ impl TimeSeries {
             groups,
             control: setup.control.map(|c| ControlSeries::new(c, n, setup.fps)),
             ended_at: None,
+            end_reason: String::new(),
         }
     }
 
@@ -223,6 +227,10 @@ impl TimeSeries {
     /// last finite sample and say so).
     pub fn end_early(&mut self, error: &SimError) {
         self.ended_at = Some(error.time());
+        self.end_reason = match error {
+            SimError::NonFinite { .. } => "its state became non-finite".to_string(),
+            SimError::Controller(e) => format!("its controller could not fly it ({e})"),
+        };
     }
 
     /// Write every figure into `dir` (created if missing).
@@ -247,7 +255,8 @@ impl TimeSeries {
         let mut common_notes = Vec::new();
         if let Some(t) = self.ended_at {
             common_notes.push(format!(
-                "The run stopped at t = {t:.4} s: its state became non-finite. Lines end at the last finite sample."
+                "The run stopped at t = {t:.4} s: {}. Lines end at the last finite sample.",
+                self.end_reason
             ));
         }
         if self.samples > MAX_POINTS_PER_SERIES {
