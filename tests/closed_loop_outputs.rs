@@ -69,7 +69,7 @@ fn a_controlled_run_writes_its_reference_rotor_speeds_and_command_to_the_csv() {
         .collect();
     assert_eq!(rows.len(), samples.len());
     let Some(Reference::Setpoint { position: xd, .. }) =
-        scenario.spec.controller.as_ref().map(|c| c.reference)
+        scenario.spec.controller.as_ref().map(|c| &c.reference)
     else {
         unreachable!()
     };
