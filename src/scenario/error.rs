@@ -3,7 +3,7 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use super::limits::{MAX_FPS, MAX_STEPS, ROTATION_TOLERANCE};
+use super::limits::{MAX_CONTROL_RATE, MAX_FPS, MAX_STEPS, ROTATION_TOLERANCE};
 
 /// Where a bad value came from: a place in a scenario file, or a flag.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -167,6 +167,11 @@ pub enum LimitError {
     /// An output rate out of range.
     #[error("must be a whole number of samples per second from 1 to {MAX_FPS}, got {0}")]
     Fps(i64),
+    /// A controller rate out of range.
+    #[error(
+        "must be a whole number of updates per second from 1 to {MAX_CONTROL_RATE}, or \"continuous\", got {0}"
+    )]
+    ControlRate(i64),
     /// Principal moments no rigid body has.
     #[error(
         "violates the triangle inequality: J{axis} = {} kg m^2 exceeds the sum of the other two, {} kg m^2; no rigid body has such moments",

@@ -14,6 +14,7 @@ use super::error::{LimitError, Origin, ScenarioError};
 use super::format::{FileInitial, FileRotors, FileScenario, FileSchedulePoint, FileVehicle};
 use super::limits::{self, Bound};
 use super::values::{Array, List, Number, quote};
+use super::control::IntegratorFrom;
 use super::{Overrides, Scenario, keys, text};
 use crate::sim::rotors::SchedulePoint;
 use crate::sim::{Integrator, RotorCommand, State, VehicleParams, run::RunSpec, so3};
@@ -33,6 +34,11 @@ impl<'a> Reader<'a> {
         Reader { path, text }
     }
 
+    /// 1-based line and column of byte `offset`.
+    pub(super) fn position(&self, offset: usize) -> (usize, usize) {
+        line_column(self.text, offset)
+    }
+
     fn origin(&self, span: Option<Range<usize>>) -> Origin {
         Origin::File {
             path: self.path.to_string(),
@@ -40,7 +46,7 @@ impl<'a> Reader<'a> {
         }
     }
 
-    fn invalid(&self, span: Option<Range<usize>>, message: impl Into<String>) -> ScenarioError {
+    pub(super) fn invalid(&self, span: Option<Range<usize>>, message: impl Into<String>) -> ScenarioError {
         ScenarioError::Invalid {
             origin: self.origin(span),
             message: message.into(),
@@ -48,7 +54,7 @@ impl<'a> Reader<'a> {
     }
 
     /// `result` for field `field` at `span`.
-    fn at<T>(
+    pub(super) fn at<T>(
         &self,
         span: Range<usize>,
         field: &str,
@@ -61,7 +67,7 @@ impl<'a> Reader<'a> {
         })
     }
 
-    fn scalar(
+    pub(super) fn scalar(
         &self,
         value: &Spanned<Number>,
         field: &str,
@@ -71,7 +77,7 @@ impl<'a> Reader<'a> {
         self.at(value.span(), field, bound.check(v).map(|()| v))
     }
 
-    fn vector<const N: usize>(
+    pub(super) fn vector<const N: usize>(
         &self,
         value: &Spanned<Array<Number, N>>,
         field: &str,
@@ -140,7 +146,7 @@ impl<'a> Reader<'a> {
         };
         let params = self.vehicle(file.vehicle.as_ref())?;
         let initial = self.initial(file.initial.as_ref())?;
-        let rotors = self.rotors(file.rotors.as_ref())?;
+        let rotors = self.rotors(file.rotors.as_ref().map(Spanned::get_ref))?;
 
         if let Some(v) = overrides.duration {
             duration = from_flag(
@@ -158,6 +164,11 @@ impl<'a> Reader<'a> {
         if let Some(v) = overrides.integrator {
             integrator = v;
         }
+        let integrator_from = match overrides.integrator {
+            Some(_) => IntegratorFrom::Flag,
+            None => IntegratorFrom::File(file.integrator.as_ref()),
+        };
+        let controller = self.closed_loop(&file, &params, integrator, integrator_from)?;
         let spec = RunSpec {
             params,
             initial,
@@ -166,7 +177,7 @@ impl<'a> Reader<'a> {
             duration,
             dt,
             fps,
-            controller: None,
+            controller,
         };
         // The whole run, blamed on the value the user gave last.
         let whole = limits::run_length(&spec, overrides.allow_long_run);

@@ -4,7 +4,7 @@
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::values::{Array, List, Number, WholeFps};
+use super::values::{Array, Gain, List, Number, RateValue, Rows, WholeFps};
 
 pub(super) type Vec3 = Spanned<Array<Number, 3>>;
 pub(super) type Rpm = Spanned<Array<Number, 4>>;
@@ -20,7 +20,9 @@ pub(super) struct FileScenario {
     pub(super) integrator: Option<Spanned<String>>,
     pub(super) vehicle: Option<FileVehicle>,
     pub(super) initial: Option<FileInitial>,
-    pub(super) rotors: Option<FileRotors>,
+    pub(super) rotors: Option<Spanned<FileRotors>>,
+    pub(super) controller: Option<Spanned<FileController>>,
+    pub(super) reference: Option<Spanned<FileReference>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -59,4 +61,51 @@ pub(super) struct FileRotors {
 pub(super) struct FileSchedulePoint {
     pub(super) t: Spanned<Number>,
     pub(super) rpm: Rpm,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, expecting = "a table of controller fields")]
+pub(super) struct FileController {
+    #[serde(rename = "type")]
+    pub(super) kind: Spanned<String>,
+    pub(super) rate: Option<Spanned<RateValue>>,
+    pub(super) kx: Option<Spanned<Gain>>,
+    pub(super) kv: Option<Spanned<Gain>>,
+    pub(super) kr: Option<Spanned<Gain>>,
+    pub(super) kw: Option<Spanned<Gain>>,
+    pub(super) min_rpm: Option<Spanned<Number>>,
+    pub(super) max_rpm: Option<Spanned<Number>>,
+    pub(super) motor_time_constant: Option<Spanned<Number>>,
+    pub(super) initial_rpm: Option<Rpm>,
+}
+
+/// Every reference type's fields; which of them a type takes is checked
+/// where the table is read.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, expecting = "a table of reference fields")]
+pub(super) struct FileReference {
+    #[serde(rename = "type")]
+    pub(super) kind: Spanned<String>,
+    pub(super) position: Option<Vec3>,
+    pub(super) yaw_deg: Option<Spanned<Number>>,
+    pub(super) yaw: Option<Spanned<String>>,
+    pub(super) centre: Option<Spanned<Array<Number, 2>>>,
+    pub(super) radius: Option<Spanned<Number>>,
+    pub(super) half_length: Option<Spanned<Number>>,
+    pub(super) half_width: Option<Spanned<Number>>,
+    pub(super) period: Option<Spanned<Number>>,
+    pub(super) altitude: Option<Spanned<Number>>,
+    pub(super) waypoint: Option<Spanned<List<FileWaypoint>>>,
+    pub(super) samples: Option<Spanned<Rows<5>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a waypoint: a table with `t`, `position` and optionally `yaw_deg`"
+)]
+pub(super) struct FileWaypoint {
+    pub(super) t: Spanned<Number>,
+    pub(super) position: Vec3,
+    pub(super) yaw_deg: Option<Spanned<Number>>,
 }

@@ -203,6 +203,76 @@ pub const SCHEDULE_T: Bound = Bound {
     why: "the longest run",
 };
 
+/// Largest controller rate, updates per second (the output rate's bound).
+pub const MAX_CONTROL_RATE: i64 = 10_000;
+/// Fewest waypoints or samples a spline reference is given.
+pub const MIN_KNOTS: usize = 2;
+/// Most waypoints or samples a spline reference is given.
+pub const MAX_KNOTS: usize = 10_000;
+
+/// Position gain kx, each axis, N/m. The default is `m (6.5, 6.5, 15)`,
+/// 1.5e6 N/m for the heaviest vehicle accepted (1e5 kg).
+pub const KX: Bound = Bound {
+    min: Min::Positive,
+    max: 1e9,
+    unit: "N/m",
+    why: "over 600 times the default gain of the heaviest vehicle accepted",
+};
+/// Velocity gain kv, each axis, N s/m (default `m (4, 4, 9)`, at most 9e5).
+pub const KV: Bound = Bound {
+    min: Min::Positive,
+    max: 1e9,
+    unit: "N s/m",
+    why: "over 1000 times the default gain of the heaviest vehicle accepted",
+};
+/// Attitude gain kR, each axis, N m (default `544 J`, at most 5.44e9).
+pub const KR: Bound = Bound {
+    min: Min::Positive,
+    max: 1e12,
+    unit: "N m",
+    why: "over 180 times the default gain of the largest inertia accepted",
+};
+/// Body-rate gain kW, each axis, N m s (default `46.64 J`, at most 4.7e8).
+pub const KW: Bound = Bound {
+    min: Min::Positive,
+    max: 1e12,
+    unit: "N m s",
+    why: "over 2000 times the default gain of the largest inertia accepted",
+};
+/// Motor time constant tau, s (a Crazyflie's is 0.03 to 0.07 s).
+pub const MOTOR_TIME_CONSTANT: Bound = Bound {
+    min: Min::Positive,
+    max: 10.0,
+    unit: "s",
+    why: "a rotor that takes longer than that to spin up cannot fly",
+};
+/// A reference's size: a circle's radius, a figure eight's half length and
+/// half width, m.
+pub const REFERENCE_SIZE: Bound = Bound {
+    min: Min::Positive,
+    max: 1e4,
+    unit: "m",
+    why: "ten kilometres",
+};
+/// A periodic reference's period, s.
+pub const PERIOD: Bound = Bound {
+    min: Min::Positive,
+    max: DURATION.max,
+    unit: "s",
+    why: "the longest run",
+};
+/// A waypoint's or sample's time, s.
+pub const KNOT_T: Bound = SCHEDULE_T;
+
+/// A controller rate: a whole number from 1 to [`MAX_CONTROL_RATE`].
+pub fn control_rate(v: i64) -> Result<u32, LimitError> {
+    if (1..=MAX_CONTROL_RATE).contains(&v) {
+        Ok(v as u32)
+    } else {
+        Err(LimitError::ControlRate(v))
+    }
+}
+
 /// An output rate: a whole number from 1 to [`MAX_FPS`].
 pub fn fps(v: i64) -> Result<u32, LimitError> {
     if (1..=MAX_FPS).contains(&v) {

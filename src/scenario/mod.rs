@@ -4,6 +4,7 @@
 //! embedded in the binary, so the examples a user copies are exactly what
 //! the built-ins run.
 
+mod control;
 mod error;
 mod file;
 mod format;

@@ -203,3 +203,122 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for List<T> {
         d.deserialize_any(V::<T>(PhantomData))
     }
 }
+
+/// A gain: one number for all three axes, or an array of 3, one per axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Gain {
+    /// The same gain on every axis.
+    All(f64),
+    /// One gain per axis.
+    PerAxis([f64; 3]),
+}
+
+impl Gain {
+    /// The gain on each axis.
+    pub fn values(&self) -> [f64; 3] {
+        match *self {
+            Gain::All(v) => [v; 3],
+            Gain::PerAxis(v) => v,
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Gain {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Gain;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number or an array of 3 numbers (one per axis)")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Gain, E> {
+                Ok(Gain::All(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Gain, E> {
+                Ok(Gain::All(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Gain, E> {
+                Ok(Gain::All(v as f64))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Gain, A::Error> {
+                let mut out = [0.0; 3];
+                for (i, slot) in out.iter_mut().enumerate() {
+                    match seq.next_element::<Number>()? {
+                        Some(v) => *slot = v.0,
+                        None => return Err(found(format!("{i} entries"), &self)),
+                    }
+                }
+                let mut extra = 0usize;
+                while seq.next_element::<IgnoredAny>()?.is_some() {
+                    extra += 1;
+                }
+                if extra > 0 {
+                    return Err(found(format!("{} entries", 3 + extra), &self));
+                }
+                Ok(Gain::PerAxis(out))
+            }
+            refuse!(bool str map);
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A controller rate as written: a whole number of updates per second, or
+/// a word (`"continuous"`), checked where it is read.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) enum RateValue {
+    /// Updates per second, as given.
+    Whole(i64),
+    /// A string, as given.
+    Word(String),
+}
+
+impl<'de> Deserialize<'de> for RateValue {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RateValue;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(
+                    "a whole number of updates per second (no decimal point) or \"continuous\"",
+                )
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<RateValue, E> {
+                Ok(RateValue::Whole(v))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<RateValue, E> {
+                Ok(RateValue::Whole(i64::try_from(v).unwrap_or(i64::MAX)))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<RateValue, E> {
+                Ok(RateValue::Word(v.to_string()))
+            }
+            refuse!(bool float seq map);
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// An array of rows of `N` numbers, such as `samples = [[t, n, e, d, yaw_deg], ...]`.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Rows<const N: usize>(pub Vec<toml::Spanned<Array<Number, N>>>);
+
+impl<'de, const N: usize> Deserialize<'de> for Rows<N> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<const N: usize>;
+        impl<'de, const N: usize> Visitor<'de> for V<N> {
+            type Value = Rows<N>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(f, "an array of rows of {N} numbers")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut out = Vec::new();
+                while let Some(row) = seq.next_element::<toml::Spanned<Array<Number, N>>>()? {
+                    out.push(row);
+                }
+                Ok(Rows(out))
+            }
+            refuse!(bool int float str map);
+        }
+        d.deserialize_any(V::<N>)
+    }
+}
