@@ -22,7 +22,7 @@ use quadframe::sim::{Integrator, Simulation};
 #[path = "scenario_fuzz/mutate.rs"]
 mod mutate;
 
-use mutate::{EXTREMES, Mutation, TOKENS, apply, mutation};
+use mutate::{CONTROL_TOKENS, EXTREMES, Mutation, TOKENS, apply, mutation};
 
 /// Run `check` on inputs from `strategy`: PROPTEST_CASES of them, or for
 /// QUADFRAME_FUZZ_SECONDS seconds. Returns how many ran.
@@ -165,6 +165,23 @@ fn check(text: &str, o: &Overrides) -> Result<(), TestCaseError> {
     for rpm in spec.rotors.all_speeds() {
         within(&limits::RPM, rpm, "rpm")?;
     }
+    if let Some(c) = &spec.controller {
+        for i in 0..3 {
+            within(&limits::KX, c.gains.kx[i], "kx")?;
+            within(&limits::KV, c.gains.kv[i], "kv")?;
+            within(&limits::KR, c.gains.kr[i], "kr")?;
+            within(&limits::KW, c.gains.kw[i], "kw")?;
+        }
+        within(&limits::RPM, c.limits.min_rpm, "min_rpm")?;
+        within(&limits::RPM, c.limits.max_rpm, "max_rpm")?;
+        prop_assert!(c.limits.min_rpm < c.limits.max_rpm);
+        if let Some(tau) = c.motor.time_constant() {
+            within(&limits::MOTOR_TIME_CONSTANT, tau, "motor_time_constant")?;
+        }
+        if let quadframe::sim::control::ControlRate::Hz(hz) = c.rate {
+            prop_assert!(limits::control_rate(i64::from(hz)).is_ok());
+        }
+    }
     prop_assert!(limits::run_length(spec, o.allow_long_run).is_ok());
     prop_assert!(o.allow_long_run || limits::step_count(spec) <= limits::MAX_STEPS);
     // The first interval runs, when short enough to try (it may blow up:
@@ -190,9 +207,21 @@ fn arbitrary_text_never_panics_and_is_runnable_or_refused() {
         "[initial]\n",
         "[rotors]\n",
         "[[rotors.schedule]]\n",
+        "[controller]\n",
+        "[reference]\n",
+        "[[reference.waypoint]]\n",
     ]);
-    let keys = prop::sample::select(&TOKENS[..23]);
-    let values = prop_oneof![prop::sample::select(EXTREMES), prop::sample::select(TOKENS)];
+    let field_names: Vec<&str> = TOKENS[..23]
+        .iter()
+        .chain(&CONTROL_TOKENS[..19])
+        .copied()
+        .collect();
+    let keys = prop::sample::select(field_names);
+    let values = prop_oneof![
+        prop::sample::select(EXTREMES),
+        prop::sample::select(TOKENS),
+        prop::sample::select(CONTROL_TOKENS)
+    ];
     let line = (headers, keys, values).prop_map(|(h, k, v)| format!("{h}{k} = {v}\n"));
     let lines = (any::<bool>(), prop::collection::vec(line, 0..12)).prop_map(|(d, l)| {
         let start = if d { "duration = 0.5\n" } else { "" };

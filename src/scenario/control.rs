@@ -12,7 +12,7 @@ use super::file::Reader;
 use super::format::{FileController, FileReference, FileScenario};
 use super::limits::{self, Bound, Min};
 use super::values::{Gain, Number, RateValue, quote};
-use crate::sim::control::mixer::{Mixer, RotorLimits};
+use crate::sim::control::mixer::{Mixer, MixerError, RotorLimits};
 use crate::sim::control::motor::MotorLag;
 use crate::sim::control::{ClosedLoop, ControlRate, GeometricGains, Reference, YawLaw};
 use crate::sim::{Integrator, RotorLayout, VehicleParams};
@@ -89,9 +89,17 @@ impl Reader<'_> {
         let mut closed = self.controller(c.get_ref(), params)?;
         self.check_continuous(c.get_ref(), &closed, integrator, integrator_from)?;
         Mixer::new(params, &RotorLayout::of(params), closed.limits).map_err(|e| {
+            let why = match e {
+                MixerError::Coefficients { .. } => format!(
+                    "rotors with c_T = {} N/rpm^2 and c_M = {} N m/rpm^2 (`vehicle.thrust_coefficient`, `vehicle.moment_coefficient`) give no thrust or no yaw moment to mix; both must be positive",
+                    limits::Num(params.thrust_coefficient),
+                    limits::Num(params.moment_coefficient)
+                ),
+                other => other.to_string(),
+            };
             self.invalid(
                 Some(c.span()),
-                format!("`controller`: the mixer cannot be built for this vehicle: {e}"),
+                format!("`controller`: the mixer cannot be built for this vehicle: {why}"),
             )
         })?;
         closed.reference = self.reference(r.get_ref())?;
@@ -236,7 +244,11 @@ impl Reader<'_> {
         integrator: Integrator,
         integrator_from: IntegratorFrom<'_>,
     ) -> Result<(), ScenarioError> {
-        let Some(rate) = c.rate.as_ref().filter(|_| closed.rate == ControlRate::Continuous) else {
+        let Some(rate) = c
+            .rate
+            .as_ref()
+            .filter(|_| closed.rate == ControlRate::Continuous)
+        else {
             return Ok(());
         };
         if let (Some(tau), Some(t)) = (closed.motor.time_constant(), &c.motor_time_constant) {

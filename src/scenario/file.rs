@@ -10,11 +10,11 @@ use std::ops::Range;
 use nalgebra::Vector3;
 use toml::Spanned;
 
+use super::control::IntegratorFrom;
 use super::error::{LimitError, Origin, ScenarioError};
 use super::format::{FileInitial, FileRotors, FileScenario, FileSchedulePoint, FileVehicle};
 use super::limits::{self, Bound};
 use super::values::{Array, List, Number, quote};
-use super::control::IntegratorFrom;
 use super::{Overrides, Scenario, keys, text};
 use crate::sim::rotors::SchedulePoint;
 use crate::sim::{Integrator, RotorCommand, State, VehicleParams, run::RunSpec, so3};
@@ -46,7 +46,11 @@ impl<'a> Reader<'a> {
         }
     }
 
-    pub(super) fn invalid(&self, span: Option<Range<usize>>, message: impl Into<String>) -> ScenarioError {
+    pub(super) fn invalid(
+        &self,
+        span: Option<Range<usize>>,
+        message: impl Into<String>,
+    ) -> ScenarioError {
         ScenarioError::Invalid {
             origin: self.origin(span),
             message: message.into(),

@@ -33,13 +33,20 @@ pub struct Scenario {
 }
 
 /// The built-in scenarios: name and the text of `scenarios/<name>.toml`.
-pub const BUILT_IN: [(&str, &str); 6] = [
+pub const BUILT_IN: [(&str, &str); 10] = [
     ("tumble", include_str!("../../scenarios/tumble.toml")),
     ("ascend", include_str!("../../scenarios/ascend.toml")),
     ("spin", include_str!("../../scenarios/spin.toml")),
     ("hover", include_str!("../../scenarios/hover.toml")),
     ("yaw", include_str!("../../scenarios/yaw.toml")),
     ("flip", include_str!("../../scenarios/flip.toml")),
+    ("hold", include_str!("../../scenarios/hold.toml")),
+    ("circle", include_str!("../../scenarios/circle.toml")),
+    (
+        "figure-eight",
+        include_str!("../../scenarios/figure-eight.toml"),
+    ),
+    ("recover", include_str!("../../scenarios/recover.toml")),
 ];
 
 /// Command-line values that replace the scenario's own, checked against

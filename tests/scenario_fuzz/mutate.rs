@@ -105,6 +105,39 @@ pub const TOKENS: &[&str] = &[
     "[[1,0,0],[0,1,0],[0,0,1]]",
 ];
 
+/// The keys of the `[controller]` and `[reference]` tables, and values
+/// only they take.
+pub const CONTROL_TOKENS: &[&str] = &[
+    "type",
+    "rate",
+    "kx",
+    "kv",
+    "kr",
+    "kw",
+    "min_rpm",
+    "max_rpm",
+    "motor_time_constant",
+    "initial_rpm",
+    "yaw_deg",
+    "yaw",
+    "centre",
+    "radius",
+    "half_length",
+    "half_width",
+    "period",
+    "altitude",
+    "samples",
+    "\"geometric\"",
+    "\"continuous\"",
+    "\"setpoint\"",
+    "\"circle\"",
+    "\"figure-eight\"",
+    "\"tangent\"",
+    "[controller]\n",
+    "[reference]\n",
+    "[[reference.waypoint]]\n",
+];
+
 /// One edit of a scenario file.
 #[derive(Debug, Clone)]
 pub enum Mutation {

@@ -1,0 +1,348 @@
+//! The `[controller]` and `[reference]` tables of a scenario file (issue
+//! 10), through the real binary in a temporary folder: each bad input is
+//! refused with exit 2 and a message naming the file, line, column and
+//! field; the closed-loop built-ins are listed and run.
+
+mod common;
+
+use common::{run_in, stderr};
+
+/// A closed-loop scenario that is accepted: the base the bad cases edit.
+const GOOD: &str = "duration = 0.5\n\
+[controller]\n\
+type = \"geometric\"\n\
+[reference]\n\
+type = \"setpoint\"\n\
+position = [0, 0, -1]\n";
+
+/// The closed-loop built-ins.
+const BUILT_INS: [&str; 4] = ["hold", "circle", "figure-eight", "recover"];
+
+/// Write `body` as `bad.toml` in a fresh temporary folder, run it with
+/// `args` and `--csv c.csv`, expect exit 2 with every needle in the
+/// message and nothing written.
+fn refused(body: &str, args: &[&str], needles: &[&str]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bad.toml"), body).unwrap();
+    let mut all = vec!["--scenario", "bad.toml", "--csv", "c.csv"];
+    all.extend_from_slice(args);
+    let out = run_in(dir.path(), &all);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{body}\n{err}");
+    for needle in needles {
+        assert!(
+            err.contains(needle),
+            "expected `{needle}` in: {err}\n{body}"
+        );
+    }
+    assert_eq!(common::names(dir.path()), ["bad.toml"], "nothing written");
+    err
+}
+
+/// `GOOD` with `line` added at the end of the `[controller]` table (line 4).
+fn with_controller_line(line: &str) -> String {
+    GOOD.replacen("[reference]", &format!("{line}\n[reference]"), 1)
+}
+
+#[test]
+fn the_good_closed_loop_file_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("good.toml"), GOOD).unwrap();
+    let out = run_in(dir.path(), &["--scenario", "good.toml", "--csv", "c.csv"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+#[test]
+fn an_unknown_controller_field_or_type_is_named() {
+    refused(&with_controller_line("kq = 1"), &[], &["bad.toml:4:", "kq"]);
+    refused(
+        &GOOD.replace("\"geometric\"", "\"pid\""),
+        &[],
+        &["bad.toml:3:8", "`controller.type`", "\"pid\"", "geometric"],
+    );
+    refused(
+        &GOOD.replace("type = \"geometric\"\n", ""),
+        &[],
+        &["bad.toml:", "controller", "type"],
+    );
+}
+
+#[test]
+fn a_gain_that_is_not_positive_finite_and_bounded_is_refused() {
+    for (line, field, needle) in [
+        (
+            "kx = [1, 0, 1]",
+            "controller.kx",
+            "axis 2 must be greater than zero",
+        ),
+        ("kv = -0.5", "controller.kv", "greater than zero"),
+        ("kr = nan", "controller.kr", "finite"),
+        ("kw = [1, 1, inf]", "controller.kw", "finite"),
+        ("kr = 1e13", "controller.kr", "1e12 N m"),
+        ("kx = 1e10", "controller.kx", "1e9 N/m"),
+    ] {
+        refused(
+            &with_controller_line(line),
+            &[],
+            &["bad.toml:4:6", &format!("`{field}`"), needle],
+        );
+    }
+    refused(
+        &with_controller_line("kx = [1, 2]"),
+        &[],
+        &["bad.toml:4:", "`controller.kx`", "3 numbers", "2 entries"],
+    );
+}
+
+#[test]
+fn a_rate_that_is_not_a_whole_number_of_hertz_or_continuous_is_refused() {
+    for (line, needle) in [
+        ("rate = 0", "from 1 to 10000"),
+        ("rate = 20000", "from 1 to 10000"),
+        ("rate = 500.5", "whole number"),
+        ("rate = \"fast\"", "\"continuous\""),
+    ] {
+        refused(
+            &with_controller_line(line),
+            &[],
+            &["bad.toml:4:8", "`controller.rate`", needle],
+        );
+    }
+}
+
+#[test]
+fn a_continuous_law_with_lgvi_or_a_motor_lag_is_refused() {
+    let continuous = with_controller_line("rate = \"continuous\"");
+    refused(
+        &format!("integrator = \"lgvi\"\n{continuous}"),
+        &[],
+        &["bad.toml:1:14", "`integrator`", "lgvi", "continuous"],
+    );
+    refused(
+        &continuous,
+        &["--integrator", "lgvi"],
+        &["--integrator", "continuous"],
+    );
+    refused(
+        &with_controller_line("rate = \"continuous\"\nmotor_time_constant = 0.05"),
+        &[],
+        &[
+            "bad.toml:4:8",
+            "`controller.rate`",
+            "instant motors",
+            "line 5",
+        ],
+    );
+}
+
+#[test]
+fn rotor_limits_out_of_order_or_bounds_are_refused() {
+    refused(
+        &with_controller_line("min_rpm = 5000\nmax_rpm = 4000"),
+        &[],
+        &[
+            "bad.toml:5:11",
+            "`controller.max_rpm`",
+            "4000 rpm",
+            "5000 rpm",
+        ],
+    );
+    refused(
+        &with_controller_line("max_rpm = 2e6"),
+        &[],
+        &["bad.toml:4:11", "`controller.max_rpm`", "1e6 rpm"],
+    );
+    refused(
+        &with_controller_line("min_rpm = -1"),
+        &[],
+        &["bad.toml:4:11", "`controller.min_rpm`", "negative"],
+    );
+    refused(
+        &with_controller_line("motor_time_constant = 0"),
+        &[],
+        &[
+            "bad.toml:4:23",
+            "`controller.motor_time_constant`",
+            "greater than zero",
+        ],
+    );
+    refused(
+        &with_controller_line("initial_rpm = [1, 1, 1, 1]"),
+        &[],
+        &[
+            "bad.toml:4:15",
+            "`controller.initial_rpm`",
+            "motor_time_constant",
+        ],
+    );
+    refused(
+        &with_controller_line("motor_time_constant = 0.05\ninitial_rpm = [1, 1, 30000, 1]"),
+        &[],
+        &[
+            "bad.toml:5:15",
+            "`controller.initial_rpm`",
+            "rotor 3",
+            "21702 rpm",
+        ],
+    );
+}
+
+#[test]
+fn controller_and_reference_come_together_and_without_rotors() {
+    refused(
+        &format!("{GOOD}[rotors]\nrpm = [0, 0, 0, 0]\n"),
+        &[],
+        &[
+            "bad.toml:2:",
+            "`controller`",
+            "[rotors]",
+            "line 7",
+            "not both",
+        ],
+    );
+    let alone = GOOD.split("[reference]").next().unwrap();
+    refused(alone, &[], &["bad.toml:2:", "`controller`", "[reference]"]);
+    let reference = format!(
+        "duration = 0.5\n[reference]{}",
+        GOOD.split("[reference]").nth(1).unwrap()
+    );
+    refused(
+        &reference,
+        &[],
+        &["bad.toml:2:", "`reference`", "[controller]"],
+    );
+}
+
+#[test]
+fn a_vehicle_the_mixer_cannot_serve_is_named_at_the_controller() {
+    for coefficient in ["thrust_coefficient", "moment_coefficient"] {
+        refused(
+            &format!("{GOOD}[vehicle]\n{coefficient} = 0\n"),
+            &[],
+            &["bad.toml:2:", "`controller`", "mixer", "c_T"],
+        );
+    }
+}
+
+#[test]
+fn bad_reference_fields_are_named() {
+    let circle = "duration = 0.5\n\
+[controller]\n\
+type = \"geometric\"\n\
+[reference]\n\
+type = \"circle\"\n\
+radius = 1.0\n\
+period = 4.0\n\
+altitude = 1.0\n";
+    let ok = tempfile::tempdir().unwrap();
+    std::fs::write(ok.path().join("c.toml"), circle).unwrap();
+    let out = run_in(ok.path(), &["--scenario", "c.toml", "--csv", "c.csv"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for (from, to, needles) in [
+        (
+            "radius = 1.0",
+            "radius = 0",
+            &["bad.toml:6:10", "`reference.radius`", "greater than zero"][..],
+        ),
+        (
+            "radius = 1.0",
+            "radius = 2e4",
+            &["bad.toml:6:10", "`reference.radius`", "10000 m"],
+        ),
+        (
+            "period = 4.0",
+            "period = -4",
+            &["bad.toml:7:10", "`reference.period`", "greater than zero"],
+        ),
+        (
+            "radius = 1.0\n",
+            "",
+            &["bad.toml:5:8", "`reference.radius` is missing", "circle"],
+        ),
+        (
+            "\"circle\"",
+            "\"spiral\"",
+            &[
+                "bad.toml:5:8",
+                "`reference.type`",
+                "\"spiral\"",
+                "figure-eight",
+            ],
+        ),
+        (
+            "altitude = 1.0",
+            "altitude = 1.0\nposition = [0, 0, 0]",
+            &[
+                "bad.toml:9:12",
+                "`reference.position` is not a field of a circle",
+            ],
+        ),
+        (
+            "altitude = 1.0",
+            "altitude = 1.0\nyaw = \"north\"",
+            &["bad.toml:9:7", "`reference.yaw`", "tangent"],
+        ),
+        (
+            "altitude = 1.0",
+            "altitude = 1.0\nyaw = \"tangent\"\nyaw_deg = 3",
+            &["bad.toml:9:7", "not both"],
+        ),
+        (
+            "altitude = 1.0",
+            "altitude = 1.0\nhue = 3",
+            &["bad.toml:9:", "hue"],
+        ),
+    ] {
+        refused(&circle.replace(from, to), &[], needles);
+    }
+    let eight = circle
+        .replace("\"circle\"", "\"figure-eight\"")
+        .replace("radius = 1.0", "half_length = 1.0\nhalf_width = -0.5");
+    refused(
+        &eight,
+        &[],
+        &[
+            "bad.toml:7:14",
+            "`reference.half_width`",
+            "greater than zero",
+        ],
+    );
+    refused(
+        &GOOD.replace("position = [0, 0, -1]", "position = [0, 0, 1e7]"),
+        &[],
+        &["bad.toml:6:12", "`reference.position`", "entry 3"],
+    );
+    refused(
+        &GOOD.replace("position = [0, 0, -1]\n", ""),
+        &[],
+        &[
+            "bad.toml:5:8",
+            "`reference.position` is missing",
+            "setpoint",
+        ],
+    );
+}
+
+#[test]
+fn the_closed_loop_built_ins_are_listed_and_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let list = run_in(dir.path(), &["--list-scenarios"]);
+    assert!(list.status.success());
+    let listed = String::from_utf8(list.stdout).unwrap();
+    for name in BUILT_INS {
+        assert!(
+            listed
+                .lines()
+                .any(|l| l.starts_with(name) && l.contains("closed loop")),
+            "{name} not listed: {listed}"
+        );
+        let out = run_in(
+            dir.path(),
+            &["--scenario", name, "--duration", "0.5", "--csv", "c.csv"],
+        );
+        assert!(out.status.success(), "{name}: {}", stderr(&out));
+        let csv = std::fs::read_to_string(dir.path().join("c.csv")).unwrap();
+        // 0.5 s at 60 samples per second: t = 0 ..= 30/60, and the header.
+        assert_eq!(csv.lines().count(), 1 + 31, "{name}");
+    }
+}
