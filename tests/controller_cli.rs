@@ -346,3 +346,60 @@ fn the_closed_loop_built_ins_are_listed_and_run() {
         assert_eq!(csv.lines().count(), 1 + 31, "{name}");
     }
 }
+
+/// A built-in flown to its end: each rotor's saturated time (s), the
+/// final position error |x - xd| (m) and tilt (degrees), and the time
+/// after which the tilt stays under 2 degrees and the error under 5 cm.
+fn fly(name: &str) -> ([f64; 4], f64, f64, f64) {
+    let scenario = quadframe::scenario::Scenario::load(name).unwrap();
+    let mut sim = quadframe::sim::Simulation::new(&scenario.spec);
+    let mut last = None;
+    let mut settled = 0.0;
+    for sample in sim.by_ref() {
+        let sample = sample.unwrap();
+        let tilt = sample.state.rotation[(2, 2)].clamp(-1.0, 1.0).acos();
+        let error = sample
+            .control
+            .map_or(f64::INFINITY, |c| c.position_error.norm());
+        if tilt.to_degrees() >= 2.0 || error >= 0.05 {
+            settled = sample.t;
+        }
+        last = Some(sample);
+    }
+    let last = last.expect("samples");
+    let control = last.control.expect("a closed-loop sample");
+    let stats = sim.stats().control.expect("closed-loop stats");
+    let tilt = last.state.rotation[(2, 2)]
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees();
+    (
+        stats.saturated_time,
+        control.position_error.norm(),
+        tilt,
+        settled,
+    )
+}
+
+#[test]
+fn the_tracking_built_ins_never_saturate_and_end_on_their_reference() {
+    for name in ["hold", "circle", "figure-eight"] {
+        let (saturated, error, tilt, settled) = fly(name);
+        eprintln!(
+            "{name}: saturated {saturated:?} s, final error {error:e} m, tilt {tilt:.3} deg, settled at {settled} s"
+        );
+        assert_eq!(saturated, [0.0; 4], "{name} saturated a rotor");
+        assert!(error < 3e-3, "{name}: ends {error} m from its reference");
+    }
+}
+
+#[test]
+fn recover_rights_the_drone_and_holds_near_its_setpoint() {
+    let (saturated, error, tilt, settled) = fly("recover");
+    eprintln!(
+        "recover: saturated {saturated:?} s, final error {error:e} m, tilt {tilt:.3} deg, settled at {settled} s"
+    );
+    assert!(saturated.iter().any(|&s| s > 0.0), "the righting saturates");
+    assert!(tilt < 2.0, "ends tilted {tilt} degrees");
+    assert!(error < 0.05, "ends {error} m from the setpoint");
+}

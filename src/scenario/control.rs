@@ -12,10 +12,12 @@ use super::file::Reader;
 use super::format::{FileController, FileReference, FileScenario};
 use super::limits::{self, Bound, Min};
 use super::values::{Gain, Number, RateValue, quote};
-use crate::sim::control::mixer::{Mixer, MixerError, RotorLimits};
+use crate::sim::control::mixer::{MixerError, RotorLimits};
 use crate::sim::control::motor::MotorLag;
-use crate::sim::control::{ClosedLoop, ControlRate, GeometricGains, Reference, YawLaw};
-use crate::sim::{Integrator, RotorLayout, VehicleParams};
+use crate::sim::control::{
+    ClosedLoop, ControlRate, ControllerError, GeometricGains, Reference, YawLaw,
+};
+use crate::sim::{Integrator, VehicleParams};
 
 /// The controller types a `[controller]` table may name.
 const CONTROLLERS: [&str; 1] = ["geometric"];
@@ -88,9 +90,9 @@ impl Reader<'_> {
         }
         let mut closed = self.controller(c.get_ref(), params)?;
         self.check_continuous(c.get_ref(), &closed, integrator, integrator_from)?;
-        Mixer::new(params, &RotorLayout::of(params), closed.limits).map_err(|e| {
+        closed.mixer(params).map_err(|e| {
             let why = match e {
-                MixerError::Coefficients { .. } => format!(
+                ControllerError::Mixer(MixerError::Coefficients { .. }) => format!(
                     "rotors with c_T = {} N/rpm^2 and c_M = {} N m/rpm^2 (`vehicle.thrust_coefficient`, `vehicle.moment_coefficient`) give no thrust or no yaw moment to mix; both must be positive",
                     limits::Num(params.thrust_coefficient),
                     limits::Num(params.moment_coefficient)
