@@ -16,7 +16,7 @@ type = \"setpoint\"\n\
 position = [0, 0, -1]\n";
 
 /// The closed-loop built-ins.
-const BUILT_INS: [&str; 4] = ["hold", "circle", "figure-eight", "recover"];
+const BUILT_INS: [&str; 5] = ["hold", "circle", "figure-eight", "waypoints", "recover"];
 
 /// Write `body` as `bad.toml` in a fresh temporary folder, run it with
 /// `args` and `--csv c.csv`, expect exit 2 with every needle in the
@@ -383,7 +383,7 @@ fn fly(name: &str) -> ([f64; 4], f64, f64, f64) {
 
 #[test]
 fn the_tracking_built_ins_never_saturate_and_end_on_their_reference() {
-    for name in ["hold", "circle", "figure-eight"] {
+    for name in ["hold", "circle", "figure-eight", "waypoints"] {
         let (saturated, error, tilt, settled) = fly(name);
         eprintln!(
             "{name}: saturated {saturated:?} s, final error {error:e} m, tilt {tilt:.3} deg, settled at {settled} s"
@@ -402,4 +402,147 @@ fn recover_rights_the_drone_and_holds_near_its_setpoint() {
     assert!(saturated.iter().any(|&s| s > 0.0), "the righting saturates");
     assert!(tilt < 2.0, "ends tilted {tilt} degrees");
     assert!(error < 0.05, "ends {error} m from the setpoint");
+}
+
+#[test]
+fn bad_waypoints_and_samples_are_named() {
+    let base = "duration = 0.5\n\
+[controller]\n\
+type = \"geometric\"\n\
+[reference]\n\
+type = \"waypoints\"\n\
+[[reference.waypoint]]\n\
+t = 0.0\n\
+position = [0, 0, -1]\n\
+[[reference.waypoint]]\n\
+t = 2.0\n\
+position = [1, 0, -1]\n\
+yaw_deg = 30\n";
+    let ok = tempfile::tempdir().unwrap();
+    std::fs::write(ok.path().join("w.toml"), base).unwrap();
+    let out = run_in(ok.path(), &["--scenario", "w.toml", "--csv", "c.csv"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    refused(
+        &base.replace("t = 2.0", "t = 0.0"),
+        &[],
+        &[
+            "bad.toml:10:5",
+            "`reference.waypoint` entry 2",
+            "increasing time",
+        ],
+    );
+    refused(
+        &base.replace("position = [1, 0, -1]", "position = [1, 0]"),
+        &[],
+        &["bad.toml:11:", "reference.waypoint.position", "3 numbers"],
+    );
+    let one = base
+        .split("[[reference.waypoint]]\nt = 2.0")
+        .next()
+        .unwrap();
+    refused(
+        one,
+        &[],
+        &[
+            "bad.toml:6:",
+            "`reference.waypoint` has 1 entries",
+            "at least 2",
+        ],
+    );
+    let many: String = (0..10_001)
+        .map(|k| format!("[[reference.waypoint]]\nt = {k}\nposition = [0, 0, -1]\n"))
+        .collect();
+    let too_many = format!(
+        "{}{many}",
+        base.split("[[reference.waypoint]]").next().unwrap()
+    );
+    refused(
+        &too_many,
+        &[],
+        &[
+            "bad.toml:6:",
+            "`reference.waypoint`",
+            "10001 entries",
+            "10000",
+        ],
+    );
+
+    let samples = "duration = 0.5\n\
+[controller]\n\
+type = \"geometric\"\n\
+[reference]\n\
+type = \"samples\"\n\
+samples = [[0, 0, 0, -1, 0], [1, 0.5, 0, -1, 10], [2, 1, 0, -1, 20]]\n";
+    std::fs::write(ok.path().join("s.toml"), samples).unwrap();
+    let out = run_in(ok.path(), &["--scenario", "s.toml", "--csv", "c.csv"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    refused(
+        &samples.replace("[2, 1, 0", "[1, 1, 0"),
+        &[],
+        &[
+            "bad.toml:6:",
+            "`reference.samples` entry 3",
+            "increasing time",
+        ],
+    );
+    refused(
+        &samples.replace("[1, 0.5, 0, -1, 10]", "[1, 0.5, 0, -1]"),
+        &[],
+        &["bad.toml:6:", "reference.samples", "5 numbers", "4 entries"],
+    );
+    refused(
+        &samples.replace("[1, 0.5, 0, -1, 10]", "[-1, 0.5, 0, -1, 10]"),
+        &[],
+        &[
+            "bad.toml:6:",
+            "`reference.samples` row 2 column 1",
+            "negative",
+        ],
+    );
+    refused(
+        &samples.replace(", [1, 0.5, 0, -1, 10], [2, 1, 0, -1, 20]", ""),
+        &[],
+        &["bad.toml:6:11", "`reference.samples` has 1 entries"],
+    );
+    refused(
+        &samples.replace(
+            "[1, 0.5, 0, -1, 10], [2, 1, 0, -1, 20]",
+            "[1, 1e5, 0, -1, 10]",
+        ),
+        &[],
+        &[
+            "bad.toml:4:",
+            "`reference`",
+            "at t = ",
+            "collective thrust",
+            "N the four rotors give",
+        ],
+    );
+}
+
+#[test]
+fn a_reference_the_rotors_cannot_fly_is_refused_with_its_time_and_thrust() {
+    // A 1 m circle in 0.5 s asks for 158 m/s^2 of centripetal acceleration.
+    let fast = "duration = 0.5\n\
+[controller]\n\
+type = \"geometric\"\n\
+[reference]\n\
+type = \"circle\"\n\
+radius = 1.0\n\
+period = 0.5\n\
+altitude = 1.0\n";
+    refused(
+        fast,
+        &[],
+        &["bad.toml:4:1", "`reference`", "at t = ", "4.27", "0.594"],
+    );
+    // A lower max_rpm makes even hovering impossible.
+    refused(
+        &GOOD.replace(
+            "type = \"geometric\"",
+            "type = \"geometric\"\nmax_rpm = 10000",
+        ),
+        &[],
+        &["bad.toml:5:1", "0.2648", "0.1263", "max_rpm` = 10000 rpm"],
+    );
 }

@@ -7,15 +7,16 @@ use std::ops::Range;
 use nalgebra::Vector3;
 use toml::Spanned;
 
-use super::error::{Origin, ScenarioError};
+use super::error::{LimitError, Origin, ScenarioError};
 use super::file::Reader;
-use super::format::{FileController, FileReference, FileScenario};
+use super::format::{FileController, FileReference, FileScenario, FileWaypoint};
 use super::limits::{self, Bound, Min};
-use super::values::{Gain, Number, RateValue, quote};
+use super::values::{Gain, List, Number, RateValue, Rows, quote};
 use crate::sim::control::mixer::{MixerError, RotorLimits};
 use crate::sim::control::motor::MotorLag;
 use crate::sim::control::{
-    ClosedLoop, ControlRate, ControllerError, GeometricGains, Reference, YawLaw,
+    ClosedLoop, ControlRate, ControllerError, GeometricGains, Knot, Reference, Spline, SplineError,
+    YawLaw, peak_thrust,
 };
 use crate::sim::{Integrator, VehicleParams};
 
@@ -23,7 +24,7 @@ use crate::sim::{Integrator, VehicleParams};
 const CONTROLLERS: [&str; 1] = ["geometric"];
 
 /// The reference types, and the fields each takes besides `type`.
-const REFERENCES: [(&str, &[&str]); 3] = [
+const REFERENCES: [(&str, &[&str]); 5] = [
     ("setpoint", &["position", "yaw_deg"]),
     (
         "circle",
@@ -41,6 +42,8 @@ const REFERENCES: [(&str, &[&str]); 3] = [
             "yaw",
         ],
     ),
+    ("waypoints", &["waypoint"]),
+    ("samples", &["samples"]),
 ];
 
 /// Where the integrator of the run was chosen, for the checks that
@@ -62,6 +65,7 @@ impl Reader<'_> {
         params: &VehicleParams,
         integrator: Integrator,
         integrator_from: IntegratorFrom<'_>,
+        duration: f64,
     ) -> Result<Option<ClosedLoop>, ScenarioError> {
         let (c, r) = match (&file.controller, &file.reference) {
             (None, None) => return Ok(None),
@@ -105,6 +109,7 @@ impl Reader<'_> {
             )
         })?;
         closed.reference = self.reference(r.get_ref())?;
+        self.check_thrust(r, &closed, params, duration)?;
         Ok(Some(closed))
     }
 
@@ -279,6 +284,34 @@ impl Reader<'_> {
         }
     }
 
+    /// The reference must not need more collective thrust than the rotors
+    /// give at full speed, `4 c_T max_rpm^2`, at any time of the run.
+    fn check_thrust(
+        &self,
+        r: &Spanned<FileReference>,
+        closed: &ClosedLoop,
+        params: &VehicleParams,
+        duration: f64,
+    ) -> Result<(), ScenarioError> {
+        let peak = peak_thrust(&closed.reference, params, duration);
+        let max_rpm = closed.limits.max_rpm;
+        let available = 4.0 * params.thrust_coefficient * max_rpm * max_rpm;
+        // Not `peak.thrust > available`: a NaN thrust is refused too.
+        if peak.thrust <= available {
+            return Ok(());
+        }
+        Err(self.invalid(
+            Some(r.span()),
+            format!(
+                "`reference`: at t = {} s the reference needs a collective thrust of {} N (m |g e3 - xdd_d|), more than the {} N the four rotors give at `controller.max_rpm` = {} rpm (4 c_T max_rpm^2); make it slower or gentler, or the vehicle lighter",
+                limits::Num(peak.thrust_time),
+                limits::Num(peak.thrust),
+                limits::Num(available),
+                limits::Num(max_rpm)
+            ),
+        ))
+    }
+
     /// The `[reference]` table.
     fn reference(&self, r: &FileReference) -> Result<Reference, ScenarioError> {
         let kind = r.kind.get_ref().as_str();
@@ -330,6 +363,14 @@ impl Reader<'_> {
                 z: -self.altitude(r)?,
                 yaw: self.yaw_law(r, fixed_yaw)?,
             }),
+            "waypoints" => {
+                let list = self.required(&r.waypoint, "waypoint", kind, &r.kind)?;
+                self.spline(list.span(), "reference.waypoint", &self.waypoints(list)?)
+            }
+            "samples" => {
+                let rows = self.required(&r.samples, "samples", kind, &r.kind)?;
+                self.spline(rows.span(), "reference.samples", &self.samples(rows)?)
+            }
             _ => Ok(Reference::FigureEight {
                 centre: self.centre(r)?,
                 half_length: self.size(r, &r.half_length, "half_length")?,
@@ -339,6 +380,139 @@ impl Reader<'_> {
                 yaw: self.yaw_law(r, fixed_yaw)?,
             }),
         }
+    }
+
+    fn knot_count(
+        &self,
+        span: Range<usize>,
+        field: &str,
+        count: usize,
+    ) -> Result<(), ScenarioError> {
+        if count < limits::MIN_KNOTS {
+            return Err(self.invalid(
+                Some(span),
+                format!(
+                    "`{field}` has {count} entries; a path needs at least {} (the start and the end)",
+                    limits::MIN_KNOTS
+                ),
+            ));
+        }
+        if count > limits::MAX_KNOTS {
+            return self.at(
+                span,
+                field,
+                Err(LimitError::TooMany {
+                    count,
+                    max: limits::MAX_KNOTS,
+                }),
+            );
+        }
+        Ok(())
+    }
+
+    /// `t` of entry `n` (from 0) after the previous knot's, or an error at `span`.
+    fn increasing(
+        &self,
+        knots: &[Knot],
+        t: f64,
+        n: usize,
+        span: Range<usize>,
+        field: &str,
+    ) -> Result<(), ScenarioError> {
+        match knots.last() {
+            Some(prev) if t <= prev.t => Err(self.invalid(
+                Some(span),
+                format!(
+                    "`{field}` entry {}: t = {} s is not after the previous entry's {} s; entries must be in increasing time",
+                    n + 1,
+                    limits::Num(t),
+                    limits::Num(prev.t)
+                ),
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    fn waypoints(&self, list: &Spanned<List<FileWaypoint>>) -> Result<Vec<Knot>, ScenarioError> {
+        let entries = &list.get_ref().0;
+        self.knot_count(list.span(), "reference.waypoint", entries.len())?;
+        let mut knots = Vec::with_capacity(entries.len());
+        for (n, w) in entries.iter().enumerate() {
+            let t = self.scalar(&w.t, "reference.waypoint.t", &limits::KNOT_T)?;
+            self.increasing(&knots, t, n, w.t.span(), "reference.waypoint")?;
+            let position = self.vector(
+                &w.position,
+                "reference.waypoint.position",
+                &limits::POSITION,
+                "entry ",
+            )?;
+            let yaw = match &w.yaw_deg {
+                Some(y) => self.scalar(y, "reference.waypoint.yaw_deg", &limits::EULER_DEG)?,
+                None => 0.0,
+            };
+            knots.push(Knot {
+                t,
+                position: Vector3::from(position),
+                yaw: yaw.to_radians(),
+            });
+        }
+        Ok(knots)
+    }
+
+    fn samples(&self, rows: &Spanned<Rows<5>>) -> Result<Vec<Knot>, ScenarioError> {
+        let entries = &rows.get_ref().0;
+        let field = "reference.samples";
+        self.knot_count(rows.span(), field, entries.len())?;
+        let mut knots = Vec::with_capacity(entries.len());
+        for (n, row) in entries.iter().enumerate() {
+            let [t, north, east, down, yaw] = row.get_ref().values();
+            let bounds = [
+                &limits::KNOT_T,
+                &limits::POSITION,
+                &limits::POSITION,
+                &limits::POSITION,
+                &limits::EULER_DEG,
+            ];
+            for (column, (v, bound)) in [t, north, east, down, yaw].iter().zip(bounds).enumerate() {
+                let checked = bound.check(*v).map_err(|problem| LimitError::Entry {
+                    label: "row ",
+                    entry: n + 1,
+                    problem: Box::new(LimitError::Entry {
+                        label: "column ",
+                        entry: column + 1,
+                        problem: Box::new(problem),
+                    }),
+                });
+                self.at(row.span(), field, checked)?;
+            }
+            self.increasing(&knots, t, n, row.span(), field)?;
+            knots.push(Knot {
+                t,
+                position: Vector3::new(north, east, down),
+                yaw: yaw.to_radians(),
+            });
+        }
+        Ok(knots)
+    }
+
+    /// The spline through `knots` (counted, bounded and increasing).
+    fn spline(
+        &self,
+        span: Range<usize>,
+        field: &str,
+        knots: &[Knot],
+    ) -> Result<Reference, ScenarioError> {
+        Spline::through(knots).map(Reference::Spline).map_err(|e| {
+            let message = match e {
+                SplineError::Overflow { index } => format!(
+                    "`{field}`: the leg from entry {} to entry {} is too short for its change in position or yaw (its derivatives overflow)",
+                    index + 1,
+                    index + 2
+                ),
+                other => format!("`{field}`: {other}"),
+            };
+            self.invalid(Some(span), message)
+        })
     }
 
     /// `value`, or an error at the reference's `type` saying it is needed.

@@ -172,7 +172,7 @@ impl<'a> Reader<'a> {
             Some(_) => IntegratorFrom::Flag,
             None => IntegratorFrom::File(file.integrator.as_ref()),
         };
-        let controller = self.closed_loop(&file, &params, integrator, integrator_from)?;
+        let controller = self.closed_loop(&file, &params, integrator, integrator_from, duration)?;
         let spec = RunSpec {
             params,
             initial,

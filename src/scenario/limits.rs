@@ -208,7 +208,7 @@ pub const MAX_CONTROL_RATE: i64 = 10_000;
 /// Fewest waypoints or samples a spline reference is given.
 pub const MIN_KNOTS: usize = 2;
 /// Most waypoints or samples a spline reference is given.
-pub const MAX_KNOTS: usize = 10_000;
+pub const MAX_KNOTS: usize = crate::sim::control::MAX_KNOTS;
 
 /// Position gain kx, each axis, N/m. The default is `m (6.5, 6.5, 15)`,
 /// 1.5e6 N/m for the heaviest vehicle accepted (1e5 kg).
@@ -256,10 +256,10 @@ pub const REFERENCE_SIZE: Bound = Bound {
 };
 /// A periodic reference's period, s.
 pub const PERIOD: Bound = Bound {
-    min: Min::Positive,
+    min: Min::AtLeast(1e-3),
     max: DURATION.max,
     unit: "s",
-    why: "the longest run",
+    why: "from a millisecond to the longest run",
 };
 /// A waypoint's or sample's time, s.
 pub const KNOT_T: Bound = SCHEDULE_T;

@@ -33,7 +33,7 @@ pub struct Scenario {
 }
 
 /// The built-in scenarios: name and the text of `scenarios/<name>.toml`.
-pub const BUILT_IN: [(&str, &str); 10] = [
+pub const BUILT_IN: [(&str, &str); 11] = [
     ("tumble", include_str!("../../scenarios/tumble.toml")),
     ("ascend", include_str!("../../scenarios/ascend.toml")),
     ("spin", include_str!("../../scenarios/spin.toml")),
@@ -46,6 +46,7 @@ pub const BUILT_IN: [(&str, &str); 10] = [
         "figure-eight",
         include_str!("../../scenarios/figure-eight.toml"),
     ),
+    ("waypoints", include_str!("../../scenarios/waypoints.toml")),
     ("recover", include_str!("../../scenarios/recover.toml")),
 ];
 

@@ -6,13 +6,17 @@
 //! allocation. The run ([`crate::sim::Simulation`]) drives them.
 
 pub mod closed_loop;
+pub mod feasibility;
 mod flight;
 pub mod geometric;
 pub mod mixer;
 pub mod motor;
 pub mod reference;
+pub mod spline;
 
 pub use closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats, ControllerError};
+pub use feasibility::{Peak, peak_thrust};
 pub(crate) use flight::Flight;
 pub use geometric::{Command, Flat, GeometricGains, TrackingErrors, geometric};
 pub use reference::{Reference, YawLaw};
+pub use spline::{Knot, MAX_KNOTS, Spline, SplineError};
