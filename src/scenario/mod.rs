@@ -10,6 +10,7 @@ mod file;
 mod format;
 mod keys;
 pub mod limits;
+mod reference;
 pub mod text;
 mod values;
 
