@@ -13,6 +13,10 @@ use super::rotors::{RotorCommand, RotorLayout};
 use super::state::{Sample, State};
 pub use super::stats::{Invariants, RunStats};
 
+#[path = "grid.rs"]
+mod grid;
+use grid::{gcd, whole_steps};
+
 /// What a run needs: the vehicle, its start, its rotors and the timing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunSpec {
@@ -49,7 +53,7 @@ impl RunSpec {
     /// [`RunSpec::steps_per_sample`] and [`RunSpec::step_count`]. With a
     /// controller at r Hz, `L = lcm(fps, r)` and `n` steps of `1/(L n)` per
     /// `1/L` (the smallest `n` with a step `<= dt`, by the rule of
-    /// [`whole_steps`]): `(L / fps) n` a sample and `(L / r) n` an update.
+    /// `whole_steps`): `(L / fps) n` a sample and `(L / r) n` an update.
     fn steps_per_interval(&self) -> f64 {
         match self.update_grid() {
             None => whole_steps(1.0 / f64::from(self.fps), self.dt),
@@ -115,30 +119,6 @@ impl RunSpec {
             Wrench::from_rotors(&self.params, &layout, &rpm).torque == Vector3::zeros()
         })
     }
-}
-
-/// Steps of at most `dt` in an interval, as a float.
-fn whole_steps(interval: f64, dt: f64) -> f64 {
-    let exact = interval / dt;
-    // The margin keeps a dt that divides the interval exactly (1 ms at
-    // 60 fps does not; 1 ms at 50 fps does) from taking one step more
-    // through the roundoff of the division: 1e-9 relative, but never
-    // more than half a step, so that above 5e8 steps an interval (dt =
-    // 1e-12 s at 1 fps) does not lose steps to it and outrun dt.
-    let below = if exact < 5e8 {
-        exact * (1.0 - 1e-9)
-    } else {
-        exact - 0.5
-    };
-    below.ceil().max(1.0)
-}
-
-/// Greatest common divisor (of positive numbers).
-fn gcd(mut a: u64, mut b: u64) -> u64 {
-    while b != 0 {
-        (a, b) = (b, a % b);
-    }
-    a
 }
 
 /// A run that went wrong.

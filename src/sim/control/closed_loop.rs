@@ -77,13 +77,18 @@ pub struct ControlSample {
 /// Figures of a closed-loop run, for the summary and the sweep tables.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ControlStats {
-    /// Controller updates made (for a continuous law: integrator stages).
+    /// Controller updates made, the one at t = 0 and one at the last
+    /// sample (where it falls on an update time) included; for a
+    /// continuous law, the law's evaluations at integrator stages.
     pub updates: u64,
     /// Updates whose command held rotor `i` at a limit.
     pub saturated_updates: [u64; 4],
     /// Times rotor `i` went from within its limits to held at one.
     pub saturation_episodes: [u64; 4],
-    /// Simulated time rotor `i` spent held at a limit, s.
+    /// Simulated time rotor `i` spent held at a limit, s: the sum of the
+    /// spans a command saturating it was in force (whole steps; so whole
+    /// update periods but for the last); for a continuous law, each step's
+    /// share of stages that saturated it times the step.
     pub saturated_time: [f64; 4],
 }
 
