@@ -286,7 +286,7 @@ fn circle_error_after_transient(rate: ControlRate) -> f64 {
     let gains = GeometricGains::default_for(&params);
     let spec = flown(
         initial,
-        circle,
+        circle.clone(),
         gains,
         rate,
         RotorLimits::CRAZYFLIE_2,
