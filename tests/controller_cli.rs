@@ -188,6 +188,33 @@ fn rotor_limits_out_of_order_or_bounds_are_refused() {
 }
 
 #[test]
+fn a_rate_whose_update_grid_makes_the_run_too_long_is_named() {
+    // fps 9973 (prime) and 500 Hz: lcm 4,986,500 steps a second, 8.6e10 in
+    // a day, where the open-loop run would take 9973 x 86400 = 8.6e8.
+    let long = GOOD.replace("duration = 0.5", "duration = 86400\nfps = 9973");
+    refused(
+        &with_controller_line("rate = 500")
+            .replace("duration = 0.5", "duration = 86400\nfps = 9973"),
+        &[],
+        &[
+            "bad.toml:5:8",
+            "`controller.rate`",
+            "integration steps",
+            "--allow-long-run",
+        ],
+    );
+    refused(
+        &long,
+        &[],
+        &[
+            "bad.toml:3:1",
+            "`controller.rate (default 500 Hz)`",
+            "integration steps",
+        ],
+    );
+}
+
+#[test]
 fn controller_and_reference_come_together_and_without_rotors() {
     refused(
         &format!("{GOOD}[rotors]\nrpm = [0, 0, 0, 0]\n"),

@@ -5,7 +5,8 @@
 use nalgebra::Vector3;
 use toml::Spanned;
 
-use super::error::{Origin, ScenarioError};
+use super::Overrides;
+use super::error::{LimitError, Origin, ScenarioError};
 use super::file::Reader;
 use super::format::{FileController, FileReference, FileScenario};
 use super::limits::{self, Bound, Min};
@@ -15,6 +16,7 @@ use crate::sim::control::motor::MotorLag;
 use crate::sim::control::{
     ClosedLoop, ControlRate, ControllerError, GeometricGains, Reference, peak_thrust,
 };
+use crate::sim::run::RunSpec;
 use crate::sim::{Integrator, VehicleParams};
 
 /// The controller types a `[controller]` table may name.
@@ -85,6 +87,34 @@ impl Reader<'_> {
         closed.reference = self.reference(r.get_ref())?;
         self.check_thrust(r, &closed, params, duration)?;
         Ok(Some(closed))
+    }
+
+    /// Where the run is refused (`whole`) only because the controller's
+    /// updates make the step grid finer (`1/lcm(fps, rate)`), the error
+    /// names `controller.rate` (or the `[controller]` table, for the
+    /// default rate).
+    pub(super) fn check_rate_grid(
+        &self,
+        file: &FileScenario,
+        spec: &RunSpec,
+        overrides: &Overrides,
+        whole: &Result<(), LimitError>,
+    ) -> Result<(), ScenarioError> {
+        let (Err(problem), Some(c)) = (whole, &file.controller) else {
+            return Ok(());
+        };
+        let open_loop = RunSpec {
+            controller: None,
+            ..spec.clone()
+        };
+        if limits::run_length(&open_loop, overrides.allow_long_run).is_err() {
+            return Ok(());
+        }
+        let (span, field) = match &c.get_ref().rate {
+            Some(rate) => (rate.span(), "controller.rate"),
+            None => (c.span(), "controller.rate (default 500 Hz)"),
+        };
+        self.at(span, field, Err(problem.clone()))
     }
 
     /// The `[controller]` table, with a still reference at the origin (the

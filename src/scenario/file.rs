@@ -183,8 +183,10 @@ impl<'a> Reader<'a> {
             fps,
             controller,
         };
-        // The whole run, blamed on the value the user gave last.
+        // The whole run, blamed on the controller's rate where that is
+        // what makes it too long, else on the value the user gave last.
         let whole = limits::run_length(&spec, overrides.allow_long_run);
+        self.check_rate_grid(&file, &spec, overrides, &whole)?;
         match (overrides.dt, overrides.duration, &file.dt) {
             (Some(_), _, _) => from_flag("--dt", "dt", whole)?,
             (None, Some(_), _) => from_flag("--duration", "duration", whole)?,
