@@ -1,7 +1,9 @@
 //! The `[controller]` and `[reference]` tables of a scenario file (issue
 //! 10), through the real binary in a temporary folder: each bad input is
 //! refused with exit 2 and a message naming the file, line, column and
-//! field; the closed-loop built-ins are listed and run.
+//! field; the closed-loop built-ins are listed and run, and flown to
+//! their end through the library. Over 400 lines: it is a list of cases,
+//! one per bad input the format refuses, and reads best in one place.
 
 mod common;
 
@@ -572,4 +574,26 @@ altitude = 1.0\n";
         &[],
         &["bad.toml:5:1", "0.2648", "0.1263", "max_rpm` = 10000 rpm"],
     );
+}
+
+#[test]
+fn the_documented_closed_loop_example_is_accepted() {
+    // The `[controller]`/`[reference]` example of docs/scenario-format.md,
+    // as a user would copy it: the docs must not show a file that is refused.
+    let docs = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scenario-format.md"),
+    )
+    .unwrap();
+    let section = docs.split("## Closed loop").nth(1).expect("the section");
+    let block = section
+        .split("```toml\n")
+        .nth(1)
+        .and_then(|b| b.split("```").next())
+        .expect("a toml block");
+    let text = format!("duration = 0.5\n{block}");
+    let scenario = quadframe::scenario::Scenario::parse("docs.toml", &text, "docs")
+        .unwrap_or_else(|e| panic!("{e}\n{text}"));
+    let controller = scenario.spec.controller.expect("a closed loop");
+    assert_eq!(controller.motor.time_constant(), Some(0.05));
+    assert_eq!(controller.gains.kx[2], 0.405);
 }
