@@ -597,3 +597,37 @@ fn the_documented_closed_loop_example_is_accepted() {
     assert_eq!(controller.motor.time_constant(), Some(0.05));
     assert_eq!(controller.gains.kx[2], 0.405);
 }
+
+#[test]
+fn one_number_is_a_gain_on_every_axis_and_omitted_gains_follow_the_vehicle() {
+    use quadframe::scenario::Scenario;
+    let parse = |text: &str| {
+        Scenario::parse("t.toml", text, "t")
+            .unwrap()
+            .spec
+            .controller
+            .unwrap()
+    };
+    let scalar = parse(&with_controller_line("kx = 0.2\nkw = [1e-3, 2e-3, 3e-3]"));
+    assert_eq!(scalar.gains.kx, nalgebra::Vector3::new(0.2, 0.2, 0.2));
+    assert_eq!(scalar.gains.kw, nalgebra::Vector3::new(1e-3, 2e-3, 3e-3));
+    let heavy = parse(&format!(
+        "{GOOD}[vehicle]\nmass = 0.054\ninertia = [2e-5, 2e-5, 3e-5]\n"
+    ));
+    assert_eq!(
+        heavy.gains.kx,
+        nalgebra::Vector3::new(6.5, 6.5, 15.0) * 0.054
+    );
+    assert_eq!(
+        heavy.gains.kv,
+        nalgebra::Vector3::new(4.0, 4.0, 9.0) * 0.054
+    );
+    assert_eq!(
+        heavy.gains.kr,
+        nalgebra::Vector3::new(2e-5, 2e-5, 3e-5) * 544.0
+    );
+    assert_eq!(
+        heavy.gains.kw,
+        nalgebra::Vector3::new(2e-5, 2e-5, 3e-5) * 46.64
+    );
+}
