@@ -181,6 +181,36 @@ fn check(text: &str, o: &Overrides) -> Result<(), TestCaseError> {
         if let quadframe::sim::control::ControlRate::Hz(hz) = c.rate {
             prop_assert!(limits::control_rate(i64::from(hz)).is_ok());
         }
+        use quadframe::sim::control::Reference;
+        match &c.reference {
+            Reference::Setpoint { position, .. } => {
+                for i in 0..3 {
+                    within(&limits::POSITION, position[i], "setpoint")?;
+                }
+            }
+            Reference::Circle { radius, period, .. } => {
+                within(&limits::REFERENCE_SIZE, *radius, "radius")?;
+                within(&limits::PERIOD, *period, "period")?;
+            }
+            Reference::FigureEight {
+                half_length,
+                half_width,
+                period,
+                ..
+            } => {
+                within(&limits::REFERENCE_SIZE, *half_length, "half_length")?;
+                within(&limits::REFERENCE_SIZE, *half_width, "half_width")?;
+                within(&limits::PERIOD, *period, "period")?;
+            }
+            Reference::Spline(spline) => {
+                let n = spline.knots().len();
+                prop_assert!((limits::MIN_KNOTS..=limits::MAX_KNOTS).contains(&n));
+            }
+        }
+        // What the reference needs, the rotors give (the file's check).
+        let peak = quadframe::sim::control::peak_thrust(&c.reference, p, spec.duration);
+        let max = c.limits.max_rpm;
+        prop_assert!(peak.thrust <= 4.0 * p.thrust_coefficient * max * max);
     }
     prop_assert!(limits::run_length(spec, o.allow_long_run).is_ok());
     prop_assert!(o.allow_long_run || limits::step_count(spec) <= limits::MAX_STEPS);
