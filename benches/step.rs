@@ -65,15 +65,27 @@ fn closed_loop_step(c: &mut Criterion) {
     let gains = GeometricGains::default_for(&params);
     let mixer = Mixer::new(&params, &layout, RotorLimits::CRAZYFLIE_2).unwrap();
     let reference = circle();
+    // Flying the circle: on it (R = Rd, w = wd, by a few passes of the law)
+    // and then 1 cm and 1 cm/s off, so that every term of the law is live
+    // and the mixer meets the command within the limits (its usual case;
+    // a saturated command costs more).
+    let t = 0.37;
+    let flat = reference.at(t);
     let mut state = State::at_rest();
-    state.position = Vector3::new(0.9, 0.1, -1.05);
-    state.velocity = Vector3::new(0.1, 1.5, 0.0);
-    state.body_rate = Vector3::new(0.3, -0.2, 1.5);
+    (state.position, state.velocity) = (flat.position, flat.velocity);
+    for _ in 0..4 {
+        let command = geometric(&params, &gains, &state, &flat);
+        (state.rotation, state.body_rate) = (command.desired, command.desired_rate);
+    }
+    state.position += Vector3::new(0.01, -0.01, 0.01);
+    state.velocity += Vector3::new(-0.01, 0.01, 0.0);
+    let command = geometric(&params, &gains, &state, &flat);
+    assert_eq!(mixer.mix(&command.wrench()).saturated, [false; 4]);
     let mut group = c.benchmark_group("step");
     group.throughput(Throughput::Elements(1));
     group.bench_function("rkmk4_closed_loop", |b| {
         b.iter(|| {
-            let (state, t) = (black_box(&state), black_box(0.37));
+            let (state, t) = (black_box(&state), black_box(t));
             let command = geometric(&params, &gains, state, &reference.at(t));
             let mixed = mixer.mix(&command.wrench());
             let wrench = Wrench::from_rotors(&params, &layout, &mixed.rpm);

@@ -3,7 +3,7 @@
 //! the saturation figures; and the open-loop runs left bit for bit as they
 //! were.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use quadframe::sim::control::mixer::RotorLimits;
 use quadframe::sim::control::motor::MotorLag;
 use quadframe::sim::control::{ClosedLoop, ControlRate, GeometricGains, Reference, YawLaw};
@@ -263,6 +263,7 @@ fn a_vertical_step_from_hover_is_the_linear_second_order_law() {
         let err = (s.state.position - (target + Vector3::z() * ez)).norm();
         worst = worst.max(err);
         assert_eq!(s.state.body_rate, Vector3::zeros(), "t {t}");
+        assert_eq!(s.state.rotation, Matrix3::identity(), "t {t}");
     }
     assert!(worst < 1e-11, "{worst:e}");
 }

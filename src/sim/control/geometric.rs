@@ -33,7 +33,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::sim::dynamics::Wrench;
 use crate::sim::params::VehicleParams;
-use crate::sim::so3::{hat, vee};
+use crate::sim::so3::vee;
 use crate::sim::state::State;
 
 /// Gains of the geometric controller, per axis: the diagonals of the gain
@@ -223,11 +223,19 @@ pub fn geometric(
     let b1c_ddot = b2d_ddot.cross(&b3d) + b2d_dot.cross(&b3d_dot) * 2.0 + b2d.cross(&b3d_ddot);
 
     let rd = Matrix3::from_columns(&[b1c, b2d, b3d]);
-    let rd_dot = Matrix3::from_columns(&[b1c_dot, b2d_dot, b3d_dot]);
-    let rd_ddot = Matrix3::from_columns(&[b1c_ddot, b2d_ddot, b3d_ddot]);
-    // vee takes the skew part, so the symmetric hat(wd)^2 drops out of wd_dot.
-    let wd = vee(&(rd.transpose() * rd_dot));
-    let wd_dot = vee(&(rd.transpose() * rd_ddot));
+    // wd = vee(Rd^T Rd_dot) and wd_dot = vee(Rd^T Rd_ddot), where entry
+    // (i, j) of Rd^T X is b_i . x_j: six dot products each, not two matrix
+    // products. vee takes the skew part, so the symmetric hat(wd)^2 drops
+    // out of wd_dot.
+    let skew = |x1: &Vector3<f64>, x2: &Vector3<f64>, x3: &Vector3<f64>| {
+        Vector3::new(
+            0.5 * (b3d.dot(x2) - b2d.dot(x3)),
+            0.5 * (b1c.dot(x3) - b3d.dot(x1)),
+            0.5 * (b2d.dot(x1) - b1c.dot(x2)),
+        )
+    };
+    let wd = skew(&b1c_dot, &b2d_dot, &b3d_dot);
+    let wd_dot = skew(&b1c_ddot, &b2d_ddot, &b3d_ddot);
 
     let (moment, attitude, body_rate) = attitude_moment(params, gains, r, &w, &rd, &wd, &wd_dot);
     Command {
@@ -263,7 +271,7 @@ pub fn attitude_moment(
     let wd_body = rtrd * wd;
     let e_w = body_rate - wd_body;
     let jw = j.component_mul(body_rate);
-    let feedforward = j.component_mul(&(hat(body_rate) * wd_body - rtrd * wd_dot));
+    let feedforward = j.component_mul(&(body_rate.cross(&wd_body) - rtrd * wd_dot));
     let moment = -gains.kr.component_mul(&e_r) - gains.kw.component_mul(&e_w)
         + body_rate.cross(&jw)
         - feedforward;
@@ -279,13 +287,16 @@ fn unit_with_derivatives(
     a1: &Vector3<f64>,
     a2: &Vector3<f64>,
 ) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    // u itself by division (a unit axis stays exactly one: Rd = I at
+    // hover); its derivatives by products with 1/n and its powers.
     let n = a.norm();
-    let n3 = n * n * n;
+    let inv = 1.0 / n;
+    let inv3 = inv * inv * inv;
     let p = a.dot(a1);
     let u = a / n;
-    let u1 = a1 / n - a * (p / n3);
-    let u2 = a2 / n - (a1 * (2.0 * p) + a * (a1.norm_squared() + a.dot(a2))) / n3
-        + a * (3.0 * p * p / (n3 * n * n));
+    let u1 = a1 * inv - a * (p * inv3);
+    let u2 = a2 * inv - (a1 * (2.0 * p) + a * (a1.norm_squared() + a.dot(a2))) * inv3
+        + a * (3.0 * p * p * inv3 * inv * inv);
     (u, u1, u2)
 }
 
