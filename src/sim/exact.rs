@@ -71,8 +71,16 @@ pub struct ExactSolution {
 
 impl ExactSolution {
     /// The exact motion of `spec`, where one of the laws in the module
-    /// documentation applies.
+    /// documentation applies (never for a closed-loop run).
     pub fn of(spec: &RunSpec) -> ExactSolution {
+        // A controller flies the run: its (unused) open-loop rotors say
+        // nothing about the motion.
+        if spec.controller.is_some() {
+            return ExactSolution {
+                position: None,
+                attitude: None,
+            };
+        }
         let params = &spec.params;
         let initial = &spec.initial;
         let layout = RotorLayout::of(params);

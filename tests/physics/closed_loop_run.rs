@@ -313,3 +313,18 @@ fn every_scheme_flies_every_kind_of_loop_to_its_setpoint() {
         }
     }
 }
+
+#[test]
+fn a_closed_loop_run_claims_no_open_loop_exact_solution() {
+    // Symptom guarded: a closed-loop spec, whose open-loop rotors are all
+    // off, was given the exact law "free fall" and compared against it.
+    let spec = hold(ControlRate::DEFAULT, (1.0, 1e-3, 50));
+    let exact = quadframe::sim::ExactSolution::of(&spec);
+    assert_eq!((exact.position_law(), exact.attitude_law()), (None, None));
+    let open = RunSpec {
+        controller: None,
+        ..spec
+    };
+    let exact = quadframe::sim::ExactSolution::of(&open);
+    assert_eq!(exact.position_law(), Some("free fall"));
+}
