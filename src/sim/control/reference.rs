@@ -97,8 +97,10 @@ impl Reference {
             } => {
                 let w = TAU / period;
                 // cos(w t) = sin(w t + pi/2): the north component.
-                let north = harmonic_cos(radius, w, t);
-                let east = harmonic_sin(radius, w, t);
+                // One sin_cos for both components (cos(w t) is the north one).
+                let (sin, cos) = (w * t).sin_cos();
+                let north = harmonic_cos(radius, w, sin, cos);
+                let east = harmonic_sin(radius, w, sin, cos);
                 planar(centre, z, north, east, yaw)
             }
             Reference::FigureEight {
@@ -110,8 +112,10 @@ impl Reference {
                 yaw,
             } => {
                 let w = TAU / period;
-                let north = harmonic_sin(half_length, w, t);
-                let east = harmonic_sin(half_width, 2.0 * w, t);
+                let (sin, cos) = (w * t).sin_cos();
+                let north = harmonic_sin(half_length, w, sin, cos);
+                let (sin2, cos2) = (2.0 * w * t).sin_cos();
+                let east = harmonic_sin(half_width, 2.0 * w, sin2, cos2);
                 planar(centre, z, north, east, yaw)
             }
             Reference::Spline(ref spline) => spline.at(t),
@@ -119,9 +123,9 @@ impl Reference {
     }
 }
 
-/// `a sin(w t)` and its first four derivatives.
-fn harmonic_sin(a: f64, w: f64, t: f64) -> [f64; 5] {
-    let (s, c) = (w * t).sin_cos();
+/// `a sin(w t)` and its first four derivatives, from `s = sin(w t)` and
+/// `c = cos(w t)`.
+fn harmonic_sin(a: f64, w: f64, s: f64, c: f64) -> [f64; 5] {
     let w2 = w * w;
     [
         a * s,
@@ -132,9 +136,9 @@ fn harmonic_sin(a: f64, w: f64, t: f64) -> [f64; 5] {
     ]
 }
 
-/// `a cos(w t)` and its first four derivatives.
-fn harmonic_cos(a: f64, w: f64, t: f64) -> [f64; 5] {
-    let (s, c) = (w * t).sin_cos();
+/// `a cos(w t)` and its first four derivatives, from `s = sin(w t)` and
+/// `c = cos(w t)`.
+fn harmonic_cos(a: f64, w: f64, s: f64, c: f64) -> [f64; 5] {
     let w2 = w * w;
     [
         a * c,
