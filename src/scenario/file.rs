@@ -10,6 +10,7 @@ use std::ops::Range;
 use nalgebra::Vector3;
 use toml::Spanned;
 
+use super::control::IntegratorFrom;
 use super::error::{LimitError, Origin, ScenarioError};
 use super::format::{FileInitial, FileRotors, FileScenario, FileSchedulePoint, FileVehicle};
 use super::limits::{self, Bound};
@@ -33,6 +34,11 @@ impl<'a> Reader<'a> {
         Reader { path, text }
     }
 
+    /// 1-based line and column of byte `offset`.
+    pub(super) fn position(&self, offset: usize) -> (usize, usize) {
+        line_column(self.text, offset)
+    }
+
     fn origin(&self, span: Option<Range<usize>>) -> Origin {
         Origin::File {
             path: self.path.to_string(),
@@ -40,7 +46,11 @@ impl<'a> Reader<'a> {
         }
     }
 
-    fn invalid(&self, span: Option<Range<usize>>, message: impl Into<String>) -> ScenarioError {
+    pub(super) fn invalid(
+        &self,
+        span: Option<Range<usize>>,
+        message: impl Into<String>,
+    ) -> ScenarioError {
         ScenarioError::Invalid {
             origin: self.origin(span),
             message: message.into(),
@@ -48,7 +58,7 @@ impl<'a> Reader<'a> {
     }
 
     /// `result` for field `field` at `span`.
-    fn at<T>(
+    pub(super) fn at<T>(
         &self,
         span: Range<usize>,
         field: &str,
@@ -61,7 +71,7 @@ impl<'a> Reader<'a> {
         })
     }
 
-    fn scalar(
+    pub(super) fn scalar(
         &self,
         value: &Spanned<Number>,
         field: &str,
@@ -71,7 +81,7 @@ impl<'a> Reader<'a> {
         self.at(value.span(), field, bound.check(v).map(|()| v))
     }
 
-    fn vector<const N: usize>(
+    pub(super) fn vector<const N: usize>(
         &self,
         value: &Spanned<Array<Number, N>>,
         field: &str,
@@ -140,7 +150,7 @@ impl<'a> Reader<'a> {
         };
         let params = self.vehicle(file.vehicle.as_ref())?;
         let initial = self.initial(file.initial.as_ref())?;
-        let rotors = self.rotors(file.rotors.as_ref())?;
+        let rotors = self.rotors(file.rotors.as_ref().map(Spanned::get_ref))?;
 
         if let Some(v) = overrides.duration {
             duration = from_flag(
@@ -158,6 +168,11 @@ impl<'a> Reader<'a> {
         if let Some(v) = overrides.integrator {
             integrator = v;
         }
+        let integrator_from = match overrides.integrator {
+            Some(_) => IntegratorFrom::Flag,
+            None => IntegratorFrom::File(file.integrator.as_ref()),
+        };
+        let controller = self.closed_loop(&file, &params, integrator, integrator_from, duration)?;
         let spec = RunSpec {
             params,
             initial,
@@ -166,10 +181,12 @@ impl<'a> Reader<'a> {
             duration,
             dt,
             fps,
-            controller: None,
+            controller,
         };
-        // The whole run, blamed on the value the user gave last.
+        // The whole run, blamed on the controller's rate where that is
+        // what makes it too long, else on the value the user gave last.
         let whole = limits::run_length(&spec, overrides.allow_long_run);
+        self.check_rate_grid(&file, &spec, overrides, &whole)?;
         match (overrides.dt, overrides.duration, &file.dt) {
             (Some(_), _, _) => from_flag("--dt", "dt", whole)?,
             (None, Some(_), _) => from_flag("--duration", "duration", whole)?,

@@ -4,11 +4,13 @@
 //! embedded in the binary, so the examples a user copies are exactly what
 //! the built-ins run.
 
+mod control;
 mod error;
 mod file;
 mod format;
 mod keys;
 pub mod limits;
+mod reference;
 pub mod text;
 mod values;
 
@@ -32,13 +34,21 @@ pub struct Scenario {
 }
 
 /// The built-in scenarios: name and the text of `scenarios/<name>.toml`.
-pub const BUILT_IN: [(&str, &str); 6] = [
+pub const BUILT_IN: [(&str, &str); 11] = [
     ("tumble", include_str!("../../scenarios/tumble.toml")),
     ("ascend", include_str!("../../scenarios/ascend.toml")),
     ("spin", include_str!("../../scenarios/spin.toml")),
     ("hover", include_str!("../../scenarios/hover.toml")),
     ("yaw", include_str!("../../scenarios/yaw.toml")),
     ("flip", include_str!("../../scenarios/flip.toml")),
+    ("hold", include_str!("../../scenarios/hold.toml")),
+    ("circle", include_str!("../../scenarios/circle.toml")),
+    (
+        "figure-eight",
+        include_str!("../../scenarios/figure-eight.toml"),
+    ),
+    ("waypoints", include_str!("../../scenarios/waypoints.toml")),
+    ("recover", include_str!("../../scenarios/recover.toml")),
 ];
 
 /// Command-line values that replace the scenario's own, checked against

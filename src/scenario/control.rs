@@ -1,0 +1,318 @@
+//! The `[controller]` and `[reference]` tables: a closed-loop flight, read
+//! and checked as strictly as the rest of the file. Default gains come
+//! from the `[vehicle]` table (mass and inertia), so they are read after it.
+
+use nalgebra::Vector3;
+use toml::Spanned;
+
+use super::Overrides;
+use super::error::{LimitError, Origin, ScenarioError};
+use super::file::Reader;
+use super::format::{FileController, FileReference, FileScenario};
+use super::limits::{self, Bound, Min};
+use super::values::{Gain, RateValue, quote};
+use crate::sim::control::mixer::{MixerError, RotorLimits};
+use crate::sim::control::motor::MotorLag;
+use crate::sim::control::{
+    ClosedLoop, ControlRate, ControllerError, GeometricGains, Reference, peak_thrust,
+};
+use crate::sim::run::RunSpec;
+use crate::sim::{Integrator, VehicleParams};
+
+/// The controller types a `[controller]` table may name.
+const CONTROLLERS: [&str; 1] = ["geometric"];
+
+/// Where the integrator of the run was chosen, for the checks that
+/// depend on it.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum IntegratorFrom<'a> {
+    /// The file's `integrator` field, if it has one.
+    File(Option<&'a Spanned<String>>),
+    /// `--integrator`.
+    Flag,
+}
+
+impl Reader<'_> {
+    /// The closed loop of `file`, if it has a `[controller]`, for a
+    /// vehicle `params` flown with `integrator`.
+    pub(super) fn closed_loop(
+        &self,
+        file: &FileScenario,
+        params: &VehicleParams,
+        integrator: Integrator,
+        integrator_from: IntegratorFrom<'_>,
+        duration: f64,
+    ) -> Result<Option<ClosedLoop>, ScenarioError> {
+        let (c, r) = match (&file.controller, &file.reference) {
+            (None, None) => return Ok(None),
+            (Some(c), None) => {
+                return Err(self.invalid(
+                    Some(c.span()),
+                    "`controller`: a `[controller]` needs a `[reference]` table to follow (type = \"setpoint\", \"circle\", \"figure-eight\", ...)",
+                ));
+            }
+            (None, Some(r)) => {
+                return Err(self.invalid(
+                    Some(r.span()),
+                    "`reference`: a `[reference]` is flown by a `[controller]`; add one (type = \"geometric\") or remove the `[reference]`",
+                ));
+            }
+            (Some(c), Some(r)) => (c, r),
+        };
+        if let Some(rotors) = &file.rotors {
+            let (line, _) = self.position(rotors.span().start);
+            return Err(self.invalid(
+                Some(c.span()),
+                format!(
+                    "`controller`: give either `[rotors]` (open-loop speeds, line {line}) or `[controller]` (closed loop), not both"
+                ),
+            ));
+        }
+        let mut closed = self.controller(c.get_ref(), params)?;
+        self.check_continuous(c.get_ref(), &closed, integrator, integrator_from)?;
+        closed.mixer(params).map_err(|e| {
+            let why = match e {
+                ControllerError::Mixer(MixerError::Coefficients { .. }) => format!(
+                    "rotors with c_T = {} N/rpm^2 and c_M = {} N m/rpm^2 (`vehicle.thrust_coefficient`, `vehicle.moment_coefficient`) give no thrust or no yaw moment to mix; both must be positive",
+                    limits::Num(params.thrust_coefficient),
+                    limits::Num(params.moment_coefficient)
+                ),
+                other => other.to_string(),
+            };
+            self.invalid(
+                Some(c.span()),
+                format!("`controller`: the mixer cannot be built for this vehicle: {why}"),
+            )
+        })?;
+        closed.reference = self.reference(r.get_ref())?;
+        self.check_thrust(r, &closed, params, duration)?;
+        Ok(Some(closed))
+    }
+
+    /// Where the run is refused (`whole`) only because the controller's
+    /// updates make the step grid finer (`1/lcm(fps, rate)`), the error
+    /// names `controller.rate` (or the `[controller]` table, for the
+    /// default rate).
+    pub(super) fn check_rate_grid(
+        &self,
+        file: &FileScenario,
+        spec: &RunSpec,
+        overrides: &Overrides,
+        whole: &Result<(), LimitError>,
+    ) -> Result<(), ScenarioError> {
+        let (Err(problem), Some(c)) = (whole, &file.controller) else {
+            return Ok(());
+        };
+        let open_loop = RunSpec {
+            controller: None,
+            ..spec.clone()
+        };
+        if limits::run_length(&open_loop, overrides.allow_long_run).is_err() {
+            return Ok(());
+        }
+        let (span, field) = match &c.get_ref().rate {
+            Some(rate) => (rate.span(), "controller.rate"),
+            None => (c.span(), "controller.rate (default 500 Hz)"),
+        };
+        self.at(span, field, Err(problem.clone()))
+    }
+
+    /// The `[controller]` table, with a still reference at the origin (the
+    /// caller sets the one to follow).
+    fn controller(
+        &self,
+        c: &FileController,
+        params: &VehicleParams,
+    ) -> Result<ClosedLoop, ScenarioError> {
+        if !CONTROLLERS.contains(&c.kind.get_ref().as_str()) {
+            return Err(self.invalid(
+                Some(c.kind.span()),
+                format!(
+                    "`controller.type`: unknown controller type {}; expected one of: {}",
+                    quote(c.kind.get_ref()),
+                    CONTROLLERS.join(", ")
+                ),
+            ));
+        }
+        let mut gains = GeometricGains::default_for(params);
+        let fields = [
+            (&c.kx, "controller.kx", &limits::KX, &mut gains.kx),
+            (&c.kv, "controller.kv", &limits::KV, &mut gains.kv),
+            (&c.kr, "controller.kr", &limits::KR, &mut gains.kr),
+            (&c.kw, "controller.kw", &limits::KW, &mut gains.kw),
+        ];
+        for (value, field, bound, slot) in fields {
+            if let Some(value) = value {
+                *slot = Vector3::from(self.gain(value, field, bound)?);
+            }
+        }
+        let rate = match &c.rate {
+            None => ControlRate::DEFAULT,
+            Some(rate) => self.rate(rate)?,
+        };
+        let limits = self.rotor_limits(c)?;
+        let motor = match &c.motor_time_constant {
+            None => MotorLag::INSTANT,
+            Some(given) => {
+                let field = "controller.motor_time_constant";
+                let tau = self.scalar(given, field, &limits::MOTOR_TIME_CONSTANT)?;
+                MotorLag::new(Some(tau))
+                    .map_err(|e| self.invalid(Some(given.span()), format!("`{field}`: {e}")))?
+            }
+        };
+        let initial_rpm = match &c.initial_rpm {
+            None => None,
+            Some(rpm) if motor.time_constant().is_none() => {
+                return Err(self.invalid(
+                    Some(rpm.span()),
+                    "`controller.initial_rpm` is the rotors' speed at t = 0 where they lag; it needs `controller.motor_time_constant` (instant motors start at their first command)",
+                ));
+            }
+            Some(rpm) => {
+                let within = Bound {
+                    min: Min::AtLeast(limits.min_rpm),
+                    max: limits.max_rpm,
+                    unit: "rpm",
+                    why: "the rotor limits min_rpm to max_rpm",
+                };
+                Some(self.vector(rpm, "controller.initial_rpm", &within, "rotor ")?)
+            }
+        };
+        Ok(ClosedLoop {
+            gains,
+            rate,
+            limits,
+            motor,
+            initial_rpm,
+            reference: Reference::Setpoint {
+                position: Vector3::zeros(),
+                yaw: 0.0,
+            },
+        })
+    }
+
+    fn gain(
+        &self,
+        value: &Spanned<Gain>,
+        field: &str,
+        bound: &Bound,
+    ) -> Result<[f64; 3], ScenarioError> {
+        let gain = *value.get_ref();
+        let checked = match gain {
+            Gain::All(v) => bound.check(v),
+            Gain::PerAxis(v) => bound.check_all(&v, "axis "),
+        };
+        self.at(value.span(), field, checked.map(|()| gain.values()))
+    }
+
+    fn rate(&self, rate: &Spanned<RateValue>) -> Result<ControlRate, ScenarioError> {
+        match rate.get_ref() {
+            RateValue::Whole(v) => self.at(
+                rate.span(),
+                "controller.rate",
+                limits::control_rate(*v).map(ControlRate::Hz),
+            ),
+            RateValue::Word(w) if w == "continuous" => Ok(ControlRate::Continuous),
+            RateValue::Word(w) => Err(self.invalid(
+                Some(rate.span()),
+                format!(
+                    "`controller.rate`: expected a whole number of updates per second from 1 to {} or \"continuous\", found the string {}",
+                    limits::MAX_CONTROL_RATE,
+                    quote(w)
+                ),
+            )),
+        }
+    }
+
+    fn rotor_limits(&self, c: &FileController) -> Result<RotorLimits, ScenarioError> {
+        let mut limits = RotorLimits::default();
+        if let Some(v) = &c.min_rpm {
+            limits.min_rpm = self.scalar(v, "controller.min_rpm", &limits::RPM)?;
+        }
+        if let Some(v) = &c.max_rpm {
+            limits.max_rpm = self.scalar(v, "controller.max_rpm", &limits::RPM)?;
+        }
+        if limits.min_rpm >= limits.max_rpm {
+            let span = c.max_rpm.as_ref().or(c.min_rpm.as_ref()).map(|v| v.span());
+            return Err(self.invalid(
+                span,
+                format!(
+                    "`controller.max_rpm` ({} rpm) must be more than `controller.min_rpm` ({} rpm)",
+                    limits::Num(limits.max_rpm),
+                    limits::Num(limits.min_rpm)
+                ),
+            ));
+        }
+        Ok(limits)
+    }
+
+    /// A continuous-time law is evaluated at every integrator stage: it
+    /// needs instant motors and an integrator that takes a stage's force.
+    fn check_continuous(
+        &self,
+        c: &FileController,
+        closed: &ClosedLoop,
+        integrator: Integrator,
+        integrator_from: IntegratorFrom<'_>,
+    ) -> Result<(), ScenarioError> {
+        let Some(rate) = c
+            .rate
+            .as_ref()
+            .filter(|_| closed.rate == ControlRate::Continuous)
+        else {
+            return Ok(());
+        };
+        if let (Some(tau), Some(t)) = (closed.motor.time_constant(), &c.motor_time_constant) {
+            return Err(self.invalid(
+                Some(rate.span()),
+                format!(
+                    "`controller.rate`: a \"continuous\" law needs instant motors, but `controller.motor_time_constant` (line {}) is {} s; give a rate in Hz or remove the motor lag",
+                    self.position(t.span().start).0,
+                    limits::Num(tau)
+                ),
+            ));
+        }
+        if integrator != Integrator::Lgvi {
+            return Ok(());
+        }
+        let message = "a \"continuous\" controller rate cannot be flown with the lgvi integrator (its step holds the torque); use rkmk4 or lie-euler, or give a rate in Hz";
+        match integrator_from {
+            IntegratorFrom::Flag => Err(ScenarioError::Invalid {
+                origin: Origin::Flag("--integrator"),
+                message: message.to_string(),
+            }),
+            IntegratorFrom::File(given) => Err(self.invalid(
+                Some(given.map_or(rate.span(), |g| g.span())),
+                format!("`integrator`: {message} (`controller.rate` is \"continuous\")"),
+            )),
+        }
+    }
+
+    /// The reference must not need more collective thrust than the rotors
+    /// give at full speed, `4 c_T max_rpm^2`, at any time of the run.
+    fn check_thrust(
+        &self,
+        r: &Spanned<FileReference>,
+        closed: &ClosedLoop,
+        params: &VehicleParams,
+        duration: f64,
+    ) -> Result<(), ScenarioError> {
+        let peak = peak_thrust(&closed.reference, params, duration);
+        let max_rpm = closed.limits.max_rpm;
+        let available = 4.0 * params.thrust_coefficient * max_rpm * max_rpm;
+        // Not `peak.thrust > available`: a NaN thrust is refused too.
+        if peak.thrust <= available {
+            return Ok(());
+        }
+        Err(self.invalid(
+            Some(r.span()),
+            format!(
+                "`reference`: at t = {} s the reference needs a collective thrust of {} N (m |g e3 - xdd_d|), more than the {} N the four rotors give at `controller.max_rpm` = {} rpm (4 c_T max_rpm^2); make it slower or gentler, or the vehicle lighter",
+                limits::Num(peak.thrust_time),
+                limits::Num(peak.thrust),
+                limits::Num(available),
+                limits::Num(max_rpm)
+            ),
+        ))
+    }
+}
