@@ -359,3 +359,63 @@ fn frames_onto_a_regular_file_say_it_is_not_a_folder() {
     );
     assert_eq!(std::fs::read(dir.path().join("plain")).unwrap(), b"mine");
 }
+
+#[test]
+fn circle_frames_show_the_drone_over_its_dashed_reference() {
+    use quadframe::pipeline::{reference_path, trajectory_bounds};
+    use quadframe::render::{RenderOptions, Stage};
+    if !common::have_adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let frames = dir.path().join("out");
+    let out = quadframe(&[
+        "--scenario",
+        "circle",
+        "--duration",
+        "2",
+        "--size",
+        "480x270",
+        "--frames",
+        frames.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let last = image::open(frames.join("frame_000120.png"))
+        .unwrap()
+        .to_rgba8();
+    // Lay the run out again as the binary did, to find the path on screen.
+    let mut scenario = quadframe::scenario::Scenario::load("circle").unwrap();
+    scenario.spec.duration = 2.0;
+    let options = RenderOptions {
+        width: 480,
+        height: 270,
+        ..RenderOptions::default()
+    };
+    let mut stage = Stage::new(
+        trajectory_bounds(&scenario),
+        &scenario.spec.params,
+        &options,
+    );
+    stage.closed_loop = true;
+    let camera = stage.camera_for(&Default::default());
+    let reference = reference_path(&scenario.spec);
+    assert_eq!(reference.len(), 121);
+    // Magenta, the reference's colour: red and blue well above green.
+    let magenta = |p: &image::Rgba<u8>| {
+        let [r, g, b, _] = p.0.map(i32::from);
+        r > g + 50 && b > g + 30 && r > b
+    };
+    let on = reference
+        .iter()
+        .filter(|p| {
+            let (x, y, _) = camera.project(p.position);
+            last.get_pixel_checked(x as u32, y as u32)
+                .is_some_and(magenta)
+        })
+        .count();
+    // Dashed over the whole half lap (the drone covers its own end).
+    assert!(
+        (30..110).contains(&on),
+        "{on} of 121 reference points drawn"
+    );
+}
