@@ -142,7 +142,11 @@ pub struct Args {
     /// PNG and SVG: position.*, velocity.*, body-rate.*, attitude.* (ZYX
     /// roll/pitch/yaw, deg), rotors.*, orthogonality.* (|R^T R - I|, log)
     /// and, where the run is torque-free and spinning, drift.* (relative
-    /// energy and angular-momentum drift, log). See docs/plots.md.
+    /// energy and angular-momentum drift, log); where a controller flies
+    /// the run, also tracking-error.* (|x - xd|, m, log), attitude-error.*
+    /// (|eR| and Psi, log), rotor-limits.* (rotor speeds against their
+    /// limits, rpm, with the spans held at one) and thrust-moment.*
+    /// (commanded thrust, N, and moment, N m). See docs/plots.md.
     /// Default: no figures.
     #[arg(long, value_name = "DIR")]
     pub plots: Option<PathBuf>,
