@@ -50,6 +50,8 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
                 t: sample.t,
                 position: sample.state.position,
                 rotation: sample.state.rotation,
+                desired_rotation: sample.control.map(|c| c.desired_rotation),
+                saturated: sample.control.map_or([false; 4], |c| c.saturated),
             });
         }
     }

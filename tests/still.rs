@@ -331,6 +331,16 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
     let (image, still) = drawn(&scenario, "closed.png");
     let legend = still.stage.legend_lines.as_ref().unwrap();
     assert!(legend.iter().any(|l| l.contains("reference path")));
+    // Each pose carries the controller's desired frame, named in the legend.
+    assert!(legend.iter().any(|l| l.contains("desired frame Rd")));
+    assert_eq!(still.content.poses.len(), 4);
+    assert!(
+        still
+            .content
+            .poses
+            .iter()
+            .all(|p| p.desired_rotation.is_some() && p.saturated == [false; 4])
+    );
     // Dashed: about half of the reference's points lie on a dash.
     let camera = still.stage.camera_for(&still.content);
     let points = &still.content.reference;
@@ -353,5 +363,42 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
     let (_, still) = drawn(&scenario, "open.png");
     assert!(still.content.reference.is_empty());
     let legend = still.stage.legend_lines.unwrap();
-    assert!(!legend.iter().any(|l| l.contains("reference")));
+    assert!(
+        !legend
+            .iter()
+            .any(|l| l.contains("reference") || l.contains("Rd"))
+    );
+    assert!(
+        still
+            .content
+            .poses
+            .iter()
+            .all(|p| p.desired_rotation.is_none())
+    );
+}
+
+#[test]
+fn the_still_of_recover_marks_the_rotors_held_at_a_limit() {
+    // The still's poses carry the saturation of the command in force: at
+    // t = 0 recover (released upside down) holds its rotors at a limit.
+    if !common::have_adapter() {
+        return;
+    }
+    let mut scenario = Scenario::load("recover").unwrap();
+    scenario.spec.duration = 1.0;
+    let options = quadframe::still::StillOptions {
+        path: tempfile::tempdir().unwrap().path().join("r.png"),
+        render: quadframe::render::RenderOptions {
+            width: 600,
+            height: 400,
+            ..Default::default()
+        },
+        count: 2,
+        verbose: false,
+    };
+    let still = quadframe::still::layout(&scenario, &options).unwrap();
+    let first = &still.content.poses[0];
+    assert!(first.saturated.iter().any(|&s| s), "{:?}", first.saturated);
+    let last = still.content.poses.last().unwrap();
+    assert!(first.desired_rotation.is_some() && last.desired_rotation.is_some());
 }

@@ -53,6 +53,11 @@ pub struct PoseSample {
     pub position: Vector3<f64>,
     /// R, body to inertial.
     pub rotation: Matrix3<f64>,
+    /// The attitude a controller asks for there (Rd), drawn as a ghost
+    /// triad; `None` open loop.
+    pub desired_rotation: Option<Matrix3<f64>>,
+    /// Rotor `i` held at a speed limit there; all false open loop.
+    pub saturated: [bool; 4],
 }
 
 /// What the layout is given: plain data of one run.
@@ -265,6 +270,10 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         let entry = "dashed magenta line: the reference path the controller follows";
         legend.insert(1, entry.to_string());
     }
+    if samples.iter().any(|s| s.desired_rotation.is_some()) {
+        let entry = "faint axes at each pose: the desired frame Rd; a red-orange rotor: held at its speed limit";
+        legend.insert(legend.len().min(2), entry.to_string());
+    }
     stage.legend_lines = Some(
         legend
             .iter()
@@ -278,6 +287,8 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         .zip(&positions)
         .map(|(s, &position)| PoseMark {
             label: Some(format!("t = {:.*} s", time_decimals, s.t)),
+            desired_rotation: s.desired_rotation,
+            saturated: s.saturated,
             ..PoseMark::new(position, s.rotation, DRONE_ALPHA)
         })
         .collect();

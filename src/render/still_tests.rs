@@ -25,6 +25,8 @@ fn a_layout_of_plain_data_has_the_poses_title_and_legend() {
             t: path[k].t,
             position: path[k].position,
             rotation: Matrix3::identity(),
+            desired_rotation: None,
+            saturated: [false; 4],
         })
         .collect();
     let input = StillInput {
