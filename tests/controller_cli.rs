@@ -563,7 +563,7 @@ altitude = 1.0\n";
     refused(
         fast,
         &[],
-        &["bad.toml:4:1", "`reference`", "at t = ", "4.27", "0.594"],
+        &["bad.toml:4:1", "`reference`", "at t = ", "4.27", "0.5950 N"],
     );
     // A lower max_rpm makes even hovering impossible.
     refused(
@@ -572,7 +572,12 @@ altitude = 1.0\n";
             "type = \"geometric\"\nmax_rpm = 10000",
         ),
         &[],
-        &["bad.toml:5:1", "0.2648", "0.1263", "max_rpm` = 10000 rpm"],
+        &[
+            "bad.toml:5:1",
+            "0.2649 N",
+            "0.1263 N",
+            "max_rpm` = 10000 rpm",
+        ],
     );
 }
 
@@ -629,5 +634,24 @@ fn one_number_is_a_gain_on_every_axis_and_omitted_gains_follow_the_vehicle() {
     assert_eq!(
         heavy.gains.kw,
         nalgebra::Vector3::new(2e-5, 2e-5, 3e-5) * 46.64
+    );
+}
+
+#[test]
+fn a_sample_leg_far_shorter_than_the_check_spacing_is_still_refused() {
+    // Symptom: 1 km in a nanosecond between two samples was accepted (and
+    // flown, saturated), because the thrust check sampled 20,001 evenly
+    // spaced times and the knots, where a spline is at rest, and never the
+    // inside of the leg.
+    let jump = "duration = 1.0\n\
+[controller]\n\
+type = \"geometric\"\n\
+[reference]\n\
+type = \"samples\"\n\
+samples = [[0, 0, 0, 0, 0], [1e-9, 1000, 0, 0, 0]]\n";
+    refused(
+        jump,
+        &[],
+        &["bad.toml:4:1", "`reference`", "e20 N", "0.5950 N"],
     );
 }

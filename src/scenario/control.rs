@@ -308,11 +308,26 @@ impl Reader<'_> {
             Some(r.span()),
             format!(
                 "`reference`: at t = {} s the reference needs a collective thrust of {} N (m |g e3 - xdd_d|), more than the {} N the four rotors give at `controller.max_rpm` = {} rpm (4 c_T max_rpm^2); make it slower or gentler, or the vehicle lighter",
-                limits::Num(peak.thrust_time),
-                limits::Num(peak.thrust),
-                limits::Num(available),
+                significant(peak.thrust_time),
+                significant(peak.thrust),
+                significant(available),
                 limits::Num(max_rpm)
             ),
         ))
     }
+}
+
+/// `v` to four significant figures (a thrust of 0.59497557695712 N reads
+/// 0.5950, one of 2.0003760000000004e7 N reads 2.000e7): a message's
+/// figure, not a value to read back.
+fn significant(v: f64) -> String {
+    let magnitude = v.abs();
+    if !v.is_finite() || v == 0.0 {
+        return format!("{v}");
+    }
+    if !(1e-3..1e6).contains(&magnitude) {
+        return format!("{v:.3e}");
+    }
+    let decimals = (3 - magnitude.log10().floor() as i64).clamp(0, 6) as usize;
+    format!("{v:.decimals$}")
 }

@@ -17,6 +17,11 @@ use crate::sim::params::VehicleParams;
 /// Uniform samples over `[0, duration]` (and every knot of a spline in it).
 pub const SAMPLES: usize = 20_001;
 
+/// Points inside each leg of a spline at which it is also sampled, less
+/// one: `LEG_SAMPLES - 1` interior points a leg (at most
+/// [`super::spline::MAX_KNOTS`] legs, so at most ~160,000 evaluations).
+pub const LEG_SAMPLES: usize = 16;
+
 /// The largest demands found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Peak {
@@ -40,8 +45,8 @@ impl Peak {
 }
 
 /// The thrust and tilt `reference` needs, sampled at [`SAMPLES`] evenly
-/// spaced times over `[0, duration]` and at every spline knot inside it
-/// (at most [`super::spline::MAX_KNOTS`]). A `duration` that is not a
+/// spaced times over `[0, duration]`, and at every spline knot inside it
+/// and [`LEG_SAMPLES`] - 1 points inside every leg. A `duration` that is not a
 /// positive finite number samples `t = 0` only. Between samples a short
 /// burst of acceleration can be missed; on the built-in references (a few
 /// seconds, periods of seconds) the samples are milliseconds apart.
@@ -75,6 +80,19 @@ pub fn peak_thrust(reference: &Reference, params: &VehicleParams, duration: f64)
         for knot in spline.knots() {
             if (0.0..=duration).contains(&knot.t) {
                 visit(knot.t);
+            }
+        }
+        // And inside every leg, however short: a leg far shorter than the
+        // uniform spacing (a metre in a microsecond) falls between the
+        // uniform samples. Its acceleration is a quintic, so a few points a
+        // leg find its peak to within a few per cent.
+        for leg in spline.knots().windows(2) {
+            let (t0, t1) = (leg[0].t, leg[1].t);
+            for n in 1..LEG_SAMPLES {
+                let t = t0 + (t1 - t0) * n as f64 / LEG_SAMPLES as f64;
+                if (0.0..=duration).contains(&t) {
+                    visit(t);
+                }
             }
         }
     }
