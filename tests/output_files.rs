@@ -86,6 +86,31 @@ fn csv_dash_writes_to_standard_output() {
 }
 
 #[test]
+fn csv_to_the_proc_link_of_standard_output_writes_to_the_pipe() {
+    // Symptom: `--csv /dev/stdout` failed with "cannot write ... at path
+    // /proc/self/fd/.pipe:[307397].X.partial". Cause: the link chain was
+    // followed by its text, and `/proc/self/fd/1`'s text, `pipe:[...]`,
+    // names no path. `/proc/self/fd/1` is the child's own stdout pipe (the
+    // link /dev/stdout points at), not a device file.
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_in(
+        dir.path(),
+        &[
+            "-s",
+            "spin",
+            "--duration",
+            "0.2",
+            "-q",
+            "--csv",
+            "/proc/self/fd/1",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(checked_rows(&String::from_utf8(out.stdout).unwrap()), 13);
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
 fn two_runs_writing_one_csv_end_with_one_complete_file() {
     // Symptom: two runs writing one CSV left 123,072 NUL bytes and a ragged
     // row. Cause: both used the fixed temporary name `.NAME.partial`.

@@ -54,6 +54,18 @@ impl Target {
             let meta = match std::fs::symlink_metadata(&current) {
                 Ok(meta) => meta,
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                    // A link whose text names no path the kernel still
+                    // opens (`/dev/stdout` -> `/proc/self/fd/1` ->
+                    // `pipe:[...]`): where what the whole path opens is a
+                    // special file, write it in place through the path.
+                    if current != path
+                        && std::fs::metadata(path).is_ok_and(|m| {
+                            let kind = m.file_type();
+                            !kind.is_file() && !kind.is_dir()
+                        })
+                    {
+                        return Ok(Target::InPlace(path.to_path_buf()));
+                    }
                     return Ok(Target::Replace(current));
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::NotADirectory => {
