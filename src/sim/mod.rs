@@ -1,6 +1,7 @@
 //! Pure physics: vehicle parameters, SO(3) maths, the rigid-body dynamics,
 //! the integrators and the sampled run loop. Nothing here does I/O.
 
+pub mod cable;
 pub mod compare;
 pub mod control;
 pub mod dynamics;
