@@ -103,10 +103,20 @@ fn polynomial(c: &[f64], t: f64) -> f64 {
 }
 
 /// A sign change of the polynomial `c` on `[lo, hi]`, where it is
-/// monotone: bisected to [`EVENT_TOLERANCE`], returning the end where it
-/// has the sign of `c(hi)`, or `None` if the ends have one sign.
-fn bisect(c: &[f64], mut lo: f64, mut hi: f64) -> Option<f64> {
-    let (f_lo, f_hi) = (polynomial(c, lo), polynomial(c, hi));
+/// monotone: see [`bracketed_root`].
+fn bisect(c: &[f64], lo: f64, hi: f64) -> Option<f64> {
+    bracketed_root(|t| polynomial(c, t), lo, hi)
+}
+
+/// A root of `f` on `[lo, hi]` where `f(lo)` and `f(hi)` have opposite
+/// signs (`None` where they do not), by bisection to a bracket of
+/// [`EVENT_TOLERANCE`] (or until the midpoint is no longer inside it):
+/// returns the bracket's end where `f` has the sign of `f(hi)`, so at most
+/// the tolerance after the root. Where `f` crosses zero more than once in
+/// `[lo, hi]` it returns one of the crossings; [`taut_instant`] first
+/// splits the step where `f` is monotone, so it gets the first.
+pub fn bracketed_root(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> Option<f64> {
+    let (f_lo, f_hi) = (f(lo), f(hi));
     if (f_lo < 0.0) == (f_hi < 0.0) {
         return None;
     }
@@ -116,13 +126,27 @@ fn bisect(c: &[f64], mut lo: f64, mut hi: f64) -> Option<f64> {
         if hi - lo <= EVENT_TOLERANCE || mid <= lo || mid >= hi {
             break;
         }
-        if (polynomial(c, mid) >= 0.0) == rising {
+        if (f(mid) >= 0.0) == rising {
             hi = mid;
         } else {
             lo = mid;
         }
     }
     Some(hi)
+}
+
+/// The instant in `[0, h]` at which a taut cable's tension falls to zero
+/// (it would have to push: the cable goes slack), given `tension_at(s)`,
+/// the tension `s` seconds into the step (the caller integrates from the
+/// step's start by `s`: an RK4 step is a smooth function of its length).
+/// `None` where the tension is not negative at the step's end or was
+/// negative already at its start. One step is assumed short against the
+/// swing, so the tension changes sign at most once inside it.
+pub fn slack_instant(tension_at: impl Fn(f64) -> f64, h: f64) -> Option<f64> {
+    if tension_at(0.0) < 0.0 || tension_at(h) >= 0.0 {
+        return None;
+    }
+    bracketed_root(tension_at, 0.0, h)
 }
 
 /// The real roots of `a t^2 + b t + c`, ascending (the stable form

@@ -19,11 +19,18 @@
 //! inextensible one, on its phase ([`Phase`]): see [`tension`].
 
 mod event;
+mod hybrid;
 mod tension;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_hybrid;
 
-pub use event::{EVENT_MAX_ITERATIONS, EVENT_TOLERANCE, slack_motion, taut_instant};
+pub use event::{
+    EVENT_MAX_ITERATIONS, EVENT_TOLERANCE, bracketed_root, slack_instant, slack_motion,
+    taut_instant,
+};
+pub use hybrid::{HybridStep, MAX_EVENTS_PER_STEP, hybrid_step, rk4_step};
 pub use tension::{Jerk, elastic_tension, jerk, jerk_energy_loss, reduced_mass, taut_tension};
 
 use nalgebra::Vector3;
