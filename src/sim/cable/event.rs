@@ -45,9 +45,12 @@ pub fn slack_motion(params: &PairParams, state: &PairState, forces: &Forces, t: 
     }
 }
 
-/// The first instant in `[0, h]` (seconds after `state`, which is slack:
-/// `|xL - x| < L`) at which the cable reaches its length, or `None` if it
-/// stays slack over the whole step. Found to [`EVENT_TOLERANCE`]; advance
+/// The first instant in `[0, h]` (seconds after `state`, which is slack)
+/// at which the cable reaches its length from inside, or `None` if it
+/// stays slack over the whole step. A state at or just past the length
+/// (a taut phase's drift of ~1e-11 m) counts as slack when closing (its
+/// first re-entry to the length is found) and gives `Some(0.0)` when
+/// separating. Found to [`EVENT_TOLERANCE`]; advance
 /// the pair to it with [`slack_motion`], then apply [`super::jerk`].
 pub fn taut_instant(
     params: &PairParams,
@@ -65,8 +68,13 @@ pub fn taut_instant(
         w.dot(&a),
         0.25 * a.norm_squared(),
     ];
-    if h.is_nan() || h <= 0.0 || f[0] >= 0.0 {
+    if h.is_nan() || h <= 0.0 {
         return None;
+    }
+    if f[0] >= 0.0 && f[1] > 0.0 {
+        // At or past the length (a taut phase's drift, or a state built
+        // so) and separating: the jerk is due now.
+        return Some(0.0);
     }
     let df = [f[1], 2.0 * f[2], 3.0 * f[3], 4.0 * f[4]];
     // Pieces where f' is monotone, split by the roots of f'' (at most 2).
@@ -89,7 +97,7 @@ pub fn taut_instant(
     // Pieces where f is monotone: the first whose end reaches the length.
     let mut lo = 0.0;
     for &end in &f_ends[..=count] {
-        if polynomial(&f, end) >= 0.0 {
+        if polynomial(&f, lo) < 0.0 && polynomial(&f, end) >= 0.0 {
             return bisect(&f, lo, end);
         }
         lo = end;

@@ -38,27 +38,7 @@ fn pair(x: Vector3<f64>, v: Vector3<f64>, xl: Vector3<f64>, vl: Vector3<f64>) ->
     }
 }
 
-/// One classical RK4 step of the pair; returns the state and the tension
-/// at the step's start.
-fn rk4(
-    p: &PairParams,
-    cable: Cable,
-    phase: Phase,
-    s: &PairState,
-    f: &Forces,
-    h: f64,
-) -> (PairState, f64) {
-    let (k1, t) = pair_rhs(p, cable, phase, s, f);
-    let (k2, _) = pair_rhs(p, cable, phase, &s.add_scaled(&k1, h / 2.0), f);
-    let (k3, _) = pair_rhs(p, cable, phase, &s.add_scaled(&k2, h / 2.0), f);
-    let (k4, _) = pair_rhs(p, cable, phase, &s.add_scaled(&k3, h), f);
-    let next = s
-        .add_scaled(&k1, h / 6.0)
-        .add_scaled(&k2, h / 3.0)
-        .add_scaled(&k3, h / 3.0)
-        .add_scaled(&k4, h / 6.0);
-    (next, t)
-}
+use super::rk4_step as rk4;
 
 /// The root in `[0, h]` of the cubic Hermite through `(0, y0, d0)` and
 /// `(h, y1, d1)` (error `O(h^4)`), by bisection to 1e-15 s.
@@ -381,4 +361,34 @@ fn elastic_cable_stretched_three_times_goes_slack_at_2pi_over_3w_and_keeps_energ
         "it comes taut again and goes slack again"
     );
     assert!(drift < 1e-9, "{drift}");
+}
+
+#[test]
+fn a_state_just_past_the_length_is_slack_when_closing_and_jerks_when_separating() {
+    // r_x(t) = (L + 1e-12) - t + 10 t^2 (drone pushed at -20 m/s^2 along x):
+    // inside at once, back at the length at the larger root of
+    // 10 t^2 - t + 1e-12 = 0, about 0.1 s; separating at the length: now.
+    let p = params(G);
+    let f = Forces {
+        drone: Vector3::new(-20.0 * MQ, 0.0, 0.0),
+        load: Vector3::zeros(),
+    };
+    let x0 = Vector3::new(L + 1e-12, 0.0, 0.0);
+    let s = pair(
+        Vector3::zeros(),
+        Vector3::zeros(),
+        x0,
+        Vector3::new(-1.0, 0.0, 0.0),
+    );
+    let disc: f64 = 1.0 - 40.0 * 1e-12;
+    let exact = (1.0 + disc.sqrt()) / 20.0;
+    let found = taut_instant(&p, &s, &f, 0.2).unwrap();
+    assert!((found - exact).abs() < 1e-12, "{found} vs {exact}");
+    let out = pair(
+        Vector3::zeros(),
+        Vector3::zeros(),
+        x0,
+        Vector3::new(1.0, 0.0, 0.0),
+    );
+    assert_eq!(taut_instant(&p, &out, &f, 0.2), Some(0.0));
 }
