@@ -17,6 +17,16 @@
 //! The cable puts no moment on the drone. `T >= 0` always: a cable cannot
 //! push. How `T` is found depends on the cable ([`Cable`]) and, for an
 //! inextensible one, on its phase ([`Phase`]): see [`tension`].
+//!
+//! Files: `tension.rs` (taut and elastic tension, the slack-to-taut jerk),
+//! `event.rs` (the instants a cable comes taut, closed form over a slack
+//! step, and goes slack, where the tension falls to zero), `hybrid.rs` (one
+//! step of the inextensible cable's hybrid system, and the RK4 of
+//! [`pair_rhs`]); `tests.rs` and `tests_hybrid.rs` check them exactly.
+//! An elastic cable needs no events: [`pair_rhs`] with [`Cable::Elastic`]
+//! and any integrator (its tension's kink at `delta = 0` costs RK4 its
+//! order in that one step; `E + k delta^2/2` still holds to 2.4e-10 with
+//! `h = 1e-5` s through slack and taut).
 
 mod event;
 mod hybrid;

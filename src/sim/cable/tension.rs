@@ -88,3 +88,70 @@ pub fn jerk_energy_loss(params: &PairParams, state: &PairState) -> f64 {
     let closing = state.stretch_rate();
     0.5 * params.reduced_mass() * closing * closing
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector3;
+
+    use super::*;
+
+    #[test]
+    fn elastic_cable_neither_pushes_when_slack_nor_when_damping_outweighs_the_stretch() {
+        assert_eq!(elastic_tension(20.0, 0.5, -1e-3, 5.0), 0.0);
+        assert_eq!(elastic_tension(20.0, 0.5, 0.0, 5.0), 0.0);
+        assert_eq!(elastic_tension(20.0, 0.5, 1e-3, -1.0), 0.0); // 0.02 - 0.5 < 0
+        assert_eq!(elastic_tension(20.0, 0.5, 1e-3, 0.02), 0.02 + 0.01);
+    }
+
+    #[test]
+    fn jerk_conserves_momentum_and_loses_the_relative_energy_along_q_in_any_pose() {
+        let p = PairParams {
+            drone_mass: 0.027,
+            load_mass: 0.010,
+            length: 0.5,
+            gravity: 9.81,
+        };
+        let ke = |s: &PairState| {
+            0.5 * p.drone_mass * s.drone_velocity.norm_squared()
+                + 0.5 * p.load_mass * s.load_velocity.norm_squared()
+        };
+        for (q, v, vl) in [
+            (
+                Vector3::new(0.3, 0.0, 0.4),
+                Vector3::new(0.1, -0.2, 0.0),
+                Vector3::new(1.0, 0.5, 2.0),
+            ),
+            (
+                Vector3::new(-0.1, 0.2, 0.3),
+                Vector3::new(3.0, 1.0, -1.0),
+                Vector3::new(-2.0, 0.0, 0.7),
+            ),
+        ] {
+            let r = q.normalize() * p.length;
+            let s = PairState {
+                drone_position: Vector3::new(1.0, 2.0, -3.0),
+                drone_velocity: v,
+                load_position: Vector3::new(1.0, 2.0, -3.0) + r,
+                load_velocity: vl,
+            };
+            let j = jerk(&p, &s);
+            let momentum =
+                |s: &PairState| s.drone_velocity * p.drone_mass + s.load_velocity * p.load_mass;
+            let dp = (momentum(&j.state) - momentum(&s)).norm();
+            let lost = ke(&s) - ke(&j.state);
+            assert!(dp < 1e-16, "{dp}");
+            assert!(
+                (lost - j.energy_lost).abs() < 1e-14 * ke(&s),
+                "{lost} vs {}",
+                j.energy_lost
+            );
+            // Across q nothing changes; along q the two velocities agree.
+            let qn = r.normalize();
+            let across = |w: Vector3<f64>| w - qn * w.dot(&qn);
+            assert!((across(j.state.drone_velocity) - across(v)).norm() < 1e-15);
+            assert!((across(j.state.load_velocity) - across(vl)).norm() < 1e-15);
+            assert!(j.state.stretch_rate().abs() < 1e-15);
+            assert_eq!(j.state.load_position, s.load_position);
+        }
+    }
+}
