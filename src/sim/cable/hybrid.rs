@@ -110,13 +110,21 @@ pub fn hybrid_step(
                     (out.phase, out.events) = (Phase::Slack, out.events + 1);
                     continue;
                 }
-                match slack_instant(at, left).filter(|_| look) {
+                // One RK4 over the piece; only where it ends with the cable
+                // pushing is the zero searched (by [`slack_instant`]).
+                let end = rk4_step(params, cable, Phase::Taut, &start, forces, left).0;
+                let event = if look && taut_tension(params, &end, forces) < 0.0 {
+                    slack_instant(at, left)
+                } else {
+                    None
+                };
+                match event {
                     Some(t) => {
                         out.state = rk4_step(params, cable, Phase::Taut, &start, forces, t).0;
                         (out.phase, out.events, left) = (Phase::Slack, out.events + 1, left - t);
                     }
                     None => {
-                        out.state = rk4_step(params, cable, Phase::Taut, &start, forces, left).0;
+                        out.state = end;
                         left = 0.0;
                     }
                 }
