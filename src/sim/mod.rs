@@ -5,6 +5,7 @@ pub mod compare;
 pub mod control;
 pub mod dynamics;
 pub mod elliptic;
+pub mod environment;
 pub mod exact;
 pub mod integrator;
 pub mod params;

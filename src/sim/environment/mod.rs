@@ -1,0 +1,15 @@
+//! The environment around the vehicle (issue 12): ground effect, drag,
+//! wind and rotor failure, as pure models with exact tests.
+//!
+//! Not yet wired into scenarios or the run: nothing here is called by
+//! `sim::run`, the scenario format or the CLI, so every existing run is
+//! unchanged bit for bit. Each model is a plain function of the state it
+//! needs (heights, velocities, rotor speeds, time) and returns a factor,
+//! a force or a moment; a later session adds them to the right-hand side.
+//!
+//! Frames and units follow `shared/physics.md`: inertial NED (z down, so
+//! the ground lies at a positive z below the start), body frame e1 nose,
+//! e2 starboard, e3 down; rotor speeds in rpm as everywhere else in the
+//! crate unless a model says rad/s (and converts exactly).
+
+pub mod ground_effect;
