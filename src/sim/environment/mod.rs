@@ -12,4 +12,5 @@
 //! e2 starboard, e3 down; rotor speeds in rpm as everywhere else in the
 //! crate unless a model says rad/s (and converts exactly).
 
+pub mod drag;
 pub mod ground_effect;
