@@ -14,3 +14,4 @@
 
 pub mod drag;
 pub mod ground_effect;
+pub mod wind;
