@@ -13,5 +13,6 @@
 //! crate unless a model says rad/s (and converts exactly).
 
 pub mod drag;
+pub mod failure;
 pub mod ground_effect;
 pub mod wind;
