@@ -12,6 +12,7 @@
 //! e2 starboard, e3 down; rotor speeds in rpm as everywhere else in the
 //! crate unless a model says rad/s (and converts exactly).
 
+pub mod contact;
 pub mod drag;
 pub mod failure;
 pub mod ground_effect;
