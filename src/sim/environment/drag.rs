@@ -8,16 +8,16 @@
 //! Kai et al. 2017): at hub i, at `r_i` in the body frame, spinning at
 //! `Omega_i` rad/s, `H_i = -|Omega_i| K (v_b + w x r_i)` with
 //! `K = diag(kd, kd, kz)`. Its moment about the centre of mass is
-//! `sum r_i x H_i`. RotorPy's Crazyflie values (`crazyflie_params.py`),
-//! as issue 12 quotes them: `k_d = 10.2506e-7`, `k_z = 7.553e-7`
-//! N s/(m rad), with Omega in rad/s; the crate's rpm convert exactly as
-//! `Omega = rpm 2 pi / 60`.
+//! `sum r_i x H_i`. RotorPy's Crazyflie values (`crazyflie_params.py`,
+//! after Förster 2015, "System identification of the Crazyflie 2.0"):
+//! `k_d = 10.2506e-7`, `k_z = 7.553e-7` N s/(m rad), with Omega in rad/s;
+//! the crate's rpm convert exactly as `Omega = rpm 2 pi / 60`.
 //!
 //! Body drag: `F = -C_lin v_b - C_quad |v_b| v_b` in the body frame, with
 //! per-axis coefficients `C_lin = diag(c)` N s/m and `C_quad = diag(c)`
 //! N s^2/m^2 (RotorPy's form of the quadratic term: the magnitude is the
 //! airspeed's norm, so the force on a straight path grows as its square).
-//! Both default to zero (off): no published Crazyflie value is adopted here.
+//! Both default to zero (off), as RotorPy's Crazyflie `c_Dx, c_Dy, c_Dz` do.
 
 use nalgebra::{Matrix3, Vector3};
 

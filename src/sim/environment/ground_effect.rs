@@ -24,12 +24,19 @@
 //! `q = m g / (4 kF w^2)`: gym `h* = (r/4) sqrt(C / (q - 1))`,
 //! Cheeseman & Bennett `h* = (r/4) / sqrt(1 - 1/q)`.
 
-/// Crazyflie 2.0 rotor radius r, m: `PROP_RADIUS` of gym-pybullet-drones'
-/// `cf2x.urdf` (the 45 mm propeller's 0.0231 m), as quoted in issue 12.
+/// Crazyflie 2.0 rotor radius r, m, as issue 12 quotes it: gym-pybullet-drones'
+/// `cf2x.urdf` `prop_radius` ([`GYM_URDF_ROTOR_RADIUS`]) rounded.
 pub const CRAZYFLIE_ROTOR_RADIUS: f64 = 0.0231;
 
-/// gym-pybullet-drones' empirical coefficient C for the Crazyflie.
+/// gym-pybullet-drones' empirical coefficient C for the Crazyflie, as issue
+/// 12 quotes it: `gnd_eff_coeff` ([`GYM_URDF_COEFFICIENT`]) rounded.
 pub const GYM_COEFFICIENT: f64 = 11.37;
+
+/// `prop_radius` of gym-pybullet-drones' `cf2x.urdf` unrounded, m.
+pub const GYM_URDF_ROTOR_RADIUS: f64 = 2.31348e-2;
+
+/// `gnd_eff_coeff` of gym-pybullet-drones' `cf2x.urdf` unrounded.
+pub const GYM_URDF_COEFFICIENT: f64 = 11.36859;
 
 /// Which ground-effect law.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -190,6 +197,20 @@ mod tests {
         // Above h* the rotors sink, below it they climb: a stable equilibrium.
         assert!(ge.factor(h * 1.01) * 4.0 * thrust < weight);
         assert!(ge.factor(h * 0.99) * 4.0 * thrust > weight);
+    }
+
+    #[test]
+    fn with_the_unrounded_urdf_values_the_gym_equilibrium_is_the_issues_59_3_mm() {
+        // The issue's 59.3 mm comes from the urdf's own r and C; the rounded
+        // 0.0231 m and 11.37 give 59.25 mm (previous test).
+        let r = GYM_URDF_ROTOR_RADIUS;
+        let c = GYM_URDF_COEFFICIENT;
+        let clip = 0.25 * r * (15.0 * c / 4.0).sqrt();
+        let ge = GroundEffect::new(GroundEffectModel::Gym { coefficient: c }, r, clip).unwrap();
+        let (weight, thrust) = weight_and_thrust_at_95_percent();
+        let h = ge.equilibrium_height(weight, thrust).unwrap();
+        eprintln!("gym h* with the urdf values = {h} m");
+        assert!((h - 0.059_33).abs() < 5e-6, "{h}");
     }
 
     #[test]
