@@ -26,7 +26,25 @@
 //! under about 2.8, or the slip chatters around zero and gains energy of
 //! order `m v_s^2` (seen with v_s = 1 mm/s at a 10 us step, hence 1 cm/s).
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
+
+use crate::sim::{RotorLayout, State};
+
+/// Contact force and moment on the body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactWrench {
+    /// Sum of the contact forces, N, inertial NED.
+    pub force: Vector3<f64>,
+    /// Their moment about the centre of mass, N m, body frame.
+    pub moment: Vector3<f64>,
+}
+
+/// The body points that touch the ground, relative to the centre of mass,
+/// m, body frame: the four rotor hubs, then the centre itself.
+pub fn contact_points(layout: &RotorLayout) -> [Vector3<f64>; 5] {
+    let p = layout.positions;
+    [p[0], p[1], p[2], p[3], Vector3::zeros()]
+}
 
 /// A contact parameter out of range.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -97,9 +115,30 @@ impl GroundContact {
     }
 }
 
+impl GroundContact {
+    /// The contact wrench of the body points `points` (body frame, m) of a
+    /// vehicle in `state` against the ground `z = ground_z`: each point is
+    /// at `x + R r` moving at `xdot + R (w x r)`; the moment is
+    /// `sum r x R^T F`, body frame.
+    pub fn wrench(&self, ground_z: f64, state: &State, points: &[Vector3<f64>]) -> ContactWrench {
+        let rotation: &Matrix3<f64> = &state.rotation;
+        let mut force = Vector3::zeros();
+        let mut moment = Vector3::zeros();
+        for r in points {
+            let at = state.position + rotation * r;
+            let moving = state.velocity + rotation * state.body_rate.cross(r);
+            let f = self.force(ground_z, &at, &moving);
+            force += f;
+            moment += r.cross(&(rotation.transpose() * f));
+        }
+        ContactWrench { force, moment }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::VehicleParams;
 
     const M: f64 = 0.027;
     const G: f64 = 9.81;
@@ -243,6 +282,41 @@ mod tests {
             (Vector3::new(f.x, f.y, 0.0) - expected).norm() < 1e-15,
             "{f}"
         );
+    }
+
+    #[test]
+    fn a_level_drone_resting_on_its_arms_carries_its_weight_with_no_moment_and_a_tilt_is_righted() {
+        let p = VehicleParams::default();
+        let layout = RotorLayout::of(&p);
+        let c = GroundContact::CRAZYFLIE;
+        // Level, the four hubs and the centre sink alike and share the weight:
+        // the depth is m g / (5 k).
+        let depth = p.mass * p.gravity / (5.0 * c.stiffness);
+        let mut state = State::at_rest();
+        state.position.z = depth; // ground at z = 0: no cancellation in the depth
+        let w = c.wrench(0.0, &state, &contact_points(&layout));
+        assert!(
+            (w.force.z + p.mass * p.gravity).abs() < 1e-15,
+            "{}",
+            w.force
+        );
+        assert!(w.moment.norm() < 1e-18, "{}", w.moment);
+        // Rolled a little right (starboard down): starboard hubs sink deeper and the
+        // moment about e1 is negative, rolling it back.
+        let angle: f64 = 0.01;
+        state.rotation = Matrix3::new(
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            angle.cos(),
+            -angle.sin(),
+            0.0,
+            angle.sin(),
+            angle.cos(),
+        );
+        let w = c.wrench(0.0, &state, &contact_points(&layout));
+        assert!(w.moment.x < 0.0, "{}", w.moment);
     }
 
     #[test]

@@ -24,6 +24,24 @@
 //! `q = m g / (4 kF w^2)`: gym `h* = (r/4) sqrt(C / (q - 1))`,
 //! Cheeseman & Bennett `h* = (r/4) / sqrt(1 - 1/q)`.
 
+use nalgebra::{Matrix3, Vector3};
+
+use crate::sim::RotorLayout;
+
+/// Height of each rotor hub above the ground plane `z = ground_z` (NED),
+/// m: `h_i = ground_z - (x + R r_i)_z`, with the centre of mass at `x`
+/// and R body to inertial; a tilted rotor uses its own hub's height.
+pub fn hub_heights(
+    ground_z: f64,
+    position: &Vector3<f64>,
+    rotation: &Matrix3<f64>,
+    layout: &RotorLayout,
+) -> [f64; 4] {
+    layout
+        .positions
+        .map(|r| ground_z - (position + rotation * r).z)
+}
+
 /// Crazyflie 2.0 rotor radius r, m, as issue 12 quotes it: gym-pybullet-drones'
 /// `cf2x.urdf` `prop_radius` ([`GYM_URDF_ROTOR_RADIUS`]) rounded.
 pub const CRAZYFLIE_ROTOR_RADIUS: f64 = 0.0231;
@@ -266,6 +284,26 @@ mod tests {
         assert_eq!(ge.equilibrium_height(1.0, 0.3), None);
         // q = 2: h* = (r/4) sqrt(C) = 19.5 mm, below the 37.7 mm clip.
         assert_eq!(ge.equilibrium_height(2.0, 0.25), None);
+    }
+
+    #[test]
+    fn hub_heights_follow_the_tilt_of_each_arm() {
+        let p = VehicleParams::default();
+        let layout = RotorLayout::of(&p);
+        let at = Vector3::new(1.0, 2.0, 0.45);
+        assert_eq!(
+            hub_heights(0.5, &at, &Matrix3::identity(), &layout),
+            [0.5 - 0.45; 4]
+        );
+        // Rolled +90 degrees about e1: body e2 (starboard) points down (inertial +z),
+        // so the starboard rotors 1 and 4 (y = +a) sit a lower, 2 and 3 a higher.
+        let roll = Matrix3::new(1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0);
+        let a = p.arm_length / 2f64.sqrt();
+        let h = hub_heights(0.5, &at, &roll, &layout);
+        let base = 0.5 - 0.45;
+        for (hi, expected) in h.iter().zip([base - a, base + a, base + a, base - a]) {
+            assert!((hi - expected).abs() < 1e-15, "{h:?}");
+        }
     }
 
     #[test]
