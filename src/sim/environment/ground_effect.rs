@@ -287,6 +287,58 @@ mod tests {
     }
 
     #[test]
+    fn a_level_hover_at_95_percent_with_a_little_drag_settles_at_the_equilibrium_height() {
+        // 1-D: m zdot' = m g - k(h) 4 T - c zdot (NED, ground at z = 0, h = -z),
+        // from 0.1 m at rest, linear body drag c = 0.05 N s/m (decay c/(2m) = 0.93/s).
+        use crate::sim::environment::drag::Drag;
+        let p = VehicleParams::default();
+        let layout = RotorLayout::of(&p);
+        let (weight, thrust) = weight_and_thrust_at_95_percent();
+        let drag = Drag {
+            body_linear: [0.0, 0.0, 0.05],
+            ..Drag::NONE
+        };
+        for ge in [
+            GroundEffect::gym_crazyflie(),
+            GroundEffect::cheeseman_bennett_crazyflie(),
+        ] {
+            let target = ge.equilibrium_height(weight, thrust).unwrap();
+            let accel = |z: f64, vz: f64| {
+                let heights = hub_heights(
+                    0.0,
+                    &Vector3::new(0.0, 0.0, z),
+                    &Matrix3::identity(),
+                    &layout,
+                );
+                let lift: f64 = ge.factors(&heights).iter().map(|k| k * thrust).sum();
+                let d = drag.body_force(&Vector3::new(0.0, 0.0, vz)).z;
+                (weight - lift + d) / p.mass
+            };
+            let (mut z, mut vz, h) = (-0.1, 0.0, 1e-3);
+            for _ in 0..60_000 {
+                let (k1z, k1v) = (vz, accel(z, vz));
+                let (k2z, k2v) = (
+                    vz + 0.5 * h * k1v,
+                    accel(z + 0.5 * h * k1z, vz + 0.5 * h * k1v),
+                );
+                let (k3z, k3v) = (
+                    vz + 0.5 * h * k2v,
+                    accel(z + 0.5 * h * k2z, vz + 0.5 * h * k2v),
+                );
+                let (k4z, k4v) = (vz + h * k3v, accel(z + h * k3z, vz + h * k3v));
+                z += h / 6.0 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z);
+                vz += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+            }
+            let error = (-z - target).abs();
+            eprintln!(
+                "settled at {} m after 60 s, h* = {target} m, error {error:e} m",
+                -z
+            );
+            assert!(error < 1e-12, "{error}"); // issue: 1e-9; measured 7e-18 and 2e-17
+        }
+    }
+
+    #[test]
     fn hub_heights_follow_the_tilt_of_each_arm() {
         let p = VehicleParams::default();
         let layout = RotorLayout::of(&p);
