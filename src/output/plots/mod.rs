@@ -154,20 +154,21 @@ pub const TIME_SERIES_FIGURES: [&str; 7] = [
 ];
 
 /// Every figure `--plots` may write: the time series, then the
-/// closed-loop figures.
-pub const PLOTS_FIGURES: [&str; 11] = [
-    "position",
-    "velocity",
-    "body-rate",
-    "attitude",
-    "rotors",
-    "orthogonality",
-    "drift",
-    "tracking-error",
-    "attitude-error",
-    "rotor-limits",
-    "thrust-moment",
-];
+/// closed-loop figures (both lists, joined here, so that each name is
+/// written once).
+pub const PLOTS_FIGURES: [&str; TIME_SERIES_FIGURES.len() + CONTROL_FIGURES.len()] = {
+    let mut all = [""; TIME_SERIES_FIGURES.len() + CONTROL_FIGURES.len()];
+    let mut i = 0;
+    while i < all.len() {
+        all[i] = if i < TIME_SERIES_FIGURES.len() {
+            TIME_SERIES_FIGURES[i]
+        } else {
+            CONTROL_FIGURES[i - TIME_SERIES_FIGURES.len()]
+        };
+        i += 1;
+    }
+    all
+};
 
 /// File stem of the integrator comparison figure.
 pub const COMPARISON_FIGURE: &str = "integrator-comparison";
