@@ -7,7 +7,6 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use quadframe::scenario::Scenario;
 use quadframe::sim::control::mixer::{Mixer, RotorLimits};
-use quadframe::sim::control::motor::MotorLag;
 use quadframe::sim::control::{
     ClosedLoop, ControlRate, GeometricGains, Reference, YawLaw, geometric,
 };
@@ -128,12 +127,8 @@ fn circle_run(c: &mut Criterion) {
         initial,
         rotors: RotorCommand::Constant([0.0; 4]),
         controller: Some(ClosedLoop {
-            gains: GeometricGains::default_for(&params),
             rate,
-            limits: RotorLimits::CRAZYFLIE_2,
-            motor: MotorLag::INSTANT,
-            initial_rpm: None,
-            reference: circle(),
+            ..ClosedLoop::with_defaults(&params, circle())
         }),
         integrator: Integrator::Rkmk4,
         duration: 10.0,

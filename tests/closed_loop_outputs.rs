@@ -12,9 +12,7 @@ use quadframe::pipeline::{FrameSelection, Outputs, RunOptions, run};
 use quadframe::render::RenderOptions;
 use quadframe::scenario::Scenario;
 use quadframe::sim::Simulation;
-use quadframe::sim::control::mixer::RotorLimits;
-use quadframe::sim::control::motor::MotorLag;
-use quadframe::sim::control::{ClosedLoop, ControlRate, GeometricGains, Reference};
+use quadframe::sim::control::{ClosedLoop, Reference};
 
 /// `hover`, flown by the geometric controller to a setpoint 0.2 m north
 /// and 0.3 m up of its start, for 1.5 s.
@@ -23,17 +21,11 @@ fn controlled_step() -> Scenario {
     scenario.name = "step".to_string();
     let spec = &mut scenario.spec;
     spec.duration = 1.5;
-    spec.controller = Some(ClosedLoop {
-        gains: GeometricGains::default_for(&spec.params),
-        rate: ControlRate::DEFAULT,
-        limits: RotorLimits::default(),
-        motor: MotorLag::INSTANT,
-        initial_rpm: None,
-        reference: Reference::Setpoint {
-            position: spec.initial.position + Vector3::new(0.2, 0.0, -0.3),
-            yaw: 0.0,
-        },
-    });
+    let setpoint = Reference::Setpoint {
+        position: spec.initial.position + Vector3::new(0.2, 0.0, -0.3),
+        yaw: 0.0,
+    };
+    spec.controller = Some(ClosedLoop::with_defaults(&spec.params, setpoint));
     scenario
 }
 

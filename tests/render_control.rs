@@ -14,9 +14,7 @@ use quadframe::render::{
 };
 use quadframe::scenario::Scenario;
 use quadframe::sim::VehicleParams;
-use quadframe::sim::control::mixer::RotorLimits;
-use quadframe::sim::control::motor::MotorLag;
-use quadframe::sim::control::{ClosedLoop, ControlRate, GeometricGains, Reference, YawLaw};
+use quadframe::sim::control::{ClosedLoop, Reference, YawLaw};
 
 fn options(view: View) -> RenderOptions {
     RenderOptions {
@@ -235,14 +233,7 @@ fn a_saturated_rotor_carries_the_warning_colour_and_the_others_do_not() {
 }
 
 fn closed_loop(reference: Reference) -> ClosedLoop {
-    ClosedLoop {
-        gains: GeometricGains::default_for(&VehicleParams::default()),
-        rate: ControlRate::DEFAULT,
-        limits: RotorLimits::default(),
-        motor: MotorLag::INSTANT,
-        initial_rpm: None,
-        reference,
-    }
+    ClosedLoop::with_defaults(&VehicleParams::default(), reference)
 }
 
 #[test]

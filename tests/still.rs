@@ -281,9 +281,8 @@ fn a_description_with_greek_letters_and_degrees_prints_them_not_question_marks()
 #[test]
 fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
     use quadframe::sim::VehicleParams;
-    use quadframe::sim::control::mixer::RotorLimits;
-    use quadframe::sim::control::motor::MotorLag;
-    use quadframe::sim::control::{ClosedLoop, ControlRate, GeometricGains, Reference, YawLaw};
+
+    use quadframe::sim::control::{ClosedLoop, Reference, YawLaw};
     if !common::have_adapter() {
         return;
     }
@@ -298,14 +297,7 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
     scenario.spec.initial.position = circle.at(0.0).position;
     scenario.spec.initial.velocity = circle.at(0.0).velocity;
     scenario.spec.duration = 3.0;
-    scenario.spec.controller = Some(ClosedLoop {
-        gains: GeometricGains::default_for(&VehicleParams::default()),
-        rate: ControlRate::DEFAULT,
-        limits: RotorLimits::default(),
-        motor: MotorLag::INSTANT,
-        initial_rpm: None,
-        reference: circle,
-    });
+    scenario.spec.controller = Some(ClosedLoop::with_defaults(&VehicleParams::default(), circle));
     let dir = tempfile::tempdir().unwrap();
     // Magenta, the reference's colour: red and blue well above green.
     let magenta = |p: &image::Rgb<u8>| {

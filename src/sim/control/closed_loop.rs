@@ -104,6 +104,20 @@ pub enum ControllerError {
 }
 
 impl ClosedLoop {
+    /// What a `[controller]` table giving only its type flies: the default
+    /// gains of `params` ([`GeometricGains::default_for`]), 500 Hz, the
+    /// Crazyflie's rotor limits and instant motors, following `reference`.
+    pub fn with_defaults(params: &VehicleParams, reference: Reference) -> ClosedLoop {
+        ClosedLoop {
+            gains: GeometricGains::default_for(params),
+            rate: ControlRate::DEFAULT,
+            limits: RotorLimits::default(),
+            motor: MotorLag::INSTANT,
+            initial_rpm: None,
+            reference,
+        }
+    }
+
     /// The mixer this loop flies `params` with, or why there is none (a
     /// rate of 0 Hz, rotor limits out of order, `c_T` or `c_M` not positive,
     /// a rotor layout that cannot make every wrench). What
