@@ -20,7 +20,7 @@ use crate::sim::rotors::RotorLayout;
 use crate::sim::state::State;
 
 use super::closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats, ControllerError};
-use super::geometric::{Command, GeometricGains, geometric};
+use super::geometric::{Command, Flat, GeometricGains, geometric};
 use super::mixer::{Mixed, Mixer};
 use super::motor::MotorLag;
 use super::reference::Reference;
@@ -39,7 +39,13 @@ impl Law {
     /// The law at `state` and time `t`, and its mix.
     #[inline]
     fn evaluate(&self, state: &State, t: f64) -> (Command, Mixed) {
-        let command = geometric(&self.params, &self.gains, state, &self.reference.at(t));
+        self.evaluate_on(state, &self.reference.at(t))
+    }
+
+    /// The law at `state` for the reference sample `flat`, and its mix.
+    #[inline]
+    fn evaluate_on(&self, state: &State, flat: &Flat) -> (Command, Mixed) {
+        let command = geometric(&self.params, &self.gains, state, flat);
         let mixed = self.mixer.mix(&command.wrench());
         (command, mixed)
     }
@@ -247,24 +253,20 @@ impl Flight {
         t: f64,
         state: &State,
     ) -> ([f64; 4], Wrench, ControlSample) {
+        let flat = self.law.reference.at(t);
         let (rpm, command, mixed, own) = match self.timing {
             Timing::Sampled { .. } => {
                 self.update_if_due(n, state);
-                let own = geometric(
-                    &self.law.params,
-                    &self.law.gains,
-                    state,
-                    &self.law.reference.at(t),
-                );
+                let own = geometric(&self.law.params, &self.law.gains, state, &flat);
                 (self.rpm_at(n), self.held.0, self.held.1, own)
             }
             Timing::Continuous => {
-                self.held = self.law.evaluate(state, t);
+                self.held = self.law.evaluate_on(state, &flat);
                 (self.held.1.rpm, self.held.0, self.held.1, self.held.0)
             }
         };
         let control = ControlSample {
-            reference: self.law.reference.at(t).position,
+            reference: flat.position,
             desired_rotation: own.desired,
             position_error: own.errors.position,
             attitude_error: own.errors.attitude,
