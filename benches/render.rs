@@ -15,7 +15,7 @@ use quadframe::pipeline::{
 };
 use quadframe::render::{RenderOptions, Renderer, Stage, Trace, TracePoint};
 use quadframe::scenario::Scenario;
-use quadframe::sim::Simulation;
+use quadframe::sim::WorldSimulation;
 
 const WIDTH: u32 = 1280;
 const HEIGHT: u32 = 720;
@@ -41,7 +41,7 @@ fn whole_run(c: &mut Criterion) {
         eprintln!("SKIPPED: no graphics adapter");
         return;
     }
-    let frames = scenario.spec.sample_count();
+    let frames = scenario.spec().sample_count();
     let dir = tempfile::tempdir().expect("temporary folder");
     let run_options = RunOptions {
         outputs: Outputs {
@@ -106,14 +106,14 @@ fn one_frame(c: &mut Criterion) {
         return;
     };
     let bounds = trajectory_bounds(&scenario);
-    let stage = Stage::new(bounds, &scenario.spec.params, renderer.options());
+    let stage = Stage::new(bounds, &scenario.spec().params, renderer.options());
     let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
     let mut content = None;
-    for sample in Simulation::new(&scenario.spec).take(120) {
+    for sample in WorldSimulation::new(&scenario.world).take(120) {
         let sample = sample.expect("sample");
         trace.push(TracePoint {
             t: sample.t,
-            position: sample.state.position,
+            position: sample.first().state.position,
         });
         content = Some(frame_content(&scenario, &sample, &trace));
     }

@@ -100,7 +100,7 @@ fn tumble_run(c: &mut Criterion) {
         duration: 10.0,
         dt: 1e-3,
         fps: 50, // 20 steps of exactly 1 ms per sample
-        ..scenario.spec
+        ..scenario.spec().clone()
     };
     let steps = 10_000;
     assert_eq!(spec.steps_per_sample() * (spec.sample_count() - 1), steps);

@@ -11,7 +11,7 @@ pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, St
 use crate::render::still::{PoseSample, StillInput, TRACE_CAPACITY, pose_indices};
 use crate::render::{ReadbackError, RenderError, RenderOptions, Renderer, Trace, TracePoint};
 use crate::scenario::Scenario;
-use crate::sim::Simulation;
+use crate::sim::WorldSimulation;
 
 /// The still's default size, pixels (width, height): a full page width
 /// at 300 dpi is 8 inches.
@@ -34,13 +34,14 @@ pub struct StillOptions {
 /// Lay out the still of `scenario`: simulate the run once, keep the
 /// samples at the poses and the path, and let the renderer place them.
 pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Error> {
-    let spec = &scenario.spec;
+    let spec = scenario.spec();
     let indices = pose_indices(spec.sample_count(), options.count);
     let mut trace = Trace::new(TRACE_CAPACITY);
     let mut poses = Vec::with_capacity(indices.len());
-    let mut simulation = Simulation::new(spec).with_stop(crate::interrupt::flag());
-    for sample in simulation.by_ref() {
-        let sample = sample?;
+    let mut simulation = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
+    for world in simulation.by_ref() {
+        let world = world?;
+        let sample = world.first();
         trace.push(TracePoint {
             t: sample.t,
             position: sample.state.position,

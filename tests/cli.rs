@@ -53,7 +53,7 @@ fn csv_has_the_columns_and_rows_that_read_back_exactly() {
     // 0.5 s at 20 samples per second: k = 0..=10.
     assert_eq!(rows.len(), 11);
     let scenario = Scenario::load(dir.path().join("custom.toml").to_str().unwrap()).unwrap();
-    for (row, sample) in rows.iter().zip(Simulation::new(&scenario.spec)) {
+    for (row, sample) in rows.iter().zip(Simulation::new(scenario.spec())) {
         let s = sample.unwrap();
         assert_eq!(row.len(), 30);
         assert_eq!(row[0], s.index as f64 / 20.0);
@@ -83,7 +83,7 @@ fn csv_has_the_columns_and_rows_that_read_back_exactly() {
         assert_eq!(&row[22..26], &s.rotor_rpm);
         assert_eq!(row[26], s.command.thrust_total);
         assert_eq!(&row[27..30], s.command.torque.as_slice());
-        let k = scenario.spec.params.thrust_coefficient;
+        let k = scenario.spec().params.thrust_coefficient;
         let thrust = 4.0 * k * 15000.0_f64.powi(2);
         assert!((row[26] - thrust).abs() <= 1e-12 * thrust, "{}", row[26]);
         assert!(row[27..30].iter().all(|m| m.abs() < 1e-12), "{row:?}");
@@ -280,7 +280,7 @@ fn a_nearly_orthonormal_rotation_is_accepted_and_made_exact() {
     let body = "duration = 0.1\n[initial]\nrotation = [[0.86602540, -0.5, 0], [0.5, 0.86602540, 0], [0, 0, 1]]\n";
     std::fs::write(dir.path().join("near.toml"), body).unwrap();
     let scenario = Scenario::load(dir.path().join("near.toml").to_str().unwrap()).unwrap();
-    let r = scenario.spec.initial.rotation;
+    let r = scenario.spec().initial.rotation;
     assert!((r.transpose() * r - nalgebra::Matrix3::identity()).amax() < 1e-15);
 }
 

@@ -19,7 +19,7 @@ use quadframe::sim::control::{ClosedLoop, Reference};
 fn controlled_step() -> Scenario {
     let mut scenario = Scenario::built_in("hover").unwrap().unwrap();
     scenario.name = "step".to_string();
-    let spec = &mut scenario.spec;
+    let spec = scenario.spec_mut();
     spec.duration = 1.5;
     let setpoint = Reference::Setpoint {
         position: spec.initial.position + Vector3::new(0.2, 0.0, -0.3),
@@ -56,12 +56,12 @@ fn a_controlled_run_writes_its_reference_rotor_speeds_and_command_to_the_csv() {
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
-    let samples: Vec<_> = Simulation::new(&scenario.spec)
+    let samples: Vec<_> = Simulation::new(scenario.spec())
         .map(Result::unwrap)
         .collect();
     assert_eq!(rows.len(), samples.len());
     let Some(Reference::Setpoint { position: xd, .. }) =
-        scenario.spec.controller.as_ref().map(|c| &c.reference)
+        scenario.spec().controller.as_ref().map(|c| &c.reference)
     else {
         unreachable!()
     };
@@ -91,7 +91,7 @@ fn a_controlled_run_writes_its_reference_rotor_speeds_and_command_to_the_csv() {
     };
     assert!((gap(first) - 0.2f64.hypot(0.3)).abs() < 1e-12, "{first:?}");
     assert!(gap(last) < 0.05 * gap(first), "{last:?}");
-    let hover = scenario.spec.params.hover_rpm();
+    let hover = scenario.spec().params.hover_rpm();
     assert!(
         rows.iter().any(|r| r[STATE_COLUMNS + 3..STATE_COLUMNS + 7]
             .iter()
@@ -99,7 +99,7 @@ fn a_controlled_run_writes_its_reference_rotor_speeds_and_command_to_the_csv() {
         "the rotor speeds never left hover"
     );
     // The command is a thrust near m g, and a moment that is not all zero.
-    let mg = scenario.spec.params.mass * scenario.spec.params.gravity;
+    let mg = scenario.spec().params.mass * scenario.spec().params.gravity;
     assert!(
         (last[STATE_COLUMNS + 7] / mg - 1.0).abs() < 0.05,
         "{last:?}"

@@ -381,7 +381,7 @@ fn the_closed_loop_built_ins_are_listed_and_run() {
 /// after which the tilt stays under 2 degrees and the error under 5 cm.
 fn fly(name: &str) -> ([f64; 4], f64, f64, f64) {
     let scenario = quadframe::scenario::Scenario::load(name).unwrap();
-    let mut sim = quadframe::sim::Simulation::new(&scenario.spec);
+    let mut sim = quadframe::sim::Simulation::new(scenario.spec());
     let mut last = None;
     let mut settled = 0.0;
     for sample in sim.by_ref() {
@@ -598,7 +598,7 @@ fn the_documented_closed_loop_example_is_accepted() {
     let text = format!("duration = 0.5\n{block}");
     let scenario = quadframe::scenario::Scenario::parse("docs.toml", &text, "docs")
         .unwrap_or_else(|e| panic!("{e}\n{text}"));
-    let controller = scenario.spec.controller.expect("a closed loop");
+    let controller = scenario.spec().controller.clone().expect("a closed loop");
     assert_eq!(controller.motor.time_constant(), Some(0.05));
     assert_eq!(controller.gains.kx[2], 0.405);
 }
@@ -609,8 +609,9 @@ fn one_number_is_a_gain_on_every_axis_and_omitted_gains_follow_the_vehicle() {
     let parse = |text: &str| {
         Scenario::parse("t.toml", text, "t")
             .unwrap()
-            .spec
+            .spec()
             .controller
+            .clone()
             .unwrap()
     };
     let scalar = parse(&with_controller_line("kx = 0.2\nkw = [1e-3, 2e-3, 3e-3]"));

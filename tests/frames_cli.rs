@@ -385,7 +385,7 @@ fn circle_frames_show_the_drone_over_its_dashed_reference() {
         .to_rgba8();
     // Lay the run out again as the binary did, to find the path on screen.
     let mut scenario = quadframe::scenario::Scenario::load("circle").unwrap();
-    scenario.spec.duration = 2.0;
+    scenario.spec_mut().duration = 2.0;
     let options = RenderOptions {
         width: 480,
         height: 270,
@@ -393,12 +393,12 @@ fn circle_frames_show_the_drone_over_its_dashed_reference() {
     };
     let mut stage = Stage::new(
         trajectory_bounds(&scenario),
-        &scenario.spec.params,
+        &scenario.spec().params,
         &options,
     );
     stage.closed_loop = true;
     let camera = stage.camera_for(&Default::default());
-    let reference = reference_path(&scenario.spec);
+    let reference = reference_path(scenario.spec());
     assert_eq!(reference.len(), 121);
     // Magenta, the reference's colour: red and blue well above green.
     let magenta = |p: &image::Rgba<u8>| {

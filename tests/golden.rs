@@ -87,7 +87,7 @@ fn every_built_in_scenario_matches_its_golden_frames() {
     let mut failures = Vec::new();
     for name in Scenario::built_in_names() {
         let scenario = Scenario::load(name).unwrap();
-        let last = scenario.spec.sample_count() - 1;
+        let last = scenario.spec().sample_count() - 1;
         let indices = [0, last / 2, last];
         for (frame, _, _) in common::scenario_frames(&mut renderer, name, &indices) {
             let file = format!("{name}_{:06}.png", frame.index);

@@ -228,7 +228,7 @@ fn several_poses_draw_a_stroboscopic_figure() {
     let frames = common::scenario_frames(&mut renderer, "tumble", &[60]);
     let (_, stage, content) = &frames[0];
     let scenario = quadframe::scenario::Scenario::load("tumble").unwrap();
-    let samples: Vec<_> = quadframe::sim::Simulation::new(&scenario.spec)
+    let samples: Vec<_> = quadframe::sim::Simulation::new(scenario.spec())
         .map(Result::unwrap)
         .collect();
     let strobe = |alpha: f32| SceneContent {
@@ -246,7 +246,7 @@ fn several_poses_draw_a_stroboscopic_figure() {
     };
     let camera = stage.camera_for(&strobe(0.45));
     let per_metre = 1.0 / camera.metres_per_pixel();
-    let arm = scenario.spec.params.arm_length;
+    let arm = scenario.spec().params.arm_length;
     let reach = (1.7 * arm * stage.drone_scale * per_metre).ceil() as i64;
     // Per pose, the fewer of its CW-rotor and CCW-rotor coloured pixels
     // round it (where triads cross, their blended edges make a few).

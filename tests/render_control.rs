@@ -239,7 +239,7 @@ fn closed_loop(reference: Reference) -> ClosedLoop {
 #[test]
 fn the_reference_path_is_bounded_sampled_over_the_run_and_framed() {
     let mut scenario = Scenario::load("hover").unwrap();
-    assert!(reference_path(&scenario.spec).is_empty());
+    assert!(reference_path(scenario.spec()).is_empty());
     let circle = Reference::Circle {
         centre: [3.0, 0.0],
         radius: 1.5,
@@ -247,17 +247,17 @@ fn the_reference_path_is_bounded_sampled_over_the_run_and_framed() {
         z: -2.0,
         yaw: YawLaw::Fixed(0.0),
     };
-    scenario.spec.controller = Some(closed_loop(circle.clone()));
-    scenario.spec.duration = 4.0;
-    scenario.spec.fps = 60;
+    scenario.spec_mut().controller = Some(closed_loop(circle.clone()));
+    scenario.spec_mut().duration = 4.0;
+    scenario.spec_mut().fps = 60;
     // At fps where the run has fewer samples than the bound.
-    let path = reference_path(&scenario.spec);
-    assert_eq!(path.len() as u64, scenario.spec.sample_count());
+    let path = reference_path(scenario.spec());
+    assert_eq!(path.len() as u64, scenario.spec().sample_count());
     assert_eq!(path[60].t, 1.0);
     assert!((path[60].position - circle.at(1.0).position).norm() < 1e-15);
     // A long run of a closed path: one lap, drawn once.
-    scenario.spec.duration = 1000.0;
-    let path = reference_path(&scenario.spec);
+    scenario.spec_mut().duration = 1000.0;
+    let path = reference_path(scenario.spec());
     assert_eq!(path.len(), 241);
     assert_eq!(path.last().map(|p| p.t), Some(4.0));
     // A long run of an open one: at most the bound, over the whole run.
@@ -265,15 +265,15 @@ fn the_reference_path_is_bounded_sampled_over_the_run_and_framed() {
         position: Vector3::new(9.0, 0.0, -1.0),
         yaw: 0.0,
     };
-    scenario.spec.controller = Some(closed_loop(far));
-    let path = reference_path(&scenario.spec);
+    scenario.spec_mut().controller = Some(closed_loop(far));
+    let path = reference_path(scenario.spec());
     assert_eq!(path.len(), REFERENCE_POINTS);
     assert_eq!(path.last().map(|p| p.t), Some(1000.0));
-    scenario.spec.controller = Some(closed_loop(circle.clone()));
+    scenario.spec_mut().controller = Some(closed_loop(circle.clone()));
     // The camera's box holds the reference though the vehicle's path may not.
-    scenario.spec.duration = 4.0;
+    scenario.spec_mut().duration = 4.0;
     let bounds = trajectory_bounds(&scenario);
-    for p in reference_path(&scenario.spec).iter() {
+    for p in reference_path(scenario.spec()).iter() {
         assert!(
             (0..3).all(|i| bounds.min[i] - 1e-12 <= p.position[i]
                 && p.position[i] <= bounds.max[i] + 1e-12)
@@ -293,28 +293,28 @@ fn circle_run() -> Scenario {
         yaw: YawLaw::Fixed(0.0),
     };
     scenario.name = "circle-test".into();
-    scenario.spec.initial.position = circle.at(0.0).position;
-    scenario.spec.initial.velocity = circle.at(0.0).velocity;
-    scenario.spec.controller = Some(closed_loop(circle));
-    scenario.spec.duration = 2.0;
-    scenario.spec.fps = 30;
+    scenario.spec_mut().initial.position = circle.at(0.0).position;
+    scenario.spec_mut().initial.velocity = circle.at(0.0).velocity;
+    scenario.spec_mut().controller = Some(closed_loop(circle));
+    scenario.spec_mut().duration = 2.0;
+    scenario.spec_mut().fps = 30;
     scenario
 }
 
 #[test]
 fn closed_loop_frames_carry_the_reference_the_desired_frame_and_the_rotor_limits() {
     let scenario = circle_run();
-    let reference = reference_path(&scenario.spec);
-    assert_eq!(reference.len() as u64, scenario.spec.sample_count());
+    let reference = reference_path(scenario.spec());
+    assert_eq!(reference.len() as u64, scenario.spec().sample_count());
     let mut trace = quadframe::render::Trace::new(64);
     let mut checked = 0;
-    for sample in quadframe::sim::Simulation::new(&scenario.spec) {
+    for sample in quadframe::sim::WorldSimulation::new(&scenario.world) {
         let sample = sample.unwrap();
         trace.push(TracePoint {
             t: sample.t,
-            position: sample.state.position,
+            position: sample.first().state.position,
         });
-        let control = sample.control.expect("a controller flies the run");
+        let control = sample.first().control.expect("a controller flies the run");
         let content =
             quadframe::pipeline::frame_content_with(&scenario, &sample, &trace, &reference);
         let pose = &content.poses[0];
@@ -345,7 +345,7 @@ fn closed_loop_frames_through_the_pipeline_show_the_reference_open_loop_ones_do_
             verbose: false,
         };
         let report = quadframe::pipeline::run(scenario, &options).unwrap();
-        assert_eq!(report.frames, scenario.spec.sample_count());
+        assert_eq!(report.frames, scenario.spec().sample_count());
         let mut files = common::frame_files(&out);
         files.retain(|f| f.ends_with(".png"));
         let last = image::open(out.join(files.last().unwrap()))
@@ -366,7 +366,7 @@ fn closed_loop_frames_through_the_pipeline_show_the_reference_open_loop_ones_do_
         saved.display()
     );
     let mut open = circle_run();
-    open.spec.controller = None;
+    open.spec_mut().controller = None;
     let (open, saved) = magenta_in_last_frame(&open, "open");
     assert_eq!(open, 0, "frame in {}", saved.display());
 }
@@ -387,12 +387,12 @@ fn a_spline_reference_path_passes_through_its_knots() {
         knot(9.0, 0.0, 1.0),
     ];
     let mut scenario = Scenario::load("hover").unwrap();
-    scenario.spec.duration = 2.0;
-    scenario.spec.fps = 60;
+    scenario.spec_mut().duration = 2.0;
+    scenario.spec_mut().fps = 60;
     let spline = Spline::through(&knots).unwrap();
-    scenario.spec.controller = Some(closed_loop(Reference::Spline(spline)));
-    let path = reference_path(&scenario.spec);
-    assert_eq!(path.len() as u64, scenario.spec.sample_count() + 2);
+    scenario.spec_mut().controller = Some(closed_loop(Reference::Spline(spline)));
+    let path = reference_path(scenario.spec());
+    assert_eq!(path.len() as u64, scenario.spec().sample_count() + 2);
     assert!(path.windows(2).all(|w| w[0].t < w[1].t));
     for k in &knots[1..3] {
         let at = path.iter().find(|p| p.t == k.t).expect("the knot's time");

@@ -143,7 +143,7 @@ fn a_tiny_step_is_refused_instead_of_running_forever() {
         ..Overrides::default()
     };
     let s = Scenario::load_with("spin", &long).unwrap();
-    assert_eq!(s.spec.duration, 100.0);
+    assert_eq!(s.spec().duration, 100.0);
     let still = Overrides {
         dt: Some(1e-320),
         ..long

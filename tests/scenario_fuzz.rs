@@ -138,7 +138,7 @@ fn check(text: &str, o: &Overrides) -> Result<(), TestCaseError> {
     };
     prop_assert!(text::name(&s.name).is_ok(), "bad name {:?}", s.name);
     prop_assert!(text::description(&s.description).is_ok());
-    let spec = &s.spec;
+    let spec = s.spec();
     within(&limits::DURATION, spec.duration, "duration")?;
     within(&limits::DT, spec.dt, "dt")?;
     prop_assert!(limits::fps(i64::from(spec.fps)).is_ok());

@@ -294,10 +294,11 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
         yaw: YawLaw::Fixed(0.0),
     };
     let mut scenario = Scenario::load("hover").unwrap();
-    scenario.spec.initial.position = circle.at(0.0).position;
-    scenario.spec.initial.velocity = circle.at(0.0).velocity;
-    scenario.spec.duration = 3.0;
-    scenario.spec.controller = Some(ClosedLoop::with_defaults(&VehicleParams::default(), circle));
+    scenario.spec_mut().initial.position = circle.at(0.0).position;
+    scenario.spec_mut().initial.velocity = circle.at(0.0).velocity;
+    scenario.spec_mut().duration = 3.0;
+    scenario.spec_mut().controller =
+        Some(ClosedLoop::with_defaults(&VehicleParams::default(), circle));
     let dir = tempfile::tempdir().unwrap();
     // Magenta, the reference's colour: red and blue well above green.
     let magenta = |p: &image::Rgb<u8>| {
@@ -351,7 +352,7 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
         "{on} of {} reference points drawn",
         points.len()
     );
-    scenario.spec.controller = None;
+    scenario.spec_mut().controller = None;
     let (_, still) = drawn(&scenario, "open.png");
     assert!(still.content.reference.is_empty());
     let legend = still.stage.legend_lines.unwrap();
@@ -377,7 +378,7 @@ fn the_still_of_recover_marks_the_rotors_held_at_a_limit() {
         return;
     }
     let mut scenario = Scenario::load("recover").unwrap();
-    scenario.spec.duration = 1.0;
+    scenario.spec_mut().duration = 1.0;
     let options = quadframe::still::StillOptions {
         path: tempfile::tempdir().unwrap().path().join("r.png"),
         render: quadframe::render::RenderOptions {

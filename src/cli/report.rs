@@ -70,7 +70,7 @@ pub(super) fn print_plot_report(what: &str, report: &PlotReport, dir: &std::path
 /// stepping (`stepping`, s) and the whole run's wall time (`wall`, s),
 /// steps per second of stepping, and the invariants.
 pub(super) fn print_summary(scenario: &Scenario, stats: &RunStats, stepping: f64, wall: f64) {
-    let spec = &scenario.spec;
+    let spec = scenario.spec();
     crate::note!(
         "{}: {} steps of {:.3e} s ({}), {:.3} s simulated; stepping took {:.4} s ({:.3e} steps/s), the whole run {:.3} s wall",
         scenario.name,

@@ -178,7 +178,7 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
             message,
         })
     };
-    let duration = scenario.spec.duration;
+    let duration = scenario.spec().duration;
     if let Some(end) = args.end {
         if !(end > 0.0 && end <= duration) {
             return Err(invalid(
@@ -190,10 +190,10 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
                 ),
             ));
         }
-        scenario.spec.duration = end;
+        scenario.world.set_duration(end);
     }
     let start = args.start.unwrap_or(0.0);
-    let end = scenario.spec.duration;
+    let end = scenario.spec().duration;
     if !(start >= 0.0 && start <= end) {
         return Err(invalid(
             "--start",
@@ -223,7 +223,7 @@ fn list_scenarios() {
 
 fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     let dir = args.plots.clone().unwrap_or_else(|| default_dir(scenario));
-    let spec = &scenario.spec;
+    let spec = scenario.spec();
     let mut plot = plots::ComparisonPlot::new(&scenario.name, spec.sample_count(), spec.fps);
     let comparison = crate::sim::compare::compare_integrators_until(
         spec,

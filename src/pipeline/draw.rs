@@ -12,7 +12,7 @@ use crate::output::video::VideoSink;
 use crate::progress::Progress;
 use crate::render::{Frame, RenderTimings, Renderer, Stage, Trace, TracePoint};
 use crate::scenario::Scenario;
-use crate::sim::Sample;
+use crate::sim::WorldSample;
 
 /// What the render thread hands back.
 pub(super) struct Drawn {
@@ -30,11 +30,11 @@ pub(super) fn draw(
     options: &RunOptions,
     mut renderer: Renderer,
     stage: &Stage,
-    samples: Receiver<(Sample, bool)>,
+    samples: Receiver<(WorldSample, bool)>,
     mut frames: Option<FrameWriter>,
     mut video: Option<VideoSink>,
 ) -> Result<Drawn, Error> {
-    let spec = &scenario.spec;
+    let spec = scenario.spec();
     let planned = options.selection.frame_count(spec.sample_count(), spec.fps);
     let progress = Progress::new(planned, !options.verbose);
     let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
@@ -60,7 +60,7 @@ pub(super) fn draw(
         }
         trace.push(TracePoint {
             t: sample.t,
-            position: sample.state.position,
+            position: sample.first().state.position,
         });
         if !drawn {
             continue;
@@ -108,7 +108,7 @@ fn manifest(
     stage: &Stage,
     interrupted: bool,
 ) -> Manifest {
-    let spec = &scenario.spec;
+    let spec = scenario.spec();
     let adapter = renderer.adapter();
     Manifest {
         scenario: scenario.name.clone(),

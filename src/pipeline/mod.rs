@@ -11,16 +11,17 @@
 //! box for the camera. Data flows one way; each stage only reads what the
 //! one before it hands over (plain `Copy` samples, then RGBA frames).
 
+mod content;
 mod draw;
 mod options;
 mod plan;
 mod simulate;
 
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::sync::mpsc::sync_channel;
 use std::time::Instant;
 
+pub use content::{REFERENCE_POINTS, frame_content, frame_content_with, reference_path};
 pub use options::{FrameSelection, Outputs, RunOptions, RunReport, default_workers};
 pub use plan::{Plan, human_bytes};
 
@@ -29,11 +30,9 @@ use crate::output::csv::CsvWriter;
 use crate::output::frames::FrameWriter;
 use crate::output::plots::{SeriesSetup, TimeSeries};
 use crate::output::video::VideoSink;
-use crate::render::{Bounds, PoseMark, Renderer, SceneContent, Stage, Trace, TracePoint};
+use crate::render::{Bounds, Renderer, Stage};
 use crate::scenario::Scenario;
-use crate::sim::control::Reference;
-use crate::sim::run::RunSpec;
-use crate::sim::{Sample, Simulation};
+use crate::sim::WorldSimulation;
 use draw::{Drawn, draw};
 use simulate::{SimOutcome, simulate};
 
@@ -42,120 +41,34 @@ use simulate::{SimOutcome, simulate};
 /// while letting the simulation run ahead of a slow frame.
 const SAMPLE_QUEUE: usize = 256;
 
-/// Most points of a run's reference path ([`reference_path`]).
-pub const REFERENCE_POINTS: usize = 2000;
-
-/// What frame `sample` of `scenario` shows (see [`frame_content_with`]),
-/// with the run's reference path computed here: a caller drawing many
-/// frames computes it once with [`reference_path`] instead.
-pub fn frame_content(scenario: &Scenario, sample: &Sample, trace: &Trace) -> SceneContent {
-    frame_content_with(scenario, sample, trace, &reference_path(&scenario.spec))
-}
-
-/// What frame `sample` of `scenario` shows: the vehicle at the sample
-/// (with the desired attitude and the saturated rotors where a controller
-/// flies it), the trace so far, the run's `reference` path (shared, not
-/// copied), and the overlay line (name, time, frame number).
-pub fn frame_content_with(
-    scenario: &Scenario,
-    sample: &Sample,
-    trace: &Trace,
-    reference: &Arc<[TracePoint]>,
-) -> SceneContent {
-    let last = scenario.spec.sample_count().saturating_sub(1);
-    let control = sample.control.as_ref();
-    SceneContent {
-        poses: vec![PoseMark {
-            desired_rotation: control.map(|c| c.desired_rotation),
-            saturated: control.map_or([false; 4], |c| c.saturated),
-            ..PoseMark::new(sample.state.position, sample.state.rotation, 1.0)
-        }],
-        trace: trace.points(),
-        time: sample.t,
-        overlay: vec![format!(
-            "{}   t = {:.3} s   frame {} / {}",
-            scenario.name, sample.t, sample.index, last
-        )],
-        reference: Arc::clone(reference),
-    }
-}
-
-/// The reference path of a run, oldest first: the controller's reference
-/// position at every `1/fps` s over the run (one lap of a circle or a
-/// figure eight: a closed path is drawn once), or at [`REFERENCE_POINTS`]
-/// times evenly over it where that is more, ending at its end, and at the
-/// knots of a spline reference inside the run (at most
-/// [`REFERENCE_POINTS`] of them), so that its corners are drawn where they
-/// are. Empty without a controller. Non-finite positions are kept (the
-/// renderer leaves them out).
-pub fn reference_path(spec: &RunSpec) -> Arc<[TracePoint]> {
-    let Some(control) = &spec.controller else {
-        return Arc::default();
-    };
-    // A closed path is drawn once: laps drawn over each other would fill
-    // each other's dash gaps.
-    let horizon = match control.reference {
-        Reference::Circle { period, .. } | Reference::FigureEight { period, .. } => {
-            spec.duration.min(period)
-        }
-        _ => spec.duration,
-    };
-    let fps = f64::from(spec.fps);
-    let samples = (horizon * fps * (1.0 + 1e-12)).floor() + 1.0;
-    let mut times: Vec<f64> = if samples <= REFERENCE_POINTS as f64 {
-        (0..samples as u64).map(|k| k as f64 / fps).collect()
-    } else {
-        let last = (REFERENCE_POINTS - 1) as f64;
-        (0..REFERENCE_POINTS)
-            .map(|k| horizon * k as f64 / last)
-            .collect()
-    };
-    if times.last().is_some_and(|&t| t < horizon) {
-        times.push(horizon);
-    }
-    if let Reference::Spline(spline) = &control.reference {
-        let inside: Vec<f64> = spline
-            .knots()
-            .iter()
-            .map(|k| k.t)
-            .filter(|t| (0.0..=horizon).contains(t))
-            .collect();
-        let step = inside.len().div_ceil(REFERENCE_POINTS).max(1);
-        times.extend(inside.iter().step_by(step));
-        times.sort_by(f64::total_cmp);
-        times.dedup();
-    }
-    times
-        .into_iter()
-        .map(|t| TracePoint {
-            t,
-            position: control.reference.at(t).position,
-        })
-        .collect()
-}
-
 /// The bounding box of the centre of mass over the whole run, up to the
 /// first non-finite state if any (a first pass of the simulation, millions
 /// of steps a second, so cheap), and of the reference path, so that the
 /// camera keeps it in view.
 pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
-    bounds_of(scenario, &mut Simulation::new(&scenario.spec))
+    bounds_of(scenario, &mut WorldSimulation::new(&scenario.world))
 }
 
-/// The bounding box of the positions `simulation` yields, from the start,
-/// and of the finite points of the run's reference path.
-fn bounds_of(scenario: &Scenario, simulation: &mut Simulation) -> Bounds {
-    let positions = simulation
-        .map_while(Result::ok)
-        .map(|sample| sample.state.position);
-    let reference = reference_path(&scenario.spec);
-    let wanted = reference
-        .iter()
-        .map(|p| p.position)
-        .filter(|p| p.iter().all(|v| v.is_finite()));
-    Bounds::point(scenario.spec.initial.position)
-        .including(positions)
-        .including(wanted)
+/// The bounding box of the positions of every body `simulation` yields,
+/// from the start, and of the finite points of each vehicle's reference
+/// path.
+fn bounds_of(scenario: &Scenario, simulation: &mut WorldSimulation) -> Bounds {
+    let mut bounds = Bounds::point(scenario.spec().initial.position);
+    for sample in simulation.map_while(Result::ok) {
+        let vehicles = sample.vehicles.iter().map(|v| v.state.position);
+        bounds = bounds
+            .including(vehicles)
+            .including(sample.loads.iter().map(|l| l.position));
+    }
+    for vehicle in &scenario.world.vehicles {
+        let reference = reference_path(&vehicle.run);
+        let wanted = reference
+            .iter()
+            .map(|p| p.position)
+            .filter(|p| p.iter().all(|v| v.is_finite()));
+        bounds = bounds.including(wanted);
+    }
+    bounds
 }
 
 /// Run `scenario`, writing what `options` asks for.
@@ -169,7 +82,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
     if let Some(path) = &outputs.video {
         crate::output::video::check(path, options.render.width, options.render.height)?;
     }
-    let spec = &scenario.spec;
+    let spec = scenario.spec();
     if outputs.renders() {
         // Before any file is opened: a run too large for its disk is
         // refused, a very large one says what it will write.
@@ -184,7 +97,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
     let series = outputs
         .plots
         .as_ref()
-        .map(|_| TimeSeries::new(SeriesSetup::of(&scenario.name, &scenario.spec)));
+        .map(|_| TimeSeries::new(SeriesSetup::of(&scenario.name, scenario.spec())));
 
     if !outputs.renders() {
         let outcome = simulate(scenario, csv, series, None, options.selection);
@@ -193,7 +106,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
 
     // First pass: the bounding box of the centre of mass, for the camera.
     // A stop here ends the run before any output folder is touched.
-    let mut first_pass = Simulation::new(spec).with_stop(crate::interrupt::flag());
+    let mut first_pass = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
     let bounds = bounds_of(scenario, &mut first_pass);
     if first_pass.stats().stopped {
         return Err(Error::Interrupted { frames: 0 });
@@ -211,13 +124,13 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         .as_deref()
         .map(|dir| FrameWriter::create(dir, options.workers, &scenario.name))
         .transpose()?;
-    let fps = f64::from(scenario.spec.fps) / options.selection.every as f64;
+    let fps = f64::from(scenario.spec().fps) / options.selection.every as f64;
     let video = outputs
         .video
         .as_deref()
         .map(|path| VideoSink::start(path, options.render.width, options.render.height, fps))
         .transpose()?;
-    let mut stage = Stage::new(bounds, &scenario.spec.params, &options.render);
+    let mut stage = Stage::new(bounds, &scenario.spec().params, &options.render);
     stage.closed_loop = spec.controller.is_some();
 
     let (sender, receiver) = sync_channel(SAMPLE_QUEUE);

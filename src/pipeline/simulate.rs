@@ -12,7 +12,7 @@ use crate::output::csv::CsvWriter;
 use crate::output::plots::TimeSeries;
 use crate::scenario::Scenario;
 use crate::sim::run::RunStats;
-use crate::sim::{Sample, SimError, Simulation};
+use crate::sim::{SimError, WorldSample, WorldSimulation};
 
 /// What the simulation thread hands back.
 pub(super) struct SimOutcome {
@@ -31,12 +31,12 @@ pub(super) fn simulate(
     scenario: &Scenario,
     mut csv: Option<CsvWriter>,
     mut series: Option<TimeSeries>,
-    sender: Option<SyncSender<(Sample, bool)>>,
+    sender: Option<SyncSender<(WorldSample, bool)>>,
     selection: FrameSelection,
 ) -> SimOutcome {
     let mut busy = Duration::ZERO;
-    let mut simulation = Simulation::new(&scenario.spec).with_stop(crate::interrupt::flag());
-    let first = selection.first_index(scenario.spec.fps);
+    let mut simulation = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
+    let first = selection.first_index(scenario.spec().fps);
     let mut failure = None;
     let mut csv_error = None;
     let mut interrupted = false;
@@ -63,18 +63,19 @@ pub(super) fn simulate(
                 break;
             }
         };
+        let index = sample.index;
         if let Some(writer) = csv.as_mut()
-            && let Err(e) = writer.write(&sample)
+            && let Err(e) = writer.write(sample.first())
         {
             csv_error = Some(e);
             break;
         }
         if let Some(series) = series.as_mut() {
-            series.push(&sample);
+            series.push(sample.first());
         }
         if let Some(sender) = &sender
             && sender
-                .send((sample, selection.draws(sample.index, first)))
+                .send((sample, selection.draws(index, first)))
                 .is_err()
         {
             break; // the render thread stopped: its error says why

@@ -17,7 +17,7 @@ use super::limits::{self, Bound};
 use super::values::{Array, List, Number, quote};
 use super::{Overrides, Scenario, keys, text};
 use crate::sim::rotors::SchedulePoint;
-use crate::sim::{Integrator, RotorCommand, State, VehicleParams, run::RunSpec, so3};
+use crate::sim::{Integrator, RotorCommand, State, VehicleParams, WorldSpec, run::RunSpec, so3};
 
 /// Longest message of the TOML parser passed on, characters (an unknown
 /// key is quoted in it, and a key can be megabytes long).
@@ -196,7 +196,7 @@ impl<'a> Reader<'a> {
         Ok(Scenario {
             name,
             description,
-            spec,
+            world: WorldSpec::single("drone", spec),
         })
     }
 

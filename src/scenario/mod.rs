@@ -20,6 +20,7 @@ use std::path::Path;
 pub use error::{LimitError, Num, Origin, ScenarioError};
 
 use crate::sim::Integrator;
+use crate::sim::WorldSpec;
 use crate::sim::run::RunSpec;
 
 /// A checked scenario, ready to run.
@@ -29,8 +30,8 @@ pub struct Scenario {
     pub name: String,
     /// One-line description.
     pub description: String,
-    /// What to simulate.
-    pub spec: RunSpec,
+    /// What to simulate: its vehicles, loads and cables.
+    pub world: WorldSpec,
 }
 
 /// The built-in scenarios: name and the text of `scenarios/<name>.toml`.
@@ -69,6 +70,17 @@ pub struct Overrides {
 }
 
 impl Scenario {
+    /// The first vehicle's run: the whole run of a single-drone scenario,
+    /// and the timing (integrator, duration, dt, fps) of every vehicle.
+    pub fn spec(&self) -> &RunSpec {
+        self.world.first()
+    }
+
+    /// [`Scenario::spec`], to change.
+    pub fn spec_mut(&mut self) -> &mut RunSpec {
+        self.world.first_mut()
+    }
+
     /// Names of the built-in scenarios.
     pub fn built_in_names() -> Vec<&'static str> {
         BUILT_IN.iter().map(|(n, _)| *n).collect()

@@ -17,6 +17,7 @@ pub mod state;
 pub mod stats;
 #[cfg(test)]
 mod test_specs;
+pub mod world;
 
 pub use dynamics::Wrench;
 pub use exact::ExactSolution;
@@ -25,3 +26,4 @@ pub use params::VehicleParams;
 pub use rotors::{RotorCommand, RotorLayout};
 pub use run::{Invariants, RunStats, SimError, Simulation};
 pub use state::{Sample, State};
+pub use world::{WorldSample, WorldSimulation, WorldSpec};

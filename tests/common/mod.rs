@@ -12,7 +12,7 @@ use quadframe::render::{
     Frame, RenderError, RenderOptions, Renderer, SceneContent, Stage, Trace, TracePoint,
 };
 use quadframe::scenario::Scenario;
-use quadframe::sim::Simulation;
+use quadframe::sim::WorldSimulation;
 
 /// Set to 1 (CI does) to make a missing adapter a failure, not a skip.
 pub const REQUIRE_ADAPTER: &str = "QUADFRAME_REQUIRE_ADAPTER";
@@ -72,14 +72,14 @@ pub fn scenario_frames(
 ) -> Vec<(Frame, Stage, SceneContent)> {
     let scenario = Scenario::load(name).unwrap();
     let bounds = trajectory_bounds(&scenario);
-    let stage = Stage::new(bounds, &scenario.spec.params, renderer.options());
+    let stage = Stage::new(bounds, &scenario.spec().params, renderer.options());
     let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
     let mut out = Vec::new();
-    for sample in Simulation::new(&scenario.spec) {
+    for sample in WorldSimulation::new(&scenario.world) {
         let sample = sample.unwrap();
         trace.push(TracePoint {
             t: sample.t,
-            position: sample.state.position,
+            position: sample.first().state.position,
         });
         if indices.contains(&sample.index) {
             let content = frame_content(&scenario, &sample, &trace);

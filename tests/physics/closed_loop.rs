@@ -348,7 +348,7 @@ fn open_loop_runs_are_bit_for_bit_the_recorded_ones() {
             let spec = RunSpec {
                 integrator,
                 duration: 1.0,
-                ..built_in(name).spec
+                ..built_in(name).spec().clone()
             };
             found.push(format!(
                 "{name}/{integrator}: {:016x}",

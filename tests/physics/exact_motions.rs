@@ -13,7 +13,7 @@ fn the_built_ins_get_the_laws_of_their_physics() {
     // The exact solution is found from a spec's physics, not its name: the
     // files must state the physics they claim in their comments.
     let law = |n| {
-        let e = ExactSolution::of(&built_in(n).spec);
+        let e = ExactSolution::of(&built_in(n).spec());
         (e.position_law(), e.attitude_law())
     };
     let spin_e3 = Some("spin about body e3 under constant torque");
@@ -32,12 +32,12 @@ fn free_fall_while_tumbling_is_a_parabola() {
     // exactly (x is quadratic in t): only roundoff remains, ~1e-15 per step
     // on metre-sized values over ~1000 steps; 1e-12 m leaves a wide margin.
     let scenario = built_in("tumble");
-    let spec = &scenario.spec;
+    let spec = scenario.spec();
     let g = Vector3::new(0.0, 0.0, spec.params.gravity);
     for integrator in [Integrator::Rkmk4, Integrator::Lgvi] {
         let spec = RunSpec {
             integrator,
-            ..spec.clone()
+            ..(*spec).clone()
         };
         let run = samples(&spec);
         assert_eq!(run.len() as u64, spec.sample_count());
@@ -58,10 +58,10 @@ fn hover_at_exact_speed_holds_everything_still() {
     // acceleration is at the 1e-16 relative level (~1e-15 m/s^2), so over
     // 3 s the drift is far below 1e-12 m.
     let scenario = built_in("hover");
-    let params = scenario.spec.params;
-    assert!((scenario.spec.rotors.rpm_at(0.0)[0] - params.hover_rpm()).abs() < 1e-9);
-    for s in samples(&scenario.spec) {
-        assert!((s.state.position - scenario.spec.initial.position).norm() < 1e-12);
+    let params = scenario.spec().params;
+    assert!((scenario.spec().rotors.rpm_at(0.0)[0] - params.hover_rpm()).abs() < 1e-9);
+    for s in samples(scenario.spec()) {
+        assert!((s.state.position - scenario.spec().initial.position).norm() < 1e-12);
         assert!(s.state.velocity.norm() < 1e-12);
         assert_eq!(s.state.rotation, Matrix3::identity());
         assert_eq!(s.state.body_rate, Vector3::zeros());
@@ -73,7 +73,7 @@ fn balanced_ascent_climbs_at_constant_acceleration_without_rotating() {
     // Constant acceleration again: exact for RK4 up to roundoff (1e-12 m on
     // a ~10 m climb is 1e-13 relative).
     let scenario = built_in("ascend");
-    let spec = &scenario.spec;
+    let spec = scenario.spec();
     let p = spec.params;
     let omega = spec.rotors.rpm_at(0.0)[0];
     let zddot = p.gravity - 4.0 * p.thrust_coefficient * omega * omega / p.mass;
@@ -116,7 +116,7 @@ fn constant_yaw_torque_is_exact_for_rkmk4() {
         assert!((s.state.position - initial.position).norm() < 1e-12);
     }
     // The built-in yaw scenario is this case.
-    let built = built_in("yaw").spec.rotors.rpm_at(0.0);
+    let built = built_in("yaw").spec().rotors.rpm_at(0.0);
     assert!((built[0] - a).abs() < 1e-9 && built[1] == b);
 }
 

@@ -214,13 +214,13 @@ fn intermediate_axis_flip_has_the_elliptic_period() {
     // entry shifts it by percent).
     let scenario = built_in("flip");
     let expected = intermediate_axis_period(
-        scenario.spec.params.inertia,
-        scenario.spec.initial.body_rate,
+        scenario.spec().params.inertia,
+        scenario.spec().initial.body_rate,
     );
     let spec = RunSpec {
         fps: 2000,
         duration: 2.2 * expected,
-        ..scenario.spec.clone()
+        ..scenario.spec().clone()
     };
     let run = samples(&spec);
     let rising: Vec<f64> = run
@@ -239,8 +239,8 @@ fn intermediate_axis_flip_has_the_elliptic_period() {
     );
     // The built-in, run as it is, shows a whole flip: w2 turns over to
     // near -w2(0) and comes back past +0.9 w2(0) within its own duration.
-    let w20 = scenario.spec.initial.body_rate.y;
-    let own = samples(&scenario.spec);
+    let w20 = scenario.spec().initial.body_rate.y;
+    let own = samples(scenario.spec());
     let over = own.iter().position(|s| s.state.body_rate.y < -0.9 * w20);
     let back = over.and_then(|k| {
         own[k..]
