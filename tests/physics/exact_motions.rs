@@ -13,7 +13,7 @@ fn the_built_ins_get_the_laws_of_their_physics() {
     // The exact solution is found from a spec's physics, not its name: the
     // files must state the physics they claim in their comments.
     let law = |n| {
-        let e = ExactSolution::of(&built_in(n).spec());
+        let e = ExactSolution::of(built_in(n).spec());
         (e.position_law(), e.attitude_law())
     };
     let spin_e3 = Some("spin about body e3 under constant torque");
