@@ -8,8 +8,10 @@
 //! cable joins to anything are stepped the same way, each by its own
 //! `Simulation`, in lock step.
 //!
-//! Files: `run.rs` (the stepping, [`WorldSimulation`]).
+//! Files: `run.rs` (the stepping, [`WorldSimulation`]), `energy.rs` (the
+//! world's energy and momenta).
 
+pub mod energy;
 mod run;
 
 use nalgebra::Vector3;
@@ -106,6 +108,12 @@ impl WorldSpec {
     /// outputs keep their single-body form.
     pub fn is_single(&self) -> bool {
         self.vehicles.len() == 1 && self.loads.is_empty()
+    }
+
+    /// Gravity g, m/s^2, along +e3: the first vehicle's (every vehicle of
+    /// a world has the same, checked where the world is read).
+    pub fn gravity(&self) -> f64 {
+        self.first().params.gravity
     }
 
     /// Number of output samples, counting t = 0.
