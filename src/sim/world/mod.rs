@@ -56,8 +56,11 @@ pub struct LoadSpec {
 }
 
 /// A massless cable from a vehicle's centre of mass to a load.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CableSpec {
+    /// Name, unique among the world's cables (the CSV, the plots); the
+    /// scenario gives `<vehicle>-<load>` where the file names none.
+    pub name: String,
     /// Index of the vehicle in [`WorldSpec::vehicles`].
     pub vehicle: usize,
     /// Index of the load in [`WorldSpec::loads`].
