@@ -36,6 +36,17 @@ pub fn run(args: &Args) -> Result<(), Error> {
         allow_long_run: args.allow_long_run,
     };
     let mut scenario = Scenario::load_with(name, &overrides)?;
+    if args.compare_integrators && !scenario.world.is_single() {
+        return Err(Error::Scenario(ScenarioError::Invalid {
+            origin: Origin::Flag("--compare-integrators"),
+            message: format!(
+                "compares the integrators on one drone alone; `{}` has {} vehicles and {} loads",
+                scenario.name,
+                scenario.world.vehicles.len(),
+                scenario.world.loads.len()
+            ),
+        }));
+    }
     let selection = selection(args, &mut scenario)?;
     let options = RunOptions {
         outputs: outputs(args, &scenario),
@@ -212,12 +223,14 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
 
 fn list_scenarios() {
     let mut out = std::io::stdout().lock();
-    for name in Scenario::built_in_names() {
+    let names = Scenario::built_in_names();
+    let width = names.iter().map(|n| n.len()).max().unwrap_or(0);
+    for name in names {
         let description = Scenario::built_in(name)
             .and_then(Result::ok)
             .map(|s| s.description)
             .unwrap_or_default();
-        let _ = writeln!(out, "{name:<8} {description}");
+        let _ = writeln!(out, "{name:<width$} {description}");
     }
 }
 
