@@ -136,6 +136,9 @@ pub enum SimError {
     /// item, before any sample).
     #[error("{0}")]
     Controller(#[from] ControllerError),
+    /// A world's rig that cannot be stepped (yielded as the first item).
+    #[error("{0}")]
+    Rig(#[from] super::world::RigError),
 }
 
 impl SimError {
@@ -144,7 +147,7 @@ impl SimError {
     pub fn time(&self) -> f64 {
         match self {
             SimError::NonFinite { t } => *t,
-            SimError::Controller(_) => 0.0,
+            SimError::Controller(_) | SimError::Rig(_) => 0.0,
         }
     }
 }

@@ -6,6 +6,8 @@ mod closed_loop_run;
 mod exact_motions;
 mod free_body;
 mod schemes;
+mod world;
+mod world_cables;
 
 use quadframe::scenario::Scenario;
 use quadframe::sim::run::RunSpec;

@@ -230,6 +230,7 @@ impl TimeSeries {
         self.end_reason = match error {
             SimError::NonFinite { .. } => "its state became non-finite".to_string(),
             SimError::Controller(e) => format!("its controller could not fly it ({e})"),
+            SimError::Rig(e) => format!("its cables could not be stepped ({e})"),
         };
     }
 

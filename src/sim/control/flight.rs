@@ -25,6 +25,10 @@ use super::mixer::{Mixed, Mixer};
 use super::motor::MotorLag;
 use super::reference::Reference;
 
+#[path = "flight_rig.rs"]
+mod rig;
+pub(crate) use rig::StepForcing;
+
 /// The law, the mixer and the rotor map: what every evaluation needs.
 #[derive(Debug, Clone)]
 struct Law {
@@ -124,9 +128,28 @@ impl Flight {
         step: f64,
         steps_per_update: u64,
     ) -> Result<Self, ControllerError> {
+        Self::carrying(closed_loop, params, initial, step, steps_per_update, 0.0)
+    }
+
+    /// [`Flight::new`] for a vehicle that carries `carried` kg of load on
+    /// its cables (a world's rig): the law flies with the mass `m +
+    /// carried` where it uses `m g` and `m xdd_d`, so that it holds the
+    /// load's weight in hover; the mixer and the rotors are the vehicle's
+    /// own. `carried = 0` is [`Flight::new`] bit for bit (`m + 0 = m`).
+    pub(crate) fn carrying(
+        closed_loop: &ClosedLoop,
+        params: &VehicleParams,
+        initial: &State,
+        step: f64,
+        steps_per_update: u64,
+        carried: f64,
+    ) -> Result<Self, ControllerError> {
         let mixer = closed_loop.mixer(params)?;
         let law = Law {
-            params: *params,
+            params: VehicleParams {
+                mass: params.mass + carried,
+                ..*params
+            },
             layout: RotorLayout::of(params),
             gains: closed_loop.gains,
             mixer,

@@ -18,7 +18,7 @@ pub mod spline;
 
 pub use closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats, ControllerError};
 pub use feasibility::{Peak, peak_thrust};
-pub(crate) use flight::Flight;
+pub(crate) use flight::{Flight, StepForcing};
 pub use geometric::{Command, Flat, GeometricGains, TrackingErrors, geometric};
 pub use reference::{Reference, YawLaw};
 pub use spline::{Knot, MAX_KNOTS, Spline, SplineError};

@@ -8,19 +8,39 @@
 //! cable joins to anything are stepped the same way, each by its own
 //! `Simulation`, in lock step.
 //!
-//! Files: `run.rs` (the stepping, [`WorldSimulation`]), `energy.rs` (the
-//! world's energy and momenta).
+//! Bodies that cables join form a *rig* ([`RigMembers`]), stepped as one
+//! system by one RKMK4 over all its bodies, with the taut cables' tensions
+//! solved together and the cable events located inside the step: see
+//! `docs/world.md`.
+//!
+//! Files: `run.rs` (the world's iterator, [`WorldSimulation`]), `rig.rs`
+//! (a rig: its bodies, grid and samples), `rig_step.rs` (a rig's stepping
+//! and its events), `stages.rs` (the coupled RKMK4 and the tension solve),
+//! `impulse.rs` (the joint slack-to-taut impulse), `members.rs` (finding
+//! the rigs, the checks a scenario reader makes), `energy.rs` (the world's
+//! energy and momenta).
 
 pub mod energy;
+mod impulse;
+mod members;
+mod rig;
+mod rig_step;
 mod run;
+mod stages;
 
 use nalgebra::Vector3;
 
-pub use run::WorldSimulation;
+pub use members::{MAX_RIG_GRID_HZ, RigError, RigMembers};
+pub use run::{WorldSimulation, WorldStats};
 
 use super::cable::Cable;
 use super::run::RunSpec;
 use super::state::Sample;
+
+/// Most cables in one rig (a group of bodies that cables join): the
+/// taut cables' tensions are solved in fixed-size arrays of this size.
+/// A scenario reader checks it ([`WorldSpec::check_rigs`]).
+pub const MAX_CABLES_PER_RIG: usize = 16;
 
 /// Most vehicles in a world.
 pub const MAX_VEHICLES: usize = 256;
@@ -171,9 +191,25 @@ pub struct WorldSample {
     pub loads: Vec<LoadSample>,
     /// Each cable, in the order of [`WorldSpec::cables`].
     pub cables: Vec<CableSample>,
+    /// Energy removed by every slack-to-taut jerk from t = 0 to `t`, J:
+    /// [`energy::energy`] plus this is what holds where energy is kept.
+    pub energy_lost: f64,
 }
 
 impl WorldSample {
+    /// An empty sample to pass to [`WorldSimulation::advance_into`] (its
+    /// buffers take their size on the first call and are reused).
+    pub fn empty() -> Self {
+        WorldSample {
+            index: 0,
+            t: 0.0,
+            vehicles: Vec::new(),
+            loads: Vec::new(),
+            cables: Vec::new(),
+            energy_lost: 0.0,
+        }
+    }
+
     /// The first vehicle's sample (the only one of a single-drone run).
     pub fn first(&self) -> &Sample {
         &self.vehicles[0]

@@ -1,63 +1,165 @@
-//! Stepping a world: every vehicle in lock step, one output interval at a
-//! time.
+//! Stepping a world, one output interval at a time: each vehicle in no
+//! cable by its own [`Simulation`] (so bit for bit as if it flew alone),
+//! each rig ([`super::RigMembers`]) as one system (`rig.rs`), all in lock
+//! step.
 
 use std::sync::atomic::AtomicBool;
 
-use super::{WorldSample, WorldSpec};
+use super::rig::Rig;
+use super::{CableSample, LoadSample, WorldSample, WorldSpec};
 use crate::sim::run::{RunStats, SimError, Simulation};
+use crate::sim::state::Sample;
+
+/// What a world's cables did, over all its rigs (all zero for a world
+/// without cables).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WorldStats {
+    /// Cables that came taut in a slack-to-taut jerk.
+    pub jerks: u64,
+    /// Cables that went from taut to slack.
+    pub slackenings: u64,
+    /// Elastic cables going from stretched to not, or back (located, so
+    /// that the kink of the law falls between two pieces of a step).
+    pub elastic_switches: u64,
+    /// Event instants located (each may switch several cables at once).
+    pub events: u64,
+    /// Energy removed by the jerks, J.
+    pub energy_lost: f64,
+    /// Steps that met [`crate::sim::cable::MAX_EVENTS_PER_STEP`] events
+    /// and finished without looking for more.
+    pub capped_steps: u64,
+    /// Time of the first event located, s.
+    pub first_event: Option<f64>,
+    /// Largest `| |r| - L |` of a taut inextensible cable over the
+    /// samples, m: the integrator's drift off the constraint.
+    pub max_length_error: f64,
+}
+
+impl WorldStats {
+    fn add(&mut self, other: &WorldStats) {
+        self.jerks += other.jerks;
+        self.slackenings += other.slackenings;
+        self.elastic_switches += other.elastic_switches;
+        self.events += other.events;
+        self.energy_lost += other.energy_lost;
+        self.capped_steps += other.capped_steps;
+        self.first_event = match (self.first_event, other.first_event) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+        self.max_length_error = self.max_length_error.max(other.max_length_error);
+    }
+}
+
+/// Where a vehicle of the world is stepped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Place {
+    /// By its own `Simulation`, index into `solos`.
+    Solo(usize),
+    /// In rig `.0`, as its vehicle `.1`.
+    Rig(usize, usize),
+}
 
 /// A world run in progress: an iterator of [`WorldSample`]s, the first at
 /// t = 0; after an error, or once its stop flag is seen set, it ends.
+/// [`WorldSimulation::advance_into`] is the same step without allocating.
 #[derive(Debug, Clone)]
 pub struct WorldSimulation {
-    vehicles: Vec<Simulation>,
+    solos: Vec<(usize, Simulation)>,
+    rigs: Vec<Rig>,
+    places: Vec<Place>,
+    sample_count: u64,
+    fps: f64,
+    next_index: u64,
+    /// An error to yield first (a rig or a controller that cannot start).
+    pending: Option<SimError>,
     failed: bool,
+    /// The sizes of a sample's vehicles, loads and cables, and a vehicle
+    /// sample to fill them with.
+    shape: (usize, usize, usize),
+    placeholder: Sample,
+    /// The iterator's own sample buffer.
+    buffer: WorldSample,
 }
 
 impl WorldSimulation {
-    /// Start a world run (the spec is taken as valid).
+    /// Start a world run (the spec is taken as valid, except that a rig
+    /// that cannot be stepped, [`WorldSpec::check_rigs`], or a rig
+    /// vehicle's controller that cannot fly is yielded as the first item).
     pub fn new(spec: &WorldSpec) -> Self {
-        debug_assert!(
-            spec.cables.is_empty() && spec.loads.is_empty(),
-            "loads and cables are stepped by the coupled rig (issue 11, in progress)"
-        );
+        let mut places = vec![Place::Solo(0); spec.vehicles.len()];
+        let mut rigs = Vec::new();
+        let mut pending = None;
+        for members in spec.rigs() {
+            match Rig::new(spec, &members) {
+                Ok(rig) => {
+                    for (local, &v) in members.vehicles.iter().enumerate() {
+                        places[v] = Place::Rig(rigs.len(), local);
+                    }
+                    rigs.push(rig);
+                }
+                Err(e) => {
+                    pending.get_or_insert(e);
+                    for &v in &members.vehicles {
+                        places[v] = Place::Rig(usize::MAX, 0);
+                    }
+                }
+            }
+        }
+        let mut solos = Vec::new();
+        for (v, place) in places.iter_mut().enumerate() {
+            if *place == Place::Solo(0) {
+                *place = Place::Solo(solos.len());
+                solos.push((v, Simulation::new(&spec.vehicles[v].run)));
+            }
+        }
+        let first = spec.first();
         WorldSimulation {
-            vehicles: spec
-                .vehicles
-                .iter()
-                .map(|v| Simulation::new(&v.run))
-                .collect(),
+            solos,
+            rigs,
+            places,
+            sample_count: first.sample_count(),
+            fps: f64::from(first.fps),
+            next_index: 0,
             failed: false,
+            shape: (spec.vehicles.len(), spec.loads.len(), spec.cables.len()),
+            placeholder: first_sample(spec),
+            buffer: WorldSample::empty(),
+            pending,
         }
     }
 
     /// Let `flag` stop the run, as [`Simulation::with_stop`].
     pub fn with_stop(mut self, flag: &'static AtomicBool) -> Self {
-        self.vehicles = self
-            .vehicles
+        self.solos = self
+            .solos
             .into_iter()
-            .map(|v| v.with_stop(flag))
+            .map(|(v, s)| (v, s.with_stop(flag)))
             .collect();
+        self.rigs = self.rigs.into_iter().map(|r| r.with_stop(flag)).collect();
         self
     }
 
     /// Total samples the run yields when it does not fail.
     pub fn sample_count(&self) -> u64 {
-        self.vehicles[0].sample_count()
+        self.sample_count
     }
 
-    /// Integration step of the first vehicle, s.
+    /// Integration step of the first vehicle, s (its rig's, if it is in one).
     pub fn step_size(&self) -> f64 {
-        self.vehicles[0].step_size()
+        match self.places[0] {
+            Place::Solo(i) => self.solos[i].1.step_size(),
+            Place::Rig(r, _) => self.rigs.get(r).map_or(0.0, |rig| rig.step),
+        }
     }
 
     /// The world's figures: for one vehicle, its own; for several, the
     /// steps summed, the largest errors, and the first vehicle's
     /// invariants and controller.
     pub fn stats(&self) -> RunStats {
-        let mut total = self.vehicles[0].stats();
-        for v in &self.vehicles[1..] {
-            let s = v.stats();
+        let all = self.vehicle_stats();
+        let mut total = all[0];
+        for s in &all[1..] {
             total.steps += s.steps;
             total.unconverged_steps += s.unconverged_steps;
             total.max_orthogonality_error =
@@ -67,9 +169,88 @@ impl WorldSimulation {
         total
     }
 
-    /// Each vehicle's own figures.
+    /// Each vehicle's own figures, in the order of the spec.
     pub fn vehicle_stats(&self) -> Vec<RunStats> {
-        self.vehicles.iter().map(Simulation::stats).collect()
+        self.places
+            .iter()
+            .map(|place| match *place {
+                Place::Solo(i) => self.solos[i].1.stats(),
+                Place::Rig(r, local) => self
+                    .rigs
+                    .get(r)
+                    .map_or_else(RunStats::default, |rig| rig.vehicle_stats(local)),
+            })
+            .collect()
+    }
+
+    /// What the cables did so far, over all rigs.
+    pub fn world_stats(&self) -> WorldStats {
+        let mut total = WorldStats::default();
+        for rig in &self.rigs {
+            total.add(&rig.world);
+        }
+        total
+    }
+
+    /// Advance to the next output time, writing the sample into `out`
+    /// (its buffers resized to the world on the first call, then reused:
+    /// no allocation). `None` at the end, after an error, or once stopped.
+    pub fn advance_into(&mut self, out: &mut WorldSample) -> Option<Result<(), SimError>> {
+        if let Some(error) = self.pending.take() {
+            self.failed = true;
+            return Some(Err(error));
+        }
+        if self.failed || self.next_index >= self.sample_count {
+            return None;
+        }
+        let (nv, nl, nc) = self.shape;
+        out.vehicles.resize(nv, self.placeholder);
+        out.loads.resize(nl, LOAD_PLACEHOLDER);
+        out.cables.resize(nc, CABLE_PLACEHOLDER);
+        for (v, simulation) in &mut self.solos {
+            match simulation.next()? {
+                Ok(sample) => out.vehicles[*v] = sample,
+                Err(e) => {
+                    self.failed = true;
+                    return Some(Err(e));
+                }
+            }
+        }
+        for rig in &mut self.rigs {
+            if let Err(e) = rig.advance_into(out)? {
+                self.failed = true;
+                return Some(Err(e));
+            }
+        }
+        let k = self.next_index;
+        self.next_index += 1;
+        out.index = k;
+        out.t = k as f64 / self.fps;
+        out.energy_lost = self.rigs.iter().map(|r| r.world.energy_lost).sum();
+        Some(Ok(()))
+    }
+}
+
+const LOAD_PLACEHOLDER: LoadSample = LoadSample {
+    position: nalgebra::Vector3::new(0.0, 0.0, 0.0),
+    velocity: nalgebra::Vector3::new(0.0, 0.0, 0.0),
+};
+
+const CABLE_PLACEHOLDER: CableSample = CableSample {
+    tension: 0.0,
+    taut: false,
+};
+
+/// A placeholder vehicle sample for the buffers (overwritten before use).
+fn first_sample(spec: &WorldSpec) -> Sample {
+    let run = spec.first();
+    Sample {
+        index: 0,
+        t: 0.0,
+        state: run.initial,
+        rotor_rpm: [0.0; 4],
+        command: crate::sim::dynamics::Wrench::ZERO,
+        control: None,
     }
 }
 
@@ -77,26 +258,10 @@ impl Iterator for WorldSimulation {
     type Item = Result<WorldSample, SimError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        if self.failed {
-            return None;
-        }
-        let mut samples = Vec::with_capacity(self.vehicles.len());
-        for vehicle in &mut self.vehicles {
-            match vehicle.next()? {
-                Ok(sample) => samples.push(sample),
-                Err(e) => {
-                    self.failed = true;
-                    return Some(Err(e));
-                }
-            }
-        }
-        let first = samples[0];
-        Some(Ok(WorldSample {
-            index: first.index,
-            t: first.t,
-            vehicles: samples,
-            loads: Vec::new(),
-            cables: Vec::new(),
-        }))
+        let mut out = std::mem::replace(&mut self.buffer, WorldSample::empty());
+        let result = self.advance_into(&mut out);
+        let item = result.map(|r| r.map(|()| out.clone()));
+        self.buffer = out;
+        item
     }
 }

@@ -1,0 +1,366 @@
+//! A rig: vehicles and loads that cables join, stepped as one system on
+//! one step grid (see [`super::members::grid`]), sampled into the world's
+//! [`WorldSample`]. Its stepping and events are in `rig_step.rs`.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use nalgebra::Vector3;
+
+use super::members::{RigMembers, check_rig, grid};
+use super::run::WorldStats;
+use super::stages::{Bodies, Frame, Link, Point, Scratch};
+use super::{CableSample, LoadSample, WorldSample, WorldSpec};
+use crate::sim::cable::{Cable, Phase};
+use crate::sim::control::{Flight, StepForcing};
+use crate::sim::dynamics::{Model, Wrench};
+use crate::sim::rotors::{RotorCommand, RotorLayout};
+use crate::sim::run::{Invariants, RunStats, STOP_CHECK_INTERVAL, SimError};
+use crate::sim::state::{Sample, State};
+
+/// Relative band around a cable's length within which a state counts as
+/// at the length (an initial state, a cable just gone slack).
+pub(super) const AT_LENGTH: f64 = 1e-9;
+
+/// How the vehicles of a rig are flown: what gives each one its wrench.
+#[derive(Debug, Clone)]
+pub(super) struct Drive {
+    pub layouts: Vec<RotorLayout>,
+    pub rotors: Vec<RotorCommand>,
+    pub flights: Vec<Option<Flight>>,
+    /// The step forcing of each flown vehicle (for the step in progress).
+    pub forcings: Vec<StepForcing>,
+    /// The open-loop wrench in force over the piece in progress, and the
+    /// rotor speeds it is of.
+    pub open: Vec<(Wrench, [f64; 4])>,
+}
+
+impl Drive {
+    /// Vehicle `i`'s wrench `offset` s into the step, at `state`.
+    #[inline]
+    pub fn wrench(&mut self, i: usize, offset: f64, state: &State, record: bool) -> Wrench {
+        match &mut self.flights[i] {
+            Some(flight) => flight.stage_wrench(&mut self.forcings[i], offset, state, record),
+            None => self.open[i].0,
+        }
+    }
+
+    /// Set the open-loop wrenches in force from time `t`.
+    pub fn open_at(&mut self, models: &[Model], t: f64) {
+        for (i, model) in models.iter().enumerate() {
+            if self.flights[i].is_none() {
+                let rpm = self.rotors[i].rpm_at(t);
+                if rpm != self.open[i].1 {
+                    let wrench = Wrench::from_rotors(&model.params, &self.layouts[i], &rpm);
+                    self.open[i] = (wrench, rpm);
+                }
+            }
+        }
+    }
+}
+
+/// A rig in progress.
+#[derive(Debug, Clone)]
+pub(super) struct Rig {
+    /// World indices of its vehicles, loads and cables.
+    pub vehicle_index: Vec<usize>,
+    pub load_index: Vec<usize>,
+    pub cable_index: Vec<usize>,
+    pub models: Vec<Model>,
+    pub load_masses: Vec<f64>,
+    pub links: Vec<Link>,
+    pub gravity: Vector3<f64>,
+    pub drive: Drive,
+    invariants: Vec<Option<Invariants>>,
+    pub stats: Vec<RunStats>,
+    pub world: WorldStats,
+    /// The bodies now, and a trial integration.
+    pub now: Bodies,
+    pub trial: Bodies,
+    pub scratch: Scratch,
+    fps: f64,
+    steps_per_sample: u64,
+    pub step: f64,
+    sample_count: u64,
+    next_index: u64,
+    /// Events located in the step in progress.
+    pub step_events: usize,
+    stop: Option<&'static AtomicBool>,
+    stopped: bool,
+}
+
+impl Rig {
+    /// The rig of `members` in `spec`, or why it cannot be stepped.
+    pub fn new(spec: &WorldSpec, members: &RigMembers) -> Result<Rig, SimError> {
+        check_rig(spec, members)?;
+        let (steps_per_sample, step, per_update) = grid(spec, members)?;
+        let local_load = |j: usize| members.loads.iter().position(|&l| l == j).unwrap_or(0);
+        let local_vehicle = |i: usize| members.vehicles.iter().position(|&v| v == i).unwrap_or(0);
+        let now = Bodies {
+            vehicles: members.vehicles.iter().map(|&v| spec.vehicles[v].run.initial).collect(),
+            loads: members
+                .loads
+                .iter()
+                .map(|&l| Point {
+                    position: spec.loads[l].position,
+                    velocity: spec.loads[l].velocity,
+                })
+                .collect(),
+        };
+        let links: Vec<Link> = members
+            .cables
+            .iter()
+            .map(|&c| {
+                let cable = &spec.cables[c];
+                let (vehicle, load) = (local_vehicle(cable.vehicle), local_load(cable.load));
+                let (phase, armed) = initial_phase(&now, vehicle, load, cable.length, cable.law);
+                Link {
+                    vehicle,
+                    load,
+                    length: cable.length,
+                    law: cable.law,
+                    phase,
+                    armed,
+                }
+            })
+            .collect();
+        let load_masses: Vec<f64> = members.loads.iter().map(|&l| spec.loads[l].mass).collect();
+        // The mass each vehicle carries: each load shared equally among
+        // its cables.
+        let carried = |i: usize| -> f64 {
+            let on = |j: usize| links.iter().filter(|l| l.load == j).count() as f64;
+            let mine = links.iter().filter(|l| l.vehicle == i);
+            mine.map(|l| load_masses[l.load] / on(l.load)).sum()
+        };
+        let mut drive = Drive {
+            layouts: Vec::new(),
+            rotors: Vec::new(),
+            flights: Vec::new(),
+            forcings: Vec::new(),
+            open: Vec::new(),
+        };
+        let (mut models, mut invariants) = (Vec::new(), Vec::new());
+        for (i, &v) in members.vehicles.iter().enumerate() {
+            let run = &spec.vehicles[v].run;
+            let model = Model::new(run.params);
+            let layout = RotorLayout::of(&run.params);
+            let flight = match &run.controller {
+                None => None,
+                Some(c) => Some(Flight::carrying(
+                    c,
+                    &run.params,
+                    &run.initial,
+                    step,
+                    per_update[i],
+                    carried(i),
+                )?),
+            };
+            let rpm = run.rotors.rpm_at(0.0);
+            drive.open.push((Wrench::from_rotors(&run.params, &layout, &rpm), rpm));
+            drive.layouts.push(layout);
+            drive.rotors.push(run.rotors.clone());
+            drive.flights.push(flight);
+            drive.forcings.push(StepForcing::Held(Wrench::ZERO));
+            invariants.push(Invariants::of(run, &model));
+            models.push(model);
+        }
+        let stats = invariants
+            .iter()
+            .map(|inv| RunStats {
+                energy_drift: inv.map(|_| 0.0),
+                momentum_drift: inv.map(|_| 0.0),
+                ..RunStats::default()
+            })
+            .collect();
+        let first = members.vehicles.first().map_or(spec.first(), |&v| &spec.vehicles[v].run);
+        Ok(Rig {
+            vehicle_index: members.vehicles.clone(),
+            load_index: members.loads.clone(),
+            cable_index: members.cables.clone(),
+            gravity: Vector3::new(0.0, 0.0, spec.gravity()),
+            scratch: Scratch::new(&now),
+            trial: now.clone(),
+            now,
+            models,
+            load_masses,
+            links,
+            drive,
+            invariants,
+            stats,
+            world: WorldStats::default(),
+            fps: f64::from(first.fps),
+            steps_per_sample,
+            step,
+            sample_count: first.sample_count(),
+            next_index: 0,
+            step_events: 0,
+            stop: None,
+            stopped: false,
+        })
+    }
+
+    /// Let `flag` stop the rig, as [`crate::sim::Simulation::with_stop`].
+    pub fn with_stop(mut self, flag: &'static AtomicBool) -> Self {
+        self.stop = Some(flag);
+        self
+    }
+
+    fn stop_requested(&mut self) -> bool {
+        if self.stop.is_some_and(|flag| flag.load(Ordering::Relaxed)) {
+            self.stopped = true;
+            for s in &mut self.stats {
+                s.stopped = true;
+            }
+        }
+        self.stopped
+    }
+
+    /// Each vehicle's figures, in the rig's order.
+    pub fn vehicle_stats(&self, i: usize) -> RunStats {
+        RunStats {
+            control: self.drive.flights[i].as_ref().map(Flight::stats),
+            ..self.stats[i]
+        }
+    }
+
+    /// Advance to the next output time and write the rig's bodies and
+    /// cables into `out`; `None` at the end or once stopped.
+    pub fn advance_into(&mut self, out: &mut WorldSample) -> Option<Result<(), SimError>> {
+        if self.next_index >= self.sample_count || self.stop_requested() {
+            return None;
+        }
+        let k = self.next_index;
+        let t = k as f64 / self.fps;
+        if k > 0 {
+            let t_prev = (k - 1) as f64 / self.fps;
+            for j in 0..self.steps_per_sample {
+                if j % STOP_CHECK_INTERVAL == STOP_CHECK_INTERVAL - 1 && self.stop_requested() {
+                    return None;
+                }
+                let t0 = t_prev + j as f64 * self.step;
+                let t1 = if j + 1 == self.steps_per_sample {
+                    t
+                } else {
+                    t_prev + (j + 1) as f64 * self.step
+                };
+                self.grid_step((k - 1) * self.steps_per_sample + j, t0, t1);
+            }
+        }
+        self.next_index += 1;
+        let finite = self.now.vehicles.iter().all(State::is_finite)
+            && self.now.loads.iter().flat_map(|p| p.position.iter().chain(p.velocity.iter()))
+                .all(|x| x.is_finite());
+        if !finite {
+            return Some(Err(SimError::NonFinite { t }));
+        }
+        self.write(k, t, out);
+        Some(Ok(()))
+    }
+
+    /// The sample at index `k`, time `t`, into `out`, and the figures.
+    fn write(&mut self, k: u64, t: f64, out: &mut WorldSample) {
+        let n = k * self.steps_per_sample;
+        self.drive.open_at(&self.models, t);
+        for (i, state) in self.now.vehicles.iter().enumerate() {
+            let stats = &mut self.stats[i];
+            stats.simulated_time = t;
+            stats.max_orthogonality_error =
+                stats.max_orthogonality_error.max(state.orthogonality_error());
+            if let Some(inv) = self.invariants[i] {
+                let (energy, momentum) = inv.drift(&self.models[i], state);
+                stats.energy_drift = stats.energy_drift.map(|o| o.max(energy));
+                stats.momentum_drift = stats.momentum_drift.map(|o| o.max(momentum));
+            }
+            let sample = match &mut self.drive.flights[i] {
+                Some(flight) => {
+                    let (rotor_rpm, command, control) = flight.sample(n, t, state);
+                    self.drive.forcings[i] = flight.begin_step(n, state, t);
+                    Sample {
+                        index: k,
+                        t,
+                        state: *state,
+                        rotor_rpm,
+                        command,
+                        control: Some(control),
+                    }
+                }
+                None => Sample {
+                    index: k,
+                    t,
+                    state: *state,
+                    rotor_rpm: self.drive.open[i].1,
+                    command: self.drive.open[i].0,
+                    control: None,
+                },
+            };
+            out.vehicles[self.vehicle_index[i]] = sample;
+        }
+        // The tensions at the sample, under the wrenches in force from t.
+        let frame = Frame {
+            models: &self.models,
+            load_masses: &self.load_masses,
+            links: &self.links,
+            gravity: self.gravity,
+        };
+        let drive = &mut self.drive;
+        let tensions = self
+            .scratch
+            .tensions_at(&frame, &self.now, &mut |i, s| drive.wrench(i, 0.0, s, false));
+        for (c, link) in self.links.iter().enumerate() {
+            let (v, l) = (&self.now.vehicles[link.vehicle], &self.now.loads[link.load]);
+            let distance = (l.position - v.position).norm();
+            let taut = match link.law {
+                Cable::Inextensible => link.phase == Phase::Taut,
+                Cable::Elastic { .. } => distance > link.length,
+            };
+            if link.held() {
+                let error = (distance - link.length).abs();
+                self.world.max_length_error = self.world.max_length_error.max(error);
+            }
+            out.cables[self.cable_index[c]] = CableSample {
+                tension: if taut { tensions[c].max(0.0) } else { 0.0 },
+                taut,
+            };
+        }
+        for (j, p) in self.now.loads.iter().enumerate() {
+            out.loads[self.load_index[j]] = LoadSample {
+                position: p.position,
+                velocity: p.velocity,
+            };
+        }
+    }
+}
+
+/// An inextensible cable's phase and arming at t = 0: at its length (to
+/// [`AT_LENGTH`]) and neither closing nor separating (to 1e-9 of the
+/// relative speed, plus 1e-12 m/s), taut; at its length and separating,
+/// slack and armed (the jerk comes at once); at its length and closing,
+/// slack, not armed (it goes inside); shorter, slack and armed. An
+/// elastic cable: `Taut` where stretched (its tension is its law's; the
+/// phase marks the side of the kink the step is on).
+fn initial_phase(
+    now: &Bodies,
+    vehicle: usize,
+    load: usize,
+    length: f64,
+    law: Cable,
+) -> (Phase, bool) {
+    let (v, l) = (&now.vehicles[vehicle], &now.loads[load]);
+    let (r, w) = (l.position - v.position, l.velocity - v.velocity);
+    let distance = r.norm();
+    if law != Cable::Inextensible {
+        let stretched = distance > length;
+        return (if stretched { Phase::Taut } else { Phase::Slack }, false);
+    }
+    if distance < length * (1.0 - AT_LENGTH) {
+        return (Phase::Slack, true);
+    }
+    let rate = r.dot(&w) / distance;
+    let tolerance = 1e-9 * w.norm() + 1e-12;
+    if rate > tolerance {
+        (Phase::Slack, true)
+    } else if rate < -tolerance {
+        (Phase::Slack, false)
+    } else {
+        (Phase::Taut, false)
+    }
+}
