@@ -200,5 +200,61 @@ fn elastic_cable_goes_first_slack_at_two_pi_over_three_w_and_keeps_its_energy() 
     );
     assert!((first - exact).abs() < 1e-10, "{first} vs {exact}");
     assert!(slack > 100, "the cable must spend time slack: {slack}");
-    assert!(de < 1e-8, "{de:e}");
+    assert!(de < 1e-11, "{de:e}");
+}
+
+#[test]
+fn whirled_load_goes_slack_where_the_tension_falls_to_zero_at_120_degrees() {
+    // Centre of mass held (thrust (mQ + mL) g): r is a pendulum in g' =
+    // g (mQ + mL) / mQ with T = mu (v^2 / L + g' cos phi). From the bottom
+    // at v0^2 = 3.5 g' L, T = 0 at cos phi = -1/2: the cable goes slack
+    // at 120 degrees, the load flies inside it and jerks it taut again;
+    // the energy with the jerks' losses holds throughout.
+    let m = MQ + ML;
+    let g1 = G * m / MQ;
+    let vr = Vector3::new((3.5 * g1 * L).sqrt(), 0.0, 0.0);
+    let drone = State {
+        position: Vector3::new(0.0, 0.0, -L * ML / m),
+        velocity: -vr * (ML / m),
+        ..State::at_rest()
+    };
+    let mut v = vehicle("d", drone, rpm_for(m * G), 1e-3, 1000);
+    v.run.duration = 1.5;
+    let world = WorldSpec {
+        vehicles: vec![v],
+        loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L * MQ / m), vr * (MQ / m))],
+        cables: vec![cable(0, 0, L, Cable::Inextensible)],
+    };
+    let (out, sim) = world_samples(&world);
+    let stats = sim.world_stats();
+    let t_slack = stats.first_event.expect("the cable goes slack");
+    // cos phi at the event, by the cubic Hermite of r between the samples
+    // around it (the motion is C2 there: the tension is zero at the switch).
+    let k = out.iter().position(|s| s.t > t_slack).unwrap();
+    let rel = |s: &WorldSample| {
+        (
+            s.loads[0].position - s.vehicles[0].state.position,
+            s.loads[0].velocity - s.vehicles[0].state.velocity,
+        )
+    };
+    let ((r0, w0), (r1, w1)) = (rel(&out[k - 1]), rel(&out[k]));
+    let h = out[k].t - out[k - 1].t;
+    let u = (t_slack - out[k - 1].t) / h;
+    let (h00, h10) = (2.0 * u * u * u - 3.0 * u * u + 1.0, u * u * u - 2.0 * u * u + u);
+    let (h01, h11) = (-2.0 * u * u * u + 3.0 * u * u, u * u * u - u * u);
+    let r = r0 * h00 + w0 * (h10 * h) + r1 * h01 + w1 * (h11 * h);
+    let cos_phi = r.z / r.norm();
+    let e0 = energy_with_thrust(&world, &out[0], m * G);
+    let de = out
+        .iter()
+        .map(|s| (energy_with_thrust(&world, s, m * G) + s.energy_lost - e0).abs() / (ML * G * L))
+        .fold(0.0, f64::max);
+    println!(
+        "whirl: slack at {t_slack:.9} s, cos phi {cos_phi:.12} (exact -0.5); {} jerks, {} slackenings, lost {:e} J; energy {de:e}",
+        stats.jerks, stats.slackenings, stats.energy_lost
+    );
+    assert!(!out[k].cables[0].taut && out[k - 1].cables[0].taut);
+    assert!((cos_phi + 0.5).abs() < 1e-9, "{cos_phi}");
+    assert!(stats.slackenings >= 1 && stats.jerks >= 1, "{stats:?}");
+    assert!(de < 1e-9, "{de:e}");
 }
