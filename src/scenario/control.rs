@@ -7,8 +7,8 @@ use toml::Spanned;
 
 use super::Overrides;
 use super::error::{LimitError, Origin, ScenarioError};
-use super::file::Reader;
-use super::format::{FileController, FileReference, FileScenario};
+use super::file::{Flight, Reader};
+use super::format::{FileController, FileReference};
 use super::limits::{self, Bound, Min};
 use super::values::{Gain, RateValue, quote};
 use crate::sim::control::mixer::{MixerError, RotorLimits};
@@ -33,17 +33,17 @@ pub(super) enum IntegratorFrom<'a> {
 }
 
 impl Reader<'_> {
-    /// The closed loop of `file`, if it has a `[controller]`, for a
-    /// vehicle `params` flown with `integrator`.
+    /// The closed loop of `file` (one vehicle's tables), if it has a
+    /// `[controller]`, for a vehicle `params` flown with `integrator`.
     pub(super) fn closed_loop(
         &self,
-        file: &FileScenario,
+        file: &Flight<'_>,
         params: &VehicleParams,
         integrator: Integrator,
         integrator_from: IntegratorFrom<'_>,
         duration: f64,
     ) -> Result<Option<ClosedLoop>, ScenarioError> {
-        let (c, r) = match (&file.controller, &file.reference) {
+        let (c, r) = match (file.controller, file.reference) {
             (None, None) => return Ok(None),
             (Some(c), None) => {
                 return Err(self.invalid(
@@ -59,7 +59,7 @@ impl Reader<'_> {
             }
             (Some(c), Some(r)) => (c, r),
         };
-        if let Some(rotors) = &file.rotors {
+        if let Some(rotors) = file.rotors {
             let (line, _) = self.position(rotors.span().start);
             return Err(self.invalid(
                 Some(c.span()),
@@ -95,12 +95,12 @@ impl Reader<'_> {
     /// default rate).
     pub(super) fn check_rate_grid(
         &self,
-        file: &FileScenario,
+        controller: Option<&Spanned<FileController>>,
         spec: &RunSpec,
         overrides: &Overrides,
         whole: &Result<(), LimitError>,
     ) -> Result<(), ScenarioError> {
-        let (Err(problem), Some(c)) = (whole, &file.controller) else {
+        let (Err(problem), Some(c)) = (whole, controller) else {
             return Ok(());
         };
         let open_loop = RunSpec {

@@ -260,4 +260,19 @@ pub enum LimitError {
         /// The step used, s.
         step: f64,
     },
+    /// A world of more body-steps than anyone waits for.
+    #[error(
+        "makes a run of {} body-steps ({} bodies, {} s in steps of {} s), more than the {} accepted; give a larger dt, a shorter duration or fewer bodies, or pass --allow-long-run if you mean it",
+        Num(*.body_steps), .bodies, Num(*.duration), Num(*.step), Num(MAX_STEPS)
+    )]
+    TooManyBodySteps {
+        /// Steps times bodies.
+        body_steps: f64,
+        /// Vehicles and loads.
+        bodies: usize,
+        /// The run's span, s.
+        duration: f64,
+        /// The first vehicle's step, s.
+        step: f64,
+    },
 }

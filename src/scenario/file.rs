@@ -4,34 +4,73 @@
 //! of range is reported at its own line and column; the command-line
 //! overrides are applied and checked here too, so that the whole run can
 //! be checked once, naming whichever value makes it unrunnable.
+//!
+//! Files: `vehicle.rs` (a vehicle's parameters, start and rotors),
+//! `control.rs` and `reference.rs` (its closed loop), `world.rs` (the
+//! `[[vehicle]]`, `[[load]]` and `[[cable]]` tables of a world).
 
 use std::ops::Range;
 
-use nalgebra::Vector3;
 use toml::Spanned;
 
 use super::control::IntegratorFrom;
 use super::error::{LimitError, Origin, ScenarioError};
-use super::format::{FileInitial, FileRotors, FileScenario, FileSchedulePoint, FileVehicle};
+use super::format::{
+    FileController, FileReference, FileRotors, FileScenario, FileVehicle, Vehicles,
+};
 use super::limits::{self, Bound};
-use super::values::{Array, List, Number, quote};
+use super::values::{Array, Number, quote};
 use super::{Overrides, Scenario, keys, text};
-use crate::sim::rotors::SchedulePoint;
-use crate::sim::{Integrator, RotorCommand, State, VehicleParams, WorldSpec, run::RunSpec, so3};
+use crate::sim::{Integrator, RotorCommand, State, VehicleParams, WorldSpec, run::RunSpec};
 
 /// Longest message of the TOML parser passed on, characters (an unknown
 /// key is quoted in it, and a key can be megabytes long).
 const MAX_MESSAGE_CHARS: usize = 400;
 
+/// The tables of a vehicle's own under a `[[vehicle]]` of a world: their
+/// fields are named `vehicle.<field>` in its errors.
+const VEHICLE_TABLES: [&str; 4] = ["initial.", "rotors.", "controller.", "reference."];
+
 /// Reads and checks scenario text. `path` names it in errors.
 pub(super) struct Reader<'a> {
     path: &'a str,
     text: &'a str,
+    /// The `[[vehicle]]` being read, by name, if any.
+    vehicle: Option<String>,
+}
+
+/// The tables one vehicle's run is read from: the top-level ones of a
+/// single-vehicle file, or a `[[vehicle]]`'s own.
+pub(super) struct Flight<'f> {
+    pub(super) rotors: Option<&'f Spanned<FileRotors>>,
+    pub(super) controller: Option<&'f Spanned<FileController>>,
+    pub(super) reference: Option<&'f Spanned<FileReference>>,
+}
+
+/// What every vehicle of a run shares, as read (before the overrides).
+pub(super) struct Timing {
+    pub(super) duration: f64,
+    pub(super) dt: f64,
+    pub(super) fps: u32,
+    pub(super) integrator: Integrator,
 }
 
 impl<'a> Reader<'a> {
     pub(super) fn new(path: &'a str, text: &'a str) -> Self {
-        Reader { path, text }
+        Reader {
+            path,
+            text,
+            vehicle: None,
+        }
+    }
+
+    /// A reader of the same text for the `[[vehicle]]` named `name`.
+    pub(super) fn for_vehicle(&self, name: &str) -> Reader<'a> {
+        Reader {
+            path: self.path,
+            text: self.text,
+            vehicle: Some(name.to_string()),
+        }
     }
 
     /// 1-based line and column of byte `offset`.
@@ -51,9 +90,13 @@ impl<'a> Reader<'a> {
         span: Option<Range<usize>>,
         message: impl Into<String>,
     ) -> ScenarioError {
+        let message = match &self.vehicle {
+            Some(name) => format!("vehicle {}: {}", quote(name), message.into()),
+            None => message.into(),
+        };
         ScenarioError::Invalid {
             origin: self.origin(span),
-            message: message.into(),
+            message,
         }
     }
 
@@ -64,9 +107,15 @@ impl<'a> Reader<'a> {
         field: &str,
         result: Result<T, LimitError>,
     ) -> Result<T, ScenarioError> {
+        let field = match self.vehicle {
+            Some(_) if VEHICLE_TABLES.iter().any(|t| field.starts_with(t)) => {
+                format!("vehicle.{field}")
+            }
+            _ => field.to_string(),
+        };
         result.map_err(|problem| ScenarioError::Field {
             origin: self.origin(Some(span)),
-            field: field.to_string(),
+            field,
             problem: Box::new(problem),
         })
     }
@@ -132,72 +181,161 @@ impl<'a> Reader<'a> {
             }
             None => String::new(),
         };
-        let mut duration = self.scalar(&file.duration, "duration", &limits::DURATION)?;
-        let mut dt = match &file.dt {
+        let timing = self.timing(&file)?;
+        let world = match file.vehicle.as_ref().map(|v| (v, v.get_ref())) {
+            Some((list, Vehicles::World(vehicles))) => {
+                let timing = self.overridden(timing, overrides)?;
+                self.world(&file, list.span(), vehicles, &timing, overrides)?
+            }
+            Some((_, Vehicles::Single(params))) => {
+                self.single(&file, Some(params), timing, overrides)?
+            }
+            None => self.single(&file, None, timing, overrides)?,
+        };
+        Ok(Scenario {
+            name,
+            description,
+            world,
+        })
+    }
+
+    /// The file's `duration`, `dt`, `fps` and `integrator`.
+    fn timing(&self, file: &FileScenario) -> Result<Timing, ScenarioError> {
+        let duration = self.scalar(&file.duration, "duration", &limits::DURATION)?;
+        let dt = match &file.dt {
             Some(v) => self.scalar(v, "dt", &limits::DT)?,
             None => limits::DEFAULT_DT,
         };
-        let mut fps = match &file.fps {
+        let fps = match &file.fps {
             Some(v) => self.at(v.span(), "fps", limits::fps(v.get_ref().0))?,
             None => limits::DEFAULT_FPS,
         };
-        let mut integrator = match &file.integrator {
+        let integrator = match &file.integrator {
             Some(v) => v
                 .get_ref()
                 .parse::<Integrator>()
                 .map_err(|_| self.unknown_integrator(v))?,
             None => Integrator::default(),
         };
-        let params = self.vehicle(file.vehicle.as_ref())?;
-        let initial = self.initial(file.initial.as_ref())?;
-        let rotors = self.rotors(file.rotors.as_ref().map(Spanned::get_ref))?;
+        Ok(Timing {
+            duration,
+            dt,
+            fps,
+            integrator,
+        })
+    }
 
+    /// `timing` with the command line's overrides applied and checked.
+    pub(super) fn overridden(
+        &self,
+        mut timing: Timing,
+        overrides: &Overrides,
+    ) -> Result<Timing, ScenarioError> {
         if let Some(v) = overrides.duration {
-            duration = from_flag(
+            timing.duration = from_flag(
                 "--duration",
                 "duration",
                 limits::DURATION.check(v).map(|()| v),
             )?;
         }
         if let Some(v) = overrides.dt {
-            dt = from_flag("--dt", "dt", limits::DT.check(v).map(|()| v))?;
+            timing.dt = from_flag("--dt", "dt", limits::DT.check(v).map(|()| v))?;
         }
         if let Some(v) = overrides.fps {
-            fps = from_flag("--fps", "fps", limits::fps(v))?;
+            timing.fps = from_flag("--fps", "fps", limits::fps(v))?;
         }
         if let Some(v) = overrides.integrator {
-            integrator = v;
+            timing.integrator = v;
         }
+        Ok(timing)
+    }
+
+    /// A single-vehicle file: today's format, read exactly as before.
+    fn single(
+        &self,
+        file: &FileScenario,
+        params: Option<&FileVehicle>,
+        timing: Timing,
+        overrides: &Overrides,
+    ) -> Result<WorldSpec, ScenarioError> {
+        self.refuse_world_tables(file, params)?;
+        let vehicle_params = self.vehicle(params)?;
+        let initial = self.initial(file.initial.as_ref().map(Spanned::get_ref))?;
+        let rotors = self.rotors(file.rotors.as_ref().map(Spanned::get_ref))?;
+        let timing = self.overridden(timing, overrides)?;
+        let flight = Flight {
+            rotors: file.rotors.as_ref(),
+            controller: file.controller.as_ref(),
+            reference: file.reference.as_ref(),
+        };
+        let open = (vehicle_params, initial, rotors);
+        let spec = self.run_spec(file, &flight, open, &timing, overrides)?;
+        self.check_whole(file, flight.controller, &spec, overrides)?;
+        Ok(WorldSpec::single("drone", spec))
+    }
+
+    /// One vehicle's run, from its parameters, start and rotors as read
+    /// (`open`) and its closed loop, if any, read from `flight`.
+    pub(super) fn run_spec(
+        &self,
+        file: &FileScenario,
+        flight: &Flight<'_>,
+        (params, initial, rotors): (VehicleParams, State, RotorCommand),
+        timing: &Timing,
+        overrides: &Overrides,
+    ) -> Result<RunSpec, ScenarioError> {
         let integrator_from = match overrides.integrator {
             Some(_) => IntegratorFrom::Flag,
             None => IntegratorFrom::File(file.integrator.as_ref()),
         };
-        let controller = self.closed_loop(&file, &params, integrator, integrator_from, duration)?;
-        let spec = RunSpec {
+        let controller = self.closed_loop(
+            flight,
+            &params,
+            timing.integrator,
+            integrator_from,
+            timing.duration,
+        )?;
+        Ok(RunSpec {
             params,
             initial,
             rotors,
-            integrator,
-            duration,
-            dt,
-            fps,
+            integrator: timing.integrator,
+            duration: timing.duration,
+            dt: timing.dt,
+            fps: timing.fps,
             controller,
-        };
-        // The whole run, blamed on the controller's rate where that is
-        // what makes it too long, else on the value the user gave last.
-        let whole = limits::run_length(&spec, overrides.allow_long_run);
-        self.check_rate_grid(&file, &spec, overrides, &whole)?;
-        match (overrides.dt, overrides.duration, &file.dt) {
-            (Some(_), _, _) => from_flag("--dt", "dt", whole)?,
-            (None, Some(_), _) => from_flag("--duration", "duration", whole)?,
-            (None, None, Some(v)) => self.at(v.span(), "dt", whole)?,
-            (None, None, None) => self.at(file.duration.span(), "duration", whole)?,
-        }
-        Ok(Scenario {
-            name,
-            description,
-            world: WorldSpec::single("drone", spec),
         })
+    }
+
+    /// The whole run of one vehicle, blamed on its controller's rate where
+    /// that is what makes it too long, else on the value the user gave
+    /// last.
+    pub(super) fn check_whole(
+        &self,
+        file: &FileScenario,
+        controller: Option<&Spanned<FileController>>,
+        spec: &RunSpec,
+        overrides: &Overrides,
+    ) -> Result<(), ScenarioError> {
+        let whole = limits::run_length(spec, overrides.allow_long_run);
+        self.check_rate_grid(controller, spec, overrides, &whole)?;
+        self.blame_timing(file, overrides, whole)
+    }
+
+    /// `whole`, a check of the whole run, blamed on the timing value the
+    /// user gave last: a flag, else the file's `dt`, else its `duration`.
+    pub(super) fn blame_timing(
+        &self,
+        file: &FileScenario,
+        overrides: &Overrides,
+        whole: Result<(), LimitError>,
+    ) -> Result<(), ScenarioError> {
+        match (overrides.dt, overrides.duration, &file.dt) {
+            (Some(_), _, _) => from_flag("--dt", "dt", whole),
+            (None, Some(_), _) => from_flag("--duration", "duration", whole),
+            (None, None, Some(v)) => self.at(v.span(), "dt", whole),
+            (None, None, None) => self.at(file.duration.span(), "duration", whole),
+        }
     }
 
     /// The integrator's own message quotes all it was given; this one
@@ -212,160 +350,6 @@ impl<'a> Reader<'a> {
                 names.join(", ")
             ),
         )
-    }
-
-    fn vehicle(&self, file: Option<&FileVehicle>) -> Result<VehicleParams, ScenarioError> {
-        let mut p = VehicleParams::default();
-        let Some(v) = file else { return Ok(p) };
-        let scalars = [
-            (&v.mass, "mass", &mut p.mass, &limits::MASS),
-            (
-                &v.arm_length,
-                "arm_length",
-                &mut p.arm_length,
-                &limits::ARM_LENGTH,
-            ),
-            (
-                &v.thrust_coefficient,
-                "thrust_coefficient",
-                &mut p.thrust_coefficient,
-                &limits::THRUST_COEFFICIENT,
-            ),
-            (
-                &v.moment_coefficient,
-                "moment_coefficient",
-                &mut p.moment_coefficient,
-                &limits::MOMENT_COEFFICIENT,
-            ),
-            (&v.gravity, "gravity", &mut p.gravity, &limits::GRAVITY),
-        ];
-        for (value, name, slot, bound) in scalars {
-            if let Some(value) = value {
-                *slot = self.scalar(value, &format!("vehicle.{name}"), bound)?;
-            }
-        }
-        if let Some(j) = &v.inertia {
-            p.inertia = self.at(
-                j.span(),
-                "vehicle.inertia",
-                limits::inertia(j.get_ref().values()).map(|()| j.get_ref().values()),
-            )?;
-        }
-        Ok(p)
-    }
-
-    fn initial(&self, file: Option<&FileInitial>) -> Result<State, ScenarioError> {
-        let mut s = State::at_rest();
-        let Some(i) = file else { return Ok(s) };
-        let vectors = [
-            (
-                &i.position,
-                "initial.position",
-                &mut s.position,
-                &limits::POSITION,
-            ),
-            (
-                &i.velocity,
-                "initial.velocity",
-                &mut s.velocity,
-                &limits::VELOCITY,
-            ),
-            (
-                &i.angular_velocity,
-                "initial.angular_velocity",
-                &mut s.body_rate,
-                &limits::ANGULAR_VELOCITY,
-            ),
-        ];
-        for (value, name, slot, bound) in vectors {
-            if let Some(value) = value {
-                *slot = Vector3::from(self.vector(value, name, bound, "entry ")?);
-            }
-        }
-        match (&i.rotation, &i.euler_deg) {
-            (Some(r), Some(_)) => {
-                return Err(self.invalid(
-                    Some(r.span()),
-                    "give either `initial.rotation` or `initial.euler_deg`, not both",
-                ));
-            }
-            (Some(r), None) => {
-                let rows = r.get_ref().0.map(|row| row.values());
-                s.rotation =
-                    self.at(r.span(), "initial.rotation", limits::proper_rotation(&rows))?;
-            }
-            (None, Some(e)) => {
-                let [roll, pitch, yaw] =
-                    self.vector(e, "initial.euler_deg", &limits::EULER_DEG, "entry ")?;
-                s.rotation =
-                    so3::from_euler_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians());
-            }
-            (None, None) => {}
-        }
-        Ok(s)
-    }
-
-    fn rotors(&self, file: Option<&FileRotors>) -> Result<RotorCommand, ScenarioError> {
-        let Some(r) = file else {
-            return Ok(RotorCommand::Constant([0.0; 4]));
-        };
-        match (&r.rpm, &r.schedule) {
-            (Some(rpm), Some(_)) => Err(self.invalid(
-                Some(rpm.span()),
-                "give either `rotors.rpm` or `[[rotors.schedule]]` entries, not both",
-            )),
-            (Some(rpm), None) => Ok(RotorCommand::Constant(self.vector(
-                rpm,
-                "rotors.rpm",
-                &limits::RPM,
-                "rotor ",
-            )?)),
-            (None, Some(schedule)) => self.schedule(schedule),
-            (None, None) => Ok(RotorCommand::Constant([0.0; 4])),
-        }
-    }
-
-    fn schedule(
-        &self,
-        schedule: &Spanned<List<FileSchedulePoint>>,
-    ) -> Result<RotorCommand, ScenarioError> {
-        let entries = &schedule.get_ref().0;
-        if entries.is_empty() {
-            return Err(self.invalid(
-                Some(schedule.span()),
-                "`rotors.schedule` is empty; expected at least one entry with `t` and `rpm`",
-            ));
-        }
-        if entries.len() > limits::MAX_SCHEDULE_POINTS {
-            return Err(self.at(
-                schedule.span(),
-                "rotors.schedule",
-                Err(LimitError::TooMany {
-                    count: entries.len(),
-                    max: limits::MAX_SCHEDULE_POINTS,
-                }),
-            )?);
-        }
-        let mut points = Vec::with_capacity(entries.len());
-        for (n, entry) in entries.iter().enumerate() {
-            let t = self.scalar(&entry.t, "rotors.schedule.t", &limits::SCHEDULE_T)?;
-            if let Some(prev) = points.last().map(|p: &SchedulePoint| p.t)
-                && t <= prev
-            {
-                return Err(self.invalid(
-                    Some(entry.t.span()),
-                    format!(
-                        "`rotors.schedule.t` of entry {} is {} s, not after the previous entry's {} s; entries must be in increasing time",
-                        n + 1,
-                        limits::Num(t),
-                        limits::Num(prev)
-                    ),
-                ));
-            }
-            let rpm = self.vector(&entry.rpm, "rotors.schedule.rpm", &limits::RPM, "rotor ")?;
-            points.push(SchedulePoint { t, rpm });
-        }
-        Ok(RotorCommand::Schedule(points))
     }
 }
 

@@ -1,6 +1,9 @@
 //! The scenario file's tables as serde reads them: every field optional
 //! but `duration`, unknown fields refused, each value with its position.
 
+use std::fmt;
+
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
 use toml::Spanned;
 
@@ -18,22 +21,57 @@ pub(super) struct FileScenario {
     pub(super) dt: Option<Spanned<Number>>,
     pub(super) fps: Option<Spanned<WholeFps>>,
     pub(super) integrator: Option<Spanned<String>>,
-    pub(super) vehicle: Option<FileVehicle>,
-    pub(super) initial: Option<FileInitial>,
+    /// `[vehicle]` (one vehicle) or `[[vehicle]]` tables (a world).
+    pub(super) vehicle: Option<Spanned<Vehicles>>,
+    pub(super) initial: Option<Spanned<FileInitial>>,
     pub(super) rotors: Option<Spanned<FileRotors>>,
     pub(super) controller: Option<Spanned<FileController>>,
     pub(super) reference: Option<Spanned<FileReference>>,
+    pub(super) load: Option<Spanned<List<Spanned<FileLoad>>>>,
+    pub(super) cable: Option<Spanned<List<Spanned<FileCable>>>>,
 }
 
+/// A vehicle: the single `[vehicle]` table of today's files (parameters
+/// only; its name and sub-tables are refused where it is read), or one
+/// `[[vehicle]]` of a world, with its name and its own sub-tables.
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields, expecting = "a table of vehicle parameters")]
+#[serde(deny_unknown_fields, expecting = "a table of vehicle fields")]
 pub(super) struct FileVehicle {
+    pub(super) name: Option<Spanned<String>>,
     pub(super) mass: Option<Spanned<Number>>,
     pub(super) arm_length: Option<Spanned<Number>>,
     pub(super) inertia: Option<Vec3>,
     pub(super) thrust_coefficient: Option<Spanned<Number>>,
     pub(super) moment_coefficient: Option<Spanned<Number>>,
     pub(super) gravity: Option<Spanned<Number>>,
+    pub(super) initial: Option<Spanned<FileInitial>>,
+    pub(super) rotors: Option<Spanned<FileRotors>>,
+    pub(super) controller: Option<Spanned<FileController>>,
+    pub(super) reference: Option<Spanned<FileReference>>,
+}
+
+/// A `[[load]]`: a point mass hung from one or more cables.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, expecting = "a table of load fields")]
+pub(super) struct FileLoad {
+    pub(super) name: Spanned<String>,
+    pub(super) mass: Spanned<Number>,
+    pub(super) radius: Option<Spanned<Number>>,
+    pub(super) position: Option<Vec3>,
+    pub(super) velocity: Option<Vec3>,
+    pub(super) hanging: Option<Spanned<bool>>,
+}
+
+/// A `[[cable]]` from a vehicle to a load.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, expecting = "a table of cable fields")]
+pub(super) struct FileCable {
+    pub(super) name: Option<Spanned<String>>,
+    pub(super) vehicle: Spanned<String>,
+    pub(super) load: Spanned<String>,
+    pub(super) length: Spanned<Number>,
+    pub(super) stiffness: Option<Spanned<Number>>,
+    pub(super) damping: Option<Spanned<Number>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -108,4 +146,37 @@ pub(super) struct FileWaypoint {
     pub(super) t: Spanned<Number>,
     pub(super) position: Vec3,
     pub(super) yaw_deg: Option<Spanned<Number>>,
+}
+
+/// The `vehicle` key: one `[vehicle]` table or `[[vehicle]]` tables.
+#[derive(Debug)]
+pub(super) enum Vehicles {
+    /// `[vehicle]`: today's single vehicle.
+    Single(Box<FileVehicle>),
+    /// `[[vehicle]]`: the vehicles of a world, in the order of the file.
+    World(Vec<Spanned<FileVehicle>>),
+}
+
+impl<'de> Deserialize<'de> for Vehicles {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Vehicles;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a `[vehicle]` table or `[[vehicle]]` tables")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Vehicles, A::Error> {
+                let single = FileVehicle::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(Vehicles::Single(Box::new(single)))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vehicles, A::Error> {
+                let mut out = Vec::new();
+                while let Some(v) = seq.next_element::<Spanned<FileVehicle>>()? {
+                    out.push(v);
+                }
+                Ok(Vehicles::World(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }

@@ -13,6 +13,9 @@ pub mod limits;
 mod reference;
 pub mod text;
 mod values;
+mod vehicle;
+mod world;
+mod world_checks;
 
 use std::io::Read;
 use std::path::Path;

@@ -11,13 +11,51 @@ pub const MAX_DESCRIPTION_CHARS: usize = 1000;
 /// What a scenario name may be.
 pub const NAME_RULE: &str = "a name is 1 to 64 ASCII letters, digits, `-`, `_` or `.`, not starting with `.` (it names the folder out/<name>/)";
 
+/// Longest name of a vehicle or a load, characters (it labels a drone
+/// in the frames and fills the CSV's `body` column).
+pub const MAX_BODY_NAME_CHARS: usize = 32;
+/// Longest name of a cable, characters: room for the default
+/// `<vehicle>-<load>`.
+pub const MAX_CABLE_NAME_CHARS: usize = 2 * MAX_BODY_NAME_CHARS + 1;
+
+/// What the name of a vehicle, load or cable may be.
+pub const BODY_NAME_RULE: &str = "a name is 1 to 32 ASCII letters, digits, `-`, `_` or `.` (65 for a cable), not starting with `.` (it labels the body and names it in the CSV)";
+
 /// A scenario name: one plain path segment (see [`NAME_RULE`]).
 pub fn name(text: &str) -> Result<(), LimitError> {
+    plain(text, MAX_NAME_CHARS, NAME_RULE, "it names a folder")
+}
+
+/// The name of a vehicle or a load (see [`BODY_NAME_RULE`]).
+pub fn body_name(text: &str) -> Result<(), LimitError> {
+    plain(
+        text,
+        MAX_BODY_NAME_CHARS,
+        BODY_NAME_RULE,
+        "it labels the body in the frames",
+    )
+}
+
+/// The name of a cable (see [`BODY_NAME_RULE`]).
+pub fn cable_name(text: &str) -> Result<(), LimitError> {
+    plain(
+        text,
+        MAX_CABLE_NAME_CHARS,
+        BODY_NAME_RULE,
+        "it names the cable in the CSV and the plots",
+    )
+}
+
+/// 1 to `max` ASCII letters, digits, `-`, `_` or `.`, not starting with `.`.
+fn plain(
+    text: &str,
+    max: usize,
+    rule: &'static str,
+    why: &'static str,
+) -> Result<(), LimitError> {
     let allowed = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
     if text.is_empty() {
-        return Err(LimitError::Empty {
-            expected: NAME_RULE,
-        });
+        return Err(LimitError::Empty { expected: rule });
     }
     if let Some((i, c)) = text
         .chars()
@@ -27,16 +65,12 @@ pub fn name(text: &str) -> Result<(), LimitError> {
         return Err(LimitError::BadCharacter {
             found: c,
             at: i + 1,
-            expected: NAME_RULE,
+            expected: rule,
         });
     }
     let chars = text.chars().count();
-    if chars > MAX_NAME_CHARS {
-        return Err(LimitError::TooLong {
-            chars,
-            max: MAX_NAME_CHARS,
-            why: "it names a folder",
-        });
+    if chars > max {
+        return Err(LimitError::TooLong { chars, max, why });
     }
     Ok(())
 }
@@ -108,6 +142,16 @@ mod tests {
         ] {
             assert!(name(bad).is_err(), "{bad:?}");
         }
+    }
+
+    #[test]
+    fn a_body_name_is_short_and_plain() {
+        assert_eq!(body_name("cf-1"), Ok(()));
+        assert_eq!(body_name(&"b".repeat(32)), Ok(()));
+        assert!(body_name(&"b".repeat(33)).is_err());
+        assert!(body_name("a,b").is_err(), "a comma would split the CSV");
+        assert!(body_name("").is_err());
+        assert_eq!(cable_name(&format!("{}-{}", "v".repeat(32), "l".repeat(32))), Ok(()));
     }
 
     #[test]

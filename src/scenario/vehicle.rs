@@ -1,0 +1,171 @@
+//! One vehicle's own tables: its parameters (`[vehicle]`, or the fields of
+//! a `[[vehicle]]`), its start (`[initial]`) and its open-loop rotors
+//! (`[rotors]`).
+
+use nalgebra::Vector3;
+use toml::Spanned;
+
+use super::error::{LimitError, ScenarioError};
+use super::file::Reader;
+use super::format::{FileInitial, FileRotors, FileSchedulePoint, FileVehicle};
+use super::limits;
+use super::values::List;
+use crate::sim::rotors::SchedulePoint;
+use crate::sim::{RotorCommand, State, VehicleParams, so3};
+
+impl Reader<'_> {
+    pub(super) fn vehicle(&self, file: Option<&FileVehicle>) -> Result<VehicleParams, ScenarioError> {
+        let mut p = VehicleParams::default();
+        let Some(v) = file else { return Ok(p) };
+        let scalars = [
+            (&v.mass, "mass", &mut p.mass, &limits::MASS),
+            (
+                &v.arm_length,
+                "arm_length",
+                &mut p.arm_length,
+                &limits::ARM_LENGTH,
+            ),
+            (
+                &v.thrust_coefficient,
+                "thrust_coefficient",
+                &mut p.thrust_coefficient,
+                &limits::THRUST_COEFFICIENT,
+            ),
+            (
+                &v.moment_coefficient,
+                "moment_coefficient",
+                &mut p.moment_coefficient,
+                &limits::MOMENT_COEFFICIENT,
+            ),
+            (&v.gravity, "gravity", &mut p.gravity, &limits::GRAVITY),
+        ];
+        for (value, name, slot, bound) in scalars {
+            if let Some(value) = value {
+                *slot = self.scalar(value, &format!("vehicle.{name}"), bound)?;
+            }
+        }
+        if let Some(j) = &v.inertia {
+            p.inertia = self.at(
+                j.span(),
+                "vehicle.inertia",
+                limits::inertia(j.get_ref().values()).map(|()| j.get_ref().values()),
+            )?;
+        }
+        Ok(p)
+    }
+
+    pub(super) fn initial(&self, file: Option<&FileInitial>) -> Result<State, ScenarioError> {
+        let mut s = State::at_rest();
+        let Some(i) = file else { return Ok(s) };
+        let vectors = [
+            (
+                &i.position,
+                "initial.position",
+                &mut s.position,
+                &limits::POSITION,
+            ),
+            (
+                &i.velocity,
+                "initial.velocity",
+                &mut s.velocity,
+                &limits::VELOCITY,
+            ),
+            (
+                &i.angular_velocity,
+                "initial.angular_velocity",
+                &mut s.body_rate,
+                &limits::ANGULAR_VELOCITY,
+            ),
+        ];
+        for (value, name, slot, bound) in vectors {
+            if let Some(value) = value {
+                *slot = Vector3::from(self.vector(value, name, bound, "entry ")?);
+            }
+        }
+        match (&i.rotation, &i.euler_deg) {
+            (Some(r), Some(_)) => {
+                return Err(self.invalid(
+                    Some(r.span()),
+                    "give either `initial.rotation` or `initial.euler_deg`, not both",
+                ));
+            }
+            (Some(r), None) => {
+                let rows = r.get_ref().0.map(|row| row.values());
+                s.rotation =
+                    self.at(r.span(), "initial.rotation", limits::proper_rotation(&rows))?;
+            }
+            (None, Some(e)) => {
+                let [roll, pitch, yaw] =
+                    self.vector(e, "initial.euler_deg", &limits::EULER_DEG, "entry ")?;
+                s.rotation =
+                    so3::from_euler_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians());
+            }
+            (None, None) => {}
+        }
+        Ok(s)
+    }
+
+    pub(super) fn rotors(&self, file: Option<&FileRotors>) -> Result<RotorCommand, ScenarioError> {
+        let Some(r) = file else {
+            return Ok(RotorCommand::Constant([0.0; 4]));
+        };
+        match (&r.rpm, &r.schedule) {
+            (Some(rpm), Some(_)) => Err(self.invalid(
+                Some(rpm.span()),
+                "give either `rotors.rpm` or `[[rotors.schedule]]` entries, not both",
+            )),
+            (Some(rpm), None) => Ok(RotorCommand::Constant(self.vector(
+                rpm,
+                "rotors.rpm",
+                &limits::RPM,
+                "rotor ",
+            )?)),
+            (None, Some(schedule)) => self.schedule(schedule),
+            (None, None) => Ok(RotorCommand::Constant([0.0; 4])),
+        }
+    }
+
+    fn schedule(
+        &self,
+        schedule: &Spanned<List<FileSchedulePoint>>,
+    ) -> Result<RotorCommand, ScenarioError> {
+        let entries = &schedule.get_ref().0;
+        if entries.is_empty() {
+            return Err(self.invalid(
+                Some(schedule.span()),
+                "`rotors.schedule` is empty; expected at least one entry with `t` and `rpm`",
+            ));
+        }
+        if entries.len() > limits::MAX_SCHEDULE_POINTS {
+            return Err(self.at(
+                schedule.span(),
+                "rotors.schedule",
+                Err(LimitError::TooMany {
+                    count: entries.len(),
+                    max: limits::MAX_SCHEDULE_POINTS,
+                }),
+            )?);
+        }
+        let mut points = Vec::with_capacity(entries.len());
+        for (n, entry) in entries.iter().enumerate() {
+            let t = self.scalar(&entry.t, "rotors.schedule.t", &limits::SCHEDULE_T)?;
+            if let Some(prev) = points.last().map(|p: &SchedulePoint| p.t)
+                && t <= prev
+            {
+                return Err(self.invalid(
+                    Some(entry.t.span()),
+                    format!(
+                        "`rotors.schedule.t` of entry {} is {} s, not after the previous entry's {} s; entries must be in increasing time",
+                        n + 1,
+                        limits::Num(t),
+                        limits::Num(prev)
+                    ),
+                ));
+            }
+            let rpm = self.vector(&entry.rpm, "rotors.schedule.rpm", &limits::RPM, "rotor ")?;
+            points.push(SchedulePoint { t, rpm });
+        }
+        Ok(RotorCommand::Schedule(points))
+    }
+}
+

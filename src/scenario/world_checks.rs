@@ -1,0 +1,302 @@
+//! The checks of a world as a whole, once its vehicles, loads and cables
+//! are read: one gravity, every load on a cable, hanging loads placed, no
+//! inextensible cable stretched at the start, elastic cables the step can
+//! follow, rigs within their bounds, loads the rotors can lift, and the
+//! run's cost in body-steps.
+
+use toml::Spanned;
+
+use super::Overrides;
+use super::error::{Num, ScenarioError};
+use super::file::Reader;
+use super::format::{FileCable, FileScenario, FileVehicle};
+use super::limits;
+use super::values::quote;
+use super::world::ReadLoad;
+use crate::sim::WorldSpec;
+use crate::sim::cable::Cable;
+use crate::sim::world::{CableSpec, LoadSpec, Vehicle};
+
+impl Reader<'_> {
+    /// The world of `vehicles`, `loads` and `cables` (each read from
+    /// `list` and the file's tables), checked as a whole.
+    pub(super) fn checked_world(
+        &self,
+        file: &FileScenario,
+        list: &[Spanned<FileVehicle>],
+        vehicles: Vec<Vehicle>,
+        loads: Vec<ReadLoad<'_>>,
+        cables: Vec<(&Spanned<FileCable>, CableSpec)>,
+        overrides: &Overrides,
+    ) -> Result<WorldSpec, ScenarioError> {
+        self.one_gravity(list, &vehicles)?;
+        // The vehicle of each load's first cable, which steps it.
+        let mut load_vehicle = Vec::with_capacity(loads.len());
+        let mut specs: Vec<LoadSpec> = Vec::with_capacity(loads.len());
+        for (j, load) in loads.iter().enumerate() {
+            let Some((_, first)) = cables.iter().find(|(_, c)| c.load == j) else {
+                return Err(self.invalid(
+                    Some(load.table.get_ref().name.span()),
+                    format!(
+                        "load {} hangs from no cable; add a `[[cable]]` with `load = {}` and the vehicle that carries it",
+                        quote(&load.spec.name),
+                        quote(&load.spec.name)
+                    ),
+                ));
+            };
+            let mut spec = load.spec.clone();
+            if load.hanging {
+                let start = &vehicles[first.vehicle].run.initial;
+                spec.position = start.position + nalgebra::Vector3::z() * first.length;
+                spec.velocity = start.velocity;
+            }
+            load_vehicle.push(first.vehicle);
+            specs.push(spec);
+        }
+        for (table, cable) in &cables {
+            self.cable_start(table, cable, &vehicles, &specs)?;
+        }
+        self.rigs(list, &vehicles, specs.len(), &cables)?;
+        self.lift(list, &vehicles, &specs, &cables)?;
+        let world = WorldSpec {
+            vehicles,
+            loads: specs,
+            cables: cables.into_iter().map(|(_, c)| c).collect(),
+        };
+        let whole = limits::world_length(&world, &load_vehicle, overrides.allow_long_run);
+        self.blame_timing(file, overrides, whole)?;
+        Ok(world)
+    }
+
+    /// Every vehicle of a world falls in the first one's gravity.
+    fn one_gravity(
+        &self,
+        list: &[Spanned<FileVehicle>],
+        vehicles: &[Vehicle],
+    ) -> Result<(), ScenarioError> {
+        let g = vehicles[0].run.params.gravity;
+        for (table, v) in list.iter().zip(vehicles).skip(1) {
+            if v.run.params.gravity == g {
+                continue;
+            }
+            let span = table.get_ref().gravity.as_ref().map_or(table.span(), Spanned::span);
+            return Err(self.invalid(
+                Some(span),
+                format!(
+                    "`vehicle.gravity`: vehicle {} has {} m/s^2 but vehicle {} has {} m/s^2; every vehicle of a world falls in the same gravity",
+                    quote(&v.name),
+                    Num(v.run.params.gravity),
+                    quote(&vehicles[0].name),
+                    Num(g)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// At t = 0 a cable's load is off its vehicle's centre, and an
+    /// inextensible cable is not stretched past its length; an elastic
+    /// cable's own mode is slow enough for the step.
+    fn cable_start(
+        &self,
+        table: &Spanned<FileCable>,
+        cable: &CableSpec,
+        vehicles: &[Vehicle],
+        loads: &[LoadSpec],
+    ) -> Result<(), ScenarioError> {
+        let c = table.get_ref();
+        let vehicle = &vehicles[cable.vehicle];
+        let load = &loads[cable.load];
+        let (x, xl) = (vehicle.run.initial.position, load.position);
+        let distance = (xl - x).norm();
+        let l = cable.length;
+        let at = format!(
+            "cable {} (vehicle {}, load {})",
+            quote(&cable.name),
+            quote(&vehicle.name),
+            quote(&load.name)
+        );
+        if distance < limits::MIN_LOAD_DISTANCE * l {
+            return Err(self.invalid(
+                Some(table.span()),
+                format!(
+                    "{at}: the load starts {} m from the vehicle's centre, closer than {} of the cable's {} m length (there the cable has no direction); place the load apart from its vehicle",
+                    Num(distance),
+                    Num(limits::MIN_LOAD_DISTANCE),
+                    Num(l)
+                ),
+            ));
+        }
+        // Roundoff of the positions themselves, besides the tolerance.
+        let slack = limits::STRETCH_TOLERANCE * l + 4.0 * f64::EPSILON * (x.norm() + xl.norm());
+        if cable.law == Cable::Inextensible && distance > l + slack {
+            return Err(self.invalid(
+                Some(c.length.span()),
+                format!(
+                    "`cable.length`: {at} is {} m long, but its vehicle at {} and its load at {} start {} m apart: an inextensible cable cannot stretch; start the load within {} m of the vehicle, or give the cable a `stiffness`",
+                    Num(l),
+                    vector(&x),
+                    vector(&xl),
+                    Num(distance),
+                    Num(l)
+                ),
+            ));
+        }
+        if let Cable::Elastic { stiffness, damping } = cable.law {
+            let mu = crate::sim::cable::reduced_mass(vehicle.run.params.mass, load.mass);
+            let disc = damping * damping - 4.0 * stiffness * mu;
+            let rate = match disc >= 0.0 {
+                true => (damping + disc.sqrt()) / (2.0 * mu),
+                false => (stiffness / mu).sqrt(),
+            };
+            let step = vehicle.run.step();
+            if rate * step > limits::MAX_CABLE_MODE_STEP {
+                let span = c.stiffness.as_ref().map_or(table.span(), Spanned::span);
+                return Err(self.invalid(
+                    Some(span),
+                    format!(
+                        "`cable.stiffness`: {at}, k = {} N/m and c = {} N s/m between {} kg and {} kg (reduced mass {} kg), moves at {} rad/s, too fast for the step of {} s ({} rad a step, more than the {} accepted); give a smaller dt, a softer or less damped cable, or heavier bodies",
+                        Num(stiffness),
+                        Num(damping),
+                        Num(vehicle.run.params.mass),
+                        Num(load.mass),
+                        Num(mu),
+                        Num(rate),
+                        Num(step),
+                        Num(rate * step),
+                        Num(limits::MAX_CABLE_MODE_STEP)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Rigs (vehicles and loads joined by cables, stepped together): each
+    /// of at most [`limits::MAX_CABLES_PER_RIG`] cables, its vehicles on
+    /// one integration step.
+    fn rigs(
+        &self,
+        list: &[Spanned<FileVehicle>],
+        vehicles: &[Vehicle],
+        load_count: usize,
+        cables: &[(&Spanned<FileCable>, CableSpec)],
+    ) -> Result<(), ScenarioError> {
+        let nv = vehicles.len();
+        // Union-find over the bodies: vehicles 0..nv, then the loads.
+        let mut parent: Vec<usize> = (0..nv + load_count).collect();
+        fn root(parent: &mut [usize], mut i: usize) -> usize {
+            while parent[i] != i {
+                parent[i] = parent[parent[i]];
+                i = parent[i];
+            }
+            i
+        }
+        for (_, c) in cables {
+            let (a, b) = (root(&mut parent, c.vehicle), root(&mut parent, nv + c.load));
+            parent[a.max(b)] = a.min(b);
+        }
+        let mut cables_in = vec![0usize; nv + load_count];
+        for (table, c) in cables {
+            let r = root(&mut parent, c.vehicle);
+            cables_in[r] += 1;
+            if cables_in[r] > limits::MAX_CABLES_PER_RIG {
+                return Err(self.invalid(
+                    Some(table.span()),
+                    format!(
+                        "`cable`: cable {} makes a rig (vehicles and loads joined by cables) of more than the {} cables whose tensions are solved together; split the rig",
+                        quote(&c.name),
+                        limits::MAX_CABLES_PER_RIG
+                    ),
+                ));
+            }
+        }
+        // The first vehicle of each rig sets its step (a root is the
+        // lowest index, so a vehicle's root is its rig's first vehicle).
+        for (i, v) in vehicles.iter().enumerate() {
+            let first = root(&mut parent, i);
+            let (step, first_step) = (v.run.step(), vehicles[first].run.step());
+            if first == i || step == first_step {
+                continue;
+            }
+            let table = list[i].get_ref();
+            let span = table.controller.as_ref().map_or(list[i].span(), Spanned::span);
+            return Err(self.invalid(
+                Some(span),
+                format!(
+                    "vehicles {} and {} are joined by cables into one rig, stepped together, so they need the same integration step, but {} steps {} s ({}) and {} steps {} s ({}); give them the same controller rate (or both none)",
+                    quote(&vehicles[first].name),
+                    quote(&v.name),
+                    quote(&vehicles[first].name),
+                    Num(first_step),
+                    rate(&vehicles[first]),
+                    quote(&v.name),
+                    Num(step),
+                    rate(v)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// A closed-loop vehicle's rotors hold it and what it carries (each of
+    /// its loads shared among the cables that hold it) in hover.
+    fn lift(
+        &self,
+        list: &[Spanned<FileVehicle>],
+        vehicles: &[Vehicle],
+        loads: &[LoadSpec],
+        cables: &[(&Spanned<FileCable>, CableSpec)],
+    ) -> Result<(), ScenarioError> {
+        for (i, v) in vehicles.iter().enumerate() {
+            let (Some(closed), Some(span)) = (
+                &v.run.controller,
+                list[i].get_ref().controller.as_ref().map(Spanned::span),
+            ) else {
+                continue;
+            };
+            let carried: f64 = cables
+                .iter()
+                .filter(|(_, c)| c.vehicle == i)
+                .map(|(_, c)| {
+                    let holders = cables.iter().filter(|(_, o)| o.load == c.load).count();
+                    loads[c.load].mass / holders as f64
+                })
+                .sum();
+            let p = &v.run.params;
+            let need = (p.mass + carried) * p.gravity;
+            let max = closed.limits.max_rpm;
+            let available = 4.0 * p.thrust_coefficient * max * max;
+            if carried > 0.0 && need > available {
+                return Err(self.invalid(
+                    Some(span),
+                    format!(
+                        "vehicle {}: hovering with its {} kg and the {} kg of load it carries takes {} N of thrust, more than the {} N its rotors give at `controller.max_rpm` = {} rpm; lighten the load or share it among more cables",
+                        quote(&v.name),
+                        Num(p.mass),
+                        Num(carried),
+                        Num(need),
+                        Num(available),
+                        Num(max)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `[n, e, d]`, m.
+fn vector(v: &nalgebra::Vector3<f64>) -> String {
+    format!("[{}, {}, {}] m", Num(v.x), Num(v.y), Num(v.z))
+}
+
+/// A vehicle's controller rate in words.
+fn rate(v: &Vehicle) -> String {
+    use crate::sim::control::ControlRate;
+    match v.run.controller.as_ref().map(|c| c.rate) {
+        None => "open loop".to_string(),
+        Some(ControlRate::Hz(hz)) => format!("controller at {hz} Hz"),
+        Some(ControlRate::Continuous) => "continuous controller".to_string(),
+    }
+}
