@@ -320,7 +320,7 @@ impl Reader<'_> {
 /// `v` to four significant figures (a thrust of 0.59497557695712 N reads
 /// 0.5950, one of 2.0003760000000004e7 N reads 2.000e7): a message's
 /// figure, not a value to read back.
-fn significant(v: f64) -> String {
+pub(super) fn significant(v: f64) -> String {
     let magnitude = v.abs();
     if !v.is_finite() || v == 0.0 {
         return format!("{v}");

@@ -38,7 +38,7 @@ pub struct Scenario {
 }
 
 /// The built-in scenarios: name and the text of `scenarios/<name>.toml`.
-pub const BUILT_IN: [(&str, &str); 11] = [
+pub const BUILT_IN: [(&str, &str); 16] = [
     ("tumble", include_str!("../../scenarios/tumble.toml")),
     ("ascend", include_str!("../../scenarios/ascend.toml")),
     ("spin", include_str!("../../scenarios/spin.toml")),
@@ -53,6 +53,14 @@ pub const BUILT_IN: [(&str, &str); 11] = [
     ),
     ("waypoints", include_str!("../../scenarios/waypoints.toml")),
     ("recover", include_str!("../../scenarios/recover.toml")),
+    ("slung-hover", include_str!("../../scenarios/slung-hover.toml")),
+    ("slung-jerk", include_str!("../../scenarios/slung-jerk.toml")),
+    (
+        "slung-elastic",
+        include_str!("../../scenarios/slung-elastic.toml"),
+    ),
+    ("pair", include_str!("../../scenarios/pair.toml")),
+    ("formation", include_str!("../../scenarios/formation.toml")),
 ];
 
 /// Command-line values that replace the scenario's own, checked against

@@ -7,6 +7,7 @@
 use toml::Spanned;
 
 use super::Overrides;
+use super::control::significant;
 use super::error::{Num, ScenarioError};
 use super::file::Reader;
 use super::format::{FileCable, FileScenario, FileVehicle};
@@ -160,10 +161,10 @@ impl Reader<'_> {
                         Num(damping),
                         Num(vehicle.run.params.mass),
                         Num(load.mass),
-                        Num(mu),
-                        Num(rate),
-                        Num(step),
-                        Num(rate * step),
+                        significant(mu),
+                        significant(rate),
+                        significant(step),
+                        significant(rate * step),
                         Num(limits::MAX_CABLE_MODE_STEP)
                     ),
                 ));
