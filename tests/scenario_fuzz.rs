@@ -22,7 +22,7 @@ use quadframe::sim::{Integrator, Simulation};
 #[path = "scenario_fuzz/mutate.rs"]
 mod mutate;
 
-use mutate::{CONTROL_TOKENS, EXTREMES, Mutation, TOKENS, apply, mutation};
+use mutate::{CONTROL_TOKENS, EXTREMES, Mutation, TOKENS, WORLD_TOKENS, apply, mutation};
 
 /// Run `check` on inputs from `strategy`: PROPTEST_CASES of them, or for
 /// QUADFRAME_FUZZ_SECONDS seconds. Returns how many ran.
@@ -213,6 +213,7 @@ fn check(text: &str, o: &Overrides) -> Result<(), TestCaseError> {
         prop_assert!(peak.thrust <= 4.0 * p.thrust_coefficient * max * max);
     }
     prop_assert!(limits::run_length(spec, o.allow_long_run).is_ok());
+    world_within_bounds(&s.world, o)?;
     prop_assert!(o.allow_long_run || limits::step_count(spec) <= limits::MAX_STEPS);
     // The first interval runs, when short enough to try (it may blow up:
     // that is a failed run, exit 1, not bad input).
@@ -220,6 +221,46 @@ fn check(text: &str, o: &Overrides) -> Result<(), TestCaseError> {
         let mut sim = Simulation::new(spec);
         prop_assert!(sim.next().is_some_and(|first| first.is_ok()));
         let _ = sim.next();
+    }
+    Ok(())
+}
+
+/// A world's own values: every vehicle's timing the first one's and its
+/// run within bounds, loads and cables within theirs, references valid.
+fn world_within_bounds(w: &quadframe::sim::WorldSpec, o: &Overrides) -> Result<(), TestCaseError> {
+    use quadframe::sim::cable::Cable;
+    use quadframe::sim::world::{MAX_CABLES, MAX_LOADS, MAX_VEHICLES};
+    prop_assert!((1..=MAX_VEHICLES).contains(&w.vehicles.len()));
+    prop_assert!(w.loads.len() <= MAX_LOADS && w.cables.len() <= MAX_CABLES);
+    let first = w.first();
+    for v in &w.vehicles {
+        prop_assert!(text::body_name(&v.name).is_ok() || w.vehicles.len() == 1);
+        let r = &v.run;
+        prop_assert_eq!(
+            (r.duration, r.dt, r.fps, r.integrator),
+            (first.duration, first.dt, first.fps, first.integrator)
+        );
+        prop_assert_eq!(r.params.gravity, first.params.gravity);
+        prop_assert!(limits::run_length(r, o.allow_long_run).is_ok());
+    }
+    for l in &w.loads {
+        prop_assert!(text::body_name(&l.name).is_ok());
+        within(&limits::LOAD_MASS, l.mass, "load mass")?;
+        within(&limits::LOAD_RADIUS, l.radius, "load radius")?;
+        prop_assert!(w.cables.iter().any(|c| std::ptr::eq(&w.loads[c.load], l)));
+    }
+    for c in &w.cables {
+        prop_assert!(c.vehicle < w.vehicles.len() && c.load < w.loads.len());
+        within(&limits::CABLE_LENGTH, c.length, "cable length")?;
+        let d = (w.loads[c.load].position - w.vehicles[c.vehicle].run.initial.position).norm();
+        prop_assert!(d >= limits::MIN_LOAD_DISTANCE * c.length);
+        match c.law {
+            Cable::Inextensible => prop_assert!(d <= c.length * (1.0 + 1e-6)),
+            Cable::Elastic { stiffness, damping } => {
+                within(&limits::STIFFNESS, stiffness, "stiffness")?;
+                within(&limits::DAMPING, damping, "damping")?;
+            }
+        }
     }
     Ok(())
 }
@@ -240,17 +281,25 @@ fn arbitrary_text_never_panics_and_is_runnable_or_refused() {
         "[controller]\n",
         "[reference]\n",
         "[[reference.waypoint]]\n",
+        "[[vehicle]]\nname = \"a\"\n",
+        "[vehicle.initial]\n",
+        "[vehicle.controller]\n",
+        "[[load]]\nname = \"p\"\n",
+        "[[cable]]\nvehicle = \"a\"\nload = \"p\"\n",
+        "[[cable]]\n",
     ]);
     let field_names: Vec<&str> = TOKENS[..23]
         .iter()
         .chain(&CONTROL_TOKENS[..19])
+        .chain(&WORLD_TOKENS[..11])
         .copied()
         .collect();
     let keys = prop::sample::select(field_names);
     let values = prop_oneof![
         prop::sample::select(EXTREMES),
         prop::sample::select(TOKENS),
-        prop::sample::select(CONTROL_TOKENS)
+        prop::sample::select(CONTROL_TOKENS),
+        prop::sample::select(WORLD_TOKENS)
     ];
     let line = (headers, keys, values).prop_map(|(h, k, v)| format!("{h}{k} = {v}\n"));
     let lines = (any::<bool>(), prop::collection::vec(line, 0..12)).prop_map(|(d, l)| {

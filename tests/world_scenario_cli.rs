@@ -130,7 +130,10 @@ fn the_pair_carries_one_load_on_two_taut_cables_flying_one_path() {
     };
     for t in [0.0, 1.0, 2.5, 5.0, 6.0] {
         let d = at(1, t) - at(0, t);
-        assert!((d - nalgebra::Vector3::new(0.0, 0.5, 0.0)).norm() < 1e-12, "{t}: {d}");
+        assert!(
+            (d - nalgebra::Vector3::new(0.0, 0.5, 0.0)).norm() < 1e-12,
+            "{t}: {d}"
+        );
     }
     assert!((at(0, 6.0) - at(0, 0.0)).norm() > 1.5, "it flies a path");
 }
@@ -244,7 +247,11 @@ fn a_cable_naming_a_body_that_is_not_there_is_refused_with_the_names_there_are()
         &["bad.toml:13:11", "`cable.vehicle`", "\"c\"", "\"a\", \"b\""],
     );
     let body = format!("{TWO}[[cable]]\nvehicle = \"a\"\nload = \"q\"\nlength = 0.5\n");
-    refused(&body, &[], &["bad.toml:14:8", "`cable.load`", "\"q\"", "\"p\""]);
+    refused(
+        &body,
+        &[],
+        &["bad.toml:14:8", "`cable.load`", "\"q\"", "\"p\""],
+    );
 }
 
 #[test]
@@ -257,10 +264,18 @@ fn duplicate_names_are_refused_at_the_second() {
     );
     // A load named as a vehicle.
     let body = TWO.replace("name = \"p\"", "name = \"b\"");
-    refused(&body, &[], &["bad.toml:9:8", "`load.name`", "\"b\"", "line 5"]);
+    refused(
+        &body,
+        &[],
+        &["bad.toml:9:8", "`load.name`", "\"b\"", "line 5"],
+    );
     // Two cables between the same bodies.
     let body = format!("{TWO}{CABLE_AP}{CABLE_AP}");
-    refused(&body, &[], &["bad.toml:16:1", "`cable.name`", "\"a-p\"", "line 12"]);
+    refused(
+        &body,
+        &[],
+        &["bad.toml:16:1", "`cable.name`", "\"a-p\"", "line 12"],
+    );
     let named = CABLE_AP.replace("length", "name = \"other\"\nlength");
     let body = format!("{TWO}{CABLE_AP}{named}");
     refused(&body, &[], &["`cable.load`", "already joined", "line 12"]);
@@ -268,7 +283,11 @@ fn duplicate_names_are_refused_at_the_second() {
 
 #[test]
 fn a_load_on_no_cable_is_refused() {
-    refused(TWO, &[], &["bad.toml:9:8", "load \"p\" hangs from no cable"]);
+    refused(
+        TWO,
+        &[],
+        &["bad.toml:9:8", "load \"p\" hangs from no cable"],
+    );
 }
 
 #[test]
@@ -280,21 +299,44 @@ fn a_cable_out_of_its_bounds_is_refused() {
         &["bad.toml:15:10", "`cable.length`", "1000 m"],
     );
     let short = CABLE_AP.replace("0.5", "1e-6");
-    refused(&format!("{TWO}{short}"), &[], &["`cable.length`", "0.001 m"]);
+    refused(
+        &format!("{TWO}{short}"),
+        &[],
+        &["`cable.length`", "0.001 m"],
+    );
     let stiff = CABLE_AP.replace("length = 0.5", "length = 0.5\nstiffness = 1e12");
-    refused(&format!("{TWO}{stiff}"), &[], &["`cable.stiffness`", "1e9 N/m"]);
+    refused(
+        &format!("{TWO}{stiff}"),
+        &[],
+        &["`cable.stiffness`", "1e9 N/m"],
+    );
     let damped = CABLE_AP.replace("length = 0.5", "length = 0.5\nstiffness = 1\ndamping = -1");
-    refused(&format!("{TWO}{damped}"), &[], &["`cable.damping`", "negative"]);
+    refused(
+        &format!("{TWO}{damped}"),
+        &[],
+        &["`cable.damping`", "negative"],
+    );
     let loose = CABLE_AP.replace("length = 0.5", "length = 0.5\ndamping = 0.1");
     refused(
         &format!("{TWO}{loose}"),
         &[],
-        &["bad.toml:16:11", "`cable.damping` goes with `cable.stiffness`"],
+        &[
+            "bad.toml:16:11",
+            "`cable.damping` goes with `cable.stiffness`",
+        ],
     );
     let heavy = TWO.replace("mass = 0.01", "mass = 1e6");
-    refused(&format!("{heavy}{CABLE_AP}"), &[], &["`load.mass`", "100000 kg"]);
+    refused(
+        &format!("{heavy}{CABLE_AP}"),
+        &[],
+        &["`load.mass`", "100000 kg"],
+    );
     let big = TWO.replace("mass = 0.01", "mass = 0.01\nradius = 1e3");
-    refused(&format!("{big}{CABLE_AP}"), &[], &["`load.radius`", "100 m"]);
+    refused(
+        &format!("{big}{CABLE_AP}"),
+        &[],
+        &["`load.radius`", "100 m"],
+    );
 }
 
 #[test]
@@ -303,7 +345,13 @@ fn an_inextensible_cable_stretched_at_the_start_is_refused() {
     refused(
         &body,
         &[],
-        &["bad.toml:15:10", "`cable.length`", "0.4 m long", "0.5 m apart", "stiffness"],
+        &[
+            "bad.toml:15:10",
+            "`cable.length`",
+            "0.4 m long",
+            "0.5 m apart",
+            "stiffness",
+        ],
     );
     // The same start on an elastic cable is a stretch, not an error.
     let elastic = CABLE_AP.replace("0.5", "0.4\nstiffness = 2");
@@ -324,7 +372,10 @@ fn an_elastic_cable_too_stiff_for_the_step_is_refused() {
         &[],
         &["bad.toml:16:13", "`cable.stiffness`", "rad/s", "smaller dt"],
     );
-    assert!(err.contains("11706 rad/s") && err.contains("11.48 rad a step"), "{err}");
+    assert!(
+        err.contains("11706 rad/s") && err.contains("11.48 rad a step"),
+        "{err}"
+    );
     // A smaller step takes it.
     let w = Scenario::parse_with(
         "w.toml",
@@ -344,7 +395,11 @@ fn too_many_bodies_or_cables_are_refused() {
     for i in 0..257 {
         many.push_str(&format!("[[vehicle]]\nname = \"v{i}\"\n"));
     }
-    refused(&many, &[], &["bad.toml:2:1", "`vehicle`", "257 entries", "256"]);
+    refused(
+        &many,
+        &[],
+        &["bad.toml:2:1", "`vehicle`", "257 entries", "256"],
+    );
     // 17 loads on one vehicle: 17 cables in one rig.
     let mut rig = String::from("duration = 0.1\n[[vehicle]]\nname = \"a\"\n");
     for i in 0..17 {
@@ -361,7 +416,13 @@ fn vehicles_in_other_gravities_are_refused() {
     refused(
         &format!("{body}{CABLE_AP}"),
         &[],
-        &["bad.toml:6:11", "`vehicle.gravity`", "1.62", "9.81", "same gravity"],
+        &[
+            "bad.toml:6:11",
+            "`vehicle.gravity`",
+            "1.62",
+            "9.81",
+            "same gravity",
+        ],
     );
 }
 
@@ -371,13 +432,23 @@ fn the_single_form_and_a_world_are_not_mixed() {
     refused(
         "duration = 1\n[initial]\nposition = [0, 0, -1]\n[[vehicle]]\nname = \"a\"\n",
         &[],
-        &["bad.toml:2:1", "`initial`", "single-vehicle form", "[vehicle.initial]"],
+        &[
+            "bad.toml:2:1",
+            "`initial`",
+            "single-vehicle form",
+            "[vehicle.initial]",
+        ],
     );
     // A sub-table under the single [vehicle].
     refused(
         "duration = 1\n[vehicle]\nmass = 0.03\n[vehicle.initial]\nposition = [0, 0, -1]\n",
         &[],
-        &["bad.toml:4:1", "`vehicle.initial`", "[[vehicle]]", "top-level `[initial]`"],
+        &[
+            "bad.toml:4:1",
+            "`vehicle.initial`",
+            "[[vehicle]]",
+            "top-level `[initial]`",
+        ],
     );
     refused(
         "duration = 1\n[vehicle]\nname = \"x\"\n",
@@ -402,9 +473,18 @@ fn the_single_form_and_a_world_are_not_mixed() {
 fn a_world_vehicles_own_fields_are_named_with_their_place() {
     let body = "duration = 1\n[[vehicle]]\nname = \"a\"\n[[vehicle]]\nname = \"b\"\n\
         [vehicle.initial]\nposition = [1e308, 0, 0]\n";
-    refused(body, &[], &["bad.toml:7:12", "`vehicle.initial.position`", "1e6 m"]);
-    let body = "duration = 1\n[[vehicle]]\nname = \"a\"\n[vehicle.controller]\ntype = \"geometric\"\n";
-    refused(body, &[], &["bad.toml:4:1", "vehicle \"a\"", "`[reference]`"]);
+    refused(
+        body,
+        &[],
+        &["bad.toml:7:12", "`vehicle.initial.position`", "1e6 m"],
+    );
+    let body =
+        "duration = 1\n[[vehicle]]\nname = \"a\"\n[vehicle.controller]\ntype = \"geometric\"\n";
+    refused(
+        body,
+        &[],
+        &["bad.toml:4:1", "vehicle \"a\"", "`[reference]`"],
+    );
 }
 
 #[test]
@@ -484,7 +564,11 @@ vehicle = \"a\"
 load = \"p\"
 length = 0.5
 ";
-    refused(body, &[], &["bad.toml:4:1", "vehicle \"a\"", "0.2 kg", "max_rpm"]);
+    refused(
+        body,
+        &[],
+        &["bad.toml:4:1", "vehicle \"a\"", "0.2 kg", "max_rpm"],
+    );
 }
 
 #[test]
@@ -497,7 +581,13 @@ fn a_world_run_counts_body_steps() {
     refused(
         &body,
         &[],
-        &["bad.toml:2:6", "`dt`", "body-steps", "3 bodies", "--allow-long-run"],
+        &[
+            "bad.toml:2:6",
+            "`dt`",
+            "body-steps",
+            "3 bodies",
+            "--allow-long-run",
+        ],
     );
     let o = Overrides {
         allow_long_run: true,
@@ -505,5 +595,8 @@ fn a_world_run_counts_body_steps() {
     };
     assert!(Scenario::parse_with("w.toml", &body, "w", &o).is_ok());
     let two = body.replacen("[[vehicle]]\nname = \"c\"\n", "", 1);
-    assert!(Scenario::parse("w.toml", &two, "w").is_ok(), "8.6e9 body-steps");
+    assert!(
+        Scenario::parse("w.toml", &two, "w").is_ok(),
+        "8.6e9 body-steps"
+    );
 }

@@ -3,8 +3,8 @@
 
 use std::fmt;
 
-use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use toml::Spanned;
 
 use super::values::{Array, Gain, List, Number, RateValue, Rows, WholeFps};
@@ -35,7 +35,7 @@ pub(super) struct FileScenario {
 /// only; its name and sub-tables are refused where it is read), or one
 /// `[[vehicle]]` of a world, with its name and its own sub-tables.
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields, expecting = "a table of vehicle fields")]
+#[serde(deny_unknown_fields, expecting = "a table of vehicle parameters")]
 pub(super) struct FileVehicle {
     pub(super) name: Option<Spanned<String>>,
     pub(super) mass: Option<Spanned<Number>>,
@@ -163,7 +163,7 @@ impl<'de> Deserialize<'de> for Vehicles {
         impl<'de> Visitor<'de> for V {
             type Value = Vehicles;
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a `[vehicle]` table or `[[vehicle]]` tables")
+                f.write_str("a table of vehicle parameters (`[vehicle]`) or `[[vehicle]]` tables")
             }
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Vehicles, A::Error> {
                 let single = FileVehicle::deserialize(de::value::MapAccessDeserializer::new(map))?;

@@ -53,8 +53,14 @@ pub const BUILT_IN: [(&str, &str); 16] = [
     ),
     ("waypoints", include_str!("../../scenarios/waypoints.toml")),
     ("recover", include_str!("../../scenarios/recover.toml")),
-    ("slung-hover", include_str!("../../scenarios/slung-hover.toml")),
-    ("slung-jerk", include_str!("../../scenarios/slung-jerk.toml")),
+    (
+        "slung-hover",
+        include_str!("../../scenarios/slung-hover.toml"),
+    ),
+    (
+        "slung-jerk",
+        include_str!("../../scenarios/slung-jerk.toml"),
+    ),
     (
         "slung-elastic",
         include_str!("../../scenarios/slung-elastic.toml"),

@@ -47,12 +47,7 @@ pub fn cable_name(text: &str) -> Result<(), LimitError> {
 }
 
 /// 1 to `max` ASCII letters, digits, `-`, `_` or `.`, not starting with `.`.
-fn plain(
-    text: &str,
-    max: usize,
-    rule: &'static str,
-    why: &'static str,
-) -> Result<(), LimitError> {
+fn plain(text: &str, max: usize, rule: &'static str, why: &'static str) -> Result<(), LimitError> {
     let allowed = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
     if text.is_empty() {
         return Err(LimitError::Empty { expected: rule });
@@ -151,7 +146,10 @@ mod tests {
         assert!(body_name(&"b".repeat(33)).is_err());
         assert!(body_name("a,b").is_err(), "a comma would split the CSV");
         assert!(body_name("").is_err());
-        assert_eq!(cable_name(&format!("{}-{}", "v".repeat(32), "l".repeat(32))), Ok(()));
+        assert_eq!(
+            cable_name(&format!("{}-{}", "v".repeat(32), "l".repeat(32))),
+            Ok(())
+        );
     }
 
     #[test]

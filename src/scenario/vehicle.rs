@@ -14,7 +14,10 @@ use crate::sim::rotors::SchedulePoint;
 use crate::sim::{RotorCommand, State, VehicleParams, so3};
 
 impl Reader<'_> {
-    pub(super) fn vehicle(&self, file: Option<&FileVehicle>) -> Result<VehicleParams, ScenarioError> {
+    pub(super) fn vehicle(
+        &self,
+        file: Option<&FileVehicle>,
+    ) -> Result<VehicleParams, ScenarioError> {
         let mut p = VehicleParams::default();
         let Some(v) = file else { return Ok(p) };
         let scalars = [
@@ -168,4 +171,3 @@ impl Reader<'_> {
         Ok(RotorCommand::Schedule(points))
     }
 }
-

@@ -16,9 +16,9 @@ use super::format::{FileCable, FileLoad, FileScenario, FileVehicle};
 use super::limits;
 use super::text;
 use super::values::quote;
+use crate::sim::WorldSpec;
 use crate::sim::cable::Cable;
 use crate::sim::world::{CableSpec, LoadSpec, MAX_CABLES, MAX_LOADS, MAX_VEHICLES, Vehicle};
-use crate::sim::WorldSpec;
 
 /// Most names listed in an error about a name that is not there.
 const MAX_NAMES_LISTED: usize = 8;
@@ -313,7 +313,11 @@ impl Reader<'_> {
         let name = match &c.name {
             Some(n) => {
                 let v = n.get_ref();
-                self.at(n.span(), "cable.name", text::cable_name(v).map(|()| v.clone()))?
+                self.at(
+                    n.span(),
+                    "cable.name",
+                    text::cable_name(v).map(|()| v.clone()),
+                )?
             }
             None => format!("{}-{}", vehicle_names[vehicle], load_names[load]),
         };

@@ -80,7 +80,11 @@ impl Reader<'_> {
             if v.run.params.gravity == g {
                 continue;
             }
-            let span = table.get_ref().gravity.as_ref().map_or(table.span(), Spanned::span);
+            let span = table
+                .get_ref()
+                .gravity
+                .as_ref()
+                .map_or(table.span(), Spanned::span);
             return Err(self.invalid(
                 Some(span),
                 format!(
@@ -221,7 +225,10 @@ impl Reader<'_> {
                 continue;
             }
             let table = list[i].get_ref();
-            let span = table.controller.as_ref().map_or(list[i].span(), Spanned::span);
+            let span = table
+                .controller
+                .as_ref()
+                .map_or(list[i].span(), Spanned::span);
             return Err(self.invalid(
                 Some(span),
                 format!(

@@ -138,6 +138,42 @@ pub const CONTROL_TOKENS: &[&str] = &[
     "[[reference.waypoint]]\n",
 ];
 
+/// The keys of the world's tables (`[[vehicle]]`, `[[load]]`,
+/// `[[cable]]`), then their headers and values only they take.
+pub const WORLD_TOKENS: &[&str] = &[
+    "name",
+    "mass",
+    "radius",
+    "position",
+    "velocity",
+    "hanging",
+    "vehicle",
+    "load",
+    "length",
+    "stiffness",
+    "damping",
+    "[[vehicle]]\n",
+    "[vehicle.initial]\n",
+    "[vehicle.rotors]\n",
+    "[vehicle.controller]\n",
+    "[vehicle.reference]\n",
+    "[[vehicle.reference.waypoint]]\n",
+    "[[load]]\n",
+    "[[cable]]\n",
+    "[[vehicle]]\nname = \"a\"\n",
+    "[[vehicle]]\nname = \"b\"\n",
+    "[[load]]\nname = \"p\"\nmass = 0.01\n",
+    "[[cable]]\nvehicle = \"a\"\nload = \"p\"\nlength = 0.5\n",
+    "\"a\"",
+    "\"b\"",
+    "\"p\"",
+    "\"a-p\"",
+    "true",
+    "false",
+    "0.5",
+    "0.01",
+];
+
 /// One edit of a scenario file.
 #[derive(Debug, Clone)]
 pub enum Mutation {
