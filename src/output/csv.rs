@@ -1,15 +1,18 @@
-//! The trajectory as CSV: one row per output sample. What each column is,
-//! with its unit, is in `docs/files.md`.
+//! The trajectory as CSV. A single drone's run (a world that
+//! [`WorldSpec::is_single`]) has one row per output sample, as before
+//! issue 11; a world of several bodies has one row per body (vehicles,
+//! then loads, then cables) per sample, in long form, named in a `body`
+//! column. What each column is, with its unit, is in `docs/files.md`.
 
 use std::path::Path;
 
 use super::{AtomicFile, OutputError};
-use crate::sim::Sample;
+use crate::sim::{Sample, WorldSample, WorldSpec};
 
-/// Column names, in order: time, inertial position and velocity, body
-/// angular velocity, R row by row; then the reference position (0 where
-/// no controller flies the run), the four rotor speeds, and the commanded
-/// thrust and moment.
+/// Column names of a single drone's file, in order: time, inertial
+/// position and velocity, body angular velocity, R row by row; then the
+/// reference position (0 where no controller flies the run), the four
+/// rotor speeds, and the commanded thrust and moment.
 pub const COLUMNS: [&str; 30] = [
     "t", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "r11", "r12", "r13", "r21", "r22",
     "r23", "r31", "r32", "r33", "xd", "yd", "zd", "rpm1", "rpm2", "rpm3", "rpm4", "thrust", "mx",
@@ -20,76 +23,98 @@ pub const COLUMNS: [&str; 30] = [
 /// first, unchanged.
 pub const STATE_COLUMNS: usize = 19;
 
+/// Column names of a world of several bodies: `t`, the body's name and
+/// kind (`vehicle`, `load`, `cable`), the single drone's columns after
+/// `t`, then a cable's tension (N) and whether it is taut (1 or 0). A
+/// field that does not apply to the row's kind is empty.
+pub const WORLD_COLUMNS: [&str; 34] = [
+    "t", "body", "kind", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "r11", "r12", "r13",
+    "r21", "r22", "r23", "r31", "r32", "r33", "xd", "yd", "zd", "rpm1", "rpm2", "rpm3", "rpm4",
+    "thrust", "mx", "my", "mz", "tension", "taut",
+];
+
+/// Where a column of [`COLUMNS`] is in [`WORLD_COLUMNS`]: two further on
+/// (`body` and `kind` follow `t`), except `t` itself.
+pub const fn world_column(single: usize) -> usize {
+    if single == 0 { 0 } else { single + 2 }
+}
+
+/// Index of `tension` in [`WORLD_COLUMNS`].
+pub const TENSION_COLUMN: usize = 32;
+
+/// The value of `kind` in a vehicle's rows.
+pub const KIND_VEHICLE: &str = "vehicle";
+/// The value of `kind` in a load's rows.
+pub const KIND_LOAD: &str = "load";
+/// The value of `kind` in a cable's rows.
+pub const KIND_CABLE: &str = "cable";
+
+/// The names a world's rows carry, in row order within a sample.
+#[derive(Debug, Clone)]
+struct Names {
+    vehicles: Vec<String>,
+    loads: Vec<String>,
+    cables: Vec<String>,
+}
+
 /// Writes samples as CSV rows. Numbers are printed in Rust's shortest
 /// round-trip form, so each reads back to the same f64.
 pub struct CsvWriter {
     writer: csv::Writer<AtomicFile>,
+    /// `None`: a single drone's file.
+    names: Option<Names>,
     rows: u64,
 }
 
 impl CsvWriter {
-    /// Start a CSV file at `path` (`-`: standard output); a regular file
-    /// appears there on [`CsvWriter::finish`] (see [`AtomicFile`]).
-    pub fn create(path: &Path) -> Result<Self, OutputError> {
+    /// Start a CSV file at `path` (`-`: standard output) for a run of
+    /// `world`; a regular file appears there on [`CsvWriter::finish`] (see
+    /// [`AtomicFile`]).
+    pub fn create(path: &Path, world: &WorldSpec) -> Result<Self, OutputError> {
         let file = AtomicFile::create(path)?;
         let mut writer = csv::Writer::from_writer(file);
-        writer
-            .write_record(COLUMNS)
-            .map_err(|e| OutputError::new(path, io_error(e)))?;
-        Ok(CsvWriter { writer, rows: 0 })
+        let names = (!world.is_single()).then(|| Names {
+            vehicles: world.vehicles.iter().map(|v| v.name.clone()).collect(),
+            loads: world.loads.iter().map(|l| l.name.clone()).collect(),
+            cables: world.cables.iter().map(|c| c.name.clone()).collect(),
+        });
+        let header = match names {
+            None => writer.write_record(COLUMNS),
+            Some(_) => writer.write_record(WORLD_COLUMNS),
+        };
+        header.map_err(|e| OutputError::new(path, io_error(e)))?;
+        Ok(CsvWriter {
+            writer,
+            names,
+            rows: 0,
+        })
     }
 
     fn path(&self) -> &Path {
         self.writer.get_ref().destination()
     }
 
-    /// Append one sample's row.
-    pub fn write(&mut self, sample: &Sample) -> Result<(), OutputError> {
-        let s = &sample.state;
-        let r = &s.rotation;
-        let reference = sample.control.map_or([0.0; 3], |c| c.reference.into());
-        let [rpm1, rpm2, rpm3, rpm4] = sample.rotor_rpm;
-        let command = &sample.command;
-        let values: [f64; COLUMNS.len()] = [
-            sample.t,
-            s.position.x,
-            s.position.y,
-            s.position.z,
-            s.velocity.x,
-            s.velocity.y,
-            s.velocity.z,
-            s.body_rate.x,
-            s.body_rate.y,
-            s.body_rate.z,
-            r[(0, 0)],
-            r[(0, 1)],
-            r[(0, 2)],
-            r[(1, 0)],
-            r[(1, 1)],
-            r[(1, 2)],
-            r[(2, 0)],
-            r[(2, 1)],
-            r[(2, 2)],
-            reference[0],
-            reference[1],
-            reference[2],
-            rpm1,
-            rpm2,
-            rpm3,
-            rpm4,
-            command.thrust_total,
-            command.torque.x,
-            command.torque.y,
-            command.torque.z,
-        ];
-        // Rust's `Display` for f64 is the shortest text that reads back exactly.
-        let result = self.writer.write_record(values.iter().map(f64::to_string));
+    /// Append one sample's rows: one for a single drone, else one per body
+    /// and cable.
+    pub fn write(&mut self, sample: &WorldSample) -> Result<(), OutputError> {
+        let result = match &self.names {
+            None => {
+                let values = vehicle_values(sample.first());
+                // Rust's `Display` for f64 is the shortest text that reads back exactly.
+                self.writer.write_record(values.iter().map(f64::to_string))
+            }
+            Some(names) => write_world(&mut self.writer, names, sample),
+        };
+        let rows = match &self.names {
+            None => 1,
+            Some(n) => (n.vehicles.len() + n.loads.len() + n.cables.len()) as u64,
+        };
         result.map_err(|e| OutputError::new(self.path().to_path_buf(), io_error(e)))?;
-        self.rows += 1;
+        self.rows += rows;
         Ok(())
     }
 
-    /// Rows written so far.
+    /// Rows written so far, the header not counted.
     pub fn rows(&self) -> u64 {
         self.rows
     }
@@ -105,6 +130,93 @@ impl CsvWriter {
     }
 }
 
+/// A vehicle's numbers, in the order of [`COLUMNS`].
+fn vehicle_values(sample: &Sample) -> [f64; COLUMNS.len()] {
+    let s = &sample.state;
+    let r = &s.rotation;
+    let reference = sample.control.map_or([0.0; 3], |c| c.reference.into());
+    let [rpm1, rpm2, rpm3, rpm4] = sample.rotor_rpm;
+    let command = &sample.command;
+    [
+        sample.t,
+        s.position.x,
+        s.position.y,
+        s.position.z,
+        s.velocity.x,
+        s.velocity.y,
+        s.velocity.z,
+        s.body_rate.x,
+        s.body_rate.y,
+        s.body_rate.z,
+        r[(0, 0)],
+        r[(0, 1)],
+        r[(0, 2)],
+        r[(1, 0)],
+        r[(1, 1)],
+        r[(1, 2)],
+        r[(2, 0)],
+        r[(2, 1)],
+        r[(2, 2)],
+        reference[0],
+        reference[1],
+        reference[2],
+        rpm1,
+        rpm2,
+        rpm3,
+        rpm4,
+        command.thrust_total,
+        command.torque.x,
+        command.torque.y,
+        command.torque.z,
+    ]
+}
+
+/// One sample of a world: a row per vehicle, load and cable.
+fn write_world(
+    writer: &mut csv::Writer<AtomicFile>,
+    names: &Names,
+    sample: &WorldSample,
+) -> Result<(), csv::Error> {
+    debug_assert_eq!(sample.vehicles.len(), names.vehicles.len());
+    debug_assert_eq!(sample.loads.len(), names.loads.len());
+    debug_assert_eq!(sample.cables.len(), names.cables.len());
+    let t = sample.t.to_string();
+    let mut row: Vec<String> = vec![String::new(); WORLD_COLUMNS.len()];
+    for (name, vehicle) in names.vehicles.iter().zip(&sample.vehicles) {
+        start_row(&mut row, &t, name, KIND_VEHICLE);
+        let values = vehicle_values(vehicle);
+        for (k, v) in values.iter().enumerate().skip(1) {
+            row[world_column(k)] = v.to_string();
+        }
+        writer.write_record(&row)?;
+    }
+    for (name, load) in names.loads.iter().zip(&sample.loads) {
+        start_row(&mut row, &t, name, KIND_LOAD);
+        let values = load.position.iter().chain(load.velocity.iter());
+        for (k, v) in values.enumerate() {
+            row[world_column(1 + k)] = v.to_string();
+        }
+        writer.write_record(&row)?;
+    }
+    for (name, cable) in names.cables.iter().zip(&sample.cables) {
+        start_row(&mut row, &t, name, KIND_CABLE);
+        row[TENSION_COLUMN] = cable.tension.to_string();
+        row[TENSION_COLUMN + 1] = if cable.taut { "1" } else { "0" }.to_string();
+        writer.write_record(&row)?;
+    }
+    Ok(())
+}
+
+/// Clear `row` and fill its time, name and kind.
+fn start_row(row: &mut [String], t: &str, name: &str, kind: &str) {
+    for field in row.iter_mut() {
+        field.clear();
+    }
+    row[0].push_str(t);
+    row[1].push_str(name);
+    row[2].push_str(kind);
+}
+
 /// A CSV error as an I/O error of the kind inside it, where there is one
 /// (so that a broken pipe reads as one).
 fn io_error(e: csv::Error) -> std::io::Error {
@@ -116,70 +228,5 @@ fn io_error(e: csv::Error) -> std::io::Error {
 }
 
 #[cfg(test)]
-mod tests {
-    use nalgebra::{Matrix3, Vector3};
-
-    use super::*;
-    use crate::sim::State;
-    use crate::sim::control::ControlSample;
-    use crate::sim::dynamics::Wrench;
-
-    fn sample(control: Option<ControlSample>) -> Sample {
-        Sample {
-            index: 3,
-            t: 0.1,
-            state: State {
-                position: Vector3::new(0.1, -0.2, -1.0 / 3.0),
-                ..State::at_rest()
-            },
-            rotor_rpm: [14_000.5, 14_001.25, 13_999.0, 1.0 / 7.0],
-            command: Wrench {
-                thrust_total: 0.294_3,
-                torque: Vector3::new(1e-5, -2e-5, 1.0 / 3e5),
-            },
-            control,
-        }
-    }
-
-    fn written(samples: &[Sample]) -> Vec<Vec<f64>> {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("run.csv");
-        let mut writer = CsvWriter::create(&path).unwrap();
-        for s in samples {
-            writer.write(s).unwrap();
-        }
-        assert_eq!(writer.rows(), samples.len() as u64);
-        writer.finish().unwrap();
-        let text = std::fs::read_to_string(&path).unwrap();
-        let mut lines = text.lines();
-        assert_eq!(lines.next().unwrap(), COLUMNS.join(","));
-        lines
-            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-            .collect()
-    }
-
-    #[test]
-    fn the_reference_rotor_speeds_and_wrench_follow_the_state_columns() {
-        let control = ControlSample {
-            reference: Vector3::new(1.0 / 3.0, 2.5, -1.0),
-            desired_rotation: Matrix3::identity(),
-            position_error: Vector3::zeros(),
-            attitude_error: Vector3::zeros(),
-            rpm_command: [0.0; 4],
-            saturated: [false; 4],
-        };
-        let rows = written(&[sample(None), sample(Some(control))]);
-        for (row, control) in rows.iter().zip([None, Some(control)]) {
-            let s = sample(control);
-            assert_eq!(row.len(), COLUMNS.len());
-            assert_eq!(row[0], s.t);
-            assert_eq!(&row[1..4], s.state.position.as_slice());
-            let xd = control.map_or([0.0; 3], |c| c.reference.into());
-            // Bit-exact: each number reads back to the same f64.
-            assert_eq!(&row[STATE_COLUMNS..STATE_COLUMNS + 3], &xd);
-            assert_eq!(&row[STATE_COLUMNS + 3..STATE_COLUMNS + 7], &s.rotor_rpm);
-            assert_eq!(row[STATE_COLUMNS + 7], s.command.thrust_total);
-            assert_eq!(&row[STATE_COLUMNS + 8..], s.command.torque.as_slice());
-        }
-    }
-}
+#[path = "csv_tests.rs"]
+mod tests;

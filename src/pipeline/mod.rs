@@ -93,7 +93,11 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         )
         .check_before_start(outputs.frames.as_deref(), options.verbose)?;
     }
-    let csv = outputs.csv.as_deref().map(CsvWriter::create).transpose()?;
+    let csv = outputs
+        .csv
+        .as_deref()
+        .map(|path| CsvWriter::create(path, &scenario.world))
+        .transpose()?;
     let series = outputs
         .plots
         .as_ref()

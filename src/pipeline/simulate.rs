@@ -65,7 +65,7 @@ pub(super) fn simulate(
         };
         let index = sample.index;
         if let Some(writer) = csv.as_mut()
-            && let Err(e) = writer.write(sample.first())
+            && let Err(e) = writer.write(&sample)
         {
             csv_error = Some(e);
             break;
