@@ -29,6 +29,7 @@ fn manifest() -> Manifest {
         grid_spacing_m: 1.0,
         body_axis_length_m: 0.1,
         inertial_axis_length_m: 0.2,
+        world: None,
     }
 }
 

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 
 use super::frames::FRAME_PATTERN;
 use super::{AtomicFile, OutputError};
-use crate::sim::VehicleParams;
+use crate::sim::cable::Cable;
+use crate::sim::{VehicleParams, WorldSpec};
 
 /// File name of the manifest in a frames folder.
 pub const MANIFEST_NAME: &str = "manifest.json";
@@ -81,6 +82,105 @@ pub struct Manifest {
     pub body_axis_length_m: f64,
     /// Length of the drawn inertial axes, m.
     pub inertial_axis_length_m: f64,
+    /// The bodies and cables of a world of several bodies, written as
+    /// `bodies` and `cables`; `None` (nothing written) for a single drone,
+    /// whose manifest stays as it was. `vehicle` above is the first
+    /// vehicle's parameters.
+    #[serde(flatten)]
+    pub world: Option<WorldManifest>,
+}
+
+/// What a world of several bodies is made of, for the manifest.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct WorldManifest {
+    /// The vehicles, then the loads.
+    pub bodies: Vec<BodyEntry>,
+    /// The cables (may be empty).
+    pub cables: Vec<CableEntry>,
+}
+
+/// One body of a world.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BodyEntry {
+    /// Its name (the CSV's `body` column).
+    pub name: String,
+    /// `vehicle` or `load`.
+    pub kind: &'static str,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// A load's drawing radius, m (not written for a vehicle).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radius_m: Option<f64>,
+}
+
+/// One cable of a world.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CableEntry {
+    /// Its name (the CSV's `body` column).
+    pub name: String,
+    /// The vehicle it hangs from, by name.
+    pub vehicle: String,
+    /// The load it holds, by name.
+    pub load: String,
+    /// Rest length L, m.
+    pub length_m: f64,
+    /// `inextensible` or `elastic`.
+    pub law: &'static str,
+    /// An elastic cable's stiffness k, N/m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_n_per_m: Option<f64>,
+    /// An elastic cable's damping c, N s/m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_n_s_per_m: Option<f64>,
+}
+
+impl WorldManifest {
+    /// The bodies and cables of `world`, or `None` where it is a single
+    /// drone ([`WorldSpec::is_single`]).
+    pub fn of(world: &WorldSpec) -> Option<Self> {
+        if world.is_single() {
+            return None;
+        }
+        let vehicles = world.vehicles.iter().map(|v| BodyEntry {
+            name: v.name.clone(),
+            kind: "vehicle",
+            mass_kg: v.run.params.mass,
+            radius_m: None,
+        });
+        let loads = world.loads.iter().map(|l| BodyEntry {
+            name: l.name.clone(),
+            kind: "load",
+            mass_kg: l.mass,
+            radius_m: Some(l.radius),
+        });
+        let cables = world.cables.iter().map(|c| {
+            let (law, stiffness, damping) = match c.law {
+                Cable::Inextensible => ("inextensible", None, None),
+                Cable::Elastic { stiffness, damping } => {
+                    ("elastic", Some(stiffness), Some(damping))
+                }
+            };
+            CableEntry {
+                name: c.name.clone(),
+                vehicle: world
+                    .vehicles
+                    .get(c.vehicle)
+                    .map_or_else(String::new, |v| v.name.clone()),
+                load: world
+                    .loads
+                    .get(c.load)
+                    .map_or_else(String::new, |l| l.name.clone()),
+                length_m: c.length,
+                law,
+                stiffness_n_per_m: stiffness,
+                damping_n_s_per_m: damping,
+            }
+        });
+        Some(WorldManifest {
+            bodies: vehicles.chain(loads).collect(),
+            cables: cables.collect(),
+        })
+    }
 }
 
 /// The manifest as written: the version, the run's data, the frame
@@ -142,4 +242,82 @@ pub fn write(dir: &Path, manifest: &Manifest) -> Result<PathBuf, OutputError> {
         state: FINISHED,
     };
     write_json(&dir.join(MANIFEST_NAME), &written)
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector3;
+
+    use super::*;
+    use crate::scenario::Scenario;
+    use crate::sim::world::{CableSpec, LoadSpec, Vehicle};
+
+    fn keys(value: &serde_json::Value) -> Vec<String> {
+        value.as_object().unwrap().keys().cloned().collect()
+    }
+
+    #[test]
+    fn a_single_drone_has_no_world_entries_and_a_world_lists_its_bodies_and_cables() {
+        let mut world = Scenario::built_in("hover").unwrap().unwrap().world;
+        assert_eq!(WorldManifest::of(&world), None);
+        let run = world.vehicles[0].run.clone();
+        world.vehicles.push(Vehicle {
+            name: "second".to_string(),
+            run,
+        });
+        world.loads.push(LoadSpec {
+            name: "crate".to_string(),
+            mass: 0.01,
+            radius: 0.02,
+            position: Vector3::new(0.0, 0.0, -0.5),
+            velocity: Vector3::zeros(),
+        });
+        for (name, vehicle, law) in [
+            ("a", 0, Cable::Inextensible),
+            (
+                "b",
+                1,
+                Cable::Elastic {
+                    stiffness: 40.0,
+                    damping: 0.5,
+                },
+            ),
+        ] {
+            world.cables.push(CableSpec {
+                name: name.to_string(),
+                vehicle,
+                load: 0,
+                length: 0.5,
+                law,
+            });
+        }
+        let entries = WorldManifest::of(&world).unwrap();
+        let json = serde_json::to_value(&entries).unwrap();
+        assert_eq!(keys(&json), ["bodies", "cables"]);
+        let bodies = json["bodies"].as_array().unwrap();
+        let names: Vec<(&str, &str)> = bodies
+            .iter()
+            .map(|b| (b["name"].as_str().unwrap(), b["kind"].as_str().unwrap()))
+            .collect();
+        assert_eq!(
+            names,
+            [
+                (world.vehicles[0].name.as_str(), "vehicle"),
+                ("second", "vehicle"),
+                ("crate", "load")
+            ]
+        );
+        assert_eq!(keys(&bodies[0]), ["kind", "mass_kg", "name"]);
+        assert_eq!(bodies[2]["radius_m"], 0.02);
+        let cables = json["cables"].as_array().unwrap();
+        assert_eq!(cables[0]["vehicle"], world.vehicles[0].name.as_str());
+        assert_eq!(cables[0]["law"], "inextensible");
+        assert!(cables[0].get("stiffness_n_per_m").is_none());
+        assert_eq!(cables[1]["vehicle"], "second");
+        assert_eq!(cables[1]["load"], "crate");
+        assert_eq!(cables[1]["law"], "elastic");
+        assert_eq!(cables[1]["stiffness_n_per_m"], 40.0);
+        assert_eq!(cables[1]["damping_n_s_per_m"], 0.5);
+        assert_eq!(cables[1]["length_m"], 0.5);
+    }
 }

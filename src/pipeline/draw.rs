@@ -7,7 +7,7 @@ use std::sync::mpsc::Receiver;
 use super::{RunOptions, frame_content_with, reference_path, with_size};
 use crate::error::Error;
 use crate::output::frames::{FrameWriter, WriteStats};
-use crate::output::manifest::{AdapterInfo, Manifest};
+use crate::output::manifest::{AdapterInfo, Manifest, WorldManifest};
 use crate::output::video::VideoSink;
 use crate::progress::Progress;
 use crate::render::{Frame, RenderTimings, Renderer, Stage, Trace, TracePoint};
@@ -139,5 +139,6 @@ fn manifest(
         grid_spacing_m: stage.grid.spacing,
         body_axis_length_m: stage.body_axis_length,
         inertial_axis_length_m: stage.inertial_axis_length,
+        world: WorldManifest::of(&scenario.world),
     }
 }
