@@ -210,7 +210,12 @@ fn a_world_has_a_row_per_body_and_cable_per_sample_that_reads_back_exactly() {
         let load = &rows[2];
         let state: Vec<f64> = (3..9).map(|c| num(&load[c])).collect();
         let l = &s.loads[0];
-        let expected: Vec<f64> = l.position.iter().chain(l.velocity.iter()).copied().collect();
+        let expected: Vec<f64> = l
+            .position
+            .iter()
+            .chain(l.velocity.iter())
+            .copied()
+            .collect();
         assert_eq!(state, expected);
         assert!((9..WORLD_COLUMNS.len()).all(|c| load[c].is_empty()));
         // The cables: tension and taut, nothing else.

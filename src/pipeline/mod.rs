@@ -101,7 +101,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
     let series = outputs
         .plots
         .as_ref()
-        .map(|_| TimeSeries::new(SeriesSetup::of(&scenario.name, scenario.spec())));
+        .map(|_| TimeSeries::new(SeriesSetup::of_world(&scenario.name, &scenario.world)));
 
     if !outputs.renders() {
         let outcome = simulate(scenario, csv, series, None, options.selection);

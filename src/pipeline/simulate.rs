@@ -71,7 +71,7 @@ pub(super) fn simulate(
             break;
         }
         if let Some(series) = series.as_mut() {
-            series.push(sample.first());
+            series.push_world(&sample);
         }
         if let Some(sender) = &sender
             && sender

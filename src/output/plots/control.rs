@@ -44,18 +44,20 @@ const ROTORS: [&str; 4] = [
     "Ω4 rear-right",
 ];
 
-/// Which stretches of the run a rotor was held at a limit: the run cut
+/// Which stretches of the run a rotor was held at a limit (or a cable was
+/// slack, `world.rs`): the run cut
 /// into at most [`MAX_POINTS_PER_SERIES`] buckets of consecutive samples,
 /// each marked if any of its samples was held, so memory stays flat.
 #[derive(Debug, Clone)]
-struct Held {
+pub(super) struct Held {
     bucket_len: u64,
     buckets: Vec<bool>,
-    samples: u64,
+    /// How many samples were marked.
+    pub(super) samples: u64,
 }
 
 impl Held {
-    fn new(samples: u64) -> Self {
+    pub(super) fn new(samples: u64) -> Self {
         let bucket_len = samples.div_ceil(MAX_POINTS_PER_SERIES).max(1);
         Held {
             bucket_len,
@@ -64,7 +66,7 @@ impl Held {
         }
     }
 
-    fn push(&mut self, index: u64) {
+    pub(super) fn push(&mut self, index: u64) {
         if let Some(b) = self.buckets.get_mut((index / self.bucket_len) as usize) {
             *b = true;
         }
@@ -73,7 +75,7 @@ impl Held {
 
     /// The marked stretches, s: from half a sample interval before the
     /// first sample of a run of marked buckets to half one after its last.
-    fn spans(&self, series: usize, fps: u32, last_index: u64) -> Vec<Span> {
+    pub(super) fn spans(&self, series: usize, fps: u32, last_index: u64) -> Vec<Span> {
         let t = |k: u64| k as f64 / f64::from(fps);
         let half = 0.5 / f64::from(fps);
         let mut spans = Vec::new();

@@ -15,6 +15,7 @@ mod draw;
 pub mod series;
 mod text;
 mod time_series;
+mod world;
 
 use std::fmt;
 use std::path::PathBuf;
@@ -25,6 +26,7 @@ pub use control::{CONTROL_FIGURES, ControlSetup};
 pub use draw::LOG_FLOOR;
 pub use series::MAX_POINTS_PER_SERIES;
 pub use time_series::{SeriesSetup, TimeSeries};
+pub use world::{WORLD_FIGURES, WorldSetup, swing_angle};
 
 use super::OutputError;
 
@@ -154,16 +156,20 @@ pub const TIME_SERIES_FIGURES: [&str; 7] = [
 ];
 
 /// Every figure `--plots` may write: the time series, then the
-/// closed-loop figures (both lists, joined here, so that each name is
-/// written once).
-pub const PLOTS_FIGURES: [&str; TIME_SERIES_FIGURES.len() + CONTROL_FIGURES.len()] = {
-    let mut all = [""; TIME_SERIES_FIGURES.len() + CONTROL_FIGURES.len()];
+/// closed-loop figures, then a world's (the lists, joined here, so that
+/// each name is written once).
+pub const PLOTS_FIGURES: [&str;
+    TIME_SERIES_FIGURES.len() + CONTROL_FIGURES.len() + WORLD_FIGURES.len()] = {
+    let mut all = [""; TIME_SERIES_FIGURES.len() + CONTROL_FIGURES.len() + WORLD_FIGURES.len()];
+    let (n, m) = (TIME_SERIES_FIGURES.len(), CONTROL_FIGURES.len());
     let mut i = 0;
     while i < all.len() {
-        all[i] = if i < TIME_SERIES_FIGURES.len() {
+        all[i] = if i < n {
             TIME_SERIES_FIGURES[i]
+        } else if i < n + m {
+            CONTROL_FIGURES[i - n]
         } else {
-            CONTROL_FIGURES[i - TIME_SERIES_FIGURES.len()]
+            WORLD_FIGURES[i - n - m]
         };
         i += 1;
     }
@@ -213,10 +219,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn plots_figures_are_the_time_series_then_the_closed_loop_ones() {
+    fn plots_figures_are_the_time_series_then_the_closed_loop_then_the_world_ones() {
         let all: Vec<&str> = TIME_SERIES_FIGURES
             .iter()
             .chain(&CONTROL_FIGURES)
+            .chain(&WORLD_FIGURES)
             .copied()
             .collect();
         assert_eq!(all, PLOTS_FIGURES);

@@ -2,20 +2,24 @@
 //! attitude, rotor speeds, orthogonality of R, the drift of the
 //! torque-free invariants, and the closed-loop figures of `control.rs`
 //! where a controller flies the run), filled sample by sample from plain
-//! data.
+//! data. In a world of several bodies these figures show its first
+//! vehicle, and the world's own figures (`world.rs`) follow them.
 
 use std::path::Path;
 
 use super::control::{CONTROL_FIGURES, ControlSeries, ControlSetup};
 use super::draw::{Figure, Panel};
 use super::series::{Series, Unwrap};
+use super::world::{WorldSeries, WorldSetup};
 use super::{
     MAX_POINTS_PER_SERIES, OutputError, PlotError, PlotReport, PlotSize, decimation_note,
     finish_series,
 };
 use crate::sim::dynamics::Model;
 use crate::sim::run::RunSpec;
-use crate::sim::{Integrator, Invariants, Sample, SimError, VehicleParams, so3};
+use crate::sim::{
+    Integrator, Invariants, Sample, SimError, VehicleParams, WorldSample, WorldSpec, so3,
+};
 
 /// One figure's quantities while samples come in.
 struct Group {
@@ -72,6 +76,10 @@ pub struct SeriesSetup {
     /// The controller, where one flies the run: then the closed-loop
     /// figures are drawn.
     pub control: Option<ControlSetup>,
+    /// The world, where it is not a single drone: then the per-vehicle
+    /// figures name the vehicle they show (the first), and the world's
+    /// figures follow them.
+    pub world: Option<WorldSetup>,
 }
 
 impl SeriesSetup {
@@ -86,6 +94,17 @@ impl SeriesSetup {
             params: spec.params,
             invariants: Invariants::of(spec, &Model::new(spec.params)),
             control: ControlSetup::of(spec),
+            world: None,
+        }
+    }
+
+    /// The setup of a run of `world` named `scenario`: its first vehicle's
+    /// figures, and the world's where it is not a single drone (a single
+    /// drone's setup is [`SeriesSetup::of`] its run).
+    pub fn of_world(scenario: &str, world: &WorldSpec) -> Self {
+        SeriesSetup {
+            world: WorldSetup::of(world),
+            ..SeriesSetup::of(scenario, world.first())
         }
     }
 }
@@ -102,6 +121,11 @@ pub struct TimeSeries {
     yaw: Unwrap,
     groups: Vec<Group>,
     control: Option<ControlSeries>,
+    world: Option<WorldSeries>,
+    /// The name of the vehicle the per-vehicle figures show, where the
+    /// world has several bodies.
+    vehicle: Option<String>,
+    skipped: Vec<String>,
     ended_at: Option<f64>,
     /// Why the run stopped early, for the note: "its state became
     /// non-finite", or the controller's error.
@@ -190,6 +214,15 @@ impl TimeSeries {
             yaw: Unwrap::default(),
             groups,
             control: setup.control.map(|c| ControlSeries::new(c, n, setup.fps)),
+            vehicle: setup
+                .world
+                .as_ref()
+                .map(|w| w.world.vehicles[0].name.clone()),
+            skipped: setup
+                .world
+                .as_ref()
+                .map_or_else(Vec::new, WorldSetup::skipped),
+            world: setup.world.map(|w| WorldSeries::new(w, n, setup.fps)),
             ended_at: None,
             end_reason: String::new(),
         }
@@ -220,6 +253,15 @@ impl TimeSeries {
         }
         if let Some(control) = self.control.as_mut() {
             control.push(sample);
+        }
+    }
+
+    /// Take one sample of the world: its first vehicle's, and the
+    /// world's figures' (where the setup has a world).
+    pub fn push_world(&mut self, sample: &WorldSample) {
+        self.push(sample.first());
+        if let Some(world) = self.world.as_mut() {
+            world.push(sample);
         }
     }
 
@@ -262,10 +304,12 @@ impl TimeSeries {
         if self.samples > MAX_POINTS_PER_SERIES {
             common_notes.push(decimation_note(self.samples));
         }
-        let suffix = format!(
-            "{} ({}, h = {:.3e} s)",
-            self.scenario, self.integrator, self.step
-        );
+        let timing = format!("({}, h = {:.3e} s)", self.integrator, self.step);
+        let world_suffix = format!("{} {timing}", self.scenario);
+        let suffix = match &self.vehicle {
+            None => world_suffix.clone(),
+            Some(name) => format!("{}, vehicle {name} {timing}", self.scenario),
+        };
         let mut figures = Vec::new();
         for group in self.groups {
             let mut notes = common_notes.clone();
@@ -290,6 +334,15 @@ impl TimeSeries {
                 &mut report.dropped,
             ));
         }
+        if let Some(world) = self.world {
+            figures.extend(world.figures(
+                &world_suffix,
+                &common_notes,
+                self.t_end,
+                &mut report.dropped,
+            ));
+        }
+        report.skipped.extend(self.skipped);
         for mut figure in figures {
             figure.add_automatic_notes();
             report.files.extend(figure.write(dir, size)?);

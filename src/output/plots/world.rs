@@ -1,0 +1,352 @@
+//! The figures of a world of several bodies (issue 11): each cable's
+//! tension, each load's swing from the vertical per cable, and the drift
+//! of the world's energy and momenta where the physics conserves them.
+//! Filled sample by sample from plain data, like the other time series.
+
+use super::control::Held;
+use super::draw::{Figure, Guide, Panel};
+use super::finish_series;
+use super::series::Series;
+use crate::sim::cable::Cable;
+use crate::sim::dynamics::Model;
+use crate::sim::world::energy;
+use crate::sim::{WorldSample, WorldSpec};
+
+/// File stems of the world figures, in the order they are written.
+pub const WORLD_FIGURES: [&str; 3] = ["tension", "swing", "world-drift"];
+
+/// What the world's figures need to know: the world itself, and which of
+/// its energy and momenta the physics holds constant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldSetup {
+    /// The world.
+    pub world: WorldSpec,
+    /// Energy is conserved: every rotor off for the whole run (no
+    /// controller) and no elastic cable damped. A slack-to-taut jerk of an
+    /// inextensible cable still takes its share (noted on the figure).
+    pub energy: bool,
+    /// Linear and angular momentum are conserved: every rotor off, and
+    /// gravity off.
+    pub momentum: bool,
+}
+
+impl WorldSetup {
+    /// The setup of `world`, or `None` for a single drone (whose figures
+    /// are those of before issue 11).
+    pub fn of(world: &WorldSpec) -> Option<Self> {
+        if world.is_single() {
+            return None;
+        }
+        let rotors_off = world.vehicles.iter().all(|v| {
+            v.run.controller.is_none() && v.run.rotors.all_speeds().iter().all(|&w| w == 0.0)
+        });
+        let undamped = world.cables.iter().all(|c| match c.law {
+            Cable::Inextensible => true,
+            Cable::Elastic { damping, .. } => damping == 0.0,
+        });
+        Some(WorldSetup {
+            world: world.clone(),
+            energy: rotors_off && undamped,
+            momentum: rotors_off && world.gravity() == 0.0,
+        })
+    }
+
+    /// Why a figure is not drawn, for the run's report.
+    pub(super) fn skipped(&self) -> Vec<String> {
+        let mut skipped = Vec::new();
+        if self.world.cables.is_empty() {
+            skipped.push("tension, swing: not drawn, the world has no cables".to_string());
+        }
+        if !self.energy && !self.momentum {
+            skipped.push(
+                "world-drift: not drawn, a rotor turns or a controller flies (and for energy: or an elastic cable is damped), so neither energy nor momentum is conserved"
+                    .to_string(),
+            );
+        }
+        skipped
+    }
+}
+
+/// The world's conserved quantities at t = 0, and the scales their drift
+/// is measured against.
+#[derive(Debug, Clone, Copy)]
+struct Start {
+    energy: f64,
+    momentum: nalgebra::Vector3<f64>,
+    angular: nalgebra::Vector3<f64>,
+    /// Sums of the magnitudes of the terms of each, at t = 0.
+    scales: [f64; 3],
+}
+
+/// The world figures' series while samples come in.
+pub(super) struct WorldSeries {
+    setup: WorldSetup,
+    models: Vec<Model>,
+    fps: u32,
+    last_index: u64,
+    tension: Vec<Series>,
+    swing: Vec<Series>,
+    slack: Vec<Held>,
+    drift_energy: Vec<Series>,
+    drift_momentum: Vec<Series>,
+    start: Option<Start>,
+    was_taut: Vec<Option<bool>>,
+    jerks: u64,
+    first_jerk: Option<f64>,
+}
+
+impl WorldSeries {
+    /// Ready for a run of `samples` output samples at `fps`.
+    pub(super) fn new(setup: WorldSetup, samples: u64, fps: u32) -> Self {
+        let cables = &setup.world.cables;
+        let per_cable = |label: &dyn Fn(&str) -> String| -> Vec<Series> {
+            cables
+                .iter()
+                .map(|c| Series::new(label(&c.name), samples))
+                .collect()
+        };
+        let tension = per_cable(&|n| format!("T {n}"));
+        let swing = per_cable(&|n| format!("φ {n}"));
+        let models = setup
+            .world
+            .vehicles
+            .iter()
+            .map(|v| Model::new(v.run.params))
+            .collect();
+        let series = |on: bool, labels: &[&str]| -> Vec<Series> {
+            match on {
+                true => labels.iter().map(|l| Series::new(*l, samples)).collect(),
+                false => Vec::new(),
+            }
+        };
+        WorldSeries {
+            models,
+            fps,
+            last_index: samples.saturating_sub(1),
+            tension,
+            swing,
+            slack: cables.iter().map(|_| Held::new(samples)).collect(),
+            drift_energy: series(setup.energy, &["energy |E − E₀| / ΣE₀"]),
+            drift_momentum: series(
+                setup.momentum,
+                &["momentum |p − p₀| / Σp₀", "angular momentum |L − L₀| / ΣL₀"],
+            ),
+            start: None,
+            was_taut: vec![None; cables.len()],
+            jerks: 0,
+            first_jerk: None,
+            setup,
+        }
+    }
+
+    /// Take one sample of the world.
+    pub(super) fn push(&mut self, sample: &WorldSample) {
+        let t = sample.t;
+        let world = &self.setup.world;
+        for (k, cable) in world.cables.iter().enumerate() {
+            let (Some(vehicle), Some(load), Some(state)) = (
+                sample.vehicles.get(cable.vehicle),
+                sample.loads.get(cable.load),
+                sample.cables.get(k),
+            ) else {
+                continue;
+            };
+            self.tension[k].push(t, state.tension);
+            self.swing[k].push(
+                t,
+                swing_angle(&(load.position - vehicle.state.position)).to_degrees(),
+            );
+            if !state.taut {
+                self.slack[k].push(sample.index);
+            }
+            let inextensible = cable.law == Cable::Inextensible;
+            if inextensible && self.was_taut[k] == Some(false) && state.taut {
+                self.jerks += 1;
+                self.first_jerk.get_or_insert(t);
+            }
+            self.was_taut[k] = Some(state.taut);
+        }
+        if !(self.setup.energy || self.setup.momentum) {
+            return;
+        }
+        let e = energy::energy(world, sample);
+        let p = energy::momentum(world, sample);
+        let l = energy::angular_momentum(world, sample);
+        let start = *self.start.get_or_insert_with(|| Start {
+            energy: e,
+            momentum: p,
+            angular: l,
+            scales: scales(world, &self.models, sample),
+        });
+        let relative = |drift: f64, scale: f64| if scale > 0.0 { drift / scale } else { drift };
+        if let Some(s) = self.drift_energy.first_mut() {
+            s.push(t, relative((e - start.energy).abs(), start.scales[0]));
+        }
+        if let [linear, angular] = &mut self.drift_momentum[..] {
+            linear.push(t, relative((p - start.momentum).norm(), start.scales[1]));
+            angular.push(t, relative((l - start.angular).norm(), start.scales[2]));
+        }
+    }
+
+    /// The figures, each with `common` notes first; what was dropped for
+    /// not being finite goes into `dropped`.
+    pub(super) fn figures(
+        self,
+        title_suffix: &str,
+        common: &[String],
+        t_end: f64,
+        dropped: &mut Vec<super::Dropped>,
+    ) -> Vec<Figure> {
+        let mut figures = Vec::new();
+        let mut figure = |stem: &str, quantity: &str, panels: Vec<(Panel, Vec<Series>)>| {
+            let mut notes = common.to_vec();
+            let panels = panels
+                .into_iter()
+                .map(|(panel, series)| Panel {
+                    series: finish_series(stem, series, &mut notes, dropped),
+                    ..panel
+                })
+                .collect();
+            Figure {
+                stem: stem.to_string(),
+                title: format!("{quantity} — {title_suffix}"),
+                panels,
+                notes,
+                t_end,
+            }
+        };
+        let [tension, swing, drift] = WORLD_FIGURES;
+        let world = &self.setup.world;
+        if !world.cables.is_empty() {
+            let mut panel = Panel::new("cable tension T (N)", false);
+            panel.guides = weight_guides(world);
+            let mut slack_note = Vec::new();
+            for (k, held) in self.slack.iter().enumerate() {
+                panel.spans.extend(held.spans(k, self.fps, self.last_index));
+                if held.samples > 0 {
+                    slack_note.push(format!("{} {}", world.cables[k].name, held.samples));
+                }
+            }
+            let mut f = figure(tension, "Cable tension", vec![(panel, self.tension)]);
+            f.notes.push(if slack_note.is_empty() {
+                "Every cable was taut at every sample.".to_string()
+            } else {
+                format!(
+                    "Bars on top (first cable on top): samples where the cable was slack ({}).",
+                    slack_note.join(", ")
+                )
+            });
+            figures.push(f);
+            let mut f = figure(
+                swing,
+                "Swing of each load from the vertical",
+                vec![(
+                    Panel::new("swing angle φ between q and e3 (deg)", false),
+                    self.swing,
+                )],
+            );
+            f.notes.push(
+                "φ = ∠(q, e3), q = (x_L − x)/|x_L − x| from the cable's drone to its load: 0° hanging straight down, 90° level with the drone."
+                    .to_string(),
+            );
+            figures.push(f);
+        }
+        if self.setup.energy || self.setup.momentum {
+            let mut panels = Vec::new();
+            if self.setup.energy {
+                panels.push((Panel::new("relative energy drift", true), self.drift_energy));
+            }
+            if self.setup.momentum {
+                panels.push((
+                    Panel::new("relative momentum drift", true),
+                    self.drift_momentum,
+                ));
+            }
+            let mut f = figure(drift, "Drift of the world's invariants", panels);
+            f.notes.push(
+                "Each drift is relative to the sum of the magnitudes of its terms at t = 0 (ΣE₀: every kinetic, rotational, |m g z| and elastic energy; Σp₀ = Σ m|v|; ΣL₀ = Σ m|x × v| + |R J ω|), or absolute where that sum is zero."
+                    .to_string(),
+            );
+            if self.setup.energy && self.jerks > 0 {
+                f.notes.push(format!(
+                    "{} slack-to-taut jerk{} seen between samples, the first by t = {:.4} s: each takes μ (q·(v_L − v))²/2 of energy, so the energy drift steps there by design.",
+                    self.jerks,
+                    if self.jerks == 1 { "" } else { "s" },
+                    self.first_jerk.unwrap_or_default()
+                ));
+            }
+            if !self.setup.momentum {
+                f.notes.push(
+                    "Momentum is not drawn: gravity acts, so linear and angular momentum change."
+                        .to_string(),
+                );
+            } else if !self.setup.energy {
+                f.notes.push(
+                    "Energy is not drawn: a damped elastic cable takes energy out.".to_string(),
+                );
+            }
+            figures.push(f);
+        }
+        figures
+    }
+}
+
+/// The angle of `r` from e3 (down), rad, in [0, pi]: `atan2(|r x e3|, r . e3)`,
+/// accurate near 0 and pi, where `acos` is not.
+pub fn swing_angle(r: &nalgebra::Vector3<f64>) -> f64 {
+    r.x.hypot(r.y).atan2(r.z)
+}
+
+/// Dashed lines at the weight `mL g` of each load that hangs from one
+/// cable only: its tension hanging at rest.
+fn weight_guides(world: &WorldSpec) -> Vec<Guide> {
+    let g = world.gravity();
+    if g == 0.0 {
+        return Vec::new();
+    }
+    world
+        .loads
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| world.cables.iter().filter(|c| c.load == *k).count() == 1)
+        .map(|(_, load)| Guide {
+            label: format!("{} weight m_L g = {:.4} N", load.name, load.mass * g),
+            value: load.mass * g,
+        })
+        .collect()
+}
+
+/// The sums of the magnitudes of the terms of the energy, the momentum and
+/// the angular momentum of `sample`.
+fn scales(world: &WorldSpec, models: &[Model], sample: &WorldSample) -> [f64; 3] {
+    let g = world.gravity();
+    let mut sums = [0.0; 3];
+    for ((vehicle, model), s) in world.vehicles.iter().zip(models).zip(&sample.vehicles) {
+        let (m, x, v) = (vehicle.run.params.mass, s.state.position, s.state.velocity);
+        sums[0] +=
+            0.5 * m * v.norm_squared() + model.rotational_energy(&s.state) + (m * g * x.z).abs();
+        sums[1] += m * v.norm();
+        sums[2] += m * x.cross(&v).norm() + model.angular_momentum(&s.state).norm();
+    }
+    for (load, s) in world.loads.iter().zip(&sample.loads) {
+        let (m, x, v) = (load.mass, s.position, s.velocity);
+        sums[0] += 0.5 * m * v.norm_squared() + (m * g * x.z).abs();
+        sums[1] += m * v.norm();
+        sums[2] += m * x.cross(&v).norm();
+    }
+    for cable in &world.cables {
+        if let (Cable::Elastic { stiffness, .. }, Some(vehicle), Some(load)) = (
+            cable.law,
+            sample.vehicles.get(cable.vehicle),
+            sample.loads.get(cable.load),
+        ) {
+            let stretch = ((load.position - vehicle.state.position).norm() - cable.length).max(0.0);
+            sums[0] += 0.5 * stiffness * stretch * stretch;
+        }
+    }
+    sums
+}
+
+#[cfg(test)]
+#[path = "world_tests.rs"]
+mod tests;

@@ -1,0 +1,222 @@
+//! Tests of the world figures, from hand-made samples (exact values) and
+//! worlds built from the built-in scenarios.
+
+use nalgebra::Vector3;
+
+use super::*;
+use crate::scenario::Scenario;
+use crate::sim::world::{CableSample, CableSpec, LoadSample, LoadSpec, Vehicle};
+use crate::sim::{Sample, Simulation};
+
+fn built_in(name: &str) -> WorldSpec {
+    Scenario::built_in(name).unwrap().unwrap().world
+}
+
+/// Two copies of the built-in `name`'s vehicle, the second 1 m east; one
+/// load 0.5 m below the first on a cable of `law`.
+fn slung(name: &str, law: Cable) -> WorldSpec {
+    let mut world = built_in(name);
+    let mut run = world.vehicles[0].run.clone();
+    run.initial.position.y += 1.0;
+    world.vehicles.push(Vehicle {
+        name: "second".to_string(),
+        run,
+    });
+    world.loads.push(LoadSpec {
+        name: "crate".to_string(),
+        mass: 0.01,
+        radius: 0.02,
+        position: world.vehicles[0].run.initial.position + Vector3::new(0.0, 0.0, 0.5),
+        velocity: Vector3::zeros(),
+    });
+    world.cables.push(CableSpec {
+        name: "lift".to_string(),
+        vehicle: 0,
+        load: 0,
+        length: 0.5,
+        law,
+    });
+    world
+}
+
+const ELASTIC: Cable = Cable::Elastic {
+    stiffness: 40.0,
+    damping: 0.0,
+};
+
+#[test]
+fn the_swing_angle_is_the_angle_from_e3_in_every_quadrant() {
+    let deg = |r: Vector3<f64>| swing_angle(&r).to_degrees();
+    assert_eq!(deg(Vector3::new(0.0, 0.0, 0.5)), 0.0);
+    assert_eq!(deg(Vector3::new(0.0, -0.3, 0.0)), 90.0);
+    assert_eq!(deg(Vector3::new(0.0, 0.0, -2.0)), 180.0);
+    let phi = 10f64.to_radians();
+    let r = Vector3::new(phi.sin() * 0.6, -phi.sin() * 0.8, phi.cos()) * 0.5;
+    assert!((swing_angle(&r) - phi).abs() < 1e-15, "{}", swing_angle(&r));
+    // Accurate far below where acos(q . e3) loses everything.
+    let tiny = swing_angle(&Vector3::new(1e-9, 0.0, 1.0));
+    assert!((tiny - 1e-9).abs() < 1e-24, "{tiny}");
+}
+
+#[test]
+fn energy_is_conserved_only_with_every_rotor_off_and_no_damping_and_momentum_also_without_gravity()
+{
+    assert_eq!(WorldSetup::of(&built_in("hover")), None);
+    let check = |world: &WorldSpec, energy, momentum| {
+        let setup = WorldSetup::of(world).unwrap();
+        assert_eq!((setup.energy, setup.momentum), (energy, momentum));
+        assert_eq!(
+            setup.skipped().iter().any(|s| s.starts_with("world-drift")),
+            !energy && !momentum
+        );
+    };
+    check(&slung("hover", Cable::Inextensible), false, false);
+    check(&slung("spin", Cable::Inextensible), true, true);
+    check(&slung("tumble", ELASTIC), true, false);
+    let damped = Cable::Elastic {
+        stiffness: 40.0,
+        damping: 0.1,
+    };
+    check(&slung("spin", damped), false, true);
+    let mut open = slung("spin", Cable::Inextensible);
+    open.cables.clear();
+    open.loads.clear();
+    check(&open, true, true);
+    assert_eq!(
+        WorldSetup::of(&open).unwrap().skipped(),
+        ["tension, swing: not drawn, the world has no cables"]
+    );
+}
+
+/// The sample at `t` of `world` (from `slung("spin", ..)`): the drones at
+/// rest where they start, spinning, the load swung `phi(t)` about the
+/// first along north, the cable taut where `taut(t)` with tension `2 t`.
+fn swinging(world: &WorldSpec, k: u64, phi: f64, taut: bool) -> WorldSample {
+    let vehicles: Vec<Sample> = world
+        .vehicles
+        .iter()
+        .map(|v| Simulation::new(&v.run).next().unwrap().unwrap())
+        .collect();
+    let t = k as f64 / 60.0;
+    let top = vehicles[0].state.position;
+    WorldSample {
+        index: k,
+        t,
+        vehicles,
+        loads: vec![LoadSample {
+            position: top + Vector3::new(phi.sin(), 0.0, phi.cos()) * 0.5,
+            velocity: Vector3::zeros(),
+        }],
+        cables: vec![CableSample {
+            tension: 2.0 * t,
+            taut,
+        }],
+    }
+}
+
+#[test]
+fn tension_swing_and_slack_spans_are_the_samples_and_a_jerk_is_counted() {
+    let world = slung("spin", Cable::Inextensible);
+    let setup = WorldSetup::of(&world).unwrap();
+    let mut series = WorldSeries::new(setup, 6, 60);
+    let phis: [f64; 6] = [0.0, 5.0, 10.0, 20.0, 30.0, 45.0];
+    let taut = [true, false, false, true, true, false];
+    for (k, (&phi, taut)) in phis.iter().zip(taut).enumerate() {
+        series.push(&swinging(&world, k as u64, phi.to_radians(), taut));
+    }
+    assert_eq!(series.jerks, 1);
+    assert_eq!(series.first_jerk, Some(3.0 / 60.0));
+    assert_eq!(series.slack[0].samples, 3);
+    let (label, tension) = series.tension[0].clone().finish();
+    assert_eq!(label, "T lift");
+    let expected: Vec<(f64, f64)> = (0..6)
+        .map(|k| (k as f64 / 60.0, 2.0 * k as f64 / 60.0))
+        .collect();
+    assert_eq!(tension, expected);
+    let (_, swing) = series.swing[0].clone().finish();
+    for ((_, got), want) in swing.iter().zip(phis) {
+        assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+    }
+    // The drones do not move and the load is at rest: the world's
+    // momentum holds exactly; its energy too (the load's height changes
+    // but gravity is off).
+    for s in series.drift_energy.iter().chain(&series.drift_momentum) {
+        let (label, points) = s.clone().finish();
+        assert!(points.iter().all(|&(_, d)| d == 0.0), "{label}: {points:?}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mut dropped = Vec::new();
+    let figures = series.figures("spin (rkmk4)", &[], 5.0 / 60.0, &mut dropped);
+    let stems: Vec<&str> = figures.iter().map(|f| f.stem.as_str()).collect();
+    assert_eq!(stems, WORLD_FIGURES);
+    let tension = &figures[0];
+    assert_eq!(
+        tension.panels[0].spans.len(),
+        2,
+        "{:?}",
+        tension.panels[0].spans
+    );
+    // Gravity is off: no weight line.
+    assert!(tension.panels[0].guides.is_empty());
+    assert!(
+        figures[2]
+            .notes
+            .iter()
+            .any(|n| n.starts_with("1 slack-to-taut jerk seen"))
+    );
+    assert_eq!(figures[2].panels.len(), 2);
+    for mut f in figures {
+        f.add_automatic_notes();
+        f.write(dir.path(), "320x240".parse().unwrap()).unwrap();
+    }
+    assert!(dropped.is_empty());
+    for stem in WORLD_FIGURES {
+        for ext in ["png", "svg"] {
+            assert!(
+                dir.path().join(format!("{stem}.{ext}")).is_file(),
+                "{stem}.{ext}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_drift_is_relative_to_the_sum_of_the_magnitudes_of_its_terms() {
+    // Gravity on, rotors off, undamped elastic cable: energy only.
+    let world = slung("tumble", ELASTIC);
+    let setup = WorldSetup::of(&world).unwrap();
+    let mut series = WorldSeries::new(setup, 2, 60);
+    let first = swinging(&world, 0, 0.0, true);
+    let mut second = first.clone();
+    second.t = 1.0 / 60.0;
+    second.index = 1;
+    // The load 1 mm lower, at rest: the energy falls by mL g 1e-3 J.
+    second.loads[0].position.z += 1e-3;
+    series.push(&first);
+    series.push(&second);
+    let (mq, ml, g) = (world.vehicles[0].run.params.mass, 0.01, world.gravity());
+    let mut sum = 0.0;
+    for (v, s) in world.vehicles.iter().zip(&first.vehicles) {
+        let model = Model::new(v.run.params);
+        sum += 0.5 * mq * s.state.velocity.norm_squared()
+            + model.rotational_energy(&s.state)
+            + (mq * g * s.state.position.z).abs();
+    }
+    sum += (ml * g * first.loads[0].position.z).abs();
+    // The cable, 0.5 m at t = 0, is stretched 1 mm after: k d^2/2 more.
+    let change = -ml * g * 1e-3 + 0.5 * 40.0 * 1e-6;
+    let (_, points) = series.drift_energy[0].clone().finish();
+    assert_eq!(points[0].1, 0.0);
+    let want = change.abs() / sum;
+    assert!(
+        (points[1].1 - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        points[1].1
+    );
+    assert!(series.drift_momentum.is_empty());
+    let figures = series.figures("tumble", &[], 1.0 / 60.0, &mut Vec::new());
+    let weight = &figures[0].panels[0].guides;
+    assert_eq!(weight.len(), 1);
+    assert_eq!(weight[0].value, ml * g);
+    assert_eq!(figures[2].panels.len(), 1);
+}
