@@ -101,15 +101,12 @@ impl CsvWriter {
             None => {
                 let values = vehicle_values(sample.first());
                 // Rust's `Display` for f64 is the shortest text that reads back exactly.
-                self.writer.write_record(values.iter().map(f64::to_string))
+                let row = self.writer.write_record(values.iter().map(f64::to_string));
+                row.map(|()| 1)
             }
             Some(names) => write_world(&mut self.writer, names, sample),
         };
-        let rows = match &self.names {
-            None => 1,
-            Some(n) => (n.vehicles.len() + n.loads.len() + n.cables.len()) as u64,
-        };
-        result.map_err(|e| OutputError::new(self.path().to_path_buf(), io_error(e)))?;
+        let rows = result.map_err(|e| OutputError::new(self.path().to_path_buf(), io_error(e)))?;
         self.rows += rows;
         Ok(())
     }
@@ -171,17 +168,18 @@ fn vehicle_values(sample: &Sample) -> [f64; COLUMNS.len()] {
     ]
 }
 
-/// One sample of a world: a row per vehicle, load and cable.
+/// One sample of a world: a row per vehicle, load and cable; how many rows.
 fn write_world(
     writer: &mut csv::Writer<AtomicFile>,
     names: &Names,
     sample: &WorldSample,
-) -> Result<(), csv::Error> {
+) -> Result<u64, csv::Error> {
     debug_assert_eq!(sample.vehicles.len(), names.vehicles.len());
     debug_assert_eq!(sample.loads.len(), names.loads.len());
     debug_assert_eq!(sample.cables.len(), names.cables.len());
     let t = sample.t.to_string();
     let mut row: Vec<String> = vec![String::new(); WORLD_COLUMNS.len()];
+    let mut rows = 0;
     for (name, vehicle) in names.vehicles.iter().zip(&sample.vehicles) {
         start_row(&mut row, &t, name, KIND_VEHICLE);
         let values = vehicle_values(vehicle);
@@ -189,6 +187,7 @@ fn write_world(
             row[world_column(k)] = v.to_string();
         }
         writer.write_record(&row)?;
+        rows += 1;
     }
     for (name, load) in names.loads.iter().zip(&sample.loads) {
         start_row(&mut row, &t, name, KIND_LOAD);
@@ -197,14 +196,16 @@ fn write_world(
             row[world_column(1 + k)] = v.to_string();
         }
         writer.write_record(&row)?;
+        rows += 1;
     }
     for (name, cable) in names.cables.iter().zip(&sample.cables) {
         start_row(&mut row, &t, name, KIND_CABLE);
         row[TENSION_COLUMN] = cable.tension.to_string();
         row[TENSION_COLUMN + 1] = if cable.taut { "1" } else { "0" }.to_string();
         writer.write_record(&row)?;
+        rows += 1;
     }
-    Ok(())
+    Ok(rows)
 }
 
 /// Clear `row` and fill its time, name and kind.

@@ -1,0 +1,237 @@
+//! The files of a world of several bodies (issue 11), made through the run
+//! a user's command takes (`pipeline::run`): the CSV's long form, one row
+//! per body per sample, each drone's rows bit for bit those of the drone
+//! run alone; the world's figures and why one is left out; the manifest's
+//! bodies and cables, and a single drone's files as they were.
+
+mod common;
+
+use std::path::Path;
+
+use nalgebra::Vector3;
+use quadframe::output::csv::{COLUMNS, KIND_VEHICLE, WORLD_COLUMNS, world_column};
+use quadframe::output::plots::{TIME_SERIES_FIGURES, WORLD_FIGURES};
+use quadframe::pipeline::{FrameSelection, Outputs, RunOptions, run};
+use quadframe::render::RenderOptions;
+use quadframe::scenario::Scenario;
+use quadframe::sim::Simulation;
+use quadframe::sim::world::{Vehicle, WorldSpec};
+
+/// A world of the built-in `name`'s vehicle and a copy named `wing`, 1 m
+/// east, its rotors `scale` times as fast (so the two differ), for
+/// `duration` s.
+fn pair(name: &str, scale: f64, duration: f64) -> Scenario {
+    let mut scenario = Scenario::built_in(name).unwrap().unwrap();
+    scenario.name = format!("{name}-pair");
+    scenario.world.set_duration(duration);
+    let mut run = scenario.spec().clone();
+    run.initial.position += Vector3::new(0.0, 1.0, 0.0);
+    if let quadframe::sim::RotorCommand::Constant(rpm) = &mut run.rotors {
+        rpm.iter_mut().for_each(|w| *w *= scale);
+    }
+    let lead = Vehicle {
+        name: "lead".to_string(),
+        run: scenario.spec().clone(),
+    };
+    let wing = Vehicle {
+        name: "wing".to_string(),
+        run,
+    };
+    scenario.world = WorldSpec {
+        vehicles: vec![lead, wing],
+        loads: Vec::new(),
+        cables: Vec::new(),
+    };
+    scenario
+}
+
+fn options(dir: &Path) -> RunOptions {
+    RunOptions {
+        outputs: Outputs {
+            csv: Some(dir.join("run.csv")),
+            plots: Some((dir.join("figs"), "480x320".parse().unwrap())),
+            ..Outputs::default()
+        },
+        selection: FrameSelection::default(),
+        render: RenderOptions::default(),
+        workers: 1,
+        verbose: false,
+    }
+}
+
+fn records(path: &Path) -> Vec<csv::StringRecord> {
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_path(path)
+        .unwrap()
+        .records()
+        .map(Result::unwrap)
+        .collect()
+}
+
+#[test]
+fn several_drones_write_a_row_each_per_sample_bit_for_bit_the_drone_run_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = pair("ascend", 1.01, 0.5);
+    let report = run(&scenario, &options(dir.path())).unwrap();
+    assert!(report.failure.is_none(), "{:?}", report.failure);
+    let records = records(&dir.path().join("run.csv"));
+    assert_eq!(records[0].iter().collect::<Vec<_>>(), WORLD_COLUMNS);
+    let alone: Vec<Vec<_>> = scenario
+        .world
+        .vehicles
+        .iter()
+        .map(|v| Simulation::new(&v.run).map(Result::unwrap).collect())
+        .collect();
+    let n = alone[0].len();
+    assert_eq!(n, 31);
+    assert_eq!(records.len(), 1 + 2 * n);
+    for (k, pair) in records[1..].chunks(2).enumerate() {
+        for (row, (vehicle, samples)) in pair.iter().zip(scenario.world.vehicles.iter().zip(&alone))
+        {
+            let s = &samples[k];
+            assert_eq!((&row[1], &row[2]), (vehicle.name.as_str(), KIND_VEHICLE));
+            assert_eq!(row[0].parse::<f64>().unwrap(), s.t);
+            let got: Vec<f64> = (1..COLUMNS.len())
+                .map(|c| row[world_column(c)].parse().unwrap())
+                .collect();
+            let r = &s.state.rotation;
+            let mut want: Vec<f64> = s.state.position.iter().copied().collect();
+            want.extend(s.state.velocity.iter());
+            want.extend(s.state.body_rate.iter());
+            want.extend((0..3).flat_map(|i| (0..3).map(move |j| r[(i, j)])));
+            want.extend([0.0; 3]);
+            want.extend(s.rotor_rpm);
+            want.push(s.command.thrust_total);
+            want.extend(s.command.torque.iter());
+            // Bit-exact: the same f64, as the drone alone.
+            assert_eq!(got, want, "sample {k} of {}", vehicle.name);
+            assert_eq!((&row[32], &row[33]), ("", ""));
+        }
+    }
+    // The two drones differ: the wing climbs faster.
+    assert_ne!(
+        alone[0][n - 1].state.position.z - alone[1][n - 1].state.position.z,
+        0.0
+    );
+}
+
+#[test]
+fn several_free_drones_plot_the_worlds_drift_and_say_there_are_no_cables() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = pair("spin", 1.0, 0.5);
+    let report = run(&scenario, &options(dir.path())).unwrap();
+    let plots = report.plots.expect("figures were asked for");
+    let figs = dir.path().join("figs");
+    // spin is torque-free and spinning: its own drift, and the world's.
+    let expected = TIME_SERIES_FIGURES.len() + 1;
+    assert_eq!(plots.files.len(), 2 * expected, "{:?}", plots.files);
+    for ext in ["png", "svg"] {
+        assert!(
+            plots
+                .files
+                .contains(&figs.join(format!("world-drift.{ext}")))
+        );
+        assert!(!figs.join(format!("tension.{ext}")).exists());
+    }
+    assert!(
+        plots
+            .skipped
+            .iter()
+            .any(|s| s == "tension, swing: not drawn, the world has no cables"),
+        "{:?}",
+        plots.skipped
+    );
+    let svg = std::fs::read_to_string(figs.join("world-drift.svg")).unwrap();
+    assert!(svg.contains("angular momentum |L − L₀| / ΣL₀"));
+    // The first vehicle's figures say which vehicle they show.
+    let position = std::fs::read_to_string(figs.join("position.svg")).unwrap();
+    assert!(position.contains("spin-pair, vehicle lead (rkmk4"), "title");
+}
+
+#[test]
+fn several_powered_drones_leave_the_world_drift_out_and_say_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = run(&pair("hover", 1.0, 0.25), &options(dir.path())).unwrap();
+    let plots = report.plots.unwrap();
+    let stems: Vec<String> = plots
+        .files
+        .iter()
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    for stem in WORLD_FIGURES {
+        assert!(!stems.iter().any(|s| s == stem), "{stem} drawn: {stems:?}");
+    }
+    assert!(
+        plots
+            .skipped
+            .iter()
+            .any(|s| s.starts_with("world-drift: not drawn, a rotor turns")),
+        "{:?}",
+        plots.skipped
+    );
+}
+
+#[test]
+fn a_single_drone_keeps_its_csv_figures_and_report_as_before() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = Scenario::built_in("spin").unwrap().unwrap();
+    let report = run(&scenario, &options(dir.path())).unwrap();
+    let text = std::fs::read_to_string(dir.path().join("run.csv")).unwrap();
+    assert_eq!(text.lines().next().unwrap(), COLUMNS.join(","));
+    assert_eq!(
+        text.lines().count(),
+        1 + scenario.world.sample_count() as usize
+    );
+    let plots = report.plots.unwrap();
+    assert_eq!(plots.files.len(), 2 * TIME_SERIES_FIGURES.len());
+    // Only the closed loop's line: nothing about worlds or cables.
+    assert_eq!(plots.skipped.len(), 1, "{:?}", plots.skipped);
+    let position = std::fs::read_to_string(dir.path().join("figs/position.svg")).unwrap();
+    assert!(
+        !position.contains("vehicle"),
+        "a single drone's title names no vehicle"
+    );
+}
+
+#[test]
+fn the_manifest_lists_a_worlds_bodies_and_a_single_drones_has_none() {
+    if !common::have_adapter() {
+        return;
+    }
+    let manifest = |scenario: &Scenario| -> serde_json::Value {
+        let dir = tempfile::tempdir().unwrap();
+        let options = RunOptions {
+            outputs: Outputs {
+                frames: Some(dir.path().join("frames")),
+                ..Outputs::default()
+            },
+            selection: FrameSelection {
+                every: 10,
+                ..FrameSelection::default()
+            },
+            render: common::small(),
+            workers: 1,
+            verbose: false,
+        };
+        run(scenario, &options).unwrap();
+        let text = std::fs::read_to_string(dir.path().join("frames/manifest.json")).unwrap();
+        serde_json::from_str(&text).unwrap()
+    };
+    let world = manifest(&pair("hover", 1.0, 0.2));
+    assert_eq!(world["state"], "finished");
+    let bodies: Vec<(&str, &str)> = world["bodies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| (b["name"].as_str().unwrap(), b["kind"].as_str().unwrap()))
+        .collect();
+    assert_eq!(bodies, [("lead", "vehicle"), ("wing", "vehicle")]);
+    assert_eq!(world["bodies"][0]["mass_kg"], 0.027);
+    assert_eq!(world["cables"], serde_json::json!([]));
+    let mut single = Scenario::built_in("hover").unwrap().unwrap();
+    single.world.set_duration(0.2);
+    let single = manifest(&single);
+    assert_eq!(single["state"], "finished");
+    assert!(single.get("bodies").is_none() && single.get("cables").is_none());
+}
