@@ -264,12 +264,16 @@ impl WorldSeries {
             }
             let mut f = figure(drift, "Drift of the world's invariants", panels);
             f.notes.push(
-                "Each drift is relative to the sum of the magnitudes of its terms at t = 0 (ΣE₀: every kinetic, rotational, |m g z| and elastic energy; Σp₀ = Σ m|v|; ΣL₀ = Σ m|x × v| + |R J ω|), or absolute where that sum is zero."
+                "Each drift is relative to the sum of the magnitudes of its terms at t = 0 (absolute where that is 0):"
+                    .to_string(),
+            );
+            f.notes.push(
+                "ΣE₀ of every kinetic, rotational, |m g z| and elastic energy; Σp₀ = Σ m|v|; ΣL₀ = Σ m|x × v| + |R J ω|."
                     .to_string(),
             );
             if self.setup.energy && self.jerks > 0 {
                 f.notes.push(format!(
-                    "{} slack-to-taut jerk{} seen between samples, the first by t = {:.4} s: each takes μ (q·(v_L − v))²/2 of energy, so the energy drift steps there by design.",
+                    "{} slack-to-taut jerk{} seen between samples, the first by t = {:.4} s: each takes μ (q·(v_L − v))²/2 of energy: a step in the drift there is the physics, not an error.",
                     self.jerks,
                     if self.jerks == 1 { "" } else { "s" },
                     self.first_jerk.unwrap_or_default()
