@@ -142,6 +142,22 @@ fn several_free_drones_plot_the_worlds_drift_and_say_there_are_no_cables() {
         "{:?}",
         plots.skipped
     );
+    // Two torque-free drones at rest, spinning: E, p and L hold to
+    // roundoff and rkmk4's error (2e-13 for L over 0.5 s).
+    let labels: Vec<&str> = plots.drifts.iter().map(|d| d.quantity.as_str()).collect();
+    assert_eq!(
+        labels,
+        [
+            "energy |E − E₀| / ΣE₀",
+            "momentum |p − p₀| / Σp₀",
+            "angular momentum |L − L₀| / ΣL₀"
+        ]
+    );
+    assert!(
+        plots.drifts.iter().all(|d| d.largest < 1e-11),
+        "{:?}",
+        plots.drifts
+    );
     let svg = std::fs::read_to_string(figs.join("world-drift.svg")).unwrap();
     assert!(svg.contains("angular momentum |L − L₀| / ΣL₀"));
     // The first vehicle's figures say which vehicle they show.

@@ -141,6 +141,20 @@ pub struct PlotReport {
     pub ended_at: Option<f64>,
     /// Figures not drawn, and why.
     pub skipped: Vec<String>,
+    /// The largest drift of each quantity a world's `world-drift` figure
+    /// shows, over every sample (not only the points kept for plotting);
+    /// empty where it is not drawn.
+    pub drifts: Vec<Drift>,
+}
+
+/// The largest drift of one conserved quantity of a world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drift {
+    /// The quantity's legend label, e.g. `energy |E − E₀| / ΣE₀`.
+    pub quantity: String,
+    /// The largest of its finite values, relative (or absolute where its
+    /// scale is 0, see `docs/plots.md`).
+    pub largest: f64,
 }
 
 /// File stems of the time-series figures, in the order they are written.

@@ -335,6 +335,7 @@ impl TimeSeries {
             ));
         }
         if let Some(world) = self.world {
+            report.drifts = world.drifts();
             figures.extend(world.figures(
                 &world_suffix,
                 &common_notes,

@@ -89,6 +89,8 @@ pub(super) struct WorldSeries {
     slack: Vec<Held>,
     drift_energy: Vec<Series>,
     drift_momentum: Vec<Series>,
+    /// The largest drift of each of `drift_energy`, then `drift_momentum`.
+    largest: Vec<f64>,
     start: Option<Start>,
     was_taut: Vec<Option<bool>>,
     jerks: u64,
@@ -131,6 +133,7 @@ impl WorldSeries {
                 setup.momentum,
                 &["momentum |p − p₀| / Σp₀", "angular momentum |L − L₀| / ΣL₀"],
             ),
+            largest: vec![0.0; usize::from(setup.energy) + 2 * usize::from(setup.momentum)],
             start: None,
             was_taut: vec![None; cables.len()],
             jerks: 0,
@@ -179,13 +182,35 @@ impl WorldSeries {
             scales: scales(world, &self.models, sample),
         });
         let relative = |drift: f64, scale: f64| if scale > 0.0 { drift / scale } else { drift };
-        if let Some(s) = self.drift_energy.first_mut() {
-            s.push(t, relative((e - start.energy).abs(), start.scales[0]));
+        let mut drifts = [0.0; 3];
+        let mut n = 0;
+        if self.setup.energy {
+            drifts[0] = relative((e - start.energy).abs(), start.scales[0]);
+            n = 1;
         }
-        if let [linear, angular] = &mut self.drift_momentum[..] {
-            linear.push(t, relative((p - start.momentum).norm(), start.scales[1]));
-            angular.push(t, relative((l - start.angular).norm(), start.scales[2]));
+        if self.setup.momentum {
+            drifts[n] = relative((p - start.momentum).norm(), start.scales[1]);
+            drifts[n + 1] = relative((l - start.angular).norm(), start.scales[2]);
         }
+        let series = self.drift_energy.iter_mut().chain(&mut self.drift_momentum);
+        for ((s, largest), &d) in series.zip(&mut self.largest).zip(&drifts) {
+            s.push(t, d);
+            if d.is_finite() && d > *largest {
+                *largest = d;
+            }
+        }
+    }
+
+    /// The largest drift of each quantity of `world-drift`, where drawn.
+    pub(super) fn drifts(&self) -> Vec<super::Drift> {
+        let series = self.drift_energy.iter().chain(&self.drift_momentum);
+        series
+            .zip(&self.largest)
+            .map(|(s, &largest)| super::Drift {
+                quantity: s.label.clone(),
+                largest,
+            })
+            .collect()
     }
 
     /// The figures, each with `common` notes first; what was dropped for

@@ -214,6 +214,10 @@ fn a_drift_is_relative_to_the_sum_of_the_magnitudes_of_its_terms() {
         points[1].1
     );
     assert!(series.drift_momentum.is_empty());
+    let drifts = series.drifts();
+    assert_eq!(drifts.len(), 1);
+    assert_eq!(drifts[0].quantity, "energy |E − E₀| / ΣE₀");
+    assert_eq!(drifts[0].largest, points[1].1);
     let figures = series.figures("tumble", &[], 1.0 / 60.0, &mut Vec::new());
     let weight = &figures[0].panels[0].guides;
     assert_eq!(weight.len(), 1);
