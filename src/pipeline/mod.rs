@@ -93,11 +93,15 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         )
         .check_before_start(outputs.frames.as_deref(), options.verbose)?;
     }
-    let csv = outputs.csv.as_deref().map(CsvWriter::create).transpose()?;
+    let csv = outputs
+        .csv
+        .as_deref()
+        .map(|path| CsvWriter::create(path, &scenario.world))
+        .transpose()?;
     let series = outputs
         .plots
         .as_ref()
-        .map(|_| TimeSeries::new(SeriesSetup::of(&scenario.name, scenario.spec())));
+        .map(|_| TimeSeries::new(SeriesSetup::of_world(&scenario.name, &scenario.world)));
 
     if !outputs.renders() {
         let outcome = simulate(scenario, csv, series, None, options.selection);

@@ -65,13 +65,13 @@ pub(super) fn simulate(
         };
         let index = sample.index;
         if let Some(writer) = csv.as_mut()
-            && let Err(e) = writer.write(sample.first())
+            && let Err(e) = writer.write(&sample)
         {
             csv_error = Some(e);
             break;
         }
         if let Some(series) = series.as_mut() {
-            series.push(sample.first());
+            series.push_world(&sample);
         }
         if let Some(sender) = &sender
             && sender
