@@ -111,6 +111,7 @@ fn swinging(world: &WorldSpec, k: u64, phi: f64, taut: bool) -> WorldSample {
             tension: 2.0 * t,
             taut,
         }],
+        energy_lost: 0.0,
     }
 }
 
