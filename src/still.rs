@@ -8,8 +8,11 @@ use std::path::PathBuf;
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still, TEXT_SCALE};
-use crate::render::still::{PoseSample, StillInput, TRACE_CAPACITY, pose_indices};
-use crate::render::{ReadbackError, RenderError, RenderOptions, Renderer, Trace, TracePoint};
+use crate::pipeline::{cable_marks, most_tension, push_world, tension_scale, world_traces};
+use crate::render::still::{
+    PoseSample, StillBody, StillInput, StillLoad, StillWorld, TRACE_CAPACITY, pose_indices,
+};
+use crate::render::{ReadbackError, RenderError, RenderOptions, Renderer, Trace};
 use crate::scenario::Scenario;
 use crate::sim::WorldSimulation;
 
@@ -32,33 +35,76 @@ pub struct StillOptions {
 }
 
 /// Lay out the still of `scenario`: simulate the run once, keep the
-/// samples at the poses and the path, and let the renderer place them.
+/// samples at the poses and the paths of every body, and let the renderer
+/// place them.
 pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Error> {
     let spec = scenario.spec();
+    let world_spec = &scenario.world;
     let indices = pose_indices(spec.sample_count(), options.count);
-    let mut trace = Trace::new(TRACE_CAPACITY);
-    let mut poses = Vec::with_capacity(indices.len());
-    let mut simulation = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
-    for world in simulation.by_ref() {
-        let world = world?;
-        let sample = world.first();
-        trace.push(TracePoint {
-            t: sample.t,
-            position: sample.state.position,
-        });
-        if indices.binary_search(&sample.index).is_ok() {
+    // The first drone's path as before; the other bodies' (vehicles, then
+    // loads) at the frames' capacity, so that memory stays flat however
+    // many there are.
+    let mut traces = world_traces(world_spec, Trace::DEFAULT_CAPACITY);
+    if let Some(first) = traces.first_mut() {
+        *first = Trace::new(TRACE_CAPACITY);
+    }
+    let vehicles = world_spec.vehicles.len();
+    let mut poses: Vec<Vec<PoseSample>> = vec![Vec::with_capacity(indices.len()); vehicles];
+    let mut world = StillWorld {
+        names: world_spec.body_names().map(str::to_string).collect(),
+        loads: world_spec
+            .loads
+            .iter()
+            .map(|l| StillLoad {
+                radius: l.radius,
+                ..StillLoad::default()
+            })
+            .collect(),
+        ..StillWorld::default()
+    };
+    let mut tension = 0.0;
+    let mut simulation = WorldSimulation::new(world_spec).with_stop(crate::interrupt::flag());
+    for sample in simulation.by_ref() {
+        let sample = sample?;
+        push_world(&mut traces, &sample);
+        tension = most_tension(tension, &sample);
+        if indices.binary_search(&sample.index).is_err() {
+            continue;
+        }
+        for (poses, vehicle) in poses.iter_mut().zip(&sample.vehicles) {
             poses.push(PoseSample {
-                t: sample.t,
-                position: sample.state.position,
-                rotation: sample.state.rotation,
-                desired_rotation: sample.control.map(|c| c.desired_rotation),
-                saturated: sample.control.map_or([false; 4], |c| c.saturated),
+                t: vehicle.t,
+                position: vehicle.state.position,
+                rotation: vehicle.state.rotation,
+                desired_rotation: vehicle.control.map(|c| c.desired_rotation),
+                saturated: vehicle.control.map_or([false; 4], |c| c.saturated),
             });
+        }
+        for (load, at) in world.loads.iter_mut().zip(&sample.loads) {
+            load.positions.push(at.position);
+        }
+        if !world_spec.cables.is_empty() {
+            world.cables.push(cable_marks(world_spec, &sample));
         }
     }
     if simulation.stats().stopped {
         return Err(Error::Interrupted { frames: 0 });
     }
+    let mut paths = traces.iter().map(Trace::points);
+    let first_path = paths.next().unwrap_or_default();
+    let mut poses = poses.into_iter();
+    let first_poses = poses.next().unwrap_or_default();
+    for ((pose_samples, path), name) in poses.zip(paths.by_ref()).zip(&world.names[1..]) {
+        world.vehicles.push(StillBody {
+            name: name.clone(),
+            poses: pose_samples,
+            path,
+        });
+    }
+    for (load, path) in world.loads.iter_mut().zip(paths) {
+        load.path = path;
+    }
+    world.tension_max = tension_scale(world_spec, tension);
     let integrator = spec.integrator.to_string();
     let input = StillInput {
         name: &scenario.name,
@@ -67,9 +113,10 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         step: spec.step(),
         params: &spec.params,
         initial_position: spec.initial.position,
-        poses: &poses,
-        path: &trace.points(),
+        poses: &first_poses,
+        path: &first_path,
         reference: &crate::pipeline::reference_path(spec),
+        world: &world,
     };
     Ok(crate::render::still::layout(&input, &options.render)?)
 }

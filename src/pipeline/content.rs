@@ -3,42 +3,135 @@
 
 use std::sync::Arc;
 
-use crate::render::{PoseMark, SceneContent, Trace, TracePoint};
+use crate::render::scene::{MAX_POSES, catenary, round_up_nice, world_legend};
+use crate::render::{
+    Bounds, BodyTrace, CableMark, LoadMark, PoseMark, SceneContent, Stage, Trace, TracePoint,
+};
 use crate::scenario::Scenario;
 use crate::sim::WorldSample;
 use crate::sim::control::Reference;
 use crate::sim::run::RunSpec;
+use crate::sim::world::WorldSpec;
 
 /// Most points of a run's reference path ([`reference_path`]).
 pub const REFERENCE_POINTS: usize = 2000;
 
+/// The paths so far of a world's bodies (vehicles, then loads), as the
+/// frame content takes them: one [`Trace`] per body (`Vec<Trace>`, see
+/// [`world_traces`]), or one `Trace`, the first vehicle's, for a single
+/// drone.
+pub trait BodyTraces {
+    /// The trace of body `index`, if kept.
+    fn body(&self, index: usize) -> Option<&Trace>;
+}
+
+impl BodyTraces for Trace {
+    fn body(&self, index: usize) -> Option<&Trace> {
+        (index == 0).then_some(self)
+    }
+}
+
+impl BodyTraces for [Trace] {
+    fn body(&self, index: usize) -> Option<&Trace> {
+        self.get(index)
+    }
+}
+
+impl BodyTraces for Vec<Trace> {
+    fn body(&self, index: usize) -> Option<&Trace> {
+        self.get(index)
+    }
+}
+
+/// One empty trace of `capacity` points per body of `world` (vehicles,
+/// then loads).
+pub fn world_traces(world: &WorldSpec, capacity: usize) -> Vec<Trace> {
+    let bodies = world.vehicles.len() + world.loads.len();
+    (0..bodies).map(|_| Trace::new(capacity)).collect()
+}
+
+/// Add `sample` to each body's trace (see [`world_traces`]).
+pub fn push_world(traces: &mut [Trace], sample: &WorldSample) {
+    let vehicles = sample.vehicles.iter().map(|v| v.state.position);
+    let positions = vehicles.chain(sample.loads.iter().map(|l| l.position));
+    for (trace, position) in traces.iter_mut().zip(positions) {
+        trace.push(TracePoint {
+            t: sample.t,
+            position,
+        });
+    }
+}
+
 /// What frame `sample` of `scenario` shows (see [`frame_content_with`]),
 /// with the run's reference path computed here: a caller drawing many
 /// frames computes it once with [`reference_path`] instead.
-pub fn frame_content(scenario: &Scenario, sample: &WorldSample, trace: &Trace) -> SceneContent {
-    frame_content_with(scenario, sample, trace, &reference_path(scenario.spec()))
-}
-
-/// What frame `sample` of `scenario` shows: the vehicle at the sample
-/// (with the desired attitude and the saturated rotors where a controller
-/// flies it), the trace so far, the run's `reference` path (shared, not
-/// copied), and the overlay line (name, time, frame number).
-pub fn frame_content_with(
+pub fn frame_content<T: BodyTraces + ?Sized>(
     scenario: &Scenario,
     sample: &WorldSample,
-    trace: &Trace,
+    traces: &T,
+) -> SceneContent {
+    frame_content_with(scenario, sample, traces, &reference_path(scenario.spec()))
+}
+
+/// What frame `sample` of `scenario` shows: every vehicle at the sample
+/// (with the desired attitude and the saturated rotors where a controller
+/// flies it; named, in its colour, where there are several), each body's
+/// trace so far (the first vehicle's in the trace colour, the others' in
+/// theirs), the loads and the cables, the first vehicle's `reference`
+/// path (shared, not copied), and the overlay line (name, time, frame
+/// number). A single drone's content is what it was before worlds.
+pub fn frame_content_with<T: BodyTraces + ?Sized>(
+    scenario: &Scenario,
+    sample: &WorldSample,
+    traces: &T,
     reference: &Arc<[TracePoint]>,
 ) -> SceneContent {
+    let world = &scenario.world;
     let last = scenario.spec().sample_count().saturating_sub(1);
-    let first = sample.first();
-    let control = first.control.as_ref();
+    let several = world.vehicles.len() > 1;
+    let poses = sample
+        .vehicles
+        .iter()
+        .zip(&world.vehicles)
+        .take(MAX_POSES)
+        .enumerate()
+        .map(|(i, (vehicle, spec))| {
+            let control = vehicle.control.as_ref();
+            PoseMark {
+                desired_rotation: control.map(|c| c.desired_rotation),
+                saturated: control.map_or([false; 4], |c| c.saturated),
+                label: several.then(|| spec.name.clone()),
+                colour: several.then_some(i),
+                ..PoseMark::new(vehicle.state.position, vehicle.state.rotation, 1.0)
+            }
+        })
+        .collect();
+    let bodies = world.vehicles.len() + world.loads.len();
+    let others = (1..bodies).filter_map(|i| {
+        traces.body(i).map(|trace| BodyTrace {
+            points: trace.points(),
+            colour: i,
+        })
+    });
+    let vehicles = world.vehicles.len();
+    let loads = sample
+        .loads
+        .iter()
+        .zip(&world.loads)
+        .enumerate()
+        .map(|(j, (load, spec))| LoadMark {
+            position: load.position,
+            radius: spec.radius,
+            colour: vehicles + j,
+        })
+        .collect();
+    let cables = cable_marks(world, sample);
     SceneContent {
-        poses: vec![PoseMark {
-            desired_rotation: control.map(|c| c.desired_rotation),
-            saturated: control.map_or([false; 4], |c| c.saturated),
-            ..PoseMark::new(first.state.position, first.state.rotation, 1.0)
-        }],
-        trace: trace.points(),
+        poses,
+        trace: traces.body(0).map(Trace::points).unwrap_or_default(),
+        traces: others.collect(),
+        loads,
+        cables,
         time: sample.t,
         overlay: vec![format!(
             "{}   t = {:.3} s   frame {} / {}",
@@ -46,6 +139,96 @@ pub fn frame_content_with(
         )],
         reference: Arc::clone(reference),
     }
+}
+
+/// The cables of `sample`, each from its vehicle to its load.
+pub fn cable_marks(world: &WorldSpec, sample: &WorldSample) -> Vec<CableMark> {
+    sample
+        .cables
+        .iter()
+        .zip(&world.cables)
+        .filter_map(|(cable, spec)| {
+            Some(CableMark {
+                from: sample.vehicles.get(spec.vehicle)?.state.position,
+                to: sample.loads.get(spec.load)?.position,
+                length: spec.length,
+                tension: cable.tension,
+                taut: cable.taut,
+            })
+        })
+        .collect()
+}
+
+/// The points beyond the bodies that a picture of `sample` must frame:
+/// the lowest point of each slack cable's hanging curve.
+pub fn cable_points<'a>(
+    world: &'a WorldSpec,
+    sample: &'a WorldSample,
+) -> impl Iterator<Item = nalgebra::Vector3<f64>> + 'a {
+    sample
+        .cables
+        .iter()
+        .zip(&world.cables)
+        .filter(|(cable, _)| !cable.taut)
+        .filter_map(|(_, spec)| {
+            let from = sample.vehicles.get(spec.vehicle)?.state.position;
+            let to = sample.loads.get(spec.load)?.position;
+            Some(catenary(from, to, spec.length)?.lowest())
+        })
+}
+
+/// The largest finite cable tension of `sample`, N, or `so_far` if more.
+pub fn most_tension(so_far: f64, sample: &WorldSample) -> f64 {
+    sample
+        .cables
+        .iter()
+        .map(|c| c.tension)
+        .filter(|t| t.is_finite())
+        .fold(so_far, f64::max)
+}
+
+/// The top of the cables' tension scale, N: `max_tension` (the run's
+/// largest) rounded up to a round number, or the heaviest load's weight
+/// where no cable is ever taut; `None` without cables.
+pub fn tension_scale(world: &WorldSpec, max_tension: f64) -> Option<f64> {
+    if world.cables.is_empty() {
+        return None;
+    }
+    let weight = world.loads.iter().map(|l| l.mass).fold(0.0, f64::max) * world.gravity();
+    let top = if max_tension.is_finite() && max_tension > 0.0 {
+        max_tension
+    } else {
+        weight
+    };
+    Some(round_up_nice(top))
+}
+
+/// Lay `stage` out for `scenario`'s world: where it has more than one
+/// body, the legend names each body by its colour, and where it has
+/// cables, it gives the tension scale, from 0 to `max_tension` (the run's
+/// largest, N) rounded up to a round number (the heaviest load's weight
+/// where no cable is ever taut). The fit camera keeps the loads' spheres
+/// in. A single drone's stage is left as it is.
+pub fn dress_stage(stage: &mut Stage, scenario: &Scenario, max_tension: f64) {
+    let world = &scenario.world;
+    if world.is_single() && world.cables.is_empty() {
+        return;
+    }
+    stage.tension_max = tension_scale(world, max_tension);
+    let radius = world.loads.iter().map(|l| l.radius).fold(0.0, f64::max);
+    if radius.is_finite() && radius > 0.0 {
+        let corners = stage.trajectory.corners();
+        stage.fit_spheres.extend(corners.iter().map(|&c| (c, radius)));
+        let grown: Bounds = stage.trajectory.expanded(radius);
+        stage.scene.include(grown.min);
+        stage.scene.include(grown.max);
+    }
+    let mut lines = stage.legend();
+    let names: Vec<&str> = world.body_names().collect();
+    let short = stage.height < 360;
+    let cables = !world.cables.is_empty();
+    lines.extend(world_legend(&names, cables, stage.tension_max, short));
+    stage.legend_lines = Some(lines);
 }
 
 /// The reference path of a run, oldest first: the controller's reference

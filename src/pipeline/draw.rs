@@ -1,16 +1,17 @@
-//! The render stage: keeps the trace, draws the chosen samples and hands
+//! The render stage: keeps a trace per body, draws the chosen samples and hands
 //! each frame to the PNG pool and the video thread.
 
 use std::path::PathBuf;
 use std::sync::mpsc::Receiver;
 
+use super::content::{push_world, world_traces};
 use super::{RunOptions, frame_content_with, reference_path, with_size};
 use crate::error::Error;
 use crate::output::frames::{FrameWriter, WriteStats};
 use crate::output::manifest::{AdapterInfo, Manifest};
 use crate::output::video::VideoSink;
 use crate::progress::Progress;
-use crate::render::{Frame, RenderTimings, Renderer, Stage, Trace, TracePoint};
+use crate::render::{Frame, RenderTimings, Renderer, Stage, Trace};
 use crate::scenario::Scenario;
 use crate::sim::WorldSample;
 
@@ -37,7 +38,8 @@ pub(super) fn draw(
     let spec = scenario.spec();
     let planned = options.selection.frame_count(spec.sample_count(), spec.fps);
     let progress = Progress::new(planned, !options.verbose);
-    let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
+    // One trace per body: the vehicles, then the loads.
+    let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
     // Fixed for the run: computed once, shared by every frame.
     let reference = reference_path(spec);
     let mut interrupted = false;
@@ -58,15 +60,12 @@ pub(super) fn draw(
             interrupted = true;
             break;
         }
-        trace.push(TracePoint {
-            t: sample.t,
-            position: sample.first().state.position,
-        });
+        push_world(&mut traces, &sample);
         if !drawn {
             continue;
         }
         times.push_back(sample.t);
-        let content = frame_content_with(scenario, &sample, &trace, &reference);
+        let content = frame_content_with(scenario, &sample, &traces, &reference);
         if let Some(frame) = renderer.render(stage, &content)? {
             let time = times.pop_front().unwrap_or(sample.t);
             deliver(frame, time)?;

@@ -21,7 +21,10 @@ use std::path::PathBuf;
 use std::sync::mpsc::sync_channel;
 use std::time::Instant;
 
-pub use content::{REFERENCE_POINTS, frame_content, frame_content_with, reference_path};
+pub use content::{
+    BodyTraces, REFERENCE_POINTS, cable_marks, cable_points, dress_stage, frame_content,
+    frame_content_with, most_tension, push_world, reference_path, tension_scale, world_traces,
+};
 pub use options::{FrameSelection, Outputs, RunOptions, RunReport, default_workers};
 pub use plan::{Plan, human_bytes};
 
@@ -46,19 +49,23 @@ const SAMPLE_QUEUE: usize = 256;
 /// of steps a second, so cheap), and of the reference path, so that the
 /// camera keeps it in view.
 pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
-    bounds_of(scenario, &mut WorldSimulation::new(&scenario.world))
+    bounds_of(scenario, &mut WorldSimulation::new(&scenario.world)).0
 }
 
 /// The bounding box of the positions of every body `simulation` yields,
 /// from the start, and of the finite points of each vehicle's reference
-/// path.
-fn bounds_of(scenario: &Scenario, simulation: &mut WorldSimulation) -> Bounds {
+/// path, and of the slack cables' hanging curves; with the largest cable
+/// tension, N (0 without cables).
+fn bounds_of(scenario: &Scenario, simulation: &mut WorldSimulation) -> (Bounds, f64) {
     let mut bounds = Bounds::point(scenario.spec().initial.position);
+    let mut tension = 0.0;
     for sample in simulation.map_while(Result::ok) {
         let vehicles = sample.vehicles.iter().map(|v| v.state.position);
         bounds = bounds
             .including(vehicles)
-            .including(sample.loads.iter().map(|l| l.position));
+            .including(sample.loads.iter().map(|l| l.position))
+            .including(content::cable_points(&scenario.world, &sample));
+        tension = content::most_tension(tension, &sample);
     }
     for vehicle in &scenario.world.vehicles {
         let reference = reference_path(&vehicle.run);
@@ -68,7 +75,7 @@ fn bounds_of(scenario: &Scenario, simulation: &mut WorldSimulation) -> Bounds {
             .filter(|p| p.iter().all(|v| v.is_finite()));
         bounds = bounds.including(wanted);
     }
-    bounds
+    (bounds, tension)
 }
 
 /// Run `scenario`, writing what `options` asks for.
@@ -107,7 +114,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
     // First pass: the bounding box of the centre of mass, for the camera.
     // A stop here ends the run before any output folder is touched.
     let mut first_pass = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
-    let bounds = bounds_of(scenario, &mut first_pass);
+    let (bounds, tension) = bounds_of(scenario, &mut first_pass);
     if first_pass.stats().stopped {
         return Err(Error::Interrupted { frames: 0 });
     }
@@ -132,6 +139,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         .transpose()?;
     let mut stage = Stage::new(bounds, &scenario.spec().params, &options.render);
     stage.closed_loop = spec.controller.is_some();
+    content::dress_stage(&mut stage, scenario, tension);
 
     let (sender, receiver) = sync_channel(SAMPLE_QUEUE);
     let selection = options.selection;

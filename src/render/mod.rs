@@ -31,7 +31,9 @@ pub use frame::Frame;
 pub use gpu::{AdapterSummary, Backend};
 pub use names::UnknownName;
 pub use renderer::{Globals, RenderTimings, Renderer};
-pub use scene::{Background, PoseMark, SceneContent, Stage, Trace, TracePoint};
+pub use scene::{
+    Background, BodyTrace, CableMark, LoadMark, PoseMark, SceneContent, Stage, Trace, TracePoint,
+};
 
 /// The uniforms every pipeline reads, the WGSL twin of [`Globals`]:
 /// written once, in front of each pipeline's source.

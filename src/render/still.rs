@@ -19,11 +19,15 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::format::{significant, trim_number};
-use super::scene::MAX_REFERENCE_POINTS;
+use super::scene::{MAX_REFERENCE_POINTS, world_legend};
 use super::text::GlyphAtlas;
 use super::wrap::{bounded, wrap};
 use super::{Bounds, PoseMark, RenderError, RenderOptions, SceneContent, Stage, TracePoint};
 use crate::sim::VehicleParams;
+
+#[path = "still_world.rs"]
+mod world;
+pub use world::{StillBody, StillLoad, StillWorld};
 
 /// Default number of poses drawn.
 pub const DEFAULT_COUNT: usize = 8;
@@ -82,6 +86,8 @@ pub struct StillInput<'a> {
     /// The reference path a controller follows, oldest first; empty open
     /// loop. Drawn dashed, framed with the path, and named in the legend.
     pub reference: &'a [TracePoint],
+    /// The world's other bodies and its cables; empty for one drone.
+    pub world: &'a StillWorld,
 }
 
 /// How far the poses were moved apart, where the vehicle stays put.
@@ -152,12 +158,16 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
             .including(reference.iter().map(|p| p.position))
     };
     let mut bounds = framed(&path, &reference, input.initial_position);
+    let mut world = input.world.clone();
+    let times: Vec<f64> = samples.iter().map(|s| s.t).collect();
 
     // Poses closer than about a drone apart stack on one spot: move them
     // apart along the image's horizontal, 2.6 triad lengths a pose.
     let arm = input.params.arm_length.max(1e-6);
     let duration = samples.last().map_or(0.0, |s| s.t);
-    let stays_put = bounds.size().max() < 2.0 * arm;
+    // Where the vehicles stay in place, whatever their loads do.
+    let vehicles = bounds.including(world.points(true));
+    let stays_put = vehicles.size().max() < 2.0 * arm;
     let spread_axis_length = 4.0 * arm;
     let spread = (stays_put && samples.len() > 1 && duration > 0.0).then(|| {
         let (towards_eye, up) = render.view.axes();
@@ -176,7 +186,9 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         if let Some(first) = path.first() {
             bounds = framed(&path, &reference, first.position);
         }
+        world.spread(&spread, &times);
     }
+    let bounds = bounds.including(world.points(false));
     let positions: Vec<Vector3<f64>> = samples
         .iter()
         .map(|s| match spread {
@@ -215,6 +227,7 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
     spheres.extend(positions.iter().map(|&p| (p, reach)));
     let every = (reference.len() / 64).max(1);
     spheres.extend(reference.iter().step_by(every).map(|p| (p.position, reach)));
+    spheres.extend(world.spheres(reach));
     spheres.push((Vector3::zeros(), 0.1 * stage.inertial_axis_length));
     for axis in 0..3 {
         spheres.push((
@@ -274,6 +287,12 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         let entry = "faint axes at each pose: the desired frame Rd; a red-orange rotor: held at its speed limit";
         legend.insert(legend.len().min(2), entry.to_string());
     }
+    if !world.is_empty() {
+        let names: Vec<&str> = world.names.iter().map(String::as_str).collect();
+        let cables = world.tension_max.is_some();
+        legend.extend(world_legend(&names, cables, world.tension_max, false));
+        stage.tension_max = world.tension_max;
+    }
     stage.legend_lines = Some(
         legend
             .iter()
@@ -293,8 +312,22 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         })
         .collect();
     thin_labels(&mut poses, &stage, &atlas);
+    let (others, traces, loads, cables) = world.marks(DRONE_ALPHA);
+    if !world.vehicles.is_empty()
+        && let Some(last) = poses.last_mut()
+    {
+        // Several drones: each one's last pose names it, in its colour.
+        let name = world.names.first().map_or("", String::as_str);
+        let time = last.label.take().map(|t| format!(", {t}")).unwrap_or_default();
+        last.label = Some(format!("{name}{time}"));
+        last.colour = Some(0);
+    }
+    poses.extend(others);
     let content = SceneContent {
         poses,
+        traces,
+        loads,
+        cables,
         // The picture's time is the path's start, so that no part of the
         // path is faded for its age: the whole run is equally the subject.
         time: path.first().map_or(0.0, |p| p.t),
@@ -305,7 +338,7 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
     Ok(Still {
         stage,
         content,
-        times: samples.iter().map(|s| s.t).collect(),
+        times,
         spread,
     })
 }

@@ -39,6 +39,7 @@ fn a_layout_of_plain_data_has_the_poses_title_and_legend() {
         poses: &poses,
         path: &path,
         reference: &[],
+        world: &StillWorld::default(),
     };
     let options = RenderOptions {
         width: 1600,

@@ -91,21 +91,9 @@ impl Builder<'_> {
     }
 
     pub(super) fn trace(&mut self, content: &SceneContent) {
-        let s = self.stage;
-        let Some(first) = content.trace.first() else {
-            return;
-        };
-        let span = (content.time - first.t).max(1.0);
-        let width = (4.0 * self.px).max(1.5);
         // A trace longer than any Trace keeps is thinned to that many points.
-        let step = content.trace.len().div_ceil(Trace::MAX_CAPACITY).max(1);
-        let mut previous = first.position;
-        for point in content.trace.iter().step_by(step).skip(1) {
-            let age = (content.time - point.t).max(0.0) / span;
-            let c = mix(s.palette.trace, s.palette.background, 0.8 * age);
-            self.line(previous, point.position, width, linear(c, 1.0));
-            previous = point.position;
-        }
+        let colour = self.stage.palette.trace;
+        self.path(&content.trace, content.time, colour, Trace::MAX_CAPACITY);
     }
 
     /// An arrow from `base` along `dir` (unit) of `length` m: a shaft line

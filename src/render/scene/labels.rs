@@ -152,12 +152,13 @@ impl Builder<'_> {
             placed.push(r);
             let rect = r.map(|v| v as f32);
             atlas.panel(rect, linear(s.palette.background, 0.85), &mut self.out.text);
+            let colour = poses[i].colour.map_or(s.palette.text, |c| s.palette.body(c));
             atlas.layout_clipped(
                 text,
                 rect[0] + pad as f32,
                 rect[3] - pad as f32,
                 s.width as f32,
-                linear(s.palette.text, 1.0),
+                linear(colour, 1.0),
                 &mut self.out.text,
             );
         }
@@ -189,15 +190,24 @@ impl Builder<'_> {
         }
         let legend = s.legend();
         let (w, h) = block(&legend);
+        // The tension scale, where there is one, follows the last line.
+        let shown = &legend[..legend.len().min(MAX_TEXT_LINES)];
+        let last_width = shown.last().map_or(0.0, |l| atlas.measure_within(l, right));
+        let scale_room = self.tension_scale_room();
+        let w = w.max(last_width + scale_room + 2.0 * pad);
         let top = s.height as f32 - h - pad;
         atlas.panel(
             [0.0, top, w + pad, s.height as f32],
             panel,
             &mut self.out.text,
         );
-        for (i, l) in legend.iter().take(MAX_TEXT_LINES).enumerate() {
+        for (i, l) in shown.iter().enumerate() {
             let baseline = top + pad + atlas.ascent + i as f32 * line;
             atlas.layout_clipped(l, pad, baseline, right, text, &mut self.out.text);
+        }
+        if scale_room > 0.0 {
+            let baseline = top + pad + atlas.ascent + (shown.len().max(1) - 1) as f32 * line;
+            self.tension_scale(pad + last_width + 0.5 * atlas.size, baseline);
         }
     }
 }

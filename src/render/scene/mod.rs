@@ -9,7 +9,9 @@
 //! - [`stage`]: what is fixed for a run: grid, legend, insets, camera;
 //! - `geometry`: the grid, trace, triads and drone as vertices;
 //! - `control`: the reference path and the ghost triad;
-//! - `labels`: the letters, the pose labels and the text panels.
+//! - `labels`: the letters, the pose labels and the text panels;
+//! - [`world`]: a world's other bodies: their traces, the loads and the
+//!   cables (and the tension scale in the legend).
 //!
 //! What is drawn, in the NED world frame:
 //! - the inertial triad at the origin, thin and dark, labelled N, E, D;
@@ -23,6 +25,10 @@
 //!   the desired attitude Rd of each pose as a ghost triad (thin,
 //!   translucent, no heads' labels), and each rotor held at a speed limit
 //!   with its rim and disc in the warning colour;
+//! - in a world of several bodies ([`world`]): each other body's trace in
+//!   its own colour, each load as a shaded sphere, each cable as a line
+//!   (taut: solid, coloured by tension; slack: hanging as a catenary of
+//!   its length, thinner, grey), and each drone's name beside it;
 //! - a grid at a round spacing behind everything: below it (seen from
 //!   iso or top), or in the vertical plane at the back (front, side);
 //! - text: the overlay lines top left, the legend bottom left.
@@ -40,6 +46,7 @@ mod labels;
 pub mod palette;
 pub mod stage;
 pub mod trace;
+pub mod world;
 
 pub use control::{MAX_DASHES, MAX_REFERENCE_POINTS};
 pub use geometry::{LineInstance, MeshVertex};
@@ -47,6 +54,10 @@ pub use labels::MAX_TEXT_LINES;
 pub use palette::{Background, Palette, Srgb, srgb_to_linear};
 pub use stage::{Grid, MAX_GRID_LINES, Stage, font_size, round_up_nice};
 pub use trace::{Trace, TracePoint};
+pub use world::{
+    BodyTrace, CableMark, Catenary, LoadMark, MAX_CABLES, MAX_LOADS, MAX_TRACES, catenary,
+    world_legend,
+};
 
 /// Most poses one picture draws (the still draws at most 64).
 pub const MAX_POSES: usize = 256;
@@ -68,6 +79,9 @@ pub struct PoseMark {
     /// Rotor `i` is held at a speed limit (drawn in the warning colour);
     /// all false open loop.
     pub saturated: [bool; 4],
+    /// The body colour ([`Palette::body`]) the label is written in (a
+    /// drone's name in a world); `None`: the text colour.
+    pub colour: Option<usize>,
 }
 
 impl PoseMark {
@@ -81,6 +95,7 @@ impl PoseMark {
             label: None,
             desired_rotation: None,
             saturated: [false; 4],
+            colour: None,
         }
     }
 }
@@ -90,8 +105,18 @@ impl PoseMark {
 pub struct SceneContent {
     /// Drone poses to draw; the first one is the one a follow camera tracks.
     pub poses: Vec<PoseMark>,
-    /// Centre-of-mass path, oldest first.
+    /// Centre-of-mass path of the first drone, oldest first, in the
+    /// trace colour.
     pub trace: Vec<TracePoint>,
+    /// The paths of a world's other bodies (drones after the first, then
+    /// loads), each in its own colour, faded as `trace`. Empty for one
+    /// drone. At most [`MAX_TRACES`] of them are drawn, and at most
+    /// [`Trace::MAX_CAPACITY`] points of them all.
+    pub traces: Vec<BodyTrace>,
+    /// Loads, drawn as spheres (at most [`MAX_LOADS`]).
+    pub loads: Vec<LoadMark>,
+    /// Cables, drawn as lines (at most [`MAX_CABLES`]).
+    pub cables: Vec<CableMark>,
     /// Simulated time of the picture, s: the trace fades with age from it.
     pub time: f64,
     /// Lines written at the top left.
@@ -138,8 +163,11 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
     };
     b.grid();
     b.trace(content);
+    b.body_traces(content);
     b.reference(content);
     b.inertial_triad();
+    b.cables(content);
+    b.loads(content);
     for pose in content.poses.iter().take(MAX_POSES) {
         b.drone(pose);
         b.body_triad(pose);
@@ -232,6 +260,7 @@ mod tests {
                         3
                     ]
                     .into(),
+                    ..Default::default()
                 };
                 let started = std::time::Instant::now();
                 let g = build(&s, &content, &atlas);

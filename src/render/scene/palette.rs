@@ -47,7 +47,28 @@ pub struct Palette {
     pub reference: Srgb,
     /// A rotor held at a speed limit: its rim and disc.
     pub saturated: Srgb,
+    /// The bodies of a world, in turn (vehicles, then loads): each one's
+    /// trace, a load's sphere, a drone's label. The first is `trace`, so
+    /// that a single drone keeps its colours; beyond the last they repeat.
+    pub bodies: [Srgb; BODY_COLOURS],
+    /// The tension scale of a taut cable, from no tension to the scale's
+    /// top, at evenly spaced stops (blended between them).
+    pub tension: [Srgb; 4],
+    /// A slack cable.
+    pub slack: Srgb,
 }
+
+/// How many body colours a palette has before they repeat.
+pub const BODY_COLOURS: usize = 8;
+
+/// The body colours' names, in the order of [`Palette::bodies`] (both
+/// palettes): the legends name the bodies by them.
+pub const BODY_COLOUR_NAMES: [&str; BODY_COLOURS] = [
+    "teal", "olive", "brown", "steel blue", "grey", "sea green", "tan", "plum",
+];
+
+/// The tension scale's colours at its ends, in words, for the legends.
+pub const TENSION_SCALE_NAMES: (&str, &str) = ("deep blue", "orange");
 
 impl Palette {
     /// The palette for a background.
@@ -66,6 +87,19 @@ impl Palette {
                 trace: [0, 150, 170],
                 reference: [200, 40, 150],
                 saturated: [255, 45, 0],
+                bodies: [
+                    [0, 150, 170],
+                    [105, 130, 20],
+                    [140, 80, 40],
+                    [60, 100, 160],
+                    [100, 100, 110],
+                    [30, 135, 85],
+                    [160, 125, 70],
+                    [125, 60, 110],
+                ],
+                // Plasma, from 0 to 0.8 (its yellow end is lost on white).
+                tension: [[13, 8, 135], [126, 3, 168], [204, 71, 120], [248, 149, 64]],
+                slack: [150, 150, 158],
             },
             Background::Dark => Palette {
                 background: [22, 24, 28],
@@ -80,8 +114,43 @@ impl Palette {
                 trace: [40, 200, 220],
                 reference: [240, 100, 200],
                 saturated: [255, 70, 20],
+                bodies: [
+                    [40, 200, 220],
+                    [170, 200, 60],
+                    [210, 140, 90],
+                    [110, 160, 240],
+                    [170, 170, 180],
+                    [70, 200, 140],
+                    [220, 190, 130],
+                    [200, 120, 190],
+                ],
+                // Plasma, from 0.25 to 1 (its deep blue end is lost on black).
+                tension: [[106, 0, 168], [203, 71, 119], [248, 149, 64], [240, 249, 33]],
+                slack: [120, 122, 130],
             },
         }
+    }
+}
+
+impl Palette {
+    /// The colour of body `index` (vehicles, then loads, in a world's
+    /// order).
+    pub fn body(&self, index: usize) -> Srgb {
+        self.bodies[index % BODY_COLOURS]
+    }
+
+    /// The tension colour of `fraction` (0 to 1, clamped; not finite: 0)
+    /// of the scale.
+    pub fn tension_colour(&self, fraction: f64) -> Srgb {
+        let f = if fraction.is_finite() {
+            fraction.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let last = self.tension.len() - 1;
+        let x = f * last as f64;
+        let i = (x.floor() as usize).min(last - 1);
+        mix(self.tension[i], self.tension[i + 1], x - i as f64)
     }
 }
 

@@ -61,6 +61,10 @@ pub struct Stage {
     /// reference path, the ghost triad and the warning colour mean.
     /// Default false.
     pub closed_loop: bool,
+    /// Top of the cables' tension scale, N, where the world has cables:
+    /// a taut cable is coloured by its tension's fraction of it, and the
+    /// scale is drawn after the legend's last line. Default `None`.
+    pub tension_max: Option<f64>,
 }
 
 /// A square grid in a plane normal to one inertial axis.
@@ -197,6 +201,7 @@ impl Stage {
             overlay_lines: 1,
             legend_lines: None,
             closed_loop: false,
+            tension_max: None,
         }
     }
 

@@ -1,0 +1,403 @@
+//! The marks of a world's other bodies: each one's trace in its own
+//! colour, the loads as shaded spheres, the cables as lines (taut:
+//! straight and solid, coloured by tension on a scale the legend shows;
+//! slack: hanging as a catenary of the cable's length, thinner, grey),
+//! and the tension scale drawn beside the legend's last line. A single
+//! drone has none of these and draws nothing here.
+
+use nalgebra::Vector3;
+
+use super::palette::{BODY_COLOUR_NAMES, TENSION_SCALE_NAMES, mix, srgb_to_linear as linear};
+use super::{Builder, SceneContent, Trace, TracePoint};
+use crate::render::format::trim_number;
+
+/// Most traces beyond the first drawn.
+pub const MAX_TRACES: usize = 512;
+/// Most loads drawn.
+pub const MAX_LOADS: usize = 256;
+/// Most cables drawn.
+pub const MAX_CABLES: usize = 256;
+/// Segments of a slack cable's curve.
+const CABLE_SEGMENTS: usize = 32;
+/// A load's sphere: rings from pole to pole, and segments round each.
+const SPHERE_RINGS: usize = 8;
+const SPHERE_SEGMENTS: usize = 16;
+/// Least radius a load is drawn with, design pixels (so that a small
+/// load on a large scene still shows).
+const MIN_LOAD_PIXELS: f64 = 3.0;
+/// Boxes of the tension scale in the legend, and its length in ems.
+const SCALE_BOXES: usize = 24;
+const SCALE_EMS: f32 = 6.0;
+
+/// Most bodies a legend names (their colours repeat beyond).
+const NAMED_BODIES: usize = 8;
+
+/// The legend's lines of a world whose bodies (vehicles, then loads) are
+/// `names`: the bodies by colour where there are several, then, with
+/// `cables`, what a slack and a taut cable look like and the tension
+/// scale's range, 0 to `tension_max` N (the last line: the scale is drawn
+/// after it). `short`: one line, for small images.
+pub fn world_legend(
+    names: &[&str],
+    cables: bool,
+    tension_max: Option<f64>,
+    short: bool,
+) -> Vec<String> {
+    let mut bodies: Vec<String> = names
+        .iter()
+        .take(NAMED_BODIES)
+        .enumerate()
+        .map(|(i, name)| format!("{} {name}", BODY_COLOUR_NAMES[i % BODY_COLOUR_NAMES.len()]))
+        .collect();
+    if names.len() > NAMED_BODIES {
+        bodies.push(format!("… ({} bodies, colours repeat)", names.len()));
+    }
+    let bodies = bodies.join(", ");
+    let top = tension_max.map(trim_number).unwrap_or_default();
+    let (low, high) = TENSION_SCALE_NAMES;
+    if short {
+        let mut line = bodies;
+        if cables {
+            line.push_str(&format!("; cable 0-{top} N"));
+        }
+        return vec![line];
+    }
+    let mut lines = Vec::new();
+    if names.len() > 1 {
+        lines.push(format!("paths and names: {bodies}"));
+    }
+    if cables {
+        lines.push(format!(
+            "cables: slack grey, hanging; taut straight, by tension 0 to {top} N ({low} to {high})"
+        ));
+    }
+    lines
+}
+
+/// The path of one body of a world beyond the first drone.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BodyTrace {
+    /// Positions, oldest first, NED, m.
+    pub points: Vec<TracePoint>,
+    /// Its body colour ([`Palette::body`](super::Palette::body)).
+    pub colour: usize,
+}
+
+/// A load at one instant: a sphere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadMark {
+    /// Centre, NED, m.
+    pub position: Vector3<f64>,
+    /// Radius drawn, m (at least a few pixels on screen).
+    pub radius: f64,
+    /// Its body colour ([`Palette::body`](super::Palette::body)).
+    pub colour: usize,
+}
+
+/// A cable at one instant, from its drone's centre of mass to its load.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CableMark {
+    /// The drone's end, NED, m.
+    pub from: Vector3<f64>,
+    /// The load's end, NED, m.
+    pub to: Vector3<f64>,
+    /// Rest length, m: a slack cable hangs as a curve this long.
+    pub length: f64,
+    /// Tension, N (0 slack).
+    pub tension: f64,
+    /// Taut (straight, coloured by tension) or slack (hanging, grey).
+    pub taut: bool,
+}
+
+/// The curve a slack cable hangs in: a catenary of its length between its
+/// ends under gravity along +e3 (a vertical fold where the ends are one
+/// above the other).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Catenary {
+    from: Vector3<f64>,
+    /// Unit horizontal direction from `from` towards the other end.
+    across: Vector3<f64>,
+    /// Horizontal distance between the ends, m.
+    span: f64,
+    length: f64,
+    /// `None`: a vertical fold; else (c, x0, k, s1): height above `from`
+    /// (up, m) at arc length s from the vertex is k + sqrt(c^2 + s^2),
+    /// horizontal distance x0 + c asinh(s / c); the curve runs from s1
+    /// to s1 + length.
+    shape: Option<(f64, f64, f64, f64)>,
+    /// Rise of the far end above `from`, m.
+    rise: f64,
+}
+
+/// The slack curve between `from` and `to` of a cable `length` m long;
+/// `None` where it is not longer than the distance between them (a taut
+/// or stretched cable is straight) or anything is not finite.
+pub fn catenary(from: Vector3<f64>, to: Vector3<f64>, length: f64) -> Option<Catenary> {
+    let d = to - from;
+    let chord = d.norm();
+    if !(chord.is_finite() && length.is_finite() && length > chord * (1.0 + 1e-9)) {
+        return None;
+    }
+    let rise = -d.z;
+    let horizontal = Vector3::new(d.x, d.y, 0.0);
+    let span = horizontal.norm();
+    let across = horizontal.try_normalize(0.0).unwrap_or(Vector3::x());
+    let mut curve = Catenary {
+        from,
+        across,
+        span,
+        length,
+        shape: None,
+        rise,
+    };
+    // sinh(xi) / xi = ratio, xi = span / (2 c), by bisection (it grows
+    // with xi); a ratio beyond xi = 700 (sinh near overflow) is a fold.
+    let ratio = (length * length - rise * rise).sqrt() / span;
+    const XI_MAX: f64 = 700.0;
+    if !(ratio.is_finite() && ratio < XI_MAX.sinh() / XI_MAX) {
+        return Some(curve);
+    }
+    let (mut lo, mut hi) = (0.0f64, XI_MAX);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid.sinh() / mid < ratio {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= 1e-15 * hi {
+            break;
+        }
+    }
+    let xi = 0.5 * (lo + hi);
+    let c = span / (2.0 * xi);
+    let x0 = 0.5 * span - c * (rise / length).atanh();
+    let s1 = c * (-x0 / c).sinh();
+    let k = -(c * c + s1 * s1).sqrt();
+    if [c, x0, s1, k].iter().all(|v| v.is_finite()) && c > 0.0 {
+        curve.shape = Some((c, x0, k, s1));
+    }
+    Some(curve)
+}
+
+impl Catenary {
+    /// The point a fraction `u` (0 to 1) of the cable's length from
+    /// `from`, NED, m.
+    pub fn at(&self, u: f64) -> Vector3<f64> {
+        let s = u.clamp(0.0, 1.0) * self.length;
+        let (x, up) = match self.shape {
+            Some((c, x0, k, s1)) => {
+                let s = s1 + s;
+                (x0 + c * (s / c).asinh(), k + (c * c + s * s).sqrt())
+            }
+            None => {
+                // Down from `from` to the bottom of the fold, then up.
+                let bottom = 0.5 * (self.rise - self.length);
+                let x = self.span * u.clamp(0.0, 1.0);
+                if s < -bottom {
+                    (x, -s)
+                } else {
+                    (x, bottom + (s + bottom))
+                }
+            }
+        };
+        self.from + self.across * x - Vector3::z() * up
+    }
+
+    /// The curve's lowest point (largest down coordinate), NED, m.
+    pub fn lowest(&self) -> Vector3<f64> {
+        let u = match self.shape {
+            Some((_, _, _, s1)) => (-s1 / self.length).clamp(0.0, 1.0),
+            None => (0.5 * (self.length - self.rise) / self.length).clamp(0.0, 1.0),
+        };
+        self.at(u)
+    }
+}
+
+impl Builder<'_> {
+    /// A path, oldest first, fading from `colour` towards the background
+    /// with age up to the picture's time, through at most `most` points.
+    pub(super) fn path(
+        &mut self,
+        points: &[TracePoint],
+        time: f64,
+        colour: super::Srgb,
+        most: usize,
+    ) {
+        let s = self.stage;
+        let Some(first) = points.first() else {
+            return;
+        };
+        let span = (time - first.t).max(1.0);
+        let width = (4.0 * self.px).max(1.5);
+        let step = points.len().div_ceil(most.max(2)).max(1);
+        let mut previous = first.position;
+        for point in points.iter().step_by(step).skip(1) {
+            let age = (time - point.t).max(0.0) / span;
+            let c = mix(colour, s.palette.background, 0.8 * age);
+            self.line(previous, point.position, width, linear(c, 1.0));
+            previous = point.position;
+        }
+    }
+
+    /// The other bodies' traces, at most [`MAX_TRACES`] of them and
+    /// [`Trace::MAX_CAPACITY`] points of them all.
+    pub(super) fn body_traces(&mut self, content: &SceneContent) {
+        let traces = &content.traces[..content.traces.len().min(MAX_TRACES)];
+        let most = (Trace::MAX_CAPACITY / traces.len().max(1)).max(2);
+        for trace in traces {
+            let colour = self.stage.palette.body(trace.colour);
+            self.path(&trace.points, content.time, colour, most);
+        }
+    }
+
+    /// Each load as a flat-shaded sphere of its radius, at least a few
+    /// pixels across.
+    pub(super) fn loads(&mut self, content: &SceneContent) {
+        let least = MIN_LOAD_PIXELS * f64::from(self.px) * self.camera.metres_per_pixel();
+        for load in content.loads.iter().take(MAX_LOADS) {
+            let radius = load.radius.max(least);
+            if !(radius.is_finite() && f32x3_finite(load.position)) {
+                continue;
+            }
+            let colour = linear(self.stage.palette.body(load.colour), 1.0);
+            let point = |ring: usize, segment: usize| {
+                let polar = ring as f64 / SPHERE_RINGS as f64 * std::f64::consts::PI;
+                let azimuth = segment as f64 / SPHERE_SEGMENTS as f64 * std::f64::consts::TAU;
+                let (sp, cp) = polar.sin_cos();
+                load.position
+                    + Vector3::new(sp * azimuth.cos(), sp * azimuth.sin(), cp) * radius
+            };
+            for ring in 0..SPHERE_RINGS {
+                for segment in 0..SPHERE_SEGMENTS {
+                    let next = (segment + 1) % SPHERE_SEGMENTS;
+                    let (a, b) = (point(ring, segment), point(ring, next));
+                    let (c, d) = (point(ring + 1, segment), point(ring + 1, next));
+                    // Outward winding; the caps' rings meet in one point.
+                    if ring > 0 {
+                        self.triangle([a, b, c], colour, false);
+                    }
+                    if ring + 1 < SPHERE_RINGS {
+                        self.triangle([b, d, c], colour, false);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Each cable: taut, a straight solid line in its tension's colour;
+    /// slack, its hanging curve, thinner and grey.
+    pub(super) fn cables(&mut self, content: &SceneContent) {
+        let s = self.stage;
+        let cables = &content.cables[..content.cables.len().min(MAX_CABLES)];
+        let top = s.tension_max.unwrap_or_else(|| {
+            cables
+                .iter()
+                .map(|c| c.tension)
+                .filter(|t| t.is_finite())
+                .fold(0.0, f64::max)
+        });
+        let taut_width = (3.5 * self.px).max(1.5);
+        let slack_width = (2.0 * self.px).max(1.2);
+        for cable in cables {
+            if !(f32x3_finite(cable.from) && f32x3_finite(cable.to)) {
+                continue;
+            }
+            let hanging = if cable.taut {
+                None
+            } else {
+                catenary(cable.from, cable.to, cable.length)
+            };
+            match hanging {
+                Some(curve) => {
+                    let colour = linear(s.palette.slack, 1.0);
+                    let mut previous = cable.from;
+                    for k in 1..=CABLE_SEGMENTS {
+                        let p = curve.at(k as f64 / CABLE_SEGMENTS as f64);
+                        self.line(previous, p, slack_width, colour);
+                        previous = p;
+                    }
+                }
+                None => {
+                    let fraction = if top > 0.0 { cable.tension / top } else { 0.0 };
+                    let colour = if cable.taut {
+                        (s.palette.tension_colour(fraction), taut_width)
+                    } else {
+                        (s.palette.slack, slack_width)
+                    };
+                    self.line(cable.from, cable.to, colour.1, linear(colour.0, 1.0));
+                }
+            }
+        }
+    }
+
+    /// The tension scale, from no tension (left) to the stage's
+    /// `tension_max` (right), as a row of boxes starting at pixel `x` on
+    /// the text line whose baseline is `baseline`. Returns its width.
+    pub(super) fn tension_scale(&mut self, x: f32, baseline: f32) -> f32 {
+        let s = self.stage;
+        let atlas = self.atlas;
+        let width = SCALE_EMS * atlas.size;
+        let (top, bottom) = (baseline - 0.75 * atlas.ascent, baseline);
+        let each = width / SCALE_BOXES as f32;
+        for i in 0..SCALE_BOXES {
+            let f = (i as f64 + 0.5) / SCALE_BOXES as f64;
+            let colour = linear(s.palette.tension_colour(f), 1.0);
+            let x0 = x + i as f32 * each;
+            atlas.panel([x0, top, x0 + each + 0.5, bottom], colour, &mut self.out.text);
+        }
+        width
+    }
+
+    /// Room the tension scale takes after a legend line, pixels (0
+    /// without one).
+    pub(super) fn tension_scale_room(&self) -> f32 {
+        if self.stage.tension_max.is_some() {
+            (SCALE_EMS + 0.5) * self.atlas.size
+        } else {
+            0.0
+        }
+    }
+}
+
+fn f32x3_finite(v: Vector3<f64>) -> bool {
+    v.iter().all(|x| (*x as f32).is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn length_of(curve: &Catenary) -> f64 {
+        (0..1000)
+            .map(|k| (curve.at((k + 1) as f64 / 1000.0) - curve.at(k as f64 / 1000.0)).norm())
+            .sum()
+    }
+
+    #[test]
+    fn a_slack_cable_hangs_between_its_ends_with_its_length() {
+        let a = Vector3::new(0.0, 0.0, -1.0);
+        for b in [
+            Vector3::new(0.3, 0.0, -1.0),
+            Vector3::new(0.2, 0.1, -0.8),
+            Vector3::new(0.0, 0.3, -0.7),
+            Vector3::new(1e-13, 0.0, -0.9),
+            Vector3::new(0.0, 0.0, -1.2),
+        ] {
+            let curve = catenary(a, b, 0.5).expect("slack");
+            assert!((curve.at(0.0) - a).norm() < 1e-9, "{b:?}");
+            assert!((curve.at(1.0) - b).norm() < 1e-9, "{b:?}: {:?}", curve.at(1.0));
+            assert!((length_of(&curve) - 0.5).abs() < 1e-4, "{b:?}");
+            // It sags: its lowest point is below both ends.
+            let low = curve.lowest();
+            assert!(low.z > a.z.max(b.z) + 1e-3, "{b:?}: {low:?}");
+            // Symmetric ends: the lowest point halfway across.
+        }
+        let curve = catenary(a, Vector3::new(0.3, 0.0, -1.0), 0.5).unwrap();
+        assert!((curve.lowest().x - 0.15).abs() < 1e-9);
+        // Taut or stretched: straight, no curve.
+        assert!(catenary(a, Vector3::new(0.5, 0.0, -1.0), 0.5).is_none());
+        assert!(catenary(a, Vector3::new(0.6, 0.0, -1.0), 0.5).is_none());
+        assert!(catenary(a, Vector3::repeat(f64::NAN), 0.5).is_none());
+    }
+}
