@@ -7,8 +7,8 @@ use std::path::PathBuf;
 
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
-pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still, TEXT_SCALE};
 use crate::pipeline::{cable_marks, most_tension, push_world, tension_scale, world_traces};
+pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still, TEXT_SCALE};
 use crate::render::still::{
     PoseSample, StillBody, StillInput, StillLoad, StillWorld, TRACE_CAPACITY, pose_indices,
 };

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use crate::render::scene::{MAX_POSES, catenary, round_up_nice, world_legend};
 use crate::render::{
-    Bounds, BodyTrace, CableMark, LoadMark, PoseMark, SceneContent, Stage, Trace, TracePoint,
+    BodyTrace, Bounds, CableMark, LoadMark, PoseMark, SceneContent, Stage, Trace, TracePoint,
 };
 use crate::scenario::Scenario;
 use crate::sim::WorldSample;
@@ -218,7 +218,9 @@ pub fn dress_stage(stage: &mut Stage, scenario: &Scenario, max_tension: f64) {
     let radius = world.loads.iter().map(|l| l.radius).fold(0.0, f64::max);
     if radius.is_finite() && radius > 0.0 {
         let corners = stage.trajectory.corners();
-        stage.fit_spheres.extend(corners.iter().map(|&c| (c, radius)));
+        stage
+            .fit_spheres
+            .extend(corners.iter().map(|&c| (c, radius)));
         let grown: Bounds = stage.trajectory.expanded(radius);
         stage.scene.include(grown.min);
         stage.scene.include(grown.max);

@@ -318,7 +318,11 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
     {
         // Several drones: each one's last pose names it, in its colour.
         let name = world.names.first().map_or("", String::as_str);
-        let time = last.label.take().map(|t| format!(", {t}")).unwrap_or_default();
+        let time = last
+            .label
+            .take()
+            .map(|t| format!(", {t}"))
+            .unwrap_or_default();
         last.label = Some(format!("{name}{time}"));
         last.colour = Some(0);
     }

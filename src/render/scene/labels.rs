@@ -152,7 +152,9 @@ impl Builder<'_> {
             placed.push(r);
             let rect = r.map(|v| v as f32);
             atlas.panel(rect, linear(s.palette.background, 0.85), &mut self.out.text);
-            let colour = poses[i].colour.map_or(s.palette.text, |c| s.palette.body(c));
+            let colour = poses[i]
+                .colour
+                .map_or(s.palette.text, |c| s.palette.body(c));
             atlas.layout_clipped(
                 text,
                 rect[0] + pad as f32,

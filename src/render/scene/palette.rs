@@ -64,7 +64,14 @@ pub const BODY_COLOURS: usize = 8;
 /// The body colours' names, in the order of [`Palette::bodies`] (both
 /// palettes): the legends name the bodies by them.
 pub const BODY_COLOUR_NAMES: [&str; BODY_COLOURS] = [
-    "teal", "olive", "brown", "steel blue", "grey", "sea green", "tan", "plum",
+    "teal",
+    "olive",
+    "brown",
+    "steel blue",
+    "grey",
+    "sea green",
+    "tan",
+    "plum",
 ];
 
 /// The tension scale's colours at its ends, in words, for the legends.
@@ -125,7 +132,12 @@ impl Palette {
                     [200, 120, 190],
                 ],
                 // Plasma, from 0.25 to 1 (its deep blue end is lost on black).
-                tension: [[106, 0, 168], [203, 71, 119], [248, 149, 64], [240, 249, 33]],
+                tension: [
+                    [106, 0, 168],
+                    [203, 71, 119],
+                    [248, 149, 64],
+                    [240, 249, 33],
+                ],
                 slack: [120, 122, 130],
             },
         }

@@ -265,8 +265,7 @@ impl Builder<'_> {
                 let polar = ring as f64 / SPHERE_RINGS as f64 * std::f64::consts::PI;
                 let azimuth = segment as f64 / SPHERE_SEGMENTS as f64 * std::f64::consts::TAU;
                 let (sp, cp) = polar.sin_cos();
-                load.position
-                    + Vector3::new(sp * azimuth.cos(), sp * azimuth.sin(), cp) * radius
+                load.position + Vector3::new(sp * azimuth.cos(), sp * azimuth.sin(), cp) * radius
             };
             for ring in 0..SPHERE_RINGS {
                 for segment in 0..SPHERE_SEGMENTS {
@@ -344,7 +343,11 @@ impl Builder<'_> {
             let f = (i as f64 + 0.5) / SCALE_BOXES as f64;
             let colour = linear(s.palette.tension_colour(f), 1.0);
             let x0 = x + i as f32 * each;
-            atlas.panel([x0, top, x0 + each + 0.5, bottom], colour, &mut self.out.text);
+            atlas.panel(
+                [x0, top, x0 + each + 0.5, bottom],
+                colour,
+                &mut self.out.text,
+            );
         }
         width
     }
@@ -386,7 +389,11 @@ mod tests {
         ] {
             let curve = catenary(a, b, 0.5).expect("slack");
             assert!((curve.at(0.0) - a).norm() < 1e-9, "{b:?}");
-            assert!((curve.at(1.0) - b).norm() < 1e-9, "{b:?}: {:?}", curve.at(1.0));
+            assert!(
+                (curve.at(1.0) - b).norm() < 1e-9,
+                "{b:?}: {:?}",
+                curve.at(1.0)
+            );
             assert!((length_of(&curve) - 0.5).abs() < 1e-4, "{b:?}");
             // It sags: its lowest point is below both ends.
             let low = curve.lowest();

@@ -1,0 +1,380 @@
+//! A world's picture through the real renderer: several drones each at
+//! its place with its body triad, its trace colour and its name; a load's
+//! sphere and its cable where they are, a taut cable solid in its
+//! tension's colour, a slack one hanging below the straight line between
+//! its ends in grey; the camera framing bodies far apart; and the still
+//! of several drones. Until the coupled rig steps loads and cables, their
+//! samples are built by hand; several vehicles fly today.
+
+mod common;
+
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+use quadframe::pipeline::{dress_stage, frame_content_with, push_world, world_traces};
+use quadframe::render::scene::palette::mix;
+use quadframe::render::scene::{build, catenary, srgb_to_linear};
+use quadframe::render::{Bounds, Frame, RenderOptions, SceneContent, Stage, Trace};
+use quadframe::scenario::Scenario;
+use quadframe::sim::cable::Cable;
+use quadframe::sim::world::{CableSample, CableSpec, LoadSample, LoadSpec, Vehicle};
+use quadframe::sim::{WorldSample, WorldSimulation};
+
+fn options() -> RenderOptions {
+    RenderOptions {
+        width: 640,
+        height: 360,
+        ..common::small()
+    }
+}
+
+/// The hover vehicle, once per (name, start, velocity), flying 1 s.
+fn drones(bodies: &[(&str, Vector3<f64>, Vector3<f64>)]) -> Scenario {
+    let mut scenario = Scenario::load("hover").unwrap();
+    let run = scenario.spec().clone();
+    scenario.world.vehicles = bodies
+        .iter()
+        .map(|&(name, position, velocity)| {
+            let mut run = run.clone();
+            run.initial.position = position;
+            run.initial.velocity = velocity;
+            run.duration = 1.0;
+            run.fps = 30;
+            Vehicle {
+                name: name.to_string(),
+                run,
+            }
+        })
+        .collect();
+    scenario
+}
+
+/// The last sample of `scenario`'s world, with every body's trace.
+fn flown(scenario: &Scenario) -> (WorldSample, Vec<Trace>) {
+    let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
+    let mut last = None;
+    for sample in WorldSimulation::new(&scenario.world) {
+        let sample = sample.unwrap();
+        push_world(&mut traces, &sample);
+        last = Some(sample);
+    }
+    (last.unwrap(), traces)
+}
+
+/// Within 40 of `want` (sRGB) in every channel.
+fn near(p: [u8; 4], want: [u8; 3]) -> bool {
+    (0..3).all(|c| p[c].abs_diff(want[c]) <= 40)
+}
+
+fn project(stage: &Stage, content: &SceneContent, p: Vector3<f64>) -> (f64, f64) {
+    let (x, y, _) = stage.camera_for(content).project(p);
+    (x, y)
+}
+
+fn inside(frame: &Frame, (x, y): (f64, f64)) -> bool {
+    (0.0..f64::from(frame.width)).contains(&x) && (0.0..f64::from(frame.height)).contains(&y)
+}
+
+#[test]
+fn several_drones_draw_each_at_its_place_with_its_triad_colour_and_name() {
+    let Some(mut renderer) = common::renderer(&options()) else {
+        return;
+    };
+    let scenario = drones(&[
+        (
+            "alpha",
+            Vector3::new(0.0, 0.0, -1.0),
+            Vector3::new(1.0, 0.0, 0.0),
+        ),
+        (
+            "bravo",
+            Vector3::new(0.0, 1.5, -1.0),
+            Vector3::new(-0.3, 0.8, 0.0),
+        ),
+    ]);
+    let bounds = quadframe::pipeline::trajectory_bounds(&scenario);
+    let mut stage = Stage::new(bounds, &scenario.spec().params, renderer.options());
+    dress_stage(&mut stage, &scenario, 0.0);
+    let (sample, traces) = flown(&scenario);
+    let content = frame_content_with(&scenario, &sample, &traces, &Arc::default());
+    assert_eq!(content.poses.len(), 2);
+    assert_eq!(content.traces.len(), 1);
+    let frame = common::render_one(&mut renderer, &stage, &content);
+    let saved = || common::save_for_inspection("world-two-drones", &frame);
+    let palette = stage.palette;
+    for (i, (pose, name)) in content.poses.iter().zip(["alpha", "bravo"]).enumerate() {
+        assert_eq!(pose.position, sample.vehicles[i].state.position);
+        assert_eq!(pose.label.as_deref(), Some(name));
+        assert_eq!(pose.colour, Some(i));
+        // Its body triad: each arrow's head in its axis colour.
+        for axis in 0..3 {
+            let dir = pose.rotation.column(axis).into_owned();
+            let at = stage.body_axis_tip(pose, axis) - dir * (0.08 * stage.body_axis_length);
+            let (x, y) = project(&stage, &content, at);
+            let want = palette.body[axis];
+            assert!(
+                common::any_near(&frame, x, y, 2, |p| near(p, want)),
+                "{name}: no b{} head at ({x:.0}, {y:.0}); frame in {}",
+                axis + 1,
+                saved().display()
+            );
+        }
+        // Its trace, in its own colour, away from the drone: the start of
+        // the path is the oldest, faded most (0.8 of the way to the
+        // background at the picture's time 1 s).
+        let path = if i == 0 {
+            &content.trace
+        } else {
+            &content.traces[0].points
+        };
+        let colour = palette.body(i);
+        let point = path[path.len() / 4];
+        let age = (content.time - point.t) / (content.time - path[0].t).max(1.0);
+        let faded = mix(colour, palette.background, 0.8 * age);
+        let (x, y) = project(&stage, &content, point.position);
+        assert!(
+            common::any_near(&frame, x, y, 2, |p| near(p, faded)),
+            "{name}: no trace in {faded:?} at ({x:.0}, {y:.0}); frame in {}",
+            saved().display()
+        );
+        let other = mix(palette.body(1 - i), palette.background, 0.8 * age);
+        assert!(
+            !near([other[0], other[1], other[2], 255], faded),
+            "colours alike"
+        );
+        // Its name, in its colour, beside it.
+        let geometry = build(&stage, &content, renderer.atlas());
+        let want = srgb_to_linear(colour, 1.0);
+        let glyphs: Vec<[f32; 2]> = geometry
+            .text
+            .iter()
+            .filter(|v| v.color == want)
+            .map(|v| v.position)
+            .collect();
+        assert!(!glyphs.is_empty(), "{name}: no label in its colour");
+        let (px, py) = project(&stage, &content, pose.position);
+        let n = glyphs.len() as f64;
+        let cx = glyphs.iter().map(|g| f64::from(g[0])).sum::<f64>() / n;
+        let cy = glyphs.iter().map(|g| f64::from(g[1])).sum::<f64>() / n;
+        let per_metre = 1.0 / stage.camera_for(&content).metres_per_pixel();
+        let reach = 5.0 * stage.body_axis_length * per_metre;
+        assert!(
+            (cx - px).hypot(cy - py) < reach,
+            "{name}: label at ({cx:.0}, {cy:.0}), drone at ({px:.0}, {py:.0}); frame in {}",
+            saved().display()
+        );
+    }
+    // The legend names them by colour.
+    let legend = stage.legend_lines.clone().unwrap_or_default().join("\n");
+    assert!(legend.contains("teal alpha, olive bravo"), "{legend}");
+}
+
+/// A drone with two loads: one hanging taut 0.5 m below it, one beside it
+/// on a slack cable; and a sample of them built by hand.
+fn slung() -> (Scenario, WorldSample) {
+    let mut scenario = drones(&[("alpha", Vector3::new(0.0, 0.0, -1.0), Vector3::zeros())]);
+    let load = |name: &str, position: Vector3<f64>| LoadSpec {
+        name: name.to_string(),
+        mass: 0.01,
+        radius: 0.04,
+        position,
+        velocity: Vector3::zeros(),
+    };
+    // Swung 37 degrees off vertical, so that the body triad's b3 does
+    // not cover its cable; and one beside the drone, closer than 0.5 m.
+    let below = Vector3::new(0.3, 0.0, -0.6);
+    let beside = Vector3::new(-0.25, 0.2, -1.1);
+    scenario.world.loads = vec![load("hung", below), load("loose", beside)];
+    let cable = |name: &str, load: usize| CableSpec {
+        name: name.to_string(),
+        vehicle: 0,
+        load,
+        length: 0.5,
+        law: Cable::Inextensible,
+    };
+    scenario.world.cables = vec![cable("taut", 0), cable("slack", 1)];
+    let single = drones(&[("alpha", Vector3::new(0.0, 0.0, -1.0), Vector3::zeros())]);
+    let mut sample = WorldSimulation::new(&single.world).next().unwrap().unwrap();
+    let at = |position| LoadSample {
+        position,
+        velocity: Vector3::zeros(),
+    };
+    sample.loads = vec![at(below), at(beside)];
+    sample.cables = vec![
+        CableSample {
+            tension: 0.098,
+            taut: true,
+        },
+        CableSample {
+            tension: 0.0,
+            taut: false,
+        },
+    ];
+    (scenario, sample)
+}
+
+#[test]
+fn a_load_and_its_cables_show_where_they_are_taut_by_tension_and_slack_hanging() {
+    let Some(mut renderer) = common::renderer(&options()) else {
+        return;
+    };
+    let (scenario, sample) = slung();
+    let world = &scenario.world;
+    let drone = sample.vehicles[0].state.position;
+    let loose = catenary(drone, sample.loads[1].position, 0.5).expect("slack");
+    let bounds = Bounds::point(drone)
+        .including(sample.loads.iter().map(|l| l.position))
+        .including([loose.lowest()]);
+    let mut stage = Stage::new(bounds, &scenario.spec().params, renderer.options());
+    dress_stage(&mut stage, &scenario, 0.098);
+    assert_eq!(stage.tension_max, Some(0.1));
+    let traces = world_traces(world, 16);
+    let content = frame_content_with(&scenario, &sample, &traces, &Arc::default());
+    assert_eq!(content.loads.len(), 2);
+    assert_eq!(content.cables.len(), 2);
+    let frame = common::render_one(&mut renderer, &stage, &content);
+    let saved = || common::save_for_inspection("world-slung", &frame);
+    let palette = stage.palette;
+    // Each load: its sphere's middle in its colour (shaded: 0.6 to 1 of it).
+    for (j, load) in sample.loads.iter().enumerate() {
+        let colour = palette.body(1 + j);
+        let (x, y) = project(&stage, &content, load.position);
+        let shaded = |p: [u8; 4]| {
+            let lin = srgb_to_linear([p[0], p[1], p[2]], 1.0);
+            let base = srgb_to_linear(colour, 1.0);
+            let k = lin[1] / base[1].max(1e-6);
+            (0.5..1.05).contains(&k) && (0..3).all(|c| (lin[c] - base[c] * k).abs() < 0.03)
+        };
+        assert!(
+            common::any_near(&frame, x, y, 1, shaded),
+            "load {j}: not in {colour:?} at ({x:.0}, {y:.0}); frame in {}",
+            saved().display()
+        );
+    }
+    // The taut cable: straight, solid, in the colour of 0.98 of the scale.
+    let want = palette.tension_colour(0.98);
+    for u in [0.6, 0.75, 0.85] {
+        let p = drone + (sample.loads[0].position - drone) * u;
+        let (x, y) = project(&stage, &content, p);
+        assert!(
+            common::any_near(&frame, x, y, 1, |p| near(p, want)),
+            "taut cable not in {want:?} at ({x:.0}, {y:.0}); frame in {}",
+            saved().display()
+        );
+    }
+    // The slack cable: grey along its hanging curve, and not on the
+    // straight line between its ends, which it sags well below.
+    let grey = palette.slack;
+    for u in [0.3, 0.5, 0.7] {
+        let (x, y) = project(&stage, &content, loose.at(u));
+        assert!(
+            common::any_near(&frame, x, y, 1, |p| near(p, grey)),
+            "slack cable not at ({x:.0}, {y:.0}); frame in {}",
+            saved().display()
+        );
+    }
+    let chord = drone + (sample.loads[1].position - drone) * 0.5;
+    let (x, y) = project(&stage, &content, chord);
+    assert!(
+        !common::any_near(&frame, x, y, 2, |p| near(p, grey)),
+        "slack cable drawn straight; frame in {}",
+        saved().display()
+    );
+    // A cable of little tension is drawn in the scale's other end.
+    let mut light = sample.clone();
+    light.cables[0].tension = 0.002;
+    let content = frame_content_with(&scenario, &light, &traces, &Arc::default());
+    let frame = common::render_one(&mut renderer, &stage, &content);
+    let low = palette.tension_colour(0.02);
+    let p = drone + (sample.loads[0].position - drone) * 0.75;
+    let (x, y) = project(&stage, &content, p);
+    assert!(common::any_near(&frame, x, y, 1, |p| near(p, low)));
+    assert!(!common::any_near(&frame, x, y, 1, |p| near(p, want)));
+    // The legend gives the scale's range, and the scale is drawn in it.
+    let legend = stage.legend_lines.clone().unwrap_or_default().join("\n");
+    assert!(legend.contains("0 to 0.1 N"), "{legend}");
+    let top = f64::from(frame.height) - 3.0 * f64::from(stage.font_size());
+    let scale = |want: [u8; 3]| {
+        frame.rgba.chunks_exact(4).enumerate().any(|(i, p)| {
+            let y = (i / frame.width as usize) as f64;
+            y > top && (0..3).all(|c| p[c].abs_diff(want[c]) <= 12)
+        })
+    };
+    assert!(scale(palette.tension_colour(0.0)) && scale(palette.tension_colour(1.0)));
+}
+
+#[test]
+fn the_camera_fits_bodies_far_apart() {
+    let scenario = drones(&[
+        ("near", Vector3::new(0.0, 0.0, -1.0), Vector3::zeros()),
+        ("far", Vector3::new(40.0, -25.0, -12.0), Vector3::zeros()),
+        (
+            "up",
+            Vector3::new(-5.0, 30.0, -30.0),
+            Vector3::new(0.0, 1.0, 0.0),
+        ),
+    ]);
+    let bounds = quadframe::pipeline::trajectory_bounds(&scenario);
+    let (sample, traces) = flown(&scenario);
+    for view in quadframe::render::View::ALL {
+        let render = RenderOptions {
+            view: *view,
+            ..options()
+        };
+        let mut stage = Stage::new(bounds, &scenario.spec().params, &render);
+        dress_stage(&mut stage, &scenario, 0.0);
+        let content = frame_content_with(&scenario, &sample, &traces, &Arc::default());
+        let camera = stage.camera_for(&content);
+        let frame = Frame {
+            index: 0,
+            width: render.width,
+            height: render.height,
+            rgba: Vec::new(),
+        };
+        for vehicle in &scenario.world.vehicles {
+            let start = vehicle.run.initial.position;
+            for p in [start, sample.vehicles[0].state.position] {
+                let (x, y, z) = camera.project(p);
+                assert!(
+                    inside(&frame, (x, y)),
+                    "{view:?}: {p:?} at ({x:.0}, {y:.0})"
+                );
+                assert!((0.0..=1.0).contains(&z));
+            }
+        }
+        for v in &sample.vehicles {
+            let (x, y, _) = camera.project(v.state.position);
+            assert!(inside(&frame, (x, y)), "{view:?}");
+        }
+    }
+    // Loads far from their drone (built by hand): the stage's fit keeps
+    // each one's whole sphere in the picture.
+    let (mut scenario, mut sample) = slung();
+    scenario.world.loads[1].radius = 3.0;
+    sample.loads[1].position = Vector3::new(-20.0, 35.0, 4.0);
+    sample.cables[1].taut = true;
+    let bounds = Bounds::point(sample.vehicles[0].state.position)
+        .including(sample.loads.iter().map(|l| l.position));
+    let mut stage = Stage::new(bounds, &scenario.spec().params, &options());
+    dress_stage(&mut stage, &scenario, 0.098);
+    let content = frame_content_with(
+        &scenario,
+        &sample,
+        &world_traces(&scenario.world, 4),
+        &Arc::default(),
+    );
+    let camera = stage.camera_for(&content);
+    let frame = Frame {
+        index: 0,
+        width: 640,
+        height: 360,
+        rgba: Vec::new(),
+    };
+    let load = sample.loads[1].position;
+    for d in 0..3 {
+        for sign in [-1.0, 1.0] {
+            let (x, y, _) = camera.project(load + Vector3::ith(d, sign * 3.0));
+            assert!(inside(&frame, (x, y)), "sphere's edge at ({x:.0}, {y:.0})");
+        }
+    }
+}
