@@ -366,8 +366,8 @@ fn the_camera_fits_bodies_far_apart() {
     let camera = stage.camera_for(&content);
     let frame = Frame {
         index: 0,
-        width: 640,
-        height: 360,
+        width: options().width,
+        height: options().height,
         rgba: Vec::new(),
     };
     let load = sample.loads[1].position;
