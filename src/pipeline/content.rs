@@ -229,7 +229,14 @@ pub fn dress_stage(stage: &mut Stage, scenario: &Scenario, max_tension: f64) {
     let names: Vec<&str> = world.body_names().collect();
     let short = stage.height < 360;
     let cables = !world.cables.is_empty();
-    lines.extend(world_legend(&names, cables, stage.tension_max, short));
+    let scale = stage.palette.tension_names;
+    lines.extend(world_legend(
+        &names,
+        cables,
+        stage.tension_max,
+        scale,
+        short,
+    ));
     stage.legend_lines = Some(lines);
 }
 

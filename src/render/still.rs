@@ -290,7 +290,14 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
     if !world.is_empty() {
         let names: Vec<&str> = world.names.iter().map(String::as_str).collect();
         let cables = world.tension_max.is_some();
-        legend.extend(world_legend(&names, cables, world.tension_max, false));
+        let scale = stage.palette.tension_names;
+        legend.extend(world_legend(
+            &names,
+            cables,
+            world.tension_max,
+            scale,
+            false,
+        ));
         stage.tension_max = world.tension_max;
     }
     stage.legend_lines = Some(

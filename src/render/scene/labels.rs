@@ -76,7 +76,7 @@ impl Builder<'_> {
             }
         }
         let step = (content.trace.len() / 400).max(1);
-        let path: Vec<(f64, f64)> = content
+        let mut path: Vec<(f64, f64)> = content
             .trace
             .iter()
             .step_by(step)
@@ -85,6 +85,8 @@ impl Builder<'_> {
                 (x, y)
             })
             .collect();
+        // A world's other paths, loads and cables are in the way too.
+        self.world_marks(content, &mut path, &mut marks);
         let (top, bottom) = s.insets();
         let (width, height) = (f64::from(s.width), f64::from(s.height));
         let pad = 0.25 * f64::from(atlas.size);

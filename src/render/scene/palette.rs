@@ -52,8 +52,11 @@ pub struct Palette {
     /// that a single drone keeps its colours; beyond the last they repeat.
     pub bodies: [Srgb; BODY_COLOURS],
     /// The tension scale of a taut cable, from no tension to the scale's
-    /// top, at evenly spaced stops (blended between them).
+    /// top, at evenly spaced stops (blended between them): part of
+    /// inferno, which meets none of the other marks' colours.
     pub tension: [Srgb; 4],
+    /// The tension scale's ends in words, for the legends.
+    pub tension_names: (&'static str, &'static str),
     /// A slack cable.
     pub slack: Srgb,
 }
@@ -73,9 +76,6 @@ pub const BODY_COLOUR_NAMES: [&str; BODY_COLOURS] = [
     "tan",
     "plum",
 ];
-
-/// The tension scale's colours at its ends, in words, for the legends.
-pub const TENSION_SCALE_NAMES: (&str, &str) = ("deep blue", "orange");
 
 impl Palette {
     /// The palette for a background.
@@ -104,8 +104,9 @@ impl Palette {
                     [160, 125, 70],
                     [125, 60, 110],
                 ],
-                // Plasma, from 0 to 0.8 (its yellow end is lost on white).
-                tension: [[13, 8, 135], [126, 3, 168], [204, 71, 120], [248, 149, 64]],
+                // Inferno from 0 to 0.75 (its pale end is lost on white).
+                tension: [[0, 0, 4], [87, 16, 110], [188, 55, 84], [249, 142, 9]],
+                tension_names: ("black", "orange"),
                 slack: [150, 150, 158],
             },
             Background::Dark => Palette {
@@ -131,13 +132,9 @@ impl Palette {
                     [220, 190, 130],
                     [200, 120, 190],
                 ],
-                // Plasma, from 0.25 to 1 (its deep blue end is lost on black).
-                tension: [
-                    [106, 0, 168],
-                    [203, 71, 119],
-                    [248, 149, 64],
-                    [240, 249, 33],
-                ],
+                // Inferno from 0.25 to 1 (its black end is lost on black).
+                tension: [[87, 16, 110], [188, 55, 84], [249, 142, 9], [252, 255, 164]],
+                tension_names: ("purple", "pale yellow"),
                 slack: [120, 122, 130],
             },
         }

@@ -7,7 +7,7 @@
 
 use nalgebra::Vector3;
 
-use super::palette::{BODY_COLOUR_NAMES, TENSION_SCALE_NAMES, mix, srgb_to_linear as linear};
+use super::palette::{BODY_COLOUR_NAMES, mix, srgb_to_linear as linear};
 use super::{Builder, SceneContent, Trace, TracePoint};
 use crate::render::format::trim_number;
 
@@ -35,12 +35,14 @@ const NAMED_BODIES: usize = 8;
 /// The legend's lines of a world whose bodies (vehicles, then loads) are
 /// `names`: the bodies by colour where there are several, then, with
 /// `cables`, what a slack and a taut cable look like and the tension
-/// scale's range, 0 to `tension_max` N (the last line: the scale is drawn
-/// after it). `short`: one line, for small images.
+/// scale's range, 0 to `tension_max` N, and its ends' colours
+/// (`scale_names`; the last line: the scale is drawn after it). `short`:
+/// one line, for small images.
 pub fn world_legend(
     names: &[&str],
     cables: bool,
     tension_max: Option<f64>,
+    scale_names: (&str, &str),
     short: bool,
 ) -> Vec<String> {
     let mut bodies: Vec<String> = names
@@ -54,22 +56,23 @@ pub fn world_legend(
     }
     let bodies = bodies.join(", ");
     let top = tension_max.map(trim_number).unwrap_or_default();
-    let (low, high) = TENSION_SCALE_NAMES;
-    if short {
-        let mut line = bodies;
-        if cables {
-            line.push_str(&format!("; cable 0-{top} N"));
-        }
-        return vec![line];
-    }
+    let (low, high) = scale_names;
     let mut lines = Vec::new();
     if names.len() > 1 {
-        lines.push(format!("paths and names: {bodies}"));
+        lines.push(if short {
+            bodies
+        } else {
+            format!("paths and names: {bodies}")
+        });
     }
     if cables {
-        lines.push(format!(
-            "cables: slack grey, hanging; taut straight, by tension 0 to {top} N ({low} to {high})"
-        ));
+        if !short {
+            lines.push(format!(
+                "cables: slack grey, hanging; taut straight, coloured by tension ({low} to {high})"
+            ));
+        }
+        // Short, so that the scale drawn after it fits.
+        lines.push(format!("cable tension 0 to {top} N"));
     }
     lines
 }
@@ -330,6 +333,48 @@ impl Builder<'_> {
         }
     }
 
+    /// What a label must not cover of a world, on screen: the other
+    /// bodies' paths (into `path`, about 400 points of them all), the
+    /// loads and points along the cables (into `marks`: x, y, radius).
+    pub(super) fn world_marks(
+        &self,
+        content: &SceneContent,
+        path: &mut Vec<(f64, f64)>,
+        marks: &mut Vec<(f64, f64, f64)>,
+    ) {
+        let camera = self.camera;
+        let at = |p: Vector3<f64>| {
+            let (x, y, _) = camera.project(p);
+            (x, y)
+        };
+        let traces = &content.traces[..content.traces.len().min(MAX_TRACES)];
+        let total: usize = traces.iter().map(|t| t.points.len()).sum();
+        let step = (total / 400).max(1);
+        for trace in traces {
+            path.extend(trace.points.iter().step_by(step).map(|p| at(p.position)));
+        }
+        let per_metre = 1.0 / camera.metres_per_pixel().max(1e-12);
+        let em = f64::from(self.atlas.size);
+        for load in content.loads.iter().take(MAX_LOADS) {
+            let (x, y) = at(load.position);
+            marks.push((x, y, load.radius * per_metre + 0.3 * em));
+        }
+        for cable in content.cables.iter().take(MAX_CABLES) {
+            let curve = (!cable.taut)
+                .then(|| catenary(cable.from, cable.to, cable.length))
+                .flatten();
+            for k in 0..=8 {
+                let u = f64::from(k) / 8.0;
+                let p = match &curve {
+                    Some(c) => c.at(u),
+                    None => cable.from + (cable.to - cable.from) * u,
+                };
+                let (x, y) = at(p);
+                marks.push((x, y, 0.3 * em));
+            }
+        }
+    }
+
     /// The tension scale, from no tension (left) to the stage's
     /// `tension_max` (right), as a row of boxes starting at pixel `x` on
     /// the text line whose baseline is `baseline`. Returns its width.
@@ -369,7 +414,9 @@ fn f32x3_finite(v: Vector3<f64>) -> bool {
 
 #[cfg(test)]
 mod tests {
+    use super::super::{build, stage};
     use super::*;
+    use crate::render::text::GlyphAtlas;
 
     fn length_of(curve: &Catenary) -> f64 {
         (0..1000)
@@ -406,5 +453,55 @@ mod tests {
         assert!(catenary(a, Vector3::new(0.5, 0.0, -1.0), 0.5).is_none());
         assert!(catenary(a, Vector3::new(0.6, 0.0, -1.0), 0.5).is_none());
         assert!(catenary(a, Vector3::repeat(f64::NAN), 0.5).is_none());
+    }
+
+    #[test]
+    fn a_world_of_countless_or_wild_bodies_builds_a_bounded_picture_promptly() {
+        let s = stage::tests::stage();
+        let atlas = GlyphAtlas::new(s.font_size()).unwrap();
+        let far = Vector3::new(1e308, -1e308, 0.0);
+        let nan = Vector3::repeat(f64::NAN);
+        let wild = [Vector3::new(1.0, 0.0, -1.0), far, nan];
+        let content = SceneContent {
+            traces: (0..100_000)
+                .map(|i| BodyTrace {
+                    points: vec![
+                        TracePoint {
+                            t: 0.0,
+                            position: wild[i % 3]
+                        };
+                        4
+                    ],
+                    colour: i,
+                })
+                .collect(),
+            loads: (0..100_000)
+                .map(|i| LoadMark {
+                    position: wild[i % 3],
+                    radius: [0.05, 1e308, f64::NAN][i % 3],
+                    colour: i,
+                })
+                .collect(),
+            cables: (0..100_000)
+                .map(|i| CableMark {
+                    from: wild[i % 3],
+                    to: wild[(i + 1) % 3],
+                    length: [0.5, 1e308, f64::INFINITY][i % 3],
+                    tension: [0.1, f64::NAN, -1.0][i % 3],
+                    taut: i % 2 == 0,
+                })
+                .collect(),
+            ..Default::default()
+        };
+        let started = std::time::Instant::now();
+        let g = build(&s, &content, &atlas);
+        assert!(started.elapsed().as_secs_f64() < 5.0);
+        let sphere = 3 * 2 * SPHERE_SEGMENTS * (SPHERE_RINGS - 1);
+        assert!(g.opaque.len() <= MAX_LOADS * sphere + 10_000);
+        let lines = g.lines.len() + g.translucent_lines.len();
+        assert!(
+            lines <= Trace::MAX_CAPACITY + MAX_CABLES * CABLE_SEGMENTS + 1000,
+            "{lines}"
+        );
     }
 }
