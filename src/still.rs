@@ -7,7 +7,9 @@ use std::path::PathBuf;
 
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
-use crate::pipeline::{cable_marks, most_tension, push_world, tension_scale, world_traces};
+use crate::pipeline::{
+    cable_marks, most_tension, push_world, tension_scale, world_references, world_traces,
+};
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still, TEXT_SCALE};
 use crate::render::still::{
     PoseSample, StillBody, StillInput, StillLoad, StillWorld, TRACE_CAPACITY, pose_indices,
@@ -105,6 +107,8 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         load.path = path;
     }
     world.tension_max = tension_scale(world_spec, tension);
+    let references = world_references(world_spec);
+    world.references = references.iter().skip(1).map(|r| r.to_vec()).collect();
     let integrator = spec.integrator.to_string();
     let input = StillInput {
         name: &scenario.name,
@@ -115,7 +119,7 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         initial_position: spec.initial.position,
         poses: &first_poses,
         path: &first_path,
-        reference: &crate::pipeline::reference_path(spec),
+        reference: references.first().map_or(&[][..], |r| &r[..]),
         world: &world,
     };
     Ok(crate::render::still::layout(&input, &options.render)?)

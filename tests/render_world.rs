@@ -527,6 +527,7 @@ fn the_still_of_a_drone_in_place_moves_its_swinging_load_and_cable_apart_with_it
             })
             .collect(),
         tension_max: Some(0.2),
+        references: Vec::new(),
     };
     let input = StillInput {
         name: "slung",
@@ -577,4 +578,94 @@ fn the_still_of_a_drone_in_place_moves_its_swinging_load_and_cable_apart_with_it
             saved().display()
         );
     }
+}
+
+#[test]
+fn every_drone_of_a_world_has_its_reference_drawn() {
+    use quadframe::sim::control::{ClosedLoop, Reference};
+    let Some(renderer) = common::renderer(&options()) else {
+        return;
+    };
+    let mut scenario = drones(&[
+        ("alpha", Vector3::new(0.0, 0.0, -1.0), Vector3::zeros()),
+        ("bravo", Vector3::new(2.0, 1.0, -1.0), Vector3::zeros()),
+    ]);
+    for vehicle in &mut scenario.world.vehicles {
+        let setpoint = Reference::Setpoint {
+            position: vehicle.run.initial.position + Vector3::new(0.0, 0.5, -0.5),
+            yaw: 0.0,
+        };
+        let params = vehicle.run.params;
+        vehicle.run.controller = Some(ClosedLoop::with_defaults(&params, setpoint));
+    }
+    let references = quadframe::pipeline::world_references(&scenario.world);
+    let (sample, traces) = flown(&scenario);
+    let content = frame_content_with(&scenario, &sample, &traces, &references);
+    assert!(Arc::ptr_eq(&content.reference, &references[0]));
+    assert_eq!(content.references.len(), 1);
+    assert!(Arc::ptr_eq(&content.references[0], &references[1]));
+    let bounds = quadframe::pipeline::trajectory_bounds(&scenario);
+    let stage = Stage::new(bounds, &scenario.spec().params, renderer.options());
+    let geometry = build(&stage, &content, renderer.atlas());
+    let magenta = srgb_to_linear(stage.palette.reference, 1.0);
+    // Two setpoints: a cross of three lines each.
+    let crosses = geometry.lines.iter().filter(|l| l.color == magenta).count();
+    assert_eq!(crosses, 6);
+}
+
+#[test]
+fn the_pipelines_frames_of_two_drones_show_both_traces() {
+    if !common::have_adapter() {
+        return;
+    }
+    let scenario = drones(&[
+        (
+            "alpha",
+            Vector3::new(0.0, 0.0, -1.0),
+            Vector3::new(1.0, 0.0, 0.0),
+        ),
+        (
+            "bravo",
+            Vector3::new(0.0, 1.5, -1.0),
+            Vector3::new(-0.3, 0.8, 0.0),
+        ),
+    ]);
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("frames");
+    let run = quadframe::pipeline::RunOptions {
+        outputs: quadframe::pipeline::Outputs {
+            frames: Some(out.clone()),
+            ..Default::default()
+        },
+        selection: quadframe::pipeline::FrameSelection::default(),
+        render: options(),
+        workers: 1,
+        verbose: false,
+    };
+    let report = quadframe::pipeline::run(&scenario, &run).unwrap();
+    assert_eq!(report.frames, 31);
+    let mut files = common::frame_files(&out);
+    files.retain(|f| f.ends_with(".png"));
+    let last = image::open(out.join(files.last().unwrap()))
+        .unwrap()
+        .to_rgba8();
+    let palette = quadframe::render::scene::Palette::of(Default::default());
+    // A pixel of a trace of `colour`: that colour faded towards the
+    // background by at most 0.8 (the trace's oldest end).
+    let count = |colour: [u8; 3]| {
+        let bg = palette.background.map(f64::from);
+        let c = colour.map(f64::from);
+        let k = (0..3)
+            .max_by(|&i, &j| (bg[i] - c[i]).abs().total_cmp(&(bg[j] - c[j]).abs()))
+            .unwrap();
+        last.pixels()
+            .filter(|p| {
+                let a = (f64::from(p.0[k]) - c[k]) / (bg[k] - c[k]);
+                (0.0..=0.6).contains(&a)
+                    && (0..3).all(|i| (f64::from(p.0[i]) - (c[i] + a * (bg[i] - c[i]))).abs() < 8.0)
+            })
+            .count()
+    };
+    let (teal, olive) = (count(palette.body(0)), count(palette.body(1)));
+    assert!(teal > 10 && olive > 10, "teal {teal}, olive {olive} pixels");
 }

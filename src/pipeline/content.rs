@@ -43,6 +43,56 @@ impl BodyTraces for Vec<Trace> {
     }
 }
 
+/// The reference paths of a world's vehicles, as the frame content takes
+/// them: one per vehicle (`Vec`, see [`world_references`]), or the first
+/// vehicle's alone.
+pub trait References {
+    /// The first vehicle's path.
+    fn first(&self) -> Arc<[TracePoint]>;
+    /// The other vehicles' paths, in order.
+    fn others(&self) -> Vec<Arc<[TracePoint]>>;
+}
+
+impl References for Arc<[TracePoint]> {
+    fn first(&self) -> Arc<[TracePoint]> {
+        Arc::clone(self)
+    }
+
+    fn others(&self) -> Vec<Arc<[TracePoint]>> {
+        Vec::new()
+    }
+}
+
+impl References for [Arc<[TracePoint]>] {
+    fn first(&self) -> Arc<[TracePoint]> {
+        self.first().map(Arc::clone).unwrap_or_default()
+    }
+
+    fn others(&self) -> Vec<Arc<[TracePoint]>> {
+        self.get(1..).map(<[_]>::to_vec).unwrap_or_default()
+    }
+}
+
+impl References for Vec<Arc<[TracePoint]>> {
+    fn first(&self) -> Arc<[TracePoint]> {
+        References::first(self.as_slice())
+    }
+
+    fn others(&self) -> Vec<Arc<[TracePoint]>> {
+        self.as_slice().others()
+    }
+}
+
+/// Each vehicle's reference path ([`reference_path`]), in order: empty
+/// for one without a controller.
+pub fn world_references(world: &WorldSpec) -> Vec<Arc<[TracePoint]>> {
+    world
+        .vehicles
+        .iter()
+        .map(|v| reference_path(&v.run))
+        .collect()
+}
+
 /// One empty trace of `capacity` points per body of `world` (vehicles,
 /// then loads).
 pub fn world_traces(world: &WorldSpec, capacity: usize) -> Vec<Trace> {
@@ -63,28 +113,28 @@ pub fn push_world(traces: &mut [Trace], sample: &WorldSample) {
 }
 
 /// What frame `sample` of `scenario` shows (see [`frame_content_with`]),
-/// with the run's reference path computed here: a caller drawing many
-/// frames computes it once with [`reference_path`] instead.
+/// with the vehicles' reference paths computed here: a caller drawing
+/// many frames computes them once with [`world_references`] instead.
 pub fn frame_content<T: BodyTraces + ?Sized>(
     scenario: &Scenario,
     sample: &WorldSample,
     traces: &T,
 ) -> SceneContent {
-    frame_content_with(scenario, sample, traces, &reference_path(scenario.spec()))
+    frame_content_with(scenario, sample, traces, &world_references(&scenario.world))
 }
 
 /// What frame `sample` of `scenario` shows: every vehicle at the sample
 /// (with the desired attitude and the saturated rotors where a controller
 /// flies it; named, in its colour, where there are several), each body's
 /// trace so far (the first vehicle's in the trace colour, the others' in
-/// theirs), the loads and the cables, the first vehicle's `reference`
-/// path (shared, not copied), and the overlay line (name, time, frame
+/// theirs), the loads and the cables, the vehicles' `references` paths
+/// (shared, not copied), and the overlay line (name, time, frame
 /// number). A single drone's content is what it was before worlds.
-pub fn frame_content_with<T: BodyTraces + ?Sized>(
+pub fn frame_content_with<T: BodyTraces + ?Sized, R: References + ?Sized>(
     scenario: &Scenario,
     sample: &WorldSample,
     traces: &T,
-    reference: &Arc<[TracePoint]>,
+    references: &R,
 ) -> SceneContent {
     let world = &scenario.world;
     let last = scenario.spec().sample_count().saturating_sub(1);
@@ -137,7 +187,8 @@ pub fn frame_content_with<T: BodyTraces + ?Sized>(
             "{}   t = {:.3} s   frame {} / {}",
             scenario.name, sample.t, sample.index, last
         )],
-        reference: Arc::clone(reference),
+        reference: references.first(),
+        references: references.others(),
     }
 }
 

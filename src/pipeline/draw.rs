@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 use std::sync::mpsc::Receiver;
 
-use super::content::{push_world, world_traces};
-use super::{RunOptions, frame_content_with, reference_path, with_size};
+use super::content::{push_world, world_references, world_traces};
+use super::{RunOptions, frame_content_with, with_size};
 use crate::error::Error;
 use crate::output::frames::{FrameWriter, WriteStats};
 use crate::output::manifest::{AdapterInfo, Manifest};
@@ -41,7 +41,7 @@ pub(super) fn draw(
     // One trace per body: the vehicles, then the loads.
     let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
     // Fixed for the run: computed once, shared by every frame.
-    let reference = reference_path(spec);
+    let references = world_references(&scenario.world);
     let mut interrupted = false;
     let mut deliver = |frame: Frame, time: f64| -> Result<(), Error> {
         if let Some(video) = video.as_mut() {
@@ -65,7 +65,7 @@ pub(super) fn draw(
             continue;
         }
         times.push_back(sample.t);
-        let content = frame_content_with(scenario, &sample, &traces, &reference);
+        let content = frame_content_with(scenario, &sample, &traces, &references);
         if let Some(frame) = renderer.render(stage, &content)? {
             let time = times.pop_front().unwrap_or(sample.t);
             deliver(frame, time)?;

@@ -22,8 +22,9 @@ use std::sync::mpsc::sync_channel;
 use std::time::Instant;
 
 pub use content::{
-    BodyTraces, REFERENCE_POINTS, cable_marks, cable_points, dress_stage, frame_content,
-    frame_content_with, most_tension, push_world, reference_path, tension_scale, world_traces,
+    BodyTraces, REFERENCE_POINTS, References, cable_marks, cable_points, dress_stage,
+    frame_content, frame_content_with, most_tension, push_world, reference_path, tension_scale,
+    world_references, world_traces,
 };
 pub use options::{FrameSelection, Outputs, RunOptions, RunReport, default_workers};
 pub use plan::{Plan, human_bytes};

@@ -159,6 +159,15 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
     };
     let mut bounds = framed(&path, &reference, input.initial_position);
     let mut world = input.world.clone();
+    for path in &mut world.references {
+        let step = path.len().div_ceil(MAX_REFERENCE_POINTS).max(1);
+        *path = path
+            .iter()
+            .step_by(step)
+            .filter(|p| p.position.iter().all(|v| v.is_finite()))
+            .copied()
+            .collect();
+    }
     let times: Vec<f64> = samples.iter().map(|s| s.t).collect();
 
     // Poses closer than about a drone apart stack on one spot: move them
@@ -345,6 +354,11 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         trace: path,
         overlay: title,
         reference: reference.into(),
+        references: world
+            .references
+            .iter()
+            .map(|r| r.as_slice().into())
+            .collect(),
     };
     Ok(Still {
         stage,

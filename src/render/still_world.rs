@@ -47,6 +47,9 @@ pub struct StillWorld {
     pub cables: Vec<Vec<CableMark>>,
     /// Top of the tension scale, N, where the world has cables.
     pub tension_max: Option<f64>,
+    /// The reference paths of the vehicles after the first (empty for
+    /// one without a controller): drawn dashed as the first's.
+    pub references: Vec<Vec<TracePoint>>,
 }
 
 impl StillWorld {
@@ -63,6 +66,9 @@ impl StillWorld {
         for body in &self.vehicles {
             points.extend(body.path.iter().map(|p| p.position));
             points.extend(body.poses.iter().map(|p| p.position));
+        }
+        for path in &self.references {
+            points.extend(path.iter().map(|p| p.position));
         }
         if vehicles_only {
             return points;
@@ -95,6 +101,10 @@ impl StillWorld {
                 .iter_mut()
                 .for_each(|p| p.position = spread.apply(p.position, p.t));
         }
+        for path in &mut self.references {
+            path.iter_mut()
+                .for_each(|p| p.position = spread.apply(p.position, p.t));
+        }
         for load in &mut self.loads {
             load.path
                 .iter_mut()
@@ -123,6 +133,9 @@ impl StillWorld {
         for body in &self.vehicles {
             sampled(&body.path, reach, &mut spheres);
             spheres.extend(body.poses.iter().map(|p| (p.position, reach)));
+        }
+        for path in &self.references {
+            sampled(path, reach, &mut spheres);
         }
         for load in &self.loads {
             let r = load.radius.max(0.0);

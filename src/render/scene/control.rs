@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 
 use super::geometry::f32x3;
 use super::palette::srgb_to_linear as linear;
-use super::{Builder, PoseMark, SceneContent};
+use super::{Builder, PoseMark, SceneContent, TracePoint};
 
 /// Most points of a reference path drawn: a longer one is thinned to
 /// this many (the pipeline hands over at most about 2,000).
@@ -27,6 +27,9 @@ const MIN_DASH_PIXELS: f32 = 9.0;
 const THIN_PIXELS: f64 = 3.0;
 /// Part of each dash period drawn.
 const DASH_ON: f64 = 0.55;
+/// Most reference paths of a world's other drones drawn (each costs up
+/// to about 4,900 segments).
+pub const MAX_OTHER_REFERENCES: usize = 32;
 /// Opacity of the ghost triad.
 pub(super) const GHOST_ALPHA: f32 = 0.45;
 
@@ -35,8 +38,15 @@ impl Builder<'_> {
     /// (the trace of a well-tracked run lies on it), bounded: at most
     /// [`MAX_REFERENCE_POINTS`] points and [`MAX_DASHES`] dashes.
     pub(super) fn reference(&mut self, content: &SceneContent) {
+        self.reference_path(&content.reference);
+        for path in content.references.iter().take(MAX_OTHER_REFERENCES) {
+            self.reference_path(path);
+        }
+    }
+
+    /// One reference path, dashed, as [`Builder::reference`] says.
+    fn reference_path(&mut self, all: &[TracePoint]) {
         let s = self.stage;
-        let all = &content.reference;
         let step = all.len().div_ceil(MAX_REFERENCE_POINTS).max(1);
         let finite = |p: &Vector3<f64>| f32x3(*p).iter().all(|v| v.is_finite());
         let mut path: Vec<Vector3<f64>> = all.iter().step_by(step).map(|p| p.position).collect();

@@ -48,7 +48,7 @@ pub mod stage;
 pub mod trace;
 pub mod world;
 
-pub use control::{MAX_DASHES, MAX_REFERENCE_POINTS};
+pub use control::{MAX_DASHES, MAX_OTHER_REFERENCES, MAX_REFERENCE_POINTS};
 pub use geometry::{LineInstance, MeshVertex};
 pub use labels::MAX_TEXT_LINES;
 pub use palette::{Background, Palette, Srgb, srgb_to_linear};
@@ -125,6 +125,9 @@ pub struct SceneContent {
     /// a run, shared between its frames, not faded); empty open loop. At
     /// most [`MAX_REFERENCE_POINTS`] of it are drawn.
     pub reference: Arc<[TracePoint]>,
+    /// The reference paths of a world's other drones, drawn as
+    /// `reference` (at most [`MAX_OTHER_REFERENCES`]); empty for one drone.
+    pub references: Vec<Arc<[TracePoint]>>,
 }
 
 /// Everything one picture draws, ready for the GPU.
