@@ -7,6 +7,7 @@ use crate::output::video::VideoError;
 use crate::render::RenderError;
 use crate::scenario::ScenarioError;
 use crate::sim::SimError;
+use crate::sweep::SweepError;
 
 /// Why a run failed. Bad input exits 2, anything else 1.
 #[derive(Debug, thiserror::Error)]
@@ -52,6 +53,9 @@ pub enum Error {
     /// The video could not be written, or cannot be (bad format, no ffmpeg).
     #[error(transparent)]
     Video(#[from] VideoError),
+    /// A sweep could not be run or merged.
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
 }
 
 impl Error {
@@ -79,6 +83,7 @@ impl Error {
             Error::Video(e) if e.is_bad_input() => 2,
             Error::Output(e) if e.is_bad_input() => 2,
             Error::Interrupted { .. } => crate::interrupt::EXIT_CODE,
+            Error::Sweep(e) => e.exit_code(),
             Error::Simulation(_)
             | Error::Output(_)
             | Error::Plot(_)

@@ -16,3 +16,4 @@ pub mod render;
 pub mod scenario;
 pub mod sim;
 pub mod still;
+pub mod sweep;

@@ -12,16 +12,21 @@ pub struct Progress {
 }
 
 impl Progress {
-    /// A bar for `total` items.
+    /// A bar for `total` frames.
     pub fn new(total: u64, quiet: bool) -> Self {
+        Progress::counting(total, quiet, "frames")
+    }
+
+    /// A bar for `total` items called `unit` ("cases").
+    pub fn counting(total: u64, quiet: bool, unit: &str) -> Self {
         let bar = if quiet || !std::io::stderr().is_terminal() {
             ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden())
         } else {
             let bar = ProgressBar::new(total);
             bar.set_style(
-                ProgressStyle::with_template(
-                    "{bar:40.cyan/blue} {pos}/{len} frames  {per_sec:.1}  {eta} left",
-                )
+                ProgressStyle::with_template(&format!(
+                    "{{bar:40.cyan/blue}} {{pos}}/{{len}} {unit}  {{per_sec:.1}}  {{eta}} left"
+                ))
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
             );
             bar.enable_steady_tick(Duration::from_millis(200));

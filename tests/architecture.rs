@@ -59,7 +59,7 @@ impl Layer {
             "scenario" => Layer::Scenario,
             "render" => Layer::Render,
             "output" => Layer::Output,
-            "pipeline" | "still" | "error" | "interrupt" | "progress" => Layer::Run,
+            "pipeline" | "still" | "sweep" | "error" | "interrupt" | "progress" => Layer::Run,
             "cli" => Layer::Face,
             _ => return None,
         })

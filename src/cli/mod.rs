@@ -5,13 +5,15 @@
 mod paths;
 mod report;
 mod run;
+mod sweep;
 mod values;
 
 use std::path::PathBuf;
 
 use clap::Parser;
 
-pub use run::{run, still_options};
+pub use run::still_options;
+pub use sweep::{Command, MergeArgs, SweepArgs};
 pub use values::{
     FlagError, Size, parse_every, parse_msaa, parse_size, parse_still_count, parse_still_path,
     parse_whole_fps,
@@ -22,10 +24,30 @@ use crate::pipeline::FrameSelection;
 use crate::render::{Backend, Background, CameraMode, RenderOptions, View};
 use crate::sim::Integrator;
 
+/// Run the command line: a subcommand, or else the one run the flags ask for.
+pub fn run(args: &Args) -> Result<(), crate::error::Error> {
+    match &args.command {
+        Some(Command::Sweep(sweep)) => sweep::run(sweep),
+        Some(Command::SweepMerge(merge)) => sweep::merge(merge),
+        None => run::run(args),
+    }
+}
+
 /// Simulate a quadrotor from first principles and write what it does.
 #[derive(Debug, Parser)]
-#[command(name = "quadframe", version, about, long_about = None)]
+#[command(
+    name = "quadframe",
+    version,
+    about,
+    long_about = None,
+    subcommand_negates_reqs = true,
+    args_conflicts_with_subcommands = true
+)]
 pub struct Args {
+    /// Many runs instead of one: `sweep` and `sweep-merge` (see their --help).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+
     /// Scenario to run: a built-in name (see --list-scenarios) or a path to
     /// a scenario .toml file (format in docs/scenario-format.md).
     #[arg(

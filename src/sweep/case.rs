@@ -1,0 +1,296 @@
+//! One case: the base scenario's TOML document with the case's values set,
+//! serialised and read back by the scenario reader (so checked exactly like
+//! a file), run without rendering, and measured.
+
+use std::path::Path;
+
+use toml::{Table, Value};
+
+use super::SweepError;
+use super::file::{Sweep, Written};
+use super::path::FieldPath;
+use crate::output::csv::CsvWriter;
+use crate::scenario::{Overrides, Scenario, ScenarioError};
+use crate::sim::{SimError, State, WorldSimulation};
+
+/// How a case ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// It ran to its end.
+    Ok,
+    /// Its state went non-finite.
+    NonFinite,
+    /// The scenario refused one of its values.
+    Invalid,
+    /// Its controller could not fly the vehicle.
+    Controller,
+}
+
+impl Status {
+    /// As the table writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::NonFinite => "non-finite",
+            Status::Invalid => "invalid",
+            Status::Controller => "controller",
+        }
+    }
+}
+
+/// What a case's run measured (of its first vehicle, where a world has
+/// several).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Metrics {
+    /// Time of the last finite sample, s.
+    pub t_end: f64,
+    /// State at that sample.
+    pub last: State,
+    /// Largest angle between the body's e3 and the inertial e3 over the
+    /// samples, degrees (0 level, 180 upside down).
+    pub max_tilt_deg: f64,
+    /// Largest `|x - xd|` over the samples, m, where a controller flies.
+    pub max_position_error: Option<f64>,
+    /// Time the state went non-finite, s.
+    pub non_finite_t: Option<f64>,
+    /// Largest relative rotational energy drift, where conserved.
+    pub energy_drift: Option<f64>,
+    /// Largest relative angular momentum drift, where conserved.
+    pub momentum_drift: Option<f64>,
+    /// Longest time any one rotor was held at a speed limit, s, where a
+    /// controller flies.
+    pub saturated_time: Option<f64>,
+    /// Integration steps taken.
+    pub steps: u64,
+}
+
+/// A finished case: its row's content.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseOutcome {
+    /// Index of the case, from 0.
+    pub index: usize,
+    /// Its values, one per param.
+    pub values: Vec<Value>,
+    /// How it ended.
+    pub status: Status,
+    /// Why it failed; empty for `ok`.
+    pub reason: String,
+    /// What the run measured; `None` where it never ran.
+    pub metrics: Option<Metrics>,
+}
+
+/// The base scenario's document with `[set]` applied: what every case
+/// starts from.
+#[derive(Debug, Clone)]
+pub struct Base {
+    doc: Table,
+}
+
+/// A scenario error as one line without its origin (which is the
+/// generated text's, not the user's).
+fn reason(e: &ScenarioError) -> String {
+    match e {
+        ScenarioError::Field { field, problem, .. } => format!("`{field}` {problem}"),
+        ScenarioError::Invalid { message, .. } => message.clone(),
+        other => other.to_string(),
+    }
+}
+
+impl Base {
+    /// Apply `[set]` and check it, and check one value of each kind of
+    /// every param: a path the scenario lacks, a wrong type, a set value
+    /// out of range are refused here, before any case runs, at their
+    /// place in the sweep file.
+    pub fn new(sweep: &Sweep) -> Result<Base, SweepError> {
+        let (_, text, _) = &sweep.base;
+        let mut doc: Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| SweepError::Invalid {
+                origin: crate::scenario::Origin::File {
+                    path: sweep.base.0.clone(),
+                    position: None,
+                },
+                message: e.message().to_string(),
+            })?;
+        let invalid = |at: &std::ops::Range<usize>, message: String| SweepError::Invalid {
+            origin: sweep.origin(at),
+            message,
+        };
+        for (path, w) in &sweep.set {
+            path.set(&mut doc, w.value.clone())
+                .map_err(|why| invalid(&w.at, format!("`set` `{}`: {why}", path.text)))?;
+        }
+        let base = Base { doc };
+        if let Err(e) = base.scenario(sweep, &[]) {
+            let blamed = sweep
+                .set
+                .iter()
+                .find(|(p, _)| error_names(&e, p))
+                .or(sweep.set.first());
+            let at = blamed.map_or(0..0, |(_, w)| w.at.clone());
+            return Err(invalid(
+                &at,
+                format!("`set` makes the base scenario invalid: {}", reason(&e)),
+            ));
+        }
+        for (n, param) in sweep.params.iter().enumerate() {
+            for w in sweep.plan.samples(n) {
+                let mut doc = base.doc.clone();
+                param
+                    .path
+                    .set(&mut doc, w.value.clone())
+                    .map_err(|why| invalid(&param.at, format!("`{}`: {why}", param.path.text)))?;
+                let probe = Base { doc };
+                // A value out of range fails its own cases (recorded in the
+                // table); a path or type the format refuses fails them all.
+                if let Err(e @ ScenarioError::Invalid { .. }) = probe.scenario(sweep, &[]) {
+                    return Err(invalid(
+                        &w.at,
+                        format!("field `{}`: {}", param.path.text, reason(&e)),
+                    ));
+                }
+            }
+        }
+        Ok(base)
+    }
+
+    /// The scenario of a case with `values` (one per param), and its text.
+    fn scenario_text(&self, sweep: &Sweep, values: &[Written]) -> Result<String, String> {
+        let mut doc = self.doc.clone();
+        for (param, w) in sweep.params.iter().zip(values) {
+            param
+                .path
+                .set(&mut doc, w.value.clone())
+                .map_err(|why| format!("`{}`: {why}", param.path.text))?;
+        }
+        toml::to_string(&doc).map_err(|e| format!("cannot write the case's scenario: {e}"))
+    }
+
+    fn scenario(&self, sweep: &Sweep, values: &[Written]) -> Result<Scenario, ScenarioError> {
+        let text = self
+            .scenario_text(sweep, values)
+            .map_err(|message| ScenarioError::Invalid {
+                origin: crate::scenario::Origin::File {
+                    path: sweep.path.clone(),
+                    position: None,
+                },
+                message,
+            })?;
+        Scenario::parse_with(&sweep.base.0, &text, &sweep.base.2, &Overrides::default())
+    }
+
+    /// Case `index`: its scenario and text, or the outcome of a case the
+    /// scenario refuses (naming the case, the field and where the value
+    /// was written).
+    pub fn case(&self, sweep: &Sweep, index: usize) -> Result<(Scenario, String), CaseOutcome> {
+        let values = sweep.plan.case(index);
+        let refused = |reason: String| CaseOutcome {
+            index,
+            values: values.iter().map(|w| w.value.clone()).collect(),
+            status: Status::Invalid,
+            reason,
+            metrics: None,
+        };
+        let text = self
+            .scenario_text(sweep, &values)
+            .map_err(|why| refused(format!("case {index}: {why}")))?;
+        match Scenario::parse_with(&sweep.base.0, &text, &sweep.base.2, &Overrides::default()) {
+            Ok(s) => Ok((s, text)),
+            Err(e) => {
+                let blamed = sweep
+                    .params
+                    .iter()
+                    .zip(&values)
+                    .find(|(p, _)| error_names(&e, &p.path));
+                let place = match blamed {
+                    Some((_, w)) => format!(" (value at {})", sweep.origin(&w.at)),
+                    None => String::new(),
+                };
+                Err(refused(format!("case {index}: {}{place}", reason(&e))))
+            }
+        }
+    }
+}
+
+/// Whether `e` is about the field `path` sets.
+fn error_names(e: &ScenarioError, path: &FieldPath) -> bool {
+    let name = path.field_name();
+    match e {
+        ScenarioError::Field { field, .. } => {
+            *field == name || field.starts_with(&format!("{name}."))
+        }
+        ScenarioError::Invalid { message, .. } => message.contains(&format!("`{name}`")),
+        _ => false,
+    }
+}
+
+/// Run case `index` of `scenario`, writing its trajectory to `csv` where
+/// given; `None` where a stop signal ended it (it has no row then).
+pub fn run_case(
+    index: usize,
+    values: Vec<Value>,
+    scenario: &Scenario,
+    csv: Option<&Path>,
+) -> Result<Option<CaseOutcome>, SweepError> {
+    let mut writer = csv.map(CsvWriter::create).transpose()?;
+    let mut simulation = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
+    let mut last: Option<(f64, State)> = None;
+    let mut max_tilt: f64 = 0.0;
+    let mut max_error: Option<f64> = None;
+    let mut failure = None;
+    for next in simulation.by_ref() {
+        let world = match next {
+            Ok(w) => w,
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        };
+        let sample = world.first();
+        if let Some(w) = writer.as_mut() {
+            w.write(sample)?;
+        }
+        let r33 = sample.state.rotation[(2, 2)].clamp(-1.0, 1.0);
+        max_tilt = max_tilt.max(r33.acos().to_degrees());
+        if let Some(c) = sample.control {
+            let e = c.position_error.norm();
+            max_error = Some(max_error.map_or(e, |m: f64| m.max(e)));
+        }
+        last = Some((sample.t, sample.state));
+    }
+    let stats = simulation.stats();
+    if stats.stopped || (failure.is_none() && crate::interrupt::requested()) {
+        return Ok(None);
+    }
+    if let Some(w) = writer {
+        w.finish()?;
+    }
+    let (status, reason) = match &failure {
+        None => (Status::Ok, String::new()),
+        Some(e @ SimError::NonFinite { .. }) => (Status::NonFinite, e.to_string()),
+        Some(e @ SimError::Controller(_)) => (Status::Controller, e.to_string()),
+    };
+    let metrics = last.map(|(t_end, last)| Metrics {
+        t_end,
+        last,
+        max_tilt_deg: max_tilt,
+        max_position_error: max_error,
+        non_finite_t: match failure {
+            Some(SimError::NonFinite { t }) => Some(t),
+            _ => None,
+        },
+        energy_drift: stats.energy_drift,
+        momentum_drift: stats.momentum_drift,
+        saturated_time: stats
+            .control
+            .map(|c| c.saturated_time.iter().copied().fold(0.0, f64::max)),
+        steps: stats.steps,
+    });
+    Ok(Some(CaseOutcome {
+        index,
+        values,
+        status,
+        reason,
+        metrics,
+    }))
+}
