@@ -144,10 +144,19 @@ impl Base {
                 // A value out of range fails its own cases (recorded in the
                 // table); a path or type the format refuses fails them all.
                 if let Err(e @ ScenarioError::Invalid { .. }) = probe.scenario(sweep, &[]) {
-                    return Err(invalid(
-                        &w.at,
-                        format!("field `{}`: {}", param.path.text, reason(&e)),
-                    ));
+                    let why = reason(&e);
+                    // An unknown field is the path's fault, a type the value's.
+                    let at = if why.contains("unknown field") {
+                        &param.at
+                    } else {
+                        &w.at
+                    };
+                    let message = if why.contains(&format!("`{}`", param.path.field_name())) {
+                        why
+                    } else {
+                        format!("field `{}`: {why}", param.path.text)
+                    };
+                    return Err(invalid(at, message));
                 }
             }
         }

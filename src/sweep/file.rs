@@ -176,7 +176,11 @@ impl Sweep {
         let r = Reader { path, text };
         let file: FileSweep = toml::from_str(text).map_err(|e| {
             let field = e.span().and_then(|s| field_at(text, s.start));
-            let message = e.message().trim_end().to_string();
+            let message = e
+                .message()
+                .trim_end()
+                .replace("expected i64", "expected a whole number")
+                .replace("expected f64", "expected a number");
             let message = match field {
                 Some(f) => format!("`{f}`: {message}"),
                 None => message,

@@ -140,10 +140,11 @@ pub fn run(sweep: &Sweep, options: &SweepOptions) -> Result<SweepReport, SweepEr
         .clone()
         .filter(|i| rows[i - range.start].is_none())
         .collect();
+    let status_column = 1 + widths.iter().map(|w| w.unwrap_or(1)).sum::<usize>();
     let mut failed = rows
         .iter()
         .flatten()
-        .filter(|r| !r.contains(",ok,"))
+        .filter(|r| table::field(r, status_column).as_deref() != Some("ok"))
         .count();
 
     let progress = Progress::counting(todo.len() as u64, !options.verbose, "cases");

@@ -179,7 +179,7 @@ pub fn row(outcome: &CaseOutcome, widths: &[Option<usize>]) -> String {
     );
     match &outcome.metrics {
         Some(m) => cells.extend(metric_cells(m)),
-        None => cells.extend((3..METRIC_COLUMNS.len()).map(|_| String::new())),
+        None => cells.extend((2..METRIC_COLUMNS.len()).map(|_| String::new())),
     }
     let mut line = record(cells);
     line.push('\n');
@@ -240,6 +240,15 @@ pub fn field_count(line: &str) -> usize {
         .next()
         .and_then(Result::ok)
         .map_or(0, |rec| rec.len())
+}
+
+/// Field `n` (from 0) of a CSV record line.
+pub fn field(line: &str, n: usize) -> Option<String> {
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(line.as_bytes());
+    let record = r.records().next()?.ok()?;
+    record.get(n).map(str::to_string)
 }
 
 /// The case index a row starts with.
