@@ -191,14 +191,20 @@ impl Base {
     /// Case `index`: its scenario and text, or the outcome of a case the
     /// scenario refuses (naming the case, the field and where the value
     /// was written).
-    pub fn case(&self, sweep: &Sweep, index: usize) -> Result<(Scenario, String), CaseOutcome> {
+    pub fn case(
+        &self,
+        sweep: &Sweep,
+        index: usize,
+    ) -> Result<(Scenario, String), Box<CaseOutcome>> {
         let values = sweep.plan.case(index);
-        let refused = |reason: String| CaseOutcome {
-            index,
-            values: values.iter().map(|w| w.value.clone()).collect(),
-            status: Status::Invalid,
-            reason,
-            metrics: None,
+        let refused = |reason: String| {
+            Box::new(CaseOutcome {
+                index,
+                values: values.iter().map(|w| w.value.clone()).collect(),
+                status: Status::Invalid,
+                reason,
+                metrics: None,
+            })
         };
         let text = self
             .scenario_text(sweep, &values)

@@ -4,7 +4,8 @@
 
 use toml::Value;
 
-use super::file::{Distribution, Plan, Written};
+use super::file::Written;
+use super::plan::{Distribution, Plan};
 use super::rng::Rng;
 
 impl Plan {

@@ -17,6 +17,7 @@ mod cases;
 mod file;
 mod merge;
 mod path;
+mod plan;
 mod plot;
 mod rng;
 mod run;
@@ -26,8 +27,8 @@ use std::path::PathBuf;
 
 pub use case::{CaseOutcome, Metrics, Status};
 pub use file::{BUILT_IN, Sweep};
-pub use file::{Distribution, Plan};
 pub use merge::{MergeReport, merge};
+pub use plan::{Distribution, Plan};
 pub use plot::METRICS as PLOT_METRICS;
 pub use run::{CaseOutputs, Shard, SweepOptions, SweepReport, run};
 pub use table::{METRIC_COLUMNS, table_name, unfinished_name};

@@ -254,7 +254,7 @@ fn one_case(
 ) -> Result<Option<CaseOutcome>, SweepError> {
     let (scenario, text) = match base.case(sweep, index) {
         Ok(pair) => pair,
-        Err(refused) => return Ok(Some(refused)),
+        Err(refused) => return Ok(Some(*refused)),
     };
     let values = sweep
         .plan
