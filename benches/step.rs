@@ -1,19 +1,24 @@
 //! One integration step of each scheme, open loop and with the geometric
-//! controller evaluated at every step, and whole 10 s runs.
+//! controller evaluated at every step, whole 10 s runs, and worlds of
+//! bodies (issue 11): 100 independent drones, and one drone swinging a
+//! load, in body-steps a second.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use quadframe::scenario::Scenario;
+use quadframe::sim::cable::Cable;
 use quadframe::sim::control::mixer::{Mixer, RotorLimits};
 use quadframe::sim::control::{
     ClosedLoop, ControlRate, GeometricGains, Reference, YawLaw, geometric,
 };
 use quadframe::sim::dynamics::Model;
 use quadframe::sim::run::RunSpec;
+use quadframe::sim::world::{CableSpec, LoadSpec, Vehicle, WorldSample, WorldSpec};
 use quadframe::sim::{
-    Integrator, RotorCommand, RotorLayout, Simulation, State, VehicleParams, Wrench,
+    Integrator, RotorCommand, RotorLayout, Simulation, State, VehicleParams, WorldSimulation,
+    Wrench,
 };
 
 fn one_step(c: &mut Criterion) {
@@ -155,5 +160,87 @@ fn circle_run(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, one_step, closed_loop_step, tumble_run, circle_run);
+/// Every sample of a world run, into one reused buffer.
+fn run_world(spec: &WorldSpec) -> WorldSample {
+    let mut sim = WorldSimulation::new(spec);
+    let mut out = WorldSample::empty();
+    while let Some(result) = sim.advance_into(&mut out) {
+        result.unwrap();
+    }
+    out
+}
+
+/// 1 s (1000 steps of 1 ms) of a world of 100 tumbling drones, open loop,
+/// RKMK4, each by its own `Simulation` in lock step; and of one drone
+/// swinging a 10 g load on a taut 0.5 m cable (two bodies, one rig).
+fn world_run(c: &mut Criterion) {
+    let params = VehicleParams::default();
+    let run = |initial: State, rotors: [f64; 4]| RunSpec {
+        params,
+        initial,
+        rotors: RotorCommand::Constant(rotors),
+        controller: None,
+        integrator: Integrator::Rkmk4,
+        duration: 1.0,
+        dt: 1e-3,
+        fps: 50,
+    };
+    let drones = (0..100)
+        .map(|i| {
+            let mut initial = State::at_rest();
+            initial.position = Vector3::new(f64::from(i % 10), f64::from(i / 10), -1.0);
+            initial.body_rate = Vector3::new(3.0, -2.0, 5.0 + f64::from(i) * 0.01);
+            Vehicle {
+                name: format!("d{i}"),
+                run: run(initial, [15_000.0, 14_000.0, 15_500.0, 14_200.0]),
+            }
+        })
+        .collect();
+    let swarm = WorldSpec {
+        vehicles: drones,
+        loads: Vec::new(),
+        cables: Vec::new(),
+    };
+    let (mq, ml, l) = (0.027, 0.010, 0.5);
+    let hover = ((mq + ml) * 9.81 / (4.0 * params.thrust_coefficient)).sqrt();
+    let phi: f64 = 10f64.to_radians();
+    let slung = WorldSpec {
+        vehicles: vec![Vehicle {
+            name: "d".to_string(),
+            run: run(State::at_rest(), [hover; 4]),
+        }],
+        loads: vec![LoadSpec {
+            name: "m".to_string(),
+            mass: ml,
+            radius: 0.02,
+            position: Vector3::new(phi.sin(), 0.0, phi.cos()) * l,
+            velocity: Vector3::zeros(),
+        }],
+        cables: vec![CableSpec {
+            name: "d-m".to_string(),
+            vehicle: 0,
+            load: 0,
+            length: l,
+            law: Cable::Inextensible,
+        }],
+    };
+    let mut group = c.benchmark_group("world");
+    for (name, spec, bodies) in [
+        ("100_drones_1s", &swarm, 100u64),
+        ("slung_load_1s", &slung, 2),
+    ] {
+        group.throughput(Throughput::Elements(bodies * 1000));
+        group.bench_function(name, |b| b.iter(|| black_box(run_world(black_box(spec)))));
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    one_step,
+    closed_loop_step,
+    tumble_run,
+    circle_run,
+    world_run
+);
 criterion_main!(benches);

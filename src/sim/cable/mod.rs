@@ -3,8 +3,10 @@
 //! so its rotor force `FQ = -f R e3` is an input held over a step, as the
 //! run holds the wrench. Pure functions, no I/O, no allocation.
 //!
-//! Not yet wired into scenarios or the run: this is the physics the world
-//! of bodies will step, tested exactly (`tests.rs`).
+//! The one-pair physics, tested exactly (`tests.rs`); the world's rigs
+//! ([`crate::sim::world`]) generalise it to several cables and bodies
+//! and use its tension law, its closed-form slack-to-taut instant and its
+//! event bounds.
 //!
 //! Equations (NED, gravity `+g e3`, `q` the unit vector from drone to load):
 //!
@@ -26,7 +28,8 @@
 //! An elastic cable needs no events: [`pair_rhs`] with [`Cable::Elastic`]
 //! and any integrator (its tension's kink at `delta = 0` costs RK4 its
 //! order in that one step; `E + k delta^2/2` still holds to 2.4e-10 with
-//! `h = 1e-5` s through slack and taut).
+//! `h = 1e-5` s through slack and taut). A world's rig splits the step at
+//! the kink instead (`docs/world.md`).
 
 mod event;
 mod hybrid;

@@ -63,9 +63,9 @@ impl Flight {
         match forcing {
             StepForcing::Held(wrench) => *wrench,
             StepForcing::Lagged { elapsed } => {
-                let rpm = self
-                    .motor
-                    .advance(&self.rpm_at_update, &self.held.1.rpm, *elapsed + offset);
+                let rpm =
+                    self.motor
+                        .advance(&self.rpm_at_update, &self.held.1.rpm, *elapsed + offset);
                 self.law.wrench(&rpm)
             }
             StepForcing::Live {
@@ -77,8 +77,8 @@ impl Flight {
                 if record {
                     self.counters.count(&mixed.saturated);
                     *stages += 1;
-                    for i in 0..4 {
-                        saturated_stages[i] += u32::from(mixed.saturated[i]);
+                    for (count, &hit) in saturated_stages.iter_mut().zip(&mixed.saturated) {
+                        *count += u32::from(hit);
                     }
                 }
                 self.law.wrench(&mixed.rpm)
@@ -107,5 +107,4 @@ impl Flight {
             }
         }
     }
-
 }

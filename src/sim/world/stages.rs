@@ -195,13 +195,15 @@ pub(super) fn solve(
         }
         a.swap(col, pivot);
         b.swap(col, pivot);
-        for row in col + 1..n {
-            let factor = a[row][col] / a[col][col];
+        let (top, rest) = a.split_at_mut(col + 1);
+        let pivot_row = &top[col];
+        for (offset, row) in rest[..n - col - 1].iter_mut().enumerate() {
+            let factor = row[col] / pivot_row[col];
             if factor != 0.0 {
-                for k in col..n {
-                    a[row][k] -= factor * a[col][k];
+                for (x, p) in row[col..n].iter_mut().zip(&pivot_row[col..n]) {
+                    *x -= factor * p;
                 }
-                b[row] -= factor * b[col];
+                b[col + 1 + offset] -= factor * b[col];
             }
         }
     }
@@ -327,12 +329,12 @@ pub(super) fn rkmk4(
     let half = 0.5 * h;
     let offsets = [0.0, half, half, h];
     scratch.stage.copy_from(from);
-    for k in 0..4 {
+    for (k, &offset) in offsets.iter().enumerate() {
         if k > 0 {
             stage_state(from, scratch_view(scratch), k, h);
         }
         for (i, s) in scratch.stage.vehicles.iter().enumerate() {
-            scratch.wrenches[i] = wrench_at(i, offsets[k], s);
+            scratch.wrenches[i] = wrench_at(i, offset, s);
         }
         scratch.evaluate(frame, k);
     }
@@ -344,7 +346,8 @@ pub(super) fn rkmk4(
             &scratch.acc_v[i],
             &scratch.alpha[i],
         );
-        let theta = (k[0] + (k[1] + k[2]) * 2.0 + k[3]) * sixth + k[0].cross(&k[3]) * (h * h / 12.0);
+        let theta =
+            (k[0] + (k[1] + k[2]) * 2.0 + k[3]) * sixth + k[0].cross(&k[3]) * (h * h / 12.0);
         *out = State {
             position: s.position + (v[0] + (v[1] + v[2]) * 2.0 + v[3]) * sixth,
             velocity: s.velocity + (a[0] + (a[1] + a[2]) * 2.0 + a[3]) * sixth,
@@ -388,15 +391,15 @@ fn scratch_view(s: &mut Scratch) -> (StageView<'_>, &mut Bodies) {
 /// Stage state `k` (1, 2, 3) of the RKMK4 step from `from`:
 /// `R2 = R exp(h/2 k1)`, `R3 = R exp(h/2 k2 + h^2/8 k1 x k2)`,
 /// `R4 = R exp(h k3)`; the vectors by the RK4 stages.
-fn stage_state(
-    from: &Bodies,
-    (view, stage): (StageView<'_>, &mut Bodies),
-    k: usize,
-    h: f64,
-) {
+fn stage_state(from: &Bodies, (view, stage): (StageView<'_>, &mut Bodies), k: usize, h: f64) {
     let c = if k == 3 { h } else { 0.5 * h };
     for (i, (s, out)) in from.vehicles.iter().zip(&mut stage.vehicles).enumerate() {
-        let (kk, v, a, al) = (&view.rate[i], &view.vel_v[i], &view.acc_v[i], &view.alpha[i]);
+        let (kk, v, a, al) = (
+            &view.rate[i],
+            &view.vel_v[i],
+            &view.acc_v[i],
+            &view.alpha[i],
+        );
         let rotation: Matrix3<f64> = match k {
             1 => s.rotation * exp(&(kk[0] * c)),
             2 => s.rotation * exp(&(kk[1] * c + kk[0].cross(&kk[1]) * (h * h / 8.0))),
