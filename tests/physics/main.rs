@@ -8,6 +8,7 @@ mod free_body;
 mod schemes;
 mod world;
 mod world_cables;
+mod world_control;
 
 use quadframe::scenario::Scenario;
 use quadframe::sim::run::RunSpec;

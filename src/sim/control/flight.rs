@@ -13,6 +13,8 @@
 //! law is evaluated at every integrator stage from the stage's own state
 //! and time, with instant motors.
 
+use nalgebra::Vector3;
+
 use crate::sim::dynamics::{Model, Wrench};
 use crate::sim::integrator::{Forcing, Integrator};
 use crate::sim::params::VehicleParams;
@@ -37,6 +39,10 @@ struct Law {
     gains: GeometricGains,
     mixer: Mixer,
     reference: Reference,
+    /// A force on the vehicle other than its thrust and gravity, N,
+    /// inertial, held between updates: a world's cables on it, measured
+    /// at the update (zero for a lone vehicle).
+    external: Vector3<f64>,
 }
 
 impl Law {
@@ -49,9 +55,25 @@ impl Law {
     /// The law at `state` for the reference sample `flat`, and its mix.
     #[inline]
     fn evaluate_on(&self, state: &State, flat: &Flat) -> (Command, Mixed) {
-        let command = geometric(&self.params, &self.gains, state, flat);
+        let command = geometric(&self.params, &self.gains, state, &self.adjusted(flat));
         let mixed = self.mixer.mix(&command.wrench());
         (command, mixed)
+    }
+
+    /// The reference the law flies where an external force `F` acts:
+    /// the law's `m xdd_d` becomes `m xdd_d - F`, which is the
+    /// reference acceleration less `F / m` (and its model of `ev_dot`
+    /// then holds with `F` in the dynamics); `flat` itself where `F` is
+    /// zero (a lone vehicle, bit for bit).
+    #[inline]
+    fn adjusted(&self, flat: &Flat) -> Flat {
+        if self.external == Vector3::zeros() {
+            return *flat;
+        }
+        Flat {
+            acceleration: flat.acceleration - self.external / self.params.mass,
+            ..*flat
+        }
     }
 
     /// The wrench of rotors at `rpm`.
@@ -128,32 +150,31 @@ impl Flight {
         step: f64,
         steps_per_update: u64,
     ) -> Result<Self, ControllerError> {
-        Self::carrying(closed_loop, params, initial, step, steps_per_update, 0.0)
+        let none = Vector3::zeros();
+        Self::carrying(closed_loop, params, initial, step, steps_per_update, none)
     }
 
-    /// [`Flight::new`] for a vehicle that carries `carried` kg of load on
-    /// its cables (a world's rig): the law flies with the mass `m +
-    /// carried` where it uses `m g` and `m xdd_d`, so that it holds the
-    /// load's weight in hover; the mixer and the rotors are the vehicle's
-    /// own. `carried = 0` is [`Flight::new`] bit for bit (`m + 0 = m`).
+    /// [`Flight::new`] for a vehicle on which cables pull (a world's rig):
+    /// the law feeds the cables' force forward as a force on the vehicle
+    /// ([`Flight::set_external`], measured before each update; `external`
+    /// is the estimate for the update at t = 0). A zero force is
+    /// [`Flight::new`] bit for bit.
     pub(crate) fn carrying(
         closed_loop: &ClosedLoop,
         params: &VehicleParams,
         initial: &State,
         step: f64,
         steps_per_update: u64,
-        carried: f64,
+        external: Vector3<f64>,
     ) -> Result<Self, ControllerError> {
         let mixer = closed_loop.mixer(params)?;
         let law = Law {
-            params: VehicleParams {
-                mass: params.mass + carried,
-                ..*params
-            },
+            params: *params,
             layout: RotorLayout::of(params),
             gains: closed_loop.gains,
             mixer,
             reference: closed_loop.reference.clone(),
+            external,
         };
         let (timing, motor) = match closed_loop.rate {
             ControlRate::Hz(rate) => (
@@ -280,7 +301,12 @@ impl Flight {
         let (rpm, command, mixed, own) = match self.timing {
             Timing::Sampled { .. } => {
                 self.update_if_due(n, state);
-                let own = geometric(&self.law.params, &self.law.gains, state, &flat);
+                let own = geometric(
+                    &self.law.params,
+                    &self.law.gains,
+                    state,
+                    &self.law.adjusted(&flat),
+                );
                 (self.rpm_at(n), self.held.0, self.held.1, own)
             }
             Timing::Continuous => {

@@ -1,7 +1,11 @@
 //! A rig's stepping of a closed-loop flight (issue 11): the world runs
 //! one integrator over all the bodies of a rig, so it asks each vehicle's
 //! flight for its wrench stage by stage instead of handing the flight the
-//! integrator ([`Flight::step`]). Same updates, same wrench at each offset.
+//! integrator ([`Flight::step`]). Same updates, same wrench at each offset;
+//! the cables' pull on the vehicle, measured by the rig before each update,
+//! is fed forward.
+
+use nalgebra::Vector3;
 
 use super::{Flight, Timing};
 use crate::sim::dynamics::Wrench;
@@ -25,6 +29,24 @@ pub(crate) enum StepForcing {
 }
 
 impl Flight {
+    /// True where the law at global step index `n` will read the force of
+    /// [`Flight::set_external`]: an update is due there, or the law is
+    /// continuous (its force then held over the step).
+    pub(crate) fn wants_external(&self, n: u64) -> bool {
+        match self.timing {
+            Timing::Sampled {
+                steps_per_update, ..
+            } => n == self.next_update.saturating_mul(steps_per_update),
+            Timing::Continuous => true,
+        }
+    }
+
+    /// The cables' force on the vehicle, N, inertial, that the law feeds
+    /// forward from its next evaluation on.
+    pub(crate) fn set_external(&mut self, force: Vector3<f64>) {
+        self.law.external = force;
+    }
+
     /// Start the step of global index `n` from `state` at time `t0` for a
     /// caller that runs its own integrator (a world's rig, whose bodies
     /// share the stages): the update due at `n` is made, and the returned

@@ -15,7 +15,8 @@
 //!
 //! Files: `run.rs` (the world's iterator, [`WorldSimulation`]), `rig.rs`
 //! (a rig: its bodies, grid and samples), `rig_step.rs` (a rig's stepping
-//! and its events), `stages.rs` (the coupled RKMK4 and the tension solve),
+//! and its events), `stages.rs` (the coupled RKMK4 and the tensions),
+//! `solve.rs` (their small dense solve),
 //! `impulse.rs` (the joint slack-to-taut impulse), `members.rs` (finding
 //! the rigs, the checks a scenario reader makes), `energy.rs` (the world's
 //! energy and momenta).
@@ -26,6 +27,7 @@ mod members;
 mod rig;
 mod rig_step;
 mod run;
+mod solve;
 mod stages;
 
 use nalgebra::Vector3;

@@ -84,6 +84,8 @@ pub(super) struct Rig {
     next_index: u64,
     /// Events located in the step in progress.
     pub step_events: usize,
+    /// Offset of `now` into the step of the drive's forcings, s.
+    pub now_offset: f64,
     stop: Option<&'static AtomicBool>,
     stopped: bool,
 }
@@ -129,12 +131,14 @@ impl Rig {
             .collect();
         let load_masses: Vec<f64> = members.loads.iter().map(|&l| spec.loads[l].mass).collect();
         // The mass each vehicle carries: each load shared equally among
-        // its cables.
+        // its cables. Its weight is the controller's estimate of the
+        // cables' pull for its first update, at t = 0.
         let carried = |i: usize| -> f64 {
             let on = |j: usize| links.iter().filter(|l| l.load == j).count() as f64;
             let mine = links.iter().filter(|l| l.vehicle == i);
             mine.map(|l| load_masses[l.load] / on(l.load)).sum()
         };
+        let g = Vector3::new(0.0, 0.0, spec.gravity());
         let mut drive = Drive {
             layouts: Vec::new(),
             rotors: Vec::new(),
@@ -147,16 +151,16 @@ impl Rig {
             let run = &spec.vehicles[v].run;
             let model = Model::new(run.params);
             let layout = RotorLayout::of(&run.params);
+            let mut forcing = StepForcing::Held(Wrench::ZERO);
             let flight = match &run.controller {
                 None => None,
-                Some(c) => Some(Flight::carrying(
-                    c,
-                    &run.params,
-                    &run.initial,
-                    step,
-                    per_update[i],
-                    carried(i),
-                )?),
+                Some(c) => {
+                    let (initial, weight) = (&run.initial, g * carried(i));
+                    let mut flight =
+                        Flight::carrying(c, &run.params, initial, step, per_update[i], weight)?;
+                    forcing = flight.begin_step(0, initial, 0.0);
+                    Some(flight)
+                }
             };
             let rpm = run.rotors.rpm_at(0.0);
             drive
@@ -165,7 +169,7 @@ impl Rig {
             drive.layouts.push(layout);
             drive.rotors.push(run.rotors.clone());
             drive.flights.push(flight);
-            drive.forcings.push(StepForcing::Held(Wrench::ZERO));
+            drive.forcings.push(forcing);
             invariants.push(Invariants::of(run, &model));
             models.push(model);
         }
@@ -202,6 +206,7 @@ impl Rig {
             sample_count: first.sample_count(),
             next_index: 0,
             step_events: 0,
+            now_offset: 0.0,
             stop: None,
             stopped: false,
         })
@@ -273,6 +278,7 @@ impl Rig {
     fn write(&mut self, k: u64, t: f64, out: &mut WorldSample) {
         let n = k * self.steps_per_sample;
         self.drive.open_at(&self.models, t);
+        self.feed_cable_forces(n);
         for (i, state) in self.now.vehicles.iter().enumerate() {
             let stats = &mut self.stats[i];
             stats.simulated_time = t;
@@ -308,6 +314,7 @@ impl Rig {
             };
             out.vehicles[self.vehicle_index[i]] = sample;
         }
+        self.now_offset = 0.0;
         // The tensions at the sample, under the wrenches in force from t.
         let frame = Frame {
             models: &self.models,
@@ -340,6 +347,44 @@ impl Rig {
                 position: p.position,
                 velocity: p.velocity,
             };
+        }
+    }
+}
+
+impl Rig {
+    /// Tell each controller whose law reads it at global step index `n`
+    /// the cables' force on its vehicle now, `sum T q` under the wrenches
+    /// in force (the command held until this update).
+    pub(super) fn feed_cable_forces(&mut self, n: u64) {
+        let wants = |f: &Option<Flight>| f.as_ref().is_some_and(|f| f.wants_external(n));
+        if !self.drive.flights.iter().any(wants) {
+            return;
+        }
+        let frame = Frame {
+            models: &self.models,
+            load_masses: &self.load_masses,
+            links: &self.links,
+            gravity: self.gravity,
+        };
+        let (drive, offset) = (&mut self.drive, self.now_offset);
+        let tensions = self.scratch.tensions_at(&frame, &self.now, &mut |i, s| {
+            drive.wrench(i, offset, s, false)
+        });
+        for (i, flight) in self.drive.flights.iter_mut().enumerate() {
+            let Some(flight) = flight.as_mut().filter(|f| f.wants_external(n)) else {
+                continue;
+            };
+            let mut force = Vector3::zeros();
+            for (c, link) in self
+                .links
+                .iter()
+                .enumerate()
+                .filter(|(_, l)| l.vehicle == i)
+            {
+                let r = self.now.loads[link.load].position - self.now.vehicles[i].position;
+                force += r * (tensions[c] / r.norm());
+            }
+            flight.set_external(force);
         }
     }
 }

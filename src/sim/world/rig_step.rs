@@ -49,6 +49,7 @@ impl Rig {
     /// The grid step of global index `n`, from `t0` to `t1`.
     pub(super) fn grid_step(&mut self, n: u64, t0: f64, t1: f64) {
         let h = t1 - t0;
+        self.feed_cable_forces(n);
         for (i, flight) in self.drive.flights.iter_mut().enumerate() {
             if let Some(flight) = flight {
                 self.drive.forcings[i] = flight.begin_step(n, &self.now.vehicles[i], t0);
@@ -78,6 +79,7 @@ impl Rig {
         for s in &mut self.stats {
             s.steps += 1;
         }
+        self.now_offset = h;
     }
 
     /// Integrate `now` by `s` from offset `a` into the step into `trial`.
