@@ -283,3 +283,62 @@ fn whirled_load_goes_slack_where_the_tension_falls_to_zero_at_120_degrees() {
     assert!(stats.slackenings >= 1 && stats.jerks >= 1, "{stats:?}");
     assert!(de < 1e-9, "{de:e}");
 }
+
+#[test]
+fn load_dropped_between_two_drones_jerks_both_cables_taut_in_one_joint_impulse() {
+    // Drones hovering on their own weight at x = -+0.3 m, the load released
+    // at rest midway between them: both cables come taut together at depth
+    // 0.4 m, t* = sqrt(0.8 / g), each closing at b = (0.4 / 0.5) g t*. The
+    // impulses solve A P = b with A = [[a, c], [c, a]], a = 1/mL + 1/mQ,
+    // c = (q1.q2)/mL, q1.q2 = 0.28: P = b / (a + c) each, energy lost
+    // P b (two halves), momentum conserved (mL g t e3 throughout). Two
+    // one-cable jerks in turn would leave the first cable closing again.
+    let depth: f64 = 0.4;
+    let mut vehicles = Vec::new();
+    for (name, x) in [("a", -0.3), ("b", 0.3)] {
+        let mut v = vehicle(
+            name,
+            at(Vector3::new(x, 0.0, 0.0)),
+            rpm_for(MQ * G),
+            1e-3,
+            100,
+        );
+        v.run.duration = 0.5;
+        vehicles.push(v);
+    }
+    let world = WorldSpec {
+        vehicles,
+        loads: vec![load("m", ML, Vector3::zeros(), Vector3::zeros())],
+        cables: vec![
+            cable(0, 0, L, Cable::Inextensible),
+            cable(1, 0, L, Cable::Inextensible),
+        ],
+    };
+    let (out, sim) = world_samples(&world);
+    let stats = sim.world_stats();
+    let t_star = (2.0 * depth / G).sqrt();
+    let b = depth / L * G * t_star;
+    let (a, c) = (1.0 / ML + 1.0 / MQ, 0.28 / ML);
+    let formula = b / (a + c) * b;
+    let mut dp = 0.0f64;
+    for s in &out[1..] {
+        let p = energy::momentum(&world, s) - Vector3::new(0.0, 0.0, ML * G * s.t);
+        dp = dp.max(p.norm() / (ML * G * s.t));
+        assert_eq!(
+            s.cables.iter().all(|c| c.taut),
+            s.t >= t_star,
+            "t = {}",
+            s.t
+        );
+    }
+    let instant = stats.first_event.unwrap();
+    println!(
+        "joint jerk: at {instant:.15} s ({:e}); lost {:e} rel; momentum {dp:e}; {stats:?}",
+        instant - t_star,
+        (stats.energy_lost - formula) / formula
+    );
+    assert_eq!((stats.events, stats.jerks, stats.slackenings), (1, 2, 0));
+    assert!((instant - t_star).abs() < 1e-12);
+    assert!(((stats.energy_lost - formula) / formula).abs() < 1e-12);
+    assert!(dp < 1e-12, "{dp:e}");
+}
