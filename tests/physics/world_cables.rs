@@ -342,3 +342,44 @@ fn load_dropped_between_two_drones_jerks_both_cables_taut_in_one_joint_impulse()
     assert!(((stats.energy_lost - formula) / formula).abs() < 1e-12);
     assert!(dp < 1e-12, "{dp:e}");
 }
+
+#[test]
+fn rotors_cut_inside_a_step_drop_the_rig_from_that_instant() {
+    // Hover with the load hanging, every rotor cut at t = 10.5 ms, halfway
+    // through a 1 ms step: both bodies fall freely from that instant,
+    // z = g (t - ts)^2 / 2 (RK4 is exact on it). A rig that held the
+    // hover wrench to the step's end would be 5e-6 m off.
+    use quadframe::sim::RotorCommand;
+    use quadframe::sim::rotors::SchedulePoint;
+    let ts = 0.0105;
+    let mut drone = vehicle("d", at(Vector3::zeros()), [0.0; 4], 1e-3, 100);
+    drone.run.duration = 0.1;
+    drone.run.rotors = RotorCommand::Schedule(vec![
+        SchedulePoint {
+            t: 0.0,
+            rpm: rpm_for((MQ + ML) * G),
+        },
+        SchedulePoint {
+            t: ts,
+            rpm: [0.0; 4],
+        },
+    ]);
+    let world = WorldSpec {
+        vehicles: vec![drone],
+        loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L), Vector3::zeros())],
+        cables: vec![cable(0, 0, L, Cable::Inextensible)],
+    };
+    let (out, _) = world_samples(&world);
+    let mut worst = 0.0f64;
+    for s in &out {
+        let fall = if s.t > ts {
+            0.5 * G * (s.t - ts).powi(2)
+        } else {
+            0.0
+        };
+        worst = worst.max((s.vehicles[0].state.position.z - fall).abs());
+        worst = worst.max((s.loads[0].position.z - L - fall).abs());
+    }
+    println!("rotors cut mid-step: worst {worst:e} m");
+    assert!(worst < 1e-13, "{worst:e}");
+}

@@ -44,6 +44,13 @@ use super::state::Sample;
 /// A scenario reader checks it ([`WorldSpec::check_rigs`]).
 pub const MAX_CABLES_PER_RIG: usize = 16;
 
+/// Relative band around an inextensible cable's length within which a
+/// state counts as at the length: an initial state farther past it than
+/// `L (1 + LENGTH_TOLERANCE)` is stretched past its length (a scenario
+/// reader refuses it); a cable at its length at t = 0, neither closing
+/// nor separating, starts taut.
+pub const LENGTH_TOLERANCE: f64 = 1e-9;
+
 /// Most vehicles in a world.
 pub const MAX_VEHICLES: usize = 256;
 /// Most loads in a world.

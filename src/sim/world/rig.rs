@@ -19,7 +19,7 @@ use crate::sim::state::{Sample, State};
 
 /// Relative band around a cable's length within which a state counts as
 /// at the length (an initial state, a cable just gone slack).
-pub(super) const AT_LENGTH: f64 = 1e-9;
+pub(super) const AT_LENGTH: f64 = super::LENGTH_TOLERANCE;
 
 /// How the vehicles of a rig are flown: what gives each one its wrench.
 #[derive(Debug, Clone)]
