@@ -56,18 +56,20 @@ impl Rig {
             }
         }
         self.step_events = 0;
-        let mut a = 0.0;
+        // Pieces between schedule changes, by the change's own time (each
+        // strictly after the last: the loop ends within the schedule).
+        let (mut t, mut a) = (t0, 0.0);
         loop {
-            self.drive.open_at(&self.models, t0 + a);
+            self.drive.open_at(&self.models, t);
             let change = (0..self.models.len())
                 .filter(|&i| self.drive.flights[i].is_none())
-                .filter_map(|i| self.drive.rotors[i].next_change_after(t0 + a))
+                .filter_map(|i| self.drive.rotors[i].next_change_after(t))
                 .filter(|&c| c < t1)
                 .min_by(f64::total_cmp);
             let b = change.map_or(h, |c| c - t0);
             self.piece(t0, a, b);
             match change {
-                Some(_) => a = b,
+                Some(c) => (t, a) = (c, b),
                 None => break,
             }
         }
