@@ -177,3 +177,47 @@ fn controlled_drone_stays_near_its_reference_and_the_swing_under_it_decays() {
     assert!(wander < 0.02, "{wander}");
     assert!(late < 0.5 * phi0, "{}", late.to_degrees());
 }
+
+#[test]
+fn controlled_drone_with_a_bouncing_elastic_load_stays_near_its_reference() {
+    // The load dropped from 0.3 m beside a drone holding (0, 0, -1) on an
+    // elastic cable (k = 20 N/m, c = 0.05 N s/m): it falls, stretches the
+    // cable, bounces. Its first pull, near v sqrt(k mL) = 1.3 N, is past
+    // what the rotors give (0.59 N): the drone is pulled ~0.14 m before it
+    // recovers. The pull it feeds forward changes at the bounce's 7 Hz,
+    // well inside its 500 Hz updates: it stays stable and returns to its
+    // reference (under 1 cm by 5 s) as the damping takes the bounce out.
+    let hold = Vector3::new(0.0, 0.0, -1.0);
+    let mut drone = vehicle("d", at(hold), [0.0; 4], 1e-3, 100);
+    drone.run.duration = 5.0;
+    drone.run.controller = Some(holding(hold, ControlRate::Hz(500), MotorLag::INSTANT));
+    let law = Cable::Elastic {
+        stiffness: 20.0,
+        damping: 0.05,
+    };
+    let world = WorldSpec {
+        vehicles: vec![drone],
+        loads: vec![load(
+            "m",
+            ML,
+            hold + Vector3::new(0.3, 0.0, 0.0),
+            Vector3::zeros(),
+        )],
+        cables: vec![cable(0, 0, L, law)],
+    };
+    let (out, sim) = world_samples(&world);
+    let wander = out
+        .iter()
+        .map(|s| (s.vehicles[0].state.position - hold).norm())
+        .fold(0.0, f64::max);
+    let last = out.last().unwrap();
+    let settle = (last.vehicles[0].state.position - hold).norm();
+    println!(
+        "elastic under control: wander {wander:.4} m, at 5 s {settle:e} m, tension {} N; {:?}",
+        last.cables[0].tension,
+        sim.world_stats()
+    );
+    assert!(wander < 0.3, "{wander}");
+    assert!(settle < 0.01, "{settle}");
+    assert!(sim.world_stats().elastic_switches >= 1);
+}
