@@ -123,7 +123,13 @@ fn dropped_load_jerks_taut_at_the_closed_form_instant_and_loses_the_formula() {
 /// straight below, stretched `stretch` and at rest; `duration` s at
 /// `dt = 1e-4` s, a sample every step.
 fn elastic(stiffness: f64, stretch: f64, duration: f64) -> (WorldSpec, Vec<WorldSample>) {
-    let mut drone = vehicle("d", at(Vector3::zeros()), rpm_for((MQ + ML) * G), 1e-4, 10_000);
+    let mut drone = vehicle(
+        "d",
+        at(Vector3::zeros()),
+        rpm_for((MQ + ML) * G),
+        1e-4,
+        10_000,
+    );
     drone.run.duration = duration;
     let law = Cable::Elastic {
         stiffness,
@@ -131,7 +137,12 @@ fn elastic(stiffness: f64, stretch: f64, duration: f64) -> (WorldSpec, Vec<World
     };
     let world = WorldSpec {
         vehicles: vec![drone],
-        loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L + stretch), Vector3::zeros())],
+        loads: vec![load(
+            "m",
+            ML,
+            Vector3::new(0.0, 0.0, L + stretch),
+            Vector3::zeros(),
+        )],
         cables: vec![cable(0, 0, L, law)],
     };
     let (out, _) = world_samples(&world);
@@ -168,10 +179,16 @@ fn elastic_cable_oscillates_axially_at_sqrt_k_over_mu() {
     let n = zeros.len() - 1;
     let period = 2.0 * (zeros[n] - zeros[0]) / n as f64;
     let exact = 2.0 * std::f64::consts::PI / w;
-    println!("elastic: period {period:.12} s, exact {exact:.12} s ({:e} rel)", (period - exact) / exact);
+    println!(
+        "elastic: period {period:.12} s, exact {exact:.12} s ({:e} rel)",
+        (period - exact) / exact
+    );
     assert!(n >= 6);
     assert!(((period - exact) / exact).abs() < 1e-9);
-    assert!(out.iter().all(|s| s.cables[0].taut && s.cables[0].tension > 0.0));
+    assert!(
+        out.iter()
+            .all(|s| s.cables[0].taut && s.cables[0].tension > 0.0)
+    );
 }
 
 #[test]
@@ -222,7 +239,12 @@ fn whirled_load_goes_slack_where_the_tension_falls_to_zero_at_120_degrees() {
     v.run.duration = 1.5;
     let world = WorldSpec {
         vehicles: vec![v],
-        loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L * MQ / m), vr * (MQ / m))],
+        loads: vec![load(
+            "m",
+            ML,
+            Vector3::new(0.0, 0.0, L * MQ / m),
+            vr * (MQ / m),
+        )],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
     };
     let (out, sim) = world_samples(&world);
@@ -240,7 +262,10 @@ fn whirled_load_goes_slack_where_the_tension_falls_to_zero_at_120_degrees() {
     let ((r0, w0), (r1, w1)) = (rel(&out[k - 1]), rel(&out[k]));
     let h = out[k].t - out[k - 1].t;
     let u = (t_slack - out[k - 1].t) / h;
-    let (h00, h10) = (2.0 * u * u * u - 3.0 * u * u + 1.0, u * u * u - 2.0 * u * u + u);
+    let (h00, h10) = (
+        2.0 * u * u * u - 3.0 * u * u + 1.0,
+        u * u * u - 2.0 * u * u + u,
+    );
     let (h01, h11) = (-2.0 * u * u * u + 3.0 * u * u, u * u * u - u * u);
     let r = r0 * h00 + w0 * (h10 * h) + r1 * h01 + w1 * (h11 * h);
     let cos_phi = r.z / r.norm();
@@ -257,4 +282,104 @@ fn whirled_load_goes_slack_where_the_tension_falls_to_zero_at_120_degrees() {
     assert!((cos_phi + 0.5).abs() < 1e-9, "{cos_phi}");
     assert!(stats.slackenings >= 1 && stats.jerks >= 1, "{stats:?}");
     assert!(de < 1e-9, "{de:e}");
+}
+
+#[test]
+fn load_dropped_between_two_drones_jerks_both_cables_taut_in_one_joint_impulse() {
+    // Drones hovering on their own weight at x = -+0.3 m, the load released
+    // at rest midway between them: both cables come taut together at depth
+    // 0.4 m, t* = sqrt(0.8 / g), each closing at b = (0.4 / 0.5) g t*. The
+    // impulses solve A P = b with A = [[a, c], [c, a]], a = 1/mL + 1/mQ,
+    // c = (q1.q2)/mL, q1.q2 = 0.28: P = b / (a + c) each, energy lost
+    // P b (two halves), momentum conserved (mL g t e3 throughout). Two
+    // one-cable jerks in turn would leave the first cable closing again.
+    let depth: f64 = 0.4;
+    let mut vehicles = Vec::new();
+    for (name, x) in [("a", -0.3), ("b", 0.3)] {
+        let mut v = vehicle(
+            name,
+            at(Vector3::new(x, 0.0, 0.0)),
+            rpm_for(MQ * G),
+            1e-3,
+            100,
+        );
+        v.run.duration = 0.5;
+        vehicles.push(v);
+    }
+    let world = WorldSpec {
+        vehicles,
+        loads: vec![load("m", ML, Vector3::zeros(), Vector3::zeros())],
+        cables: vec![
+            cable(0, 0, L, Cable::Inextensible),
+            cable(1, 0, L, Cable::Inextensible),
+        ],
+    };
+    let (out, sim) = world_samples(&world);
+    let stats = sim.world_stats();
+    let t_star = (2.0 * depth / G).sqrt();
+    let b = depth / L * G * t_star;
+    let (a, c) = (1.0 / ML + 1.0 / MQ, 0.28 / ML);
+    let formula = b / (a + c) * b;
+    let mut dp = 0.0f64;
+    for s in &out[1..] {
+        let p = energy::momentum(&world, s) - Vector3::new(0.0, 0.0, ML * G * s.t);
+        dp = dp.max(p.norm() / (ML * G * s.t));
+        assert_eq!(
+            s.cables.iter().all(|c| c.taut),
+            s.t >= t_star,
+            "t = {}",
+            s.t
+        );
+    }
+    let instant = stats.first_event.unwrap();
+    println!(
+        "joint jerk: at {instant:.15} s ({:e}); lost {:e} rel; momentum {dp:e}; {stats:?}",
+        instant - t_star,
+        (stats.energy_lost - formula) / formula
+    );
+    assert_eq!((stats.events, stats.jerks, stats.slackenings), (1, 2, 0));
+    assert!((instant - t_star).abs() < 1e-12);
+    assert!(((stats.energy_lost - formula) / formula).abs() < 1e-12);
+    assert!(dp < 1e-12, "{dp:e}");
+}
+
+#[test]
+fn rotors_cut_inside_a_step_drop_the_rig_from_that_instant() {
+    // Hover with the load hanging, every rotor cut at t = 10.5 ms, halfway
+    // through a 1 ms step: both bodies fall freely from that instant,
+    // z = g (t - ts)^2 / 2 (RK4 is exact on it). A rig that held the
+    // hover wrench to the step's end would be 5e-6 m off.
+    use quadframe::sim::RotorCommand;
+    use quadframe::sim::rotors::SchedulePoint;
+    let ts = 0.0105;
+    let mut drone = vehicle("d", at(Vector3::zeros()), [0.0; 4], 1e-3, 100);
+    drone.run.duration = 0.1;
+    drone.run.rotors = RotorCommand::Schedule(vec![
+        SchedulePoint {
+            t: 0.0,
+            rpm: rpm_for((MQ + ML) * G),
+        },
+        SchedulePoint {
+            t: ts,
+            rpm: [0.0; 4],
+        },
+    ]);
+    let world = WorldSpec {
+        vehicles: vec![drone],
+        loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L), Vector3::zeros())],
+        cables: vec![cable(0, 0, L, Cable::Inextensible)],
+    };
+    let (out, _) = world_samples(&world);
+    let mut worst = 0.0f64;
+    for s in &out {
+        let fall = if s.t > ts {
+            0.5 * G * (s.t - ts).powi(2)
+        } else {
+            0.0
+        };
+        worst = worst.max((s.vehicles[0].state.position.z - fall).abs());
+        worst = worst.max((s.loads[0].position.z - L - fall).abs());
+    }
+    println!("rotors cut mid-step: worst {worst:e} m");
+    assert!(worst < 1e-13, "{worst:e}");
 }

@@ -15,7 +15,8 @@
 //!
 //! Files: `run.rs` (the world's iterator, [`WorldSimulation`]), `rig.rs`
 //! (a rig: its bodies, grid and samples), `rig_step.rs` (a rig's stepping
-//! and its events), `stages.rs` (the coupled RKMK4 and the tension solve),
+//! and its events), `stages.rs` (the coupled RKMK4 and the tensions),
+//! `solve.rs` (their small dense solve),
 //! `impulse.rs` (the joint slack-to-taut impulse), `members.rs` (finding
 //! the rigs, the checks a scenario reader makes), `energy.rs` (the world's
 //! energy and momenta).
@@ -26,6 +27,7 @@ mod members;
 mod rig;
 mod rig_step;
 mod run;
+mod solve;
 mod stages;
 
 use nalgebra::Vector3;
@@ -41,6 +43,13 @@ use super::state::Sample;
 /// taut cables' tensions are solved in fixed-size arrays of this size.
 /// A scenario reader checks it ([`WorldSpec::check_rigs`]).
 pub const MAX_CABLES_PER_RIG: usize = 16;
+
+/// Relative band around an inextensible cable's length within which a
+/// state counts as at the length: an initial state farther past it than
+/// `L (1 + LENGTH_TOLERANCE)` is stretched past its length (a scenario
+/// reader refuses it); a cable at its length at t = 0, neither closing
+/// nor separating, starts taut.
+pub const LENGTH_TOLERANCE: f64 = 1e-9;
 
 /// Most vehicles in a world.
 pub const MAX_VEHICLES: usize = 256;
