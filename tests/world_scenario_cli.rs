@@ -600,3 +600,28 @@ fn a_world_run_counts_body_steps() {
         "8.6e9 body-steps"
     );
 }
+
+#[test]
+fn the_documented_world_example_is_slung_hovers_world() {
+    // The `[[vehicle]]`/`[[load]]`/`[[cable]]` example of
+    // docs/scenario-format.md, as a user would copy it.
+    let docs = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scenario-format.md"),
+    )
+    .unwrap();
+    let section = docs.split("## Worlds").nth(1).expect("the section");
+    let block = section
+        .split("```toml\n")
+        .nth(1)
+        .and_then(|b| b.split("```").next())
+        .expect("a toml block");
+    let text = format!("duration = 6.0\n{block}");
+    let documented = world(&text);
+    let built = built_in("slung-hover");
+    assert_eq!(documented.loads, built.loads);
+    assert_eq!(documented.cables, built.cables);
+    assert_eq!(
+        documented.vehicles[0].run.initial,
+        built.vehicles[0].run.initial
+    );
+}
