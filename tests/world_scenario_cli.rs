@@ -236,6 +236,10 @@ name = \"rope\"
     assert_eq!(l.radius, quadframe::scenario::limits::DEFAULT_LOAD_RADIUS);
     assert_eq!(w.cables[0].name, "rope");
     assert_eq!(w.cables[0].law, Cable::Inextensible);
+    // On an elastic cable it hangs at its static stretch, mL g / k.
+    let elastic = world(&text.replace("length = 0.7", "length = 0.7\nstiffness = 2.0"));
+    let below = elastic.loads[0].position.z - (-3.0);
+    assert!((below - (0.7 + 0.02 * 9.81 / 2.0)).abs() < 1e-15, "{below}");
 }
 
 #[test]
@@ -477,6 +481,13 @@ fn a_world_vehicles_own_fields_are_named_with_their_place() {
         body,
         &[],
         &["bad.toml:7:12", "`vehicle.initial.position`", "1e6 m"],
+    );
+    // A type error from the TOML reader is named with its place too.
+    let body = "duration = 1\n[[vehicle]]\nname = \"a\"\n[vehicle.initial]\nposition = [1, 2]\n";
+    refused(
+        body,
+        &[],
+        &["bad.toml:5:12", "`vehicle.initial.position`", "3 numbers"],
     );
     let body =
         "duration = 1\n[[vehicle]]\nname = \"a\"\n[vehicle.controller]\ntype = \"geometric\"\n";

@@ -47,8 +47,14 @@ impl Reader<'_> {
             };
             let mut spec = load.spec.clone();
             if load.hanging {
+                // At rest where its first cable alone holds its weight.
                 let start = &vehicles[first.vehicle].run.initial;
-                spec.position = start.position + nalgebra::Vector3::z() * first.length;
+                let g = vehicles[first.vehicle].run.params.gravity;
+                let stretch = match first.law {
+                    Cable::Inextensible => 0.0,
+                    Cable::Elastic { stiffness, .. } => spec.mass * g / stiffness,
+                };
+                spec.position = start.position + nalgebra::Vector3::z() * (first.length + stretch);
                 spec.velocity = start.velocity;
             }
             load_vehicle.push(first.vehicle);
