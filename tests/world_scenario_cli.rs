@@ -510,17 +510,20 @@ fn a_load_gives_a_position_or_hangs() {
     refused(&format!("{both}{CABLE_AP}"), &[], &["not both"]);
 }
 
-#[test]
-fn a_rig_of_vehicles_on_different_steps_is_refused() {
-    let body = "duration = 1
+/// Two drones at 500 Hz (`rate` of the second given by `rate`) carrying
+/// one load between them.
+fn rig(rate: &str) -> String {
+    format!(
+        "duration = 1
+integrator = \"rkmk4\"
 [[vehicle]]
 name = \"a\"
+[vehicle.initial]
+position = [0, -0.25, -1]
 [vehicle.controller]
 type = \"geometric\"
 [vehicle.reference]
 type = \"setpoint\"
-position = [0, -0.25, -1]
-[vehicle.initial]
 position = [0, -0.25, -1]
 [[vehicle]]
 name = \"b\"
@@ -528,7 +531,7 @@ name = \"b\"
 position = [0, 0.25, -1]
 [vehicle.controller]
 type = \"geometric\"
-rate = 200
+{rate}
 [vehicle.reference]
 type = \"setpoint\"
 position = [0, 0.25, -1]
@@ -544,14 +547,48 @@ length = 0.5
 vehicle = \"b\"
 load = \"p\"
 length = 0.5
-";
-    refused(body, &[], &["bad.toml:15:1", "one rig", "500 Hz", "200 Hz"]);
-    // Not joined, they may differ.
-    let apart = body.replace("vehicle = \"b\"", "vehicle = \"a\"").replace(
-        "[[cable]]\nvehicle = \"a\"\nload = \"p\"\nlength = 0.5\n[[cable]]\nvehicle = \"a\"\nload = \"p\"\nlength = 0.5\n",
-        "[[cable]]\nvehicle = \"a\"\nload = \"p\"\nlength = 0.5\n",
+"
+    )
+}
+
+#[test]
+fn a_rig_the_physics_cannot_step_is_refused_at_the_field_that_makes_it() {
+    // Rates of 500 and 200 Hz share a grid (the lcm with 60 fps, 3 kHz).
+    let w = world(&rig("rate = 200"));
+    assert_eq!(
+        w.vehicles[1].run.controller.as_ref().unwrap().rate,
+        quadframe::sim::control::ControlRate::Hz(200)
     );
-    assert_eq!(world(&apart).cables.len(), 1);
+    // 500 and 997 Hz at 60 fps need a 1.5 MHz grid.
+    refused(
+        &rig("rate = 997"),
+        &[],
+        &[
+            "bad.toml:18:8",
+            "`vehicle.controller.rate`",
+            "1495500 Hz",
+            "one rate",
+        ],
+    );
+    // A rig flies rkmk4 only: the file's integrator, or the flag, is named.
+    let lgvi = rig("").replace("\"rkmk4\"", "\"lgvi\"");
+    refused(&lgvi, &[], &["bad.toml:2:14", "`integrator`", "rkmk4 only"]);
+    refused(
+        &rig(""),
+        &["--integrator", "lie-euler"],
+        &["--integrator", "rkmk4 only"],
+    );
+    // Vehicles in no cable may fly any integrator.
+    assert!(
+        Scenario::load_with(
+            "formation",
+            &Overrides {
+                integrator: Some(Integrator::Lgvi),
+                ..Overrides::default()
+            }
+        )
+        .is_ok()
+    );
 }
 
 #[test]

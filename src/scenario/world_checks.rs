@@ -8,7 +8,7 @@ use toml::Spanned;
 
 use super::Overrides;
 use super::control::significant;
-use super::error::{Num, ScenarioError};
+use super::error::{Num, Origin, ScenarioError};
 use super::file::Reader;
 use super::format::{FileCable, FileScenario, FileVehicle};
 use super::limits;
@@ -16,7 +16,7 @@ use super::values::quote;
 use super::world::ReadLoad;
 use crate::sim::WorldSpec;
 use crate::sim::cable::Cable;
-use crate::sim::world::{CableSpec, LoadSpec, Vehicle};
+use crate::sim::world::{CableSpec, LoadSpec, RigError, Vehicle};
 
 impl Reader<'_> {
     /// The world of `vehicles`, `loads` and `cables` (each read from
@@ -31,8 +31,6 @@ impl Reader<'_> {
         overrides: &Overrides,
     ) -> Result<WorldSpec, ScenarioError> {
         self.one_gravity(list, &vehicles)?;
-        // The vehicle of each load's first cable, which steps it.
-        let mut load_vehicle = Vec::with_capacity(loads.len());
         let mut specs: Vec<LoadSpec> = Vec::with_capacity(loads.len());
         for (j, load) in loads.iter().enumerate() {
             let Some((_, first)) = cables.iter().find(|(_, c)| c.load == j) else {
@@ -57,20 +55,20 @@ impl Reader<'_> {
                 spec.position = start.position + nalgebra::Vector3::z() * (first.length + stretch);
                 spec.velocity = start.velocity;
             }
-            load_vehicle.push(first.vehicle);
             specs.push(spec);
         }
         for (table, cable) in &cables {
             self.cable_start(table, cable, &vehicles, &specs)?;
         }
-        self.rigs(list, &vehicles, specs.len(), &cables)?;
+        self.rig_cables(&vehicles, specs.len(), &cables)?;
         self.lift(list, &vehicles, &specs, &cables)?;
         let world = WorldSpec {
             vehicles,
             loads: specs,
             cables: cables.into_iter().map(|(_, c)| c).collect(),
         };
-        let whole = limits::world_length(&world, &load_vehicle, overrides.allow_long_run);
+        self.rig_rules(file, list, &world, overrides)?;
+        let whole = limits::world_length(&world, overrides.allow_long_run);
         self.blame_timing(file, overrides, whole)?;
         Ok(world)
     }
@@ -184,11 +182,10 @@ impl Reader<'_> {
     }
 
     /// Rigs (vehicles and loads joined by cables, stepped together): each
-    /// of at most [`limits::MAX_CABLES_PER_RIG`] cables, its vehicles on
-    /// one integration step.
-    fn rigs(
+    /// of at most [`limits::MAX_CABLES_PER_RIG`] cables, named at the
+    /// cable that passes it (the physics' own checks follow, `rig_rules`).
+    fn rig_cables(
         &self,
-        list: &[Spanned<FileVehicle>],
         vehicles: &[Vehicle],
         load_count: usize,
         cables: &[(&Spanned<FileCable>, CableSpec)],
@@ -222,35 +219,68 @@ impl Reader<'_> {
                 ));
             }
         }
-        // The first vehicle of each rig sets its step (a root is the
-        // lowest index, so a vehicle's root is its rig's first vehicle).
-        for (i, v) in vehicles.iter().enumerate() {
-            let first = root(&mut parent, i);
-            let (step, first_step) = (v.run.step(), vehicles[first].run.step());
-            if first == i || step == first_step {
-                continue;
-            }
-            let table = list[i].get_ref();
-            let span = table
-                .controller
-                .as_ref()
-                .map_or(list[i].span(), Spanned::span);
-            return Err(self.invalid(
-                Some(span),
-                format!(
-                    "vehicles {} and {} are joined by cables into one rig, stepped together, so they need the same integration step, but {} steps {} s ({}) and {} steps {} s ({}); give them the same controller rate (or both none)",
-                    quote(&vehicles[first].name),
-                    quote(&v.name),
-                    quote(&vehicles[first].name),
-                    Num(first_step),
-                    rate(&vehicles[first]),
-                    quote(&v.name),
-                    Num(step),
-                    rate(v)
-                ),
-            ));
-        }
         Ok(())
+    }
+
+    /// What the physics asks of a rig ([`WorldSpec::check_rigs`]): its
+    /// vehicles on rkmk4 (named at `integrator` or `--integrator`), and a
+    /// common step grid of its controllers' rates and the fps of at most
+    /// [`crate::sim::world::MAX_RIG_GRID_HZ`] (named at a rate).
+    fn rig_rules(
+        &self,
+        file: &FileScenario,
+        list: &[Spanned<FileVehicle>],
+        world: &WorldSpec,
+        overrides: &Overrides,
+    ) -> Result<(), ScenarioError> {
+        let Err(problem) = world.check_rigs() else {
+            return Ok(());
+        };
+        let message = problem.to_string();
+        let span = match &problem {
+            RigError::Integrator { .. } => match (overrides.integrator, &file.integrator) {
+                (Some(_), _) | (None, None) => {
+                    return Err(ScenarioError::Invalid {
+                        origin: Origin::Flag("--integrator"),
+                        message,
+                    });
+                }
+                (None, Some(given)) => {
+                    return Err(
+                        self.invalid(Some(given.span()), format!("`integrator`: {message}"))
+                    );
+                }
+            },
+            RigError::TooManyCables { .. } | RigError::Grid { .. } => {
+                let body = match &problem {
+                    RigError::TooManyCables { body, .. } | RigError::Grid { body, .. } => body,
+                    RigError::Integrator { vehicle, .. } => vehicle,
+                };
+                let rig = world.rigs().into_iter().find(|r| {
+                    r.vehicles.iter().any(|&v| world.vehicles[v].name == *body)
+                        || r.loads.iter().any(|&l| world.loads[l].name == *body)
+                });
+                // The last rate given in the rig, else its last controller.
+                let tables = rig
+                    .iter()
+                    .flat_map(|r| r.vehicles.iter().rev())
+                    .map(|&v| list[v].get_ref());
+                let rate = tables.clone().find_map(|t| {
+                    t.controller
+                        .as_ref()
+                        .and_then(|c| c.get_ref().rate.as_ref().map(Spanned::span))
+                });
+                let controller = tables
+                    .clone()
+                    .find_map(|t| t.controller.as_ref().map(Spanned::span));
+                match (rate, controller) {
+                    (Some(r), _) => (r, format!("`vehicle.controller.rate`: {message}")),
+                    (None, Some(c)) => (c, format!("`vehicle.controller`: {message}")),
+                    (None, None) => (list[0].span(), message),
+                }
+            }
+        };
+        Err(self.invalid(Some(span.0), span.1))
     }
 
     /// A closed-loop vehicle's rotors hold it and what it carries (each of
@@ -303,14 +333,4 @@ impl Reader<'_> {
 /// `[n, e, d]`, m.
 fn vector(v: &nalgebra::Vector3<f64>) -> String {
     format!("[{}, {}, {}] m", Num(v.x), Num(v.y), Num(v.z))
-}
-
-/// A vehicle's controller rate in words.
-fn rate(v: &Vehicle) -> String {
-    use crate::sim::control::ControlRate;
-    match v.run.controller.as_ref().map(|c| c.rate) {
-        None => "open loop".to_string(),
-        Some(ControlRate::Hz(hz)) => format!("controller at {hz} Hz"),
-        Some(ControlRate::Continuous) => "continuous controller".to_string(),
-    }
 }

@@ -3,6 +3,9 @@
 
 use super::{Bound, LimitError, MASS, MAX_STEPS, Min, step_count};
 use crate::sim::WorldSpec;
+use crate::sim::control::ControlRate;
+use crate::sim::run::RunSpec;
+use crate::sim::world::RigMembers;
 
 /// A load's mass, kg: the vehicle's bound.
 pub const LOAD_MASS: Bound = MASS;
@@ -44,33 +47,66 @@ pub const STRETCH_TOLERANCE: f64 = 1e-9;
 /// cable's length (at the vehicle's centre the cable has no direction).
 pub const MIN_LOAD_DISTANCE: f64 = 1e-3;
 /// Most cables in one rig (vehicles and loads joined by cables), whose
-/// tensions are solved together.
-pub const MAX_CABLES_PER_RIG: usize = 16;
+/// tensions are solved together: the physics' bound.
+pub use crate::sim::world::MAX_CABLES_PER_RIG;
 /// Largest `|lambda| h` of an elastic cable's own mode (`mu s^2 + c s + k`,
 /// `mu` the reduced mass of its two bodies) for the step `h`: at 1, a
 /// period takes 2 pi steps; RK4 is unstable past 2.8.
 pub const MAX_CABLE_MODE_STEP: f64 = 1.0;
 
-/// A world's body-steps: each vehicle's steps, and each load's, stepped
-/// with the vehicle of its first cable (`load_vehicle[j]`).
-pub fn body_steps(world: &WorldSpec, load_vehicle: &[usize]) -> f64 {
-    let vehicles: f64 = world.vehicles.iter().map(|v| step_count(&v.run)).sum();
-    let loads: f64 = load_vehicle
-        .iter()
-        .map(|&i| step_count(&world.vehicles[i].run))
+/// A world's body-steps: each vehicle flying alone its own steps, and
+/// each rig (vehicles and loads joined by cables, stepped together on
+/// the grid of the lcm of the fps and their controllers' rates) its
+/// steps times its bodies.
+pub fn body_steps(world: &WorldSpec) -> f64 {
+    let rigs = world.rigs();
+    let alone: f64 = (0..world.vehicles.len())
+        .filter(|i| !rigs.iter().any(|r| r.vehicles.contains(i)))
+        .map(|i| step_count(&world.vehicles[i].run))
         .sum();
-    vehicles + loads
+    let joined: f64 = rigs
+        .iter()
+        .map(|r| (r.vehicles.len() + r.loads.len()) as f64 * rig_steps(world, r))
+        .sum();
+    alone + joined
+}
+
+/// The steps of one rig: on the grid of the lcm of the fps and its
+/// controllers' rates in Hz, and at least each of its vehicles' own.
+fn rig_steps(world: &WorldSpec, rig: &RigMembers) -> f64 {
+    let runs = || rig.vehicles.iter().map(|&v| &world.vehicles[v].run);
+    let own = runs().map(step_count).fold(0.0, f64::max);
+    let first = world.first();
+    let rate = |run: &RunSpec| match run.controller.as_ref().map(|c| c.rate) {
+        Some(ControlRate::Hz(r)) => Some(u64::from(r)),
+        _ => None,
+    };
+    let mut lcm = u64::from(first.fps.max(1));
+    for r in runs().filter_map(rate) {
+        lcm = (lcm / gcd(lcm, r)).saturating_mul(r);
+    }
+    let Some(mut base) = runs().find(|run| rate(run).is_some()).cloned() else {
+        return own;
+    };
+    if let Some(c) = base.controller.as_mut() {
+        c.rate = ControlRate::Hz(u32::try_from(lcm).unwrap_or(u32::MAX));
+    }
+    (base.fps, base.dt) = (first.fps, first.dt);
+    step_count(&base).max(own)
+}
+
+fn gcd(mut a: u64, mut b: u64) -> u64 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
 }
 
 /// A whole world: at most [`MAX_STEPS`] body-steps ([`body_steps`])
 /// unless `allow_long_run` (each vehicle's own run is checked by
-/// [`run_length`]).
-pub fn world_length(
-    world: &WorldSpec,
-    load_vehicle: &[usize],
-    allow_long_run: bool,
-) -> Result<(), LimitError> {
-    let body_steps = body_steps(world, load_vehicle);
+/// [`super::run_length`]).
+pub fn world_length(world: &WorldSpec, allow_long_run: bool) -> Result<(), LimitError> {
+    let body_steps = body_steps(world);
     if !allow_long_run && body_steps > MAX_STEPS {
         let first = world.first();
         return Err(LimitError::TooManyBodySteps {
