@@ -236,6 +236,10 @@ name = \"rope\"
     assert_eq!(l.radius, quadframe::scenario::limits::DEFAULT_LOAD_RADIUS);
     assert_eq!(w.cables[0].name, "rope");
     assert_eq!(w.cables[0].law, Cable::Inextensible);
+    // On an elastic cable it hangs at its static stretch, mL g / k.
+    let elastic = world(&text.replace("length = 0.7", "length = 0.7\nstiffness = 2.0"));
+    let below = elastic.loads[0].position.z - (-3.0);
+    assert!((below - (0.7 + 0.02 * 9.81 / 2.0)).abs() < 1e-15, "{below}");
 }
 
 #[test]
@@ -478,6 +482,13 @@ fn a_world_vehicles_own_fields_are_named_with_their_place() {
         &[],
         &["bad.toml:7:12", "`vehicle.initial.position`", "1e6 m"],
     );
+    // A type error from the TOML reader is named with its place too.
+    let body = "duration = 1\n[[vehicle]]\nname = \"a\"\n[vehicle.initial]\nposition = [1, 2]\n";
+    refused(
+        body,
+        &[],
+        &["bad.toml:5:12", "`vehicle.initial.position`", "3 numbers"],
+    );
     let body =
         "duration = 1\n[[vehicle]]\nname = \"a\"\n[vehicle.controller]\ntype = \"geometric\"\n";
     refused(
@@ -499,17 +510,20 @@ fn a_load_gives_a_position_or_hangs() {
     refused(&format!("{both}{CABLE_AP}"), &[], &["not both"]);
 }
 
-#[test]
-fn a_rig_of_vehicles_on_different_steps_is_refused() {
-    let body = "duration = 1
+/// Two drones at 500 Hz (`rate` of the second given by `rate`) carrying
+/// one load between them.
+fn rig(rate: &str) -> String {
+    format!(
+        "duration = 1
+integrator = \"rkmk4\"
 [[vehicle]]
 name = \"a\"
+[vehicle.initial]
+position = [0, -0.25, -1]
 [vehicle.controller]
 type = \"geometric\"
 [vehicle.reference]
 type = \"setpoint\"
-position = [0, -0.25, -1]
-[vehicle.initial]
 position = [0, -0.25, -1]
 [[vehicle]]
 name = \"b\"
@@ -517,7 +531,7 @@ name = \"b\"
 position = [0, 0.25, -1]
 [vehicle.controller]
 type = \"geometric\"
-rate = 200
+{rate}
 [vehicle.reference]
 type = \"setpoint\"
 position = [0, 0.25, -1]
@@ -533,14 +547,48 @@ length = 0.5
 vehicle = \"b\"
 load = \"p\"
 length = 0.5
-";
-    refused(body, &[], &["bad.toml:15:1", "one rig", "500 Hz", "200 Hz"]);
-    // Not joined, they may differ.
-    let apart = body.replace("vehicle = \"b\"", "vehicle = \"a\"").replace(
-        "[[cable]]\nvehicle = \"a\"\nload = \"p\"\nlength = 0.5\n[[cable]]\nvehicle = \"a\"\nload = \"p\"\nlength = 0.5\n",
-        "[[cable]]\nvehicle = \"a\"\nload = \"p\"\nlength = 0.5\n",
+"
+    )
+}
+
+#[test]
+fn a_rig_the_physics_cannot_step_is_refused_at_the_field_that_makes_it() {
+    // Rates of 500 and 200 Hz share a grid (the lcm with 60 fps, 3 kHz).
+    let w = world(&rig("rate = 200"));
+    assert_eq!(
+        w.vehicles[1].run.controller.as_ref().unwrap().rate,
+        quadframe::sim::control::ControlRate::Hz(200)
     );
-    assert_eq!(world(&apart).cables.len(), 1);
+    // 500 and 997 Hz at 60 fps need a 1.5 MHz grid.
+    refused(
+        &rig("rate = 997"),
+        &[],
+        &[
+            "bad.toml:18:8",
+            "`vehicle.controller.rate`",
+            "1495500 Hz",
+            "one rate",
+        ],
+    );
+    // A rig flies rkmk4 only: the file's integrator, or the flag, is named.
+    let lgvi = rig("").replace("\"rkmk4\"", "\"lgvi\"");
+    refused(&lgvi, &[], &["bad.toml:2:14", "`integrator`", "rkmk4 only"]);
+    refused(
+        &rig(""),
+        &["--integrator", "lie-euler"],
+        &["--integrator", "rkmk4 only"],
+    );
+    // Vehicles in no cable may fly any integrator.
+    assert!(
+        Scenario::load_with(
+            "formation",
+            &Overrides {
+                integrator: Some(Integrator::Lgvi),
+                ..Overrides::default()
+            }
+        )
+        .is_ok()
+    );
 }
 
 #[test]
@@ -598,5 +646,30 @@ fn a_world_run_counts_body_steps() {
     assert!(
         Scenario::parse("w.toml", &two, "w").is_ok(),
         "8.6e9 body-steps"
+    );
+}
+
+#[test]
+fn the_documented_world_example_is_slung_hovers_world() {
+    // The `[[vehicle]]`/`[[load]]`/`[[cable]]` example of
+    // docs/scenario-format.md, as a user would copy it.
+    let docs = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scenario-format.md"),
+    )
+    .unwrap();
+    let section = docs.split("## Worlds").nth(1).expect("the section");
+    let block = section
+        .split("```toml\n")
+        .nth(1)
+        .and_then(|b| b.split("```").next())
+        .expect("a toml block");
+    let text = format!("duration = 6.0\n{block}");
+    let documented = world(&text);
+    let built = built_in("slung-hover");
+    assert_eq!(documented.loads, built.loads);
+    assert_eq!(documented.cables, built.cables);
+    assert_eq!(
+        documented.vehicles[0].run.initial,
+        built.vehicles[0].run.initial
     );
 }
