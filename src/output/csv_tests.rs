@@ -36,6 +36,7 @@ fn single(samples: &[Sample]) -> Vec<WorldSample> {
             vehicles: vec![*s],
             loads: Vec::new(),
             cables: Vec::new(),
+            energy_lost: 0.0,
         })
         .collect()
 }
@@ -166,6 +167,7 @@ fn pair_sample(k: u64) -> WorldSample {
                 taut: true,
             },
         ],
+        energy_lost: 0.0,
     }
 }
 

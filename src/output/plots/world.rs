@@ -95,6 +95,8 @@ pub(super) struct WorldSeries {
     was_taut: Vec<Option<bool>>,
     jerks: u64,
     first_jerk: Option<f64>,
+    /// Energy the jerks took up to the last sample, J.
+    energy_lost: f64,
 }
 
 impl WorldSeries {
@@ -138,6 +140,7 @@ impl WorldSeries {
             was_taut: vec![None; cables.len()],
             jerks: 0,
             first_jerk: None,
+            energy_lost: 0.0,
             setup,
         }
     }
@@ -172,7 +175,9 @@ impl WorldSeries {
         if !(self.setup.energy || self.setup.momentum) {
             return;
         }
-        let e = energy::energy(world, sample);
+        // What the jerks took is counted back in: E plus it holds.
+        let e = energy::energy(world, sample) + sample.energy_lost;
+        self.energy_lost = sample.energy_lost;
         let p = energy::momentum(world, sample);
         let l = energy::angular_momentum(world, sample);
         let start = *self.start.get_or_insert_with(|| Start {
@@ -296,11 +301,11 @@ impl WorldSeries {
                 "ΣE₀ of every kinetic, rotational, |m g z| and elastic energy; Σp₀ = Σ m|v|; ΣL₀ = Σ m|x × v| + |R J ω|."
                     .to_string(),
             );
-            if self.setup.energy && self.jerks > 0 {
+            if self.setup.energy && (self.jerks > 0 || self.energy_lost > 0.0) {
                 f.notes.push(format!(
-                    "{} slack-to-taut jerk{} seen between samples, the first by t = {:.4} s: each takes μ (q·(v_L − v))²/2 of energy: a step in the drift there is the physics, not an error.",
+                    "E counts back what the slack-to-taut jerks took, μ (q·(v_L − v))²/2 each: {:.6e} J in all ({} seen between samples, the first by t = {:.4} s).",
+                    self.energy_lost,
                     self.jerks,
-                    if self.jerks == 1 { "" } else { "s" },
                     self.first_jerk.unwrap_or_default()
                 ));
             }

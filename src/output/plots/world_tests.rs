@@ -111,6 +111,7 @@ fn swinging(world: &WorldSpec, k: u64, phi: f64, taut: bool) -> WorldSample {
             tension: 2.0 * t,
             taut,
         }],
+        energy_lost: 0.0,
     }
 }
 
@@ -158,11 +159,13 @@ fn tension_swing_and_slack_spans_are_the_samples_and_a_jerk_is_counted() {
     );
     // Gravity is off: no weight line.
     assert!(tension.panels[0].guides.is_empty());
+    let jerk = figures[2]
+        .notes
+        .iter()
+        .find(|n| n.starts_with("E counts back"));
     assert!(
-        figures[2]
-            .notes
-            .iter()
-            .any(|n| n.starts_with("1 slack-to-taut jerk seen"))
+        jerk.unwrap()
+            .contains("(1 seen between samples, the first by t = 0.0500 s)")
     );
     assert_eq!(figures[2].panels.len(), 2);
     for mut f in figures {
