@@ -251,3 +251,185 @@ fn the_manifest_lists_a_worlds_bodies_and_a_single_drones_has_none() {
     assert_eq!(single["state"], "finished");
     assert!(single.get("bodies").is_none() && single.get("cables").is_none());
 }
+
+/// A world read from scenario text, as a file would be.
+fn parse(text: &str) -> Scenario {
+    Scenario::parse("world.toml", text, "world").unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A Crazyflie and a 10 g load on a taut 0.5 m cable, gravity and rotors
+/// off, the pair spinning at 2 rad/s about its centre of mass (the load
+/// 0.5 m north, each body moving east or west at `w r`).
+const SPINNING_PAIR: &str = r#"
+name = "spinning-pair"
+duration = 1.0
+[[vehicle]]
+name = "drone"
+gravity = 0.0
+[vehicle.initial]
+velocity = [0.0, -0.2702702702702703, 0.0]
+[[load]]
+name = "load"
+mass = 0.01
+position = [0.5, 0.0, 0.0]
+velocity = [0.0, 0.7297297297297297, 0.0]
+[[cable]]
+name = "line"
+vehicle = "drone"
+load = "load"
+length = 0.5
+"#;
+
+#[test]
+fn a_slung_load_writes_its_drone_load_and_cable_rows_bit_for_bit_the_worlds_samples() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut scenario = Scenario::load("slung-jerk").unwrap();
+    scenario.world.set_duration(0.5);
+    let report = run(&scenario, &options(dir.path())).unwrap();
+    assert!(report.failure.is_none(), "{:?}", report.failure);
+    let samples: Vec<_> = quadframe::sim::WorldSimulation::new(&scenario.world)
+        .map(Result::unwrap)
+        .collect();
+    let records = records(&dir.path().join("run.csv"));
+    assert_eq!(records.len(), 1 + 3 * samples.len());
+    let num = |f: &str| -> f64 { f.parse().unwrap() };
+    for (rows, s) in records[1..].chunks(3).zip(&samples) {
+        let kinds: Vec<(&str, &str)> = rows.iter().map(|r| (&r[1], &r[2])).collect();
+        assert_eq!(
+            kinds,
+            [
+                ("drone", "vehicle"),
+                ("load", "load"),
+                ("drone-load", "cable")
+            ]
+        );
+        assert!(rows.iter().all(|r| num(&r[0]) == s.t));
+        let drone = &s.vehicles[0].state;
+        let x: Vec<f64> = (3..9).map(|c| num(&rows[0][c])).collect();
+        let want: Vec<f64> = drone
+            .position
+            .iter()
+            .chain(drone.velocity.iter())
+            .copied()
+            .collect();
+        assert_eq!(x, want);
+        let load: Vec<f64> = (3..9).map(|c| num(&rows[1][c])).collect();
+        let l = &s.loads[0];
+        let want: Vec<f64> = l
+            .position
+            .iter()
+            .chain(l.velocity.iter())
+            .copied()
+            .collect();
+        assert_eq!(load, want);
+        assert_eq!(num(&rows[2][32]), s.cables[0].tension);
+        assert_eq!(&rows[2][33], if s.cables[0].taut { "1" } else { "0" });
+    }
+    // The load falls slack, then the cable comes taut (about 0.29 s).
+    let taut: Vec<&str> = records[1..].chunks(3).map(|r| &r[2][33]).collect();
+    assert_eq!(taut[0], "0");
+    assert_eq!(taut.last().copied(), Some("1"));
+    // A controller flies the drone: no drift figure, the tension and swing.
+    let plots = report.plots.unwrap();
+    assert!(plots.drifts.is_empty());
+    for stem in ["tension", "swing"] {
+        assert!(
+            dir.path().join(format!("figs/{stem}.svg")).is_file(),
+            "{stem}"
+        );
+    }
+}
+
+#[test]
+fn a_spinning_pair_with_its_rotors_off_keeps_energy_and_momentum_to_1e_10() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = run(&parse(SPINNING_PAIR), &options(dir.path())).unwrap();
+    assert!(report.failure.is_none(), "{:?}", report.failure);
+    let plots = report.plots.unwrap();
+    assert_eq!(plots.drifts.len(), 3, "{:?}", plots.skipped);
+    assert!(
+        plots.drifts.iter().all(|d| d.largest < 1e-10),
+        "{:?}",
+        plots.drifts
+    );
+    for stem in WORLD_FIGURES {
+        assert!(
+            dir.path().join(format!("figs/{stem}.png")).is_file(),
+            "{stem}"
+        );
+    }
+    // The tension is mu |vL - v|^2 / L at every sample: mu (w L)^2 / L.
+    let (mq, ml, w, l) = (0.027, 0.01, 2.0, 0.5);
+    let expected = mq * ml / (mq + ml) * w * w * l;
+    let records = records(&dir.path().join("run.csv"));
+    for row in records[1..].iter().filter(|r| &r[2] == "cable") {
+        let t: f64 = row[32].parse().unwrap();
+        assert!((t / expected - 1.0).abs() < 1e-9, "{t} vs {expected}");
+        assert_eq!(&row[33], "1");
+    }
+}
+
+#[test]
+fn a_jerk_is_counted_back_into_the_energy_so_the_drift_stays_at_roundoff() {
+    // Gravity and rotors off: the load, 0.3 m north of the drone at rest,
+    // moves north at 1 m/s on a slack 0.5 m cable, which comes taut at
+    // t = 0.2 s with a jerk that takes mu (1 m/s)^2 / 2.
+    let text = r#"
+name = "jerk"
+duration = 0.5
+[[vehicle]]
+name = "drone"
+gravity = 0.0
+[[load]]
+name = "load"
+mass = 0.01
+position = [0.3, 0.0, 0.0]
+velocity = [1.0, 0.0, 0.0]
+[[cable]]
+vehicle = "drone"
+load = "load"
+length = 0.5
+"#;
+    let dir = tempfile::tempdir().unwrap();
+    let report = run(&parse(text), &options(dir.path())).unwrap();
+    let plots = report.plots.unwrap();
+    assert_eq!(plots.drifts.len(), 3, "{:?}", plots.skipped);
+    assert!(
+        plots.drifts.iter().all(|d| d.largest < 1e-10),
+        "{:?}",
+        plots.drifts
+    );
+    let svg = std::fs::read_to_string(dir.path().join("figs/world-drift.svg")).unwrap();
+    let lost = 0.027 * 0.01 / 0.037 / 2.0;
+    let note = format!("{lost:.6e} J in all (1 seen between samples");
+    assert!(svg.contains(&note), "no `{note}` in the figure");
+}
+
+#[test]
+fn the_binary_writes_a_worlds_long_csv_and_its_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("pair.toml"), SPINNING_PAIR).unwrap();
+    let out = common::run_in(
+        dir.path(),
+        &[
+            "--scenario",
+            "pair.toml",
+            "--csv",
+            "run.csv",
+            "--plots",
+            "figs",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+    let text = std::fs::read_to_string(dir.path().join("run.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(WORLD_COLUMNS.join(",").as_str()));
+    // 61 samples of a drone, a load and a cable.
+    assert_eq!(lines.count(), 3 * 61);
+    for stem in WORLD_FIGURES {
+        assert!(
+            dir.path().join(format!("figs/{stem}.svg")).is_file(),
+            "{stem}"
+        );
+    }
+}

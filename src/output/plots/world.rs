@@ -37,9 +37,7 @@ impl WorldSetup {
         if world.is_single() {
             return None;
         }
-        let rotors_off = world.vehicles.iter().all(|v| {
-            v.run.controller.is_none() && v.run.rotors.all_speeds().iter().all(|&w| w == 0.0)
-        });
+        let rotors_off = rotors_off(world);
         let undamped = world.cables.iter().all(|c| match c.law {
             Cable::Inextensible => true,
             Cable::Elastic { damping, .. } => damping == 0.0,
@@ -58,10 +56,14 @@ impl WorldSetup {
             skipped.push("tension, swing: not drawn, the world has no cables".to_string());
         }
         if !self.energy && !self.momentum {
-            skipped.push(
-                "world-drift: not drawn, a rotor turns or a controller flies (and for energy: or an elastic cable is damped), so neither energy nor momentum is conserved"
-                    .to_string(),
-            );
+            let why = if rotors_off(&self.world) {
+                "an elastic cable is damped and gravity acts"
+            } else {
+                "a rotor turns or a controller flies"
+            };
+            skipped.push(format!(
+                "world-drift: not drawn, {why}, so neither energy nor momentum is conserved"
+            ));
         }
         skipped
     }
@@ -325,6 +327,15 @@ impl WorldSeries {
     }
 }
 
+/// True when no vehicle has a controller and every rotor speed it is ever
+/// given is 0: no thrust and no torque at any time.
+fn rotors_off(world: &WorldSpec) -> bool {
+    world
+        .vehicles
+        .iter()
+        .all(|v| v.run.controller.is_none() && v.run.rotors.all_speeds().iter().all(|&w| w == 0.0))
+}
+
 /// The angle of `r` from e3 (down), rad, in [0, pi]: `atan2(|r x e3|, r . e3)`,
 /// accurate near 0 and pi, where `acos` is not.
 pub fn swing_angle(r: &nalgebra::Vector3<f64>) -> f64 {
@@ -344,7 +355,7 @@ fn weight_guides(world: &WorldSpec) -> Vec<Guide> {
         .enumerate()
         .filter(|(k, _)| world.cables.iter().filter(|c| c.load == *k).count() == 1)
         .map(|(_, load)| Guide {
-            label: format!("{} weight m_L g = {:.4} N", load.name, load.mass * g),
+            label: format!("{} weight mL g = {:.4} N", load.name, load.mass * g),
             value: load.mass * g,
         })
         .collect()
