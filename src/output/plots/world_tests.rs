@@ -78,6 +78,17 @@ fn energy_is_conserved_only_with_every_rotor_off_and_no_damping_and_momentum_als
         damping: 0.1,
     };
     check(&slung("spin", damped), false, true);
+    check(&slung("tumble", damped), false, false);
+    let why = WorldSetup::of(&slung("tumble", damped)).unwrap().skipped();
+    assert!(
+        why[0].contains("an elastic cable is damped and gravity acts"),
+        "{why:?}"
+    );
+    let why = WorldSetup::of(&slung("hover", damped)).unwrap().skipped();
+    assert!(
+        why[0].contains("a rotor turns or a controller flies"),
+        "{why:?}"
+    );
     let mut open = slung("spin", Cable::Inextensible);
     open.cables.clear();
     open.loads.clear();
