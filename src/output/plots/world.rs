@@ -37,9 +37,7 @@ impl WorldSetup {
         if world.is_single() {
             return None;
         }
-        let rotors_off = world.vehicles.iter().all(|v| {
-            v.run.controller.is_none() && v.run.rotors.all_speeds().iter().all(|&w| w == 0.0)
-        });
+        let rotors_off = rotors_off(world);
         let undamped = world.cables.iter().all(|c| match c.law {
             Cable::Inextensible => true,
             Cable::Elastic { damping, .. } => damping == 0.0,
@@ -58,10 +56,14 @@ impl WorldSetup {
             skipped.push("tension, swing: not drawn, the world has no cables".to_string());
         }
         if !self.energy && !self.momentum {
-            skipped.push(
-                "world-drift: not drawn, a rotor turns or a controller flies (and for energy: or an elastic cable is damped), so neither energy nor momentum is conserved"
-                    .to_string(),
-            );
+            let why = if rotors_off(&self.world) {
+                "an elastic cable is damped and gravity acts"
+            } else {
+                "a rotor turns or a controller flies"
+            };
+            skipped.push(format!(
+                "world-drift: not drawn, {why}, so neither energy nor momentum is conserved"
+            ));
         }
         skipped
     }
@@ -95,6 +97,8 @@ pub(super) struct WorldSeries {
     was_taut: Vec<Option<bool>>,
     jerks: u64,
     first_jerk: Option<f64>,
+    /// Energy the jerks took up to the last sample, J.
+    energy_lost: f64,
 }
 
 impl WorldSeries {
@@ -138,6 +142,7 @@ impl WorldSeries {
             was_taut: vec![None; cables.len()],
             jerks: 0,
             first_jerk: None,
+            energy_lost: 0.0,
             setup,
         }
     }
@@ -172,7 +177,9 @@ impl WorldSeries {
         if !(self.setup.energy || self.setup.momentum) {
             return;
         }
-        let e = energy::energy(world, sample);
+        // What the jerks took is counted back in: E plus it holds.
+        let e = energy::energy(world, sample) + sample.energy_lost;
+        self.energy_lost = sample.energy_lost;
         let p = energy::momentum(world, sample);
         let l = energy::angular_momentum(world, sample);
         let start = *self.start.get_or_insert_with(|| Start {
@@ -296,11 +303,11 @@ impl WorldSeries {
                 "ΣE₀ of every kinetic, rotational, |m g z| and elastic energy; Σp₀ = Σ m|v|; ΣL₀ = Σ m|x × v| + |R J ω|."
                     .to_string(),
             );
-            if self.setup.energy && self.jerks > 0 {
+            if self.setup.energy && (self.jerks > 0 || self.energy_lost > 0.0) {
                 f.notes.push(format!(
-                    "{} slack-to-taut jerk{} seen between samples, the first by t = {:.4} s: each takes μ (q·(v_L − v))²/2 of energy: a step in the drift there is the physics, not an error.",
+                    "E counts back what the slack-to-taut jerks took, μ (q·(v_L − v))²/2 each: {:.6e} J in all ({} seen between samples, the first by t = {:.4} s).",
+                    self.energy_lost,
                     self.jerks,
-                    if self.jerks == 1 { "" } else { "s" },
                     self.first_jerk.unwrap_or_default()
                 ));
             }
@@ -318,6 +325,15 @@ impl WorldSeries {
         }
         figures
     }
+}
+
+/// True when no vehicle has a controller and every rotor speed it is ever
+/// given is 0: no thrust and no torque at any time.
+fn rotors_off(world: &WorldSpec) -> bool {
+    world
+        .vehicles
+        .iter()
+        .all(|v| v.run.controller.is_none() && v.run.rotors.all_speeds().iter().all(|&w| w == 0.0))
 }
 
 /// The angle of `r` from e3 (down), rad, in [0, pi]: `atan2(|r x e3|, r . e3)`,
@@ -339,7 +355,7 @@ fn weight_guides(world: &WorldSpec) -> Vec<Guide> {
         .enumerate()
         .filter(|(k, _)| world.cables.iter().filter(|c| c.load == *k).count() == 1)
         .map(|(_, load)| Guide {
-            label: format!("{} weight m_L g = {:.4} N", load.name, load.mass * g),
+            label: format!("{} weight mL g = {:.4} N", load.name, load.mass * g),
             value: load.mass * g,
         })
         .collect()

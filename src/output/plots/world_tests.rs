@@ -78,6 +78,17 @@ fn energy_is_conserved_only_with_every_rotor_off_and_no_damping_and_momentum_als
         damping: 0.1,
     };
     check(&slung("spin", damped), false, true);
+    check(&slung("tumble", damped), false, false);
+    let why = WorldSetup::of(&slung("tumble", damped)).unwrap().skipped();
+    assert!(
+        why[0].contains("an elastic cable is damped and gravity acts"),
+        "{why:?}"
+    );
+    let why = WorldSetup::of(&slung("hover", damped)).unwrap().skipped();
+    assert!(
+        why[0].contains("a rotor turns or a controller flies"),
+        "{why:?}"
+    );
     let mut open = slung("spin", Cable::Inextensible);
     open.cables.clear();
     open.loads.clear();
@@ -159,11 +170,13 @@ fn tension_swing_and_slack_spans_are_the_samples_and_a_jerk_is_counted() {
     );
     // Gravity is off: no weight line.
     assert!(tension.panels[0].guides.is_empty());
+    let jerk = figures[2]
+        .notes
+        .iter()
+        .find(|n| n.starts_with("E counts back"));
     assert!(
-        figures[2]
-            .notes
-            .iter()
-            .any(|n| n.starts_with("1 slack-to-taut jerk seen"))
+        jerk.unwrap()
+            .contains("(1 seen between samples, the first by t = 0.0500 s)")
     );
     assert_eq!(figures[2].panels.len(), 2);
     for mut f in figures {
