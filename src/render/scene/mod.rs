@@ -10,6 +10,7 @@
 //! - `geometry`: the grid, trace, triads and drone as vertices;
 //! - `control`: the reference path and the ghost triad;
 //! - `labels`: the letters, the pose labels and the text panels;
+//! - `catenary`: the curve a slack cable hangs in;
 //! - [`world`]: a world's other bodies: their traces, the loads and the
 //!   cables (and the tension scale in the legend).
 //!
@@ -40,6 +41,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::camera::Camera;
 use super::text::{GlyphAtlas, TextVertex};
 
+mod catenary;
 mod control;
 mod geometry;
 mod labels;
@@ -48,16 +50,14 @@ pub mod stage;
 pub mod trace;
 pub mod world;
 
+pub use catenary::{Catenary, catenary};
 pub use control::{MAX_DASHES, MAX_OTHER_REFERENCES, MAX_REFERENCE_POINTS};
 pub use geometry::{LineInstance, MeshVertex};
 pub use labels::MAX_TEXT_LINES;
 pub use palette::{Background, Palette, Srgb, srgb_to_linear};
 pub use stage::{Grid, MAX_GRID_LINES, Stage, font_size, round_up_nice};
 pub use trace::{Trace, TracePoint};
-pub use world::{
-    BodyTrace, CableMark, Catenary, LoadMark, MAX_CABLES, MAX_LOADS, MAX_TRACES, catenary,
-    world_legend,
-};
+pub use world::{BodyTrace, CableMark, LoadMark, MAX_CABLES, MAX_LOADS, MAX_TRACES, world_legend};
 
 /// Most poses one picture draws (the still draws at most 64).
 pub const MAX_POSES: usize = 256;
