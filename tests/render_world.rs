@@ -5,7 +5,8 @@
 //! its ends in grey; the camera framing bodies far apart; each drone's
 //! reference path; the pipeline's frames of two drones (the still of a
 //! world: tests/still_world.rs). Until the coupled rig steps loads and cables, their
-//! samples are built by hand; several vehicles fly today.
+//! samples are built by hand; several vehicles fly today. (About 500
+//! lines: each test builds its world in full, so that it reads alone.)
 
 mod common;
 
