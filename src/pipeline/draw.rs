@@ -8,7 +8,7 @@ use super::content::{push_world, world_references, world_traces};
 use super::{RunOptions, frame_content_with, with_size};
 use crate::error::Error;
 use crate::output::frames::{FrameWriter, WriteStats};
-use crate::output::manifest::{AdapterInfo, Manifest};
+use crate::output::manifest::{AdapterInfo, Manifest, WorldManifest};
 use crate::output::video::VideoSink;
 use crate::progress::Progress;
 use crate::render::{Frame, RenderTimings, Renderer, Stage, Trace};
@@ -138,5 +138,6 @@ fn manifest(
         grid_spacing_m: stage.grid.spacing,
         body_axis_length_m: stage.body_axis_length,
         inertial_axis_length_m: stage.inertial_axis_length,
+        world: WorldManifest::of(&scenario.world),
     }
 }
