@@ -247,7 +247,7 @@ pub fn run_case(
     scenario: &Scenario,
     csv: Option<&Path>,
 ) -> Result<Option<CaseOutcome>, SweepError> {
-    let mut writer = csv.map(CsvWriter::create).transpose()?;
+    let mut writer = csv.map(|path| CsvWriter::create(path, &scenario.world)).transpose()?;
     let mut simulation = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
     let mut last: Option<(f64, State)> = None;
     let mut max_tilt: f64 = 0.0;
@@ -263,7 +263,7 @@ pub fn run_case(
         };
         let sample = world.first();
         if let Some(w) = writer.as_mut() {
-            w.write(sample)?;
+            w.write(&world)?;
         }
         let r33 = sample.state.rotation[(2, 2)].clamp(-1.0, 1.0);
         max_tilt = max_tilt.max(r33.acos().to_degrees());
@@ -284,6 +284,7 @@ pub fn run_case(
         None => (Status::Ok, String::new()),
         Some(e @ SimError::NonFinite { .. }) => (Status::NonFinite, e.to_string()),
         Some(e @ SimError::Controller(_)) => (Status::Controller, e.to_string()),
+        Some(e @ SimError::Rig(_)) => (Status::Invalid, e.to_string()),
     };
     let metrics = last.map(|(t_end, last)| Metrics {
         t_end,
