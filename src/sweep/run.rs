@@ -124,10 +124,14 @@ pub fn run(sweep: &Sweep, options: &SweepOptions) -> Result<SweepReport, SweepEr
     );
     let final_path = out.join(table::table_name(options.shard));
     let unfinished_path = out.join(table::unfinished_name(options.shard));
-    let kept = if options.resume {
+    let kept = if !options.resume {
+        Vec::new()
+    } else if unfinished_path.exists() {
         table::resumable(&unfinished_path, &head, &range)?
     } else {
-        Vec::new()
+        // Finished already: its rows stand (another sweep's table is
+        // simply replaced).
+        table::resumable(&final_path, &head, &range).unwrap_or_default()
     };
     let mut rows: Vec<Option<String>> = vec![None; range.len()];
     for (case, line) in kept {
