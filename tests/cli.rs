@@ -146,6 +146,9 @@ fn every_built_in_and_every_example_file_runs() {
     let mut files = 0;
     for entry in std::fs::read_dir(repo().join("scenarios")).unwrap() {
         let path = entry.unwrap().path();
+        if path.is_dir() {
+            continue; // scenarios/sweeps/ holds sweep files, not scenarios
+        }
         let out = run_in(
             dir.path(),
             &["--scenario", path.to_str().unwrap(), "--csv", "f.csv"],

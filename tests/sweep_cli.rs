@@ -474,7 +474,11 @@ fn an_interrupted_sweep_resumed_gives_the_uninterrupted_table() {
     // Resumed once more, a finished sweep runs nothing again.
     let again = run_in(d, &["sweep", "sweep.toml", "--out", "s", "--resume"]);
     ok(&again);
-    assert!(stderr(&again).contains("(0 run now, 24 kept"), "{}", stderr(&again));
+    assert!(
+        stderr(&again).contains("(0 run now, 24 kept"),
+        "{}",
+        stderr(&again)
+    );
     ok(&run_in(d, &["sweep", "sweep.toml", "--out", "whole", "-q"]));
     assert_eq!(
         std::fs::read(d.join("s/summary.csv")).unwrap(),
