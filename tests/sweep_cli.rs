@@ -379,6 +379,11 @@ fn bad_sweep_files_exit_2_naming_the_file_line_and_field() {
             "sweep.toml:3:9",
             "`cable`",
         ),
+        (
+            "field = \"vehicle.mass\"\nvalues = [0.03]\n[[grid]]\nfield = \"vehicle.mass\"\nvalues = [0.04]",
+            "sweep.toml:6:9",
+            "varied twice",
+        ),
     ];
     for (axis, place, what) in cases {
         write(

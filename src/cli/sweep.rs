@@ -15,16 +15,22 @@ use crate::sweep::{self, CaseOutputs, PLOT_METRICS, Shard, Sweep, SweepOptions};
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a scenario many times, its fields varied over a grid, random
-    /// draws or a table of cases (a sweep file, docs/sweeps.md), on every
-    /// core, and write one summary row per case to DIR/summary.csv: the
-    /// case's values, its status and reason, its final state and its
-    /// metrics (largest tilt, largest position error, non-finite time,
+    /// Run a scenario many times over a grid, random draws or a table of
+    /// cases, on every core, one summary row per case.
+    ///
+    /// The sweep file (docs/sweeps.md) names a base scenario and the fields
+    /// to vary; each case is validated like a scenario file, run without
+    /// rendering, and measured. DIR/summary.csv gets one row per case: its
+    /// values, its status and reason, its final state and its metrics
+    /// (largest tilt from level, largest position error, non-finite time,
     /// energy and momentum drift, rotor saturation time).
     Sweep(SweepArgs),
-    /// Join the tables of a sweep's shards (`sweep --shard K/N`) into the
-    /// DIR/summary.csv one unsharded run writes; refuses tables of another
-    /// sweep (or quadframe version), and a missing or doubled shard.
+    /// Join the tables of a sweep's shards into the table of the whole.
+    ///
+    /// The shards' summary-shard-K-of-N.csv (from `sweep --shard K/N`)
+    /// become the DIR/summary.csv one unsharded run writes, byte for byte;
+    /// tables of another sweep or quadframe version, and a missing or
+    /// doubled shard, are refused.
     SweepMerge(MergeArgs),
 }
 

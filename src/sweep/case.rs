@@ -102,12 +102,12 @@ impl Base {
     /// out of range are refused here, before any case runs, at their
     /// place in the sweep file.
     pub fn new(sweep: &Sweep) -> Result<Base, SweepError> {
-        let (_, text, _) = &sweep.base;
+        let text = &sweep.base.text;
         let mut doc: Table = text
             .parse()
             .map_err(|e: toml::de::Error| SweepError::Invalid {
                 origin: crate::scenario::Origin::File {
-                    path: sweep.base.0.clone(),
+                    path: sweep.base.label.clone(),
                     position: None,
                 },
                 message: e.message().to_string(),
@@ -185,7 +185,12 @@ impl Base {
                 },
                 message,
             })?;
-        Scenario::parse_with(&sweep.base.0, &text, &sweep.base.2, &Overrides::default())
+        Scenario::parse_with(
+            &sweep.base.label,
+            &text,
+            &sweep.base.stem,
+            &Overrides::default(),
+        )
     }
 
     /// Case `index`: its scenario and text, or the outcome of a case the
@@ -209,7 +214,12 @@ impl Base {
         let text = self
             .scenario_text(sweep, &values)
             .map_err(|why| refused(format!("case {index}: {why}")))?;
-        match Scenario::parse_with(&sweep.base.0, &text, &sweep.base.2, &Overrides::default()) {
+        match Scenario::parse_with(
+            &sweep.base.label,
+            &text,
+            &sweep.base.stem,
+            &Overrides::default(),
+        ) {
             Ok(s) => Ok((s, text)),
             Err(e) => {
                 let blamed = sweep
@@ -308,4 +318,28 @@ pub fn run_case(
         reason,
         metrics,
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector3;
+
+    use super::*;
+
+    #[test]
+    fn a_non_finite_run_is_recorded_with_its_time() {
+        // No file reaches this (the reader bounds the rates): a body rate
+        // whose gyroscopic term overflows makes the state non-finite.
+        let mut scenario = Scenario::built_in("tumble").unwrap().unwrap();
+        scenario.spec_mut().initial.body_rate = Vector3::new(1e200, 2e200, 3e200);
+        let outcome = run_case(4, vec![Value::Float(1.0)], &scenario, None)
+            .unwrap()
+            .unwrap();
+        assert_eq!(outcome.status, Status::NonFinite);
+        assert!(outcome.reason.contains("non-finite"), "{}", outcome.reason);
+        let m = outcome.metrics.unwrap();
+        let fps = f64::from(scenario.spec().fps);
+        assert_eq!(m.non_finite_t, Some(1.0 / fps));
+        assert_eq!(m.t_end, 0.0);
+    }
 }

@@ -54,6 +54,17 @@ pub struct Written {
     pub at: Range<usize>,
 }
 
+/// The base scenario as read.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BaseText {
+    /// Its file as errors name it (or the built-in's name).
+    pub label: String,
+    /// Its text.
+    pub text: String,
+    /// Its file stem: the scenario's name where the text gives none.
+    pub stem: String,
+}
+
 /// A checked sweep file, its base scenario read and checked.
 #[derive(Debug, Clone)]
 pub struct Sweep {
@@ -67,8 +78,8 @@ pub struct Sweep {
     pub text: String,
     /// The base scenario as named in the sweep file.
     pub scenario: String,
-    /// The base scenario's text, as named in errors, and its file stem.
-    pub base: (String, String, String),
+    /// The base scenario's text.
+    pub base: BaseText,
     /// Values set in every case.
     pub set: Vec<(FieldPath, Written)>,
     /// The varied fields, in the table's order.
@@ -147,6 +158,18 @@ impl Sweep {
             flatten(&r, key, value.get_ref(), value.span(), &mut set)?;
         }
         let (params, plan) = r.plan(&file)?;
+        for (n, p) in params.iter().enumerate() {
+            if let Some(q) = params[..n].iter().find(|q| q.path == p.path) {
+                let (line, _) = line_column(text, q.at.start);
+                return Err(r.invalid(
+                    Some(p.at.clone()),
+                    format!(
+                        "`{}` is varied twice (also on line {line}); vary each field once",
+                        p.path.text
+                    ),
+                ));
+            }
+        }
         if params.len() + set.len() > MAX_FIELDS {
             return Err(r.invalid(
                 None,
@@ -167,7 +190,11 @@ impl Sweep {
             path: path.to_string(),
             text: text.to_string(),
             scenario: file.scenario.get_ref().clone(),
-            base: (base_path, base_text, base_stem),
+            base: BaseText {
+                label: base_path,
+                text: base_text,
+                stem: base_stem,
+            },
             set,
             params,
             plan,

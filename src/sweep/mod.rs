@@ -26,8 +26,9 @@ mod table;
 use std::path::PathBuf;
 
 pub use case::{CaseOutcome, Metrics, Status};
-pub use file::{BUILT_IN, Sweep};
+pub use file::{BUILT_IN, BaseText, Param, Sweep, Written};
 pub use merge::{MergeReport, merge};
+pub use path::FieldPath;
 pub use plan::{Distribution, Plan};
 pub use plot::METRICS as PLOT_METRICS;
 pub use run::{CaseOutputs, Shard, SweepOptions, SweepReport, run};
