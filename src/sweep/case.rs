@@ -342,4 +342,23 @@ mod tests {
         assert_eq!(m.non_finite_t, Some(1.0 / fps));
         assert_eq!(m.t_end, 0.0);
     }
+
+    #[test]
+    fn every_built_in_scenario_reads_back_the_same_through_a_case() {
+        // A case is the base's TOML re-serialised: with nothing varied it
+        // must be the very scenario the file gives.
+        for name in Scenario::built_in_names() {
+            let text = format!(
+                "scenario = \"{name}\"\n[cases]\nfields = [\"name\"]\nrows = [[\"{name}\"]]\n"
+            );
+            let sweep = Sweep::parse("test.toml", &text, "test", None).unwrap();
+            let base = Base::new(&sweep).unwrap();
+            let (scenario, _) = base.case(&sweep, 0).unwrap();
+            assert_eq!(
+                scenario,
+                Scenario::built_in(name).unwrap().unwrap(),
+                "{name}"
+            );
+        }
+    }
 }

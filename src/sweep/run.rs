@@ -308,3 +308,34 @@ fn write_table(path: &Path, head: &str, rows: &[Option<String>]) -> Result<(), S
     file.commit()?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_split_the_cases_into_contiguous_near_equal_parts() {
+        for total in 0..40 {
+            for count in 1..9 {
+                let mut next = 0;
+                for index in 1..=count {
+                    let r = Shard { index, count }.range(total);
+                    assert_eq!(r.start, next);
+                    assert!(r.len() == total / count || r.len() == total / count + 1);
+                    next = r.end;
+                }
+                assert_eq!(next, total);
+            }
+        }
+        assert_eq!(
+            Shard::parse("3/16"),
+            Ok(Shard {
+                index: 3,
+                count: 16
+            })
+        );
+        for bad in ["0/4", "5/4", "4", "a/b", "1/0", "-1/4"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+    }
+}
