@@ -379,6 +379,11 @@ fn bad_sweep_files_exit_2_naming_the_file_line_and_field() {
             "sweep.toml:3:9",
             "`cable`",
         ),
+        (
+            "field = \"vehicle.mass\"\nvalues = [0.03]\n[[grid]]\nfield = \"vehicle.mass\"\nvalues = [0.04]",
+            "sweep.toml:6:9",
+            "varied twice",
+        ),
     ];
     for (axis, place, what) in cases {
         write(
@@ -471,6 +476,14 @@ fn an_interrupted_sweep_resumed_gives_the_uninterrupted_table() {
         stderr(&resumed)
     );
     assert!(!unfinished.exists());
+    // Resumed once more, a finished sweep runs nothing again.
+    let again = run_in(d, &["sweep", "sweep.toml", "--out", "s", "--resume"]);
+    ok(&again);
+    assert!(
+        stderr(&again).contains("(0 run now, 24 kept"),
+        "{}",
+        stderr(&again)
+    );
     ok(&run_in(d, &["sweep", "sweep.toml", "--out", "whole", "-q"]));
     assert_eq!(
         std::fs::read(d.join("s/summary.csv")).unwrap(),
