@@ -7,7 +7,6 @@ use crate::output::plots::PlotReport;
 use crate::pipeline::{RunOptions, RunReport, human_bytes};
 use crate::scenario::Scenario;
 use crate::sim::control::{ControlRate, ControlStats};
-use crate::sim::run::RunStats;
 
 /// The closing line: frames, wall time, frames per second, bytes written
 /// and where they went, and the peak memory.
@@ -59,6 +58,13 @@ pub(super) fn print_plot_report(what: &str, report: &PlotReport, dir: &std::path
     for skipped in &report.skipped {
         crate::note!("{what}: {skipped}");
     }
+    for drift in &report.drifts {
+        crate::note!(
+            "{what}: largest {} over the run: {:.2e}",
+            drift.quantity,
+            drift.largest
+        );
+    }
     crate::note!(
         "{what}: wrote {} files into {}",
         report.files.len(),
@@ -66,13 +72,22 @@ pub(super) fn print_plot_report(what: &str, report: &PlotReport, dir: &std::path
     );
 }
 
-/// The simulation's summary: steps, simulated time, the time spent
-/// stepping (`stepping`, s) and the whole run's wall time (`wall`, s),
-/// steps per second of stepping, and the invariants.
-pub(super) fn print_summary(scenario: &Scenario, stats: &RunStats, stepping: f64, wall: f64) {
+/// The simulation's summary: steps (of every body), simulated time, the
+/// time spent stepping and the whole run's wall time, steps per second of
+/// stepping, and the invariants; for a world, its bodies and cables; and
+/// each controller's line.
+pub(super) fn print_summary(scenario: &Scenario, report: &RunReport) {
     let spec = scenario.spec();
+    let stats = &report.stats;
+    let stepping = report.simulate.as_secs_f64();
+    let world = &scenario.world;
+    let steps = if world.is_single() {
+        "steps"
+    } else {
+        "body-steps"
+    };
     crate::note!(
-        "{}: {} steps of {:.3e} s ({}), {:.3} s simulated; stepping took {:.4} s ({:.3e} steps/s), the whole run {:.3} s wall",
+        "{}: {} {steps} of {:.3e} s ({}), {:.3} s simulated; stepping took {:.4} s ({:.3e} {steps}/s), the whole run {:.3} s wall",
         scenario.name,
         stats.steps,
         spec.step(),
@@ -80,7 +95,7 @@ pub(super) fn print_summary(scenario: &Scenario, stats: &RunStats, stepping: f64
         stats.simulated_time,
         stepping,
         stats.steps as f64 / stepping.max(1e-9),
-        wall,
+        report.wall.as_secs_f64(),
     );
     crate::note_inline!("max |R^T R - I| = {:.2e}", stats.max_orthogonality_error);
     if let (Some(e), Some(m)) = (stats.energy_drift, stats.momentum_drift) {
@@ -89,8 +104,31 @@ pub(super) fn print_summary(scenario: &Scenario, stats: &RunStats, stepping: f64
         );
     }
     crate::note!();
-    if let (Some(control), Some(closed)) = (&stats.control, &spec.controller) {
-        print_control(control, closed.rate);
+    if !world.is_single() {
+        crate::note_inline!(
+            "world: {} vehicles, {} loads, {} cables",
+            world.vehicles.len(),
+            world.loads.len(),
+            world.cables.len()
+        );
+        match &report.world_stats {
+            Some(w) => crate::note!(
+                "; {} jerks ({:.3e} J lost), {} cables gone slack, largest |r| - L of a taut cable {:.1e} m",
+                w.jerks,
+                w.energy_lost,
+                w.slackenings,
+                w.max_length_error
+            ),
+            None => crate::note!(),
+        }
+    }
+    for (vehicle, stats) in world.vehicles.iter().zip(&report.vehicle_stats) {
+        if let (Some(control), Some(closed)) = (&stats.control, &vehicle.run.controller) {
+            if !world.is_single() {
+                crate::note_inline!("{}: ", vehicle.name);
+            }
+            print_control(control, closed.rate);
+        }
     }
     if stats.unconverged_steps > 0 {
         crate::note!(

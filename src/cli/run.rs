@@ -75,12 +75,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
 
     let report = pipeline::run(&scenario, &options)?;
     if !args.quiet {
-        report::print_summary(
-            &scenario,
-            &report.stats,
-            report.simulate.as_secs_f64(),
-            report.wall.as_secs_f64(),
-        );
+        report::print_summary(&scenario, &report);
         if options.outputs.renders() {
             report::print_stages(&scenario, &options, &report);
         }

@@ -180,6 +180,8 @@ fn finish(
 ) -> Result<RunReport, Error> {
     let mut report = RunReport {
         stats: outcome.stats,
+        vehicle_stats: outcome.vehicle_stats,
+        world_stats: outcome.world_stats,
         simulate: outcome.busy,
         failure: outcome.failure,
         interrupted: outcome.interrupted,

@@ -9,6 +9,7 @@ use crate::output::plots::{PlotReport, PlotSize};
 use crate::render::{RenderOptions, RenderTimings};
 use crate::sim::SimError;
 use crate::sim::run::RunStats;
+use crate::sim::world::WorldStats;
 
 /// Which samples become frames: from `start` on, every `every`-th. (The end
 /// of the selection is the end of the run: `--end` shortens the simulation.)
@@ -94,8 +95,14 @@ pub fn default_workers() -> usize {
 /// What a run did.
 #[derive(Debug, Clone, Default)]
 pub struct RunReport {
-    /// Figures of the simulation.
+    /// Figures of the simulation (of the whole world: see
+    /// [`WorldSimulation::stats`](crate::sim::WorldSimulation::stats)).
     pub stats: RunStats,
+    /// Each vehicle's own figures, in the world's order.
+    pub vehicle_stats: Vec<RunStats>,
+    /// The cables' figures (jerks, slackenings, energy lost), where the
+    /// world has cables.
+    pub world_stats: Option<WorldStats>,
     /// Frames drawn (each written to every picture output).
     pub frames: u64,
     /// Wall time of the whole run, from the first pass to the last file.

@@ -12,11 +12,14 @@ use crate::output::csv::CsvWriter;
 use crate::output::plots::TimeSeries;
 use crate::scenario::Scenario;
 use crate::sim::run::RunStats;
+use crate::sim::world::WorldStats;
 use crate::sim::{SimError, WorldSample, WorldSimulation};
 
 /// What the simulation thread hands back.
 pub(super) struct SimOutcome {
     pub(super) stats: RunStats,
+    pub(super) vehicle_stats: Vec<RunStats>,
+    pub(super) world_stats: Option<WorldStats>,
     pub(super) busy: Duration,
     pub(super) csv: Result<Option<(PathBuf, u64)>, OutputError>,
     pub(super) series: Option<TimeSeries>,
@@ -90,6 +93,8 @@ pub(super) fn simulate(
     };
     SimOutcome {
         stats: simulation.stats(),
+        vehicle_stats: simulation.vehicle_stats(),
+        world_stats: (!scenario.world.cables.is_empty()).then(|| simulation.world_stats()),
         busy,
         csv,
         series,
