@@ -10,7 +10,7 @@ use super::members::{RigMembers, check_rig, grid};
 use super::run::WorldStats;
 use super::stages::{Bodies, Frame, Link, Point, Scratch};
 use super::{CableSample, LoadSample, WorldSample, WorldSpec};
-use crate::sim::cable::{Cable, Phase};
+use crate::sim::cable::{Cable, Phase, elastic_tension};
 use crate::sim::control::{Flight, StepForcing};
 use crate::sim::dynamics::{Model, Wrench};
 use crate::sim::rotors::{RotorCommand, RotorLayout};
@@ -130,15 +130,31 @@ impl Rig {
             })
             .collect();
         let load_masses: Vec<f64> = members.loads.iter().map(|&l| spec.loads[l].mass).collect();
-        // The mass each vehicle carries: each load shared equally among
-        // its cables. Its weight is the controller's estimate of the
-        // cables' pull for its first update, at t = 0.
-        let carried = |i: usize| -> f64 {
-            let on = |j: usize| links.iter().filter(|l| l.load == j).count() as f64;
-            let mine = links.iter().filter(|l| l.vehicle == i);
-            mine.map(|l| load_masses[l.load] / on(l.load)).sum()
-        };
+        // The controller's estimate of the cables' pull for its first
+        // update, at t = 0: an elastic cable's own tension; a taut
+        // inextensible one's share of its load's weight (each load shared
+        // equally among its taut cables); a slack one nothing.
         let g = Vector3::new(0.0, 0.0, spec.gravity());
+        let pull = |i: usize| -> Vector3<f64> {
+            let taut_on = |j: usize| links.iter().filter(|l| l.load == j && l.held()).count();
+            let mut force = Vector3::zeros();
+            for link in links.iter().filter(|l| l.vehicle == i) {
+                let (v, p) = (&now.vehicles[i], &now.loads[link.load]);
+                let (r, w) = (p.position - v.position, p.velocity - v.velocity);
+                let q = r / r.norm();
+                force += match link.law {
+                    Cable::Elastic { stiffness, damping } => {
+                        let delta = r.norm() - link.length;
+                        q * elastic_tension(stiffness, damping, delta, q.dot(&w))
+                    }
+                    Cable::Inextensible if link.held() => {
+                        g * (load_masses[link.load] / taut_on(link.load) as f64)
+                    }
+                    Cable::Inextensible => Vector3::zeros(),
+                };
+            }
+            force
+        };
         let mut drive = Drive {
             layouts: Vec::new(),
             rotors: Vec::new(),
@@ -155,7 +171,7 @@ impl Rig {
             let flight = match &run.controller {
                 None => None,
                 Some(c) => {
-                    let (initial, weight) = (&run.initial, g * carried(i));
+                    let (initial, weight) = (&run.initial, pull(i));
                     let mut flight =
                         Flight::carrying(c, &run.params, initial, step, per_update[i], weight)?;
                     forcing = flight.begin_step(0, initial, 0.0);
