@@ -367,44 +367,6 @@ impl Rig {
     }
 }
 
-impl Rig {
-    /// Tell each controller whose law reads it at global step index `n`
-    /// the cables' force on its vehicle now, `sum T q` under the wrenches
-    /// in force (the command held until this update).
-    pub(super) fn feed_cable_forces(&mut self, n: u64) {
-        let wants = |f: &Option<Flight>| f.as_ref().is_some_and(|f| f.wants_external(n));
-        if !self.drive.flights.iter().any(wants) {
-            return;
-        }
-        let frame = Frame {
-            models: &self.models,
-            load_masses: &self.load_masses,
-            links: &self.links,
-            gravity: self.gravity,
-        };
-        let (drive, offset) = (&mut self.drive, self.now_offset);
-        let tensions = self.scratch.tensions_at(&frame, &self.now, &mut |i, s| {
-            drive.wrench(i, offset, s, false)
-        });
-        for (i, flight) in self.drive.flights.iter_mut().enumerate() {
-            let Some(flight) = flight.as_mut().filter(|f| f.wants_external(n)) else {
-                continue;
-            };
-            let mut force = Vector3::zeros();
-            for (c, link) in self
-                .links
-                .iter()
-                .enumerate()
-                .filter(|(_, l)| l.vehicle == i)
-            {
-                let r = self.now.loads[link.load].position - self.now.vehicles[i].position;
-                force += r * (tensions[c] / r.norm());
-            }
-            flight.set_external(force);
-        }
-    }
-}
-
 /// An inextensible cable's phase and arming at t = 0: at its length (to
 /// [`AT_LENGTH`]) and neither closing nor separating (to 1e-9 of the
 /// relative speed, plus 1e-12 m/s), taut; at its length and separating,
