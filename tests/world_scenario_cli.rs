@@ -443,6 +443,13 @@ fn the_single_form_and_a_world_are_not_mixed() {
             "[vehicle.initial]",
         ],
     );
+    // Both a [vehicle] and [[vehicle]] tables, either way round.
+    for body in [
+        "duration = 1\n[vehicle]\nmass = 0.03\n[[vehicle]]\nname = \"a\"\n",
+        "duration = 1\n[[vehicle]]\nname = \"a\"\n[vehicle]\nmass = 0.03\n",
+    ] {
+        refused(body, &[], &["bad.toml:4:", "`vehicle`", "not both"]);
+    }
     // A sub-table under the single [vehicle].
     refused(
         "duration = 1\n[vehicle]\nmass = 0.03\n[vehicle.initial]\nposition = [0, 0, -1]\n",

@@ -157,6 +157,12 @@ impl<'a> Reader<'a> {
                 // The parser names no key in this one.
                 (None, Some(span)) if message == "duplicate key" => {
                     let key = self.text.get(span.clone()).unwrap_or_default();
+                    if key.trim() == "vehicle" {
+                        return self.invalid(
+                            Some(span),
+                            "`vehicle`: a file gives either one `[vehicle]` table (a single vehicle, with the top-level `[initial]`, `[rotors]` or `[controller]`) or `[[vehicle]]` tables (a world of named vehicles), not both",
+                        );
+                    }
                     self.invalid(Some(span), format!("duplicate key `{}`", capped(key)))
                 }
                 (None, span) => self.invalid(span, message),
