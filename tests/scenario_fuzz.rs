@@ -247,6 +247,10 @@ fn world_within_bounds(w: &quadframe::sim::WorldSpec, o: &Overrides) -> Result<(
         prop_assert!(text::body_name(&l.name).is_ok());
         within(&limits::LOAD_MASS, l.mass, "load mass")?;
         within(&limits::LOAD_RADIUS, l.radius, "load radius")?;
+        for i in 0..3 {
+            within(&limits::POSITION, l.position[i], "load position")?;
+            within(&limits::VELOCITY, l.velocity[i], "load velocity")?;
+        }
         prop_assert!(w.cables.iter().any(|c| std::ptr::eq(&w.loads[c.load], l)));
     }
     for c in &w.cables {

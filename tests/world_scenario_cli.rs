@@ -243,6 +243,27 @@ name = \"rope\"
 }
 
 #[test]
+fn a_load_hung_on_a_cable_too_soft_to_hold_it_is_refused_not_placed_at_infinity() {
+    // Symptom (found in review): a hanging load on a cable of stiffness
+    // 1e-300 N/m was placed at its static stretch, mL g / k = inf m below.
+    // Cause: the placement was not checked against the position bound.
+    let text = "duration = 0.5
+[[vehicle]]
+name = \"a\"
+[[load]]
+name = \"p\"
+mass = 0.02
+hanging = true
+[[cable]]
+vehicle = \"a\"
+load = \"p\"
+length = 0.7
+stiffness = 1e-300
+";
+    refused(text, &[], &["bad.toml:7:11", "`load.hanging`", "1e6 m"]);
+}
+
+#[test]
 fn a_cable_naming_a_body_that_is_not_there_is_refused_with_the_names_there_are() {
     let body = format!("{TWO}[[cable]]\nvehicle = \"c\"\nload = \"p\"\nlength = 0.5\n");
     refused(

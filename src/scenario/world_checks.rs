@@ -54,6 +54,18 @@ impl Reader<'_> {
                 };
                 spec.position = start.position + nalgebra::Vector3::z() * (first.length + stretch);
                 spec.velocity = start.velocity;
+                let within = limits::POSITION.check_all(spec.position.as_slice(), "entry ");
+                if let (Err(e), Some(h)) = (within, &load.table.get_ref().hanging) {
+                    return Err(self.invalid(
+                        Some(h.span()),
+                        format!(
+                            "`load.hanging`: load {} would hang {} m below its vehicle (the cable's length and its static stretch mL g / k), at {}: its position {e}",
+                            quote(&spec.name),
+                            Num(first.length + stretch),
+                            vector(&spec.position)
+                        ),
+                    ));
+                }
             }
             specs.push(spec);
         }
