@@ -2,7 +2,8 @@
 //! a user's command takes (`pipeline::run`): the CSV's long form, one row
 //! per body per sample, each drone's rows bit for bit those of the drone
 //! run alone; the world's figures and why one is left out; the manifest's
-//! bodies and cables, and a single drone's files as they were.
+//! bodies and cables, and a single drone's files as they were. (A little
+//! over 400 lines: every output shares these worlds and helpers.)
 
 mod common;
 
