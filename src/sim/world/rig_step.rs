@@ -49,24 +49,27 @@ impl Rig {
     /// The grid step of global index `n`, from `t0` to `t1`.
     pub(super) fn grid_step(&mut self, n: u64, t0: f64, t1: f64) {
         let h = t1 - t0;
+        self.feed_cable_forces(n);
         for (i, flight) in self.drive.flights.iter_mut().enumerate() {
             if let Some(flight) = flight {
                 self.drive.forcings[i] = flight.begin_step(n, &self.now.vehicles[i], t0);
             }
         }
         self.step_events = 0;
-        let mut a = 0.0;
+        // Pieces between schedule changes, by the change's own time (each
+        // strictly after the last: the loop ends within the schedule).
+        let (mut t, mut a) = (t0, 0.0);
         loop {
-            self.drive.open_at(&self.models, t0 + a);
+            self.drive.open_at(&self.models, t);
             let change = (0..self.models.len())
                 .filter(|&i| self.drive.flights[i].is_none())
-                .filter_map(|i| self.drive.rotors[i].next_change_after(t0 + a))
+                .filter_map(|i| self.drive.rotors[i].next_change_after(t))
                 .filter(|&c| c < t1)
                 .min_by(f64::total_cmp);
             let b = change.map_or(h, |c| c - t0);
             self.piece(t0, a, b);
             match change {
-                Some(_) => a = b,
+                Some(c) => (t, a) = (c, b),
                 None => break,
             }
         }
@@ -78,6 +81,7 @@ impl Rig {
         for s in &mut self.stats {
             s.steps += 1;
         }
+        self.now_offset = h;
     }
 
     /// Integrate `now` by `s` from offset `a` into the step into `trial`.

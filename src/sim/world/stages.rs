@@ -19,6 +19,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::MAX_CABLES_PER_RIG;
+pub(super) use super::solve::solve;
 use crate::sim::cable::{Cable, Phase, elastic_tension};
 use crate::sim::dynamics::{Model, Wrench};
 use crate::sim::so3::exp;
@@ -169,55 +170,6 @@ pub(super) fn accelerations(
     }
 }
 
-/// Solve `a x = b` in place (`x` into `b`) for the leading `n` x `n`
-/// block, by Gaussian elimination with partial pivoting. A pivot below
-/// `1e-12` of the largest diagonal entry (dependent constraints: two
-/// cables that hold the same distance) leaves that unknown 0.
-pub(super) fn solve(
-    a: &mut [[f64; MAX_CABLES_PER_RIG]; MAX_CABLES_PER_RIG],
-    b: &mut [f64; MAX_CABLES_PER_RIG],
-    n: usize,
-) {
-    if n == 1 {
-        b[0] = if a[0][0] > 0.0 { b[0] / a[0][0] } else { 0.0 };
-        return;
-    }
-    let scale = (0..n).map(|i| a[i][i].abs()).fold(0.0, f64::max);
-    let tiny = 1e-12 * scale;
-    let mut dead = [false; MAX_CABLES_PER_RIG];
-    for col in 0..n {
-        let pivot = (col..n)
-            .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))
-            .unwrap_or(col);
-        if a[pivot][col].abs() <= tiny {
-            dead[col] = true;
-            continue;
-        }
-        a.swap(col, pivot);
-        b.swap(col, pivot);
-        for row in col + 1..n {
-            let factor = a[row][col] / a[col][col];
-            if factor != 0.0 {
-                for k in col..n {
-                    a[row][k] -= factor * a[col][k];
-                }
-                b[row] -= factor * b[col];
-            }
-        }
-    }
-    for col in (0..n).rev() {
-        if dead[col] {
-            b[col] = 0.0;
-            continue;
-        }
-        let mut sum = b[col];
-        for k in col + 1..n {
-            sum -= a[col][k] * b[k];
-        }
-        b[col] = sum / a[col][col];
-    }
-}
-
 /// The stage values of one RKMK4 step, per body, and the stage tensions.
 #[derive(Debug, Clone)]
 pub(super) struct Scratch {
@@ -327,12 +279,12 @@ pub(super) fn rkmk4(
     let half = 0.5 * h;
     let offsets = [0.0, half, half, h];
     scratch.stage.copy_from(from);
-    for k in 0..4 {
+    for (k, &offset) in offsets.iter().enumerate() {
         if k > 0 {
             stage_state(from, scratch_view(scratch), k, h);
         }
         for (i, s) in scratch.stage.vehicles.iter().enumerate() {
-            scratch.wrenches[i] = wrench_at(i, offsets[k], s);
+            scratch.wrenches[i] = wrench_at(i, offset, s);
         }
         scratch.evaluate(frame, k);
     }

@@ -1,0 +1,120 @@
+//! The bounds of a world's loads and cables (issue 11), and its run's
+//! cost in body-steps; re-exported by `limits`.
+
+use super::{Bound, LimitError, MASS, MAX_STEPS, Min, step_count};
+use crate::sim::WorldSpec;
+use crate::sim::control::ControlRate;
+use crate::sim::run::RunSpec;
+use crate::sim::world::RigMembers;
+
+/// A load's mass, kg: the vehicle's bound.
+pub const LOAD_MASS: Bound = MASS;
+/// The radius a load is drawn with, m (the physics takes it as a point).
+pub const LOAD_RADIUS: Bound = Bound {
+    min: Min::AtLeast(1e-4),
+    max: 100.0,
+    unit: "m",
+    why: "from a tenth of a millimetre to a hundred metres, as an arm",
+};
+/// A load's drawing radius where the file gives none, m.
+pub const DEFAULT_LOAD_RADIUS: f64 = 0.02;
+/// A cable's rest length, m.
+pub const CABLE_LENGTH: Bound = Bound {
+    min: Min::AtLeast(1e-3),
+    max: 1e3,
+    unit: "m",
+    why: "from a millimetre to a kilometre",
+};
+/// An elastic cable's stiffness k, N/m.
+pub const STIFFNESS: Bound = Bound {
+    min: Min::Positive,
+    max: 1e9,
+    unit: "N/m",
+    why: "a steel rod's, a centimetre thick and a metre long, is 1e7",
+};
+/// An elastic cable's damping c, N s/m.
+pub const DAMPING: Bound = Bound {
+    min: Min::AtLeast(0.0),
+    max: 1e6,
+    unit: "N s/m",
+    why: "past any rope or rod a drone carries",
+};
+/// How far past its length an inextensible cable may start, as a
+/// fraction of its length (a load placed by hand, printed to 10 digits):
+/// more is a cable stretched past what it can be.
+pub const STRETCH_TOLERANCE: f64 = 1e-9;
+/// Closest a load may start to its cable's vehicle, as a fraction of the
+/// cable's length (at the vehicle's centre the cable has no direction).
+pub const MIN_LOAD_DISTANCE: f64 = 1e-3;
+/// Most cables in one rig (vehicles and loads joined by cables), whose
+/// tensions are solved together: the physics' bound.
+pub use crate::sim::world::MAX_CABLES_PER_RIG;
+/// Largest `|lambda| h` of an elastic cable's own mode (`mu s^2 + c s + k`,
+/// `mu` the reduced mass of its two bodies) for the step `h`: at 1, a
+/// period takes 2 pi steps; RK4 is unstable past 2.8.
+pub const MAX_CABLE_MODE_STEP: f64 = 1.0;
+
+/// A world's body-steps: each vehicle flying alone its own steps, and
+/// each rig (vehicles and loads joined by cables, stepped together on
+/// the grid of the lcm of the fps and their controllers' rates) its
+/// steps times its bodies.
+pub fn body_steps(world: &WorldSpec) -> f64 {
+    let rigs = world.rigs();
+    let alone: f64 = (0..world.vehicles.len())
+        .filter(|i| !rigs.iter().any(|r| r.vehicles.contains(i)))
+        .map(|i| step_count(&world.vehicles[i].run))
+        .sum();
+    let joined: f64 = rigs
+        .iter()
+        .map(|r| (r.vehicles.len() + r.loads.len()) as f64 * rig_steps(world, r))
+        .sum();
+    alone + joined
+}
+
+/// The steps of one rig: on the grid of the lcm of the fps and its
+/// controllers' rates in Hz, and at least each of its vehicles' own.
+fn rig_steps(world: &WorldSpec, rig: &RigMembers) -> f64 {
+    let runs = || rig.vehicles.iter().map(|&v| &world.vehicles[v].run);
+    let own = runs().map(step_count).fold(0.0, f64::max);
+    let first = world.first();
+    let rate = |run: &RunSpec| match run.controller.as_ref().map(|c| c.rate) {
+        Some(ControlRate::Hz(r)) => Some(u64::from(r)),
+        _ => None,
+    };
+    let mut lcm = u64::from(first.fps.max(1));
+    for r in runs().filter_map(rate) {
+        lcm = (lcm / gcd(lcm, r)).saturating_mul(r);
+    }
+    let Some(mut base) = runs().find(|run| rate(run).is_some()).cloned() else {
+        return own;
+    };
+    if let Some(c) = base.controller.as_mut() {
+        c.rate = ControlRate::Hz(u32::try_from(lcm).unwrap_or(u32::MAX));
+    }
+    (base.fps, base.dt) = (first.fps, first.dt);
+    step_count(&base).max(own)
+}
+
+fn gcd(mut a: u64, mut b: u64) -> u64 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
+}
+
+/// A whole world: at most [`MAX_STEPS`] body-steps ([`body_steps`])
+/// unless `allow_long_run` (each vehicle's own run is checked by
+/// [`super::run_length`]).
+pub fn world_length(world: &WorldSpec, allow_long_run: bool) -> Result<(), LimitError> {
+    let body_steps = body_steps(world);
+    if !allow_long_run && body_steps > MAX_STEPS {
+        let first = world.first();
+        return Err(LimitError::TooManyBodySteps {
+            body_steps,
+            bodies: world.vehicles.len() + world.loads.len(),
+            duration: first.duration,
+            step: first.step(),
+        });
+    }
+    Ok(())
+}
