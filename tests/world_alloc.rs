@@ -75,9 +75,15 @@ fn world() -> WorldSpec {
     let mut tumble = at(0.0, 5.0, 0.0);
     tumble.body_rate = Vector3::new(3.0, -2.0, 5.0);
     let vehicles = [
-        ("free", run(tumble, [15_000.0, 14_000.0, 15_500.0, 14_200.0], None)),
+        (
+            "free",
+            run(tumble, [15_000.0, 14_000.0, 15_500.0, 14_200.0], None),
+        ),
         ("dropper", run(at(2.0, 0.0, 0.0), hover(MQ * G), None)),
-        ("bouncer", run(at(4.0, 0.0, 0.0), hover((MQ + ML) * G), None)),
+        (
+            "bouncer",
+            run(at(4.0, 0.0, 0.0), hover((MQ + ML) * G), None),
+        ),
         ("left", run(at(-0.3, 0.0, -1.0), [0.0; 4], hold(-0.3))),
         ("right", run(at(0.3, 0.0, -1.0), [0.0; 4], hold(0.3))),
     ];
@@ -103,10 +109,22 @@ fn world() -> WorldSpec {
                 run,
             })
             .collect(),
-        loads: vec![load("dropped", 2.3, 0.0), load("bounced", 4.0, 0.52), load("shared", 0.0, -0.6)],
+        loads: vec![
+            load("dropped", 2.3, 0.0),
+            load("bounced", 4.0, 0.52),
+            load("shared", 0.0, -0.6),
+        ],
         cables: vec![
             cable(1, 0, 0.5, Cable::Inextensible),
-            cable(2, 1, 0.5, Cable::Elastic { stiffness: 20.0, damping: 0.01 }),
+            cable(
+                2,
+                1,
+                0.5,
+                Cable::Elastic {
+                    stiffness: 20.0,
+                    damping: 0.01,
+                },
+            ),
             cable(3, 2, 0.5, Cable::Inextensible),
             cable(4, 2, 0.5, Cable::Inextensible),
         ],

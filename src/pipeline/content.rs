@@ -258,15 +258,35 @@ pub fn tension_scale(world: &WorldSpec, max_tension: f64) -> Option<f64> {
 /// body, the legend names each body by its colour, and where it has
 /// cables, it gives the tension scale, from 0 to `max_tension` (the run's
 /// largest, N) rounded up to a round number (the heaviest load's weight
-/// where no cable is ever taut). The fit camera keeps the loads' spheres
-/// in. A single drone's stage is left as it is.
+/// where no cable is ever taut). Drones are drawn no larger than keeps
+/// them clear of each other at the start. The fit camera keeps the loads'
+/// spheres in. A single drone's stage is left as it is.
 pub fn dress_stage(stage: &mut Stage, scenario: &Scenario, max_tension: f64) {
     let world = &scenario.world;
     if world.is_single() && world.cables.is_empty() {
         return;
     }
     stage.tension_max = tension_scale(world, max_tension);
-    let radius = world.loads.iter().map(|l| l.radius).fold(0.0, f64::max);
+    // Drones drawn larger than life must not run into each other: their
+    // triads (and the drones inside them) stay under half the least
+    // distance between two of them at the start, but life size at least.
+    let starts: Vec<_> = world
+        .vehicles
+        .iter()
+        .map(|v| v.run.initial.position)
+        .collect();
+    let least = starts
+        .iter()
+        .enumerate()
+        .flat_map(|(i, a)| starts[i + 1..].iter().map(move |b| (a - b).norm()))
+        .filter(|d| d.is_finite() && *d > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let life_size = 2.2 * scenario.spec().params.arm_length;
+    let axis = (0.45 * least).max(life_size);
+    if axis < stage.body_axis_length {
+        stage.set_body_axis_length(axis);
+    }
+    let radius = world.loads.iter().map(|l| l.radius).fold(0.0, f64::max) * stage.drone_scale;
     if radius.is_finite() && radius > 0.0 {
         let corners = stage.trajectory.corners();
         stage

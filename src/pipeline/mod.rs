@@ -50,7 +50,14 @@ const SAMPLE_QUEUE: usize = 256;
 /// of steps a second, so cheap), and of the reference path, so that the
 /// camera keeps it in view.
 pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
-    bounds_of(scenario, &mut WorldSimulation::new(&scenario.world)).0
+    world_extent(scenario).0
+}
+
+/// [`trajectory_bounds`], with the largest cable tension of the run, N
+/// (0 without cables): what the stage of a world's pictures needs
+/// ([`dress_stage`]).
+pub fn world_extent(scenario: &Scenario) -> (Bounds, f64) {
+    bounds_of(scenario, &mut WorldSimulation::new(&scenario.world))
 }
 
 /// The bounding box of the positions of every body `simulation` yields,

@@ -239,7 +239,7 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
     spheres.extend(positions.iter().map(|&p| (p, reach)));
     let every = (reference.len() / 64).max(1);
     spheres.extend(reference.iter().step_by(every).map(|p| (p.position, reach)));
-    spheres.extend(world.spheres(reach));
+    spheres.extend(world.spheres(reach, stage.drone_scale));
     spheres.push((Vector3::zeros(), 0.1 * stage.inertial_axis_length));
     for axis in 0..3 {
         spheres.push((

@@ -123,8 +123,9 @@ impl StillWorld {
 
     /// The spheres the fit camera frames beyond the first drone's: every
     /// 64th point of each path, the poses (`reach`: the triads' reach),
-    /// the loads with their radius, the slack cables' lowest points.
-    pub(super) fn spheres(&self, reach: f64) -> Vec<(Vector3<f64>, f64)> {
+    /// the loads with their drawn radius (times `scale`, the drone's
+    /// drawing factor), the slack cables' lowest points.
+    pub(super) fn spheres(&self, reach: f64, scale: f64) -> Vec<(Vector3<f64>, f64)> {
         let mut spheres = Vec::new();
         let sampled = |path: &[TracePoint], r: f64, out: &mut Vec<(Vector3<f64>, f64)>| {
             let every = (path.len() / 64).max(1);
@@ -138,7 +139,7 @@ impl StillWorld {
             sampled(path, reach, &mut spheres);
         }
         for load in &self.loads {
-            let r = load.radius.max(0.0);
+            let r = (load.radius * scale).max(0.0);
             sampled(&load.path, r, &mut spheres);
             spheres.extend(load.positions.iter().map(|&p| (p, r)));
         }

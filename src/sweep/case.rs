@@ -247,7 +247,9 @@ pub fn run_case(
     scenario: &Scenario,
     csv: Option<&Path>,
 ) -> Result<Option<CaseOutcome>, SweepError> {
-    let mut writer = csv.map(|path| CsvWriter::create(path, &scenario.world)).transpose()?;
+    let mut writer = csv
+        .map(|path| CsvWriter::create(path, &scenario.world))
+        .transpose()?;
     let mut simulation = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
     let mut last: Option<(f64, State)> = None;
     let mut max_tilt: f64 = 0.0;

@@ -7,10 +7,8 @@ pub mod media;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
-use quadframe::pipeline::{frame_content, trajectory_bounds};
-use quadframe::render::{
-    Frame, RenderError, RenderOptions, Renderer, SceneContent, Stage, Trace, TracePoint,
-};
+use quadframe::pipeline::frame_content;
+use quadframe::render::{Frame, RenderError, RenderOptions, Renderer, SceneContent, Stage, Trace};
 use quadframe::scenario::Scenario;
 use quadframe::sim::WorldSimulation;
 
@@ -71,18 +69,18 @@ pub fn scenario_frames(
     indices: &[u64],
 ) -> Vec<(Frame, Stage, SceneContent)> {
     let scenario = Scenario::load(name).unwrap();
-    let bounds = trajectory_bounds(&scenario);
-    let stage = Stage::new(bounds, &scenario.spec().params, renderer.options());
-    let mut trace = Trace::new(Trace::DEFAULT_CAPACITY);
+    let (bounds, tension) = quadframe::pipeline::world_extent(&scenario);
+    let mut stage = Stage::new(bounds, &scenario.spec().params, renderer.options());
+    // A world's legend, tension scale and drone size (a single drone's
+    // stage is left as it is).
+    quadframe::pipeline::dress_stage(&mut stage, &scenario, tension);
+    let mut traces = quadframe::pipeline::world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
     let mut out = Vec::new();
     for sample in WorldSimulation::new(&scenario.world) {
         let sample = sample.unwrap();
-        trace.push(TracePoint {
-            t: sample.t,
-            position: sample.first().state.position,
-        });
+        quadframe::pipeline::push_world(&mut traces, &sample);
         if indices.contains(&sample.index) {
-            let content = frame_content(&scenario, &sample, &trace);
+            let content = frame_content(&scenario, &sample, &traces);
             let mut frame = render_one(renderer, &stage, &content);
             // Number it by sample, not by the renderer's submission count.
             frame.index = sample.index;

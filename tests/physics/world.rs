@@ -36,7 +36,12 @@ pub(crate) fn vehicle(name: &str, initial: State, rotors: [f64; 4], dt: f64, fps
     }
 }
 
-pub(crate) fn load(name: &str, mass: f64, position: Vector3<f64>, velocity: Vector3<f64>) -> LoadSpec {
+pub(crate) fn load(
+    name: &str,
+    mass: f64,
+    position: Vector3<f64>,
+    velocity: Vector3<f64>,
+) -> LoadSpec {
     LoadSpec {
         name: name.to_string(),
         mass,
@@ -86,7 +91,10 @@ pub(crate) fn crossings(t: &[f64], y: &[f64], dy: &[f64]) -> Vec<f64> {
         let h = t[k] - t[k - 1];
         let at = |s: f64| {
             let u = s / h;
-            let (h00, h10) = (2.0 * u * u * u - 3.0 * u * u + 1.0, u * u * u - 2.0 * u * u + u);
+            let (h00, h10) = (
+                2.0 * u * u * u - 3.0 * u * u + 1.0,
+                u * u * u - 2.0 * u * u + u,
+            );
             let (h01, h11) = (-2.0 * u * u * u + 3.0 * u * u, u * u * u - u * u);
             h00 * y[k - 1] + h10 * h * dy[k - 1] + h01 * y[k] + h11 * h * dy[k]
         };
@@ -112,7 +120,13 @@ fn hanging_load_at_hover_holds_tension_ml_g_and_nothing_moves() {
     // Thrust (mQ + mL) g, cable vertical, all at rest: T = mL g, and every
     // body stays put (roundoff of the thrust, ~1e-16 relative, over 2 s).
     let world = WorldSpec {
-        vehicles: vec![vehicle("d", at(Vector3::zeros()), rpm_for((MQ + ML) * G), 1e-3, 50)],
+        vehicles: vec![vehicle(
+            "d",
+            at(Vector3::zeros()),
+            rpm_for((MQ + ML) * G),
+            1e-3,
+            50,
+        )],
         loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L), Vector3::zeros())],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
     };
@@ -128,7 +142,10 @@ fn hanging_load_at_hover_holds_tension_ml_g_and_nothing_moves() {
             + s.loads[0].velocity.norm();
         worst.1 = worst.1.max(moved);
     }
-    println!("static hover: tension {:e} rel, motion {:e}", worst.0, worst.1);
+    println!(
+        "static hover: tension {:e} rel, motion {:e}",
+        worst.0, worst.1
+    );
     assert!(worst.0 < 1e-14 && worst.1 < 1e-13, "{worst:?}");
     assert_eq!(sim.world_stats().events, 0);
 }
@@ -139,7 +156,13 @@ fn pendulum_swings_with_the_elliptic_period_and_the_centre_of_mass_stays() {
     // w0^2 = g (mQ + mL)/(mQ L); period 4 K(sin^2(phi0/2)) / w0.
     let phi0 = 10f64.to_radians();
     let r0 = Vector3::new(phi0.sin(), 0.0, phi0.cos()) * L;
-    let mut drone = vehicle("d", at(Vector3::zeros()), rpm_for((MQ + ML) * G), 1e-3, 1000);
+    let mut drone = vehicle(
+        "d",
+        at(Vector3::zeros()),
+        rpm_for((MQ + ML) * G),
+        1e-3,
+        1000,
+    );
     drone.run.duration = 3.7;
     let world = WorldSpec {
         vehicles: vec![drone],
@@ -148,7 +171,9 @@ fn pendulum_swings_with_the_elliptic_period_and_the_centre_of_mass_stays() {
     };
     let (out, sim) = world_samples(&world);
     let (mut t, mut phi, mut dphi) = (Vec::new(), Vec::new(), Vec::new());
-    let com = |s: &WorldSample| (s.vehicles[0].state.position * MQ + s.loads[0].position * ML) / (MQ + ML);
+    let com = |s: &WorldSample| {
+        (s.vehicles[0].state.position * MQ + s.loads[0].position * ML) / (MQ + ML)
+    };
     let com0 = com(&out[0]);
     let mut drift = 0.0f64;
     for s in &out {
@@ -207,7 +232,10 @@ fn pair_of_drones_holds_one_load_at_the_exact_tensions() {
     let world = WorldSpec {
         vehicles,
         loads: vec![load("m", ML, load_at, Vector3::zeros())],
-        cables: vec![cable(0, 0, L, Cable::Inextensible), cable(1, 0, L, Cable::Inextensible)],
+        cables: vec![
+            cable(0, 0, L, Cable::Inextensible),
+            cable(1, 0, L, Cable::Inextensible),
+        ],
     };
     let (out, _) = world_samples(&world);
     let mut worst = (0.0f64, 0.0f64);
@@ -216,12 +244,19 @@ fn pair_of_drones_holds_one_load_at_the_exact_tensions() {
             assert!(c.taut);
             worst.0 = worst.0.max((c.tension - tension).abs() / tension);
         }
-        worst.1 = worst.1.max((s.loads[0].position - load_at).norm() + s.loads[0].velocity.norm());
+        worst.1 = worst
+            .1
+            .max((s.loads[0].position - load_at).norm() + s.loads[0].velocity.norm());
         for (v, x) in s.vehicles.iter().zip([-a, a]) {
-            worst.1 = worst.1.max((v.state.position - Vector3::new(x, 0.0, 0.0)).norm());
+            worst.1 = worst
+                .1
+                .max((v.state.position - Vector3::new(x, 0.0, 0.0)).norm());
         }
     }
-    println!("pair static: tension {:e} rel, motion {:e} m", worst.0, worst.1);
+    println!(
+        "pair static: tension {:e} rel, motion {:e} m",
+        worst.0, worst.1
+    );
     assert!(worst.0 < 1e-13 && worst.1 < 1e-12, "{worst:?}");
 }
 
@@ -231,17 +266,31 @@ fn two_loads_under_one_drone_hang_at_their_own_weights() {
     // diagonal); the solve must still give T_j = mL_j g.
     let (m2, l2) = (0.005, 0.3);
     let world = WorldSpec {
-        vehicles: vec![vehicle("d", at(Vector3::zeros()), rpm_for((MQ + ML + m2) * G), 1e-3, 50)],
+        vehicles: vec![vehicle(
+            "d",
+            at(Vector3::zeros()),
+            rpm_for((MQ + ML + m2) * G),
+            1e-3,
+            50,
+        )],
         loads: vec![
             load("a", ML, Vector3::new(0.0, 0.0, L), Vector3::zeros()),
             load("b", m2, Vector3::new(0.0, 0.0, l2), Vector3::zeros()),
         ],
-        cables: vec![cable(0, 0, L, Cable::Inextensible), cable(0, 1, l2, Cable::Inextensible)],
+        cables: vec![
+            cable(0, 0, L, Cable::Inextensible),
+            cable(0, 1, l2, Cable::Inextensible),
+        ],
     };
     let (out, _) = world_samples(&world);
     for s in &out {
         for (c, m) in s.cables.iter().zip([ML, m2]) {
-            assert!((c.tension - m * G).abs() < 1e-14 * m * G, "{} vs {}", c.tension, m * G);
+            assert!(
+                (c.tension - m * G).abs() < 1e-14 * m * G,
+                "{} vs {}",
+                c.tension,
+                m * G
+            );
         }
         assert!(s.vehicles[0].state.position.norm() < 1e-13);
     }
@@ -262,14 +311,22 @@ fn controller_carrying_a_load_holds_its_reference_and_the_load_weight() {
     drone.run.controller = Some(ClosedLoop::with_defaults(&params, reference));
     let world = WorldSpec {
         vehicles: vec![drone],
-        loads: vec![load("m", ML, hold + Vector3::new(0.0, 0.0, L), Vector3::zeros())],
+        loads: vec![load(
+            "m",
+            ML,
+            hold + Vector3::new(0.0, 0.0, L),
+            Vector3::zeros(),
+        )],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
     };
     let (out, _) = world_samples(&world);
     let last = out.last().unwrap();
     let sag = (last.vehicles[0].state.position - hold).norm();
     let t = last.cables[0].tension;
-    println!("carried hover: sag {sag:e} m, tension {t} N (mL g = {})", ML * G);
+    println!(
+        "carried hover: sag {sag:e} m, tension {t} N (mL g = {})",
+        ML * G
+    );
     assert!(sag < 1e-9, "{sag}");
     assert!((t - ML * G).abs() < 1e-9, "{t}");
 }
@@ -283,7 +340,11 @@ fn independent_drones_fly_bit_for_bit_as_each_alone() {
         ..VehicleParams::default()
     };
     let runs = [
-        spec_with(tumbling, [15_000.0, 14_000.0, 15_500.0, 14_200.0], VehicleParams::default()),
+        spec_with(
+            tumbling,
+            [15_000.0, 14_000.0, 15_500.0, 14_200.0],
+            VehicleParams::default(),
+        ),
         spec_with(at(Vector3::new(1.0, 2.0, -3.0)), [14_480.0; 4], heavy),
         spec_with(State::at_rest(), [0.0; 4], VehicleParams::default()),
     ];

@@ -123,7 +123,13 @@ fn dropped_load_jerks_taut_at_the_closed_form_instant_and_loses_the_formula() {
 /// straight below, stretched `stretch` and at rest; `duration` s at
 /// `dt = 1e-4` s, a sample every step.
 fn elastic(stiffness: f64, stretch: f64, duration: f64) -> (WorldSpec, Vec<WorldSample>) {
-    let mut drone = vehicle("d", at(Vector3::zeros()), rpm_for((MQ + ML) * G), 1e-4, 10_000);
+    let mut drone = vehicle(
+        "d",
+        at(Vector3::zeros()),
+        rpm_for((MQ + ML) * G),
+        1e-4,
+        10_000,
+    );
     drone.run.duration = duration;
     let law = Cable::Elastic {
         stiffness,
@@ -131,7 +137,12 @@ fn elastic(stiffness: f64, stretch: f64, duration: f64) -> (WorldSpec, Vec<World
     };
     let world = WorldSpec {
         vehicles: vec![drone],
-        loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L + stretch), Vector3::zeros())],
+        loads: vec![load(
+            "m",
+            ML,
+            Vector3::new(0.0, 0.0, L + stretch),
+            Vector3::zeros(),
+        )],
         cables: vec![cable(0, 0, L, law)],
     };
     let (out, _) = world_samples(&world);
@@ -168,10 +179,16 @@ fn elastic_cable_oscillates_axially_at_sqrt_k_over_mu() {
     let n = zeros.len() - 1;
     let period = 2.0 * (zeros[n] - zeros[0]) / n as f64;
     let exact = 2.0 * std::f64::consts::PI / w;
-    println!("elastic: period {period:.12} s, exact {exact:.12} s ({:e} rel)", (period - exact) / exact);
+    println!(
+        "elastic: period {period:.12} s, exact {exact:.12} s ({:e} rel)",
+        (period - exact) / exact
+    );
     assert!(n >= 6);
     assert!(((period - exact) / exact).abs() < 1e-9);
-    assert!(out.iter().all(|s| s.cables[0].taut && s.cables[0].tension > 0.0));
+    assert!(
+        out.iter()
+            .all(|s| s.cables[0].taut && s.cables[0].tension > 0.0)
+    );
 }
 
 #[test]
@@ -222,7 +239,12 @@ fn whirled_load_goes_slack_where_the_tension_falls_to_zero_at_120_degrees() {
     v.run.duration = 1.5;
     let world = WorldSpec {
         vehicles: vec![v],
-        loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L * MQ / m), vr * (MQ / m))],
+        loads: vec![load(
+            "m",
+            ML,
+            Vector3::new(0.0, 0.0, L * MQ / m),
+            vr * (MQ / m),
+        )],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
     };
     let (out, sim) = world_samples(&world);
@@ -240,7 +262,10 @@ fn whirled_load_goes_slack_where_the_tension_falls_to_zero_at_120_degrees() {
     let ((r0, w0), (r1, w1)) = (rel(&out[k - 1]), rel(&out[k]));
     let h = out[k].t - out[k - 1].t;
     let u = (t_slack - out[k - 1].t) / h;
-    let (h00, h10) = (2.0 * u * u * u - 3.0 * u * u + 1.0, u * u * u - 2.0 * u * u + u);
+    let (h00, h10) = (
+        2.0 * u * u * u - 3.0 * u * u + 1.0,
+        u * u * u - 2.0 * u * u + u,
+    );
     let (h01, h11) = (-2.0 * u * u * u + 3.0 * u * u, u * u * u - u * u);
     let r = r0 * h00 + w0 * (h10 * h) + r1 * h01 + w1 * (h11 * h);
     let cos_phi = r.z / r.norm();

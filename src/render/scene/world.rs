@@ -92,7 +92,9 @@ pub struct BodyTrace {
 pub struct LoadMark {
     /// Centre, NED, m.
     pub position: Vector3<f64>,
-    /// Radius drawn, m (at least a few pixels on screen).
+    /// Radius, m, as given: drawn larger than life by the drone's factor
+    /// ([`Stage::drone_scale`](super::Stage::drone_scale)), as the drone
+    /// is, and at least a few pixels on screen.
     pub radius: f64,
     /// Its body colour ([`Palette::body`](super::Palette::body)).
     pub colour: usize,
@@ -150,12 +152,12 @@ impl Builder<'_> {
         }
     }
 
-    /// Each load as a flat-shaded sphere of its radius, at least a few
-    /// pixels across.
+    /// Each load as a flat-shaded sphere of its radius times the drone's
+    /// drawing factor, at least a few pixels across.
     pub(super) fn loads(&mut self, content: &SceneContent) {
         let least = MIN_LOAD_PIXELS * f64::from(self.px) * self.camera.metres_per_pixel();
         for load in content.loads.iter().take(MAX_LOADS) {
-            let radius = load.radius.max(least);
+            let radius = (load.radius * self.stage.drone_scale).max(least);
             if !(radius.is_finite() && f32x3_finite(load.position)) {
                 continue;
             }
@@ -253,7 +255,8 @@ impl Builder<'_> {
         let em = f64::from(self.atlas.size);
         for load in content.loads.iter().take(MAX_LOADS) {
             let (x, y) = at(load.position);
-            marks.push((x, y, load.radius * per_metre + 0.3 * em));
+            let radius = load.radius * self.stage.drone_scale;
+            marks.push((x, y, radius * per_metre + 0.3 * em));
         }
         for cable in content.cables.iter().take(MAX_CABLES) {
             let curve = (!cable.taut)

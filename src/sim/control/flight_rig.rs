@@ -63,9 +63,9 @@ impl Flight {
         match forcing {
             StepForcing::Held(wrench) => *wrench,
             StepForcing::Lagged { elapsed } => {
-                let rpm = self
-                    .motor
-                    .advance(&self.rpm_at_update, &self.held.1.rpm, *elapsed + offset);
+                let rpm =
+                    self.motor
+                        .advance(&self.rpm_at_update, &self.held.1.rpm, *elapsed + offset);
                 self.law.wrench(&rpm)
             }
             StepForcing::Live {
@@ -107,5 +107,4 @@ impl Flight {
             }
         }
     }
-
 }

@@ -82,7 +82,10 @@ impl WorldSpec {
         }
         let valid = |c: &&super::CableSpec| c.vehicle < nv && c.load < nl;
         for cable in self.cables.iter().filter(valid) {
-            let (a, b) = (root(&mut parent, cable.vehicle), root(&mut parent, nv + cable.load));
+            let (a, b) = (
+                root(&mut parent, cable.vehicle),
+                root(&mut parent, nv + cable.load),
+            );
             parent[a.max(b)] = a.min(b);
         }
         let mut rigs: Vec<(usize, RigMembers)> = Vec::new();
@@ -130,7 +133,10 @@ impl WorldSpec {
 fn body_name(spec: &WorldSpec, rig: &RigMembers) -> String {
     match rig.vehicles.first() {
         Some(&v) => spec.vehicles[v].name.clone(),
-        None => rig.loads.first().map_or_else(String::new, |&l| spec.loads[l].name.clone()),
+        None => rig
+            .loads
+            .first()
+            .map_or_else(String::new, |&l| spec.loads[l].name.clone()),
     }
 }
 
@@ -162,7 +168,10 @@ pub(super) fn check_rig(spec: &WorldSpec, rig: &RigMembers) -> Result<(), RigErr
 /// [`RunSpec::steps_per_sample`] itself, applied to a spec at the rate L:
 /// a rig of one rate has the grid of its vehicles flying alone.
 pub(super) fn grid(spec: &WorldSpec, rig: &RigMembers) -> Result<(u64, f64, Vec<u64>), RigError> {
-    let first = rig.vehicles.first().map_or(spec.first(), |&v| &spec.vehicles[v].run);
+    let first = rig
+        .vehicles
+        .first()
+        .map_or(spec.first(), |&v| &spec.vehicles[v].run);
     let rate_of = |run: &RunSpec| match run.controller.as_ref().map(|c| c.rate) {
         Some(ControlRate::Hz(r)) if r > 0 => Some(u64::from(r)),
         _ => None,

@@ -96,7 +96,11 @@ impl Rig {
         let local_load = |j: usize| members.loads.iter().position(|&l| l == j).unwrap_or(0);
         let local_vehicle = |i: usize| members.vehicles.iter().position(|&v| v == i).unwrap_or(0);
         let now = Bodies {
-            vehicles: members.vehicles.iter().map(|&v| spec.vehicles[v].run.initial).collect(),
+            vehicles: members
+                .vehicles
+                .iter()
+                .map(|&v| spec.vehicles[v].run.initial)
+                .collect(),
             loads: members
                 .loads
                 .iter()
@@ -155,7 +159,9 @@ impl Rig {
                 )?),
             };
             let rpm = run.rotors.rpm_at(0.0);
-            drive.open.push((Wrench::from_rotors(&run.params, &layout, &rpm), rpm));
+            drive
+                .open
+                .push((Wrench::from_rotors(&run.params, &layout, &rpm), rpm));
             drive.layouts.push(layout);
             drive.rotors.push(run.rotors.clone());
             drive.flights.push(flight);
@@ -171,7 +177,10 @@ impl Rig {
                 ..RunStats::default()
             })
             .collect();
-        let first = members.vehicles.first().map_or(spec.first(), |&v| &spec.vehicles[v].run);
+        let first = members
+            .vehicles
+            .first()
+            .map_or(spec.first(), |&v| &spec.vehicles[v].run);
         Ok(Rig {
             vehicle_index: members.vehicles.clone(),
             load_index: members.loads.clone(),
@@ -247,7 +256,11 @@ impl Rig {
         }
         self.next_index += 1;
         let finite = self.now.vehicles.iter().all(State::is_finite)
-            && self.now.loads.iter().flat_map(|p| p.position.iter().chain(p.velocity.iter()))
+            && self
+                .now
+                .loads
+                .iter()
+                .flat_map(|p| p.position.iter().chain(p.velocity.iter()))
                 .all(|x| x.is_finite());
         if !finite {
             return Some(Err(SimError::NonFinite { t }));
@@ -263,8 +276,9 @@ impl Rig {
         for (i, state) in self.now.vehicles.iter().enumerate() {
             let stats = &mut self.stats[i];
             stats.simulated_time = t;
-            stats.max_orthogonality_error =
-                stats.max_orthogonality_error.max(state.orthogonality_error());
+            stats.max_orthogonality_error = stats
+                .max_orthogonality_error
+                .max(state.orthogonality_error());
             if let Some(inv) = self.invariants[i] {
                 let (energy, momentum) = inv.drift(&self.models[i], state);
                 stats.energy_drift = stats.energy_drift.map(|o| o.max(energy));
@@ -302,9 +316,9 @@ impl Rig {
             gravity: self.gravity,
         };
         let drive = &mut self.drive;
-        let tensions = self
-            .scratch
-            .tensions_at(&frame, &self.now, &mut |i, s| drive.wrench(i, 0.0, s, false));
+        let tensions = self.scratch.tensions_at(&frame, &self.now, &mut |i, s| {
+            drive.wrench(i, 0.0, s, false)
+        });
         for (c, link) in self.links.iter().enumerate() {
             let (v, l) = (&self.now.vehicles[link.vehicle], &self.now.loads[link.load]);
             let distance = (l.position - v.position).norm();

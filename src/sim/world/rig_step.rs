@@ -123,11 +123,11 @@ impl Rig {
             let l = &self.trial.loads[link.load];
             let distance = (l.position - v.position).norm();
             mask[c] = match (link.law, link.phase) {
-                (Cable::Elastic { .. }, phase) => (distance > link.length) != (phase == Phase::Taut),
-                (Cable::Inextensible, Phase::Taut) => solve_tension && tensions[c] < 0.0,
-                (Cable::Inextensible, Phase::Slack) => {
-                    distance >= reach(link.length, link.armed)
+                (Cable::Elastic { .. }, phase) => {
+                    (distance > link.length) != (phase == Phase::Taut)
                 }
+                (Cable::Inextensible, Phase::Taut) => solve_tension && tensions[c] < 0.0,
+                (Cable::Inextensible, Phase::Slack) => distance >= reach(link.length, link.armed),
             };
         }
         mask
@@ -149,7 +149,11 @@ impl Rig {
                     continue;
                 }
             }
-            let event = if look { self.first_event(a, b - a) } else { None };
+            let event = if look {
+                self.first_event(a, b - a)
+            } else {
+                None
+            };
             let Some(hi) = event else {
                 if !look {
                     self.world.capped_steps += 1;

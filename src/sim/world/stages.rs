@@ -344,7 +344,8 @@ pub(super) fn rkmk4(
             &scratch.acc_v[i],
             &scratch.alpha[i],
         );
-        let theta = (k[0] + (k[1] + k[2]) * 2.0 + k[3]) * sixth + k[0].cross(&k[3]) * (h * h / 12.0);
+        let theta =
+            (k[0] + (k[1] + k[2]) * 2.0 + k[3]) * sixth + k[0].cross(&k[3]) * (h * h / 12.0);
         *out = State {
             position: s.position + (v[0] + (v[1] + v[2]) * 2.0 + v[3]) * sixth,
             velocity: s.velocity + (a[0] + (a[1] + a[2]) * 2.0 + a[3]) * sixth,
@@ -388,15 +389,15 @@ fn scratch_view(s: &mut Scratch) -> (StageView<'_>, &mut Bodies) {
 /// Stage state `k` (1, 2, 3) of the RKMK4 step from `from`:
 /// `R2 = R exp(h/2 k1)`, `R3 = R exp(h/2 k2 + h^2/8 k1 x k2)`,
 /// `R4 = R exp(h k3)`; the vectors by the RK4 stages.
-fn stage_state(
-    from: &Bodies,
-    (view, stage): (StageView<'_>, &mut Bodies),
-    k: usize,
-    h: f64,
-) {
+fn stage_state(from: &Bodies, (view, stage): (StageView<'_>, &mut Bodies), k: usize, h: f64) {
     let c = if k == 3 { h } else { 0.5 * h };
     for (i, (s, out)) in from.vehicles.iter().zip(&mut stage.vehicles).enumerate() {
-        let (kk, v, a, al) = (&view.rate[i], &view.vel_v[i], &view.acc_v[i], &view.alpha[i]);
+        let (kk, v, a, al) = (
+            &view.rate[i],
+            &view.vel_v[i],
+            &view.acc_v[i],
+            &view.alpha[i],
+        );
         let rotation: Matrix3<f64> = match k {
             1 => s.rotation * exp(&(kk[0] * c)),
             2 => s.rotation * exp(&(kk[1] * c + kk[0].cross(&kk[1]) * (h * h / 8.0))),
