@@ -178,7 +178,7 @@ fn slung() -> (Scenario, WorldSample) {
     let load = |name: &str, position: Vector3<f64>| LoadSpec {
         name: name.to_string(),
         mass: 0.01,
-        radius: 0.04,
+        radius: 0.01,
         position,
         velocity: Vector3::zeros(),
     };
