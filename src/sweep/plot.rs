@@ -1,7 +1,8 @@
 //! The figure of a sweep's result (`--plots`): a metric over the first two
-//! varied fields as a heat map (a cell per case, grey where the case has
-//! no value), or over the first field as points where only one is numeric;
-//! PNG and SVG from the same drawing, read back from the finished table.
+//! numeric varied fields, as a heat map for a grid (a cell per case, grey
+//! where the case has no value) or coloured points for draws or a table,
+//! or against the first field where only one is numeric; PNG and SVG from
+//! the same drawing, read back from the finished table.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -131,6 +132,7 @@ pub fn draw(
         y: numeric.get(1).copied(),
         m,
         title,
+        grid: matches!(sweep.plan, super::Plan::Grid(_)),
     };
     let (w, h) = (size.width, size.height);
     let mut pixels = vec![255u8; w as usize * h as usize * 3];
@@ -179,6 +181,8 @@ struct Plot<'a> {
     y: Option<usize>,
     m: usize,
     title: String,
+    /// The cases lie on a grid (a heat map), not scattered (points).
+    grid: bool,
 }
 
 impl Plot<'_> {
@@ -231,6 +235,35 @@ impl Plot<'_> {
             )?;
             return Ok(());
         };
+        let grey = RGBColor(190, 190, 190);
+        if !self.grid {
+            // Random draws or a table: each case a point, coloured.
+            let range = |c: usize| {
+                let v = levels(rows, c);
+                let (a, b) = (v[0], v[v.len() - 1]);
+                let pad = if b > a { (b - a) * 0.05 } else { 1.0 };
+                a - pad..b + pad
+            };
+            let mut chart = ChartBuilder::on(&plot_area)
+                .caption(&self.title, font(26.0))
+                .margin(px(20.0))
+                .x_label_area_size(px(60.0))
+                .y_label_area_size(px(90.0))
+                .build_cartesian_2d(range(self.x), range(yc))?;
+            chart
+                .configure_mesh()
+                .x_desc(&names[self.x])
+                .y_desc(&names[yc])
+                .label_style(font(16.0))
+                .axis_desc_style(font(20.0))
+                .draw()?;
+            let points = rows.iter().filter_map(|r| {
+                let fill = r[self.m].map_or(grey, |v| colour((v - lo) / (hi - lo)));
+                Some(Circle::new((r[self.x]?, r[yc]?), px(6.0), fill.filled()))
+            });
+            chart.draw_series(points)?;
+            return self.colour_bar(&bar_area, lo, hi, s);
+        }
         let (xs, ys) = (levels(rows, self.x), levels(rows, yc));
         let at = |levels: &[f64], v: f64| levels.iter().position(|&l| l == v);
         let label = |levels: &[f64], i: f64| {
@@ -264,15 +297,29 @@ impl Plot<'_> {
             .draw()?;
         let cells = rows.iter().filter_map(|r| {
             let (i, j) = (at(&xs, r[self.x]?)? as f64, at(&ys, r[yc]?)? as f64);
-            let fill = r[self.m].map_or(RGBColor(190, 190, 190), |v| colour((v - lo) / (hi - lo)));
+            let fill = r[self.m].map_or(grey, |v| colour((v - lo) / (hi - lo)));
             Some(Rectangle::new(
                 [(i - 0.5, j - 0.5), (i + 0.5, j + 0.5)],
                 fill.filled(),
             ))
         });
         chart.draw_series(cells)?;
+        self.colour_bar(&bar_area, lo, hi, s)
+    }
+
+    /// The colour bar beside the map, `lo` to `hi` of the metric.
+    fn colour_bar<DB: DrawingBackend>(
+        &self,
+        bar_area: &DrawingArea<DB, Shift>,
+        lo: f64,
+        hi: f64,
+        s: f64,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let px = |v: f64| (v * s).round() as u32;
+        let font = |size: f64| (FONT, size * s).into_font();
+        let names = &self.c.names;
         // The colour bar.
-        let mut bar = ChartBuilder::on(&bar_area)
+        let mut bar = ChartBuilder::on(bar_area)
             .margin_top(px(70.0))
             .margin_bottom(px(80.0))
             .margin_right(px(20.0))
