@@ -11,6 +11,12 @@ pub use super::error::{LimitError, Num};
 use crate::sim::RotorCommand;
 use crate::sim::run::RunSpec;
 
+mod world;
+pub use world::{
+    CABLE_LENGTH, DAMPING, DEFAULT_LOAD_RADIUS, LOAD_MASS, LOAD_RADIUS, MAX_CABLE_MODE_STEP,
+    MAX_CABLES_PER_RIG, MIN_LOAD_DISTANCE, STIFFNESS, STRETCH_TOLERANCE, body_steps, world_length,
+};
+
 /// Default integration step, s.
 pub const DEFAULT_DT: f64 = 0.001;
 /// Default output samples per second.

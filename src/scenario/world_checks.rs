@@ -1,0 +1,336 @@
+//! The checks of a world as a whole, once its vehicles, loads and cables
+//! are read: one gravity, every load on a cable, hanging loads placed, no
+//! inextensible cable stretched at the start, elastic cables the step can
+//! follow, rigs within their bounds, loads the rotors can lift, and the
+//! run's cost in body-steps.
+
+use toml::Spanned;
+
+use super::Overrides;
+use super::control::significant;
+use super::error::{Num, Origin, ScenarioError};
+use super::file::Reader;
+use super::format::{FileCable, FileScenario, FileVehicle};
+use super::limits;
+use super::values::quote;
+use super::world::ReadLoad;
+use crate::sim::WorldSpec;
+use crate::sim::cable::Cable;
+use crate::sim::world::{CableSpec, LoadSpec, RigError, Vehicle};
+
+impl Reader<'_> {
+    /// The world of `vehicles`, `loads` and `cables` (each read from
+    /// `list` and the file's tables), checked as a whole.
+    pub(super) fn checked_world(
+        &self,
+        file: &FileScenario,
+        list: &[Spanned<FileVehicle>],
+        vehicles: Vec<Vehicle>,
+        loads: Vec<ReadLoad<'_>>,
+        cables: Vec<(&Spanned<FileCable>, CableSpec)>,
+        overrides: &Overrides,
+    ) -> Result<WorldSpec, ScenarioError> {
+        self.one_gravity(list, &vehicles)?;
+        let mut specs: Vec<LoadSpec> = Vec::with_capacity(loads.len());
+        for (j, load) in loads.iter().enumerate() {
+            let Some((_, first)) = cables.iter().find(|(_, c)| c.load == j) else {
+                return Err(self.invalid(
+                    Some(load.table.get_ref().name.span()),
+                    format!(
+                        "load {} hangs from no cable; add a `[[cable]]` with `load = {}` and the vehicle that carries it",
+                        quote(&load.spec.name),
+                        quote(&load.spec.name)
+                    ),
+                ));
+            };
+            let mut spec = load.spec.clone();
+            if load.hanging {
+                // At rest where its first cable alone holds its weight.
+                let start = &vehicles[first.vehicle].run.initial;
+                let g = vehicles[first.vehicle].run.params.gravity;
+                let stretch = match first.law {
+                    Cable::Inextensible => 0.0,
+                    Cable::Elastic { stiffness, .. } => spec.mass * g / stiffness,
+                };
+                spec.position = start.position + nalgebra::Vector3::z() * (first.length + stretch);
+                spec.velocity = start.velocity;
+            }
+            specs.push(spec);
+        }
+        for (table, cable) in &cables {
+            self.cable_start(table, cable, &vehicles, &specs)?;
+        }
+        self.rig_cables(&vehicles, specs.len(), &cables)?;
+        self.lift(list, &vehicles, &specs, &cables)?;
+        let world = WorldSpec {
+            vehicles,
+            loads: specs,
+            cables: cables.into_iter().map(|(_, c)| c).collect(),
+        };
+        self.rig_rules(file, list, &world, overrides)?;
+        let whole = limits::world_length(&world, overrides.allow_long_run);
+        self.blame_timing(file, overrides, whole)?;
+        Ok(world)
+    }
+
+    /// Every vehicle of a world falls in the first one's gravity.
+    fn one_gravity(
+        &self,
+        list: &[Spanned<FileVehicle>],
+        vehicles: &[Vehicle],
+    ) -> Result<(), ScenarioError> {
+        let g = vehicles[0].run.params.gravity;
+        for (table, v) in list.iter().zip(vehicles).skip(1) {
+            if v.run.params.gravity == g {
+                continue;
+            }
+            let span = table
+                .get_ref()
+                .gravity
+                .as_ref()
+                .map_or(table.span(), Spanned::span);
+            return Err(self.invalid(
+                Some(span),
+                format!(
+                    "`vehicle.gravity`: vehicle {} has {} m/s^2 but vehicle {} has {} m/s^2; every vehicle of a world falls in the same gravity",
+                    quote(&v.name),
+                    Num(v.run.params.gravity),
+                    quote(&vehicles[0].name),
+                    Num(g)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// At t = 0 a cable's load is off its vehicle's centre, and an
+    /// inextensible cable is not stretched past its length; an elastic
+    /// cable's own mode is slow enough for the step.
+    fn cable_start(
+        &self,
+        table: &Spanned<FileCable>,
+        cable: &CableSpec,
+        vehicles: &[Vehicle],
+        loads: &[LoadSpec],
+    ) -> Result<(), ScenarioError> {
+        let c = table.get_ref();
+        let vehicle = &vehicles[cable.vehicle];
+        let load = &loads[cable.load];
+        let (x, xl) = (vehicle.run.initial.position, load.position);
+        let distance = (xl - x).norm();
+        let l = cable.length;
+        let at = format!(
+            "cable {} (vehicle {}, load {})",
+            quote(&cable.name),
+            quote(&vehicle.name),
+            quote(&load.name)
+        );
+        if distance < limits::MIN_LOAD_DISTANCE * l {
+            return Err(self.invalid(
+                Some(table.span()),
+                format!(
+                    "{at}: the load starts {} m from the vehicle's centre, closer than {} of the cable's {} m length (there the cable has no direction); place the load apart from its vehicle",
+                    Num(distance),
+                    Num(limits::MIN_LOAD_DISTANCE),
+                    Num(l)
+                ),
+            ));
+        }
+        // Roundoff of the positions themselves, besides the tolerance.
+        let slack = limits::STRETCH_TOLERANCE * l + 4.0 * f64::EPSILON * (x.norm() + xl.norm());
+        if cable.law == Cable::Inextensible && distance > l + slack {
+            return Err(self.invalid(
+                Some(c.length.span()),
+                format!(
+                    "`cable.length`: {at} is {} m long, but its vehicle at {} and its load at {} start {} m apart: an inextensible cable cannot stretch; start the load within {} m of the vehicle, or give the cable a `stiffness`",
+                    Num(l),
+                    vector(&x),
+                    vector(&xl),
+                    Num(distance),
+                    Num(l)
+                ),
+            ));
+        }
+        if let Cable::Elastic { stiffness, damping } = cable.law {
+            let mu = crate::sim::cable::reduced_mass(vehicle.run.params.mass, load.mass);
+            let disc = damping * damping - 4.0 * stiffness * mu;
+            let rate = match disc >= 0.0 {
+                true => (damping + disc.sqrt()) / (2.0 * mu),
+                false => (stiffness / mu).sqrt(),
+            };
+            let step = vehicle.run.step();
+            if rate * step > limits::MAX_CABLE_MODE_STEP {
+                let span = c.stiffness.as_ref().map_or(table.span(), Spanned::span);
+                return Err(self.invalid(
+                    Some(span),
+                    format!(
+                        "`cable.stiffness`: {at}, k = {} N/m and c = {} N s/m between {} kg and {} kg (reduced mass {} kg), moves at {} rad/s, too fast for the step of {} s ({} rad a step, more than the {} accepted); give a smaller dt, a softer or less damped cable, or heavier bodies",
+                        Num(stiffness),
+                        Num(damping),
+                        Num(vehicle.run.params.mass),
+                        Num(load.mass),
+                        significant(mu),
+                        significant(rate),
+                        significant(step),
+                        significant(rate * step),
+                        Num(limits::MAX_CABLE_MODE_STEP)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Rigs (vehicles and loads joined by cables, stepped together): each
+    /// of at most [`limits::MAX_CABLES_PER_RIG`] cables, named at the
+    /// cable that passes it (the physics' own checks follow, `rig_rules`).
+    fn rig_cables(
+        &self,
+        vehicles: &[Vehicle],
+        load_count: usize,
+        cables: &[(&Spanned<FileCable>, CableSpec)],
+    ) -> Result<(), ScenarioError> {
+        let nv = vehicles.len();
+        // Union-find over the bodies: vehicles 0..nv, then the loads.
+        let mut parent: Vec<usize> = (0..nv + load_count).collect();
+        fn root(parent: &mut [usize], mut i: usize) -> usize {
+            while parent[i] != i {
+                parent[i] = parent[parent[i]];
+                i = parent[i];
+            }
+            i
+        }
+        for (_, c) in cables {
+            let (a, b) = (root(&mut parent, c.vehicle), root(&mut parent, nv + c.load));
+            parent[a.max(b)] = a.min(b);
+        }
+        let mut cables_in = vec![0usize; nv + load_count];
+        for (table, c) in cables {
+            let r = root(&mut parent, c.vehicle);
+            cables_in[r] += 1;
+            if cables_in[r] > limits::MAX_CABLES_PER_RIG {
+                return Err(self.invalid(
+                    Some(table.span()),
+                    format!(
+                        "`cable`: cable {} makes a rig (vehicles and loads joined by cables) of more than the {} cables whose tensions are solved together; split the rig",
+                        quote(&c.name),
+                        limits::MAX_CABLES_PER_RIG
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// What the physics asks of a rig ([`WorldSpec::check_rigs`]): its
+    /// vehicles on rkmk4 (named at `integrator` or `--integrator`), and a
+    /// common step grid of its controllers' rates and the fps of at most
+    /// [`crate::sim::world::MAX_RIG_GRID_HZ`] (named at a rate).
+    fn rig_rules(
+        &self,
+        file: &FileScenario,
+        list: &[Spanned<FileVehicle>],
+        world: &WorldSpec,
+        overrides: &Overrides,
+    ) -> Result<(), ScenarioError> {
+        let Err(problem) = world.check_rigs() else {
+            return Ok(());
+        };
+        let message = problem.to_string();
+        let span = match &problem {
+            RigError::Integrator { .. } => match (overrides.integrator, &file.integrator) {
+                (Some(_), _) | (None, None) => {
+                    return Err(ScenarioError::Invalid {
+                        origin: Origin::Flag("--integrator"),
+                        message,
+                    });
+                }
+                (None, Some(given)) => {
+                    return Err(
+                        self.invalid(Some(given.span()), format!("`integrator`: {message}"))
+                    );
+                }
+            },
+            RigError::TooManyCables { .. } | RigError::Grid { .. } => {
+                let body = match &problem {
+                    RigError::TooManyCables { body, .. } | RigError::Grid { body, .. } => body,
+                    RigError::Integrator { vehicle, .. } => vehicle,
+                };
+                let rig = world.rigs().into_iter().find(|r| {
+                    r.vehicles.iter().any(|&v| world.vehicles[v].name == *body)
+                        || r.loads.iter().any(|&l| world.loads[l].name == *body)
+                });
+                // The last rate given in the rig, else its last controller.
+                let tables = rig
+                    .iter()
+                    .flat_map(|r| r.vehicles.iter().rev())
+                    .map(|&v| list[v].get_ref());
+                let rate = tables.clone().find_map(|t| {
+                    t.controller
+                        .as_ref()
+                        .and_then(|c| c.get_ref().rate.as_ref().map(Spanned::span))
+                });
+                let controller = tables
+                    .clone()
+                    .find_map(|t| t.controller.as_ref().map(Spanned::span));
+                match (rate, controller) {
+                    (Some(r), _) => (r, format!("`vehicle.controller.rate`: {message}")),
+                    (None, Some(c)) => (c, format!("`vehicle.controller`: {message}")),
+                    (None, None) => (list[0].span(), message),
+                }
+            }
+        };
+        Err(self.invalid(Some(span.0), span.1))
+    }
+
+    /// A closed-loop vehicle's rotors hold it and what it carries (each of
+    /// its loads shared among the cables that hold it) in hover.
+    fn lift(
+        &self,
+        list: &[Spanned<FileVehicle>],
+        vehicles: &[Vehicle],
+        loads: &[LoadSpec],
+        cables: &[(&Spanned<FileCable>, CableSpec)],
+    ) -> Result<(), ScenarioError> {
+        for (i, v) in vehicles.iter().enumerate() {
+            let (Some(closed), Some(span)) = (
+                &v.run.controller,
+                list[i].get_ref().controller.as_ref().map(Spanned::span),
+            ) else {
+                continue;
+            };
+            let carried: f64 = cables
+                .iter()
+                .filter(|(_, c)| c.vehicle == i)
+                .map(|(_, c)| {
+                    let holders = cables.iter().filter(|(_, o)| o.load == c.load).count();
+                    loads[c.load].mass / holders as f64
+                })
+                .sum();
+            let p = &v.run.params;
+            let need = (p.mass + carried) * p.gravity;
+            let max = closed.limits.max_rpm;
+            let available = 4.0 * p.thrust_coefficient * max * max;
+            if carried > 0.0 && need > available {
+                return Err(self.invalid(
+                    Some(span),
+                    format!(
+                        "vehicle {}: hovering with its {} kg and the {} kg of load it carries takes {} N of thrust, more than the {} N its rotors give at `controller.max_rpm` = {} rpm; lighten the load or share it among more cables",
+                        quote(&v.name),
+                        Num(p.mass),
+                        Num(carried),
+                        Num(need),
+                        Num(available),
+                        Num(max)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `[n, e, d]`, m.
+fn vector(v: &nalgebra::Vector3<f64>) -> String {
+    format!("[{}, {}, {}] m", Num(v.x), Num(v.y), Num(v.z))
+}
