@@ -586,3 +586,35 @@ fn the_sweep_subcommands_have_help() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("K/N"), "{}", stderr(&out));
 }
+
+// Symptom: a cable too short for its load's start stopped the whole sweep
+// with exit 2; cause: every refusal but a range error was taken for a bad
+// sweep file, the fields' contradictions too.
+#[test]
+fn a_world_sweep_varies_cables_and_loads_and_records_a_contradiction() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write(
+        d,
+        "sweep.toml",
+        "scenario = \"slung-hover\"\n[set]\nduration = 0.1\n[[grid]]\nfield = \"cable[0].length\"\nvalues = [0.5, 0.3]\n[[grid]]\nfield = \"load[0].mass\"\nvalues = [0.005, 0.02]\n",
+    );
+    ok(&run_in(d, &["sweep", "sweep.toml", "--out", "s", "-q"]));
+    let table = rows(&d.join("s/summary.csv"));
+    let status: Vec<&str> = table.iter().map(|r| r["status"].as_str()).collect();
+    assert_eq!(status, ["ok", "ok", "invalid", "invalid"]);
+    assert!(
+        table[2]["reason"].contains("cannot stretch"),
+        "{}",
+        table[2]["reason"]
+    );
+    assert!(
+        table[2]["reason"].contains("sweep.toml:6:16"),
+        "{}",
+        table[2]["reason"]
+    );
+    assert_ne!(
+        table[0]["z"], table[1]["z"],
+        "the load's mass moves the drone"
+    );
+}

@@ -141,9 +141,12 @@ impl Base {
                     .set(&mut doc, w.value.clone())
                     .map_err(|why| invalid(&param.at, format!("`{}`: {why}", param.path.text)))?;
                 let probe = Base { doc };
-                // A value out of range fails its own cases (recorded in the
-                // table); a path or type the format refuses fails them all.
-                if let Err(e @ ScenarioError::Invalid { .. }) = probe.scenario(sweep, &[]) {
+                // A value out of range, or at odds with another field, fails
+                // its own cases (recorded in the table); a path or a type the
+                // format refuses fails them all.
+                if let Err(e @ ScenarioError::Invalid { .. }) = probe.scenario(sweep, &[])
+                    && is_format_error(&reason(&e))
+                {
                     let why = reason(&e);
                     // An unknown field is the path's fault, a type the value's.
                     let at = if why.contains("unknown field") {
@@ -237,6 +240,17 @@ impl Base {
     }
 }
 
+/// Whether a scenario reader's message is about the file's form (an
+/// unknown field, a value of the wrong type, a missing field), not about a
+/// value: the serde layer's messages, in the scenario's words
+/// ("expected a number, found the string ...").
+fn is_format_error(message: &str) -> bool {
+    message.contains("unknown field")
+        || message.contains("missing field")
+        || message.contains("invalid type")
+        || (message.contains("expected ") && message.contains(", found "))
+}
+
 /// Whether `e` is about the field `path` sets.
 fn error_names(e: &ScenarioError, path: &FieldPath) -> bool {
     let name = path.field_name();
@@ -257,7 +271,9 @@ pub fn run_case(
     scenario: &Scenario,
     csv: Option<&Path>,
 ) -> Result<Option<CaseOutcome>, SweepError> {
-    let mut writer = csv.map(|path| CsvWriter::create(path, &scenario.world)).transpose()?;
+    let mut writer = csv
+        .map(|path| CsvWriter::create(path, &scenario.world))
+        .transpose()?;
     let mut simulation = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
     let mut last: Option<(f64, State)> = None;
     let mut max_tilt: f64 = 0.0;
