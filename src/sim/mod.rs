@@ -10,6 +10,7 @@ pub mod environment;
 pub mod exact;
 pub mod integrator;
 pub mod params;
+pub mod rng;
 pub mod rotors;
 pub mod run;
 pub mod so3;

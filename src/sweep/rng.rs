@@ -1,21 +1,15 @@
-//! The random draws' generator: xoshiro256++ (Blackman and Vigna), seeded
-//! through splitmix64. Each case has its own stream, made from the sweep's
-//! seed and the case's index, so that case i draws the same numbers
+//! The random draws' streams, from the shared generator
+//! ([`crate::sim::rng`]: xoshiro256++ seeded through splitmix64). Each
+//! case has its own stream, made from the sweep's seed and the case's
+//! index, so that case i draws the same numbers
 //! whichever shard or thread runs it, and on every machine.
 
-/// splitmix64: one step of the sequence from `state`.
-pub fn splitmix64(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
+use crate::sim::rng::{Xoshiro256pp, splitmix64};
 
-/// xoshiro256++.
+/// A case's stream.
 #[derive(Debug, Clone)]
 pub struct Rng {
-    s: [u64; 4],
+    bits: Xoshiro256pp,
 }
 
 impl Rng {
@@ -23,23 +17,15 @@ impl Rng {
     pub fn for_case(seed: u64, index: u64) -> Rng {
         let mut key = seed;
         let a = splitmix64(&mut key);
-        let mut state = a ^ splitmix64(&mut index.clone());
-        let s = [(); 4].map(|()| splitmix64(&mut state));
-        Rng { s }
+        let state = a ^ splitmix64(&mut index.clone());
+        Rng {
+            bits: Xoshiro256pp::seeded(state),
+        }
     }
 
     /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        let s = &mut self.s;
-        let result = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);
-        let t = s[1] << 17;
-        s[2] ^= s[0];
-        s[3] ^= s[1];
-        s[1] ^= s[2];
-        s[0] ^= s[3];
-        s[2] ^= t;
-        s[3] = s[3].rotate_left(45);
-        result
+        self.bits.next_u64()
     }
 
     /// Uniform on [0, 1), 53 random bits.
@@ -58,14 +44,6 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn xoshiro_matches_the_reference_sequence() {
-        // The reference implementation seeded with s = [1, 2, 3, 4].
-        let mut r = Rng { s: [1, 2, 3, 4] };
-        let first: Vec<u64> = (0..3).map(|_| r.next_u64()).collect();
-        assert_eq!(first, [41943041, 58720359, 3588806011781223]);
-    }
 
     #[test]
     fn each_case_has_its_own_repeatable_stream() {

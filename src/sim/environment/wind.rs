@@ -39,6 +39,8 @@
 
 use nalgebra::Vector3;
 
+use crate::sim::rng::Xoshiro256pp;
+
 /// Most points a wind schedule may have.
 pub const MAX_WIND_POINTS: usize = 100_000;
 
@@ -161,42 +163,21 @@ impl DrydenParams {
 /// The seeded noise source: xoshiro256++ with Box-Muller normals.
 #[derive(Debug, Clone, PartialEq)]
 struct Normals {
-    s: [u64; 4],
+    bits: Xoshiro256pp,
     spare: Option<f64>,
 }
 
 impl Normals {
     fn new(seed: u64) -> Self {
-        let mut x = seed;
-        let mut splitmix = || {
-            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = x;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            z ^ (z >> 31)
-        };
         Normals {
-            s: [splitmix(), splitmix(), splitmix(), splitmix()],
+            bits: Xoshiro256pp::seeded(seed),
             spare: None,
         }
     }
 
-    fn next_u64(&mut self) -> u64 {
-        let s = &mut self.s;
-        let result = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);
-        let t = s[1] << 17;
-        s[2] ^= s[0];
-        s[3] ^= s[1];
-        s[1] ^= s[2];
-        s[0] ^= s[3];
-        s[2] ^= t;
-        s[3] = s[3].rotate_left(45);
-        result
-    }
-
     /// Uniform in (0, 1], 53 bits.
     fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64)
+        ((self.bits.next_u64() >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
     /// A standard normal.
