@@ -129,43 +129,24 @@ impl CsvWriter {
 
 /// A vehicle's numbers, in the order of [`COLUMNS`].
 fn vehicle_values(sample: &Sample) -> [f64; COLUMNS.len()] {
-    let s = &sample.state;
-    let r = &s.rotation;
-    let reference = sample.control.map_or([0.0; 3], |c| c.reference.into());
-    let [rpm1, rpm2, rpm3, rpm4] = sample.rotor_rpm;
+    let reference: [f64; 3] = sample.control.map_or([0.0; 3], |c| c.reference.into());
     let command = &sample.command;
-    [
-        sample.t,
-        s.position.x,
-        s.position.y,
-        s.position.z,
-        s.velocity.x,
-        s.velocity.y,
-        s.velocity.z,
-        s.body_rate.x,
-        s.body_rate.y,
-        s.body_rate.z,
-        r[(0, 0)],
-        r[(0, 1)],
-        r[(0, 2)],
-        r[(1, 0)],
-        r[(1, 1)],
-        r[(1, 2)],
-        r[(2, 0)],
-        r[(2, 1)],
-        r[(2, 2)],
-        reference[0],
-        reference[1],
-        reference[2],
-        rpm1,
-        rpm2,
-        rpm3,
-        rpm4,
+    let tail = [
         command.thrust_total,
         command.torque.x,
         command.torque.y,
         command.torque.z,
-    ]
+    ];
+    let mut values = [0.0; COLUMNS.len()];
+    let all = std::iter::once(sample.t)
+        .chain(sample.state.components())
+        .chain(reference)
+        .chain(sample.rotor_rpm)
+        .chain(tail);
+    for (slot, value) in values.iter_mut().zip(all) {
+        *slot = value;
+    }
+    values
 }
 
 /// One sample of a world: a row per vehicle, load and cable; how many rows.

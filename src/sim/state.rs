@@ -38,6 +38,37 @@ impl State {
             && self.body_rate.iter().all(|v| v.is_finite())
     }
 
+    /// The state's 18 numbers in the CSV's order: position, velocity, body
+    /// rate, then R row by row.
+    pub fn components(&self) -> [f64; 18] {
+        let (x, v, w, r) = (
+            &self.position,
+            &self.velocity,
+            &self.body_rate,
+            &self.rotation,
+        );
+        [
+            x.x,
+            x.y,
+            x.z,
+            v.x,
+            v.y,
+            v.z,
+            w.x,
+            w.y,
+            w.z,
+            r[(0, 0)],
+            r[(0, 1)],
+            r[(0, 2)],
+            r[(1, 0)],
+            r[(1, 1)],
+            r[(1, 2)],
+            r[(2, 0)],
+            r[(2, 1)],
+            r[(2, 2)],
+        ]
+    }
+
     /// Orthogonality defect `max |R^T R - I|` (largest entry), dimensionless.
     pub fn orthogonality_error(&self) -> f64 {
         (self.rotation.transpose() * self.rotation - Matrix3::identity()).amax()

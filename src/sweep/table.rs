@@ -188,28 +188,8 @@ pub fn row(outcome: &CaseOutcome, widths: &[Option<usize>]) -> String {
 
 fn metric_cells(m: &Metrics) -> Vec<String> {
     let s = &m.last;
-    let r = &s.rotation;
     let mut cells = vec![m.t_end.to_string()];
-    let state = [
-        s.position.x,
-        s.position.y,
-        s.position.z,
-        s.velocity.x,
-        s.velocity.y,
-        s.velocity.z,
-        s.body_rate.x,
-        s.body_rate.y,
-        s.body_rate.z,
-        r[(0, 0)],
-        r[(0, 1)],
-        r[(0, 2)],
-        r[(1, 0)],
-        r[(1, 1)],
-        r[(1, 2)],
-        r[(2, 0)],
-        r[(2, 1)],
-        r[(2, 2)],
-    ];
+    let state = s.components();
     cells.extend(state.iter().map(f64::to_string));
     cells.push(m.max_tilt_deg.to_string());
     cells.push(optional(m.max_position_error));
