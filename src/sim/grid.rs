@@ -1,8 +1,9 @@
-//! The arithmetic of the step grid of [`super::RunSpec`]: whole steps of
-//! at most `dt` in an interval, and the lcm of the sample and update rates.
+//! The arithmetic of the step grid of [`super::run::RunSpec`] and of a
+//! world's rigs: whole steps of at most `dt` in an interval, the gcd behind
+//! the lcm of the sample and update rates, and the span of each step.
 
 /// Steps of at most `dt` in an interval, as a float.
-pub(super) fn whole_steps(interval: f64, dt: f64) -> f64 {
+pub(crate) fn whole_steps(interval: f64, dt: f64) -> f64 {
     let exact = interval / dt;
     // The margin keeps a dt that divides the interval exactly (1 ms at
     // 60 fps does not; 1 ms at 50 fps does) from taking one step more
@@ -18,9 +19,23 @@ pub(super) fn whole_steps(interval: f64, dt: f64) -> f64 {
 }
 
 /// Greatest common divisor (of positive numbers).
-pub(super) fn gcd(mut a: u64, mut b: u64) -> u64 {
+pub(crate) fn gcd(mut a: u64, mut b: u64) -> u64 {
     while b != 0 {
         (a, b) = (b, a % b);
     }
     a
+}
+
+/// Start and end, s, of step `j` of the `n` steps of `h` seconds from
+/// `t_prev` to `t`: the last one ends exactly at `t`, so that no sample
+/// drifts off `k / fps`.
+#[inline]
+pub(crate) fn step_span(t_prev: f64, t: f64, j: u64, n: u64, h: f64) -> (f64, f64) {
+    let t0 = t_prev + j as f64 * h;
+    let t1 = if j + 1 == n {
+        t
+    } else {
+        t_prev + (j + 1) as f64 * h
+    };
+    (t0, t1)
 }

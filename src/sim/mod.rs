@@ -8,6 +8,7 @@ pub mod dynamics;
 pub mod elliptic;
 pub mod environment;
 pub mod exact;
+pub(crate) mod grid;
 pub mod integrator;
 pub mod params;
 pub mod rng;

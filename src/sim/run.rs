@@ -13,9 +13,7 @@ use super::rotors::{RotorCommand, RotorLayout};
 use super::state::{Sample, State};
 pub use super::stats::{Invariants, RunStats};
 
-#[path = "grid.rs"]
-mod grid;
-use grid::{gcd, whole_steps};
+use super::grid::{gcd, step_span, whole_steps};
 
 /// What a run needs: the vehicle, its start, its rotors and the timing.
 #[derive(Debug, Clone, PartialEq)]
@@ -342,12 +340,7 @@ impl Iterator for Simulation {
                 if j % STOP_CHECK_INTERVAL == STOP_CHECK_INTERVAL - 1 && self.stop_requested() {
                     return None;
                 }
-                let t0 = t_prev + j as f64 * self.step;
-                let t1 = if j + 1 == self.steps_per_sample {
-                    t
-                } else {
-                    t_prev + (j + 1) as f64 * self.step
-                };
+                let (t0, t1) = step_span(t_prev, t, j, self.steps_per_sample, self.step);
                 if let Some(flight) = &mut self.flight {
                     let n = (k - 1) * self.steps_per_sample + j;
                     let (state, converged) =

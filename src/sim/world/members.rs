@@ -5,6 +5,7 @@
 
 use super::{MAX_CABLES_PER_RIG, WorldSpec};
 use crate::sim::control::ControlRate;
+use crate::sim::grid::gcd;
 use crate::sim::integrator::Integrator;
 use crate::sim::run::RunSpec;
 
@@ -211,12 +212,4 @@ pub(super) fn grid(spec: &WorldSpec, rig: &RigMembers) -> Result<(u64, f64, Vec<
         .map(|&v| rate_of(&spec.vehicles[v].run).map_or(1, |r| (lcm / r).saturating_mul(n)))
         .collect();
     Ok((base.steps_per_sample(), base.step(), per_update))
-}
-
-/// Greatest common divisor (of positive numbers).
-fn gcd(mut a: u64, mut b: u64) -> u64 {
-    while b != 0 {
-        (a, b) = (b, a % b);
-    }
-    a
 }

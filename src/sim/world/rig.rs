@@ -13,6 +13,7 @@ use super::{CableSample, LoadSample, WorldSample, WorldSpec};
 use crate::sim::cable::{Cable, Phase, elastic_tension};
 use crate::sim::control::{Flight, StepForcing};
 use crate::sim::dynamics::{Model, Wrench};
+use crate::sim::grid::step_span;
 use crate::sim::rotors::{RotorCommand, RotorLayout};
 use crate::sim::run::{Invariants, RunStats, STOP_CHECK_INTERVAL, SimError};
 use crate::sim::state::{Sample, State};
@@ -266,12 +267,7 @@ impl Rig {
                 if j % STOP_CHECK_INTERVAL == STOP_CHECK_INTERVAL - 1 && self.stop_requested() {
                     return None;
                 }
-                let t0 = t_prev + j as f64 * self.step;
-                let t1 = if j + 1 == self.steps_per_sample {
-                    t
-                } else {
-                    t_prev + (j + 1) as f64 * self.step
-                };
+                let (t0, t1) = step_span(t_prev, t, j, self.steps_per_sample, self.step);
                 self.grid_step((k - 1) * self.steps_per_sample + j, t0, t1);
             }
         }
