@@ -19,6 +19,7 @@ use super::format::{
     FileController, FileReference, FileRotors, FileScenario, FileVehicle, Vehicles,
 };
 use super::limits::{self, Bound};
+use super::text::line_column;
 use super::values::{Array, Number, quote};
 use super::{Overrides, Scenario, keys, text};
 use crate::sim::{Integrator, RotorCommand, State, VehicleParams, WorldSpec, run::RunSpec};
@@ -397,14 +398,6 @@ fn capped(message: &str) -> String {
         0 => head,
         more => format!("{head}... ({more} more characters)"),
     }
-}
-
-/// 1-based line and column (in characters) of byte `offset` in `text`.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
 }
 
 #[cfg(test)]

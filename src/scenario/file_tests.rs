@@ -1,6 +1,7 @@
 //! Unit tests of `file.rs`.
 
-use super::{compact_numbers, line_column};
+use super::compact_numbers;
+use crate::scenario::text::line_column;
 
 #[test]
 fn long_numbers_in_parser_messages_are_compact() {

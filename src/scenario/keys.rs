@@ -12,7 +12,7 @@ const MAX_DEPTH: usize = 8;
 /// start of `span` in `text`, if the text parses. With `tables_only`
 /// (for an error about a table, such as a missing field) only a table's
 /// key is named, and none for the top level.
-pub(super) fn field_at(text: &str, span: &Range<usize>, tables_only: bool) -> Option<String> {
+pub fn field_at(text: &str, span: &Range<usize>, tables_only: bool) -> Option<String> {
     let table = DeTable::parse(text).ok()?;
     search(table.get_ref(), span.start, "", 0, tables_only)
 }

@@ -8,7 +8,7 @@ mod control;
 mod error;
 mod file;
 mod format;
-mod keys;
+pub mod keys;
 pub mod limits;
 mod reference;
 pub mod text;

@@ -13,6 +13,8 @@ use toml::{Spanned, Value};
 use super::path::FieldPath;
 use super::plan::{FileAxis, FileCases, FileRandom, Plan};
 use super::{MAX_FIELDS, SweepError};
+use crate::scenario::keys::field_at;
+use crate::scenario::text::line_column;
 use crate::scenario::{Origin, Scenario};
 
 /// The built-in sweeps: name and the text of `scenarios/sweeps/<name>.toml`.
@@ -124,7 +126,7 @@ impl Sweep {
     ) -> Result<Sweep, SweepError> {
         let r = Reader { path, text };
         let file: FileSweep = toml::from_str(text).map_err(|e| {
-            let field = e.span().and_then(|s| field_at(text, s.start));
+            let field = e.span().and_then(|s| field_at(text, &s, false));
             let message = e
                 .message()
                 .trim_end()
@@ -328,49 +330,6 @@ fn read_bounded(path: &Path) -> Result<String, SweepError> {
             "not UTF-8 text",
         ))
     })
-}
-
-/// The dotted key whose key or value holds byte `at`, if the text parses.
-fn field_at(text: &str, at: usize) -> Option<String> {
-    use toml::de::{DeTable, DeValue};
-    fn search(table: &DeTable<'_>, at: usize, prefix: &str, depth: usize) -> Option<String> {
-        if depth > 6 {
-            return None;
-        }
-        let holds = |r: Range<usize>| r.start <= at && at < r.end.max(r.start + 1);
-        for (key, value) in table {
-            let name = if prefix.is_empty() {
-                key.get_ref().to_string()
-            } else {
-                format!("{prefix}.{}", key.get_ref())
-            };
-            let inner = match value.get_ref() {
-                DeValue::Table(t) => search(t, at, &name, depth + 1),
-                DeValue::Array(items) => items.iter().find_map(|item| match item.get_ref() {
-                    DeValue::Table(t) => search(t, at, &name, depth + 1),
-                    _ => None,
-                }),
-                _ => None,
-            };
-            if inner.is_some() {
-                return inner;
-            }
-            if holds(key.span()) || holds(value.span()) {
-                return Some(name);
-            }
-        }
-        None
-    }
-    let table = DeTable::parse(text).ok()?;
-    search(table.get_ref(), at, "", 0)
-}
-
-/// 1-based line and column (in characters) of byte `offset` in `text`.
-pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
 }
 
 /// FNV-1a, 64 bits.
