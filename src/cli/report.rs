@@ -72,7 +72,7 @@ pub(super) fn print_plot_report(what: &str, report: &PlotReport, dir: &std::path
     );
 }
 
-/// The simulation's summary: steps (of every body), simulated time, the
+/// The simulation's summary: steps (summed over the vehicles), simulated time, the
 /// time spent stepping and the whole run's wall time, steps per second of
 /// stepping, and the invariants; for a world, its bodies and cables; and
 /// each controller's line.
@@ -84,7 +84,7 @@ pub(super) fn print_summary(scenario: &Scenario, report: &RunReport) {
     let steps = if world.is_single() {
         "steps"
     } else {
-        "body-steps"
+        "vehicle-steps"
     };
     crate::note!(
         "{}: {} {steps} of {:.3e} s ({}), {:.3} s simulated; stepping took {:.4} s ({:.3e} {steps}/s), the whole run {:.3} s wall",
@@ -106,17 +106,17 @@ pub(super) fn print_summary(scenario: &Scenario, report: &RunReport) {
     crate::note!();
     if !world.is_single() {
         crate::note_inline!(
-            "world: {} vehicles, {} loads, {} cables",
-            world.vehicles.len(),
-            world.loads.len(),
-            world.cables.len()
+            "world: {}, {}, {}",
+            count(world.vehicles.len(), "vehicle"),
+            count(world.loads.len(), "load"),
+            count(world.cables.len(), "cable")
         );
         match &report.world_stats {
             Some(w) => crate::note!(
-                "; {} jerks ({:.3e} J lost), {} cables gone slack, largest |r| - L of a taut cable {:.1e} m",
-                w.jerks,
+                "; {} ({:.3e} J lost), {} gone slack, largest |r| - L of a taut cable {:.1e} m",
+                count(w.jerks as usize, "jerk"),
                 w.energy_lost,
-                w.slackenings,
+                count(w.slackenings as usize, "cable"),
                 w.max_length_error
             ),
             None => crate::note!(),
@@ -137,6 +137,15 @@ pub(super) fn print_summary(scenario: &Scenario, report: &RunReport) {
             stats.unconverged_steps,
             stats.steps
         );
+    }
+}
+
+/// `n thing` or `n things`.
+fn count(n: usize, thing: &str) -> String {
+    if n == 1 {
+        format!("1 {thing}")
+    } else {
+        format!("{n} {thing}s")
     }
 }
 
