@@ -701,3 +701,25 @@ fn the_documented_world_example_is_slung_hovers_world() {
         built.vehicles[0].run.initial
     );
 }
+
+#[test]
+fn compare_integrators_on_a_world_is_refused_naming_the_flag() {
+    // The comparison steps one drone alone; on a world it would quietly
+    // compare the first vehicle without its cables.
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_in(
+        dir.path(),
+        &[
+            "--scenario",
+            "pair",
+            "--compare-integrators",
+            "--plots",
+            "figs",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let message = stderr(&out);
+    assert!(message.contains("--compare-integrators"), "{message}");
+    assert!(message.contains("2 vehicle(s) and 1 load(s)"), "{message}");
+    assert!(!dir.path().join("figs").exists());
+}

@@ -40,7 +40,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         return Err(Error::Scenario(ScenarioError::Invalid {
             origin: Origin::Flag("--compare-integrators"),
             message: format!(
-                "compares the integrators on one drone alone; `{}` has {} vehicles and {} loads",
+                "compares the integrators on one drone alone; `{}` is a world of {} vehicle(s) and {} load(s)",
                 scenario.name,
                 scenario.world.vehicles.len(),
                 scenario.world.loads.len()
