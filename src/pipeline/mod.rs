@@ -9,7 +9,7 @@
 //! run, and the stages overlap: the run goes as fast as its slowest stage.
 //! A first, cheap pass of the simulation gives the trajectory's bounding
 //! box for the camera. Data flows one way; each stage only reads what the
-//! one before it hands over (plain `Copy` samples, then RGBA frames).
+//! one before it hands over (world samples, then RGBA frames).
 
 mod content;
 mod draw;
@@ -41,8 +41,10 @@ use draw::{Drawn, draw};
 use simulate::{SimOutcome, simulate};
 
 /// Samples in flight between the simulation and the render thread. A
-/// sample is a few hundred bytes, so this bounds memory at well under 1 MB
-/// while letting the simulation run ahead of a slow frame.
+/// world sample is under a kilobyte a vehicle (so under 256 KB for the
+/// most vehicles a world may have, 256), which bounds memory at 64 MB for
+/// the largest world and well under 1 MB for one drone, while letting the
+/// simulation run ahead of a slow frame.
 const SAMPLE_QUEUE: usize = 256;
 
 /// The bounding box of the centre of mass over the whole run, up to the
