@@ -4,8 +4,8 @@
 //! Filled sample by sample from plain data, like the other time series.
 
 use super::MAX_POINTS_PER_SERIES;
+use super::assemble_figure;
 use super::draw::{Figure, Guide, Panel, Span};
-use super::finish_series;
 use super::series::Series;
 use crate::sim::Sample;
 use crate::sim::control::mixer::RotorLimits;
@@ -168,21 +168,7 @@ impl ControlSeries {
     ) -> Vec<Figure> {
         let mut figures = Vec::with_capacity(CONTROL_FIGURES.len());
         let mut figure = |stem: &str, quantity: &str, panels: Vec<(Panel, Vec<Series>)>| {
-            let mut notes = common.to_vec();
-            let panels = panels
-                .into_iter()
-                .map(|(panel, series)| Panel {
-                    series: finish_series(stem, series, &mut notes, dropped),
-                    ..panel
-                })
-                .collect();
-            Figure {
-                stem: stem.to_string(),
-                title: format!("{quantity} — {title_suffix}"),
-                panels,
-                notes,
-                t_end,
-            }
+            assemble_figure(stem, quantity, panels, title_suffix, common, t_end, dropped)
         };
         let [tracking, attitude, rotors, thrust_moment] = CONTROL_FIGURES;
         figures.push(figure(

@@ -221,6 +221,35 @@ fn finish_series(
     kept
 }
 
+/// The figure `stem` of `quantity` with `panels`, each panel's series
+/// finished by [`finish_series`]: titled `quantity — title_suffix`, with
+/// the notes every figure of the run carries (`common`), ending at `t_end`.
+fn assemble_figure(
+    stem: &str,
+    quantity: &str,
+    panels: Vec<(draw::Panel, Vec<series::Series>)>,
+    title_suffix: &str,
+    common: &[String],
+    t_end: f64,
+    dropped: &mut Vec<Dropped>,
+) -> draw::Figure {
+    let mut notes = common.to_vec();
+    let panels = panels
+        .into_iter()
+        .map(|(panel, series)| draw::Panel {
+            series: finish_series(stem, series, &mut notes, dropped),
+            ..panel
+        })
+        .collect();
+    draw::Figure {
+        stem: stem.to_string(),
+        title: format!("{quantity} — {title_suffix}"),
+        panels,
+        notes,
+        t_end,
+    }
+}
+
 pub(super) fn decimation_note(samples: u64) -> String {
     format!(
         "{samples} samples: each line keeps the smallest and largest value of every {} consecutive samples.",

@@ -3,9 +3,9 @@
 //! of the world's energy and momenta where the physics conserves them.
 //! Filled sample by sample from plain data, like the other time series.
 
+use super::assemble_figure;
 use super::control::Held;
 use super::draw::{Figure, Guide, Panel};
-use super::finish_series;
 use super::series::Series;
 use crate::sim::cable::Cable;
 use crate::sim::dynamics::Model;
@@ -231,21 +231,7 @@ impl WorldSeries {
     ) -> Vec<Figure> {
         let mut figures = Vec::new();
         let mut figure = |stem: &str, quantity: &str, panels: Vec<(Panel, Vec<Series>)>| {
-            let mut notes = common.to_vec();
-            let panels = panels
-                .into_iter()
-                .map(|(panel, series)| Panel {
-                    series: finish_series(stem, series, &mut notes, dropped),
-                    ..panel
-                })
-                .collect();
-            Figure {
-                stem: stem.to_string(),
-                title: format!("{quantity} — {title_suffix}"),
-                panels,
-                notes,
-                t_end,
-            }
+            assemble_figure(stem, quantity, panels, title_suffix, common, t_end, dropped)
         };
         let [tension, swing, drift] = WORLD_FIGURES;
         let world = &self.setup.world;
