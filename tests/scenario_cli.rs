@@ -4,28 +4,10 @@
 
 mod common;
 
-use common::run_in;
+use common::{refused_scenario as refused, run_in};
 
 use common::stderr;
 use quadframe::scenario::{Overrides, Scenario};
-
-/// Write `body` as `bad.toml` in a fresh temporary folder, run it with
-/// `args`, expect exit 2 with every needle in the message and no output.
-fn refused(body: &str, args: &[&str], needles: &[&str]) -> String {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("bad.toml"), body).unwrap();
-    let mut all = vec!["--scenario", "bad.toml"];
-    all.extend_from_slice(args);
-    let out = run_in(dir.path(), &all);
-    let err = stderr(&out);
-    let shown: String = body.chars().take(200).collect();
-    assert_eq!(out.status.code(), Some(2), "{shown}\n{err}");
-    for needle in needles {
-        assert!(err.contains(needle), "expected `{needle}` in: {err}");
-    }
-    assert_eq!(common::names(dir.path()), ["bad.toml"], "nothing written");
-    err
-}
 
 #[test]
 fn a_position_no_drone_can_have_is_refused_instead_of_hanging_the_grid() {

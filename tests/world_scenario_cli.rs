@@ -5,30 +5,12 @@
 
 mod common;
 
-use common::{run_in, stderr};
+use common::{refused_scenario as refused, run_in, stderr};
 use quadframe::scenario::{Overrides, Scenario};
 use quadframe::sim::Integrator;
 use quadframe::sim::cable::Cable;
 use quadframe::sim::control::Reference;
 use quadframe::sim::world::WorldSpec;
-
-/// Write `body` as `bad.toml` in a fresh temporary folder, run it with
-/// `args`, expect exit 2 with every needle in the message and no output.
-fn refused(body: &str, args: &[&str], needles: &[&str]) -> String {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("bad.toml"), body).unwrap();
-    let mut all = vec!["--scenario", "bad.toml"];
-    all.extend_from_slice(args);
-    let out = run_in(dir.path(), &all);
-    let err = stderr(&out);
-    let shown: String = body.chars().take(300).collect();
-    assert_eq!(out.status.code(), Some(2), "{shown}\n{err}");
-    for needle in needles {
-        assert!(err.contains(needle), "expected `{needle}` in: {err}");
-    }
-    assert_eq!(common::names(dir.path()), ["bad.toml"], "nothing written");
-    err
-}
 
 fn world(text: &str) -> WorldSpec {
     match Scenario::parse("w.toml", text, "w") {

@@ -211,3 +211,22 @@ impl Drop for SmallDisk {
         let _ = Command::new("umount").arg(self.dir.path()).status();
     }
 }
+
+/// Write `body` as `bad.toml` in a fresh temporary folder, run it with
+/// `--scenario bad.toml` and `args`, expect exit 2 with every needle in the
+/// message and nothing written; the message.
+pub fn refused_scenario(body: &str, args: &[&str], needles: &[&str]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bad.toml"), body).unwrap();
+    let mut all = vec!["--scenario", "bad.toml"];
+    all.extend_from_slice(args);
+    let out = run_in(dir.path(), &all);
+    let err = stderr(&out);
+    let shown: String = body.chars().take(300).collect();
+    assert_eq!(out.status.code(), Some(2), "{shown}\n{err}");
+    for needle in needles {
+        assert!(err.contains(needle), "expected `{needle}` in: {err}");
+    }
+    assert_eq!(names(dir.path()), ["bad.toml"], "nothing written");
+    err
+}
