@@ -139,6 +139,7 @@ fn circle_run(c: &mut Criterion) {
         duration: 10.0,
         dt: 1e-3,
         fps: 50,
+        environment: Default::default(),
     };
     let steps = 10_000;
     let mut group = c.benchmark_group("run");
@@ -184,6 +185,7 @@ fn world_run(c: &mut Criterion) {
         duration: 1.0,
         dt: 1e-3,
         fps: 50,
+        environment: Default::default(),
     };
     let drones = (0..100)
         .map(|i| {

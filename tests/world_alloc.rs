@@ -49,6 +49,7 @@ fn run(initial: State, rotors: [f64; 4], controller: Option<ClosedLoop>) -> RunS
         duration: 1.0,
         dt: 1e-3,
         fps: 50,
+        environment: Default::default(),
     }
 }
 

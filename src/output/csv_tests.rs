@@ -24,6 +24,7 @@ fn sample(control: Option<ControlSample>) -> Sample {
             torque: Vector3::new(1e-5, -2e-5, 1.0 / 3e5),
         },
         control,
+        environment: None,
     }
 }
 

@@ -311,6 +311,7 @@ impl<'a> Reader<'a> {
             dt: timing.dt,
             fps: timing.fps,
             controller,
+            environment: Default::default(),
         })
     }
 

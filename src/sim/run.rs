@@ -38,6 +38,8 @@ pub struct RunSpec {
     pub dt: f64,
     /// Output samples per second of simulated time.
     pub fps: u32,
+    /// The ground, the air and the rotors' health; all off by default.
+    pub environment: super::environment::Environment,
 }
 
 impl RunSpec {
@@ -369,6 +371,7 @@ impl Iterator for Simulation {
                 rotor_rpm,
                 command,
                 control: Some(control),
+                environment: None,
             }));
         }
         Some(Ok(Sample {
@@ -378,6 +381,7 @@ impl Iterator for Simulation {
             rotor_rpm: self.rotors.rpm_at(t),
             command: self.wrench_at(t),
             control: None,
+            environment: None,
         }))
     }
 

@@ -16,6 +16,7 @@ fn free_spin(dt: f64, fps: u32, duration: f64) -> RunSpec {
         dt,
         fps,
         controller: None,
+        environment: Default::default(),
     }
 }
 

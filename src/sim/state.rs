@@ -93,4 +93,6 @@ pub struct Sample {
     pub command: Wrench,
     /// What the controller was doing, where one flies the run.
     pub control: Option<ControlSample>,
+    /// The environment at time `t`, where any part of it is on.
+    pub environment: Option<super::environment::EnvironmentSample>,
 }

@@ -23,6 +23,7 @@ fn spec(initial: State, rpm: [f64; 4]) -> RunSpec {
         dt: 0.001,
         fps: 60,
         controller: None,
+        environment: Default::default(),
     }
 }
 

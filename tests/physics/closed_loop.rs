@@ -45,6 +45,7 @@ pub(super) fn flown(
         duration,
         dt,
         fps,
+        environment: Default::default(),
     }
 }
 

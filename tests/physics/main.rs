@@ -37,5 +37,6 @@ fn spec_with(initial: State, rotors: [f64; 4], params: VehicleParams) -> RunSpec
         dt: 0.001,
         fps: 50,
         controller: None,
+        environment: Default::default(),
     }
 }

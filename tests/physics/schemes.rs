@@ -36,6 +36,7 @@ fn convergence_orders_match_each_scheme() {
         dt: 0.01,
         fps: 10,
         controller: None,
+        environment: Default::default(),
     };
     let last = |spec: &RunSpec| *samples(spec).last().unwrap();
     let reference = last(&RunSpec {

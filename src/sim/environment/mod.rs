@@ -1,12 +1,12 @@
 //! The environment around the vehicle (issue 12): ground contact, ground
 //! effect, drag, wind and rotor failure, as pure models with exact tests.
 //!
-//! Not yet wired into scenarios or the run: nothing here is called by
-//! `sim::run`, the scenario format or the CLI, so every existing run is
-//! unchanged bit for bit. Each model is a plain function of the state it
-//! needs (heights, velocities, rotor speeds, time) and returns a factor,
-//! a force or a moment; a later session adds them to the right-hand side
-//! (and splits steps at contact and at schedule changes).
+//! [`Environment`] is what a run's spec holds of all this (every part off
+//! by default, and a run with all of it off is today's run bit for bit);
+//! [`EnvironmentSample`] is what each output sample carries of it where
+//! any part is on. Each model is a plain function of the state it needs
+//! (heights, velocities, rotor speeds, time) and returns a factor, a force
+//! or a moment.
 //!
 //! Frames and units follow `shared/physics.md`: inertial NED (z down, so
 //! the ground lies at a positive z below the start), body frame e1 nose,
@@ -24,3 +24,98 @@ pub mod drag;
 pub mod failure;
 pub mod ground_effect;
 pub mod wind;
+
+use nalgebra::Vector3;
+
+use contact::GroundContact;
+use drag::Drag;
+use failure::RotorHealth;
+use ground_effect::GroundEffect;
+use wind::{DrydenParams, MeanWind};
+
+/// The surroundings of one vehicle's run. Every part is optional and off
+/// by default ([`Environment::default`]); with all of them off the run is
+/// today's run bit for bit.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Environment {
+    /// A level ground plane with contact, if any.
+    pub ground: Option<Ground>,
+    /// Ground effect on each rotor's thrust (needs `ground`: the height of
+    /// each hub is measured from it).
+    pub ground_effect: Option<GroundEffect>,
+    /// Rotor and body drag, relative to the air.
+    pub drag: Option<Drag>,
+    /// The air's motion; still air where `None`.
+    pub wind: Option<Wind>,
+    /// A schedule of rotor efficiencies (failure and degradation); every
+    /// rotor healthy where `None`.
+    pub health: Option<RotorHealth>,
+}
+
+impl Environment {
+    /// True where every part is off: the run is the plain rigid body.
+    pub fn is_off(&self) -> bool {
+        self == &Environment::default()
+    }
+}
+
+/// The ground: the plane `z = height` of the inertial NED frame (z down,
+/// so a ground below the start has a positive `height`), and its contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ground {
+    /// z of the plane, m, inertial NED.
+    pub height: f64,
+    /// The contact law at the hubs and the centre.
+    pub contact: GroundContact,
+}
+
+/// The air's velocity over a run: a mean and, optionally, Dryden
+/// turbulence on top of it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Wind {
+    /// The mean wind (constant or a schedule), m/s, NED.
+    pub mean: MeanWind,
+    /// Turbulence, if any.
+    pub turbulence: Option<Turbulence>,
+}
+
+/// Dryden turbulence: its scale lengths and intensities, the airspeed its
+/// time constants `L / V` are taken at, and the seed of its noise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Turbulence {
+    /// Scale lengths and intensities per turbulence axis.
+    pub params: DrydenParams,
+    /// Airspeed V of the filters, m/s (> 0).
+    pub airspeed: f64,
+    /// Seed of the noise: the same seed repeats the run bit for bit.
+    pub seed: u64,
+}
+
+/// What one output sample shows of the environment, where any part of it
+/// is on (`Sample::environment`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnvironmentSample {
+    /// The wind at the body's centre, m/s, inertial NED (zero in still air).
+    pub wind: Vector3<f64>,
+    /// Efficiency of rotors 1..4 in force, each in [0, 1] (1 = healthy).
+    pub efficiency: [f64; 4],
+    /// Ground-effect thrust factor of rotors 1..4 (1 out of ground effect
+    /// or without it).
+    pub ground_effect: [f64; 4],
+    /// Sum of the ground's contact forces on the body, N, inertial NED.
+    pub contact_force: Vector3<f64>,
+    /// Height of the centre of mass above the ground, m (`ground.height -
+    /// z`), where there is a ground.
+    pub height: Option<f64>,
+}
+
+impl EnvironmentSample {
+    /// Still air, healthy rotors, no ground effect, no contact.
+    pub const CALM: EnvironmentSample = EnvironmentSample {
+        wind: Vector3::new(0.0, 0.0, 0.0),
+        efficiency: [1.0; 4],
+        ground_effect: [1.0; 4],
+        contact_force: Vector3::new(0.0, 0.0, 0.0),
+        height: None,
+    };
+}

@@ -313,6 +313,7 @@ impl Rig {
                         rotor_rpm,
                         command,
                         control: Some(control),
+                        environment: None,
                     }
                 }
                 None => Sample {
@@ -322,6 +323,7 @@ impl Rig {
                     rotor_rpm: self.drive.open[i].1,
                     command: self.drive.open[i].0,
                     control: None,
+                    environment: None,
                 },
             };
             out.vehicles[self.vehicle_index[i]] = sample;

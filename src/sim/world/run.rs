@@ -251,6 +251,7 @@ fn first_sample(spec: &WorldSpec) -> Sample {
         rotor_rpm: [0.0; 4],
         command: crate::sim::dynamics::Wrench::ZERO,
         control: None,
+        environment: None,
     }
 }
 
