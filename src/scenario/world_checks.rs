@@ -263,10 +263,13 @@ impl Reader<'_> {
                     );
                 }
             },
+            RigError::Environment { .. } => return Err(self.invalid(None, message)),
             RigError::TooManyCables { .. } | RigError::Grid { .. } => {
                 let body = match &problem {
                     RigError::TooManyCables { body, .. } | RigError::Grid { body, .. } => body,
-                    RigError::Integrator { vehicle, .. } => vehicle,
+                    RigError::Integrator { vehicle, .. } | RigError::Environment { vehicle } => {
+                        vehicle
+                    }
                 };
                 let rig = world.rigs().into_iter().find(|r| {
                     r.vehicles.iter().any(|&v| world.vehicles[v].name == *body)

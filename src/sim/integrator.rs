@@ -106,6 +106,52 @@ pub trait Forcing {
 
     /// True where the wrench depends on the state, not on time alone.
     fn depends_on_state(&self) -> bool;
+
+    /// True where the forcing also puts a force on the centre of mass
+    /// besides thrust and gravity ([`Forcing::load_at`]): the schemes then
+    /// ask `load_at` instead of `wrench_at` and add that force. False (the
+    /// default) compiles the schemes to exactly their floating-point
+    /// operations without it.
+    const EXTRA_FORCE: bool = false;
+
+    /// The wrench and an inertial force on the centre of mass, N, NED
+    /// (drag, contact), at `offset` and `state`; asked only where
+    /// [`Forcing::EXTRA_FORCE`] is true.
+    #[inline]
+    fn load_at(&mut self, offset: f64, state: &State) -> (Wrench, Vector3<f64>) {
+        (self.wrench_at(offset, state), Vector3::zeros())
+    }
+}
+
+/// The wrench of `forcing` at `offset` and `s`, and its extra force
+/// (zero, and not asked, where it has none).
+#[inline(always)]
+fn load<F: Forcing>(forcing: &mut F, offset: f64, s: &State) -> (Wrench, Vector3<f64>) {
+    if F::EXTRA_FORCE {
+        forcing.load_at(offset, s)
+    } else {
+        (forcing.wrench_at(offset, s), Vector3::zeros())
+    }
+}
+
+/// The wrench of `forcing` at `offset` and the stage state `s`, and the
+/// acceleration it gives there (with the extra force of a forcing that
+/// has one: `xddot += F / m`).
+#[inline(always)]
+fn evaluate<F: Forcing>(
+    model: &Model,
+    forcing: &mut F,
+    offset: f64,
+    s: &State,
+) -> (Wrench, Vector3<f64>) {
+    if F::EXTRA_FORCE {
+        let (wrench, force) = forcing.load_at(offset, s);
+        let a = model.acceleration(&s.rotation, &wrench) + force / model.params.mass;
+        (wrench, a)
+    } else {
+        let wrench = forcing.wrench_at(offset, s);
+        (wrench, model.acceleration(&s.rotation, &wrench))
+    }
 }
 
 /// A wrench held constant over the step.
@@ -151,29 +197,28 @@ fn rkmk4_step<F: Forcing>(model: &Model, s: &State, forcing: &mut F, h: f64) -> 
     let r = &s.rotation;
 
     let k1 = s.body_rate;
-    let w1 = forcing.wrench_at(0.0, s);
-    let a1 = model.acceleration(r, &w1);
+    let (w1, a1) = evaluate(model, forcing, 0.0, s);
     let al1 = model.angular_acceleration(&k1, &w1);
 
     let r2 = r * exp(&(k1 * half));
     let v2 = s.velocity + a1 * half;
     let k2 = s.body_rate + al1 * half;
-    let w2 = forcing.wrench_at(half, &stage(s.position + s.velocity * half, v2, r2, k2));
-    let a2 = model.acceleration(&r2, &w2);
+    let s2 = stage(s.position + s.velocity * half, v2, r2, k2);
+    let (w2, a2) = evaluate(model, forcing, half, &s2);
     let al2 = model.angular_acceleration(&k2, &w2);
 
     let r3 = r * exp(&(k2 * half + k1.cross(&k2) * (h * h / 8.0)));
     let v3 = s.velocity + a2 * half;
     let k3 = s.body_rate + al2 * half;
-    let w3 = forcing.wrench_at(half, &stage(s.position + v2 * half, v3, r3, k3));
-    let a3 = model.acceleration(&r3, &w3);
+    let s3 = stage(s.position + v2 * half, v3, r3, k3);
+    let (w3, a3) = evaluate(model, forcing, half, &s3);
     let al3 = model.angular_acceleration(&k3, &w3);
 
     let r4 = r * exp(&(k3 * h));
     let v4 = s.velocity + a3 * h;
     let k4 = s.body_rate + al3 * h;
-    let w4 = forcing.wrench_at(h, &stage(s.position + v3 * h, v4, r4, k4));
-    let a4 = model.acceleration(&r4, &w4);
+    let s4 = stage(s.position + v3 * h, v4, r4, k4);
+    let (w4, a4) = evaluate(model, forcing, h, &s4);
     let al4 = model.angular_acceleration(&k4, &w4);
 
     let sixth = h / 6.0;
@@ -204,12 +249,12 @@ fn stage(
 
 /// The report's first-order scheme.
 fn lie_euler_step<F: Forcing>(model: &Model, s: &State, forcing: &mut F, h: f64) -> State {
-    let wrench = &forcing.wrench_at(0.0, s);
+    let (wrench, acceleration) = evaluate(model, forcing, 0.0, s);
     State {
         position: s.position + s.velocity * h,
-        velocity: s.velocity + model.acceleration(&s.rotation, wrench) * h,
+        velocity: s.velocity + acceleration * h,
         rotation: s.rotation * exp(&(s.body_rate * h)),
-        body_rate: s.body_rate + model.angular_acceleration(&s.body_rate, wrench) * h,
+        body_rate: s.body_rate + model.angular_acceleration(&s.body_rate, &wrench) * h,
     }
 }
 
@@ -235,7 +280,7 @@ pub const LGVI_TOLERANCE: f64 = 1e-12;
 /// The flag says whether the solve converged (see [`LGVI_TOLERANCE`]).
 fn lgvi_step<F: Forcing>(model: &Model, s: &State, forcing: &mut F, h: f64) -> (State, bool) {
     let j = &model.inertia;
-    let wrench = forcing.wrench_at(0.0, s);
+    let (wrench, force) = load(forcing, 0.0, s);
     let tau = wrench.torque;
     let momentum_half = j * s.body_rate + tau * (0.5 * h);
     let g = momentum_half * h;
@@ -259,19 +304,24 @@ fn lgvi_step<F: Forcing>(model: &Model, s: &State, forcing: &mut F, h: f64) -> (
         }
         converged = size <= LGVI_TOLERANCE * scale;
     }
-    // The end-of-step wrench: the forcing at h where it depends on time
-    // only, else (it would be implicit) the start-of-step one.
-    let end = if forcing.depends_on_state() {
-        wrench
-    } else {
-        forcing.wrench_at(h, s)
-    };
     let step_rotation = exp(&f);
     let rotation = s.rotation * step_rotation;
+    // The end-of-step wrench: the forcing at h where it depends on time
+    // only, else (it would be implicit) the start-of-step one, and so its
+    // extra force (where it has one) likewise.
+    let (end, end_force) = if forcing.depends_on_state() {
+        (wrench, force)
+    } else {
+        load(forcing, h, s)
+    };
     let momentum = step_rotation.transpose() * momentum_half + end.torque * (0.5 * h);
 
-    let a0 = model.acceleration(&s.rotation, &wrench);
-    let a1 = model.acceleration(&rotation, &end);
+    let mut a0 = model.acceleration(&s.rotation, &wrench);
+    let mut a1 = model.acceleration(&rotation, &end);
+    if F::EXTRA_FORCE {
+        a0 += force / model.params.mass;
+        a1 += end_force / model.params.mass;
+    }
     let next = State {
         position: s.position + s.velocity * h + a0 * (0.5 * h * h),
         velocity: s.velocity + (a0 + a1) * (0.5 * h),

@@ -7,6 +7,9 @@ use nalgebra::Vector3;
 
 use super::control::{ClosedLoop, ControlRate, ControllerError, Flight};
 use super::dynamics::{Model, Wrench};
+use super::environment::split::{self, Stepper};
+use super::environment::surroundings::{HeldSpeeds, Surroundings};
+use super::environment::wind::WindError;
 use super::integrator::Integrator;
 use super::params::VehicleParams;
 use super::rotors::{RotorCommand, RotorLayout};
@@ -107,9 +110,10 @@ impl RunSpec {
 
     /// True when no rotor command ever makes a torque, so that rotational
     /// energy and angular momentum are invariants of the exact motion.
-    /// A closed-loop run never is.
+    /// A closed-loop run never is, nor one with any environment on (drag,
+    /// contact and failures make torques of their own).
     pub fn is_torque_free(&self) -> bool {
-        if self.controller.is_some() {
+        if self.controller.is_some() || !self.environment.is_off() {
             return false;
         }
         let layout = RotorLayout::of(&self.params);
@@ -139,6 +143,10 @@ pub enum SimError {
     /// A world's rig that cannot be stepped (yielded as the first item).
     #[error("{0}")]
     Rig(#[from] super::world::RigError),
+    /// The run's environment cannot be set up: turbulence parameters out
+    /// of range (yielded as the first item; scenario readers refuse them).
+    #[error("{0}")]
+    Environment(#[from] WindError),
 }
 
 impl SimError {
@@ -147,7 +155,7 @@ impl SimError {
     pub fn time(&self) -> f64 {
         match self {
             SimError::NonFinite { t } => *t,
-            SimError::Controller(_) | SimError::Rig(_) => 0.0,
+            SimError::Controller(_) | SimError::Rig(_) | SimError::Environment(_) => 0.0,
         }
     }
 }
@@ -183,6 +191,8 @@ pub struct Simulation {
     pending: Option<SimError>,
     failed: bool,
     stop: Option<&'static AtomicBool>,
+    /// The environment, where any part of it is on (`None`: today's run).
+    surroundings: Option<Box<Surroundings>>,
 }
 
 impl Simulation {
@@ -205,10 +215,21 @@ impl Simulation {
                 per_update,
             )
         });
-        let (flight, pending) = match flight {
+        let (flight, mut pending) = match flight {
             None => (None, None),
             Some(Ok(flight)) => (Some(flight), None),
             Some(Err(e)) => (None, Some(SimError::Controller(e))),
+        };
+        let surroundings = if spec.environment.is_off() {
+            None
+        } else {
+            match Surroundings::new(&spec.environment, &spec.params) {
+                Ok(s) => Some(Box::new(s)),
+                Err(e) => {
+                    pending.get_or_insert(SimError::Environment(e));
+                    None
+                }
+            }
         };
         Simulation {
             flight,
@@ -233,6 +254,7 @@ impl Simulation {
             },
             failed: false,
             stop: None,
+            surroundings,
         }
     }
 
@@ -295,6 +317,28 @@ impl Simulation {
         self.step_once(t0, t1 - t0);
     }
 
+    /// [`Simulation::advance`] through the environment: pieces between
+    /// rotor schedule changes, each split where the environment needs it.
+    fn advance_through(&mut self, surroundings: &mut Surroundings, mut t0: f64, t1: f64) {
+        while let Some(change) = self.rotors.next_change_after(t0).filter(|&c| c < t1) {
+            self.open_loop_piece(surroundings, t0, change);
+            t0 = change;
+        }
+        self.open_loop_piece(surroundings, t0, t1);
+    }
+
+    /// The rotor speeds at `t0` held from `t0` to `t1` through the environment.
+    fn open_loop_piece(&mut self, surroundings: &mut Surroundings, t0: f64, t1: f64) {
+        let mut stepper = OpenLoop {
+            integrator: self.integrator,
+            model: &self.model,
+            rpm: self.rotors.rpm_at(t0),
+        };
+        let (state, done) = split::advance(surroundings, &mut stepper, self.state, t0, t1);
+        self.state = state;
+        self.stats.add_pieces(&done);
+    }
+
     /// One step of `h` seconds from time `t0`.
     #[inline]
     fn step_once(&mut self, t0: f64, h: f64) {
@@ -305,6 +349,26 @@ impl Simulation {
         self.state = state;
         self.stats.steps += 1;
         self.stats.unconverged_steps += u64::from(!converged);
+    }
+
+    /// The grid step of global index `n`, `t0` to `t1`, through the environment.
+    fn step_through(&mut self, surroundings: &mut Surroundings, t0: f64, t1: f64, n: u64) {
+        match &mut self.flight {
+            Some(flight) => {
+                let (state, done) = flight.step_through(
+                    self.integrator,
+                    &self.model,
+                    surroundings,
+                    self.state,
+                    t0,
+                    t1,
+                    n,
+                );
+                self.state = state;
+                self.stats.add_pieces(&done);
+            }
+            None => self.advance_through(surroundings, t0, t1),
+        }
     }
 
     fn record(&mut self, t: f64) {
@@ -343,7 +407,15 @@ impl Iterator for Simulation {
                     return None;
                 }
                 let (t0, t1) = step_span(t_prev, t, j, self.steps_per_sample, self.step);
-                if let Some(flight) = &mut self.flight {
+                if let Some(mut surroundings) = self.surroundings.take() {
+                    self.step_through(
+                        &mut surroundings,
+                        t0,
+                        t1,
+                        (k - 1) * self.steps_per_sample + j,
+                    );
+                    self.surroundings = Some(surroundings);
+                } else if let Some(flight) = &mut self.flight {
                     let n = (k - 1) * self.steps_per_sample + j;
                     let (state, converged) =
                         flight.step(self.integrator, &self.model, &self.state, t0, t1 - t0, n);
@@ -361,6 +433,11 @@ impl Iterator for Simulation {
             return Some(Err(SimError::NonFinite { t }));
         }
         self.record(t);
+        let environment = self.surroundings.as_mut().map(|s| {
+            let sample = s.sample(t, &self.state);
+            s.committed(t);
+            sample
+        });
         if let Some(flight) = &mut self.flight {
             let n = k * self.steps_per_sample;
             let (rotor_rpm, command, control) = flight.sample(n, t, &self.state);
@@ -371,7 +448,7 @@ impl Iterator for Simulation {
                 rotor_rpm,
                 command,
                 control: Some(control),
-                environment: None,
+                environment,
             }));
         }
         Some(Ok(Sample {
@@ -381,7 +458,7 @@ impl Iterator for Simulation {
             rotor_rpm: self.rotors.rpm_at(t),
             command: self.wrench_at(t),
             control: None,
-            environment: None,
+            environment,
         }))
     }
 
@@ -389,6 +466,35 @@ impl Iterator for Simulation {
         let left = (self.sample_count - self.next_index) as usize;
         (0, Some(left))
     }
+}
+
+/// Open-loop stepping through the environment: speeds held over a piece.
+struct OpenLoop<'a> {
+    integrator: Integrator,
+    model: &'a Model,
+    rpm: [f64; 4],
+}
+
+impl Stepper for OpenLoop<'_> {
+    type Mark = ();
+
+    #[inline]
+    fn step(
+        &mut self,
+        surroundings: &mut Surroundings,
+        state: &State,
+        t: f64,
+        _lead: f64,
+        h: f64,
+    ) -> (State, bool) {
+        let mut forcing = surroundings.forcing(HeldSpeeds(self.rpm), t);
+        self.integrator
+            .step_forced(self.model, state, &mut forcing, h)
+    }
+
+    fn mark(&self) {}
+
+    fn restore(&mut self, _mark: ()) {}
 }
 
 #[cfg(test)]

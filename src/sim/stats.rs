@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 
 use super::control::ControlStats;
 use super::dynamics::Model;
+use super::environment::split::Advanced;
 use super::run::RunSpec;
 use super::state::State;
 
@@ -32,6 +33,24 @@ pub struct RunStats {
     pub stopped: bool,
     /// The controller's figures, where one flies the run.
     pub control: Option<ControlStats>,
+    /// Time of the first contact with the ground located (the instant a
+    /// contact point first reached it, found by bisection), s.
+    pub first_contact: Option<f64>,
+    /// Touchdowns located: each time the body, clear of the ground at
+    /// the start of a step, reached it inside the step.
+    pub touchdowns: u64,
+}
+
+impl RunStats {
+    /// Counts the pieces of a step through the environment.
+    pub(crate) fn add_pieces(&mut self, done: &Advanced) {
+        self.steps += done.steps;
+        self.unconverged_steps += done.unconverged;
+        if let Some(t) = done.contact {
+            self.first_contact.get_or_insert(t);
+        }
+        self.touchdowns += done.touchdowns;
+    }
 }
 
 /// Invariants of a torque-free, spinning run at t = 0, against which the

@@ -310,7 +310,7 @@ pub fn run_case(
         None => (Status::Ok, String::new()),
         Some(e @ SimError::NonFinite { .. }) => (Status::NonFinite, e.to_string()),
         Some(e @ SimError::Controller(_)) => (Status::Controller, e.to_string()),
-        Some(e @ SimError::Rig(_)) => (Status::Invalid, e.to_string()),
+        Some(e @ (SimError::Rig(_) | SimError::Environment(_))) => (Status::Invalid, e.to_string()),
     };
     let metrics = last.map(|(t_end, last)| Metrics {
         t_end,

@@ -273,6 +273,7 @@ impl TimeSeries {
             SimError::NonFinite { .. } => "its state became non-finite".to_string(),
             SimError::Controller(e) => format!("its controller could not fly it ({e})"),
             SimError::Rig(e) => format!("its cables could not be stepped ({e})"),
+            SimError::Environment(e) => format!("its environment could not be set up ({e})"),
         };
     }
 

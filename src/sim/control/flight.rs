@@ -16,6 +16,7 @@
 use nalgebra::Vector3;
 
 use crate::sim::dynamics::{Model, Wrench};
+use crate::sim::environment::surroundings::RotorSpeeds;
 use crate::sim::integrator::{Forcing, Integrator};
 use crate::sim::params::VehicleParams;
 use crate::sim::rotors::RotorLayout;
@@ -27,6 +28,8 @@ use super::mixer::{Mixed, Mixer};
 use super::motor::MotorLag;
 use super::reference::Reference;
 
+#[path = "flight_env.rs"]
+mod env;
 #[path = "flight_rig.rs"]
 mod rig;
 pub(crate) use rig::StepForcing;
@@ -347,12 +350,9 @@ struct Lagged<'a> {
 
 impl Forcing for Lagged<'_> {
     #[inline]
-    fn wrench_at(&mut self, offset: f64, _state: &State) -> Wrench {
-        let f = self.flight;
-        let rpm = f
-            .motor
-            .advance(&f.rpm_at_update, &f.held.1.rpm, self.elapsed + offset);
-        f.law.wrench(&rpm)
+    fn wrench_at(&mut self, offset: f64, state: &State) -> Wrench {
+        let rpm = RotorSpeeds::rpm_at(self, offset, state);
+        self.flight.law.wrench(&rpm)
     }
 
     fn depends_on_state(&self) -> bool {
@@ -374,13 +374,8 @@ struct Live<'a> {
 impl Forcing for Live<'_> {
     #[inline]
     fn wrench_at(&mut self, offset: f64, state: &State) -> Wrench {
-        let (_, mixed) = self.law.evaluate(state, self.t0 + offset);
-        self.counters.count(&mixed.saturated);
-        self.stages += 1;
-        for i in 0..4 {
-            self.saturated_stages[i] += u32::from(mixed.saturated[i]);
-        }
-        self.law.wrench(&mixed.rpm)
+        let rpm = self.rpm_at(offset, state);
+        self.law.wrench(&rpm)
     }
 
     fn depends_on_state(&self) -> bool {

@@ -23,6 +23,9 @@ pub mod contact;
 pub mod drag;
 pub mod failure;
 pub mod ground_effect;
+pub mod gusts;
+pub mod split;
+pub mod surroundings;
 pub mod wind;
 
 use nalgebra::Vector3;

@@ -1,0 +1,136 @@
+//! Splitting a step of a run with an environment: at efficiency schedule
+//! changes (so that the efficiencies are constant over every piece, as
+//! the rotor speeds are at rotor schedule changes), and at first contact.
+//!
+//! First contact: where the body starts a piece clear of the ground (no
+//! contact point below it) and a trial step of the whole piece ends with
+//! one below it, the instant is found by bisection on the length of
+//! trial steps from the piece's start (each a real step of the scheme,
+//! so the trial states are the scheme's own continuous extension): the
+//! shortest trial length found that ends in contact, to the last bit the
+//! bisection can split (at most [`MAX_BISECTIONS`] trials). The piece is
+//! then stepped to that instant and on from it, so the contact's kink
+//! falls between two steps, not inside one. Contacts that begin while a
+//! point is already down (a second hub landing) are inside the contact's
+//! own smooth-ish law and are not located.
+
+use super::failure::MAX_EFFICIENCY_POINTS;
+use super::surroundings::Surroundings;
+use crate::sim::state::State;
+
+/// Most bisection trials that locate one contact instant: 2^-64 of the
+/// step is far below one ulp of the time.
+pub const MAX_BISECTIONS: usize = 64;
+
+/// The stepping a run does, one piece at a time, with a mark to take a
+/// piece back (the trial steps of a contact search).
+pub trait Stepper {
+    /// What [`Stepper::restore`] needs to undo a step.
+    type Mark;
+
+    /// One step of `h` s from `state` at time `t` (`lead` s into the run's
+    /// grid step), under the environment. Returns the state and whether
+    /// the scheme's solve converged.
+    fn step(
+        &mut self,
+        surroundings: &mut Surroundings,
+        state: &State,
+        t: f64,
+        lead: f64,
+        h: f64,
+    ) -> (State, bool);
+
+    /// The stepper's own state now.
+    fn mark(&self) -> Self::Mark;
+
+    /// Back to `mark`.
+    fn restore(&mut self, mark: Self::Mark);
+}
+
+/// What stepping one grid step did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Advanced {
+    /// Pieces stepped (kept steps; trial steps not counted).
+    pub steps: u64,
+    /// Of those, the ones whose solve did not converge.
+    pub unconverged: u64,
+    /// The first contact instant located, s, if any.
+    pub contact: Option<f64>,
+    /// Contact instants located.
+    pub touchdowns: u64,
+}
+
+/// Steps `state` from `t0` to `t1` (one grid step of the run) through
+/// the environment, splitting at efficiency changes and first contact.
+pub fn advance<S: Stepper>(
+    surroundings: &mut Surroundings,
+    stepper: &mut S,
+    state: State,
+    t0: f64,
+    t1: f64,
+) -> (State, Advanced) {
+    let mut done = Advanced::default();
+    let (mut t, mut s) = (t0, state);
+    // Bounded by the schedule's points (each piece ends at one, or at t1).
+    for _ in 0..=MAX_EFFICIENCY_POINTS {
+        let end = surroundings.health_change_in(t, t1).unwrap_or(t1);
+        surroundings.set_efficiency_at(t);
+        s = piece(surroundings, stepper, s, t, t - t0, end - t, &mut done);
+        t = end;
+        if end >= t1 {
+            break;
+        }
+    }
+    (s, done)
+}
+
+/// One piece of `h` s from `t` (`lead` s into the grid step).
+fn piece<S: Stepper>(
+    surroundings: &mut Surroundings,
+    stepper: &mut S,
+    s: State,
+    t: f64,
+    lead: f64,
+    h: f64,
+    done: &mut Advanced,
+) -> State {
+    let clear = !surroundings.touching(&s);
+    let mark = clear.then(|| stepper.mark());
+    let (whole, ok) = stepper.step(surroundings, &s, t, lead, h);
+    let Some(mark) = mark.filter(|_| surroundings.touching(&whole)) else {
+        keep(done, ok);
+        return whole;
+    };
+    stepper.restore(mark);
+    // Bisection on the trial length: lo ends clear, hi ends in contact.
+    let (mut lo, mut hi) = (0.0, h);
+    for _ in 0..MAX_BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        let mark = stepper.mark();
+        let (trial, _) = stepper.step(surroundings, &s, t, lead, mid);
+        stepper.restore(mark);
+        if surroundings.touching(&trial) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let (first, ok) = stepper.step(surroundings, &s, t, lead, hi);
+    keep(done, ok);
+    done.contact.get_or_insert(t + hi);
+    done.touchdowns += 1;
+    if hi >= h {
+        return first;
+    }
+    let (rest, ok) = stepper.step(surroundings, &first, t + hi, lead + hi, h - hi);
+    keep(done, ok);
+    rest
+}
+
+fn keep(done: &mut Advanced, converged: bool) {
+    done.steps += 1;
+    done.unconverged += u64::from(!converged);
+}
