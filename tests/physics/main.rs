@@ -3,6 +3,7 @@
 
 mod closed_loop;
 mod closed_loop_run;
+mod environment;
 mod exact_motions;
 mod free_body;
 mod schemes;
