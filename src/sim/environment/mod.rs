@@ -23,6 +23,7 @@ pub mod contact;
 pub mod drag;
 pub mod failure;
 pub mod ground_effect;
+pub mod relaxed;
 pub mod wind;
 
 use nalgebra::Vector3;
