@@ -189,7 +189,7 @@ impl<'a> Reader<'a> {
             None => String::new(),
         };
         let timing = self.timing(&file)?;
-        let world = match file.vehicle.as_ref().map(|v| (v, v.get_ref())) {
+        let mut world = match file.vehicle.as_ref().map(|v| (v, v.get_ref())) {
             Some((list, Vehicles::World(vehicles))) => {
                 let timing = self.overridden(timing, overrides)?;
                 self.world(&file, list.span(), vehicles, &timing, overrides)?
@@ -199,6 +199,7 @@ impl<'a> Reader<'a> {
             }
             None => self.single(&file, None, timing, overrides)?,
         };
+        self.relaxed_hover(&file, &mut world)?;
         Ok(Scenario {
             name,
             description,

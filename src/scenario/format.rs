@@ -29,6 +29,7 @@ pub(super) struct FileScenario {
     pub(super) reference: Option<Spanned<FileReference>>,
     pub(super) load: Option<Spanned<List<Spanned<FileLoad>>>>,
     pub(super) cable: Option<Spanned<List<Spanned<FileCable>>>>,
+    pub(super) relaxed_hover: Option<Spanned<super::relaxed::FileRelaxedHover>>,
 }
 
 /// A vehicle: the single `[vehicle]` table of today's files (parameters

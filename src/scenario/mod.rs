@@ -11,6 +11,7 @@ mod format;
 pub mod keys;
 pub mod limits;
 mod reference;
+mod relaxed;
 pub mod text;
 mod values;
 mod vehicle;
@@ -38,7 +39,7 @@ pub struct Scenario {
 }
 
 /// The built-in scenarios: name and the text of `scenarios/<name>.toml`.
-pub const BUILT_IN: [(&str, &str); 16] = [
+pub const BUILT_IN: [(&str, &str); 17] = [
     ("tumble", include_str!("../../scenarios/tumble.toml")),
     ("ascend", include_str!("../../scenarios/ascend.toml")),
     ("spin", include_str!("../../scenarios/spin.toml")),
@@ -67,6 +68,10 @@ pub const BUILT_IN: [(&str, &str); 16] = [
     ),
     ("pair", include_str!("../../scenarios/pair.toml")),
     ("formation", include_str!("../../scenarios/formation.toml")),
+    (
+        "relaxed-hover",
+        include_str!("../../scenarios/relaxed-hover.toml"),
+    ),
 ];
 
 /// Command-line values that replace the scenario's own, checked against

@@ -5,6 +5,7 @@ mod closed_loop;
 mod closed_loop_run;
 mod exact_motions;
 mod free_body;
+mod relaxed;
 mod schemes;
 mod world;
 mod world_cables;

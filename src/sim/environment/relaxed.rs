@@ -356,7 +356,10 @@ mod tests {
         for k in 0..3 {
             let dw = Vector3::ith(k, e);
             let numeric = (f(w + dw) - f(w - dw)) / (2.0 * e);
-            assert!((numeric - a.column(k)).amax() < 1e-6 * a.amax(), "{numeric} {a}");
+            assert!(
+                (numeric - a.column(k)).amax() < 1e-6 * a.amax(),
+                "{numeric} {a}"
+            );
         }
         eprintln!("{h:?}, growth {} 1/s", h.growth_rate(&p));
     }
