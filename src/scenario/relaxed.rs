@@ -95,7 +95,7 @@ impl Reader<'_> {
             return Err(self.invalid(
                 Some(t.lost_rotor.span()),
                 format!(
-                    "`relaxed_hover.lost_rotor` must be the rotor 1, 2, 3 or 4, got {}",
+                    "`relaxed_hover.lost_rotor` must be a rotor number, 1, 2, 3 or 4, got {}",
                     limits::Num(lost)
                 ),
             ));
