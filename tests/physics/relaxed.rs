@@ -178,7 +178,7 @@ fn a_bad_ratio_or_rotor_has_no_relaxed_hover() {
     }
     // Mueller & D'Andrea's 0.5 needs their body's aerodynamic yaw drag: here
     // the yaw torque must come from J2 - J1 alone, which needs a spin axis
-    // 89 degrees from the vertical and ten times the rotors' top speed.
+    // 89 degrees from the vertical and seven times the rotors' top speed.
     match RelaxedHover::solve(&p, 2, 0.5) {
         Err(RelaxedHoverError::TooFast { rpm, tilt_deg, .. }) => {
             assert!(rpm > 100_000.0 && tilt_deg > 85.0, "{rpm} {tilt_deg}");

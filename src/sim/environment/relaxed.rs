@@ -175,13 +175,14 @@ impl RelaxedHover {
         // Torque per unit thrust T of the rotors beside the lost one.
         let kappa = params.moment_coefficient / params.thrust_coefficient;
         let mut c = Vector3::zeros();
-        for i in 0..4 {
-            let arm = layout.positions[i].cross(&Vector3::new(0.0, 0.0, -1.0));
-            c += shares[i] * (arm + Vector3::new(0.0, 0.0, layout.spin_signs[i] * kappa));
+        let rotors = layout.positions.iter().zip(&layout.spin_signs);
+        for (share, (position, spin)) in shares.iter().zip(rotors) {
+            let arm = position.cross(&Vector3::new(0.0, 0.0, -1.0));
+            c += *share * (arm + Vector3::new(0.0, 0.0, spin * kappa));
         }
         let j = params.inertia_matrix();
         let along = c.cross(&(j * c));
-        if !(along.norm() > 1e-12 * c.norm() * (j * c).norm()) {
+        if along.norm() <= 1e-12 * c.norm() * (j * c).norm() {
             return Err(no_balance);
         }
         let mut axis = along.normalize();
@@ -197,7 +198,7 @@ impl RelaxedHover {
         let omega2 = thrust * c.norm_squared() / gyro;
         let rpm = shares.map(|s| (s * thrust / params.thrust_coefficient).sqrt());
         let tilt_deg = axis.z.clamp(-1.0, 1.0).acos().to_degrees();
-        if let Some(i) = (0..4).find(|&i| !(rpm[i] <= max_rpm)) {
+        if let Some(i) = (0..4).find(|&i| rpm[i].is_nan() || rpm[i] > max_rpm) {
             return Err(RelaxedHoverError::TooFast {
                 ratio,
                 rotor: i + 1,
