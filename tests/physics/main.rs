@@ -6,6 +6,7 @@ mod closed_loop_run;
 mod environment;
 mod exact_motions;
 mod free_body;
+mod relaxed;
 mod schemes;
 mod world;
 mod world_cables;
