@@ -352,7 +352,15 @@ impl Simulation {
     }
 
     /// The grid step of global index `n`, `t0` to `t1`, through the environment.
-    fn step_through(&mut self, surroundings: &mut Surroundings, t0: f64, t1: f64, n: u64) {
+    fn step_through(&mut self, t0: f64, t1: f64, n: u64) {
+        let Some(mut surroundings) = self.surroundings.take() else {
+            return;
+        };
+        self.step_through_with(&mut surroundings, t0, t1, n);
+        self.surroundings = Some(surroundings);
+    }
+
+    fn step_through_with(&mut self, surroundings: &mut Surroundings, t0: f64, t1: f64, n: u64) {
         match &mut self.flight {
             Some(flight) => {
                 let (state, done) = flight.step_through(
@@ -407,14 +415,8 @@ impl Iterator for Simulation {
                     return None;
                 }
                 let (t0, t1) = step_span(t_prev, t, j, self.steps_per_sample, self.step);
-                if let Some(mut surroundings) = self.surroundings.take() {
-                    self.step_through(
-                        &mut surroundings,
-                        t0,
-                        t1,
-                        (k - 1) * self.steps_per_sample + j,
-                    );
-                    self.surroundings = Some(surroundings);
+                if self.surroundings.is_some() {
+                    self.step_through(t0, t1, (k - 1) * self.steps_per_sample + j);
                 } else if let Some(flight) = &mut self.flight {
                     let n = (k - 1) * self.steps_per_sample + j;
                     let (state, converged) =

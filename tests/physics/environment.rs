@@ -453,3 +453,65 @@ fn with_a_controller_a_lost_rotor_is_mixed_for_as_if_healthy_and_it_falls() {
     // It mixed for a healthy rotor 2: its commanded speed stays up.
     assert!(last.control.unwrap().rpm_command[1] > 1_000.0);
 }
+
+#[test]
+fn a_rig_vehicle_with_an_environment_is_refused_as_the_first_item_and_a_solo_one_flies() {
+    // A rig's stepping carries no environment: refused by name, the check
+    // a scenario reader makes being the one the run yields. A vehicle in no
+    // cable runs its own Simulation, environment and all.
+    use super::world::{G, L, ML, MQ, at, cable, load, rpm_for, vehicle};
+    use quadframe::sim::cable::Cable;
+    use quadframe::sim::world::{RigError, WorldSpec};
+    use quadframe::sim::{SimError, WorldSimulation};
+    let mut drone = vehicle("d", at(Vector3::zeros()), rpm_for((MQ + ML) * G), 1e-3, 50);
+    drone.run.environment.ground = ground(1.0);
+    let mut solo = vehicle("s", at(Vector3::zeros()), [0.0; 4], 1e-3, 50);
+    solo.run.environment.ground = ground(1.0);
+    solo.run.duration = 1.0;
+    let lone = WorldSpec {
+        vehicles: vec![solo.clone()],
+        loads: vec![],
+        cables: vec![],
+    };
+    let out: Vec<_> = WorldSimulation::new(&lone).map(Result::unwrap).collect();
+    let alone = samples(&solo.run);
+    assert_eq!(out.last().unwrap().first(), alone.last().unwrap());
+    assert!(alone.last().unwrap().environment.unwrap().height.unwrap() < 0.0);
+    let world = WorldSpec {
+        vehicles: vec![drone, solo],
+        loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L), Vector3::zeros())],
+        cables: vec![cable(0, 0, L, Cable::Inextensible)],
+    };
+    let expected = RigError::Environment {
+        vehicle: "d".to_string(),
+    };
+    assert_eq!(world.check_rigs(), Err(expected.clone()));
+    let mut sim = WorldSimulation::new(&world);
+    assert_eq!(sim.next(), Some(Err(SimError::Rig(expected))));
+    assert_eq!(sim.next(), None);
+}
+
+#[test]
+fn every_scheme_finds_the_contact_and_brings_the_drop_to_rest() {
+    // Lie-Euler and LGVI through the environment too (LGVI takes the
+    // start-of-step wrench for both half kicks of a state-dependent
+    // forcing, so both are first order in the contact force): they land at
+    // the free-fall instant to the bisection's resolution, and settle.
+    use quadframe::sim::Integrator;
+    let p = VehicleParams::default();
+    for integrator in [Integrator::LieEuler, Integrator::Lgvi] {
+        let mut spec = run(at_height(0.0), [0.0; 4], drop_env(), 3.0, 1e-4, 50);
+        spec.integrator = integrator;
+        let mut sim = Simulation::new(&spec);
+        let last = sim.by_ref().map(Result::unwrap).last().unwrap();
+        let t = sim.stats().first_contact.unwrap();
+        let exact = (2.0 / p.gravity).sqrt();
+        eprintln!(
+            "{integrator}: first contact {t} s (exact {exact}), final speed {:e}",
+            last.state.velocity.norm()
+        );
+        // Lie-Euler's position is first order in free fall: g h t / 2 = 2e-4 m late.
+        assert!((t - exact).abs() < 1e-3, "{integrator}: {t}");
+        assert!(last.state.velocity.norm() < 1e-6, "{integrator}");
+    }
+}
