@@ -515,3 +515,71 @@ fn every_scheme_finds_the_contact_and_brings_the_drop_to_rest() {
         assert!(last.state.velocity.norm() < 1e-6, "{integrator}");
     }
 }
+
+#[test]
+fn every_kind_of_loop_flies_a_healthy_schedule_as_today_and_a_split_step_as_a_whole_one() {
+    // Sampled with instant motors, sampled with lagging motors, continuous:
+    // a healthy schedule takes the environment's path and gives today's
+    // states bit for bit; a schedule point inside a step (0.1234 s, no
+    // change of efficiency) splits it in two, and the flight goes on as
+    // the whole step's to the scheme's error over the halves (RKMK4:
+    // ~1e-13 m here). A piece that restarted the motors' lag from the
+    // update (its `lead` lost) would be ~1e-6 m off.
+    use quadframe::sim::control::ControlRate;
+    use quadframe::sim::control::motor::MotorLag;
+    let p = VehicleParams::default();
+    let reference = Reference::Setpoint {
+        position: Vector3::new(0.3, -0.2, -1.4),
+        yaw: 0.4,
+    };
+    let loops = [
+        (ControlRate::Hz(500), MotorLag::INSTANT),
+        (ControlRate::Hz(500), MotorLag::new(Some(0.03)).unwrap()),
+        (ControlRate::Continuous, MotorLag::INSTANT),
+    ];
+    for (rate, motor) in loops {
+        let mut spec = run(
+            at_height(-1.0),
+            [0.0; 4],
+            Environment::default(),
+            1.0,
+            1e-3,
+            50,
+        );
+        spec.controller = Some(ClosedLoop {
+            rate,
+            motor,
+            initial_rpm: Some([p.hover_rpm(); 4]),
+            ..ClosedLoop::with_defaults(&p, reference.clone())
+        });
+        let today = samples(&spec);
+        let healthy = RunSpec {
+            environment: Environment {
+                health: Some(RotorHealth::healthy()),
+                ..Environment::default()
+            },
+            ..spec.clone()
+        };
+        let split = RunSpec {
+            environment: Environment {
+                health: Some(
+                    RotorHealth::new(vec![EfficiencyPoint {
+                        t: 0.1234,
+                        efficiency: [1.0; 4],
+                    }])
+                    .unwrap(),
+                ),
+                ..Environment::default()
+            },
+            ..spec.clone()
+        };
+        let (a, b) = (samples(&healthy), samples(&split));
+        let mut worst = 0.0_f64;
+        for ((x, y), z) in today.iter().zip(&a).zip(&b) {
+            assert_eq!(x.state, y.state, "{rate:?} {motor:?} t = {}", x.t);
+            worst = worst.max((x.state.position - z.state.position).norm());
+        }
+        eprintln!("{rate:?}, {motor:?}: a split step moves the flight by {worst:e} m");
+        assert!(worst < 1e-10, "{rate:?} {motor:?}: {worst:e}");
+    }
+}

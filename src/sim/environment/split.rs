@@ -134,3 +134,76 @@ fn keep(done: &mut Advanced, converged: bool) {
     done.steps += 1;
     done.unconverged += u64::from(!converged);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::environment::contact::GroundContact;
+    use crate::sim::environment::{Environment, Ground};
+    use crate::sim::params::VehicleParams;
+
+    /// Free fall, exactly, counting its steps.
+    struct Falling {
+        steps: usize,
+        undone: usize,
+    }
+
+    impl Stepper for Falling {
+        type Mark = usize;
+        fn step(
+            &mut self,
+            _: &mut Surroundings,
+            s: &State,
+            _: f64,
+            _: f64,
+            h: f64,
+        ) -> (State, bool) {
+            self.steps += 1;
+            let mut next = *s;
+            next.position.z += s.velocity.z * h + 0.5 * 9.81 * h * h;
+            next.velocity.z += 9.81 * h;
+            (next, true)
+        }
+        fn mark(&self) -> usize {
+            self.steps
+        }
+        fn restore(&mut self, _: usize) {
+            self.undone += 1;
+        }
+    }
+
+    #[test]
+    fn a_contact_inside_a_step_is_located_in_a_bounded_number_of_trials() {
+        let env = Environment {
+            ground: Some(Ground {
+                height: 1.0,
+                contact: GroundContact::CRAZYFLIE,
+            }),
+            ..Environment::default()
+        };
+        let mut surroundings = Surroundings::new(&env, &VehicleParams::default()).unwrap();
+        let mut stepper = Falling {
+            steps: 0,
+            undone: 0,
+        };
+        let mut s = State::at_rest();
+        s.position.z = 0.999;
+        s.velocity.z = 1.0;
+        let (end, done) = advance(&mut surroundings, &mut stepper, s, 0.0, 0.01);
+        // Touches at t with 0.999 + t + g t^2 / 2 = 1.
+        let exact = (-1.0 + (1.0f64 + 2.0 * 9.81 * 1e-3).sqrt()) / 9.81;
+        let t = done.contact.unwrap();
+        assert!((t - exact).abs() < 1e-15, "{t} {exact}");
+        assert_eq!((done.steps, done.touchdowns), (2, 1));
+        assert!(stepper.steps <= MAX_BISECTIONS + 3, "{}", stepper.steps);
+        assert_eq!(stepper.undone, stepper.steps - 2);
+        assert!(end.position.z > 1.0);
+        // Already in contact at the start: one step, nothing located.
+        let mut stepper = Falling {
+            steps: 0,
+            undone: 0,
+        };
+        let (_, done) = advance(&mut surroundings, &mut stepper, end, 0.01, 0.02);
+        assert_eq!((done.steps, done.contact, stepper.steps), (1, None, 1));
+    }
+}

@@ -273,3 +273,125 @@ impl<S: RotorSpeeds> Forcing for EnvironmentForcing<'_, S> {
         self.surroundings.depends_on_state() || self.rotors.depends_on_state()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::environment::contact::GroundContact;
+    use crate::sim::environment::drag::Drag;
+    use crate::sim::environment::failure::RotorHealth;
+    use crate::sim::environment::ground_effect::GroundEffect;
+    use crate::sim::environment::wind::MeanWind;
+    use crate::sim::environment::{Ground, Wind};
+
+    const RPM: [f64; 4] = [15_000.0, 14_000.0, 15_500.0, 14_200.0];
+
+    fn moving() -> State {
+        let mut s = State::at_rest();
+        s.position = Vector3::new(0.1, 0.2, 0.45);
+        s.velocity = Vector3::new(1.0, -0.5, 0.2);
+        s.body_rate = Vector3::new(0.3, -0.1, 0.7);
+        s
+    }
+
+    fn surroundings(env: Environment) -> Surroundings {
+        Surroundings::new(&env, &VehicleParams::default()).unwrap()
+    }
+
+    #[test]
+    fn healthy_rotors_out_of_ground_effect_give_the_plain_wrench_bit_for_bit() {
+        let p = VehicleParams::default();
+        let mut s = surroundings(Environment {
+            health: Some(RotorHealth::healthy()),
+            ..Environment::default()
+        });
+        let (wrench, force) = s.load(0.3, &RPM, &moving());
+        assert_eq!(wrench, Wrench::from_rotors(&p, &RotorLayout::of(&p), &RPM));
+        assert_eq!(force, Vector3::zeros());
+    }
+
+    #[test]
+    fn ground_effect_scales_each_thrust_and_leaves_the_reaction_moments() {
+        let p = VehicleParams::default();
+        let effect = GroundEffect::gym_crazyflie();
+        let mut s = surroundings(Environment {
+            ground: Some(Ground {
+                height: 0.5,
+                contact: GroundContact::CRAZYFLIE,
+            }),
+            ground_effect: Some(effect),
+            ..Environment::default()
+        });
+        let state = moving(); // level, 5 cm above the ground: every hub at 0.05 m
+        let k = effect.factor(0.5 - 0.45);
+        assert!(k > 1.1);
+        let (wrench, _) = s.load(0.0, &RPM, &state);
+        let plain = Wrench::from_rotors(&p, &RotorLayout::of(&p), &RPM);
+        assert!((wrench.thrust_total - k * plain.thrust_total).abs() < 1e-15);
+        // Roll and pitch scale with the thrusts; yaw is the moments alone.
+        assert!((wrench.torque.x - k * plain.torque.x).abs() < 1e-17);
+        assert!((wrench.torque.y - k * plain.torque.y).abs() < 1e-17);
+        assert_eq!(wrench.torque.z, plain.torque.z);
+        assert_eq!(s.sample(0.0, &state).ground_effect, [k; 4]);
+    }
+
+    #[test]
+    fn wind_acts_only_through_drag() {
+        let wind = Some(Wind {
+            mean: MeanWind::Constant(Vector3::new(3.0, 0.0, 0.0)),
+            turbulence: None,
+        });
+        let state = moving();
+        let mut calm = surroundings(Environment::default());
+        let mut windy = surroundings(Environment {
+            wind: wind.clone(),
+            ..Environment::default()
+        });
+        assert_eq!(windy.load(0.0, &RPM, &state), calm.load(0.0, &RPM, &state));
+        assert_eq!(windy.sample(0.0, &state).wind, Vector3::new(3.0, 0.0, 0.0));
+        // With drag, a wind equal to the body's velocity leaves only the
+        // rotation's part of the rotor drag, and body drag none.
+        let mut with_drag = surroundings(Environment {
+            drag: Some(Drag {
+                body_linear: [0.01; 3],
+                ..Drag::CRAZYFLIE_ROTORS
+            }),
+            wind: Some(Wind {
+                mean: MeanWind::Constant(state.velocity),
+                turbulence: None,
+            }),
+            ..Environment::default()
+        });
+        let (_, force) = with_drag.load(0.0, &RPM, &state);
+        let still = State {
+            velocity: Vector3::zeros(),
+            ..state
+        };
+        let mut no_wind = surroundings(Environment {
+            drag: with_drag.environment().drag,
+            ..Environment::default()
+        });
+        let (_, expected) = no_wind.load(0.0, &RPM, &still);
+        assert!((force - expected).norm() < 1e-18, "{force} {expected}");
+    }
+
+    #[test]
+    fn a_lost_rotor_makes_no_h_force() {
+        let state = moving();
+        let drag = Some(Drag::CRAZYFLIE_ROTORS);
+        let mut lost = surroundings(Environment {
+            drag,
+            health: Some(RotorHealth::rotor_lost_at(2, 0.0).unwrap()),
+            ..Environment::default()
+        });
+        let mut stopped = surroundings(Environment {
+            drag,
+            ..Environment::default()
+        });
+        let off = [RPM[0], 0.0, RPM[2], RPM[3]];
+        assert_eq!(
+            lost.load(0.0, &RPM, &state),
+            stopped.load(0.0, &off, &state)
+        );
+    }
+}
