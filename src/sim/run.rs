@@ -1,5 +1,7 @@
 //! The sampled run: steps the integrator and yields a [`Sample`] at every
-//! output time `t = k / fps`.
+//! output time `t = k / fps`. (Over 400 lines: the spec, its error and
+//! the run that reads it belong together; the environment's stepping
+//! lives in `environment/split.rs`.)
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -7,8 +9,8 @@ use nalgebra::Vector3;
 
 use super::control::{ClosedLoop, ControlRate, ControllerError, Flight};
 use super::dynamics::{Model, Wrench};
-use super::environment::split::{self, Stepper};
-use super::environment::surroundings::{HeldSpeeds, Surroundings};
+use super::environment::split;
+use super::environment::surroundings::Surroundings;
 use super::environment::wind::WindError;
 use super::integrator::Integrator;
 use super::params::VehicleParams;
@@ -317,28 +319,6 @@ impl Simulation {
         self.step_once(t0, t1 - t0);
     }
 
-    /// [`Simulation::advance`] through the environment: pieces between
-    /// rotor schedule changes, each split where the environment needs it.
-    fn advance_through(&mut self, surroundings: &mut Surroundings, mut t0: f64, t1: f64) {
-        while let Some(change) = self.rotors.next_change_after(t0).filter(|&c| c < t1) {
-            self.open_loop_piece(surroundings, t0, change);
-            t0 = change;
-        }
-        self.open_loop_piece(surroundings, t0, t1);
-    }
-
-    /// The rotor speeds at `t0` held from `t0` to `t1` through the environment.
-    fn open_loop_piece(&mut self, surroundings: &mut Surroundings, t0: f64, t1: f64) {
-        let mut stepper = OpenLoop {
-            integrator: self.integrator,
-            model: &self.model,
-            rpm: self.rotors.rpm_at(t0),
-        };
-        let (state, done) = split::advance(surroundings, &mut stepper, self.state, t0, t1);
-        self.state = state;
-        self.stats.add_pieces(&done);
-    }
-
     /// One step of `h` seconds from time `t0`.
     #[inline]
     fn step_once(&mut self, t0: f64, h: f64) {
@@ -351,32 +331,34 @@ impl Simulation {
         self.stats.unconverged_steps += u64::from(!converged);
     }
 
-    /// The grid step of global index `n`, `t0` to `t1`, through the environment.
+    /// The grid step of global index `n`, `t0` to `t1`, through the
+    /// environment: the flight's, or open loop the rotor schedule's pieces
+    /// ([`split::open_loop`]).
     fn step_through(&mut self, t0: f64, t1: f64, n: u64) {
-        let Some(mut surroundings) = self.surroundings.take() else {
+        let Some(surroundings) = self.surroundings.as_deref_mut() else {
             return;
         };
-        self.step_through_with(&mut surroundings, t0, t1, n);
-        self.surroundings = Some(surroundings);
-    }
-
-    fn step_through_with(&mut self, surroundings: &mut Surroundings, t0: f64, t1: f64, n: u64) {
-        match &mut self.flight {
-            Some(flight) => {
-                let (state, done) = flight.step_through(
-                    self.integrator,
-                    &self.model,
-                    surroundings,
-                    self.state,
-                    t0,
-                    t1,
-                    n,
-                );
-                self.state = state;
-                self.stats.add_pieces(&done);
-            }
-            None => self.advance_through(surroundings, t0, t1),
-        }
+        let (state, done) = match &mut self.flight {
+            Some(flight) => flight.step_through(
+                self.integrator,
+                &self.model,
+                surroundings,
+                self.state,
+                t0,
+                t1,
+                n,
+            ),
+            None => split::open_loop(
+                surroundings,
+                self.integrator,
+                &self.model,
+                &self.rotors,
+                self.state,
+                (t0, t1),
+            ),
+        };
+        self.state = state;
+        self.stats.add_pieces(&done);
     }
 
     fn record(&mut self, t: f64) {
@@ -468,35 +450,6 @@ impl Iterator for Simulation {
         let left = (self.sample_count - self.next_index) as usize;
         (0, Some(left))
     }
-}
-
-/// Open-loop stepping through the environment: speeds held over a piece.
-struct OpenLoop<'a> {
-    integrator: Integrator,
-    model: &'a Model,
-    rpm: [f64; 4],
-}
-
-impl Stepper for OpenLoop<'_> {
-    type Mark = ();
-
-    #[inline]
-    fn step(
-        &mut self,
-        surroundings: &mut Surroundings,
-        state: &State,
-        t: f64,
-        _lead: f64,
-        h: f64,
-    ) -> (State, bool) {
-        let mut forcing = surroundings.forcing(HeldSpeeds(self.rpm), t);
-        self.integrator
-            .step_forced(self.model, state, &mut forcing, h)
-    }
-
-    fn mark(&self) {}
-
-    fn restore(&mut self, _mark: ()) {}
 }
 
 #[cfg(test)]

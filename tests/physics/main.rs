@@ -4,6 +4,7 @@
 mod closed_loop;
 mod closed_loop_run;
 mod environment;
+mod environment_contact;
 mod exact_motions;
 mod free_body;
 mod schemes;

@@ -15,7 +15,10 @@
 //! own smooth-ish law and are not located.
 
 use super::failure::MAX_EFFICIENCY_POINTS;
-use super::surroundings::Surroundings;
+use super::surroundings::{HeldSpeeds, Surroundings};
+use crate::sim::dynamics::Model;
+use crate::sim::integrator::Integrator;
+use crate::sim::rotors::RotorCommand;
 use crate::sim::state::State;
 
 /// Most bisection trials that locate one contact instant: 2^-64 of the
@@ -133,6 +136,77 @@ fn piece<S: Stepper>(
 fn keep(done: &mut Advanced, converged: bool) {
     done.steps += 1;
     done.unconverged += u64::from(!converged);
+}
+
+/// An open-loop run's grid step `span` through the environment: pieces
+/// between rotor schedule changes (speeds held over each, as without the
+/// environment), each split by [`advance`].
+pub fn open_loop(
+    surroundings: &mut Surroundings,
+    integrator: Integrator,
+    model: &Model,
+    rotors: &RotorCommand,
+    mut state: State,
+    span: (f64, f64),
+) -> (State, Advanced) {
+    let (mut t0, t1) = span;
+    let mut done = Advanced::default();
+    let points = match rotors {
+        RotorCommand::Constant(_) => 0,
+        RotorCommand::Schedule(points) => points.len(),
+    };
+    // Each pass ends at a schedule point or at t1: at most points + 1.
+    for _ in 0..=points {
+        let end = rotors
+            .next_change_after(t0)
+            .filter(|&c| c < t1)
+            .unwrap_or(t1);
+        let mut stepper = OpenLoop {
+            integrator,
+            model,
+            rpm: rotors.rpm_at(t0),
+        };
+        let (next, piece) = advance(surroundings, &mut stepper, state, t0, end);
+        state = next;
+        done.steps += piece.steps;
+        done.unconverged += piece.unconverged;
+        done.touchdowns += piece.touchdowns;
+        done.contact = done.contact.or(piece.contact);
+        t0 = end;
+        if end >= t1 {
+            break;
+        }
+    }
+    (state, done)
+}
+
+/// Open-loop stepping: speeds held over a piece.
+struct OpenLoop<'a> {
+    integrator: Integrator,
+    model: &'a Model,
+    rpm: [f64; 4],
+}
+
+impl Stepper for OpenLoop<'_> {
+    type Mark = ();
+
+    #[inline]
+    fn step(
+        &mut self,
+        surroundings: &mut Surroundings,
+        state: &State,
+        t: f64,
+        _lead: f64,
+        h: f64,
+    ) -> (State, bool) {
+        let mut forcing = surroundings.forcing(HeldSpeeds(self.rpm), t);
+        self.integrator
+            .step_forced(self.model, state, &mut forcing, h)
+    }
+
+    fn mark(&self) {}
+
+    fn restore(&mut self, _mark: ()) {}
 }
 
 #[cfg(test)]
