@@ -195,6 +195,26 @@ mod tests {
     }
 
     #[test]
+    fn the_grid_points_are_the_dryden_process_at_the_grid_step() {
+        // So the process the run sees at the grid points is the one whose
+        // variance, correlation and spectrum `wind_tests.rs` checks (at
+        // that step), not a resampled one.
+        let t = turbulence(21);
+        let mut gusts = Gusts::new(&t).unwrap();
+        let g = gusts.grid_step();
+        let mut process = Dryden::new(&t.params, t.airspeed, g, t.seed).unwrap();
+        assert_eq!(gusts.at(0.0), process.gust());
+        for k in 1..500u32 {
+            assert_eq!(gusts.point(u64::from(k)), process.advance(), "k = {k}");
+            let near = gusts.at(f64::from(k) * g);
+            assert!((near - gusts.point(u64::from(k))).norm() < 1e-12, "k = {k}");
+        }
+        // The grid: a twentieth of the shortest time constant L_w / V.
+        let expected = t.params.scale_lengths[2] / t.airspeed / GRID_POINTS_PER_TIME_CONSTANT;
+        assert!((g - expected).abs() < 1e-15, "{g} {expected}");
+    }
+
+    #[test]
     fn the_axes_follow_the_mean_wind() {
         let g = Vector3::new(1.0, 2.0, 3.0);
         assert_eq!(to_ned(&Vector3::zeros(), &g), g);

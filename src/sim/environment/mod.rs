@@ -1,23 +1,55 @@
 //! The environment around the vehicle (issue 12): ground contact, ground
-//! effect, drag, wind and rotor failure, as pure models with exact tests.
+//! effect, drag, wind and rotor failure.
 //!
 //! [`Environment`] is what a run's spec holds of all this (every part off
-//! by default, and a run with all of it off is today's run bit for bit);
+//! by default, and a run with all of it off is today's run bit for bit:
+//! [`crate::sim::Simulation`] then takes today's code path, untouched);
 //! [`EnvironmentSample`] is what each output sample carries of it where
 //! any part is on. Each model is a plain function of the state it needs
 //! (heights, velocities, rotor speeds, time) and returns a factor, a force
-//! or a moment.
+//! or a moment:
+//! - [`contact`]: spring-damper normal force and regularised Coulomb
+//!   friction at the four hubs and the centre (defaults and why there);
+//! - [`ground_effect`]: Cheeseman & Bennett's `1 / (1 - (r/4h)^2)` and
+//!   gym-pybullet-drones' `1 + C (r/4h)^2`, clipped, per hub height;
+//! - [`drag`]: RotorPy's rotor H-force and linear/quadratic body drag,
+//!   relative to the air;
+//! - [`wind`]: mean wind (constant or piecewise linear) and the Dryden
+//!   filters of MIL-F-8785C, sampled exactly; [`gusts`] makes them a
+//!   deterministic function of time on a fixed grid (the grid and why);
+//! - [`failure`]: the per-rotor efficiency schedule.
+//!
+//! How a run uses them: [`surroundings`] (the right-hand side per stage:
+//! `T_i = c_T Omega_i^2 e_i k_i`, `M_i = c_M Omega_i^2 e_i`, ground effect
+//! on thrust only, drag and contact as a force besides thrust and gravity;
+//! the wind acts only through drag) and [`split`] (steps split at
+//! efficiency changes and at first contact, located by bisection).
+//! Closed loop, the controller does not know any of it: it mixes as if
+//! every rotor were healthy, out of ground effect, in still air, and the
+//! environment scales its rotors' thrust after it. So a lost rotor leaves
+//! the law commanding a wrench the three others cannot give: it tilts,
+//! yaws away and falls (`tests/physics/environment.rs`).
+//!
+//! A ground effect needs a ground (the heights are measured from it);
+//! without one its factor is 1. Efficiency also scales the rotor's
+//! H-force (a lost propeller makes no drag). With LGVI, a state-dependent
+//! forcing (contact, drag, ground effect) uses the start-of-step wrench
+//! for both half kicks (first order in it); RKMK4 evaluates it at every
+//! stage. A rig's vehicle (cables, issue 11) with any part on is refused
+//! (`RigError::Environment`): a rig's stepping carries no environment.
 //!
 //! Frames and units follow `shared/physics.md`: inertial NED (z down, so
 //! the ground lies at a positive z below the start), body frame e1 nose,
 //! e2 starboard, e3 down; rotor speeds in rpm as everywhere else in the
 //! crate unless a model says rad/s (and converts exactly).
 //!
-//! Suggested defaults for the wiring: the gym-pybullet-drones ground-effect
-//! law ([`ground_effect::GroundEffect::gym_crazyflie`]), since its
-//! coefficient was fitted to the Crazyflie itself, while Cheeseman &
-//! Bennett's is single-rotor helicopter theory; RotorPy's rotor drag
-//! ([`drag::Drag::CRAZYFLIE_ROTORS`]); [`contact::GroundContact::CRAZYFLIE`].
+//! Suggested defaults for the scenario format: the gym-pybullet-drones
+//! ground-effect law ([`ground_effect::GroundEffect::gym_crazyflie`]),
+//! since its coefficient was fitted to the Crazyflie itself, while
+//! Cheeseman & Bennett's is single-rotor helicopter theory; RotorPy's
+//! rotor drag ([`drag::Drag::CRAZYFLIE_ROTORS`]);
+//! [`contact::GroundContact::CRAZYFLIE`] (its contact period is 20 ms: a
+//! step of about 1 ms or less resolves it).
 
 pub mod contact;
 pub mod drag;
