@@ -57,8 +57,10 @@ impl Integrator {
     /// at h for the end-of-step half kick. LGVI's end-of-step wrench of a
     /// state-dependent forcing would make the step implicit in it: the
     /// start-of-step wrench serves both halves instead (first order in the
-    /// forcing's change over the step). A constant [`Wrench`] gives exactly
-    /// the floating-point operations of [`Integrator::step_checked`].
+    /// forcing's change over the step; likewise its extra force, where
+    /// [`Forcing::EXTRA_FORCE`] says it has one: drag and contact). A
+    /// constant [`Wrench`] gives exactly the floating-point operations of
+    /// [`Integrator::step_checked`].
     /// Returns the new state and whether LGVI's solve converged.
     #[inline]
     pub fn step_forced<F: Forcing>(

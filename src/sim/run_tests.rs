@@ -92,3 +92,56 @@ fn step_count_of_a_subnormal_dt_is_beyond_any_limit_not_wrapped() {
     // A duration beyond reason saturates the sample count, not wraps it.
     assert_eq!(free_spin(1e-3, 60, 1e300).sample_count(), u64::MAX);
 }
+
+#[test]
+fn turbulence_out_of_range_is_yielded_as_the_first_item_not_a_panic() {
+    // Symptom guarded: a spec the scenario reader did not check (an
+    // airspeed of 0 makes the filters' time constants infinite) must end
+    // the run with its reason, not panic or run on without turbulence.
+    use crate::sim::environment::wind::{DrydenParams, MeanWind, WindError};
+    use crate::sim::environment::{Turbulence, Wind};
+    let mut spec = free_spin(1e-3, 60, 1.0);
+    spec.environment.wind = Some(Wind {
+        mean: MeanWind::Constant(Vector3::zeros()),
+        turbulence: Some(Turbulence {
+            params: DrydenParams::low_altitude(1.0, 5.0),
+            airspeed: 0.0,
+            seed: 1,
+        }),
+    });
+    let mut sim = Simulation::new(&spec);
+    assert!(matches!(
+        sim.next(),
+        Some(Err(SimError::Environment(WindError::Turbulence {
+            name: "airspeed",
+            ..
+        })))
+    ));
+    assert_eq!(sim.next(), None);
+}
+
+#[test]
+fn an_environment_turns_the_drift_invariants_off_and_counts_its_pieces() {
+    // A torque-free spin has energy and momentum invariants; with a drag
+    // on they are not invariants, so no drift is reported. A rotor
+    // schedule point and an efficiency point inside steps add a piece each.
+    use crate::sim::environment::drag::Drag;
+    use crate::sim::environment::failure::{EfficiencyPoint, RotorHealth};
+    let spec = free_spin(1e-3, 60, 1.0);
+    assert!(Simulation::new(&spec).stats().energy_drift.is_some());
+    let mut on = spec.clone();
+    on.environment.drag = Some(Drag::NONE);
+    assert!(!on.is_torque_free());
+    let stats = Simulation::new(&on).stats();
+    assert_eq!((stats.energy_drift, stats.momentum_drift), (None, None));
+    on.environment.health = Some(
+        RotorHealth::new(vec![EfficiencyPoint {
+            t: 0.500_01,
+            efficiency: [1.0; 4],
+        }])
+        .unwrap(),
+    );
+    let mut sim = Simulation::new(&on);
+    sim.by_ref().for_each(drop);
+    assert_eq!(sim.stats().steps as f64, spec.step_count() + 1.0);
+}
