@@ -16,7 +16,6 @@ use crate::render::still::{
 };
 use crate::render::{ReadbackError, RenderError, RenderOptions, Renderer, Trace};
 use crate::scenario::Scenario;
-use crate::sim::WorldSimulation;
 
 /// The still's default size, pixels (width, height): a full page width
 /// at 300 dpi is 8 inches.
@@ -65,7 +64,7 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         ..StillWorld::default()
     };
     let mut tension = 0.0;
-    let mut simulation = WorldSimulation::new(world_spec).with_stop(crate::interrupt::flag());
+    let mut simulation = scenario.simulation().with_stop(crate::interrupt::flag());
     for sample in simulation.by_ref() {
         let sample = sample?;
         push_world(&mut traces, &sample);

@@ -59,7 +59,7 @@ pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
 /// (0 without cables): what the stage of a world's pictures needs
 /// ([`dress_stage`]).
 pub fn world_extent(scenario: &Scenario) -> (Bounds, f64) {
-    bounds_of(scenario, &mut WorldSimulation::new(&scenario.world))
+    bounds_of(scenario, &mut scenario.simulation())
 }
 
 /// The bounding box of the positions of every body `simulation` yields,
@@ -127,7 +127,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
 
     // First pass: the bounding box of the centre of mass, for the camera.
     // A stop here ends the run before any output folder is touched.
-    let mut first_pass = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
+    let mut first_pass = scenario.simulation().with_stop(crate::interrupt::flag());
     let (bounds, tension) = bounds_of(scenario, &mut first_pass);
     if first_pass.stats().stopped {
         return Err(Error::Interrupted { frames: 0 });

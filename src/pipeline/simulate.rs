@@ -13,7 +13,7 @@ use crate::output::plots::TimeSeries;
 use crate::scenario::Scenario;
 use crate::sim::run::RunStats;
 use crate::sim::world::WorldStats;
-use crate::sim::{SimError, WorldSample, WorldSimulation};
+use crate::sim::{SimError, WorldSample};
 
 /// What the simulation thread hands back.
 pub(super) struct SimOutcome {
@@ -38,7 +38,7 @@ pub(super) fn simulate(
     selection: FrameSelection,
 ) -> SimOutcome {
     let mut busy = Duration::ZERO;
-    let mut simulation = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
+    let mut simulation = scenario.simulation().with_stop(crate::interrupt::flag());
     let first = selection.first_index(scenario.spec().fps);
     let mut failure = None;
     let mut csv_error = None;

@@ -203,6 +203,7 @@ impl<'a> Reader<'a> {
             name,
             description,
             world,
+            recording: None,
         })
     }
 

@@ -23,8 +23,9 @@ use std::path::Path;
 pub use error::{LimitError, Num, Origin, ScenarioError};
 
 use crate::sim::Integrator;
-use crate::sim::WorldSpec;
 use crate::sim::run::RunSpec;
+use crate::sim::world::Recording;
+use crate::sim::{WorldSimulation, WorldSpec};
 
 /// A checked scenario, ready to run.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,6 +36,10 @@ pub struct Scenario {
     pub description: String,
     /// What to simulate: its vehicles, loads and cables.
     pub world: WorldSpec,
+    /// A recorded motion to draw in place of simulating the first (only)
+    /// vehicle (issue 13, `crate::replay`); `None` for every scenario read
+    /// from a file.
+    pub recording: Option<std::sync::Arc<Recording>>,
 }
 
 /// The built-in scenarios: name and the text of `scenarios/<name>.toml`.
@@ -87,6 +92,15 @@ pub struct Overrides {
 }
 
 impl Scenario {
+    /// The run of this scenario: the world stepped, or the recording
+    /// replayed where there is one. Every output is drawn from it.
+    pub fn simulation(&self) -> WorldSimulation {
+        match &self.recording {
+            Some(recording) => WorldSimulation::replay(&self.world, recording.clone()),
+            None => WorldSimulation::new(&self.world),
+        }
+    }
+
     /// The first vehicle's run: the whole run of a single-drone scenario,
     /// and the timing (integrator, duration, dt, fps) of every vehicle.
     pub fn spec(&self) -> &RunSpec {

@@ -19,11 +19,13 @@
 //! `solve.rs` (their small dense solve),
 //! `impulse.rs` (the joint slack-to-taut impulse), `members.rs` (finding
 //! the rigs, the checks a scenario reader makes), `energy.rs` (the world's
-//! energy and momenta).
+//! energy and momenta), `recording.rs` (a recorded motion that a world
+//! replays in place of stepping its vehicle, issue 13).
 
 pub mod energy;
 mod impulse;
 mod members;
+mod recording;
 mod rig;
 mod rig_step;
 mod run;
@@ -33,6 +35,7 @@ mod stages;
 use nalgebra::Vector3;
 
 pub use members::{MAX_RIG_GRID_HZ, RigError, RigMembers};
+pub use recording::{Extras, RECORDING_ROTATION_TOLERANCE, Recording, RecordingError};
 pub use run::{WorldSimulation, WorldStats};
 
 use super::cable::Cable;

@@ -3,8 +3,10 @@
 //! each rig ([`super::RigMembers`]) as one system (`rig.rs`), all in lock
 //! step.
 
-use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
+use super::recording::Recording;
 use super::rig::Rig;
 use super::{CableSample, LoadSample, WorldSample, WorldSpec};
 use crate::sim::run::{RunStats, SimError, Simulation};
@@ -80,6 +82,17 @@ pub struct WorldSimulation {
     placeholder: Sample,
     /// The iterator's own sample buffer.
     buffer: WorldSample,
+    /// A recorded motion yielded in place of the first vehicle's steps.
+    replay: Option<Replay>,
+}
+
+/// A recording being replayed: where it is, and its figures.
+#[derive(Debug, Clone)]
+struct Replay {
+    recording: Arc<Recording>,
+    cursor: usize,
+    stop: Option<&'static AtomicBool>,
+    stats: RunStats,
 }
 
 impl WorldSimulation {
@@ -126,7 +139,28 @@ impl WorldSimulation {
             placeholder: first_sample(spec),
             buffer: WorldSample::empty(),
             pending,
+            replay: None,
         }
+    }
+
+    /// A run of a one-vehicle world that yields `recording` (at the
+    /// world's output times `k / fps`, `k` up to its sample count) in place
+    /// of stepping the vehicle: no integration step is taken, and the
+    /// stats count none.
+    pub fn replay(spec: &WorldSpec, recording: Arc<Recording>) -> Self {
+        let mut world = WorldSimulation::new(&WorldSpec {
+            vehicles: spec.vehicles[..1].to_vec(),
+            loads: Vec::new(),
+            cables: Vec::new(),
+        });
+        world.solos.clear();
+        world.replay = Some(Replay {
+            recording,
+            cursor: 0,
+            stop: None,
+            stats: RunStats::default(),
+        });
+        world
     }
 
     /// Let `flag` stop the run, as [`Simulation::with_stop`].
@@ -137,6 +171,9 @@ impl WorldSimulation {
             .map(|(v, s)| (v, s.with_stop(flag)))
             .collect();
         self.rigs = self.rigs.into_iter().map(|r| r.with_stop(flag)).collect();
+        if let Some(replay) = self.replay.as_mut() {
+            replay.stop = Some(flag);
+        }
         self
     }
 
@@ -145,8 +182,12 @@ impl WorldSimulation {
         self.sample_count
     }
 
-    /// Integration step of the first vehicle, s (its rig's, if it is in one).
+    /// Integration step of the first vehicle, s (its rig's, if it is in
+    /// one; 0 for a replay, which takes no step).
     pub fn step_size(&self) -> f64 {
+        if self.replay.is_some() {
+            return 0.0;
+        }
         match self.places[0] {
             Place::Solo(i) => self.solos[i].1.step_size(),
             Place::Rig(r, _) => self.rigs.get(r).map_or(0.0, |rig| rig.step),
@@ -157,6 +198,9 @@ impl WorldSimulation {
     /// steps summed, the largest errors, and the first vehicle's
     /// invariants and controller.
     pub fn stats(&self) -> RunStats {
+        if let Some(replay) = &self.replay {
+            return replay.stats;
+        }
         let all = self.vehicle_stats();
         let mut total = all[0];
         for s in &all[1..] {
@@ -171,6 +215,9 @@ impl WorldSimulation {
 
     /// Each vehicle's own figures, in the order of the spec.
     pub fn vehicle_stats(&self) -> Vec<RunStats> {
+        if let Some(replay) = &self.replay {
+            return vec![replay.stats];
+        }
         self.places
             .iter()
             .map(|place| match *place {
@@ -207,6 +254,22 @@ impl WorldSimulation {
         out.vehicles.resize(nv, self.placeholder);
         out.loads.resize(nl, LOAD_PLACEHOLDER);
         out.cables.resize(nc, CABLE_PLACEHOLDER);
+        if let Some(replay) = self.replay.as_mut() {
+            if replay.stop.is_some_and(|flag| flag.load(Ordering::Relaxed)) {
+                replay.stats.stopped = true;
+                self.failed = true;
+                return None;
+            }
+            let k = self.next_index;
+            let t = k as f64 / self.fps;
+            let sample = replay.recording.sample(k, t, &mut replay.cursor);
+            let stats = &mut replay.stats;
+            stats.simulated_time = t;
+            stats.max_orthogonality_error = stats
+                .max_orthogonality_error
+                .max(sample.state.orthogonality_error());
+            out.vehicles[0] = sample;
+        }
         for (v, simulation) in &mut self.solos {
             match simulation.next()? {
                 Ok(sample) => out.vehicles[*v] = sample,
