@@ -13,6 +13,7 @@ pub mod output;
 pub mod pipeline;
 pub mod progress;
 pub mod render;
+pub mod replay;
 pub mod scenario;
 pub mod sim;
 pub mod still;

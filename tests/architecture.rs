@@ -56,7 +56,7 @@ impl Layer {
         Some(match module {
             "assets" | "diag" => Layer::Assets,
             "sim" => Layer::Sim,
-            "scenario" => Layer::Scenario,
+            "scenario" | "replay" => Layer::Scenario,
             "render" => Layer::Render,
             "output" => Layer::Output,
             "pipeline" | "still" | "sweep" | "error" | "interrupt" | "progress" => Layer::Run,

@@ -277,7 +277,7 @@ mod tests {
     fn a_linear_motion_at_irregular_times_interpolates_exactly() {
         let recording = line(&[0.0, 0.013, 0.05, 0.051, 0.2, 0.31]);
         let mut cursor = 0;
-        for k in 0..=18 {
+        for k in 0..=18u32 {
             let t = f64::from(k) / 60.0;
             let s = recording.sample(u64::from(k), t, &mut cursor);
             let want = Vector3::new(2.0 * t, -t, 0.5 * t);
