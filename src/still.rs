@@ -108,12 +108,16 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
     world.tension_max = tension_scale(world_spec, tension);
     let references = world_references(world_spec);
     world.references = references.iter().skip(1).map(|r| r.to_vec()).collect();
-    let integrator = spec.integrator.to_string();
+    // A replay takes no step: its title says so, with the output interval.
+    let (integrator, step) = match &scenario.recording {
+        Some(_) => ("replayed".to_string(), 1.0 / f64::from(spec.fps)),
+        None => (spec.integrator.to_string(), spec.step()),
+    };
     let input = StillInput {
         name: &scenario.name,
         description: &scenario.description,
         integrator: &integrator,
-        step: spec.step(),
+        step,
         params: &spec.params,
         initial_position: spec.initial.position,
         poses: &first_poses,

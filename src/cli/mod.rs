@@ -3,6 +3,7 @@
 //! ([`report`]). Nothing below this layer sees the command line.
 
 mod paths;
+mod replay;
 mod report;
 mod run;
 mod sweep;
@@ -33,6 +34,14 @@ pub fn run(args: &Args) -> Result<(), crate::error::Error> {
     }
 }
 
+/// A --replay-preset by name.
+fn parse_preset(name: &str) -> Result<crate::replay::Preset, String> {
+    crate::replay::Preset::from_name(name).ok_or_else(|| {
+        let names = crate::replay::Preset::ALL.map(|p| p.name());
+        format!("expected one of {}, not {name:?}", names.join(", "))
+    })
+}
+
 /// Simulate a quadrotor from first principles and write what it does.
 #[derive(Debug, Parser)]
 #[command(
@@ -54,9 +63,39 @@ pub struct Args {
         long,
         short = 's',
         value_name = "NAME|FILE",
-        required_unless_present = "list_scenarios"
+        required_unless_present_any = ["list_scenarios", "replay"]
     )]
     pub scenario: Option<String>,
+
+    /// Draw a recorded trajectory instead of simulating one: FILE is a CSV
+    /// with a header row. quadframe's own CSV (--csv) replays as it is;
+    /// any other needs --replay-preset or --replay-map to say what its
+    /// columns are. Poses are interpolated to the output times k/fps
+    /// (--fps, default 60): linear in position, slerp in attitude. Every
+    /// output works (--frames, --video, --still, --plots, --csv); rotor
+    /// speeds and commands not in the file are zero. See docs/replay.md.
+    #[arg(
+        long,
+        value_name = "FILE.csv",
+        conflicts_with_all = ["scenario", "list_scenarios", "duration", "dt", "integrator", "allow_long_run", "compare_integrators"]
+    )]
+    pub replay: Option<PathBuf>,
+
+    /// The columns of a --replay file written by another tool: crazyflie
+    /// (cfclient log: Timestamp in ms, stateEstimate.x/y/z in m,
+    /// stateEstimate.roll/pitch/yaw in degrees, ENU) or rotorpy (RotorPy's
+    /// CSV: time in s, x,y,z in m, qx,qy,qz,qw, ENU). Exact columns in
+    /// docs/replay.md. Default: quadframe's own CSV.
+    #[arg(long, value_name = "NAME", requires = "replay", conflicts_with = "replay_map", value_parser = parse_preset)]
+    pub replay_preset: Option<crate::replay::Preset>,
+
+    /// The columns of a --replay file, described in a TOML file: time
+    /// column and unit (s, ms, us), position columns (m), attitude as a
+    /// quaternion (w,x,y,z or x,y,z,w), roll/pitch/yaw (deg or rad, ZYX)
+    /// or a rotation matrix (9 columns, row by row), frame (ned or enu).
+    /// Format in docs/replay.md. Default: quadframe's own CSV.
+    #[arg(long, value_name = "FILE.toml", requires = "replay")]
+    pub replay_map: Option<PathBuf>,
 
     /// List the built-in scenarios with a line on each, then exit.
     #[arg(long)]
@@ -82,7 +121,7 @@ pub struct Args {
     pub dt: Option<f64>,
 
     /// Output samples per second of simulated time. Default: the
-    /// scenario's `fps` (60 where it gives none).
+    /// scenario's `fps` (60 where it gives none); of a --replay, 60.
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_whole_fps)]
     pub fps: Option<i64>,
 

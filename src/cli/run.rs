@@ -35,7 +35,13 @@ pub fn run(args: &Args) -> Result<(), Error> {
         integrator: args.integrator,
         allow_long_run: args.allow_long_run,
     };
-    let mut scenario = Scenario::load_with(name, &overrides)?;
+    let (mut scenario, replayed) = match &args.replay {
+        Some(path) => {
+            let (scenario, loaded) = super::replay::load(args, path)?;
+            (scenario, Some(loaded))
+        }
+        None => (Scenario::load_with(name, &overrides)?, None),
+    };
     if args.compare_integrators && !scenario.world.is_single() {
         return Err(Error::Scenario(ScenarioError::Invalid {
             origin: Origin::Flag("--compare-integrators"),
@@ -64,7 +70,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
         verbose: !args.quiet,
     };
     let still = args.still.as_deref().map(|path| still_options(args, path));
-    let input = Scenario::built_in(name).is_none().then(|| Path::new(name));
+    let input = match &args.replay {
+        Some(path) => Some(path.as_path()),
+        None => Scenario::built_in(name).is_none().then(|| Path::new(name)),
+    };
     let written = written(args, &options, &scenario);
     paths::check_places(&written)?;
     paths::check_clashes(&written, input)?;
@@ -75,7 +84,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
 
     let report = pipeline::run(&scenario, &options)?;
     if !args.quiet {
-        report::print_summary(&scenario, &report);
+        match &replayed {
+            Some(loaded) => super::replay::print_summary(&scenario, loaded, &report),
+            None => report::print_summary(&scenario, &report),
+        }
         if options.outputs.renders() {
             report::print_stages(&scenario, &options, &report);
         }

@@ -149,7 +149,10 @@ mod tests {
     #[test]
     fn enu_level_nose_east_is_ned_yaw_ninety() {
         // ENU's identity: nose along x_ENU, east; in NED a yaw of +90 deg.
-        assert_eq!(rotation_to_ned(Frame::Enu, Matrix3::identity()), rz(90.0).map(f64::round));
+        assert_eq!(
+            rotation_to_ned(Frame::Enu, Matrix3::identity()),
+            rz(90.0).map(f64::round)
+        );
         // ENU yaw +90 deg: nose north, level; NED's identity.
         let r = rotation_to_ned(Frame::Enu, rz(90.0));
         assert!(close(r, Matrix3::identity()), "{r}");
@@ -187,7 +190,10 @@ mod tests {
         let r = euler_zyx([10.0, 20.0, 30.0], AngleUnit::Deg).unwrap();
         assert!(close(r, rz(30.0) * ry(20.0) * rx(10.0)));
         let r = euler_zyx([0.1, 0.2, 0.3], AngleUnit::Rad).unwrap();
-        assert!(close(r, rz(0.3_f64.to_degrees()) * ry(0.2_f64.to_degrees()) * rx(0.1_f64.to_degrees())));
+        assert!(close(
+            r,
+            rz(0.3_f64.to_degrees()) * ry(0.2_f64.to_degrees()) * rx(0.1_f64.to_degrees())
+        ));
         assert_eq!(euler_zyx([0.0, 2e4, 0.0], AngleUnit::Deg).unwrap_err().0, 1);
     }
 
@@ -198,7 +204,11 @@ mod tests {
         let r = quaternion([h, 0.0, 0.0, h]).unwrap();
         assert!(close(r, rz(90.0)));
         assert!(quaternion([0.0; 4]).unwrap_err().contains("zero length"));
-        assert!(quaternion([2.0, 0.0, 0.0, 0.0]).unwrap_err().contains("length 2"));
+        assert!(
+            quaternion([2.0, 0.0, 0.0, 0.0])
+                .unwrap_err()
+                .contains("length 2")
+        );
     }
 
     #[test]
@@ -208,7 +218,11 @@ mod tests {
         assert_eq!(matrix(rows.clone().try_into().unwrap()).unwrap(), r);
         let mut bad = rows;
         bad[0] += 0.1;
-        assert!(matrix(bad.try_into().unwrap()).unwrap_err().contains("orthonormal"));
+        assert!(
+            matrix(bad.try_into().unwrap())
+                .unwrap_err()
+                .contains("orthonormal")
+        );
         let flip = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0];
         assert!(matrix(flip).unwrap_err().contains("determinant"));
     }

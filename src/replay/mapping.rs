@@ -238,12 +238,27 @@ impl Mapping {
             ));
         }
         let stray = [
-            (file.quaternion_order.is_some() && file.quaternion.is_none(), "quaternion_order", "quaternion"),
-            (file.euler_unit.is_some() && file.euler.is_none(), "euler_unit", "euler"),
-            (file.pitch_inverted.is_some() && file.euler.is_none(), "pitch_inverted", "euler"),
+            (
+                file.quaternion_order.is_some() && file.quaternion.is_none(),
+                "quaternion_order",
+                "quaternion",
+            ),
+            (
+                file.euler_unit.is_some() && file.euler.is_none(),
+                "euler_unit",
+                "euler",
+            ),
+            (
+                file.pitch_inverted.is_some() && file.euler.is_none(),
+                "pitch_inverted",
+                "euler",
+            ),
         ];
         if let Some((_, key, needs)) = stray.iter().find(|s| s.0) {
-            return Err(invalid(None, format!("`{key}` applies to `{needs}`, which is not given")));
+            return Err(invalid(
+                None,
+                format!("`{key}` applies to `{needs}`, which is not given"),
+            ));
         }
         let attitude = if let Some(columns) = file.quaternion {
             AttitudeColumns::Quaternion {
@@ -268,7 +283,10 @@ impl Mapping {
             attitude,
             frame: file.frame.unwrap_or(Frame::Ned),
         };
-        if let Some(long) = mapping.columns().find(|c| c.len() > MAX_NAME || c.is_empty()) {
+        if let Some(long) = mapping
+            .columns()
+            .find(|c| c.len() > MAX_NAME || c.is_empty())
+        {
             return Err(invalid(
                 None,
                 format!(
@@ -284,7 +302,9 @@ impl Mapping {
     pub fn columns(&self) -> impl Iterator<Item = &str> {
         let attitude: Vec<&str> = match &self.attitude {
             AttitudeColumns::Level => Vec::new(),
-            AttitudeColumns::Quaternion { columns, .. } => columns.iter().map(String::as_str).collect(),
+            AttitudeColumns::Quaternion { columns, .. } => {
+                columns.iter().map(String::as_str).collect()
+            }
             AttitudeColumns::Euler { columns, .. } => columns.iter().map(String::as_str).collect(),
             AttitudeColumns::Matrix(columns) => columns.iter().map(String::as_str).collect(),
         };
@@ -308,7 +328,8 @@ mod tests {
 
     #[test]
     fn a_mapping_file_reads_with_its_defaults() {
-        let m = Mapping::from_toml("m.toml", "time = \"t\"\nposition = [\"a\", \"b\", \"c\"]\n").unwrap();
+        let m = Mapping::from_toml("m.toml", "time = \"t\"\nposition = [\"a\", \"b\", \"c\"]\n")
+            .unwrap();
         assert_eq!(m.time_unit, TimeUnit::S);
         assert_eq!(m.frame, Frame::Ned);
         assert_eq!(m.attitude, AttitudeColumns::Level);
@@ -316,18 +337,33 @@ mod tests {
         let m = Mapping::from_toml("m.toml", text).unwrap();
         assert_eq!(m.frame, Frame::Enu);
         assert_eq!(m.time_unit, TimeUnit::Us);
-        assert!(matches!(m.attitude, AttitudeColumns::Quaternion { order: QuaternionOrder::Xyzw, .. }));
+        assert!(matches!(
+            m.attitude,
+            AttitudeColumns::Quaternion {
+                order: QuaternionOrder::Xyzw,
+                ..
+            }
+        ));
     }
 
     #[test]
     fn a_bad_mapping_file_names_its_line_and_column() {
-        let e = Mapping::from_toml("m.toml", "time = \"t\"\nposition = [\"a\", \"b\"]\n").unwrap_err();
+        let e =
+            Mapping::from_toml("m.toml", "time = \"t\"\nposition = [\"a\", \"b\"]\n").unwrap_err();
         assert!(e.to_string().starts_with("m.toml:2:"), "{e}");
-        let e = Mapping::from_toml("m.toml", "time = \"t\"\nposition = [\"a\",\"b\",\"c\"]\nframe = \"nwu\"\n")
-            .unwrap_err();
+        let e = Mapping::from_toml(
+            "m.toml",
+            "time = \"t\"\nposition = [\"a\",\"b\",\"c\"]\nframe = \"nwu\"\n",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("m.toml:3:"), "{e}");
         let both = "time = \"t\"\nposition = [\"a\",\"b\",\"c\"]\neuler = [\"r\",\"p\",\"y\"]\nmatrix = [\"1\",\"2\",\"3\",\"4\",\"5\",\"6\",\"7\",\"8\",\"9\"]\n";
-        assert!(Mapping::from_toml("m.toml", both).unwrap_err().to_string().contains("at most one"));
+        assert!(
+            Mapping::from_toml("m.toml", both)
+                .unwrap_err()
+                .to_string()
+                .contains("at most one")
+        );
     }
 
     #[test]

@@ -18,8 +18,8 @@ use std::sync::Arc;
 use nalgebra::{Matrix3, Vector3};
 
 pub use convert::{
-    EXACT_ROTATION, MATRIX_TOLERANCE, MAX_EULER_DEG, MAX_POSITION, QUATERNION_TOLERANCE,
-    euler_zyx, position_to_ned, rotation_to_ned,
+    EXACT_ROTATION, MATRIX_TOLERANCE, MAX_EULER_DEG, MAX_POSITION, QUATERNION_TOLERANCE, euler_zyx,
+    position_to_ned, rotation_to_ned,
 };
 pub use mapping::{
     AngleUnit, AttitudeColumns, Frame, MAX_MAP_BYTES, MAX_NAME, Mapping, Preset, QuaternionOrder,
@@ -157,7 +157,10 @@ pub fn read_mapping(path: &Path) -> Result<Mapping, ReplayError> {
                 path: shown,
                 position: None,
             },
-            message: format!("is more than the {} KiB a mapping may take", MAX_MAP_BYTES >> 10),
+            message: format!(
+                "is more than the {} KiB a mapping may take",
+                MAX_MAP_BYTES >> 10
+            ),
         });
     }
     Mapping::from_toml(&shown, &text)
@@ -208,17 +211,35 @@ pub fn from_poses(
     for k in 0..n {
         let all_finite = times[k].is_finite() && positions[k].iter().all(|v| v.is_finite());
         if !all_finite {
-            return Err(pose(k, "a time or position is not a finite number".to_string()));
+            return Err(pose(
+                k,
+                "a time or position is not a finite number".to_string(),
+            ));
         }
         let t = times[k] - times[0];
         if k > 0 && t <= out_times[k - 1] {
-            return Err(pose(k, format!("time {} s is not after the previous one, {} s", times[k], times[k - 1])));
+            return Err(pose(
+                k,
+                format!(
+                    "time {} s is not after the previous one, {} s",
+                    times[k],
+                    times[k - 1]
+                ),
+            ));
         }
         if t > MAX_DURATION {
-            return Err(pose(k, format!("{t} s after the first pose, longer than the {MAX_DURATION} s a recording may last")));
+            return Err(pose(
+                k,
+                format!(
+                    "{t} s after the first pose, longer than the {MAX_DURATION} s a recording may last"
+                ),
+            ));
         }
         if positions[k].iter().any(|v| v.abs() > MAX_POSITION) {
-            return Err(pose(k, format!("a coordinate farther than the {MAX_POSITION} m accepted")));
+            return Err(pose(
+                k,
+                format!("a coordinate farther than the {MAX_POSITION} m accepted"),
+            ));
         }
         let rotation: Matrix3<f64> = match attitudes {
             Attitudes::Level => Ok(Matrix3::identity()),
@@ -247,7 +268,10 @@ pub fn scenario(
     if fps == 0 || i64::from(fps) > limits::MAX_FPS {
         return Err(ReplayError::Invalid {
             origin: Origin::Flag("--fps"),
-            message: format!("expected 1 to {} samples a second, got {fps}", limits::MAX_FPS),
+            message: format!(
+                "expected 1 to {} samples a second, got {fps}",
+                limits::MAX_FPS
+            ),
         });
     }
     let name = crate::scenario::text::name_from_stem(name);
@@ -256,10 +280,11 @@ pub fn scenario(
         "duration = {:?}\nfps = {fps}\n[rotors]\nrpm = [0.0, 0.0, 0.0, 0.0]\n",
         recording.duration()
     );
-    let mut scenario = Scenario::parse("replay", &text, &name).map_err(|e| ReplayError::Invalid {
-        origin: Origin::Flag("--replay"),
-        message: e.to_string(),
-    })?;
+    let mut scenario =
+        Scenario::parse("replay", &text, &name).map_err(|e| ReplayError::Invalid {
+            origin: Origin::Flag("--replay"),
+            message: e.to_string(),
+        })?;
     scenario.description = description.to_string();
     let mut initial = recording.first_state();
     // No torque-free drift is measured of a recorded motion.

@@ -12,8 +12,8 @@ use nalgebra::{Matrix3, Vector3};
 use super::convert::{self, MAX_POSITION};
 use super::mapping::{AngleUnit, AttitudeColumns, Frame, Mapping, QuaternionOrder, TimeUnit};
 use super::{
-    MAX_COLUMNS, MAX_CSV_BYTES, MAX_DURATION, MAX_FIELD, MAX_ROWS, OWN_COLUMNS,
-    OWN_STATE_COLUMNS, Replayed, ReplayError, Source, gaps,
+    MAX_COLUMNS, MAX_CSV_BYTES, MAX_DURATION, MAX_FIELD, MAX_ROWS, OWN_COLUMNS, OWN_STATE_COLUMNS,
+    ReplayError, Replayed, Source, gaps,
 };
 use crate::scenario::Origin;
 use crate::sim::Wrench;
@@ -85,7 +85,11 @@ impl Reader<'_> {
         ))
     }
 
-    fn find_all<const N: usize>(&self, names: &[String; N], role: &str) -> Result<[usize; N], ReplayError> {
+    fn find_all<const N: usize>(
+        &self,
+        names: &[String; N],
+        role: &str,
+    ) -> Result<[usize; N], ReplayError> {
         let mut out = [0; N];
         for (slot, name) in out.iter_mut().zip(names) {
             *slot = self.find(name, role)?;
@@ -103,6 +107,8 @@ impl Reader<'_> {
     }
 
     fn mapped(&self, m: &Mapping) -> Result<Columns, ReplayError> {
+        let time = self.find(&m.time, "time")?;
+        let position = self.find_all(&m.position, "position")?;
         let attitude = match &m.attitude {
             AttitudeColumns::Level => Attitude::Level,
             AttitudeColumns::Quaternion { columns, order } => {
@@ -112,15 +118,19 @@ impl Reader<'_> {
                 columns,
                 unit,
                 pitch_inverted,
-            } => Attitude::Euler(self.find_all(columns, "roll, pitch, yaw")?, *unit, *pitch_inverted),
+            } => Attitude::Euler(
+                self.find_all(columns, "roll, pitch, yaw")?,
+                *unit,
+                *pitch_inverted,
+            ),
             AttitudeColumns::Matrix(columns) => {
                 Attitude::Matrix(self.find_all(columns, "rotation matrix")?)
             }
         };
         Ok(Columns {
-            time: self.find(&m.time, "time")?,
+            time,
             time_unit: m.time_unit,
-            position: self.find_all(&m.position, "position")?,
+            position,
             attitude,
             frame: m.frame,
             extras: None,
@@ -177,7 +187,10 @@ impl Reader<'_> {
             ));
         }
         let value: f64 = text.parse().map_err(|_| {
-            self.invalid(at, format!("column `{name}`: expected a number, got `{text}`"))
+            self.invalid(
+                at,
+                format!("column `{name}`: expected a number, got `{text}`"),
+            )
         })?;
         if !value.is_finite() {
             return Err(self.invalid(
@@ -188,7 +201,12 @@ impl Reader<'_> {
         Ok(value)
     }
 
-    fn numbers<const N: usize>(&self, record: &StringRecord, line: usize, at: &[usize; N]) -> Result<[f64; N], ReplayError> {
+    fn numbers<const N: usize>(
+        &self,
+        record: &StringRecord,
+        line: usize,
+        at: &[usize; N],
+    ) -> Result<[f64; N], ReplayError> {
         let mut out = [0.0; N];
         for (slot, &i) in out.iter_mut().zip(at) {
             *slot = self.number(record, line, i)?;
@@ -197,13 +215,21 @@ impl Reader<'_> {
     }
 
     /// The pose of one row, in NED.
-    fn pose(&self, c: &Columns, record: &StringRecord, line: usize) -> Result<(Vector3<f64>, Matrix3<f64>), ReplayError> {
+    fn pose(
+        &self,
+        c: &Columns,
+        record: &StringRecord,
+        line: usize,
+    ) -> Result<(Vector3<f64>, Matrix3<f64>), ReplayError> {
         let p = self.numbers(record, line, &c.position)?;
         if let Some(k) = p.iter().position(|v| v.abs() > MAX_POSITION) {
             let name = &self.headers[c.position[k]];
             return Err(self.invalid(
                 Some((line, c.position[k] + 1)),
-                format!("column `{name}`: {} m is farther than the {MAX_POSITION} m accepted", p[k]),
+                format!(
+                    "column `{name}`: {} m is farther than the {MAX_POSITION} m accepted",
+                    p[k]
+                ),
             ));
         }
         let whole = |i: usize, message: String| {
@@ -231,7 +257,10 @@ impl Reader<'_> {
                 let rows = self.numbers(record, line, at)?;
                 convert::matrix(rows).map_err(|m| {
                     let (first, last) = (&self.headers[at[0]], &self.headers[at[8]]);
-                    self.invalid(Some((line, at[0] + 1)), format!("columns `{first}` to `{last}`: {m}"))
+                    self.invalid(
+                        Some((line, at[0] + 1)),
+                        format!("columns `{first}` to `{last}`: {m}"),
+                    )
                 })?
             }
         };
@@ -239,7 +268,12 @@ impl Reader<'_> {
         Ok((position, convert::rotation_to_ned(c.frame, rotation)))
     }
 
-    fn extras(&self, e: &OwnExtras, record: &StringRecord, line: usize) -> Result<Extras, ReplayError> {
+    fn extras(
+        &self,
+        e: &OwnExtras,
+        record: &StringRecord,
+        line: usize,
+    ) -> Result<Extras, ReplayError> {
         let rotors = match &e.rotors {
             Some(at) => self.numbers(record, line, at)?,
             None => [0.0; 8],
@@ -270,7 +304,10 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
             path: shown.clone(),
             position: None,
         },
-        message: format!("is more than the {} MiB a recording may take", MAX_CSV_BYTES >> 20),
+        message: format!(
+            "is more than the {} MiB a recording may take",
+            MAX_CSV_BYTES >> 20
+        ),
     };
     if size > MAX_CSV_BYTES {
         return Err(too_big());
@@ -287,15 +324,22 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
     if reader.headers.len() > MAX_COLUMNS {
         return Err(reader.invalid(
             Some((1, 1)),
-            format!("has {} columns, more than the {MAX_COLUMNS} accepted", reader.headers.len()),
+            format!(
+                "has {} columns, more than the {MAX_COLUMNS} accepted",
+                reader.headers.len()
+            ),
         ));
     }
     if let Some(i) = reader.headers.iter().position(|h| h.len() > 4 * MAX_FIELD) {
-        return Err(reader.invalid(Some((1, i + 1)), format!("a column name longer than {} bytes", 4 * MAX_FIELD)));
+        return Err(reader.invalid(
+            Some((1, i + 1)),
+            format!("a column name longer than {} bytes", 4 * MAX_FIELD),
+        ));
     }
     let columns = reader.columns(source)?;
     let scale = columns.time_unit.seconds();
-    let (mut times, mut positions, mut rotations, mut lines) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut times, mut positions, mut rotations, mut lines) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut extras = columns.extras.as_ref().map(|_| Vec::new());
     let mut first_raw = None;
     let mut record = StringRecord::new();
@@ -303,7 +347,10 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
     while csv.read_record(&mut record).map_err(csv_error)? {
         let line = record.position().map_or(0, |p| p.line() as usize);
         if times.len() >= MAX_ROWS {
-            return Err(reader.invalid(Some((line, 1)), format!("more than the {MAX_ROWS} rows a recording may have")));
+            return Err(reader.invalid(
+                Some((line, 1)),
+                format!("more than the {MAX_ROWS} rows a recording may have"),
+            ));
         }
         let raw = reader.number(&record, line, columns.time)?;
         let t0 = *first_raw.get_or_insert(raw);
@@ -312,7 +359,11 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
         let time_name = &reader.headers[columns.time];
         if let (Some(&previous), Some(&previous_line)) = (times.last(), lines.last()) {
             if t <= previous {
-                let how = if t == previous { "repeats" } else { "goes backwards" };
+                let how = if t == previous {
+                    "repeats"
+                } else {
+                    "goes backwards"
+                };
                 return Err(reader.invalid(
                     time_at,
                     format!("column `{time_name}`: time {how}: {t} s after {previous} s at line {previous_line} (from the first row); expected times in increasing order"),
@@ -335,7 +386,13 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
         return Err(too_big());
     }
     if times.len() < 2 {
-        return Err(reader.invalid(None, format!("has {} row(s) of data: a recording needs at least two", times.len())));
+        return Err(reader.invalid(
+            None,
+            format!(
+                "has {} row(s) of data: a recording needs at least two",
+                times.len()
+            ),
+        ));
     }
     let (gaps, median) = gaps(&times, |k| lines[k]);
     let rows = times.len();
@@ -353,7 +410,9 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
 fn csv_problem(shown: &str, e: csv::Error, path: &Path) -> ReplayError {
     let line = e.position().map(|p| p.line() as usize);
     let message = match e.kind() {
-        csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+        csv::ErrorKind::UnequalLengths {
+            expected_len, len, ..
+        } => {
             format!("a row of {len} fields, where the header has {expected_len}")
         }
         csv::ErrorKind::Utf8 { err, .. } => format!("not UTF-8 text ({err})"),
@@ -375,4 +434,3 @@ fn csv_problem(shown: &str, e: csv::Error, path: &Path) -> ReplayError {
         message,
     }
 }
-

@@ -61,7 +61,9 @@ pub enum RecordingError {
     #[error("pose {0}: a value is not a finite number")]
     NotFinite(usize),
     /// A rotation matrix that is not proper orthonormal.
-    #[error("pose {index}: the rotation is not orthonormal with determinant +1 (max |R^T R - I| = {error:e})")]
+    #[error(
+        "pose {index}: the rotation is not orthonormal with determinant +1 (max |R^T R - I| = {error:e})"
+    )]
     NotRotation {
         /// Which pose.
         index: usize,
@@ -99,7 +101,13 @@ impl Recording {
         if n < 2 {
             return Err(RecordingError::TooFew(n));
         }
-        let length = |what, got| (got != n).then_some(RecordingError::Length { what, got, expected: n });
+        let length = |what, got| {
+            (got != n).then_some(RecordingError::Length {
+                what,
+                got,
+                expected: n,
+            })
+        };
         if let Some(e) = length("positions", positions.len())
             .or_else(|| length("rotations", rotations.len()))
             .or_else(|| extras.as_ref().and_then(|x| length("extras", x.len())))
@@ -188,7 +196,8 @@ impl Recording {
         let h = t1 - t0;
         // The interval's own motion: the chord and the slerp's rotation.
         let relative = self.rotations[i].transpose() * self.rotations[i + 1];
-        let mut q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(relative));
+        let mut q =
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(relative));
         if q.w < 0.0 {
             q = UnitQuaternion::new_unchecked(-q.into_inner());
         }
@@ -265,7 +274,10 @@ mod tests {
     use super::*;
 
     fn line(times: &[f64]) -> Recording {
-        let positions = times.iter().map(|&t| Vector3::new(2.0 * t, -t, 0.5 * t)).collect();
+        let positions = times
+            .iter()
+            .map(|&t| Vector3::new(2.0 * t, -t, 0.5 * t))
+            .collect();
         let rotations = times
             .iter()
             .map(|&t| Rotation3::from_axis_angle(&Vector3::z_axis(), 0.3 * t).into_inner())
@@ -281,7 +293,11 @@ mod tests {
             let t = f64::from(k) / 60.0;
             let s = recording.sample(u64::from(k), t, &mut cursor);
             let want = Vector3::new(2.0 * t, -t, 0.5 * t);
-            assert!((s.state.position - want).amax() < 1e-15, "{k}: {}", s.state.position);
+            assert!(
+                (s.state.position - want).amax() < 1e-15,
+                "{k}: {}",
+                s.state.position
+            );
             let yaw = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.3 * t).into_inner();
             assert!((s.state.rotation - yaw).amax() < 1e-14, "{k}");
             assert!((s.state.velocity - Vector3::new(2.0, -1.0, 0.5)).amax() < 1e-12);
@@ -303,9 +319,25 @@ mod tests {
     #[test]
     fn times_going_backwards_are_refused_with_their_index() {
         let r = Matrix3::identity();
-        let e = Recording::new(vec![0.0, 0.2, 0.1], vec![Vector3::zeros(); 3], vec![r; 3], None);
-        assert!(matches!(e, Err(RecordingError::Time { index: 2, .. })), "{e:?}");
-        let e = Recording::new(vec![0.0, 0.2], vec![Vector3::zeros(); 2], vec![r * 2.0; 2], None);
-        assert!(matches!(e, Err(RecordingError::NotRotation { index: 0, .. })), "{e:?}");
+        let e = Recording::new(
+            vec![0.0, 0.2, 0.1],
+            vec![Vector3::zeros(); 3],
+            vec![r; 3],
+            None,
+        );
+        assert!(
+            matches!(e, Err(RecordingError::Time { index: 2, .. })),
+            "{e:?}"
+        );
+        let e = Recording::new(
+            vec![0.0, 0.2],
+            vec![Vector3::zeros(); 2],
+            vec![r * 2.0; 2],
+            None,
+        );
+        assert!(
+            matches!(e, Err(RecordingError::NotRotation { index: 0, .. })),
+            "{e:?}"
+        );
     }
 }
