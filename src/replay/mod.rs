@@ -58,6 +58,7 @@ pub const OWN_STATE_COLUMNS: usize = 19;
 
 /// What a CSV's columns are.
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)] // one per file read: a box would buy nothing
 pub enum Source {
     /// quadframe's own CSV, read as it is (position, R, velocity, body
     /// rate, and rotor speeds and command where present).

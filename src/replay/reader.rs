@@ -357,18 +357,18 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
         let t = (raw - t0) * scale;
         let time_at = Some((line, columns.time + 1));
         let time_name = &reader.headers[columns.time];
-        if let (Some(&previous), Some(&previous_line)) = (times.last(), lines.last()) {
-            if t <= previous {
-                let how = if t == previous {
-                    "repeats"
-                } else {
-                    "goes backwards"
-                };
-                return Err(reader.invalid(
-                    time_at,
-                    format!("column `{time_name}`: time {how}: {t} s after {previous} s at line {previous_line} (from the first row); expected times in increasing order"),
-                ));
-            }
+        if let (Some(&previous), Some(&previous_line)) = (times.last(), lines.last())
+            && t <= previous
+        {
+            let how = if t == previous {
+                "repeats"
+            } else {
+                "goes backwards"
+            };
+            return Err(reader.invalid(
+                time_at,
+                format!("column `{time_name}`: time {how}: {t} s after {previous} s at line {previous_line} (from the first row); expected times in increasing order"),
+            ));
         }
         if t > MAX_DURATION {
             return Err(reader.invalid(time_at, format!("column `{time_name}`: {t} s after the first row, longer than the {MAX_DURATION} s (one day) a recording may last")));

@@ -117,7 +117,8 @@ impl Recording {
         let mut previous = f64::NEG_INFINITY;
         for (index, &t) in times.iter().enumerate() {
             let first_ok = index > 0 || t == 0.0;
-            if !(t > previous) || !first_ok {
+            let increasing = t > previous;
+            if !increasing || !first_ok {
                 return Err(RecordingError::Time { index, t, previous });
             }
             previous = t;
@@ -134,7 +135,8 @@ impl Recording {
             } else {
                 f64::INFINITY
             };
-            if !(error <= RECORDING_ROTATION_TOLERANCE) {
+            let proper = error <= RECORDING_ROTATION_TOLERANCE;
+            if !proper {
                 return Err(RecordingError::NotRotation { index, error });
             }
         }
