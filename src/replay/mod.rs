@@ -6,8 +6,10 @@
 //!
 //! Files: `mapping.rs` (which columns mean what; the presets; the TOML
 //! mapping file), `convert.rs` (one pose into NED/FRD, exactly; the
-//! attitude forms, checked), `reader.rs` (the CSV, row by row).
+//! attitude forms, checked), `columns.rs` (which columns of the header
+//! are read), `reader.rs` (the CSV, row by row).
 
+mod columns;
 mod convert;
 mod mapping;
 mod reader;

@@ -10,17 +10,17 @@ use csv::StringRecord;
 use nalgebra::{Matrix3, Vector3};
 
 use super::convert::{self, MAX_POSITION};
-use super::mapping::{AngleUnit, AttitudeColumns, Frame, Mapping, QuaternionOrder, TimeUnit};
+use super::mapping::{AngleUnit, Frame, QuaternionOrder, TimeUnit};
 use super::{
-    MAX_COLUMNS, MAX_CSV_BYTES, MAX_DURATION, MAX_FIELD, MAX_ROWS, OWN_COLUMNS, OWN_STATE_COLUMNS,
-    ReplayError, Replayed, Source, gaps,
+    MAX_COLUMNS, MAX_CSV_BYTES, MAX_DURATION, MAX_FIELD, MAX_ROWS, ReplayError, Replayed, Source,
+    gaps,
 };
 use crate::scenario::Origin;
 use crate::sim::Wrench;
 use crate::sim::world::{Extras, Recording};
 
 /// The attitude's columns, by index.
-enum Attitude {
+pub(super) enum Attitude {
     Level,
     Quaternion([usize; 4], QuaternionOrder),
     Euler([usize; 3], AngleUnit, bool),
@@ -28,31 +28,31 @@ enum Attitude {
 }
 
 /// The columns of quadframe's own CSV beyond the pose.
-struct OwnExtras {
-    velocity: [usize; 3],
-    body_rate: [usize; 3],
+pub(super) struct OwnExtras {
+    pub(super) velocity: [usize; 3],
+    pub(super) body_rate: [usize; 3],
     /// rpm1..rpm4, thrust, mx, my, mz, where the file has them.
-    rotors: Option<[usize; 8]>,
+    pub(super) rotors: Option<[usize; 8]>,
 }
 
 /// Where each thing read is, by column index.
-struct Columns {
-    time: usize,
-    time_unit: TimeUnit,
-    position: [usize; 3],
-    attitude: Attitude,
-    frame: Frame,
-    extras: Option<OwnExtras>,
+pub(super) struct Columns {
+    pub(super) time: usize,
+    pub(super) time_unit: TimeUnit,
+    pub(super) position: [usize; 3],
+    pub(super) attitude: Attitude,
+    pub(super) frame: Frame,
+    pub(super) extras: Option<OwnExtras>,
 }
 
 /// The reader of one file.
-struct Reader<'a> {
-    path: &'a str,
-    headers: StringRecord,
+pub(super) struct Reader<'a> {
+    pub(super) path: &'a str,
+    pub(super) headers: StringRecord,
 }
 
 impl Reader<'_> {
-    fn invalid(&self, position: Option<(usize, usize)>, message: String) -> ReplayError {
+    pub(super) fn invalid(&self, position: Option<(usize, usize)>, message: String) -> ReplayError {
         ReplayError::Invalid {
             origin: Origin::File {
                 path: self.path.to_string(),
@@ -62,121 +62,13 @@ impl Reader<'_> {
         }
     }
 
-    /// The index of column `name`: the exact name, else the one name that
-    /// matches it ignoring ASCII case.
-    fn find(&self, name: &str, role: &str) -> Result<usize, ReplayError> {
-        if let Some(i) = self.headers.iter().position(|h| h == name) {
-            return Ok(i);
-        }
-        let folded: Vec<usize> = (0..self.headers.len())
-            .filter(|&i| self.headers[i].eq_ignore_ascii_case(name))
-            .collect();
-        if let [i] = folded[..] {
-            return Ok(i);
-        }
-        let shown: Vec<&str> = self.headers.iter().take(24).collect();
-        let more = if self.headers.len() > 24 { ", ..." } else { "" };
-        Err(self.invalid(
-            Some((1, 1)),
-            format!(
-                "no column `{name}` (the {role}) in the header; it has: {}{more}",
-                shown.join(", ")
-            ),
-        ))
-    }
-
-    fn find_all<const N: usize>(
-        &self,
-        names: &[String; N],
-        role: &str,
-    ) -> Result<[usize; N], ReplayError> {
-        let mut out = [0; N];
-        for (slot, name) in out.iter_mut().zip(names) {
-            *slot = self.find(name, role)?;
-        }
-        Ok(out)
-    }
-
-    fn columns(&self, source: &Source) -> Result<Columns, ReplayError> {
-        let mapping = match source {
-            Source::Own => return self.own_columns(),
-            Source::Preset(preset) => &preset.mapping(),
-            Source::Mapping(mapping) => mapping,
-        };
-        self.mapped(mapping)
-    }
-
-    fn mapped(&self, m: &Mapping) -> Result<Columns, ReplayError> {
-        let time = self.find(&m.time, "time")?;
-        let position = self.find_all(&m.position, "position")?;
-        let attitude = match &m.attitude {
-            AttitudeColumns::Level => Attitude::Level,
-            AttitudeColumns::Quaternion { columns, order } => {
-                Attitude::Quaternion(self.find_all(columns, "quaternion")?, *order)
-            }
-            AttitudeColumns::Euler {
-                columns,
-                unit,
-                pitch_inverted,
-            } => Attitude::Euler(
-                self.find_all(columns, "roll, pitch, yaw")?,
-                *unit,
-                *pitch_inverted,
-            ),
-            AttitudeColumns::Matrix(columns) => {
-                Attitude::Matrix(self.find_all(columns, "rotation matrix")?)
-            }
-        };
-        Ok(Columns {
-            time,
-            time_unit: m.time_unit,
-            position,
-            attitude,
-            frame: m.frame,
-            extras: None,
-        })
-    }
-
-    /// quadframe's own CSV: its header starts with `t,x,...,r33`.
-    fn own_columns(&self) -> Result<Columns, ReplayError> {
-        let own = self.headers.len() >= OWN_STATE_COLUMNS
-            && self.headers.iter().zip(OWN_COLUMNS).all(|(h, c)| h == c);
-        if !own {
-            let world = self.headers.iter().take(3).eq(["t", "body", "kind"]);
-            let message = if world {
-                "is a world's CSV (one row per body): replay reads one vehicle's run; write the CSV of a single-drone scenario, or give a mapping (--replay-map) of one vehicle's columns".to_string()
-            } else {
-                format!(
-                    "is not a quadframe CSV (its header does not start with {}): say what its columns are with --replay-preset ({}) or --replay-map FILE.toml (docs/replay.md)",
-                    OWN_COLUMNS[..4].join(","),
-                    super::Preset::ALL.map(|p| p.name()).join(", ")
-                )
-            };
-            return Err(self.invalid(Some((1, 1)), message));
-        }
-        let at = |names: &[&str]| -> [usize; 3] {
-            std::array::from_fn(|k| OWN_COLUMNS.iter().position(|c| *c == names[k]).unwrap_or(0))
-        };
-        // rpm1..rpm4, thrust, mx, my, mz: after t..r33 and xd, yd, zd.
-        let rotors = (self.headers.len() >= OWN_COLUMNS.len()
-            && self.headers.iter().zip(OWN_COLUMNS).all(|(h, c)| h == c))
-        .then(|| std::array::from_fn(|k| OWN_STATE_COLUMNS + 3 + k));
-        Ok(Columns {
-            time: 0,
-            time_unit: TimeUnit::S,
-            position: [1, 2, 3],
-            attitude: Attitude::Matrix(std::array::from_fn(|k| 10 + k)),
-            frame: Frame::Ned,
-            extras: Some(OwnExtras {
-                velocity: at(&["vx", "vy", "vz"]),
-                body_rate: at(&["wx", "wy", "wz"]),
-                rotors,
-            }),
-        })
-    }
-
     /// The number in column `i` of `record` (on `line`).
-    fn number(&self, record: &StringRecord, line: usize, i: usize) -> Result<f64, ReplayError> {
+    pub(super) fn number(
+        &self,
+        record: &StringRecord,
+        line: usize,
+        i: usize,
+    ) -> Result<f64, ReplayError> {
         let text = record.get(i).unwrap_or("");
         let name = &self.headers[i];
         let at = Some((line, i + 1));
@@ -201,7 +93,7 @@ impl Reader<'_> {
         Ok(value)
     }
 
-    fn numbers<const N: usize>(
+    pub(super) fn numbers<const N: usize>(
         &self,
         record: &StringRecord,
         line: usize,
