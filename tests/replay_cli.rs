@@ -1,7 +1,8 @@
 //! `--replay` through the real binary (issue 13): quadframe's own CSV
 //! round trip, the frame conversion, the presets on the files in
 //! tests/data, irregular times, and the bad files refused with their row
-//! and column.
+//! and column. (Over 400 lines: the whole of the replay's face, one
+//! helper set; the library's own tests are in src/replay.)
 
 mod common;
 
@@ -433,6 +434,10 @@ fn bad_files_are_refused_with_their_row_and_column() {
         err.contains("bad.csv:3:1: a row of 8 fields, where the header has 9"),
         "{err}"
     );
+    // A world's long-form CSV: one vehicle only.
+    std::fs::write(d.join("world.csv"), "t,body,kind,x\n0,a,vehicle,0\n").unwrap();
+    let err = refused(d, &["--replay", "world.csv"]);
+    assert!(err.contains("world.csv:1:1: is a world's CSV"), "{err}");
     // Another tool's file with no mapping.
     let err = refused(d, &["--replay", "short.csv"]);
     assert!(

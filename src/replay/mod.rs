@@ -316,3 +316,64 @@ fn gaps(times: &[f64], line: impl Fn(usize) -> usize) -> (Vec<Gap>, f64) {
         .collect();
     (gaps, median)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arrays_replay_as_a_scenario_whose_run_yields_them() {
+        // ENU, quaternions scalar last, times starting at 5 s.
+        let times = [5.0, 5.5, 6.0];
+        let positions = [[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [2.0, 0.0, 1.0]];
+        let level = [[0.0, 0.0, 0.0, 1.0]; 3];
+        let attitudes = Attitudes::Quaternions(&level, QuaternionOrder::Xyzw);
+        let recording = from_poses(&times, &positions, attitudes, Frame::Enu).unwrap();
+        let scenario = scenario("my flight", "arrays", recording, 4).unwrap();
+        assert_eq!(scenario.name, "my_flight");
+        assert_eq!(scenario.spec().sample_count(), 5);
+        let samples: Vec<_> = scenario.simulation().map(Result::unwrap).collect();
+        assert_eq!(samples.len(), 5);
+        for (k, sample) in samples.iter().enumerate() {
+            let t = k as f64 / 4.0;
+            assert_eq!(sample.t, t);
+            // ENU (2t, 0, 1) is NED (0, 2t, -1); ENU's level pose is NED yaw 90.
+            let state = &sample.first().state;
+            assert_eq!(state.position, Vector3::new(0.0, 2.0 * t, -1.0));
+            assert_eq!(
+                state.rotation,
+                rotation_to_ned(Frame::Enu, Matrix3::identity())
+            );
+            assert_eq!(state.velocity, Vector3::new(0.0, 2.0, 0.0));
+        }
+        assert_eq!(scenario.simulation().stats().steps, 0);
+    }
+
+    #[test]
+    fn bad_arrays_are_refused_with_their_index() {
+        let p = [[0.0; 3]; 3];
+        let e = from_poses(&[0.0, 1.0, 1.0], &p, Attitudes::Level, Frame::Ned).unwrap_err();
+        assert!(matches!(e, ReplayError::Pose { index: 2, .. }), "{e}");
+        let zero = [[0.0; 4]; 3];
+        let attitudes = Attitudes::Quaternions(&zero, QuaternionOrder::Wxyz);
+        let e = from_poses(&[0.0, 1.0, 2.0], &p, attitudes, Frame::Ned).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("pose 0: a quaternion of zero length"),
+            "{e}"
+        );
+        let e = from_poses(&[0.0, 1.0], &p, Attitudes::Level, Frame::Ned).unwrap_err();
+        assert!(e.to_string().contains("2 times, 3 positions"), "{e}");
+        let recording = from_poses(&[0.0, 1.0], &p[..2], Attitudes::Level, Frame::Ned).unwrap();
+        assert!(scenario("x", "", recording, 0).is_err());
+    }
+
+    #[test]
+    fn a_gap_is_an_interval_past_ten_medians() {
+        let times = [0.0, 0.1, 0.2, 0.3, 1.4, 1.5];
+        let (gaps, median) = gaps(&times, |k| k + 2);
+        assert!((median - 0.1).abs() < 1e-12);
+        assert_eq!(gaps.len(), 1);
+        assert_eq!((gaps[0].previous_line, gaps[0].line), (5, 6));
+    }
+}
