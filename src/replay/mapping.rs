@@ -37,12 +37,13 @@ pub enum TimeUnit {
 }
 
 impl TimeUnit {
-    /// Seconds per unit.
-    pub fn seconds(self) -> f64 {
+    /// Units per second: a time in this unit divided by it is in seconds
+    /// (a division, so that whole milliseconds give the nearest double).
+    pub fn per_second(self) -> f64 {
         match self {
             TimeUnit::S => 1.0,
-            TimeUnit::Ms => 1e-3,
-            TimeUnit::Us => 1e-6,
+            TimeUnit::Ms => 1e3,
+            TimeUnit::Us => 1e6,
         }
     }
 }

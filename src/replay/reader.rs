@@ -229,7 +229,7 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
         ));
     }
     let columns = reader.columns(source)?;
-    let scale = columns.time_unit.seconds();
+    let per_second = columns.time_unit.per_second();
     let (mut times, mut positions, mut rotations, mut lines) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut extras = columns.extras.as_ref().map(|_| Vec::new());
@@ -246,7 +246,7 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
         }
         let raw = reader.number(&record, line, columns.time)?;
         let t0 = *first_raw.get_or_insert(raw);
-        let t = (raw - t0) * scale;
+        let t = (raw - t0) / per_second;
         let time_at = Some((line, columns.time + 1));
         let time_name = &reader.headers[columns.time];
         if let (Some(&previous), Some(&previous_line)) = (times.last(), lines.last())
