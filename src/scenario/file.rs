@@ -204,6 +204,7 @@ impl<'a> Reader<'a> {
             name,
             description,
             world,
+            recording: None,
         })
     }
 
