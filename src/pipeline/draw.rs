@@ -100,7 +100,8 @@ pub(super) fn draw(
     })
 }
 
-fn manifest(
+/// The frame folder's manifest of a run drawn with `renderer` on `stage`.
+pub(super) fn manifest(
     scenario: &Scenario,
     options: &RunOptions,
     renderer: &Renderer,

@@ -11,6 +11,7 @@
 //! box for the camera. Data flows one way; each stage only reads what the
 //! one before it hands over (world samples, then RGBA frames).
 
+mod capture;
 mod content;
 mod draw;
 mod options;
@@ -21,6 +22,7 @@ use std::path::PathBuf;
 use std::sync::mpsc::sync_channel;
 use std::time::Instant;
 
+pub use capture::{Captured, capture};
 pub use content::{
     BodyTraces, REFERENCE_POINTS, References, cable_marks, cable_points, dress_stage,
     frame_content, frame_content_with, most_tension, push_world, reference_path, tension_scale,

@@ -1,0 +1,53 @@
+//! The `quadframe` Python module: the simulation and the renderer of the
+//! quadframe crate, from Python, with NumPy arrays in and out and no files
+//! in between (docs/python.md).
+//!
+//! - [`scenario`]: what `scenario` may be (a built-in name, a path, TOML
+//!   text, a dict) and the overrides;
+//! - [`simulate`]: the trajectory as arrays, the values of `--csv`;
+//! - [`render`]: frames as an `(n, h, w, 4)` array or a PNG folder;
+//! - [`watch`]: the work on a thread of its own with the GIL released,
+//!   a progress callback and Ctrl-C;
+//! - [`arrays`]: NumPy arrays from Rust buffers and back;
+//! - [`errors`]: the exceptions, with the command line's messages.
+
+mod arrays;
+mod errors;
+mod render;
+mod scenario;
+mod simulate;
+mod watch;
+
+use pyo3::prelude::*;
+use pyo3::types::PyList;
+use quadframe_core::scenario::Scenario;
+
+/// The built-in scenarios, as `(name, description)` pairs, in the order
+/// `quadframe --list-scenarios` prints them.
+#[pyfunction]
+fn list_scenarios(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let pairs = Scenario::built_in_names().into_iter().map(|name| {
+        let description = Scenario::built_in(name)
+            .and_then(Result::ok)
+            .map(|s| s.description)
+            .unwrap_or_default();
+        (name, description)
+    });
+    PyList::new(py, pairs)
+}
+
+/// A quadrotor simulated from first principles and rendered headless.
+///
+/// `simulate(scenario, **overrides)` returns the trajectory as NumPy
+/// arrays, `render(trajectory_or_scenario, size=(w, h), ...)` its frames,
+/// `list_scenarios()` the built-in scenarios. See docs/python.md.
+#[pymodule]
+fn quadframe(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::add(m)?;
+    m.add_function(wrap_pyfunction!(list_scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(render::render, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MAX_BYTES", arrays::MAX_BYTES)?;
+    Ok(())
+}
