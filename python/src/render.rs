@@ -49,6 +49,16 @@ impl Look {
     }
 }
 
+/// Set `XDG_RUNTIME_DIR` where it is unset, as the binary does: Mesa's
+/// Vulkan driver loads libwayland, which otherwise prints "XDG_RUNTIME_DIR
+/// is invalid or not set" on stderr; any existing folder quiets it.
+fn quiet_wayland(py: Python<'_>) -> PyResult<()> {
+    let temp = py.import("tempfile")?.call_method0("gettempdir")?;
+    let environ = py.import("os")?.getattr("environ")?;
+    environ.call_method1("setdefault", ("XDG_RUNTIME_DIR", temp))?;
+    Ok(())
+}
+
 /// `start` and `every` checked against the run, as `--start` and `--every`.
 fn selection(scenario: &Scenario, start: f64, every: u64) -> Result<FrameSelection, ScenarioError> {
     let every = parse_every(&every.to_string()).map_err(|e| invalid("every", e.to_string()))?;
@@ -143,6 +153,7 @@ pub fn render<'py>(
             ),
         ));
     }
+    quiet_wayland(py)?;
     let keep = frames.is_none();
     let dir = frames.as_deref();
     let outcome = watch::run(py, progress, total, |watch| {
