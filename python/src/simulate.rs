@@ -235,10 +235,21 @@ pub fn simulate<'py>(
         allow_long_run,
     };
     let scenario = scenario::load(scenario, &args)?;
-    check_size(py, &scenario, max_bytes)?;
+    trajectory(py, &scenario, progress, max_bytes)
+}
+
+/// The run of `scenario` (simulated, or its recording replayed) as the
+/// dict of arrays [`simulate`] returns.
+pub fn trajectory<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    progress: Option<&Bound<'py, PyAny>>,
+    max_bytes: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    check_size(py, scenario, max_bytes)?;
     let total = scenario.spec().sample_count();
     let (columns, failure) = watch::run(py, progress, total, |watch| {
-        let mut columns = Columns::new(&scenario);
+        let mut columns = Columns::new(scenario);
         let mut failure: Option<SimError> = None;
         for next in WorldSimulation::new(&scenario.world).with_stop(watch.stop) {
             match next {
@@ -248,13 +259,11 @@ pub fn simulate<'py>(
                     break;
                 }
             }
-            watch
-                .done
-                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            watch.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
         (columns, failure)
     })?;
-    let dict = to_dict(py, &scenario, &columns)?;
+    let dict = to_dict(py, scenario, &columns)?;
     if let Some(failure) = failure {
         let e = errors::to_py(py, failure.into());
         e.value(py).setattr("trajectory", dict)?;
