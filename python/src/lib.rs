@@ -6,6 +6,7 @@
 //!   text, a dict) and the overrides;
 //! - [`simulate`]: the trajectory as arrays, the values of `--csv`;
 //! - [`render`]: frames as an `(n, h, w, 4)` array or a PNG folder;
+//! - [`replay`]: recorded trajectories (a CSV, or arrays) drawn and resampled;
 //! - [`watch`]: the work on a thread of its own with the GIL released,
 //!   a progress callback and Ctrl-C;
 //! - [`arrays`]: NumPy arrays from Rust buffers and back;
@@ -14,6 +15,7 @@
 mod arrays;
 mod errors;
 mod render;
+mod replay;
 mod scenario;
 mod simulate;
 mod watch;
@@ -40,13 +42,14 @@ fn list_scenarios(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
 ///
 /// `simulate(scenario, **overrides)` returns the trajectory as NumPy
 /// arrays, `render(trajectory_or_scenario, size=(w, h), ...)` its frames,
-/// `list_scenarios()` the built-in scenarios. See docs/python.md.
+/// `replay(csv_or_arrays, ...)` a recorded trajectory, `list_scenarios()` the built-in scenarios. See docs/python.md.
 #[pymodule]
 fn quadframe(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::add(m)?;
     m.add_function(wrap_pyfunction!(list_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
+    m.add_function(wrap_pyfunction!(replay::replay, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_BYTES", arrays::MAX_BYTES)?;
     Ok(())

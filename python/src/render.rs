@@ -11,7 +11,7 @@ use quadframe_core::render::{RenderOptions, names::UnknownName};
 use quadframe_core::scenario::{Num, Origin, Scenario, ScenarioError};
 
 use crate::arrays::{self, MAX_BYTES};
-use crate::scenario::{self, Args};
+use crate::scenario::Args;
 use crate::{errors, watch};
 
 /// How to draw: the command line's picture flags, as keyword arguments.
@@ -132,7 +132,8 @@ pub fn render<'py>(
         background,
         msaa,
     };
-    let scenario = scenario::load(source, &args)?;
+    let trajectory_fps = fps.and_then(|f| u32::try_from(f).ok());
+    let scenario = crate::replay::render_source(source, &args, trajectory_fps)?;
     let checked = look
         .options()
         .and_then(|options| Ok((options, selection(&scenario, start, every)?)));

@@ -5,7 +5,7 @@
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use quadframe_core::scenario::Scenario;
-use quadframe_core::sim::{SimError, WorldSample, WorldSimulation};
+use quadframe_core::sim::{SimError, WorldSample};
 
 use crate::arrays::{self, MAX_BYTES};
 use crate::scenario::{self, Args};
@@ -251,7 +251,7 @@ pub fn trajectory<'py>(
     let (columns, failure) = watch::run(py, progress, total, |watch| {
         let mut columns = Columns::new(scenario);
         let mut failure: Option<SimError> = None;
-        for next in WorldSimulation::new(&scenario.world).with_stop(watch.stop) {
+        for next in scenario.simulation().with_stop(watch.stop) {
             match next {
                 Ok(sample) => columns.push(&sample),
                 Err(e) => {
@@ -259,7 +259,9 @@ pub fn trajectory<'py>(
                     break;
                 }
             }
-            watch.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            watch
+                .done
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
         (columns, failure)
     })?;

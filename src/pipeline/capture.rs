@@ -15,7 +15,7 @@ use crate::error::Error;
 use crate::output::frames::FrameWriter;
 use crate::render::{Frame, RenderOptions, Renderer, Stage, Trace};
 use crate::scenario::Scenario;
-use crate::sim::{SimError, WorldSimulation};
+use crate::sim::SimError;
 
 /// What a capture did.
 #[derive(Debug, Default)]
@@ -45,7 +45,7 @@ pub fn capture(
     let spec = scenario.spec();
     let planned = selection.frame_count(spec.sample_count(), spec.fps);
     Plan::new(planned, render.width, render.height).check_before_start(frames, false)?;
-    let mut first_pass = WorldSimulation::new(&scenario.world).with_stop(stop);
+    let mut first_pass = scenario.simulation().with_stop(stop);
     let (bounds, tension) = bounds_of(scenario, &mut first_pass);
     if first_pass.stats().stopped {
         return Ok(Captured {
@@ -76,7 +76,7 @@ pub fn capture(
     // Times of the frames in flight in the renderer's read-back ring.
     let mut times = std::collections::VecDeque::new();
     let first = selection.first_index(spec.fps);
-    let mut simulation = WorldSimulation::new(&scenario.world).with_stop(stop);
+    let mut simulation = scenario.simulation().with_stop(stop);
     for next in simulation.by_ref() {
         if stop.load(Ordering::Relaxed) {
             break;
