@@ -80,7 +80,9 @@ fn selection(scenario: &Scenario, start: f64, every: u64) -> Result<FrameSelecti
 ///
 /// `source`: what `simulate` takes (a built-in name, a path, TOML text or
 /// a dict); `duration`, `dt`, `fps`, `integrator`, `allow_long_run`
-/// override it as in `simulate`. `size=(width, height)` in pixels; `view`
+/// override it as in `simulate`. Or a trajectory (a dict with `t`: what
+/// `simulate` and `replay` return, or arrays as `replay` takes them, NED),
+/// drawn as its replay at `fps` (default: the rate it was sampled at). `size=(width, height)` in pixels; `view`
 /// ("iso", "top", "side", "front"), `camera` ("fit", "follow"),
 /// `background` ("light", "dark"), `msaa` (1 or 4; None: by the adapter)
 /// as the command line's flags; `start` (s) and `every` choose the

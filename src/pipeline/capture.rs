@@ -104,7 +104,6 @@ pub fn capture(
         let time = times.pop_front().unwrap_or_default();
         deliver(frame, time, &mut captured)?;
     }
-    drop(deliver);
     if let Some(writer) = writer {
         let options = RunOptions {
             outputs: super::Outputs {
