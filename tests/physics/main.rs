@@ -3,8 +3,10 @@
 
 mod closed_loop;
 mod closed_loop_run;
+mod environment;
 mod exact_motions;
 mod free_body;
+mod relaxed;
 mod schemes;
 mod world;
 mod world_cables;
