@@ -10,17 +10,17 @@ use csv::StringRecord;
 use nalgebra::{Matrix3, Vector3};
 
 use super::convert::{self, MAX_POSITION};
-use super::mapping::{AngleUnit, AttitudeColumns, Frame, Mapping, QuaternionOrder, TimeUnit};
+use super::mapping::{AngleUnit, Frame, QuaternionOrder, TimeUnit};
 use super::{
-    MAX_COLUMNS, MAX_CSV_BYTES, MAX_DURATION, MAX_FIELD, MAX_ROWS, OWN_COLUMNS,
-    OWN_STATE_COLUMNS, Replayed, ReplayError, Source, gaps,
+    MAX_COLUMNS, MAX_CSV_BYTES, MAX_DURATION, MAX_FIELD, MAX_ROWS, ReplayError, Replayed, Source,
+    gaps,
 };
 use crate::scenario::Origin;
 use crate::sim::Wrench;
 use crate::sim::world::{Extras, Recording};
 
 /// The attitude's columns, by index.
-enum Attitude {
+pub(super) enum Attitude {
     Level,
     Quaternion([usize; 4], QuaternionOrder),
     Euler([usize; 3], AngleUnit, bool),
@@ -28,31 +28,31 @@ enum Attitude {
 }
 
 /// The columns of quadframe's own CSV beyond the pose.
-struct OwnExtras {
-    velocity: [usize; 3],
-    body_rate: [usize; 3],
+pub(super) struct OwnExtras {
+    pub(super) velocity: [usize; 3],
+    pub(super) body_rate: [usize; 3],
     /// rpm1..rpm4, thrust, mx, my, mz, where the file has them.
-    rotors: Option<[usize; 8]>,
+    pub(super) rotors: Option<[usize; 8]>,
 }
 
 /// Where each thing read is, by column index.
-struct Columns {
-    time: usize,
-    time_unit: TimeUnit,
-    position: [usize; 3],
-    attitude: Attitude,
-    frame: Frame,
-    extras: Option<OwnExtras>,
+pub(super) struct Columns {
+    pub(super) time: usize,
+    pub(super) time_unit: TimeUnit,
+    pub(super) position: [usize; 3],
+    pub(super) attitude: Attitude,
+    pub(super) frame: Frame,
+    pub(super) extras: Option<OwnExtras>,
 }
 
 /// The reader of one file.
-struct Reader<'a> {
-    path: &'a str,
-    headers: StringRecord,
+pub(super) struct Reader<'a> {
+    pub(super) path: &'a str,
+    pub(super) headers: StringRecord,
 }
 
 impl Reader<'_> {
-    fn invalid(&self, position: Option<(usize, usize)>, message: String) -> ReplayError {
+    pub(super) fn invalid(&self, position: Option<(usize, usize)>, message: String) -> ReplayError {
         ReplayError::Invalid {
             origin: Origin::File {
                 path: self.path.to_string(),
@@ -62,111 +62,13 @@ impl Reader<'_> {
         }
     }
 
-    /// The index of column `name`: the exact name, else the one name that
-    /// matches it ignoring ASCII case.
-    fn find(&self, name: &str, role: &str) -> Result<usize, ReplayError> {
-        if let Some(i) = self.headers.iter().position(|h| h == name) {
-            return Ok(i);
-        }
-        let folded: Vec<usize> = (0..self.headers.len())
-            .filter(|&i| self.headers[i].eq_ignore_ascii_case(name))
-            .collect();
-        if let [i] = folded[..] {
-            return Ok(i);
-        }
-        let shown: Vec<&str> = self.headers.iter().take(24).collect();
-        let more = if self.headers.len() > 24 { ", ..." } else { "" };
-        Err(self.invalid(
-            Some((1, 1)),
-            format!(
-                "no column `{name}` (the {role}) in the header; it has: {}{more}",
-                shown.join(", ")
-            ),
-        ))
-    }
-
-    fn find_all<const N: usize>(&self, names: &[String; N], role: &str) -> Result<[usize; N], ReplayError> {
-        let mut out = [0; N];
-        for (slot, name) in out.iter_mut().zip(names) {
-            *slot = self.find(name, role)?;
-        }
-        Ok(out)
-    }
-
-    fn columns(&self, source: &Source) -> Result<Columns, ReplayError> {
-        let mapping = match source {
-            Source::Own => return self.own_columns(),
-            Source::Preset(preset) => &preset.mapping(),
-            Source::Mapping(mapping) => mapping,
-        };
-        self.mapped(mapping)
-    }
-
-    fn mapped(&self, m: &Mapping) -> Result<Columns, ReplayError> {
-        let attitude = match &m.attitude {
-            AttitudeColumns::Level => Attitude::Level,
-            AttitudeColumns::Quaternion { columns, order } => {
-                Attitude::Quaternion(self.find_all(columns, "quaternion")?, *order)
-            }
-            AttitudeColumns::Euler {
-                columns,
-                unit,
-                pitch_inverted,
-            } => Attitude::Euler(self.find_all(columns, "roll, pitch, yaw")?, *unit, *pitch_inverted),
-            AttitudeColumns::Matrix(columns) => {
-                Attitude::Matrix(self.find_all(columns, "rotation matrix")?)
-            }
-        };
-        Ok(Columns {
-            time: self.find(&m.time, "time")?,
-            time_unit: m.time_unit,
-            position: self.find_all(&m.position, "position")?,
-            attitude,
-            frame: m.frame,
-            extras: None,
-        })
-    }
-
-    /// quadframe's own CSV: its header starts with `t,x,...,r33`.
-    fn own_columns(&self) -> Result<Columns, ReplayError> {
-        let own = self.headers.len() >= OWN_STATE_COLUMNS
-            && self.headers.iter().zip(OWN_COLUMNS).all(|(h, c)| h == c);
-        if !own {
-            let world = self.headers.iter().take(3).eq(["t", "body", "kind"]);
-            let message = if world {
-                "is a world's CSV (one row per body): replay reads one vehicle's run; write the CSV of a single-drone scenario, or give a mapping (--replay-map) of one vehicle's columns".to_string()
-            } else {
-                format!(
-                    "is not a quadframe CSV (its header does not start with {}): say what its columns are with --replay-preset ({}) or --replay-map FILE.toml (docs/replay.md)",
-                    OWN_COLUMNS[..4].join(","),
-                    super::Preset::ALL.map(|p| p.name()).join(", ")
-                )
-            };
-            return Err(self.invalid(Some((1, 1)), message));
-        }
-        let at = |names: &[&str]| -> [usize; 3] {
-            std::array::from_fn(|k| OWN_COLUMNS.iter().position(|c| *c == names[k]).unwrap_or(0))
-        };
-        // rpm1..rpm4, thrust, mx, my, mz: after t..r33 and xd, yd, zd.
-        let rotors = (self.headers.len() >= OWN_COLUMNS.len()
-            && self.headers.iter().zip(OWN_COLUMNS).all(|(h, c)| h == c))
-        .then(|| std::array::from_fn(|k| OWN_STATE_COLUMNS + 3 + k));
-        Ok(Columns {
-            time: 0,
-            time_unit: TimeUnit::S,
-            position: [1, 2, 3],
-            attitude: Attitude::Matrix(std::array::from_fn(|k| 10 + k)),
-            frame: Frame::Ned,
-            extras: Some(OwnExtras {
-                velocity: at(&["vx", "vy", "vz"]),
-                body_rate: at(&["wx", "wy", "wz"]),
-                rotors,
-            }),
-        })
-    }
-
     /// The number in column `i` of `record` (on `line`).
-    fn number(&self, record: &StringRecord, line: usize, i: usize) -> Result<f64, ReplayError> {
+    pub(super) fn number(
+        &self,
+        record: &StringRecord,
+        line: usize,
+        i: usize,
+    ) -> Result<f64, ReplayError> {
         let text = record.get(i).unwrap_or("");
         let name = &self.headers[i];
         let at = Some((line, i + 1));
@@ -177,7 +79,10 @@ impl Reader<'_> {
             ));
         }
         let value: f64 = text.parse().map_err(|_| {
-            self.invalid(at, format!("column `{name}`: expected a number, got `{text}`"))
+            self.invalid(
+                at,
+                format!("column `{name}`: expected a number, got `{text}`"),
+            )
         })?;
         if !value.is_finite() {
             return Err(self.invalid(
@@ -188,7 +93,12 @@ impl Reader<'_> {
         Ok(value)
     }
 
-    fn numbers<const N: usize>(&self, record: &StringRecord, line: usize, at: &[usize; N]) -> Result<[f64; N], ReplayError> {
+    pub(super) fn numbers<const N: usize>(
+        &self,
+        record: &StringRecord,
+        line: usize,
+        at: &[usize; N],
+    ) -> Result<[f64; N], ReplayError> {
         let mut out = [0.0; N];
         for (slot, &i) in out.iter_mut().zip(at) {
             *slot = self.number(record, line, i)?;
@@ -197,13 +107,21 @@ impl Reader<'_> {
     }
 
     /// The pose of one row, in NED.
-    fn pose(&self, c: &Columns, record: &StringRecord, line: usize) -> Result<(Vector3<f64>, Matrix3<f64>), ReplayError> {
+    fn pose(
+        &self,
+        c: &Columns,
+        record: &StringRecord,
+        line: usize,
+    ) -> Result<(Vector3<f64>, Matrix3<f64>), ReplayError> {
         let p = self.numbers(record, line, &c.position)?;
         if let Some(k) = p.iter().position(|v| v.abs() > MAX_POSITION) {
             let name = &self.headers[c.position[k]];
             return Err(self.invalid(
                 Some((line, c.position[k] + 1)),
-                format!("column `{name}`: {} m is farther than the {MAX_POSITION} m accepted", p[k]),
+                format!(
+                    "column `{name}`: {} m is farther than the {MAX_POSITION} m accepted",
+                    p[k]
+                ),
             ));
         }
         let whole = |i: usize, message: String| {
@@ -231,7 +149,10 @@ impl Reader<'_> {
                 let rows = self.numbers(record, line, at)?;
                 convert::matrix(rows).map_err(|m| {
                     let (first, last) = (&self.headers[at[0]], &self.headers[at[8]]);
-                    self.invalid(Some((line, at[0] + 1)), format!("columns `{first}` to `{last}`: {m}"))
+                    self.invalid(
+                        Some((line, at[0] + 1)),
+                        format!("columns `{first}` to `{last}`: {m}"),
+                    )
                 })?
             }
         };
@@ -239,7 +160,12 @@ impl Reader<'_> {
         Ok((position, convert::rotation_to_ned(c.frame, rotation)))
     }
 
-    fn extras(&self, e: &OwnExtras, record: &StringRecord, line: usize) -> Result<Extras, ReplayError> {
+    fn extras(
+        &self,
+        e: &OwnExtras,
+        record: &StringRecord,
+        line: usize,
+    ) -> Result<Extras, ReplayError> {
         let rotors = match &e.rotors {
             Some(at) => self.numbers(record, line, at)?,
             None => [0.0; 8],
@@ -270,7 +196,10 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
             path: shown.clone(),
             position: None,
         },
-        message: format!("is more than the {} MiB a recording may take", MAX_CSV_BYTES >> 20),
+        message: format!(
+            "is more than the {} MiB a recording may take",
+            MAX_CSV_BYTES >> 20
+        ),
     };
     if size > MAX_CSV_BYTES {
         return Err(too_big());
@@ -287,15 +216,22 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
     if reader.headers.len() > MAX_COLUMNS {
         return Err(reader.invalid(
             Some((1, 1)),
-            format!("has {} columns, more than the {MAX_COLUMNS} accepted", reader.headers.len()),
+            format!(
+                "has {} columns, more than the {MAX_COLUMNS} accepted",
+                reader.headers.len()
+            ),
         ));
     }
     if let Some(i) = reader.headers.iter().position(|h| h.len() > 4 * MAX_FIELD) {
-        return Err(reader.invalid(Some((1, i + 1)), format!("a column name longer than {} bytes", 4 * MAX_FIELD)));
+        return Err(reader.invalid(
+            Some((1, i + 1)),
+            format!("a column name longer than {} bytes", 4 * MAX_FIELD),
+        ));
     }
     let columns = reader.columns(source)?;
     let scale = columns.time_unit.seconds();
-    let (mut times, mut positions, mut rotations, mut lines) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut times, mut positions, mut rotations, mut lines) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut extras = columns.extras.as_ref().map(|_| Vec::new());
     let mut first_raw = None;
     let mut record = StringRecord::new();
@@ -303,21 +239,28 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
     while csv.read_record(&mut record).map_err(csv_error)? {
         let line = record.position().map_or(0, |p| p.line() as usize);
         if times.len() >= MAX_ROWS {
-            return Err(reader.invalid(Some((line, 1)), format!("more than the {MAX_ROWS} rows a recording may have")));
+            return Err(reader.invalid(
+                Some((line, 1)),
+                format!("more than the {MAX_ROWS} rows a recording may have"),
+            ));
         }
         let raw = reader.number(&record, line, columns.time)?;
         let t0 = *first_raw.get_or_insert(raw);
         let t = (raw - t0) * scale;
         let time_at = Some((line, columns.time + 1));
         let time_name = &reader.headers[columns.time];
-        if let (Some(&previous), Some(&previous_line)) = (times.last(), lines.last()) {
-            if t <= previous {
-                let how = if t == previous { "repeats" } else { "goes backwards" };
-                return Err(reader.invalid(
-                    time_at,
-                    format!("column `{time_name}`: time {how}: {t} s after {previous} s at line {previous_line} (from the first row); expected times in increasing order"),
-                ));
-            }
+        if let (Some(&previous), Some(&previous_line)) = (times.last(), lines.last())
+            && t <= previous
+        {
+            let how = if t == previous {
+                "repeats"
+            } else {
+                "goes backwards"
+            };
+            return Err(reader.invalid(
+                time_at,
+                format!("column `{time_name}`: time {how}: {t} s after {previous} s at line {previous_line} (from the first row); expected times in increasing order"),
+            ));
         }
         if t > MAX_DURATION {
             return Err(reader.invalid(time_at, format!("column `{time_name}`: {t} s after the first row, longer than the {MAX_DURATION} s (one day) a recording may last")));
@@ -335,7 +278,13 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
         return Err(too_big());
     }
     if times.len() < 2 {
-        return Err(reader.invalid(None, format!("has {} row(s) of data: a recording needs at least two", times.len())));
+        return Err(reader.invalid(
+            None,
+            format!(
+                "has {} row(s) of data: a recording needs at least two",
+                times.len()
+            ),
+        ));
     }
     let (gaps, median) = gaps(&times, |k| lines[k]);
     let rows = times.len();
@@ -353,7 +302,9 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
 fn csv_problem(shown: &str, e: csv::Error, path: &Path) -> ReplayError {
     let line = e.position().map(|p| p.line() as usize);
     let message = match e.kind() {
-        csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+        csv::ErrorKind::UnequalLengths {
+            expected_len, len, ..
+        } => {
             format!("a row of {len} fields, where the header has {expected_len}")
         }
         csv::ErrorKind::Utf8 { err, .. } => format!("not UTF-8 text ({err})"),
@@ -375,4 +326,3 @@ fn csv_problem(shown: &str, e: csv::Error, path: &Path) -> ReplayError {
         message,
     }
 }
-
