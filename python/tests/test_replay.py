@@ -90,3 +90,21 @@ def test_render_draws_a_trajectory_as_its_replay():
     assert np.array_equal(frames, again)
     with pytest.raises(quadframe.ScenarioError, match="duration: applies to a scenario"):
         quadframe.render(run, size=(96, 54), duration=1.0)
+
+
+def test_a_preset_replay_equals_the_command_lines_csv(tmp_path):
+    from conftest import ROOT, column, read_csv
+
+    log = ROOT / "tests" / "data" / "crazyflie-log.csv"
+    cli("--replay", str(log), "--replay-preset", "crazyflie", "--fps", "10",
+        "--csv", str(tmp_path / "r.csv"))
+    header, rows = read_csv(tmp_path / "r.csv")
+    got = quadframe.replay(log, preset="crazyflie", fps=10)
+    assert_bits_equal(got["t"], column(header, rows, "t"))
+    for key, names in [("position", ["x", "y", "z"]), ("velocity", ["vx", "vy", "vz"]),
+                       ("body_rate", ["wx", "wy", "wz"])]:
+        expected = np.stack([column(header, rows, c) for c in names], axis=1)
+        assert_bits_equal(got[key], expected)
+    names = ["r11", "r12", "r13", "r21", "r22", "r23", "r31", "r32", "r33"]
+    expected = np.stack([column(header, rows, c) for c in names], axis=1)
+    assert_bits_equal(got["rotation"].reshape(-1, 9), expected)
