@@ -59,3 +59,16 @@ def test_ctrl_c_raises_keyboard_interrupt_soon():
         quadframe.simulate("spin", duration=250.0, dt=1e-5)
     timer.join()
     assert time.monotonic() - started < 3.0
+
+
+def test_ctrl_c_stops_a_render_with_the_frames_so_far_complete(tmp_path):
+    import json
+
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        quadframe.render("circle", size=(160, 90), fps=240, frames=tmp_path / "f")
+    timer.join()
+    manifest = json.loads((tmp_path / "f" / "manifest.json").read_text())
+    assert manifest["interrupted"] is True
+    assert 0 < manifest["frame_count"] < 240 * 10
