@@ -2,11 +2,15 @@
 //! [`WorldSpec::is_single`]) has one row per output sample, as before
 //! issue 11; a world of several bodies has one row per body (vehicles,
 //! then loads, then cables) per sample, in long form, named in a `body`
-//! column. What each column is, with its unit, is in `docs/files.md`.
+//! column. Where a part of the environment (issue 12) is on, its columns
+//! follow the others ([`EnvironmentColumns`]); with all of it off the file
+//! is what it was. What each column is, with its unit, is in
+//! `docs/files.md`.
 
 use std::path::Path;
 
 use super::{AtomicFile, OutputError};
+use crate::sim::environment::{Environment, EnvironmentSample};
 use crate::sim::{Sample, WorldSample, WorldSpec};
 
 /// Column names of a single drone's file, in order: time, inertial
@@ -49,6 +53,103 @@ pub const KIND_LOAD: &str = "load";
 /// The value of `kind` in a cable's rows.
 pub const KIND_CABLE: &str = "cable";
 
+/// Which columns of the environment a file has, after the others: each
+/// group only where its part is on (in any vehicle, for a world), so that
+/// a run with the environment off writes today's file bit for bit.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct EnvironmentColumns {
+    /// `wind_n`, `wind_e`, `wind_d`: the wind at the body, m/s, NED.
+    pub wind: bool,
+    /// `eff1` .. `eff4`: each rotor's efficiency (a health schedule is on).
+    pub efficiency: bool,
+    /// `ge1` .. `ge4`: each rotor's ground-effect thrust factor.
+    pub ground_effect: bool,
+    /// `contact_n`, `contact_e`, `contact_d` (N, NED) and `height` (m):
+    /// the ground's contact force and the height above it.
+    pub ground: bool,
+}
+
+/// Names of the wind columns.
+pub const WIND_COLUMNS: [&str; 3] = ["wind_n", "wind_e", "wind_d"];
+/// Names of the efficiency columns.
+pub const EFFICIENCY_COLUMNS: [&str; 4] = ["eff1", "eff2", "eff3", "eff4"];
+/// Names of the ground-effect columns.
+pub const GROUND_EFFECT_COLUMNS: [&str; 4] = ["ge1", "ge2", "ge3", "ge4"];
+/// Names of the ground's columns.
+pub const GROUND_COLUMNS: [&str; 4] = ["contact_n", "contact_e", "contact_d", "height"];
+
+impl EnvironmentColumns {
+    /// The columns of a run in `environment`.
+    pub fn of(environment: &Environment) -> Self {
+        EnvironmentColumns {
+            wind: environment.wind.is_some(),
+            efficiency: environment.health.is_some(),
+            ground_effect: environment.ground_effect.is_some(),
+            ground: environment.ground.is_some(),
+        }
+    }
+
+    /// The columns of `world`'s file: each group where any vehicle has
+    /// its part on.
+    pub fn of_world(world: &WorldSpec) -> Self {
+        let each = world
+            .vehicles
+            .iter()
+            .map(|v| EnvironmentColumns::of(&v.run.environment));
+        each.fold(EnvironmentColumns::default(), |a, b| EnvironmentColumns {
+            wind: a.wind || b.wind,
+            efficiency: a.efficiency || b.efficiency,
+            ground_effect: a.ground_effect || b.ground_effect,
+            ground: a.ground || b.ground,
+        })
+    }
+
+    /// True where no group is on.
+    pub fn is_empty(&self) -> bool {
+        self == &EnvironmentColumns::default()
+    }
+
+    /// The column names, in order: wind, efficiency, ground effect, ground.
+    pub fn names(&self) -> Vec<&'static str> {
+        let groups: [(bool, &[&'static str]); 4] = [
+            (self.wind, &WIND_COLUMNS),
+            (self.efficiency, &EFFICIENCY_COLUMNS),
+            (self.ground_effect, &GROUND_EFFECT_COLUMNS),
+            (self.ground, &GROUND_COLUMNS),
+        ];
+        groups
+            .into_iter()
+            .filter(|(on, _)| *on)
+            .flat_map(|(_, names)| names.iter().copied())
+            .collect()
+    }
+
+    /// The fields of `sample` for [`EnvironmentColumns::names`]: every
+    /// field empty where the vehicle's environment is off (`None`), and
+    /// `height` empty where it has no ground.
+    pub fn fields(&self, sample: Option<&EnvironmentSample>) -> Vec<String> {
+        let Some(e) = sample else {
+            return vec![String::new(); self.names().len()];
+        };
+        let text = |v: &f64| v.to_string();
+        let mut fields = Vec::new();
+        if self.wind {
+            fields.extend(e.wind.iter().map(text));
+        }
+        if self.efficiency {
+            fields.extend(e.efficiency.iter().map(text));
+        }
+        if self.ground_effect {
+            fields.extend(e.ground_effect.iter().map(text));
+        }
+        if self.ground {
+            fields.extend(e.contact_force.iter().map(text));
+            fields.push(e.height.as_ref().map(text).unwrap_or_default());
+        }
+        fields
+    }
+}
+
 /// The names a world's rows carry, in row order within a sample.
 #[derive(Debug, Clone)]
 struct Names {
@@ -63,6 +164,7 @@ pub struct CsvWriter {
     writer: csv::Writer<AtomicFile>,
     /// `None`: a single drone's file.
     names: Option<Names>,
+    environment: EnvironmentColumns,
     rows: u64,
 }
 
@@ -78,14 +180,17 @@ impl CsvWriter {
             loads: world.loads.iter().map(|l| l.name.clone()).collect(),
             cables: world.cables.iter().map(|c| c.name.clone()).collect(),
         });
+        let environment = EnvironmentColumns::of_world(world);
+        let extra = environment.names();
         let header = match names {
-            None => writer.write_record(COLUMNS),
-            Some(_) => writer.write_record(WORLD_COLUMNS),
+            None => writer.write_record(COLUMNS.iter().chain(&extra)),
+            Some(_) => writer.write_record(WORLD_COLUMNS.iter().chain(&extra)),
         };
         header.map_err(|e| OutputError::new(path, io_error(e)))?;
         Ok(CsvWriter {
             writer,
             names,
+            environment,
             rows: 0,
         })
     }
@@ -99,12 +204,19 @@ impl CsvWriter {
     pub fn write(&mut self, sample: &WorldSample) -> Result<(), OutputError> {
         let result = match &self.names {
             None => {
-                let values = vehicle_values(sample.first());
+                let vehicle = sample.first();
+                let values = vehicle_values(vehicle);
+                let extra = match self.environment.is_empty() {
+                    true => Vec::new(),
+                    false => self.environment.fields(vehicle.environment.as_ref()),
+                };
                 // Rust's `Display` for f64 is the shortest text that reads back exactly.
-                let row = self.writer.write_record(values.iter().map(f64::to_string));
+                let row = self
+                    .writer
+                    .write_record(values.iter().map(f64::to_string).chain(extra));
                 row.map(|()| 1)
             }
-            Some(names) => write_world(&mut self.writer, names, sample),
+            Some(names) => write_world(&mut self.writer, names, self.environment, sample),
         };
         let rows = result.map_err(|e| OutputError::new(self.path().to_path_buf(), io_error(e)))?;
         self.rows += rows;
@@ -153,19 +265,27 @@ fn vehicle_values(sample: &Sample) -> [f64; COLUMNS.len()] {
 fn write_world(
     writer: &mut csv::Writer<AtomicFile>,
     names: &Names,
+    environment: EnvironmentColumns,
     sample: &WorldSample,
 ) -> Result<u64, csv::Error> {
     debug_assert_eq!(sample.vehicles.len(), names.vehicles.len());
     debug_assert_eq!(sample.loads.len(), names.loads.len());
     debug_assert_eq!(sample.cables.len(), names.cables.len());
     let t = sample.t.to_string();
-    let mut row: Vec<String> = vec![String::new(); WORLD_COLUMNS.len()];
+    let extra = environment.names().len();
+    let mut row: Vec<String> = vec![String::new(); WORLD_COLUMNS.len() + extra];
     let mut rows = 0;
     for (name, vehicle) in names.vehicles.iter().zip(&sample.vehicles) {
         start_row(&mut row, &t, name, KIND_VEHICLE);
         let values = vehicle_values(vehicle);
         for (k, v) in values.iter().enumerate().skip(1) {
             row[world_column(k)] = v.to_string();
+        }
+        if extra > 0 {
+            let fields = environment.fields(vehicle.environment.as_ref());
+            for (slot, field) in row[WORLD_COLUMNS.len()..].iter_mut().zip(fields) {
+                *slot = field;
+            }
         }
         writer.write_record(&row)?;
         rows += 1;

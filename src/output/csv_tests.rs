@@ -229,3 +229,155 @@ fn a_world_has_a_row_per_body_and_cable_per_sample_that_reads_back_exactly() {
         }
     }
 }
+
+/// An environment with every part that has columns on: a ground at 0.5 m,
+/// ground effect, a constant wind and rotor 2 lost at 0.
+fn environment() -> crate::sim::environment::Environment {
+    use crate::sim::environment::{
+        Environment, Ground, Wind, contact::GroundContact, failure::RotorHealth,
+        ground_effect::GroundEffect, wind::MeanWind,
+    };
+    Environment {
+        ground: Some(Ground {
+            height: 0.5,
+            contact: GroundContact::CRAZYFLIE,
+        }),
+        ground_effect: Some(GroundEffect::gym_crazyflie()),
+        wind: Some(Wind {
+            mean: MeanWind::Constant(Vector3::new(3.0, -1.0, 0.0)),
+            turbulence: None,
+        }),
+        health: Some(RotorHealth::rotor_lost_at(2, 0.0).unwrap()),
+        ..Environment::default()
+    }
+}
+
+fn environment_sample(k: u64) -> crate::sim::environment::EnvironmentSample {
+    crate::sim::environment::EnvironmentSample {
+        wind: Vector3::new(3.0 + 1.0 / 3.0, -1.0, k as f64 * 1e-7),
+        efficiency: [1.0, 0.0, 0.25, 1.0 / 3.0],
+        ground_effect: [1.5, 1.25, 1.0, 1.0 + 1e-9],
+        contact_force: Vector3::new(0.01, -0.02, -0.294 - k as f64 / 7.0),
+        height: Some(0.5 - 1.0 / 9.0),
+    }
+}
+
+#[test]
+fn environment_columns_follow_only_where_their_part_is_on_and_read_back_exactly() {
+    use crate::sim::environment::Environment;
+    let full = environment();
+    let parts = [
+        (
+            "wind",
+            Environment {
+                wind: full.wind.clone(),
+                ..Environment::default()
+            },
+        ),
+        (
+            "health",
+            Environment {
+                health: full.health.clone(),
+                ..Environment::default()
+            },
+        ),
+        (
+            "ground",
+            Environment {
+                ground: full.ground,
+                ..Environment::default()
+            },
+        ),
+        (
+            "drag only",
+            Environment {
+                drag: Some(crate::sim::environment::drag::Drag::CRAZYFLIE_ROTORS),
+                ..Environment::default()
+            },
+        ),
+        ("all", full.clone()),
+    ];
+    for (what, env) in parts {
+        let mut world = hover_world();
+        world.vehicles[0].run.environment = env.clone();
+        let mut s = sample(None);
+        s.environment = Some(environment_sample(3));
+        let (_, records) = written(&world, &single(&[s]));
+        let header: Vec<&str> = records[0].iter().collect();
+        assert_eq!(&header[..COLUMNS.len()], COLUMNS, "{what}");
+        let mut expected: Vec<&str> = Vec::new();
+        if env.wind.is_some() {
+            expected.extend(WIND_COLUMNS);
+        }
+        if env.health.is_some() {
+            expected.extend(EFFICIENCY_COLUMNS);
+        }
+        if env.ground_effect.is_some() {
+            expected.extend(GROUND_EFFECT_COLUMNS);
+        }
+        if env.ground.is_some() {
+            expected.extend(GROUND_COLUMNS);
+        }
+        assert_eq!(&header[COLUMNS.len()..], expected, "{what}");
+        let row = &records[1];
+        assert_eq!(row.len(), header.len(), "{what}");
+        let e = environment_sample(3);
+        let field = |name: &str| -> f64 {
+            let i = header.iter().position(|h| *h == name).unwrap();
+            row[i].parse().unwrap()
+        };
+        if env.wind.is_some() {
+            let wind = [field("wind_n"), field("wind_e"), field("wind_d")];
+            assert_eq!(wind, <[f64; 3]>::from(e.wind));
+        }
+        if env.health.is_some() {
+            let eff = EFFICIENCY_COLUMNS.map(field);
+            assert_eq!(eff, e.efficiency);
+        }
+        if env.ground.is_some() {
+            let contact = [field("contact_n"), field("contact_e"), field("contact_d")];
+            assert_eq!(contact, <[f64; 3]>::from(e.contact_force));
+            assert_eq!(field("height"), e.height.unwrap());
+        }
+        if env.ground_effect.is_some() {
+            assert_eq!(GROUND_EFFECT_COLUMNS.map(field), e.ground_effect);
+        }
+    }
+}
+
+#[test]
+fn a_world_s_vehicle_rows_carry_the_environment_columns_and_its_loads_leave_them_empty() {
+    let mut world = pair_world();
+    world.vehicles[1].run.environment = environment();
+    let mut samples: Vec<WorldSample> = (0..2).map(pair_sample).collect();
+    for (k, s) in samples.iter_mut().enumerate() {
+        s.vehicles[1].environment = Some(environment_sample(k as u64));
+    }
+    let (_, records) = written(&world, &samples);
+    let extra = EnvironmentColumns::of(&environment()).names();
+    assert_eq!(extra.len(), 15);
+    let header: Vec<&str> = records[0].iter().collect();
+    assert_eq!(&header[..WORLD_COLUMNS.len()], WORLD_COLUMNS);
+    assert_eq!(&header[WORLD_COLUMNS.len()..], extra);
+    for (k, rows) in records[1..].chunks(5).enumerate() {
+        let tail = |r: usize| rows[r].iter().skip(WORLD_COLUMNS.len()).collect::<Vec<_>>();
+        // The first drone has no environment, the load and cables none.
+        for r in [0, 2, 3, 4] {
+            assert!(tail(r).iter().all(|f| f.is_empty()), "row {r}");
+        }
+        let expected =
+            EnvironmentColumns::of(&environment()).fields(Some(&environment_sample(k as u64)));
+        assert_eq!(tail(1), expected);
+        let wind_n: f64 = tail(1)[0].parse().unwrap();
+        assert_eq!(wind_n, environment_sample(k as u64).wind.x);
+    }
+}
+
+#[test]
+fn a_run_with_the_environment_off_writes_today_s_header_and_rows() {
+    let (text, _) = written(&hover_world(), &single(&[sample(None)]));
+    assert_eq!(text.lines().next().unwrap(), COLUMNS.join(","));
+    let (text, _) = written(&pair_world(), &[pair_sample(0)]);
+    assert_eq!(text.lines().next().unwrap(), WORLD_COLUMNS.join(","));
+    assert!(EnvironmentColumns::of_world(&pair_world()).is_empty());
+}
