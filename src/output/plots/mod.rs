@@ -12,6 +12,7 @@ mod axes;
 mod comparison;
 mod control;
 mod draw;
+mod environment;
 pub mod series;
 mod text;
 mod time_series;
@@ -24,6 +25,7 @@ use std::str::FromStr;
 pub use comparison::ComparisonPlot;
 pub use control::{CONTROL_FIGURES, ControlSetup};
 pub use draw::LOG_FLOOR;
+pub use environment::{ENVIRONMENT_FIGURES, EnvironmentSetup};
 pub use series::MAX_POINTS_PER_SERIES;
 pub use time_series::{SeriesSetup, TimeSeries};
 pub use world::{WORLD_FIGURES, WorldSetup, swing_angle};
@@ -170,22 +172,32 @@ pub const TIME_SERIES_FIGURES: [&str; 7] = [
 ];
 
 /// Every figure `--plots` may write: the time series, then the
-/// closed-loop figures, then a world's (the lists, joined here, so that
-/// each name is written once).
+/// closed-loop figures, then the environment's, then a world's (the
+/// lists, joined here, so that each name is written once).
 pub const PLOTS_FIGURES: [&str;
-    TIME_SERIES_FIGURES.len() + CONTROL_FIGURES.len() + WORLD_FIGURES.len()] = {
-    let mut all = [""; TIME_SERIES_FIGURES.len() + CONTROL_FIGURES.len() + WORLD_FIGURES.len()];
-    let (n, m) = (TIME_SERIES_FIGURES.len(), CONTROL_FIGURES.len());
-    let mut i = 0;
-    while i < all.len() {
-        all[i] = if i < n {
-            TIME_SERIES_FIGURES[i]
-        } else if i < n + m {
-            CONTROL_FIGURES[i - n]
-        } else {
-            WORLD_FIGURES[i - n - m]
-        };
-        i += 1;
+    TIME_SERIES_FIGURES.len()
+        + CONTROL_FIGURES.len()
+        + ENVIRONMENT_FIGURES.len()
+        + WORLD_FIGURES.len()] = {
+    const LISTS: [&[&str]; 4] = [
+        &TIME_SERIES_FIGURES,
+        &CONTROL_FIGURES,
+        &ENVIRONMENT_FIGURES,
+        &WORLD_FIGURES,
+    ];
+    let mut all = [""; TIME_SERIES_FIGURES.len()
+        + CONTROL_FIGURES.len()
+        + ENVIRONMENT_FIGURES.len()
+        + WORLD_FIGURES.len()];
+    let (mut i, mut list) = (0, 0);
+    while list < LISTS.len() {
+        let mut j = 0;
+        while j < LISTS[list].len() {
+            all[i] = LISTS[list][j];
+            i += 1;
+            j += 1;
+        }
+        list += 1;
     }
     all
 };
@@ -262,10 +274,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn plots_figures_are_the_time_series_then_the_closed_loop_then_the_world_ones() {
+    fn plots_figures_are_the_time_series_then_the_closed_loop_then_the_environment_then_the_world_ones()
+     {
         let all: Vec<&str> = TIME_SERIES_FIGURES
             .iter()
             .chain(&CONTROL_FIGURES)
+            .chain(&ENVIRONMENT_FIGURES)
             .chain(&WORLD_FIGURES)
             .copied()
             .collect();

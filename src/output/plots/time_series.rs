@@ -1,7 +1,8 @@
 //! The time-series figures of one run (position, velocity, body rates,
 //! attitude, rotor speeds, orthogonality of R, the drift of the
-//! torque-free invariants, and the closed-loop figures of `control.rs`
-//! where a controller flies the run), filled sample by sample from plain
+//! torque-free invariants, the closed-loop figures of `control.rs` where a
+//! controller flies the run, and the environment's of `environment.rs`
+//! where its parts are on), filled sample by sample from plain
 //! data. In a world of several bodies these figures show its first
 //! vehicle, and the world's own figures (`world.rs`) follow them.
 
@@ -9,6 +10,7 @@ use std::path::Path;
 
 use super::control::{CONTROL_FIGURES, ControlSeries, ControlSetup};
 use super::draw::{Figure, Panel};
+use super::environment::{EnvironmentSeries, EnvironmentSetup};
 use super::series::{Series, Unwrap};
 use super::world::{WorldSeries, WorldSetup};
 use super::{
@@ -76,6 +78,9 @@ pub struct SeriesSetup {
     /// The controller, where one flies the run: then the closed-loop
     /// figures are drawn.
     pub control: Option<ControlSetup>,
+    /// The parts of the environment with figures that are on, where any
+    /// is: then the environment's figures are drawn.
+    pub environment: Option<EnvironmentSetup>,
     /// The world, where it is not a single drone: then the per-vehicle
     /// figures name the vehicle they show (the first), and the world's
     /// figures follow them.
@@ -94,6 +99,7 @@ impl SeriesSetup {
             params: spec.params,
             invariants: Invariants::of(spec, &Model::new(spec.params)),
             control: ControlSetup::of(spec),
+            environment: EnvironmentSetup::of(spec),
             world: None,
         }
     }
@@ -121,6 +127,7 @@ pub struct TimeSeries {
     yaw: Unwrap,
     groups: Vec<Group>,
     control: Option<ControlSeries>,
+    environment: Option<EnvironmentSeries>,
     world: Option<WorldSeries>,
     /// The name of the vehicle the per-vehicle figures show, where the
     /// world has several bodies.
@@ -221,7 +228,11 @@ impl TimeSeries {
             skipped: setup
                 .world
                 .as_ref()
-                .map_or_else(Vec::new, WorldSetup::skipped),
+                .map_or_else(Vec::new, WorldSetup::skipped)
+                .into_iter()
+                .chain(setup.environment.iter().flat_map(EnvironmentSetup::skipped))
+                .collect(),
+            environment: setup.environment.map(|e| EnvironmentSeries::new(e, n)),
             world: setup.world.map(|w| WorldSeries::new(w, n, setup.fps)),
             ended_at: None,
             end_reason: String::new(),
@@ -253,6 +264,9 @@ impl TimeSeries {
         }
         if let Some(control) = self.control.as_mut() {
             control.push(sample);
+        }
+        if let Some(environment) = self.environment.as_mut() {
+            environment.push(sample);
         }
     }
 
@@ -329,6 +343,14 @@ impl TimeSeries {
         }
         if let Some(control) = self.control {
             figures.extend(control.figures(
+                &suffix,
+                &common_notes,
+                self.t_end,
+                &mut report.dropped,
+            ));
+        }
+        if let Some(environment) = self.environment {
+            figures.extend(environment.figures(
                 &suffix,
                 &common_notes,
                 self.t_end,
