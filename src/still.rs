@@ -8,7 +8,8 @@ use std::path::PathBuf;
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
 use crate::pipeline::{
-    cable_marks, most_tension, push_world, tension_scale, world_references, world_traces,
+    cable_marks, ground_height, most_tension, push_world, tension_scale, world_references,
+    world_traces,
 };
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still, TEXT_SCALE};
 use crate::render::still::{
@@ -52,6 +53,8 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
     }
     let vehicles = world_spec.vehicles.len();
     let mut poses: Vec<Vec<PoseSample>> = vec![Vec::with_capacity(indices.len()); vehicles];
+    // The first vehicle's rotor efficiencies at its poses (issue 12).
+    let mut efficiency: Vec<[f64; 4]> = Vec::with_capacity(indices.len());
     let mut world = StillWorld {
         names: world_spec.body_names().map(str::to_string).collect(),
         loads: world_spec
@@ -72,6 +75,9 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         tension = most_tension(tension, &sample);
         if indices.binary_search(&sample.index).is_err() {
             continue;
+        }
+        if let Some(first) = sample.vehicles.first() {
+            efficiency.push(first.environment.map_or([1.0; 4], |e| e.efficiency));
         }
         for (poses, vehicle) in poses.iter_mut().zip(&sample.vehicles) {
             poses.push(PoseSample {
@@ -122,7 +128,15 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         reference: references.first().map_or(&[][..], |r| &r[..]),
         world: &world,
     };
-    Ok(crate::render::still::layout(&input, &options.render)?)
+    let mut still = crate::render::still::layout(&input, &options.render)?;
+    if let Some(height) = ground_height(world_spec) {
+        still.set_ground(height);
+    }
+    still.set_efficiency(
+        &efficiency,
+        "a rotor crossed out in red: failed there; its disc part filled, rim dashed: degraded",
+    );
+    Ok(still)
 }
 
 /// What a written still holds.

@@ -152,6 +152,7 @@ pub fn frame_content_with<T: BodyTraces + ?Sized, R: References + ?Sized>(
                 saturated: control.map_or([false; 4], |c| c.saturated),
                 label: several.then(|| spec.name.clone()),
                 colour: several.then_some(i),
+                efficiency: vehicle.environment.map_or([1.0; 4], |e| e.efficiency),
                 ..PoseMark::new(vehicle.state.position, vehicle.state.rotation, 1.0)
             }
         })
@@ -189,7 +190,50 @@ pub fn frame_content_with<T: BodyTraces + ?Sized, R: References + ?Sized>(
         )],
         reference: references.first(),
         references: references.others(),
+        wind: first_wind(world, sample),
     }
+}
+
+/// The wind at the first vehicle, where its run has wind on (and its
+/// sample says what it is).
+fn first_wind(world: &WorldSpec, sample: &WorldSample) -> Option<nalgebra::Vector3<f64>> {
+    let spec = world.vehicles.first()?;
+    spec.run.environment.wind.as_ref()?;
+    Some(sample.vehicles.first()?.environment?.wind)
+}
+
+/// The ground a world's pictures draw: the first vehicle's that has one
+/// (the vehicles of a world normally share it), z of the plane, m.
+pub fn ground_height(world: &WorldSpec) -> Option<f64> {
+    world
+        .vehicles
+        .iter()
+        .find_map(|v| v.run.environment.ground.map(|g| g.height))
+}
+
+/// The legend's lines for the environment's marks besides the ground's
+/// (which [`Stage::set_ground`] writes): the wind arrow, and failed or
+/// degraded rotors, where a vehicle of `world` has them on.
+pub fn environment_legend(world: &WorldSpec) -> Vec<String> {
+    let mut lines = Vec::new();
+    let any = |f: fn(&crate::sim::environment::Environment) -> bool| {
+        world.vehicles.iter().any(|v| f(&v.run.environment))
+    };
+    let wind = any(|e| e.wind.is_some());
+    let health = any(|e| e.health.is_some());
+    let mut parts = Vec::new();
+    if wind {
+        parts.push("arrow top right: the wind at the drone, in the image plane".to_string());
+    }
+    if health {
+        parts.push(
+            "rotor crossed out in red: failed; disc part filled, rim dashed: degraded".to_string(),
+        );
+    }
+    if !parts.is_empty() {
+        lines.push(parts.join("   "));
+    }
+    lines
 }
 
 /// The cables of `sample`, each from its vehicle to its load.
@@ -260,9 +304,16 @@ pub fn tension_scale(world: &WorldSpec, max_tension: f64) -> Option<f64> {
 /// largest, N) rounded up to a round number (the heaviest load's weight
 /// where no cable is ever taut). Drones are drawn no larger than keeps
 /// them clear of each other at the start. The fit camera keeps the loads'
-/// spheres in. A single drone's stage is left as it is.
+/// spheres in. Where a vehicle's run has a ground, the stage draws it
+/// ([`ground_height`], [`Stage::set_ground`]); where it has wind or rotor
+/// failures, the legend says how they are drawn. A single drone's stage
+/// with the environment off is left as it is.
 pub fn dress_stage(stage: &mut Stage, scenario: &Scenario, max_tension: f64) {
     let world = &scenario.world;
+    if let Some(height) = ground_height(world) {
+        stage.set_ground(height);
+    }
+    stage.environment_legend.extend(environment_legend(world));
     if world.is_single() && world.cables.is_empty() {
         return;
     }

@@ -23,8 +23,8 @@ use std::time::Instant;
 
 pub use content::{
     BodyTraces, REFERENCE_POINTS, References, cable_marks, cable_points, dress_stage,
-    frame_content, frame_content_with, most_tension, push_world, reference_path, tension_scale,
-    world_references, world_traces,
+    environment_legend, frame_content, frame_content_with, ground_height, most_tension, push_world,
+    reference_path, tension_scale, world_references, world_traces,
 };
 pub use options::{FrameSelection, Outputs, RunOptions, RunReport, default_workers};
 pub use plan::{Plan, human_bytes};

@@ -126,6 +126,34 @@ pub struct Still {
     pub spread: Option<Spread>,
 }
 
+impl Still {
+    /// Draw a ground at `height` (z, m, NED) under the still, with each
+    /// pose's shadow on it ([`Stage::set_ground`]), and say so in the
+    /// legend.
+    pub fn set_ground(&mut self, height: f64) {
+        let before = self.stage.environment_legend.len();
+        self.stage.set_ground(height);
+        let added = self.stage.environment_legend[before..].to_vec();
+        if let Some(lines) = self.stage.legend_lines.as_mut() {
+            lines.extend(added);
+        }
+    }
+
+    /// Give the first vehicle's poses (the first of `content.poses`, in
+    /// time order) their rotors' efficiencies, `efficiency[k]` for pose
+    /// `k`, and add `legend` (what a failed or degraded rotor looks like)
+    /// where any rotor is not healthy.
+    pub fn set_efficiency(&mut self, efficiency: &[[f64; 4]], legend: &str) {
+        for (pose, eff) in self.content.poses.iter_mut().zip(efficiency) {
+            pose.efficiency = *eff;
+        }
+        let unhealthy = efficiency.iter().flatten().any(|e| *e < 1.0);
+        if let (true, Some(lines)) = (unhealthy, self.stage.legend_lines.as_mut()) {
+            lines.push(legend.to_string());
+        }
+    }
+}
+
 /// Sample indices of `count` poses (at most [`MAX_COUNT`]) evenly spaced
 /// over `samples` samples, both ends included.
 pub fn pose_indices(samples: u64, count: usize) -> Vec<u64> {
@@ -362,6 +390,8 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
             .iter()
             .map(|r| r.as_slice().into())
             .collect(),
+        // The still shows a whole run: no one instant's wind.
+        wind: None,
     };
     Ok(Still {
         stage,

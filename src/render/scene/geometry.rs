@@ -196,7 +196,8 @@ impl Builder<'_> {
         let arm_width = (5.0 * self.px).max(2.0);
         let centre = pose.position;
         let rotors = s.rotors.positions.iter().zip(&s.rotors.spin_signs);
-        for ((&p, &sign), &saturated) in rotors.zip(&pose.saturated) {
+        let health = pose.saturated.iter().zip(&pose.efficiency);
+        for ((&p, &sign), (&saturated, &efficiency)) in rotors.zip(health) {
             let hub = s.body_point(pose, p);
             self.line(centre, hub, arm_width, frame);
             // Reaction moment s e3 means the rotor turns about -s e3: with
@@ -230,10 +231,37 @@ impl Builder<'_> {
             } else {
                 (disc, rim_colour, rim_width)
             };
+            // Issue 12: a failed rotor (efficiency 0) has no disc, a red
+            // rim and a red cross over it; a degraded one has its disc
+            // filled over the fraction of its turn that it still gives,
+            // and its rim dashed. NaN counts as healthy.
+            let failed = efficiency <= 0.0;
+            let degraded = efficiency > 0.0 && efficiency < 1.0;
+            let (rim_paint, rim_width) = if failed {
+                (linear(s.palette.failed, a), (4.0 * self.px).max(2.0))
+            } else {
+                (rim_paint, rim_width)
+            };
             for k in 0..SEGMENTS {
                 let (p0, p1) = (rim[k], rim[(k + 1) % SEGMENTS]);
-                self.triangle([hub, p0, p1], disc, true);
-                self.line(p0, p1, rim_width, rim_paint);
+                let filled = (k as f64 + 0.5) / SEGMENTS as f64 <= efficiency;
+                if !failed && (!degraded || filled) {
+                    self.triangle([hub, p0, p1], disc, true);
+                }
+                if !degraded || k % 2 == 0 {
+                    self.line(p0, p1, rim_width, rim_paint);
+                }
+            }
+            if failed {
+                let cross = (5.0 * self.px).max(2.5);
+                let z = Vector3::new(0.0, 0.0, -0.6 * ht);
+                for (u, v) in [(1.0, 1.0), (1.0, -1.0)] {
+                    let d =
+                        Vector3::new(u, v, 0.0) * (0.75 * radius * std::f64::consts::FRAC_1_SQRT_2);
+                    let (from, to) = (s.body_point(pose, p - d + z), s.body_point(pose, p + d + z));
+                    self.line(from, to, cross, rim_paint);
+                }
+                continue;
             }
             // Chevron on the outer rim showing the sense of rotation:
             // velocity of a rim point is -s e3 x r = s (sin t, -cos t, 0).

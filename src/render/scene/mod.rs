@@ -32,6 +32,11 @@
 //!   its length, thinner, grey), and each drone's name beside it;
 //! - a grid at a round spacing behind everything: below it (seen from
 //!   iso or top), or in the vertical plane at the back (front, side);
+//! - where the run has a ground (`ground`): the floor at its height (the
+//!   grid on it) and each pose's shadow straight below it;
+//! - where wind is on (`environment`): an arrow in the top right corner,
+//!   the wind's direction in the image plane, and its speed; a failed
+//!   rotor crossed out in red, a degraded one's disc part filled;
 //! - text: the overlay lines top left, the legend bottom left.
 
 use std::sync::Arc;
@@ -43,7 +48,9 @@ use super::text::{GlyphAtlas, TextVertex};
 
 mod catenary;
 mod control;
+mod environment;
 mod geometry;
+mod ground;
 mod labels;
 pub mod palette;
 pub mod stage;
@@ -53,6 +60,7 @@ pub mod world;
 pub use catenary::{Catenary, catenary};
 pub use control::{MAX_DASHES, MAX_OTHER_REFERENCES, MAX_REFERENCE_POINTS};
 pub use geometry::{LineInstance, MeshVertex};
+pub use ground::GroundMark;
 pub use labels::MAX_TEXT_LINES;
 pub use palette::{Background, Palette, Srgb, srgb_to_linear};
 pub use stage::{Grid, MAX_GRID_LINES, Stage, font_size, round_up_nice};
@@ -82,6 +90,11 @@ pub struct PoseMark {
     /// The body colour ([`Palette::body`]) the label is written in (a
     /// drone's name in a world); `None`: the text colour.
     pub colour: Option<usize>,
+    /// Efficiency of rotors 1..4 (issue 12): 1 healthy; a degraded rotor
+    /// (between 0 and 1) has its disc filled over that fraction of its
+    /// turn and its rim dashed; a failed one (0 or less) is crossed out
+    /// in red. All 1 where no schedule is on.
+    pub efficiency: [f64; 4],
 }
 
 impl PoseMark {
@@ -96,6 +109,7 @@ impl PoseMark {
             desired_rotation: None,
             saturated: [false; 4],
             colour: None,
+            efficiency: [1.0; 4],
         }
     }
 }
@@ -128,6 +142,10 @@ pub struct SceneContent {
     /// The reference paths of a world's other drones, drawn as
     /// `reference` (at most [`MAX_OTHER_REFERENCES`]); empty for one drone.
     pub references: Vec<Arc<[TracePoint]>>,
+    /// The wind at the first drone, m/s, inertial NED, where wind is on:
+    /// drawn as an arrow in the top right corner (its direction in the
+    /// image plane) with its speed in words. `None`: no arrow.
+    pub wind: Option<Vector3<f64>>,
 }
 
 /// Everything one picture draws, ready for the GPU.
@@ -164,7 +182,9 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
         px: stage.pixel_scale(),
         out: SceneGeometry::default(),
     };
+    b.ground();
     b.grid();
+    b.shadows(content);
     b.trace(content);
     b.body_traces(content);
     b.reference(content);
@@ -178,6 +198,7 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
     }
     b.pose_labels(content);
     b.overlay(content);
+    b.wind(content);
     b.out
 }
 

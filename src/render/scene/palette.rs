@@ -59,6 +59,14 @@ pub struct Palette {
     pub tension_names: (&'static str, &'static str),
     /// A slack cable.
     pub slack: Srgb,
+    /// The ground's surface (issue 12).
+    pub ground: Srgb,
+    /// The ground's edge line, seen edge-on (front and side views).
+    pub ground_edge: Srgb,
+    /// A pose's shadow on the ground (drawn translucent).
+    pub shadow: Srgb,
+    /// A failed rotor (efficiency 0): its rim and the cross over it.
+    pub failed: Srgb,
 }
 
 /// How many body colours a palette has before they repeat.
@@ -108,6 +116,10 @@ impl Palette {
                 tension: [[0, 0, 4], [87, 16, 110], [188, 55, 84], [249, 142, 9]],
                 tension_names: ("black", "orange"),
                 slack: [150, 150, 158],
+                ground: [226, 218, 196],
+                ground_edge: [120, 105, 80],
+                shadow: [40, 36, 30],
+                failed: [200, 0, 0],
             },
             Background::Dark => Palette {
                 background: [22, 24, 28],
@@ -136,6 +148,10 @@ impl Palette {
                 tension: [[87, 16, 110], [188, 55, 84], [249, 142, 9], [252, 255, 164]],
                 tension_names: ("purple", "pale yellow"),
                 slack: [120, 122, 130],
+                ground: [52, 50, 44],
+                ground_edge: [150, 135, 105],
+                shadow: [0, 0, 0],
+                failed: [255, 30, 30],
             },
         }
     }

@@ -3,6 +3,7 @@
 
 use nalgebra::Vector3;
 
+use super::ground::GroundMark;
 use super::palette::Palette;
 use super::{PoseMark, SceneContent};
 use crate::render::RenderOptions;
@@ -65,6 +66,13 @@ pub struct Stage {
     /// a taut cable is coloured by its tension's fraction of it, and the
     /// scale is drawn after the legend's last line. Default `None`.
     pub tension_max: Option<f64>,
+    /// The ground, where the run has one ([`Stage::set_ground`]): a
+    /// surface built once for the run, and a shadow under each pose.
+    /// Default `None`.
+    pub ground: Option<GroundMark>,
+    /// Lines the legend gains for the environment (the ground, the wind
+    /// arrow, failed rotors), after its own. Default empty.
+    pub environment_legend: Vec<String>,
 }
 
 /// A square grid in a plane normal to one inertial axis.
@@ -82,6 +90,54 @@ pub struct Grid {
 }
 
 impl Grid {
+    /// The grid behind everything in `scene` as seen from `view`, with
+    /// `scene` grown to hold it: below (down is +e3) for iso and top, at
+    /// the far side for front and side.
+    pub(super) fn behind(scene: &mut Bounds, view: View, inertial_axis_length: f64) -> Grid {
+        let gap = 0.05 * inertial_axis_length;
+        let (normal_axis, offset) = match view {
+            View::Iso | View::Top => (2, scene.max.z + gap),
+            View::Front => (0, scene.max.x + gap),
+            View::Side => (1, scene.min.y - gap),
+        };
+        let mut on_plane = scene.center();
+        on_plane[normal_axis] = offset;
+        scene.include(on_plane);
+        let mut grid = Grid {
+            normal_axis,
+            offset,
+            spacing: 1.0,
+            extent: [0.0; 4],
+        };
+        let (a, b) = grid.plane_axes();
+        let size = scene.size();
+        grid.spacing = round_up_nice(size[a].max(size[b]) / 8.0);
+        let snap = |v: f64, up: bool| {
+            let k = v / grid.spacing;
+            (if up { k.ceil() } else { k.floor() }) * grid.spacing
+        };
+        // Two cells beyond the scene on every side, so that the grid runs
+        // on under the picture's edges rather than stopping inside it.
+        // Each in-plane range is widened to twice the larger span, centred,
+        // since a wide image shows more than a narrow run.
+        let more = 2.0 * grid.spacing;
+        let half = size[a].max(size[b]) + more;
+        let (ca, cb) = (scene.center()[a], scene.center()[b]);
+        grid.extent = [
+            snap(ca - half, false),
+            snap(ca + half, true),
+            snap(cb - half, false),
+            snap(cb + half, true),
+        ];
+        for (u, v) in [(0, 2), (1, 3)] {
+            let mut corner = on_plane;
+            corner[a] = grid.extent[u];
+            corner[b] = grid.extent[v];
+            scene.include(corner);
+        }
+        grid
+    }
+
     /// How many lines cross the range `lo..=hi` at this spacing: one a
     /// spacing from `lo`, at most [`MAX_GRID_LINES`], none where the range
     /// or the spacing is not finite.
@@ -132,43 +188,7 @@ impl Stage {
         let mut scene = trajectory.expanded(reach);
         scene.include(Vector3::repeat(-0.15 * inertial_axis_length));
         scene.include(Vector3::repeat(1.15 * inertial_axis_length));
-        // The grid goes behind everything as seen from the view: below
-        // (down is +e3) for iso and top, at the far side for front and side.
-        let gap = 0.05 * inertial_axis_length;
-        let (normal_axis, offset) = match options.view {
-            View::Iso | View::Top => (2, scene.max.z + gap),
-            View::Front => (0, scene.max.x + gap),
-            View::Side => (1, scene.min.y - gap),
-        };
-        let mut on_plane = scene.center();
-        on_plane[normal_axis] = offset;
-        scene.include(on_plane);
-        let mut grid = Grid {
-            normal_axis,
-            offset,
-            spacing: 1.0,
-            extent: [0.0; 4],
-        };
-        let (a, b) = grid.plane_axes();
-        let size = scene.size();
-        grid.spacing = round_up_nice(size[a].max(size[b]) / 8.0);
-        let snap = |v: f64, up: bool| {
-            let k = v / grid.spacing;
-            (if up { k.ceil() } else { k.floor() }) * grid.spacing
-        };
-        // Two cells beyond the scene on every side, so that the grid runs
-        // on under the picture's edges rather than stopping inside it.
-        // Each in-plane range is widened to twice the larger span, centred,
-        // since a wide image shows more than a narrow run.
-        let more = 2.0 * grid.spacing;
-        let half = size[a].max(size[b]) + more;
-        let (ca, cb) = (scene.center()[a], scene.center()[b]);
-        grid.extent = [
-            snap(ca - half, false),
-            snap(ca + half, true),
-            snap(cb - half, false),
-            snap(cb + half, true),
-        ];
+        let grid = Grid::behind(&mut scene, options.view, inertial_axis_length);
         let mut fit_spheres: Vec<_> = trajectory.corners().iter().map(|c| (*c, reach)).collect();
         fit_spheres.push((Vector3::zeros(), 0.1 * inertial_axis_length));
         for axis in 0..3 {
@@ -176,12 +196,6 @@ impl Stage {
                 Vector3::ith(axis, inertial_axis_length),
                 0.15 * inertial_axis_length,
             ));
-        }
-        for (u, v) in [(0, 2), (1, 3)] {
-            let mut corner = on_plane;
-            corner[a] = grid.extent[u];
-            corner[b] = grid.extent[v];
-            scene.include(corner);
         }
         Stage {
             trajectory,
@@ -202,6 +216,8 @@ impl Stage {
             legend_lines: None,
             closed_loop: false,
             tension_max: None,
+            ground: None,
+            environment_legend: Vec::new(),
         }
     }
 
@@ -289,6 +305,7 @@ impl Stage {
                     .to_string(),
             );
         }
+        lines.extend(self.environment_legend.iter().cloned());
         lines
     }
 

@@ -1,0 +1,274 @@
+//! The ground (issue 12): a surface at its height, built once for the run
+//! ([`Stage::set_ground`]) and copied into every picture, and each pose's
+//! shadow on it, the centre of mass projected straight down.
+//!
+//! - Iso and top: a shaded plane at `z = height` under the whole grid,
+//!   and the grid moves onto it (drawn a hair above it, towards the eye,
+//!   so that the two do not fight for depth); each shadow is a dark,
+//!   translucent disc on the plane.
+//! - Front and side look along the ground, which they see edge-on: the
+//!   back wall's part below the ground is filled in the ground's colour
+//!   (behind the wall's grid lines) and a thick line marks its height;
+//!   each shadow is a short dark bar on that line, under the pose.
+//! - Seen from anywhere but the top, a thin line drops from the current
+//!   pose's centre of mass to its shadow.
+
+use nalgebra::Vector3;
+
+use super::geometry::f32x3;
+use super::palette::srgb_to_linear as linear;
+use super::{Builder, LineInstance, MAX_POSES, MeshVertex, SceneContent, Stage};
+use crate::render::camera::{Bounds, View};
+use crate::render::format::trim_number;
+
+/// The ground as a stage draws it: fixed for a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroundMark {
+    /// z of the plane, m, inertial NED.
+    pub height: f64,
+    /// How far the marks on the ground (grid lines, shadows) are drawn
+    /// towards the eye from it, m: a thousandth of the grid spacing.
+    pub lift: f64,
+    /// The surface's triangles (opaque).
+    pub mesh: Vec<MeshVertex>,
+    /// The line at the ground's height, where it is seen edge-on.
+    pub lines: Vec<LineInstance>,
+}
+
+/// Radius of a shadow over the drawn arm length.
+const SHADOW_RADIUS: f64 = 0.35;
+/// Sides of a shadow's disc.
+const SHADOW_SIDES: usize = 24;
+
+impl Stage {
+    /// Put a ground at `height` (z, m, inertial NED) under the run: the
+    /// fit camera frames it below the trajectory, the grid lies on it
+    /// (iso, top) or reaches down to it (front, side), and the legend
+    /// says what it is. A height that is not finite draws no ground.
+    pub fn set_ground(&mut self, height: f64) {
+        if !height.is_finite() {
+            return;
+        }
+        let reach = 1.15 * self.body_axis_length;
+        let below: Vec<Vector3<f64>> = self
+            .trajectory
+            .corners()
+            .iter()
+            .map(|c| Vector3::new(c.x, c.y, height))
+            .collect();
+        self.fit_spheres
+            .extend(below.iter().map(|&p| (p, 0.5 * reach)));
+        let grown = Bounds::point(below[0])
+            .including(below.iter().copied())
+            .expanded(reach);
+        self.scene.include(grown.min);
+        self.scene.include(grown.max);
+        let lift = 1e-3 * self.grid.spacing;
+        let colour = linear(self.palette.ground, 1.0);
+        let mut mesh = Vec::new();
+        let mut lines = Vec::new();
+        let [a0, a1, b0, b1] = self.grid.extent;
+        match self.view {
+            View::Iso | View::Top => {
+                // The grid moves onto the ground, a hair towards the eye
+                // (up, -z, from above).
+                self.grid.offset = height - lift;
+                let corners = [(a0, b0), (a1, b0), (a1, b1), (a0, b1)]
+                    .map(|(x, y)| Vector3::new(x, y, height));
+                quad(&mut mesh, corners, Vector3::z(), colour);
+                self.scene.include(corners[0]);
+                self.scene.include(corners[2]);
+            }
+            View::Front | View::Side => {
+                // The wall's vertical extent reaches two cells below the
+                // ground, so that the filled part reads as ground.
+                let spacing = self.grid.spacing;
+                let floor = ((height + 2.0 * spacing) / spacing).ceil() * spacing;
+                self.grid.extent[3] = b1.max(floor).max(self.grid.extent[2]);
+                let (axis, _) = self.grid.plane_axes();
+                let normal = Vector3::ith(self.grid.normal_axis, 1.0);
+                // Away from the eye: +x for front, -y for side.
+                let away = if self.view == View::Front {
+                    normal
+                } else {
+                    -normal
+                };
+                let wall = normal * self.grid.offset;
+                let at = |u: f64, z: f64| wall + Vector3::ith(axis, u) + Vector3::z() * z;
+                let bottom = self.grid.extent[3];
+                let top = height.max(self.grid.extent[2]);
+                let corners = [at(a0, top), at(a1, top), at(a1, bottom), at(a0, bottom)]
+                    .map(|p| p + away * lift);
+                quad(&mut mesh, corners, normal, colour);
+                for c in corners {
+                    self.scene.include(c);
+                }
+                let edge = linear(self.palette.ground_edge, 1.0);
+                let width = (3.0 * self.pixel_scale()).max(2.0);
+                let (p, q) = (f32x3(at(a0, height)), f32x3(at(a1, height)));
+                lines.push(LineInstance {
+                    start_width: [p[0], p[1], p[2], width],
+                    end_pad: [q[0], q[1], q[2], 0.0],
+                    color: edge,
+                });
+            }
+        }
+        self.ground = Some(GroundMark {
+            height,
+            lift,
+            mesh,
+            lines,
+        });
+        self.environment_legend.push(format!(
+            "ground at z = {} m: the shaded floor; dark spot on it: the shadow straight below the centre of mass",
+            trim_number(height)
+        ));
+    }
+}
+
+/// Two triangles of the quad `p` (in order round it), facing `normal`.
+fn quad(out: &mut Vec<MeshVertex>, p: [Vector3<f64>; 4], normal: Vector3<f64>, color: [f32; 4]) {
+    let n = f32x3(normal);
+    for i in [0, 1, 2, 0, 2, 3] {
+        out.push(MeshVertex {
+            position: f32x3(p[i]),
+            normal: n,
+            color,
+        });
+    }
+}
+
+impl Builder<'_> {
+    /// The ground's surface and edge, as built for the stage.
+    pub(super) fn ground(&mut self) {
+        if let Some(ground) = &self.stage.ground {
+            self.out.opaque.extend_from_slice(&ground.mesh);
+            self.out.lines.extend_from_slice(&ground.lines);
+        }
+    }
+
+    /// Each pose's shadow on the ground, and the current pose's drop line.
+    pub(super) fn shadows(&mut self, content: &SceneContent) {
+        let s = self.stage;
+        let Some(ground) = &s.ground else {
+            return;
+        };
+        let arm = s.rotors.positions[0].norm() * s.drone_scale;
+        let radius = SHADOW_RADIUS * arm;
+        let (towards_eye, up) = s.view.axes();
+        let across = up.cross(&towards_eye).normalize();
+        for pose in content.poses.iter().take(MAX_POSES) {
+            let p = pose.position;
+            if !p.iter().all(|v| (*v as f32).is_finite()) {
+                continue;
+            }
+            let current = pose.alpha >= 0.99;
+            let alpha = if current { 0.6 } else { 0.35 };
+            let colour = linear(s.palette.shadow, alpha);
+            let spot = Vector3::new(p.x, p.y, ground.height);
+            match s.view {
+                View::Iso | View::Top => {
+                    let centre = spot - Vector3::z() * (2.0 * ground.lift);
+                    let rim: Vec<_> = (0..SHADOW_SIDES)
+                        .map(|k| {
+                            let t = k as f64 / SHADOW_SIDES as f64 * std::f64::consts::TAU;
+                            centre + Vector3::new(t.cos(), t.sin(), 0.0) * radius
+                        })
+                        .collect();
+                    for k in 0..SHADOW_SIDES {
+                        let (a, b) = (rim[k], rim[(k + 1) % SHADOW_SIDES]);
+                        self.triangle([centre, a, b], colour, true);
+                    }
+                }
+                View::Front | View::Side => {
+                    let width = (6.0 * self.px).max(3.0);
+                    let bar = linear(s.palette.shadow, if current { 1.0 } else { 0.5 });
+                    self.line(spot - across * radius, spot + across * radius, width, bar);
+                }
+            }
+            if current && s.view != View::Top {
+                let width = (1.2 * self.px).max(1.0);
+                self.line(p, spot, width, linear(s.palette.shadow, 0.45));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{PoseMark, build, stage};
+    use super::*;
+    use crate::render::text::GlyphAtlas;
+    use crate::render::{RenderOptions, View};
+    use nalgebra::Matrix3;
+
+    fn grounded(view: View, height: f64) -> Stage {
+        let b =
+            Bounds::point(Vector3::new(0.0, 0.0, -1.0)).including([Vector3::new(0.5, 0.2, -1.0)]);
+        let options = RenderOptions {
+            view,
+            ..RenderOptions::default()
+        };
+        let mut s = Stage::new(b, &crate::sim::VehicleParams::default(), &options);
+        s.set_ground(height);
+        s
+    }
+
+    #[test]
+    fn the_ground_is_framed_under_the_run_and_the_grid_lies_on_it_or_reaches_it() {
+        for view in View::ALL {
+            let s = grounded(*view, 0.5);
+            let g = s.ground.as_ref().unwrap();
+            assert_eq!(g.height, 0.5);
+            assert!(s.scene.max.z >= 0.5, "{view:?}");
+            assert!(s.fit_spheres.iter().any(|(c, _)| c.z == 0.5), "{view:?}");
+            assert_eq!(g.mesh.len(), 6);
+            match view {
+                View::Iso | View::Top => {
+                    assert!((s.grid.offset - 0.5).abs() < 1e-2 * s.grid.spacing);
+                    assert!(s.grid.offset < 0.5);
+                    assert!(g.mesh.iter().all(|v| v.position[2] == 0.5));
+                    assert!(g.lines.is_empty());
+                }
+                View::Front | View::Side => {
+                    assert!(s.grid.extent[3] > 0.5, "{view:?}");
+                    assert_eq!(g.lines.len(), 1);
+                    assert!(g.mesh.iter().all(|v| v.position[2] >= 0.5 - 1e-6));
+                }
+            }
+            assert!(s.legend().iter().any(|l| l.contains("ground at z = 0.5 m")));
+        }
+    }
+
+    #[test]
+    fn each_pose_has_a_shadow_straight_below_it_and_a_non_finite_ground_draws_none() {
+        let s = grounded(View::Iso, 0.5);
+        let atlas = GlyphAtlas::new(s.font_size()).unwrap();
+        let pose = PoseMark::new(Vector3::new(0.3, 0.1, -1.0), Matrix3::identity(), 1.0);
+        let content = SceneContent {
+            poses: vec![pose.clone()],
+            ..Default::default()
+        };
+        let with = build(&s, &content, &atlas);
+        let plain = build(&stage::tests::stage(), &content, &atlas);
+        let shadow: Vec<_> = with
+            .translucent
+            .iter()
+            .filter(|v| (v.position[2] - 0.5).abs() < 1e-2)
+            .collect();
+        assert_eq!(shadow.len(), 3 * SHADOW_SIDES);
+        let centre = shadow[0].position;
+        assert!((centre[0] - 0.3).abs() < 1e-6 && (centre[1] - 0.1).abs() < 1e-6);
+        assert!(
+            plain
+                .translucent
+                .iter()
+                .all(|v| (v.position[2] - 0.5).abs() > 1e-2)
+        );
+        assert_eq!(with.opaque.len(), plain.opaque.len() + 6);
+        let mut none = stage::tests::stage();
+        none.set_ground(f64::NAN);
+        assert!(none.ground.is_none());
+        assert!(none.environment_legend.is_empty());
+    }
+}
