@@ -36,7 +36,7 @@ pub struct GroundMark {
 }
 
 /// Radius of a shadow over the drawn arm length.
-const SHADOW_RADIUS: f64 = 0.35;
+const SHADOW_RADIUS: f64 = 0.6;
 /// Sides of a shadow's disc.
 const SHADOW_SIDES: usize = 24;
 
@@ -99,7 +99,8 @@ impl Stage {
                 let top = height.max(self.grid.extent[2]);
                 let corners = [at(a0, top), at(a1, top), at(a1, bottom), at(a0, bottom)]
                     .map(|p| p + away * lift);
-                quad(&mut mesh, corners, normal, colour);
+                // Shaded as the floor it stands for, not as the wall.
+                quad(&mut mesh, corners, Vector3::z(), colour);
                 for c in corners {
                     self.scene.include(c);
                 }
