@@ -3,9 +3,9 @@
 //! shadow on it, the centre of mass projected straight down.
 //!
 //! - Iso and top: a shaded plane at `z = height` under the whole grid,
-//!   and the grid moves onto it (drawn a hair above it, towards the eye,
-//!   so that the two do not fight for depth); each shadow is a dark,
-//!   translucent disc on the plane.
+//!   and the grid moves onto it (the plane drawn a hair below, away from
+//!   the eye, so that marks at its height do not fight it for depth);
+//!   each shadow is a dark, translucent disc on the plane.
 //! - Front and side look along the ground, which they see edge-on: the
 //!   back wall's part below the ground is filled in the ground's colour
 //!   (behind the wall's grid lines) and a thick line marks its height;
@@ -16,7 +16,7 @@
 use nalgebra::Vector3;
 
 use super::geometry::f32x3;
-use super::palette::srgb_to_linear as linear;
+use super::palette::{mix, srgb_to_linear as linear};
 use super::{Builder, LineInstance, MAX_POSES, MeshVertex, SceneContent, Stage};
 use crate::render::camera::{Bounds, View};
 use crate::render::format::trim_number;
@@ -26,8 +26,9 @@ use crate::render::format::trim_number;
 pub struct GroundMark {
     /// z of the plane, m, inertial NED.
     pub height: f64,
-    /// How far the marks on the ground (grid lines, shadows) are drawn
-    /// towards the eye from it, m: a thousandth of the grid spacing.
+    /// How far the surface is drawn away from the eye, behind the marks at
+    /// its height (the grid lines), and the shadows towards it, m: a
+    /// thousandth of the grid spacing.
     pub lift: f64,
     /// The surface's triangles (opaque).
     pub mesh: Vec<MeshVertex>,
@@ -65,16 +66,36 @@ impl Stage {
         self.scene.include(grown.max);
         let lift = 1e-3 * self.grid.spacing;
         let colour = linear(self.palette.ground, 1.0);
+        // The grid in a colour that reads on the floor (and off it).
+        self.palette.grid = mix(self.palette.ground, self.palette.ground_edge, 0.35);
         let mut mesh = Vec::new();
         let mut lines = Vec::new();
         let [a0, a1, b0, b1] = self.grid.extent;
         match self.view {
             View::Iso | View::Top => {
-                // The grid moves onto the ground, a hair towards the eye
-                // (up, -z, from above).
-                self.grid.offset = height - lift;
+                // The grid moves onto the ground, and the surface goes a
+                // hair below it (away from the eye, +z, from above), so
+                // that marks at the ground's height (the inertial triad
+                // of a ground at z = 0) do not fight it for depth.
+                self.grid.offset = height;
+                // The floor under the run, a cell and a drone beyond it
+                // (not the whole grid: its fill is most of a frame's cost).
+                let more = self.grid.spacing + reach;
+                let snap = |v: f64, up: bool| {
+                    let k = v / self.grid.spacing;
+                    (if up { k.ceil() } else { k.floor() }) * self.grid.spacing
+                };
+                let t = self.trajectory;
+                let (a0, a1) = (
+                    snap(t.min.x - more, false).max(a0),
+                    snap(t.max.x + more, true).min(a1),
+                );
+                let (b0, b1) = (
+                    snap(t.min.y - more, false).max(b0),
+                    snap(t.max.y + more, true).min(b1),
+                );
                 let corners = [(a0, b0), (a1, b0), (a1, b1), (a0, b1)]
-                    .map(|(x, y)| Vector3::new(x, y, height));
+                    .map(|(x, y)| Vector3::new(x, y, height + lift));
                 quad(&mut mesh, corners, Vector3::z(), colour);
                 self.scene.include(corners[0]);
                 self.scene.include(corners[2]);
@@ -169,7 +190,7 @@ impl Builder<'_> {
             let spot = Vector3::new(p.x, p.y, ground.height);
             match s.view {
                 View::Iso | View::Top => {
-                    let centre = spot - Vector3::z() * (2.0 * ground.lift);
+                    let centre = spot - Vector3::z() * ground.lift;
                     let rim: Vec<_> = (0..SHADOW_SIDES)
                         .map(|k| {
                             let t = k as f64 / SHADOW_SIDES as f64 * std::f64::consts::TAU;
@@ -226,9 +247,9 @@ mod tests {
             assert_eq!(g.mesh.len(), 6);
             match view {
                 View::Iso | View::Top => {
-                    assert!((s.grid.offset - 0.5).abs() < 1e-2 * s.grid.spacing);
-                    assert!(s.grid.offset < 0.5);
-                    assert!(g.mesh.iter().all(|v| v.position[2] == 0.5));
+                    assert_eq!(s.grid.offset, 0.5);
+                    let below = (0.5 + g.lift) as f32;
+                    assert!(g.mesh.iter().all(|v| v.position[2] == below));
                     assert!(g.lines.is_empty());
                 }
                 View::Front | View::Side => {
