@@ -130,12 +130,12 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
     };
     let mut still = crate::render::still::layout(&input, &options.render)?;
     if let Some(height) = ground_height(world_spec) {
-        still.set_ground(height);
+        still.set_ground(height)?;
     }
     still.set_efficiency(
         &efficiency,
         "a rotor crossed out in red: failed there; its disc part filled, rim dashed: degraded",
-    );
+    )?;
     Ok(still)
 }
 

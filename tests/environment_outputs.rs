@@ -336,3 +336,55 @@ fn the_environment_s_figures_exist_and_decode_where_their_parts_are_on() {
         assert!(!dir.path().join("figs").join(format!("{stem}.png")).exists());
     }
 }
+
+#[test]
+fn the_still_over_a_ground_draws_the_floor_and_a_shadow_under_every_pose() {
+    use quadframe::still::{StillOptions, layout};
+    let scenario = hover(Environment {
+        ground: ground_at(0.5),
+        health: Some(RotorHealth::rotor_lost_at(2, 0.1).unwrap()),
+        ..Environment::default()
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let options = StillOptions {
+        path: dir.path().join("still.png"),
+        render: RenderOptions {
+            width: 1200,
+            height: 800,
+            ..options(View::Iso)
+        },
+        count: 4,
+        verbose: false,
+    };
+    let still = layout(&scenario, &options).unwrap();
+    assert_eq!(still.stage.ground.as_ref().map(|g| g.height), Some(0.5));
+    let legend = still.stage.legend();
+    assert!(
+        legend.iter().any(|l| l.contains("ground at z = 0.5 m")),
+        "{legend:?}"
+    );
+    assert!(
+        legend.iter().any(|l| l.contains("crossed out in red")),
+        "{legend:?}"
+    );
+    // Rotor 2 is lost from 0.1 s: healthy at the first pose, lost after.
+    let poses = &still.content.poses;
+    assert_eq!(poses[0].efficiency, [1.0; 4]);
+    assert_eq!(poses.last().unwrap().efficiency, [1.0, 0.0, 1.0, 1.0]);
+    let Some(mut renderer) = common::renderer(&options.render) else {
+        return;
+    };
+    let frame = common::render_one(&mut renderer, &still.stage, &still.content);
+    common::save_for_inspection("environment-still", &frame);
+    let camera = still.stage.camera_for(&still.content);
+    let floor = shaded_level(still.stage.palette.ground);
+    for pose in poses {
+        let spot = Vector3::new(pose.position.x, pose.position.y, 0.5);
+        let (x, y, _) = camera.project(spot);
+        let p = common::pixel(&frame, x as i64, y as i64).expect("the shadow is in view");
+        assert!(
+            luma(p) + 30 < luma([floor[0], floor[1], floor[2], 255]),
+            "shadow {p:?}"
+        );
+    }
+}

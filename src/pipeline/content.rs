@@ -1,5 +1,7 @@
 //! What one frame shows: the world at a sample, turned into the
-//! renderer's [`SceneContent`].
+//! renderer's [`SceneContent`]. (A little over 400 lines: the stage's
+//! dressing for worlds and for the environment reads best beside the
+//! content it frames.)
 
 use std::sync::Arc;
 

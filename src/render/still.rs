@@ -15,6 +15,10 @@
 //!
 //! Text is bounded whatever it is given (see [`super::wrap`]): a few
 //! lines a block, the last ending in `…` where text was left out.
+//!
+//! (A little over 400 lines: the layout and the environment's additions
+//! to it, `Still::set_ground` and `Still::set_efficiency`, share its
+//! legend's wrapping.)
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -130,27 +134,45 @@ impl Still {
     /// Draw a ground at `height` (z, m, NED) under the still, with each
     /// pose's shadow on it ([`Stage::set_ground`]), and say so in the
     /// legend.
-    pub fn set_ground(&mut self, height: f64) {
+    pub fn set_ground(&mut self, height: f64) -> Result<(), RenderError> {
         let before = self.stage.environment_legend.len();
         self.stage.set_ground(height);
         let added = self.stage.environment_legend[before..].to_vec();
-        if let Some(lines) = self.stage.legend_lines.as_mut() {
-            lines.extend(added);
+        for line in added {
+            self.add_legend(&line)?;
         }
+        Ok(())
     }
 
     /// Give the first vehicle's poses (the first of `content.poses`, in
     /// time order) their rotors' efficiencies, `efficiency[k]` for pose
     /// `k`, and add `legend` (what a failed or degraded rotor looks like)
     /// where any rotor is not healthy.
-    pub fn set_efficiency(&mut self, efficiency: &[[f64; 4]], legend: &str) {
+    pub fn set_efficiency(
+        &mut self,
+        efficiency: &[[f64; 4]],
+        legend: &str,
+    ) -> Result<(), RenderError> {
         for (pose, eff) in self.content.poses.iter_mut().zip(efficiency) {
             pose.efficiency = *eff;
         }
-        let unhealthy = efficiency.iter().flatten().any(|e| *e < 1.0);
-        if let (true, Some(lines)) = (unhealthy, self.stage.legend_lines.as_mut()) {
-            lines.push(legend.to_string());
+        if efficiency.iter().flatten().any(|e| *e < 1.0) {
+            self.add_legend(legend)?;
         }
+        Ok(())
+    }
+
+    /// Append `line` to the legend, wrapped to the picture's width.
+    fn add_legend(&mut self, line: &str) -> Result<(), RenderError> {
+        let mut atlas = GlyphAtlas::new(self.stage.font_size())?;
+        atlas.ensure(line)?;
+        let room = self.stage.width as f32 - 2.0 * atlas.size;
+        let wrapped = wrap(line, &atlas, room, LEGEND_LINES);
+        self.stage
+            .legend_lines
+            .get_or_insert_with(Vec::new)
+            .extend(wrapped);
+        Ok(())
     }
 }
 

@@ -4,7 +4,8 @@
 //! controller flies the run, and the environment's of `environment.rs`
 //! where its parts are on), filled sample by sample from plain
 //! data. In a world of several bodies these figures show its first
-//! vehicle, and the world's own figures (`world.rs`) follow them.
+//! vehicle, and the world's own figures (`world.rs`) follow them. (A
+//! little over 400 lines: the figure list is written in one place.)
 
 use std::path::Path;
 

@@ -142,7 +142,7 @@ impl Stage {
             lines,
         });
         self.environment_legend.push(format!(
-            "ground at z = {} m: the shaded floor; dark spot on it: the shadow straight below the centre of mass",
+            "ground at z = {} m: the shaded floor; dark spot: the shadow below the centre of mass",
             trim_number(height)
         ));
     }
