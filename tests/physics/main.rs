@@ -4,8 +4,10 @@
 mod closed_loop;
 mod closed_loop_run;
 mod environment;
+mod environment_contact;
 mod exact_motions;
 mod free_body;
+mod relaxed;
 mod schemes;
 mod world;
 mod world_cables;

@@ -15,7 +15,10 @@
 //! own smooth-ish law and are not located.
 
 use super::failure::MAX_EFFICIENCY_POINTS;
-use super::surroundings::Surroundings;
+use super::surroundings::{HeldSpeeds, Surroundings};
+use crate::sim::dynamics::Model;
+use crate::sim::integrator::Integrator;
+use crate::sim::rotors::RotorCommand;
 use crate::sim::state::State;
 
 /// Most bisection trials that locate one contact instant: 2^-64 of the
@@ -133,4 +136,148 @@ fn piece<S: Stepper>(
 fn keep(done: &mut Advanced, converged: bool) {
     done.steps += 1;
     done.unconverged += u64::from(!converged);
+}
+
+/// An open-loop run's grid step `span` through the environment: pieces
+/// between rotor schedule changes (speeds held over each, as without the
+/// environment), each split by [`advance`].
+pub fn open_loop(
+    surroundings: &mut Surroundings,
+    integrator: Integrator,
+    model: &Model,
+    rotors: &RotorCommand,
+    mut state: State,
+    span: (f64, f64),
+) -> (State, Advanced) {
+    let (mut t0, t1) = span;
+    let mut done = Advanced::default();
+    let points = match rotors {
+        RotorCommand::Constant(_) => 0,
+        RotorCommand::Schedule(points) => points.len(),
+    };
+    // Each pass ends at a schedule point or at t1: at most points + 1.
+    for _ in 0..=points {
+        let end = rotors
+            .next_change_after(t0)
+            .filter(|&c| c < t1)
+            .unwrap_or(t1);
+        let mut stepper = OpenLoop {
+            integrator,
+            model,
+            rpm: rotors.rpm_at(t0),
+        };
+        let (next, piece) = advance(surroundings, &mut stepper, state, t0, end);
+        state = next;
+        done.steps += piece.steps;
+        done.unconverged += piece.unconverged;
+        done.touchdowns += piece.touchdowns;
+        done.contact = done.contact.or(piece.contact);
+        t0 = end;
+        if end >= t1 {
+            break;
+        }
+    }
+    (state, done)
+}
+
+/// Open-loop stepping: speeds held over a piece.
+struct OpenLoop<'a> {
+    integrator: Integrator,
+    model: &'a Model,
+    rpm: [f64; 4],
+}
+
+impl Stepper for OpenLoop<'_> {
+    type Mark = ();
+
+    #[inline]
+    fn step(
+        &mut self,
+        surroundings: &mut Surroundings,
+        state: &State,
+        t: f64,
+        _lead: f64,
+        h: f64,
+    ) -> (State, bool) {
+        let mut forcing = surroundings.forcing(HeldSpeeds(self.rpm), t);
+        self.integrator
+            .step_forced(self.model, state, &mut forcing, h)
+    }
+
+    fn mark(&self) {}
+
+    fn restore(&mut self, _mark: ()) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::environment::contact::GroundContact;
+    use crate::sim::environment::{Environment, Ground};
+    use crate::sim::params::VehicleParams;
+
+    /// Free fall, exactly, counting its steps.
+    struct Falling {
+        steps: usize,
+        undone: usize,
+    }
+
+    impl Stepper for Falling {
+        type Mark = usize;
+        fn step(
+            &mut self,
+            _: &mut Surroundings,
+            s: &State,
+            _: f64,
+            _: f64,
+            h: f64,
+        ) -> (State, bool) {
+            self.steps += 1;
+            let mut next = *s;
+            next.position.z += s.velocity.z * h + 0.5 * 9.81 * h * h;
+            next.velocity.z += 9.81 * h;
+            (next, true)
+        }
+        fn mark(&self) -> usize {
+            self.steps
+        }
+        fn restore(&mut self, _: usize) {
+            self.undone += 1;
+        }
+    }
+
+    #[test]
+    fn a_contact_inside_a_step_is_located_in_a_bounded_number_of_trials() {
+        let env = Environment {
+            ground: Some(Ground {
+                height: 1.0,
+                contact: GroundContact::CRAZYFLIE,
+            }),
+            ..Environment::default()
+        };
+        let mut surroundings = Surroundings::new(&env, &VehicleParams::default()).unwrap();
+        let mut stepper = Falling {
+            steps: 0,
+            undone: 0,
+        };
+        let mut s = State::at_rest();
+        s.position.z = 0.999;
+        s.velocity.z = 1.0;
+        let (end, done) = advance(&mut surroundings, &mut stepper, s, 0.0, 0.01);
+        // Touches at t with 0.999 + t + g t^2 / 2 = 1.
+        let exact = (-1.0 + (1.0f64 + 2.0 * 9.81 * 1e-3).sqrt()) / 9.81;
+        let t = done.contact.unwrap();
+        assert!((t - exact).abs() < 1e-15, "{t} {exact}");
+        assert_eq!((done.steps, done.touchdowns), (2, 1));
+        assert!(stepper.steps <= MAX_BISECTIONS + 3, "{}", stepper.steps);
+        assert_eq!(stepper.undone, stepper.steps - 2);
+        assert!(end.position.z > 1.0);
+        // Already in contact at the start: one step, nothing located.
+        let mut stepper = Falling {
+            steps: 0,
+            undone: 0,
+        };
+        let (_, done) = advance(&mut surroundings, &mut stepper, end, 0.01, 0.02);
+        assert_eq!((done.steps, done.contact, stepper.steps), (1, None, 1));
+    }
 }
