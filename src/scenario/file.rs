@@ -30,7 +30,15 @@ const MAX_MESSAGE_CHARS: usize = 400;
 
 /// The tables of a vehicle's own under a `[[vehicle]]` of a world: their
 /// fields are named `vehicle.<field>` in its errors.
-const VEHICLE_TABLES: [&str; 4] = ["initial.", "rotors.", "controller.", "reference."];
+const VEHICLE_TABLES: [&str; 7] = [
+    "initial.",
+    "rotors.",
+    "controller.",
+    "reference.",
+    "drag.",
+    "ground_effect.",
+    "rotor_failure.",
+];
 
 /// Reads and checks scenario text. `path` names it in errors.
 pub(super) struct Reader<'a> {
@@ -46,6 +54,8 @@ pub(super) struct Flight<'f> {
     pub(super) rotors: Option<&'f Spanned<FileRotors>>,
     pub(super) controller: Option<&'f Spanned<FileController>>,
     pub(super) reference: Option<&'f Spanned<FileReference>>,
+    /// The `[[vehicle]]` of a world (its own environment tables), if any.
+    pub(super) own: Option<&'f FileVehicle>,
 }
 
 /// What every vehicle of a run shares, as read (before the overrides).
@@ -72,6 +82,11 @@ impl<'a> Reader<'a> {
             text: self.text,
             vehicle: Some(name.to_string()),
         }
+    }
+
+    /// A reader of the same text for its top-level tables.
+    pub(super) fn top(&self) -> Reader<'a> {
+        Reader::new(self.path, self.text)
     }
 
     /// 1-based line and column of byte `offset`.
@@ -274,6 +289,7 @@ impl<'a> Reader<'a> {
             rotors: file.rotors.as_ref(),
             controller: file.controller.as_ref(),
             reference: file.reference.as_ref(),
+            own: None,
         };
         let open = (vehicle_params, initial, rotors);
         let spec = self.run_spec(file, &flight, open, &timing, overrides)?;
@@ -302,7 +318,7 @@ impl<'a> Reader<'a> {
             integrator_from,
             timing.duration,
         )?;
-        Ok(RunSpec {
+        let mut spec = RunSpec {
             params,
             initial,
             rotors,
@@ -312,7 +328,9 @@ impl<'a> Reader<'a> {
             fps: timing.fps,
             controller,
             environment: Default::default(),
-        })
+        };
+        spec.environment = self.environment(file, flight.own, &spec)?;
+        Ok(spec)
     }
 
     /// The whole run of one vehicle, blamed on its controller's rate where

@@ -7,6 +7,7 @@ use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use toml::Spanned;
 
+use super::environment_format::{FileDrag, FileFailure, FileGround, FileGroundEffect, FileWind};
 use super::values::{Array, Gain, List, Number, RateValue, Rows, WholeFps};
 
 pub(super) type Vec3 = Spanned<Array<Number, 3>>;
@@ -29,6 +30,13 @@ pub(super) struct FileScenario {
     pub(super) reference: Option<Spanned<FileReference>>,
     pub(super) load: Option<Spanned<List<Spanned<FileLoad>>>>,
     pub(super) cable: Option<Spanned<List<Spanned<FileCable>>>>,
+    /// The environment (issue 12): `[ground]` and `[wind]` are a world's,
+    /// the others every vehicle's unless it gives its own.
+    pub(super) ground: Option<Spanned<FileGround>>,
+    pub(super) ground_effect: Option<Spanned<FileGroundEffect>>,
+    pub(super) drag: Option<Spanned<FileDrag>>,
+    pub(super) wind: Option<Spanned<FileWind>>,
+    pub(super) rotor_failure: Option<Spanned<List<Spanned<FileFailure>>>>,
 }
 
 /// A vehicle: the single `[vehicle]` table of today's files (parameters
@@ -48,6 +56,13 @@ pub(super) struct FileVehicle {
     pub(super) rotors: Option<Spanned<FileRotors>>,
     pub(super) controller: Option<Spanned<FileController>>,
     pub(super) reference: Option<Spanned<FileReference>>,
+    /// A `[[vehicle]]`'s own environment tables (`ground` and `wind`
+    /// only to be refused: they are the world's).
+    pub(super) ground: Option<Spanned<FileGround>>,
+    pub(super) ground_effect: Option<Spanned<FileGroundEffect>>,
+    pub(super) drag: Option<Spanned<FileDrag>>,
+    pub(super) wind: Option<Spanned<FileWind>>,
+    pub(super) rotor_failure: Option<Spanned<List<Spanned<FileFailure>>>>,
 }
 
 /// A `[[load]]`: a point mass hung from one or more cables.

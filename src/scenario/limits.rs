@@ -11,7 +11,9 @@ pub use super::error::{LimitError, Num};
 use crate::sim::RotorCommand;
 use crate::sim::run::RunSpec;
 
+mod environment;
 mod world;
+pub use environment::*;
 pub use world::{
     CABLE_LENGTH, DAMPING, DEFAULT_LOAD_RADIUS, LOAD_MASS, LOAD_RADIUS, MAX_CABLE_MODE_STEP,
     MAX_CABLES_PER_RIG, MIN_LOAD_DISTANCE, STIFFNESS, STRETCH_TOLERANCE, body_steps, world_length,

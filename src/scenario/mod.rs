@@ -5,6 +5,8 @@
 //! the built-ins run.
 
 mod control;
+mod environment;
+mod environment_format;
 mod error;
 mod file;
 mod format;

@@ -63,6 +63,11 @@ impl Reader<'_> {
             ("rotors", p.rotors.as_ref().map(Spanned::span)),
             ("controller", p.controller.as_ref().map(Spanned::span)),
             ("reference", p.reference.as_ref().map(Spanned::span)),
+            ("ground", p.ground.as_ref().map(Spanned::span)),
+            ("ground_effect", p.ground_effect.as_ref().map(Spanned::span)),
+            ("drag", p.drag.as_ref().map(Spanned::span)),
+            ("wind", p.wind.as_ref().map(Spanned::span)),
+            ("rotor_failure", p.rotor_failure.as_ref().map(Spanned::span)),
         ];
         match tables.into_iter().find(|(_, s)| s.is_some()) {
             Some((key, span)) => Err(self.invalid(
@@ -184,6 +189,7 @@ impl Reader<'_> {
             rotors: v.rotors.as_ref(),
             controller: v.controller.as_ref(),
             reference: v.reference.as_ref(),
+            own: Some(v),
         };
         let run = r.run_spec(file, &flight, (params, initial, rotors), timing, overrides)?;
         r.check_whole(file, flight.controller, &run, overrides)?;
