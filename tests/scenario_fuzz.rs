@@ -22,7 +22,9 @@ use quadframe::sim::{Integrator, Simulation};
 #[path = "scenario_fuzz/mutate.rs"]
 mod mutate;
 
-use mutate::{CONTROL_TOKENS, EXTREMES, Mutation, TOKENS, WORLD_TOKENS, apply, mutation};
+use mutate::{
+    CONTROL_TOKENS, ENVIRONMENT_TOKENS, EXTREMES, Mutation, TOKENS, WORLD_TOKENS, apply, mutation,
+};
 
 /// Run `check` on inputs from `strategy`: PROPTEST_CASES of them, or for
 /// QUADFRAME_FUZZ_SECONDS seconds. Returns how many ran.
@@ -242,6 +244,7 @@ fn world_within_bounds(w: &quadframe::sim::WorldSpec, o: &Overrides) -> Result<(
         );
         prop_assert_eq!(r.params.gravity, first.params.gravity);
         prop_assert!(limits::run_length(r, o.allow_long_run).is_ok());
+        environment_within_bounds(r, w)?;
     }
     for l in &w.loads {
         prop_assert!(text::body_name(&l.name).is_ok());
@@ -263,6 +266,74 @@ fn world_within_bounds(w: &quadframe::sim::WorldSpec, o: &Overrides) -> Result<(
             Cable::Elastic { stiffness, damping } => {
                 within(&limits::STIFFNESS, stiffness, "stiffness")?;
                 within(&limits::DAMPING, damping, "damping")?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A vehicle's environment: every value within its bound, the ground and
+/// the wind the world's, ground effect only over a ground.
+fn environment_within_bounds(
+    r: &quadframe::sim::run::RunSpec,
+    w: &quadframe::sim::WorldSpec,
+) -> Result<(), TestCaseError> {
+    use quadframe::sim::environment::wind::MeanWind;
+    let e = &r.environment;
+    prop_assert_eq!(&e.ground, &w.first().environment.ground);
+    prop_assert_eq!(
+        e.wind.as_ref().map(|w| &w.mean),
+        w.first().environment.wind.as_ref().map(|w| &w.mean)
+    );
+    prop_assert!(e.ground_effect.is_none() || e.ground.is_some());
+    if let Some(g) = &e.ground {
+        within(&limits::GROUND_HEIGHT, g.height, "ground height")?;
+        within(&limits::CONTACT_STIFFNESS, g.contact.stiffness, "stiffness")?;
+        within(&limits::CONTACT_DAMPING, g.contact.damping, "damping")?;
+        within(&limits::CONTACT_FRICTION, g.contact.friction, "friction")?;
+        within(&limits::CONTACT_SLIP_SPEED, g.contact.slip_speed, "slip")?;
+        let rate = limits::mode_rate(r.params.mass / 4.0, g.contact.stiffness, g.contact.damping);
+        prop_assert!(rate * r.step() <= limits::MAX_CONTACT_MODE_STEP);
+    }
+    if let Some(d) = &e.drag {
+        within(&limits::ROTOR_DRAG, d.rotor_inplane, "kd")?;
+        within(&limits::ROTOR_DRAG, d.rotor_axial, "kz")?;
+        for i in 0..3 {
+            within(&limits::BODY_LINEAR_DRAG, d.body_linear[i], "linear drag")?;
+            within(
+                &limits::BODY_QUADRATIC_DRAG,
+                d.body_quadratic[i],
+                "quadratic drag",
+            )?;
+        }
+    }
+    if let Some(wind) = &e.wind {
+        let points = match &wind.mean {
+            MeanWind::Constant(v) => vec![*v],
+            MeanWind::Schedule(p) => p.iter().map(|p| p.velocity).collect(),
+        };
+        prop_assert!(points.len() <= limits::MAX_WIND_POINTS);
+        for v in points {
+            for i in 0..3 {
+                within(&limits::WIND, v[i], "wind")?;
+            }
+        }
+        if let Some(t) = &wind.turbulence {
+            within(&limits::AIRSPEED, t.airspeed, "airspeed")?;
+            for i in 0..3 {
+                within(
+                    &limits::SCALE_LENGTH,
+                    t.params.scale_lengths[i],
+                    "scale length",
+                )?;
+                within(&limits::INTENSITY, t.params.intensities[i], "intensity")?;
+            }
+        }
+    }
+    if let Some(h) = &e.health {
+        for t in [0.0, r.duration] {
+            for eff in h.efficiency_at(t) {
+                within(&limits::EFFICIENCY, eff, "efficiency")?;
             }
         }
     }
@@ -291,11 +362,20 @@ fn arbitrary_text_never_panics_and_is_runnable_or_refused() {
         "[[load]]\nname = \"p\"\n",
         "[[cable]]\nvehicle = \"a\"\nload = \"p\"\n",
         "[[cable]]\n",
+        "[ground]\n",
+        "[ground]\nheight = 0.5\n[ground_effect]\n",
+        "[drag]\n",
+        "[wind]\n",
+        "[[wind.point]]\n",
+        "[wind]\nvelocity = [1, 0, 0]\n[wind.turbulence]\n",
+        "[[rotor_failure]]\n",
+        "[[rotor_failure]]\nt = 0.1\n",
     ]);
     let field_names: Vec<&str> = TOKENS[..23]
         .iter()
         .chain(&CONTROL_TOKENS[..19])
         .chain(&WORLD_TOKENS[..11])
+        .chain(&ENVIRONMENT_TOKENS[..22])
         .copied()
         .collect();
     let keys = prop::sample::select(field_names);
@@ -303,7 +383,8 @@ fn arbitrary_text_never_panics_and_is_runnable_or_refused() {
         prop::sample::select(EXTREMES),
         prop::sample::select(TOKENS),
         prop::sample::select(CONTROL_TOKENS),
-        prop::sample::select(WORLD_TOKENS)
+        prop::sample::select(WORLD_TOKENS),
+        prop::sample::select(ENVIRONMENT_TOKENS)
     ];
     let line = (headers, keys, values).prop_map(|(h, k, v)| format!("{h}{k} = {v}\n"));
     let lines = (any::<bool>(), prop::collection::vec(line, 0..12)).prop_map(|(d, l)| {

@@ -67,12 +67,18 @@ fn drag_rotor_true_is_rotorpy_and_body_drag_is_per_axis() {
 fn wind_is_constant_or_a_schedule_and_turbulence_repeats_its_seed() {
     let e = environment("[wind]\nvelocity = [1, 2, 0]\n");
     let w = e.wind.unwrap();
-    assert_eq!(w.mean, MeanWind::Constant(nalgebra::Vector3::new(1.0, 2.0, 0.0)));
+    assert_eq!(
+        w.mean,
+        MeanWind::Constant(nalgebra::Vector3::new(1.0, 2.0, 0.0))
+    );
     assert_eq!(w.turbulence, None);
     let e = environment(
         "[[wind.point]]\nt = 0\nvelocity = [0, 0, 0]\n[[wind.point]]\nt = 1\nvelocity = [2, 0, 0]\n",
     );
-    assert_eq!(e.wind.unwrap().mean.at(0.5), nalgebra::Vector3::new(1.0, 0.0, 0.0));
+    assert_eq!(
+        e.wind.unwrap().mean.at(0.5),
+        nalgebra::Vector3::new(1.0, 0.0, 0.0)
+    );
     let e = environment(
         "[initial]\nposition = [0, 0, -10]\n[wind]\nvelocity = [3, 0, 0]\n[wind.turbulence]\nw20 = 7.5\nseed = 42\n",
     );
@@ -114,31 +120,82 @@ fn bad_tables_are_refused_at_their_line_naming_the_field() {
     let cases: &[(&str, &str)] = &[
         ("[ground]\nheight = nan\n", "t.toml:3:10: `ground.height`"),
         ("[ground]\nstiffness = 1\n", "missing field `height`"),
-        ("[ground]\nheight = 1\nstiffness = -1\n", "`ground.stiffness` must be greater than zero"),
-        ("[ground]\nheight = 1\nstiffness = 1e9\n", "t.toml:4:13: `ground.stiffness`: the contact"),
-        ("[ground]\nheight = -0.1\n", "`ground.height`: the vehicle starts in the ground"),
+        (
+            "[ground]\nheight = 1\nstiffness = -1\n",
+            "`ground.stiffness` must be greater than zero",
+        ),
+        (
+            "[ground]\nheight = 1\nstiffness = 1e9\n",
+            "t.toml:4:13: `ground.stiffness`: the contact",
+        ),
+        (
+            "[ground]\nheight = -0.1\n",
+            "`ground.height`: the vehicle starts in the ground",
+        ),
         ("[ground_effect]\n", "`ground_effect` needs a `[ground]`"),
-        ("[ground]\nheight = 1\n[ground_effect]\nmodel = \"x\"\n", "unknown model \"x\""),
+        (
+            "[ground]\nheight = 1\n[ground_effect]\nmodel = \"x\"\n",
+            "unknown model \"x\"",
+        ),
         (
             "[ground]\nheight = 1\n[ground_effect]\nmodel = \"cheeseman-bennett\"\nclip_height = 0.001\n",
             "`ground_effect.clip_height`",
         ),
         ("[drag]\nrotor = true\nrotor_axial = 1e-7\n", "not both"),
-        ("[drag]\nbody_linear = [1, -1, 1]\n", "`drag.body_linear` axis 2 must not be negative"),
-        ("[wind]\nvelocity = [1e3, 0, 0]\n", "`wind.velocity` entry 1 is 1000 m/s"),
-        ("[wind]\n[[wind.point]]\nt = 1\nvelocity = [0,0,0]\n[[wind.point]]\nt = 1\nvelocity = [0,0,0]\n", "not after the previous"),
+        (
+            "[drag]\nbody_linear = [1, -1, 1]\n",
+            "`drag.body_linear` axis 2 must not be negative",
+        ),
+        (
+            "[wind]\nvelocity = [1e3, 0, 0]\n",
+            "`wind.velocity` entry 1 is 1000 m/s",
+        ),
+        (
+            "[wind]\n[[wind.point]]\nt = 1\nvelocity = [0,0,0]\n[[wind.point]]\nt = 1\nvelocity = [0,0,0]\n",
+            "not after the previous",
+        ),
         ("[wind.turbulence]\nseed = 1\n", "give `w20`"),
         ("[wind.turbulence]\nw20 = 5\n", "`wind.turbulence.airspeed`"),
-        ("[wind]\nvelocity = [1,0,0]\n[wind.turbulence]\nw20 = 5\nseed = -1\n", "`wind.turbulence.seed` must not be negative"),
-        ("[wind]\nvelocity = [1,0,0]\n[wind.turbulence]\nw20 = 5\nseed = 1.5\n", "expected a whole number"),
-        ("[[rotor_failure]]\nt = 0\nrotor = 0\nefficiency = 0\n", "expected a rotor number, 1 to 4"),
-        ("[[rotor_failure]]\nt = 0\nrotor = 1\nefficiency = 1.5\n", "`rotor_failure.efficiency` is 1.5"),
-        ("[[rotor_failure]]\nt = 0\nefficiency = 0\n", "needs the `rotor`"),
-        ("[[rotor_failure]]\nt = 0\nefficiency = [1, 1, 1]\n", "array of 4 numbers"),
-        ("[[rotor_failure]]\nt = -1\nrotor = 1\nefficiency = 0\n", "`rotor_failure.t` must not be negative"),
-        ("[vehicle]\n[vehicle.drag]\nrotor = true\n", "`vehicle.drag`"),
-        ("[[vehicle]]\nname = \"a\"\n[vehicle.ground]\nheight = 1\n", "`vehicle.ground`: the ground is the world's"),
-        ("[[vehicle]]\nname = \"a\"\n[vehicle.drag]\nbody_linear = [nan, 0, 0]\n", "vehicle.drag.body_linear"),
+        (
+            "[wind]\nvelocity = [1,0,0]\n[wind.turbulence]\nw20 = 5\nseed = -1\n",
+            "`wind.turbulence.seed` must not be negative",
+        ),
+        (
+            "[wind]\nvelocity = [1,0,0]\n[wind.turbulence]\nw20 = 5\nseed = 1.5\n",
+            "expected a whole number",
+        ),
+        (
+            "[[rotor_failure]]\nt = 0\nrotor = 0\nefficiency = 0\n",
+            "expected a rotor number, 1 to 4",
+        ),
+        (
+            "[[rotor_failure]]\nt = 0\nrotor = 1\nefficiency = 1.5\n",
+            "`rotor_failure.efficiency` is 1.5",
+        ),
+        (
+            "[[rotor_failure]]\nt = 0\nefficiency = 0\n",
+            "needs the `rotor`",
+        ),
+        (
+            "[[rotor_failure]]\nt = 0\nefficiency = [1, 1, 1]\n",
+            "array of 4 numbers",
+        ),
+        (
+            "[[rotor_failure]]\nt = -1\nrotor = 1\nefficiency = 0\n",
+            "`rotor_failure.t` must not be negative",
+        ),
+        (
+            "[vehicle]\n[vehicle.drag]\nrotor = true\n",
+            "`vehicle.drag`",
+        ),
+        (
+            "[[vehicle]]\nname = \"a\"\n[vehicle.ground]\nheight = 1\n",
+            "`vehicle.ground`: the ground is the world's",
+        ),
+        (
+            "[[vehicle]]\nname = \"a\"\n[vehicle.drag]\nbody_linear = [nan, 0, 0]\n",
+            "vehicle.drag.body_linear",
+        ),
     ];
     for (body, needle) in cases {
         let m = refused(body);

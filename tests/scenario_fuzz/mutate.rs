@@ -174,6 +174,46 @@ pub const WORLD_TOKENS: &[&str] = &[
     "0.01",
 ];
 
+/// The keys of the environment's tables (issue 12), then their headers
+/// and values only they take.
+pub const ENVIRONMENT_TOKENS: &[&str] = &[
+    "height",
+    "stiffness",
+    "damping",
+    "friction",
+    "slip_speed",
+    "model",
+    "coefficient",
+    "rotor_radius",
+    "clip_height",
+    "rotor",
+    "rotor_inplane",
+    "rotor_axial",
+    "body_linear",
+    "body_quadratic",
+    "velocity",
+    "w20",
+    "scale_lengths",
+    "intensities",
+    "airspeed",
+    "seed",
+    "t",
+    "efficiency",
+    "[ground]\nheight = 0.5\n",
+    "[ground_effect]\n",
+    "[drag]\n",
+    "[wind]\n",
+    "[[wind.point]]\n",
+    "[wind.turbulence]\n",
+    "[[rotor_failure]]\n",
+    "[vehicle.drag]\n",
+    "[[vehicle.rotor_failure]]\n",
+    "\"gym\"",
+    "\"cheeseman-bennett\"",
+    "[1,0.5,1,0]",
+    "true",
+];
+
 /// One edit of a scenario file.
 #[derive(Debug, Clone)]
 pub enum Mutation {
