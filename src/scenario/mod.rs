@@ -40,7 +40,7 @@ pub struct Scenario {
 }
 
 /// The built-in scenarios: name and the text of `scenarios/<name>.toml`.
-pub const BUILT_IN: [(&str, &str); 16] = [
+pub const BUILT_IN: [(&str, &str); 20] = [
     ("tumble", include_str!("../../scenarios/tumble.toml")),
     ("ascend", include_str!("../../scenarios/ascend.toml")),
     ("spin", include_str!("../../scenarios/spin.toml")),
@@ -69,6 +69,13 @@ pub const BUILT_IN: [(&str, &str); 16] = [
     ),
     ("pair", include_str!("../../scenarios/pair.toml")),
     ("formation", include_str!("../../scenarios/formation.toml")),
+    ("land", include_str!("../../scenarios/land.toml")),
+    (
+        "ground-effect",
+        include_str!("../../scenarios/ground-effect.toml"),
+    ),
+    ("gust", include_str!("../../scenarios/gust.toml")),
+    ("rotor-out", include_str!("../../scenarios/rotor-out.toml")),
 ];
 
 /// Command-line values that replace the scenario's own, checked against
