@@ -157,3 +157,160 @@ fn a_world_has_one_ground_and_wind_and_its_vehicles_their_own_drag() {
         &["bad.toml:4:1: vehicle \"a\": `vehicle.ground`: the ground is the world's"],
     );
 }
+
+/// The rows of `--csv` of a run of `body` (a scenario file's text), each
+/// a map from column name to value.
+fn csv_rows(body: &str) -> Vec<std::collections::HashMap<String, f64>> {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), body).unwrap();
+    let out = run_in(
+        dir.path(),
+        &["-q", "--scenario", "s.toml", "--csv", "s.csv"],
+    );
+    assert!(out.status.success(), "{body}\n{}", stderr(&out));
+    let text = std::fs::read_to_string(dir.path().join("s.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|l| {
+            let cells = l.split(',').map(|c| c.parse().unwrap_or(f64::NAN));
+            header.iter().cloned().zip(cells).collect()
+        })
+        .collect()
+}
+
+/// The Crazyflie's weight over its contact stiffness, m: how far one
+/// point sinks carrying it all.
+const SINK: f64 = 0.027 * 9.81 / 662.175;
+
+#[test]
+fn a_dropped_drone_lands_on_the_ground_and_rests_there_where_without_it_it_falls_on() {
+    let drop = "duration = 1.5\n[initial]\nvelocity = [0.3, 0, 0]\neuler_deg = [6, 4, 0]\n";
+    let rows = csv_rows(&format!("{drop}[ground]\nheight = 0.5\n"));
+    // The impact at 3.1 m/s pushes it in by some millimetres, never more
+    // than a centimetre (five points of 662 N/m under 27 g).
+    let deepest = rows.iter().map(|r| r["z"]).fold(f64::MIN, f64::max);
+    assert!(deepest < 0.5 + 0.01, "{deepest}");
+    // At rest, level on its arms: each of the five points carries a fifth.
+    let last = rows.last().unwrap();
+    assert!(
+        (last["z"] - (0.5 + SINK / 5.0)).abs() < 1e-6,
+        "{}",
+        last["z"]
+    );
+    assert!((last["r33"] - 1.0).abs() < 1e-9, "{}", last["r33"]);
+    for v in ["vx", "vy", "vz", "wx", "wy", "wz"] {
+        assert!(last[v].abs() < 1e-6, "{v} = {}", last[v]);
+    }
+    let free = csv_rows(drop);
+    assert!(
+        free.last().unwrap()["z"] > 5.0,
+        "without a ground it falls on"
+    );
+}
+
+#[test]
+fn a_rotor_failure_changes_the_run_from_its_time_on_and_not_before() {
+    let hover = "duration = 1.0\n[initial]\nposition = [0, 0, -2]\n[rotors]\nrpm = [14479.933772180571, 14479.933772180571, 14479.933772180571, 14479.933772180571]\n";
+    let healthy = csv_rows(hover);
+    let failed = csv_rows(&format!(
+        "{hover}[[rotor_failure]]\nt = 0.5\nrotor = 2\nefficiency = 0.0\n"
+    ));
+    assert_eq!(healthy.len(), failed.len());
+    for (h, f) in healthy.iter().zip(&failed) {
+        let same = ["z", "wx", "wy", "wz"].iter().all(|c| h[*c] == f[*c]);
+        match h["t"] <= 0.5 {
+            true => assert!(same, "t = {}: differs before the failure", h["t"]),
+            false => assert!(!same, "t = {}: no effect after it", h["t"]),
+        }
+    }
+    // It falls: the thrust left is 3/4 of the weight.
+    assert!(failed.last().unwrap()["z"] > -1.9);
+}
+
+#[test]
+fn near_the_ground_the_gym_ground_effect_holds_slow_rotors_at_their_equilibrium() {
+    // Rotors at 0.95 of hover speed: h* = (r/4) sqrt(C / (m g / (4 kF w^2) - 1)).
+    let w = 0.95 * 14479.933772180571;
+    let (r, c): (f64, f64) = (0.0231, 11.37);
+    let q = 0.027 * 9.81 / (4.0 * 3.1582e-10 * w * w);
+    let h_star = r / 4.0 * (c / (q - 1.0)).sqrt();
+    assert!((h_star - 0.0593).abs() < 1e-4);
+    let body = format!(
+        "duration = 6.0\n[rotors]\nrpm = [{w}, {w}, {w}, {w}]\n[ground]\nheight = 0.1\n\
+         [ground_effect]\n[drag]\nbody_linear = [0.1, 0.1, 0.1]\n"
+    );
+    let last = csv_rows(&body).last().unwrap().clone();
+    let height = 0.1 - last["z"];
+    assert!((height - h_star).abs() < 1e-6, "{height} against {h_star}");
+}
+
+#[test]
+fn linear_drag_gives_the_exact_exponential_approach_to_terminal_speed() {
+    // m v' = m g - k v: v = (m g / k) (1 - exp(-k t / m)).
+    let (m, g, k) = (0.027, 9.81, 0.1);
+    let rows = csv_rows("duration = 1.0\n[drag]\nbody_linear = [0.1, 0.1, 0.1]\n");
+    for r in &rows {
+        let exact = m * g / k * (1.0 - (-k * r["t"] / m).exp());
+        assert!(
+            (r["vz"] - exact).abs() < 1e-9,
+            "t = {}: {} against {exact}",
+            r["t"],
+            r["vz"]
+        );
+    }
+}
+
+#[test]
+fn wind_drags_a_body_at_rest_up_to_its_own_speed() {
+    // Gravity off, linear drag relative to the air: v = w (1 - exp(-k t / m)).
+    let (m, k, w) = (0.027, 0.1, 2.0);
+    let rows = csv_rows(
+        "duration = 1.0\n[vehicle]\ngravity = 0\n[drag]\nbody_linear = [0.1, 0.1, 0.1]\n\
+         [wind]\nvelocity = [0, 2, 0]\n",
+    );
+    for r in &rows {
+        let exact = w * (1.0 - (-k * r["t"] / m).exp());
+        assert!(
+            (r["vy"] - exact).abs() < 1e-9,
+            "t = {}: {} against {exact}",
+            r["t"],
+            r["vy"]
+        );
+        assert_eq!((r["vx"], r["vz"]), (0.0, 0.0));
+    }
+}
+
+#[test]
+fn turbulence_repeats_with_its_seed_and_differs_with_another() {
+    let gust = |seed: u64| {
+        csv_rows(&format!(
+            "duration = 1.0\n[initial]\nposition = [0, 0, -1]\n[rotors]\n\
+             rpm = [14479.933772180571, 14479.933772180571, 14479.933772180571, 14479.933772180571]\n\
+             [drag]\nrotor = true\n[wind]\nvelocity = [3, 0, 0]\n\
+             [wind.turbulence]\nw20 = 7.7\nseed = {seed}\n"
+        ))
+    };
+    let (a, b, c) = (gust(1), gust(1), gust(2));
+    let column = |rows: &[std::collections::HashMap<String, f64>]| -> Vec<u64> {
+        rows.iter().map(|r| r["vy"].to_bits()).collect()
+    };
+    assert_eq!(column(&a), column(&b));
+    assert_ne!(column(&a), column(&c));
+    // The gusts push across the mean wind too.
+    assert!(a.last().unwrap()["vy"].abs() > 1e-6);
+}
+
+#[test]
+fn a_world_of_two_drones_dropped_on_its_ground_both_come_to_rest_on_it() {
+    let body = "duration = 1.5\n[ground]\nheight = 0.5\n\
+        [[vehicle]]\nname = \"a\"\n\
+        [[vehicle]]\nname = \"b\"\n[vehicle.initial]\nposition = [1, 0, -0.5]\n";
+    let rows = csv_rows(body);
+    let end = rows.last().unwrap()["t"];
+    let last: Vec<_> = rows.iter().filter(|r| r["t"] == end).collect();
+    assert_eq!(last.len(), 2, "one row per vehicle at the end");
+    for r in last {
+        assert!((r["z"] - (0.5 + SINK / 5.0)).abs() < 1e-6, "{}", r["z"]);
+    }
+}
