@@ -314,3 +314,19 @@ fn a_world_of_two_drones_dropped_on_its_ground_both_come_to_rest_on_it() {
         assert!((r["z"] - (0.5 + SINK / 5.0)).abs() < 1e-6, "{}", r["z"]);
     }
 }
+
+#[test]
+fn a_rig_with_an_environment_is_refused_at_the_table_that_gives_it() {
+    // Symptom: the refusal named no line. Cause: the rig check knew only the
+    // vehicle, not the table that gave it its environment.
+    let body = "duration = 0.5\n\
+        [[vehicle]]\nname = \"a\"\n[vehicle.initial]\nposition = [0, 0, -1]\n\
+        [[vehicle.rotor_failure]]\nt = 0.2\nrotor = 1\nefficiency = 0.5\n\
+        [[load]]\nname = \"p\"\nmass = 0.01\nhanging = true\n\
+        [[cable]]\nvehicle = \"a\"\nload = \"p\"\nlength = 0.5\n";
+    refused(
+        body,
+        &[],
+        &["bad.toml:6:1: ", "vehicle `a` is joined by cables"],
+    );
+}

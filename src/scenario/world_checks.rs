@@ -263,7 +263,11 @@ impl Reader<'_> {
                     );
                 }
             },
-            RigError::Environment { .. } => return Err(self.invalid(None, message)),
+            RigError::Environment { vehicle } => {
+                let own = world.vehicles.iter().position(|v| v.name == *vehicle);
+                let span = super::environment::first_table(file, own.map(|i| list[i].get_ref()));
+                return Err(self.invalid(span, message));
+            }
             RigError::TooManyCables { .. } | RigError::Grid { .. } => {
                 let body = match &problem {
                     RigError::TooManyCables { body, .. } | RigError::Grid { body, .. } => body,
