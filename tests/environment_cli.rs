@@ -330,3 +330,46 @@ fn a_rig_with_an_environment_is_refused_at_the_table_that_gives_it() {
         &["bad.toml:6:1: ", "vehicle `a` is joined by cables"],
     );
 }
+
+/// The `--csv` rows of the built-in scenario `name`.
+fn built_in_rows(name: &str) -> Vec<std::collections::HashMap<String, f64>> {
+    let text = quadframe::scenario::BUILT_IN
+        .iter()
+        .find(|(n, _)| *n == name)
+        .unwrap()
+        .1;
+    csv_rows(text)
+}
+
+#[test]
+fn the_new_built_ins_show_what_their_descriptions_say() {
+    // land: at rest, level, on the ground z = 0.
+    let last = built_in_rows("land").last().unwrap().clone();
+    assert!((last["z"] - SINK / 5.0).abs() < 1e-6 && (last["r33"] - 1.0).abs() < 1e-9);
+    // ground-effect: settled at the gym equilibrium, 59.245 mm up.
+    let last = built_in_rows("ground-effect").last().unwrap().clone();
+    assert!(
+        (-last["z"] - 0.059_245_247_533).abs() < 1e-8,
+        "{}",
+        last["z"]
+    );
+    // rotor-out: healthy hover until 0.25 s, then down onto the ground, upside down.
+    let rows = built_in_rows("rotor-out");
+    assert!(
+        rows.iter()
+            .filter(|r| r["t"] <= 0.25)
+            .all(|r| r["z"] == -2.0)
+    );
+    let last = rows.last().unwrap();
+    assert!(last["z"].abs() < 1e-3 && last["r33"] < -0.99, "{last:?}");
+    // gust: held within half a metre of its setpoint, knocked about.
+    let rows = built_in_rows("gust");
+    let off = |r: &std::collections::HashMap<String, f64>| {
+        (r["x"].powi(2) + r["y"].powi(2) + (r["z"] + 1.0).powi(2)).sqrt()
+    };
+    assert!(rows.iter().all(|r| off(r) < 0.5));
+    assert!(
+        rows.iter().any(|r| r["vy"].abs() > 0.01),
+        "gusts across the wind"
+    );
+}
