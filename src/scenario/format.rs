@@ -37,6 +37,7 @@ pub(super) struct FileScenario {
     pub(super) drag: Option<Spanned<FileDrag>>,
     pub(super) wind: Option<Spanned<FileWind>>,
     pub(super) rotor_failure: Option<Spanned<List<Spanned<FileFailure>>>>,
+    pub(super) relaxed_hover: Option<Spanned<super::relaxed::FileRelaxedHover>>,
 }
 
 /// A vehicle: the single `[vehicle]` table of today's files (parameters

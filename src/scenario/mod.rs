@@ -13,6 +13,7 @@ mod format;
 pub mod keys;
 pub mod limits;
 mod reference;
+mod relaxed;
 pub mod text;
 mod values;
 mod vehicle;
@@ -40,7 +41,7 @@ pub struct Scenario {
 }
 
 /// The built-in scenarios: name and the text of `scenarios/<name>.toml`.
-pub const BUILT_IN: [(&str, &str); 20] = [
+pub const BUILT_IN: [(&str, &str); 21] = [
     ("tumble", include_str!("../../scenarios/tumble.toml")),
     ("ascend", include_str!("../../scenarios/ascend.toml")),
     ("spin", include_str!("../../scenarios/spin.toml")),
@@ -76,6 +77,10 @@ pub const BUILT_IN: [(&str, &str); 20] = [
     ),
     ("gust", include_str!("../../scenarios/gust.toml")),
     ("rotor-out", include_str!("../../scenarios/rotor-out.toml")),
+    (
+        "relaxed-hover",
+        include_str!("../../scenarios/relaxed-hover.toml"),
+    ),
 ];
 
 /// Command-line values that replace the scenario's own, checked against

@@ -24,6 +24,7 @@ pub mod drag;
 pub mod failure;
 pub mod ground_effect;
 pub mod gusts;
+pub mod relaxed;
 pub mod split;
 pub mod surroundings;
 pub mod wind;
