@@ -373,3 +373,25 @@ fn the_new_built_ins_show_what_their_descriptions_say() {
         "gusts across the wind"
     );
 }
+
+#[test]
+fn a_relaxed_hover_started_in_the_ground_or_with_its_own_failures_is_refused() {
+    // Symptom: a relaxed hover inside the ground ran. Cause: the start was
+    // checked against the ground before `[relaxed_hover]` set it.
+    let inside = "duration = 0.5\n[relaxed_hover]\nlost_rotor = 2\nposition = [0, 0, 1]\n\
+        [ground]\nheight = 0.5\n";
+    refused(
+        inside,
+        &[],
+        &["bad.toml:6:10: `ground.height`: the vehicle starts in the ground"],
+    );
+    // Symptom: a [[rotor_failure]] beside a relaxed hover was silently
+    // dropped. Cause: the relaxed hover sets the rotors' health itself.
+    let both = "duration = 0.5\n[relaxed_hover]\nlost_rotor = 2\n\
+        [[rotor_failure]]\nt = 0\nrotor = 1\nefficiency = 0\n";
+    refused(
+        both,
+        &[],
+        &["bad.toml:4:1: `rotor_failure`: `[relaxed_hover]` (line 2)"],
+    );
+}

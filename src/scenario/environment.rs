@@ -172,6 +172,19 @@ impl Reader<'_> {
         Ok(Ground { height, contact })
     }
 
+    /// `spec`'s start is above the file's `[ground]`, if it has one (see
+    /// [`Reader::start_above`]).
+    pub(super) fn ground_start(
+        &self,
+        file: &FileScenario,
+        spec: &RunSpec,
+    ) -> Result<(), ScenarioError> {
+        match (&file.ground, &spec.environment.ground) {
+            (Some(t), Some(g)) => self.start_above(g.height, &g.contact, spec, t.get_ref()),
+            _ => Ok(()),
+        }
+    }
+
     /// The vehicle starts above the ground: no contact point deeper than
     /// one point alone would sink carrying the whole weight, `m g / k`
     /// (a drone resting on its arms sinks a quarter of that).

@@ -215,6 +215,8 @@ impl<'a> Reader<'a> {
             None => self.single(&file, None, timing, overrides)?,
         };
         self.relaxed_hover(&file, &mut world)?;
+        // The relaxed hover sets the start: it too must be above the ground.
+        self.ground_start(&file, world.first())?;
         Ok(Scenario {
             name,
             description,

@@ -80,7 +80,10 @@ impl Reader<'_> {
             ("rotors", file.rotors.as_ref().map(Spanned::span)),
             ("controller", file.controller.as_ref().map(Spanned::span)),
             ("reference", file.reference.as_ref().map(Spanned::span)),
-            ("rotor_failure", file.rotor_failure.as_ref().map(Spanned::span)),
+            (
+                "rotor_failure",
+                file.rotor_failure.as_ref().map(Spanned::span),
+            ),
         ];
         if let Some((key, span)) = others.into_iter().find(|(_, s)| s.is_some()) {
             return Err(self.invalid(
