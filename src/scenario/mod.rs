@@ -6,6 +6,7 @@
 
 mod control;
 mod environment;
+mod environment_air;
 mod environment_format;
 mod error;
 mod file;

@@ -1,0 +1,259 @@
+//! The environment's air and rotor tables (issue 12): `[wind]` (with
+//! `[[wind.point]]` and `[wind.turbulence]`) and `[[rotor_failure]]`,
+//! read for `environment.rs`; and the checks of a list's entries.
+
+use toml::Spanned;
+
+use super::environment_format::{Efficiency, FileFailure, FileTurbulence, FileWind, FileWindPoint};
+use super::error::{LimitError, Num, ScenarioError};
+use super::file::Reader;
+use super::limits;
+use super::values::{List, Number};
+use crate::sim::environment::Ground;
+use crate::sim::environment::failure::{EfficiencyPoint, RotorHealth};
+use crate::sim::environment::wind::{DrydenParams, MeanWind, WindPoint};
+use crate::sim::environment::{Turbulence, Wind};
+use crate::sim::run::RunSpec;
+
+impl Reader<'_> {
+    /// `[wind]`; turbulence from `w20` at the vehicle's start height above
+    /// the ground (above z = 0 without one).
+    pub(super) fn wind(
+        &self,
+        t: &FileWind,
+        spec: &RunSpec,
+        ground: Option<&Ground>,
+    ) -> Result<Wind, ScenarioError> {
+        let mean = match (&t.velocity, &t.point) {
+            (Some(v), Some(_)) => {
+                return Err(self.invalid(
+                    Some(v.span()),
+                    "give either `wind.velocity` (a constant wind) or `[[wind.point]]` entries (a schedule), not both",
+                ));
+            }
+            (Some(v), None) => MeanWind::Constant(
+                self.vector(v, "wind.velocity", &limits::WIND, "entry ")?
+                    .into(),
+            ),
+            (None, Some(list)) => self.wind_schedule(list)?,
+            (None, None) => MeanWind::Constant(nalgebra::Vector3::zeros()),
+        };
+        let turbulence = match &t.turbulence {
+            Some(tt) => {
+                let start_height = ground.map_or(0.0, |g| g.height) - spec.initial.position.z;
+                Some(self.turbulence(tt, &mean, start_height)?)
+            }
+            None => None,
+        };
+        Ok(Wind { mean, turbulence })
+    }
+
+    fn wind_schedule(
+        &self,
+        list: &Spanned<List<Spanned<FileWindPoint>>>,
+    ) -> Result<MeanWind, ScenarioError> {
+        let entries = &list.get_ref().0;
+        self.entries(
+            list.span(),
+            "wind.point",
+            entries.len(),
+            limits::MAX_WIND_POINTS,
+        )?;
+        let mut points = Vec::with_capacity(entries.len());
+        for (n, entry) in entries.iter().enumerate() {
+            let p = entry.get_ref();
+            let t = self.scalar(&p.t, "wind.point.t", &limits::WIND_T)?;
+            self.after_previous(
+                points.last().map(|p: &WindPoint| p.t),
+                t,
+                n,
+                &p.t,
+                "wind.point.t",
+            )?;
+            let velocity =
+                self.vector(&p.velocity, "wind.point.velocity", &limits::WIND, "entry ")?;
+            points.push(WindPoint {
+                t,
+                velocity: velocity.into(),
+            });
+        }
+        MeanWind::schedule(points).map_err(|e| self.invalid(Some(list.span()), e.to_string()))
+    }
+
+    fn turbulence(
+        &self,
+        table: &Spanned<FileTurbulence>,
+        mean: &MeanWind,
+        start_height: f64,
+    ) -> Result<Turbulence, ScenarioError> {
+        let t = table.get_ref();
+        let params = match (&t.w20, &t.scale_lengths, &t.intensities) {
+            (Some(w), None, None) => {
+                let w20 = self.scalar(w, "wind.turbulence.w20", &limits::W20)?;
+                DrydenParams::low_altitude(start_height, w20)
+            }
+            (Some(w), _, _) => {
+                return Err(self.invalid(
+                    Some(w.span()),
+                    "give either `wind.turbulence.w20` (MIL-F-8785C at low altitude) or `scale_lengths` and `intensities`, not both",
+                ));
+            }
+            (None, Some(l), Some(i)) => DrydenParams {
+                scale_lengths: self.vector(
+                    l,
+                    "wind.turbulence.scale_lengths",
+                    &limits::SCALE_LENGTH,
+                    "axis ",
+                )?,
+                intensities: self.vector(
+                    i,
+                    "wind.turbulence.intensities",
+                    &limits::INTENSITY,
+                    "axis ",
+                )?,
+            },
+            _ => {
+                return Err(self.invalid(
+                    Some(table.span()),
+                    "`wind.turbulence`: give `w20` (the wind speed at 20 ft, m/s: MIL-F-8785C's low-altitude lengths and intensities) or both `scale_lengths` and `intensities` (u, v, w)",
+                ));
+            }
+        };
+        let airspeed = match &t.airspeed {
+            Some(a) => self.scalar(a, "wind.turbulence.airspeed", &limits::AIRSPEED)?,
+            None => {
+                let speed = mean.at(0.0).norm();
+                if !limits::AIRSPEED.contains(speed) {
+                    return Err(self.invalid(
+                        Some(table.span()),
+                        format!(
+                            "`wind.turbulence.airspeed`: the Dryden filters need an airspeed V (their time constants are L / V); the mean wind at t = 0 is {} m/s, so give `airspeed` (m/s, {} to {})",
+                            Num(speed),
+                            Num(limits::MIN_AIRSPEED),
+                            Num(limits::AIRSPEED.max)
+                        ),
+                    ));
+                }
+                speed
+            }
+        };
+        let seed = match &t.seed {
+            Some(s) if s.get_ref().0 >= 0 => s.get_ref().0 as u64,
+            Some(s) => {
+                return Err(self.at(
+                    s.span(),
+                    "wind.turbulence.seed",
+                    Err(LimitError::Negative(s.get_ref().0 as f64)),
+                )?);
+            }
+            None => 0,
+        };
+        Ok(Turbulence {
+            params,
+            airspeed,
+            seed,
+        })
+    }
+
+    /// `[[rotor_failure]]` entries: each sets one rotor's efficiency
+    /// (`rotor`, `efficiency = e`) or all four (`efficiency = [..]`) from
+    /// its time on; the others keep theirs.
+    pub(super) fn failures(
+        &self,
+        list: &Spanned<List<Spanned<FileFailure>>>,
+    ) -> Result<RotorHealth, ScenarioError> {
+        let entries = &list.get_ref().0;
+        self.entries(
+            list.span(),
+            "rotor_failure",
+            entries.len(),
+            limits::MAX_FAILURES,
+        )?;
+        let mut points: Vec<EfficiencyPoint> = Vec::with_capacity(entries.len());
+        let mut now = [1.0; 4];
+        for (n, entry) in entries.iter().enumerate() {
+            let f = entry.get_ref();
+            let t = self.scalar(&f.t, "rotor_failure.t", &limits::FAILURE_T)?;
+            self.after_previous(points.last().map(|p| p.t), t, n, &f.t, "rotor_failure.t")?;
+            let field = "rotor_failure.efficiency";
+            let span = f.efficiency.span();
+            match (&f.rotor, *f.efficiency.get_ref()) {
+                (Some(r), Efficiency::One(e)) => {
+                    let k = r.get_ref().0;
+                    if !(1..=4).contains(&k) {
+                        return Err(self.invalid(
+                            Some(r.span()),
+                            format!(
+                                "`rotor_failure.rotor` is {k}; expected a rotor number, 1 to 4"
+                            ),
+                        ));
+                    }
+                    now[k as usize - 1] =
+                        self.at(span, field, limits::EFFICIENCY.check(e).map(|()| e))?;
+                }
+                (None, Efficiency::PerRotor(e)) => {
+                    now = self.at(
+                        span,
+                        field,
+                        limits::EFFICIENCY.check_all(&e, "rotor ").map(|()| e),
+                    )?;
+                }
+                (Some(r), Efficiency::PerRotor(_)) => {
+                    return Err(self.invalid(
+                        Some(r.span()),
+                        "`rotor_failure.rotor` goes with one efficiency (`efficiency = 0.0`); an array of 4 gives every rotor's, with no `rotor`",
+                    ));
+                }
+                (None, Efficiency::One(_)) => {
+                    return Err(self.invalid(
+                        Some(span),
+                        "`rotor_failure.efficiency`: a single efficiency needs the `rotor` it belongs to (1 to 4); or give an array of 4, rotors 1..4",
+                    ));
+                }
+            }
+            points.push(EfficiencyPoint { t, efficiency: now });
+        }
+        RotorHealth::new(points).map_err(|e| self.invalid(Some(list.span()), e.to_string()))
+    }
+
+    /// A list of 1 to `max` entries.
+    fn entries(
+        &self,
+        span: std::ops::Range<usize>,
+        key: &str,
+        n: usize,
+        max: usize,
+    ) -> Result<(), ScenarioError> {
+        if n == 0 {
+            return Err(self.invalid(
+                Some(span),
+                format!("`{key}` is empty; expected at least one `[[{key}]]` table"),
+            ));
+        }
+        let too_many = Err(LimitError::TooMany { count: n, max });
+        self.at(span, key, if n > max { too_many } else { Ok(()) })
+    }
+
+    /// Entry `n`'s time `t` after the previous entry's, if any.
+    fn after_previous(
+        &self,
+        previous: Option<f64>,
+        t: f64,
+        n: usize,
+        at: &Spanned<Number>,
+        field: &str,
+    ) -> Result<(), ScenarioError> {
+        match previous {
+            Some(prev) if t <= prev => Err(self.invalid(
+                Some(at.span()),
+                format!(
+                    "`{field}` of entry {} is {} s, not after the previous entry's {} s; entries must be in increasing time (give changes at one time as one entry)",
+                    n + 1,
+                    Num(t),
+                    Num(prev)
+                ),
+            )),
+            _ => Ok(()),
+        }
+    }
+}
