@@ -8,7 +8,8 @@ use std::path::PathBuf;
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
 use crate::pipeline::{
-    cable_marks, most_tension, push_world, tension_scale, world_references, world_traces,
+    cable_marks, ground_height, most_tension, push_world, tension_scale, world_references,
+    world_traces,
 };
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still, TEXT_SCALE};
 use crate::render::still::{
@@ -16,7 +17,6 @@ use crate::render::still::{
 };
 use crate::render::{ReadbackError, RenderError, RenderOptions, Renderer, Trace};
 use crate::scenario::Scenario;
-use crate::sim::WorldSimulation;
 
 /// The still's default size, pixels (width, height): a full page width
 /// at 300 dpi is 8 inches.
@@ -52,6 +52,8 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
     }
     let vehicles = world_spec.vehicles.len();
     let mut poses: Vec<Vec<PoseSample>> = vec![Vec::with_capacity(indices.len()); vehicles];
+    // The first vehicle's rotor efficiencies at its poses (issue 12).
+    let mut efficiency: Vec<[f64; 4]> = Vec::with_capacity(indices.len());
     let mut world = StillWorld {
         names: world_spec.body_names().map(str::to_string).collect(),
         loads: world_spec
@@ -65,13 +67,16 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         ..StillWorld::default()
     };
     let mut tension = 0.0;
-    let mut simulation = WorldSimulation::new(world_spec).with_stop(crate::interrupt::flag());
+    let mut simulation = scenario.simulation().with_stop(crate::interrupt::flag());
     for sample in simulation.by_ref() {
         let sample = sample?;
         push_world(&mut traces, &sample);
         tension = most_tension(tension, &sample);
         if indices.binary_search(&sample.index).is_err() {
             continue;
+        }
+        if let Some(first) = sample.vehicles.first() {
+            efficiency.push(first.environment.map_or([1.0; 4], |e| e.efficiency));
         }
         for (poses, vehicle) in poses.iter_mut().zip(&sample.vehicles) {
             poses.push(PoseSample {
@@ -109,12 +114,16 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
     world.tension_max = tension_scale(world_spec, tension);
     let references = world_references(world_spec);
     world.references = references.iter().skip(1).map(|r| r.to_vec()).collect();
-    let integrator = spec.integrator.to_string();
+    // A replay takes no step: its title says so, with the output interval.
+    let (integrator, step) = match &scenario.recording {
+        Some(_) => ("replayed".to_string(), 1.0 / f64::from(spec.fps)),
+        None => (spec.integrator.to_string(), spec.step()),
+    };
     let input = StillInput {
         name: &scenario.name,
         description: &scenario.description,
         integrator: &integrator,
-        step: spec.step(),
+        step,
         params: &spec.params,
         initial_position: spec.initial.position,
         poses: &first_poses,
@@ -122,7 +131,15 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         reference: references.first().map_or(&[][..], |r| &r[..]),
         world: &world,
     };
-    Ok(crate::render::still::layout(&input, &options.render)?)
+    let mut still = crate::render::still::layout(&input, &options.render)?;
+    if let Some(height) = ground_height(world_spec) {
+        still.set_ground(height)?;
+    }
+    still.set_efficiency(
+        &efficiency,
+        "a rotor crossed out in red: failed there; its disc part filled, rim dashed: degraded",
+    )?;
+    Ok(still)
 }
 
 /// What a written still holds.

@@ -11,6 +11,7 @@
 //! box for the camera. Data flows one way; each stage only reads what the
 //! one before it hands over (world samples, then RGBA frames).
 
+mod capture;
 mod content;
 mod draw;
 mod options;
@@ -21,10 +22,11 @@ use std::path::PathBuf;
 use std::sync::mpsc::sync_channel;
 use std::time::Instant;
 
+pub use capture::{Captured, capture};
 pub use content::{
     BodyTraces, REFERENCE_POINTS, References, cable_marks, cable_points, dress_stage,
-    frame_content, frame_content_with, most_tension, push_world, reference_path, tension_scale,
-    world_references, world_traces,
+    environment_legend, frame_content, frame_content_with, ground_height, most_tension, push_world,
+    reference_path, tension_scale, world_references, world_traces,
 };
 pub use options::{FrameSelection, Outputs, RunOptions, RunReport, default_workers};
 pub use plan::{Plan, human_bytes};
@@ -59,7 +61,7 @@ pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
 /// (0 without cables): what the stage of a world's pictures needs
 /// ([`dress_stage`]).
 pub fn world_extent(scenario: &Scenario) -> (Bounds, f64) {
-    bounds_of(scenario, &mut WorldSimulation::new(&scenario.world))
+    bounds_of(scenario, &mut scenario.simulation())
 }
 
 /// The bounding box of the positions of every body `simulation` yields,
@@ -127,7 +129,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
 
     // First pass: the bounding box of the centre of mass, for the camera.
     // A stop here ends the run before any output folder is touched.
-    let mut first_pass = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
+    let mut first_pass = scenario.simulation().with_stop(crate::interrupt::flag());
     let (bounds, tension) = bounds_of(scenario, &mut first_pass);
     if first_pass.stats().stopped {
         return Err(Error::Interrupted { frames: 0 });

@@ -221,6 +221,7 @@ impl<'a> Reader<'a> {
             name,
             description,
             world,
+            recording: None,
         })
     }
 
