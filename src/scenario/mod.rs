@@ -5,6 +5,9 @@
 //! the built-ins run.
 
 mod control;
+mod environment;
+mod environment_air;
+mod environment_format;
 mod error;
 mod file;
 mod format;
@@ -44,7 +47,7 @@ pub struct Scenario {
 }
 
 /// The built-in scenarios: name and the text of `scenarios/<name>.toml`.
-pub const BUILT_IN: [(&str, &str); 17] = [
+pub const BUILT_IN: [(&str, &str); 21] = [
     ("tumble", include_str!("../../scenarios/tumble.toml")),
     ("ascend", include_str!("../../scenarios/ascend.toml")),
     ("spin", include_str!("../../scenarios/spin.toml")),
@@ -73,6 +76,13 @@ pub const BUILT_IN: [(&str, &str); 17] = [
     ),
     ("pair", include_str!("../../scenarios/pair.toml")),
     ("formation", include_str!("../../scenarios/formation.toml")),
+    ("land", include_str!("../../scenarios/land.toml")),
+    (
+        "ground-effect",
+        include_str!("../../scenarios/ground-effect.toml"),
+    ),
+    ("gust", include_str!("../../scenarios/gust.toml")),
+    ("rotor-out", include_str!("../../scenarios/rotor-out.toml")),
     (
         "relaxed-hover",
         include_str!("../../scenarios/relaxed-hover.toml"),
