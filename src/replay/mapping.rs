@@ -6,6 +6,7 @@ use serde::Deserialize;
 
 use super::ReplayError;
 use crate::scenario::Origin;
+use crate::scenario::text::line_column;
 
 /// Longest mapping file read, bytes.
 pub const MAX_MAP_BYTES: u64 = 64 << 10;
@@ -313,14 +314,6 @@ impl Mapping {
             .chain(self.position.iter().map(String::as_str))
             .chain(attitude)
     }
-}
-
-/// The 1-based line and column of byte `offset` of `text`.
-pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
 }
 
 #[cfg(test)]
