@@ -105,8 +105,13 @@ pub struct Args {
     /// t,x,y,z,vx,vy,vz,wx,wy,wz,r11..r33 (s, m NED, m/s NED, rad/s body,
     /// R body-to-inertial row by row), then xd,yd,zd (reference position,
     /// m NED; 0 without a controller), rpm1..rpm4 (rotor speeds, rpm) and
-    /// thrust,mx,my,mz (commanded thrust N, moment N m body). See
-    /// docs/files.md. Default: no CSV.
+    /// thrust,mx,my,mz (commanded thrust N, moment N m body); where the
+    /// environment is on, also wind_n,wind_e,wind_d (m/s NED), eff1..eff4
+    /// (rotor efficiency), ge1..ge4 (ground-effect factor),
+    /// contact_n,contact_e,contact_d (N NED) and height (m above the
+    /// ground), each group only where its part is on. A world writes one
+    /// row per body and cable (long form). See docs/files.md. Default: no
+    /// CSV.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
 
