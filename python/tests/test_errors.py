@@ -6,10 +6,11 @@ import quadframe
 from conftest import cli_error
 
 
-def test_an_unknown_name_raises_scenario_error_with_the_cli_message():
+def test_an_unknown_name_raises_scenario_error_with_the_cli_message(tmp_path):
     with pytest.raises(quadframe.ScenarioError) as raised:
         quadframe.simulate("no-such-scenario")
-    message, code = cli_error("--scenario", "no-such-scenario", "--csv", "x.csv")
+    out = str(tmp_path / "x.csv")
+    message, code = cli_error("--scenario", "no-such-scenario", "--csv", out)
     assert code == 2
     assert str(raised.value) == message
     assert isinstance(raised.value, ValueError)
