@@ -53,7 +53,7 @@ impl Reader<'_> {
         list: &Spanned<List<Spanned<FileWindPoint>>>,
     ) -> Result<MeanWind, ScenarioError> {
         let entries = &list.get_ref().0;
-        self.entries(
+        self.count(
             list.span(),
             "wind.point",
             entries.len(),
@@ -163,7 +163,7 @@ impl Reader<'_> {
         list: &Spanned<List<Spanned<FileFailure>>>,
     ) -> Result<RotorHealth, ScenarioError> {
         let entries = &list.get_ref().0;
-        self.entries(
+        self.count(
             list.span(),
             "rotor_failure",
             entries.len(),
@@ -214,24 +214,6 @@ impl Reader<'_> {
             points.push(EfficiencyPoint { t, efficiency: now });
         }
         RotorHealth::new(points).map_err(|e| self.invalid(Some(list.span()), e.to_string()))
-    }
-
-    /// A list of 1 to `max` entries.
-    fn entries(
-        &self,
-        span: std::ops::Range<usize>,
-        key: &str,
-        n: usize,
-        max: usize,
-    ) -> Result<(), ScenarioError> {
-        if n == 0 {
-            return Err(self.invalid(
-                Some(span),
-                format!("`{key}` is empty; expected at least one `[[{key}]]` table"),
-            ));
-        }
-        let too_many = Err(LimitError::TooMany { count: n, max });
-        self.at(span, key, if n > max { too_many } else { Ok(()) })
     }
 
     /// Entry `n`'s time `t` after the previous entry's, if any.

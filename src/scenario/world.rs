@@ -139,8 +139,9 @@ impl Reader<'_> {
         self.checked_world(file, list, vehicles, loads, cables, overrides)
     }
 
-    /// A list of at most `max` entries.
-    fn count(
+    /// A list of 1 to `max` entries (the world's tables and the
+    /// environment's schedules).
+    pub(super) fn count(
         &self,
         span: Range<usize>,
         key: &str,
