@@ -8,12 +8,12 @@
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::content::{dress_stage, push_world, world_references, world_traces};
+use super::content::{push_world, world_references, world_traces};
 use super::draw::manifest;
-use super::{FrameSelection, Plan, RunOptions, bounds_of, frame_content_with};
+use super::{FrameSelection, Plan, RunOptions, frame_content_with, framed_stage};
 use crate::error::Error;
 use crate::output::frames::FrameWriter;
-use crate::render::{Frame, RenderOptions, Renderer, Stage, Trace};
+use crate::render::{Frame, RenderOptions, Renderer, Trace};
 use crate::scenario::Scenario;
 use crate::sim::SimError;
 
@@ -45,18 +45,13 @@ pub fn capture(
     let spec = scenario.spec();
     let planned = selection.frame_count(spec.sample_count(), spec.fps);
     Plan::new(planned, render.width, render.height).check_before_start(frames, false)?;
-    let mut first_pass = scenario.simulation().with_stop(stop);
-    let (bounds, tension) = bounds_of(scenario, &mut first_pass);
-    if first_pass.stats().stopped {
+    let Some(stage) = framed_stage(scenario, render, stop) else {
         return Ok(Captured {
             interrupted: true,
             ..Captured::default()
         });
-    }
+    };
     let mut renderer = Renderer::new(render)?;
-    let mut stage = Stage::new(bounds, &spec.params, render);
-    stage.closed_loop = spec.controller.is_some();
-    dress_stage(&mut stage, scenario, tension);
     let workers = super::default_workers();
     let mut writer = frames
         .map(|dir| FrameWriter::create(dir, workers, &scenario.name))

@@ -19,6 +19,7 @@ mod plan;
 mod simulate;
 
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
 use std::sync::mpsc::sync_channel;
 use std::time::Instant;
 
@@ -36,7 +37,7 @@ use crate::output::csv::CsvWriter;
 use crate::output::frames::FrameWriter;
 use crate::output::plots::{SeriesSetup, TimeSeries};
 use crate::output::video::VideoSink;
-use crate::render::{Bounds, Renderer, Stage};
+use crate::render::{Bounds, RenderOptions, Renderer, Stage};
 use crate::scenario::Scenario;
 use crate::sim::WorldSimulation;
 use draw::{Drawn, draw};
@@ -90,6 +91,26 @@ fn bounds_of(scenario: &Scenario, simulation: &mut WorldSimulation) -> (Bounds, 
     (bounds, tension)
 }
 
+/// The stage of `scenario`'s frames, from a first pass of its simulation
+/// for the camera's bounds and the largest cable tension; `None` where
+/// `stop` was seen set during the pass.
+fn framed_stage(
+    scenario: &Scenario,
+    render: &RenderOptions,
+    stop: &'static AtomicBool,
+) -> Option<Stage> {
+    let mut first_pass = scenario.simulation().with_stop(stop);
+    let (bounds, tension) = bounds_of(scenario, &mut first_pass);
+    if first_pass.stats().stopped {
+        return None;
+    }
+    let spec = scenario.spec();
+    let mut stage = Stage::new(bounds, &spec.params, render);
+    stage.closed_loop = spec.controller.is_some();
+    content::dress_stage(&mut stage, scenario, tension);
+    Some(stage)
+}
+
 /// Run `scenario`, writing what `options` asks for.
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error> {
     let started = Instant::now();
@@ -129,11 +150,9 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
 
     // First pass: the bounding box of the centre of mass, for the camera.
     // A stop here ends the run before any output folder is touched.
-    let mut first_pass = scenario.simulation().with_stop(crate::interrupt::flag());
-    let (bounds, tension) = bounds_of(scenario, &mut first_pass);
-    if first_pass.stats().stopped {
+    let Some(stage) = framed_stage(scenario, &options.render, crate::interrupt::flag()) else {
         return Err(Error::Interrupted { frames: 0 });
-    }
+    };
     let renderer = Renderer::new(&options.render)?;
     if options.verbose {
         crate::note!(
@@ -153,9 +172,6 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         .as_deref()
         .map(|path| VideoSink::start(path, options.render.width, options.render.height, fps))
         .transpose()?;
-    let mut stage = Stage::new(bounds, &scenario.spec().params, &options.render);
-    stage.closed_loop = spec.controller.is_some();
-    content::dress_stage(&mut stage, scenario, tension);
 
     let (sender, receiver) = sync_channel(SAMPLE_QUEUE);
     let selection = options.selection;
