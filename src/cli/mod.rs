@@ -204,6 +204,13 @@ pub struct Args {
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_msaa)]
     pub msaa: Option<u32>,
 
+    /// How wide the pictures will be printed (frames, the still and the
+    /// figures), as a length with its unit: 8.5cm (one column of a
+    /// two-column paper), 17.8cm (the full page), 85mm, 3.35in, 240pt.
+    /// Fonts and lines are sized in points for that width. 1cm to 120cm.
+    #[arg(long, value_name = "LENGTH", default_value_t = crate::print::PrintWidth::COLUMN)]
+    pub print_width: crate::print::PrintWidth,
+
     /// Write time-series figures into DIR (created if missing), each as
     /// PNG and SVG: position.*, velocity.*, body-rate.*, attitude.* (ZYX
     /// roll/pitch/yaw, deg), rotors.*, orthogonality.* (|R^T R - I|, log)

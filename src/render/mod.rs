@@ -87,6 +87,9 @@ pub struct RenderOptions {
     /// llvmpipe) while lines and text are anti-aliased by their own
     /// shaders either way.
     pub msaa: Option<u32>,
+    /// How wide the picture is printed (`--print-width`): fonts and lines
+    /// are given in points at that width. Default: one column, 8.5 cm.
+    pub print_width: crate::print::PrintWidth,
 }
 
 impl RenderOptions {
@@ -100,6 +103,7 @@ impl RenderOptions {
         background: Background::Light,
         backend: Backend::Auto,
         msaa: None,
+        print_width: crate::print::PrintWidth::COLUMN,
     };
 }
 
