@@ -1,9 +1,11 @@
 //! The stroboscopic still, the run layer's part: simulate the run once,
 //! hand the samples at the poses and the path to the renderer's layout
 //! ([`crate::render::still`], which says what the figure shows), render
-//! it, and write the PNG.
+//! it, and write it: a PNG drawn by the GPU, or (by the file's extension)
+//! the same scene as vectors, SVG or PDF ([`crate::render::vector`]),
+//! drawn on the CPU with no GPU at all.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
@@ -22,10 +24,43 @@ use crate::scenario::Scenario;
 /// at 300 dpi is 8 inches.
 pub const DEFAULT_SIZE: (u32, u32) = (2400, 1600);
 
+/// What a still is written as, chosen by its file's extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StillFormat {
+    /// `.png`: pixels, drawn by the GPU.
+    Png,
+    /// `.svg`: vectors, text as text, sized by `--print-width`.
+    Svg,
+    /// `.pdf`: the SVG as a one-page PDF, the font embedded.
+    Pdf,
+}
+
+impl StillFormat {
+    /// The extensions a still may have, as `--help` lists them.
+    pub const EXTENSIONS: &'static str = ".png, .svg or .pdf";
+
+    /// The format of `path` by its extension (any case); `None` for any
+    /// other extension, or none.
+    pub fn of(path: &Path) -> Option<StillFormat> {
+        let extension = path.extension()?.to_str()?.to_ascii_lowercase();
+        match extension.as_str() {
+            "png" => Some(StillFormat::Png),
+            "svg" => Some(StillFormat::Svg),
+            "pdf" => Some(StillFormat::Pdf),
+            _ => None,
+        }
+    }
+
+    /// True where writing it needs a GPU adapter (the PNG only).
+    pub fn needs_gpu(self) -> bool {
+        self == StillFormat::Png
+    }
+}
+
 /// What a still needs beyond the scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StillOptions {
-    /// The PNG to write.
+    /// The file to write: `.png`, `.svg` or `.pdf` ([`StillFormat`]).
     pub path: PathBuf,
     /// Size, view, background and backend; the camera is always fit.
     pub render: RenderOptions,
@@ -153,9 +188,51 @@ pub struct StillReport {
     pub size: (u32, u32),
 }
 
-/// Lay out, render and write the still of `scenario`.
+/// Lay out, render and write the still of `scenario`, as its path's
+/// extension says (a PNG where it says nothing known).
 pub fn render_still(scenario: &Scenario, options: &StillOptions) -> Result<StillReport, Error> {
     let still = layout(scenario, options)?;
+    let format = StillFormat::of(&options.path).unwrap_or(StillFormat::Png);
+    let report = match format {
+        StillFormat::Png => write_png_still(&still, options)?,
+        StillFormat::Svg | StillFormat::Pdf => {
+            let picture = crate::render::vector::picture(
+                &still.stage,
+                &still.content,
+                options.render.print_width,
+            )?;
+            let path = &options.path;
+            if format == StillFormat::Svg {
+                crate::output::vector::write_svg(path, &picture.svg)?;
+            } else {
+                crate::output::vector::write_pdf(path, &picture.svg)?;
+            }
+            StillReport {
+                path: path.clone(),
+                poses: still.content.poses.len(),
+                size: (still.stage.width, still.stage.height),
+            }
+        }
+    };
+    if options.verbose {
+        crate::note!(
+            "still: wrote {} ({}x{}, {} poses{})",
+            report.path.display(),
+            report.size.0,
+            report.size.1,
+            report.poses,
+            if still.spread.is_some() {
+                ", moved apart in time"
+            } else {
+                ""
+            }
+        );
+    }
+    Ok(report)
+}
+
+/// Render `still` on the GPU and write it as a PNG.
+fn write_png_still(still: &Still, options: &StillOptions) -> Result<StillReport, Error> {
     let mut renderer = Renderer::new(&options.render)?;
     let mut frames: Vec<_> = renderer
         .render(&still.stage, &still.content)?
@@ -181,24 +258,9 @@ pub fn render_still(scenario: &Scenario, options: &StillOptions) -> Result<Still
         Channels::Rgb,
         Speed::Best,
     )?;
-    let report = StillReport {
+    Ok(StillReport {
         path: path.clone(),
         poses: still.content.poses.len(),
         size: (frame.width, frame.height),
-    };
-    if options.verbose {
-        crate::note!(
-            "still: wrote {} ({}x{}, {} poses{})",
-            path.display(),
-            frame.width,
-            frame.height,
-            report.poses,
-            if still.spread.is_some() {
-                ", moved apart in time"
-            } else {
-                ""
-            }
-        );
-    }
-    Ok(report)
+    })
 }

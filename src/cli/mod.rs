@@ -238,13 +238,16 @@ pub struct Args {
     #[arg(long, value_name = "WxH", default_value_t = PlotSize::DEFAULT)]
     pub plot_size: PlotSize,
 
-    /// Write one large picture of the whole run to FILE.png: the
+    /// Write one large picture of the whole run to FILE: the
     /// centre-of-mass path, the body triad and a faint drone at
     /// --still-count evenly spaced times with their times beside them, the
     /// inertial triad, the grid, a title and a legend (see
-    /// docs/rendering.md). Uses --view, --background and --backend; its
-    /// size is --still-size. Default: no still.
-    #[arg(long, value_name = "FILE.png", value_parser = parse_still_path)]
+    /// docs/rendering.md). FILE ends in .png (pixels, drawn by the GPU),
+    /// .svg or .pdf (the same picture as vectors, text as text, printed
+    /// --print-width wide; drawn on the CPU, no GPU needed). Uses --view,
+    /// --background and --backend; its size is --still-size (the SVG's
+    /// viewBox, in pixels). Default: no still.
+    #[arg(long, value_name = "FILE.png|FILE.svg|FILE.pdf", value_parser = parse_still_path)]
     pub still: Option<PathBuf>,
 
     /// Poses drawn in the still, 1 to 64, evenly spaced in time from t = 0

@@ -12,7 +12,7 @@ use crate::output::plots;
 use crate::pipeline::{self, FrameSelection, Outputs, RunOptions};
 use crate::render::{CameraMode, RenderOptions, Renderer};
 use crate::scenario::{Num, Origin, Overrides, Scenario, ScenarioError};
-use crate::still::StillOptions;
+use crate::still::{StillFormat, StillOptions};
 
 /// The folder a scenario's outputs go to when no flag names one:
 /// `out/<scenario name>/`.
@@ -78,8 +78,11 @@ pub fn run(args: &Args) -> Result<(), Error> {
     let written = written(args, &options, &scenario);
     paths::check_places(&written)?;
     paths::check_clashes(&written, input)?;
-    if let Some(still) = &still {
+    if let Some(still) = &still
+        && StillFormat::of(&still.path).is_none_or(StillFormat::needs_gpu)
+    {
         // Refused now, not after the main run has written everything else.
+        // A vector still needs no GPU.
         Renderer::new(&still.render)?;
     }
 

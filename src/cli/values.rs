@@ -5,7 +5,7 @@ use std::fmt;
 use std::path::PathBuf;
 
 use crate::render::RenderOptions;
-use crate::still::MAX_COUNT;
+use crate::still::{MAX_COUNT, StillFormat};
 
 /// A flag's value that is not of the form expected.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -22,8 +22,10 @@ pub enum FlagError {
     /// Not `WIDTHxHEIGHT`.
     #[error("expected WIDTHxHEIGHT in pixels, such as 1280x720, not {0:?}")]
     Size(String),
-    /// The still is not a `.png` file name.
-    #[error("the still is written as PNG: give a file name ending in .png, not {0:?}")]
+    /// The still is not a `.png`, `.svg` or `.pdf` file name.
+    #[error(
+        "the still is written as PNG, SVG or PDF: give a file name ending in .png, .svg or .pdf, not {0:?}"
+    )]
     StillPath(String),
     /// Not a number of poses the still can draw.
     #[error("expected a whole number of poses from 1 to {MAX_COUNT}, not {0:?}")]
@@ -77,13 +79,11 @@ pub fn parse_every(text: &str) -> Result<u64, FlagError> {
     }
 }
 
-/// Parse `--still`'s path: it must end in `.png`.
+/// Parse `--still`'s path: it must end in `.png`, `.svg` or `.pdf`
+/// ([`StillFormat`], any case).
 pub fn parse_still_path(text: &str) -> Result<PathBuf, FlagError> {
     let path = PathBuf::from(text);
-    let is_png = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    if !is_png || path.file_stem().is_none() {
+    if StillFormat::of(&path).is_none() || path.file_stem().is_none() {
         return Err(FlagError::StillPath(text.to_string()));
     }
     Ok(path)

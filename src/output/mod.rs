@@ -10,6 +10,7 @@ pub mod lock;
 pub mod manifest;
 pub mod plots;
 pub mod png;
+pub mod vector;
 pub mod video;
 
 pub use atomic::{AtomicFile, check_output_file};

@@ -7,6 +7,8 @@
 //! - [`scene`]: the picture as CPU geometry (testable without a GPU);
 //! - [`still`]: the layout of the stroboscopic still, from plain data;
 //! - [`text`]: the embedded font's glyph atlas;
+//! - [`vector`]: the same scene as SVG, projected and depth-sorted on
+//!   the CPU, text as text (the vector still);
 //! - [`format`]: numbers as the pictures print them;
 //! - [`wrap`]: text cut and broken to a width, bounded;
 //! - [`names`]: the choices' names (`FromStr` / `Display`);
@@ -24,6 +26,7 @@ pub mod renderer;
 pub mod scene;
 pub mod still;
 pub mod text;
+pub mod vector;
 pub mod wrap;
 
 pub use camera::{Bounds, Camera, CameraMode, View};

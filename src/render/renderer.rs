@@ -13,6 +13,13 @@ use super::scene::{self, SceneContent, Stage, srgb_to_linear};
 use super::text::GlyphAtlas;
 use super::{RenderError, RenderOptions, SHADERS};
 
+/// Direction towards the light, world frame (NED), unit length: the
+/// mesh shader's Lambert term, `shade = 0.6 + 0.4 |n . light|`
+/// (`shaders/mesh.wgsl`, which [`crate::render::vector`] repeats).
+pub fn light() -> nalgebra::Vector3<f64> {
+    nalgebra::Vector3::new(0.3, 0.5, -1.0).normalize()
+}
+
 /// Uniforms shared by every pipeline: the Rust twin of
 /// `shaders/globals.wgsl` (tests/shaders.rs checks their sizes agree).
 #[repr(C)]
@@ -294,14 +301,7 @@ impl Renderer {
             changed = true;
         }
         // Characters beyond ASCII join the atlas the first time they show.
-        let texts = content.overlay.iter().map(String::as_str);
-        let labels = content.poses.iter().filter_map(|p| p.label.as_deref());
-        let legend = stage.legend_lines.iter().flatten().map(String::as_str);
-        for text in texts
-            .take(scene::MAX_TEXT_LINES)
-            .chain(labels.take(scene::MAX_POSES))
-            .chain(legend.take(scene::MAX_TEXT_LINES))
-        {
+        for text in scene::scene_texts(stage, content) {
             changed |= self.atlas.ensure(text)?;
         }
         if changed {
@@ -318,7 +318,7 @@ impl Renderer {
         self.timings.readback += waited - built;
 
         let view_proj = camera.view_projection().cast::<f32>();
-        let light = nalgebra::Vector3::new(0.3, 0.5, -1.0).normalize();
+        let light = light().cast::<f32>();
         let globals = Globals {
             view_proj: view_proj.into(),
             viewport: [stage.width as f32, stage.height as f32, 0.0, 0.0],

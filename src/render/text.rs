@@ -316,7 +316,8 @@ impl GlyphAtlas {
 
     /// As [`GlyphAtlas::layout`], stopping at the first glyph that would
     /// start at or beyond pixel column `right`, and once `out` holds
-    /// [`MAX_TEXT_VERTICES`].
+    /// [`MAX_TEXT_VERTICES`]. Returns the length in bytes of the start of
+    /// `text` that was laid out (all of it unless it was cut).
     pub fn layout_clipped(
         &self,
         text: &str,
@@ -325,21 +326,21 @@ impl GlyphAtlas {
         right: f32,
         color: [f32; 4],
         out: &mut Vec<TextVertex>,
-    ) {
+    ) -> usize {
         let mut pen = x.round();
         let baseline = baseline.round();
         let (aw, ah) = (self.width as f32, self.height as f32);
         let mut previous = None;
-        for c in text.chars() {
+        for (at, c) in text.char_indices() {
             if out.len() + 6 > MAX_TEXT_VERTICES {
-                break;
+                return at;
             }
             let g = self.glyph(c);
             pen += self.kern(previous, &g);
             previous = Some(g);
             let x0 = pen + g.left;
             if x0 >= right {
-                break;
+                return at;
             }
             let [gx, gy, w, h] = g.rect;
             if w > 0 && h > 0 {
@@ -351,6 +352,23 @@ impl GlyphAtlas {
             }
             pen += g.advance;
         }
+        text.len()
+    }
+
+    /// The atlas coordinates `[u0, v0, u1, v1]` a solid panel samples:
+    /// the middle of the solid block, away from its edges. A text vertex
+    /// whose coordinates lie inside the block is solid, not a glyph's.
+    pub fn panel_uv(&self) -> [f32; 4] {
+        let (aw, ah) = (self.width as f32, self.height as f32);
+        [1.0 / aw, 1.0 / ah, 3.0 / aw, 3.0 / ah]
+    }
+
+    /// True where `vertex` samples the solid block (a panel or a
+    /// screen-space mark such as the wind arrow), false for a glyph's.
+    pub fn is_solid(&self, vertex: &TextVertex) -> bool {
+        let [u, v] = vertex.uv;
+        let block = SOLID as f32;
+        u * self.width as f32 <= block && v * self.height as f32 <= block
     }
 
     /// Append a solid rectangle `[x0, y0, x1, y1]`, pixels.
@@ -358,10 +376,7 @@ impl GlyphAtlas {
         if out.len() + 6 > MAX_TEXT_VERTICES {
             return;
         }
-        let (aw, ah) = (self.width as f32, self.height as f32);
-        // Sample the middle of the solid block, away from its edges.
-        let uv = [1.0 / aw, 1.0 / ah, 3.0 / aw, 3.0 / ah];
-        push_quad(out, rect, uv, color);
+        push_quad(out, rect, self.panel_uv(), color);
     }
 }
 

@@ -45,7 +45,7 @@ impl Builder<'_> {
         let colour = linear(s.palette.text, 1.0);
         let centre = (right - pad - 0.5 * side, pad + 0.5 * side);
         let baseline = centre.1 + 0.5 * atlas.ascent;
-        atlas.layout_clipped(&text, x0 + pad, baseline, right, colour, &mut self.out.text);
+        self.write(&text, x0 + pad, baseline, right, colour);
         // The wind's direction on screen: where a point moves, per pixel
         // of a 1 m step, as the camera projects it.
         let speed = wind.norm();

@@ -34,13 +34,12 @@ impl Builder<'_> {
         let h = f64::from(self.atlas.ascent);
         let cx = x + ux * (gap + 0.3 * w);
         let cy = y + uy * gap;
-        self.atlas.layout_clipped(
+        self.write(
             text,
             (cx - 0.5 * w) as f32,
             (cy + 0.5 * h) as f32,
             self.stage.width as f32,
             color,
-            &mut self.out.text,
         );
     }
 
@@ -157,13 +156,12 @@ impl Builder<'_> {
             let colour = poses[i]
                 .colour
                 .map_or(s.palette.text, |c| s.palette.body(c));
-            atlas.layout_clipped(
+            self.write(
                 text,
                 rect[0] + pad as f32,
                 rect[3] - pad as f32,
                 s.width as f32,
                 linear(colour, 1.0),
-                &mut self.out.text,
             );
         }
     }
@@ -189,7 +187,7 @@ impl Builder<'_> {
             atlas.panel([0.0, 0.0, w + pad, h + pad], panel, &mut self.out.text);
             for (i, l) in content.overlay.iter().take(MAX_TEXT_LINES).enumerate() {
                 let baseline = pad + atlas.ascent + i as f32 * line;
-                atlas.layout_clipped(l, pad, baseline, right, text, &mut self.out.text);
+                self.write(l, pad, baseline, right, text);
             }
         }
         let legend = s.legend();
@@ -207,7 +205,7 @@ impl Builder<'_> {
         );
         for (i, l) in shown.iter().enumerate() {
             let baseline = top + pad + atlas.ascent + i as f32 * line;
-            atlas.layout_clipped(l, pad, baseline, right, text, &mut self.out.text);
+            self.write(l, pad, baseline, right, text);
         }
         if scale_room > 0.0 {
             let baseline = top + pad + atlas.ascent + (shown.len().max(1) - 1) as f32 * line;

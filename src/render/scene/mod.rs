@@ -163,6 +163,35 @@ pub struct SceneGeometry {
     pub translucent: Vec<MeshVertex>,
     /// Screen-space text and panels, drawn on top.
     pub text: Vec<TextVertex>,
+    /// Each line of `text` as characters (what its glyph quads spell), in
+    /// the order laid out, for a writer that keeps text as text (the
+    /// vector still, [`crate::render::vector`]). Every glyph quad of
+    /// `text` lies in the vertex range of one run.
+    pub text_runs: Vec<TextRun>,
+    /// How many of `opaque`, `lines`, `translucent_lines` and
+    /// `translucent` (in that order) are the backdrop: the ground, the
+    /// grid and the shadows on them, built first, behind every other
+    /// mark. A writer that sorts by depth draws these first, as built.
+    pub backdrop: [usize; 4],
+}
+
+/// One line of text as laid out: what [`GlyphAtlas::layout_clipped`] set
+/// in a picture's [`SceneGeometry::text`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct TextRun {
+    /// The characters laid out (a cut line's start only).
+    pub text: String,
+    /// Where the pen starts and the baseline, pixels (origin top left, y
+    /// down), on whole pixels as the glyphs are placed.
+    pub x: f32,
+    /// The baseline, pixels from the top.
+    pub baseline: f32,
+    /// Font size, pixels per em.
+    pub size: f32,
+    /// Linear RGBA.
+    pub color: [f32; 4],
+    /// The run's glyph quads in [`SceneGeometry::text`].
+    pub vertices: std::ops::Range<usize>,
 }
 
 struct Builder<'a> {
@@ -171,6 +200,43 @@ struct Builder<'a> {
     atlas: &'a GlyphAtlas,
     px: f32,
     out: SceneGeometry,
+}
+
+impl Builder<'_> {
+    /// Lay out `text` as [`GlyphAtlas::layout_clipped`] does, and keep it
+    /// as a [`TextRun`] too. Every line of text goes through here.
+    fn write(&mut self, text: &str, x: f32, baseline: f32, right: f32, color: [f32; 4]) {
+        let start = self.out.text.len();
+        let laid = self
+            .atlas
+            .layout_clipped(text, x, baseline, right, color, &mut self.out.text);
+        if laid > 0 {
+            self.out.text_runs.push(TextRun {
+                text: text[..laid].to_string(),
+                x: x.round(),
+                baseline: baseline.round(),
+                size: self.atlas.size,
+                color,
+                vertices: start..self.out.text.len(),
+            });
+        }
+    }
+}
+
+/// The strings a picture of `content` on `stage` writes beyond ASCII
+/// may need: the overlay, the poses' labels and the legend, each list
+/// bounded as the builder bounds it. A glyph atlas ensures these first.
+pub fn scene_texts<'a>(
+    stage: &'a Stage,
+    content: &'a SceneContent,
+) -> impl Iterator<Item = &'a str> + 'a {
+    let texts = content.overlay.iter().map(String::as_str);
+    let labels = content.poses.iter().filter_map(|p| p.label.as_deref());
+    let legend = stage.legend_lines.iter().flatten().map(String::as_str);
+    texts
+        .take(MAX_TEXT_LINES)
+        .chain(labels.take(MAX_POSES))
+        .chain(legend.take(MAX_TEXT_LINES))
 }
 
 /// Build the geometry of one picture.
@@ -185,6 +251,12 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
     b.ground();
     b.grid();
     b.shadows(content);
+    b.out.backdrop = [
+        b.out.opaque.len(),
+        b.out.lines.len(),
+        b.out.translucent_lines.len(),
+        b.out.translucent.len(),
+    ];
     b.trace(content);
     b.body_traces(content);
     b.reference(content);

@@ -1,0 +1,152 @@
+//! The vector still (issue 20): a picture as SVG, from the very geometry
+//! the GPU draws. The scene is built on the CPU ([`scene::build`]) with
+//! the same stage, camera and glyph atlas as the PNG; every primitive is
+//! projected to pixels with the camera's own matrices, the shaders' rules
+//! repeated ([`project`]: line widths in pixels with round caps, the mesh
+//! shading, linear colour to sRGB), sorted back to front (painter's
+//! order), and written as paths with fill, stroke and opacity; text stays
+//! text, `<text>` in DejaVu Sans at the pixel positions the atlas placed
+//! its glyphs ([`svg`]). No GPU is needed at all.
+//!
+//! The `viewBox` is the picture's pixel grid; `width` and `height` are
+//! the printed size (`--print-width`, and the height in proportion), so
+//! that a paper gets lines that stay crisp at any zoom.
+//!
+//! What differs from the PNG, and why it is small: where two marks cross
+//! in depth (an arrow through a rotor disc), the painter draws whole
+//! pieces, not pixels; translucent marks blend in sRGB, not linear light;
+//! and glyph shapes come from the SVG reader's text engine, not fontdue
+//! (the same font, size and pen positions).
+
+use super::RenderError;
+use super::scene::{self, SceneContent, Stage};
+use super::text::GlyphAtlas;
+use crate::print::PrintWidth;
+
+pub mod project;
+mod svg;
+
+pub use project::{Paint, Shape};
+
+/// A picture as vector shapes, before it is written.
+#[derive(Debug, Clone)]
+pub struct VectorPicture {
+    /// The 3D marks projected, in painter's order.
+    pub shapes: Vec<Shape>,
+    /// The SVG text.
+    pub svg: String,
+}
+
+/// Draw `content` on `stage` as SVG printed `print_width` wide.
+pub fn picture(
+    stage: &Stage,
+    content: &SceneContent,
+    print_width: PrintWidth,
+) -> Result<VectorPicture, RenderError> {
+    let mut atlas = GlyphAtlas::new(stage.font_size())?;
+    // The atlas the GPU would draw with: its measures place the text.
+    for text in scene::scene_texts(stage, content) {
+        atlas.ensure(text)?;
+    }
+    let geometry = scene::build(stage, content, &atlas);
+    let camera = stage.camera_for(content);
+    let shapes = project::shapes(&geometry, &camera);
+    let mm = print_width.mm();
+    let (w, h) = (stage.width.max(1), stage.height.max(1));
+    let document = svg::Document {
+        size: (w, h),
+        printed_mm: (mm, mm * f64::from(h) / f64::from(w)),
+        background: Paint {
+            rgb: stage.palette.background,
+            alpha: 1.0,
+        },
+        shapes: &shapes,
+        geometry: &geometry,
+        atlas: &atlas,
+    };
+    let svg = document.write();
+    Ok(VectorPicture { shapes, svg })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::scene::{PoseMark, TracePoint, build};
+    use crate::render::{Bounds, RenderOptions};
+    use nalgebra::{Matrix3, Vector3};
+
+    fn stage() -> Stage {
+        let b = Bounds::point(Vector3::new(-1.0, -1.0, -1.0)).including([Vector3::repeat(1.0)]);
+        Stage::new(
+            b,
+            &crate::sim::VehicleParams::default(),
+            &RenderOptions::default(),
+        )
+    }
+
+    fn content() -> SceneContent {
+        let pose = PoseMark {
+            label: Some("t = 0.50 s".into()),
+            ..PoseMark::new(Vector3::new(1.0, 0.0, -1.0), Matrix3::identity(), 1.0)
+        };
+        SceneContent {
+            trace: vec![
+                TracePoint {
+                    t: 0.0,
+                    position: Vector3::zeros(),
+                },
+                TracePoint {
+                    t: 0.5,
+                    position: pose.position,
+                },
+            ],
+            poses: vec![pose],
+            time: 0.5,
+            overlay: vec!["spin <&> ω".into()],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn every_glyph_quad_belongs_to_a_text_run() {
+        // The vector still writes text from the runs, not the quads: a line
+        // laid out past `Builder::write` would vanish from the SVG.
+        let s = stage();
+        let mut atlas = GlyphAtlas::new(s.font_size()).unwrap();
+        let c = content();
+        for text in scene::scene_texts(&s, &c) {
+            atlas.ensure(text).unwrap();
+        }
+        let g = build(&s, &c, &atlas);
+        let glyphs = g
+            .text
+            .chunks_exact(3)
+            .enumerate()
+            .filter(|(_, t)| !t.iter().all(|v| atlas.is_solid(v)));
+        let mut count = 0;
+        for (i, _) in glyphs {
+            count += 1;
+            assert!(
+                g.text_runs.iter().any(|r| r.vertices.contains(&(3 * i))),
+                "glyph triangle {i} is in no run"
+            );
+        }
+        assert!(count > 0);
+        let texts: Vec<&str> = g.text_runs.iter().map(|r| r.text.as_str()).collect();
+        for expected in ["spin <&> ω", "t = 0.50 s", "b1", "N"] {
+            assert!(texts.contains(&expected), "{expected:?} not in {texts:?}");
+        }
+    }
+
+    #[test]
+    fn the_svg_keeps_text_as_escaped_text_and_its_printed_size() {
+        let s = stage();
+        let picture = picture(&s, &content(), PrintWidth::COLUMN).unwrap();
+        let svg = &picture.svg;
+        assert!(svg.contains(">spin &lt;&amp;&gt; ω</text>"), "{svg}");
+        assert!(svg.contains(r#"width="85mm""#));
+        let view_box = format!(r#"viewBox="0 0 {} {}""#, s.width, s.height);
+        assert!(svg.contains(&view_box));
+        assert!(!picture.shapes.is_empty());
+    }
+}
