@@ -355,6 +355,24 @@ impl GlyphAtlas {
         text.len()
     }
 
+    /// Where [`GlyphAtlas::layout`] puts the pen for each character of
+    /// `text` set from `x`, pixels: the glyph origins, kerning included,
+    /// so that a writer of text as text (the vector still) can place each
+    /// character where the picture's quads are.
+    pub fn pens(&self, text: &str, x: f32) -> Vec<f32> {
+        let mut pen = x.round();
+        let mut previous = None;
+        let mut out = Vec::with_capacity(text.len());
+        for c in text.chars() {
+            let g = self.glyph(c);
+            pen += self.kern(previous, &g);
+            previous = Some(g);
+            out.push(pen);
+            pen += g.advance;
+        }
+        out
+    }
+
     /// The atlas coordinates `[u0, v0, u1, v1]` a solid panel samples:
     /// the middle of the solid block, away from its edges. A text vertex
     /// whose coordinates lie inside the block is solid, not a glyph's.

@@ -3,7 +3,9 @@
 //! the same stage, camera and glyph atlas as the PNG; every primitive is
 //! projected to pixels with the camera's own matrices, the shaders' rules
 //! repeated ([`project`]: line widths in pixels with round caps, the mesh
-//! shading, linear colour to sRGB), sorted back to front (painter's
+//! shading, linear colour to sRGB, a translucent mark's opacity set so
+//! that sRGB blending over the background gives the GPU's linear blend),
+//! sorted back to front (painter's
 //! order), and written as paths with fill, stroke and opacity; text stays
 //! text, `<text>` in DejaVu Sans at the pixel positions the atlas placed
 //! its glyphs ([`svg`]). No GPU is needed at all.
@@ -14,7 +16,10 @@
 //!
 //! What differs from the PNG, and why it is small: where two marks cross
 //! in depth (an arrow through a rotor disc), the painter draws whole
-//! pieces, not pixels; translucent marks blend in sRGB, not linear light;
+//! pieces, not pixels; translucent marks over other marks (not the
+//! background) blend in sRGB, not linear light; consecutive translucent
+//! marks of one colour are one path, so where they overlap they do not
+//! darken (the PNG's trace shows beads at its joins, the SVG's none);
 //! and glyph shapes come from the SVG reader's text engine, not fontdue
 //! (the same font, size and pen positions).
 
@@ -50,7 +55,7 @@ pub fn picture(
     }
     let geometry = scene::build(stage, content, &atlas);
     let camera = stage.camera_for(content);
-    let shapes = project::shapes(&geometry, &camera);
+    let shapes = project::shapes(&geometry, &camera, stage.palette.background);
     let mm = print_width.mm();
     let (w, h) = (stage.width.max(1), stage.height.max(1));
     let document = svg::Document {

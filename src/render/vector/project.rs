@@ -22,7 +22,7 @@
 use nalgebra::Vector3;
 
 use crate::render::camera::Camera;
-use crate::render::scene::{LineInstance, MeshVertex, SceneGeometry};
+use crate::render::scene::{LineInstance, MeshVertex, SceneGeometry, Srgb, srgb_to_linear};
 
 /// Longest piece an opaque line is cut into for sorting, pixels.
 const PIECE_PX: f64 = 24.0;
@@ -48,6 +48,33 @@ impl Paint {
             rgb: [c[0], c[1], c[2]].map(linear_to_srgb),
             alpha: c[3].clamp(0.0, 1.0),
         }
+    }
+
+    /// A linear RGBA colour in sRGB with its opacity chosen so that an SVG
+    /// reader, which blends in sRGB, gives over `background` (linear RGB)
+    /// what the GPU gives blending in linear light: the least-squares fit
+    /// over the channels. Without it a faint drone over the light
+    /// background prints darker than in the PNG.
+    pub fn over(c: [f32; 4], background: [f32; 3]) -> Paint {
+        let paint = Paint::from_linear(c);
+        if paint.is_opaque() {
+            return paint;
+        }
+        let a = paint.alpha;
+        let encode = |v: f32| f32::from(linear_to_srgb(v)) / 255.0;
+        let (mut num, mut den) = (0.0f32, 0.0f32);
+        for k in 0..3 {
+            let target = encode(a * c[k] + (1.0 - a) * background[k]);
+            let (fg, bg) = (encode(c[k]), encode(background[k]));
+            num += (target - bg) * (fg - bg);
+            den += (fg - bg) * (fg - bg);
+        }
+        let alpha = if den > 1e-6 {
+            (num / den).clamp(0.0, 1.0)
+        } else {
+            a
+        };
+        Paint { alpha, ..paint }
     }
 
     /// Opaque enough to need no opacity attribute.
@@ -85,9 +112,11 @@ struct Placed {
     shape: Shape,
 }
 
-/// The projected scene: the backdrop, then the rest in painter's order.
-pub fn shapes(geometry: &SceneGeometry, camera: &Camera) -> Vec<Shape> {
-    let view = View::new(camera);
+/// The projected scene: the backdrop, then the rest in painter's order;
+/// translucent marks' opacity set for `background` ([`Paint::over`]).
+pub fn shapes(geometry: &SceneGeometry, camera: &Camera, background: Srgb) -> Vec<Shape> {
+    let bg = srgb_to_linear(background, 1.0);
+    let view = View::new(camera, [bg[0], bg[1], bg[2]]);
     let [opaque, lines, translucent_lines, translucent] = geometry.backdrop;
     let split = |n: usize, len: usize| n.min(len);
     let (o, l, tl, t) = (
@@ -121,16 +150,19 @@ struct View<'a> {
     light: Vector3<f64>,
     /// The box shapes must touch to be kept, pixels: x0, y0, x1, y1.
     keep: [f64; 4],
+    /// The background, linear RGB.
+    background: [f32; 3],
 }
 
 impl View<'_> {
-    fn new(camera: &Camera) -> View<'_> {
+    fn new(camera: &Camera, background: [f32; 3]) -> View<'_> {
         let (w, h) = (f64::from(camera.width), f64::from(camera.height));
         let reach = REACH * w.max(h);
         View {
             camera,
             light: crate::render::renderer::light(),
             keep: [-reach, -reach, w + reach, h + reach],
+            background,
         }
     }
 
@@ -160,7 +192,7 @@ impl View<'_> {
             let Some((a, b)) = clip(a, b, self.keep) else {
                 continue;
             };
-            let paint = Paint::from_linear(line.color);
+            let paint = Paint::over(line.color, self.background);
             let length = (b[0] - a[0]).hypot(b[1] - a[1]);
             let pieces = if cut {
                 ((length / PIECE_PX).ceil() as usize).clamp(1, MAX_PIECES)
@@ -240,7 +272,10 @@ impl View<'_> {
             .map_or(0.0, |n| n.dot(&self.light).abs());
         let shade = (0.6 + 0.4 * diffuse) as f32;
         let c = v.color;
-        let paint = Paint::from_linear([c[0] * shade, c[1] * shade, c[2] * shade, c[3]]);
+        let paint = Paint::over(
+            [c[0] * shade, c[1] * shade, c[2] * shade, c[3]],
+            self.background,
+        );
         out.push(Placed {
             depth,
             shape: Shape::Polygon {
@@ -323,7 +358,28 @@ pub fn linear_to_srgb(v: f32) -> u8 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::scene::srgb_to_linear;
+
+    #[test]
+    fn a_faint_mark_over_the_background_matches_linear_blending() {
+        let background = srgb_to_linear([250, 250, 247], 1.0);
+        let bg = [background[0], background[1], background[2]];
+        let violet = srgb_to_linear([140, 80, 200], 0.35);
+        let paint = Paint::over(violet, bg);
+        // Linear blending lightens: less opacity in sRGB gives the same.
+        assert!(paint.alpha < 0.35 && paint.alpha > 0.15, "{}", paint.alpha);
+        for k in 0..3 {
+            let gpu = linear_to_srgb(0.35 * violet[k] + 0.65 * bg[k]);
+            let fg = f32::from(paint.rgb[k]);
+            let back = f32::from(linear_to_srgb(bg[k]));
+            let svg = paint.alpha * fg + (1.0 - paint.alpha) * back;
+            assert!(
+                (svg - f32::from(gpu)).abs() < 6.0,
+                "channel {k}: {svg} vs {gpu}"
+            );
+        }
+        let opaque = srgb_to_linear([140, 80, 200], 1.0);
+        assert_eq!(Paint::over(opaque, bg), Paint::from_linear(opaque));
+    }
 
     #[test]
     fn srgb_survives_the_round_trip_through_linear() {

@@ -90,7 +90,7 @@ impl Document<'_> {
             while let Some(run) = runs.get(next_run).filter(|r| r.vertices.start <= first) {
                 flush_solid(&mut solid, &mut batch, out);
                 batch.flush(out);
-                write_run(run, out);
+                write_run(run, self.atlas, out);
                 next_run += 1;
             }
             if !tri.iter().all(|v| self.atlas.is_solid(v)) {
@@ -115,18 +115,26 @@ impl Document<'_> {
         flush_solid(&mut solid, &mut batch, out);
         batch.flush(out);
         for run in &runs[next_run.min(runs.len())..] {
-            write_run(run, out);
+            write_run(run, self.atlas, out);
         }
     }
 }
 
-/// One line of text as a `<text>` element.
-fn write_run(run: &TextRun, out: &mut String) {
+/// One line of text as a `<text>` element, each character at the pen
+/// position the atlas gave its glyph (an `x` list), so that a reader's
+/// own advances and kerning cannot move it.
+fn write_run(run: &TextRun, atlas: &GlyphAtlas, out: &mut String) {
     let paint = Paint::from_linear(run.color);
+    out.push_str("<text x=\"");
+    for (i, pen) in atlas.pens(&run.text, run.x).iter().enumerate() {
+        if i > 0 {
+            out.push(' ');
+        }
+        let _ = write!(out, "{}", Num(f64::from(*pen)));
+    }
     let _ = write!(
         out,
-        r#"<text x="{}" y="{}" font-size="{}" fill="{}""#,
-        Num(f64::from(run.x)),
+        r#"" y="{}" font-size="{}" fill="{}""#,
         Num(f64::from(run.baseline)),
         Num(f64::from(run.size)),
         Hex(paint.rgb)
