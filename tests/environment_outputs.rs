@@ -256,6 +256,7 @@ fn run_options(dir: &Path) -> RunOptions {
                 PlotSize {
                     width: 480,
                     height: 320,
+                    ..PlotSize::DEFAULT
                 },
             )),
             ..Outputs::default()

@@ -168,7 +168,10 @@ fn written(args: &Args, options: &RunOptions, scenario: &Scenario) -> Vec<(&'sta
 fn outputs(args: &Args, scenario: &Scenario) -> Outputs {
     let mut outputs = Outputs {
         csv: args.csv.clone(),
-        plots: args.plots.clone().map(|dir| (dir, args.plot_size)),
+        plots: args
+            .plots
+            .clone()
+            .map(|dir| (dir, args.plot_size.printed(args.print_width))),
         frames: args.frames.clone(),
         video: args.video.clone(),
     };
@@ -255,7 +258,7 @@ fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     if comparison.stopped {
         return Err(Error::Interrupted { frames: 0 });
     }
-    let report = plot.write(&comparison, &dir, args.plot_size)?;
+    let report = plot.write(&comparison, &dir, args.plot_size.printed(args.print_width))?;
     if !args.quiet {
         crate::note!(
             "compare: attitude against {}, position against {}",

@@ -94,6 +94,13 @@ pub struct SweepArgs {
     #[arg(long, value_name = "WxH", default_value_t = PlotSize::DEFAULT)]
     pub plot_size: PlotSize,
 
+    /// How wide the figure will be printed, as a length with its unit:
+    /// 8.5cm (one column), 17.8cm (the full page), 85mm, 3.35in, 240pt;
+    /// 1cm to 120cm. Its text is set at 6 to 8 pt and its lines at 0.5
+    /// to 1 pt for that width.
+    #[arg(long, value_name = "LENGTH", default_value_t = crate::print::PrintWidth::COLUMN)]
+    pub print_width: crate::print::PrintWidth,
+
     /// Size of each case's still, pixels, as WIDTHxHEIGHT.
     #[arg(long, value_name = "WxH", default_value = "1200x800", value_parser = parse_size)]
     pub still_size: Size,
@@ -160,9 +167,12 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
             csv: args.outputs.contains(&CaseOutput::Csv),
             still,
         },
-        plot: args
-            .plots
-            .then(|| (args.plot_metric.clone(), args.plot_size)),
+        plot: args.plots.then(|| {
+            (
+                args.plot_metric.clone(),
+                args.plot_size.printed(args.print_width),
+            )
+        }),
         verbose: !args.quiet,
     };
     let total = sweep.plan.count();

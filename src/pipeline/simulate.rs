@@ -49,8 +49,19 @@ pub(super) fn simulate(
             break;
         }
         let t0 = Instant::now();
-        let next = simulation.next();
-        busy += t0.elapsed();
+        // The figures see every integration step, so that an event
+        // shorter than a sample interval (a touchdown) is not lost.
+        // Their time is left out of the stepping's.
+        let mut plotting = Duration::ZERO;
+        let next = match series.as_mut() {
+            Some(series) => simulation.next_observed(&mut |step| {
+                let t = Instant::now();
+                series.push_step(step);
+                plotting += t.elapsed();
+            }),
+            None => simulation.next(),
+        };
+        busy += t0.elapsed().saturating_sub(plotting);
         let Some(next) = next else {
             // A stop inside a long sample interval ends the iterator too.
             interrupted = simulation.stats().stopped;

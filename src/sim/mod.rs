@@ -27,5 +27,5 @@ pub use integrator::Integrator;
 pub use params::VehicleParams;
 pub use rotors::{RotorCommand, RotorLayout};
 pub use run::{Invariants, RunStats, SimError, Simulation};
-pub use state::{Sample, State};
+pub use state::{Sample, State, StepSample};
 pub use world::{WorldSample, WorldSimulation, WorldSpec};

@@ -15,7 +15,7 @@ use super::environment::wind::WindError;
 use super::integrator::Integrator;
 use super::params::VehicleParams;
 use super::rotors::{RotorCommand, RotorLayout};
-use super::state::{Sample, State};
+use super::state::{Sample, State, StepSample};
 pub use super::stats::{Invariants, RunStats};
 
 use super::grid::{gcd, step_span, whole_steps};
@@ -377,10 +377,32 @@ impl Simulation {
     }
 }
 
-impl Iterator for Simulation {
-    type Item = Result<Sample, SimError>;
+/// What is told of every integration step inside an output interval.
+pub type StepObserver<'a> = &'a mut dyn FnMut(&StepSample);
 
-    fn next(&mut self) -> Option<Self::Item> {
+impl Simulation {
+    /// [`Iterator::next`], telling `observe` the state after every
+    /// integration step before the sample's own (the last step of the
+    /// interval is the sample). The run is the same bit for bit.
+    pub fn next_observed(&mut self, observe: StepObserver<'_>) -> Option<Result<Sample, SimError>> {
+        self.next_sample(Some(observe))
+    }
+
+    /// The step that ended at `t`, for an observer.
+    fn step_sample(&mut self, t: f64) -> StepSample {
+        let environment = self.surroundings.as_mut().map(|s| s.sample(t, &self.state));
+        StepSample {
+            t,
+            state: self.state,
+            rotor_rpm: self.flight.is_none().then(|| self.rotors.rpm_at(t)),
+            environment,
+        }
+    }
+
+    fn next_sample(
+        &mut self,
+        mut observe: Option<StepObserver<'_>>,
+    ) -> Option<Result<Sample, SimError>> {
         if let Some(error) = self.pending.take() {
             self.failed = true;
             return Some(Err(error));
@@ -408,6 +430,12 @@ impl Iterator for Simulation {
                     self.stats.unconverged_steps += u64::from(!converged);
                 } else {
                     self.advance(t0, t1);
+                }
+                if let Some(observe) = observe.as_mut()
+                    && j + 1 < self.steps_per_sample
+                {
+                    let step = self.step_sample(t1);
+                    observe(&step);
                 }
             }
         }
@@ -444,6 +472,14 @@ impl Iterator for Simulation {
             control: None,
             environment,
         }))
+    }
+}
+
+impl Iterator for Simulation {
+    type Item = Result<Sample, SimError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        self.next_sample(None)
     }
 
     fn size_hint(&self) -> (usize, Option<usize>) {

@@ -75,6 +75,23 @@ impl State {
     }
 }
 
+/// The state after one integration step between two output samples, for
+/// what must see every step ([`super::Simulation::next_observed`]): the
+/// plots, so that an event shorter than a sample interval (a touchdown)
+/// is not lost between two samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepSample {
+    /// Simulated time at the end of the step, s.
+    pub t: f64,
+    /// State at time `t`.
+    pub state: State,
+    /// Rotor speeds at time `t`, rpm, where the run is open loop (a
+    /// closed loop's are given at the output samples only).
+    pub rotor_rpm: Option<[f64; 4]>,
+    /// The environment at time `t`, where any part of it is on.
+    pub environment: Option<super::environment::EnvironmentSample>,
+}
+
 /// One output sample: a plain `Copy` snapshot of the run at time `t`, the
 /// only thing that crosses from the simulation to the renderer and writers.
 #[derive(Debug, Clone, Copy, PartialEq)]

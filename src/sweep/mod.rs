@@ -22,6 +22,7 @@ mod plot;
 mod rng;
 mod run;
 mod table;
+mod units;
 
 use std::path::PathBuf;
 

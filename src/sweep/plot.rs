@@ -135,39 +135,22 @@ pub fn draw(
         grid: matches!(sweep.plan, super::Plan::Grid(_)),
     };
     let (w, h) = (size.width, size.height);
-    let mut pixels = vec![255u8; w as usize * h as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
-        plot.draw(&root).map_err(|e| {
-            figure_error(PlotError::Draw {
-                path: png.clone(),
-                message: e.to_string(),
-            })
-        })?;
-        root.present().map_err(|e| {
-            figure_error(PlotError::Draw {
-                path: png.clone(),
-                message: e.to_string(),
-            })
-        })?;
-    }
-    write_png(&png, w, h, &pixels, Channels::Rgb, Speed::Best)?;
     let mut text = String::new();
-    {
+    let drawn = {
         let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
-        plot.draw(&root).map_err(|e| {
-            figure_error(PlotError::Draw {
-                path: svg.clone(),
-                message: e.to_string(),
-            })
-        })?;
-        root.present().map_err(|e| {
-            figure_error(PlotError::Draw {
-                path: svg.clone(),
-                message: e.to_string(),
-            })
-        })?;
-    }
+        plot.draw(&root, size.px_per_point())
+            .and_then(|()| root.present())
+            .map_err(|e| e.to_string())
+    };
+    drawn.map_err(|message| {
+        figure_error(PlotError::Draw {
+            path: svg.clone(),
+            message,
+        })
+    })?;
+    let pixels =
+        crate::output::plots::raster::rasterise(&text, w, h, &png).map_err(figure_error)?;
+    write_png(&png, w, h, &pixels, Channels::Rgb, Speed::Best)?;
     let mut file = AtomicFile::create(&svg)?;
     file.write_all(text.as_bytes())
         .map_err(|e| OutputError::new(&svg, e))?;
@@ -185,16 +168,63 @@ struct Plot<'a> {
     grid: bool,
 }
 
+/// A tick label: a round number with no trailing zeros (`0.3`, not
+/// `0.30000000000000004`; `12`, not `12.0`).
+fn round_label(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-3) {
+        return format!("{v:.2e}");
+    }
+    let text = format!("{v:.6}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_string()
+    } else {
+        text.to_string()
+    }
+}
+
+/// Round ticks over `lo..=hi`: steps of 1, 2 or 5 times a power of ten,
+/// about `count` of them.
+fn round_ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
+    let span = hi - lo;
+    if !(span > 0.0) || !span.is_finite() {
+        return vec![lo];
+    }
+    let raw = span / count.max(1) as f64;
+    let decade = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * decade)
+        .find(|&s| s >= raw)
+        .unwrap_or(10.0 * decade);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
 impl Plot<'_> {
+    /// The label of column `c`: its name and its unit.
+    fn axis_label(&self, c: usize) -> String {
+        let name = &self.c.names[c];
+        let unit = if c == self.m {
+            super::units::metric_unit(name)
+        } else {
+            super::units::field_unit(name)
+        };
+        super::units::label(name, unit)
+    }
+
     fn draw<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
+        pt: f64,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        use crate::output::plots::Points;
         root.fill(&WHITE)?;
-        let (w, h) = root.dim_in_pixel();
-        let s = (f64::from(w) / 1200.0).min(f64::from(h) / 800.0);
-        let px = |v: f64| (v * s).round() as u32;
-        let font = |size: f64| (FONT, size * s).into_font();
+        let (w, _) = root.dim_in_pixel();
+        let px = |v: f64| (v * pt).round().max(1.0) as u32;
+        // plotters writes an SVG font-size of its size over 1.24.
+        let font = |size: f64| (FONT, size * pt * 1.24).into_font();
         let rows = &self.c.rows;
         let values: Vec<f64> = rows.iter().filter_map(|r| r[self.m]).collect();
         let (lo, hi) = values
@@ -207,34 +237,50 @@ impl Plot<'_> {
         } else {
             (0.0, 1.0)
         };
-        let names = &self.c.names;
-        let (plot_area, bar_area) = root.split_horizontally(w - px(170.0));
+        let (tick, label) = (font(Points::TICK), font(Points::LABEL));
+        let title = font(Points::LABEL);
+        fn builder<'a, 'b, DB: DrawingBackend>(
+            area: &'a DrawingArea<DB, Shift>,
+            title: &str,
+            style: &FontDesc<'b>,
+            px: impl Fn(f64) -> u32,
+        ) -> ChartBuilder<'a, 'b, DB> {
+            let mut b = ChartBuilder::on(area);
+            b.caption(title, style.clone())
+                .margin(px(4.0))
+                .x_label_area_size(px(22.0))
+                .y_label_area_size(px(34.0));
+            b
+        }
         let Some(yc) = self.y else {
             let xs = levels(rows, self.x);
             let (x0, x1) = (xs[0], *xs.last().unwrap_or(&xs[0]));
             let pad = if x1 > x0 { (x1 - x0) * 0.05 } else { 1.0 };
-            let mut chart = ChartBuilder::on(root)
-                .caption(&self.title, font(26.0))
-                .margin(px(20.0))
-                .x_label_area_size(px(60.0))
-                .y_label_area_size(px(100.0))
-                .build_cartesian_2d(
-                    x0 - pad..x1 + pad,
-                    lo - (hi - lo) * 0.05..hi + (hi - lo) * 0.05,
-                )?;
+            let mut chart = builder(root, &self.title, &title, px).build_cartesian_2d(
+                x0 - pad..x1 + pad,
+                lo - (hi - lo) * 0.05..hi + (hi - lo) * 0.05,
+            )?;
             chart
                 .configure_mesh()
-                .x_desc(&names[self.x])
-                .y_desc(&names[self.m])
-                .label_style(font(16.0))
-                .axis_desc_style(font(20.0))
+                .x_desc(self.axis_label(self.x))
+                .y_desc(self.axis_label(self.m))
+                .x_labels(6)
+                .y_labels(6)
+                .x_label_formatter(&|v| round_label(*v))
+                .y_label_formatter(&|v| round_label(*v))
+                .label_style(tick.clone())
+                .axis_desc_style(label.clone())
+                .axis_style(BLACK.stroke_width(px(0.5)))
+                .set_all_tick_mark_size(px(2.0))
                 .draw()?;
             let points = rows.iter().filter_map(|r| Some((r[self.x]?, r[self.m]?)));
             chart.draw_series(
-                points.map(|p| Circle::new(p, px(5.0), RGBColor(0, 114, 178).filled())),
+                points.map(|p| Circle::new(p, px(1.5), RGBColor(0, 114, 178).filled())),
             )?;
             return Ok(());
         };
+        // Room right of the map for the colour bar, its ticks and label.
+        let (plot_area, bar_area) = root.split_horizontally(w.saturating_sub(px(44.0)));
         let grey = RGBColor(190, 190, 190);
         if !self.grid {
             // Random draws or a table: each case a point, coloured.
@@ -244,56 +290,59 @@ impl Plot<'_> {
                 let pad = if b > a { (b - a) * 0.05 } else { 1.0 };
                 a - pad..b + pad
             };
-            let mut chart = ChartBuilder::on(&plot_area)
-                .caption(&self.title, font(26.0))
-                .margin(px(20.0))
-                .x_label_area_size(px(60.0))
-                .y_label_area_size(px(90.0))
+            let mut chart = builder(&plot_area, &self.title, &title, px)
                 .build_cartesian_2d(range(self.x), range(yc))?;
             chart
                 .configure_mesh()
-                .x_desc(&names[self.x])
-                .y_desc(&names[yc])
-                .label_style(font(16.0))
-                .axis_desc_style(font(20.0))
+                .x_desc(self.axis_label(self.x))
+                .y_desc(self.axis_label(yc))
+                .x_labels(6)
+                .y_labels(6)
+                .x_label_formatter(&|v| round_label(*v))
+                .y_label_formatter(&|v| round_label(*v))
+                .label_style(tick.clone())
+                .axis_desc_style(label.clone())
+                .axis_style(BLACK.stroke_width(px(0.5)))
+                .set_all_tick_mark_size(px(2.0))
                 .draw()?;
             let points = rows.iter().filter_map(|r| {
                 let fill = r[self.m].map_or(grey, |v| colour((v - lo) / (hi - lo)));
-                Some(Circle::new((r[self.x]?, r[yc]?), px(6.0), fill.filled()))
+                Some(Circle::new((r[self.x]?, r[yc]?), px(2.0), fill.filled()))
             });
             chart.draw_series(points)?;
-            return self.colour_bar(&bar_area, lo, hi, s);
+            let (_, ys) = chart.plotting_area().get_pixel_range();
+            return self.colour_bar(&bar_area, lo, hi, pt, ys);
         }
         let (xs, ys) = (levels(rows, self.x), levels(rows, yc));
         let at = |levels: &[f64], v: f64| levels.iter().position(|&l| l == v);
-        let label = |levels: &[f64], i: f64| {
+        // Cells are at their level's index; a tick labels every level
+        // where they fit, else round values between.
+        let label_of = |levels: &[f64], i: f64| {
             let k = i.round();
             if (i - k).abs() > 1e-9 || k < 0.0 {
                 return String::new();
             }
             levels
                 .get(k as usize)
-                .map(|v| format!("{v}"))
+                .map(|v| round_label(*v))
                 .unwrap_or_default()
         };
         let (nx, ny) = (xs.len() as f64, ys.len() as f64);
-        let mut chart = ChartBuilder::on(&plot_area)
-            .caption(&self.title, font(26.0))
-            .margin(px(20.0))
-            .x_label_area_size(px(60.0))
-            .y_label_area_size(px(90.0))
+        let mut chart = builder(&plot_area, &self.title, &title, px)
             .build_cartesian_2d(-0.5..nx - 0.5, -0.5..ny - 0.5)?;
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_labels(xs.len().min(12))
-            .y_labels(ys.len().min(12))
-            .x_label_formatter(&|i| label(&xs, *i))
-            .y_label_formatter(&|i| label(&ys, *i))
-            .x_desc(&names[self.x])
-            .y_desc(&names[yc])
-            .label_style(font(16.0))
-            .axis_desc_style(font(20.0))
+            .x_labels(xs.len().min(8))
+            .y_labels(ys.len().min(8))
+            .x_label_formatter(&|i| label_of(&xs, *i))
+            .y_label_formatter(&|i| label_of(&ys, *i))
+            .x_desc(self.axis_label(self.x))
+            .y_desc(self.axis_label(yc))
+            .label_style(tick.clone())
+            .axis_desc_style(label.clone())
+            .axis_style(BLACK.stroke_width(px(0.5)))
+            .set_all_tick_mark_size(px(2.0))
             .draw()?;
         let cells = rows.iter().filter_map(|r| {
             let (i, j) = (at(&xs, r[self.x]?)? as f64, at(&ys, r[yc]?)? as f64);
@@ -304,42 +353,69 @@ impl Plot<'_> {
             ))
         });
         chart.draw_series(cells)?;
-        self.colour_bar(&bar_area, lo, hi, s)
+        let (_, ys) = chart.plotting_area().get_pixel_range();
+        self.colour_bar(&bar_area, lo, hi, pt, ys)
     }
 
-    /// The colour bar beside the map, `lo` to `hi` of the metric.
+    /// The colour bar beside the map, `lo` to `hi` of the metric, as tall
+    /// as the plot: from backend row `rows.start` to `rows.end`.
     fn colour_bar<DB: DrawingBackend>(
         &self,
         bar_area: &DrawingArea<DB, Shift>,
         lo: f64,
         hi: f64,
-        s: f64,
+        pt: f64,
+        rows: std::ops::Range<i32>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-        let px = |v: f64| (v * s).round() as u32;
-        let font = |size: f64| (FONT, size * s).into_font();
-        let names = &self.c.names;
-        // The colour bar.
-        let mut bar = ChartBuilder::on(bar_area)
-            .margin_top(px(70.0))
-            .margin_bottom(px(80.0))
-            .margin_right(px(20.0))
-            .y_label_area_size(px(90.0))
-            .build_cartesian_2d(0.0..1.0, lo..hi)?;
-        bar.configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .y_desc(&names[self.m])
-            .label_style(font(14.0))
-            .axis_desc_style(font(18.0))
-            .draw()?;
+        use crate::output::plots::Points;
+        use plotters::style::text_anchor::{HPos, Pos, VPos};
+        let px = |v: f64| (v * pt).round().max(1.0) as i32;
+        let font = |size: f64| (FONT, size * pt * 1.24).into_font();
+        // The area's own coordinates: the backend's, less its offset.
+        let (x_range, _) = bar_area.get_pixel_range();
+        let (top, bottom) = (rows.start, rows.end);
+        let (left, right) = (px(3.0), px(9.0));
+        let at = |v: f64| bottom as f64 - (v - lo) / (hi - lo) * (bottom - top) as f64;
         let steps = 100;
-        bar.draw_series((0..steps).map(|k| {
+        for k in 0..steps {
             let (a, b) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
-            Rectangle::new(
-                [(0.0, lo + (hi - lo) * a), (1.0, lo + (hi - lo) * b)],
-                colour(a).filled(),
-            )
-        }))?;
+            bar_area.draw(&Rectangle::new(
+                [
+                    (left, at(lo + (hi - lo) * b).floor() as i32),
+                    (right, at(lo + (hi - lo) * a).ceil() as i32),
+                ],
+                colour(0.5 * (a + b)).filled(),
+            ))?;
+        }
+        bar_area.draw(&Rectangle::new(
+            [(left, top), (right, bottom)],
+            BLACK.stroke_width(px(0.5) as u32),
+        ))?;
+        let tick = font(Points::TICK)
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Left, VPos::Center));
+        for v in round_ticks(lo, hi, 5) {
+            let y = at(v).round() as i32;
+            bar_area.draw(&PathElement::new(
+                [(right, y), (right + px(2.0), y)],
+                BLACK.stroke_width(px(0.5) as u32),
+            ))?;
+            bar_area.draw(&Text::new(
+                round_label(v),
+                (right + px(3.0), y),
+                tick.clone(),
+            ))?;
+        }
+        let width = x_range.end - x_range.start;
+        let name = self.axis_label(self.m);
+        bar_area.draw(&Text::new(
+            name,
+            (width - px(2.0), (top + bottom) / 2),
+            font(Points::LABEL)
+                .transform(FontTransform::Rotate270)
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Center, VPos::Bottom)),
+        ))?;
         Ok(())
     }
 }

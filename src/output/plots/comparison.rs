@@ -8,8 +8,7 @@ use std::path::Path;
 use super::draw::{Figure, Panel};
 use super::series::Series;
 use super::{
-    COMPARISON_FIGURE, Dropped, MAX_POINTS_PER_SERIES, OutputError, PlotError, PlotReport,
-    PlotSize, decimation_note,
+    COMPARISON_FIGURE, Dropped, OutputError, PlotError, PlotReport, PlotSize, decimation_note,
 };
 use crate::sim::Integrator;
 use crate::sim::compare::{Comparison, ErrorSample};
@@ -111,15 +110,17 @@ impl ComparisonPlot {
                     notes.push(format!("Left out, not finite: {d}."));
                     report.dropped.push(d);
                 }
+                let (bucket, count) = s.decimation();
+                let note = decimation_note(bucket, count);
+                if bucket > 1 && !notes.contains(&note) {
+                    notes.push(note);
+                }
                 kept.push(s.finish());
             }
             panels.push(Panel {
                 series: kept,
                 ..Panel::new(y_label, true)
             });
-        }
-        if self.samples > MAX_POINTS_PER_SERIES {
-            notes.push(decimation_note(self.samples));
         }
         let mut figure = Figure {
             stem: COMPARISON_FIGURE.to_string(),

@@ -1,5 +1,7 @@
-//! Drawing a figure with plotters, once for a PNG and once for an SVG, from
-//! the same code; the font is the embedded DejaVu Sans.
+//! Drawing a figure with plotters into an SVG, and its PNG rasterised from
+//! that SVG (`raster.rs`), so the two are one drawing; the font is the
+//! embedded DejaVu Sans. Every font and line is sized in points for the
+//! printed width ([`PlotSize::print`]): see [`Points`].
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -12,7 +14,6 @@ use plotters::style::FontStyle;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axes::{SPAN_BAND, at_fraction, linear_tick, y_range};
-use super::text::CrispText;
 use super::{PlotError, PlotSize};
 use crate::output::AtomicFile;
 use crate::output::png::{Channels, Speed, write_png};
@@ -32,16 +33,34 @@ pub(super) const FONT_BYTES: &[u8] = crate::assets::FONT_TTF;
 /// precision".
 pub const LOG_FLOOR: f64 = 1e-17;
 
-/// Line colours, in series order: the Okabe-Ito palette, readable by
-/// colour-blind readers and in greyscale print.
-const PALETTE: [RGBColor; 6] = [
-    RGBColor(0, 114, 178),
-    RGBColor(213, 94, 0),
-    RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-    RGBColor(86, 180, 233),
-];
+/// Line colour of series `i`: [`crate::palette::SERIES`] (x, y, z are the
+/// pictures' axes 1, 2, 3), repeating.
+pub(super) fn series_colour(i: usize) -> RGBColor {
+    let [r, g, b] = crate::palette::SERIES[i % crate::palette::SERIES.len()];
+    RGBColor(r, g, b)
+}
+
+/// The sizes of a figure's text and lines, points (1/72 in) at its printed
+/// width: they read well at one column (8.5 cm, the default).
+pub struct Points;
+
+impl Points {
+    /// Tick labels.
+    pub const TICK: f64 = 7.0;
+    /// Axis labels and the title.
+    pub const LABEL: f64 = 8.0;
+    /// Legend entries, guide labels and notes.
+    pub const LEGEND: f64 = 6.0;
+    /// Data lines.
+    pub const LINE: f64 = 1.0;
+    /// Guide lines (limits), dashed.
+    pub const GUIDE: f64 = 0.75;
+}
+
+/// plotters writes an SVG `font-size` of its size over 1.24; sizes given
+/// it are multiplied by this, so that the SVG's `font-size` is the size
+/// meant.
+const PLOTTERS_FONT_SCALE: f64 = 1.24;
 
 /// One set of axes.
 #[derive(Debug, Clone)]
@@ -162,28 +181,18 @@ impl Figure {
     }
 
     /// Write `DIR/<stem>.png` and `DIR/<stem>.svg`, each under a temporary
-    /// name until complete.
+    /// name until complete: the SVG drawn, the PNG rasterised from it.
     pub fn write(&self, dir: &Path, size: PlotSize) -> Result<[PathBuf; 2], PlotError> {
         ensure_font()?;
         let (w, h) = (size.width, size.height);
         let png_path = dir.join(format!("{}.png", self.stem));
         let svg_path = dir.join(format!("{}.svg", self.stem));
-
-        let mut pixels = vec![255u8; w as usize * h as usize * 3];
-        {
-            let root =
-                CrispText(BitMapBackend::with_buffer(&mut pixels, (w, h))).into_drawing_area();
-            self.draw(&root).map_err(|e| draw_error(&png_path, e))?;
-            root.present().map_err(|e| draw_error(&png_path, e))?;
-        }
+        let text = self.svg(size).map_err(|message| PlotError::Draw {
+            path: svg_path.clone(),
+            message,
+        })?;
+        let pixels = super::raster::rasterise(&text, w, h, &png_path)?;
         write_png(&png_path, w, h, &pixels, Channels::Rgb, Speed::Best)?;
-
-        let mut text = String::new();
-        {
-            let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
-            self.draw(&root).map_err(|e| draw_error(&svg_path, e))?;
-            root.present().map_err(|e| draw_error(&svg_path, e))?;
-        }
         let mut file = AtomicFile::create(&svg_path)?;
         file.write_all(text.as_bytes())
             .map_err(|e| crate::output::OutputError::new(&svg_path, e))?;
@@ -191,45 +200,104 @@ impl Figure {
         Ok([png_path, svg])
     }
 
+    /// The figure as SVG text.
+    pub fn svg(&self, size: PlotSize) -> Result<String, String> {
+        let mut text = String::new();
+        {
+            let root =
+                SVGBackend::with_string(&mut text, (size.width, size.height)).into_drawing_area();
+            self.draw(&root, size.px_per_point())
+                .map_err(|e| e.to_string())?;
+            root.present().map_err(|e| e.to_string())?;
+        }
+        Ok(text)
+    }
+
     fn draw<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
+        pt: f64,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-        let (w, h) = root.dim_in_pixel();
-        // Sizes are set for 1200x800 and scale with the figure.
-        let s = (f64::from(w) / 1200.0).min(f64::from(h) / 800.0);
-        let px = |v: f64| (v * s).round().max(1.0) as u32;
-        let font = |size: f64| (FONT_FAMILY, size * s).into_font();
+        let px = |v: f64| (v * pt).round().max(1.0) as u32;
+        let font = |size: f64| (FONT_FAMILY, size * pt * PLOTTERS_FONT_SCALE).into_font();
 
         root.fill(&WHITE)?;
-        let body = root.titled(&self.title, font(30.0).color(&BLACK))?;
-        let body = body.margin(px(6.0), px(10.0), px(10.0), px(10.0));
-
-        let note_style = font(17.0).color(&RGBColor(70, 70, 70));
-        let line = f64::from(px(24.0));
-        let (plot_area, notes_area) = if self.notes.is_empty() {
-            (body, None)
-        } else {
-            let (_, body_h) = body.dim_in_pixel();
-            let notes_h = (line * self.notes.len() as f64 + f64::from(px(8.0))) as u32;
-            let (a, b) = body.split_vertically(body_h.saturating_sub(notes_h));
-            (a, Some(b))
-        };
-
-        // The legend sits in its own column right of the axes, so it can
-        // never hide data.
-        let legend_style = font(20.0).color(&BLACK);
-        let swatch = px(34.0);
-        let gap = px(10.0);
-        let labels = self.legend();
-        let mut label_w = 0;
-        for label in &labels {
-            label_w = label_w.max(plot_area.estimate_text_size(label, &legend_style)?.0);
+        let body = root.margin(px(3.0), px(3.0), px(3.0), px(3.0));
+        let (body_w, _) = body.dim_in_pixel();
+        let title_style = font(Points::LABEL).color(&BLACK);
+        let title_lines = wrap(&body, &self.title, &title_style, body_w)?;
+        let title_line = f64::from(px(Points::LABEL * 1.25));
+        let (title_area, body) =
+            body.split_vertically((title_line * title_lines.len() as f64).ceil() as u32);
+        for (i, line) in title_lines.iter().enumerate() {
+            title_area.draw(&Text::new(
+                line.clone(),
+                ((body_w / 2) as i32, (title_line * i as f64) as i32),
+                title_style.pos(Pos::new(HPos::Center, VPos::Top)),
+            ))?;
         }
-        let legend_w = swatch + 3 * gap + label_w;
-        let (plot_w, _) = plot_area.dim_in_pixel();
-        let (axes_area, legend_area) =
-            plot_area.split_horizontally(plot_w.saturating_sub(legend_w));
+
+        // The legend: rows of entries under the title, so that it can never
+        // hide data and the axes keep the figure's width.
+        let legend_style = font(Points::LEGEND).color(&BLACK);
+        let labels = self.legend();
+        let swatch = px(8.0);
+        let gap = px(2.0);
+        let spacing = px(7.0);
+        let mut rows: Vec<Vec<(i32, usize)>> = vec![Vec::new()];
+        let mut x = 0u32;
+        for (i, label) in labels.iter().enumerate() {
+            let width = swatch + gap + body.estimate_text_size(label, &legend_style)?.0;
+            if x > 0 && x + width > body_w {
+                rows.push(Vec::new());
+                x = 0;
+            }
+            if let Some(row) = rows.last_mut() {
+                row.push((x as i32, i));
+            }
+            x += width + spacing;
+        }
+        let legend_line = f64::from(px(Points::LEGEND * 1.5));
+        let legend_h = if labels.is_empty() {
+            0
+        } else {
+            (legend_line * rows.len() as f64).ceil() as u32
+        };
+        let (legend_area, body) = body.split_vertically(legend_h);
+        for (r, row) in rows.iter().enumerate() {
+            let y = (legend_line * (r as f64 + 0.5)) as i32;
+            for &(x0, i) in row {
+                let half = (px(Points::LINE * 1.5) / 2).max(1) as i32;
+                legend_area.draw(&Rectangle::new(
+                    [(x0, y - half), (x0 + swatch as i32, y + half)],
+                    series_colour(i).filled(),
+                ))?;
+                legend_area.draw(&Text::new(
+                    labels[i].to_string(),
+                    (x0 + (swatch + gap) as i32, y),
+                    legend_style.pos(Pos::new(HPos::Left, VPos::Center)),
+                ))?;
+            }
+        }
+
+        // Notes under the axes, wrapped to the figure's width.
+        let note_style = font(Points::LEGEND).color(&RGBColor(70, 70, 70));
+        let mut note_lines = Vec::new();
+        for note in &self.notes {
+            note_lines.extend(wrap(&body, note, &note_style, body_w)?);
+        }
+        let note_line = f64::from(px(Points::LEGEND * 1.25));
+        let (_, body_h) = body.dim_in_pixel();
+        let notes_h = if note_lines.is_empty() {
+            0
+        } else {
+            (note_line * note_lines.len() as f64 + f64::from(px(2.0))).ceil() as u32
+        };
+        let (axes_area, notes_area) = body.split_vertically(body_h.saturating_sub(notes_h));
+        for (i, line) in note_lines.iter().enumerate() {
+            let y = (f64::from(px(2.0)) + note_line * i as f64) as i32;
+            notes_area.draw(&Text::new(line.clone(), (0, y), note_style.clone()))?;
+        }
 
         let panels = axes_area.split_evenly((self.panels.len().max(1), 1));
         for (i, (panel, area)) in self.panels.iter().zip(&panels).enumerate() {
@@ -239,47 +307,18 @@ impl Figure {
                 .series
                 .iter()
                 .map(|(label, _)| {
-                    let entry = labels.iter().position(|l| l == label).unwrap_or(0);
-                    PALETTE[entry % PALETTE.len()]
+                    series_colour(labels.iter().position(|l| l == label).unwrap_or(0))
                 })
                 .collect();
             let look = Look {
                 colours: &colours,
                 with_time_label: last,
-                scale: s,
+                pt,
             };
             if panel.log {
                 self.draw_panel(area, panel, (lo..hi).log_scale(), &look)?;
             } else {
                 self.draw_panel(area, panel, lo..hi, &look)?;
-            }
-        }
-
-        let top = f64::from(px(30.0));
-        for (i, label) in labels.iter().enumerate() {
-            let y = (top + line * 1.2 * i as f64) as i32;
-            let color = PALETTE[i % PALETTE.len()];
-            let x0 = gap as i32;
-            let half = px(2.5) as i32;
-            legend_area.draw(&Rectangle::new(
-                [(x0, y - half), (x0 + swatch as i32, y + half)],
-                color.filled(),
-            ))?;
-            legend_area.draw(&Text::new(
-                label.to_string(),
-                (x0 + (swatch + gap) as i32, y),
-                legend_style.pos(Pos::new(HPos::Left, VPos::Center)),
-            ))?;
-        }
-
-        if let Some(area) = notes_area {
-            for (i, note) in self.notes.iter().enumerate() {
-                let y = (f64::from(px(4.0)) + line * i as f64) as i32;
-                area.draw(&Text::new(
-                    note.clone(),
-                    (px(8.0) as i32, y),
-                    note_style.clone(),
-                ))?;
             }
         }
         Ok(())
@@ -296,16 +335,29 @@ impl Figure {
         Y: AsRangedCoord<Value = f64>,
         Y::CoordDescType: ValueFormatter<f64>,
     {
-        let (with_time_label, s, log) = (look.with_time_label, look.scale, panel.log);
-        let px = |v: f64| (v * s).round().max(1.0) as u32;
-        let font = |size: f64| (FONT_FAMILY, size * s).into_font();
-        let mut chart = ChartBuilder::on(area)
-            .margin_top(px(8.0))
-            .margin_right(px(12.0))
-            .x_label_area_size(px(if with_time_label { 62.0 } else { 34.0 }))
-            .y_label_area_size(px(118.0))
+        let (with_time_label, pt, log) = (look.with_time_label, look.pt, panel.log);
+        let px = |v: f64| (v * pt).round().max(1.0) as u32;
+        let font = |size: f64| (FONT_FAMILY, size * pt * PLOTTERS_FONT_SCALE).into_font();
+        // The quantity and its unit head the panel, left-aligned above the
+        // axes: a label along the y axis would not fit a short panel.
+        let label_style = font(Points::LABEL).color(&BLACK);
+        let (heading, area) = area.split_vertically(px(Points::LABEL * 1.5));
+        heading.draw(&Text::new(
+            panel.y_label.clone(),
+            (0, px(Points::LABEL * 0.5) as i32),
+            label_style.pos(Pos::new(HPos::Left, VPos::Top)),
+        ))?;
+        let mut chart = ChartBuilder::on(&area)
+            .margin_top(px(2.0))
+            .margin_right(px(9.0))
+            .x_label_area_size(px(if with_time_label { 21.0 } else { 11.0 }))
+            .y_label_area_size(px(27.0))
             .build_cartesian_2d(0.0..self.t_end.max(f64::MIN_POSITIVE), y_coord)?;
 
+        // No more tick labels than fit the panel's height, 2.5 lines each.
+        let (_, plot_h) = chart.plotting_area().dim_in_pixel();
+        let fit = (f64::from(plot_h) / (2.5 * Points::TICK * pt)) as usize;
+        let y_labels = fit.clamp(2, if log { 6 } else { 5 });
         let y_span = {
             let r = chart.y_range();
             (r.end - r.start).abs()
@@ -319,14 +371,15 @@ impl Figure {
         };
         let x_format = |v: &f64| linear_tick(*v, self.t_end);
         let mut mesh = chart.configure_mesh();
-        mesh.bold_line_style(RGBColor(205, 205, 205))
-            .light_line_style(RGBColor(238, 238, 238))
+        mesh.bold_line_style(RGBColor(205, 205, 205).stroke_width(px(0.4)))
+            .light_line_style(RGBColor(238, 238, 238).stroke_width(px(0.3)))
+            .axis_style(BLACK.stroke_width(px(0.5)))
             .max_light_lines(4)
-            .label_style(font(18.0))
-            .axis_desc_style(font(21.0))
-            .y_desc(panel.y_label.as_str())
-            .y_labels(if log { 12 } else { 8 })
-            .x_labels(10)
+            .set_all_tick_mark_size(px(2.0))
+            .label_style(font(Points::TICK))
+            .axis_desc_style(font(Points::LABEL))
+            .y_labels(y_labels)
+            .x_labels(6)
             .y_label_formatter(&y_format)
             .x_label_formatter(&x_format);
         if with_time_label {
@@ -353,23 +406,26 @@ impl Figure {
             )))?;
         }
         for guide in &panel.guides {
-            let style = BLACK.stroke_width(px(1.5));
+            let style = BLACK.stroke_width(px(Points::GUIDE));
             let line = [(0.0, guide.value), (t_end, guide.value)];
-            chart.draw_series(DashedLineSeries::new(line, px(10.0), px(6.0), style))?;
-            chart.draw_series(std::iter::once(Text::new(
-                guide.label.clone(),
-                (t_end, guide.value),
-                font(17.0)
-                    .color(&BLACK)
-                    .pos(Pos::new(HPos::Right, VPos::Bottom)),
-            )))?;
+            chart.draw_series(DashedLineSeries::new(line, px(4.0), px(2.5), style))?;
+            // The label sits clear above its line (its descenders too).
+            let label = EmptyElement::at((t_end, guide.value))
+                + Text::new(
+                    guide.label.clone(),
+                    (0, -(px(1.5) as i32)),
+                    font(Points::LEGEND)
+                        .color(&BLACK)
+                        .pos(Pos::new(HPos::Right, VPos::Bottom)),
+                );
+            chart.draw_series(std::iter::once(label))?;
         }
         for (i, (_, points)) in panel.series.iter().enumerate() {
             let color = look.colours.get(i).copied().unwrap_or(BLACK);
             let width = if stacked {
-                2.0 + 2.5 * (n - 1 - i) as f64
+                Points::LINE * (1.0 + 1.25 * (n - 1 - i) as f64)
             } else {
-                2.0
+                Points::LINE
             };
             let style = color.stroke_width(px(width));
             let floor = |&(t, y): &(f64, f64)| (t, if log { y.max(LOG_FLOOR) } else { y });
@@ -379,20 +435,38 @@ impl Figure {
     }
 }
 
+/// `text` cut at spaces into lines no wider than `width` px in `style`
+/// (a word wider than the line stays whole on its own line).
+fn wrap<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    text: &str,
+    style: &TextStyle,
+    width: u32,
+) -> Result<Vec<String>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split(' ') {
+        let candidate = if line.is_empty() {
+            word.to_string()
+        } else {
+            format!("{line} {word}")
+        };
+        if !line.is_empty() && area.estimate_text_size(&candidate, style)?.0 > width {
+            lines.push(std::mem::replace(&mut line, word.to_string()));
+        } else {
+            line = candidate;
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    Ok(lines)
+}
+
 /// How one panel is drawn: its series' colours, whether it carries the
-/// time axis label, and the figure's scale (1 at 1200x800).
+/// time axis label, and the figure's pixels per point.
 struct Look<'a> {
     colours: &'a [RGBColor],
     with_time_label: bool,
-    scale: f64,
-}
-
-fn draw_error<E: std::error::Error + Send + Sync>(
-    path: &Path,
-    e: DrawingAreaErrorKind<E>,
-) -> PlotError {
-    PlotError::Draw {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
+    pt: f64,
 }

@@ -7,7 +7,7 @@
 use super::assemble_figure;
 use super::draw::{Figure, Guide, Panel};
 use super::series::Series;
-use crate::sim::Sample;
+use crate::sim::environment::EnvironmentSample;
 use crate::sim::run::RunSpec;
 
 /// File stems of the environment's figures, in the order they are written:
@@ -91,12 +91,8 @@ impl EnvironmentSeries {
         }
     }
 
-    /// Take one sample; one without an environment record takes nothing.
-    pub(super) fn push(&mut self, sample: &Sample) {
-        let Some(e) = &sample.environment else {
-            return;
-        };
-        let t = sample.t;
+    /// Take the environment at `t` (of a sample or of a step).
+    pub(super) fn push(&mut self, t: f64, e: &EnvironmentSample) {
         if let Some(h) = e.height {
             self.height[0].push(t, h);
         }

@@ -2,8 +2,10 @@
 //! and SVG (plotters, embedded DejaVu Sans). What each figure shows is in
 //! `docs/plots.md`.
 //!
-//! Samples are streamed in and decimated on the fly (min/max per bucket,
-//! [`MAX_POINTS_PER_SERIES`]), so memory stays flat for any run length.
+//! Every integration step is streamed in (not only the output samples, so
+//! that an event shorter than a sample interval, a touchdown, is not lost)
+//! and decimated on the fly (min/max per bucket, [`MAX_POINTS_PER_SERIES`]),
+//! so memory stays flat for any run length.
 //! Values that are not finite numbers are left out of their line, counted
 //! and reported ([`Dropped`]); a run that ended early is plotted up to its
 //! last finite sample, and the figures say so.
@@ -13,8 +15,8 @@ mod comparison;
 mod control;
 mod draw;
 mod environment;
+pub mod raster;
 pub mod series;
-mod text;
 mod time_series;
 mod world;
 
@@ -24,33 +26,49 @@ use std::str::FromStr;
 
 pub use comparison::ComparisonPlot;
 pub use control::{CONTROL_FIGURES, ControlSetup};
-pub use draw::LOG_FLOOR;
+pub use draw::{LOG_FLOOR, Points};
 pub use environment::{ENVIRONMENT_FIGURES, EnvironmentSetup};
 pub use series::MAX_POINTS_PER_SERIES;
 pub use time_series::{SeriesSetup, TimeSeries};
 pub use world::{WORLD_FIGURES, WorldSetup, swing_angle};
 
 use super::OutputError;
+use crate::print::PrintWidth;
 
-/// Size of every figure, pixels (the SVG's user units are the same).
+/// Size of every figure: pixels (the SVG's user units are the same), and
+/// the width it is printed at, which sets its fonts and lines in points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PlotSize {
     /// Width, px.
     pub width: u32,
     /// Height, px.
     pub height: u32,
+    /// Printed width (`--print-width`): the text is 6 to 8 pt and the
+    /// lines 1 pt at it.
+    pub print: PrintWidth,
 }
 
 impl PlotSize {
-    /// 1200x800: a full-width report figure at 150 dpi is 8 x 5.3 inches.
+    /// 1200x800 printed one column wide (8.5 cm, 359 dpi).
     pub const DEFAULT: PlotSize = PlotSize {
         width: 1200,
         height: 800,
+        print: PrintWidth::COLUMN,
     };
     /// Smallest side accepted, px: below it the labels no longer fit.
     pub const MIN_SIDE: u32 = 240;
     /// Largest side accepted, px.
     pub const MAX_SIDE: u32 = 8000;
+
+    /// The same pixels printed `print` wide.
+    pub fn printed(self, print: PrintWidth) -> PlotSize {
+        PlotSize { print, ..self }
+    }
+
+    /// Pixels per point (1/72 in) at the printed width.
+    pub fn px_per_point(&self) -> f64 {
+        self.print.px_per_point(self.width)
+    }
 }
 
 impl Default for PlotSize {
@@ -81,7 +99,11 @@ impl FromStr for PlotSize {
         let (width, height) = crate::output::parse_wxh(s)
             .filter(|(w, h)| range.contains(w) && range.contains(h))
             .ok_or_else(|| InvalidPlotSize(s.to_string()))?;
-        Ok(PlotSize { width, height })
+        Ok(PlotSize {
+            width,
+            height,
+            ..PlotSize::DEFAULT
+        })
     }
 }
 
@@ -228,6 +250,11 @@ fn finish_series(
                 first_t,
             });
         }
+        let (bucket, count) = s.decimation();
+        let note = decimation_note(bucket, count);
+        if bucket > 1 && !notes.contains(&note) {
+            notes.push(note);
+        }
         kept.push(s.finish());
     }
     kept
@@ -262,10 +289,11 @@ fn assemble_figure(
     }
 }
 
-pub(super) fn decimation_note(samples: u64) -> String {
+/// The note of a line of `count` values that keeps the smallest and the
+/// largest of every `bucket` consecutive ones.
+pub(super) fn decimation_note(bucket: u64, count: u64) -> String {
     format!(
-        "{samples} samples: each line keeps the smallest and largest value of every {} consecutive samples.",
-        samples.div_ceil(MAX_POINTS_PER_SERIES / 2)
+        "{count} values a line: each line keeps the smallest and largest of every {bucket} consecutive ones, so no peak is lost."
     )
 }
 
@@ -292,7 +320,8 @@ mod tests {
             "640x480".parse::<PlotSize>(),
             Ok(PlotSize {
                 width: 640,
-                height: 480
+                height: 480,
+                print: PrintWidth::COLUMN,
             })
         );
         assert!("640".parse::<PlotSize>().is_err());

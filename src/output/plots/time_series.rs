@@ -14,14 +14,12 @@ use super::draw::{Figure, Panel};
 use super::environment::{EnvironmentSeries, EnvironmentSetup};
 use super::series::{Series, Unwrap};
 use super::world::{WorldSeries, WorldSetup};
-use super::{
-    MAX_POINTS_PER_SERIES, OutputError, PlotError, PlotReport, PlotSize, decimation_note,
-    finish_series,
-};
+use super::{OutputError, PlotError, PlotReport, PlotSize, finish_series};
 use crate::sim::dynamics::Model;
 use crate::sim::run::RunSpec;
 use crate::sim::{
-    Integrator, Invariants, Sample, SimError, VehicleParams, WorldSample, WorldSpec, so3,
+    Integrator, Invariants, Sample, SimError, State, StepSample, VehicleParams, WorldSample,
+    WorldSpec, so3,
 };
 
 /// One figure's quantities while samples come in.
@@ -121,7 +119,6 @@ pub struct TimeSeries {
     scenario: String,
     integrator: Integrator,
     step: f64,
-    samples: u64,
     t_end: f64,
     model: Model,
     invariants: Option<Invariants>,
@@ -215,7 +212,6 @@ impl TimeSeries {
             scenario: setup.scenario,
             integrator: setup.integrator,
             step: setup.step,
-            samples: n,
             t_end: (n.saturating_sub(1)) as f64 / f64::from(setup.fps),
             model,
             invariants,
@@ -243,31 +239,47 @@ impl TimeSeries {
     /// Take one sample. Any of its values may be non-finite: those are
     /// left out of their lines and reported.
     pub fn push(&mut self, sample: &Sample) {
-        let t = sample.t;
-        let s = &sample.state;
-        let [roll, pitch, yaw] = so3::to_euler_zyx(&s.rotation);
-        let yaw = self.yaw.next(yaw);
-        let rpm = sample.rotor_rpm;
-        let drift = self.invariants.map(|inv| inv.drift(&self.model, s));
-        let values: [&[f64]; 6] = [
-            s.position.as_slice(),
-            s.velocity.as_slice(),
-            s.body_rate.as_slice(),
-            &[roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()],
-            &rpm,
-            &[s.orthogonality_error()],
-        ];
-        for (group, v) in self.groups.iter_mut().zip(values) {
-            group.push(t, v);
-        }
-        if let (Some((energy, momentum)), Some(group)) = (drift, self.groups.get_mut(6)) {
-            group.push(t, &[energy, momentum]);
-        }
+        self.push_state(sample.t, &sample.state, Some(&sample.rotor_rpm));
         if let Some(control) = self.control.as_mut() {
             control.push(sample);
         }
-        if let Some(environment) = self.environment.as_mut() {
-            environment.push(sample);
+        if let (Some(environment), Some(e)) = (self.environment.as_mut(), &sample.environment) {
+            environment.push(sample.t, e);
+        }
+    }
+
+    /// Take one integration step between two samples (the first
+    /// vehicle's; see [`crate::sim::WorldSimulation::next_observed`]): its
+    /// state, its rotor speeds where the run is open loop and its
+    /// environment go into their lines, so that no event between two
+    /// samples is lost. The closed-loop figures take the samples only.
+    pub fn push_step(&mut self, step: &StepSample) {
+        self.push_state(step.t, &step.state, step.rotor_rpm.as_ref());
+        if let (Some(environment), Some(e)) = (self.environment.as_mut(), &step.environment) {
+            environment.push(step.t, e);
+        }
+    }
+
+    /// The state's lines at `t`, and the rotors' where `rpm` is given.
+    fn push_state(&mut self, t: f64, s: &State, rpm: Option<&[f64; 4]>) {
+        let [roll, pitch, yaw] = so3::to_euler_zyx(&s.rotation);
+        let yaw = self.yaw.next(yaw);
+        let drift = self.invariants.map(|inv| inv.drift(&self.model, s));
+        let values: [Option<&[f64]>; 6] = [
+            Some(s.position.as_slice()),
+            Some(s.velocity.as_slice()),
+            Some(s.body_rate.as_slice()),
+            Some(&[roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()]),
+            rpm.map(|r| r.as_slice()),
+            Some(&[s.orthogonality_error()]),
+        ];
+        for (group, v) in self.groups.iter_mut().zip(values) {
+            if let Some(v) = v {
+                group.push(t, v);
+            }
+        }
+        if let (Some((energy, momentum)), Some(group)) = (drift, self.groups.get_mut(6)) {
+            group.push(t, &[energy, momentum]);
         }
     }
 
@@ -317,9 +329,6 @@ impl TimeSeries {
                 "The run stopped at t = {t:.4} s: {}. Lines end at the last finite sample.",
                 self.end_reason
             ));
-        }
-        if self.samples > MAX_POINTS_PER_SERIES {
-            common_notes.push(decimation_note(self.samples));
         }
         let timing = format!("({}, h = {:.3e} s)", self.integrator, self.step);
         let world_suffix = format!("{} {timing}", self.scenario);

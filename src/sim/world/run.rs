@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::recording::Recording;
 use super::rig::Rig;
 use super::{CableSample, LoadSample, WorldSample, WorldSpec};
-use crate::sim::run::{RunStats, SimError, Simulation};
+use crate::sim::run::{RunStats, SimError, Simulation, StepObserver};
 use crate::sim::state::Sample;
 
 /// What a world's cables did, over all its rigs (all zero for a world
@@ -243,6 +243,36 @@ impl WorldSimulation {
     /// (its buffers resized to the world on the first call, then reused:
     /// no allocation). `None` at the end, after an error, or once stopped.
     pub fn advance_into(&mut self, out: &mut WorldSample) -> Option<Result<(), SimError>> {
+        self.advance_observed(out, None)
+    }
+
+    /// Whether [`WorldSimulation::next_observed`] tells its observer the
+    /// first vehicle's steps: where it flies alone (not in a rig) and is
+    /// not a replay.
+    pub fn observes_first_steps(&self) -> bool {
+        self.replay.is_none() && self.solos.first().is_some_and(|(v, _)| *v == 0)
+    }
+
+    /// [`Iterator::next`], telling `observe` the first vehicle's state
+    /// after every integration step before the sample's own, where
+    /// [`WorldSimulation::observes_first_steps`]. The run is the same bit
+    /// for bit.
+    pub fn next_observed(
+        &mut self,
+        observe: StepObserver<'_>,
+    ) -> Option<Result<WorldSample, SimError>> {
+        let mut out = std::mem::replace(&mut self.buffer, WorldSample::empty());
+        let result = self.advance_observed(&mut out, Some(observe));
+        let item = result.map(|r| r.map(|()| out.clone()));
+        self.buffer = out;
+        item
+    }
+
+    fn advance_observed(
+        &mut self,
+        out: &mut WorldSample,
+        mut observe: Option<StepObserver<'_>>,
+    ) -> Option<Result<(), SimError>> {
         if let Some(error) = self.pending.take() {
             self.failed = true;
             return Some(Err(error));
@@ -270,8 +300,16 @@ impl WorldSimulation {
                 .max(sample.state.orthogonality_error());
             out.vehicles[0] = sample;
         }
+        let first_observed = self.replay.is_none();
         for (v, simulation) in &mut self.solos {
-            match simulation.next()? {
+            let next = match observe.take() {
+                Some(observe) if *v == 0 && first_observed => simulation.next_observed(observe),
+                other => {
+                    observe = other;
+                    simulation.next()
+                }
+            };
+            match next? {
                 Ok(sample) => out.vehicles[*v] = sample,
                 Err(e) => {
                     self.failed = true;
