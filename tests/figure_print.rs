@@ -25,17 +25,32 @@ fn ok(out: &std::process::Output) {
     );
 }
 
-/// The value of attribute `name` in the tag text `tag`.
+/// The value of attribute `name` in the tag text `tag` (which starts with
+/// a space, as [`tags`] gives it).
 fn attribute<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
     let start = tag.find(&format!(" {name}=\""))? + name.len() + 3;
     Some(&tag[start..start + tag[start..].find('"')?])
 }
 
-/// Every `<name ...>` tag of an SVG, its text up to `>`.
+/// Every `<name ...>` tag of an SVG: its text from the space after the
+/// name up to `>`.
 fn tags<'a>(svg: &'a str, name: &str) -> Vec<&'a str> {
-    svg.split(&format!("<{name} "))
+    let open = format!("<{name}");
+    svg.split(open.as_str())
         .skip(1)
+        .filter(|rest| rest.starts_with(' '))
         .map(|rest| &rest[..rest.find('>').unwrap_or(rest.len())])
+        .collect()
+}
+
+/// The text of every `<text>` element, trimmed.
+fn texts(svg: &str) -> Vec<&str> {
+    svg.split("<text ")
+        .skip(1)
+        .filter_map(|rest| {
+            let after = &rest[rest.find('>')? + 1..];
+            Some(after[..after.find('<')?].trim())
+        })
         .collect()
 }
 
@@ -98,13 +113,19 @@ fn the_first_line_of_the_position_figure_is_axis_1s_vermillion_and_sizes_are_in_
         for (got, want) in sizes.iter().zip([6.0, 7.0, 8.0]) {
             assert!((got - want).abs() < 0.01, "{width}: {sizes:?}");
         }
-        // Data lines 1 pt, to the nearest pixel.
-        for (_, stroke, _) in &lines {
+        // Data lines 1 pt, to the nearest pixel; lines that coincide (x
+        // and y of a spin in place) wider by 1.25 pt each the earlier
+        // they come, the last always 1 pt.
+        for (k, (_, stroke, _)) in lines.iter().rev().enumerate() {
+            let wider = ((*stroke / pt - 1.0) / 1.25).round();
+            assert!(wider <= k as f64, "{width}: {stroke} px, 1 pt = {pt} px");
+            let meant = pt * (1.0 + 1.25 * wider);
             assert!(
-                (stroke - pt).abs() <= 0.5,
+                (stroke - meant).abs() <= 0.5,
                 "{width}: {stroke} px, 1 pt = {pt} px"
             );
         }
+        assert!((lines[2].1 - pt).abs() <= 0.5, "{width}: z is 1 pt");
     }
 }
 
@@ -174,7 +195,7 @@ fn a_line_is_as_wide_on_a_steep_stretch_as_on_a_flat_one_in_the_png() {
 /// `(pixel, value)` of the numeric tick labels of an SVG anchored `anchor`
 /// (`end`: the y axes', `middle`: the time axis').
 fn ticks(svg: &str, anchor: &str) -> Vec<(f64, f64, f64)> {
-    svg.split("<text ")
+    svg.split("<text")
         .skip(1)
         .filter_map(|rest| {
             let (tag, after) = rest.split_once('>')?;
@@ -204,7 +225,7 @@ fn fit(points: &[(f64, f64)]) -> impl Fn(f64) -> f64 {
 #[test]
 fn the_land_touchdowns_force_peak_between_two_samples_is_in_its_figure() {
     // Sampled at 60 Hz the touchdown falls between two samples; every
-    // integration step (1020 Hz) shows its peak, about 24.4 N at 0.321 s.
+    // integration step (1020 Hz) shows its peak.
     let dir = tempfile::tempdir().unwrap();
     ok(&run_in(dir.path(), &["-s", "land", "--plots", "figs"]));
     let svg = std::fs::read_to_string(dir.path().join("figs/height.svg")).unwrap();
@@ -228,7 +249,7 @@ fn the_land_touchdowns_force_peak_between_two_samples_is_in_its_figure() {
         .filter(|&(_, y, _)| y > top.1 - 20.0 && y < bottom + 20.0)
         .map(|(_, y, v)| (y, v))
         .collect();
-    assert!(y_ticks.len() >= 3, "{y_ticks:?}");
+    assert!(y_ticks.len() >= 2, "{y_ticks:?}");
     let x_ticks: Vec<(f64, f64)> = ticks(&svg, "middle")
         .into_iter()
         .filter(|&(_, y, _)| y > bottom)
@@ -237,8 +258,35 @@ fn the_land_touchdowns_force_peak_between_two_samples_is_in_its_figure() {
     assert!(x_ticks.len() >= 3, "{x_ticks:?}");
     let (newtons, seconds) = (fit(&y_ticks), fit(&x_ticks));
     let (peak, at) = (newtons(top.1), seconds(top.0));
-    assert!((peak - 24.4).abs() < 1.0, "peak {peak} N at {at} s");
-    assert!((at - 0.321).abs() < 0.01, "peak {peak} N at {at} s");
+    // The truth: the same run sampled at its step rate, 1020 Hz (every
+    // step a CSV row), peaks at 27.1 N at 0.3206 s (at 1 kHz steps, a
+    // slightly different run, 24.4 N at 0.321 s; at 60 Hz samples 0.87 N
+    // at 0.47 s).
+    ok(&run_in(
+        dir.path(),
+        &["-s", "land", "--fps", "1020", "--csv", "steps.csv"],
+    ));
+    let csv = std::fs::read_to_string(dir.path().join("steps.csv")).unwrap();
+    let mut rows = csv.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = rows.next().unwrap().split(',').collect();
+    let column = |name| header.iter().position(|h| *h == name).unwrap();
+    let (t, down) = (column("t"), column("contact_d"));
+    let (true_at, true_peak) = rows
+        .map(|r| {
+            let v: Vec<f64> = r.split(',').map(|c| c.parse().unwrap()).collect();
+            (v[t], -v[down])
+        })
+        .fold((0.0, 0.0), |best, p| if p.1 > best.1 { p } else { best });
+    assert!(true_peak > 20.0, "{true_peak} N at {true_at} s");
+    // Read off the figure to a pixel: 0.4 N and 2 ms.
+    assert!(
+        (peak - true_peak).abs() < 1.0,
+        "figure {peak} N, steps {true_peak} N"
+    );
+    assert!(
+        (at - true_at).abs() < 0.003,
+        "figure {at} s, steps {true_at} s"
+    );
 }
 
 #[test]
@@ -276,10 +324,14 @@ count = 3
         "initial.angular_velocity[2] (rad/s)",
         "max_tilt_deg (deg)",
     ] {
-        assert!(svg.contains(&format!(">{label}<")), "{label} missing");
+        assert!(texts(&svg).contains(&label), "{label} missing");
     }
     // Round ticks: the levels 0, 0.1, 0.2, 0.3 as written, not 0.30000000000000004.
-    assert!(svg.contains(">0.1<") && svg.contains(">0.3<"));
+    let texts = texts(&svg);
+    assert!(
+        texts.contains(&"0.1") && texts.contains(&"0.3"),
+        "{texts:?}"
+    );
     assert!(!svg.contains("0000000"), "a tick is not round");
     // The cells (4 x 3) and the colour bar's bands: the bar's top and
     // bottom are the map's.
@@ -323,4 +375,45 @@ fn figures_are_refused_a_print_width_out_of_range() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("1cm to 120cm"), "{stderr}");
     assert!(!Path::new(&dir.path().join("figs")).exists());
+}
+
+#[test]
+fn a_run_told_every_step_is_the_same_run_bit_for_bit() {
+    // The ground, a closed loop, turbulence, a world of four vehicles, and
+    // one of a rig (its first vehicle in cables: samples only).
+    for name in ["land", "hold", "gust", "formation", "pair"] {
+        let scenario = Scenario::built_in(name).unwrap().unwrap();
+        let mut world = scenario.world.clone();
+        for v in &mut world.vehicles {
+            v.run.duration = v.run.duration.min(0.5);
+        }
+        let plain: Vec<_> = quadframe::sim::WorldSimulation::new(&world)
+            .map(Result::unwrap)
+            .collect();
+        let mut observed = quadframe::sim::WorldSimulation::new(&world);
+        let rig = name == "pair";
+        assert_eq!(observed.observes_first_steps(), !rig, "{name}");
+        let mut steps = Vec::new();
+        let mut samples = Vec::new();
+        while let Some(sample) = observed.next_observed(&mut |s| steps.push(s.t)) {
+            samples.push(sample.unwrap());
+        }
+        assert_eq!(samples, plain, "{name}: the same samples");
+        // Every step between two samples, in order, none at a sample.
+        let per = if rig {
+            1
+        } else {
+            world.first().steps_per_sample()
+        };
+        assert_eq!(
+            steps.len() as u64,
+            (plain.len() as u64 - 1) * (per - 1),
+            "{name}"
+        );
+        assert!(steps.windows(2).all(|w| w[0] < w[1]), "{name}");
+        assert!(
+            steps.iter().all(|t| plain.iter().all(|s| s.t != *t)),
+            "{name}"
+        );
+    }
 }

@@ -381,6 +381,6 @@ fn closed_loop_figures_with_zeros_on_log_axes_and_saturated_spans_are_drawn() {
     assert!(svg.contains("min 1000 rpm") && svg.contains("max 20000 rpm"));
     let fills = svg_rect_fills(&dir.path().join("rotor-limits.svg"));
     let count = |c: &str| fills.iter().filter(|f| f.eq_ignore_ascii_case(c)).count();
-    let palette = ["#0072B2", "#D55E00", "#009E73", "#CC79A7"];
+    let palette = ["#D55E00", "#009E73", "#0072B2", "#CC79A7"];
     assert_eq!(palette.map(count), [2, 1, 3, 1], "{fills:?}");
 }

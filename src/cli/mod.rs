@@ -234,7 +234,8 @@ pub struct Args {
     pub compare_integrators: bool,
 
     /// Size of every figure, WIDTHxHEIGHT in pixels (the SVGs use the same
-    /// units), each side 240 to 8000.
+    /// units), each side 240 to 8000. Its text (6 to 8 pt) and lines (1 pt)
+    /// are sized for --print-width, and its PNG is rasterised from its SVG.
     #[arg(long, value_name = "WxH", default_value_t = PlotSize::DEFAULT)]
     pub plot_size: PlotSize,
 

@@ -127,10 +127,11 @@ impl Panel {
         }
     }
 
-    /// Whether two of the panel's lines have exactly the same points.
+    /// Whether two of the panel's lines have exactly the same points (two
+    /// empty ones, all of their values left out, draw nothing).
     fn has_coinciding_lines(&self) -> bool {
         let s = &self.series;
-        (0..s.len()).any(|i| (i + 1..s.len()).any(|j| s[i].1 == s[j].1))
+        (0..s.len()).any(|i| !s[i].1.is_empty() && (i + 1..s.len()).any(|j| s[i].1 == s[j].1))
     }
 }
 
