@@ -274,9 +274,10 @@ impl Plot<'_> {
                 .set_all_tick_mark_size(px(2.0))
                 .draw()?;
             let points = rows.iter().filter_map(|r| Some((r[self.x]?, r[self.m]?)));
-            chart.draw_series(
-                points.map(|p| Circle::new(p, px(1.5), RGBColor(0, 114, 178).filled())),
-            )?;
+            // The first series' colour, as in every figure.
+            let [r, g, b] = crate::palette::SERIES[0];
+            let first_series = RGBColor(r, g, b);
+            chart.draw_series(points.map(|p| Circle::new(p, px(1.5), first_series.filled())))?;
             return Ok(());
         };
         // Room right of the map for the colour bar, its ticks and label.

@@ -351,17 +351,23 @@ impl Figure {
         let mut chart = ChartBuilder::on(&area)
             .margin_top(px(2.0))
             .margin_right(px(9.0))
-            .x_label_area_size(px(if with_time_label { 21.0 } else { 11.0 }))
+            // The panels share the time axis: only the last is labelled.
+            .x_label_area_size(px(if with_time_label { 21.0 } else { 3.0 }))
             .y_label_area_size(px(27.0))
             .build_cartesian_2d(0.0..self.t_end.max(f64::MIN_POSITIVE), y_coord)?;
 
-        // No more tick labels than fit the panel's height, 2.5 lines each.
+        // No more tick labels than fit the panel's height, 2 lines each; a
+        // log axis labels every decade where they fit.
         let (_, plot_h) = chart.plotting_area().dim_in_pixel();
-        let fit = (f64::from(plot_h) / (2.5 * Points::TICK * pt)) as usize;
-        let y_labels = fit.clamp(2, if log { 6 } else { 5 });
-        let y_span = {
+        let fit = (f64::from(plot_h) / (2.0 * Points::TICK * pt)) as usize;
+        let (y_span, decades) = {
             let r = chart.y_range();
-            (r.end - r.start).abs()
+            let decades = (r.end / r.start).abs().log10().round() as usize;
+            ((r.end - r.start).abs(), decades)
+        };
+        let y_labels = match log {
+            true if fit > decades => 12,
+            _ => fit.clamp(2, 5),
         };
         let y_format = move |v: &f64| {
             if log {
@@ -370,7 +376,13 @@ impl Figure {
                 linear_tick(*v, y_span)
             }
         };
-        let x_format = |v: &f64| linear_tick(*v, self.t_end);
+        let x_format = |v: &f64| {
+            if with_time_label {
+                linear_tick(*v, self.t_end)
+            } else {
+                String::new()
+            }
+        };
         let mut mesh = chart.configure_mesh();
         mesh.bold_line_style(RGBColor(205, 205, 205).stroke_width(px(0.4)))
             .light_line_style(RGBColor(238, 238, 238).stroke_width(px(0.3)))
