@@ -25,10 +25,13 @@ pub enum Error {
     #[error(transparent)]
     Render(#[from] RenderError),
     /// A stop signal arrived; everything written so far is complete.
-    #[error("stopped by a signal after {frames} frames; every file written is complete")]
+    #[error("stopped by a signal after {frames} frames; every file written is complete{}", untouched_note(.untouched))]
     Interrupted {
         /// Frames written.
         frames: u64,
+        /// Outputs not written because the stop came before their first
+        /// frame or row: whatever was there is as it was.
+        untouched: Vec<std::path::PathBuf>,
     },
     /// The frames asked for cannot fit in the free space of their disk.
     #[error(
@@ -77,6 +80,11 @@ impl Error {
 
     /// Process exit code: 2 for bad input, 1 for a failed run.
     pub fn exit_code(&self) -> u8 {
+        // Whatever failed once a stop signal arrived (a FIFO's open given
+        // up, a case cut short) failed because of it.
+        if crate::interrupt::requested() {
+            return crate::interrupt::EXIT_CODE;
+        }
         match self {
             Error::Scenario(_) | Error::WontFit { .. } => 2,
             Error::Render(e) if e.is_bad_input() => 2,
@@ -91,4 +99,16 @@ impl Error {
             | Error::Video(_) => 1,
         }
     }
+}
+
+/// The end of the interrupted run's message: the outputs left as they were.
+fn untouched_note(untouched: &[std::path::PathBuf]) -> String {
+    if untouched.is_empty() {
+        return String::new();
+    }
+    let names: Vec<String> = untouched.iter().map(|p| p.display().to_string()).collect();
+    format!(
+        "; not written, left as they were (the stop came before their first frame or row): {}",
+        names.join(", ")
+    )
 }

@@ -19,4 +19,5 @@ pub mod replay;
 pub mod scenario;
 pub mod sim;
 pub mod still;
+pub mod stop;
 pub mod sweep;

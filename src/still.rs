@@ -95,7 +95,10 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         }
     }
     if simulation.stats().stopped {
-        return Err(Error::Interrupted { frames: 0 });
+        return Err(Error::Interrupted {
+            frames: 0,
+            untouched: Vec::new(),
+        });
     }
     let mut paths = traces.iter().map(Trace::points);
     let first_path = paths.next().unwrap_or_default();

@@ -1,7 +1,7 @@
 //! The layers import one way. Bottom to top:
 //!
 //! ```text
-//! base (assets, diag, palette, print)  <-  sim  <-  scenario  <-  render | output  <-  run  <-  face
+//! base (assets, diag, palette, print, stop)  <-  sim  <-  scenario  <-  render | output  <-  run  <-  face
 //! ```
 //!
 //! `sim` is the physics and imports nothing else of the crate; `render`
@@ -41,7 +41,7 @@ impl Layer {
 
     fn name(self) -> &'static str {
         match self {
-            Layer::Assets => "the base (assets, diag, palette, print)",
+            Layer::Assets => "the base (assets, diag, palette, print, stop)",
             Layer::Sim => "sim (physics)",
             Layer::Scenario => "scenario (data)",
             Layer::Render => "render (pixels)",
@@ -54,7 +54,7 @@ impl Layer {
     /// The layer of a top-level module of the crate, by name.
     fn of_module(module: &str) -> Option<Layer> {
         Some(match module {
-            "assets" | "diag" | "palette" | "print" => Layer::Assets,
+            "assets" | "diag" | "palette" | "print" | "stop" => Layer::Assets,
             "sim" => Layer::Sim,
             "scenario" | "replay" => Layer::Scenario,
             "render" => Layer::Render,
@@ -81,7 +81,7 @@ impl Layer {
 }
 
 const RULE: &str = "a layer imports only from the layers below it: \
-    base (assets, diag, palette, print) <- sim <- scenario <- render | output <- run (pipeline, still, error) <- face (cli, main); \
+    base (assets, diag, palette, print, stop) <- sim <- scenario <- render | output <- run (pipeline, still, error) <- face (cli, main); \
     render and output do not import each other";
 
 /// The crate's top-level modules a line of Rust names, as

@@ -6,6 +6,7 @@ use std::time::Duration;
 use crate::output::plots::PlotReport;
 use crate::pipeline::{RunOptions, RunReport, human_bytes};
 use crate::scenario::Scenario;
+use crate::sim::cable::Cable;
 use crate::sim::control::{ControlRate, ControlStats};
 
 /// The closing line: frames, wall time, frames per second, bytes written
@@ -112,13 +113,38 @@ pub(super) fn print_summary(scenario: &Scenario, report: &RunReport) {
             count(world.cables.len(), "cable")
         );
         match &report.world_stats {
-            Some(w) => crate::note!(
-                "; {} ({:.3e} J lost), {} gone slack, largest |r| - L of a taut cable {:.1e} m",
-                count(w.jerks as usize, "jerk"),
-                w.energy_lost,
-                count(w.slackenings as usize, "cable"),
-                w.max_length_error
-            ),
+            Some(w) => {
+                // An elastic cable's going slack counts as an inextensible
+                // one's does, and its stretch is its own figure: the
+                // constraint error means nothing for it (issue 21 #5).
+                let elastic = world
+                    .cables
+                    .iter()
+                    .filter(|c| matches!(c.law, Cable::Elastic { .. }))
+                    .count();
+                let inextensible = world.cables.len() - elastic;
+                let mut lengths = Vec::new();
+                if inextensible > 0 {
+                    lengths.push(format!(
+                        "largest |r| - L of a taut inextensible cable {:.1e} m",
+                        w.max_length_error
+                    ));
+                }
+                if elastic > 0 {
+                    lengths.push(format!(
+                        "largest stretch of an elastic cable {:.3e} m",
+                        w.max_stretch
+                    ));
+                }
+                let slack = w.slackenings + w.elastic_slackenings;
+                crate::note!(
+                    "; {} ({:.3e} J lost), gone slack {}, {}",
+                    count(w.jerks as usize, "jerk"),
+                    w.energy_lost,
+                    count(slack as usize, "time"),
+                    lengths.join(", ")
+                );
+            }
             None => crate::note!(),
         }
     }

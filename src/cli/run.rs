@@ -11,7 +11,7 @@ use crate::error::Error;
 use crate::output::plots;
 use crate::pipeline::{self, FrameSelection, Outputs, RunOptions};
 use crate::render::{CameraMode, RenderOptions, Renderer};
-use crate::scenario::{Num, Origin, Overrides, Scenario, ScenarioError};
+use crate::scenario::{Num, Origin, Overrides, Scenario, ScenarioError, limits};
 use crate::still::StillOptions;
 
 /// The folder a scenario's outputs go to when no flag names one:
@@ -33,7 +33,9 @@ pub fn run(args: &Args) -> Result<(), Error> {
         dt: args.dt,
         fps: args.fps,
         integrator: args.integrator,
-        allow_long_run: args.allow_long_run,
+        // With --end the step limit is checked on the run as cut short
+        // (in `selection`), not on the whole file's (issue 21 #12).
+        allow_long_run: args.allow_long_run || args.end.is_some(),
     };
     let (mut scenario, replayed) = match &args.replay {
         Some(path) => {
@@ -100,6 +102,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
     if report.interrupted {
         return Err(Error::Interrupted {
             frames: report.frames,
+            untouched: report.untouched.clone(),
         });
     }
     if let Some(failure) = report.failure {
@@ -211,6 +214,20 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
             ));
         }
         scenario.world.set_duration(end);
+        if !args.allow_long_run {
+            let whole = std::iter::once(limits::world_length(&scenario.world, false))
+                .chain(
+                    scenario
+                        .world
+                        .vehicles
+                        .iter()
+                        .map(|v| limits::run_length(&v.run, false)),
+                )
+                .find(Result::is_err);
+            if let Some(Err(e)) = whole {
+                return Err(invalid("--end", format!("the run to --end {}", e)));
+            }
+        }
     }
     let start = args.start.unwrap_or(0.0);
     let end = scenario.spec().duration;
@@ -253,7 +270,10 @@ fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
         |integrator, e| plot.push(integrator, e),
     );
     if comparison.stopped {
-        return Err(Error::Interrupted { frames: 0 });
+        return Err(Error::Interrupted {
+            frames: 0,
+            untouched: Vec::new(),
+        });
     }
     let report = plot.write(&comparison, &dir, args.plot_size)?;
     if !args.quiet {

@@ -215,9 +215,9 @@ impl AtomicFile {
         let sink = match Target::of(destination)? {
             Target::Stdout => Sink::Stdout(BufWriter::new(std::io::stdout())),
             Target::InPlace(path) => {
-                let file = std::fs::OpenOptions::new()
-                    .write(true)
-                    .open(&path)
+                // A FIFO with no reader blocks here: opened so that a stop
+                // signal can abandon the wait.
+                let file = crate::stop::open(&path, std::fs::OpenOptions::new().write(true))
                     .map_err(err)?;
                 Sink::InPlace(BufWriter::new(file))
             }

@@ -195,7 +195,8 @@ impl CsvWriter {
         })
     }
 
-    fn path(&self) -> &Path {
+    /// The path the file goes to, as given.
+    pub fn path(&self) -> &Path {
         self.writer.get_ref().destination()
     }
 
@@ -221,6 +222,16 @@ impl CsvWriter {
         let rows = result.map_err(|e| OutputError::new(self.path().to_path_buf(), io_error(e)))?;
         self.rows += rows;
         Ok(())
+    }
+
+    /// Bytes handed to the file so far, the header included (the CSV's
+    /// buffer flushed first).
+    pub fn bytes_written(&mut self) -> Result<u64, OutputError> {
+        let path = self.path().to_path_buf();
+        self.writer
+            .flush()
+            .map_err(|e| OutputError::new(&path, e))?;
+        Ok(self.writer.get_ref().bytes_written())
     }
 
     /// Rows written so far, the header not counted.

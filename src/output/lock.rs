@@ -33,7 +33,19 @@ impl FolderLock {
     /// Lock `dir` (which must exist) for a run of `scenario`, or say who
     /// holds it ([`OutputError::Locked`]).
     pub fn acquire(dir: &Path, scenario: &str) -> Result<FolderLock, OutputError> {
-        let path = dir.join(LOCK_NAME);
+        Self::acquire_named(
+            dir,
+            LOCK_NAME,
+            &format!("scenario {}", scenario.escape_debug()),
+        )
+    }
+
+    /// Lock `dir` (which must exist) with the lock file `name` in it, for
+    /// the run `what` describes (after its pid, in the file and in the
+    /// second run's message): a sweep locks its table's own name, so that
+    /// shards share a folder but two runs of one table do not.
+    pub fn acquire_named(dir: &Path, name: &str, what: &str) -> Result<FolderLock, OutputError> {
+        let path = dir.join(name);
         let err = |e| OutputError::new(&path, e);
         for _ in 0..TRIES {
             let mut file = OpenOptions::new()
@@ -75,13 +87,7 @@ impl FolderLock {
             }
             file.set_len(0).map_err(err)?;
             file.rewind().map_err(err)?;
-            writeln!(
-                file,
-                "pid {}, scenario {}",
-                std::process::id(),
-                scenario.escape_debug()
-            )
-            .map_err(err)?;
+            writeln!(file, "pid {}, {what}", std::process::id()).map_err(err)?;
             return Ok(FolderLock { file, path });
         }
         Err(err(std::io::Error::other(

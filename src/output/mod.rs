@@ -37,13 +37,31 @@ pub enum OutputError {
         #[source]
         source: std::io::Error,
     },
-    /// Another run holds the frames folder.
+    /// A file whose projected size is more than the free space of its
+    /// disk.
     #[error(
-        "{} is in use by another quadframe run ({holder}): wait for it to end, or write the frames into another folder",
+        "{} would take about {} ({rows} rows at the {} a row its first rows took) but its disk has {} free: shorten the run or lower --fps",
+        .path.display(), human(*.needed as f64), human(*.per_row as f64), human(*.available as f64)
+    )]
+    WontFit {
+        /// The file.
+        path: PathBuf,
+        /// Rows the run writes.
+        rows: u64,
+        /// Bytes a row took, on average, so far.
+        per_row: u64,
+        /// Bytes projected.
+        needed: u64,
+        /// Free bytes on its file system.
+        available: u64,
+    },
+    /// Another run holds the frames folder (or the sweep table).
+    #[error(
+        "{} is in use by another quadframe run ({holder}): wait for it to end, or write into another folder",
         .dir.display()
     )]
     Locked {
-        /// The frames folder.
+        /// The frames (or sweep) folder.
         dir: PathBuf,
         /// Who holds it, as its lock file says (pid and scenario).
         holder: String,
@@ -120,6 +138,7 @@ impl OutputError {
             | OutputError::IsAFolder { path }
             | OutputError::ParentNotAFolder { path, .. } => path,
             OutputError::Locked { dir, .. } => dir,
+            OutputError::WontFit { path, .. } => path,
         }
     }
 }
@@ -151,4 +170,16 @@ pub(crate) fn describe(file_type: std::fs::FileType) -> &'static str {
 pub fn parse_wxh(text: &str) -> Option<(u32, u32)> {
     let (w, h) = text.split_once(['x', 'X'])?;
     Some((w.trim().parse().ok()?, h.trim().parse().ok()?))
+}
+
+/// Bytes in a unit a person reads at a glance (12.3 MB).
+fn human(bytes: f64) -> String {
+    const UNITS: [&str; 6] = ["B", "kB", "MB", "GB", "TB", "PB"];
+    let mut value = bytes.max(0.0);
+    let mut unit = 0;
+    while value >= 1024.0 && unit + 1 < UNITS.len() {
+        value /= 1024.0;
+        unit += 1;
+    }
+    format!("{value:.3} {}", UNITS[unit])
 }

@@ -21,6 +21,8 @@ pub(super) struct Drawn {
     pub(super) render: RenderTimings,
     pub(super) write: WriteStats,
     pub(super) written: Vec<(PathBuf, u64)>,
+    /// Outputs not written (no frame came), left as they were.
+    pub(super) untouched: Vec<PathBuf>,
     pub(super) interrupted: bool,
 }
 
@@ -87,15 +89,21 @@ pub(super) fn draw(
         write = stats;
         written.push((dir, write.bytes + with_size(path).1));
     }
+    let mut untouched = Vec::new();
     if let Some(video) = video {
         // Finished, not discarded, after a stop too: the frames so far make
-        // a complete video.
-        written.push(with_size(video.finish()?));
+        // a complete video. With no frame at all it is not written.
+        let path = video.path().to_path_buf();
+        match video.finish()? {
+            Some(done) => written.push(with_size(done)),
+            None => untouched.push(path),
+        }
     }
     Ok(Drawn {
         render: renderer.timings(),
         write,
         written,
+        untouched,
         interrupted,
     })
 }

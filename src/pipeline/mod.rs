@@ -151,7 +151,10 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
     // First pass: the bounding box of the centre of mass, for the camera.
     // A stop here ends the run before any output folder is touched.
     let Some(stage) = framed_stage(scenario, &options.render, crate::interrupt::flag()) else {
-        return Err(Error::Interrupted { frames: 0 });
+        return Err(Error::Interrupted {
+            frames: 0,
+            untouched: Vec::new(),
+        });
     };
     let renderer = Renderer::new(&options.render)?;
     if options.verbose {
@@ -217,6 +220,7 @@ fn finish(
     if let Some(written) = outcome.csv? {
         report.written.push(written);
     }
+    report.untouched.extend(outcome.csv_untouched);
     if let (Some(series), Some((dir, size))) = (outcome.series, &options.outputs.plots) {
         let plotted = series.write(dir, *size)?;
         report.plots = Some(plotted);
@@ -226,6 +230,7 @@ fn finish(
         report.render = drawn.render;
         report.write = drawn.write;
         report.written.extend(drawn.written);
+        report.untouched.extend(drawn.untouched);
         report.interrupted |= drawn.interrupted;
     }
     report.wall = started.elapsed();

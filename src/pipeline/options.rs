@@ -117,6 +117,9 @@ pub struct RunReport {
     /// Files written, with their sizes in bytes (a frame folder counts
     /// once, with all its files).
     pub written: Vec<(PathBuf, u64)>,
+    /// Outputs asked for but not written, because a stop came before their
+    /// first frame or row: whatever was at the path is as it was.
+    pub untouched: Vec<PathBuf>,
     /// The figures, where asked for.
     pub plots: Option<PlotReport>,
     /// Set when a stop signal ended the run early.

@@ -88,7 +88,7 @@ impl Plan {
 
 /// Free bytes for an unprivileged writer on the file system that holds
 /// `path`, or its nearest existing ancestor.
-fn available_bytes(path: &Path) -> Option<u64> {
+pub(super) fn available_bytes(path: &Path) -> Option<u64> {
     let absolute = std::path::absolute(path).ok()?;
     let existing = absolute.ancestors().find(|p| p.exists())?;
     let stats = rustix::fs::statvfs(existing).ok()?;

@@ -22,9 +22,45 @@ pub(super) struct SimOutcome {
     pub(super) world_stats: Option<WorldStats>,
     pub(super) busy: Duration,
     pub(super) csv: Result<Option<(PathBuf, u64)>, OutputError>,
+    /// The CSV's path where a stop came before its first row (not written).
+    pub(super) csv_untouched: Option<PathBuf>,
     pub(super) series: Option<TimeSeries>,
     pub(super) failure: Option<SimError>,
     pub(super) interrupted: bool,
+}
+
+/// Samples after which the CSV's size is projected from what they took
+/// and checked against its disk's free space: a few milliseconds into the
+/// run, long before a file too large for its disk has filled it.
+const PROJECT_AFTER_SAMPLES: u64 = 2000;
+
+/// Refuse a CSV (a regular file; not standard output or a FIFO) whose rows
+/// so far, scaled to the run's `samples`, would not fit in the free space
+/// of its disk (issue 21 #11: a 220 GB CSV against 74 GB free just started
+/// writing). The partial file is removed; the old one stays.
+fn check_csv_fits(writer: &mut CsvWriter, samples: u64) -> Result<(), OutputError> {
+    use crate::output::atomic::Target;
+    let Ok(Target::Replace(file)) = Target::of(writer.path()) else {
+        return Ok(());
+    };
+    let rows = writer.rows().max(1);
+    let per_sample = rows as f64 / PROJECT_AFTER_SAMPLES as f64;
+    let bytes = writer.bytes_written()? as f64;
+    let total_rows = (samples as f64 * per_sample).round();
+    let needed = bytes / rows as f64 * total_rows;
+    let Some(available) = super::plan::available_bytes(&file) else {
+        return Ok(());
+    };
+    if needed > available as f64 {
+        return Err(OutputError::WontFit {
+            path: writer.path().to_path_buf(),
+            rows: total_rows as u64,
+            per_row: (bytes / rows as f64) as u64,
+            needed: needed as u64,
+            available,
+        });
+    }
+    Ok(())
 }
 
 /// The simulation stage: steps the run, writes the CSV rows and collects
@@ -67,11 +103,18 @@ pub(super) fn simulate(
             }
         };
         let index = sample.index;
-        if let Some(writer) = csv.as_mut()
-            && let Err(e) = writer.write(&sample)
-        {
-            csv_error = Some(e);
-            break;
+        if let Some(writer) = csv.as_mut() {
+            let written = writer.write(&sample).and_then(|()| {
+                if index + 1 == PROJECT_AFTER_SAMPLES {
+                    check_csv_fits(writer, scenario.world.sample_count())
+                } else {
+                    Ok(())
+                }
+            });
+            if let Err(e) = written {
+                csv_error = Some(e);
+                break;
+            }
         }
         if let Some(series) = series.as_mut() {
             series.push_world(&sample);
@@ -86,8 +129,14 @@ pub(super) fn simulate(
     }
     drop(sender);
     // The rows written before a failure or a stop are complete: keep them.
+    // A stop before the first row leaves the old file as it was.
+    let mut csv_untouched = None;
     let csv = match (csv_error, csv) {
         (Some(e), _) => Err(e),
+        (None, Some(writer)) if interrupted && writer.rows() == 0 => {
+            csv_untouched = Some(writer.path().to_path_buf());
+            Ok(None)
+        }
         (None, Some(writer)) => writer.finish().map(|path| Some(with_size(path))),
         (None, None) => Ok(None),
     };
@@ -97,6 +146,7 @@ pub(super) fn simulate(
         world_stats: (!scenario.world.cables.is_empty()).then(|| simulation.world_stats()),
         busy,
         csv,
+        csv_untouched,
         series,
         failure,
         interrupted,

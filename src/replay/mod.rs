@@ -148,7 +148,7 @@ pub fn read_mapping(path: &Path) -> Result<Mapping, ReplayError> {
         path: path.to_path_buf(),
         source,
     };
-    let file = std::fs::File::open(path).map_err(read_error)?;
+    let file = crate::stop::open_input(path).map_err(read_error)?;
     let mut text = String::new();
     file.take(MAX_MAP_BYTES + 1)
         .read_to_string(&mut text)

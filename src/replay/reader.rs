@@ -2,7 +2,6 @@
 //! each row checked (numbers, time order, attitude) and converted to a
 //! pose in quadframe's convention, then the gaps found.
 
-use std::fs::File;
 use std::io::Read;
 use std::path::Path;
 
@@ -189,8 +188,8 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
         path: path.to_path_buf(),
         source,
     };
-    let file = File::open(path).map_err(read_error)?;
-    let size = file.metadata().map_err(read_error)?.len();
+    let file = crate::stop::open_input(path).map_err(read_error)?;
+    let size = file.regular_size().map_err(read_error)?.unwrap_or(0);
     let too_big = || ReplayError::Invalid {
         origin: Origin::File {
             path: shown.clone(),

@@ -271,10 +271,29 @@ impl Reader<'_> {
             }
             (GroundEffectModel::CheesemanBennett, None) => 0.5 * r,
         };
-        GroundEffect::new(model, r, clip).map_err(|e| {
+        let effect = GroundEffect::new(model, r, clip).map_err(|e| {
             let span = t.clip_height.as_ref().map(Spanned::span);
             self.invalid(span, format!("`ground_effect.clip_height`: {e}"))
-        })
+        })?;
+        // A clip far below the rotor's size lets the factor grow without
+        // bound near the ground (1e-9 m: the drone thrown 1.7e12 m up;
+        // 1e-300: an infinite factor blamed on dt; issue 21 #10).
+        let most = effect.factor(0.0);
+        if !(most <= limits::MAX_GROUND_EFFECT_FACTOR) {
+            let span = t.clip_height.as_ref().map(Spanned::span);
+            return Err(self.invalid(
+                span,
+                format!(
+                    "`ground_effect.clip_height` {} m makes the thrust factor at the clip {}, more than the {} accepted (measured ground effect stays under 2): give a clip of at least {} m (rotor radius {} m)",
+                    Num(clip),
+                    Num(most),
+                    Num(limits::MAX_GROUND_EFFECT_FACTOR),
+                    Num(least_clip(model, r)),
+                    Num(r)
+                ),
+            ));
+        }
+        Ok(effect)
     }
 
     fn drag(&self, t: &FileDrag) -> Result<Drag, ScenarioError> {
@@ -357,3 +376,19 @@ fn chosen<'r, 'a, T>(
 #[cfg(test)]
 #[path = "environment_tests.rs"]
 mod tests;
+
+/// The lowest clip at which `model`'s factor, for rotor radius `r`, is
+/// [`limits::MAX_GROUND_EFFECT_FACTOR`], m (rounded up a little, so that
+/// the value the message suggests is accepted).
+fn least_clip(model: GroundEffectModel, r: f64) -> f64 {
+    let k = limits::MAX_GROUND_EFFECT_FACTOR;
+    // rho = r / (4 h) at factor k: gym 1 + C rho^2 = k, C&B 1/(1 - rho^2) = k.
+    let rho = match model {
+        GroundEffectModel::Gym { coefficient } => ((k - 1.0) / coefficient).sqrt(),
+        GroundEffectModel::CheesemanBennett => (1.0 - 1.0 / k).sqrt(),
+    };
+    let h = r / (4.0 * rho);
+    // Two significant digits, rounded up.
+    let scale = 10f64.powf(h.log10().floor() - 1.0);
+    (h / scale).ceil() * scale
+}

@@ -103,9 +103,29 @@ impl<'de> Deserialize<'de> for Whole {
             fn visit_i64<E: de::Error>(self, v: i64) -> Result<Whole, E> {
                 Ok(Whole(v))
             }
+            // Past i64 (a seed of 2^63 or more) is refused, not clamped:
+            // clamped, every such seed gave the wind of 2^63 - 1 (issue 21 #6).
             fn visit_u64<E: de::Error>(self, v: u64) -> Result<Whole, E> {
-                Ok(Whole(i64::try_from(v).unwrap_or(i64::MAX)))
+                i64::try_from(v).map(Whole).map_err(|_| too_large(v))
             }
+            fn visit_i128<E: de::Error>(self, v: i128) -> Result<Whole, E> {
+                i64::try_from(v).map(Whole).map_err(|_| too_large(v))
+            }
+            fn visit_u128<E: de::Error>(self, v: u128) -> Result<Whole, E> {
+                i64::try_from(v).map(Whole).map_err(|_| too_large(v))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Whole, E> {
+                if v.fract() == 0.0 && v.abs() >= 9.2e18 {
+                    return Err(too_large(v));
+                }
+                Err(E::invalid_type(de::Unexpected::Float(v), &self))
+            }
+        }
+        fn too_large<E: de::Error>(v: impl fmt::Display) -> E {
+            E::custom(format!(
+                "{v} is more than {}, the largest whole number accepted (2^63 - 1)",
+                i64::MAX
+            ))
         }
         d.deserialize_any(V)
     }

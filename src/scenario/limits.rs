@@ -31,6 +31,11 @@ pub const ROTATION_TOLERANCE: f64 = 1e-6;
 /// (`Overrides::allow_long_run`): over half an hour of stepping at the
 /// ~5e6 steps/s a run makes today.
 pub const MAX_STEPS: f64 = 1e10;
+
+/// Largest ground-effect thrust factor `T_IGE / T_OGE` a clipping height
+/// may allow (at the clip): measured ground effect stays under 2; the
+/// default clips give 1.27 (gym) and 1.33 (Cheeseman & Bennett).
+pub const MAX_GROUND_EFFECT_FACTOR: f64 = 4.0;
 /// Longest scenario file read, bytes.
 pub const MAX_FILE_BYTES: u64 = 16 << 20;
 /// Most points in a rotor schedule.

@@ -197,7 +197,7 @@ fn read_bounded(path: &Path) -> Result<String, ScenarioError> {
         path: path.to_path_buf(),
         source,
     };
-    let file = std::fs::File::open(path).map_err(read_error)?;
+    let file = crate::stop::open_input(path).map_err(read_error)?;
     let mut bytes = Vec::new();
     file.take(limits::MAX_FILE_BYTES + 1)
         .read_to_end(&mut bytes)

@@ -161,14 +161,23 @@ impl Sweep {
         }
         let (params, plan) = r.plan(&file)?;
         for (n, p) in params.iter().enumerate() {
-            if let Some(q) = params[..n].iter().find(|q| q.path == p.path) {
+            if let Some(q) = params[..n].iter().find(|q| q.path.overlaps(&p.path)) {
                 let (line, _) = line_column(text, q.at.start);
                 return Err(r.invalid(
                     Some(p.at.clone()),
-                    format!(
-                        "`{}` is varied twice (also on line {line}); vary each field once",
-                        p.path.text
-                    ),
+                    if q.path == p.path {
+                        format!(
+                            "`{}` is varied twice (also on line {line}); vary each field once",
+                            p.path.text
+                        )
+                    } else {
+                        // Both were set, the later winning, under one
+                        // column name twice (issue 21 #7).
+                        format!(
+                            "`{}` overlaps `{}` (line {line}): one is part of the other, so a case would set it twice; vary the whole or its entries, not both",
+                            p.path.text, q.path.text
+                        )
+                    },
                 ));
             }
         }
@@ -313,7 +322,7 @@ fn read_bounded(path: &Path) -> Result<String, SweepError> {
         path: path.to_path_buf(),
         source,
     };
-    let file = std::fs::File::open(path).map_err(error)?;
+    let file = crate::stop::open_input(path).map_err(error)?;
     let mut bytes = Vec::new();
     file.take(MAX_FILE_BYTES + 1)
         .read_to_end(&mut bytes)

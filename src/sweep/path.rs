@@ -80,6 +80,13 @@ impl FieldPath {
         })
     }
 
+    /// True where one path is the other or a part of it
+    /// (`initial.angular_velocity` and `initial.angular_velocity[0]`).
+    pub fn overlaps(&self, other: &FieldPath) -> bool {
+        let n = self.steps.len().min(other.steps.len());
+        self.steps[..n] == other.steps[..n]
+    }
+
     /// The path with its indices dropped (`cable.length`), the form a
     /// scenario error names its field in.
     pub fn field_name(&self) -> String {

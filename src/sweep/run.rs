@@ -14,6 +14,7 @@ use super::SweepError;
 use super::case::{Base, CaseOutcome, Status, run_case};
 use super::file::Sweep;
 use super::table::{self, Unfinished};
+use crate::output::lock::FolderLock;
 use crate::output::{AtomicFile, OutputError};
 use crate::progress::Progress;
 use crate::still::StillOptions;
@@ -114,7 +115,22 @@ pub struct SweepReport {
 pub fn run(sweep: &Sweep, options: &SweepOptions) -> Result<SweepReport, SweepError> {
     let base = Base::new(sweep)?;
     let out = &options.out;
+    refuse_writing_inputs(sweep, options)?;
     std::fs::create_dir_all(out).map_err(|e| OutputError::new(out, e))?;
+    // Two runs of one table in one folder would append to one unfinished
+    // file and replace each other's table (issue 21 #2): the table's own
+    // lock, held to the end, refuses the second, naming the first. Shards
+    // have tables of their own, so share a folder.
+    let _lock = FolderLock::acquire_named(
+        out,
+        &format!(".{}.lock", table::table_name(options.shard)),
+        &format!(
+            "sweep {} part {}/{}",
+            sweep.name.escape_debug(),
+            options.shard.index,
+            options.shard.count
+        ),
+    )?;
     let range = options.shard.range(sweep.plan.count());
     let widths = table::param_widths(sweep);
     let head = format!(
@@ -244,6 +260,46 @@ pub fn run(sweep: &Sweep, options: &SweepOptions) -> Result<SweepReport, SweepEr
         wall,
         figure,
     })
+}
+
+/// Refuse a sweep whose `--out` folder would write over the sweep file or
+/// its base scenario (issue 21 #8: `sweep s/summary.csv --out s` replaced
+/// its own sweep file with its table), as the single run refuses an output
+/// over its scenario file.
+fn refuse_writing_inputs(sweep: &Sweep, options: &SweepOptions) -> Result<(), SweepError> {
+    let Ok(out) = std::fs::canonicalize(&options.out) else {
+        return Ok(()); // no folder yet: nothing in it to overwrite
+    };
+    let table = table::table_name(options.shard);
+    let mut written = vec![
+        out.join(&table),
+        out.join(table::unfinished_name(options.shard)),
+    ];
+    if let Some((metric, _)) = &options.plot {
+        for ext in ["png", "svg"] {
+            written.push(out.join(format!("sweep-{metric}.{ext}")));
+        }
+    }
+    let cases = out.join("cases");
+    for (what, input) in [
+        ("sweep file", sweep.path.as_str()),
+        ("base scenario", sweep.base.label.as_str()),
+    ] {
+        let Ok(input) = std::fs::canonicalize(input) else {
+            continue; // a built-in: no file
+        };
+        let case_file = options.outputs.any() && input.starts_with(&cases);
+        if written.contains(&input) || case_file {
+            return Err(SweepError::Flag {
+                flag: "--out",
+                message: format!(
+                    "the sweep would write over its own {what} {}: give --out another folder, or move the file",
+                    input.display()
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Case `index`: validated, run, its outputs written; `None` where a stop

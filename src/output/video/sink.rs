@@ -17,7 +17,7 @@ pub const VIDEO_QUEUE: usize = 4;
 pub struct VideoSink {
     path: PathBuf,
     sender: Option<SyncSender<(f64, Vec<u8>)>>,
-    thread: Option<JoinHandle<Result<PathBuf, VideoError>>>,
+    thread: Option<JoinHandle<Result<Option<PathBuf>, VideoError>>>,
 }
 
 impl VideoSink {
@@ -26,10 +26,18 @@ impl VideoSink {
         let mut writer = VideoWriter::create(path, width, height, fps)?;
         let (sender, receiver) = sync_channel::<(f64, Vec<u8>)>(VIDEO_QUEUE);
         let thread = std::thread::spawn(move || {
+            let mut frames = 0_u64;
             for (time, rgba) in receiver {
                 writer.write_frame(time, &rgba)?;
+                frames += 1;
             }
-            writer.finish()
+            // A video of no frame (a stop before the first) is no video:
+            // dropped unfinished, it leaves the old file as it was
+            // (issue 21 #3).
+            if frames == 0 {
+                return Ok(None);
+            }
+            writer.finish().map(Some)
         });
         Ok(VideoSink {
             path: path.to_path_buf(),
@@ -53,18 +61,24 @@ impl VideoSink {
     }
 
     /// Close the input and wait for the writer to end.
-    fn join(&mut self) -> Result<PathBuf, VideoError> {
+    fn join(&mut self) -> Result<Option<PathBuf>, VideoError> {
         drop(self.sender.take());
         match self.thread.take().map(JoinHandle::join) {
             Some(Ok(result)) => result,
             Some(Err(panic)) => std::panic::resume_unwind(panic),
-            None => Ok(self.path.clone()),
+            None => Ok(Some(self.path.clone())),
         }
     }
 
-    /// Close the input and wait for the file to be finished; its path.
-    pub fn finish(mut self) -> Result<PathBuf, VideoError> {
+    /// Close the input and wait for the file to be finished; its path, or
+    /// `None` where no frame came (the file, if any, left as it was).
+    pub fn finish(mut self) -> Result<Option<PathBuf>, VideoError> {
         self.join()
+    }
+
+    /// The path the video goes to.
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 }
 

@@ -351,6 +351,9 @@ impl Rig {
                 let error = (distance - link.length).abs();
                 self.world.max_length_error = self.world.max_length_error.max(error);
             }
+            if taut && matches!(link.law, Cable::Elastic { .. }) {
+                self.world.max_stretch = self.world.max_stretch.max(distance - link.length);
+            }
             out.cables[self.cable_index[c]] = CableSample {
                 tension: if taut { tensions[c].max(0.0) } else { 0.0 },
                 taut,

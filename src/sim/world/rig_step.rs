@@ -327,7 +327,10 @@ impl Rig {
             }
             if let Cable::Elastic { .. } = link.law {
                 link.phase = match link.phase {
-                    Phase::Taut => Phase::Slack,
+                    Phase::Taut => {
+                        self.world.elastic_slackenings += 1;
+                        Phase::Slack
+                    }
                     Phase::Slack => Phase::Taut,
                 };
                 self.world.elastic_switches += 1;

@@ -23,6 +23,9 @@ pub struct WorldStats {
     /// Elastic cables going from stretched to not, or back (located, so
     /// that the kink of the law falls between two pieces of a step).
     pub elastic_switches: u64,
+    /// Elastic cables going from stretched to not (slack): the summary's
+    /// "gone slack" counts these with [`WorldStats::slackenings`].
+    pub elastic_slackenings: u64,
     /// Event instants located (each may switch several cables at once).
     pub events: u64,
     /// Energy removed by the jerks, J.
@@ -35,6 +38,9 @@ pub struct WorldStats {
     /// Largest `| |r| - L |` of a taut inextensible cable over the
     /// samples, m: the integrator's drift off the constraint.
     pub max_length_error: f64,
+    /// Largest stretch `|r| - L` of an elastic cable over the samples, m
+    /// (0 where none was stretched).
+    pub max_stretch: f64,
 }
 
 impl WorldStats {
@@ -42,6 +48,7 @@ impl WorldStats {
         self.jerks += other.jerks;
         self.slackenings += other.slackenings;
         self.elastic_switches += other.elastic_switches;
+        self.elastic_slackenings += other.elastic_slackenings;
         self.events += other.events;
         self.energy_lost += other.energy_lost;
         self.capped_steps += other.capped_steps;
@@ -50,6 +57,7 @@ impl WorldStats {
             (a, b) => a.or(b),
         };
         self.max_length_error = self.max_length_error.max(other.max_length_error);
+        self.max_stretch = self.max_stretch.max(other.max_stretch);
     }
 }
 
