@@ -10,6 +10,8 @@
 /// An sRGB colour, 8 bits per channel.
 pub type Srgb = [u8; 3];
 
+pub mod vision;
+
 /// The Okabe-Ito palette (sRGB), by its published names.
 pub mod okabe_ito {
     use super::Srgb;

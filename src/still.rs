@@ -137,7 +137,7 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
     }
     still.set_efficiency(
         &efficiency,
-        "a rotor crossed out in red: failed there; its disc part filled, rim dashed: degraded",
+        "a rotor crossed out: failed there; its disc part filled, rim dashed: degraded",
     )?;
     Ok(still)
 }

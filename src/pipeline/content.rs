@@ -228,9 +228,7 @@ pub fn environment_legend(world: &WorldSpec) -> Vec<String> {
         parts.push("arrow top right: the wind at the drone, in the image plane".to_string());
     }
     if health {
-        parts.push(
-            "rotor crossed out in red: failed; disc part filled, rim dashed: degraded".to_string(),
-        );
+        parts.push("rotor crossed out: failed; disc part filled, rim dashed: degraded".to_string());
     }
     if !parts.is_empty() {
         lines.push(parts.join("   "));

@@ -55,8 +55,7 @@ pub(super) fn mesh_layout() -> wgpu::VertexBufferLayout<'static> {
 }
 
 pub(super) fn line_layout() -> wgpu::VertexBufferLayout<'static> {
-    const ATTRIBUTES: [wgpu::VertexAttribute; 3] =
-        wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4];
+    const ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4, 3 => Float32x4, 4 => Float32x4];
     wgpu::VertexBufferLayout {
         array_stride: std::mem::size_of::<LineInstance>() as u64,
         step_mode: wgpu::VertexStepMode::Instance,

@@ -342,11 +342,11 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         input.initial_position,
     );
     if !reference.is_empty() {
-        let entry = "dashed magenta line: the reference path the controller follows";
+        let entry = "dashed grey line: the reference path the controller follows";
         legend.insert(1, entry.to_string());
     }
     if samples.iter().any(|s| s.desired_rotation.is_some()) {
-        let entry = "faint axes at each pose: the desired frame Rd; a red-orange rotor: held at its speed limit";
+        let entry = "faint axes at each pose: the desired frame Rd; a hatched rotor, thick yellow rim: held at its speed limit";
         legend.insert(legend.len().min(2), entry.to_string());
     }
     if !world.is_empty() {

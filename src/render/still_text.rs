@@ -18,16 +18,16 @@ pub(super) fn legend(
     initial: Vector3<f64>,
 ) -> Vec<String> {
     let mut legend = vec![format!(
-        "teal line: centre-of-mass path from t = 0 to {} s",
+        "purple line: centre-of-mass path from t = 0 to {} s",
         trim_number(duration)
     )];
     if poses > 1 {
         legend.push(format!(
-            "a pose every {:.*} s: body axes b1 red, b2 green, b3 blue",
+            "a pose every {:.*} s: body axes b1 vermillion, b2 green, b3 blue",
             time_decimals, step_between
         ));
     } else {
-        legend.push("the pose at t = 0: body axes b1 red, b2 green, b3 blue".to_string());
+        legend.push("the pose at t = 0: body axes b1 vermillion, b2 green, b3 blue".to_string());
     }
     legend.push(format!(
         "faint drone drawn x{:.1}: rotors orange CW, violet CCW from above",

@@ -1,5 +1,6 @@
-//! The marks of a closed-loop run: the reference path (thin, dashed, in
-//! its own colour; a cross where it is a single point, a setpoint) and
+//! The marks of a closed-loop run: the reference path (thin, dark grey,
+//! dashed on a light halo, under the flown trace; a cross where it is a
+//! single point, a setpoint) and
 //! the desired attitude Rd as a ghost triad (thin, translucent arrows in
 //! the body triad's colours). Saturated rotors are drawn with the drone
 //! (`geometry`). Open-loop content has none of these, and draws nothing
@@ -9,6 +10,7 @@ use nalgebra::Vector3;
 
 use super::geometry::f32x3;
 use super::palette::srgb_to_linear as linear;
+use super::strip::Dashes;
 use super::{Builder, PoseMark, SceneContent, TracePoint};
 
 /// Most points of a reference path drawn: a longer one is thinned to
@@ -34,8 +36,8 @@ pub const MAX_OTHER_REFERENCES: usize = 32;
 pub(super) const GHOST_ALPHA: f32 = 0.45;
 
 impl Builder<'_> {
-    /// The reference path, dashed, drawn over the trace where they meet
-    /// (the trace of a well-tracked run lies on it), bounded: at most
+    /// The reference path, dashed on a light halo, drawn under the trace
+    /// where they meet (the trace of a well-tracked run lies on it), bounded: at most
     /// [`MAX_REFERENCE_POINTS`] points and [`MAX_DASHES`] dashes.
     pub(super) fn reference(&mut self, content: &SceneContent) {
         self.reference_path(&content.reference);
@@ -57,12 +59,11 @@ impl Builder<'_> {
         }
         path.retain(finite);
         // Pulled a few pixels' depth towards the eye (the camera is
-        // orthographic: same place on screen), so that the trace of a
-        // well-tracked run, a hair in front of it, does not hide it.
-        let lift = self.camera.towards_eye() * (6.0 * self.camera.metres_per_pixel());
-        if lift.iter().all(|v| v.is_finite()) {
-            path.iter_mut().for_each(|p| *p += lift);
-        }
+        // orthographic: same place on screen), so that the grid and the
+        // ground do not hide it, but half as far as the traces, which
+        // lie over it.
+        let lift = self.trace_lift * 0.5;
+        path.iter_mut().for_each(|p| *p += lift);
         // Points closer than a few pixels add segments (each one costs
         // fill time on a CPU rasteriser) but no shape: a chord of 3 px
         // strays 0.01 px from a circle 80 px across. The ends are kept.
@@ -99,47 +100,14 @@ impl Builder<'_> {
             return;
         }
         let on_screen = f64::from((DASH_PIXELS * self.px).max(MIN_DASH_PIXELS));
-        let period = (on_screen * self.camera.metres_per_pixel()).max(total / MAX_DASHES as f64);
-        if !(period.is_finite() && period > 0.0) {
-            return;
-        }
-        let on = DASH_ON * period;
-        // Distance into the current dash period; each pass of the inner
-        // loop either ends the segment or ends a dash or a gap, so the
-        // passes are bounded by the segments plus twice the dashes.
-        let mut phase = 0.0;
-        for w in path.windows(2) {
-            let (a, b) = (w[0], w[1]);
-            let length = (b - a).norm();
-            if !(length > 0.0 && length.is_finite()) {
-                continue;
-            }
-            let at = |u: f64| a + (b - a) * (u / length);
-            let mut u = 0.0;
-            while u < length {
-                if phase < on {
-                    let end = u + (on - phase);
-                    if end <= length {
-                        self.line(at(u), at(end), width, colour);
-                        phase = on;
-                        u = end;
-                    } else {
-                        self.line(at(u), b, width, colour);
-                        phase += length - u;
-                        u = length;
-                    }
-                } else {
-                    let end = u + (period - phase);
-                    if end <= length {
-                        phase = 0.0;
-                        u = end;
-                    } else {
-                        phase += length - u;
-                        u = length;
-                    }
-                }
-            }
-        }
+        let period = on_screen * self.camera.metres_per_pixel();
+        let dashes = Dashes {
+            period,
+            on: DASH_ON * period,
+        };
+        // A light halo under each dash, so that it reads over the grid.
+        let halo = (linear(s.palette.background, 1.0), (2.0 * self.px).max(1.5));
+        self.dashed(&path, dashes, width, colour, Some(halo));
     }
 
     /// The desired attitude Rd of a pose, where a controller gives one:
@@ -263,12 +231,24 @@ mod tests {
         };
         let h = build(&s, &ghost, &atlas);
         assert_eq!(g.opaque, h.opaque);
-        assert_eq!(g.lines.len(), h.lines.len());
+        // The saturated rotor's hatching.
+        assert_eq!(
+            h.lines.len(),
+            g.lines.len() + super::super::geometry::HATCH_LINES
+        );
         // Three ghost shafts, and three heads of 16 sides, two triangles a side.
         assert_eq!(h.translucent_lines.len(), g.translucent_lines.len() + 3);
         assert_eq!(h.translucent.len(), g.translucent.len() + 3 * 3 * 32);
         let warning = linear(s.palette.saturated, 1.0);
-        assert_eq!(h.lines.iter().filter(|l| l.color == warning).count(), 24);
+        // A thick rim of 24 pieces and the hatching: shape, not only hue.
+        let marked = h.lines.iter().filter(|l| l.color == warning);
+        assert_eq!(
+            marked.clone().count(),
+            24 + super::super::geometry::HATCH_LINES
+        );
+        let plain_rim = (2.0 * s.pixel_scale()).max(1.2);
+        let thick = marked.filter(|l| l.start_width[3] > 2.0 * plain_rim - 1e-3);
+        assert_eq!(thick.count(), 24);
         assert!(g.lines.iter().all(|l| l.color != warning));
     }
 }

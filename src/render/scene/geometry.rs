@@ -19,6 +19,8 @@ pub struct MeshVertex {
 }
 
 /// One thick segment: endpoints in world space (NED, m), width in pixels.
+/// A segment of a path (a strip) also knows its neighbours, so that the
+/// shader mitres its ends into theirs instead of capping them.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct LineInstance {
@@ -28,6 +30,35 @@ pub struct LineInstance {
     pub end_pad: [f32; 4],
     /// Linear RGBA.
     pub color: [f32; 4],
+    /// The path's point before the start, w = 1; w = 0 where the path
+    /// starts here (a round cap).
+    pub previous: [f32; 4],
+    /// The path's point after the end, w = 1; w = 0 where the path ends
+    /// here (a round cap).
+    pub next: [f32; 4],
+}
+
+impl LineInstance {
+    /// A lone segment from `a` to `b`, capped round at both ends.
+    pub fn segment(a: [f32; 3], b: [f32; 3], width: f32, color: [f32; 4]) -> LineInstance {
+        LineInstance {
+            start_width: [a[0], a[1], a[2], width],
+            end_pad: [b[0], b[1], b[2], 0.0],
+            color,
+            previous: [0.0; 4],
+            next: [0.0; 4],
+        }
+    }
+
+    /// Whether the start joins the path's previous segment.
+    pub fn joins_previous(&self) -> bool {
+        self.previous[3] > 0.5
+    }
+
+    /// Whether the end joins the path's next segment.
+    pub fn joins_next(&self) -> bool {
+        self.next[3] > 0.5
+    }
 }
 
 impl Builder<'_> {
@@ -40,11 +71,7 @@ impl Builder<'_> {
         } else {
             &mut self.out.lines
         };
-        target.push(LineInstance {
-            start_width: [a[0], a[1], a[2], width],
-            end_pad: [b[0], b[1], b[2], 0.0],
-            color,
-        });
+        target.push(LineInstance::segment(a, b, width, color));
     }
 
     pub(super) fn triangle(&mut self, p: [Vector3<f64>; 3], color: [f32; 4], translucent: bool) {
@@ -219,20 +246,36 @@ impl Builder<'_> {
             let disc = linear(colour, 0.35 * a);
             let rim_colour = linear(colour, a);
             let rim_width = (2.0 * self.px).max(1.2);
-            // A rotor held at a speed limit: disc and a thicker rim in the
-            // warning colour; the chevron keeps the spin colour.
-            let (disc, rim_paint, rim_width) = if saturated {
-                let warning = s.palette.saturated;
-                (
-                    linear(warning, 0.6 * a),
-                    linear(warning, a),
-                    (4.0 * self.px).max(2.0),
-                )
+            // A rotor held at a speed limit: a thick rim in the warning
+            // colour and hatching over its disc (shape as well as hue);
+            // the disc and the chevron keep the spin colour.
+            let (rim_paint, rim_width) = if saturated {
+                let warning = linear(s.palette.saturated, a);
+                let hatch = (2.0 * self.px).max(1.2);
+                for k in 0..HATCH_LINES {
+                    // Chords across the disc at 45 degrees to the arm.
+                    let offset = (k as f64 + 0.5) / HATCH_LINES as f64 * 2.0 - 1.0;
+                    let along = (1.0 - offset * offset).max(0.0).sqrt();
+                    let (u, v) = (
+                        Vector3::new(1.0, 1.0, 0.0) * std::f64::consts::FRAC_1_SQRT_2,
+                        Vector3::new(1.0, -1.0, 0.0) * std::f64::consts::FRAC_1_SQRT_2,
+                    );
+                    let z = Vector3::new(0.0, 0.0, -0.55 * ht);
+                    let centre = p + v * (offset * radius) + z;
+                    let (from, to) = (centre - u * (along * radius), centre + u * (along * radius));
+                    self.line(
+                        s.body_point(pose, from),
+                        s.body_point(pose, to),
+                        hatch,
+                        warning,
+                    );
+                }
+                (warning, (5.0 * self.px).max(2.5))
             } else {
-                (disc, rim_colour, rim_width)
+                (rim_colour, rim_width)
             };
-            // Issue 12: a failed rotor (efficiency 0) has no disc, a red
-            // rim and a red cross over it; a degraded one has its disc
+            // Issue 12: a failed rotor (efficiency 0) has no disc, a rim
+            // and a cross over it in the failure colour; a degraded one has its disc
             // filled over the fraction of its turn that it still gives,
             // and its rim dashed. NaN counts as healthy.
             let failed = efficiency <= 0.0;
@@ -282,6 +325,101 @@ impl Builder<'_> {
     }
 }
 
+/// Hatching lines across a saturated rotor's disc.
+pub(super) const HATCH_LINES: usize = 4;
+
 pub(super) fn f32x3(v: Vector3<f64>) -> [f32; 3] {
     [v.x as f32, v.y as f32, v.z as f32]
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Matrix3, Rotation3};
+
+    use super::super::palette::srgb_to_linear;
+    use super::super::{TracePoint, build, stage};
+    use super::*;
+    use crate::render::text::GlyphAtlas;
+
+    #[test]
+    fn b1_has_an_arrowhead_at_every_pose_faint_ones_too() {
+        let s = stage::tests::stage();
+        let atlas = GlyphAtlas::new(s.font_size()).unwrap();
+        let poses: Vec<PoseMark> = (0..5)
+            .map(|k| {
+                let r = Rotation3::from_euler_angles(0.0, 0.0, 0.4 * k as f64).into_inner();
+                PoseMark::new(
+                    Vector3::new(0.3 * k as f64, 0.0, -1.0),
+                    r,
+                    if k == 4 { 1.0 } else { 0.3 },
+                )
+            })
+            .collect();
+        let content = SceneContent {
+            poses: poses.clone(),
+            ..Default::default()
+        };
+        let g = build(&s, &content, &atlas);
+        let b1 = srgb_to_linear(s.palette.body[0], 1.0);
+        for pose in &poses {
+            let tip = pose.position + pose.rotation.column(0) * s.body_axis_length;
+            let at_tip = g
+                .opaque
+                .iter()
+                .filter(|v| v.color == b1)
+                .filter(|v| (Vector3::from(v.position.map(f64::from)) - tip).norm() < 1e-4)
+                .count();
+            // The cone's 16 sides meet at its tip.
+            assert_eq!(at_tip, 16, "pose at {:?}", pose.position);
+        }
+    }
+
+    #[test]
+    fn the_trace_keeps_at_least_40_percent_of_its_colour_however_old() {
+        let s = stage::tests::stage();
+        let atlas = GlyphAtlas::new(s.font_size()).unwrap();
+        let trace: Vec<TracePoint> = (0..200)
+            .map(|k| TracePoint {
+                t: 0.5 * k as f64,
+                position: Vector3::new(0.02 * k as f64, 0.01 * k as f64, -1.0),
+            })
+            .collect();
+        let content = SceneContent {
+            trace,
+            time: 100.0,
+            poses: vec![PoseMark::new(
+                Vector3::new(4.0, 2.0, -1.0),
+                Matrix3::identity(),
+                1.0,
+            )],
+            ..Default::default()
+        };
+        let g = build(&s, &content, &atlas);
+        let p = s.palette;
+        let strength = |c: [f32; 4]| {
+            // The part of the trace's colour in c (linear, by the channel
+            // that differs most from the background).
+            let (t, b) = (
+                srgb_to_linear(p.trace, 1.0),
+                srgb_to_linear(p.background, 1.0),
+            );
+            let i = (0..3)
+                .max_by(|&i, &j| (t[i] - b[i]).abs().total_cmp(&(t[j] - b[j]).abs()))
+                .unwrap();
+            let (ts, bs) = (p.trace[i] as f32, p.background[i] as f32);
+            let srgb = |v: f32| if v <= 0.0031308 { 12.92 * v } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 } * 255.0;
+            (srgb(c[i]) - bs) / (ts - bs)
+        };
+        let trace_colours: Vec<f32> = g
+            .lines
+            .iter()
+            .filter(|l| l.start_width[3] == (4.0 * s.pixel_scale()).max(1.5))
+            .map(|l| strength(l.color))
+            .collect();
+        assert!(trace_colours.len() > 20);
+        let oldest = trace_colours[0];
+        assert!(oldest >= 0.395, "oldest part keeps {oldest}");
+        assert!(oldest < 0.5, "and still fades: {oldest}");
+        assert!((trace_colours[trace_colours.len() - 1] - 1.0).abs() < 0.01);
+    }
 }

@@ -128,11 +128,7 @@ impl Stage {
                 let edge = linear(self.palette.ground_edge, 1.0);
                 let width = (3.0 * self.pixel_scale()).max(2.0);
                 let (p, q) = (f32x3(at(a0, height)), f32x3(at(a1, height)));
-                lines.push(LineInstance {
-                    start_width: [p[0], p[1], p[2], width],
-                    end_pad: [q[0], q[1], q[2], 0.0],
-                    color: edge,
-                });
+                lines.push(LineInstance::segment(p, q, width, edge));
             }
         }
         self.ground = Some(GroundMark {

@@ -17,26 +17,32 @@
 //! What is drawn, in the NED world frame:
 //! - the inertial triad at the origin, thin and dark, labelled N, E, D;
 //! - for each [`PoseMark`]: the body triad along the columns of R (thick,
-//!   labelled b1, b2, b3; e1 red, e2 green, e3 blue) and the drone (hub,
+//!   labelled b1, b2, b3; e1 vermillion, e2 bluish green, e3 blue, the
+//!   shared [`crate::palette::AXIS`], each with an arrowhead at every
+//!   pose) and the drone (hub,
 //!   arms to the four rotor positions, rotor discs coloured by spin sense
 //!   with a chevron showing it, a nose marker along b1);
-//! - the centre-of-mass trace, fading towards the background with age;
+//! - the centre-of-mass trace, one joined strip (`strip`), fading
+//!   towards the background with age but keeping at least 40 % of its
+//!   colour, over the reference path;
 //! - where a controller flies the run ([`control`]): the reference path,
-//!   thin and dashed in its own colour (a cross where it is one point),
+//!   thin, dark grey and dashed on a light halo, under the trace (a cross
+//!   where it is one point),
 //!   the desired attitude Rd of each pose as a ghost triad (thin,
 //!   translucent, no heads' labels), and each rotor held at a speed limit
-//!   with its rim and disc in the warning colour;
+//!   hatched, with a thick rim in the warning colour;
 //! - in a world of several bodies ([`world`]): each other body's trace in
 //!   its own colour, each load as a shaded sphere, each cable as a line
 //!   (taut: solid, coloured by tension; slack: hanging as a catenary of
-//!   its length, thinner, grey), and each drone's name beside it;
+//!   its length, thin and dashed), and each drone's name beside it;
 //! - a grid at a round spacing behind everything: below it (seen from
 //!   iso or top), or in the vertical plane at the back (front, side);
 //! - where the run has a ground (`ground`): the floor at its height (the
 //!   grid on it) and each pose's shadow straight below it;
 //! - where wind is on (`environment`): an arrow in the top right corner,
 //!   the wind's direction in the image plane, and its speed; a failed
-//!   rotor crossed out in red, a degraded one's disc part filled;
+//!   rotor crossed out in the failure colour, a degraded one's disc part
+//!   filled;
 //! - text: the overlay lines top left, the legend bottom left.
 
 use std::sync::Arc;
@@ -54,6 +60,7 @@ mod ground;
 mod labels;
 pub mod palette;
 pub mod stage;
+mod strip;
 pub mod trace;
 pub mod world;
 
@@ -66,6 +73,10 @@ pub use palette::{Background, Palette, Srgb, srgb_to_linear};
 pub use stage::{Grid, MAX_GRID_LINES, Stage, font_size, round_up_nice};
 pub use trace::{Trace, TracePoint};
 pub use world::{BodyTrace, CableMark, LoadMark, MAX_CABLES, MAX_LOADS, MAX_TRACES, world_legend};
+
+/// How far the traces are drawn towards the eye, pixels of depth (the
+/// reference path is drawn half as far, so that it lies under them).
+const TRACE_LIFT_PIXELS: f64 = 6.0;
 
 /// Most poses one picture draws (the still draws at most 64).
 pub const MAX_POSES: usize = 256;
@@ -92,8 +103,8 @@ pub struct PoseMark {
     pub colour: Option<usize>,
     /// Efficiency of rotors 1..4 (issue 12): 1 healthy; a degraded rotor
     /// (between 0 and 1) has its disc filled over that fraction of its
-    /// turn and its rim dashed; a failed one (0 or less) is crossed out
-    /// in red. All 1 where no schedule is on.
+    /// turn and its rim dashed; a failed one (0 or less) is crossed out.
+    /// All 1 where no schedule is on.
     pub efficiency: [f64; 4],
 }
 
@@ -170,24 +181,36 @@ struct Builder<'a> {
     camera: Camera,
     atlas: &'a GlyphAtlas,
     px: f32,
+    /// Where the traces are drawn from their points: a few pixels'
+    /// depth towards the eye (the camera is orthographic: the same place
+    /// on screen), so that a flown trace lies over the reference path it
+    /// follows.
+    trace_lift: Vector3<f64>,
     out: SceneGeometry,
 }
 
 /// Build the geometry of one picture.
 pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> SceneGeometry {
+    let camera = stage.camera_for(content);
+    let lift = camera.towards_eye() * (TRACE_LIFT_PIXELS * camera.metres_per_pixel());
     let mut b = Builder {
         stage,
-        camera: stage.camera_for(content),
+        camera,
         atlas,
         px: stage.pixel_scale(),
+        trace_lift: if lift.iter().all(|v| v.is_finite()) {
+            lift
+        } else {
+            Vector3::zeros()
+        },
         out: SceneGeometry::default(),
     };
     b.ground();
     b.grid();
     b.shadows(content);
+    b.reference(content);
     b.trace(content);
     b.body_traces(content);
-    b.reference(content);
     b.inertial_triad();
     b.cables(content);
     b.loads(content);

@@ -300,8 +300,8 @@ impl Stage {
         ];
         if self.closed_loop {
             lines.push(
-                "dashed magenta: reference path   faint axes: desired frame Rd   \
-                 red-orange rotor: at its speed limit"
+                "dashed grey: reference path   faint axes: desired frame Rd   \
+                 hatched rotor: at its speed limit"
                     .to_string(),
             );
         }

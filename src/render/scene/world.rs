@@ -1,7 +1,8 @@
 //! The marks of a world's other bodies: each one's trace in its own
 //! colour, the loads as shaded spheres, the cables as lines (taut:
-//! straight and solid, coloured by tension on a scale the legend shows;
-//! slack: hanging as a catenary of the cable's length, thinner, grey),
+//! straight, solid and thick, coloured by tension on a scale of one hue,
+//! light to dark, that the legend shows; slack: hanging as a catenary of
+//! the cable's length, thin and dashed in the scale's light end),
 //! and the tension scale drawn beside the legend's last line. A single
 //! drone has none of these and draws nothing here.
 
@@ -9,15 +10,22 @@ use nalgebra::Vector3;
 
 use super::catenary::catenary;
 use super::palette::{BODY_COLOUR_NAMES, mix, srgb_to_linear as linear};
+use super::strip::Dashes;
 use super::{Builder, SceneContent, Trace, TracePoint};
 use crate::render::format::trim_number;
 
+/// The least part of its colour a trace keeps however old (blended
+/// towards the background with age down to this), so that its oldest
+/// part still reads.
+pub const LEAST_TRACE_STRENGTH: f64 = 0.4;
 /// Most traces beyond the first drawn.
 pub const MAX_TRACES: usize = 512;
 /// Most loads drawn.
 pub const MAX_LOADS: usize = 256;
 /// Most cables drawn.
 pub const MAX_CABLES: usize = 256;
+/// Dash period of a slack cable, design pixels.
+const SLACK_DASH_PIXELS: f32 = 10.0;
 /// Segments of a slack cable's curve.
 const CABLE_SEGMENTS: usize = 32;
 /// A load's sphere: rings from pole to pole, and segments round each.
@@ -69,7 +77,7 @@ pub fn world_legend(
     if cables {
         if !short {
             lines.push(format!(
-                "cables: slack grey, hanging; taut straight, coloured by tension ({low} to {high})"
+                "cables: slack thin, dashed, hanging; taut thick, straight, coloured by tension ({low} to {high})"
             ));
         }
         // Short, so that the scale drawn after it fits.
@@ -117,28 +125,39 @@ pub struct CableMark {
 
 impl Builder<'_> {
     /// A path, oldest first, fading from `colour` towards the background
-    /// with age up to the picture's time, through at most `most` points.
+    /// with age up to the picture's time but never below
+    /// [`LEAST_TRACE_STRENGTH`] of its colour, through at most `most`
+    /// points, as one joined strip. Returns the segments drawn.
     pub(super) fn path(
         &mut self,
         points: &[TracePoint],
         time: f64,
         colour: super::Srgb,
         most: usize,
-    ) {
+    ) -> usize {
         let s = self.stage;
         let Some(first) = points.first() else {
-            return;
+            return 0;
         };
         let span = (time - first.t).max(1.0);
         let width = (4.0 * self.px).max(1.5);
         let step = points.len().div_ceil(most.max(2)).max(1);
-        let mut previous = first.position;
-        for point in points.iter().step_by(step).skip(1) {
-            let age = (time - point.t).max(0.0) / span;
-            let c = mix(colour, s.palette.background, 0.8 * age);
-            self.line(previous, point.position, width, linear(c, 1.0));
-            previous = point.position;
+        let fade = 1.0 - LEAST_TRACE_STRENGTH;
+        let mut kept: Vec<_> = points
+            .iter()
+            .step_by(step)
+            .map(|point| {
+                let age = ((time - point.t).max(0.0) / span).min(1.0);
+                let c = mix(colour, s.palette.background, fade * age);
+                (point.position + self.trace_lift, linear(c, 1.0))
+            })
+            .collect();
+        if let Some(last) = points.last()
+            && !(points.len() - 1).is_multiple_of(step)
+        {
+            kept.push((last.position + self.trace_lift, linear(colour, 1.0)));
         }
+        self.strip(&kept, width)
     }
 
     /// The other bodies' traces, at most [`MAX_TRACES`] of them and
@@ -185,8 +204,9 @@ impl Builder<'_> {
         }
     }
 
-    /// Each cable: taut, a straight solid line in its tension's colour;
-    /// slack, its hanging curve, thinner and grey.
+    /// Each cable: taut, a straight, solid, thick line in its tension's
+    /// colour; slack, its hanging curve, thin and dashed in the scale's
+    /// no-tension colour.
     pub(super) fn cables(&mut self, content: &SceneContent) {
         let s = self.stage;
         let cables = &content.cables[..content.cables.len().min(MAX_CABLES)];
@@ -197,8 +217,15 @@ impl Builder<'_> {
                 .filter(|t| t.is_finite())
                 .fold(0.0, f64::max)
         });
-        let taut_width = (3.5 * self.px).max(1.5);
-        let slack_width = (2.0 * self.px).max(1.2);
+        let taut_width = (5.0 * self.px).max(2.0);
+        let slack_width = (1.5 * self.px).max(1.0);
+        let period =
+            f64::from((SLACK_DASH_PIXELS * self.px).max(6.0)) * self.camera.metres_per_pixel();
+        let dashes = Dashes {
+            period,
+            on: 0.6 * period,
+        };
+        let slack = linear(s.palette.slack, 1.0);
         for cable in cables {
             if !(f32x3_finite(cable.from) && f32x3_finite(cable.to)) {
                 continue;
@@ -208,25 +235,21 @@ impl Builder<'_> {
             } else {
                 catenary(cable.from, cable.to, cable.length)
             };
-            match hanging {
-                Some(curve) => {
-                    let colour = linear(s.palette.slack, 1.0);
-                    let mut previous = cable.from;
-                    for k in 1..=CABLE_SEGMENTS {
-                        let p = curve.at(k as f64 / CABLE_SEGMENTS as f64);
-                        self.line(previous, p, slack_width, colour);
-                        previous = p;
-                    }
-                }
-                None => {
-                    let fraction = if top > 0.0 { cable.tension / top } else { 0.0 };
-                    let colour = if cable.taut {
-                        (s.palette.tension_colour(fraction), taut_width)
-                    } else {
-                        (s.palette.slack, slack_width)
-                    };
-                    self.line(cable.from, cable.to, colour.1, linear(colour.0, 1.0));
-                }
+            let points: Vec<Vector3<f64>> = match hanging {
+                Some(curve) => (0..=CABLE_SEGMENTS)
+                    .map(|k| curve.at(k as f64 / CABLE_SEGMENTS as f64))
+                    .collect(),
+                None => vec![cable.from, cable.to],
+            };
+            if cable.taut {
+                // Taut: straight, solid and thick, in its tension's colour.
+                let fraction = if top > 0.0 { cable.tension / top } else { 0.0 };
+                let colour = linear(s.palette.tension_colour(fraction), 1.0);
+                self.line(cable.from, cable.to, taut_width, colour);
+            } else {
+                // Slack: hanging (or straight, where it cannot hang),
+                // thin and dashed, in the scale's no-tension colour.
+                self.dashed(&points, dashes, slack_width, slack, None);
             }
         }
     }
