@@ -166,8 +166,10 @@ fn seen_from_the_front_the_ground_is_a_filled_band_with_the_shadow_on_its_line()
     assert!(close(p, floor, 6), "band {p:?}, floor {floor:?}");
 }
 
+/// The failure colour on the light background: black, darker than the
+/// frame's arms (45, 45, 50).
 fn failed_red(p: [u8; 4]) -> bool {
-    p[0] > 150 && p[1] < 50 && p[2] < 50
+    p[0] < 25 && p[1] < 25 && p[2] < 25
 }
 
 #[test]
@@ -194,7 +196,7 @@ fn a_failed_rotor_is_drawn_red_where_its_hub_is() {
     let (x, y, _) = hub(1);
     assert!(
         common::any_near(&frame, x, y, 2, failed_red),
-        "rotor 2 not red"
+        "rotor 2 not crossed in the failure colour"
     );
     for i in [0, 2, 3] {
         let (x, y, _) = hub(i);

@@ -400,10 +400,10 @@ fn circle_frames_show_the_drone_over_its_dashed_reference() {
     let camera = stage.camera_for(&Default::default());
     let reference = reference_path(scenario.spec());
     assert_eq!(reference.len(), 121);
-    // Magenta, the reference's colour: red and blue well above green.
+    // Dark grey, the reference's colour (85, 85, 85).
     let magenta = |p: &image::Rgba<u8>| {
         let [r, g, b, _] = p.0.map(i32::from);
-        r > g + 50 && b > g + 30 && r > b
+        (70..=105).contains(&r) && (r - g).abs() <= 6 && (g - b).abs() <= 6
     };
     let on = reference
         .iter()

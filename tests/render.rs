@@ -87,9 +87,11 @@ fn trace_passes_through_the_projected_centre_of_mass_positions() {
     let camera = stage.camera_for(content);
     let trace: &[TracePoint] = &content.trace;
     assert!(trace.len() > 50);
-    // Teal, fading towards the background with age: blue and green above red.
+    // Reddish purple, fading towards the background with age (to 40 %
+    // at most): red and blue above green.
     let teal = |p: [u8; 4]| {
-        i32::from(p[2]) > i32::from(p[0]) + 25 && i32::from(p[1]) > i32::from(p[0]) + 15
+        let [r, g, b] = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
+        r > g + 25 && b > g + 10
     };
     let mut checked = 0;
     for point in trace.iter().filter(|p| (0.15..=0.8).contains(&p.t)) {

@@ -25,17 +25,17 @@ fn options(view: View) -> RenderOptions {
     }
 }
 
-/// The reference colour (magenta, full or anti-aliased against the
-/// light background): red and blue well above green, red above blue.
+/// The reference colour (dark grey, 85, 85, 85, near full strength).
 fn magenta(p: [u8; 4]) -> bool {
     let [r, g, b] = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
-    r > g + 50 && b > g + 30 && r > b
+    (70..=105).contains(&r) && (r - g).abs() <= 6 && (g - b).abs() <= 6
 }
 
-/// The warning colour at full strength (a saturated rotor's rim): not
-/// the b1 axis red (220, 30, 30) nor a CW rotor's orange (245, 140, 30).
+/// The warning colour at full strength (a saturated rotor's rim and
+/// hatching, Okabe-Ito yellow 240, 228, 66): not a CW rotor's orange
+/// (230, 159, 0) nor its translucent disc.
 fn warning(p: [u8; 4]) -> bool {
-    p[0] > 235 && p[1] < 100 && p[2] < 60
+    p[0] > 220 && p[1] > 205 && p[2] < 120
 }
 
 fn count(frame: &Frame, test: impl Fn([u8; 4]) -> bool) -> usize {

@@ -56,9 +56,11 @@ fn body_colour(p: [u8; 4]) -> bool {
     })
 }
 
-/// Teal, as tests/render.rs finds the trace: blue and green above red.
+/// The trace's reddish purple, as tests/render.rs finds it: red and blue
+/// above green.
 fn teal(p: [u8; 4]) -> bool {
-    i32::from(p[2]) > i32::from(p[0]) + 25 && i32::from(p[1]) > i32::from(p[0]) + 15
+    let [r, g, b] = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
+    r > g + 25 && b > g + 10
 }
 
 /// Checks every still must pass: its size, not blank, the path under the
@@ -300,10 +302,10 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
     scenario.spec_mut().controller =
         Some(ClosedLoop::with_defaults(&VehicleParams::default(), circle));
     let dir = tempfile::tempdir().unwrap();
-    // Magenta, the reference's colour: red and blue well above green.
+    // Dark grey, the reference's colour (85, 85, 85).
     let magenta = |p: &image::Rgb<u8>| {
         let [r, g, b] = p.0.map(i32::from);
-        r > g + 50 && b > g + 30 && r > b
+        (70..=105).contains(&r) && (r - g).abs() <= 6 && (g - b).abs() <= 6
     };
     let drawn = |scenario: &Scenario, name: &str| {
         let options = quadframe::still::StillOptions {

@@ -139,6 +139,8 @@ fn the_still_of_a_drone_in_place_moves_its_swinging_load_and_cable_apart_with_it
             rotation: nalgebra::Matrix3::identity(),
             desired_rotation: None,
             saturated: [false; 4],
+            angular_velocity: None,
+            thrust: None,
         })
         .collect();
     let path: Vec<_> = (0..=120)

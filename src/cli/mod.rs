@@ -211,6 +211,13 @@ pub struct Args {
     #[arg(long, value_name = "LENGTH", default_value_t = crate::print::PrintWidth::COLUMN)]
     pub print_width: crate::print::PrintWidth,
 
+    /// Draw each rotor's thrust as an arrow up its axis in the frames and
+    /// the still: half the body triad long for the thrust that carries a
+    /// quarter of the vehicle's weight (so a failed rotor has none and
+    /// ground effect lengthens it), cut at three times that. Default: off.
+    #[arg(long)]
+    pub thrust_arrows: bool,
+
     /// Write time-series figures into DIR (created if missing), each as
     /// PNG and SVG: position.*, velocity.*, body-rate.*, attitude.* (ZYX
     /// roll/pitch/yaw, deg), rotors.*, orthogonality.* (|R^T R - I|, log)

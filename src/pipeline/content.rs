@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 
-use crate::render::scene::{MAX_POSES, catenary, round_up_nice, world_legend};
+use crate::render::scene::{MAX_POSES, catenary, round_up_one_figure, world_legend};
 use crate::render::{
     BodyTrace, Bounds, CableMark, LoadMark, PoseMark, SceneContent, Stage, Trace, TracePoint,
 };
@@ -155,6 +155,8 @@ pub fn frame_content_with<T: BodyTraces + ?Sized, R: References + ?Sized>(
                 label: several.then(|| spec.name.clone()),
                 colour: several.then_some(i),
                 efficiency: vehicle.environment.map_or([1.0; 4], |e| e.efficiency),
+                angular_velocity: control.is_none().then_some(vehicle.state.body_rate),
+                thrust: Some(rotor_thrust(&spec.run.params, vehicle)),
                 ..PoseMark::new(vehicle.state.position, vehicle.state.rotation, 1.0)
             }
         })
@@ -196,6 +198,21 @@ pub fn frame_content_with<T: BodyTraces + ?Sized, R: References + ?Sized>(
     }
 }
 
+/// Each rotor's thrust at `sample`, over the thrust that carries a
+/// quarter of the vehicle's weight: `c_T Omega^2` times the rotor's
+/// efficiency and ground-effect factor, over `m g / 4`.
+pub fn rotor_thrust(params: &crate::sim::VehicleParams, sample: &crate::sim::Sample) -> [f64; 4] {
+    let hover = params.mass * params.gravity / 4.0;
+    let environment = sample
+        .environment
+        .unwrap_or(crate::sim::environment::EnvironmentSample::CALM);
+    std::array::from_fn(|i| {
+        let rpm = sample.rotor_rpm[i];
+        let thrust = params.thrust_coefficient * rpm * rpm;
+        thrust * environment.efficiency[i] * environment.ground_effect[i] / hover
+    })
+}
+
 /// The wind at the first vehicle, where its run has wind on (and its
 /// sample says what it is).
 fn first_wind(world: &WorldSpec, sample: &WorldSample) -> Option<nalgebra::Vector3<f64>> {
@@ -225,7 +242,7 @@ pub fn environment_legend(world: &WorldSpec) -> Vec<String> {
     let health = any(|e| e.health.is_some());
     let mut parts = Vec::new();
     if wind {
-        parts.push("arrow top right: the wind at the drone, in the image plane".to_string());
+        parts.push("arrow ending at the drone: the wind there, its speed at the tail".to_string());
     }
     if health {
         parts.push("rotor crossed out: failed; disc part filled, rim dashed: degraded".to_string());
@@ -283,7 +300,7 @@ pub fn most_tension(so_far: f64, sample: &WorldSample) -> f64 {
 }
 
 /// The top of the cables' tension scale, N: `max_tension` (the run's
-/// largest) rounded up to a round number, or the heaviest load's weight
+/// largest) rounded up to one significant figure, or the heaviest load's weight
 /// where no cable is ever taut; `None` without cables.
 pub fn tension_scale(world: &WorldSpec, max_tension: f64) -> Option<f64> {
     if world.cables.is_empty() {
@@ -295,13 +312,13 @@ pub fn tension_scale(world: &WorldSpec, max_tension: f64) -> Option<f64> {
     } else {
         weight
     };
-    Some(round_up_nice(top))
+    Some(round_up_one_figure(top))
 }
 
 /// Lay `stage` out for `scenario`'s world: where it has more than one
 /// body, the legend names each body by its colour, and where it has
 /// cables, it gives the tension scale, from 0 to `max_tension` (the run's
-/// largest, N) rounded up to a round number (the heaviest load's weight
+/// largest, N) rounded up to one significant figure (the heaviest load's weight
 /// where no cable is ever taut). Drones are drawn no larger than keeps
 /// them clear of each other at the start. The fit camera keeps the loads'
 /// spheres in. Where a vehicle's run has a ground, the stage draws it

@@ -90,6 +90,9 @@ pub struct RenderOptions {
     /// How wide the picture is printed (`--print-width`): fonts and lines
     /// are given in points at that width. Default: one column, 8.5 cm.
     pub print_width: crate::print::PrintWidth,
+    /// Draw each rotor's thrust as an arrow up its axis
+    /// (`--thrust-arrows`). Default off.
+    pub thrust_arrows: bool,
 }
 
 impl RenderOptions {
@@ -104,6 +107,7 @@ impl RenderOptions {
         backend: Backend::Auto,
         msaa: None,
         print_width: crate::print::PrintWidth::COLUMN,
+        thrust_arrows: false,
     };
 }
 

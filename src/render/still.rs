@@ -69,6 +69,12 @@ pub struct PoseSample {
     pub desired_rotation: Option<Matrix3<f64>>,
     /// Rotor `i` held at a speed limit there; all false open loop.
     pub saturated: [bool; 4],
+    /// Body angular velocity there, rad/s, body frame, where the motion
+    /// is a spin (open loop): the last pose draws its axis.
+    pub angular_velocity: Option<Vector3<f64>>,
+    /// Each rotor's thrust over the hover share (drawn with
+    /// `--thrust-arrows`); `None`: no arrows.
+    pub thrust: Option<[f64; 4]>,
 }
 
 /// What the layout is given: plain data of one run.
@@ -370,13 +376,18 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
     );
     stage.overlay_lines = title.len();
 
+    let last = samples.len().saturating_sub(1);
     let mut poses: Vec<PoseMark> = samples
         .iter()
         .zip(&positions)
-        .map(|(s, &position)| PoseMark {
+        .enumerate()
+        .map(|(k, (s, &position))| PoseMark {
             label: Some(format!("t = {:.*} s", time_decimals, s.t)),
             desired_rotation: s.desired_rotation,
             saturated: s.saturated,
+            // The spin axis once, at the last pose, not at every one.
+            angular_velocity: s.angular_velocity.filter(|_| k == last),
+            thrust: s.thrust,
             ..PoseMark::new(position, s.rotation, DRONE_ALPHA)
         })
         .collect();

@@ -27,6 +27,8 @@ fn a_layout_of_plain_data_has_the_poses_title_and_legend() {
             rotation: Matrix3::identity(),
             desired_rotation: None,
             saturated: [false; 4],
+            angular_velocity: None,
+            thrust: None,
         })
         .collect();
     let input = StillInput {

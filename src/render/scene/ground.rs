@@ -5,7 +5,7 @@
 //! - Iso and top: a shaded plane at `z = height` under the whole grid,
 //!   and the grid moves onto it (the plane drawn a hair below, away from
 //!   the eye, so that marks at its height do not fight it for depth);
-//!   each shadow is a dark, translucent disc on the plane.
+//!   each shadow is a dark, translucent, soft disc on the plane.
 //! - Front and side look along the ground, which they see edge-on: the
 //!   back wall's part below the ground is filled in the ground's colour
 //!   (behind the wall's grid lines) and a thick line marks its height;
@@ -40,6 +40,8 @@ pub struct GroundMark {
 const SHADOW_RADIUS: f64 = 0.6;
 /// Sides of a shadow's disc.
 const SHADOW_SIDES: usize = 24;
+/// Discs a soft shadow is made of.
+const SHADOW_RINGS: usize = 3;
 
 impl Stage {
     /// Put a ground at `height` (z, m, inertial NED) under the run: the
@@ -165,11 +167,17 @@ impl Builder<'_> {
         }
     }
 
-    /// Each pose's shadow on the ground, and the current pose's drop line.
+    /// Each pose's soft shadow on the ground, and the current pose's
+    /// drop line; where there is no ground, seen from iso, the same on
+    /// the grid's plane below the run.
     pub(super) fn shadows(&mut self, content: &SceneContent) {
         let s = self.stage;
-        let Some(ground) = &s.ground else {
-            return;
+        let (height, lift) = match &s.ground {
+            Some(ground) => (ground.height, ground.lift),
+            None if s.view == View::Iso && s.grid.normal_axis == 2 => {
+                (s.grid.offset, 1e-3 * s.grid.spacing)
+            }
+            None => return,
         };
         let arm = s.rotors.positions[0].norm() * s.drone_scale;
         let radius = SHADOW_RADIUS * arm;
@@ -182,20 +190,25 @@ impl Builder<'_> {
             }
             let current = pose.alpha >= 0.99;
             let alpha = if current { 0.6 } else { 0.35 };
-            let colour = linear(s.palette.shadow, alpha);
-            let spot = Vector3::new(p.x, p.y, ground.height);
+            let spot = Vector3::new(p.x, p.y, height);
             match s.view {
                 View::Iso | View::Top => {
-                    let centre = spot - Vector3::z() * ground.lift;
-                    let rim: Vec<_> = (0..SHADOW_SIDES)
-                        .map(|k| {
-                            let t = k as f64 / SHADOW_SIDES as f64 * std::f64::consts::TAU;
-                            centre + Vector3::new(t.cos(), t.sin(), 0.0) * radius
-                        })
-                        .collect();
-                    for k in 0..SHADOW_SIDES {
-                        let (a, b) = (rim[k], rim[(k + 1) % SHADOW_SIDES]);
-                        self.triangle([centre, a, b], colour, true);
+                    // Soft: discs one inside the other, each a part of the
+                    // shadow's strength, so that it darkens to its centre.
+                    let centre = spot - Vector3::z() * lift;
+                    let colour = linear(s.palette.shadow, alpha / SHADOW_RINGS as f32);
+                    for ring in 0..SHADOW_RINGS {
+                        let r = radius * (1.0 - ring as f64 / SHADOW_RINGS as f64);
+                        let rim: Vec<_> = (0..SHADOW_SIDES)
+                            .map(|k| {
+                                let t = k as f64 / SHADOW_SIDES as f64 * std::f64::consts::TAU;
+                                centre + Vector3::new(t.cos(), t.sin(), 0.0) * r
+                            })
+                            .collect();
+                        for k in 0..SHADOW_SIDES {
+                            let (a, b) = (rim[k], rim[(k + 1) % SHADOW_SIDES]);
+                            self.triangle([centre, a, b], colour, true);
+                        }
                     }
                 }
                 View::Front | View::Side => {
@@ -258,6 +271,13 @@ mod tests {
         }
     }
 
+    /// Where the test stage's grid lies (below the run, seen from iso).
+    fn s_plain_offset() -> f64 {
+        let s = stage::tests::stage();
+        assert_eq!(s.grid.normal_axis, 2);
+        s.grid.offset
+    }
+
     #[test]
     fn each_pose_has_a_shadow_straight_below_it_and_a_non_finite_ground_draws_none() {
         let s = grounded(View::Iso, 0.5);
@@ -274,7 +294,7 @@ mod tests {
             .iter()
             .filter(|v| (v.position[2] - 0.5).abs() < 1e-2)
             .collect();
-        assert_eq!(shadow.len(), 3 * SHADOW_SIDES);
+        assert_eq!(shadow.len(), 3 * SHADOW_SIDES * SHADOW_RINGS);
         let centre = shadow[0].position;
         assert!((centre[0] - 0.3).abs() < 1e-6 && (centre[1] - 0.1).abs() < 1e-6);
         assert!(
@@ -283,6 +303,37 @@ mod tests {
                 .iter()
                 .all(|v| (v.position[2] - 0.5).abs() > 1e-2)
         );
+        // Without a ground, seen from iso: the shadow lies on the grid's
+        // plane, with the drop line down to it.
+        let grid = plain.translucent.iter().filter(|v| {
+            let z = f64::from(v.position[2]);
+            (z - s_plain_offset()).abs() < 1e-2
+        });
+        assert_eq!(grid.count(), 3 * SHADOW_SIDES * SHADOW_RINGS);
+        let shadow = linear(stage::tests::stage().palette.shadow, 0.45);
+        let drop: Vec<_> = plain
+            .translucent_lines
+            .iter()
+            .filter(|l| l.color == shadow)
+            .collect();
+        assert_eq!(drop.len(), 1);
+        assert_eq!(drop[0].start_width[..3], f32x3(pose.position));
+        assert!((f64::from(drop[0].end_pad[2]) - s_plain_offset()).abs() < 1e-6);
+        // Nor from the top or the front.
+        for view in [View::Top, View::Front] {
+            let options = RenderOptions {
+                view,
+                ..RenderOptions::default()
+            };
+            let b = Bounds::point(Vector3::new(0.0, 0.0, -1.0))
+                .including([Vector3::new(0.5, 0.2, -1.0)]);
+            let other = Stage::new(b, &crate::sim::VehicleParams::default(), &options);
+            let g = build(&other, &content, &atlas);
+            assert!(
+                g.translucent_lines.iter().all(|l| l.color != shadow),
+                "{view:?}"
+            );
+        }
         assert_eq!(with.opaque.len(), plain.opaque.len() + 6);
         let mut none = stage::tests::stage();
         none.set_ground(f64::NAN);

@@ -39,8 +39,10 @@
 //!   iso or top), or in the vertical plane at the back (front, side);
 //! - where the run has a ground (`ground`): the floor at its height (the
 //!   grid on it) and each pose's shadow straight below it;
-//! - where wind is on (`environment`): an arrow in the top right corner,
-//!   the wind's direction in the image plane, and its speed; a failed
+//! - where wind is on (`physics`): an arrow along the wind ending just
+//!   upwind of the drone, and its speed at its tail; where the motion is
+//!   a spin, its axis dashed through the centre of mass; with
+//!   `--thrust-arrows`, each rotor's thrust as an arrow up its axis; a failed
 //!   rotor crossed out in the failure colour, a degraded one's disc part
 //!   filled;
 //! - text: the overlay lines top left, the legend bottom left.
@@ -59,6 +61,7 @@ mod geometry;
 mod ground;
 mod labels;
 pub mod palette;
+mod physics;
 pub mod stage;
 mod strip;
 pub mod trace;
@@ -70,9 +73,13 @@ pub use geometry::{LineInstance, MeshVertex};
 pub use ground::GroundMark;
 pub use labels::MAX_TEXT_LINES;
 pub use palette::{Background, Palette, Srgb, srgb_to_linear};
+pub use physics::{LEAST_SPIN, THRUST_LENGTH, WIND_REFERENCE};
 pub use stage::{Grid, MAX_GRID_LINES, Stage, font_size, round_up_nice};
 pub use trace::{Trace, TracePoint};
-pub use world::{BodyTrace, CableMark, LoadMark, MAX_CABLES, MAX_LOADS, MAX_TRACES, world_legend};
+pub use world::{
+    BodyTrace, CableMark, LoadMark, MAX_CABLES, MAX_LOADS, MAX_TRACES, round_up_one_figure,
+    world_legend,
+};
 
 /// How far the traces are drawn towards the eye, pixels of depth (the
 /// reference path is drawn half as far, so that it lies under them).
@@ -106,6 +113,15 @@ pub struct PoseMark {
     /// turn and its rim dashed; a failed one (0 or less) is crossed out.
     /// All 1 where no schedule is on.
     pub efficiency: [f64; 4],
+    /// Body angular velocity w, rad/s, body frame, where the run's
+    /// motion is a spin (open loop): its axis is drawn dashed through the
+    /// centre of mass where it turns at least [`LEAST_SPIN`]. `None`:
+    /// no axis.
+    pub angular_velocity: Option<Vector3<f64>>,
+    /// Each rotor's thrust over the thrust that carries a quarter of the
+    /// vehicle's weight (1 at hover; 0 a failed rotor; above 1 in ground
+    /// effect), drawn as arrows with `--thrust-arrows`. `None`: none.
+    pub thrust: Option<[f64; 4]>,
 }
 
 impl PoseMark {
@@ -121,6 +137,8 @@ impl PoseMark {
             saturated: [false; 4],
             colour: None,
             efficiency: [1.0; 4],
+            angular_velocity: None,
+            thrust: None,
         }
     }
 }
@@ -154,8 +172,8 @@ pub struct SceneContent {
     /// `reference` (at most [`MAX_OTHER_REFERENCES`]); empty for one drone.
     pub references: Vec<Arc<[TracePoint]>>,
     /// The wind at the first drone, m/s, inertial NED, where wind is on:
-    /// drawn as an arrow in the top right corner (its direction in the
-    /// image plane) with its speed in words. `None`: no arrow.
+    /// drawn as an arrow along it ending just upwind of the drone, with
+    /// its speed in words at its tail. `None`: no arrow.
     pub wind: Option<Vector3<f64>>,
 }
 
@@ -219,9 +237,9 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
         b.body_triad(pose);
         b.desired_triad(pose);
     }
+    b.physics(content);
     b.pose_labels(content);
     b.overlay(content);
-    b.wind(content);
     b.out
 }
 
@@ -259,7 +277,9 @@ mod tests {
         let g = build(&s, &content, &atlas);
         // Six arrow heads of 16 sides, two triangles a side, plus the hub and nose.
         assert_eq!(g.opaque.len(), 3 * (6 * 16 * 2 + 12 + 1));
-        assert_eq!(g.translucent.len(), 3 * 4 * 24);
+        // Four rotor discs of 24 pieces, and the soft shadow on the grid
+        // below (three discs of 24).
+        assert_eq!(g.translucent.len(), 3 * 4 * 24 + 3 * 3 * 24);
         assert!(g.lines.len() > 4 * 24 + 6);
         assert!(!g.text.is_empty());
     }

@@ -62,6 +62,9 @@ pub struct Stage {
     /// reference path, the ghost triad and the warning colour mean.
     /// Default false.
     pub closed_loop: bool,
+    /// Draw each rotor's thrust as an arrow (`--thrust-arrows`), where a
+    /// pose carries it. Default false.
+    pub thrust_arrows: bool,
     /// Top of the cables' tension scale, N, where the world has cables:
     /// a taut cable is coloured by its tension's fraction of it, and the
     /// scale is drawn after the legend's last line. Default `None`.
@@ -215,6 +218,7 @@ impl Stage {
             overlay_lines: 1,
             legend_lines: None,
             closed_loop: false,
+            thrust_arrows: options.thrust_arrows,
             tension_max: None,
             ground: None,
             environment_legend: Vec::new(),

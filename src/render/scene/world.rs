@@ -86,6 +86,26 @@ pub fn world_legend(
     lines
 }
 
+/// `x` rounded up to one significant figure (3.4 to 4, 0.73 to 0.8, 12
+/// to 20, 10 to 10): the top of the tension scale over a run's peak
+/// `x`, so that the peak's colour lies past the scale's middle (`x`
+/// over its rounding is above 1/2). Not finite or not above 0: as it is.
+pub fn round_up_one_figure(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let unit = 10f64.powf(x.log10().floor());
+    // Within rounding of a whole number of units: that number.
+    let units = x / unit;
+    let whole = units.round();
+    let units = if (units - whole).abs() < 1e-9 * whole.max(1.0) {
+        whole
+    } else {
+        units.ceil()
+    };
+    units * unit
+}
+
 /// The path of one body of a world beyond the first drone.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct BodyTrace {
@@ -339,6 +359,27 @@ mod tests {
     use super::super::{build, stage};
     use super::*;
     use crate::render::text::GlyphAtlas;
+
+    #[test]
+    fn the_tension_scale_ends_at_the_peak_rounded_up_to_one_figure_past_its_middle() {
+        assert_eq!(round_up_one_figure(3.4), 4.0);
+        assert_eq!(round_up_one_figure(12.0), 20.0);
+        assert_eq!(round_up_one_figure(10.0), 10.0);
+        assert_eq!(round_up_one_figure(0.96), 1.0);
+        assert!((round_up_one_figure(0.73) - 0.8).abs() < 1e-12);
+        assert!(round_up_one_figure(f64::NAN).is_nan());
+        let palette = super::super::Palette::of(super::super::Background::Light);
+        let lightness =
+            |f: f64| crate::palette::vision::Vision::Normal.lab(palette.tension_colour(f))[0];
+        let middle = lightness(0.5);
+        for k in 1..2000 {
+            let peak = 0.01 * f64::from(k) * 1.37;
+            let top = round_up_one_figure(peak);
+            assert!(top >= peak && peak / top > 0.5, "{peak} over {top}");
+            // The peak's colour is darker than the scale's middle.
+            assert!(lightness(peak / top) < middle, "{peak} over {top}");
+        }
+    }
 
     #[test]
     fn a_world_of_countless_or_wild_bodies_builds_a_bounded_picture_promptly() {
