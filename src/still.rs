@@ -11,7 +11,7 @@ use crate::pipeline::{
     cable_marks, ground_height, most_tension, push_world, tension_scale, world_references,
     world_traces,
 };
-pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still, TEXT_SCALE};
+pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still};
 use crate::render::still::{
     PoseSample, StillBody, StillInput, StillLoad, StillWorld, TRACE_CAPACITY, pose_indices,
 };

@@ -204,11 +204,10 @@ fn a_failed_rotor_is_drawn_red_where_its_hub_is() {
             i + 1
         );
     }
-    // The legend says so (small frames have a one-line legend: a tall one).
-    let mut tall = stage.clone();
-    tall.height = 720;
+    // The caption's key says so.
     assert!(
-        tall.legend()
+        stage
+            .environment_legend
             .iter()
             .any(|l| l.contains("crossed out in red"))
     );
@@ -358,7 +357,8 @@ fn the_still_over_a_ground_draws_the_floor_and_a_shadow_under_every_pose() {
     };
     let still = layout(&scenario, &options).unwrap();
     assert_eq!(still.stage.ground.as_ref().map(|g| g.height), Some(0.5));
-    let legend = still.stage.legend();
+    // The caption's key says what the ground and the lost rotor are.
+    let legend = vec![still.stage.caption("", &still.content)];
     assert!(
         legend.iter().any(|l| l.contains("ground at z = 0.5 m")),
         "{legend:?}"

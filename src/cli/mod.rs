@@ -211,6 +211,16 @@ pub struct Args {
     #[arg(long, value_name = "LENGTH", default_value_t = crate::print::PrintWidth::COLUMN)]
     pub print_width: crate::print::PrintWidth,
 
+    /// The pictures' title (frames and the still): short (one line: the
+    /// scenario's name and the time, or the still's poses), full (also
+    /// the frame number, the integrator and its step, and the still's
+    /// description) or none. Whatever it is, the scenario's description
+    /// and the full key of the marks drawn go to a caption file beside
+    /// the picture (FILE.caption.txt for a still FILE.png, caption.txt
+    /// beside manifest.json for frames). Default: short.
+    #[arg(long, value_name = "HOW", default_value_t = crate::render::RenderOptions::DEFAULT.title)]
+    pub title: crate::render::scene::Title,
+
     /// Write time-series figures into DIR (created if missing), each as
     /// PNG and SVG: position.*, velocity.*, body-rate.*, attitude.* (ZYX
     /// roll/pitch/yaw, deg), rotors.*, orthogonality.* (|R^T R - I|, log)

@@ -186,10 +186,11 @@ pub fn frame_content_with<T: BodyTraces + ?Sized, R: References + ?Sized>(
         loads,
         cables,
         time: sample.t,
-        overlay: vec![format!(
-            "{}   t = {:.3} s   frame {} / {}",
-            scenario.name, sample.t, sample.index, last
-        )],
+        // The title's short line, then its detail (`--title full`).
+        overlay: vec![
+            format!("{}   t = {:.3} s", scenario.name, sample.t),
+            format!("frame {} / {}", sample.index, last),
+        ],
         reference: references.first(),
         references: references.others(),
         wind: first_wind(world, sample),
@@ -349,7 +350,7 @@ pub fn dress_stage(stage: &mut Stage, scenario: &Scenario, max_tension: f64) {
         stage.scene.include(grown.min);
         stage.scene.include(grown.max);
     }
-    let mut lines = stage.legend();
+    let mut lines = stage.legend_lines.take().unwrap_or_default();
     let names: Vec<&str> = world.body_names().collect();
     let short = stage.height < 360;
     let cables = !world.cables.is_empty();

@@ -62,17 +62,35 @@ pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
 /// (0 without cables): what the stage of a world's pictures needs
 /// ([`dress_stage`]).
 pub fn world_extent(scenario: &Scenario) -> (Bounds, f64) {
-    bounds_of(scenario, &mut scenario.simulation())
+    let (bounds, tension, _) = bounds_of(scenario, &mut scenario.simulation());
+    (bounds, tension)
+}
+
+/// The stage of `scenario`'s frames, laid out as [`run`] lays it out
+/// (a first pass of the simulation, then the world's dressing): what a
+/// test measures the frames' framing, legend and labels on.
+pub fn frame_stage(scenario: &Scenario, render: &RenderOptions) -> Stage {
+    static NEVER: AtomicBool = AtomicBool::new(false);
+    framed_stage(scenario, render, &NEVER).unwrap_or_else(|| {
+        let spec = scenario.spec();
+        Stage::new(trajectory_bounds(scenario), &spec.params, render)
+    })
 }
 
 /// The bounding box of the positions of every body `simulation` yields,
 /// from the start, and of the finite points of each vehicle's reference
 /// path, and of the slack cables' hanging curves; with the largest cable
-/// tension, N (0 without cables).
-fn bounds_of(scenario: &Scenario, simulation: &mut WorldSimulation) -> (Bounds, f64) {
+/// tension, N (0 without cables), and the least distance from the origin
+/// to a vehicle or a reference point, m (where the inertial triad would
+/// sit under a drone, [`Stage::origin_gap`]).
+fn bounds_of(scenario: &Scenario, simulation: &mut WorldSimulation) -> (Bounds, f64, f64) {
     let mut bounds = Bounds::point(scenario.spec().initial.position);
     let mut tension = 0.0;
+    let mut gap = f64::INFINITY;
     for sample in simulation.map_while(Result::ok) {
+        for v in &sample.vehicles {
+            gap = gap.min(v.state.position.norm());
+        }
         let vehicles = sample.vehicles.iter().map(|v| v.state.position);
         bounds = bounds
             .including(vehicles)
@@ -86,9 +104,12 @@ fn bounds_of(scenario: &Scenario, simulation: &mut WorldSimulation) -> (Bounds, 
             .iter()
             .map(|p| p.position)
             .filter(|p| p.iter().all(|v| v.is_finite()));
+        for p in wanted.clone() {
+            gap = gap.min(p.norm());
+        }
         bounds = bounds.including(wanted);
     }
-    (bounds, tension)
+    (bounds, tension, gap)
 }
 
 /// The stage of `scenario`'s frames, from a first pass of its simulation
@@ -100,12 +121,13 @@ fn framed_stage(
     stop: &'static AtomicBool,
 ) -> Option<Stage> {
     let mut first_pass = scenario.simulation().with_stop(stop);
-    let (bounds, tension) = bounds_of(scenario, &mut first_pass);
+    let (bounds, tension, gap) = bounds_of(scenario, &mut first_pass);
     if first_pass.stats().stopped {
         return None;
     }
     let spec = scenario.spec();
     let mut stage = Stage::new(bounds, &spec.params, render);
+    stage.origin_gap = gap;
     stage.closed_loop = spec.controller.is_some();
     content::dress_stage(&mut stage, scenario, tension);
     Some(stage)

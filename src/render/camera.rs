@@ -192,6 +192,90 @@ impl Camera {
         }
     }
 
+    /// A camera that draws the spheres of `spheres` (centre, radius, m)
+    /// from `view` with their screen box exactly `region` (pixels: x0, y0,
+    /// x1, y1, y down) in its binding dimension, centred in `region` in
+    /// the other; everything in `depth_box` lies within the depth range.
+    pub fn fit_region(
+        spheres: &[(Vector3<f64>, f64)],
+        depth_box: &Bounds,
+        view: View,
+        width: u32,
+        height: u32,
+        region: [f64; 4],
+    ) -> Camera {
+        let (towards_eye, up) = view.axes();
+        let center = depth_box.center();
+        let radius = depth_box.size().norm().max(1e-6);
+        let look = look_at(center + towards_eye * radius * 2.0, center, up);
+        let (lo, hi) = view_extent(&look, spheres);
+        let (rw, rh) = (
+            (region[2] - region[0]).max(1.0),
+            (region[3] - region[1]).max(1.0),
+        );
+        // Metres per pixel: the binding dimension fills the region.
+        let mpp = ((hi.x - lo.x) / rw).max((hi.y - lo.y) / rh).max(1e-9);
+        let full = f64::from(height.max(1));
+        let half_height = 0.5 * full * mpp;
+        let aspect = f64::from(width.max(1)) / full;
+        let shift = Vector3::new(0.5 * (hi.x + lo.x), 0.5 * (hi.y + lo.y), 0.0);
+        let view_matrix = Matrix4::new_translation(&-shift) * look;
+        // The region's centre in normalised device coordinates.
+        let ndc_x = 2.0 * (0.5 * (region[0] + region[2])) / f64::from(width.max(1)) - 1.0;
+        let ndc_y = 1.0 - 2.0 * (0.5 * (region[1] + region[3])) / full;
+        let projection = Matrix4::new_translation(&Vector3::new(ndc_x, ndc_y, 0.0))
+            * orthographic(
+                half_height * aspect,
+                half_height,
+                0.5 * radius,
+                3.5 * radius,
+            );
+        Camera {
+            view: view_matrix,
+            projection,
+            width,
+            height,
+        }
+    }
+
+    /// Screen box (pixels: x0, y0, x1, y1) of the spheres `spheres`.
+    pub fn screen_box(&self, spheres: &[(Vector3<f64>, f64)]) -> [f64; 4] {
+        let per_metre = 1.0 / self.metres_per_pixel().max(1e-300);
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for (c, r) in spheres {
+            let (x, y, _) = self.project(*c);
+            let r = r * per_metre;
+            b = [
+                b[0].min(x - r),
+                b[1].min(y - r),
+                b[2].max(x + r),
+                b[3].max(y + r),
+            ];
+        }
+        b
+    }
+
+    /// The world point (NED, m) drawn at pixel `(x, y)` at depth `depth`
+    /// (0 near, 1 far): the inverse of [`Camera::project`].
+    pub fn unproject(&self, x: f64, y: f64, depth: f64) -> Vector3<f64> {
+        let ndc = Vector3::new(
+            2.0 * x / f64::from(self.width.max(1)) - 1.0,
+            1.0 - 2.0 * y / f64::from(self.height.max(1)),
+            depth,
+        );
+        let inverse = self
+            .view_projection()
+            .try_inverse()
+            .unwrap_or_else(Matrix4::identity);
+        let p = inverse * ndc.push(1.0);
+        p.xyz() / p.w
+    }
+
     /// A camera centred on `target` that shows `half_height` metres above
     /// and below it, from `view`; `depth` m of scene either side of the
     /// target stay inside the depth range.
@@ -242,6 +326,25 @@ impl Camera {
         // The third row of the view rotation is the eye's +z (towards it).
         Vector3::new(self.view[(2, 0)], self.view[(2, 1)], self.view[(2, 2)])
     }
+}
+
+/// Smallest and largest view-space coordinates of `spheres` seen through
+/// `look` (a unit box round the origin where there are none).
+fn view_extent(
+    look: &Matrix4<f64>,
+    spheres: &[(Vector3<f64>, f64)],
+) -> (Vector3<f64>, Vector3<f64>) {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for (c, r) in spheres {
+        let v = look.transform_point(&Point3::from(*c)).coords;
+        lo = lo.inf(&(v - Vector3::repeat(*r)));
+        hi = hi.sup(&(v + Vector3::repeat(*r)));
+    }
+    if !(lo.iter().chain(hi.iter()).all(|v| v.is_finite())) {
+        return (-Vector3::repeat(1.0), Vector3::repeat(1.0));
+    }
+    (lo, hi)
 }
 
 /// Right-handed look-at: the eye looks along its -z, with +y up.

@@ -90,6 +90,9 @@ pub struct RenderOptions {
     /// How wide the picture is printed (`--print-width`): fonts and lines
     /// are given in points at that width. Default: one column, 8.5 cm.
     pub print_width: crate::print::PrintWidth,
+    /// How much title the pictures carry (`--title`): one short line by
+    /// default; the scenario's description goes to the caption file.
+    pub title: scene::Title,
 }
 
 impl RenderOptions {
@@ -104,6 +107,7 @@ impl RenderOptions {
         backend: Backend::Auto,
         msaa: None,
         print_width: crate::print::PrintWidth::COLUMN,
+        title: scene::Title::Short,
     };
 }
 

@@ -22,8 +22,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::format::trim_number;
-use super::scene::{MAX_REFERENCE_POINTS, world_legend};
+use super::format::{significant, trim_number};
+use super::scene::{Figure, MAX_REFERENCE_POINTS, world_legend};
 use super::text::GlyphAtlas;
 use super::wrap::{bounded, wrap};
 use super::{Bounds, PoseMark, RenderError, RenderOptions, SceneContent, Stage, TracePoint};
@@ -33,17 +33,13 @@ use crate::sim::VehicleParams;
 mod text;
 #[path = "still_world.rs"]
 mod world;
-use text::{legend, thin_labels};
+use text::{caption_lines, thin_labels};
 pub use world::{StillBody, StillLoad, StillWorld};
 
 /// Default number of poses drawn.
 pub const DEFAULT_COUNT: usize = 8;
 /// Most poses a still draws: beyond this the triads only blur together.
 pub const MAX_COUNT: usize = 64;
-/// Text size over the frames' text size at the same image height: 60 px
-/// per em at 1600 rows, which prints at about 9 pt when the image is set
-/// 6.5 in wide (a page column) and 6 pt at 3.5 in (a two-column paper).
-pub const TEXT_SCALE: f32 = 1.5;
 /// Opacity of the drone drawn at each pose; the triad stays opaque.
 pub const DRONE_ALPHA: f32 = 0.3;
 /// Points kept of the path, enough for a smooth curve at 2400 px.
@@ -52,7 +48,7 @@ pub const TRACE_CAPACITY: usize = 8192;
 const TITLE_LINES: usize = 3;
 /// Lines the description may wrap to.
 const DESCRIPTION_LINES: usize = 4;
-/// Lines each legend entry may wrap to.
+/// Lines each added legend (caption) entry may wrap to.
 const LEGEND_LINES: usize = 2;
 
 /// The state of the vehicle at one pose.
@@ -135,12 +131,8 @@ impl Still {
     /// pose's shadow on it ([`Stage::set_ground`]), and say so in the
     /// legend.
     pub fn set_ground(&mut self, height: f64) -> Result<(), RenderError> {
-        let before = self.stage.environment_legend.len();
+        // The caption's key says what it is (`Stage::environment_legend`).
         self.stage.set_ground(height);
-        let added = self.stage.environment_legend[before..].to_vec();
-        for line in added {
-            self.add_legend(&line)?;
-        }
         Ok(())
     }
 
@@ -159,6 +151,7 @@ impl Still {
         if efficiency.iter().flatten().any(|e| *e < 1.0) {
             self.add_legend(legend)?;
         }
+        self.stage.legend_marks = Some(self.stage.legend_marks_of(&self.content));
         Ok(())
     }
 
@@ -260,7 +253,16 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         .collect();
 
     let mut stage = Stage::new(bounds, input.params, render);
-    stage.text_scale = TEXT_SCALE;
+    stage.figure = Figure::Still;
+    // The origin's distance to the path, the poses and the reference
+    // decides where the inertial triad goes (an inset or the origin).
+    stage.origin_gap = path
+        .iter()
+        .chain(&reference)
+        .map(|p| p.position.norm())
+        .chain(positions.iter().map(|p| p.norm()))
+        .filter(|d| d.is_finite())
+        .fold(f64::INFINITY, f64::min);
     // Triads short enough that neighbours do not run into each other:
     // under half the typical gap between poses, but not lost in the figure.
     let axis_length = if spread.is_some() {
@@ -290,14 +292,11 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
     let every = (reference.len() / 64).max(1);
     spheres.extend(reference.iter().step_by(every).map(|p| (p.position, reach)));
     spheres.extend(world.spheres(reach, stage.drone_scale));
-    spheres.push((Vector3::zeros(), 0.1 * stage.inertial_axis_length));
-    for axis in 0..3 {
-        spheres.push((
-            stage.inertial_axis_tip(axis),
-            0.3 * stage.inertial_axis_length,
-        ));
-    }
+    // The subject only: the origin is not framed (the inertial triad goes
+    // into an inset where it is far, `Stage::uses_gizmo`).
     stage.fit_spheres = spheres;
+    stage.closed_loop =
+        !reference.is_empty() || samples.iter().any(|s| s.desired_rotation.is_some());
 
     let mut atlas = GlyphAtlas::new(stage.font_size())?;
     let name = bounded(input.name);
@@ -312,43 +311,32 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         0.0
     };
     let time_decimals = if step_between >= 1.0 { 1 } else { 2 };
-    let mut title = wrap(
-        &format!(
-            "{}: {} over {} s, {}, step {} s",
-            name,
-            if samples.len() == 1 {
-                "1 pose".to_string()
-            } else {
-                format!("{} poses", samples.len())
-            },
-            trim_number(duration),
-            input.integrator,
-            trim_number(input.step)
-        ),
+    // The title: one short line (name, poses, span), then the details
+    // (`--title full`): the integrator and its step, the description.
+    let poses_words = if samples.len() == 1 {
+        "1 pose".to_string()
+    } else {
+        format!("{} poses", samples.len())
+    };
+    let mut short = format!("{name}: {poses_words} over {} s", trim_number(duration));
+    if let Some(spread) = spread {
+        short.push_str(&format!(
+            ", drawn side by side ({} m per s)",
+            significant(spread.rate)
+        ));
+    }
+    let mut title = wrap(&short, &atlas, room, 1);
+    title.extend(wrap(
+        &format!("{}, step {} s", input.integrator, trim_number(input.step)),
         &atlas,
         room,
         TITLE_LINES,
-    );
+    ));
     if !description.is_empty() {
         title.extend(wrap(&description, &atlas, room, DESCRIPTION_LINES));
     }
-    let mut legend = legend(
-        duration,
-        samples.len(),
-        time_decimals,
-        step_between,
-        &stage,
-        spread,
-        input.initial_position,
-    );
-    if !reference.is_empty() {
-        let entry = "dashed magenta line: the reference path the controller follows";
-        legend.insert(1, entry.to_string());
-    }
-    if samples.iter().any(|s| s.desired_rotation.is_some()) {
-        let entry = "faint axes at each pose: the desired frame Rd; a red-orange rotor: held at its speed limit";
-        legend.insert(legend.len().min(2), entry.to_string());
-    }
+    // What the caption says besides the legend's key.
+    let mut legend = caption_lines(spread, input.initial_position);
     if !world.is_empty() {
         let names: Vec<&str> = world.names.iter().map(String::as_str).collect();
         let cables = world.tension_max.is_some();
@@ -362,13 +350,8 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         ));
         stage.tension_max = world.tension_max;
     }
-    stage.legend_lines = Some(
-        legend
-            .iter()
-            .flat_map(|l| wrap(l, &atlas, room, LEGEND_LINES))
-            .collect(),
-    );
-    stage.overlay_lines = title.len();
+    stage.legend_lines = Some(legend);
+    stage.overlay_lines = render.title.shown(title.len());
 
     let mut poses: Vec<PoseMark> = samples
         .iter()
@@ -415,6 +398,7 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
         // The still shows a whole run: no one instant's wind.
         wind: None,
     };
+    stage.legend_marks = Some(stage.legend_marks_of(&content));
     Ok(Still {
         stage,
         content,

@@ -50,7 +50,10 @@ fn a_layout_of_plain_data_has_the_poses_title_and_legend() {
     assert_eq!(still.content.poses.len(), 3);
     assert_eq!(still.times, vec![0.0, 0.5, 1.0]);
     assert!(still.spread.is_none());
-    assert!(still.content.overlay[0].starts_with("climb: 3 poses over 1 s, rkmk4"));
+    // The short line first, then the details (`--title full`).
+    assert_eq!(still.content.overlay[0], "climb: 3 poses over 1 s");
+    assert!(still.content.overlay[1].starts_with("rkmk4, step 0.001 s"));
+    assert_eq!(still.stage.overlay_lines, 1);
     assert!(
         still
             .content
@@ -58,5 +61,7 @@ fn a_layout_of_plain_data_has_the_poses_title_and_legend() {
             .iter()
             .any(|l| l.contains('ω') && l.contains('°'))
     );
-    assert!(still.stage.legend_lines.as_ref().unwrap().len() >= 4);
+    // The legend: the path, the axes, the rotors, the grid.
+    let marks = still.stage.legend_marks.as_ref().unwrap();
+    assert_eq!(marks.len(), 4, "{marks:?}");
 }

@@ -7,47 +7,20 @@ use super::{PoseMark, SceneContent, Spread, Stage};
 use crate::render::format::{significant, trim_number};
 use crate::render::text::GlyphAtlas;
 
-/// The legend's entries, before wrapping.
-pub(super) fn legend(
-    duration: f64,
-    poses: usize,
-    time_decimals: usize,
-    step_between: f64,
-    stage: &Stage,
-    spread: Option<Spread>,
-    initial: Vector3<f64>,
-) -> Vec<String> {
-    let mut legend = vec![format!(
-        "teal line: centre-of-mass path from t = 0 to {} s",
-        trim_number(duration)
-    )];
-    if poses > 1 {
-        legend.push(format!(
-            "a pose every {:.*} s: body axes b1 red, b2 green, b3 blue",
-            time_decimals, step_between
-        ));
-    } else {
-        legend.push("the pose at t = 0: body axes b1 red, b2 green, b3 blue".to_string());
-    }
-    legend.push(format!(
-        "faint drone drawn x{:.1}: rotors orange CW, violet CCW from above",
-        stage.drone_scale
-    ));
-    legend.push(format!(
-        "thin N E D: inertial axes at the origin (NED); grid {} m",
-        trim_number(stage.grid.spacing)
-    ));
-    if let Some(spread) = spread {
-        let p = initial;
-        legend.push(format!(
-            "position stays at ({}, {}, {}) m: poses drawn side by side, {} m right per s",
-            trim_number(p.x),
-            trim_number(p.y),
-            trim_number(p.z),
-            significant(spread.rate)
-        ));
-    }
-    legend
+/// What the caption says besides the legend's key: where the poses were
+/// moved apart in time, how.
+pub(super) fn caption_lines(spread: Option<Spread>, initial: Vector3<f64>) -> Vec<String> {
+    let Some(spread) = spread else {
+        return Vec::new();
+    };
+    let p = initial;
+    vec![format!(
+        "position stays at ({}, {}, {}) m: poses drawn side by side, {} m right per s",
+        trim_number(p.x),
+        trim_number(p.y),
+        trim_number(p.z),
+        significant(spread.rate)
+    )]
 }
 
 /// Label every k-th pose, k such that neighbouring labels fit beside

@@ -41,6 +41,21 @@ fn font() -> Result<&'static fontdue::Font, RenderError> {
         .map_err(|&reason| RenderError::Font(reason))
 }
 
+/// Width of `text` set on one line at `size` pixels per em, pixels, from
+/// the font's advances alone (no atlas needed, kerning left out, so at
+/// or a little above what [`GlyphAtlas::measure`] gives). At most
+/// [`ENSURE_SCAN`] characters are measured.
+pub fn advance_width(text: &str, size: f32) -> f32 {
+    match font() {
+        Ok(font) => text
+            .chars()
+            .take(ENSURE_SCAN)
+            .map(|c| font.metrics(c, size).advance_width)
+            .sum(),
+        Err(_) => 0.6 * size * text.chars().take(ENSURE_SCAN).count() as f32,
+    }
+}
+
 /// Where one glyph lies in the atlas and how it sits on the baseline.
 #[derive(Debug, Clone, Copy, Default)]
 struct Glyph {
@@ -351,6 +366,78 @@ impl GlyphAtlas {
             }
             pen += g.advance;
         }
+    }
+
+    /// As [`GlyphAtlas::layout_clipped`], with every glyph drawn `scale`
+    /// times its size (the legend's 6 pt from the labels' 8 pt atlas:
+    /// 0.75; the sampler filters the scaled glyphs).
+    #[allow(clippy::too_many_arguments)]
+    pub fn layout_scaled(
+        &self,
+        text: &str,
+        x: f32,
+        baseline: f32,
+        scale: f32,
+        right: f32,
+        color: [f32; 4],
+        out: &mut Vec<TextVertex>,
+    ) {
+        let mut pen = x;
+        let (aw, ah) = (self.width as f32, self.height as f32);
+        let mut previous = None;
+        for c in text.chars() {
+            if out.len() + 6 > MAX_TEXT_VERTICES {
+                break;
+            }
+            let g = self.glyph(c);
+            pen += scale * self.kern(previous, &g);
+            previous = Some(g);
+            let x0 = pen + scale * g.left;
+            if x0 >= right {
+                break;
+            }
+            let [gx, gy, w, h] = g.rect;
+            if w > 0 && h > 0 {
+                let y0 = baseline - scale * g.top;
+                let (x1, y1) = (x0 + scale * w as f32, y0 + scale * h as f32);
+                let (u0, v0) = (gx as f32 / aw, gy as f32 / ah);
+                let (u1, v1) = ((gx + w) as f32 / aw, (gy + h) as f32 / ah);
+                push_quad(out, [x0, y0, x1, y1], [u0, v0, u1, v1], color);
+            }
+            pen += scale * g.advance;
+        }
+    }
+
+    /// Append a solid stroke from pixel `a` to pixel `b`, `width` pixels
+    /// wide (a leader line, a legend's sample).
+    pub fn segment(
+        &self,
+        a: [f32; 2],
+        b: [f32; 2],
+        width: f32,
+        color: [f32; 4],
+        out: &mut Vec<TextVertex>,
+    ) {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len = dx.hypot(dy);
+        if out.len() + 6 > MAX_TEXT_VERTICES || !(len.is_finite() && len > 1e-3) {
+            return;
+        }
+        let (nx, ny) = (-dy / len * 0.5 * width, dx / len * 0.5 * width);
+        let (aw, ah) = (self.width as f32, self.height as f32);
+        let uv = [2.0 / aw, 2.0 / ah];
+        let v = |x: f32, y: f32| TextVertex {
+            position: [x, y],
+            uv,
+            color,
+        };
+        let (p, q, r, t) = (
+            v(a[0] + nx, a[1] + ny),
+            v(b[0] + nx, b[1] + ny),
+            v(b[0] - nx, b[1] - ny),
+            v(a[0] - nx, a[1] - ny),
+        );
+        out.extend_from_slice(&[p, q, r, p, r, t]);
     }
 
     /// Append a solid rectangle `[x0, y0, x1, y1]`, pixels.

@@ -6,6 +6,9 @@ use nalgebra::Vector3;
 use super::palette::{mix, srgb_to_linear as linear};
 use super::{Builder, PoseMark, SceneContent, Trace};
 
+/// Steps over which a grid line fades out across the grid's last cell.
+pub const GRID_FADE_STEPS: usize = 3;
+
 /// One vertex of a shaded triangle: world position (NED, m), normal, linear RGBA.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -64,11 +67,13 @@ impl Builder<'_> {
         }
     }
 
+    /// The grid over the subject's extent, fading out towards the
+    /// background over its outermost cell: its outermost lines are not
+    /// drawn, and each line's ends over that cell go in
+    /// [`GRID_FADE_STEPS`] steps from full to faint.
     pub(super) fn grid(&mut self) {
         let s = self.stage;
         let g = s.grid;
-        let color = linear(s.palette.grid, 1.0);
-        let axis = linear(mix(s.palette.grid, s.palette.text, 0.25), 1.0);
         let (a, b) = g.plane_axes();
         let [a0, a1, b0, b1] = g.extent;
         let width = (1.5 * self.px).max(1.0);
@@ -78,15 +83,43 @@ impl Builder<'_> {
             p[b] = v;
             p
         };
+        // Strength of a line (or a point along it) at `u` in `lo..=hi`:
+        // 1 inside, falling to 0 over the outermost cell.
+        let strength =
+            |u: f64, lo: f64, hi: f64| (((u - lo).min(hi - u)) / g.spacing).clamp(0.0, 1.0);
+        let paint = |u: f64, f: f64| {
+            let base = if u.abs() < 1e-9 {
+                mix(s.palette.grid, s.palette.text, 0.25)
+            } else {
+                s.palette.grid
+            };
+            linear(mix(s.palette.background, base, f), 1.0)
+        };
+        let mut lines = Vec::new();
         for i in 0..g.line_count(a0, a1) {
             let u = a0 + i as f64 * g.spacing;
-            let c = if u.abs() < 1e-9 { axis } else { color };
-            self.line(point(u, b0), point(u, b1), width, c);
+            lines.push((u, strength(u, a0, a1), true));
         }
         for i in 0..g.line_count(b0, b1) {
             let v = b0 + i as f64 * g.spacing;
-            let c = if v.abs() < 1e-9 { axis } else { color };
-            self.line(point(a0, v), point(a1, v), width, c);
+            lines.push((v, strength(v, b0, b1), false));
+        }
+        let steps = GRID_FADE_STEPS as f64;
+        for (u, f, across_a) in lines {
+            if f <= 0.0 {
+                continue;
+            }
+            let (lo, hi) = if across_a { (b0, b1) } else { (a0, a1) };
+            let at = |v: f64| if across_a { point(u, v) } else { point(v, u) };
+            let cell = g.spacing.min(0.5 * (hi - lo));
+            self.line(at(lo + cell), at(hi - cell), width, paint(u, f));
+            for k in 0..GRID_FADE_STEPS {
+                let (t0, t1) = (k as f64 / steps, (k + 1) as f64 / steps);
+                let fade = f * (k as f64 + 0.5) / steps;
+                let c = paint(u, fade);
+                self.line(at(lo + t0 * cell), at(lo + t1 * cell), width, c);
+                self.line(at(hi - t1 * cell), at(hi - t0 * cell), width, c);
+            }
         }
     }
 
@@ -133,14 +166,29 @@ impl Builder<'_> {
         }
     }
 
+    /// The inertial triad: at the origin, or, where the framing puts it
+    /// in an inset ([`super::Stage::uses_gizmo`]), as a small gizmo at a
+    /// fixed size in its corner square, in front of the scene, turned as
+    /// the camera sees the world.
     pub(super) fn inertial_triad(&mut self) {
         let s = self.stage;
         let width = (2.5 * self.px).max(1.5);
+        let (origin, length) = match self.framing.gizmo {
+            Some(r) => {
+                // Centred in its square, pulled towards the corner's
+                // middle so that the letters stay inside it.
+                let (cx, cy) = (0.5 * (r[0] + r[2]), 0.5 * (r[1] + r[3]));
+                let side = r[2] - r[0];
+                let length = 0.3 * side * self.camera.metres_per_pixel();
+                (self.camera.unproject(cx, cy, 0.05), length)
+            }
+            None => (Vector3::zeros(), s.inertial_axis_length),
+        };
         for (axis, name) in ["N", "E", "D"].iter().enumerate() {
             let color = linear(s.palette.inertial[axis], 1.0);
             let dir = Vector3::ith(axis, 1.0);
-            self.arrow(Vector3::zeros(), dir, s.inertial_axis_length, width, color);
-            self.label(s.inertial_axis_tip(axis), Vector3::zeros(), name, color);
+            self.arrow(origin, dir, length, width, color);
+            self.label(origin + dir * length, origin, name, color);
         }
     }
 

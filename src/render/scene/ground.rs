@@ -258,7 +258,11 @@ mod tests {
                     assert!(g.mesh.iter().all(|v| v.position[2] >= 0.5 - 1e-6));
                 }
             }
-            assert!(s.legend().iter().any(|l| l.contains("ground at z = 0.5 m")));
+            assert!(
+                s.environment_legend
+                    .iter()
+                    .any(|l| l.contains("ground at z = 0.5 m"))
+            );
         }
     }
 

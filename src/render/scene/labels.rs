@@ -68,7 +68,7 @@ impl Builder<'_> {
         // The inertial triad's arrows and letters are in the way too.
         let em = f64::from(atlas.size);
         let mut marks: Vec<(f64, f64, f64)> = Vec::new();
-        for axis in 0..3 {
+        for axis in (0..3).filter(|_| self.framing.gizmo.is_none()) {
             for k in 1..=4 {
                 let p = s.inertial_axis_tip(axis) * (0.25 * f64::from(k));
                 let (x, y, _) = camera.project(p);
@@ -184,34 +184,15 @@ impl Builder<'_> {
                 .fold(0.0f32, f32::max);
             (w + 2.0 * pad, lines.len() as f32 * line + pad)
         };
-        if !content.overlay.is_empty() {
-            let (w, h) = block(&content.overlay);
+        // The short line first, then the details (`--title`).
+        let shown = &content.overlay[..s.title.shown(content.overlay.len())];
+        if !shown.is_empty() {
+            let (w, h) = block(shown);
             atlas.panel([0.0, 0.0, w + pad, h + pad], panel, &mut self.out.text);
-            for (i, l) in content.overlay.iter().take(MAX_TEXT_LINES).enumerate() {
+            for (i, l) in shown.iter().take(MAX_TEXT_LINES).enumerate() {
                 let baseline = pad + atlas.ascent + i as f32 * line;
                 atlas.layout_clipped(l, pad, baseline, right, text, &mut self.out.text);
             }
-        }
-        let legend = s.legend();
-        let (w, h) = block(&legend);
-        // The tension scale, where there is one, follows the last line.
-        let shown = &legend[..legend.len().min(MAX_TEXT_LINES)];
-        let last_width = shown.last().map_or(0.0, |l| atlas.measure_within(l, right));
-        let scale_room = self.tension_scale_room();
-        let w = w.max(last_width + scale_room + 2.0 * pad);
-        let top = s.height as f32 - h - pad;
-        atlas.panel(
-            [0.0, top, w + pad, s.height as f32],
-            panel,
-            &mut self.out.text,
-        );
-        for (i, l) in shown.iter().enumerate() {
-            let baseline = top + pad + atlas.ascent + i as f32 * line;
-            atlas.layout_clipped(l, pad, baseline, right, text, &mut self.out.text);
-        }
-        if scale_room > 0.0 {
-            let baseline = top + pad + atlas.ascent + (shown.len().max(1) - 1) as f32 * line;
-            self.tension_scale(pad + last_width + 0.5 * atlas.size, baseline);
         }
     }
 }

@@ -49,9 +49,11 @@ use super::text::{GlyphAtlas, TextVertex};
 mod catenary;
 mod control;
 mod environment;
+pub mod framing;
 mod geometry;
 mod ground;
 mod labels;
+pub mod legend;
 pub mod palette;
 pub mod stage;
 pub mod trace;
@@ -59,9 +61,11 @@ pub mod world;
 
 pub use catenary::{Catenary, catenary};
 pub use control::{MAX_DASHES, MAX_OTHER_REFERENCES, MAX_REFERENCE_POINTS};
+pub use framing::{Corner, Figure, Framing, Title};
 pub use geometry::{LineInstance, MeshVertex};
 pub use ground::GroundMark;
 pub use labels::MAX_TEXT_LINES;
+pub use legend::{LegendBox, LegendEntry, Mark, marks_drawn};
 pub use palette::{Background, Palette, Srgb, srgb_to_linear};
 pub use stage::{Grid, MAX_GRID_LINES, Stage, font_size, round_up_nice};
 pub use trace::{Trace, TracePoint};
@@ -163,11 +167,18 @@ pub struct SceneGeometry {
     pub translucent: Vec<MeshVertex>,
     /// Screen-space text and panels, drawn on top.
     pub text: Vec<TextVertex>,
+    /// Where the legend panel was drawn and what it lists (`None`: no
+    /// legend), for tests and the caption.
+    pub legend: Option<LegendBox>,
+    /// Where the picture's framing put the subject, the title, the legend
+    /// and the gizmo.
+    pub framing: Option<Framing>,
 }
 
 struct Builder<'a> {
     stage: &'a Stage,
     camera: Camera,
+    framing: Framing,
     atlas: &'a GlyphAtlas,
     px: f32,
     out: SceneGeometry,
@@ -175,9 +186,11 @@ struct Builder<'a> {
 
 /// Build the geometry of one picture.
 pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> SceneGeometry {
+    let framing = stage.framing_for(content);
     let mut b = Builder {
         stage,
-        camera: stage.camera_for(content),
+        camera: framing.camera,
+        framing,
         atlas,
         px: stage.pixel_scale(),
         out: SceneGeometry::default(),
@@ -198,7 +211,9 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
     }
     b.pose_labels(content);
     b.overlay(content);
+    b.legend(content);
     b.wind(content);
+    b.out.framing = Some(framing);
     b.out
 }
 

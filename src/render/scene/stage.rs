@@ -3,12 +3,13 @@
 
 use nalgebra::Vector3;
 
+use super::framing::{Figure, Title};
 use super::ground::GroundMark;
 use super::palette::Palette;
 use super::{PoseMark, SceneContent};
+use crate::print::PrintWidth;
 use crate::render::RenderOptions;
 use crate::render::camera::{Bounds, Camera, CameraMode, View};
-use crate::render::format::trim_number;
 use crate::sim::{RotorLayout, VehicleParams};
 
 /// Most grid lines drawn across each of the grid's two axes. The spacing
@@ -50,17 +51,33 @@ pub struct Stage {
     pub width: u32,
     /// Image height, pixels.
     pub height: u32,
-    /// Text size over the frames' size (see [`font_size`]). Default 1;
-    /// the still uses more, so that it reads when printed small.
-    pub text_scale: f32,
-    /// Lines of overlay text the fit camera keeps free at the top. Default 1.
+    /// The width the picture is printed at: text is sized in points of
+    /// it (labels 8 pt, legend 6 pt).
+    pub print_width: PrintWidth,
+    /// A frame or the still: the framing's targets and the legend's size.
+    pub figure: Figure,
+    /// Least distance from the origin to a body's path or the reference,
+    /// m: under 1.2 inertial triad lengths, the triad is drawn as an
+    /// inset gizmo ([`Stage::uses_gizmo`]). [`Stage::new`] sets the
+    /// distance to the trajectory's box (0 inside it); who has the path
+    /// sets the true one.
+    pub origin_gap: f64,
+    /// The marks the legend names, where they are known before the
+    /// pictures are built (the still's, [`Stage::legend_marks_of`]): its
+    /// room is made for them alone. `None` (frames): room for every mark
+    /// the run may draw.
+    pub legend_marks: Option<Vec<super::legend::Mark>>,
+    /// How much of the content's overlay lines the title shows.
+    pub title: Title,
+    /// Lines of overlay text (the title) the fit camera keeps free at the
+    /// top: the title's share of the frames' two ([`Title::shown`]).
     pub overlay_lines: usize,
-    /// Legend lines written bottom left instead of the frames' legend
-    /// ([`Stage::legend`]). Default `None`.
+    /// Lines the caption file gains besides the legend's key (a world's
+    /// bodies by colour, a spread still's time axis). Default `None`.
     pub legend_lines: Option<Vec<String>>,
-    /// A controller flies the run: the frames' legend says what the
-    /// reference path, the ghost triad and the warning colour mean.
-    /// Default false.
+    /// A controller flies the run: the legend keeps room for the
+    /// reference path, the ghost triad and the warning colour. Default
+    /// false.
     pub closed_loop: bool,
     /// Top of the cables' tension scale, N, where the world has cables:
     /// a taut cable is coloured by its tension's fraction of it, and the
@@ -70,8 +87,8 @@ pub struct Stage {
     /// surface built once for the run, and a shadow under each pose.
     /// Default `None`.
     pub ground: Option<GroundMark>,
-    /// Lines the legend gains for the environment (the ground, the wind
-    /// arrow, failed rotors), after its own. Default empty.
+    /// Lines the caption's key gains for the environment (the ground, the
+    /// wind arrow, failed rotors), after the legend's. Default empty.
     pub environment_legend: Vec<String>,
 }
 
@@ -92,8 +109,14 @@ pub struct Grid {
 impl Grid {
     /// The grid behind everything in `scene` as seen from `view`, with
     /// `scene` grown to hold it: below (down is +e3) for iso and top, at
-    /// the far side for front and side.
-    pub(super) fn behind(scene: &mut Bounds, view: View, inertial_axis_length: f64) -> Grid {
+    /// the far side for front and side. It covers `framed` (the subject)
+    /// and one cell more on every side, over which it fades out.
+    pub(super) fn behind(
+        scene: &mut Bounds,
+        framed: &Bounds,
+        view: View,
+        inertial_axis_length: f64,
+    ) -> Grid {
         let gap = 0.05 * inertial_axis_length;
         let (normal_axis, offset) = match view {
             View::Iso | View::Top => (2, scene.max.z + gap),
@@ -110,24 +133,20 @@ impl Grid {
             extent: [0.0; 4],
         };
         let (a, b) = grid.plane_axes();
-        let size = scene.size();
-        grid.spacing = round_up_nice(size[a].max(size[b]) / 8.0);
+        let size = framed.size();
+        grid.spacing = round_up_nice(size[a].max(size[b]) / 6.0);
         let snap = |v: f64, up: bool| {
             let k = v / grid.spacing;
             (if up { k.ceil() } else { k.floor() }) * grid.spacing
         };
-        // Two cells beyond the scene on every side, so that the grid runs
-        // on under the picture's edges rather than stopping inside it.
-        // Each in-plane range is widened to twice the larger span, centred,
-        // since a wide image shows more than a narrow run.
-        let more = 2.0 * grid.spacing;
-        let half = size[a].max(size[b]) + more;
-        let (ca, cb) = (scene.center()[a], scene.center()[b]);
+        // The subject's extent snapped outwards, and one cell more: the
+        // grid fades out over that cell (see `Builder::grid`).
+        let more = grid.spacing;
         grid.extent = [
-            snap(ca - half, false),
-            snap(ca + half, true),
-            snap(cb - half, false),
-            snap(cb + half, true),
+            snap(framed.min[a], false) - more,
+            snap(framed.max[a], true) + more,
+            snap(framed.min[b], false) - more,
+            snap(framed.max[b], true) + more,
         ];
         for (u, v) in [(0, 2), (1, 3)] {
             let mut corner = on_plane;
@@ -173,13 +192,15 @@ pub fn round_up_nice(x: f64) -> f64 {
 impl Stage {
     /// Lay out a run whose centre of mass stays in `trajectory`.
     pub fn new(trajectory: Bounds, params: &VehicleParams, options: &RenderOptions) -> Stage {
-        let mut with_origin = trajectory;
-        with_origin.include(Vector3::zeros());
-        let extent = with_origin.size().max();
+        let extent = trajectory.size().max();
         // The inertial triad reads as a yardstick: a third of the span of
-        // the run and the origin, at least 0.3 m so that a vehicle at rest
-        // at the origin still has a scale.
-        let inertial_axis_length = (0.35 * extent).max(0.3);
+        // the run, at least 0.3 m so that a vehicle at rest still has a
+        // scale.
+        let inertial_axis_length = if extent.is_finite() {
+            (0.35 * extent).max(0.3)
+        } else {
+            0.3
+        };
         let body_axis_length = 0.9 * inertial_axis_length;
         // Rotor tips reach 1.55 arm lengths; keep them inside the body triad.
         let drawn_arm = body_axis_length / 2.2;
@@ -188,15 +209,16 @@ impl Stage {
         let mut scene = trajectory.expanded(reach);
         scene.include(Vector3::repeat(-0.15 * inertial_axis_length));
         scene.include(Vector3::repeat(1.15 * inertial_axis_length));
-        let grid = Grid::behind(&mut scene, options.view, inertial_axis_length);
-        let mut fit_spheres: Vec<_> = trajectory.corners().iter().map(|c| (*c, reach)).collect();
-        fit_spheres.push((Vector3::zeros(), 0.1 * inertial_axis_length));
-        for axis in 0..3 {
-            fit_spheres.push((
-                Vector3::ith(axis, inertial_axis_length),
-                0.15 * inertial_axis_length,
-            ));
-        }
+        let framed = trajectory.expanded(reach);
+        let grid = Grid::behind(&mut scene, &framed, options.view, inertial_axis_length);
+        // The subject only: the bodies' swept box with the drone's reach
+        // round it, never the origin.
+        let fit_spheres: Vec<_> = trajectory.corners().iter().map(|c| (*c, reach)).collect();
+        let origin_gap = (0..3)
+            .map(|i| (trajectory.min[i].max(0.0) - trajectory.max[i].min(0.0)).max(0.0))
+            .map(|d| d * d)
+            .sum::<f64>()
+            .sqrt();
         Stage {
             trajectory,
             scene,
@@ -211,8 +233,12 @@ impl Stage {
             palette: Palette::of(options.background),
             width: options.width,
             height: options.height,
-            text_scale: 1.0,
-            overlay_lines: 1,
+            print_width: options.print_width,
+            figure: Figure::Frame,
+            origin_gap,
+            legend_marks: None,
+            title: options.title,
+            overlay_lines: options.title.shown(2),
             legend_lines: None,
             closed_loop: false,
             tension_max: None,
@@ -229,27 +255,26 @@ impl Stage {
         self.drone_scale = length / 2.2 / arm;
     }
 
-    /// The camera for a picture: fixed in fit mode, centred on the first
-    /// pose in follow mode.
+    /// The camera for a picture: fixed in fit mode (framing the subject,
+    /// see [`Stage::framing`]), centred on the first pose in follow mode.
     pub fn camera_for(&self, content: &SceneContent) -> Camera {
-        match (self.camera, content.poses.first()) {
-            (CameraMode::Follow, Some(pose)) => Camera::follow(
-                pose.position,
-                1.6 * self.body_axis_length,
-                self.scene.size().norm() + (pose.position - self.scene.center()).norm(),
-                self.view,
-                self.width,
-                self.height,
-            ),
-            _ => Camera::fit(
-                &self.fit_spheres,
-                &self.scene,
-                self.view,
-                self.width,
-                self.height,
-                self.insets(),
-            ),
-        }
+        self.framing_for(content).camera
+    }
+
+    /// Where everything goes in the picture of `content`
+    /// ([`Stage::framing`]).
+    pub fn framing_for(&self, content: &SceneContent) -> super::framing::Framing {
+        let em = self.font_size();
+        let shown = &content.overlay[..self.title.shown(content.overlay.len())];
+        let title_width = shown
+            .iter()
+            .map(|l| crate::render::text::advance_width(l, em))
+            .fold(0.0f32, f32::max)
+            + 2.0 * em;
+        self.framing(
+            content.poses.first().map(|p| p.position),
+            f64::from(title_width),
+        )
     }
 
     /// Pixels per "design pixel": sizes are designed at 720 rows.
@@ -257,56 +282,18 @@ impl Stage {
         (self.height as f32 / 720.0).max(0.25)
     }
 
-    /// Font size of the overlay, pixels per em.
+    /// Font size of the labels and the title, pixels per em: 8 pt at the
+    /// print width, never under 10 px so that small test images stay
+    /// legible.
     pub fn font_size(&self) -> f32 {
-        (font_size(self.height) * self.text_scale).round()
+        let px = 8.0 * self.print_width.px_per_point(self.width);
+        (px as f32).round().clamp(10.0, 512.0)
     }
 
-    /// Pixels the fit camera keeps free at the top (one overlay line) and
-    /// at the bottom (the legend's lines), with their panels' padding.
+    /// Pixels kept free at the top (the title band) and at the bottom (0:
+    /// the legend has a corner of its own, [`Stage::framing`]).
     pub fn insets(&self) -> (f64, f64) {
-        let em = f64::from(self.font_size());
-        let line = 1.17 * em;
-        (
-            self.overlay_lines as f64 * line + 1.5 * em,
-            self.legend().len() as f64 * line + 1.5 * em,
-        )
-    }
-
-    /// Legend lines written bottom left: what each mark means. Images
-    /// under 360 rows get one short line, so the scene keeps the room.
-    pub fn legend(&self) -> Vec<String> {
-        if let Some(lines) = &self.legend_lines {
-            return lines.clone();
-        }
-        let grid = trim_number(self.grid.spacing);
-        if self.height < 360 {
-            let mut line = format!(
-                "thin NED inertial, thick b1 b2 b3 body; grid {grid} m; drone x{:.1}",
-                self.drone_scale
-            );
-            if self.closed_loop {
-                line.push_str("; dashed: reference");
-            }
-            return vec![line];
-        }
-        let mut lines = vec![
-            "thin N E D: inertial axes (NED)   thick b1 b2 b3: body axes = columns of R"
-                .to_string(),
-            format!(
-                "rotors: orange CW, violet CCW from above   grid {grid} m   drone drawn x{:.1}",
-                self.drone_scale
-            ),
-        ];
-        if self.closed_loop {
-            lines.push(
-                "dashed magenta: reference path   faint axes: desired frame Rd   \
-                 red-orange rotor: at its speed limit"
-                    .to_string(),
-            );
-        }
-        lines.extend(self.environment_legend.iter().cloned());
-        lines
+        (self.title_height(), 0.0)
     }
 
     /// Body-frame point `p` (m, true size) of a pose, in world coordinates

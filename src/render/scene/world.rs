@@ -28,7 +28,7 @@ const SPHERE_SEGMENTS: usize = 16;
 const MIN_LOAD_PIXELS: f64 = 3.0;
 /// Boxes of the tension scale in the legend, and its length in ems.
 const SCALE_BOXES: usize = 24;
-const SCALE_EMS: f32 = 6.0;
+pub(super) const SCALE_EMS: f32 = 6.0;
 
 /// Most bodies a legend names (their colours repeat beyond).
 const NAMED_BODIES: usize = 8;

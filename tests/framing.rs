@@ -1,0 +1,230 @@
+//! Issue 20, parts 1 to 4, measured on the scene the renderer builds (no
+//! GPU): for every built-in scenario, the subject's box in the still and
+//! in a frame, the legend's entries and box, the labels, and the drawn
+//! drone's size against the lengths it sits among.
+
+use quadframe::pipeline::{frame_content, frame_stage, push_world, world_traces};
+use quadframe::render::scene::{self, Figure, SceneGeometry, marks_drawn};
+use quadframe::render::text::GlyphAtlas;
+use quadframe::render::{RenderOptions, SceneContent, Stage, Trace};
+use quadframe::scenario::Scenario;
+use quadframe::still::StillOptions;
+
+/// The stage and the content of frame `at` (a fraction of the run) of a
+/// built-in, as the binary lays them out.
+fn frame(name: &str, at: f64, options: &RenderOptions) -> (Stage, SceneContent) {
+    let scenario = Scenario::load(name).unwrap();
+    let stage = frame_stage(&scenario, options);
+    let last = scenario.spec().sample_count().saturating_sub(1);
+    let wanted = (at * last as f64).round() as u64;
+    let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
+    let mut content = None;
+    for sample in scenario.simulation() {
+        let sample = sample.unwrap();
+        push_world(&mut traces, &sample);
+        if sample.index == wanted {
+            content = Some(frame_content(&scenario, &sample, &traces));
+            break;
+        }
+    }
+    (stage, content.expect("the frame's sample"))
+}
+
+/// The still of a built-in, laid out as the binary lays it out.
+fn still(name: &str) -> (Stage, SceneContent) {
+    let scenario = Scenario::load(name).unwrap();
+    let options = StillOptions {
+        path: "unused.png".into(),
+        render: RenderOptions {
+            width: quadframe::still::DEFAULT_SIZE.0,
+            height: quadframe::still::DEFAULT_SIZE.1,
+            ..RenderOptions::default()
+        },
+        count: quadframe::still::DEFAULT_COUNT,
+        verbose: false,
+    };
+    let still = quadframe::still::layout(&scenario, &options).unwrap();
+    (still.stage, still.content)
+}
+
+fn build(stage: &Stage, content: &SceneContent) -> SceneGeometry {
+    let mut atlas = GlyphAtlas::new(stage.font_size()).unwrap();
+    for l in &content.overlay {
+        atlas.ensure(l).unwrap();
+    }
+    scene::build(stage, content, &atlas)
+}
+
+fn names() -> Vec<&'static str> {
+    Scenario::built_in_names()
+}
+
+/// Width and height of a box, over the image's.
+fn shares(b: [f64; 4], stage: &Stage) -> (f64, f64) {
+    (
+        (b[2] - b[0]) / f64::from(stage.width),
+        (b[3] - b[1]) / f64::from(stage.height),
+    )
+}
+
+fn overlap(a: &[f64; 4], b: &[f64; 4]) -> bool {
+    a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]
+}
+
+/// The legend lists exactly the first marks drawn, in the figure's order,
+/// within its area share and clear of the subject's box (and the gizmo
+/// clear of both).
+fn check_legend(name: &str, stage: &Stage, content: &SceneContent, g: &SceneGeometry, share: f64) {
+    let framing = g.framing.unwrap();
+    let legend = g.legend.as_ref().expect("a legend");
+    let drawn = marks_drawn(stage, content);
+    let expected: Vec<_> = scene::Mark::order(stage.figure)
+        .into_iter()
+        .filter(|m| drawn.contains(m))
+        .take(stage.figure.legend_entries())
+        .collect();
+    let listed: Vec<_> = legend.entries.iter().map(|e| e.mark).collect();
+    assert_eq!(listed, expected, "{name}");
+    assert!(listed.iter().all(|m| drawn.contains(m)), "{name}");
+    let (w, h) = shares(legend.rect, stage);
+    assert!(w * h <= share, "{name}: legend {:.3} of the area", w * h);
+    assert!(
+        !overlap(&legend.rect, &framing.subject),
+        "{name}: legend over the subject"
+    );
+    let inside = |r: &[f64; 4], room: &[f64; 4]| {
+        r[0] >= room[0] - 0.5
+            && r[1] >= room[1] - 0.5
+            && r[2] <= room[2] + 0.5
+            && r[3] <= room[3] + 0.5
+    };
+    assert!(
+        inside(&legend.rect, &framing.legend),
+        "{name}: legend outside its room"
+    );
+    if let Some(gizmo) = framing.gizmo {
+        assert!(
+            !overlap(&gizmo, &framing.subject),
+            "{name}: gizmo over the subject"
+        );
+        assert!(
+            !overlap(&gizmo, &legend.rect),
+            "{name}: gizmo over the legend"
+        );
+    }
+}
+
+#[test]
+fn every_still_frames_its_subject_with_a_legend_of_what_it_draws() {
+    for name in names() {
+        let (stage, content) = still(name);
+        assert_eq!(stage.figure, Figure::Still);
+        let g = build(&stage, &content);
+        let (w, h) = shares(g.framing.unwrap().subject, &stage);
+        // Issue 20: at least 60 % of the width or 65 % of the height,
+        // inside the margins, and at most 65 % of the area (a thin
+        // subject, a row of poses, fills less of it: see docs/rendering.md).
+        assert!(
+            w >= 0.60 - 1e-6 || h >= 0.65 - 1e-6,
+            "{name}: {w:.3} x {h:.3}"
+        );
+        assert!(w * h <= 0.65, "{name}: {:.3} of the area", w * h);
+        let s = g.framing.unwrap().subject;
+        let m = stage.margin();
+        assert!(s[0] >= m - 1.0 && s[1] >= m - 1.0, "{name}: {s:?}");
+        assert!(s[2] <= f64::from(stage.width) - m + 1.0, "{name}: {s:?}");
+        assert!(s[3] <= f64::from(stage.height) - m + 1.0, "{name}: {s:?}");
+        check_legend(name, &stage, &content, &g, 0.15);
+    }
+}
+
+#[test]
+fn every_frame_frames_its_subject_with_a_legend_of_what_it_draws() {
+    for name in names() {
+        for at in [0.0, 0.5, 1.0] {
+            let (stage, content) = frame(name, at, &RenderOptions::default());
+            let g = build(&stage, &content);
+            let (w, h) = shares(g.framing.unwrap().subject, &stage);
+            // 55 to 70 % of the height, or of the width where the subject
+            // is wider than the frame (docs/rendering.md).
+            let binding = w.max(h);
+            assert!(
+                (0.55 - 1e-6..=0.70).contains(&binding),
+                "{name} at {at}: {w:.3} x {h:.3}"
+            );
+            assert!(h <= 0.70 && w <= 0.70, "{name} at {at}: {w:.3} x {h:.3}");
+            check_legend(name, &stage, &content, &g, 0.08);
+        }
+    }
+}
+
+#[test]
+fn the_inertial_triad_is_an_inset_where_the_origin_is_on_the_path_and_stays_where_it_is_clear() {
+    // circle's path rings the origin at 1 m: far enough? figure-eight
+    // crosses it: an inset.
+    let (stage, _) = frame("figure-eight", 0.5, &RenderOptions::default());
+    assert!(stage.uses_gizmo());
+    let (stage, content) = frame("hover", 0.5, &RenderOptions::default());
+    let g = build(&stage, &content);
+    let gizmo = g
+        .framing
+        .unwrap()
+        .gizmo
+        .expect("hover's origin is under the drone");
+    // About 110 px in a 1280 x 720 frame, 220 px in a 2400 x 1600 still.
+    assert!(
+        (100.0..=125.0).contains(&(gizmo[2] - gizmo[0])),
+        "{gizmo:?}"
+    );
+    let (stage, content) = still("tumble");
+    let g = build(&stage, &content);
+    if let Some(gizmo) = g.framing.unwrap().gizmo {
+        assert!(
+            (200.0..=240.0).contains(&(gizmo[2] - gizmo[0])),
+            "{gizmo:?}"
+        );
+    }
+}
+
+#[test]
+fn the_grid_covers_the_subject_and_one_cell_more() {
+    for name in ["circle", "land", "tumble"] {
+        let (stage, _) = frame(name, 0.5, &RenderOptions::default());
+        let g = stage.grid;
+        let (a, b) = g.plane_axes();
+        let t = stage.trajectory;
+        let [a0, a1, b0, b1] = g.extent;
+        assert!(
+            a0 <= t.min[a] - g.spacing + 1e-9 && a1 >= t.max[a] + g.spacing - 1e-9,
+            "{name}"
+        );
+        assert!(
+            b0 <= t.min[b] - g.spacing + 1e-9 && b1 >= t.max[b] + g.spacing - 1e-9,
+            "{name}"
+        );
+        // No more than the subject with the drone's reach, snapped, and a cell.
+        let reach = 1.15 * stage.body_axis_length + 1e-9;
+        assert!(
+            a1 - a0 <= t.max[a] - t.min[a] + 2.0 * reach + 4.0 * g.spacing,
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn an_orthographic_view_has_a_scale_bar_of_a_round_length() {
+    let options = RenderOptions {
+        view: quadframe::render::View::Side,
+        ..RenderOptions::default()
+    };
+    let (stage, content) = frame("tumble", 0.5, &options);
+    let camera = stage.camera_for(&content);
+    let (metres, px) = stage.scale_bar(&camera);
+    let mantissa = metres / 10f64.powf(metres.log10().floor());
+    assert!(
+        [1.0, 2.0, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-9),
+        "{metres}"
+    );
+    assert!((px - metres / camera.metres_per_pixel()).abs() < 1e-6);
+    assert!(marks_drawn(&stage, &content).contains(&scene::Mark::ScaleBar));
+}
