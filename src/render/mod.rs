@@ -96,6 +96,9 @@ pub struct RenderOptions {
     /// Draw each rotor's thrust as an arrow up its axis
     /// (`--thrust-arrows`). Default off.
     pub thrust_arrows: bool,
+    /// How much title the pictures carry (`--title`): one short line by
+    /// default; the scenario's description goes to the caption file.
+    pub title: scene::Title,
 }
 
 impl RenderOptions {
@@ -111,6 +114,7 @@ impl RenderOptions {
         msaa: None,
         print_width: crate::print::PrintWidth::COLUMN,
         thrust_arrows: false,
+        title: scene::Title::Short,
     };
 }
 

@@ -57,9 +57,11 @@ use super::text::{GlyphAtlas, TextVertex};
 mod catenary;
 mod control;
 mod environment;
+pub mod framing;
 mod geometry;
 mod ground;
 mod labels;
+pub mod legend;
 pub mod palette;
 mod physics;
 pub mod stage;
@@ -69,9 +71,11 @@ pub mod world;
 
 pub use catenary::{Catenary, catenary};
 pub use control::{MAX_DASHES, MAX_OTHER_REFERENCES, MAX_REFERENCE_POINTS};
+pub use framing::{Corner, Figure, Framing, Title};
 pub use geometry::{LineInstance, MeshVertex};
 pub use ground::GroundMark;
 pub use labels::MAX_TEXT_LINES;
+pub use legend::{LegendBox, LegendEntry, Mark, marks_drawn};
 pub use palette::{Background, Palette, Srgb, srgb_to_linear};
 pub use physics::{LEAST_SPIN, THRUST_LENGTH, WIND_REFERENCE};
 pub use stage::{Grid, MAX_GRID_LINES, Stage, font_size, round_up_nice};
@@ -202,6 +206,12 @@ pub struct SceneGeometry {
     /// grid and the shadows on them, built first, behind every other
     /// mark. A writer that sorts by depth draws these first, as built.
     pub backdrop: [usize; 4],
+    /// Where the legend panel was drawn and what it lists (`None`: no
+    /// legend), for tests and the caption.
+    pub legend: Option<LegendBox>,
+    /// Where the picture's framing put the subject, the title, the legend
+    /// and the gizmo.
+    pub framing: Option<Framing>,
 }
 
 /// One line of text as laid out: what [`GlyphAtlas::layout_clipped`] set
@@ -226,6 +236,7 @@ pub struct TextRun {
 struct Builder<'a> {
     stage: &'a Stage,
     camera: Camera,
+    framing: Framing,
     atlas: &'a GlyphAtlas,
     px: f32,
     /// Where the traces are drawn from their points: a few pixels'
@@ -275,11 +286,13 @@ pub fn scene_texts<'a>(
 
 /// Build the geometry of one picture.
 pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> SceneGeometry {
-    let camera = stage.camera_for(content);
+    let framing = stage.framing_for(content);
+    let camera = framing.camera;
     let lift = camera.towards_eye() * (TRACE_LIFT_PIXELS * camera.metres_per_pixel());
     let mut b = Builder {
         stage,
         camera,
+        framing,
         atlas,
         px: stage.pixel_scale(),
         trace_lift: if lift.iter().all(|v| v.is_finite()) {
@@ -312,6 +325,8 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
     b.physics(content);
     b.pose_labels(content);
     b.overlay(content);
+    b.legend(content);
+    b.out.framing = Some(framing);
     b.out
 }
 
