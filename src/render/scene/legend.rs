@@ -324,15 +324,7 @@ impl Builder<'_> {
             let x = x0 + pad;
             self.sample(entry.mark, x, mid, baseline, em);
             let tx = x + self.sample_room(entry.mark);
-            atlas.layout_scaled(
-                &entry.text,
-                tx,
-                baseline,
-                LEGEND_SCALE,
-                f32::INFINITY,
-                text,
-                &mut self.out.text,
-            );
+            self.write_scaled(&entry.text, tx, baseline, LEGEND_SCALE, f32::INFINITY, text);
         }
         self.out.legend = Some(LegendBox {
             rect: rect.map(f64::from),

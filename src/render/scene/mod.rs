@@ -268,6 +268,34 @@ impl Builder<'_> {
     }
 }
 
+impl Builder<'_> {
+    /// Lay out `text` at `scale` times the atlas's size, as
+    /// [`GlyphAtlas::layout_scaled`] does, and keep it as a [`TextRun`].
+    fn write_scaled(
+        &mut self,
+        text: &str,
+        x: f32,
+        baseline: f32,
+        scale: f32,
+        right: f32,
+        color: [f32; 4],
+    ) {
+        let start = self.out.text.len();
+        self.atlas
+            .layout_scaled(text, x, baseline, scale, right, color, &mut self.out.text);
+        if self.out.text.len() > start {
+            self.out.text_runs.push(TextRun {
+                text: text.to_string(),
+                x: x.round(),
+                baseline: baseline.round(),
+                size: self.atlas.size * scale,
+                color,
+                vertices: start..self.out.text.len(),
+            });
+        }
+    }
+}
+
 /// The strings a picture of `content` on `stage` writes beyond ASCII
 /// may need: the overlay, the poses' labels and the legend, each list
 /// bounded as the builder bounds it. A glyph atlas ensures these first.
