@@ -144,6 +144,34 @@ mod tests {
     }
 
     #[test]
+    fn a_wild_scene_writes_a_bounded_svg_promptly() {
+        // A pose at 1e308 m and one at NaN: nothing of them may print as a
+        // number of 300 digits, or as NaN.
+        let s = stage();
+        let far = Vector3::new(1e308, 0.0, 0.0);
+        let mut c = content();
+        c.poses.push(PoseMark::new(far, Matrix3::identity(), 1.0));
+        let nan = Vector3::repeat(f64::NAN);
+        c.poses.push(PoseMark::new(nan, Matrix3::identity(), 0.5));
+        c.trace.push(TracePoint {
+            t: 0.6,
+            position: far,
+        });
+        let started = std::time::Instant::now();
+        let picture = picture(&s, &c, PrintWidth::COLUMN).unwrap();
+        assert!(started.elapsed().as_secs_f64() < 2.0);
+        assert!(!picture.svg.contains("NaN") && !picture.svg.contains("inf"));
+        let longest = picture
+            .svg
+            .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))
+            .map(str::len)
+            .max()
+            .unwrap_or(0);
+        assert!(longest < 12, "a number {longest} characters long");
+        assert!(picture.svg.len() < 4 << 20, "{} bytes", picture.svg.len());
+    }
+
+    #[test]
     fn the_svg_keeps_text_as_escaped_text_and_its_printed_size() {
         let s = stage();
         let picture = picture(&s, &content(), PrintWidth::COLUMN).unwrap();

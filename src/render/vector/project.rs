@@ -28,6 +28,10 @@ use crate::render::scene::{LineInstance, MeshVertex, SceneGeometry, Srgb, srgb_t
 const PIECE_PX: f64 = 24.0;
 /// Most pieces one line is cut into.
 const MAX_PIECES: usize = 128;
+/// Most pieces all of a picture's lines are cut into together: past
+/// this, lines are kept whole, so that the shapes stay bounded whatever
+/// the scene holds (a picture has some thousands of lines).
+const MAX_CUT_PIECES: usize = 1 << 18;
 /// How far beyond the image a shape may reach and still be kept, over
 /// the image's larger side: farther marks are not drawn.
 const REACH: f64 = 1.0;
@@ -129,15 +133,17 @@ pub fn shapes(geometry: &SceneGeometry, camera: &Camera, background: Srgb) -> Ve
     // The backdrop, in pass order, as built.
     let mut backdrop = Vec::new();
     view.triangles(&geometry.opaque[..o], &mut backdrop);
-    view.lines(&geometry.lines[..l], false, &mut backdrop);
-    view.lines(&geometry.translucent_lines[..tl], false, &mut backdrop);
+    let mut whole = 0;
+    view.lines(&geometry.lines[..l], &mut whole, &mut backdrop);
+    view.lines(&geometry.translucent_lines[..tl], &mut whole, &mut backdrop);
     view.triangles(&geometry.translucent[..t], &mut backdrop);
     out.extend(backdrop.into_iter().map(|p| p.shape));
     // The rest, sorted: stable, so that marks at one depth keep pass order.
     let mut rest = Vec::new();
     view.triangles(&geometry.opaque[o..], &mut rest);
-    view.lines(&geometry.lines[l..], true, &mut rest);
-    view.lines(&geometry.translucent_lines[tl..], false, &mut rest);
+    let mut budget = MAX_CUT_PIECES;
+    view.lines(&geometry.lines[l..], &mut budget, &mut rest);
+    view.lines(&geometry.translucent_lines[tl..], &mut whole, &mut rest);
     view.triangles(&geometry.translucent[t..], &mut rest);
     rest.sort_by(|a, b| b.depth.total_cmp(&a.depth));
     out.extend(rest.into_iter().map(|p| p.shape));
@@ -175,7 +181,10 @@ impl View<'_> {
         [x, y, z].iter().all(|v| v.is_finite()).then_some([x, y, z])
     }
 
-    fn lines(&self, lines: &[LineInstance], cut: bool, out: &mut Vec<Placed>) {
+    /// Project `lines`, each cut into pieces of at most [`PIECE_PX`]
+    /// while `budget` (pieces beyond the first of each line) lasts: 0
+    /// keeps every line whole.
+    fn lines(&self, lines: &[LineInstance], budget: &mut usize, out: &mut Vec<Placed>) {
         for line in lines {
             let [ax, ay, az, width] = line.start_width;
             let [bx, by, bz, _] = line.end_pad;
@@ -194,11 +203,10 @@ impl View<'_> {
             };
             let paint = Paint::over(line.color, self.background);
             let length = (b[0] - a[0]).hypot(b[1] - a[1]);
-            let pieces = if cut {
-                ((length / PIECE_PX).ceil() as usize).clamp(1, MAX_PIECES)
-            } else {
-                1
-            };
+            let pieces = ((length / PIECE_PX).ceil() as usize)
+                .clamp(1, MAX_PIECES)
+                .min(*budget + 1);
+            *budget -= pieces - 1;
             let at = |u: f64| std::array::from_fn::<f64, 3, _>(|k| a[k] + (b[k] - a[k]) * u);
             for i in 0..pieces {
                 let (p, q) = (
