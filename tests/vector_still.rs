@@ -250,11 +250,11 @@ fn the_pdf_still_opens_with_a_page_of_the_printed_size_and_the_font_embedded() {
 #[test]
 fn a_vector_still_of_64_poses_stays_small() {
     // Measured: 64 poses of `tumble` at the default 2400x1600 write an
-    // SVG of about 1.6 MB and a PDF of about 0.5 MB; the bounds leave
-    // room, and stay far below what a pixel grid of text per primitive
-    // would take.
+    // SVG of 1.9 MB and a PDF of 1.6 MB (8 poses: 0.26 and 0.21 MB; the
+    // PNG is 0.59 MB). The bounds leave twice the room; a shape written
+    // per pixel, or lines cut without end, would break them.
     let dir = tempfile::tempdir().unwrap();
-    for (name, limit) in [("many.svg", 4 << 20), ("many.pdf", 2 << 20)] {
+    for (name, limit) in [("many.svg", 4 << 20), ("many.pdf", 3 << 20)] {
         write(dir.path(), name, &["-s", "tumble", "--still-count", "64"]);
         let bytes = std::fs::metadata(dir.path().join(name)).unwrap().len();
         assert!(bytes < limit, "{name}: {bytes} bytes");

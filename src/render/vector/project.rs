@@ -12,7 +12,10 @@
 //! Order: the backdrop (ground, grid, shadows) first, in the GPU's pass
 //! order (opaque triangles, opaque lines, translucent lines, translucent
 //! triangles), since it lies behind everything and its marks lie in one
-//! plane; then every other mark sorted by depth, the farthest first.
+//! plane; then every other mark sorted by depth, the farthest first. A
+//! mark behind the backdrop's opaque floor where it falls (an axis
+//! pointing down through the ground) is painted before the backdrop, so
+//! the floor hides it as the depth buffer does.
 //! A depth buffer needs no order; a painter does, and sorts whole shapes
 //! by their middle: so long opaque lines are cut into short pieces first
 //! (a 1 m axis and a drone beside it each get the right order where they
@@ -114,6 +117,9 @@ pub enum Shape {
 struct Placed {
     depth: f64,
     shape: Shape,
+    /// An opaque polygon's corners with their depths (pixels, depth),
+    /// for the backdrop to hide what lies behind it.
+    floor: Option<Vec<[f64; 3]>>,
 }
 
 /// The projected scene: the backdrop, then the rest in painter's order;
@@ -137,7 +143,15 @@ pub fn shapes(geometry: &SceneGeometry, camera: &Camera, background: Srgb) -> Ve
     view.lines(&geometry.lines[..l], &mut whole, &mut backdrop);
     view.lines(&geometry.translucent_lines[..tl], &mut whole, &mut backdrop);
     view.triangles(&geometry.translucent[..t], &mut backdrop);
-    out.extend(backdrop.into_iter().map(|p| p.shape));
+    // The opaque backdrop (a floor) hides what lies behind it, as the
+    // depth buffer does: a mark farther than the floor where it falls
+    // (an axis pointing down through the ground) is painted before it.
+    let floors: Vec<Floor> = backdrop
+        .iter()
+        .take(MAX_FLOORS)
+        .filter_map(|p| p.floor.as_ref())
+        .filter_map(Floor::new)
+        .collect();
     // The rest, sorted: stable, so that marks at one depth keep pass order.
     let mut rest = Vec::new();
     view.triangles(&geometry.opaque[o..], &mut rest);
@@ -146,8 +160,90 @@ pub fn shapes(geometry: &SceneGeometry, camera: &Camera, background: Srgb) -> Ve
     view.lines(&geometry.translucent_lines[tl..], &mut whole, &mut rest);
     view.triangles(&geometry.translucent[t..], &mut rest);
     rest.sort_by(|a, b| b.depth.total_cmp(&a.depth));
-    out.extend(rest.into_iter().map(|p| p.shape));
+    let (hidden, seen): (Vec<Placed>, Vec<Placed>) = rest.into_iter().partition(|p| {
+        let (x, y) = p.shape.centre();
+        floors
+            .iter()
+            .any(|f| f.depth_at(x, y).is_some_and(|d| p.depth > d))
+    });
+    out.extend(hidden.into_iter().map(|p| p.shape));
+    out.extend(backdrop.into_iter().map(|p| p.shape));
+    out.extend(seen.into_iter().map(|p| p.shape));
     out
+}
+
+/// Most opaque backdrop polygons a mark is tested against (a floor is
+/// a few quads).
+const MAX_FLOORS: usize = 64;
+
+/// An opaque backdrop polygon as a plane over its screen outline: depth
+/// is affine in x and y (an orthographic camera, a flat polygon).
+struct Floor {
+    outline: Vec<[f64; 2]>,
+    /// depth = a x + b y + c.
+    plane: [f64; 3],
+}
+
+impl Floor {
+    fn new(corners: &Vec<[f64; 3]>) -> Option<Floor> {
+        let p = corners.first()?;
+        // The corner pair spanning the largest area fixes the plane best.
+        let mut best: Option<([f64; 3], [f64; 3], f64)> = None;
+        for q in &corners[1..] {
+            for r in &corners[1..] {
+                let (u, v) = (sub(*q, *p), sub(*r, *p));
+                let det = u[0] * v[1] - u[1] * v[0];
+                if best.is_none_or(|b| det.abs() > b.2.abs()) {
+                    best = Some((u, v, det));
+                }
+            }
+        }
+        let (u, v, det) = best?;
+        if det.abs() < 1e-9 {
+            return None;
+        }
+        let a = (u[2] * v[1] - v[2] * u[1]) / det;
+        let b = (u[0] * v[2] - v[0] * u[2]) / det;
+        let c = p[2] - a * p[0] - b * p[1];
+        Some(Floor {
+            outline: corners.iter().map(|q| [q[0], q[1]]).collect(),
+            plane: [a, b, c],
+        })
+    }
+
+    /// The polygon's depth at pixel (x, y), where it covers it.
+    fn depth_at(&self, x: f64, y: f64) -> Option<f64> {
+        let mut inside = false;
+        let n = self.outline.len();
+        for i in 0..n {
+            let (p, q) = (self.outline[i], self.outline[(i + 1) % n]);
+            if (p[1] > y) != (q[1] > y) && x < p[0] + (y - p[1]) / (q[1] - p[1]) * (q[0] - p[0]) {
+                inside = !inside;
+            }
+        }
+        let [a, b, c] = self.plane;
+        inside.then_some(a * x + b * y + c)
+    }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+impl Shape {
+    /// The middle of the shape, pixels.
+    fn centre(&self) -> (f64, f64) {
+        match self {
+            Shape::Line { from, to, .. } => (0.5 * (from[0] + to[0]), 0.5 * (from[1] + to[1])),
+            Shape::Polygon { points, .. } => {
+                let n = points.len().max(1) as f64;
+                let (x, y) = points
+                    .iter()
+                    .fold((0.0, 0.0), |(x, y), p| (x + p[0], y + p[1]));
+                (x / n, y / n)
+            }
+        }
+    }
 }
 
 /// The camera and what it keeps.
@@ -215,6 +311,7 @@ impl View<'_> {
                 );
                 out.push(Placed {
                     depth: 0.5 * (p[2] + q[2]),
+                    floor: None,
                     shape: Shape::Line {
                         from: [p[0], p[1]],
                         to: [q[0], q[1]],
@@ -284,12 +381,14 @@ impl View<'_> {
             [c[0] * shade, c[1] * shade, c[2] * shade, c[3]],
             self.background,
         );
+        let opaque = paint.is_opaque();
         out.push(Placed {
             depth,
             shape: Shape::Polygon {
                 points: projected.iter().map(|p| [p[0], p[1]]).collect(),
                 paint,
             },
+            floor: opaque.then_some(projected),
         });
     }
 }
