@@ -149,7 +149,7 @@ pub fn shapes(geometry: &SceneGeometry, camera: &Camera, background: Srgb) -> Ve
     let floors: Vec<Floor> = backdrop
         .iter()
         .take(MAX_FLOORS)
-        .filter_map(|p| p.floor.as_ref())
+        .filter_map(|p| p.floor.as_deref())
         .filter_map(Floor::new)
         .collect();
     // The rest, sorted: stable, so that marks at one depth keep pass order.
@@ -185,7 +185,7 @@ struct Floor {
 }
 
 impl Floor {
-    fn new(corners: &Vec<[f64; 3]>) -> Option<Floor> {
+    fn new(corners: &[[f64; 3]]) -> Option<Floor> {
         let p = corners.first()?;
         // The corner pair spanning the largest area fixes the plane best.
         let mut best: Option<([f64; 3], [f64; 3], f64)> = None;
