@@ -54,9 +54,11 @@ fn texts(svg: &str) -> Vec<&str> {
         .collect()
 }
 
-/// The data lines of an SVG: each non-black `<polyline>`'s stroke colour,
-/// width and points (px).
-fn lines(svg: &str) -> Vec<([u8; 3], f64, Vec<(f64, f64)>)> {
+/// A data line of an SVG: its stroke colour, width and points (px).
+type Line = ([u8; 3], f64, Vec<(f64, f64)>);
+
+/// The data lines of an SVG: each non-black `<polyline>`.
+fn lines(svg: &str) -> Vec<Line> {
     tags(svg, "polyline")
         .into_iter()
         .filter_map(|tag| {

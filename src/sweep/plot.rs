@@ -187,7 +187,7 @@ fn round_label(v: f64) -> String {
 /// about `count` of them.
 fn round_ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
     let span = hi - lo;
-    if !(span > 0.0) || !span.is_finite() {
+    if span.is_nan() || span <= 0.0 || !span.is_finite() {
         return vec![lo];
     }
     let raw = span / count.max(1) as f64;

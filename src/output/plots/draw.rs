@@ -57,6 +57,11 @@ impl Points {
     pub const GUIDE: f64 = 0.75;
 }
 
+/// Height under the last panel's axes for the time axis' ticks and
+/// label, pt; under the others, for their tick marks.
+const TIME_AXIS_PT: f64 = 21.0;
+const PANEL_AXIS_PT: f64 = 3.0;
+
 /// plotters writes an SVG `font-size` of its size over 1.24; sizes given
 /// it are multiplied by this, so that the SVG's `font-size` is the size
 /// meant.
@@ -300,7 +305,19 @@ impl Figure {
             notes_area.draw(&Text::new(line.clone(), (0, y), note_style.clone()))?;
         }
 
-        let panels = axes_area.split_evenly((self.panels.len().max(1), 1));
+        // Equal plots: the last panel is taller by the time axis' labels.
+        let count = self.panels.len().max(1) as u32;
+        let (_, axes_h) = axes_area.dim_in_pixel();
+        let time_axis = px(TIME_AXIS_PT - PANEL_AXIS_PT);
+        let each = axes_h.saturating_sub(time_axis) / count;
+        let mut panels = Vec::with_capacity(count as usize);
+        let mut rest = axes_area;
+        for _ in 1..count {
+            let (panel, below) = rest.split_vertically(each);
+            panels.push(panel);
+            rest = below;
+        }
+        panels.push(rest);
         for (i, (panel, area)) in self.panels.iter().zip(&panels).enumerate() {
             let last = i + 1 == self.panels.len();
             let (lo, hi) = y_range(panel);
@@ -352,14 +369,19 @@ impl Figure {
             .margin_top(px(2.0))
             .margin_right(px(9.0))
             // The panels share the time axis: only the last is labelled.
-            .x_label_area_size(px(if with_time_label { 21.0 } else { 3.0 }))
+            .x_label_area_size(px(if with_time_label {
+                TIME_AXIS_PT
+            } else {
+                PANEL_AXIS_PT
+            }))
             .y_label_area_size(px(27.0))
             .build_cartesian_2d(0.0..self.t_end.max(f64::MIN_POSITIVE), y_coord)?;
 
-        // No more tick labels than fit the panel's height, 2 lines each; a
+        // No more tick labels than fit the panel's height, 1.4 lines each (at
+        // least 3: plotters may keep fewer of them in the range); a
         // log axis labels every decade where they fit.
         let (_, plot_h) = chart.plotting_area().dim_in_pixel();
-        let fit = (f64::from(plot_h) / (2.0 * Points::TICK * pt)) as usize;
+        let fit = (f64::from(plot_h) / (1.4 * Points::TICK * pt)) as usize;
         let (y_span, decades) = {
             let r = chart.y_range();
             let decades = (r.end / r.start).abs().log10().round() as usize;
@@ -367,7 +389,7 @@ impl Figure {
         };
         let y_labels = match log {
             true if fit > decades => 12,
-            _ => fit.clamp(2, 5),
+            _ => fit.clamp(3, 5),
         };
         let y_format = move |v: &f64| {
             if log {
@@ -422,16 +444,6 @@ impl Figure {
             let style = BLACK.stroke_width(px(Points::GUIDE));
             let line = [(0.0, guide.value), (t_end, guide.value)];
             chart.draw_series(DashedLineSeries::new(line, px(4.0), px(2.5), style))?;
-            // The label sits clear above its line (its descenders too).
-            let label = EmptyElement::at((t_end, guide.value))
-                + Text::new(
-                    guide.label.clone(),
-                    (0, -(px(1.5) as i32)),
-                    font(Points::LEGEND)
-                        .color(&BLACK)
-                        .pos(Pos::new(HPos::Right, VPos::Bottom)),
-                );
-            chart.draw_series(std::iter::once(label))?;
         }
         for (i, (_, points)) in panel.series.iter().enumerate() {
             let color = look.colours.get(i).copied().unwrap_or(BLACK);
@@ -443,6 +455,27 @@ impl Figure {
             let style = color.stroke_width(px(width));
             let floor = |&(t, y): &(f64, f64)| (t, if log { y.max(LOG_FLOOR) } else { y });
             chart.draw_series(LineSeries::new(points.iter().map(floor), style))?;
+        }
+        // Guide labels over the data, each on a light backing so that a
+        // line crossing it leaves it readable, clear above its line (its
+        // descenders too).
+        let label_style = font(Points::LEGEND)
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Right, VPos::Bottom));
+        for guide in &panel.guides {
+            let (w, h) = area.estimate_text_size(&guide.label, &label_style)?;
+            let lift = px(1.5) as i32;
+            let pad = px(0.8) as i32;
+            let label = EmptyElement::at((t_end, guide.value))
+                + Rectangle::new(
+                    [
+                        (-(w as i32) - pad, -lift - h as i32 - pad),
+                        (pad, -lift + pad),
+                    ],
+                    WHITE.mix(0.8).filled(),
+                )
+                + Text::new(guide.label.clone(), (0, -lift), label_style.clone());
+            chart.draw_series(std::iter::once(label))?;
         }
         Ok(())
     }
