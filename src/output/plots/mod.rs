@@ -15,6 +15,7 @@ mod comparison;
 mod control;
 mod draw;
 mod environment;
+mod panel;
 pub mod raster;
 pub mod series;
 mod time_series;
