@@ -56,6 +56,10 @@ pub enum Error {
     /// The video could not be written, or cannot be (bad format, no ffmpeg).
     #[error(transparent)]
     Video(#[from] VideoError),
+    /// The controller lost a vehicle (see `pipeline::flight`); every output
+    /// was written whole.
+    #[error("the controller lost {}: every output is written, but the flight failed (docs/files.md: a lost vehicle exits 1)", .0.join("; "))]
+    Lost(Vec<String>),
     /// A sweep could not be run or merged.
     #[error(transparent)]
     Sweep(#[from] SweepError),
@@ -93,6 +97,7 @@ impl Error {
             Error::Interrupted { .. } => crate::interrupt::EXIT_CODE,
             Error::Sweep(e) => e.exit_code(),
             Error::Simulation(_)
+            | Error::Lost(_)
             | Error::Output(_)
             | Error::Plot(_)
             | Error::Render(_)

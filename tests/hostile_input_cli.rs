@@ -316,3 +316,52 @@ fn an_elastic_cable_going_slack_is_counted_and_its_stretch_reported() {
     );
     assert!(!line.contains("inextensible"), "{line}");
 }
+
+#[test]
+fn a_closed_loop_run_that_loses_its_drone_says_so_and_exits_1() {
+    // Issue 21 #4: a 1 s motor lag let the drone fall about 42 m and end
+    // upside down, and the run exited 0 with a summary about rotor limits
+    // only: nothing compared the flight with its reference.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("s.toml"),
+        "duration = 3.0\n[initial]\nposition = [0.0, 0.0, -1.0]\n[controller]\ntype = \"geometric\"\n\
+         motor_time_constant = 1.0\n[reference]\ntype = \"setpoint\"\nposition = [1.0, 0.0, -1.0]\n",
+    )
+    .unwrap();
+    let out = run_in(
+        d,
+        &[
+            "-s", "s.toml", "--csv", "s.csv", "--frames", "f", "--size", "16x16",
+        ],
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("flight: largest |x - xd|") && err.contains("LOST:"),
+        "{err}"
+    );
+    assert!(err.contains("error: the controller lost"), "{err}");
+    let csv = std::fs::read_to_string(d.join("s.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 181, "the CSV is whole");
+    let manifest = std::fs::read_to_string(d.join("f/manifest.json")).unwrap();
+    assert!(
+        manifest.contains("\"lost\"") && manifest.contains("\"finished\""),
+        "{manifest}"
+    );
+    // The same flight with instant motors keeps its drone: exit 0, no `lost`.
+    std::fs::write(
+        d.join("ok.toml"),
+        "duration = 3.0\n[initial]\nposition = [0.0, 0.0, -1.0]\n[controller]\ntype = \"geometric\"\n\
+         [reference]\ntype = \"setpoint\"\nposition = [1.0, 0.0, -1.0]\n",
+    )
+    .unwrap();
+    let out = run_in(d, &["-s", "ok.toml", "--csv", "ok.csv"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("flight: largest |x - xd|") && !err.contains("LOST"),
+        "{err}"
+    );
+}

@@ -90,6 +90,16 @@ pub(super) fn resolve(path: &Path) -> PathBuf {
 /// is named with the writer's own reason.
 pub(super) fn check_places(outputs: &[(&'static str, Written)]) -> Result<(), ScenarioError> {
     for (flag, written) in outputs {
+        if let Written::Frames(dir) | Written::Figures(dir, _) = written
+            && dir.as_os_str() == "-"
+        {
+            // `-` is standard output for a file; a folder of files cannot
+            // go there, and a folder named `-` is surely not what was meant.
+            return Err(ScenarioError::Invalid {
+                origin: Origin::Flag(flag),
+                message: "`-` (standard output) takes one file, not a folder of them: give a folder (./- for one named `-`)".to_string(),
+            });
+        }
         let checked = match written {
             Written::File(path) => check_output_file(path),
             Written::Frames(dir) | Written::Figures(dir, _) => check_frames_dir(dir),

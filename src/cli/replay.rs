@@ -24,7 +24,15 @@ pub(super) fn load(args: &Args, path: &Path) -> Result<(Scenario, Loaded), Error
     let (source, described) = match (&args.replay_preset, &args.replay_map) {
         (Some(preset), _) => (Source::Preset(*preset), format!("preset {}", preset.name())),
         (None, Some(map)) => {
-            let mapping = replay::read_mapping(map).map_err(ScenarioError::from)?;
+            // A mapping that cannot be read is --replay-map's fault, not
+            // --replay's (issue 21).
+            let mapping = replay::read_mapping(map).map_err(|e| match e {
+                replay::ReplayError::Read { .. } => ScenarioError::Invalid {
+                    origin: crate::scenario::Origin::Flag("--replay-map"),
+                    message: e.to_string(),
+                },
+                other => ScenarioError::from(other),
+            })?;
             (
                 Source::Mapping(mapping),
                 format!("mapping {}", map.display()),

@@ -156,6 +156,23 @@ pub(super) fn print_summary(scenario: &Scenario, report: &RunReport) {
             print_control(control, closed.rate);
         }
     }
+    for flight in &report.flights {
+        let name = &world.vehicles[flight.vehicle].name;
+        if !world.is_single() {
+            crate::note_inline!("{name}: ");
+        }
+        crate::note_inline!(
+            "flight: largest |x - xd| {:.3} m, largest tilt {:.1} deg; at the end {:.3} m and {:.1} deg",
+            flight.max_error,
+            flight.max_tilt_deg,
+            flight.last_error,
+            flight.last_tilt_deg
+        );
+        match flight.lost() {
+            Some(why) => crate::note!("\nLOST: {name} {why}"),
+            None => crate::note!(),
+        }
+    }
     if stats.unconverged_steps > 0 {
         crate::note!(
             "warning: {} of {} steps ended their implicit (LGVI) solve unconverged: \

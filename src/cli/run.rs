@@ -114,6 +114,9 @@ pub fn run(args: &Args) -> Result<(), Error> {
     if args.compare_integrators {
         compare_integrators(&scenario, args)?;
     }
+    if !report.lost.is_empty() {
+        return Err(Error::Lost(report.lost.clone()));
+    }
     Ok(())
 }
 

@@ -30,6 +30,7 @@ fn manifest() -> Manifest {
         body_axis_length_m: 0.1,
         inertial_axis_length_m: 0.2,
         world: None,
+        lost: Vec::new(),
     }
 }
 

@@ -88,6 +88,11 @@ pub struct Manifest {
     /// vehicle's parameters.
     #[serde(flatten)]
     pub world: Option<WorldManifest>,
+    /// The vehicles the controller lost, each `name why` (see
+    /// `pipeline::flight`); not written where none was, so a run that kept
+    /// its vehicles has the manifest it had.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub lost: Vec<String>,
 }
 
 /// What a world of several bodies is made of, for the manifest.

@@ -72,6 +72,7 @@ pub fn capture(
     let mut times = std::collections::VecDeque::new();
     let first = selection.first_index(spec.fps);
     let mut simulation = scenario.simulation().with_stop(stop);
+    let mut watch = super::flight::FlightWatch::default();
     for next in simulation.by_ref() {
         if stop.load(Ordering::Relaxed) {
             break;
@@ -84,6 +85,7 @@ pub fn capture(
             }
         };
         push_world(&mut traces, &sample);
+        watch.push(&sample);
         if !selection.draws(sample.index, first) {
             continue;
         }
@@ -110,7 +112,15 @@ pub fn capture(
             workers,
             verbose: false,
         };
-        let manifest = manifest(scenario, &options, &renderer, &stage, captured.interrupted);
+        let lost = watch.lost(&scenario.world.vehicle_names());
+        let manifest = manifest(
+            scenario,
+            &options,
+            &renderer,
+            &stage,
+            captured.interrupted,
+            lost,
+        );
         writer.finish(manifest)?;
     }
     Ok(captured)

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::sync::mpsc::Receiver;
 
 use super::content::{push_world, world_references, world_traces};
+use super::flight::FlightWatch;
 use super::{RunOptions, frame_content_with, with_size};
 use crate::error::Error;
 use crate::output::frames::{FrameWriter, WriteStats};
@@ -45,6 +46,8 @@ pub(super) fn draw(
     // Fixed for the run: computed once, shared by every frame.
     let references = world_references(&scenario.world);
     let mut interrupted = false;
+    // For the manifest: the flights of every sample, drawn or not.
+    let mut watch = FlightWatch::default();
     let mut deliver = |frame: Frame, time: f64| -> Result<(), Error> {
         if let Some(video) = video.as_mut() {
             video.send(time, frame.rgba.clone())?;
@@ -63,6 +66,7 @@ pub(super) fn draw(
             break;
         }
         push_world(&mut traces, &sample);
+        watch.push(&sample);
         if !drawn {
             continue;
         }
@@ -84,7 +88,8 @@ pub(super) fn draw(
     let mut write = WriteStats::default();
     if let Some(frames) = frames {
         let dir = frames.dir().to_path_buf();
-        let manifest = manifest(scenario, options, &renderer, stage, interrupted);
+        let lost = watch.lost(&scenario.world.vehicle_names());
+        let manifest = manifest(scenario, options, &renderer, stage, interrupted, lost);
         let (stats, path) = frames.finish(manifest)?;
         write = stats;
         written.push((dir, write.bytes + with_size(path).1));
@@ -115,6 +120,7 @@ pub(super) fn manifest(
     renderer: &Renderer,
     stage: &Stage,
     interrupted: bool,
+    lost: Vec<String>,
 ) -> Manifest {
     let spec = scenario.spec();
     let adapter = renderer.adapter();
@@ -148,5 +154,6 @@ pub(super) fn manifest(
         body_axis_length_m: stage.body_axis_length,
         inertial_axis_length_m: stage.inertial_axis_length,
         world: WorldManifest::of(&scenario.world),
+        lost,
     }
 }

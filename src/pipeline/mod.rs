@@ -14,6 +14,7 @@
 mod capture;
 mod content;
 mod draw;
+pub mod flight;
 mod options;
 mod plan;
 mod simulate;
@@ -145,7 +146,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
 
     if !outputs.renders() {
         let outcome = simulate(scenario, csv, series, None, options.selection);
-        return finish(options, started, outcome, None);
+        return finish(scenario, options, started, outcome, None);
     }
 
     // First pass: the bounding box of the centre of mass, for the camera.
@@ -187,7 +188,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         (outcome, drawn)
     });
     let (outcome, drawn) = simulation;
-    finish(options, started, outcome, Some(drawn?))
+    finish(scenario, options, started, outcome, Some(drawn?))
 }
 
 /// A path with its size on disk, bytes (0 if it cannot be read).
@@ -203,6 +204,7 @@ fn with_size(path: PathBuf) -> (PathBuf, u64) {
 
 /// The end of a run: the CSV's fate, the figures, the report.
 fn finish(
+    scenario: &Scenario,
     options: &RunOptions,
     started: Instant,
     outcome: SimOutcome,
@@ -221,6 +223,8 @@ fn finish(
         report.written.push(written);
     }
     report.untouched.extend(outcome.csv_untouched);
+    report.flights = outcome.watch.flights().to_vec();
+    report.lost = outcome.watch.lost(&scenario.world.vehicle_names());
     if let (Some(series), Some((dir, size))) = (outcome.series, &options.outputs.plots) {
         let plotted = series.write(dir, *size)?;
         report.plots = Some(plotted);

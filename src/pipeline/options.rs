@@ -124,6 +124,11 @@ pub struct RunReport {
     pub plots: Option<PlotReport>,
     /// Set when a stop signal ended the run early.
     pub interrupted: bool,
+    /// Each controlled vehicle's flight (largest error and tilt).
+    pub flights: Vec<super::flight::Flight>,
+    /// `name why` of each vehicle the controller lost (see
+    /// [`super::flight`]); the run then exits 1, its outputs whole.
+    pub lost: Vec<String>,
     /// Set when the state became non-finite; everything before is written.
     pub failure: Option<SimError>,
 }

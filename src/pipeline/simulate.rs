@@ -6,6 +6,7 @@ use std::sync::mpsc::SyncSender;
 use std::time::{Duration, Instant};
 
 use super::FrameSelection;
+use super::flight::FlightWatch;
 use super::with_size;
 use crate::output::OutputError;
 use crate::output::csv::CsvWriter;
@@ -24,6 +25,8 @@ pub(super) struct SimOutcome {
     pub(super) csv: Result<Option<(PathBuf, u64)>, OutputError>,
     /// The CSV's path where a stop came before its first row (not written).
     pub(super) csv_untouched: Option<PathBuf>,
+    /// The controlled vehicles' flights.
+    pub(super) watch: FlightWatch,
     pub(super) series: Option<TimeSeries>,
     pub(super) failure: Option<SimError>,
     pub(super) interrupted: bool,
@@ -79,6 +82,7 @@ pub(super) fn simulate(
     let mut failure = None;
     let mut csv_error = None;
     let mut interrupted = false;
+    let mut watch = FlightWatch::default();
     loop {
         if crate::interrupt::requested() {
             interrupted = true;
@@ -119,6 +123,7 @@ pub(super) fn simulate(
         if let Some(series) = series.as_mut() {
             series.push_world(&sample);
         }
+        watch.push(&sample);
         if let Some(sender) = &sender
             && sender
                 .send((sample, selection.draws(index, first)))
@@ -147,6 +152,7 @@ pub(super) fn simulate(
         busy,
         csv,
         csv_untouched,
+        watch,
         series,
         failure,
         interrupted,

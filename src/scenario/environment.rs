@@ -279,7 +279,7 @@ impl Reader<'_> {
         // bound near the ground (1e-9 m: the drone thrown 1.7e12 m up;
         // 1e-300: an infinite factor blamed on dt; issue 21 #10).
         let most = effect.factor(0.0);
-        if !(most <= limits::MAX_GROUND_EFFECT_FACTOR) {
+        if most.is_nan() || most > limits::MAX_GROUND_EFFECT_FACTOR {
             let span = t.clip_height.as_ref().map(Spanned::span);
             return Err(self.invalid(
                 span,

@@ -47,6 +47,13 @@ fn refuse(path: &Path, message: String) -> SweepError {
 fn tables(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, SweepError> {
     let mut found = Vec::new();
     for input in inputs {
+        if !input.exists() {
+            // A missing input is bad input (exit 2), not a failed write.
+            return Err(SweepError::Table {
+                path: input.clone(),
+                message: "cannot read: no such file or folder".to_string(),
+            });
+        }
         if !input.is_dir() {
             found.push(input.clone());
             continue;

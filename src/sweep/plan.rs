@@ -244,6 +244,17 @@ impl Reader<'_> {
                         );
                     }
                 }
+                if n == 1 && a != b {
+                    // One value cannot span start to stop: `stop` was
+                    // dropped without a word (issue 21).
+                    return Err(self.invalid(
+                        Some(count.span()),
+                        format!(
+                            "`grid.count` of `{}` is 1, but `start` ({a}) and `stop` ({b}) differ: one value cannot go from one to the other; give `count` of at least 2, or `values = [{a}]`",
+                            axis.field.get_ref()
+                        ),
+                    ));
+                }
                 let log = match axis.spacing.as_ref().map(|s| s.get_ref().as_str()) {
                     None | Some("linear") => false,
                     Some("log") => true,

@@ -163,6 +163,11 @@ impl WorldSpec {
         }
     }
 
+    /// Names of the vehicles, in order.
+    pub fn vehicle_names(&self) -> Vec<&str> {
+        self.vehicles.iter().map(|v| v.name.as_str()).collect()
+    }
+
     /// Names of the bodies: the vehicles, then the loads.
     pub fn body_names(&self) -> impl Iterator<Item = &str> {
         let vehicles = self.vehicles.iter().map(|v| v.name.as_str());

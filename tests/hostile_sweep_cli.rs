@@ -1,0 +1,172 @@
+//! Hostile sweeps through the real binary (issue 21): two sweeps into one
+//! folder, a resume of another sweep's rows, overlapping fields, a sweep
+//! whose table would replace its own sweep file. Every child that could
+//! block is waited for with a timeout.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Child, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use common::{bin, run_in, stderr};
+
+/// Wait for `child` at most `limit`; kill it and fail past that.
+fn wait_within(mut child: Child, limit: Duration) -> Output {
+    let started = Instant::now();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            return child.wait_with_output().unwrap();
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let out = child.wait_with_output().unwrap();
+            panic!("still running after {limit:?}: {}", stderr(&out));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// A sweep of `count` random masses from `seed`, on tumble for 0.05 s.
+fn random_sweep(seed: u64, count: u64) -> String {
+    format!(
+        "scenario = \"tumble\"\n[set]\nduration = 0.05\n[random]\nseed = {seed}\ncount = {count}\n\
+         [[random.draw]]\nfield = \"vehicle.mass\"\ndistribution = \"uniform\"\nlow = 0.02\nhigh = 0.04\n"
+    )
+}
+
+fn wait_for(path: &Path, limit: Duration) {
+    let started = Instant::now();
+    while !path.exists() {
+        assert!(
+            started.elapsed() < limit,
+            "{} never appeared",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+#[test]
+fn a_second_sweep_into_a_folder_in_use_is_refused_naming_the_first() {
+    // Issue 21 #2: two sweeps into one folder appended to one
+    // summary.unfinished.csv (rows of both under one header, some torn),
+    // and the one that failed could replace the other's summary.csv: the
+    // sweep folder had no lock, where the frames folder has one.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("a.toml"), random_sweep(5, 1_000_000)).unwrap();
+    std::fs::write(d.join("b.toml"), random_sweep(6, 20)).unwrap();
+    let first = bin()
+        .args(["sweep", "a.toml", "--out", "shared", "--threads", "1", "-q"])
+        .current_dir(d)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(
+        &d.join("shared/summary.unfinished.csv"),
+        Duration::from_secs(60),
+    );
+    let second = run_in(
+        d,
+        &["sweep", "b.toml", "--out", "shared", "--threads", "1", "-q"],
+    );
+    let err = stderr(&second);
+    assert_eq!(second.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("in use by another quadframe run") && err.contains("sweep a part 1/1"),
+        "{err}"
+    );
+    common::send_signal(&first, "-INT");
+    let out = wait_within(first, Duration::from_secs(20));
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    // The unfinished table is a's alone: its header, then whole rows of a.
+    let table = std::fs::read_to_string(d.join("shared/summary.unfinished.csv")).unwrap();
+    assert!(
+        table.starts_with("# quadframe sweep name=a "),
+        "{table:.200}"
+    );
+    assert_eq!(table.matches("# quadframe sweep").count(), 1);
+    // b's resume refuses a's rows rather than keeping them.
+    let resumed = run_in(d, &["sweep", "b.toml", "--out", "shared", "--resume", "-q"]);
+    let err = stderr(&resumed);
+    assert_eq!(resumed.status.code(), Some(2), "{err}");
+    assert!(err.contains("not of this sweep"), "{err}");
+    assert!(!d.join("shared/summary.csv").exists());
+    // Shards of one sweep have tables (and locks) of their own.
+    for k in 1..=2 {
+        let shard = format!("{k}/2");
+        let out = run_in(
+            d,
+            &["sweep", "b.toml", "--out", "parts", "--shard", &shard, "-q"],
+        );
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    }
+}
+
+#[test]
+fn overlapping_sweep_fields_are_refused_not_set_twice() {
+    // Issue 21 #7: `initial.angular_velocity` with `initial.angular_velocity[0]`
+    // gave two columns named `initial.angular_velocity[0]` (1 and 5) and
+    // the case ran with 5: only identical paths were checked.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("ov.toml"),
+        "scenario = \"tumble\"\n[set]\nduration = 0.05\n[cases]\n\
+         fields = [\"initial.angular_velocity\", \"initial.angular_velocity[0]\"]\n\
+         rows = [[[1.0, 0.0, 8.0], 5.0]]\n",
+    )
+    .unwrap();
+    let out = run_in(d, &["sweep", "ov.toml", "--out", "ov", "-q"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("ov.toml:5:")
+            && err.contains("`initial.angular_velocity[0]` overlaps `initial.angular_velocity`"),
+        "{err}"
+    );
+    assert!(!d.join("ov").exists(), "nothing written");
+}
+
+#[test]
+fn a_sweep_whose_table_would_replace_its_own_sweep_file_is_refused() {
+    // Issue 21 #8: `sweep s/summary.csv --out s` replaced its own sweep file
+    // with its table (the single run refuses an output over its scenario).
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("s")).unwrap();
+    let text = "scenario = \"base.toml\"\n[set]\nduration = 0.05\n[[grid]]\nfield = \"vehicle.mass\"\nvalues = [0.03]\n";
+    std::fs::write(d.join("s/summary.csv"), text).unwrap();
+    std::fs::write(d.join("s/base.toml"), "duration = 0.1\n").unwrap();
+    let out = run_in(d, &["sweep", "s/summary.csv", "--out", "s", "-q"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--out") && err.contains("its own sweep file"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("s/summary.csv")).unwrap(),
+        text
+    );
+    // The base scenario as a case's scenario.toml: cases/case-0000/.
+    std::fs::create_dir_all(d.join("o/cases/case-0000")).unwrap();
+    std::fs::write(
+        d.join("o/cases/case-0000/scenario.toml"),
+        "duration = 0.1\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("sw.toml"),
+        text.replace("base.toml", "o/cases/case-0000/scenario.toml"),
+    )
+    .unwrap();
+    let out = run_in(
+        d,
+        &["sweep", "sw.toml", "--out", "o", "--outputs", "csv", "-q"],
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("its own base scenario"), "{err}");
+}
