@@ -365,3 +365,64 @@ fn a_closed_loop_run_that_loses_its_drone_says_so_and_exits_1() {
         "{err}"
     );
 }
+
+#[test]
+fn a_replay_map_that_cannot_be_read_names_replay_map() {
+    // Issue 21: a missing --replay-map was reported as "--replay: cannot
+    // read nothere.toml", naming the wrong flag.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let made = run_in(
+        d,
+        &["-s", "hover", "--duration", "0.2", "--csv", "rec.csv", "-q"],
+    );
+    assert_eq!(made.status.code(), Some(0), "{}", stderr(&made));
+    let out = run_in(
+        d,
+        &[
+            "--replay",
+            "rec.csv",
+            "--replay-map",
+            "nothere.toml",
+            "--csv",
+            "o.csv",
+        ],
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--replay-map: cannot read nothere.toml"),
+        "{err}"
+    );
+    // Without --replay the mapping flags are refused, not ignored.
+    let out = run_in(
+        d,
+        &[
+            "-s",
+            "hover",
+            "--replay-map",
+            "nothere.toml",
+            "--csv",
+            "x.csv",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(!d.join("x.csv").exists());
+}
+
+#[test]
+fn frames_or_plots_into_dash_are_refused_not_a_folder_named_dash() {
+    // Issue 21: `--frames -` and `--plots -` made a folder named `-`,
+    // where `--still -` is refused: `-` means standard output, one file.
+    let dir = tempfile::tempdir().unwrap();
+    for flag in ["--frames", "--plots"] {
+        let out = run_in(dir.path(), &["-s", "hover", "--duration", "0.1", flag, "-"]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {err}");
+        assert!(
+            err.contains(flag) && err.contains("standard output"),
+            "{err}"
+        );
+    }
+    assert!(names(dir.path()).is_empty(), "nothing written");
+}

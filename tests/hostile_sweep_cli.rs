@@ -170,3 +170,37 @@ fn a_sweep_whose_table_would_replace_its_own_sweep_file_is_refused() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("its own base scenario"), "{err}");
 }
+
+#[test]
+fn sweep_merge_of_a_missing_input_is_bad_input_not_a_failed_write() {
+    // Issue 21: `sweep-merge nothere` exited 1 with "cannot write nothere":
+    // a missing input was taken for a folder that could not be written.
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_in(dir.path(), &["sweep-merge", "nothere"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("nothere") && err.contains("cannot read"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_one_value_grid_from_start_to_a_different_stop_is_refused() {
+    // Issue 21: `count = 1` with start != stop ran start alone and dropped
+    // stop without a word.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("g.toml"),
+        "scenario = \"tumble\"\n[set]\nduration = 0.05\n[[grid]]\nfield = \"vehicle.mass\"\nstart = 0.02\nstop = 0.04\ncount = 1\n",
+    )
+    .unwrap();
+    let out = run_in(d, &["sweep", "g.toml", "--out", "g", "-q"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("g.toml:8:") && err.contains("`grid.count`"),
+        "{err}"
+    );
+}

@@ -1,4 +1,5 @@
-//! A property test of the scenario parser and its validation: arbitrary
+//! A property test of the scenario parser and its validation (and, in
+//! `inputs.rs`, of the sweep-file, replay-CSV and mapping readers): arbitrary
 //! TOML-ish text, and the built-in scenario files mutated (numbers replaced
 //! with extremes, arrays lengthened and shortened, lines dropped and
 //! duplicated, strings made huge), each with arbitrary override flags.
@@ -19,6 +20,8 @@ use quadframe::scenario::limits::{self, Bound};
 use quadframe::scenario::{BUILT_IN, Overrides, Scenario, text};
 use quadframe::sim::{Integrator, Simulation};
 
+#[path = "scenario_fuzz/inputs.rs"]
+mod inputs;
 #[path = "scenario_fuzz/mutate.rs"]
 mod mutate;
 
