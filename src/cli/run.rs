@@ -27,6 +27,21 @@ pub fn run(args: &Args) -> Result<(), Error> {
         return Ok(());
     }
     crate::interrupt::install();
+    if args.replay.is_none() {
+        // Not silently ignored (issue 21): they describe a --replay file.
+        let flag = match (&args.replay_map, &args.replay_preset) {
+            (Some(_), _) => Some("--replay-map"),
+            (None, Some(_)) => Some("--replay-preset"),
+            (None, None) => None,
+        };
+        if let Some(flag) = flag {
+            return Err(Error::Scenario(ScenarioError::Invalid {
+                origin: Origin::Flag(flag),
+                message: "describes the columns of a --replay file, and no --replay is given"
+                    .to_string(),
+            }));
+        }
+    }
     let name = args.scenario.as_deref().unwrap_or_default();
     let overrides = Overrides {
         duration: args.duration,

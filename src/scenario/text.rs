@@ -121,6 +121,12 @@ pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
+/// `text` quoted for a message, cut to 32 characters (a value echoed from
+/// hostile input must not make the message as large as the input).
+pub fn quote(text: &str) -> String {
+    super::values::quote(text)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -14,7 +14,7 @@ use super::path::FieldPath;
 use super::plan::{FileAxis, FileCases, FileRandom, Plan};
 use super::{MAX_FIELDS, SweepError};
 use crate::scenario::keys::field_at;
-use crate::scenario::text::line_column;
+use crate::scenario::text::{line_column, quote};
 use crate::scenario::{Origin, Scenario};
 
 /// The built-in sweeps: name and the text of `scenarios/sweeps/<name>.toml`.
@@ -273,7 +273,7 @@ fn flatten(
         return Ok(());
     }
     let path = FieldPath::parse(key)
-        .map_err(|why| r.invalid(Some(at.clone()), format!("`set` key `{key}` {why}")))?;
+        .map_err(|why| r.invalid(Some(at.clone()), format!("`set` key {} {why}", quote(key))))?;
     out.push((
         path,
         Written {
@@ -305,7 +305,14 @@ fn base_text(
     };
     if !path.is_file() {
         let names = crate::scenario::Scenario::built_in_names().join(", ");
-        return Err(r.invalid(Some(scenario.span()), format!("`scenario` {name:?} is neither a built-in scenario ({names}) nor a file (looked for {})", path.display())));
+        return Err(r.invalid(
+            Some(scenario.span()),
+            format!(
+                "`scenario` {} is neither a built-in scenario ({names}) nor a file (looked for {})",
+                quote(name),
+                quote(&path.display().to_string())
+            ),
+        ));
     }
     let text = read_bounded(&path)?;
     let stem = path

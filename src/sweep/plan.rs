@@ -9,6 +9,7 @@ use toml::{Spanned, Value};
 
 use super::file::{FileSweep, Param, Reader, Written};
 use super::{MAX_CASES, SweepError};
+use crate::scenario::text::quote;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -262,7 +263,10 @@ impl Reader<'_> {
                         let s = axis.spacing.as_ref().map(Spanned::span);
                         return Err(self.invalid(
                             s,
-                            format!("`grid.spacing` is {other:?}; expected \"linear\" or \"log\""),
+                            format!(
+                                "`grid.spacing` is {}; expected \"linear\" or \"log\"",
+                                quote(other)
+                            ),
                         ));
                     }
                 };
@@ -343,7 +347,7 @@ impl Reader<'_> {
                 }
                 Ok(Distribution::Normal { mean, std })
             }
-            other => Err(self.invalid(Some(d.distribution.span()), format!("`random.draw.distribution` is {other:?}; expected \"uniform\", \"normal\" or \"log-uniform\""))),
+            other => Err(self.invalid(Some(d.distribution.span()), format!("`random.draw.distribution` is {}; expected \"uniform\", \"normal\" or \"log-uniform\"", quote(other)))),
         }
     }
 }
