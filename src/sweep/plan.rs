@@ -9,6 +9,7 @@ use toml::{Spanned, Value};
 
 use super::file::{FileSweep, Param, Reader, Written};
 use super::{MAX_CASES, SweepError};
+use crate::scenario::text::quote;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -244,6 +245,17 @@ impl Reader<'_> {
                         );
                     }
                 }
+                if n == 1 && a != b {
+                    // One value cannot span start to stop: `stop` was
+                    // dropped without a word (issue 21).
+                    return Err(self.invalid(
+                        Some(count.span()),
+                        format!(
+                            "`grid.count` of `{}` is 1, but `start` ({a}) and `stop` ({b}) differ: one value cannot go from one to the other; give `count` of at least 2, or `values = [{a}]`",
+                            axis.field.get_ref()
+                        ),
+                    ));
+                }
                 let log = match axis.spacing.as_ref().map(|s| s.get_ref().as_str()) {
                     None | Some("linear") => false,
                     Some("log") => true,
@@ -251,7 +263,10 @@ impl Reader<'_> {
                         let s = axis.spacing.as_ref().map(Spanned::span);
                         return Err(self.invalid(
                             s,
-                            format!("`grid.spacing` is {other:?}; expected \"linear\" or \"log\""),
+                            format!(
+                                "`grid.spacing` is {}; expected \"linear\" or \"log\"",
+                                quote(other)
+                            ),
                         ));
                     }
                 };
@@ -332,7 +347,7 @@ impl Reader<'_> {
                 }
                 Ok(Distribution::Normal { mean, std })
             }
-            other => Err(self.invalid(Some(d.distribution.span()), format!("`random.draw.distribution` is {other:?}; expected \"uniform\", \"normal\" or \"log-uniform\""))),
+            other => Err(self.invalid(Some(d.distribution.span()), format!("`random.draw.distribution` is {}; expected \"uniform\", \"normal\" or \"log-uniform\"", quote(other)))),
         }
     }
 }
