@@ -212,12 +212,12 @@ fn a_failed_rotor_is_drawn_red_where_its_hub_is() {
     assert!(
         tall.legend()
             .iter()
-            .any(|l| l.contains("crossed out in red"))
+            .any(|l| l.contains("crossed out: failed"))
     );
 }
 
 #[test]
-fn a_frame_in_wind_has_its_arrow_and_speed_in_the_top_right_corner() {
+fn a_frame_in_wind_has_its_arrow_at_the_drone_and_its_speed() {
     let scenario = hover(Environment {
         wind: Some(Wind {
             mean: MeanWind::Constant(Vector3::new(3.0, 1.0, 0.0)),
@@ -234,19 +234,40 @@ fn a_frame_in_wind_has_its_arrow_and_speed_in_the_top_right_corner() {
     };
     assert_eq!(content.wind, Some(Vector3::new(3.0, 1.0, 0.0)));
     common::save_for_inspection("environment-wind", &frame);
-    let text = stage.palette.text;
-    // Text-coloured pixels (the arrow and the words) in the top right
-    // corner, and none there without wind.
-    let corner = |frame: &Frame| {
-        let (w, h) = (i64::from(frame.width), i64::from(frame.height));
-        (w * 2 / 3..w)
-            .flat_map(|x| (0..h / 6).map(move |y| (x, y)))
-            .filter(|&(x, y)| common::pixel(frame, x, y).is_some_and(|p| close(p, text, 30)))
-            .count()
+    // The annotation colour (navy, 20, 20, 140), shaded on the cone or
+    // anti-aliased: blue well above red and green, both dark.
+    assert_eq!(stage.palette.annotation, [20, 20, 140]);
+    let navy = |p: [u8; 4]| {
+        let [r, g, b] = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
+        r < 90 && g < 90 && b > r + 60 && b > g + 60
     };
-    assert!(corner(&frame) > 20, "{}", corner(&frame));
+    // Pixels of the annotation colour (the arrow and the words), all of
+    // them upwind of the drone and near it, and none without wind.
+    let camera = stage.camera_for(&content);
+    let drone = content.poses[0].position;
+    let (dx, dy, _) = camera.project(drone);
+    let (ux, uy, _) = camera.project(drone - Vector3::new(3.0, 1.0, 0.0).normalize());
+    let marks = |frame: &Frame| {
+        let (w, h) = (i64::from(frame.width), i64::from(frame.height));
+        (0..w)
+            .flat_map(|x| (0..h).map(move |y| (x, y)))
+            .filter(|&(x, y)| common::pixel(frame, x, y).is_some_and(navy))
+            .collect::<Vec<_>>()
+    };
+    let windy = marks(&frame);
+    assert!(windy.len() > 12, "{}", windy.len());
+    // On the upwind side of the drone, on screen, for the most part.
+    let upwind = windy
+        .iter()
+        .filter(|&&(x, y)| (x as f64 - dx) * (ux - dx) + (y as f64 - dy) * (uy - dy) > 0.0)
+        .count();
+    assert!(
+        upwind * 10 >= windy.len() * 9,
+        "{upwind} of {}",
+        windy.len()
+    );
     let (calm, _, _) = first_frame(&hover(Environment::default()), View::Iso, None).unwrap();
-    assert_eq!(corner(&calm), 0);
+    assert_eq!(marks(&calm).len(), 0);
 }
 
 fn run_options(dir: &Path) -> RunOptions {
@@ -366,7 +387,7 @@ fn the_still_over_a_ground_draws_the_floor_and_a_shadow_under_every_pose() {
         "{legend:?}"
     );
     assert!(
-        legend.iter().any(|l| l.contains("crossed out in red")),
+        legend.iter().any(|l| l.contains("crossed out: failed")),
         "{legend:?}"
     );
     // Rotor 2 is lost from 0.1 s: healthy at the first pose, lost after.

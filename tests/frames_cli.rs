@@ -400,10 +400,13 @@ fn circle_frames_show_the_drone_over_its_dashed_reference() {
     let camera = stage.camera_for(&Default::default());
     let reference = reference_path(scenario.spec());
     assert_eq!(reference.len(), 121);
-    // Dark grey, the reference's colour (85, 85, 85).
+    // Dark grey, the reference's colour (85, 85, 85), or the trace over
+    // it where the drone has flown it.
     let magenta = |p: &image::Rgba<u8>| {
         let [r, g, b, _] = p.0.map(i32::from);
-        (70..=105).contains(&r) && (r - g).abs() <= 6 && (g - b).abs() <= 6
+        let grey = (60..=150).contains(&r) && (r - g).abs() <= 6 && (g - b).abs() <= 6;
+        // or the flown trace's purple over it (the trace lies on top).
+        grey || (r > g + 25 && b > g + 10)
     };
     let on = reference
         .iter()
@@ -417,5 +420,44 @@ fn circle_frames_show_the_drone_over_its_dashed_reference() {
     assert!(
         (30..110).contains(&on),
         "{on} of 121 reference points drawn"
+    );
+}
+
+#[test]
+fn thrust_arrows_are_drawn_with_the_flag_and_not_without() {
+    if !common::have_adapter() {
+        return;
+    }
+    // The annotation colour on the light background (navy, 20, 20, 140),
+    // full or nearly: blue well above red and green, both dark.
+    let navy = |p: &image::Rgba<u8>| {
+        let [r, g, b, _] = p.0.map(i32::from);
+        r < 80 && g < 80 && b > r + 60 && b > g + 60
+    };
+    let count = |flag: Option<&str>| {
+        let dir = tempfile::tempdir().unwrap();
+        let frames = dir.path().join("frames");
+        let mut args = vec![
+            "--scenario",
+            "hover",
+            "--duration",
+            "0.05",
+            "--size",
+            "480x270",
+            "--frames",
+            frames.to_str().unwrap(),
+        ];
+        args.extend(flag);
+        let out = run_in(dir.path(), &args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let last = image::open(frames.join("frame_000003.png"))
+            .unwrap()
+            .to_rgba8();
+        last.pixels().filter(|p| navy(p)).count()
+    };
+    let (without, with) = (count(None), count(Some("--thrust-arrows")));
+    assert!(
+        with > without + 40,
+        "{with} navy pixels with the flag, {without} without"
     );
 }

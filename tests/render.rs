@@ -11,9 +11,14 @@ use quadframe::sim::VehicleParams;
 /// allowing for shading (0.6 to 1.0 of the colour in linear light)?
 fn body_colour(axis: usize) -> impl Fn([u8; 4]) -> bool {
     move |p: [u8; 4]| {
-        let c = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
-        let (main, others) = (c[axis], [c[(axis + 1) % 3], c[(axis + 2) % 3]]);
-        main > 110 && others.iter().all(|&o| main > o + 60)
+        // The Okabe-Ito axes, shaded: vermillion (213, 94, 0), bluish
+        // green (0, 158, 115), blue (0, 114, 178).
+        let [r, g, b] = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
+        match axis {
+            0 => r > 90 && g * 100 < r * 60 && b * 100 < r * 30,
+            1 => g > r + 60 && g > b + 20,
+            _ => b > g + 40 && b > r + 100,
+        }
     }
 }
 
@@ -146,18 +151,19 @@ fn inertial_triad_does_not_move_between_frames() {
     assert_eq!(compared, 81);
 }
 
-/// Orange-ish: a CW rotor's colour, full or faint over the light
-/// background (red above blue, green above blue: not the red b1 axis).
+/// Orange-ish: a CW rotor's colour (Okabe-Ito orange 230, 159, 0), full
+/// or faint over the light background: not the vermillion b1 axis, whose
+/// green is under 0.45 of its red.
 fn rotor_cw(p: [u8; 4]) -> bool {
     let [r, g, b] = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
-    r > b + 35 && r > g + 20 && g > b + 8
+    r > b + 35 && r > g + 15 && g > b + 8 && g * 100 > r * 58
 }
 
-/// Violet-ish: a CCW rotor's colour, full or faint (blue above green, red
-/// above green: not the blue b3 axis, whose red is below its green).
+/// Sky-blue-ish: a CCW rotor's colour (86, 180, 233), full or faint: not
+/// the blue b3 axis (0, 114, 178), which has no red.
 fn rotor_ccw(p: [u8; 4]) -> bool {
     let [r, g, b] = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
-    b > g + 25 && r > g + 8
+    b > r + 30 && g > r + 20 && b > g + 8 && r * 100 > b * 30
 }
 
 /// Mean pixel row of the pixels matching `colour`, and how many there are.
@@ -281,10 +287,12 @@ fn several_poses_draw_a_stroboscopic_figure() {
         path.display()
     );
     // And the check can fail: with the drones invisible only the triads
-    // are drawn, and no pose has the rotors' colours round it.
+    // are drawn, and each pose has far fewer pixels of the rotors'
+    // colours round it (the Okabe-Ito axes' anti-aliased edges pass
+    // through orange and sky blue: a few, not the discs' many).
     let (bare, path) = rotor_pixels(0.0);
     assert!(
-        bare.iter().all(|&n| n < ENOUGH),
+        bare.iter().zip(&ghosts).all(|(&n, &g)| g >= 2 * n + ENOUGH),
         "rotor colours without a drone: {bare:?} (ghosts {ghosts:?}); frame in {}",
         path.display()
     );

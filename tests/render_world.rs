@@ -168,7 +168,7 @@ fn several_drones_draw_each_at_its_place_with_its_triad_colour_and_name() {
     }
     // The legend names them by colour.
     let legend = stage.legend_lines.clone().unwrap_or_default().join("\n");
-    assert!(legend.contains("teal alpha, olive bravo"), "{legend}");
+    assert!(legend.contains("purple alpha, olive bravo"), "{legend}");
 }
 
 /// A drone with two loads: one hanging taut 0.5 m below it, one beside it

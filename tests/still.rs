@@ -305,7 +305,9 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
     // Dark grey, the reference's colour (85, 85, 85).
     let magenta = |p: &image::Rgb<u8>| {
         let [r, g, b] = p.0.map(i32::from);
-        (70..=105).contains(&r) && (r - g).abs() <= 6 && (g - b).abs() <= 6
+        let grey = (60..=150).contains(&r) && (r - g).abs() <= 6 && (g - b).abs() <= 6;
+        // or the flown trace's purple, which lies over it where it tracks.
+        grey || (r > g + 25 && b > g + 10)
     };
     let drawn = |scenario: &Scenario, name: &str| {
         let options = quadframe::still::StillOptions {
@@ -336,7 +338,7 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
             .iter()
             .all(|p| p.desired_rotation.is_some() && p.saturated == [false; 4])
     );
-    // Dashed: about half of the reference's points lie on a dash.
+    // Drawn: under the trace where the run tracks it, dashed elsewhere.
     let camera = still.stage.camera_for(&still.content);
     let points = &still.content.reference;
     assert!(points.len() > 100);

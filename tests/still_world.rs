@@ -113,7 +113,7 @@ fn the_still_of_several_drones_draws_every_pose_and_path_and_names_them() {
         .clone()
         .unwrap_or_default()
         .join(" ");
-    assert!(legend.contains("teal alpha, olive bravo"), "{legend}");
+    assert!(legend.contains("purple alpha, olive bravo"), "{legend}");
 }
 
 #[test]

@@ -30,7 +30,7 @@ pub(super) fn legend(
         legend.push("the pose at t = 0: body axes b1 vermillion, b2 green, b3 blue".to_string());
     }
     legend.push(format!(
-        "faint drone drawn x{:.1}: rotors orange CW, violet CCW from above",
+        "faint drone drawn x{:.1}: rotors orange CW, sky blue CCW from above",
         stage.drone_scale
     ));
     legend.push(format!(

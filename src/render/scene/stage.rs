@@ -298,7 +298,7 @@ impl Stage {
             "thin N E D: inertial axes (NED)   thick b1 b2 b3: body axes = columns of R"
                 .to_string(),
             format!(
-                "rotors: orange CW, violet CCW from above   grid {grid} m   drone drawn x{:.1}",
+                "rotors: orange CW, sky blue CCW from above   grid {grid} m   drone drawn x{:.1}",
                 self.drone_scale
             ),
         ];
