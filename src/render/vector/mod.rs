@@ -160,7 +160,11 @@ mod tests {
         let started = std::time::Instant::now();
         let picture = picture(&s, &c, PrintWidth::COLUMN).unwrap();
         assert!(started.elapsed().as_secs_f64() < 2.0);
-        assert!(!picture.svg.contains("NaN") && !picture.svg.contains("inf"));
+        for bad in ["NaN", "inf"] {
+            let at = picture.svg.find(bad);
+            let context = at.map(|i| &picture.svg[i.saturating_sub(200)..i + 3]);
+            assert!(at.is_none(), "{bad} in the SVG: {context:?}");
+        }
         let longest = picture
             .svg
             .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))

@@ -97,6 +97,9 @@ impl Document<'_> {
                 // A glyph: its run wrote it as text.
                 continue;
             }
+            if !tri.iter().flat_map(|v| v.position).all(on_page) {
+                continue;
+            }
             let paint = Paint::from_linear(tri[0].color);
             let p = |v: &TextVertex| [f64::from(v.position[0]), f64::from(v.position[1])];
             // A quad's second triangle (a, c, d) continues its first (a, b, c).
@@ -124,6 +127,10 @@ impl Document<'_> {
 /// position the atlas gave its glyph (an `x` list), so that a reader's
 /// own advances and kerning cannot move it.
 fn write_run(run: &TextRun, atlas: &GlyphAtlas, out: &mut String) {
+    // Text at a pose that is not finite (NaN, 1e308 m) is placed nowhere.
+    if !(on_page(run.x) && on_page(run.baseline)) {
+        return;
+    }
     let paint = Paint::from_linear(run.color);
     out.push_str("<text x=\"");
     for (i, pen) in atlas.pens(&run.text, run.x).iter().enumerate() {
@@ -145,6 +152,14 @@ fn write_run(run: &TextRun, atlas: &GlyphAtlas, out: &mut String) {
     out.push('>');
     escape(&run.text, out);
     out.push_str("</text>\n");
+}
+
+/// Farthest from the image a screen-space mark may be and still be
+/// written, pixels: anything farther (or not finite) is dropped.
+const FAR_PX: f32 = 1.0e6;
+
+fn on_page(v: f32) -> bool {
+    v.is_finite() && v.abs() < FAR_PX
 }
 
 /// `text` as XML character data: markup escaped, and every character
