@@ -28,6 +28,7 @@ use super::scene::{self, SceneContent, Stage};
 use super::text::GlyphAtlas;
 use crate::print::PrintWidth;
 
+mod floor;
 pub mod project;
 mod svg;
 
