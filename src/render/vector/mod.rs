@@ -28,6 +28,7 @@ use super::scene::{self, SceneContent, Stage};
 use super::text::GlyphAtlas;
 use crate::print::PrintWidth;
 
+mod floor;
 pub mod project;
 mod svg;
 
@@ -160,7 +161,11 @@ mod tests {
         let started = std::time::Instant::now();
         let picture = picture(&s, &c, PrintWidth::COLUMN).unwrap();
         assert!(started.elapsed().as_secs_f64() < 2.0);
-        assert!(!picture.svg.contains("NaN") && !picture.svg.contains("inf"));
+        for bad in ["NaN", "inf"] {
+            let at = picture.svg.find(bad);
+            let context = at.map(|i| &picture.svg[i.saturating_sub(200)..i + 3]);
+            assert!(at.is_none(), "{bad} in the SVG: {context:?}");
+        }
         let longest = picture
             .svg
             .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))
