@@ -8,14 +8,14 @@ use std::path::PathBuf;
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
 use crate::pipeline::{
-    cable_marks, ground_height, most_tension, push_world, tension_scale, world_references,
-    world_traces,
+    cable_marks, ground_height, most_tension, push_world, surrounding_lengths, tension_scale,
+    world_references, world_traces,
 };
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still};
 use crate::render::still::{
     PoseSample, StillBody, StillInput, StillLoad, StillWorld, TRACE_CAPACITY, pose_indices,
 };
-use crate::render::{ReadbackError, RenderError, RenderOptions, Renderer, Trace};
+use crate::render::{Bounds, ReadbackError, RenderError, RenderOptions, Renderer, Trace};
 use crate::scenario::Scenario;
 
 /// The still's default size, pixels (width, height): a full page width
@@ -132,6 +132,12 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         world: &world,
     };
     let mut still = crate::render::still::layout(&input, &options.render)?;
+    // Honest scale: the drone within a quarter of the lengths round it.
+    let path =
+        Bounds::point(spec.initial.position).including(first_path.iter().map(|p| p.position));
+    still
+        .stage
+        .limit_drone_scale(surrounding_lengths(world_spec, &path));
     if let Some(height) = ground_height(world_spec) {
         still.set_ground(height)?;
     }
@@ -181,6 +187,11 @@ pub fn render_still(scenario: &Scenario, options: &StillOptions) -> Result<Still
         Channels::Rgb,
         Speed::Best,
     )?;
+    // The caption beside it: FILE.caption.txt for FILE.png.
+    if path.as_os_str() != crate::output::atomic::STDOUT {
+        let caption = still.stage.caption(&scenario.description, &still.content);
+        crate::output::manifest::write_caption(&caption_path(path), &caption)?;
+    }
     let report = StillReport {
         path: path.clone(),
         poses: still.content.poses.len(),
@@ -201,4 +212,10 @@ pub fn render_still(scenario: &Scenario, options: &StillOptions) -> Result<Still
         );
     }
     Ok(report)
+}
+
+/// The caption file of the still `path`: `FILE.caption.txt` for
+/// `FILE.png`.
+pub fn caption_path(path: &std::path::Path) -> PathBuf {
+    path.with_extension("caption.txt")
 }

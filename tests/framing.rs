@@ -188,7 +188,8 @@ fn the_inertial_triad_is_an_inset_where_the_origin_is_on_the_path_and_stays_wher
 
 #[test]
 fn the_grid_covers_the_subject_and_one_cell_more() {
-    for name in ["circle", "land", "tumble"] {
+    // (A ground re-lays the grid on the floor: `Stage::set_ground`.)
+    for name in ["circle", "tumble", "hover"] {
         let (stage, _) = frame(name, 0.5, &RenderOptions::default());
         let g = stage.grid;
         let (a, b) = g.plane_axes();
@@ -227,4 +228,35 @@ fn an_orthographic_view_has_a_scale_bar_of_a_round_length() {
     );
     assert!((px - metres / camera.metres_per_pixel()).abs() < 1e-6);
     assert!(marks_drawn(&stage, &content).contains(&scene::Mark::ScaleBar));
+}
+
+#[test]
+fn the_drawn_drone_is_within_a_quarter_of_the_lengths_round_it() {
+    for name in names() {
+        let scenario = Scenario::load(name).unwrap();
+        let (stage, _) = frame(name, 0.5, &RenderOptions::default());
+        let lengths = quadframe::pipeline::surrounding_lengths(&scenario.world, &stage.trajectory);
+        let least = lengths
+            .iter()
+            .copied()
+            .filter(|l| l.is_finite() && *l > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        let s = &stage;
+        assert!(
+            s.drone_scale <= 1.0 + 1e-9 || s.drone_span() <= 0.25 * least + 1e-9,
+            "{name}: span {} m among {least} m (x{})",
+            s.drone_span(),
+            s.drone_scale
+        );
+    }
+}
+
+#[test]
+fn a_drone_at_rest_on_the_ground_is_drawn_resting_on_it() {
+    let (stage, content) = frame("land", 1.0, &RenderOptions::default());
+    let ground = stage.ground.as_ref().unwrap().height;
+    let pose = &*stage.drawn_pose(&content.poses[0]);
+    // The hub's lowest corner at or above the floor.
+    let arm = stage.rotors.positions[0].norm() * stage.drone_scale;
+    assert!(pose.position.z + 0.08 * arm * pose.rotation[(2, 2)].abs() <= ground + 1e-6);
 }

@@ -395,3 +395,38 @@ fn the_still_of_recover_marks_the_rotors_held_at_a_limit() {
     let last = still.content.poses.last().unwrap();
     assert!(first.desired_rotation.is_some() && last.desired_rotation.is_some());
 }
+
+#[test]
+fn a_still_writes_its_caption_beside_it_and_title_none_draws_no_title() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("fig.png");
+    let out = quadframe(&[
+        "hover",
+        "--still",
+        path.to_str().unwrap(),
+        "--title",
+        "none",
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let caption = std::fs::read_to_string(dir.path().join("fig.caption.txt")).unwrap();
+    let scenario = Scenario::load("hover").unwrap();
+    assert!(
+        caption.contains(scenario.description.trim_end_matches('.')),
+        "{caption}"
+    );
+    assert!(caption.contains("Key: "), "{caption}");
+    let parsed = Args::try_parse_from(["quadframe", "hover", "--title", "none"]).unwrap();
+    let options = quadframe::cli::still_options(&parsed, &path);
+    let still = quadframe::still::layout(&scenario, &options).unwrap();
+    assert_eq!(still.stage.overlay_lines, 0);
+    assert_eq!(still.stage.title_height(), 0.0);
+    let bad = quadframe(&[
+        "hover",
+        "--still",
+        path.to_str().unwrap(),
+        "--title",
+        "long",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+}

@@ -25,6 +25,8 @@ fn manifest() -> Manifest {
         view: "iso".into(),
         camera: "fixed".into(),
         background: "light".into(),
+        caption: "A test run.".into(),
+        title: "short".into(),
         drone_scale: 1.0,
         grid_spacing_m: 1.0,
         body_axis_length_m: 0.1,

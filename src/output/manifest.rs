@@ -74,6 +74,12 @@ pub struct Manifest {
     pub camera: String,
     /// Background, as the flag spells it.
     pub background: String,
+    /// The frames' caption (issue 20): the scenario's description and
+    /// the key of every mark drawn, also written to `caption.txt` beside
+    /// this manifest.
+    pub caption: String,
+    /// How much title the frames carry (`--title`).
+    pub title: String,
     /// Drawn size over true size of the drone.
     pub drone_scale: f64,
     /// Grid spacing, m.
@@ -233,8 +239,21 @@ fn write_state(dir: &Path, scenario: &str, state: &'static str) -> Result<PathBu
     write_json(&dir.join(MANIFEST_NAME), &started)
 }
 
-/// Write the final manifest of a finished run into `dir`.
+/// The caption file beside the manifest.
+pub const CAPTION_NAME: &str = "caption.txt";
+
+/// Write `caption` (and a newline) to `path`, atomically.
+pub fn write_caption(path: &Path, caption: &str) -> Result<PathBuf, OutputError> {
+    use std::io::Write;
+    let mut file = AtomicFile::create(path)?;
+    writeln!(file, "{caption}").map_err(|e| OutputError::new(path, e))?;
+    file.commit()
+}
+
+/// Write the final manifest of a finished run into `dir`, and its caption
+/// beside it ([`CAPTION_NAME`]).
 pub fn write(dir: &Path, manifest: &Manifest) -> Result<PathBuf, OutputError> {
+    write_caption(&dir.join(CAPTION_NAME), &manifest.caption)?;
     let written = Written {
         quadframe_version: env!("CARGO_PKG_VERSION"),
         manifest,

@@ -313,6 +313,7 @@ pub fn tension_scale(world: &WorldSpec, max_tension: f64) -> Option<f64> {
 /// with the environment off is left as it is.
 pub fn dress_stage(stage: &mut Stage, scenario: &Scenario, max_tension: f64) {
     let world = &scenario.world;
+    stage.limit_drone_scale(surrounding_lengths(world, &stage.trajectory));
     if let Some(height) = ground_height(world) {
         stage.set_ground(height);
     }
@@ -363,6 +364,40 @@ pub fn dress_stage(stage: &mut Stage, scenario: &Scenario, max_tension: f64) {
         short,
     ));
     stage.legend_lines = Some(lines);
+}
+
+/// The lengths a drawn drone sits among (issue 20, part 4), m: each
+/// cable's, the path's radius (half the largest side of `path`, the box
+/// the first drone's path lies in, where it moves more than its own
+/// span), the least gap between two drones at the start, and the first
+/// drone's height above the ground at the start (where it starts off it).
+/// [`Stage::limit_drone_scale`] draws the drone within a quarter of the
+/// least.
+pub fn surrounding_lengths(world: &WorldSpec, path: &Bounds) -> Vec<f64> {
+    let mut lengths: Vec<f64> = world.cables.iter().map(|c| c.length).collect();
+    let Some(first) = world.vehicles.first() else {
+        return lengths;
+    };
+    let span = 2.0 * 1.55 * first.run.params.arm_length;
+    let radius = 0.5 * path.size().max();
+    if radius > span {
+        lengths.push(radius);
+    }
+    let starts: Vec<_> = world
+        .vehicles
+        .iter()
+        .map(|v| v.run.initial.position)
+        .collect();
+    for (i, a) in starts.iter().enumerate() {
+        lengths.extend(starts[i + 1..].iter().map(|b| (a - b).norm()));
+    }
+    if let Some(ground) = first.run.environment.ground {
+        let height = ground.height - first.run.initial.position.z;
+        if height > span {
+            lengths.push(height);
+        }
+    }
+    lengths
 }
 
 /// The reference path of a run, oldest first: the controller's reference

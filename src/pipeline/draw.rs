@@ -135,10 +135,34 @@ pub(super) fn manifest(
         view: options.render.view.to_string(),
         camera: options.render.camera.to_string(),
         background: options.render.background.to_string(),
+        caption: stage.caption(&scenario.description, &caption_content(scenario)),
+        title: options.render.title.to_string(),
         drone_scale: stage.drone_scale,
         grid_spacing_m: stage.grid.spacing,
         body_axis_length_m: stage.body_axis_length,
         inertial_axis_length_m: stage.inertial_axis_length,
         world: WorldManifest::of(&scenario.world),
+    }
+}
+
+/// What the caption's key is made from for a run's frames: the marks its
+/// stage draws (the first drone with its reference and the run's
+/// controller flags), with a path, whatever frame it is.
+fn caption_content(scenario: &Scenario) -> crate::render::SceneContent {
+    use crate::render::{PoseMark, TracePoint};
+    let spec = scenario.spec();
+    let at = TracePoint {
+        t: 0.0,
+        position: spec.initial.position,
+    };
+    let references = super::content::world_references(&scenario.world);
+    crate::render::SceneContent {
+        poses: vec![PoseMark {
+            desired_rotation: spec.controller.is_some().then(nalgebra::Matrix3::identity),
+            ..PoseMark::new(spec.initial.position, spec.initial.rotation, 1.0)
+        }],
+        trace: vec![at, at],
+        reference: references.first().cloned().unwrap_or_default(),
+        ..Default::default()
     }
 }

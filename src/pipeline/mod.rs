@@ -27,7 +27,7 @@ pub use capture::{Captured, capture};
 pub use content::{
     BodyTraces, REFERENCE_POINTS, References, cable_marks, cable_points, dress_stage,
     environment_legend, frame_content, frame_content_with, ground_height, most_tension, push_world,
-    reference_path, tension_scale, world_references, world_traces,
+    reference_path, surrounding_lengths, tension_scale, world_references, world_traces,
 };
 pub use options::{FrameSelection, Outputs, RunOptions, RunReport, default_workers};
 pub use plan::{Plan, human_bytes};

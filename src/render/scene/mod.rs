@@ -205,6 +205,8 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
     b.cables(content);
     b.loads(content);
     for pose in content.poses.iter().take(MAX_POSES) {
+        // Resting on the ground, not sunk into it (`Stage::drawn_pose`).
+        let pose = &*stage.drawn_pose(pose);
         b.drone(pose);
         b.body_triad(pose);
         b.desired_triad(pose);

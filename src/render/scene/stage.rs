@@ -255,6 +255,60 @@ impl Stage {
         self.drone_scale = length / 2.2 / arm;
     }
 
+    /// The drawn drone's span, rotor tip to rotor tip, m.
+    pub fn drone_span(&self) -> f64 {
+        2.0 * 1.55 * self.rotors.positions[0].norm() * self.drone_scale
+    }
+
+    /// Honest scale (issue 20, part 4): draw the drone no larger than a
+    /// quarter of the least of `lengths` (m: its cable, the path's
+    /// radius, the gap to the next drone, its height above the ground),
+    /// but never below life size; the triad shrinks with it, and the fit
+    /// spheres drawn round the drone's reach with it. Lengths that are
+    /// not finite or not positive are left out.
+    pub fn limit_drone_scale(&mut self, lengths: impl IntoIterator<Item = f64>) {
+        let least = lengths
+            .into_iter()
+            .filter(|l| l.is_finite() && *l > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        let arm = self.rotors.positions[0].norm().max(1e-6);
+        let most = (0.25 * least / (2.0 * 1.55 * arm)).max(1.0);
+        if !(least.is_finite() && self.drone_scale > most) {
+            return;
+        }
+        let old_reach = 1.15 * self.body_axis_length;
+        self.set_body_axis_length(2.2 * arm * most);
+        let reach = 1.15 * self.body_axis_length;
+        for (_, r) in &mut self.fit_spheres {
+            if (*r - old_reach).abs() <= 1e-9 * old_reach.max(1.0) {
+                *r = reach;
+            }
+        }
+    }
+
+    /// The pose as drawn: lifted where its drawn drone would reach below
+    /// the ground, so that a drone at rest on it is drawn resting on it
+    /// (its centre of mass touches the floor in the contact model, and
+    /// the hub and rotors drawn round it would sink in).
+    pub fn drawn_pose<'a>(&self, pose: &'a PoseMark) -> std::borrow::Cow<'a, PoseMark> {
+        let Some(ground) = self.ground.as_ref().map(|g| g.height) else {
+            return std::borrow::Cow::Borrowed(pose);
+        };
+        let arm = self.rotors.positions[0].norm() * self.drone_scale;
+        let r = pose.rotation;
+        // How far the hub (0.08 arm thick each side) and the rotor tips
+        // (1.55 arms out) reach down along e3.
+        let down = 1.55 * arm * (r[(2, 0)].abs() + r[(2, 1)].abs()).min(1.0)
+            + 0.08 * arm * r[(2, 2)].abs();
+        let sink = pose.position.z + down - ground;
+        if !(sink > 0.0 && sink <= 2.0 * down + 1e-12) {
+            return std::borrow::Cow::Borrowed(pose);
+        }
+        let mut lifted = pose.clone();
+        lifted.position.z -= sink;
+        std::borrow::Cow::Owned(lifted)
+    }
+
     /// The camera for a picture: fixed in fit mode (framing the subject,
     /// see [`Stage::framing`]), centred on the first pose in follow mode.
     pub fn camera_for(&self, content: &SceneContent) -> Camera {
