@@ -241,6 +241,20 @@ fn the_drawn_drone_is_within_a_quarter_of_the_lengths_round_it() {
             .copied()
             .filter(|l| l.is_finite() && *l > 0.0)
             .fold(f64::INFINITY, f64::min);
+        // The still: its cable, the gap between drones, the height above
+        // the ground (its path's radius is the first drone's alone).
+        let (still_stage, _) = still(name);
+        let start = quadframe::render::Bounds::point(scenario.spec().initial.position);
+        let around = quadframe::pipeline::surrounding_lengths(&scenario.world, &start)
+            .into_iter()
+            .filter(|l| l.is_finite() && *l > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            still_stage.drone_scale <= 1.0 + 1e-9
+                || still_stage.drone_span() <= 0.25 * around + 1e-9,
+            "{name} still: span {} m among {around} m",
+            still_stage.drone_span()
+        );
         let s = &stage;
         assert!(
             s.drone_scale <= 1.0 + 1e-9 || s.drone_span() <= 0.25 * least + 1e-9,
@@ -259,4 +273,62 @@ fn a_drone_at_rest_on_the_ground_is_drawn_resting_on_it() {
     // The hub's lowest corner at or above the floor.
     let arm = stage.rotors.positions[0].norm() * stage.drone_scale;
     assert!(pose.position.z + 0.08 * arm * pose.rotation[(2, 2)].abs() <= ground + 1e-6);
+}
+
+/// Every label within 1.5 em of its anchor or joined to it by a leader,
+/// no two overlapping, none over the legend.
+fn check_labels(name: &str, stage: &Stage, g: &SceneGeometry) {
+    let em = f64::from(stage.font_size());
+    for l in &g.labels {
+        let d = scene::distance_to(&l.rect, l.anchor);
+        assert!(
+            l.leader || d <= scene::LABEL_REACH_EMS * em + 1.0,
+            "{name}: {:?} {d:.0} px from its anchor without a leader",
+            l.text
+        );
+    }
+    for (i, a) in g.labels.iter().enumerate() {
+        for b in &g.labels[i + 1..] {
+            assert!(
+                !overlap(&a.rect, &b.rect),
+                "{name}: {:?} over {:?}",
+                a.text,
+                b.text
+            );
+        }
+    }
+}
+
+#[test]
+fn every_label_is_near_its_anchor_or_led_to_it_and_none_overlap() {
+    for name in names() {
+        let (stage, content) = still(name);
+        check_labels(name, &stage, &build(&stage, &content));
+        let (stage, content) = frame(name, 0.5, &RenderOptions::default());
+        check_labels(name, &stage, &build(&stage, &content));
+    }
+    // The follow camera places the names with its own view.
+    let options = RenderOptions {
+        camera: quadframe::render::CameraMode::Follow,
+        ..RenderOptions::default()
+    };
+    let (stage, content) = frame("formation", 0.5, &options);
+    let g = build(&stage, &content);
+    check_labels("formation, follow", &stage, &g);
+}
+
+#[test]
+fn axes_are_labelled_on_the_first_drone_only_and_not_under_the_floor() {
+    let (stage, content) = frame("pair", 0.5, &RenderOptions::default());
+    let g = build(&stage, &content);
+    let b1 = g.labels.iter().filter(|l| l.text == "b1").count();
+    assert_eq!(b1, 1, "{:?}", g.labels);
+    // land, at rest on the floor: b3 points into it, and is not labelled.
+    let (stage, content) = frame("land", 1.0, &RenderOptions::default());
+    let g = build(&stage, &content);
+    let pose = &content.poses[0];
+    let ground = stage.ground.as_ref().unwrap().height;
+    let tip = stage.body_axis_tip(pose, 2);
+    assert!(tip.z > ground);
+    assert!(g.labels.iter().all(|l| l.text != "b3"), "{:?}", g.labels);
 }

@@ -188,7 +188,8 @@ impl Builder<'_> {
             let color = linear(s.palette.inertial[axis], 1.0);
             let dir = Vector3::ith(axis, 1.0);
             self.arrow(origin, dir, length, width, color);
-            self.label(origin + dir * length, origin, name, color);
+            let on_floor = self.framing.gizmo.is_none();
+            self.label(origin + dir * length, origin, name, color, on_floor);
         }
     }
 
@@ -201,8 +202,10 @@ impl Builder<'_> {
             let color = linear(s.palette.body[axis], 1.0);
             let dir = pose.rotation.column(axis).into_owned();
             self.arrow(pose.position, dir, s.body_axis_length, width, color);
-            if pose.alpha >= 0.99 {
-                self.label(s.body_axis_tip(pose, axis), pose.position, name, color);
+            // Several drones: the first one's axes are labelled only.
+            if pose.alpha >= 0.99 && pose.colour.is_none_or(|c| c == 0) {
+                let tip = s.body_axis_tip(pose, axis);
+                self.label(tip, pose.position, name, color, true);
             }
         }
     }

@@ -5,20 +5,56 @@
 
 use nalgebra::Vector3;
 
+use super::framing::overlaps;
 use super::palette::srgb_to_linear as linear;
 use super::{Builder, MAX_POSES, SceneContent};
 
 /// Most lines of one text block (overlay, legend) drawn: more fit on no image.
 pub const MAX_TEXT_LINES: usize = 256;
 
+/// A label as drawn: what a test reads back from
+/// [`super::SceneGeometry::labels`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlacedLabel {
+    /// Its text.
+    pub text: String,
+    /// Its box, pixels (x0, y0, x1, y1).
+    pub rect: [f64; 4],
+    /// The point it names, pixels.
+    pub anchor: (f64, f64),
+    /// Joined to its anchor by a leader line (it sits farther than 1.5 em).
+    pub leader: bool,
+}
+
+/// How far from its anchor a label may sit without a leader, ems.
+pub const LABEL_REACH_EMS: f64 = 1.5;
+
+/// Distance from `(x, y)` to the box `r`, pixels (0 inside it).
+pub fn distance_to(r: &[f64; 4], (x, y): (f64, f64)) -> f64 {
+    let dx = x - x.clamp(r[0], r[2]);
+    let dy = y - y.clamp(r[1], r[3]);
+    dx.hypot(dy)
+}
+
 impl Builder<'_> {
+    /// Write `text` just beyond `at` (an arrow's tip), along the arrow
+    /// from `from` on screen. With `on_floor`, a tip below the ground
+    /// (hidden by the floor) gets no label; a label that would overlap
+    /// one already written is left out.
     pub(super) fn label(
         &mut self,
         at: Vector3<f64>,
         from: Vector3<f64>,
         text: &str,
         color: [f32; 4],
+        on_floor: bool,
     ) {
+        if on_floor
+            && let Some(ground) = &self.stage.ground
+            && at.z > ground.height + 1e-9
+        {
+            return;
+        }
         let (x, y, _) = self.camera.project(at);
         let (x0, y0, _) = self.camera.project(from);
         let (dx, dy) = (x - x0, y - y0);
@@ -34,6 +70,12 @@ impl Builder<'_> {
         let h = f64::from(self.atlas.ascent);
         let cx = x + ux * (gap + 0.3 * w);
         let cy = y + uy * gap;
+        let rect = [cx - 0.5 * w, cy - 0.5 * h, cx + 0.5 * w, cy + 0.5 * h];
+        if !rect.iter().all(|v| v.is_finite())
+            || self.out.labels.iter().any(|l| overlaps(&l.rect, &rect))
+        {
+            return;
+        }
         self.atlas.layout_clipped(
             text,
             (cx - 0.5 * w) as f32,
@@ -42,6 +84,14 @@ impl Builder<'_> {
             color,
             &mut self.out.text,
         );
+        if self.out.labels.len() < super::MAX_POSES * 8 {
+            self.out.labels.push(PlacedLabel {
+                text: text.chars().take(64).collect(),
+                rect,
+                anchor: (x, y),
+                leader: false,
+            });
+        }
     }
 
     /// Write each pose's label beside it, on a light panel, where it
@@ -95,6 +145,8 @@ impl Builder<'_> {
             order.swap(1, poses.len() - 1);
         }
         let mut placed: Vec<[f64; 4]> = Vec::new();
+        let letters: Vec<[f64; 4]> = self.out.labels.iter().map(|l| l.rect).collect();
+        let legend = self.framing.legend;
         for i in order {
             let Some(text) = &poses[i].label else {
                 continue;
@@ -135,8 +187,13 @@ impl Builder<'_> {
                 });
                 let clear_of_labels = placed
                     .iter()
+                    .chain(letters.iter())
                     .all(|q| r[2] < q[0] || r[0] > q[2] || r[3] < q[1] || r[1] > q[3]);
-                clear_of_poses && clear_of_marks && clear_of_path && clear_of_labels
+                clear_of_poses
+                    && clear_of_marks
+                    && clear_of_path
+                    && clear_of_labels
+                    && !overlaps(r, &legend)
             };
             let spot = [1.15, 1.6, 2.2, 3.0].iter().find_map(|&reach| {
                 DIRECTIONS.iter().find_map(|&(ux, uy)| {
@@ -157,6 +214,29 @@ impl Builder<'_> {
             let colour = poses[i]
                 .colour
                 .map_or(s.palette.text, |c| s.palette.body(c));
+            // Farther than 1.5 em from its pose: a thin leader in the
+            // label's colour, from the box to the edge of the pose's triad.
+            let reach = LABEL_REACH_EMS * em;
+            let far = distance_to(&r, (cx, cy)) > reach;
+            if far {
+                let (nx, ny) = (cx.clamp(r[0], r[2]), cy.clamp(r[1], r[3]));
+                let (dx, dy) = (nx - cx, ny - cy);
+                let d = dx.hypot(dy).max(1e-9);
+                let start = (radius.min(d - 1.0)).max(0.0);
+                atlas.segment(
+                    [(cx + dx / d * start) as f32, (cy + dy / d * start) as f32],
+                    [nx as f32, ny as f32],
+                    (0.08 * em).max(1.0) as f32,
+                    linear(colour, 1.0),
+                    &mut self.out.text,
+                );
+            }
+            self.out.labels.push(PlacedLabel {
+                text: text.chars().take(64).collect(),
+                rect: r,
+                anchor: (cx, cy),
+                leader: far,
+            });
             atlas.layout_clipped(
                 text,
                 rect[0] + pad as f32,

@@ -64,7 +64,7 @@ pub use control::{MAX_DASHES, MAX_OTHER_REFERENCES, MAX_REFERENCE_POINTS};
 pub use framing::{Corner, Figure, Framing, Title};
 pub use geometry::{LineInstance, MeshVertex};
 pub use ground::GroundMark;
-pub use labels::MAX_TEXT_LINES;
+pub use labels::{LABEL_REACH_EMS, MAX_TEXT_LINES, PlacedLabel, distance_to};
 pub use legend::{LegendBox, LegendEntry, Mark, marks_drawn};
 pub use palette::{Background, Palette, Srgb, srgb_to_linear};
 pub use stage::{Grid, MAX_GRID_LINES, Stage, font_size, round_up_nice};
@@ -173,6 +173,8 @@ pub struct SceneGeometry {
     /// Where the picture's framing put the subject, the title, the legend
     /// and the gizmo.
     pub framing: Option<Framing>,
+    /// Every label written (the triads' letters, the poses' labels).
+    pub labels: Vec<PlacedLabel>,
 }
 
 struct Builder<'a> {
