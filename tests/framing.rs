@@ -332,3 +332,29 @@ fn axes_are_labelled_on_the_first_drone_only_and_not_under_the_floor() {
     assert!(tip.z > ground);
     assert!(g.labels.iter().all(|l| l.text != "b3"), "{:?}", g.labels);
 }
+
+#[test]
+fn a_still_labels_its_first_last_and_event_poses_only() {
+    for name in names() {
+        let scenario = Scenario::load(name).unwrap();
+        let (_, content) = still(name);
+        let n = quadframe::still::DEFAULT_COUNT.min(content.poses.len());
+        let first: Vec<_> = content.poses[..n]
+            .iter()
+            .map(|p| p.label.is_some())
+            .collect();
+        assert!(first[0], "{name}: no label at t = 0");
+        let several = scenario.world.vehicles.len() > 1;
+        if !several {
+            assert!(first[n - 1], "{name}: no label at the end");
+        }
+        // The ends and at most the apex, the touchdown, a cable coming
+        // taut and a rotor lost.
+        let labelled = first.iter().filter(|l| **l).count();
+        assert!(labelled <= 6, "{name}: {labelled} labels");
+    }
+    // tumble is thrown up and falls back: its apex is labelled.
+    let (_, content) = still("tumble");
+    let labelled = content.poses.iter().filter(|p| p.label.is_some()).count();
+    assert!(labelled >= 3, "{labelled}");
+}

@@ -33,7 +33,7 @@ use crate::sim::VehicleParams;
 mod text;
 #[path = "still_world.rs"]
 mod world;
-use text::{caption_lines, thin_labels};
+use text::{caption_lines, event_labels};
 pub use world::{StillBody, StillLoad, StillWorld};
 
 /// Default number of poses drawn.
@@ -133,6 +133,17 @@ impl Still {
     pub fn set_ground(&mut self, height: f64) -> Result<(), RenderError> {
         // The caption's key says what it is (`Stage::environment_legend`).
         self.stage.set_ground(height);
+        // The touchdown: the first pose within a drone's span of the
+        // floor after one above it gets its time label.
+        let span = self.stage.drone_span();
+        let n = self.times.len().min(self.content.poses.len());
+        let near: Vec<bool> = self.content.poses[..n]
+            .iter()
+            .map(|p| height - p.position.z <= span)
+            .collect();
+        if let Some(k) = (1..n).find(|&k| near[k] && !near[k - 1]) {
+            self.label_pose(k);
+        }
         Ok(())
     }
 
@@ -148,11 +159,29 @@ impl Still {
         for (pose, eff) in self.content.poses.iter_mut().zip(efficiency) {
             pose.efficiency = *eff;
         }
+        // A rotor lost: the first pose with one failed gets its time label.
+        if let Some(k) = efficiency
+            .iter()
+            .position(|e| e.iter().any(|&v| v <= 0.0))
+            .filter(|&k| k > 0)
+        {
+            self.label_pose(k);
+        }
         if efficiency.iter().flatten().any(|e| *e < 1.0) {
             self.add_legend(legend)?;
         }
         self.stage.legend_marks = Some(self.stage.legend_marks_of(&self.content));
         Ok(())
+    }
+
+    /// Give pose `k` (of the first drone) its time label, where it has
+    /// none.
+    fn label_pose(&mut self, k: usize) {
+        if let (Some(pose), Some(t)) = (self.content.poses.get_mut(k), self.times.get(k))
+            && pose.label.is_none()
+        {
+            pose.label = Some(format!("t = {t:.2} s"));
+        }
     }
 
     /// Append `line` to the legend, wrapped to the picture's width.
@@ -363,7 +392,13 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
             ..PoseMark::new(position, s.rotation, DRONE_ALPHA)
         })
         .collect();
-    thin_labels(&mut poses, &stage, &atlas);
+    let heights: Vec<f64> = samples.iter().map(|s| -s.position.z).collect();
+    let taut: Vec<bool> = world
+        .cables
+        .iter()
+        .map(|at| at.iter().any(|c| c.taut))
+        .collect();
+    event_labels(&mut poses, &heights, &taut);
     let (others, traces, loads, cables) = world.marks(DRONE_ALPHA);
     if !world.vehicles.is_empty()
         && let Some(last) = poses.last_mut()

@@ -1,11 +1,10 @@
-//! The still's text: the legend's entries, and which poses keep their
+//! The still's text: the caption's lines, and which poses keep their
 //! time labels.
 
 use nalgebra::Vector3;
 
-use super::{PoseMark, SceneContent, Spread, Stage};
+use super::{PoseMark, Spread};
 use crate::render::format::{significant, trim_number};
-use crate::render::text::GlyphAtlas;
 
 /// What the caption says besides the legend's key: where the poses were
 /// moved apart in time, how.
@@ -23,37 +22,40 @@ pub(super) fn caption_lines(spread: Option<Spread>, initial: Vector3<f64>) -> Ve
     )]
 }
 
-/// Label every k-th pose, k such that neighbouring labels fit beside
-/// each other at the typical gap between poses on screen (side by side
-/// for a row, one above the other for a column); always the last.
-pub(super) fn thin_labels(poses: &mut [PoseMark], stage: &Stage, atlas: &GlyphAtlas) {
-    let camera = stage.camera_for(&SceneContent::default());
-    let widest = poses
+/// Keep the time labels of the first and the last pose and of the event
+/// poses only (issue 20, part 3): the apex (the highest pose, where it is
+/// neither end and stands above both by a tenth of the run's height
+/// range) and the first pose with a cable taut after one was slack
+/// (`taut[k]`: any cable taut at pose k). The touchdown and a rotor lost
+/// are added by [`super::Still::set_ground`] and
+/// [`super::Still::set_efficiency`].
+pub(super) fn event_labels(poses: &mut [PoseMark], heights: &[f64], taut: &[bool]) {
+    let n = poses.len();
+    if n == 0 {
+        return;
+    }
+    let mut keep = vec![false; n];
+    keep[0] = true;
+    keep[n - 1] = true;
+    // Height up is -z.
+    let (lo, hi) = heights
         .iter()
-        .filter_map(|p| p.label.as_deref())
-        .map(|l| atlas.measure(l))
-        .fold(0.0f32, f32::max);
-    let (across, over) = (
-        f64::from(widest + atlas.size),
-        f64::from(atlas.ascent + atlas.size),
-    );
-    let mut ratios: Vec<f64> = poses
-        .windows(2)
-        .map(|w| {
-            let (a, b) = (camera.project(w[0].position), camera.project(w[1].position));
-            let (dx, dy) = ((a.0 - b.0).abs(), (a.1 - b.1).abs());
-            let needed = if dx > dy { across } else { over };
-            needed / dx.hypot(dy).max(1.0)
-        })
-        .collect();
-    ratios.sort_by(f64::total_cmp);
-    if let Some(&ratio) = ratios.get(ratios.len() / 2) {
-        let k = (ratio.ceil() as usize).clamp(1, poses.len());
-        let last = poses.len() - 1;
-        for (i, pose) in poses.iter_mut().enumerate() {
-            if i != last && (i % k != 0 || last - i < k) {
-                pose.label = None;
-            }
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| {
+            (a.min(h), b.max(h))
+        });
+    if let Some((k, &top)) = heights.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))
+        && k > 0
+        && k + 1 < n
+        && top - heights[0].max(heights[n - 1]) > 0.1 * (hi - lo)
+    {
+        keep[k] = true;
+    }
+    if let Some(k) = (1..taut.len().min(n)).find(|&k| taut[k] && !taut[k - 1]) {
+        keep[k] = true;
+    }
+    for (pose, keep) in poses.iter_mut().zip(keep) {
+        if !keep {
+            pose.label = None;
         }
     }
 }
