@@ -91,6 +91,7 @@ fn writes_frames_and_clears_old_ones_only() {
     assert_eq!(
         names(dir.path()),
         [
+            "caption.txt",
             "frame_000000.png",
             "frame_000001.png",
             "frame_000002.png",
@@ -98,6 +99,9 @@ fn writes_frames_and_clears_old_ones_only() {
             "manifest.json"
         ]
     );
+    // The caption beside the manifest, as the manifest holds it.
+    let caption = std::fs::read_to_string(dir.path().join("caption.txt")).unwrap();
+    assert_eq!(caption, "A test run.\n");
     let img = image::open(dir.path().join("frame_000002.png")).unwrap();
     assert_eq!((img.width(), img.height()), (8, 4));
     let m = read_manifest(dir.path());
