@@ -33,12 +33,13 @@ fn every_frame_exists_decodes_and_has_the_requested_size() {
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(stderr(&out).contains("adapter: "), "{}", stderr(&out));
     // 0.25 s at 60 fps: samples 0 to 15.
-    let expected: Vec<String> = (0..16)
-        .map(|k| format!("frame_{k:06}.png"))
+    // The frames, the caption beside the manifest, and the manifest.
+    let expected: Vec<String> = std::iter::once("caption.txt".to_string())
+        .chain((0..16).map(|k| format!("frame_{k:06}.png")))
         .chain(["manifest.json".to_string()])
         .collect();
     assert_eq!(names(&frames), expected);
-    for name in &expected[..16] {
+    for name in &expected[1..17] {
         let img = image::open(frames.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!((img.width(), img.height()), (200, 120), "{name}");
     }
@@ -92,6 +93,7 @@ fn frames_into_a_folder_with_old_frames_leave_exactly_the_new_run() {
     assert_eq!(
         names(dir.path()),
         [
+            "caption.txt",
             "frame_000000.png",
             "frame_000001.png",
             "frame_000002.png",
@@ -299,7 +301,7 @@ fn a_killed_run_leaves_an_in_progress_manifest_not_the_old_one() {
     assert_eq!(manifest["frame_count"], 4);
     assert_eq!(
         names(&dir.path().join("k")).len(),
-        5,
+        6,
         "4 frames and the manifest"
     );
 }
