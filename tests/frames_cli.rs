@@ -302,7 +302,7 @@ fn a_killed_run_leaves_an_in_progress_manifest_not_the_old_one() {
     assert_eq!(
         names(&dir.path().join("k")).len(),
         6,
-        "4 frames and the manifest"
+        "4 frames, the caption and the manifest"
     );
 }
 
