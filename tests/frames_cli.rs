@@ -364,8 +364,8 @@ fn frames_onto_a_regular_file_say_it_is_not_a_folder() {
 
 #[test]
 fn circle_frames_show_the_drone_over_its_dashed_reference() {
-    use quadframe::pipeline::{reference_path, trajectory_bounds};
-    use quadframe::render::{RenderOptions, Stage};
+    use quadframe::pipeline::reference_path;
+    use quadframe::render::RenderOptions;
     if !common::have_adapter() {
         return;
     }
@@ -393,12 +393,8 @@ fn circle_frames_show_the_drone_over_its_dashed_reference() {
         height: 270,
         ..RenderOptions::default()
     };
-    let mut stage = Stage::new(
-        trajectory_bounds(&scenario),
-        &scenario.spec().params,
-        &options,
-    );
-    stage.closed_loop = true;
+    let stage = quadframe::pipeline::frame_stage(&scenario, &options);
+    assert!(stage.closed_loop);
     let camera = stage.camera_for(&Default::default());
     let reference = reference_path(scenario.spec());
     assert_eq!(reference.len(), 121);
