@@ -132,8 +132,9 @@ fn still_of_a_moving_run_has_its_size_the_path_and_every_pose() {
     let (frame, still) = still(dir.path(), &flags);
     assert!(still.spread.is_none());
     check("tumble", &frame, &still, (600, 400), 5);
-    // Only the still is left in the folder: no temporary file.
-    assert_eq!(names(dir.path()), ["figure.png"]);
+    // Only the still and its caption are left in the folder: no
+    // temporary file.
+    assert_eq!(names(dir.path()), ["figure.caption.txt", "figure.png"]);
 }
 
 #[test]
@@ -255,6 +256,9 @@ fn a_description_with_greek_letters_and_degrees_prints_them_not_question_marks()
                 "s.png",
                 "--still-size",
                 "640x360",
+                // The description is in the full title only.
+                "--title",
+                "full",
                 "-q",
             ])
             .output()
@@ -322,10 +326,12 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
         (image, still)
     };
     let (image, still) = drawn(&scenario, "closed.png");
-    let legend = still.stage.legend_lines.as_ref().unwrap();
-    assert!(legend.iter().any(|l| l.contains("reference path")));
-    // Each pose carries the controller's desired frame, named in the legend.
-    assert!(legend.iter().any(|l| l.contains("desired frame Rd")));
+    // The legend names the reference; the caption's key names the
+    // controller's desired frame each pose carries.
+    let marks = still.stage.legend_marks.as_ref().unwrap();
+    assert!(marks.contains(&quadframe::render::scene::Mark::Reference));
+    let caption = still.stage.caption("", &still.content);
+    assert!(caption.contains("desired attitude Rd"), "{caption}");
     assert_eq!(still.content.poses.len(), 4);
     assert!(
         still
@@ -401,6 +407,7 @@ fn a_still_writes_its_caption_beside_it_and_title_none_draws_no_title() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("fig.png");
     let out = quadframe(&[
+        "-s",
         "hover",
         "--still",
         path.to_str().unwrap(),
@@ -416,7 +423,7 @@ fn a_still_writes_its_caption_beside_it_and_title_none_draws_no_title() {
         "{caption}"
     );
     assert!(caption.contains("Key: "), "{caption}");
-    let parsed = Args::try_parse_from(["quadframe", "hover", "--title", "none"]).unwrap();
+    let parsed = Args::try_parse_from(["quadframe", "-s", "hover", "--title", "none"]).unwrap();
     let options = quadframe::cli::still_options(&parsed, &path);
     let still = quadframe::still::layout(&scenario, &options).unwrap();
     assert_eq!(still.stage.overlay_lines, 0);
