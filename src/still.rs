@@ -10,14 +10,14 @@ use std::path::{Path, PathBuf};
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
 use crate::pipeline::{
-    cable_marks, ground_height, most_tension, push_world, tension_scale, world_references,
-    world_traces,
+    cable_marks, ground_height, most_tension, push_world, surrounding_lengths, tension_scale,
+    world_references, world_traces,
 };
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still};
 use crate::render::still::{
     PoseSample, StillBody, StillInput, StillLoad, StillWorld, TRACE_CAPACITY, pose_indices,
 };
-use crate::render::{ReadbackError, RenderError, RenderOptions, Renderer, Trace};
+use crate::render::{Bounds, ReadbackError, RenderError, RenderOptions, Renderer, Trace};
 use crate::scenario::Scenario;
 
 /// The still's default size, pixels (width, height): a full page width
@@ -173,6 +173,12 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         world: &world,
     };
     let mut still = crate::render::still::layout(&input, &options.render)?;
+    // Honest scale: the drone within a quarter of the lengths round it.
+    let path =
+        Bounds::point(spec.initial.position).including(first_path.iter().map(|p| p.position));
+    still
+        .stage
+        .limit_drone_scale(surrounding_lengths(world_spec, &path));
     if let Some(height) = ground_height(world_spec) {
         still.set_ground(height)?;
     }
@@ -220,6 +226,12 @@ pub fn render_still(scenario: &Scenario, options: &StillOptions) -> Result<Still
             }
         }
     };
+    // The caption beside it: FILE.caption.txt for FILE.png (or .svg, .pdf).
+    let path = &options.path;
+    if path.as_os_str() != crate::output::atomic::STDOUT {
+        let caption = still.stage.caption(&scenario.description, &still.content);
+        crate::output::manifest::write_caption(&caption_path(path), &caption)?;
+    }
     if options.verbose {
         crate::note!(
             "still: wrote {} ({}x{}, {} poses{})",
@@ -269,4 +281,10 @@ fn write_png_still(still: &Still, options: &StillOptions) -> Result<StillReport,
         poses: still.content.poses.len(),
         size: (frame.width, frame.height),
     })
+}
+
+/// The caption file of the still `path`: `FILE.caption.txt` for
+/// `FILE.png`, `FILE.svg` or `FILE.pdf`.
+pub fn caption_path(path: &std::path::Path) -> PathBuf {
+    path.with_extension("caption.txt")
 }

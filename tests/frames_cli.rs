@@ -33,12 +33,13 @@ fn every_frame_exists_decodes_and_has_the_requested_size() {
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(stderr(&out).contains("adapter: "), "{}", stderr(&out));
     // 0.25 s at 60 fps: samples 0 to 15.
-    let expected: Vec<String> = (0..16)
-        .map(|k| format!("frame_{k:06}.png"))
+    // The frames, the caption beside the manifest, and the manifest.
+    let expected: Vec<String> = std::iter::once("caption.txt".to_string())
+        .chain((0..16).map(|k| format!("frame_{k:06}.png")))
         .chain(["manifest.json".to_string()])
         .collect();
     assert_eq!(names(&frames), expected);
-    for name in &expected[..16] {
+    for name in &expected[1..17] {
         let img = image::open(frames.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!((img.width(), img.height()), (200, 120), "{name}");
     }
@@ -92,6 +93,7 @@ fn frames_into_a_folder_with_old_frames_leave_exactly_the_new_run() {
     assert_eq!(
         names(dir.path()),
         [
+            "caption.txt",
             "frame_000000.png",
             "frame_000001.png",
             "frame_000002.png",
@@ -299,8 +301,8 @@ fn a_killed_run_leaves_an_in_progress_manifest_not_the_old_one() {
     assert_eq!(manifest["frame_count"], 4);
     assert_eq!(
         names(&dir.path().join("k")).len(),
-        5,
-        "4 frames and the manifest"
+        6,
+        "4 frames, the caption and the manifest"
     );
 }
 
@@ -362,8 +364,8 @@ fn frames_onto_a_regular_file_say_it_is_not_a_folder() {
 
 #[test]
 fn circle_frames_show_the_drone_over_its_dashed_reference() {
-    use quadframe::pipeline::{reference_path, trajectory_bounds};
-    use quadframe::render::{RenderOptions, Stage};
+    use quadframe::pipeline::reference_path;
+    use quadframe::render::RenderOptions;
     if !common::have_adapter() {
         return;
     }
@@ -391,12 +393,8 @@ fn circle_frames_show_the_drone_over_its_dashed_reference() {
         height: 270,
         ..RenderOptions::default()
     };
-    let mut stage = Stage::new(
-        trajectory_bounds(&scenario),
-        &scenario.spec().params,
-        &options,
-    );
-    stage.closed_loop = true;
+    let stage = quadframe::pipeline::frame_stage(&scenario, &options);
+    assert!(stage.closed_loop);
     let camera = stage.camera_for(&Default::default());
     let reference = reference_path(scenario.spec());
     assert_eq!(reference.len(), 121);

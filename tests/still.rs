@@ -134,8 +134,9 @@ fn still_of_a_moving_run_has_its_size_the_path_and_every_pose() {
     let (frame, still) = still(dir.path(), &flags);
     assert!(still.spread.is_none());
     check("tumble", &frame, &still, (600, 400), 5);
-    // Only the still is left in the folder: no temporary file.
-    assert_eq!(names(dir.path()), ["figure.png"]);
+    // Only the still and its caption are left in the folder: no
+    // temporary file.
+    assert_eq!(names(dir.path()), ["figure.caption.txt", "figure.png"]);
 }
 
 #[test]
@@ -257,6 +258,9 @@ fn a_description_with_greek_letters_and_degrees_prints_them_not_question_marks()
                 "s.png",
                 "--still-size",
                 "640x360",
+                // The description is in the full title only.
+                "--title",
+                "full",
                 "-q",
             ])
             .output()
@@ -326,10 +330,12 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
         (image, still)
     };
     let (image, still) = drawn(&scenario, "closed.png");
-    let legend = still.stage.legend_lines.as_ref().unwrap();
-    assert!(legend.iter().any(|l| l.contains("reference path")));
-    // Each pose carries the controller's desired frame, named in the legend.
-    assert!(legend.iter().any(|l| l.contains("desired frame Rd")));
+    // The legend names the reference; the caption's key names the
+    // controller's desired frame each pose carries.
+    let marks = still.stage.legend_marks.as_ref().unwrap();
+    assert!(marks.contains(&quadframe::render::scene::Mark::Reference));
+    let caption = still.stage.caption("", &still.content);
+    assert!(caption.contains("desired attitude Rd"), "{caption}");
     assert_eq!(still.content.poses.len(), 4);
     assert!(
         still
@@ -398,4 +404,40 @@ fn the_still_of_recover_marks_the_rotors_held_at_a_limit() {
     assert!(first.saturated.iter().any(|&s| s), "{:?}", first.saturated);
     let last = still.content.poses.last().unwrap();
     assert!(first.desired_rotation.is_some() && last.desired_rotation.is_some());
+}
+
+#[test]
+fn a_still_writes_its_caption_beside_it_and_title_none_draws_no_title() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("fig.png");
+    let out = quadframe(&[
+        "-s",
+        "hover",
+        "--still",
+        path.to_str().unwrap(),
+        "--title",
+        "none",
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let caption = std::fs::read_to_string(dir.path().join("fig.caption.txt")).unwrap();
+    let scenario = Scenario::load("hover").unwrap();
+    assert!(
+        caption.contains(scenario.description.trim_end_matches('.')),
+        "{caption}"
+    );
+    assert!(caption.contains("Key: "), "{caption}");
+    let parsed = Args::try_parse_from(["quadframe", "-s", "hover", "--title", "none"]).unwrap();
+    let options = quadframe::cli::still_options(&parsed, &path);
+    let still = quadframe::still::layout(&scenario, &options).unwrap();
+    assert_eq!(still.stage.overlay_lines, 0);
+    assert_eq!(still.stage.title_height(), 0.0);
+    let bad = quadframe(&[
+        "hover",
+        "--still",
+        path.to_str().unwrap(),
+        "--title",
+        "long",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
 }

@@ -25,6 +25,8 @@ fn manifest() -> Manifest {
         view: "iso".into(),
         camera: "fixed".into(),
         background: "light".into(),
+        caption: "A test run.".into(),
+        title: "short".into(),
         drone_scale: 1.0,
         grid_spacing_m: 1.0,
         body_axis_length_m: 0.1,
@@ -90,6 +92,7 @@ fn writes_frames_and_clears_old_ones_only() {
     assert_eq!(
         names(dir.path()),
         [
+            "caption.txt",
             "frame_000000.png",
             "frame_000001.png",
             "frame_000002.png",
@@ -97,6 +100,9 @@ fn writes_frames_and_clears_old_ones_only() {
             "manifest.json"
         ]
     );
+    // The caption beside the manifest, as the manifest holds it.
+    let caption = std::fs::read_to_string(dir.path().join("caption.txt")).unwrap();
+    assert_eq!(caption, "A test run.\n");
     let img = image::open(dir.path().join("frame_000002.png")).unwrap();
     assert_eq!((img.width(), img.height()), (8, 4));
     let m = read_manifest(dir.path());

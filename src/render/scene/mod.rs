@@ -74,7 +74,7 @@ pub use control::{MAX_DASHES, MAX_OTHER_REFERENCES, MAX_REFERENCE_POINTS};
 pub use framing::{Corner, Figure, Framing, Title};
 pub use geometry::{LineInstance, MeshVertex};
 pub use ground::GroundMark;
-pub use labels::MAX_TEXT_LINES;
+pub use labels::{LABEL_REACH_EMS, MAX_TEXT_LINES, PlacedLabel, distance_to};
 pub use legend::{LegendBox, LegendEntry, Mark, marks_drawn};
 pub use palette::{Background, Palette, Srgb, srgb_to_linear};
 pub use physics::{LEAST_SPIN, THRUST_LENGTH, WIND_REFERENCE};
@@ -212,6 +212,8 @@ pub struct SceneGeometry {
     /// Where the picture's framing put the subject, the title, the legend
     /// and the gizmo.
     pub framing: Option<Framing>,
+    /// Every label written (the triads' letters, the poses' labels).
+    pub labels: Vec<PlacedLabel>,
 }
 
 /// One line of text as laid out: what [`GlyphAtlas::layout_clipped`] set
@@ -346,6 +348,8 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
     b.cables(content);
     b.loads(content);
     for pose in content.poses.iter().take(MAX_POSES) {
+        // Resting on the ground, not sunk into it (`Stage::drawn_pose`).
+        let pose = &*stage.drawn_pose(pose);
         b.drone(pose);
         b.body_triad(pose);
         b.desired_triad(pose);
