@@ -119,7 +119,7 @@ impl Builder<'_> {
         let text = wind_text(wind);
         if !(speed.is_finite() && speed > 1e-9) {
             let at = p - self.camera.towards_eye().cross(&Vector3::z()) * gap;
-            self.label(at, p, &text, colour);
+            self.label(at, p, &text, colour, false);
             return;
         }
         let dir = wind / speed;
@@ -127,7 +127,7 @@ impl Builder<'_> {
         let tail = p - dir * (gap + length);
         let width = (3.5 * self.px).max(1.5);
         self.arrow(tail, dir, length, width, colour);
-        self.label(tail, p, &text, colour);
+        self.label(tail, p, &text, colour, false);
     }
 }
 
