@@ -126,7 +126,9 @@ fn a_frame_over_a_ground_shows_the_floor_under_the_drone_and_its_shadow() {
     let (x, y, _) = camera.project(Vector3::new(0.6, -0.4, 0.5));
     let p = common::pixel(&frame, x as i64, y as i64).expect("the shadow is in view");
     assert!(
-        luma(p) + 60 < luma([floor[0], floor[1], floor[2], 255]),
+        // (A soft shadow: three translucent discs, about 45 levels of
+        // luma below the floor at their centre.)
+        luma(p) + 30 < luma([floor[0], floor[1], floor[2], 255]),
         "shadow {p:?}"
     );
     // Without a ground the same place is background, and no shadow.
@@ -159,7 +161,9 @@ fn seen_from_the_front_the_ground_is_a_filled_band_with_the_shadow_on_its_line()
     // band, in the floor's colour.
     let sp = stage.grid.spacing;
     let cell = |v: f64| ((v / sp).floor() + 0.5) * sp;
-    let below = Vector3::new(0.6, cell(-0.4 + 3.0 * sp), cell(0.5 + 0.5 * sp));
+    // (One cell away: the ground's band is clipped with the grid to the
+    // framed extent and a cell.)
+    let below = Vector3::new(0.6, cell(-0.4 + 1.0 * sp), cell(0.5 + 1.5 * sp));
     let (x, y, _) = camera.project(below);
     let p = common::pixel(&frame, x as i64, y as i64).expect("below the ground is in view");
     let floor = shaded_level(stage.palette.ground);

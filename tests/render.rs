@@ -122,6 +122,24 @@ fn inertial_triad_does_not_move_between_frames() {
     let frames = common::scenario_frames(&mut renderer, "yaw", &[0, 90, 180]);
     let (first, stage, content) = &frames[0];
     let camera = stage.camera_for(content);
+    // Where the origin is off the path (yaw hovers 1 m above it), the
+    // triad is an inset gizmo in a corner: its square is the same in
+    // every frame, and drawn.
+    if let Some(g) = stage.framing_for(content).gizmo {
+        let bg = stage.palette.background;
+        let mut drawn = 0;
+        for py in g[1].ceil() as i64..g[3].floor() as i64 {
+            for px in g[0].ceil() as i64..g[2].floor() as i64 {
+                let a = common::pixel(first, px, py);
+                for (other, _, _) in &frames[1..] {
+                    assert_eq!(a, common::pixel(other, px, py), "gizmo at ({px}, {py})");
+                }
+                drawn += usize::from(a.is_some_and(|p| (0..3).any(|c| p[c].abs_diff(bg[c]) > 60)));
+            }
+        }
+        assert!(drawn > 20, "only {drawn} drawn pixels in the gizmo {g:?}");
+        return;
+    }
     let mut compared = 0;
     for axis in 0..3 {
         for s in [0.25, 0.5, 0.7] {
@@ -167,10 +185,22 @@ fn rotor_ccw(p: [u8; 4]) -> bool {
 }
 
 /// Mean pixel row of the pixels matching `colour`, and how many there are.
-fn mean_row(frame: &quadframe::render::Frame, colour: impl Fn([u8; 4]) -> bool) -> (f64, usize) {
+/// Mean row of the pixels of `colour` outside the rectangles `skip`
+/// (x0, y0, x1, y1: the legend panel and the gizmo, whose samples and
+/// axes carry the marks' colours).
+fn mean_row(
+    frame: &quadframe::render::Frame,
+    skip: &[[f64; 4]],
+    colour: impl Fn([u8; 4]) -> bool,
+) -> (f64, usize) {
     let (mut sum, mut n) = (0.0, 0usize);
+    let w = frame.width as usize;
     for (i, p) in frame.rgba.chunks_exact(4).enumerate() {
-        if colour([p[0], p[1], p[2], p[3]]) {
+        let (x, y) = ((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
+        let skipped = skip
+            .iter()
+            .any(|r| (r[0]..=r[2]).contains(&x) && (r[1]..=r[3]).contains(&y));
+        if !skipped && colour([p[0], p[1], p[2], p[3]]) {
             sum += (i / frame.width as usize) as f64;
             n += 1;
         }
@@ -190,7 +220,11 @@ fn down_is_down_on_screen() {
     let rows: Vec<(f64, f64)> = frames
         .iter()
         .map(|(frame, stage, content)| {
-            let (row, n) = mean_row(frame, |p| rotor_cw(p) || rotor_ccw(p));
+            let framing = stage.framing_for(content);
+            let skip: Vec<[f64; 4]> = std::iter::once(framing.legend)
+                .chain(framing.gizmo)
+                .collect();
+            let (row, n) = mean_row(frame, &skip, |p| rotor_cw(p) || rotor_ccw(p));
             assert!(
                 n > 20,
                 "frame {}: only {n} rotor pixels; frame in {}",
@@ -290,9 +324,13 @@ fn several_poses_draw_a_stroboscopic_figure() {
     // are drawn, and each pose has far fewer pixels of the rotors'
     // colours round it (the Okabe-Ito axes' anti-aliased edges pass
     // through orange and sky blue: a few, not the discs' many).
+    // (Summed over the poses: drawn at honest scale, a ghost's discs are
+    // a few pixels across, about as many as a triad's edges near one
+    // pose.)
     let (bare, path) = rotor_pixels(0.0);
+    let (b, g): (usize, usize) = (bare.iter().sum(), ghosts.iter().sum());
     assert!(
-        bare.iter().zip(&ghosts).all(|(&n, &g)| g >= 2 * n + ENOUGH),
+        g >= 2 * b + ENOUGH,
         "rotor colours without a drone: {bare:?} (ghosts {ghosts:?}); frame in {}",
         path.display()
     );

@@ -97,10 +97,13 @@ fn a_reference_path_shows_in_its_colour_where_the_path_is_and_nowhere_else() {
     );
     // Nowhere else: every pixel of the colour lies within 3 px of the
     // path, above the legend (whose grey text anti-aliases through it).
+    let legend = stage.framing_for(&content).legend;
     let mut n = 0;
     for (i, p) in frame.rgba.chunks_exact(4).enumerate() {
-        if i / 480 < 250 && magenta([p[0], p[1], p[2], p[3]]) {
-            let (x, y) = ((i % 480) as f64 + 0.5, (i / 480) as f64 + 0.5);
+        let (x, y) = ((i % 480) as f64 + 0.5, (i / 480) as f64 + 0.5);
+        let in_legend =
+            (legend[0]..=legend[2]).contains(&x) && (legend[1]..=legend[3]).contains(&y);
+        if !in_legend && magenta([p[0], p[1], p[2], p[3]]) {
             let near = projected
                 .iter()
                 .any(|(px, py)| (px - x).hypot(py - y) < 3.0);

@@ -127,7 +127,17 @@ impl Builder<'_> {
         let tail = p - dir * (gap + length);
         let width = (3.5 * self.px).max(1.5);
         self.arrow(tail, dir, length, width, colour);
+        let before = self.out.text_runs.len();
         self.label(tail, p, &text, colour, false);
+        if self.out.text_runs.len() == before {
+            // Beyond the tail it would cover another label; the speed
+            // matters more than the rule, so it goes under the tail.
+            let (x, y, _) = self.camera.project(tail);
+            if x.is_finite() && y.is_finite() {
+                let below = y as f32 + 1.5 * self.atlas.size;
+                self.write(&text, x as f32, below, self.stage.width as f32, colour);
+            }
+        }
     }
 }
 
