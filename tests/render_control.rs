@@ -117,15 +117,24 @@ fn a_reference_path_shows_in_its_colour_where_the_path_is_and_nowhere_else() {
     }
     assert!(n > 90, "{n} pixels of the reference colour");
     // And without a reference path, none of it at all.
-    let plain = common::render_one(&mut renderer, &stage, &SceneContent::default());
-    let above_legend = |f: &quadframe::render::Frame| {
+    // (Outside the legend panel, whose grey text anti-aliases through
+    // the reference's colour.)
+    let empty = SceneContent::default();
+    let plain = common::render_one(&mut renderer, &stage, &empty);
+    let legend = stage.framing_for(&empty).legend;
+    let outside_legend = |f: &quadframe::render::Frame| {
         f.rgba
             .chunks_exact(4)
-            .take(480 * 250)
-            .filter(|p| magenta([p[0], p[1], p[2], p[3]]))
+            .enumerate()
+            .filter(|(i, p)| {
+                let (x, y) = ((i % 480) as f64 + 0.5, (i / 480) as f64 + 0.5);
+                let inside =
+                    (legend[0]..=legend[2]).contains(&x) && (legend[1]..=legend[3]).contains(&y);
+                !inside && magenta([p[0], p[1], p[2], p[3]])
+            })
             .count()
     };
-    assert_eq!(above_legend(&plain), 0);
+    assert_eq!(outside_legend(&plain), 0);
 }
 
 #[test]
