@@ -8,26 +8,10 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Child, Output, Stdio};
+use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{SmallDisk, bin, names, refused_scenario, run_in, stderr};
-
-/// Wait for `child` at most `limit`; kill it and fail past that.
-fn wait_within(mut child: Child, limit: Duration) -> Output {
-    let started = Instant::now();
-    loop {
-        if child.try_wait().unwrap().is_some() {
-            return child.wait_with_output().unwrap();
-        }
-        if started.elapsed() > limit {
-            let _ = child.kill();
-            let out = child.wait_with_output().unwrap();
-            panic!("still running after {limit:?}: {}", stderr(&out));
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
+use common::{SmallDisk, bin, names, refused_scenario, run_in, stderr, wait_within};
 
 fn mkfifo(path: &Path) {
     let status = std::process::Command::new("mkfifo")

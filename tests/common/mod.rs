@@ -230,3 +230,19 @@ pub fn refused_scenario(body: &str, args: &[&str], needles: &[&str]) -> String {
     assert_eq!(names(dir.path()), ["bad.toml"], "nothing written");
     err
 }
+
+/// Wait for `child` at most `limit`; kill it and fail past that.
+pub fn wait_within(mut child: std::process::Child, limit: std::time::Duration) -> Output {
+    let started = std::time::Instant::now();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            return child.wait_with_output().unwrap();
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let out = child.wait_with_output().unwrap();
+            panic!("still running after {limit:?}: {}", stderr(&out));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
