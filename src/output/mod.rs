@@ -42,7 +42,7 @@ pub enum OutputError {
     /// disk.
     #[error(
         "{} would take about {} ({rows} rows at the {} a row its first rows took) but its disk has {} free: shorten the run or lower --fps",
-        .path.display(), human(*.needed as f64), human(*.per_row as f64), human(*.available as f64)
+        .path.display(), human_bytes(*.needed as f64), human_bytes(*.per_row as f64), human_bytes(*.available as f64)
     )]
     WontFit {
         /// The file.
@@ -173,8 +173,8 @@ pub fn parse_wxh(text: &str) -> Option<(u32, u32)> {
     Some((w.trim().parse().ok()?, h.trim().parse().ok()?))
 }
 
-/// Bytes in a unit a person reads at a glance (12.3 MB).
-fn human(bytes: f64) -> String {
+/// Bytes in a unit a person reads at a glance: 12.3 MB, 4.56 GB.
+pub fn human_bytes(bytes: f64) -> String {
     const UNITS: [&str; 6] = ["B", "kB", "MB", "GB", "TB", "PB"];
     let mut value = bytes.max(0.0);
     let mut unit = 0;
@@ -182,5 +182,8 @@ fn human(bytes: f64) -> String {
         value /= 1024.0;
         unit += 1;
     }
-    format!("{value:.3} {}", UNITS[unit])
+    match unit {
+        0 => format!("{value:.0} B"),
+        _ => format!("{value:.1} {}", UNITS[unit]),
+    }
 }

@@ -95,20 +95,7 @@ pub(super) fn available_bytes(path: &Path) -> Option<u64> {
     Some(stats.f_bavail.saturating_mul(stats.f_frsize))
 }
 
-/// Bytes in a unit a person reads at a glance: 12.3 MB, 4.56 GB.
-pub fn human_bytes(bytes: f64) -> String {
-    const UNITS: [&str; 6] = ["B", "kB", "MB", "GB", "TB", "PB"];
-    let mut value = bytes.max(0.0);
-    let mut unit = 0;
-    while value >= 1024.0 && unit + 1 < UNITS.len() {
-        value /= 1024.0;
-        unit += 1;
-    }
-    match unit {
-        0 => format!("{value:.0} B"),
-        _ => format!("{value:.1} {}", UNITS[unit]),
-    }
-}
+pub use crate::output::human_bytes;
 
 #[cfg(test)]
 mod tests {

@@ -153,13 +153,7 @@ impl Camera {
         let radius = depth_box.size().norm().max(1e-6);
         let look = look_at(center + towards_eye * radius * 2.0, center, up);
         // Extent of the spheres in view space.
-        let mut lo = Vector3::repeat(f64::INFINITY);
-        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-        for (c, r) in spheres {
-            let v = look.transform_point(&Point3::from(*c)).coords;
-            lo = lo.inf(&(v - Vector3::repeat(*r)));
-            hi = hi.sup(&(v + Vector3::repeat(*r)));
-        }
+        let (mut lo, mut hi) = sphere_extent(&look, spheres);
         if spheres.is_empty() {
             (lo, hi) = (-Vector3::repeat(1.0), Vector3::repeat(1.0));
         }
@@ -334,15 +328,25 @@ fn view_extent(
     look: &Matrix4<f64>,
     spheres: &[(Vector3<f64>, f64)],
 ) -> (Vector3<f64>, Vector3<f64>) {
+    let (lo, hi) = sphere_extent(look, spheres);
+    if !(lo.iter().chain(hi.iter()).all(|v| v.is_finite())) {
+        return (-Vector3::repeat(1.0), Vector3::repeat(1.0));
+    }
+    (lo, hi)
+}
+
+/// Smallest and largest view-space coordinates of `spheres` seen through
+/// `look`, as they are (infinite where there are none).
+fn sphere_extent(
+    look: &Matrix4<f64>,
+    spheres: &[(Vector3<f64>, f64)],
+) -> (Vector3<f64>, Vector3<f64>) {
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
     for (c, r) in spheres {
         let v = look.transform_point(&Point3::from(*c)).coords;
         lo = lo.inf(&(v - Vector3::repeat(*r)));
         hi = hi.sup(&(v + Vector3::repeat(*r)));
-    }
-    if !(lo.iter().chain(hi.iter()).all(|v| v.is_finite())) {
-        return (-Vector3::repeat(1.0), Vector3::repeat(1.0));
     }
     (lo, hi)
 }
