@@ -188,3 +188,33 @@ fn a_one_value_grid_from_start_to_a_different_stop_is_refused() {
         "{err}"
     );
 }
+
+#[test]
+fn a_huge_unknown_key_in_a_sweep_file_is_refused_with_a_short_message() {
+    // Symptom (found by the fuzz target): a 200,000-character unknown key
+    // came back twice in the message, 400,000 characters. Cause: the sweep
+    // reader passed the TOML parser's message and the key on uncut, where
+    // the scenario reader cuts both.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let key = "a".repeat(200_000);
+    std::fs::write(
+        d.join("k.toml"),
+        format!("scenario = \"tumble\"\n\"{key}\" = 1\n[[grid]]\nfield = \"vehicle.mass\"\nvalues = [0.03]\n"),
+    )
+    .unwrap();
+    let out = run_in(d, &["sweep", "k.toml", "--out", "k", "-q"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{}", &err[..err.len().min(400)]);
+    assert!(
+        err.contains("k.toml:2:") && err.contains("unknown field"),
+        "{}",
+        &err[..err.len().min(400)]
+    );
+    assert!(
+        err.chars().count() < 2000,
+        "a message of {} characters",
+        err.chars().count()
+    );
+    assert!(!d.join("k").exists(), "nothing written");
+}

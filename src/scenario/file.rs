@@ -414,7 +414,7 @@ fn compact_numbers(message: &str) -> String {
 }
 
 /// `message` cut to [`MAX_MESSAGE_CHARS`] characters.
-fn capped(message: &str) -> String {
+pub(crate) fn capped(message: &str) -> String {
     let mut chars = message.chars();
     let head: String = chars.by_ref().take(MAX_MESSAGE_CHARS).collect();
     match chars.count() {

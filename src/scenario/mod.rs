@@ -10,6 +10,7 @@ mod environment_air;
 mod environment_format;
 mod error;
 mod file;
+pub(crate) use file::capped;
 mod format;
 pub mod keys;
 pub mod limits;

@@ -127,13 +127,17 @@ impl Sweep {
         let r = Reader { path, text };
         let file: FileSweep = toml::from_str(text).map_err(|e| {
             let field = e.span().and_then(|s| field_at(text, &s, false));
-            let message = e
-                .message()
-                .trim_end()
-                .replace("expected i64", "expected a whole number")
-                .replace("expected f64", "expected a number");
+            // Cut as the scenario reader cuts its own: a hostile key or
+            // value is echoed by the parser, and must not make the message
+            // as large as the input.
+            let message = crate::scenario::capped(
+                &e.message()
+                    .trim_end()
+                    .replace("expected i64", "expected a whole number")
+                    .replace("expected f64", "expected a number"),
+            );
             let message = match field {
-                Some(f) => format!("`{f}`: {message}"),
+                Some(f) => format!("`{}`: {message}", crate::scenario::capped(&f)),
                 None => message,
             };
             r.invalid(e.span(), message)
