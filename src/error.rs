@@ -1,5 +1,7 @@
-//! The run's error: every layer's error in one type, with the exit code
-//! each maps to (2 for bad input, 1 for a failed run, 130 for a signal).
+//! The run's error: the error of every layer below the run in one type,
+//! with the exit code each maps to (2 for bad input, 1 for a failed run,
+//! 130 for a signal). A sweep's error, one layer up, wraps it; the face's
+//! `cli::Failure` holds either.
 
 use crate::output::OutputError;
 use crate::output::plots::PlotError;
@@ -7,7 +9,6 @@ use crate::output::video::VideoError;
 use crate::render::RenderError;
 use crate::scenario::ScenarioError;
 use crate::sim::SimError;
-use crate::sweep::SweepError;
 
 /// Why a run failed. Bad input exits 2, anything else 1.
 #[derive(Debug, thiserror::Error)]
@@ -37,8 +38,8 @@ pub enum Error {
     #[error(
         "{frames} frames into {} need at least {} but its disk has {} free: shorten the run, \
          lower --fps or --size, or draw fewer frames with --every",
-        .path.display(), crate::pipeline::human_bytes(*.needed as f64),
-        crate::pipeline::human_bytes(*.available as f64)
+        .path.display(), crate::output::human_bytes(*.needed as f64),
+        crate::output::human_bytes(*.available as f64)
     )]
     WontFit {
         /// The frames folder.
@@ -60,28 +61,9 @@ pub enum Error {
     /// was written whole.
     #[error("the controller lost {}: every output is written, but the flight failed (docs/files.md: a lost vehicle exits 1)", .0.join("; "))]
     Lost(Vec<String>),
-    /// A sweep could not be run or merged.
-    #[error(transparent)]
-    Sweep(#[from] SweepError),
 }
 
 impl Error {
-    /// True when the run ended because the reader of a pipe it wrote to
-    /// (`--csv - | head`) went away: what the reader wanted it has had, so
-    /// the run ends quietly, as `ripgrep` does.
-    pub fn is_broken_pipe(&self) -> bool {
-        let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(self);
-        while let Some(e) = cause {
-            if e.downcast_ref::<std::io::Error>()
-                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
-            {
-                return true;
-            }
-            cause = e.source();
-        }
-        false
-    }
-
     /// Process exit code: 2 for bad input, 1 for a failed run.
     pub fn exit_code(&self) -> u8 {
         // Whatever failed once a stop signal arrived (a FIFO's open given
@@ -95,7 +77,6 @@ impl Error {
             Error::Video(e) if e.is_bad_input() => 2,
             Error::Output(e) if e.is_bad_input() => 2,
             Error::Interrupted { .. } => crate::interrupt::EXIT_CODE,
-            Error::Sweep(e) => e.exit_code(),
             Error::Simulation(_)
             | Error::Lost(_)
             | Error::Output(_)

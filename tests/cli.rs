@@ -374,6 +374,91 @@ fn a_run_that_blows_up_stops_with_the_time_and_keeps_complete_rows() {
     }
 }
 
+/// `--every` and `--msaa` are checked by the library's own checks (which
+/// the Python package calls too), through clap, with exit code 2.
+#[test]
+fn every_and_msaa_are_refused_with_what_was_expected() {
+    use quadframe::pipeline::FrameSelection;
+    use quadframe::render::check_msaa;
+    assert_eq!(FrameSelection::check_every(3), Ok(3));
+    assert!(FrameSelection::check_every(0).is_err());
+    assert_eq!(check_msaa(4), Ok(4));
+    let dir = tempfile::tempdir().unwrap();
+    for (flag, value, expected) in [
+        ("--every", "0", "1 or more (1 draws every sample), not 0"),
+        ("--every", "-1", "invalid digit"),
+        ("--msaa", "2", "expected 1 or 4, not 2"),
+        ("--msaa", "four", "invalid digit"),
+    ] {
+        let out = run_in(
+            dir.path(),
+            &["--scenario", "spin", "--csv", "x.csv", flag, value],
+        );
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{flag} {value}: {}",
+            stderr(&out)
+        );
+        let message = stderr(&out);
+        assert!(
+            message.contains(&format!("invalid value '{value}' for '{flag} <N>'"))
+                && message.contains(expected),
+            "{message}"
+        );
+    }
+    assert!(!dir.path().join("x.csv").exists());
+}
+
+#[test]
+fn help_groups_the_flags_under_headings() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_in(dir.path(), &["--help"]);
+    assert!(out.status.success());
+    let help = String::from_utf8(out.stdout).unwrap();
+    let headings = [
+        ("Scenario:", "--scenario"),
+        ("Replay:", "--replay-map"),
+        ("Simulation:", "--integrator"),
+        ("Outputs:", "--csv"),
+        ("Frames and video:", "--every"),
+        ("Pictures:", "--msaa"),
+        ("Still:", "--still-size"),
+        ("Progress:", "--quiet"),
+    ];
+    let mut last = 0;
+    for (heading, flag) in headings {
+        let at = help
+            .lines()
+            .position(|l| l == heading)
+            .unwrap_or_else(|| panic!("no heading {heading}:\n{help}"));
+        assert!(at > last, "{heading} out of order");
+        last = at;
+        // The flag is listed under its heading, before the next one.
+        let section: Vec<&str> = help
+            .lines()
+            .skip(at + 1)
+            .take_while(|l| !l.is_empty())
+            .collect();
+        assert!(
+            section
+                .iter()
+                .any(|l| l.trim_start().contains(&format!("{flag} "))
+                    || l.trim_end().ends_with(flag)),
+            "{flag} not under {heading}"
+        );
+    }
+    // Defaults and units are still given.
+    for text in [
+        "[default: 1]",
+        "[default: 1280x720]",
+        "[default: 8.5cm]",
+        "seconds",
+    ] {
+        assert!(help.contains(text), "{text}");
+    }
+}
+
 #[test]
 fn help_explains_every_flag_with_its_default() {
     let dir = tempfile::tempdir().unwrap();

@@ -5,9 +5,8 @@
 use std::path::PathBuf;
 
 use pyo3::prelude::*;
-use quadframe_core::cli::{parse_every, parse_msaa};
 use quadframe_core::pipeline::{FrameSelection, capture};
-use quadframe_core::render::{RenderOptions, names::UnknownName};
+use quadframe_core::render::{RenderOptions, check_msaa, names::UnknownName};
 use quadframe_core::scenario::{Num, Origin, Scenario, ScenarioError};
 
 use crate::arrays::{self, MAX_BYTES};
@@ -35,7 +34,7 @@ impl Look {
         let name = |flag, e: UnknownName| invalid(flag, e.to_string());
         let msaa = self
             .msaa
-            .map(|n| parse_msaa(&n.to_string()).map_err(|e| invalid("msaa", e.to_string())))
+            .map(|n| check_msaa(n).map_err(|e| invalid("msaa", e.to_string())))
             .transpose()?;
         Ok(RenderOptions {
             width: self.size.0,
@@ -61,7 +60,7 @@ fn quiet_wayland(py: Python<'_>) -> PyResult<()> {
 
 /// `start` and `every` checked against the run, as `--start` and `--every`.
 fn selection(scenario: &Scenario, start: f64, every: u64) -> Result<FrameSelection, ScenarioError> {
-    let every = parse_every(&every.to_string()).map_err(|e| invalid("every", e.to_string()))?;
+    let every = FrameSelection::check_every(every).map_err(|e| invalid("every", e.to_string()))?;
     let end = scenario.spec().duration;
     if !(start >= 0.0 && start <= end) {
         return Err(invalid(

@@ -21,7 +21,7 @@ pub(super) struct Loaded {
 
 /// The scenario that replays `path` as the flags say.
 pub(super) fn load(args: &Args, path: &Path) -> Result<(Scenario, Loaded), Error> {
-    let (source, described) = match (&args.replay_preset, &args.replay_map) {
+    let (source, described) = match (&args.recording.replay_preset, &args.recording.replay_map) {
         (Some(preset), _) => (Source::Preset(*preset), format!("preset {}", preset.name())),
         (None, Some(map)) => {
             // A mapping that cannot be read is --replay-map's fault, not
@@ -41,7 +41,7 @@ pub(super) fn load(args: &Args, path: &Path) -> Result<(Scenario, Loaded), Error
         (None, None) => (Source::Own, "quadframe CSV".to_string()),
     };
     let replayed = replay::read_csv(path, &source).map_err(ScenarioError::from)?;
-    if !args.quiet {
+    if !args.progress.quiet {
         note_gaps(path, &replayed);
     }
     let loaded = Loaded {
@@ -56,6 +56,7 @@ pub(super) fn load(args: &Args, path: &Path) -> Result<(Scenario, Loaded), Error
     let description = format!("replay of {} ({})", path.display(), loaded.source);
     // Out of u32's range is refused by `replay::scenario` as 0 is.
     let fps = args
+        .simulation
         .fps
         .map_or(replay::DEFAULT_FPS, |f| u32::try_from(f).unwrap_or(0));
     let scenario = replay::scenario(stem, &description, replayed.recording, fps)

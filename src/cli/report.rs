@@ -3,8 +3,9 @@
 
 use std::time::Duration;
 
+use crate::output::human_bytes;
 use crate::output::plots::PlotReport;
-use crate::pipeline::{RunOptions, RunReport, human_bytes};
+use crate::pipeline::{RunOptions, RunReport};
 use crate::scenario::Scenario;
 use crate::sim::cable::Cable;
 use crate::sim::control::{ControlRate, ControlStats};

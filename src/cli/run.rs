@@ -22,14 +22,14 @@ fn default_dir(scenario: &Scenario) -> PathBuf {
 
 /// Run the command line.
 pub fn run(args: &Args) -> Result<(), Error> {
-    if args.list_scenarios {
+    if args.source.list_scenarios {
         list_scenarios();
         return Ok(());
     }
     crate::interrupt::install();
-    if args.replay.is_none() {
+    if args.recording.replay.is_none() {
         // Not silently ignored (issue 21): they describe a --replay file.
-        let flag = match (&args.replay_map, &args.replay_preset) {
+        let flag = match (&args.recording.replay_map, &args.recording.replay_preset) {
             (Some(_), _) => Some("--replay-map"),
             (None, Some(_)) => Some("--replay-preset"),
             (None, None) => None,
@@ -42,24 +42,24 @@ pub fn run(args: &Args) -> Result<(), Error> {
             }));
         }
     }
-    let name = args.scenario.as_deref().unwrap_or_default();
+    let name = args.source.scenario.as_deref().unwrap_or_default();
     let overrides = Overrides {
-        duration: args.duration,
-        dt: args.dt,
-        fps: args.fps,
-        integrator: args.integrator,
+        duration: args.simulation.duration,
+        dt: args.simulation.dt,
+        fps: args.simulation.fps,
+        integrator: args.simulation.integrator,
         // With --end the step limit is checked on the run as cut short
         // (in `selection`), not on the whole file's (issue 21 #12).
-        allow_long_run: args.allow_long_run || args.end.is_some(),
+        allow_long_run: args.simulation.allow_long_run || args.simulation.end.is_some(),
     };
-    let (mut scenario, replayed) = match &args.replay {
+    let (mut scenario, replayed) = match &args.recording.replay {
         Some(path) => {
             let (scenario, loaded) = super::replay::load(args, path)?;
             (scenario, Some(loaded))
         }
         None => (Scenario::load_with(name, &overrides)?, None),
     };
-    if args.compare_integrators && !scenario.world.is_single() {
+    if args.outputs.compare_integrators && !scenario.world.is_single() {
         return Err(Error::Scenario(ScenarioError::Invalid {
             origin: Origin::Flag("--compare-integrators"),
             message: format!(
@@ -75,22 +75,26 @@ pub fn run(args: &Args) -> Result<(), Error> {
         outputs: outputs(args, &scenario),
         selection,
         render: RenderOptions {
-            width: args.size.width,
-            height: args.size.height,
-            view: args.view,
-            camera: args.camera,
-            background: args.background,
-            backend: args.backend,
-            msaa: args.msaa,
-            print_width: args.print_width,
-            thrust_arrows: args.thrust_arrows,
-            title: args.title,
+            width: args.pictures.size.width,
+            height: args.pictures.size.height,
+            view: args.pictures.view,
+            camera: args.pictures.camera,
+            background: args.pictures.background,
+            backend: args.pictures.backend,
+            msaa: args.pictures.msaa,
+            print_width: args.pictures.print_width,
+            thrust_arrows: args.pictures.thrust_arrows,
+            title: args.pictures.title,
         },
         workers: pipeline::default_workers(),
-        verbose: !args.quiet,
+        verbose: !args.progress.quiet,
     };
-    let still = args.still.as_deref().map(|path| still_options(args, path));
-    let input = match &args.replay {
+    let still = args
+        .snapshot
+        .still
+        .as_deref()
+        .map(|path| still_options(args, path));
+    let input = match &args.recording.replay {
         Some(path) => Some(path.as_path()),
         None => Scenario::built_in(name).is_none().then(|| Path::new(name)),
     };
@@ -106,7 +110,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
     }
 
     let report = pipeline::run(&scenario, &options)?;
-    if !args.quiet {
+    if !args.progress.quiet {
         match &replayed {
             Some(loaded) => super::replay::print_summary(&scenario, loaded, &report),
             None => report::print_summary(&scenario, &report),
@@ -131,7 +135,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
     if let Some(still) = &still {
         crate::still::render_still(&scenario, still)?;
     }
-    if args.compare_integrators {
+    if args.outputs.compare_integrators {
         compare_integrators(&scenario, args)?;
     }
     if !report.lost.is_empty() {
@@ -147,19 +151,19 @@ pub fn still_options(args: &Args, path: &Path) -> StillOptions {
     StillOptions {
         path: path.to_path_buf(),
         render: RenderOptions {
-            width: args.still_size.width,
-            height: args.still_size.height,
-            view: args.view,
+            width: args.snapshot.still_size.width,
+            height: args.snapshot.still_size.height,
+            view: args.pictures.view,
             camera: CameraMode::Fit,
-            background: args.background,
-            backend: args.backend,
-            msaa: Some(args.msaa.unwrap_or(4)),
-            print_width: args.print_width,
-            thrust_arrows: args.thrust_arrows,
-            title: args.title,
+            background: args.pictures.background,
+            backend: args.pictures.backend,
+            msaa: Some(args.pictures.msaa.unwrap_or(4)),
+            print_width: args.pictures.print_width,
+            thrust_arrows: args.pictures.thrust_arrows,
+            title: args.pictures.title,
         },
-        count: args.still_count,
-        verbose: !args.quiet,
+        count: args.snapshot.still_count,
+        verbose: !args.progress.quiet,
     }
 }
 
@@ -173,7 +177,7 @@ fn written(args: &Args, options: &RunOptions, scenario: &Scenario) -> Vec<(&'sta
     if let Some(path) = &outputs.video {
         written.push(("--video", Written::File(path.clone())));
     }
-    if let Some(path) = &args.still {
+    if let Some(path) = &args.snapshot.still {
         written.push(("--still", Written::File(path.clone())));
     }
     if let Some(dir) = &outputs.frames {
@@ -182,8 +186,12 @@ fn written(args: &Args, options: &RunOptions, scenario: &Scenario) -> Vec<(&'sta
     if let Some((dir, _)) = &outputs.plots {
         written.push(("--plots", Written::Figures(dir.clone(), paths::TIME_SERIES)));
     }
-    if args.compare_integrators {
-        let dir = args.plots.clone().unwrap_or_else(|| default_dir(scenario));
+    if args.outputs.compare_integrators {
+        let dir = args
+            .outputs
+            .plots
+            .clone()
+            .unwrap_or_else(|| default_dir(scenario));
         written.push((
             "--compare-integrators",
             Written::Figures(dir, paths::COMPARISON),
@@ -195,22 +203,24 @@ fn written(args: &Args, options: &RunOptions, scenario: &Scenario) -> Vec<(&'sta
 /// The outputs asked for; with none at all, frames into `out/<name>/`.
 fn outputs(args: &Args, scenario: &Scenario) -> Outputs {
     let mut outputs = Outputs {
-        csv: args.csv.clone(),
-        plots: args
-            .plots
-            .clone()
-            .map(|dir| (dir, args.plot_size.printed(args.print_width))),
-        frames: args.frames.clone(),
-        video: args.video.clone(),
+        csv: args.outputs.csv.clone(),
+        plots: args.outputs.plots.clone().map(|dir| {
+            (
+                dir,
+                args.outputs.plot_size.printed(args.pictures.print_width),
+            )
+        }),
+        frames: args.animation.frames.clone(),
+        video: args.animation.video.clone(),
     };
     let asked = outputs.csv.is_some()
         || outputs.plots.is_some()
         || outputs.renders()
-        || args.still.is_some()
-        || args.compare_integrators;
+        || args.snapshot.still.is_some()
+        || args.outputs.compare_integrators;
     if !asked {
         let dir = default_dir(scenario);
-        if !args.quiet {
+        if !args.progress.quiet {
             crate::note!(
                 "no output flag given: writing frames to {}/ (see --help for --frames, --video, --csv, --plots)",
                 dir.display()
@@ -230,7 +240,7 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
         })
     };
     let duration = scenario.spec().duration;
-    if let Some(end) = args.end {
+    if let Some(end) = args.simulation.end {
         if !(end > 0.0 && end <= duration) {
             return Err(invalid(
                 "--end",
@@ -242,7 +252,7 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
             ));
         }
         scenario.world.set_duration(end);
-        if !args.allow_long_run {
+        if !args.simulation.allow_long_run {
             let whole = std::iter::once(limits::world_length(&scenario.world, false))
                 .chain(
                     scenario
@@ -257,7 +267,7 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
             }
         }
     }
-    let start = args.start.unwrap_or(0.0);
+    let start = args.animation.start.unwrap_or(0.0);
     let end = scenario.spec().duration;
     if !(start >= 0.0 && start <= end) {
         return Err(invalid(
@@ -271,7 +281,7 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
     }
     Ok(FrameSelection {
         start,
-        every: args.every,
+        every: args.animation.every,
     })
 }
 
@@ -289,7 +299,11 @@ fn list_scenarios() {
 }
 
 fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
-    let dir = args.plots.clone().unwrap_or_else(|| default_dir(scenario));
+    let dir = args
+        .outputs
+        .plots
+        .clone()
+        .unwrap_or_else(|| default_dir(scenario));
     let spec = scenario.spec();
     let mut plot = plots::ComparisonPlot::new(&scenario.name, spec.sample_count(), spec.fps);
     let comparison = crate::sim::compare::compare_integrators_until(
@@ -303,8 +317,12 @@ fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
             untouched: Vec::new(),
         });
     }
-    let report = plot.write(&comparison, &dir, args.plot_size.printed(args.print_width))?;
-    if !args.quiet {
+    let report = plot.write(
+        &comparison,
+        &dir,
+        args.outputs.plot_size.printed(args.pictures.print_width),
+    )?;
+    if !args.progress.quiet {
         crate::note!(
             "compare: attitude against {}, position against {}",
             comparison.attitude_reference,

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Subcommand, ValueEnum};
 
+use super::Failure;
 use super::values::{Size, parse_size};
 use crate::error::Error;
 use crate::output::plots::PlotSize;
@@ -129,7 +130,7 @@ pub struct MergeArgs {
 }
 
 /// Run `quadframe sweep`.
-pub fn run(args: &SweepArgs) -> Result<(), Error> {
+pub fn run(args: &SweepArgs) -> Result<(), Failure> {
     crate::interrupt::install();
     let sweep = Sweep::load(&args.sweep)?;
     let threads = match args.threads {
@@ -153,7 +154,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         });
     if let Some(still) = &still {
         // Refused now, not after the first case.
-        Renderer::new(&still.render)?;
+        Renderer::new(&still.render).map_err(Error::from)?;
     }
     let options = SweepOptions {
         out: args
@@ -207,7 +208,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
 }
 
 /// Run `quadframe sweep-merge`.
-pub fn merge(args: &MergeArgs) -> Result<(), Error> {
+pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
     let out = match &args.out {
         Some(dir) => dir.clone(),
         None => {

@@ -13,12 +13,6 @@ pub enum FlagError {
     /// Not a whole number of frames per second.
     #[error("expected a whole number of frames per second, such as 60, not {0:?}")]
     Fps(String),
-    /// Not a whole number of samples, 1 or more.
-    #[error("expected a whole number of samples, 1 or more (1 draws every sample), not {0:?}")]
-    Every(String),
-    /// Not an MSAA sample count.
-    #[error("expected 1 or 4, not {0:?}")]
-    Msaa(String),
     /// Not `WIDTHxHEIGHT`.
     #[error("expected WIDTHxHEIGHT in pixels, such as 1280x720, not {0:?}")]
     Size(String),
@@ -71,14 +65,6 @@ pub fn parse_whole_fps(text: &str) -> Result<i64, FlagError> {
         .map_err(|_| FlagError::Fps(text.to_string()))
 }
 
-/// Parse `--every`: a whole number of output samples, 1 or more.
-pub fn parse_every(text: &str) -> Result<u64, FlagError> {
-    match text.trim().parse::<u64>() {
-        Ok(n) if n >= 1 => Ok(n),
-        _ => Err(FlagError::Every(text.to_string())),
-    }
-}
-
 /// Parse `--still`'s path: it must end in `.png`, `.svg` or `.pdf`
 /// ([`StillFormat`], any case).
 pub fn parse_still_path(text: &str) -> Result<PathBuf, FlagError> {
@@ -94,15 +80,6 @@ pub fn parse_still_count(text: &str) -> Result<usize, FlagError> {
     match text.trim().parse::<usize>() {
         Ok(n) if (1..=MAX_COUNT).contains(&n) => Ok(n),
         _ => Err(FlagError::StillCount(text.to_string())),
-    }
-}
-
-/// Parse an MSAA sample count: 1 or 4.
-pub fn parse_msaa(text: &str) -> Result<u32, FlagError> {
-    match text.trim() {
-        "1" => Ok(1),
-        "4" => Ok(4),
-        _ => Err(FlagError::Msaa(text.to_string())),
     }
 }
 
@@ -139,10 +116,6 @@ mod tests {
                 .to_string()
                 .contains("WIDTHxHEIGHT")
         );
-        assert_eq!(parse_every("0"), Err(FlagError::Every("0".into())));
-        assert_eq!(parse_every("3"), Ok(3));
-        assert_eq!(parse_msaa("4"), Ok(4));
-        assert!(parse_msaa("2").is_err());
         assert_eq!(parse_whole_fps("-3"), Ok(-3)); // the range is the scenario's check
         assert!(
             parse_whole_fps("2.5")

@@ -48,7 +48,21 @@ impl FrameSelection {
     pub(super) fn draws(&self, index: u64, first: u64) -> bool {
         index >= first && (index - first).is_multiple_of(self.every)
     }
+
+    /// `every` if a selection can draw one sample in that many: 1 or more.
+    pub fn check_every(every: u64) -> Result<u64, NoSamples> {
+        if every >= 1 {
+            Ok(every)
+        } else {
+            Err(NoSamples(every))
+        }
+    }
 }
+
+/// An `every` of no samples ([`FrameSelection::check_every`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("expected a whole number of samples, 1 or more (1 draws every sample), not {0}")]
+pub struct NoSamples(pub u64);
 
 /// What a run writes.
 #[derive(Debug, Clone, PartialEq, Default)]

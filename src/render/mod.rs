@@ -20,6 +20,7 @@ pub mod camera;
 pub mod format;
 pub mod frame;
 pub mod gpu;
+mod msaa;
 pub mod names;
 mod pipelines;
 pub mod renderer;
@@ -32,6 +33,7 @@ pub mod wrap;
 pub use camera::{Bounds, Camera, CameraMode, View};
 pub use frame::Frame;
 pub use gpu::{AdapterSummary, Backend};
+pub use msaa::{MSAA_COUNTS, UnsupportedMsaa, check_msaa};
 pub use names::UnknownName;
 pub use renderer::{Globals, RenderTimings, Renderer};
 pub use scene::{
