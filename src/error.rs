@@ -68,15 +68,15 @@ impl Error {
     pub fn exit_code(&self) -> u8 {
         // Whatever failed once a stop signal arrived (a FIFO's open given
         // up, a case cut short) failed because of it.
-        if crate::interrupt::requested() {
-            return crate::interrupt::EXIT_CODE;
+        if crate::stop::requested() {
+            return crate::stop::EXIT_CODE;
         }
         match self {
             Error::Scenario(_) | Error::WontFit { .. } => 2,
             Error::Render(e) if e.is_bad_input() => 2,
             Error::Video(e) if e.is_bad_input() => 2,
             Error::Output(e) if e.is_bad_input() => 2,
-            Error::Interrupted { .. } => crate::interrupt::EXIT_CODE,
+            Error::Interrupted { .. } => crate::stop::EXIT_CODE,
             Error::Simulation(_)
             | Error::Lost(_)
             | Error::Output(_)

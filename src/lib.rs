@@ -18,7 +18,7 @@
 //!
 //! ```text
 //! face:     cli main | python
-//! run:      sweep still pipeline error progress interrupt
+//! run:      sweep still pipeline error progress
 //! pictures: render | output
 //! formats:  scenario replay
 //! physics:  sim
@@ -26,20 +26,19 @@
 //! ```
 //!
 //! - base: the embedded font, stderr diagnostics, colours, print sizes,
-//!   the stop flag and the opening of paths that may block;
+//!   the stop signals' flag and the opening of paths that may block;
 //! - physics: the simulation, with no I/O;
 //! - formats: scenario files and recorded trajectories;
 //! - pictures: the renderer (pixels) and the writers (files), neither of
 //!   which knows the other;
 //! - run: one run (the pipeline, the still), many (sweeps), their errors,
-//!   the signals and the progress bar;
+//!   the progress bar;
 //! - face: the command line and the binary; the Python module.
 
 pub mod assets;
 pub mod cli;
 pub mod diag;
 pub mod error;
-pub mod interrupt;
 pub mod output;
 pub mod palette;
 pub mod pipeline;

@@ -102,7 +102,7 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         ..StillWorld::default()
     };
     let mut tension = 0.0;
-    let mut simulation = scenario.simulation().with_stop(crate::interrupt::flag());
+    let mut simulation = scenario.simulation().with_stop(crate::stop::flag());
     for sample in simulation.by_ref() {
         let sample = sample?;
         push_world(&mut traces, &sample);

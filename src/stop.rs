@@ -1,6 +1,8 @@
 //! The stop request (Ctrl-C, SIGTERM, SIGHUP) as one flag every layer may
-//! look at, and the opening of paths that can block forever (a FIFO with no
-//! writer, or no reader) in a way that flag can abandon.
+//! look at, so that a stopped run finishes what it has written instead of
+//! dying mid-file; the handler that sets it ([`install`]); the exit code of
+//! a stopped run; and the opening of paths that can block forever (a FIFO
+//! with no writer, or no reader) in a way that flag can abandon.
 //!
 //! `open(2)` on a FIFO waits for the other end, and no signal handler that
 //! only sets a flag can end that wait. So a path that is not a regular file
@@ -27,8 +29,23 @@ const LOOK_EVERY: Duration = Duration::from_millis(100);
 const CHUNK: usize = 64 << 10;
 const CHUNKS_IN_FLIGHT: usize = 4;
 
-/// The flag itself (set by the handler `interrupt::install` routes the
-/// signals to).
+/// Exit code of a run stopped by a signal (128 + SIGINT).
+pub const EXIT_CODE: u8 = 130;
+
+/// Route the stop signals to the flag. Safe to call more than once: only
+/// the first call installs the handler.
+pub fn install() {
+    static INSTALLED: std::sync::Once = std::sync::Once::new();
+    INSTALLED.call_once(|| {
+        // Where a handler cannot be installed the signals keep their
+        // default action (the process ends), which is no worse than before.
+        let _ = ctrlc::set_handler(|| REQUESTED.store(true, Ordering::SeqCst));
+    });
+}
+
+/// The flag itself (set by the handler [`install`] routes the signals
+/// to), for loops that poll it where a function call per look would cost
+/// (the simulation's steps).
 pub fn flag() -> &'static AtomicBool {
     &REQUESTED
 }

@@ -38,8 +38,8 @@ impl Failure {
     pub fn exit_code(&self) -> u8 {
         // Whatever failed once a stop signal arrived (a FIFO's open given
         // up, a case cut short) failed because of it.
-        if crate::interrupt::requested() {
-            return crate::interrupt::EXIT_CODE;
+        if crate::stop::requested() {
+            return crate::stop::EXIT_CODE;
         }
         match self {
             Failure::Run(e) => e.exit_code(),

@@ -26,7 +26,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         list_scenarios();
         return Ok(());
     }
-    crate::interrupt::install();
+    crate::stop::install();
     if args.recording.replay.is_none() {
         // Not silently ignored (issue 21): they describe a --replay file.
         let flag = match (&args.recording.replay_map, &args.recording.replay_preset) {
@@ -308,7 +308,7 @@ fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     let mut plot = plots::ComparisonPlot::new(&scenario.name, spec.sample_count(), spec.fps);
     let comparison = crate::sim::compare::compare_integrators_until(
         spec,
-        Some(crate::interrupt::flag()),
+        Some(crate::stop::flag()),
         |integrator, e| plot.push(integrator, e),
     );
     if comparison.stopped {

@@ -131,7 +131,7 @@ pub struct MergeArgs {
 
 /// Run `quadframe sweep`.
 pub fn run(args: &SweepArgs) -> Result<(), Failure> {
-    crate::interrupt::install();
+    crate::stop::install();
     let sweep = Sweep::load(&args.sweep)?;
     let threads = match args.threads {
         Some(n) => n as usize,

@@ -61,7 +61,7 @@ pub(super) fn draw(
     // Times of the frames in flight in the renderer's read-back ring.
     let mut times = std::collections::VecDeque::new();
     for (sample, drawn) in samples.iter() {
-        if crate::interrupt::requested() {
+        if crate::stop::requested() {
             interrupted = true;
             break;
         }

@@ -139,7 +139,7 @@ fn framed_stage(
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error> {
     let started = Instant::now();
     let outputs = &options.outputs;
-    crate::interrupt::install();
+    crate::stop::install();
 
     // Everything that can be refused is refused before any work: the video
     // format and ffmpeg, the adapter and the size, the output folders.
@@ -174,7 +174,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
 
     // First pass: the bounding box of the centre of mass, for the camera.
     // A stop here ends the run before any output folder is touched.
-    let Some(stage) = framed_stage(scenario, &options.render, crate::interrupt::flag()) else {
+    let Some(stage) = framed_stage(scenario, &options.render, crate::stop::flag()) else {
         return Err(Error::Interrupted {
             frames: 0,
             untouched: Vec::new(),

@@ -77,14 +77,14 @@ pub(super) fn simulate(
     selection: FrameSelection,
 ) -> SimOutcome {
     let mut busy = Duration::ZERO;
-    let mut simulation = scenario.simulation().with_stop(crate::interrupt::flag());
+    let mut simulation = scenario.simulation().with_stop(crate::stop::flag());
     let first = selection.first_index(scenario.spec().fps);
     let mut failure = None;
     let mut csv_error = None;
     let mut interrupted = false;
     let mut watch = FlightWatch::default();
     loop {
-        if crate::interrupt::requested() {
+        if crate::stop::requested() {
             interrupted = true;
             break;
         }

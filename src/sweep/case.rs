@@ -274,7 +274,7 @@ pub fn run_case(
     let mut writer = csv
         .map(|path| CsvWriter::create(path, &scenario.world))
         .transpose()?;
-    let mut simulation = WorldSimulation::new(&scenario.world).with_stop(crate::interrupt::flag());
+    let mut simulation = WorldSimulation::new(&scenario.world).with_stop(crate::stop::flag());
     let mut last: Option<(f64, State)> = None;
     let mut max_tilt: f64 = 0.0;
     let mut max_error: Option<f64> = None;
@@ -300,7 +300,7 @@ pub fn run_case(
         last = Some((sample.t, sample.state));
     }
     let stats = simulation.stats();
-    if stats.stopped || (failure.is_none() && crate::interrupt::requested()) {
+    if stats.stopped || (failure.is_none() && crate::stop::requested()) {
         return Ok(None);
     }
     if let Some(w) = writer {

@@ -127,7 +127,7 @@ impl SweepError {
             | SweepError::Table { .. } => 2,
             SweepError::Output(e) if e.is_bad_input() => 2,
             SweepError::Figure(e) => e.exit_code(),
-            SweepError::Interrupted { .. } => crate::interrupt::EXIT_CODE,
+            SweepError::Interrupted { .. } => crate::stop::EXIT_CODE,
             SweepError::Output(_) => 1,
         }
     }

@@ -188,7 +188,7 @@ pub fn run(sweep: &Sweep, options: &SweepOptions) -> Result<SweepReport, SweepEr
             let sender = sender.clone();
             let (next, abort, todo, base, stills) = (&next, &abort, &todo, &base, &stills);
             scope.spawn(move || {
-                while !abort.load(Ordering::Relaxed) && !crate::interrupt::requested() {
+                while !abort.load(Ordering::Relaxed) && !crate::stop::requested() {
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&index) = todo.get(k) else { break };
                     let dir = out.join("cases").join(format!("case-{index:0digits$}"));
