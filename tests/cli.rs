@@ -374,16 +374,35 @@ fn a_run_that_blows_up_stops_with_the_time_and_keeps_complete_rows() {
     }
 }
 
-/// `--every` and `--msaa` are checked by the library's own checks (which
-/// the Python package calls too), through clap, with exit code 2.
+/// `--every`, `--msaa` and `--start` are checked by the library's own
+/// checks (which the Python package calls too), with exit code 2.
 #[test]
-fn every_and_msaa_are_refused_with_what_was_expected() {
+fn every_msaa_and_start_are_refused_with_what_was_expected() {
     use quadframe::pipeline::FrameSelection;
     use quadframe::render::check_msaa;
     assert_eq!(FrameSelection::check_every(3), Ok(3));
     assert!(FrameSelection::check_every(0).is_err());
     assert_eq!(check_msaa(4), Ok(4));
+    assert_eq!(FrameSelection::check_start(0.0, 2.0), Ok(0.0));
+    assert_eq!(FrameSelection::check_start(2.0, 2.0), Ok(2.0));
+    for outside in [-0.5, 2.5, f64::NAN] {
+        assert!(
+            FrameSelection::check_start(outside, 2.0).is_err(),
+            "{outside}"
+        );
+    }
     let dir = tempfile::tempdir().unwrap();
+    // spin runs 4 s.
+    let out = run_in(
+        dir.path(),
+        &["--scenario", "spin", "--csv", "x.csv", "--start", "5"],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("--start: start must be from 0 s to the end of the run, 4 s; got 5"),
+        "{}",
+        stderr(&out)
+    );
     for (flag, value, expected) in [
         ("--every", "0", "1 or more (1 draws every sample), not 0"),
         ("--every", "-1", "invalid digit"),

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use pyo3::prelude::*;
 use quadframe_core::pipeline::{FrameSelection, capture};
 use quadframe_core::render::{RenderOptions, check_msaa, names::UnknownName};
-use quadframe_core::scenario::{Num, Origin, Scenario, ScenarioError};
+use quadframe_core::scenario::{Origin, Scenario, ScenarioError};
 
 use crate::arrays::{self, MAX_BYTES};
 use crate::scenario::Args;
@@ -61,17 +61,8 @@ fn quiet_wayland(py: Python<'_>) -> PyResult<()> {
 /// `start` and `every` checked against the run, as `--start` and `--every`.
 fn selection(scenario: &Scenario, start: f64, every: u64) -> Result<FrameSelection, ScenarioError> {
     let every = FrameSelection::check_every(every).map_err(|e| invalid("every", e.to_string()))?;
-    let end = scenario.spec().duration;
-    if !(start >= 0.0 && start <= end) {
-        return Err(invalid(
-            "start",
-            format!(
-                "start must be from 0 s to the end of the run, {} s; got {}",
-                Num(end),
-                Num(start)
-            ),
-        ));
-    }
+    let start = FrameSelection::check_start(start, scenario.spec().duration)
+        .map_err(|e| invalid("start", e.to_string()))?;
     Ok(FrameSelection { start, every })
 }
 

@@ -268,17 +268,8 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
         }
     }
     let start = args.animation.start.unwrap_or(0.0);
-    let end = scenario.spec().duration;
-    if !(start >= 0.0 && start <= end) {
-        return Err(invalid(
-            "--start",
-            format!(
-                "start must be from 0 s to the end of the run, {} s; got {}",
-                Num(end),
-                Num(start)
-            ),
-        ));
-    }
+    let start = FrameSelection::check_start(start, scenario.spec().duration)
+        .map_err(|e| invalid("--start", e.to_string()))?;
     Ok(FrameSelection {
         start,
         every: args.animation.every,

@@ -31,7 +31,9 @@ pub use content::{
     reference_path, rotor_thrust, surrounding_lengths, tension_scale, world_references,
     world_traces,
 };
-pub use options::{FrameSelection, NoSamples, Outputs, RunOptions, RunReport, default_workers};
+pub use options::{
+    FrameSelection, NoSamples, Outputs, RunOptions, RunReport, StartOutside, default_workers,
+};
 pub use plan::{Plan, human_bytes};
 
 use crate::error::Error;

@@ -49,6 +49,15 @@ impl FrameSelection {
         index >= first && (index - first).is_multiple_of(self.every)
     }
 
+    /// `start` if it lies in a run that ends at `end`: from 0 to `end`, s.
+    pub fn check_start(start: f64, end: f64) -> Result<f64, StartOutside> {
+        if start >= 0.0 && start <= end {
+            Ok(start)
+        } else {
+            Err(StartOutside { start, end })
+        }
+    }
+
     /// `every` if a selection can draw one sample in that many: 1 or more.
     pub fn check_every(every: u64) -> Result<u64, NoSamples> {
         if every >= 1 {
@@ -63,6 +72,20 @@ impl FrameSelection {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("expected a whole number of samples, 1 or more (1 draws every sample), not {0}")]
 pub struct NoSamples(pub u64);
+
+/// A first time drawn outside the run ([`FrameSelection::check_start`]).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error(
+    "start must be from 0 s to the end of the run, {} s; got {}",
+    crate::scenario::Num(*.end),
+    crate::scenario::Num(*.start)
+)]
+pub struct StartOutside {
+    /// The start asked for, s.
+    pub start: f64,
+    /// The run's end, s.
+    pub end: f64,
+}
 
 /// What a run writes.
 #[derive(Debug, Clone, PartialEq, Default)]
