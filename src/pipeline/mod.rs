@@ -34,7 +34,7 @@ pub use content::{
 pub use options::{
     FrameSelection, NoSamples, Outputs, RunOptions, RunReport, StartOutside, default_workers,
 };
-pub use plan::{Plan, human_bytes};
+pub use plan::Plan;
 
 use crate::error::Error;
 use crate::output::csv::CsvWriter;

@@ -95,7 +95,7 @@ pub(super) fn available_bytes(path: &Path) -> Option<u64> {
     Some(stats.f_bavail.saturating_mul(stats.f_frsize))
 }
 
-pub use crate::output::human_bytes;
+use crate::output::human_bytes;
 
 #[cfg(test)]
 mod tests {
