@@ -1,7 +1,8 @@
 //! The run's error: the error of every layer below the run in one type,
 //! with the exit code each maps to (2 for bad input, 1 for a failed run,
-//! 130 for a signal). A sweep's error, one layer up, wraps it; the face's
-//! `cli::Failure` holds either.
+//! 130 for a signal). A sweep runs its cases through the pipeline and the
+//! still, which return this error, so the sweep's error wraps it, not the
+//! other way round; the face's `cli::Failure` holds either.
 
 use crate::output::OutputError;
 use crate::output::plots::PlotError;

@@ -1,6 +1,8 @@
-//! The face: the flags (each defined once, with its help text, default and
-//! unit), and the run that reads them ([`run`]) and the report it prints
-//! ([`report`]). Nothing below this layer sees the command line.
+//! The face: the flags (`flags.rs`: each defined once, with its help text,
+//! default and unit, in groups with a help heading each; `sweep.rs`: the
+//! subcommands'), the run that reads them ([`run`]), the report it prints
+//! (`report.rs`) and the failure it ends with ([`Failure`], with its exit
+//! code). Nothing below this layer sees the command line.
 
 mod failure;
 mod flags;
