@@ -39,7 +39,7 @@ fn still(dir: &Path, flags: &[&str]) -> (Frame, Still) {
     };
     let parsed = Args::try_parse_from(std::iter::once("quadframe").chain(args.iter().copied()))
         .expect("flags parse");
-    let scenario = Scenario::load(parsed.scenario.as_deref().unwrap()).unwrap();
+    let scenario = Scenario::load(parsed.source.scenario.as_deref().unwrap()).unwrap();
     let options = quadframe::cli::still_options(&parsed, &path);
     (
         frame,

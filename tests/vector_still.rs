@@ -35,7 +35,7 @@ fn quadframe_without_gpu(args: &[&str]) -> Output {
 fn layout(args: &[&str], path: &Path) -> Still {
     let parsed = Args::try_parse_from(std::iter::once("quadframe").chain(args.iter().copied()))
         .expect("flags parse");
-    let scenario = Scenario::load(parsed.scenario.as_deref().unwrap()).unwrap();
+    let scenario = Scenario::load(parsed.source.scenario.as_deref().unwrap()).unwrap();
     let options = quadframe::cli::still_options(&parsed, path);
     quadframe::still::layout(&scenario, &options).unwrap()
 }
