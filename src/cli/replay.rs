@@ -25,7 +25,7 @@ pub(super) fn load(args: &Args, path: &Path) -> Result<(Scenario, Loaded), Error
         (Some(preset), _) => (Source::Preset(*preset), format!("preset {}", preset.name())),
         (None, Some(map)) => {
             // A mapping that cannot be read is --replay-map's fault, not
-            // --replay's (issue 21).
+            // --replay's.
             let mapping = replay::read_mapping(map).map_err(|e| match e {
                 replay::ReplayError::Read { .. } => ScenarioError::Invalid {
                     origin: crate::scenario::Origin::Flag("--replay-map"),

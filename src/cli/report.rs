@@ -117,7 +117,7 @@ pub(super) fn print_summary(scenario: &Scenario, report: &RunReport) {
             Some(w) => {
                 // An elastic cable's going slack counts as an inextensible
                 // one's does, and its stretch is its own figure: the
-                // constraint error means nothing for it (issue 21 #5).
+                // constraint error means nothing for it.
                 let elastic = world
                     .cables
                     .iter()

@@ -28,7 +28,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
     }
     crate::stop::install();
     if args.recording.replay.is_none() {
-        // Not silently ignored (issue 21): they describe a --replay file.
+        // Not silently ignored: they describe a --replay file.
         let flag = match (&args.recording.replay_map, &args.recording.replay_preset) {
             (Some(_), _) => Some("--replay-map"),
             (None, Some(_)) => Some("--replay-preset"),
@@ -49,7 +49,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         fps: args.simulation.fps,
         integrator: args.simulation.integrator,
         // With --end the step limit is checked on the run as cut short
-        // (in `selection`), not on the whole file's (issue 21 #12).
+        // (in `selection`), not on the whole file's.
         allow_long_run: args.simulation.allow_long_run || args.simulation.end.is_some(),
     };
     let (mut scenario, replayed) = match &args.recording.replay {
