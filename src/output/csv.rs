@@ -8,9 +8,12 @@
 //! `docs/files.md`.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use super::{AtomicFile, OutputError};
+use crate::scenario::Scenario;
 use crate::sim::environment::{Environment, EnvironmentSample};
+use crate::sim::world::{RecordedGroups, Recording};
 use crate::sim::{Sample, WorldSample, WorldSpec};
 
 /// Column names of a single drone's file, in order: time, inertial
@@ -104,6 +107,16 @@ impl EnvironmentColumns {
         })
     }
 
+    /// The columns of a recording's environment groups.
+    pub fn of_recorded(groups: RecordedGroups) -> Self {
+        EnvironmentColumns {
+            wind: groups.wind,
+            efficiency: groups.efficiency,
+            ground_effect: groups.ground_effect,
+            ground: groups.ground,
+        }
+    }
+
     /// True where no group is on.
     pub fn is_empty(&self) -> bool {
         self == &EnvironmentColumns::default()
@@ -166,6 +179,9 @@ pub struct CsvWriter {
     names: Option<Names>,
     environment: EnvironmentColumns,
     rows: u64,
+    /// A replay's recording, which gives `xd, yd, zd` where it records
+    /// them, and where the recording is.
+    replayed: Option<(Arc<Recording>, usize)>,
 }
 
 impl CsvWriter {
@@ -173,6 +189,32 @@ impl CsvWriter {
     /// `world`; a regular file appears there on [`CsvWriter::finish`] (see
     /// [`AtomicFile`]).
     pub fn create(path: &Path, world: &WorldSpec) -> Result<Self, OutputError> {
+        Self::create_with(path, world, EnvironmentColumns::of_world(world), None)
+    }
+
+    /// Start the CSV of `scenario`'s run: [`CsvWriter::create`] for its
+    /// world, or, for a replay of quadframe's own CSV, the columns that
+    /// file had (its environment groups, its reference), so that the CSV
+    /// a replay writes is the CSV it read.
+    pub fn for_scenario(path: &Path, scenario: &Scenario) -> Result<Self, OutputError> {
+        let world = &scenario.world;
+        let Some(recording) = &scenario.recording else {
+            return Self::create(path, world);
+        };
+        let environment = recording.environment_groups().map_or(
+            EnvironmentColumns::default(),
+            EnvironmentColumns::of_recorded,
+        );
+        let replayed = recording.has_references().then(|| (recording.clone(), 0));
+        Self::create_with(path, world, environment, replayed)
+    }
+
+    fn create_with(
+        path: &Path,
+        world: &WorldSpec,
+        environment: EnvironmentColumns,
+        replayed: Option<(Arc<Recording>, usize)>,
+    ) -> Result<Self, OutputError> {
         let file = AtomicFile::create(path)?;
         let mut writer = csv::Writer::from_writer(file);
         let names = (!world.is_single()).then(|| Names {
@@ -180,7 +222,6 @@ impl CsvWriter {
             loads: world.loads.iter().map(|l| l.name.clone()).collect(),
             cables: world.cables.iter().map(|c| c.name.clone()).collect(),
         });
-        let environment = EnvironmentColumns::of_world(world);
         let extra = environment.names();
         let header = match names {
             None => writer.write_record(COLUMNS.iter().chain(&extra)),
@@ -192,6 +233,7 @@ impl CsvWriter {
             names,
             environment,
             rows: 0,
+            replayed,
         })
     }
 
@@ -206,7 +248,12 @@ impl CsvWriter {
         let result = match &self.names {
             None => {
                 let vehicle = sample.first();
-                let values = vehicle_values(vehicle);
+                let mut values = vehicle_values(vehicle);
+                if let Some((recording, cursor)) = self.replayed.as_mut()
+                    && let Some(reference) = recording.reference(vehicle.t, cursor)
+                {
+                    values[STATE_COLUMNS..STATE_COLUMNS + 3].copy_from_slice(reference.as_slice());
+                }
                 let extra = match self.environment.is_empty() {
                     true => Vec::new(),
                     false => self.environment.fields(vehicle.environment.as_ref()),

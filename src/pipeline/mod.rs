@@ -160,7 +160,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
     let csv = outputs
         .csv
         .as_deref()
-        .map(|path| CsvWriter::create(path, &scenario.world))
+        .map(|path| CsvWriter::for_scenario(path, scenario))
         .transpose()?;
     let series = outputs
         .plots

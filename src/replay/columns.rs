@@ -3,7 +3,8 @@
 
 use super::mapping::{AttitudeColumns, Frame, Mapping, TimeUnit};
 use super::reader::{Attitude, Columns, OwnExtras, Reader};
-use super::{OWN_COLUMNS, OWN_STATE_COLUMNS, ReplayError, Source};
+use super::{OWN_COLUMNS, OWN_ENVIRONMENT_GROUPS, OWN_STATE_COLUMNS, ReplayError, Source};
+use crate::sim::world::RecordedGroups;
 
 impl Reader<'_> {
     /// The index of column `name`: the exact name, else the one name that
@@ -105,6 +106,9 @@ impl Reader<'_> {
         let rotors = (self.headers.len() >= OWN_COLUMNS.len()
             && self.headers.iter().zip(OWN_COLUMNS).all(|(h, c)| h == c))
         .then(|| std::array::from_fn(|k| OWN_STATE_COLUMNS + 3 + k));
+        // xd, yd, zd right after r33; then the environment's groups.
+        let reference = rotors.map(|_| std::array::from_fn(|k| OWN_STATE_COLUMNS + k));
+        let environment = rotors.and_then(|_| self.own_environment());
         Ok(Columns {
             time: 0,
             time_unit: TimeUnit::S,
@@ -115,7 +119,37 @@ impl Reader<'_> {
                 velocity: at(&["vx", "vy", "vz"]),
                 body_rate: at(&["wx", "wy", "wz"]),
                 rotors,
+                reference,
+                environment,
             }),
         })
+    }
+
+    /// The environment groups after quadframe's 30 columns, each where
+    /// its names come next in the header, in the writer's order; `None`
+    /// where there is none. Columns past the last group found are not read.
+    fn own_environment(&self) -> Option<(RecordedGroups, [Option<usize>; 4])> {
+        let mut at = OWN_COLUMNS.len();
+        let mut starts = [None; 4];
+        for (slot, names) in starts.iter_mut().zip(OWN_ENVIRONMENT_GROUPS) {
+            let here = names
+                .iter()
+                .enumerate()
+                .all(|(k, name)| self.headers.get(at + k) == Some(*name));
+            if here {
+                *slot = Some(at);
+                at += names.len();
+            }
+        }
+        let groups = RecordedGroups {
+            wind: starts[0].is_some(),
+            efficiency: starts[1].is_some(),
+            ground_effect: starts[2].is_some(),
+            ground: starts[3].is_some(),
+        };
+        starts
+            .iter()
+            .any(Option::is_some)
+            .then_some((groups, starts))
     }
 }

@@ -58,6 +58,17 @@ pub const OWN_COLUMNS: [&str; 30] = [
 /// Columns `t` to `r33`: what a quadframe CSV must start with.
 pub const OWN_STATE_COLUMNS: usize = 19;
 
+/// The groups of environment columns that may follow [`OWN_COLUMNS`] in
+/// quadframe's own CSV, in their order there: wind, efficiency, ground
+/// effect, ground (`output::csv`'s groups; tests/hostile_replay_cli.rs
+/// checks they agree).
+pub const OWN_ENVIRONMENT_GROUPS: [&[&str]; 4] = [
+    &["wind_n", "wind_e", "wind_d"],
+    &["eff1", "eff2", "eff3", "eff4"],
+    &["ge1", "ge2", "ge3", "ge4"],
+    &["contact_n", "contact_e", "contact_d", "height"],
+];
+
 /// What a CSV's columns are.
 #[derive(Debug, Clone, PartialEq)]
 #[allow(clippy::large_enum_variant)] // one per file read: a box would buy nothing

@@ -16,7 +16,8 @@ use super::{
 };
 use crate::scenario::Origin;
 use crate::sim::Wrench;
-use crate::sim::world::{Extras, Recording};
+use crate::sim::environment::EnvironmentSample;
+use crate::sim::world::{Extras, RecordedEnvironment, RecordedGroups, Recording};
 
 /// The attitude's columns, by index.
 pub(super) enum Attitude {
@@ -32,6 +33,11 @@ pub(super) struct OwnExtras {
     pub(super) body_rate: [usize; 3],
     /// rpm1..rpm4, thrust, mx, my, mz, where the file has them.
     pub(super) rotors: Option<[usize; 8]>,
+    /// xd, yd, zd, where the file has them.
+    pub(super) reference: Option<[usize; 3]>,
+    /// The environment groups that follow, and the index of each group's
+    /// first column.
+    pub(super) environment: Option<(RecordedGroups, [Option<usize>; 4])>,
 }
 
 /// Where each thing read is, by column index.
@@ -179,6 +185,35 @@ impl Reader<'_> {
             },
         })
     }
+
+    /// The environment of one row, from the groups at `starts`; an empty
+    /// `height` (no ground under the vehicle) is none.
+    fn environment(
+        &self,
+        starts: &[Option<usize>; 4],
+        record: &StringRecord,
+        line: usize,
+    ) -> Result<EnvironmentSample, ReplayError> {
+        let mut e = EnvironmentSample::CALM;
+        let run = |start: usize| std::array::from_fn::<usize, 4, _>(|k| start + k);
+        if let Some(at) = starts[0] {
+            e.wind = Vector3::from(self.numbers(record, line, &[at, at + 1, at + 2])?);
+        }
+        if let Some(at) = starts[1] {
+            e.efficiency = self.numbers(record, line, &run(at))?;
+        }
+        if let Some(at) = starts[2] {
+            e.ground_effect = self.numbers(record, line, &run(at))?;
+        }
+        if let Some(at) = starts[3] {
+            e.contact_force = Vector3::from(self.numbers(record, line, &[at, at + 1, at + 2])?);
+            e.height = match record.get(at + 3).unwrap_or("") {
+                "" => None,
+                _ => Some(self.number(record, line, at + 3)?),
+            };
+        }
+        Ok(e)
+    }
 }
 
 /// Read the CSV at `path`, its columns as `source` says.
@@ -231,7 +266,10 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
     let per_second = columns.time_unit.per_second();
     let (mut times, mut positions, mut rotations, mut lines) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut extras = columns.extras.as_ref().map(|_| Vec::new());
+    let own = columns.extras.as_ref();
+    let mut extras = own.map(|_| Vec::new());
+    let mut references = own.and_then(|e| e.reference).map(|_| Vec::new());
+    let mut environment = own.and_then(|e| e.environment).map(|_| Vec::new());
     let mut first_raw = None;
     let mut record = StringRecord::new();
     // Bounded by MAX_ROWS (and the file by MAX_CSV_BYTES).
@@ -267,6 +305,12 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
         let (position, rotation) = reader.pose(&columns, &record, line)?;
         if let (Some(e), Some(all)) = (&columns.extras, extras.as_mut()) {
             all.push(reader.extras(e, &record, line)?);
+            if let (Some(at), Some(all)) = (&e.reference, references.as_mut()) {
+                all.push(Vector3::from(reader.numbers(&record, line, at)?));
+            }
+            if let (Some((_, starts)), Some(all)) = (&e.environment, environment.as_mut()) {
+                all.push(reader.environment(starts, &record, line)?);
+            }
         }
         times.push(t);
         positions.push(position);
@@ -287,8 +331,15 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
     }
     let (gaps, median) = gaps(&times, |k| lines[k]);
     let rows = times.len();
-    let recording = Recording::new(times, positions, rotations, extras)
-        .map_err(|e| reader.invalid(None, e.to_string()))?;
+    let invalid = |e: crate::sim::world::RecordingError| reader.invalid(None, e.to_string());
+    let mut recording = Recording::new(times, positions, rotations, extras).map_err(invalid)?;
+    if let Some(references) = references {
+        recording = recording.with_references(references).map_err(invalid)?;
+    }
+    if let (Some(samples), Some((groups, _))) = (environment, own.and_then(|e| e.environment)) {
+        let recorded = RecordedEnvironment { groups, samples };
+        recording = recording.with_environment(recorded).map_err(invalid)?;
+    }
     Ok(Replayed {
         recording,
         rows,

@@ -35,7 +35,10 @@ mod stages;
 use nalgebra::Vector3;
 
 pub use members::{MAX_RIG_GRID_HZ, RigError, RigMembers};
-pub use recording::{Extras, RECORDING_ROTATION_TOLERANCE, Recording, RecordingError};
+pub use recording::{
+    Extras, RECORDING_ROTATION_TOLERANCE, RecordedEnvironment, RecordedGroups, Recording,
+    RecordingError,
+};
 pub use run::{WorldSimulation, WorldStats};
 
 use super::cable::Cable;

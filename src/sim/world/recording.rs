@@ -16,6 +16,7 @@
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 use crate::sim::dynamics::Wrench;
+use crate::sim::environment::EnvironmentSample;
 use crate::sim::state::{Sample, State};
 
 /// What a quadframe CSV records beyond the pose.
@@ -29,6 +30,30 @@ pub struct Extras {
     pub rotor_rpm: [f64; 4],
     /// Commanded thrust and moment (zero where the file has none).
     pub command: Wrench,
+}
+
+/// Which groups of quadframe's environment columns a recording carries
+/// (the groups of `output::csv::EnvironmentColumns`, in the same order).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct RecordedGroups {
+    /// The wind at the body.
+    pub wind: bool,
+    /// Each rotor's efficiency.
+    pub efficiency: bool,
+    /// Each rotor's ground-effect factor.
+    pub ground_effect: bool,
+    /// The ground's contact force and the height above it.
+    pub ground: bool,
+}
+
+/// The environment a quadframe CSV recorded, one sample per pose (fields
+/// of a group not recorded hold [`EnvironmentSample::CALM`]'s values).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordedEnvironment {
+    /// The groups recorded.
+    pub groups: RecordedGroups,
+    /// One per pose.
+    pub samples: Vec<EnvironmentSample>,
 }
 
 /// A recording that cannot be used: what is wrong, at which pose (0-based).
@@ -86,6 +111,19 @@ pub struct Recording {
     positions: Vec<Vector3<f64>>,
     rotations: Vec<Matrix3<f64>>,
     extras: Option<Vec<Extras>>,
+    /// The reference position xd of each pose, m, NED (a closed-loop
+    /// run's CSV records it).
+    references: Option<Vec<Vector3<f64>>>,
+    environment: Option<RecordedEnvironment>,
+}
+
+/// Where a time falls in a recording: the interval `[i, i + 1]`, the pose
+/// at exactly that time if there is one, and the fraction `u` of the
+/// interval.
+struct Place {
+    i: usize,
+    exact: Option<usize>,
+    u: f64,
 }
 
 impl Recording {
@@ -145,7 +183,107 @@ impl Recording {
             positions,
             rotations,
             extras,
+            references: None,
+            environment: None,
         })
+    }
+
+    /// This recording with a reference position per pose (m, NED), which
+    /// [`Recording::reference`] yields.
+    pub fn with_references(
+        mut self,
+        references: Vec<Vector3<f64>>,
+    ) -> Result<Self, RecordingError> {
+        self.check_length("references", references.len())?;
+        if let Some(index) = references
+            .iter()
+            .position(|r| !r.iter().all(|v| v.is_finite()))
+        {
+            return Err(RecordingError::NotFinite(index));
+        }
+        self.references = Some(references);
+        Ok(self)
+    }
+
+    /// This recording with the environment of each pose, which its
+    /// samples carry.
+    pub fn with_environment(
+        mut self,
+        environment: RecordedEnvironment,
+    ) -> Result<Self, RecordingError> {
+        self.check_length("environment", environment.samples.len())?;
+        if let Some(index) = environment
+            .samples
+            .iter()
+            .position(|e| !environment_finite(e))
+        {
+            return Err(RecordingError::NotFinite(index));
+        }
+        self.environment = Some(environment);
+        Ok(self)
+    }
+
+    fn check_length(&self, what: &'static str, got: usize) -> Result<(), RecordingError> {
+        let expected = self.times.len();
+        match got == expected {
+            true => Ok(()),
+            false => Err(RecordingError::Length {
+                what,
+                got,
+                expected,
+            }),
+        }
+    }
+
+    /// The environment groups recorded, if any.
+    pub fn environment_groups(&self) -> Option<RecordedGroups> {
+        self.environment.as_ref().map(|e| e.groups)
+    }
+
+    /// True where a reference position is recorded.
+    pub fn has_references(&self) -> bool {
+        self.references.is_some()
+    }
+
+    /// The recorded reference positions, one per pose, where recorded.
+    pub fn references(&self) -> Option<&[Vector3<f64>]> {
+        self.references.as_deref()
+    }
+
+    /// The reference position at time `t` (clamped to the recording),
+    /// where recorded: the recorded one at a recorded time, else linear
+    /// between the two either side. `cursor` as in [`Recording::sample`].
+    pub fn reference(&self, t: f64, cursor: &mut usize) -> Option<Vector3<f64>> {
+        let references = self.references.as_ref()?;
+        let place = self.locate(t, cursor);
+        Some(match place.exact {
+            Some(j) => references[j],
+            None => {
+                let (a, b) = (references[place.i], references[place.i + 1]);
+                a + (b - a) * place.u
+            }
+        })
+    }
+
+    /// Where `t` (clamped to the recording) falls, searching forward from
+    /// `cursor`.
+    fn locate(&self, t: f64, cursor: &mut usize) -> Place {
+        let n = self.times.len();
+        let t = t.clamp(0.0, self.duration());
+        if *cursor >= n || self.times[*cursor] > t {
+            *cursor = 0;
+        }
+        // Bounded by the number of poses.
+        while *cursor + 1 < n && self.times[*cursor + 1] <= t {
+            *cursor += 1;
+        }
+        let i = (*cursor).min(n - 2);
+        let exact = (self.times[*cursor] == t).then_some(*cursor);
+        let u = match exact {
+            Some(j) => (j - i) as f64,
+            None => (t - self.times[i]) / (self.times[i + 1] - self.times[i]),
+        };
+        Place { i, exact, u }
     }
 
     /// Number of recorded poses.
@@ -183,19 +321,8 @@ impl Recording {
     /// forward from `cursor` (the index of the pose at or before the last
     /// time asked; start it at 0, ask in increasing time).
     pub fn sample(&self, index: u64, t: f64, cursor: &mut usize) -> Sample {
-        let n = self.times.len();
-        let asked = t;
-        let t = t.clamp(0.0, self.duration());
-        if *cursor >= n || self.times[*cursor] > t {
-            *cursor = 0;
-        }
-        // Bounded by the number of poses.
-        while *cursor + 1 < n && self.times[*cursor + 1] <= t {
-            *cursor += 1;
-        }
-        let i = (*cursor).min(n - 2);
-        let (t0, t1) = (self.times[i], self.times[i + 1]);
-        let h = t1 - t0;
+        let Place { i, exact, u } = self.locate(t, cursor);
+        let h = self.times[i + 1] - self.times[i];
         // The interval's own motion: the chord and the slerp's rotation.
         let relative = self.rotations[i].transpose() * self.rotations[i + 1];
         let mut q =
@@ -204,18 +331,12 @@ impl Recording {
             q = UnitQuaternion::new_unchecked(-q.into_inner());
         }
         let phi = q.scaled_axis();
-        let exact = if self.times[*cursor] == t {
-            Some(*cursor)
-        } else {
-            None
-        };
-        let (position, rotation, u) = match exact {
-            Some(j) => (self.positions[j], self.rotations[j], (j - i) as f64),
+        let (position, rotation) = match exact {
+            Some(j) => (self.positions[j], self.rotations[j]),
             None => {
-                let u = (t - t0) / h;
                 let p = self.positions[i] + (self.positions[i + 1] - self.positions[i]) * u;
                 let r = self.rotations[i] * Rotation3::new(phi * u).into_inner();
-                (p, r, u)
+                (p, r)
             }
         };
         let (velocity, body_rate, rotor_rpm, command) = match &self.extras {
@@ -233,9 +354,13 @@ impl Recording {
                 Wrench::ZERO,
             ),
         };
+        let environment = self.environment.as_ref().map(|e| match exact {
+            Some(j) => e.samples[j],
+            None => lerp_environment(&e.samples[i], &e.samples[i + 1], u),
+        });
         Sample {
             index,
-            t: asked,
+            t,
             state: State {
                 position,
                 velocity,
@@ -245,8 +370,27 @@ impl Recording {
             rotor_rpm,
             command,
             control: None,
-            environment: None,
+            environment,
         }
+    }
+}
+
+fn environment_finite(e: &EnvironmentSample) -> bool {
+    e.wind.iter().all(|v| v.is_finite())
+        && e.efficiency.iter().all(|v| v.is_finite())
+        && e.ground_effect.iter().all(|v| v.is_finite())
+        && e.contact_force.iter().all(|v| v.is_finite())
+        && e.height.is_none_or(f64::is_finite)
+}
+
+fn lerp_environment(a: &EnvironmentSample, b: &EnvironmentSample, u: f64) -> EnvironmentSample {
+    let lerp = |x: f64, y: f64| x + (y - x) * u;
+    EnvironmentSample {
+        wind: a.wind + (b.wind - a.wind) * u,
+        efficiency: std::array::from_fn(|k| lerp(a.efficiency[k], b.efficiency[k])),
+        ground_effect: std::array::from_fn(|k| lerp(a.ground_effect[k], b.ground_effect[k])),
+        contact_force: a.contact_force + (b.contact_force - a.contact_force) * u,
+        height: a.height.zip(b.height).map(|(x, y)| lerp(x, y)),
     }
 }
 

@@ -1,0 +1,105 @@
+//! Hostile input on the replay through the real binary (issue 21): the
+//! round trip of quadframe's own CSV with every column it has (the
+//! reference of a closed-loop run, the environment's groups), the
+//! refusal of a world's long-form CSV, and a mapping file's message cut
+//! to size. Everything is written inside the test's temporary folder.
+
+mod common;
+
+use std::path::Path;
+
+use common::{run_in, stderr};
+
+/// Run, expecting success; the message.
+fn ok(dir: &Path, args: &[&str]) -> String {
+    let out = run_in(dir, args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    err
+}
+
+/// Run, expecting bad input (exit 2); the message.
+fn refused(dir: &Path, args: &[&str]) -> String {
+    let out = run_in(dir, args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    err
+}
+
+#[test]
+fn own_environment_groups_are_the_csv_writers() {
+    use quadframe::output::csv::{
+        EFFICIENCY_COLUMNS, GROUND_COLUMNS, GROUND_EFFECT_COLUMNS, WIND_COLUMNS,
+    };
+    let writer: [&[&str]; 4] = [
+        &WIND_COLUMNS,
+        &EFFICIENCY_COLUMNS,
+        &GROUND_EFFECT_COLUMNS,
+        &GROUND_COLUMNS,
+    ];
+    assert_eq!(quadframe::replay::OWN_ENVIRONMENT_GROUPS, writer);
+}
+
+#[test]
+fn replaying_quadframes_own_csv_keeps_the_reference_and_the_environment_columns() {
+    // Issue 21 #9: `xd,yd,zd` came back zero (the replay has no
+    // controller) and the environment's columns were dropped (the
+    // replay's world has no environment): 34 columns in, 30 out for land.
+    // Each built-in carries a different part: land the ground, circle a
+    // reference, gust wind and a reference, rotor-out the efficiencies and
+    // the ground, ground-effect the factors and the ground.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (name, columns) in [
+        ("land", 34),
+        ("circle", 30),
+        ("gust", 33),
+        ("rotor-out", 38),
+        ("ground-effect", 38),
+    ] {
+        let run = format!("{name}.csv");
+        let again = format!("{name}-again.csv");
+        ok(d, &["-s", name, "--csv", &run, "-q"]);
+        ok(d, &["--replay", &run, "--csv", &again, "-q"]);
+        let a = std::fs::read_to_string(d.join(&run)).unwrap();
+        let b = std::fs::read_to_string(d.join(&again)).unwrap();
+        let header = |text: &str| text.lines().next().unwrap_or("").to_string();
+        assert_eq!(header(&a), header(&b), "{name}: the header");
+        assert_eq!(
+            header(&a).split(',').count(),
+            columns,
+            "{name}: {}",
+            header(&a)
+        );
+        assert_eq!(a.lines().count(), b.lines().count(), "{name}: the rows");
+        for (line, (x, y)) in a.lines().zip(b.lines()).enumerate().skip(1) {
+            // Numbers are written in their shortest round-trip form, so a
+            // cell read back and written again is the same text.
+            assert_eq!(x, y, "{name}: line {}", line + 1);
+        }
+        if name == "circle" {
+            let row: Vec<&str> = b.lines().nth(100).unwrap().split(',').collect();
+            let xd: Vec<f64> = row[19..22].iter().map(|v| v.parse().unwrap()).collect();
+            assert!(xd.iter().any(|v| *v != 0.0), "circle's reference: {xd:?}");
+        }
+    }
+}
+
+#[test]
+fn replaying_a_worlds_csv_is_refused_naming_what_replay_reads() {
+    // A world's long-form CSV (slung-hover: a drone, a load and a cable;
+    // pair: two drones) has a row per body: replay draws one vehicle, so
+    // it says so rather than drawing the rows as one jumping body.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for name in ["slung-hover", "pair"] {
+        let run = format!("{name}.csv");
+        ok(d, &["-s", name, "--csv", &run, "--duration", "0.5", "-q"]);
+        let err = refused(d, &["--replay", &run, "--csv", "again.csv", "-q"]);
+        assert!(
+            err.contains(&format!("{run}:1:1: is a world's CSV")),
+            "{name}: {err}"
+        );
+        assert!(!d.join("again.csv").exists(), "{name}");
+    }
+}
