@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
 use crate::pipeline::{
-    cable_marks, ground_height, most_tension, push_world, surrounding_lengths, tension_scale,
-    world_references, world_traces,
+    cable_marks, ground_height, most_tension, push_world, scenario_references, surrounding_lengths,
+    tension_scale, world_traces,
 };
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still};
 use crate::render::still::{
@@ -153,7 +153,7 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         load.path = path;
     }
     world.tension_max = tension_scale(world_spec, tension);
-    let references = world_references(world_spec);
+    let references = scenario_references(scenario);
     world.references = references.iter().skip(1).map(|r| r.to_vec()).collect();
     // A replay takes no step: its title says so, with the output interval.
     let (integrator, step) = match &scenario.recording {

@@ -103,3 +103,40 @@ fn replaying_a_worlds_csv_is_refused_naming_what_replay_reads() {
         assert!(!d.join("again.csv").exists(), "{name}");
     }
 }
+
+#[test]
+fn a_replayed_closed_loop_run_draws_its_recorded_reference_path() {
+    // Issue 21 #9: a closed-loop run's replay drew no reference (the
+    // path came only from a controller, which a replay has none of).
+    use quadframe::pipeline::{frame_content, scenario_references};
+    use quadframe::render::Trace;
+    use quadframe::replay::{self, Source};
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(d, &["-s", "circle", "--csv", "circle.csv", "-q"]);
+    ok(d, &["-s", "spin", "--csv", "spin.csv", "-q"]);
+    let text = std::fs::read_to_string(d.join("circle.csv")).unwrap();
+    let recorded: Vec<[f64; 3]> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let cells: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            [cells[19], cells[20], cells[21]]
+        })
+        .collect();
+    let read = replay::read_csv(&d.join("circle.csv"), &Source::Own).unwrap();
+    let scenario = replay::scenario("circle", "", read.recording, 60).unwrap();
+    let paths = scenario_references(&scenario);
+    assert_eq!(paths.len(), 1);
+    assert_eq!(paths[0].len(), recorded.len());
+    for (point, xd) in paths[0].iter().zip(&recorded) {
+        assert_eq!(<[f64; 3]>::from(point.position), *xd);
+    }
+    let first = scenario.simulation().next().unwrap().unwrap();
+    let content = frame_content(&scenario, &first, &Trace::new(4));
+    assert_eq!(content.reference.len(), recorded.len());
+    // An open-loop run writes a zero reference: nothing to draw.
+    let read = replay::read_csv(&d.join("spin.csv"), &Source::Own).unwrap();
+    let scenario = replay::scenario("spin", "", read.recording, 60).unwrap();
+    assert!(scenario_references(&scenario)[0].is_empty());
+}

@@ -8,7 +8,7 @@
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::content::{push_world, world_references, world_traces};
+use super::content::{push_world, world_traces};
 use super::draw::manifest;
 use super::{FrameSelection, Plan, RunOptions, frame_content_with, framed_stage};
 use crate::error::Error;
@@ -58,7 +58,7 @@ pub fn capture(
         .transpose()?;
 
     let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
-    let references = world_references(&scenario.world);
+    let references = super::scenario_references(scenario);
     let mut captured = Captured::default();
     let mut deliver = |frame: Frame, time: f64, captured: &mut Captured| -> Result<(), Error> {
         each(&frame, time)?;

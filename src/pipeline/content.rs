@@ -122,7 +122,12 @@ pub fn frame_content<T: BodyTraces + ?Sized>(
     sample: &WorldSample,
     traces: &T,
 ) -> SceneContent {
-    frame_content_with(scenario, sample, traces, &world_references(&scenario.world))
+    frame_content_with(
+        scenario,
+        sample,
+        traces,
+        &super::scenario_references(scenario),
+    )
 }
 
 /// What frame `sample` of `scenario` shows: every vehicle at the sample

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::sync::mpsc::Receiver;
 
-use super::content::{push_world, world_references, world_traces};
+use super::content::{push_world, world_traces};
 use super::flight::FlightWatch;
 use super::{RunOptions, frame_content_with, with_size};
 use crate::error::Error;
@@ -44,7 +44,7 @@ pub(super) fn draw(
     // One trace per body: the vehicles, then the loads.
     let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
     // Fixed for the run: computed once, shared by every frame.
-    let references = world_references(&scenario.world);
+    let references = super::scenario_references(scenario);
     let mut interrupted = false;
     // For the manifest: the flights of every sample, drawn or not.
     let mut watch = FlightWatch::default();
@@ -170,7 +170,7 @@ fn caption_content(scenario: &Scenario) -> crate::render::SceneContent {
         t: 0.0,
         position: spec.initial.position,
     };
-    let references = super::content::world_references(&scenario.world);
+    let references = super::scenario_references(scenario);
     crate::render::SceneContent {
         poses: vec![PoseMark {
             desired_rotation: spec.controller.is_some().then(nalgebra::Matrix3::identity),

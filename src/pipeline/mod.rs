@@ -17,6 +17,7 @@ mod draw;
 pub mod flight;
 mod options;
 mod plan;
+mod recorded;
 mod simulate;
 
 use std::path::PathBuf;
@@ -33,6 +34,7 @@ pub use content::{
 };
 pub use options::{FrameSelection, Outputs, RunOptions, RunReport, default_workers};
 pub use plan::{Plan, human_bytes};
+pub use recorded::{recorded_path, scenario_references};
 
 use crate::error::Error;
 use crate::output::csv::CsvWriter;
@@ -100,8 +102,7 @@ fn bounds_of(scenario: &Scenario, simulation: &mut WorldSimulation) -> (Bounds, 
             .including(content::cable_points(&scenario.world, &sample));
         tension = content::most_tension(tension, &sample);
     }
-    for vehicle in &scenario.world.vehicles {
-        let reference = reference_path(&vehicle.run);
+    for reference in scenario_references(scenario) {
         let wanted = reference
             .iter()
             .map(|p| p.position)
