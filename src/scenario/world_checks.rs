@@ -302,8 +302,10 @@ impl Reader<'_> {
         Err(self.invalid(Some(span.0), span.1))
     }
 
-    /// A closed-loop vehicle's rotors hold it and what it carries (each of
-    /// its loads shared among the cables that hold it) in hover.
+    /// A closed-loop vehicle's rotors hold it and the pull of the loads it
+    /// carries in hover: each cable's pull is its share of its load's
+    /// weight at t = 0, the tension of the taut cables meeting at the load
+    /// in static equilibrium ([`super::load_share`]), along the cable.
     fn lift(
         &self,
         list: &[Spanned<FileVehicle>],
@@ -311,6 +313,7 @@ impl Reader<'_> {
         loads: &[LoadSpec],
         cables: &[(&Spanned<FileCable>, CableSpec)],
     ) -> Result<(), ScenarioError> {
+        let pulls = cable_pulls(vehicles, loads, cables);
         for (i, v) in vehicles.iter().enumerate() {
             let (Some(closed), Some(span)) = (
                 &v.run.controller,
@@ -318,26 +321,29 @@ impl Reader<'_> {
             ) else {
                 continue;
             };
-            let carried: f64 = cables
+            let pull: nalgebra::Vector3<f64> = cables
                 .iter()
-                .filter(|(_, c)| c.vehicle == i)
-                .map(|(_, c)| {
-                    let holders = cables.iter().filter(|(_, o)| o.load == c.load).count();
-                    loads[c.load].mass / holders as f64
-                })
+                .zip(&pulls)
+                .filter(|((_, c), _)| c.vehicle == i)
+                .map(|(_, p)| p)
                 .sum();
+            // A vehicle too heavy for its own rotors is the vehicle check's.
+            if pull == nalgebra::Vector3::zeros() {
+                continue;
+            }
             let p = &v.run.params;
-            let need = (p.mass + carried) * p.gravity;
+            // The rotors balance the vehicle's weight and the cables' pull.
+            let need = (nalgebra::Vector3::z() * (p.mass * p.gravity) + pull).norm();
             let max = closed.limits.max_rpm;
             let available = 4.0 * p.thrust_coefficient * max * max;
-            if carried > 0.0 && need > available {
+            if need > available {
                 return Err(self.invalid(
                     Some(span),
                     format!(
-                        "vehicle {}: hovering with its {} kg and the {} kg of load it carries takes {} N of thrust, more than the {} N its rotors give at `controller.max_rpm` = {} rpm; lighten the load or share it among more cables",
+                        "vehicle {}: hovering with its {} kg against the {} N its cables pull with at t = 0 (its share of the load's weight, from the cables' directions) takes {} N of thrust, more than the {} N its rotors give at `controller.max_rpm` = {} rpm; lighten the load, or hang it so that the other cables take more of it",
                         quote(&v.name),
                         Num(p.mass),
-                        Num(carried),
+                        Num(pull.norm()),
                         Num(need),
                         Num(available),
                         Num(max)
@@ -347,6 +353,48 @@ impl Reader<'_> {
         }
         Ok(())
     }
+}
+
+/// The force each cable pulls its vehicle with at t = 0, N, NED: along
+/// the cable toward the load, its tension in the static equilibrium of
+/// the load under the taut cables that meet it (all its cables where none
+/// is taut: the load falls onto them).
+fn cable_pulls(
+    vehicles: &[Vehicle],
+    loads: &[LoadSpec],
+    cables: &[(&Spanned<FileCable>, CableSpec)],
+) -> Vec<nalgebra::Vector3<f64>> {
+    let mut pulls = vec![nalgebra::Vector3::zeros(); cables.len()];
+    for (j, load) in loads.iter().enumerate() {
+        let mine: Vec<usize> = (0..cables.len())
+            .filter(|&k| cables[k].1.load == j)
+            .collect();
+        let toward = |k: usize| {
+            let x = vehicles[cables[k].1.vehicle].run.initial.position;
+            (x - load.position).try_normalize(0.0).unwrap_or_default()
+        };
+        let taut = |k: &usize| {
+            let c = &cables[*k].1;
+            let x = vehicles[c.vehicle].run.initial.position;
+            let slack = limits::STRETCH_TOLERANCE * c.length
+                + 4.0 * f64::EPSILON * (x.norm() + load.position.norm());
+            (x - load.position).norm() >= c.length - slack
+        };
+        let mut holding: Vec<usize> = mine.iter().copied().filter(taut).collect();
+        if holding.is_empty() {
+            holding = mine;
+        }
+        let Some(&first) = holding.first() else {
+            continue;
+        };
+        let g = vehicles[cables[first].1.vehicle].run.params.gravity;
+        let directions: Vec<_> = holding.iter().map(|&k| toward(k)).collect();
+        let tensions = super::load_share::static_tensions(&directions, load.mass * g);
+        for ((&k, u), t) in holding.iter().zip(&directions).zip(tensions) {
+            pulls[k] = -u * t;
+        }
+    }
+    pulls
 }
 
 /// `[n, e, d]`, m.
