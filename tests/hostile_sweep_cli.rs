@@ -218,3 +218,63 @@ fn a_huge_unknown_key_in_a_sweep_file_is_refused_with_a_short_message() {
     );
     assert!(!d.join("k").exists(), "nothing written");
 }
+
+#[test]
+fn a_sweep_with_plots_and_no_numeric_field_is_refused_before_it_runs() {
+    // Issue 21: `--plots` over a sweep of strings (or of infinities) ran
+    // every case and only then failed (exit 2) for want of an axis.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (name, values) in [
+        ("strings", "[\"rkmk4\", \"lie-euler\"]"),
+        ("infinite", "[inf, -inf]"),
+    ] {
+        let field = match name {
+            "strings" => "integrator",
+            _ => "vehicle.mass",
+        };
+        let file = format!("{name}.toml");
+        std::fs::write(
+            d.join(&file),
+            format!(
+                "scenario = \"tumble\"\n[set]\nduration = 0.05\n[[grid]]\nfield = \"{field}\"\nvalues = {values}\n"
+            ),
+        )
+        .unwrap();
+        let out = run_in(d, &["sweep", &file, "--out", name, "--plots", "-q"]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(
+            err.contains("--plots: the sweep varies no numeric field"),
+            "{name}: {err}"
+        );
+        assert!(!d.join(name).join("summary.csv").exists(), "{name}: it ran");
+    }
+}
+
+#[test]
+fn a_uniform_draw_over_the_whole_double_range_draws_finite_values() {
+    // Issue 21: `low = -1.7e308, high = 1.7e308` drew `low + (high - low)
+    // u` with `high - low` infinite: every value infinite.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("wide.toml"),
+        "scenario = \"tumble\"\n[set]\nduration = 0.05\n[random]\nseed = 5\ncount = 20\n[[random.draw]]\nfield = \"initial.position[0]\"\ndistribution = \"uniform\"\nlow = -1.7e308\nhigh = 1.7e308\n",
+    )
+    .unwrap();
+    let out = run_in(d, &["sweep", "wide.toml", "--out", "wide", "-q"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let table = std::fs::read_to_string(d.join("wide/summary.csv")).unwrap();
+    let drawn: Vec<f64> = table
+        .lines()
+        .skip(2)
+        .map(|row| row.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(drawn.len(), 20);
+    for v in &drawn {
+        assert!(v.is_finite() && v.abs() <= 1.7e308, "{v}");
+    }
+    // Spread over the range, not piled at one end.
+    assert!(drawn.iter().any(|v| *v > 1e307) && drawn.iter().any(|v| *v < -1e307));
+}

@@ -73,6 +73,31 @@ impl Plan {
     }
 }
 
+impl Plan {
+    /// True where some case gives some field a finite number (the sweep
+    /// figure draws its metric against the first such column): a grid's or
+    /// a table's values as written; a random draw is always a number.
+    pub fn varies_a_number(&self) -> bool {
+        match self {
+            Plan::Grid(axes) => axes.iter().flatten().any(|w| has_number(&w.value)),
+            Plan::Table(rows) => rows.iter().flatten().any(|w| has_number(&w.value)),
+            Plan::Random { count, .. } => {
+                *count > 0 && self.case(0).iter().any(|w| has_number(&w.value))
+            }
+        }
+    }
+}
+
+/// A finite number, or an array holding one.
+fn has_number(value: &Value) -> bool {
+    match value {
+        Value::Float(v) => v.is_finite(),
+        Value::Integer(_) => true,
+        Value::Array(a) => a.iter().any(has_number),
+        _ => false,
+    }
+}
+
 /// The kind of a TOML value, arrays with their lengths and entry kinds.
 fn kind(value: &Value) -> String {
     match value {
@@ -87,9 +112,21 @@ fn kind(value: &Value) -> String {
     }
 }
 
+/// `u` in [0, 1) mapped onto [low, high]: `low + (high - low) u`, the
+/// form every sweep has drawn with, where the span `high - low` is a
+/// finite number; else (a span past f64's largest, `-1.7e308..1.7e308`)
+/// `low (1 - u) + high u`, which never overflows.
+fn uniform(low: f64, high: f64, u: f64) -> f64 {
+    let span = high - low;
+    match span.is_finite() {
+        true => low + span * u,
+        false => (low * (1.0 - u) + high * u).clamp(low, high),
+    }
+}
+
 fn draw(rng: &mut Rng, d: &Distribution) -> f64 {
     match *d {
-        Distribution::Uniform { low, high } => low + (high - low) * rng.unit(),
+        Distribution::Uniform { low, high } => uniform(low, high, rng.unit()),
         Distribution::Normal { mean, std } => mean + std * rng.normal(),
         Distribution::LogUniform { low, high } => {
             (low.ln() + (high.ln() - low.ln()) * rng.unit()).exp()
@@ -109,6 +146,29 @@ mod tests {
                 at: 0..1,
             })
             .collect()
+    }
+
+    #[test]
+    fn a_uniform_draw_over_a_span_past_the_largest_double_is_finite_and_in_range() {
+        let (low, high): (f64, f64) = (-1.7e308, 1.7e308);
+        assert!((high - low).is_infinite());
+        let plan = Plan::Random {
+            seed: 5,
+            count: 1000,
+            draws: vec![(Distribution::Uniform { low, high }, 0..1)],
+        };
+        let values: Vec<f64> = (0..1000)
+            .map(|i| plan.case(i)[0].value.as_float().unwrap())
+            .collect();
+        for v in &values {
+            assert!(v.is_finite() && (low..=high).contains(v), "{v}");
+        }
+        // Spread over the range: both halves drawn, roughly evenly.
+        let above = values.iter().filter(|v| **v > 0.0).count();
+        assert!((400..600).contains(&above), "{above}");
+        // The ends, exactly.
+        assert_eq!(uniform(low, high, 0.0), low);
+        assert_eq!(uniform(1.0, 3.0, 0.5), 2.0);
     }
 
     #[test]

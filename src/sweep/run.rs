@@ -116,6 +116,13 @@ pub fn run(sweep: &Sweep, options: &SweepOptions) -> Result<SweepReport, SweepEr
     let base = Base::new(sweep)?;
     let out = &options.out;
     refuse_writing_inputs(sweep, options)?;
+    // The figure needs a numeric field: say so now, not after every case.
+    if options.plot.is_some() && !sweep.plan.varies_a_number() {
+        return Err(SweepError::Flag {
+            flag: "--plots",
+            message: "the sweep varies no numeric field to draw against (every value is a string, a boolean or not finite); drop --plots or sweep a number".to_string(),
+        });
+    }
     std::fs::create_dir_all(out).map_err(|e| OutputError::new(out, e))?;
     // Two runs of one table in one folder would append to one unfinished
     // file and replace each other's table (issue 21 #2): the table's own
