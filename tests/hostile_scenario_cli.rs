@@ -51,3 +51,112 @@ fn a_load_hung_almost_under_one_drone_is_that_drones_to_lift() {
     let out = run_in(dir.path(), &["-s", "ok.toml", "--csv", "x.csv", "-q"]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
 }
+
+/// One drone `d` on a setpoint and one 10 g load; `load` and `cables`
+/// are the rest of the file.
+fn drone_with(load: &str, cables: &str) -> String {
+    format!(
+        "duration = 0.1\n[[vehicle]]\nname = \"d\"\n[vehicle.initial]\nposition = [0.0, 0.0, -1.0]\n[vehicle.controller]\ntype = \"geometric\"\n[vehicle.reference]\ntype = \"setpoint\"\nposition = [0.0, 0.0, -1.0]\n[[load]]\nname = \"l\"\nmass = 0.01\n{load}{cables}"
+    )
+}
+
+#[test]
+fn a_second_cable_between_the_same_drone_and_load_is_refused_for_the_pair_not_its_name() {
+    // Issue 21: a second default-named cable was told to take a `name`
+    // of its own, and once named was refused for joining the same pair.
+    let cable = "[[cable]]\nvehicle = \"d\"\nload = \"l\"\nlength = 0.5\n";
+    let load = "position = [0.0, 0.0, -0.5]\n";
+    for second in [cable.to_string(), format!("{cable}name = \"other\"\n")] {
+        let body = drone_with(load, &format!("{cable}{second}"));
+        let err = refused_scenario(
+            &body,
+            &["--csv", "x.csv"],
+            &["two cables may not join the same vehicle and load"],
+        );
+        assert!(!err.contains("of its own"), "{err}");
+    }
+}
+
+#[test]
+fn a_relaxed_hover_without_gravity_or_past_the_rotor_bound_says_why() {
+    // Issue 21: with gravity 0 the message was about a "maximum rotor
+    // speed 0 rpm" nobody gave; with 1000 kg the rotors were set to
+    // 4.0e6 rpm, past the 1e6 rpm bound every other rotor speed keeps.
+    refused_scenario(
+        "duration = 1.0\n[vehicle]\ngravity = 0.0\n[relaxed_hover]\nlost_rotor = 2\n",
+        &["--csv", "x.csv"],
+        &["bad.toml:4:", "`gravity` is 0", "no hover to relax"],
+    );
+    refused_scenario(
+        "duration = 1.0\n[vehicle]\nmass = 1000.0\n[relaxed_hover]\nlost_rotor = 2\n",
+        &["--csv", "x.csv"],
+        &["bad.toml:4:", "1000 kg", "past the 1e6 rpm"],
+    );
+}
+
+#[test]
+fn a_duration_that_is_not_a_whole_number_of_frames_is_refused_with_the_nearest() {
+    // Issue 21: `--duration 0.24 --fps 4` ran to the last whole frame,
+    // t = 0, and exited 0 with nothing simulated.
+    let err = refused_scenario(
+        "duration = 1.0\n",
+        &["--duration", "0.24", "--fps", "4", "--csv", "x.csv"],
+        &[
+            "--duration:",
+            "0.96 output intervals",
+            "end at 0 s",
+            "give 0.25 s",
+        ],
+    );
+    assert!(!err.contains("0 s or"), "{err}");
+    refused_scenario(
+        "duration = 0.6\nfps = 4\n",
+        &["--csv", "x.csv"],
+        &["bad.toml:1:", "give 0.5 s or 0.75 s"],
+    );
+    // A whole number of frames within roundoff runs: 0.1 s at 60 fps is
+    // 6.000000000000001 intervals.
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_in(
+        dir.path(),
+        &["-s", "hover", "--duration", "0.1", "--csv", "h.csv", "-q"],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let rows = std::fs::read_to_string(dir.path().join("h.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 1 + 7);
+}
+
+#[test]
+fn a_rotor_failure_after_the_run_ends_is_refused() {
+    // Issue 21: a `[[rotor_failure]]` at t = 100 in a 1 s run was
+    // accepted with no note: a failure that never happens.
+    refused_scenario(
+        "duration = 1.0\n[rotors]\nrpm = [14000, 14000, 14000, 14000]\n[[rotor_failure]]\nt = 100.0\nrotor = 1\nefficiency = 0.0\n",
+        &["--csv", "x.csv"],
+        &[
+            "bad.toml:5:",
+            "`rotor_failure.t` of entry 1 is 100 s",
+            "run ends at 1 s",
+            "never happen",
+        ],
+    );
+}
+
+#[test]
+fn a_hanging_load_on_a_cable_too_soft_to_hold_it_names_a_finite_place() {
+    // Issue 21: `stiffness = 5e-324` made the static stretch mL g / k
+    // infinite and the load's place `e3 * inf`: "at [NaN, NaN, inf] m".
+    let body = drone_with(
+        "hanging = true\n",
+        "[[cable]]\nvehicle = \"d\"\nload = \"l\"\nlength = 0.5\nstiffness = 5e-324\n",
+    );
+    let err = refused_scenario(
+        &body,
+        &["--csv", "x.csv"],
+        &["`load.hanging`", "cable.stiffness"],
+    );
+    assert!(!err.contains("NaN"), "{err}");
+}

@@ -289,10 +289,22 @@ pub fn scenario(
         });
     }
     let name = crate::scenario::text::name_from_stem(name);
-    // The recording's duration, written in Rust's shortest round-trip form.
+    // Output samples at k / fps up to the last row's time: the run lasts
+    // the whole intervals within the recording.
+    let intervals = (recording.duration() * f64::from(fps) * (1.0 + 1e-12)).floor();
+    if intervals < 1.0 {
+        return Err(ReplayError::Invalid {
+            origin: Origin::Flag("--fps"),
+            message: format!(
+                "the recording lasts {} s, less than one output interval (1/{fps} s): give a higher --fps",
+                recording.duration()
+            ),
+        });
+    }
+    // Written in Rust's shortest round-trip form.
     let text = format!(
         "duration = {:?}\nfps = {fps}\n[rotors]\nrpm = [0.0, 0.0, 0.0, 0.0]\n",
-        recording.duration()
+        intervals / f64::from(fps)
     );
     let mut scenario =
         Scenario::parse("replay", &text, &name).map_err(|e| ReplayError::Invalid {

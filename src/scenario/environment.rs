@@ -69,7 +69,7 @@ impl Reader<'_> {
         };
         let mine = own.and_then(|v| v.rotor_failure.as_ref());
         let health = match chosen(mine, file.rotor_failure.as_ref(), self, &top) {
-            Some((r, list)) => Some(r.failures(list)?),
+            Some((r, list)) => Some(r.failures(list, spec.duration)?),
             None => None,
         };
         Ok(Environment {

@@ -157,10 +157,12 @@ impl Reader<'_> {
 
     /// `[[rotor_failure]]` entries: each sets one rotor's efficiency
     /// (`rotor`, `efficiency = e`) or all four (`efficiency = [..]`) from
-    /// its time on; the others keep theirs.
+    /// its time on; the others keep theirs. An entry after the run's end
+    /// (`duration`, s) is refused: it would never happen.
     pub(super) fn failures(
         &self,
         list: &Spanned<List<Spanned<FileFailure>>>,
+        duration: f64,
     ) -> Result<RotorHealth, ScenarioError> {
         let entries = &list.get_ref().0;
         self.count(
@@ -175,6 +177,17 @@ impl Reader<'_> {
             let f = entry.get_ref();
             let t = self.scalar(&f.t, "rotor_failure.t", &limits::FAILURE_T)?;
             self.after_previous(points.last().map(|p| p.t), t, n, &f.t, "rotor_failure.t")?;
+            if t > duration {
+                return Err(self.invalid(
+                    Some(f.t.span()),
+                    format!(
+                        "`rotor_failure.t` of entry {} is {} s, after the run ends at {} s (`duration`, or --duration): the failure would never happen; give a time within the run, or a longer duration",
+                        n + 1,
+                        Num(t),
+                        Num(duration)
+                    ),
+                ));
+            }
             let field = "rotor_failure.efficiency";
             let span = f.efficiency.span();
             match (&f.rotor, *f.efficiency.get_ref()) {

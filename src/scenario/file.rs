@@ -206,7 +206,7 @@ impl<'a> Reader<'a> {
         let timing = self.timing(&file)?;
         let mut world = match file.vehicle.as_ref().map(|v| (v, v.get_ref())) {
             Some((list, Vehicles::World(vehicles))) => {
-                let timing = self.overridden(timing, overrides)?;
+                let timing = self.overridden(&file, timing, overrides)?;
                 self.world(&file, list.span(), vehicles, &timing, overrides)?
             }
             Some((_, Vehicles::Single(params))) => {
@@ -251,9 +251,11 @@ impl<'a> Reader<'a> {
         })
     }
 
-    /// `timing` with the command line's overrides applied and checked.
+    /// `timing` with the command line's overrides applied and checked,
+    /// the duration a whole number of output intervals.
     pub(super) fn overridden(
         &self,
+        file: &FileScenario,
         mut timing: Timing,
         overrides: &Overrides,
     ) -> Result<Timing, ScenarioError> {
@@ -273,6 +275,20 @@ impl<'a> Reader<'a> {
         if let Some(v) = overrides.integrator {
             timing.integrator = v;
         }
+        if let Err(message) = super::limits::whole_frames(timing.duration, timing.fps) {
+            // Blamed on the value given last: a flag, else the file's duration.
+            return Err(match (overrides.duration, overrides.fps) {
+                (Some(_), _) => ScenarioError::Invalid {
+                    origin: Origin::Flag("--duration"),
+                    message,
+                },
+                (None, Some(_)) => ScenarioError::Invalid {
+                    origin: Origin::Flag("--fps"),
+                    message,
+                },
+                (None, None) => self.invalid(Some(file.duration.span()), message),
+            });
+        }
         Ok(timing)
     }
 
@@ -288,7 +304,7 @@ impl<'a> Reader<'a> {
         let vehicle_params = self.vehicle(params)?;
         let initial = self.initial(file.initial.as_ref().map(Spanned::get_ref))?;
         let rotors = self.rotors(file.rotors.as_ref().map(Spanned::get_ref))?;
-        let timing = self.overridden(timing, overrides)?;
+        let timing = self.overridden(file, timing, overrides)?;
         let flight = Flight {
             rotors: file.rotors.as_ref(),
             controller: file.controller.as_ref(),

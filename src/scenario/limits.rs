@@ -12,8 +12,10 @@ use crate::sim::RotorCommand;
 use crate::sim::run::RunSpec;
 
 mod environment;
+mod frames;
 mod world;
 pub use environment::*;
+pub use frames::{WHOLE_FRAMES_TOLERANCE, whole_frames};
 pub use world::{
     CABLE_LENGTH, DAMPING, DEFAULT_LOAD_RADIUS, LOAD_MASS, LOAD_RADIUS, MAX_CABLE_MODE_STEP,
     MAX_CABLES_PER_RIG, MIN_LOAD_DISTANCE, STIFFNESS, STRETCH_TOLERANCE, body_steps, world_length,

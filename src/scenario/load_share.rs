@@ -17,6 +17,10 @@
 //! at zero.
 
 use nalgebra::{DMatrix, DVector, Vector3};
+use toml::Spanned;
+
+use super::format::FileCable;
+use crate::sim::world::{CableSpec, LoadSpec, Vehicle};
 
 /// Least tension counted as pulling, relative to the weight (roundoff of
 /// the solve).
@@ -42,6 +46,48 @@ pub fn static_tensions(directions: &[Vector3<f64>], weight: f64) -> Vec<f64> {
         .iter()
         .map(|&t| t.max(0.0))
         .collect()
+}
+
+/// The force each cable pulls its vehicle with at t = 0, N, NED: along
+/// the cable toward the load, its tension in the static equilibrium of
+/// the load under the taut cables that meet it (all its cables where none
+/// is taut: the load falls onto them).
+pub(super) fn cable_pulls(
+    vehicles: &[Vehicle],
+    loads: &[LoadSpec],
+    cables: &[(&Spanned<FileCable>, CableSpec)],
+) -> Vec<nalgebra::Vector3<f64>> {
+    let mut pulls = vec![nalgebra::Vector3::zeros(); cables.len()];
+    for (j, load) in loads.iter().enumerate() {
+        let mine: Vec<usize> = (0..cables.len())
+            .filter(|&k| cables[k].1.load == j)
+            .collect();
+        let toward = |k: usize| {
+            let x = vehicles[cables[k].1.vehicle].run.initial.position;
+            (x - load.position).try_normalize(0.0).unwrap_or_default()
+        };
+        let taut = |k: &usize| {
+            let c = &cables[*k].1;
+            let x = vehicles[c.vehicle].run.initial.position;
+            let slack = super::limits::STRETCH_TOLERANCE * c.length
+                + 4.0 * f64::EPSILON * (x.norm() + load.position.norm());
+            (x - load.position).norm() >= c.length - slack
+        };
+        let mut holding: Vec<usize> = mine.iter().copied().filter(taut).collect();
+        if holding.is_empty() {
+            holding = mine;
+        }
+        let Some(&first) = holding.first() else {
+            continue;
+        };
+        let g = vehicles[cables[first].1.vehicle].run.params.gravity;
+        let directions: Vec<_> = holding.iter().map(|&k| toward(k)).collect();
+        let tensions = static_tensions(&directions, load.mass * g);
+        for ((&k, u), t) in holding.iter().zip(&directions).zip(tensions) {
+            pulls[k] = -u * t;
+        }
+    }
+    pulls
 }
 
 /// The minimum-norm least-squares solution of `a x = b`.

@@ -14,7 +14,7 @@ pub(crate) use file::capped;
 mod format;
 pub mod keys;
 pub mod limits;
-pub mod load_share;
+mod load_share;
 mod reference;
 mod relaxed;
 pub mod text;

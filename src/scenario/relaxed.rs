@@ -113,6 +113,14 @@ impl Reader<'_> {
             None => [0.0; 3],
         };
         let spec = world.first_mut();
+        if spec.params.gravity == 0.0 {
+            return Err(self.invalid(
+                Some(table.span()),
+                format!(
+                    "{here}: `gravity` is 0, so nothing weighs on the rotors and there is no hover to relax; give a positive `gravity` or remove `[relaxed_hover]`"
+                ),
+            ));
+        }
         let solved = match &t.max_rpm {
             Some(v) => {
                 let max = self.scalar(v, "relaxed_hover.max_rpm", &MAX_RPM)?;
@@ -123,6 +131,19 @@ impl Reader<'_> {
         let blame = t.ratio.as_ref().map_or(table.span(), Spanned::span);
         let hover =
             solved.map_err(|e| self.invalid(Some(blame), format!("`relaxed_hover`: {e}")))?;
+        let fastest = hover.rpm.iter().copied().fold(0.0, f64::max);
+        if fastest > limits::RPM.max {
+            return Err(self.invalid(
+                Some(table.span()),
+                format!(
+                    "{here}: the relaxed hover of this vehicle ({} kg) needs a rotor at {} rpm, past the {} rpm a rotor speed may take ({}); lighten the vehicle or give it stronger rotors (`thrust_coefficient`)",
+                    limits::Num(spec.params.mass),
+                    limits::Num(fastest),
+                    limits::Num(limits::RPM.max),
+                    limits::RPM.why
+                ),
+            ));
+        }
         spec.initial = hover.state_at(Vector3::from(position));
         spec.rotors = crate::sim::RotorCommand::Constant(hover.rpm);
         spec.environment.health = Some(hover.health());

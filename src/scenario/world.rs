@@ -328,17 +328,6 @@ impl Reader<'_> {
             }
             None => format!("{}-{}", vehicle_names[vehicle], load_names[load]),
         };
-        let name_span = c.name.as_ref().map_or(table.span(), Spanned::span);
-        if let Some((first, _)) = earlier.iter().find(|(_, e)| e.name == name) {
-            return Err(self.invalid(
-                Some(name_span),
-                format!(
-                    "`cable.name`: a cable named {} is already given at line {}; give this one a `name` of its own",
-                    quote(&name),
-                    self.position(first.span().start).0
-                ),
-            ));
-        }
         if let Some((first, _)) = earlier
             .iter()
             .find(|(_, e)| e.vehicle == vehicle && e.load == load)
@@ -346,9 +335,20 @@ impl Reader<'_> {
             return Err(self.invalid(
                 Some(c.load.span()),
                 format!(
-                    "`cable.load`: vehicle {} and load {} are already joined by the cable at line {}; one cable joins a vehicle to a load",
+                    "`cable.load`: vehicle {} and load {} are already joined by the cable at line {}; two cables may not join the same vehicle and load (both would run from the vehicle's centre to the load's, so they act as one cable: give one cable with the length and stiffness you mean)",
                     quote(vehicle_names[vehicle]),
                     quote(load_names[load]),
+                    self.position(first.span().start).0
+                ),
+            ));
+        }
+        let name_span = c.name.as_ref().map_or(table.span(), Spanned::span);
+        if let Some((first, _)) = earlier.iter().find(|(_, e)| e.name == name) {
+            return Err(self.invalid(
+                Some(name_span),
+                format!(
+                    "`cable.name`: a cable named {} is already given at line {}; give this one a `name` of its own",
+                    quote(&name),
                     self.position(first.span().start).0
                 ),
             ));

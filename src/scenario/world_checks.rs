@@ -52,14 +52,18 @@ impl Reader<'_> {
                     Cable::Inextensible => 0.0,
                     Cable::Elastic { stiffness, .. } => spec.mass * g / stiffness,
                 };
-                spec.position = start.position + nalgebra::Vector3::z() * (first.length + stretch);
+                // Only the down component moves: `e3 * inf` would make the
+                // others NaN (0 * inf) where a soft cable's stretch overflows.
+                let below = first.length + stretch;
+                spec.position = start.position;
+                spec.position.z += below;
                 spec.velocity = start.velocity;
                 let within = limits::POSITION.check_all(spec.position.as_slice(), "entry ");
                 if let (Err(e), Some(h)) = (within, &load.table.get_ref().hanging) {
                     return Err(self.invalid(
                         Some(h.span()),
                         format!(
-                            "`load.hanging`: load {} would hang {} m below its vehicle (the cable's length and its static stretch mL g / k), at {}: its position {e}",
+                            "`load.hanging`: load {} would hang {} m below its vehicle (the cable's length and its static stretch mL g / k), at {}: its position {e}; stiffen the cable (`cable.stiffness`) or shorten it",
                             quote(&spec.name),
                             Num(first.length + stretch),
                             vector(&spec.position)
@@ -313,7 +317,7 @@ impl Reader<'_> {
         loads: &[LoadSpec],
         cables: &[(&Spanned<FileCable>, CableSpec)],
     ) -> Result<(), ScenarioError> {
-        let pulls = cable_pulls(vehicles, loads, cables);
+        let pulls = super::load_share::cable_pulls(vehicles, loads, cables);
         for (i, v) in vehicles.iter().enumerate() {
             let (Some(closed), Some(span)) = (
                 &v.run.controller,
@@ -353,48 +357,6 @@ impl Reader<'_> {
         }
         Ok(())
     }
-}
-
-/// The force each cable pulls its vehicle with at t = 0, N, NED: along
-/// the cable toward the load, its tension in the static equilibrium of
-/// the load under the taut cables that meet it (all its cables where none
-/// is taut: the load falls onto them).
-fn cable_pulls(
-    vehicles: &[Vehicle],
-    loads: &[LoadSpec],
-    cables: &[(&Spanned<FileCable>, CableSpec)],
-) -> Vec<nalgebra::Vector3<f64>> {
-    let mut pulls = vec![nalgebra::Vector3::zeros(); cables.len()];
-    for (j, load) in loads.iter().enumerate() {
-        let mine: Vec<usize> = (0..cables.len())
-            .filter(|&k| cables[k].1.load == j)
-            .collect();
-        let toward = |k: usize| {
-            let x = vehicles[cables[k].1.vehicle].run.initial.position;
-            (x - load.position).try_normalize(0.0).unwrap_or_default()
-        };
-        let taut = |k: &usize| {
-            let c = &cables[*k].1;
-            let x = vehicles[c.vehicle].run.initial.position;
-            let slack = limits::STRETCH_TOLERANCE * c.length
-                + 4.0 * f64::EPSILON * (x.norm() + load.position.norm());
-            (x - load.position).norm() >= c.length - slack
-        };
-        let mut holding: Vec<usize> = mine.iter().copied().filter(taut).collect();
-        if holding.is_empty() {
-            holding = mine;
-        }
-        let Some(&first) = holding.first() else {
-            continue;
-        };
-        let g = vehicles[cables[first].1.vehicle].run.params.gravity;
-        let directions: Vec<_> = holding.iter().map(|&k| toward(k)).collect();
-        let tensions = super::load_share::static_tensions(&directions, load.mass * g);
-        for ((&k, u), t) in holding.iter().zip(&directions).zip(tensions) {
-            pulls[k] = -u * t;
-        }
-    }
-    pulls
 }
 
 /// `[n, e, d]`, m.
