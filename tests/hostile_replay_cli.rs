@@ -140,3 +140,40 @@ fn a_replayed_closed_loop_run_draws_its_recorded_reference_path() {
     let scenario = replay::scenario("spin", "", read.recording, 60).unwrap();
     assert!(scenario_references(&scenario)[0].is_empty());
 }
+
+#[test]
+fn a_huge_unknown_key_in_a_mapping_is_refused_with_a_short_message() {
+    // Issue 21: the mapping reader passed the TOML parser's message on
+    // uncut, and the parser echoes the key: a 200,000-character key gave
+    // a message as long (the sweep and scenario readers cut theirs).
+    let key = "k".repeat(200_000);
+    let text = format!("time = \"t\"\nposition = [\"x\", \"y\", \"z\"]\n{key} = 1\n");
+    let e = quadframe::replay::Mapping::from_toml("m.toml", &text).unwrap_err();
+    let message = e.to_string();
+    assert!(message.starts_with("m.toml:3:"), "{}", &message[..200]);
+    assert!(message.len() < 1000, "{} characters", message.len());
+    assert!(message.contains("more characters"), "{message}");
+    // Through the binary: a mapping file is at most 64 KiB, so 60,000.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let key = "k".repeat(60_000);
+    std::fs::write(
+        d.join("m.toml"),
+        format!("time = \"t\"\nposition = [\"x\", \"y\", \"z\"]\n{key} = 1\n"),
+    )
+    .unwrap();
+    std::fs::write(d.join("log.csv"), "t,x,y,z\n0,0,0,0\n1,1,0,0\n").unwrap();
+    let err = refused(
+        d,
+        &[
+            "--replay",
+            "log.csv",
+            "--replay-map",
+            "m.toml",
+            "--csv",
+            "o.csv",
+        ],
+    );
+    assert!(err.contains("m.toml:3:"), "{}", &err[..200.min(err.len())]);
+    assert!(err.len() < 1000, "{} characters", err.len());
+}

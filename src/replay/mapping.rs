@@ -226,7 +226,10 @@ impl Mapping {
         };
         let file: MapFile = toml::from_str(text).map_err(|e| {
             let position = e.span().map(|s| line_column(text, s.start));
-            invalid(position, e.message().trim().to_string())
+            // Cut as the scenario reader cuts its own: the parser echoes a
+            // hostile key, which must not make the message as large as the
+            // input.
+            invalid(position, crate::scenario::capped(e.message().trim()))
         })?;
         let given = [
             file.quaternion.is_some(),
