@@ -10,12 +10,21 @@
 //! It runs PROPTEST_CASES inputs per target (4096 by default, under a
 //! second); QUADFRAME_FUZZ_SECONDS=600 runs each target for that long
 //! instead and prints how many inputs ran (`-- --nocapture` shows it).
+//!
+//! Seeds: a plain `cargo test` draws every target's inputs from one fixed
+//! seed ([`FIXED_SEED`]), so that CI sees the same inputs on every run and
+//! a red run is a change in quadframe, not a new draw. To explore, set
+//! QUADFRAME_FUZZ_SEED=random (a fresh seed per run, printed with any
+//! failure) or QUADFRAME_FUZZ_SEED=N (seed N; proptest's own
+//! PROPTEST_RNG_SEED=N does the same); a failure prints the input, to be
+//! kept as a regression test. QUADFRAME_FUZZ_SECONDS batches use seeds
+//! N, N + 1, ... from the one chosen (a fresh one each where random).
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
 use quadframe::scenario::limits::{self, Bound};
 use quadframe::scenario::{BUILT_IN, Overrides, Scenario, text};
 use quadframe::sim::{Integrator, Simulation};
@@ -29,6 +38,31 @@ use mutate::{
     CONTROL_TOKENS, ENVIRONMENT_TOKENS, EXTREMES, Mutation, TOKENS, WORLD_TOKENS, apply, mutation,
 };
 
+/// The seed of a plain run's inputs (any fixed number: the inputs it
+/// draws are the ones CI has always passed).
+const FIXED_SEED: u64 = 0x5eed_0021;
+
+/// The seed of batch `batch`: QUADFRAME_FUZZ_SEED's (`random`, or a
+/// number), else PROPTEST_RNG_SEED's, else [`FIXED_SEED`]; batches count
+/// up from it.
+fn seed(batch: u64) -> RngSeed {
+    let chosen = match std::env::var("QUADFRAME_FUZZ_SEED").ok().as_deref() {
+        Some("random") => RngSeed::Random,
+        Some(n) => match n.parse() {
+            Ok(n) => RngSeed::Fixed(n),
+            Err(_) => panic!("QUADFRAME_FUZZ_SEED={n}: expected `random` or a whole number"),
+        },
+        None => match Config::default().rng_seed {
+            RngSeed::Random => RngSeed::Fixed(FIXED_SEED),
+            given => given,
+        },
+    };
+    match chosen {
+        RngSeed::Fixed(n) => RngSeed::Fixed(n.wrapping_add(batch)),
+        RngSeed::Random => RngSeed::Random,
+    }
+}
+
 /// Run `check` on inputs from `strategy`: PROPTEST_CASES of them, or for
 /// QUADFRAME_FUZZ_SECONDS seconds. Returns how many ran.
 fn fuzz<S: Strategy>(
@@ -40,9 +74,10 @@ fn fuzz<S: Strategy>(
         .ok()
         .and_then(|s| s.parse().ok());
     // Failures are reported, not saved into the checkout.
-    let config = |cases| Config {
+    let config = |cases, batch| Config {
         cases,
         failure_persistence: None,
+        rng_seed: seed(batch),
         ..Config::default()
     };
     let mut ran = 0u64;
@@ -53,7 +88,7 @@ fn fuzz<S: Strategy>(
                 Some(_) => Config::default().cases,
                 None => 4096,
             };
-            let mut runner = TestRunner::new(config(cases));
+            let mut runner = TestRunner::new(config(cases, 0));
             if let Err(e) = runner.run(&strategy, &check) {
                 panic!("{target}: {e}");
             }
@@ -61,9 +96,11 @@ fn fuzz<S: Strategy>(
         }
         Some(s) => {
             let end = Instant::now() + Duration::from_secs(s);
+            let mut batch = 0;
             while Instant::now() < end {
-                // A fresh runner, with a fresh random seed, per batch.
-                let mut runner = TestRunner::new(config(1000));
+                // A fresh runner, with the next seed, per batch.
+                let mut runner = TestRunner::new(config(1000, batch));
+                batch += 1;
                 if let Err(e) = runner.run(&strategy, &check) {
                     panic!("{target} after {ran} inputs: {e}");
                 }
@@ -434,4 +471,26 @@ fn the_mutations_do_change_the_files() {
         let parsed = Scenario::parse("spin.toml", &edited, "spin").ok();
         assert_ne!(parsed, original, "{m:?} left the scenario the same");
     }
+}
+
+#[test]
+fn a_plain_run_draws_the_same_inputs_every_time() {
+    // CI must not go red on a new draw: without QUADFRAME_FUZZ_SEED, two
+    // runners draw the same inputs.
+    if std::env::var_os("QUADFRAME_FUZZ_SEED").is_some() {
+        eprintln!("SKIPPED: QUADFRAME_FUZZ_SEED is set: seeds chosen by hand");
+        return;
+    }
+    use proptest::strategy::ValueTree;
+    let draw = || {
+        let config = Config {
+            rng_seed: seed(0),
+            ..Config::default()
+        };
+        let mut runner = TestRunner::new(config);
+        (0..8)
+            .map(|_| any::<u64>().new_tree(&mut runner).unwrap().current())
+            .collect::<Vec<u64>>()
+    };
+    assert_eq!(draw(), draw());
 }
