@@ -213,6 +213,16 @@ fn record(cells: Vec<String>) -> String {
 
 /// Fields in a CSV record line.
 pub fn field_count(line: &str) -> usize {
+    // A row with no quote is its commas plus one: read so without a CSV
+    // reader (each costs a buffer), which made a resume of 200,000 kept
+    // rows take seconds.
+    let unquoted = line.trim_end_matches(['\n', '\r']);
+    if !unquoted.contains('"') {
+        return match unquoted.is_empty() {
+            true => 0,
+            false => unquoted.split(',').count(),
+        };
+    }
     let mut r = csv::ReaderBuilder::new()
         .has_headers(false)
         .from_reader(line.as_bytes());
@@ -224,6 +234,13 @@ pub fn field_count(line: &str) -> usize {
 
 /// Field `n` (from 0) of a CSV record line.
 pub fn field(line: &str, n: usize) -> Option<String> {
+    let unquoted = line.trim_end_matches(['\n', '\r']);
+    if !unquoted.contains('"') {
+        return match unquoted.is_empty() {
+            true => None,
+            false => unquoted.split(',').nth(n).map(str::to_string),
+        };
+    }
     let mut r = csv::ReaderBuilder::new()
         .has_headers(false)
         .from_reader(line.as_bytes());
@@ -311,4 +328,37 @@ pub fn resumable(
         }
     }
     Ok(kept)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_are_split_as_a_csv_reader_splits_them() {
+        let csv_count = |line: &str| {
+            let mut r = csv::ReaderBuilder::new()
+                .has_headers(false)
+                .from_reader(line.as_bytes());
+            r.records()
+                .next()
+                .and_then(Result::ok)
+                .map_or(0, |rec| rec.len())
+        };
+        for line in [
+            "",
+            "\n",
+            "0,0.02,ok,,1\n",
+            "3,a,b\r\n",
+            "7,,,\n",
+            "1,\"a,b\",c\n",
+        ] {
+            assert_eq!(field_count(line), csv_count(line), "{line:?}");
+        }
+        assert_eq!(field("0,0.02,ok,,1\n", 2).as_deref(), Some("ok"));
+        assert_eq!(field("0,0.02,ok,,1\n", 3).as_deref(), Some(""));
+        assert_eq!(field("0,0.02,ok,,1\n", 4).as_deref(), Some("1"));
+        assert_eq!(field("0,0.02\n", 5), None);
+        assert_eq!(field("1,\"a,b\",c\n", 2).as_deref(), Some("c"));
+    }
 }
