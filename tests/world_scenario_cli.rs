@@ -276,16 +276,24 @@ fn duplicate_names_are_refused_at_the_second() {
         &[],
         &["bad.toml:9:8", "`load.name`", "\"b\"", "line 5"],
     );
-    // Two cables between the same bodies.
+    // Two cables between the same bodies: refused for the pair, whatever
+    // their names (a default-named second one is not told to take a name
+    // of its own, only to be refused for the pair once named).
     let body = format!("{TWO}{CABLE_AP}{CABLE_AP}");
-    refused(
+    let err = refused(
         &body,
         &[],
-        &["bad.toml:16:1", "`cable.name`", "\"a-p\"", "line 12"],
+        &["bad.toml:18:8", "`cable.load`", "already joined", "line 12"],
     );
+    assert!(!err.contains("of its own"), "{err}");
     let named = CABLE_AP.replace("length", "name = \"other\"\nlength");
     let body = format!("{TWO}{CABLE_AP}{named}");
     refused(&body, &[], &["`cable.load`", "already joined", "line 12"]);
+    // Two cables of one name on different pairs.
+    let first = CABLE_AP.replace("length", "name = \"x\"\nlength");
+    let second = first.replace("vehicle = \"a\"", "vehicle = \"b\"");
+    let body = format!("{TWO}{first}{second}");
+    refused(&body, &[], &["`cable.name`", "\"x\"", "line 12"]);
 }
 
 #[test]
@@ -625,7 +633,7 @@ length = 0.5
     refused(
         body,
         &[],
-        &["bad.toml:4:1", "vehicle \"a\"", "0.2 kg", "max_rpm"],
+        &["bad.toml:4:1", "vehicle \"a\"", "1.962", "max_rpm"],
     );
 }
 
