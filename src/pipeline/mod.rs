@@ -17,6 +17,7 @@ mod draw;
 pub mod flight;
 mod options;
 mod plan;
+mod recorded;
 mod simulate;
 
 use std::path::PathBuf;
@@ -35,6 +36,7 @@ pub use options::{
     FrameSelection, NoSamples, Outputs, RunOptions, RunReport, StartOutside, default_workers,
 };
 pub use plan::Plan;
+pub use recorded::{recorded_path, scenario_references};
 
 use crate::error::Error;
 use crate::output::csv::CsvWriter;
@@ -102,8 +104,7 @@ fn bounds_of(scenario: &Scenario, simulation: &mut WorldSimulation) -> (Bounds, 
             .including(content::cable_points(&scenario.world, &sample));
         tension = content::most_tension(tension, &sample);
     }
-    for vehicle in &scenario.world.vehicles {
-        let reference = reference_path(&vehicle.run);
+    for reference in scenario_references(scenario) {
         let wanted = reference
             .iter()
             .map(|p| p.position)
@@ -162,7 +163,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
     let csv = outputs
         .csv
         .as_deref()
-        .map(|path| CsvWriter::create(path, &scenario.world))
+        .map(|path| CsvWriter::for_scenario(path, scenario))
         .transpose()?;
     let series = outputs
         .plots

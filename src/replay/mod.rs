@@ -58,6 +58,17 @@ pub const OWN_COLUMNS: [&str; 30] = [
 /// Columns `t` to `r33`: what a quadframe CSV must start with.
 pub const OWN_STATE_COLUMNS: usize = 19;
 
+/// The groups of environment columns that may follow [`OWN_COLUMNS`] in
+/// quadframe's own CSV, in their order there: wind, efficiency, ground
+/// effect, ground (`output::csv`'s groups; tests/hostile_replay_cli.rs
+/// checks they agree).
+pub const OWN_ENVIRONMENT_GROUPS: [&[&str]; 4] = [
+    &["wind_n", "wind_e", "wind_d"],
+    &["eff1", "eff2", "eff3", "eff4"],
+    &["ge1", "ge2", "ge3", "ge4"],
+    &["contact_n", "contact_e", "contact_d", "height"],
+];
+
 /// What a CSV's columns are.
 #[derive(Debug, Clone, PartialEq)]
 #[allow(clippy::large_enum_variant)] // one per file read: a box would buy nothing
@@ -278,10 +289,22 @@ pub fn scenario(
         });
     }
     let name = crate::scenario::text::name_from_stem(name);
-    // The recording's duration, written in Rust's shortest round-trip form.
+    // Output samples at k / fps up to the last row's time: the run lasts
+    // the whole intervals within the recording.
+    let intervals = (recording.duration() * f64::from(fps) * (1.0 + 1e-12)).floor();
+    if intervals < 1.0 {
+        return Err(ReplayError::Invalid {
+            origin: Origin::Flag("--fps"),
+            message: format!(
+                "the recording lasts {} s, less than one output interval (1/{fps} s): give a higher --fps",
+                recording.duration()
+            ),
+        });
+    }
+    // Written in Rust's shortest round-trip form.
     let text = format!(
         "duration = {:?}\nfps = {fps}\n[rotors]\nrpm = [0.0, 0.0, 0.0, 0.0]\n",
-        recording.duration()
+        intervals / f64::from(fps)
     );
     let mut scenario =
         Scenario::parse("replay", &text, &name).map_err(|e| ReplayError::Invalid {

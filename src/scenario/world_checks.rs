@@ -52,14 +52,18 @@ impl Reader<'_> {
                     Cable::Inextensible => 0.0,
                     Cable::Elastic { stiffness, .. } => spec.mass * g / stiffness,
                 };
-                spec.position = start.position + nalgebra::Vector3::z() * (first.length + stretch);
+                // Only the down component moves: `e3 * inf` would make the
+                // others NaN (0 * inf) where a soft cable's stretch overflows.
+                let below = first.length + stretch;
+                spec.position = start.position;
+                spec.position.z += below;
                 spec.velocity = start.velocity;
                 let within = limits::POSITION.check_all(spec.position.as_slice(), "entry ");
                 if let (Err(e), Some(h)) = (within, &load.table.get_ref().hanging) {
                     return Err(self.invalid(
                         Some(h.span()),
                         format!(
-                            "`load.hanging`: load {} would hang {} m below its vehicle (the cable's length and its static stretch mL g / k), at {}: its position {e}",
+                            "`load.hanging`: load {} would hang {} m below its vehicle (the cable's length and its static stretch mL g / k), at {}: its position {e}; stiffen the cable (`cable.stiffness`) or shorten it",
                             quote(&spec.name),
                             Num(first.length + stretch),
                             vector(&spec.position)
@@ -302,8 +306,10 @@ impl Reader<'_> {
         Err(self.invalid(Some(span.0), span.1))
     }
 
-    /// A closed-loop vehicle's rotors hold it and what it carries (each of
-    /// its loads shared among the cables that hold it) in hover.
+    /// A closed-loop vehicle's rotors hold it and the pull of the loads it
+    /// carries in hover: each cable's pull is its share of its load's
+    /// weight at t = 0, the tension of the taut cables meeting at the load
+    /// in static equilibrium ([`super::load_share`]), along the cable.
     fn lift(
         &self,
         list: &[Spanned<FileVehicle>],
@@ -311,6 +317,7 @@ impl Reader<'_> {
         loads: &[LoadSpec],
         cables: &[(&Spanned<FileCable>, CableSpec)],
     ) -> Result<(), ScenarioError> {
+        let pulls = super::load_share::cable_pulls(vehicles, loads, cables);
         for (i, v) in vehicles.iter().enumerate() {
             let (Some(closed), Some(span)) = (
                 &v.run.controller,
@@ -318,26 +325,29 @@ impl Reader<'_> {
             ) else {
                 continue;
             };
-            let carried: f64 = cables
+            let pull: nalgebra::Vector3<f64> = cables
                 .iter()
-                .filter(|(_, c)| c.vehicle == i)
-                .map(|(_, c)| {
-                    let holders = cables.iter().filter(|(_, o)| o.load == c.load).count();
-                    loads[c.load].mass / holders as f64
-                })
+                .zip(&pulls)
+                .filter(|((_, c), _)| c.vehicle == i)
+                .map(|(_, p)| p)
                 .sum();
+            // A vehicle too heavy for its own rotors is the vehicle check's.
+            if pull == nalgebra::Vector3::zeros() {
+                continue;
+            }
             let p = &v.run.params;
-            let need = (p.mass + carried) * p.gravity;
+            // The rotors balance the vehicle's weight and the cables' pull.
+            let need = (nalgebra::Vector3::z() * (p.mass * p.gravity) + pull).norm();
             let max = closed.limits.max_rpm;
             let available = 4.0 * p.thrust_coefficient * max * max;
-            if carried > 0.0 && need > available {
+            if need > available {
                 return Err(self.invalid(
                     Some(span),
                     format!(
-                        "vehicle {}: hovering with its {} kg and the {} kg of load it carries takes {} N of thrust, more than the {} N its rotors give at `controller.max_rpm` = {} rpm; lighten the load or share it among more cables",
+                        "vehicle {}: hovering with its {} kg against the {} N its cables pull with at t = 0 (its share of the load's weight, from the cables' directions) takes {} N of thrust, more than the {} N its rotors give at `controller.max_rpm` = {} rpm; lighten the load, or hang it so that the other cables take more of it",
                         quote(&v.name),
                         Num(p.mass),
-                        Num(carried),
+                        Num(pull.norm()),
                         Num(need),
                         Num(available),
                         Num(max)
