@@ -600,7 +600,7 @@ fn the_documented_closed_loop_example_is_accepted() {
         .unwrap_or_else(|e| panic!("{e}\n{text}"));
     let controller = scenario.spec().controller.clone().expect("a closed loop");
     assert_eq!(controller.motor.time_constant(), Some(0.05));
-    assert_eq!(controller.gains.kx[2], 0.405);
+    assert_eq!(controller.law.gain("kx").unwrap()[2], 0.405);
 }
 
 #[test]
@@ -615,25 +615,31 @@ fn one_number_is_a_gain_on_every_axis_and_omitted_gains_follow_the_vehicle() {
             .unwrap()
     };
     let scalar = parse(&with_controller_line("kx = 0.2\nkw = [1e-3, 2e-3, 3e-3]"));
-    assert_eq!(scalar.gains.kx, nalgebra::Vector3::new(0.2, 0.2, 0.2));
-    assert_eq!(scalar.gains.kw, nalgebra::Vector3::new(1e-3, 2e-3, 3e-3));
+    assert_eq!(
+        scalar.law.gain("kx").unwrap(),
+        nalgebra::Vector3::new(0.2, 0.2, 0.2)
+    );
+    assert_eq!(
+        scalar.law.gain("kw").unwrap(),
+        nalgebra::Vector3::new(1e-3, 2e-3, 3e-3)
+    );
     let heavy = parse(&format!(
         "{GOOD}[vehicle]\nmass = 0.054\ninertia = [2e-5, 2e-5, 3e-5]\n"
     ));
     assert_eq!(
-        heavy.gains.kx,
+        heavy.law.gain("kx").unwrap(),
         nalgebra::Vector3::new(6.5, 6.5, 15.0) * 0.054
     );
     assert_eq!(
-        heavy.gains.kv,
+        heavy.law.gain("kv").unwrap(),
         nalgebra::Vector3::new(4.0, 4.0, 9.0) * 0.054
     );
     assert_eq!(
-        heavy.gains.kr,
+        heavy.law.gain("kr").unwrap(),
         nalgebra::Vector3::new(2e-5, 2e-5, 3e-5) * 544.0
     );
     assert_eq!(
-        heavy.gains.kw,
+        heavy.law.gain("kw").unwrap(),
         nalgebra::Vector3::new(2e-5, 2e-5, 3e-5) * 46.64
     );
 }

@@ -172,10 +172,10 @@ fn check(text: &str, o: &Overrides) -> Result<(), TestCaseError> {
     }
     if let Some(c) = &spec.controller {
         for i in 0..3 {
-            within(&limits::KX, c.gains.kx[i], "kx")?;
-            within(&limits::KV, c.gains.kv[i], "kv")?;
-            within(&limits::KR, c.gains.kr[i], "kr")?;
-            within(&limits::KW, c.gains.kw[i], "kw")?;
+            within(&limits::KX, c.law.gain("kx").unwrap()[i], "kx")?;
+            within(&limits::KV, c.law.gain("kv").unwrap()[i], "kv")?;
+            within(&limits::KR, c.law.gain("kr").unwrap()[i], "kr")?;
+            within(&limits::KW, c.law.gain("kw").unwrap()[i], "kw")?;
         }
         within(&limits::RPM, c.limits.min_rpm, "min_rpm")?;
         within(&limits::RPM, c.limits.max_rpm, "max_rpm")?;

@@ -13,14 +13,9 @@ use super::limits::{self, Bound, Min};
 use super::values::{Gain, RateValue, quote};
 use crate::sim::control::mixer::{MixerError, RotorLimits};
 use crate::sim::control::motor::MotorLag;
-use crate::sim::control::{
-    ClosedLoop, ControlRate, ControllerError, GeometricGains, Reference, peak_thrust,
-};
+use crate::sim::control::{ClosedLoop, ControlRate, ControllerError, Law, Reference, peak_thrust};
 use crate::sim::run::RunSpec;
 use crate::sim::{Integrator, VehicleParams};
-
-/// The controller types a `[controller]` table may name.
-const CONTROLLERS: [&str; 1] = ["geometric"];
 
 /// Where the integrator of the run was chosen, for the checks that
 /// depend on it.
@@ -124,26 +119,36 @@ impl Reader<'_> {
         c: &FileController,
         params: &VehicleParams,
     ) -> Result<ClosedLoop, ScenarioError> {
-        if !CONTROLLERS.contains(&c.kind.get_ref().as_str()) {
+        let kind = c.kind.get_ref();
+        let Some(mut law) = Law::default_named(kind, params) else {
             return Err(self.invalid(
                 Some(c.kind.span()),
                 format!(
                     "`controller.type`: unknown controller type {}; expected one of: {}",
-                    quote(c.kind.get_ref()),
-                    CONTROLLERS.join(", ")
+                    quote(kind),
+                    Law::NAMES.join(", ")
                 ),
             ));
-        }
-        let mut gains = GeometricGains::default_for(params);
+        };
         let fields = [
-            (&c.kx, "controller.kx", &limits::KX, &mut gains.kx),
-            (&c.kv, "controller.kv", &limits::KV, &mut gains.kv),
-            (&c.kr, "controller.kr", &limits::KR, &mut gains.kr),
-            (&c.kw, "controller.kw", &limits::KW, &mut gains.kw),
+            (&c.kx, "kx", &limits::KX),
+            (&c.kv, "kv", &limits::KV),
+            (&c.kr, "kr", &limits::KR),
+            (&c.kw, "kw", &limits::KW),
         ];
-        for (value, field, bound, slot) in fields {
-            if let Some(value) = value {
-                *slot = Vector3::from(self.gain(value, field, bound)?);
+        for (value, name, bound) in fields {
+            let Some(value) = value else { continue };
+            let field = format!("controller.{name}");
+            let gain = Vector3::from(self.gain(value, &field, bound)?);
+            if !law.set_gain(name, gain) {
+                return Err(self.invalid(
+                    Some(value.span()),
+                    format!(
+                        "`{field}`: the {} controller has no gain {name}; its gains: {}",
+                        quote(kind),
+                        law.gain_names().join(", ")
+                    ),
+                ));
             }
         }
         let rate = match &c.rate {
@@ -179,7 +184,7 @@ impl Reader<'_> {
             }
         };
         Ok(ClosedLoop {
-            gains,
+            law,
             rate,
             limits,
             motor,

@@ -9,8 +9,6 @@
 //! and `[[rotor_failure]]` at the top apply to every vehicle; a
 //! `[[vehicle]]`'s own `[vehicle.drag]` (...) replaces the top one for it.
 
-use std::ops::Range;
-
 use toml::Spanned;
 
 use super::environment_format::{FileDrag, FileGround, FileGroundEffect};
@@ -331,32 +329,6 @@ impl Reader<'_> {
         }
         Ok(out)
     }
-}
-
-/// Where the first environment table of a vehicle is: its own (`own`, a
-/// `[[vehicle]]` of a world), else the file's top-level one.
-pub(super) fn first_table(file: &FileScenario, own: Option<&FileVehicle>) -> Option<Range<usize>> {
-    let mine = own.and_then(|v| {
-        [
-            v.ground_effect.as_ref().map(Spanned::span),
-            v.drag.as_ref().map(Spanned::span),
-            v.rotor_failure.as_ref().map(Spanned::span),
-        ]
-        .into_iter()
-        .flatten()
-        .min_by_key(|s| s.start)
-    });
-    let top = [
-        file.ground.as_ref().map(Spanned::span),
-        file.ground_effect.as_ref().map(Spanned::span),
-        file.drag.as_ref().map(Spanned::span),
-        file.wind.as_ref().map(Spanned::span),
-        file.rotor_failure.as_ref().map(Spanned::span),
-    ]
-    .into_iter()
-    .flatten()
-    .min_by_key(|s| s.start);
-    mine.or(top)
 }
 
 /// A vehicle's own table, read (and named) as the vehicle's, else the

@@ -263,17 +263,10 @@ impl Reader<'_> {
                     );
                 }
             },
-            RigError::Environment { vehicle } => {
-                let own = world.vehicles.iter().position(|v| v.name == *vehicle);
-                let span = super::environment::first_table(file, own.map(|i| list[i].get_ref()));
-                return Err(self.invalid(span, message));
-            }
             RigError::TooManyCables { .. } | RigError::Grid { .. } => {
                 let body = match &problem {
                     RigError::TooManyCables { body, .. } | RigError::Grid { body, .. } => body,
-                    RigError::Integrator { vehicle, .. } | RigError::Environment { vehicle } => {
-                        vehicle
-                    }
+                    RigError::Integrator { vehicle, .. } => vehicle,
                 };
                 let rig = world.rigs().into_iter().find(|r| {
                     r.vehicles.iter().any(|&v| world.vehicles[v].name == *body)

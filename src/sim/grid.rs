@@ -1,6 +1,7 @@
 //! The arithmetic of the step grid of [`super::run::RunSpec`] and of a
 //! world's rigs: whole steps of at most `dt` in an interval, the gcd behind
-//! the lcm of the sample and update rates, and the span of each step.
+//! the lcm of the sample and update rates, the span of each step, and the
+//! one clock ([`GridClock`]) both walk their output intervals with.
 
 /// Steps of at most `dt` in an interval, as a float.
 pub(crate) fn whole_steps(interval: f64, dt: f64) -> f64 {
@@ -24,6 +25,59 @@ pub(crate) fn gcd(mut a: u64, mut b: u64) -> u64 {
         (a, b) = (b, a % b);
     }
     a
+}
+
+/// The step grid of a run or a rig: samples at `k / fps`, each output
+/// interval cut into `steps_per_sample` steps of `step` s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct GridClock {
+    /// Output samples per second.
+    pub fps: f64,
+    /// Steps per output interval.
+    pub steps_per_sample: u64,
+    /// The step, s.
+    pub step: f64,
+}
+
+/// One step of the grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct GridStep {
+    /// Global index of the step from t = 0.
+    pub n: u64,
+    /// Start and end, s.
+    pub t0: f64,
+    pub t1: f64,
+    /// True on every [`crate::sim::run::STOP_CHECK_INTERVAL`]-th step of
+    /// an interval: the stop flag is read before it.
+    pub check_stop: bool,
+    /// The interval's last step (it ends at the sample itself).
+    pub last: bool,
+}
+
+impl GridClock {
+    /// Time of sample `k`, s.
+    #[inline]
+    pub fn time(&self, k: u64) -> f64 {
+        k as f64 / self.fps
+    }
+
+    /// The steps of the output interval that ends at sample `k >= 1`.
+    #[inline]
+    pub fn interval(&self, k: u64) -> impl Iterator<Item = GridStep> + use<> {
+        use crate::sim::run::STOP_CHECK_INTERVAL;
+        let (t_prev, t) = (self.time(k - 1), self.time(k));
+        let (per, h) = (self.steps_per_sample, self.step);
+        (0..per).map(move |j| {
+            let (t0, t1) = step_span(t_prev, t, j, per, h);
+            GridStep {
+                n: (k - 1) * per + j,
+                t0,
+                t1,
+                check_stop: j % STOP_CHECK_INTERVAL == STOP_CHECK_INTERVAL - 1,
+                last: j + 1 == per,
+            }
+        })
+    }
 }
 
 /// Start and end, s, of step `j` of the `n` steps of `h` seconds from

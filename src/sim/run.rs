@@ -1,7 +1,9 @@
 //! The sampled run: steps the integrator and yields a [`Sample`] at every
-//! output time `t = k / fps`. (Over 400 lines: the spec, its error and
-//! the run that reads it belong together; the environment's stepping
-//! lives in `environment/split.rs`.)
+//! output time `t = k / fps`. Every grid step is one call of the one
+//! stepping protocol ([`super::environment::hooks`]): open loop or a
+//! flight, through the environment's hooks, `()` where it is off. (Over
+//! 400 lines: the spec, its error and the run that reads it belong
+//! together.)
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -9,6 +11,7 @@ use nalgebra::Vector3;
 
 use super::control::{ClosedLoop, ControlRate, ControllerError, Flight};
 use super::dynamics::{Model, Wrench};
+use super::environment::hooks::{HeldSpeeds, Hooks};
 use super::environment::split;
 use super::environment::surroundings::Surroundings;
 use super::environment::wind::WindError;
@@ -18,7 +21,7 @@ use super::rotors::{RotorCommand, RotorLayout};
 use super::state::{Sample, State, StepSample};
 pub use super::stats::{Invariants, RunStats};
 
-use super::grid::{gcd, step_span, whole_steps};
+use super::grid::{GridClock, gcd, whole_steps};
 
 /// What a run needs: the vehicle, its start, its rotors and the timing.
 #[derive(Debug, Clone, PartialEq)]
@@ -176,15 +179,12 @@ pub struct Simulation {
     layout: RotorLayout,
     rotors: RotorCommand,
     integrator: Integrator,
-    fps: f64,
-    steps_per_sample: u64,
-    step: f64,
+    clock: GridClock,
     sample_count: u64,
     state: State,
     next_index: u64,
-    /// Rotor speeds of the cached wrench, rpm.
-    wrench_rpm: [f64; 4],
-    wrench: Wrench,
+    /// The open-loop speeds last held and their wrench (a cache).
+    held: HeldSpeeds,
     invariants: Option<Invariants>,
     stats: RunStats,
     /// The closed loop flying the run, if any.
@@ -236,15 +236,19 @@ impl Simulation {
         Simulation {
             flight,
             pending,
-            wrench: Wrench::from_rotors(&spec.params, &layout, &wrench_rpm),
-            wrench_rpm,
+            held: HeldSpeeds {
+                wrench: Wrench::from_rotors(&spec.params, &layout, &wrench_rpm),
+                rpm: wrench_rpm,
+            },
             model,
             layout,
             rotors: spec.rotors.clone(),
             integrator: spec.integrator,
-            fps: f64::from(spec.fps),
-            steps_per_sample: spec.steps_per_sample(),
-            step: spec.step(),
+            clock: GridClock {
+                fps: f64::from(spec.fps),
+                steps_per_sample: spec.steps_per_sample(),
+                step: spec.step(),
+            },
             sample_count: spec.sample_count(),
             state: spec.initial,
             next_index: 0,
@@ -284,7 +288,7 @@ impl Simulation {
 
     /// Integration step in use, s.
     pub fn step_size(&self) -> f64 {
-        self.step
+        self.clock.step
     }
 
     /// Figures so far.
@@ -300,59 +304,46 @@ impl Simulation {
         &self.model
     }
 
+    /// The open-loop wrench at time `t` (of the schedule's speeds there).
     fn wrench_at(&mut self, t: f64) -> Wrench {
         let rpm = self.rotors.rpm_at(t);
-        if rpm != self.wrench_rpm {
-            self.wrench_rpm = rpm;
-            self.wrench = Wrench::from_rotors(&self.model.params, &self.layout, &rpm);
+        if rpm != self.held.rpm {
+            self.held = HeldSpeeds {
+                rpm,
+                wrench: Wrench::from_rotors(&self.model.params, &self.layout, &rpm),
+            };
         }
-        self.wrench
-    }
-
-    /// Integrate from `t0` to `t1`, splitting at rotor schedule changes so
-    /// that the wrench is constant over every step.
-    fn advance(&mut self, mut t0: f64, t1: f64) {
-        while let Some(change) = self.rotors.next_change_after(t0).filter(|&c| c < t1) {
-            self.step_once(t0, change - t0);
-            t0 = change;
-        }
-        self.step_once(t0, t1 - t0);
-    }
-
-    /// One step of `h` seconds from time `t0`.
-    #[inline]
-    fn step_once(&mut self, t0: f64, h: f64) {
-        let wrench = self.wrench_at(t0);
-        let (state, converged) = self
-            .integrator
-            .step_checked(&self.model, &self.state, &wrench, h);
-        self.state = state;
-        self.stats.steps += 1;
-        self.stats.unconverged_steps += u64::from(!converged);
+        self.held.wrench
     }
 
     /// The grid step of global index `n`, `t0` to `t1`, through the
-    /// environment: the flight's, or open loop the rotor schedule's pieces
-    /// ([`split::open_loop`]).
-    fn step_through(&mut self, t0: f64, t1: f64, n: u64) {
-        let Some(surroundings) = self.surroundings.as_deref_mut() else {
-            return;
-        };
+    /// environment where any part of it is on, else through `()`.
+    #[inline]
+    fn grid_step(&mut self, t0: f64, t1: f64, n: u64) {
+        match self.surroundings.take() {
+            None => self.grid_step_in(&mut (), t0, t1, n),
+            Some(mut surroundings) => {
+                self.grid_step_in(&mut *surroundings, t0, t1, n);
+                self.surroundings = Some(surroundings);
+            }
+        }
+    }
+
+    /// [`Simulation::grid_step`] through `hooks`: the flight's step, or
+    /// open loop the rotor schedule's pieces ([`split::open_loop`]).
+    #[inline]
+    fn grid_step_in<H: Hooks>(&mut self, hooks: &mut H, t0: f64, t1: f64, n: u64) {
         let (state, done) = match &mut self.flight {
-            Some(flight) => flight.step_through(
-                self.integrator,
-                &self.model,
-                surroundings,
-                self.state,
-                t0,
-                t1,
-                n,
-            ),
+            Some(flight) => {
+                flight.step_through(self.integrator, &self.model, hooks, self.state, t0, t1, n)
+            }
             None => split::open_loop(
-                surroundings,
+                hooks,
                 self.integrator,
                 &self.model,
+                &self.layout,
                 &self.rotors,
+                &mut self.held,
                 self.state,
                 (t0, t1),
             ),
@@ -411,31 +402,18 @@ impl Simulation {
             return None;
         }
         let k = self.next_index;
-        let t = k as f64 / self.fps;
+        let t = self.clock.time(k);
         if k > 0 {
-            let t_prev = (k - 1) as f64 / self.fps;
-            for j in 0..self.steps_per_sample {
-                if j % STOP_CHECK_INTERVAL == STOP_CHECK_INTERVAL - 1 && self.stop_requested() {
+            for step in self.clock.interval(k) {
+                if step.check_stop && self.stop_requested() {
                     return None;
                 }
-                let (t0, t1) = step_span(t_prev, t, j, self.steps_per_sample, self.step);
-                if self.surroundings.is_some() {
-                    self.step_through(t0, t1, (k - 1) * self.steps_per_sample + j);
-                } else if let Some(flight) = &mut self.flight {
-                    let n = (k - 1) * self.steps_per_sample + j;
-                    let (state, converged) =
-                        flight.step(self.integrator, &self.model, &self.state, t0, t1 - t0, n);
-                    self.state = state;
-                    self.stats.steps += 1;
-                    self.stats.unconverged_steps += u64::from(!converged);
-                } else {
-                    self.advance(t0, t1);
-                }
+                self.grid_step(step.t0, step.t1, step.n);
                 if let Some(observe) = observe.as_mut()
-                    && j + 1 < self.steps_per_sample
+                    && !step.last
                 {
-                    let step = self.step_sample(t1);
-                    observe(&step);
+                    let sample = self.step_sample(step.t1);
+                    observe(&sample);
                 }
             }
         }
@@ -451,7 +429,7 @@ impl Simulation {
             sample
         });
         if let Some(flight) = &mut self.flight {
-            let n = k * self.steps_per_sample;
+            let n = k * self.clock.steps_per_sample;
             let (rotor_rpm, command, control) = flight.sample(n, t, &self.state);
             return Some(Ok(Sample {
                 index: k,

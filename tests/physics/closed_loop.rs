@@ -6,7 +6,7 @@
 use nalgebra::{Matrix3, Vector3};
 use quadframe::sim::control::mixer::RotorLimits;
 use quadframe::sim::control::motor::MotorLag;
-use quadframe::sim::control::{ClosedLoop, ControlRate, GeometricGains, Reference, YawLaw};
+use quadframe::sim::control::{ClosedLoop, ControlRate, GeometricGains, Law, Reference, YawLaw};
 use quadframe::sim::run::RunSpec;
 use quadframe::sim::{Integrator, RotorCommand, Sample, State, VehicleParams, so3};
 
@@ -34,7 +34,7 @@ pub(super) fn flown(
         initial,
         rotors: RotorCommand::Constant([0.0; 4]),
         controller: Some(ClosedLoop {
-            gains,
+            law: Law::Geometric(gains),
             rate,
             limits,
             motor: MotorLag::INSTANT,

@@ -5,7 +5,9 @@
 use nalgebra::Vector3;
 use quadframe::sim::control::mixer::{Mixer, RotorLimits};
 use quadframe::sim::control::motor::MotorLag;
-use quadframe::sim::control::{ControlRate, ControllerError, GeometricGains, Reference, geometric};
+use quadframe::sim::control::{
+    ControlRate, ControllerError, GeometricGains, Law, Reference, geometric,
+};
 use quadframe::sim::run::RunSpec;
 use quadframe::sim::{RotorLayout, SimError, Simulation, State, VehicleParams};
 
@@ -91,12 +93,13 @@ fn the_command_in_force_is_the_law_at_the_last_update() {
     let closed_loop = spec.controller.clone().unwrap();
     let mixer = closed_loop.mixer(&spec.params).unwrap();
     let run = samples(&spec);
+    let Law::Geometric(gains) = &closed_loop.law;
     let mut changed = 0;
     for s in &run {
         let at = &run[(s.index - s.index % 5) as usize];
         let law = geometric(
             &spec.params,
-            &closed_loop.gains,
+            gains,
             &at.state,
             &closed_loop.reference.at(at.t),
         );
@@ -108,7 +111,7 @@ fn the_command_in_force_is_the_law_at_the_last_update() {
         // The sample's own figures are the law at its own state.
         let own = geometric(
             &spec.params,
-            &closed_loop.gains,
+            gains,
             &s.state,
             &closed_loop.reference.at(s.t),
         );

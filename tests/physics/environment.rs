@@ -323,17 +323,13 @@ fn with_a_controller_a_lost_rotor_is_mixed_for_as_if_healthy_and_it_falls() {
 }
 
 #[test]
-fn a_rig_vehicle_with_an_environment_is_refused_as_the_first_item_and_a_solo_one_flies() {
-    // A rig's stepping carries no environment: refused by name, the check
-    // a scenario reader makes being the one the run yields. A vehicle in no
-    // cable runs its own Simulation, environment and all.
-    use super::world::{G, L, ML, MQ, at, cable, load, rpm_for, vehicle};
-    use quadframe::sim::cable::Cable;
-    use quadframe::sim::world::{RigError, WorldSpec};
-    use quadframe::sim::{SimError, WorldSimulation};
-    let mut drone = vehicle("d", at(Vector3::zeros()), rpm_for((MQ + ML) * G), 1e-3, 50);
-    drone.run.environment.ground = ground(1.0);
-    let mut solo = vehicle("s", at(Vector3::zeros()), [0.0; 4], 1e-3, 50);
+fn a_solo_vehicle_with_an_environment_flies_in_a_world_as_it_flies_alone() {
+    // A vehicle in no cable runs its own Simulation, environment and all
+    // (vehicles joined by cables: `world_environment.rs`).
+    use super::world::vehicle;
+    use quadframe::sim::WorldSimulation;
+    use quadframe::sim::world::WorldSpec;
+    let mut solo = vehicle("s", State::at_rest(), [0.0; 4], 1e-3, 50);
     solo.run.environment.ground = ground(1.0);
     solo.run.duration = 1.0;
     let lone = WorldSpec {
@@ -345,18 +341,6 @@ fn a_rig_vehicle_with_an_environment_is_refused_as_the_first_item_and_a_solo_one
     let alone = samples(&solo.run);
     assert_eq!(out.last().unwrap().first(), alone.last().unwrap());
     assert!(alone.last().unwrap().environment.unwrap().height.unwrap() < 0.0);
-    let world = WorldSpec {
-        vehicles: vec![drone, solo],
-        loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L), Vector3::zeros())],
-        cables: vec![cable(0, 0, L, Cable::Inextensible)],
-    };
-    let expected = RigError::Environment {
-        vehicle: "d".to_string(),
-    };
-    assert_eq!(world.check_rigs(), Err(expected.clone()));
-    let mut sim = WorldSimulation::new(&world);
-    assert_eq!(sim.next(), Some(Err(SimError::Rig(expected))));
-    assert_eq!(sim.next(), None);
 }
 
 #[test]

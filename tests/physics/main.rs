@@ -12,6 +12,7 @@ mod schemes;
 mod world;
 mod world_cables;
 mod world_control;
+mod world_environment;
 
 use quadframe::scenario::Scenario;
 use quadframe::sim::run::RunSpec;

@@ -1,8 +1,9 @@
-//! What a closed-loop run is given: the controller's gains and rate, the
+//! What a closed-loop run is given: the control law and its rate, the
 //! rotor limits the mixer keeps to, the motors' lag and the reference to
 //! follow. The run itself ([`crate::sim::Simulation`]) evaluates the law,
 //! mixes, holds the command between updates and lags the rotors.
 
+use super::Law;
 use super::geometric::GeometricGains;
 use super::mixer::{Mixer, MixerError, RotorLimits};
 use super::motor::MotorLag;
@@ -38,11 +39,11 @@ impl Default for ControlRate {
     }
 }
 
-/// A closed-loop flight: the geometric controller, flying `reference`.
+/// A closed-loop flight: a control law, flying `reference`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClosedLoop {
-    /// The law's gains, per axis.
-    pub gains: GeometricGains,
+    /// The law, with its gains.
+    pub law: Law,
     /// How often the law runs.
     pub rate: ControlRate,
     /// Rotor speed limits the mixer keeps to.
@@ -104,12 +105,12 @@ pub enum ControllerError {
 }
 
 impl ClosedLoop {
-    /// What a `[controller]` table giving only its type flies: the default
-    /// gains of `params` ([`GeometricGains::default_for`]), 500 Hz, the
+    /// What a `[controller]` table of type `geometric` and nothing else
+    /// flies: the default gains of `params` ([`GeometricGains::default_for`]), 500 Hz, the
     /// Crazyflie's rotor limits and instant motors, following `reference`.
     pub fn with_defaults(params: &VehicleParams, reference: Reference) -> ClosedLoop {
         ClosedLoop {
-            gains: GeometricGains::default_for(params),
+            law: Law::Geometric(GeometricGains::default_for(params)),
             rate: ControlRate::DEFAULT,
             limits: RotorLimits::default(),
             motor: MotorLag::INSTANT,

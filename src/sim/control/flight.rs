@@ -1,10 +1,11 @@
-//! The per-run state of a closed-loop flight: the command in force, the
-//! rotor speeds, the saturation counters, and the update and forcing rules
-//! the run ([`crate::sim::Simulation`]) steps with.
+//! The per-run state of a closed-loop flight: the law, the command in
+//! force, the rotor speeds, the saturation counters, and the update rule.
+//! How a step uses it (one protocol for a lone drone, a flight through an
+//! environment and a rig's vehicle) is in `flight_step.rs`.
 //!
-//! At a rate of r Hz the law (reference, [`geometric`], mixer) runs at the
-//! global step indices that are multiples of `steps_per_update` (the grid
-//! of [`crate::sim::run::RunSpec`] puts `t = k / r` on them), from the
+//! At a rate of r Hz the law (reference, [`Law::command`], mixer) runs at
+//! the global step indices that are multiples of `steps_per_update` (the
+//! grid of [`crate::sim::run::RunSpec`] puts `t = k / r` on them), from the
 //! state there and the reference at `k as f64 / r`, and its mixed rotor
 //! speeds are held until the next update. The rotors follow the held
 //! command through [`MotorLag::advance`] from their speeds at the update,
@@ -15,31 +16,28 @@
 
 use nalgebra::Vector3;
 
-use crate::sim::dynamics::{Model, Wrench};
-use crate::sim::environment::surroundings::RotorSpeeds;
-use crate::sim::integrator::{Forcing, Integrator};
+use crate::sim::dynamics::Wrench;
 use crate::sim::params::VehicleParams;
 use crate::sim::rotors::RotorLayout;
 use crate::sim::state::State;
 
+use super::Law;
 use super::closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats, ControllerError};
-use super::geometric::{Command, Flat, GeometricGains, geometric};
+use super::geometric::Flat;
 use super::mixer::{Mixed, Mixer};
 use super::motor::MotorLag;
 use super::reference::Reference;
 
-#[path = "flight_env.rs"]
-mod env;
-#[path = "flight_rig.rs"]
-mod rig;
-pub(crate) use rig::StepForcing;
+#[path = "flight_step.rs"]
+mod step;
+pub(crate) use step::{FlightDrive, StepForcing};
 
 /// The law, the mixer and the rotor map: what every evaluation needs.
 #[derive(Debug, Clone)]
-struct Law {
+struct Loop {
     params: VehicleParams,
     layout: RotorLayout,
-    gains: GeometricGains,
+    law: Law,
     mixer: Mixer,
     reference: Reference,
     /// A force on the vehicle other than its thrust and gravity, N,
@@ -48,18 +46,20 @@ struct Law {
     external: Vector3<f64>,
 }
 
-impl Law {
-    /// The law at `state` and time `t`, and its mix.
+impl Loop {
+    /// The law's command at `state` and time `t`, and its mix.
     #[inline]
-    fn evaluate(&self, state: &State, t: f64) -> (Command, Mixed) {
-        self.evaluate_on(state, &self.reference.at(t))
+    fn evaluate(&mut self, state: &State, t: f64) -> (Wrench, Mixed) {
+        let flat = self.reference.at(t);
+        self.evaluate_on(state, &flat)
     }
 
-    /// The law at `state` for the reference sample `flat`, and its mix.
+    /// The law's command at `state` for the reference sample `flat`, and its mix.
     #[inline]
-    fn evaluate_on(&self, state: &State, flat: &Flat) -> (Command, Mixed) {
-        let command = geometric(&self.params, &self.gains, state, &self.adjusted(flat));
-        let mixed = self.mixer.mix(&command.wrench());
+    fn evaluate_on(&mut self, state: &State, flat: &Flat) -> (Wrench, Mixed) {
+        let adjusted = self.adjusted(flat);
+        let command = self.law.command(&self.params, state, &adjusted);
+        let mixed = self.mixer.mix(&command);
         (command, mixed)
     }
 
@@ -119,17 +119,13 @@ enum Timing {
     Continuous,
 }
 
-/// A closed-loop flight in progress.
+/// What a flight changes as it steps: everything a trial step must be
+/// able to take back (with the law's own memory).
 #[derive(Debug, Clone)]
-pub(crate) struct Flight {
-    law: Law,
-    timing: Timing,
-    motor: MotorLag,
-    /// Integration step of the run, s.
-    step: f64,
+pub(crate) struct Books {
     /// The command in force and its mix (sampled loops; for a continuous
     /// law the last one evaluated at a sample).
-    held: (Command, Mixed),
+    held: (Wrench, Mixed),
     /// The wrench of the held speeds (instant motors).
     held_wrench: Wrench,
     /// Actual rotor speeds at the last update, rpm.
@@ -141,11 +137,20 @@ pub(crate) struct Flight {
     counters: Counters,
 }
 
+/// A closed-loop flight in progress.
+#[derive(Debug, Clone)]
+pub(crate) struct Flight {
+    lp: Loop,
+    timing: Timing,
+    motor: MotorLag,
+    /// Integration step of the run, s.
+    step: f64,
+    books: Books,
+}
+
 impl Flight {
     /// Start `closed_loop` from `initial`: the update at t = 0 is made here.
     /// `steps_per_update` is the run's (unused for a continuous law).
-    // The clone: `Reference` stops being `Copy` where it holds a spline.
-    #[allow(clippy::clone_on_copy)]
     pub(crate) fn new(
         closed_loop: &ClosedLoop,
         params: &VehicleParams,
@@ -162,6 +167,8 @@ impl Flight {
     /// ([`Flight::set_external`], measured before each update; `external`
     /// is the estimate for the update at t = 0). A zero force is
     /// [`Flight::new`] bit for bit.
+    // The clone: `Reference` stops being `Copy` where it holds a spline.
+    #[allow(clippy::clone_on_copy)]
     pub(crate) fn carrying(
         closed_loop: &ClosedLoop,
         params: &VehicleParams,
@@ -171,10 +178,10 @@ impl Flight {
         external: Vector3<f64>,
     ) -> Result<Self, ControllerError> {
         let mixer = closed_loop.mixer(params)?;
-        let law = Law {
+        let mut lp = Loop {
             params: *params,
             layout: RotorLayout::of(params),
-            gains: closed_loop.gains,
+            law: closed_loop.law.clone(),
             mixer,
             reference: closed_loop.reference.clone(),
             external,
@@ -189,7 +196,7 @@ impl Flight {
             ),
             ControlRate::Continuous => (Timing::Continuous, MotorLag::INSTANT),
         };
-        let held = law.evaluate(initial, 0.0);
+        let held = lp.evaluate(initial, 0.0);
         let rpm_at_update = match (motor.time_constant(), closed_loop.initial_rpm) {
             (Some(_), Some(rpm)) => rpm,
             _ => held.1.rpm,
@@ -199,16 +206,18 @@ impl Flight {
             counters.count(&held.1.saturated);
         }
         Ok(Flight {
-            held_wrench: law.wrench(&held.1.rpm),
-            law,
+            books: Books {
+                held_wrench: lp.wrench(&held.1.rpm),
+                held,
+                rpm_at_update,
+                last_update_step: 0,
+                next_update: 1,
+                counters,
+            },
+            lp,
             timing,
             motor,
             step,
-            held,
-            rpm_at_update,
-            last_update_step: 0,
-            next_update: 1,
-            counters,
         })
     }
 
@@ -222,163 +231,69 @@ impl Flight {
         else {
             return;
         };
-        if n != self.next_update.saturating_mul(steps_per_update) {
+        if n != self.books.next_update.saturating_mul(steps_per_update) {
             return;
         }
-        let t = self.next_update as f64 / rate;
-        self.rpm_at_update = self.rpm_at(n);
-        self.held = self.law.evaluate(state, t);
-        self.held_wrench = self.law.wrench(&self.held.1.rpm);
-        self.counters.count(&self.held.1.saturated);
-        self.last_update_step = n;
-        self.next_update += 1;
+        let t = self.books.next_update as f64 / rate;
+        self.books.rpm_at_update = self.rpm_at(n);
+        let books = &mut self.books;
+        books.held = self.lp.evaluate(state, t);
+        books.held_wrench = self.lp.wrench(&books.held.1.rpm);
+        books.counters.count(&books.held.1.saturated);
+        books.last_update_step = n;
+        books.next_update += 1;
     }
 
     /// Actual rotor speeds at global step index `n` (sampled loops).
     fn rpm_at(&self, n: u64) -> [f64; 4] {
-        let elapsed = (n - self.last_update_step) as f64 * self.step;
-        self.motor
-            .advance(&self.rpm_at_update, &self.held.1.rpm, elapsed)
-    }
-
-    /// Integrate one step of `h` s from `state` at time `t0`, the step of
-    /// global index `n`. Returns the new state and whether the scheme's
-    /// solve converged.
-    #[inline]
-    pub(crate) fn step(
-        &mut self,
-        integrator: Integrator,
-        model: &Model,
-        state: &State,
-        t0: f64,
-        h: f64,
-        n: u64,
-    ) -> (State, bool) {
-        self.update_if_due(n, state);
-        match self.timing {
-            Timing::Sampled { .. } => {
-                let result = if self.motor.time_constant().is_none() {
-                    integrator.step_forced(model, state, &mut { self.held_wrench }, h)
-                } else {
-                    let mut lagged = Lagged {
-                        flight: self,
-                        elapsed: (n - self.last_update_step) as f64 * self.step,
-                    };
-                    integrator.step_forced(model, state, &mut lagged, h)
-                };
-                for i in 0..4 {
-                    self.counters.saturated_steps[i] += u64::from(self.held.1.saturated[i]);
-                }
-                result
-            }
-            Timing::Continuous => {
-                let mut live = Live {
-                    law: &self.law,
-                    counters: &mut self.counters,
-                    t0,
-                    stages: 0,
-                    saturated_stages: [0; 4],
-                };
-                let result = integrator.step_forced(model, state, &mut live, h);
-                let (stages, saturated) = (live.stages.max(1), live.saturated_stages);
-                let time = &mut self.counters.stats.saturated_time;
-                for (time, &count) in time.iter_mut().zip(&saturated) {
-                    *time += f64::from(count) / f64::from(stages) * h;
-                }
-                result
-            }
-        }
+        let b = &self.books;
+        let elapsed = (n - b.last_update_step) as f64 * self.step;
+        self.motor.advance(&b.rpm_at_update, &b.held.1.rpm, elapsed)
     }
 
     /// What a sample at time `t` (global step index `n`) shows: actual
-    /// rotor speeds, the command in force, and the controller's figures
-    /// from the law at the sample's own state and time. An update due at
-    /// `n` is made first, so the command shown is the one in force from t.
+    /// rotor speeds, the command in force, and the law's figures at the
+    /// sample's own state and time. An update due at `n` is made first, so
+    /// the command shown is the one in force from t.
     pub(crate) fn sample(
         &mut self,
         n: u64,
         t: f64,
         state: &State,
     ) -> ([f64; 4], Wrench, ControlSample) {
-        let flat = self.law.reference.at(t);
-        let (rpm, command, mixed, own) = match self.timing {
+        let flat = self.lp.reference.at(t);
+        let (rpm, (command, mixed)) = match self.timing {
             Timing::Sampled { .. } => {
                 self.update_if_due(n, state);
-                let own = geometric(
-                    &self.law.params,
-                    &self.law.gains,
-                    state,
-                    &self.law.adjusted(&flat),
-                );
-                (self.rpm_at(n), self.held.0, self.held.1, own)
+                (self.rpm_at(n), self.books.held)
             }
             Timing::Continuous => {
-                self.held = self.law.evaluate_on(state, &flat);
-                (self.held.1.rpm, self.held.0, self.held.1, self.held.0)
+                self.books.held = self.lp.evaluate_on(state, &flat);
+                (self.books.held.1.rpm, self.books.held)
             }
         };
+        let adjusted = self.lp.adjusted(&flat);
+        let own = self.lp.law.sample(&self.lp.params, state, &adjusted);
         let control = ControlSample {
             reference: flat.position,
-            desired_rotation: own.desired,
-            position_error: own.errors.position,
-            attitude_error: own.errors.attitude,
+            desired_rotation: own.desired_rotation,
+            position_error: own.position_error,
+            attitude_error: own.attitude_error,
             rpm_command: mixed.rpm,
             saturated: mixed.saturated,
         };
-        (rpm, command.wrench(), control)
+        (rpm, command, control)
     }
 
     /// The figures so far.
     pub(crate) fn stats(&self) -> ControlStats {
-        let mut stats = self.counters.stats;
+        let counters = &self.books.counters;
+        let mut stats = counters.stats;
         if let Timing::Sampled { .. } = self.timing {
             for i in 0..4 {
-                stats.saturated_time[i] = self.counters.saturated_steps[i] as f64 * self.step;
+                stats.saturated_time[i] = counters.saturated_steps[i] as f64 * self.step;
             }
         }
         stats
-    }
-}
-
-/// Rotors lagging behind the held command: the wrench at a stage offset is
-/// that of the speeds there, so the scheme keeps its order.
-struct Lagged<'a> {
-    flight: &'a Flight,
-    /// Time from the last update to the start of the step, s.
-    elapsed: f64,
-}
-
-impl Forcing for Lagged<'_> {
-    #[inline]
-    fn wrench_at(&mut self, offset: f64, state: &State) -> Wrench {
-        let rpm = RotorSpeeds::rpm_at(self, offset, state);
-        self.flight.law.wrench(&rpm)
-    }
-
-    fn depends_on_state(&self) -> bool {
-        false
-    }
-}
-
-/// The continuous law: evaluated at each stage from its state and time.
-struct Live<'a> {
-    law: &'a Law,
-    counters: &'a mut Counters,
-    /// Time of the start of the step, s.
-    t0: f64,
-    /// Stages evaluated in this step, and those that saturated rotor `i`.
-    stages: u32,
-    saturated_stages: [u32; 4],
-}
-
-impl Forcing for Live<'_> {
-    #[inline]
-    fn wrench_at(&mut self, offset: f64, state: &State) -> Wrench {
-        let rpm = self.rpm_at(offset, state);
-        self.law.wrench(&rpm)
-    }
-
-    fn depends_on_state(&self) -> bool {
-        true
     }
 }

@@ -31,6 +31,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::law::{ControlLaw, LawSample};
 use crate::sim::dynamics::Wrench;
 use crate::sim::params::VehicleParams;
 use crate::sim::so3::vee;
@@ -63,6 +64,52 @@ impl GeometricGains {
             kv: Vector3::new(4.0, 4.0, 9.0) * m,
             kr: j * 544.0,
             kw: j * 46.64,
+        }
+    }
+}
+
+/// The geometric law as a [`ControlLaw`]: its state is its gains alone.
+impl ControlLaw for GeometricGains {
+    const NAME: &'static str = "geometric";
+    const GAINS: &'static [&'static str] = &["kx", "kv", "kr", "kw"];
+
+    fn default_for(params: &VehicleParams) -> Self {
+        GeometricGains::default_for(params)
+    }
+
+    fn gain(&self, name: &str) -> Option<Vector3<f64>> {
+        match name {
+            "kx" => Some(self.kx),
+            "kv" => Some(self.kv),
+            "kr" => Some(self.kr),
+            "kw" => Some(self.kw),
+            _ => None,
+        }
+    }
+
+    fn set_gain(&mut self, name: &str, value: Vector3<f64>) -> bool {
+        let slot = match name {
+            "kx" => &mut self.kx,
+            "kv" => &mut self.kv,
+            "kr" => &mut self.kr,
+            "kw" => &mut self.kw,
+            _ => return false,
+        };
+        *slot = value;
+        true
+    }
+
+    #[inline]
+    fn command(&mut self, params: &VehicleParams, state: &State, reference: &Flat) -> Wrench {
+        geometric(params, self, state, reference).wrench()
+    }
+
+    fn sample(&self, params: &VehicleParams, state: &State, reference: &Flat) -> LawSample {
+        let command = geometric(params, self, state, reference);
+        LawSample {
+            desired_rotation: command.desired,
+            position_error: command.errors.position,
+            attitude_error: command.errors.attitude,
         }
     }
 }

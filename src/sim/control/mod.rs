@@ -1,5 +1,6 @@
-//! Closed-loop flight, the sim-layer parts: the geometric tracking
-//! controller on SE(3) and the flat reference trajectories it follows
+//! Closed-loop flight, the sim-layer parts: the control laws ([`Law`],
+//! each one implementation of [`ControlLaw`]: today the geometric
+//! tracking controller on SE(3)) and the flat reference trajectories they follow
 //! (closed forms and splines through timed knots), the mixer from a
 //! commanded thrust and moment to rotor speeds within their limits, the
 //! first-order lag of each rotor's speed behind its command, and the
@@ -10,7 +11,8 @@
 pub mod closed_loop;
 pub mod feasibility;
 mod flight;
-pub mod geometric;
+#[macro_use]
+pub mod law;
 pub mod mixer;
 pub mod motor;
 pub mod reference;
@@ -18,7 +20,15 @@ pub mod spline;
 
 pub use closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats, ControllerError};
 pub use feasibility::{Peak, peak_thrust};
-pub(crate) use flight::{Flight, StepForcing};
+pub(crate) use flight::{Flight, FlightDrive, StepForcing};
 pub use geometric::{Command, Flat, GeometricGains, TrackingErrors, geometric};
+pub use law::{ControlLaw, LawSample};
 pub use reference::{Reference, YawLaw};
 pub use spline::{Knot, MAX_KNOTS, Spline, SplineError};
+
+// The registry of control laws: one line per law, its module and type
+// (see `law.rs`; a law's `NAME` is its `[controller] type`).
+control_laws! {
+    /// Lee, Leok & McClamroch's geometric tracking law on SE(3).
+    Geometric(geometric::GeometricGains),
+}

@@ -56,6 +56,7 @@ pub mod drag;
 pub mod failure;
 pub mod ground_effect;
 pub mod gusts;
+pub mod hooks;
 pub mod relaxed;
 pub mod split;
 pub mod surroundings;

@@ -1,4 +1,6 @@
-//! Splitting a step of a run with an environment: at efficiency schedule
+//! Splitting a step of a run through its environment ([`Hooks`]; for `()`,
+//! the environment that is off, there is nothing to split and a grid step
+//! is one step): at efficiency schedule
 //! changes (so that the efficiencies are constant over every piece, as
 //! the rotor speeds are at rotor schedule changes), and at first contact.
 //!
@@ -15,10 +17,10 @@
 //! own smooth-ish law and are not located.
 
 use super::failure::MAX_EFFICIENCY_POINTS;
-use super::surroundings::{HeldSpeeds, Surroundings};
-use crate::sim::dynamics::Model;
+use super::hooks::{Forced, HeldSpeeds, Hooks};
+use crate::sim::dynamics::{Model, Wrench};
 use crate::sim::integrator::Integrator;
-use crate::sim::rotors::RotorCommand;
+use crate::sim::rotors::{RotorCommand, RotorLayout};
 use crate::sim::state::State;
 
 /// Most bisection trials that locate one contact instant: 2^-64 of the
@@ -27,7 +29,7 @@ pub const MAX_BISECTIONS: usize = 64;
 
 /// The stepping a run does, one piece at a time, with a mark to take a
 /// piece back (the trial steps of a contact search).
-pub trait Stepper {
+pub trait Stepper<H: Hooks> {
     /// What [`Stepper::restore`] needs to undo a step.
     type Mark;
 
@@ -36,7 +38,7 @@ pub trait Stepper {
     /// the scheme's solve converged.
     fn step(
         &mut self,
-        surroundings: &mut Surroundings,
+        surroundings: &mut H,
         state: &State,
         t: f64,
         lead: f64,
@@ -65,8 +67,9 @@ pub struct Advanced {
 
 /// Steps `state` from `t0` to `t1` (one grid step of the run) through
 /// the environment, splitting at efficiency changes and first contact.
-pub fn advance<S: Stepper>(
-    surroundings: &mut Surroundings,
+#[inline]
+pub fn advance<H: Hooks, S: Stepper<H>>(
+    surroundings: &mut H,
     stepper: &mut S,
     state: State,
     t0: f64,
@@ -88,8 +91,9 @@ pub fn advance<S: Stepper>(
 }
 
 /// One piece of `h` s from `t` (`lead` s into the grid step).
-fn piece<S: Stepper>(
-    surroundings: &mut Surroundings,
+#[inline]
+fn piece<H: Hooks, S: Stepper<H>>(
+    surroundings: &mut H,
     stepper: &mut S,
     s: State,
     t: f64,
@@ -97,7 +101,7 @@ fn piece<S: Stepper>(
     h: f64,
     done: &mut Advanced,
 ) -> State {
-    let clear = !surroundings.touching(&s);
+    let clear = H::SPLITS && !surroundings.touching(&s);
     let mark = clear.then(|| stepper.mark());
     let (whole, ok) = stepper.step(surroundings, &s, t, lead, h);
     let Some(mark) = mark.filter(|_| surroundings.touching(&whole)) else {
@@ -133,19 +137,25 @@ fn piece<S: Stepper>(
     rest
 }
 
+#[inline]
 fn keep(done: &mut Advanced, converged: bool) {
     done.steps += 1;
     done.unconverged += u64::from(!converged);
 }
 
 /// An open-loop run's grid step `span` through the environment: pieces
-/// between rotor schedule changes (speeds held over each, as without the
-/// environment), each split by [`advance`].
-pub fn open_loop(
-    surroundings: &mut Surroundings,
+/// between rotor schedule changes (speeds held over each), each split by
+/// [`advance`]. `held` is the cached plain wrench of the speeds last held
+/// (`model`'s rotors of `layout`), recomputed only where they change.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn open_loop<H: Hooks>(
+    surroundings: &mut H,
     integrator: Integrator,
     model: &Model,
+    layout: &RotorLayout,
     rotors: &RotorCommand,
+    held: &mut HeldSpeeds,
     mut state: State,
     span: (f64, f64),
 ) -> (State, Advanced) {
@@ -161,10 +171,17 @@ pub fn open_loop(
             .next_change_after(t0)
             .filter(|&c| c < t1)
             .unwrap_or(t1);
+        let rpm = rotors.rpm_at(t0);
+        if rpm != held.rpm {
+            *held = HeldSpeeds {
+                rpm,
+                wrench: Wrench::from_rotors(&model.params, layout, &rpm),
+            };
+        }
         let mut stepper = OpenLoop {
             integrator,
             model,
-            rpm: rotors.rpm_at(t0),
+            held: *held,
         };
         let (next, piece) = advance(surroundings, &mut stepper, state, t0, end);
         state = next;
@@ -184,28 +201,34 @@ pub fn open_loop(
 struct OpenLoop<'a> {
     integrator: Integrator,
     model: &'a Model,
-    rpm: [f64; 4],
+    held: HeldSpeeds,
 }
 
-impl Stepper for OpenLoop<'_> {
+impl<H: Hooks> Stepper<H> for OpenLoop<'_> {
     type Mark = ();
 
     #[inline]
     fn step(
         &mut self,
-        surroundings: &mut Surroundings,
+        surroundings: &mut H,
         state: &State,
         t: f64,
         _lead: f64,
         h: f64,
     ) -> (State, bool) {
-        let mut forcing = surroundings.forcing(HeldSpeeds(self.rpm), t);
+        let mut forcing = Forced {
+            hooks: surroundings,
+            rotors: self.held,
+            t0: t,
+        };
         self.integrator
             .step_forced(self.model, state, &mut forcing, h)
     }
 
+    #[inline]
     fn mark(&self) {}
 
+    #[inline]
     fn restore(&mut self, _mark: ()) {}
 }
 
@@ -213,6 +236,7 @@ impl Stepper for OpenLoop<'_> {
 mod tests {
     use super::*;
     use crate::sim::environment::contact::GroundContact;
+    use crate::sim::environment::surroundings::Surroundings;
     use crate::sim::environment::{Environment, Ground};
     use crate::sim::params::VehicleParams;
 
@@ -222,7 +246,7 @@ mod tests {
         undone: usize,
     }
 
-    impl Stepper for Falling {
+    impl Stepper<Surroundings> for Falling {
         type Mark = usize;
         fn step(
             &mut self,

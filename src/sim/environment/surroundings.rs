@@ -23,7 +23,8 @@
 //! The wind acts only through drag: without `drag` a wind changes nothing
 //! in the motion (it is still reported in the samples). Drag and contact
 //! forces enter the translational equation as an inertial force besides
-//! thrust and gravity ([`crate::sim::integrator::Forcing::load_at`]).
+//! thrust and gravity ([`crate::sim::integrator::Forcing::load_at`]); a
+//! step asks for it through [`super::hooks::Hooks`].
 
 use nalgebra::Vector3;
 
@@ -34,35 +35,11 @@ use super::gusts::Gusts;
 use super::wind::WindError;
 use super::{Environment, EnvironmentSample};
 use crate::sim::dynamics::Wrench;
-use crate::sim::integrator::Forcing;
 use crate::sim::params::VehicleParams;
 use crate::sim::rotors::RotorLayout;
 use crate::sim::state::State;
 
-/// Where a step's rotor speeds come from: a function of the offset into
-/// the step and of the (stage) state there.
-pub trait RotorSpeeds {
-    /// Rotor speeds, rpm, `offset` s into the step at `state`.
-    fn rpm_at(&mut self, offset: f64, state: &State) -> [f64; 4];
-
-    /// True where the speeds depend on the state (a law at every stage).
-    fn depends_on_state(&self) -> bool;
-}
-
-/// Speeds held over the step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HeldSpeeds(pub [f64; 4]);
-
-impl RotorSpeeds for HeldSpeeds {
-    #[inline]
-    fn rpm_at(&mut self, _offset: f64, _state: &State) -> [f64; 4] {
-        self.0
-    }
-
-    fn depends_on_state(&self) -> bool {
-        false
-    }
-}
+pub use super::hooks::{HeldSpeeds, RotorSpeeds};
 
 /// The environment of one run, ready to evaluate.
 #[derive(Debug, Clone)]
@@ -215,16 +192,6 @@ impl Surroundings {
         (wrench, force)
     }
 
-    /// The forcing of one step (or piece of a step) starting at time `t0`,
-    /// with rotor speeds from `rotors`.
-    pub fn forcing<S: RotorSpeeds>(&mut self, rotors: S, t0: f64) -> EnvironmentForcing<'_, S> {
-        EnvironmentForcing {
-            surroundings: self,
-            rotors,
-            t0,
-        }
-    }
-
     /// What a sample at time `t` and `state` shows (efficiencies of the
     /// schedule at `t` itself).
     pub fn sample(&mut self, t: f64, state: &State) -> EnvironmentSample {
@@ -244,33 +211,6 @@ impl Surroundings {
                 .as_ref()
                 .map(|g| g.height - state.position.z),
         }
-    }
-}
-
-/// The environment's forcing over one step: rotor speeds from `S`, the
-/// rest from the [`Surroundings`].
-pub struct EnvironmentForcing<'a, S> {
-    surroundings: &'a mut Surroundings,
-    rotors: S,
-    t0: f64,
-}
-
-impl<S: RotorSpeeds> Forcing for EnvironmentForcing<'_, S> {
-    const EXTRA_FORCE: bool = true;
-
-    #[inline]
-    fn wrench_at(&mut self, offset: f64, state: &State) -> Wrench {
-        self.load_at(offset, state).0
-    }
-
-    #[inline]
-    fn load_at(&mut self, offset: f64, state: &State) -> (Wrench, Vector3<f64>) {
-        let rpm = self.rotors.rpm_at(offset, state);
-        self.surroundings.load(self.t0 + offset, &rpm, state)
-    }
-
-    fn depends_on_state(&self) -> bool {
-        self.surroundings.depends_on_state() || self.rotors.depends_on_state()
     }
 }
 

@@ -40,15 +40,6 @@ pub enum RigError {
         /// Its integrator.
         integrator: Integrator,
     },
-    /// A rig's vehicle has an environment on (ground, drag, wind, rotor
-    /// failures): a rig's stepping does not carry one (issue 12).
-    #[error(
-        "vehicle `{vehicle}` is joined by cables to other bodies and has an environment (ground, ground effect, drag, wind or rotor failures): a rig is stepped without one; fly it without cables or without the environment"
-    )]
-    Environment {
-        /// The vehicle's name.
-        vehicle: String,
-    },
     /// More cables join one rig than [`MAX_CABLES_PER_RIG`].
     #[error(
         "{count} cables join one group of bodies (the one of vehicle or load `{body}`): expected at most {MAX_CABLES_PER_RIG}"
@@ -128,7 +119,7 @@ impl WorldSpec {
     }
 
     /// The checks a rig must pass to be stepped: every vehicle of a rig
-    /// flies RKMK4 with no environment, a rig has at most [`MAX_CABLES_PER_RIG`] cables, and
+    /// flies RKMK4, a rig has at most [`MAX_CABLES_PER_RIG`] cables, and
     /// the lcm of the fps and its controllers' rates is at most
     /// [`MAX_RIG_GRID_HZ`].
     pub fn check_rigs(&self) -> Result<(), RigError> {
@@ -164,11 +155,6 @@ pub(super) fn check_rig(spec: &WorldSpec, rig: &RigMembers) -> Result<(), RigErr
             return Err(RigError::Integrator {
                 vehicle: spec.vehicles[v].name.clone(),
                 integrator: run.integrator,
-            });
-        }
-        if !run.environment.is_off() {
-            return Err(RigError::Environment {
-                vehicle: spec.vehicles[v].name.clone(),
             });
         }
     }

@@ -1,11 +1,13 @@
 //! A rig: vehicles and loads that cables join, stepped as one system on
 //! one step grid (see [`super::members::grid`]), sampled into the world's
-//! [`WorldSample`]. Its stepping and events are in `rig_step.rs`.
+//! [`WorldSample`]. Its stepping and events are in `rig_step.rs`, what
+//! drives its bodies (rotors, environment) in `drive.rs`.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector3;
 
+pub(super) use super::drive::Drive;
 use super::members::{RigMembers, check_rig, grid};
 use super::run::WorldStats;
 use super::stages::{Bodies, Frame, Link, Point, Scratch};
@@ -13,51 +15,16 @@ use super::{CableSample, LoadSample, WorldSample, WorldSpec};
 use crate::sim::cable::{Cable, Phase, elastic_tension};
 use crate::sim::control::{Flight, StepForcing};
 use crate::sim::dynamics::{Model, Wrench};
-use crate::sim::grid::step_span;
-use crate::sim::rotors::{RotorCommand, RotorLayout};
-use crate::sim::run::{Invariants, RunStats, STOP_CHECK_INTERVAL, SimError};
+use crate::sim::environment::hooks::HeldSpeeds;
+use crate::sim::environment::surroundings::Surroundings;
+use crate::sim::grid::GridClock;
+use crate::sim::rotors::RotorLayout;
+use crate::sim::run::{Invariants, RunStats, SimError};
 use crate::sim::state::{Sample, State};
 
 /// Relative band around a cable's length within which a state counts as
 /// at the length (an initial state, a cable just gone slack).
 pub(super) const AT_LENGTH: f64 = super::LENGTH_TOLERANCE;
-
-/// How the vehicles of a rig are flown: what gives each one its wrench.
-#[derive(Debug, Clone)]
-pub(super) struct Drive {
-    pub layouts: Vec<RotorLayout>,
-    pub rotors: Vec<RotorCommand>,
-    pub flights: Vec<Option<Flight>>,
-    /// The step forcing of each flown vehicle (for the step in progress).
-    pub forcings: Vec<StepForcing>,
-    /// The open-loop wrench in force over the piece in progress, and the
-    /// rotor speeds it is of.
-    pub open: Vec<(Wrench, [f64; 4])>,
-}
-
-impl Drive {
-    /// Vehicle `i`'s wrench `offset` s into the step, at `state`.
-    #[inline]
-    pub fn wrench(&mut self, i: usize, offset: f64, state: &State, record: bool) -> Wrench {
-        match &mut self.flights[i] {
-            Some(flight) => flight.stage_wrench(&mut self.forcings[i], offset, state, record),
-            None => self.open[i].0,
-        }
-    }
-
-    /// Set the open-loop wrenches in force from time `t`.
-    pub fn open_at(&mut self, models: &[Model], t: f64) {
-        for (i, model) in models.iter().enumerate() {
-            if self.flights[i].is_none() {
-                let rpm = self.rotors[i].rpm_at(t);
-                if rpm != self.open[i].1 {
-                    let wrench = Wrench::from_rotors(&model.params, &self.layouts[i], &rpm);
-                    self.open[i] = (wrench, rpm);
-                }
-            }
-        }
-    }
-}
 
 /// A rig in progress.
 #[derive(Debug, Clone)]
@@ -78,8 +45,7 @@ pub(super) struct Rig {
     pub now: Bodies,
     pub trial: Bodies,
     pub scratch: Scratch,
-    fps: f64,
-    steps_per_sample: u64,
+    clock: GridClock,
     pub step: f64,
     sample_count: u64,
     next_index: u64,
@@ -156,33 +122,53 @@ impl Rig {
             }
             force
         };
+        // A load feels the environment of the first vehicle of the rig,
+        // in its order, that a cable joins it to and that has one.
+        let load_hosts = (0..members.loads.len())
+            .map(|j| {
+                links
+                    .iter()
+                    .filter(|l| l.load == j)
+                    .map(|l| l.vehicle)
+                    .filter(|&i| !spec.vehicles[members.vehicles[i]].run.environment.is_off())
+                    .min()
+            })
+            .collect();
         let mut drive = Drive {
             layouts: Vec::new(),
             rotors: Vec::new(),
             flights: Vec::new(),
             forcings: Vec::new(),
             open: Vec::new(),
+            surroundings: Vec::new(),
+            load_hosts,
+            t0: 0.0,
         };
         let (mut models, mut invariants) = (Vec::new(), Vec::new());
         for (i, &v) in members.vehicles.iter().enumerate() {
             let run = &spec.vehicles[v].run;
             let model = Model::new(run.params);
             let layout = RotorLayout::of(&run.params);
-            let mut forcing = StepForcing::Held(Wrench::ZERO);
+            let mut forcing = StepForcing::Held;
             let flight = match &run.controller {
                 None => None,
                 Some(c) => {
                     let (initial, weight) = (&run.initial, pull(i));
                     let mut flight =
                         Flight::carrying(c, &run.params, initial, step, per_update[i], weight)?;
-                    forcing = flight.begin_step(0, initial, 0.0);
+                    forcing = flight.begin_step(0, initial, 0.0, 0.0);
                     Some(flight)
                 }
             };
             let rpm = run.rotors.rpm_at(0.0);
-            drive
-                .open
-                .push((Wrench::from_rotors(&run.params, &layout, &rpm), rpm));
+            let wrench = Wrench::from_rotors(&run.params, &layout, &rpm);
+            drive.open.push(HeldSpeeds { rpm, wrench });
+            let surroundings = if run.environment.is_off() {
+                None
+            } else {
+                Some(Surroundings::new(&run.environment, &run.params)?)
+            };
+            drive.surroundings.push(surroundings);
             drive.layouts.push(layout);
             drive.rotors.push(run.rotors.clone());
             drive.flights.push(flight);
@@ -217,8 +203,11 @@ impl Rig {
             invariants,
             stats,
             world: WorldStats::default(),
-            fps: f64::from(first.fps),
-            steps_per_sample,
+            clock: GridClock {
+                fps: f64::from(first.fps),
+                steps_per_sample,
+                step,
+            },
             step,
             sample_count: first.sample_count(),
             next_index: 0,
@@ -260,15 +249,13 @@ impl Rig {
             return None;
         }
         let k = self.next_index;
-        let t = k as f64 / self.fps;
+        let t = self.clock.time(k);
         if k > 0 {
-            let t_prev = (k - 1) as f64 / self.fps;
-            for j in 0..self.steps_per_sample {
-                if j % STOP_CHECK_INTERVAL == STOP_CHECK_INTERVAL - 1 && self.stop_requested() {
+            for step in self.clock.interval(k) {
+                if step.check_stop && self.stop_requested() {
                     return None;
                 }
-                let (t0, t1) = step_span(t_prev, t, j, self.steps_per_sample, self.step);
-                self.grid_step((k - 1) * self.steps_per_sample + j, t0, t1);
+                self.grid_step(step.n, step.t0, step.t1);
             }
         }
         self.next_index += 1;
@@ -288,8 +275,9 @@ impl Rig {
 
     /// The sample at index `k`, time `t`, into `out`, and the figures.
     fn write(&mut self, k: u64, t: f64, out: &mut WorldSample) {
-        let n = k * self.steps_per_sample;
+        let n = k * self.clock.steps_per_sample;
         self.drive.open_at(&self.models, t);
+        self.drive.efficiency_at(t);
         self.feed_cable_forces(n);
         for (i, state) in self.now.vehicles.iter().enumerate() {
             let stats = &mut self.stats[i];
@@ -302,10 +290,15 @@ impl Rig {
                 stats.energy_drift = stats.energy_drift.map(|o| o.max(energy));
                 stats.momentum_drift = stats.momentum_drift.map(|o| o.max(momentum));
             }
+            let environment = self.drive.surroundings[i].as_mut().map(|s| {
+                let sample = s.sample(t, state);
+                s.committed(t);
+                sample
+            });
             let sample = match &mut self.drive.flights[i] {
                 Some(flight) => {
                     let (rotor_rpm, command, control) = flight.sample(n, t, state);
-                    self.drive.forcings[i] = flight.begin_step(n, state, t);
+                    self.drive.forcings[i] = flight.begin_step(n, state, t, 0.0);
                     Sample {
                         index: k,
                         t,
@@ -313,22 +306,23 @@ impl Rig {
                         rotor_rpm,
                         command,
                         control: Some(control),
-                        environment: None,
+                        environment,
                     }
                 }
                 None => Sample {
                     index: k,
                     t,
                     state: *state,
-                    rotor_rpm: self.drive.open[i].1,
-                    command: self.drive.open[i].0,
+                    rotor_rpm: self.drive.open[i].rpm,
+                    command: self.drive.open[i].wrench,
                     control: None,
-                    environment: None,
+                    environment,
                 },
             };
             out.vehicles[self.vehicle_index[i]] = sample;
         }
         self.now_offset = 0.0;
+        self.drive.t0 = t;
         // The tensions at the sample, under the wrenches in force from t.
         let frame = Frame {
             models: &self.models,
@@ -336,10 +330,8 @@ impl Rig {
             links: &self.links,
             gravity: self.gravity,
         };
-        let drive = &mut self.drive;
-        let tensions = self.scratch.tensions_at(&frame, &self.now, &mut |i, s| {
-            drive.wrench(i, 0.0, s, false)
-        });
+        let mut drive = self.drive.at(0.0, false);
+        let tensions = self.scratch.tensions_at(&frame, &self.now, &mut drive, 0.0);
         for (c, link) in self.links.iter().enumerate() {
             let (v, l) = (&self.now.vehicles[link.vehicle], &self.now.loads[link.load]);
             let distance = (l.position - v.position).norm();

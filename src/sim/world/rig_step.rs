@@ -52,22 +52,21 @@ impl Rig {
     pub(super) fn grid_step(&mut self, n: u64, t0: f64, t1: f64) {
         let h = t1 - t0;
         self.feed_cable_forces(n);
+        self.drive.t0 = t0;
         for (i, flight) in self.drive.flights.iter_mut().enumerate() {
             if let Some(flight) = flight {
-                self.drive.forcings[i] = flight.begin_step(n, &self.now.vehicles[i], t0);
+                self.drive.forcings[i] = flight.begin_step(n, &self.now.vehicles[i], t0, 0.0);
             }
         }
         self.step_events = 0;
-        // Pieces between schedule changes, by the change's own time (each
-        // strictly after the last: the loop ends within the schedule).
+        // Pieces between schedule changes (open-loop speeds, rotor
+        // efficiencies), by the change's own time (each strictly after the
+        // last: the loop ends within the schedules).
         let (mut t, mut a) = (t0, 0.0);
         loop {
             self.drive.open_at(&self.models, t);
-            let change = (0..self.models.len())
-                .filter(|&i| self.drive.flights[i].is_none())
-                .filter_map(|i| self.drive.rotors[i].next_change_after(t))
-                .filter(|&c| c < t1)
-                .min_by(f64::total_cmp);
+            self.drive.efficiency_at(t);
+            let change = self.drive.next_change(t, t1);
             let b = change.map_or(h, |c| c - t0);
             self.piece(t0, a, b);
             match change {
@@ -77,7 +76,7 @@ impl Rig {
         }
         for (i, flight) in self.drive.flights.iter_mut().enumerate() {
             if let Some(flight) = flight {
-                flight.end_step(&self.drive.forcings[i], h);
+                flight.end_step(&self.drive.forcings[i], h, true);
             }
         }
         for s in &mut self.stats {
@@ -100,10 +99,11 @@ impl Rig {
             links: &self.links,
             gravity: self.gravity,
         };
-        let (drive, offset) = (&mut self.drive, self.now_offset);
-        let tensions = self.scratch.tensions_at(&frame, &self.now, &mut |i, s| {
-            drive.wrench(i, offset, s, false)
-        });
+        let offset = self.now_offset;
+        let mut drive = self.drive.at(0.0, false);
+        let tensions = self
+            .scratch
+            .tensions_at(&frame, &self.now, &mut drive, offset);
         for (i, flight) in self.drive.flights.iter_mut().enumerate() {
             let Some(flight) = flight.as_mut().filter(|f| f.wants_external(n)) else {
                 continue;
@@ -130,14 +130,14 @@ impl Rig {
             links: &self.links,
             gravity: self.gravity,
         };
-        let drive = &mut self.drive;
+        let mut drive = self.drive.at(a, record);
         rkmk4(
             &frame,
             &self.now,
             s,
             &mut self.trial,
             &mut self.scratch,
-            &mut |i, o, state| drive.wrench(i, a + o, state, record),
+            &mut drive,
         );
     }
 
@@ -152,11 +152,8 @@ impl Rig {
                 links: &self.links,
                 gravity: self.gravity,
             };
-            let drive = &mut self.drive;
-            self.scratch
-                .tensions_at(&frame, &self.trial, &mut |i, state| {
-                    drive.wrench(i, a + s, state, false)
-                })
+            let mut drive = self.drive.at(a, false);
+            self.scratch.tensions_at(&frame, &self.trial, &mut drive, s)
         } else {
             [0.0; MAX_CABLES_PER_RIG]
         };

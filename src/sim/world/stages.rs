@@ -13,8 +13,11 @@
 //!   slack, which the caller locates);
 //! - inextensible and slack: 0.
 //!
-//! The cable force `T q` acts on the drone's translation only. Fixed-size
-//! arrays and the rig's own buffers: nothing allocates.
+//! The cable force `T q` acts on the drone's translation only. Where the
+//! rig has an environment, each body's force besides thrust, gravity and
+//! the cables (drag, ground contact: [`RigForcing`]) enters `FQ` and `FL`
+//! like any other force. Fixed-size arrays and the rig's own buffers:
+//! nothing allocates.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -82,6 +85,20 @@ pub(super) struct Frame<'a> {
     pub gravity: V3,
 }
 
+/// What drives a rig's bodies at each stage: each vehicle's wrench and
+/// extra force, and each load's force, `offset` s into the step.
+pub(super) trait RigForcing {
+    /// True where some body has a force besides thrust, gravity and the
+    /// cables (the rig has an environment); false: none is asked for.
+    fn forced(&self) -> bool;
+
+    /// Vehicle `i`'s wrench and inertial force (N, NED) at `state`.
+    fn vehicle(&mut self, i: usize, offset: f64, state: &State) -> (Wrench, V3);
+
+    /// Load `j`'s force (N, NED) at `point`.
+    fn load(&mut self, j: usize, offset: f64, point: &Point) -> V3;
+}
+
 /// Per-cable geometry of one state: `r = xL - x`, `r' = vL - v`, `|r|`, `q`.
 #[derive(Debug, Clone, Copy, Default)]
 struct Geometry {
@@ -90,13 +107,16 @@ struct Geometry {
     q: V3,
 }
 
-/// The accelerations of every body at `state` under `wrenches` (vehicle
+/// The accelerations of every body at `state` under `wrenches` and, where
+/// given, the extra forces on the vehicles and the loads (vehicle
 /// translational into `acc_v`, angular into `alpha`; loads into `acc_l`)
 /// and each cable's tension into `tensions`.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn accelerations(
     frame: &Frame,
     state: &Bodies,
     wrenches: &[Wrench],
+    extra: Option<(&[V3], &[V3])>,
     acc_v: &mut [V3],
     alpha: &mut [V3],
     acc_l: &mut [V3],
@@ -109,6 +129,14 @@ pub(super) fn accelerations(
         alpha[i] = model.angular_acceleration(&s.body_rate, w);
     }
     acc_l.iter_mut().for_each(|a| *a = V3::zeros());
+    if let Some((on_vehicles, on_loads)) = extra {
+        for (i, model) in frame.models.iter().enumerate() {
+            acc_v[i] += on_vehicles[i] / model.params.mass;
+        }
+        for (j, mass) in frame.load_masses.iter().enumerate() {
+            acc_l[j] += on_loads[j] / *mass;
+        }
+    }
     let mut geometry = [Geometry::default(); MAX_CABLES_PER_RIG];
     let mut held = [0usize; MAX_CABLES_PER_RIG];
     let mut n = 0;
@@ -175,6 +203,9 @@ pub(super) fn accelerations(
 pub(super) struct Scratch {
     stage: Bodies,
     wrenches: Vec<Wrench>,
+    /// Extra forces on the vehicles and the loads at the stage, N.
+    forces_v: Vec<V3>,
+    forces_l: Vec<V3>,
     acc_v: Vec<[V3; 4]>,
     alpha: Vec<[V3; 4]>,
     rate: Vec<[V3; 4]>,
@@ -196,6 +227,8 @@ impl Scratch {
         Scratch {
             stage: like.clone(),
             wrenches: vec![Wrench::ZERO; nv],
+            forces_v: vec![V3::zeros(); nv],
+            forces_l: vec![V3::zeros(); nl],
             acc_v: vec![zero; nv],
             alpha: vec![zero; nv],
             rate: vec![zero; nv],
@@ -216,11 +249,13 @@ impl Scratch {
     }
 
     /// Evaluate stage `k` at `self.stage`, the wrenches already set.
-    fn evaluate(&mut self, frame: &Frame, k: usize) {
+    fn evaluate(&mut self, frame: &Frame, k: usize, forced: bool) {
+        let extra = forced.then_some((&self.forces_v[..], &self.forces_l[..]));
         accelerations(
             frame,
             &self.stage,
             &self.wrenches,
+            extra,
             &mut self.one_v,
             &mut self.one_a,
             &mut self.one_l,
@@ -238,23 +273,29 @@ impl Scratch {
         }
     }
 
-    /// The tensions at `state` under the wrenches `wrench_at(i, &state)`
-    /// of each vehicle `i` (into `self.tensions[0]`, clobbering the step's
-    /// first stage).
+    /// The tensions at `state` under `forcing` at `offset` s into the step.
     pub fn tensions_at(
         &mut self,
         frame: &Frame,
         state: &Bodies,
-        wrench_at: &mut impl FnMut(usize, &State) -> Wrench,
+        forcing: &mut impl RigForcing,
+        offset: f64,
     ) -> [f64; MAX_CABLES_PER_RIG] {
-        for (i, s) in state.vehicles.iter().enumerate() {
-            self.wrenches[i] = wrench_at(i, s);
-        }
+        let forced = drive(
+            forcing,
+            offset,
+            state,
+            &mut self.wrenches,
+            &mut self.forces_v,
+            &mut self.forces_l,
+        );
+        let extra = forced.then_some((&self.forces_v[..], &self.forces_l[..]));
         let mut out = [0.0; MAX_CABLES_PER_RIG];
         accelerations(
             frame,
             state,
             &self.wrenches,
+            extra,
             &mut self.one_v,
             &mut self.one_a,
             &mut self.one_l,
@@ -264,17 +305,44 @@ impl Scratch {
     }
 }
 
+/// The wrenches and forces of `forcing` at `state`, `offset` s into the
+/// step, into the buffers; true where the forces were asked for.
+#[inline]
+fn drive(
+    forcing: &mut impl RigForcing,
+    offset: f64,
+    state: &Bodies,
+    wrenches: &mut [Wrench],
+    forces_v: &mut [V3],
+    forces_l: &mut [V3],
+) -> bool {
+    let forced = forcing.forced();
+    for (i, s) in state.vehicles.iter().enumerate() {
+        let (wrench, force) = forcing.vehicle(i, offset, s);
+        wrenches[i] = wrench;
+        if forced {
+            forces_v[i] = force;
+        }
+    }
+    if forced {
+        for (j, p) in state.loads.iter().enumerate() {
+            forces_l[j] = forcing.load(j, offset, p);
+        }
+    }
+    forced
+}
+
 /// One RKMK4 step of `h` s of the whole rig from `from` into `to`, the
-/// wrench of vehicle `i` at offset `o` into the step and stage state `s`
-/// being `wrench_at(i, o, &s)`. The same arithmetic as the one-body
-/// RKMK4 for each vehicle, with the cable forces in its translation.
+/// bodies driven by `forcing` at each stage's offset into the step. The
+/// same arithmetic as the one-body RKMK4 for each vehicle, with the cable
+/// forces in its translation.
 pub(super) fn rkmk4(
     frame: &Frame,
     from: &Bodies,
     h: f64,
     to: &mut Bodies,
     scratch: &mut Scratch,
-    wrench_at: &mut impl FnMut(usize, f64, &State) -> Wrench,
+    forcing: &mut impl RigForcing,
 ) {
     let half = 0.5 * h;
     let offsets = [0.0, half, half, h];
@@ -283,10 +351,15 @@ pub(super) fn rkmk4(
         if k > 0 {
             stage_state(from, scratch_view(scratch), k, h);
         }
-        for (i, s) in scratch.stage.vehicles.iter().enumerate() {
-            scratch.wrenches[i] = wrench_at(i, offset, s);
-        }
-        scratch.evaluate(frame, k);
+        let forced = drive(
+            forcing,
+            offset,
+            &scratch.stage,
+            &mut scratch.wrenches,
+            &mut scratch.forces_v,
+            &mut scratch.forces_l,
+        );
+        scratch.evaluate(frame, k, forced);
     }
     let sixth = h / 6.0;
     for (i, (s, out)) in from.vehicles.iter().zip(&mut to.vehicles).enumerate() {

@@ -1,0 +1,155 @@
+//! The control-law interface: what a closed loop asks of the law that
+//! flies it, and the registry that names every law.
+//!
+//! A law maps the vehicle's state and one sample of the reference
+//! ([`Flat`]) to a collective thrust and a body moment ([`Wrench`]), which
+//! the loop around it mixes into rotor speeds, holds between updates and
+//! lags through the motors (`flight.rs`). What it shows at an output
+//! sample ([`LawSample`]) is asked separately, so that a law with memory
+//! (integrators, filters) is not advanced by a sample.
+//!
+//! The laws are one enum, [`Law`], written by [`control_laws!`] from one
+//! line per law (in `control/mod.rs`): a closed-loop step dispatches by a
+//! `match` the compiler inlines, not through a vtable. Adding a law: its
+//! own file `src/sim/control/<law>.rs` with a type that implements
+//! [`ControlLaw`], and one line in the registry; the scenario reader takes
+//! its name and gains from the trait (see `docs/controllers.md`).
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::geometric::Flat;
+use crate::sim::dynamics::Wrench;
+use crate::sim::params::VehicleParams;
+use crate::sim::state::State;
+
+/// What a law shows at an output sample: the columns of the CSV and the
+/// plots that every tracking law has.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LawSample {
+    /// Desired attitude Rd at the sample's state and time (body to inertial).
+    pub desired_rotation: Matrix3<f64>,
+    /// Position error `ex = x - xd`, m, inertial NED.
+    pub position_error: Vector3<f64>,
+    /// Attitude error `eR`, dimensionless, body.
+    pub attitude_error: Vector3<f64>,
+}
+
+/// A control law: a command from the state and the reference, and what
+/// it shows at a sample. Pure apart from its own memory: no I/O, no
+/// allocation.
+pub trait ControlLaw: std::fmt::Debug + Clone + PartialEq {
+    /// The `[controller] type` that names the law.
+    const NAME: &'static str;
+
+    /// Names of the three-axis gains a `[controller]` table may set.
+    const GAINS: &'static [&'static str];
+
+    /// The law with its default gains for a vehicle of `params`.
+    fn default_for(params: &VehicleParams) -> Self;
+
+    /// Gain `name` (one of [`ControlLaw::GAINS`]), per axis.
+    fn gain(&self, name: &str) -> Option<Vector3<f64>>;
+
+    /// Sets gain `name`; false where the law has no such gain.
+    fn set_gain(&mut self, name: &str, value: Vector3<f64>) -> bool;
+
+    /// The collective thrust (N, along body `-e3`) and body moment (N m)
+    /// the law commands at `state` for the reference sample `reference`.
+    fn command(&mut self, params: &VehicleParams, state: &State, reference: &Flat) -> Wrench;
+
+    /// What the law shows at `state` for `reference`, without advancing
+    /// any memory it has.
+    fn sample(&self, params: &VehicleParams, state: &State, reference: &Flat) -> LawSample;
+}
+
+/// Writes [`Law`], the enum of every law, and its dispatch, from one line
+/// per law: `Variant(module::Type),` with a doc comment. The module is
+/// declared here (`pub mod module;`, the file `control/module.rs`).
+macro_rules! control_laws {
+    ($($(#[$doc:meta])* $variant:ident($module:ident :: $law:ident),)+) => {
+        $(pub mod $module;)+
+
+        /// The law a closed loop flies: one variant per registered law.
+        #[derive(Debug, Clone, PartialEq)]
+        pub enum Law {
+            $($(#[$doc])* $variant($module::$law),)+
+        }
+
+        impl Law {
+            /// Every law's `[controller] type`, in the registry's order.
+            pub const NAMES: &'static [&'static str] =
+                &[$(<$module::$law as $crate::sim::control::law::ControlLaw>::NAME),+];
+
+            /// The law named `name` with its default gains for `params`.
+            pub fn default_named(
+                name: &str,
+                params: &$crate::sim::params::VehicleParams,
+            ) -> Option<Law> {
+                use $crate::sim::control::law::ControlLaw;
+                $(if name == <$module::$law>::NAME {
+                    return Some(Law::$variant(<$module::$law>::default_for(params)));
+                })+
+                None
+            }
+
+            /// Its `[controller] type`.
+            pub fn name(&self) -> &'static str {
+                use $crate::sim::control::law::ControlLaw;
+                match self {
+                    $(Law::$variant(_) => <$module::$law>::NAME,)+
+                }
+            }
+
+            /// Names of the gains a `[controller]` table may set.
+            pub fn gain_names(&self) -> &'static [&'static str] {
+                use $crate::sim::control::law::ControlLaw;
+                match self {
+                    $(Law::$variant(_) => <$module::$law>::GAINS,)+
+                }
+            }
+
+            /// Gain `name`, per axis ([`ControlLaw::gain`](crate::sim::control::law::ControlLaw::gain)).
+            pub fn gain(&self, name: &str) -> Option<nalgebra::Vector3<f64>> {
+                use $crate::sim::control::law::ControlLaw;
+                match self {
+                    $(Law::$variant(law) => law.gain(name),)+
+                }
+            }
+
+            /// Sets gain `name`; false where the law has none of that name.
+            pub fn set_gain(&mut self, name: &str, value: nalgebra::Vector3<f64>) -> bool {
+                use $crate::sim::control::law::ControlLaw;
+                match self {
+                    $(Law::$variant(law) => law.set_gain(name, value),)+
+                }
+            }
+
+            /// The law's command ([`ControlLaw::command`](crate::sim::control::law::ControlLaw::command)).
+            #[inline]
+            pub fn command(
+                &mut self,
+                params: &$crate::sim::params::VehicleParams,
+                state: &$crate::sim::state::State,
+                reference: &$crate::sim::control::Flat,
+            ) -> $crate::sim::dynamics::Wrench {
+                use $crate::sim::control::law::ControlLaw;
+                match self {
+                    $(Law::$variant(law) => law.command(params, state, reference),)+
+                }
+            }
+
+            /// What the law shows ([`ControlLaw::sample`](crate::sim::control::law::ControlLaw::sample)).
+            pub fn sample(
+                &self,
+                params: &$crate::sim::params::VehicleParams,
+                state: &$crate::sim::state::State,
+                reference: &$crate::sim::control::Flat,
+            ) -> $crate::sim::control::law::LawSample {
+                use $crate::sim::control::law::ControlLaw;
+                match self {
+                    $(Law::$variant(law) => law.sample(params, state, reference),)+
+                }
+            }
+        }
+    };
+}
