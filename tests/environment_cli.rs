@@ -316,19 +316,22 @@ fn a_world_of_two_drones_dropped_on_its_ground_both_come_to_rest_on_it() {
 }
 
 #[test]
-fn a_rig_with_an_environment_is_refused_at_the_table_that_gives_it() {
-    // Symptom: the refusal named no line. Cause: the rig check knew only the
-    // vehicle, not the table that gave it its environment.
-    let body = "duration = 0.5\n\
-        [[vehicle]]\nname = \"a\"\n[vehicle.initial]\nposition = [0, 0, -1]\n\
-        [[vehicle.rotor_failure]]\nt = 0.2\nrotor = 1\nefficiency = 0.5\n\
-        [[load]]\nname = \"p\"\nmass = 0.01\nhanging = true\n\
-        [[cable]]\nvehicle = \"a\"\nload = \"p\"\nlength = 0.5\n";
-    refused(
-        body,
-        &[],
-        &["bad.toml:6:1: ", "vehicle `a` is joined by cables"],
-    );
+fn a_slung_load_in_a_wind_over_the_ground_leans_at_atan_of_its_drag_over_its_weight() {
+    // A drone carrying a load by cable flies its [ground], [drag] and
+    // [wind] (tests/data/slung-wind.toml): the load, taking its vehicle's
+    // body drag, hangs downwind at atan(F / (mL g)) from vertical, F =
+    // (c_lin + c_quad |w|) |w| (the CSV's six significant digits bound
+    // the angle to ~1e-5 rad).
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/slung-wind.toml");
+    let rows = csv_rows(&std::fs::read_to_string(path).unwrap());
+    // The last sample's rows: the vehicle, the load, the cable.
+    let [drone, load, _cable] = &rows[rows.len() - 3..] else {
+        panic!("a row per body and cable")
+    };
+    let angle = (load["x"] - drone["x"]).atan2(load["z"] - drone["z"]);
+    let exact = ((0.005_f64 + 0.002 * 3.0) * 3.0 / (0.010 * 9.81)).atan();
+    assert!((angle - exact).abs() < 1e-4, "{angle} {exact}");
+    assert!(drone["x"] > 0.1, "the drone's own drag moves it downwind");
 }
 
 /// The `--csv` rows of the built-in scenario `name`.

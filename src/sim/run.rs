@@ -333,10 +333,16 @@ impl Simulation {
     /// open loop the rotor schedule's pieces ([`split::open_loop`]).
     #[inline]
     fn grid_step_in<H: Hooks>(&mut self, hooks: &mut H, t0: f64, t1: f64, n: u64) {
-        let (state, done) = match &mut self.flight {
-            Some(flight) => {
-                flight.step_through(self.integrator, &self.model, hooks, self.state, t0, t1, n)
-            }
+        let done = match &mut self.flight {
+            Some(flight) => flight.step_through(
+                self.integrator,
+                &self.model,
+                hooks,
+                &mut self.state,
+                t0,
+                t1,
+                n,
+            ),
             None => split::open_loop(
                 hooks,
                 self.integrator,
@@ -344,11 +350,10 @@ impl Simulation {
                 &self.layout,
                 &self.rotors,
                 &mut self.held,
-                self.state,
+                &mut self.state,
                 (t0, t1),
             ),
         };
-        self.state = state;
         self.stats.add_pieces(&done);
     }
 

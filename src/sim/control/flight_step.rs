@@ -143,7 +143,8 @@ impl Flight {
     }
 
     /// The grid step of global index `n` from `t0` to `t1` through the
-    /// environment `hooks`, split where it needs it ([`split::advance`]).
+    /// environment `hooks`, in place, split where it needs it
+    /// ([`split::advance`]).
     #[allow(clippy::too_many_arguments)]
     #[inline]
     pub(crate) fn step_through<H: Hooks>(
@@ -151,11 +152,11 @@ impl Flight {
         integrator: Integrator,
         model: &Model,
         hooks: &mut H,
-        state: State,
+        state: &mut State,
         t0: f64,
         t1: f64,
         n: u64,
-    ) -> (State, Advanced) {
+    ) -> Advanced {
         let mut stepper = FlightStepper {
             flight: self,
             integrator,

@@ -66,47 +66,55 @@ pub struct Advanced {
 }
 
 /// Steps `state` from `t0` to `t1` (one grid step of the run) through
-/// the environment, splitting at efficiency changes and first contact.
+/// the environment, in place, splitting at efficiency changes and first
+/// contact (hooks that never split, `()`, take the grid step whole).
 #[inline]
 pub fn advance<H: Hooks, S: Stepper<H>>(
     surroundings: &mut H,
     stepper: &mut S,
-    state: State,
+    state: &mut State,
     t0: f64,
     t1: f64,
-) -> (State, Advanced) {
+) -> Advanced {
     let mut done = Advanced::default();
-    let (mut t, mut s) = (t0, state);
+    if !H::SPLITS {
+        let (next, ok) = stepper.step(surroundings, state, t0, 0.0, t1 - t0);
+        *state = next;
+        keep(&mut done, ok);
+        return done;
+    }
+    let mut t = t0;
     // Bounded by the schedule's points (each piece ends at one, or at t1).
     for _ in 0..=MAX_EFFICIENCY_POINTS {
         let end = surroundings.health_change_in(t, t1).unwrap_or(t1);
         surroundings.set_efficiency_at(t);
-        s = piece(surroundings, stepper, s, t, t - t0, end - t, &mut done);
+        piece(surroundings, stepper, state, t, t - t0, end - t, &mut done);
         t = end;
         if end >= t1 {
             break;
         }
     }
-    (s, done)
+    done
 }
 
-/// One piece of `h` s from `t` (`lead` s into the grid step).
-#[inline]
+/// One piece of `h` s from `t` (`lead` s into the grid step), in place.
 fn piece<H: Hooks, S: Stepper<H>>(
     surroundings: &mut H,
     stepper: &mut S,
-    s: State,
+    state: &mut State,
     t: f64,
     lead: f64,
     h: f64,
     done: &mut Advanced,
-) -> State {
-    let clear = H::SPLITS && !surroundings.touching(&s);
+) {
+    let s = *state;
+    let clear = !surroundings.touching(&s);
     let mark = clear.then(|| stepper.mark());
     let (whole, ok) = stepper.step(surroundings, &s, t, lead, h);
     let Some(mark) = mark.filter(|_| surroundings.touching(&whole)) else {
         keep(done, ok);
-        return whole;
+        *state = whole;
+        return;
     };
     stepper.restore(mark);
     // Bisection on the trial length: lo ends clear, hi ends in contact.
@@ -130,11 +138,12 @@ fn piece<H: Hooks, S: Stepper<H>>(
     done.contact.get_or_insert(t + hi);
     done.touchdowns += 1;
     if hi >= h {
-        return first;
+        *state = first;
+        return;
     }
     let (rest, ok) = stepper.step(surroundings, &first, t + hi, lead + hi, h - hi);
     keep(done, ok);
-    rest
+    *state = rest;
 }
 
 #[inline]
@@ -143,7 +152,7 @@ fn keep(done: &mut Advanced, converged: bool) {
     done.unconverged += u64::from(!converged);
 }
 
-/// An open-loop run's grid step `span` through the environment: pieces
+/// An open-loop run's grid step `span` through the environment, in place: pieces
 /// between rotor schedule changes (speeds held over each), each split by
 /// [`advance`]. `held` is the cached plain wrench of the speeds last held
 /// (`model`'s rotors of `layout`), recomputed only where they change.
@@ -156,9 +165,9 @@ pub fn open_loop<H: Hooks>(
     layout: &RotorLayout,
     rotors: &RotorCommand,
     held: &mut HeldSpeeds,
-    mut state: State,
+    state: &mut State,
     span: (f64, f64),
-) -> (State, Advanced) {
+) -> Advanced {
     let (mut t0, t1) = span;
     let mut done = Advanced::default();
     let points = match rotors {
@@ -183,8 +192,7 @@ pub fn open_loop<H: Hooks>(
             model,
             held: *held,
         };
-        let (next, piece) = advance(surroundings, &mut stepper, state, t0, end);
-        state = next;
+        let piece = advance(surroundings, &mut stepper, state, t0, end);
         done.steps += piece.steps;
         done.unconverged += piece.unconverged;
         done.touchdowns += piece.touchdowns;
@@ -194,7 +202,7 @@ pub fn open_loop<H: Hooks>(
             break;
         }
     }
-    (state, done)
+    done
 }
 
 /// Open-loop stepping: speeds held over a piece.
@@ -287,7 +295,8 @@ mod tests {
         let mut s = State::at_rest();
         s.position.z = 0.999;
         s.velocity.z = 1.0;
-        let (end, done) = advance(&mut surroundings, &mut stepper, s, 0.0, 0.01);
+        let mut end = s;
+        let done = advance(&mut surroundings, &mut stepper, &mut end, 0.0, 0.01);
         // Touches at t with 0.999 + t + g t^2 / 2 = 1.
         let exact = (-1.0 + (1.0f64 + 2.0 * 9.81 * 1e-3).sqrt()) / 9.81;
         let t = done.contact.unwrap();
@@ -301,7 +310,7 @@ mod tests {
             steps: 0,
             undone: 0,
         };
-        let (_, done) = advance(&mut surroundings, &mut stepper, end, 0.01, 0.02);
+        let done = advance(&mut surroundings, &mut stepper, &mut end, 0.01, 0.02);
         assert_eq!((done.steps, done.contact, stepper.steps), (1, None, 1));
     }
 }
