@@ -153,3 +153,39 @@ macro_rules! control_laws {
         }
     };
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::{GeometricGains, Law, geometric};
+    use crate::sim::control::Flat;
+    use crate::sim::params::VehicleParams;
+    use crate::sim::state::State;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn the_registry_names_builds_and_dispatches_each_law() {
+        let p = VehicleParams::default();
+        assert_eq!(Law::NAMES, ["geometric"]);
+        assert_eq!(Law::default_named("pid", &p), None);
+        let mut law = Law::default_named("geometric", &p).unwrap();
+        assert_eq!(law, Law::Geometric(GeometricGains::default_for(&p)));
+        assert_eq!(law.name(), "geometric");
+        assert_eq!(law.gain_names(), ["kx", "kv", "kr", "kw"]);
+        let kx = Vector3::new(0.1, 0.2, 0.3);
+        assert!(law.set_gain("kx", kx));
+        assert!(!law.set_gain("ki", kx));
+        assert_eq!((law.gain("kx"), law.gain("ki")), (Some(kx), None));
+        // Through the enum: the geometric law's own command and figures.
+        let Law::Geometric(gains) = law;
+        let mut state = State::at_rest();
+        state.position = Vector3::new(0.1, -0.2, -0.9);
+        state.body_rate = Vector3::new(0.3, 0.1, -0.2);
+        let flat = Flat::hold(Vector3::new(0.0, 0.0, -1.0), 0.4);
+        let direct = geometric(&p, &gains, &state, &flat);
+        assert_eq!(law.command(&p, &state, &flat), direct.wrench());
+        let shown = law.sample(&p, &state, &flat);
+        assert_eq!(shown.desired_rotation, direct.desired);
+        assert_eq!(shown.position_error, direct.errors.position);
+        assert_eq!(shown.attitude_error, direct.errors.attitude);
+    }
+}
