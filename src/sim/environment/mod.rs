@@ -2,8 +2,8 @@
 //! effect, drag, wind and rotor failure.
 //!
 //! [`Environment`] is what a run's spec holds of all this (every part off
-//! by default, and a run with all of it off is today's run bit for bit:
-//! [`crate::sim::Simulation`] then takes today's code path, untouched);
+//! by default, and a run with all of it off steps through the no-op hooks
+//! `()` of [`hooks`], the arithmetic of the plain rigid body bit for bit);
 //! [`EnvironmentSample`] is what each output sample carries of it where
 //! any part is on. Each model is a plain function of the state it needs
 //! (heights, velocities, rotor speeds, time) and returns a factor, a force
@@ -19,7 +19,8 @@
 //!   deterministic function of time on a fixed grid (the grid and why);
 //! - [`failure`]: the per-rotor efficiency schedule.
 //!
-//! How a run uses them: [`surroundings`] (the right-hand side per stage:
+//! How a run uses them: [`hooks`] (the one stepping protocol: rotors
+//! through the environment), [`surroundings`] (the right-hand side per stage:
 //! `T_i = c_T Omega_i^2 e_i k_i`, `M_i = c_M Omega_i^2 e_i`, ground effect
 //! on thrust only, drag and contact as a force besides thrust and gravity;
 //! the wind acts only through drag) and [`split`] (steps split at
@@ -35,8 +36,9 @@
 //! H-force (a lost propeller makes no drag). With LGVI, a state-dependent
 //! forcing (contact, drag, ground effect) uses the start-of-step wrench
 //! for both half kicks (first order in it); RKMK4 evaluates it at every
-//! stage. A rig's vehicle (cables, issue 11) with any part on is refused
-//! (`RigError::Environment`): a rig's stepping carries no environment.
+//! stage. A rig's vehicles (joined by cables) carry theirs through the
+//! same hooks at every stage of the rig's integrator, and their loads feel
+//! its ground, wind and body drag (`world/drive.rs`, `docs/world.md`).
 //!
 //! Frames and units follow `shared/physics.md`: inertial NED (z down, so
 //! the ground lies at a positive z below the start), body frame e1 nose,
