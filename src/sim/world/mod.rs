@@ -16,13 +16,15 @@
 //! Files: `run.rs` (the world's iterator, [`WorldSimulation`]), `rig.rs`
 //! (a rig: its bodies, grid and samples), `rig_step.rs` (a rig's stepping
 //! and its events), `drive.rs` (what drives its bodies: rotors and the
-//! environment), `stages.rs` (the coupled RKMK4 and the tensions),
+//! environment), `stages.rs` (the coupled RKMK4), `accel.rs` (the
+//! accelerations and tensions at a stage),
 //! `solve.rs` (their small dense solve),
 //! `impulse.rs` (the joint slack-to-taut impulse), `members.rs` (finding
 //! the rigs, the checks a scenario reader makes), `energy.rs` (the world's
 //! energy and momenta), `recording.rs` (a recorded motion that a world
 //! replays in place of stepping its vehicle, issue 13).
 
+mod accel;
 mod drive;
 pub mod energy;
 mod impulse;
