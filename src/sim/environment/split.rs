@@ -1,4 +1,6 @@
-//! Splitting a step of a run with an environment: at efficiency schedule
+//! Splitting a step of a run through its environment ([`Hooks`]; for `()`,
+//! the environment that is off, there is nothing to split and a grid step
+//! is one step): at efficiency schedule
 //! changes (so that the efficiencies are constant over every piece, as
 //! the rotor speeds are at rotor schedule changes), and at first contact.
 //!
@@ -15,10 +17,10 @@
 //! own smooth-ish law and are not located.
 
 use super::failure::MAX_EFFICIENCY_POINTS;
-use super::surroundings::{HeldSpeeds, Surroundings};
-use crate::sim::dynamics::Model;
+use super::hooks::{Forced, HeldSpeeds, Hooks};
+use crate::sim::dynamics::{Model, Wrench};
 use crate::sim::integrator::Integrator;
-use crate::sim::rotors::RotorCommand;
+use crate::sim::rotors::{RotorCommand, RotorLayout};
 use crate::sim::state::State;
 
 /// Most bisection trials that locate one contact instant: 2^-64 of the
@@ -27,7 +29,7 @@ pub const MAX_BISECTIONS: usize = 64;
 
 /// The stepping a run does, one piece at a time, with a mark to take a
 /// piece back (the trial steps of a contact search).
-pub trait Stepper {
+pub trait Stepper<H: Hooks> {
     /// What [`Stepper::restore`] needs to undo a step.
     type Mark;
 
@@ -36,7 +38,7 @@ pub trait Stepper {
     /// the scheme's solve converged.
     fn step(
         &mut self,
-        surroundings: &mut Surroundings,
+        surroundings: &mut H,
         state: &State,
         t: f64,
         lead: f64,
@@ -64,45 +66,55 @@ pub struct Advanced {
 }
 
 /// Steps `state` from `t0` to `t1` (one grid step of the run) through
-/// the environment, splitting at efficiency changes and first contact.
-pub fn advance<S: Stepper>(
-    surroundings: &mut Surroundings,
+/// the environment, in place, splitting at efficiency changes and first
+/// contact (hooks that never split, `()`, take the grid step whole).
+#[inline]
+pub fn advance<H: Hooks, S: Stepper<H>>(
+    surroundings: &mut H,
     stepper: &mut S,
-    state: State,
+    state: &mut State,
     t0: f64,
     t1: f64,
-) -> (State, Advanced) {
+) -> Advanced {
     let mut done = Advanced::default();
-    let (mut t, mut s) = (t0, state);
+    if !H::SPLITS {
+        let (next, ok) = stepper.step(surroundings, state, t0, 0.0, t1 - t0);
+        *state = next;
+        keep(&mut done, ok);
+        return done;
+    }
+    let mut t = t0;
     // Bounded by the schedule's points (each piece ends at one, or at t1).
     for _ in 0..=MAX_EFFICIENCY_POINTS {
         let end = surroundings.health_change_in(t, t1).unwrap_or(t1);
         surroundings.set_efficiency_at(t);
-        s = piece(surroundings, stepper, s, t, t - t0, end - t, &mut done);
+        piece(surroundings, stepper, state, t, t - t0, end - t, &mut done);
         t = end;
         if end >= t1 {
             break;
         }
     }
-    (s, done)
+    done
 }
 
-/// One piece of `h` s from `t` (`lead` s into the grid step).
-fn piece<S: Stepper>(
-    surroundings: &mut Surroundings,
+/// One piece of `h` s from `t` (`lead` s into the grid step), in place.
+fn piece<H: Hooks, S: Stepper<H>>(
+    surroundings: &mut H,
     stepper: &mut S,
-    s: State,
+    state: &mut State,
     t: f64,
     lead: f64,
     h: f64,
     done: &mut Advanced,
-) -> State {
+) {
+    let s = *state;
     let clear = !surroundings.touching(&s);
     let mark = clear.then(|| stepper.mark());
     let (whole, ok) = stepper.step(surroundings, &s, t, lead, h);
     let Some(mark) = mark.filter(|_| surroundings.touching(&whole)) else {
         keep(done, ok);
-        return whole;
+        *state = whole;
+        return;
     };
     stepper.restore(mark);
     // Bisection on the trial length: lo ends clear, hi ends in contact.
@@ -126,29 +138,36 @@ fn piece<S: Stepper>(
     done.contact.get_or_insert(t + hi);
     done.touchdowns += 1;
     if hi >= h {
-        return first;
+        *state = first;
+        return;
     }
     let (rest, ok) = stepper.step(surroundings, &first, t + hi, lead + hi, h - hi);
     keep(done, ok);
-    rest
+    *state = rest;
 }
 
+#[inline]
 fn keep(done: &mut Advanced, converged: bool) {
     done.steps += 1;
     done.unconverged += u64::from(!converged);
 }
 
-/// An open-loop run's grid step `span` through the environment: pieces
-/// between rotor schedule changes (speeds held over each, as without the
-/// environment), each split by [`advance`].
-pub fn open_loop(
-    surroundings: &mut Surroundings,
+/// An open-loop run's grid step `span` through the environment, in place: pieces
+/// between rotor schedule changes (speeds held over each), each split by
+/// [`advance`]. `held` is the cached plain wrench of the speeds last held
+/// (`model`'s rotors of `layout`), recomputed only where they change.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn open_loop<H: Hooks>(
+    surroundings: &mut H,
     integrator: Integrator,
     model: &Model,
+    layout: &RotorLayout,
     rotors: &RotorCommand,
-    mut state: State,
+    held: &mut HeldSpeeds,
+    state: &mut State,
     span: (f64, f64),
-) -> (State, Advanced) {
+) -> Advanced {
     let (mut t0, t1) = span;
     let mut done = Advanced::default();
     let points = match rotors {
@@ -161,13 +180,19 @@ pub fn open_loop(
             .next_change_after(t0)
             .filter(|&c| c < t1)
             .unwrap_or(t1);
+        let rpm = rotors.rpm_at(t0);
+        if rpm != held.rpm {
+            *held = HeldSpeeds {
+                rpm,
+                wrench: Wrench::from_rotors(&model.params, layout, &rpm),
+            };
+        }
         let mut stepper = OpenLoop {
             integrator,
             model,
-            rpm: rotors.rpm_at(t0),
+            held: *held,
         };
-        let (next, piece) = advance(surroundings, &mut stepper, state, t0, end);
-        state = next;
+        let piece = advance(surroundings, &mut stepper, state, t0, end);
         done.steps += piece.steps;
         done.unconverged += piece.unconverged;
         done.touchdowns += piece.touchdowns;
@@ -177,35 +202,41 @@ pub fn open_loop(
             break;
         }
     }
-    (state, done)
+    done
 }
 
 /// Open-loop stepping: speeds held over a piece.
 struct OpenLoop<'a> {
     integrator: Integrator,
     model: &'a Model,
-    rpm: [f64; 4],
+    held: HeldSpeeds,
 }
 
-impl Stepper for OpenLoop<'_> {
+impl<H: Hooks> Stepper<H> for OpenLoop<'_> {
     type Mark = ();
 
     #[inline]
     fn step(
         &mut self,
-        surroundings: &mut Surroundings,
+        surroundings: &mut H,
         state: &State,
         t: f64,
         _lead: f64,
         h: f64,
     ) -> (State, bool) {
-        let mut forcing = surroundings.forcing(HeldSpeeds(self.rpm), t);
+        let mut forcing = Forced {
+            hooks: surroundings,
+            rotors: self.held,
+            t0: t,
+        };
         self.integrator
             .step_forced(self.model, state, &mut forcing, h)
     }
 
+    #[inline]
     fn mark(&self) {}
 
+    #[inline]
     fn restore(&mut self, _mark: ()) {}
 }
 
@@ -213,6 +244,7 @@ impl Stepper for OpenLoop<'_> {
 mod tests {
     use super::*;
     use crate::sim::environment::contact::GroundContact;
+    use crate::sim::environment::surroundings::Surroundings;
     use crate::sim::environment::{Environment, Ground};
     use crate::sim::params::VehicleParams;
 
@@ -222,7 +254,7 @@ mod tests {
         undone: usize,
     }
 
-    impl Stepper for Falling {
+    impl Stepper<Surroundings> for Falling {
         type Mark = usize;
         fn step(
             &mut self,
@@ -263,7 +295,8 @@ mod tests {
         let mut s = State::at_rest();
         s.position.z = 0.999;
         s.velocity.z = 1.0;
-        let (end, done) = advance(&mut surroundings, &mut stepper, s, 0.0, 0.01);
+        let mut end = s;
+        let done = advance(&mut surroundings, &mut stepper, &mut end, 0.0, 0.01);
         // Touches at t with 0.999 + t + g t^2 / 2 = 1.
         let exact = (-1.0 + (1.0f64 + 2.0 * 9.81 * 1e-3).sqrt()) / 9.81;
         let t = done.contact.unwrap();
@@ -277,7 +310,7 @@ mod tests {
             steps: 0,
             undone: 0,
         };
-        let (_, done) = advance(&mut surroundings, &mut stepper, end, 0.01, 0.02);
+        let done = advance(&mut surroundings, &mut stepper, &mut end, 0.01, 0.02);
         assert_eq!((done.steps, done.contact, stepper.steps), (1, None, 1));
     }
 }

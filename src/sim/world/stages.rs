@@ -13,14 +13,18 @@
 //!   slack, which the caller locates);
 //! - inextensible and slack: 0.
 //!
-//! The cable force `T q` acts on the drone's translation only. Fixed-size
-//! arrays and the rig's own buffers: nothing allocates.
+//! The cable force `T q` acts on the drone's translation only. Where the
+//! rig has an environment, each body's force besides thrust, gravity and
+//! the cables (drag, ground contact: [`RigForcing`]) enters `FQ` and `FL`
+//! like any other force. Fixed-size arrays and the rig's own buffers:
+//! nothing allocates.
 
 use nalgebra::{Matrix3, Vector3};
 
 use super::MAX_CABLES_PER_RIG;
+pub(super) use super::accel::accelerations;
 pub(super) use super::solve::solve;
-use crate::sim::cable::{Cable, Phase, elastic_tension};
+use crate::sim::cable::{Cable, Phase};
 use crate::sim::dynamics::{Model, Wrench};
 use crate::sim::so3::exp;
 use crate::sim::state::State;
@@ -82,92 +86,18 @@ pub(super) struct Frame<'a> {
     pub gravity: V3,
 }
 
-/// Per-cable geometry of one state: `r = xL - x`, `r' = vL - v`, `|r|`, `q`.
-#[derive(Debug, Clone, Copy, Default)]
-struct Geometry {
-    rate: V3,
-    distance: f64,
-    q: V3,
-}
+/// What drives a rig's bodies at each stage: each vehicle's wrench and
+/// extra force, and each load's force, `offset` s into the step.
+pub(super) trait RigForcing {
+    /// True where some body has a force besides thrust, gravity and the
+    /// cables (the rig has an environment); false: none is asked for.
+    fn forced(&self) -> bool;
 
-/// The accelerations of every body at `state` under `wrenches` (vehicle
-/// translational into `acc_v`, angular into `alpha`; loads into `acc_l`)
-/// and each cable's tension into `tensions`.
-pub(super) fn accelerations(
-    frame: &Frame,
-    state: &Bodies,
-    wrenches: &[Wrench],
-    acc_v: &mut [V3],
-    alpha: &mut [V3],
-    acc_l: &mut [V3],
-    tensions: &mut [f64; MAX_CABLES_PER_RIG],
-) {
-    // Specific forces other than gravity and the held tensions.
-    for (i, (model, s)) in frame.models.iter().zip(&state.vehicles).enumerate() {
-        let w = &wrenches[i];
-        acc_v[i] = -(s.rotation.column(2) * (w.thrust_total / model.params.mass));
-        alpha[i] = model.angular_acceleration(&s.body_rate, w);
-    }
-    acc_l.iter_mut().for_each(|a| *a = V3::zeros());
-    let mut geometry = [Geometry::default(); MAX_CABLES_PER_RIG];
-    let mut held = [0usize; MAX_CABLES_PER_RIG];
-    let mut n = 0;
-    for (c, link) in frame.links.iter().enumerate() {
-        let (v, l) = (&state.vehicles[link.vehicle], &state.loads[link.load]);
-        let r = l.position - v.position;
-        let rate = l.velocity - v.velocity;
-        let distance = r.norm();
-        let q = r / distance;
-        geometry[c] = Geometry { rate, distance, q };
-        tensions[c] = 0.0;
-        match link.law {
-            Cable::Elastic { stiffness, damping } => {
-                let t = elastic_tension(stiffness, damping, distance - link.length, q.dot(&rate));
-                tensions[c] = t;
-                acc_v[link.vehicle] += q * (t / frame.models[link.vehicle].params.mass);
-                acc_l[link.load] -= q * (t / frame.load_masses[link.load]);
-            }
-            Cable::Inextensible if link.phase == Phase::Taut => {
-                held[n] = c;
-                n += 1;
-            }
-            Cable::Inextensible => {}
-        }
-    }
-    if n > 0 {
-        let mut a = [[0.0; MAX_CABLES_PER_RIG]; MAX_CABLES_PER_RIG];
-        let mut b = [0.0; MAX_CABLES_PER_RIG];
-        for (row, &c) in held[..n].iter().enumerate() {
-            let (link, g) = (&frame.links[c], &geometry[c]);
-            let relative = acc_l[link.load] - acc_v[link.vehicle];
-            b[row] = g.rate.norm_squared() / g.distance + g.q.dot(&relative);
-            for (col, &d) in held[..n].iter().enumerate() {
-                let other = &frame.links[d];
-                let mut weight = 0.0;
-                if other.load == link.load {
-                    weight += 1.0 / frame.load_masses[link.load];
-                }
-                if other.vehicle == link.vehicle {
-                    weight += 1.0 / frame.models[link.vehicle].params.mass;
-                }
-                a[row][col] = if weight == 0.0 {
-                    0.0
-                } else {
-                    g.q.dot(&geometry[d].q) * weight
-                };
-            }
-        }
-        solve(&mut a, &mut b, n);
-        for (row, &c) in held[..n].iter().enumerate() {
-            let (link, q, t) = (&frame.links[c], geometry[c].q, b[row]);
-            tensions[c] = t;
-            acc_v[link.vehicle] += q * (t / frame.models[link.vehicle].params.mass);
-            acc_l[link.load] -= q * (t / frame.load_masses[link.load]);
-        }
-    }
-    for a in acc_v.iter_mut().chain(acc_l.iter_mut()) {
-        *a += frame.gravity;
-    }
+    /// Vehicle `i`'s wrench and inertial force (N, NED) at `state`.
+    fn vehicle(&mut self, i: usize, offset: f64, state: &State) -> (Wrench, V3);
+
+    /// Load `j`'s force (N, NED) at `point`.
+    fn load(&mut self, j: usize, offset: f64, point: &Point) -> V3;
 }
 
 /// The stage values of one RKMK4 step, per body, and the stage tensions.
@@ -175,6 +105,9 @@ pub(super) fn accelerations(
 pub(super) struct Scratch {
     stage: Bodies,
     wrenches: Vec<Wrench>,
+    /// Extra forces on the vehicles and the loads at the stage, N.
+    forces_v: Vec<V3>,
+    forces_l: Vec<V3>,
     acc_v: Vec<[V3; 4]>,
     alpha: Vec<[V3; 4]>,
     rate: Vec<[V3; 4]>,
@@ -196,6 +129,8 @@ impl Scratch {
         Scratch {
             stage: like.clone(),
             wrenches: vec![Wrench::ZERO; nv],
+            forces_v: vec![V3::zeros(); nv],
+            forces_l: vec![V3::zeros(); nl],
             acc_v: vec![zero; nv],
             alpha: vec![zero; nv],
             rate: vec![zero; nv],
@@ -216,11 +151,13 @@ impl Scratch {
     }
 
     /// Evaluate stage `k` at `self.stage`, the wrenches already set.
-    fn evaluate(&mut self, frame: &Frame, k: usize) {
+    fn evaluate(&mut self, frame: &Frame, k: usize, forced: bool) {
+        let extra = forced.then_some((&self.forces_v[..], &self.forces_l[..]));
         accelerations(
             frame,
             &self.stage,
             &self.wrenches,
+            extra,
             &mut self.one_v,
             &mut self.one_a,
             &mut self.one_l,
@@ -238,23 +175,29 @@ impl Scratch {
         }
     }
 
-    /// The tensions at `state` under the wrenches `wrench_at(i, &state)`
-    /// of each vehicle `i` (into `self.tensions[0]`, clobbering the step's
-    /// first stage).
+    /// The tensions at `state` under `forcing` at `offset` s into the step.
     pub fn tensions_at(
         &mut self,
         frame: &Frame,
         state: &Bodies,
-        wrench_at: &mut impl FnMut(usize, &State) -> Wrench,
+        forcing: &mut impl RigForcing,
+        offset: f64,
     ) -> [f64; MAX_CABLES_PER_RIG] {
-        for (i, s) in state.vehicles.iter().enumerate() {
-            self.wrenches[i] = wrench_at(i, s);
-        }
+        let forced = drive(
+            forcing,
+            offset,
+            state,
+            &mut self.wrenches,
+            &mut self.forces_v,
+            &mut self.forces_l,
+        );
+        let extra = forced.then_some((&self.forces_v[..], &self.forces_l[..]));
         let mut out = [0.0; MAX_CABLES_PER_RIG];
         accelerations(
             frame,
             state,
             &self.wrenches,
+            extra,
             &mut self.one_v,
             &mut self.one_a,
             &mut self.one_l,
@@ -264,17 +207,44 @@ impl Scratch {
     }
 }
 
+/// The wrenches and forces of `forcing` at `state`, `offset` s into the
+/// step, into the buffers; true where the forces were asked for.
+#[inline]
+fn drive(
+    forcing: &mut impl RigForcing,
+    offset: f64,
+    state: &Bodies,
+    wrenches: &mut [Wrench],
+    forces_v: &mut [V3],
+    forces_l: &mut [V3],
+) -> bool {
+    let forced = forcing.forced();
+    for (i, s) in state.vehicles.iter().enumerate() {
+        let (wrench, force) = forcing.vehicle(i, offset, s);
+        wrenches[i] = wrench;
+        if forced {
+            forces_v[i] = force;
+        }
+    }
+    if forced {
+        for (j, p) in state.loads.iter().enumerate() {
+            forces_l[j] = forcing.load(j, offset, p);
+        }
+    }
+    forced
+}
+
 /// One RKMK4 step of `h` s of the whole rig from `from` into `to`, the
-/// wrench of vehicle `i` at offset `o` into the step and stage state `s`
-/// being `wrench_at(i, o, &s)`. The same arithmetic as the one-body
-/// RKMK4 for each vehicle, with the cable forces in its translation.
+/// bodies driven by `forcing` at each stage's offset into the step. The
+/// same arithmetic as the one-body RKMK4 for each vehicle, with the cable
+/// forces in its translation.
 pub(super) fn rkmk4(
     frame: &Frame,
     from: &Bodies,
     h: f64,
     to: &mut Bodies,
     scratch: &mut Scratch,
-    wrench_at: &mut impl FnMut(usize, f64, &State) -> Wrench,
+    forcing: &mut impl RigForcing,
 ) {
     let half = 0.5 * h;
     let offsets = [0.0, half, half, h];
@@ -283,10 +253,15 @@ pub(super) fn rkmk4(
         if k > 0 {
             stage_state(from, scratch_view(scratch), k, h);
         }
-        for (i, s) in scratch.stage.vehicles.iter().enumerate() {
-            scratch.wrenches[i] = wrench_at(i, offset, s);
-        }
-        scratch.evaluate(frame, k);
+        let forced = drive(
+            forcing,
+            offset,
+            &scratch.stage,
+            &mut scratch.wrenches,
+            &mut scratch.forces_v,
+            &mut scratch.forces_l,
+        );
+        scratch.evaluate(frame, k, forced);
     }
     let sixth = h / 6.0;
     for (i, (s, out)) in from.vehicles.iter().zip(&mut to.vehicles).enumerate() {
