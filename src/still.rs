@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
 use crate::pipeline::{
-    cable_marks, ground_height, most_tension, push_world, surrounding_lengths, tension_scale,
-    world_references, world_traces,
+    BodyTraces, cable_marks, ground_height, most_tension, push_world, surrounding_lengths,
+    tension_scale, world_references, world_traces,
 };
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still};
 use crate::render::still::{
@@ -102,6 +102,8 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         ..StillWorld::default()
     };
     let mut tension = 0.0;
+    // The time of the last pose kept, s.
+    let mut last_pose: Option<f64> = None;
     let mut simulation = scenario.simulation().with_stop(crate::interrupt::flag());
     for sample in simulation.by_ref() {
         let sample = sample?;
@@ -129,7 +131,14 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
             load.positions.push(at.position);
         }
         if !world_spec.cables.is_empty() {
-            world.cables.push(cable_marks(world_spec, &sample));
+            // Marked where a cable came taut since the pose before.
+            let since = last_pose.replace(sample.t);
+            let traces = &traces;
+            world.cables.push(cable_marks(world_spec, &sample, |c| {
+                traces
+                    .came_taut(c)
+                    .is_some_and(|t| since.is_none_or(|before| t > before))
+            }));
         }
     }
     if simulation.stats().stopped {

@@ -13,7 +13,7 @@ mod common;
 use std::sync::Arc;
 
 use nalgebra::Vector3;
-use quadframe::pipeline::{dress_stage, frame_content_with, push_world, world_traces};
+use quadframe::pipeline::{WorldTraces, dress_stage, frame_content_with, push_world, world_traces};
 use quadframe::render::scene::palette::mix;
 use quadframe::render::scene::{build, catenary, srgb_to_linear};
 use quadframe::render::{Bounds, Frame, RenderOptions, SceneContent, Stage, Trace};
@@ -52,7 +52,7 @@ fn drones(bodies: &[(&str, Vector3<f64>, Vector3<f64>)]) -> Scenario {
 }
 
 /// The last sample of `scenario`'s world, with every body's trace.
-fn flown(scenario: &Scenario) -> (WorldSample, Vec<Trace>) {
+fn flown(scenario: &Scenario) -> (WorldSample, WorldTraces) {
     let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
     let mut last = None;
     for sample in WorldSimulation::new(&scenario.world) {

@@ -173,6 +173,7 @@ fn the_still_of_a_drone_in_place_moves_its_swinging_load_and_cable_apart_with_it
                     length: 0.5,
                     tension: 0.1,
                     taut: true,
+                    just_taut: false,
                 }]
             })
             .collect(),

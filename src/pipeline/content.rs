@@ -5,7 +5,9 @@
 
 use std::sync::Arc;
 
-use crate::render::scene::{MAX_POSES, catenary, round_up_one_figure, world_legend};
+use crate::render::scene::{
+    MAX_POSES, TAUT_MARK_SECONDS, catenary, round_up_one_figure, world_legend,
+};
 use crate::render::{
     BodyTrace, Bounds, CableMark, LoadMark, PoseMark, SceneContent, Stage, Trace, TracePoint,
 };
@@ -25,6 +27,12 @@ pub const REFERENCE_POINTS: usize = 2000;
 pub trait BodyTraces {
     /// The trace of body `index`, if kept.
     fn body(&self, index: usize) -> Option<&Trace>;
+
+    /// When cable `index` last came taut after being slack, s (`None`:
+    /// never, or not kept).
+    fn came_taut(&self, _index: usize) -> Option<f64> {
+        None
+    }
 }
 
 impl BodyTraces for Trace {
@@ -42,6 +50,86 @@ impl BodyTraces for [Trace] {
 impl BodyTraces for Vec<Trace> {
     fn body(&self, index: usize) -> Option<&Trace> {
         self.get(index)
+    }
+}
+
+impl BodyTraces for WorldTraces {
+    fn body(&self, index: usize) -> Option<&Trace> {
+        self.bodies.get(index)
+    }
+
+    fn came_taut(&self, index: usize) -> Option<f64> {
+        self.came_taut.get(index).copied().flatten()
+    }
+}
+
+/// What a picture of a world needs from the samples before its own: each
+/// body's path so far (vehicles, then loads: [`WorldTraces::bodies`],
+/// which it derefs to) and when each cable last came taut after being
+/// slack, seen from one sample to the next (the renderer marks that
+/// instant: [`CableMark::just_taut`]).
+#[derive(Debug, Clone, Default)]
+pub struct WorldTraces {
+    /// One trace per body, vehicles then loads.
+    pub bodies: Vec<Trace>,
+    /// Each cable taut at the last sample pushed.
+    taut: Vec<bool>,
+    /// When each cable last came taut after a sample with it slack, s.
+    came_taut: Vec<Option<f64>>,
+}
+
+impl std::ops::Deref for WorldTraces {
+    type Target = Vec<Trace>;
+
+    fn deref(&self) -> &Vec<Trace> {
+        &self.bodies
+    }
+}
+
+impl std::ops::DerefMut for WorldTraces {
+    fn deref_mut(&mut self) -> &mut Vec<Trace> {
+        &mut self.bodies
+    }
+}
+
+/// Paths that take a world's samples in turn ([`push_world`]).
+pub trait PushWorld {
+    /// Add `sample`, the one after the last pushed.
+    fn push_world(&mut self, sample: &WorldSample);
+}
+
+impl PushWorld for [Trace] {
+    fn push_world(&mut self, sample: &WorldSample) {
+        let vehicles = sample.vehicles.iter().map(|v| v.state.position);
+        let positions = vehicles.chain(sample.loads.iter().map(|l| l.position));
+        for (trace, position) in self.iter_mut().zip(positions) {
+            trace.push(TracePoint {
+                t: sample.t,
+                position,
+            });
+        }
+    }
+}
+
+impl PushWorld for Vec<Trace> {
+    fn push_world(&mut self, sample: &WorldSample) {
+        self.as_mut_slice().push_world(sample);
+    }
+}
+
+impl PushWorld for WorldTraces {
+    fn push_world(&mut self, sample: &WorldSample) {
+        self.bodies.push_world(sample);
+        // A cable taut at the first sample was never slack: no instant.
+        let first = self.taut.is_empty();
+        self.taut.resize(sample.cables.len(), true);
+        self.came_taut.resize(sample.cables.len(), None);
+        for (c, cable) in sample.cables.iter().enumerate() {
+            if cable.taut && !self.taut[c] && !first {
+                self.came_taut[c] = Some(sample.t);
+            }
+            self.taut[c] = cable.taut;
+        }
     }
 }
 
@@ -96,22 +184,19 @@ pub fn world_references(world: &WorldSpec) -> Vec<Arc<[TracePoint]>> {
 }
 
 /// One empty trace of `capacity` points per body of `world` (vehicles,
-/// then loads).
-pub fn world_traces(world: &WorldSpec, capacity: usize) -> Vec<Trace> {
+/// then loads), and no cable come taut yet.
+pub fn world_traces(world: &WorldSpec, capacity: usize) -> WorldTraces {
     let bodies = world.vehicles.len() + world.loads.len();
-    (0..bodies).map(|_| Trace::new(capacity)).collect()
+    WorldTraces {
+        bodies: (0..bodies).map(|_| Trace::new(capacity)).collect(),
+        ..WorldTraces::default()
+    }
 }
 
-/// Add `sample` to each body's trace (see [`world_traces`]).
-pub fn push_world(traces: &mut [Trace], sample: &WorldSample) {
-    let vehicles = sample.vehicles.iter().map(|v| v.state.position);
-    let positions = vehicles.chain(sample.loads.iter().map(|l| l.position));
-    for (trace, position) in traces.iter_mut().zip(positions) {
-        trace.push(TracePoint {
-            t: sample.t,
-            position,
-        });
-    }
+/// Add `sample` to each body's trace (see [`world_traces`]) and note the
+/// cables that came taut since the sample before.
+pub fn push_world<T: PushWorld + ?Sized>(traces: &mut T, sample: &WorldSample) {
+    traces.push_world(sample);
 }
 
 /// What frame `sample` of `scenario` shows (see [`frame_content_with`]),
@@ -180,7 +265,12 @@ pub fn frame_content_with<T: BodyTraces + ?Sized, R: References + ?Sized>(
             colour: vehicles + j,
         })
         .collect();
-    let cables = cable_marks(world, sample);
+    // A mark at a load for a short span after its cable came taut.
+    let cables = cable_marks(world, sample, |c| {
+        traces
+            .came_taut(c)
+            .is_some_and(|t| t <= sample.t && sample.t - t < TAUT_MARK_SECONDS)
+    });
     SceneContent {
         poses,
         trace: traces.body(0).map(Trace::points).unwrap_or_default(),
@@ -254,19 +344,26 @@ pub fn environment_legend(world: &WorldSpec) -> Vec<String> {
     lines
 }
 
-/// The cables of `sample`, each from its vehicle to its load.
-pub fn cable_marks(world: &WorldSpec, sample: &WorldSample) -> Vec<CableMark> {
+/// The cables of `sample`, each from its vehicle to its load, cable `c`
+/// marked as just come taut where `just_taut(c)`.
+pub fn cable_marks(
+    world: &WorldSpec,
+    sample: &WorldSample,
+    just_taut: impl Fn(usize) -> bool,
+) -> Vec<CableMark> {
     sample
         .cables
         .iter()
         .zip(&world.cables)
-        .filter_map(|(cable, spec)| {
+        .enumerate()
+        .filter_map(|(c, (cable, spec))| {
             Some(CableMark {
                 from: sample.vehicles.get(spec.vehicle)?.state.position,
                 to: sample.loads.get(spec.load)?.position,
                 length: spec.length,
                 tension: cable.tension,
                 taut: cable.taut,
+                just_taut: cable.taut && just_taut(c),
             })
         })
         .collect()

@@ -26,10 +26,10 @@ use std::time::Instant;
 
 pub use capture::{Captured, capture};
 pub use content::{
-    BodyTraces, REFERENCE_POINTS, References, cable_marks, cable_points, dress_stage,
-    environment_legend, frame_content, frame_content_with, ground_height, most_tension, push_world,
-    reference_path, rotor_thrust, surrounding_lengths, tension_scale, world_references,
-    world_traces,
+    BodyTraces, PushWorld, REFERENCE_POINTS, References, WorldTraces, cable_marks, cable_points,
+    dress_stage, environment_legend, frame_content, frame_content_with, ground_height,
+    most_tension, push_world, reference_path, rotor_thrust, surrounding_lengths, tension_scale,
+    world_references, world_traces,
 };
 pub use options::{FrameSelection, Outputs, RunOptions, RunReport, default_workers};
 pub use plan::{Plan, human_bytes};

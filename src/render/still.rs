@@ -407,7 +407,7 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
     let taut: Vec<bool> = world
         .cables
         .iter()
-        .map(|at| at.iter().any(|c| c.taut))
+        .map(|at| at.iter().any(|c| c.just_taut))
         .collect();
     event_labels(&mut poses, &heights, &taut);
     let (others, traces, loads, cables) = world.marks(DRONE_ALPHA);

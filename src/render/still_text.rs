@@ -25,8 +25,9 @@ pub(super) fn caption_lines(spread: Option<Spread>, initial: Vector3<f64>) -> Ve
 /// Keep the time labels of the first and the last pose and of the event
 /// poses only (issue 20, part 3): the apex (the highest pose, where it is
 /// neither end and stands above both by a tenth of the run's height
-/// range) and the first pose with a cable taut after one was slack
-/// (`taut[k]`: any cable taut at pose k). The touchdown and a rotor lost
+/// range) and each pose where a cable came taut since the pose before
+/// (`taut[k]`: [`CableMark::just_taut`](crate::render::CableMark::just_taut) of
+/// any cable at pose k). The touchdown and a rotor lost
 /// are added by [`super::Still::set_ground`] and
 /// [`super::Still::set_efficiency`].
 pub(super) fn event_labels(poses: &mut [PoseMark], heights: &[f64], taut: &[bool]) {
@@ -50,7 +51,7 @@ pub(super) fn event_labels(poses: &mut [PoseMark], heights: &[f64], taut: &[bool
     {
         keep[k] = true;
     }
-    if let Some(k) = (1..taut.len().min(n)).find(|&k| taut[k] && !taut[k - 1]) {
+    for k in (1..taut.len().min(n)).filter(|&k| taut[k]) {
         keep[k] = true;
     }
     for (pose, keep) in poses.iter_mut().zip(keep) {

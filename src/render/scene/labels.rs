@@ -39,8 +39,9 @@ pub fn distance_to(r: &[f64; 4], (x, y): (f64, f64)) -> f64 {
 impl Builder<'_> {
     /// Write `text` just beyond `at` (an arrow's tip), along the arrow
     /// from `from` on screen. With `on_floor`, a tip below the ground
-    /// (hidden by the floor) gets no label; a label that would overlap
-    /// one already written is left out.
+    /// (hidden by the floor) gets no label; nor does a tip behind a body
+    /// other than the one at `from` (a drone's disc, a load's sphere); a
+    /// label that would overlap one already written is left out.
     pub(super) fn label(
         &mut self,
         at: Vector3<f64>,
@@ -53,6 +54,9 @@ impl Builder<'_> {
             && let Some(ground) = &self.stage.ground
             && at.z > ground.height + 1e-9
         {
+            return;
+        }
+        if super::occlusion::hidden(&self.bodies, at, from, self.camera.towards_eye()) {
             return;
         }
         let (x, y, _) = self.camera.project(at);

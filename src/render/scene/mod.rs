@@ -62,6 +62,7 @@ mod geometry;
 mod ground;
 mod labels;
 pub mod legend;
+mod occlusion;
 pub mod palette;
 mod physics;
 pub mod stage;
@@ -81,8 +82,8 @@ pub use physics::{LEAST_SPIN, THRUST_LENGTH, WIND_REFERENCE};
 pub use stage::{Grid, MAX_GRID_LINES, Stage, font_size, round_up_nice};
 pub use trace::{Trace, TracePoint};
 pub use world::{
-    BodyTrace, CableMark, LoadMark, MAX_CABLES, MAX_LOADS, MAX_TRACES, round_up_one_figure,
-    world_legend,
+    BodyTrace, CableMark, LoadMark, MAX_CABLES, MAX_LOADS, MAX_TRACES, TAUT_MARK_SECONDS,
+    round_up_one_figure, world_legend,
 };
 
 /// How far the traces are drawn towards the eye, pixels of depth (the
@@ -246,6 +247,9 @@ struct Builder<'a> {
     /// on screen), so that a flown trace lies over the reference path it
     /// follows.
     trace_lift: Vector3<f64>,
+    /// The drones and loads drawn, which hide the labels of what lies
+    /// behind them.
+    bodies: Vec<occlusion::Occluder>,
     out: SceneGeometry,
 }
 
@@ -330,8 +334,11 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
         } else {
             Vector3::zeros()
         },
+        bodies: Vec::new(),
         out: SceneGeometry::default(),
     };
+    let least_load = world::MIN_LOAD_PIXELS * f64::from(b.px) * camera.metres_per_pixel();
+    b.bodies = occlusion::occluders(stage, content, least_load);
     b.ground();
     b.grid();
     b.shadows(content);

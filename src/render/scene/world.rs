@@ -33,10 +33,20 @@ const SPHERE_RINGS: usize = 8;
 const SPHERE_SEGMENTS: usize = 16;
 /// Least radius a load is drawn with, design pixels (so that a small
 /// load on a large scene still shows).
-const MIN_LOAD_PIXELS: f64 = 3.0;
+pub(super) const MIN_LOAD_PIXELS: f64 = 3.0;
 /// Boxes of the tension scale in the legend, and its length in ems.
 const SCALE_BOXES: usize = 24;
 pub(super) const SCALE_EMS: f32 = 6.0;
+
+/// How long a frame marks a load whose cable came taut, s: a quarter of a
+/// second, 15 frames at 60 fps, long enough to be seen in a video.
+pub const TAUT_MARK_SECONDS: f64 = 0.25;
+/// The ring round a load whose cable just came taut: its radius over the
+/// load's drawn radius, and at least this many design pixels.
+const TAUT_RING_RADII: f64 = 2.2;
+const TAUT_RING_PIXELS: f64 = 9.0;
+/// Segments of that ring.
+const TAUT_RING_SEGMENTS: usize = 24;
 
 /// Most bodies a legend names (their colours repeat beyond).
 const NAMED_BODIES: usize = 8;
@@ -141,6 +151,10 @@ pub struct CableMark {
     pub tension: f64,
     /// Taut (straight, coloured by tension) or slack (hanging, grey).
     pub taut: bool,
+    /// Come taut after being slack just now (a frame: within
+    /// [`TAUT_MARK_SECONDS`]; a still: since the pose before): a ring is
+    /// drawn round its load.
+    pub just_taut: bool,
 }
 
 impl Builder<'_> {
@@ -266,12 +280,51 @@ impl Builder<'_> {
                 let fraction = if top > 0.0 { cable.tension / top } else { 0.0 };
                 let colour = linear(s.palette.tension_colour(fraction), 1.0);
                 self.line(cable.from, cable.to, taut_width, colour);
+                if cable.just_taut {
+                    self.taut_ring(cable.to, content);
+                }
             } else {
                 // Slack: hanging (or straight, where it cannot hang),
                 // thin and dashed, in the scale's no-tension colour.
                 self.dashed(&points, dashes, slack_width, slack, None);
             }
         }
+    }
+
+    /// A ring round the load at `at` (the cable's load end), facing the
+    /// eye, in the annotation colour: the cable came taut just now.
+    fn taut_ring(&mut self, at: Vector3<f64>, content: &SceneContent) {
+        let mpp = self.camera.metres_per_pixel();
+        let load = content
+            .loads
+            .iter()
+            .take(MAX_LOADS)
+            .filter(|l| (l.position - at).norm() < 1e-9)
+            .map(|l| l.radius * self.stage.drone_scale)
+            .fold(0.0, f64::max);
+        let least = TAUT_RING_PIXELS * f64::from(self.px) * mpp;
+        let radius = (TAUT_RING_RADII * load).max(least);
+        let eye = self.camera.towards_eye();
+        let Some(u) = eye
+            .cross(&Vector3::z())
+            .try_normalize(1e-9)
+            .or_else(|| eye.cross(&Vector3::x()).try_normalize(1e-9))
+        else {
+            return;
+        };
+        let v = eye.cross(&u);
+        if !(radius.is_finite() && f32x3_finite(at + u * radius)) {
+            return;
+        }
+        let colour = linear(self.stage.palette.annotation, 1.0);
+        let width = (3.0 * self.px).max(1.5);
+        let ring: Vec<_> = (0..=TAUT_RING_SEGMENTS)
+            .map(|k| {
+                let a = k as f64 / TAUT_RING_SEGMENTS as f64 * std::f64::consts::TAU;
+                (at + (u * a.cos() + v * a.sin()) * radius, colour)
+            })
+            .collect();
+        self.strip(&ring, width);
     }
 
     /// What a label must not cover of a world, on screen: the other
@@ -415,6 +468,7 @@ mod tests {
                     length: [0.5, 1e308, f64::INFINITY][i % 3],
                     tension: [0.1, f64::NAN, -1.0][i % 3],
                     taut: i % 2 == 0,
+                    just_taut: i % 4 == 0,
                 })
                 .collect(),
             ..Default::default()
