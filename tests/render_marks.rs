@@ -71,7 +71,9 @@ fn a_frame_rings_the_load_at_the_instant_its_cable_comes_taut_and_not_before() {
         ring_segments(&stage, &g, load, reach) >= 20,
         "no ring at {t} s"
     );
+    assert!(scene::marks_drawn(&stage, &at).contains(&scene::Mark::CameTaut));
     assert!(!before.cables[0].just_taut);
+    assert!(!scene::marks_drawn(&stage, &before).contains(&scene::Mark::CameTaut));
     let g = build(&stage, &before);
     assert_eq!(
         ring_segments(&stage, &g, before.loads[0].position, reach),
@@ -168,4 +170,105 @@ fn a_body_axis_hidden_behind_another_drone_or_a_load_has_no_label() {
     let shown = labels(&stage, &behind_load);
     assert!(!shown.iter().any(|l| l == "b1"), "{shown:?}");
     assert!(shown.iter().any(|l| l == "b2"), "{shown:?}");
+}
+
+/// The stage and the content of frame `at` (a fraction of the run) of a
+/// built-in, as the binary lays them out.
+fn frame(name: &str, at: f64, options: &RenderOptions) -> (Stage, SceneContent) {
+    let scenario = Scenario::load(name).unwrap();
+    let stage = frame_stage(&scenario, options);
+    let last = scenario.spec().sample_count().saturating_sub(1);
+    let wanted = (at * last as f64).round() as u64;
+    let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
+    for sample in scenario.simulation() {
+        let sample = sample.unwrap();
+        push_world(&mut traces, &sample);
+        if sample.index == wanted {
+            return (stage, frame_content(&scenario, &sample, &traces));
+        }
+    }
+    panic!("{name}: no sample {wanted}");
+}
+
+#[test]
+fn the_physics_marks_are_in_the_legend_or_the_caption_exactly_where_drawn() {
+    use scene::Mark;
+    let physics = [Mark::SpinAxis, Mark::Thrust, Mark::Wind, Mark::CameTaut];
+    let mut seen = Vec::new();
+    for thrust_arrows in [false, true] {
+        let options = RenderOptions {
+            thrust_arrows,
+            ..RenderOptions::default()
+        };
+        for name in Scenario::built_in_names() {
+            for at in [0.0, 0.5, 1.0] {
+                let (stage, content) = frame(name, at, &options);
+                let g = build(&stage, &content);
+                let drawn = scene::marks_drawn(&stage, &content);
+                // From the geometry: the annotation colour is the physics
+                // marks' alone, the shadow colour the shadows'.
+                let annotation = srgb_to_linear(stage.palette.annotation, 1.0);
+                let painted = g.lines.iter().any(|l| l.color == annotation)
+                    || g.opaque.iter().any(|v| v.color == annotation);
+                let any = physics.iter().any(|m| drawn.contains(m));
+                assert_eq!(painted, any, "{name} at {at}: {drawn:?}");
+                let shadow = srgb_to_linear(stage.palette.shadow, 1.0);
+                let lines = g.lines.iter().chain(&g.translucent_lines);
+                let shaded = g.translucent.iter().any(|v| v.color[..3] == shadow[..3])
+                    || lines.map(|l| l.color).any(|c| c[..3] == shadow[..3]);
+                assert_eq!(shaded, drawn.contains(&Mark::Shadow), "{name} at {at}");
+                // Entries for the spin axis, the thrust and the taut ring
+                // where drawn and room is left; never for the wind or the
+                // shadow.
+                let listed: Vec<Mark> = g
+                    .legend
+                    .iter()
+                    .flat_map(|l| &l.entries)
+                    .map(|e| e.mark)
+                    .collect();
+                assert!(!listed.contains(&Mark::Wind) && !listed.contains(&Mark::Shadow));
+                seen.extend(
+                    drawn
+                        .into_iter()
+                        .filter(|m| physics.contains(m) || *m == Mark::Shadow),
+                );
+                if thrust_arrows && name == "hover" {
+                    assert!(listed.contains(&Mark::Thrust), "{name}: {listed:?}");
+                }
+                if name == "relaxed-hover" && !thrust_arrows {
+                    assert!(listed.contains(&Mark::SpinAxis), "{name}: {listed:?}");
+                }
+            }
+        }
+    }
+    // (The taut ring's instants are tested on slung-jerk above.)
+    for m in [Mark::SpinAxis, Mark::Thrust, Mark::Wind, Mark::Shadow].iter() {
+        assert!(seen.contains(m), "{m:?} drawn in no built-in");
+    }
+    // The still: the spin axis in its legend; the shadow in its caption.
+    let scenario = Scenario::load("relaxed-hover").unwrap();
+    let options = StillOptions {
+        path: "unused.png".into(),
+        render: RenderOptions {
+            width: quadframe::still::DEFAULT_SIZE.0,
+            height: quadframe::still::DEFAULT_SIZE.1,
+            ..RenderOptions::default()
+        },
+        count: quadframe::still::DEFAULT_COUNT,
+        verbose: false,
+    };
+    let still = quadframe::still::layout(&scenario, &options).unwrap();
+    let g = build(&still.stage, &still.content);
+    let listed: Vec<Mark> = g
+        .legend
+        .iter()
+        .flat_map(|l| &l.entries)
+        .map(|e| e.mark)
+        .collect();
+    assert!(listed.contains(&Mark::SpinAxis), "{listed:?}");
+    let caption = still.stage.caption("", &still.content);
+    assert!(
+        caption.contains("spin axis") && caption.contains("shadow"),
+        "{caption}"
+    );
 }

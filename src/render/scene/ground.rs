@@ -158,6 +158,21 @@ fn quad(out: &mut Vec<MeshVertex>, p: [Vector3<f64>; 4], normal: Vector3<f64>, c
     }
 }
 
+impl Stage {
+    /// Where the poses' shadows fall: the ground's height and how far
+    /// above it they are drawn, m; the grid's plane in the iso view where
+    /// there is no ground; `None` in the other views without a ground.
+    pub(super) fn shadow_plane(&self) -> Option<(f64, f64)> {
+        match &self.ground {
+            Some(ground) => Some((ground.height, ground.lift)),
+            None if self.view == View::Iso && self.grid.normal_axis == 2 => {
+                Some((self.grid.offset, 1e-3 * self.grid.spacing))
+            }
+            None => None,
+        }
+    }
+}
+
 impl Builder<'_> {
     /// The ground's surface and edge, as built for the stage.
     pub(super) fn ground(&mut self) {
@@ -172,12 +187,8 @@ impl Builder<'_> {
     /// the grid's plane below the run.
     pub(super) fn shadows(&mut self, content: &SceneContent) {
         let s = self.stage;
-        let (height, lift) = match &s.ground {
-            Some(ground) => (ground.height, ground.lift),
-            None if s.view == View::Iso && s.grid.normal_axis == 2 => {
-                (s.grid.offset, 1e-3 * s.grid.spacing)
-            }
-            None => return,
+        let Some((height, lift)) = s.shadow_plane() else {
+            return;
         };
         let arm = s.rotors.positions[0].norm() * s.drone_scale;
         let radius = SHADOW_RADIUS * arm;

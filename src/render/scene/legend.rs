@@ -9,9 +9,8 @@
 //! The legend is set at 6 pt, the labels at 8 pt
 //! ([`crate::print::PrintWidth`]): [`LEGEND_SCALE`] of the atlas's size.
 
-use super::framing::{Corner, Figure};
-use super::palette::srgb_to_linear as linear;
-use super::{Builder, SceneContent, Stage};
+use super::framing::Figure;
+use super::{SceneContent, Stage};
 use crate::render::View;
 use crate::render::camera::Camera;
 use crate::render::format::trim_number;
@@ -20,7 +19,7 @@ use crate::render::text::advance_width;
 /// The legend's text size over the labels' (6 pt over 8 pt).
 pub const LEGEND_SCALE: f32 = 0.75;
 /// Width of an entry's sample, legend ems.
-const SAMPLE_EMS: f32 = 2.0;
+pub(super) const SAMPLE_EMS: f32 = 2.0;
 
 /// A mark a legend entry can stand for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -45,24 +44,45 @@ pub enum Mark {
     ScaleBar,
     /// The grid (its spacing), in the iso view.
     Grid,
+    /// The angular velocity's axis, dashed, through the centre of mass.
+    SpinAxis,
+    /// The rotors' thrust arrows (`--thrust-arrows`).
+    Thrust,
+    /// The ring round a load whose cable just came taut.
+    CameTaut,
+    /// The wind's arrow at the drone: it writes its speed at its tail,
+    /// so it has no entry, only words in the caption.
+    Wind,
+    /// The poses' shadows and drop lines on the ground (or the grid's
+    /// plane): read as a shadow at once, and in nearly every iso
+    /// picture, so no entry, only words in the caption.
+    Shadow,
 }
 
 impl Mark {
     /// The marks in the order a figure's legend takes them: the still
-    /// reads as a path first, a frame as a drone.
-    pub fn order(figure: Figure) -> [Mark; 10] {
+    /// reads as a path first, a frame as a drone; the thrust arrows
+    /// (asked for) and the spin axis (a dashed line that could be read
+    /// as a reference path) come straight after the drone.
+    /// The marks with no entry ([`Mark::Wind`], [`Mark::Shadow`]) are
+    /// not in it.
+    pub fn order(figure: Figure) -> [Mark; 13] {
         use Mark::*;
         match figure {
             Figure::Still => [
-                Path, BodyAxes, Rotors, Reference, Saturated, Failed, Cable, ScaleBar, Grid,
-                Desired,
+                Path, BodyAxes, Rotors, Thrust, SpinAxis, Reference, Saturated, Failed, Cable,
+                CameTaut, ScaleBar, Grid, Desired,
             ],
             Figure::Frame => [
-                BodyAxes, Rotors, Reference, Saturated, Failed, Cable, ScaleBar, Path, Grid,
-                Desired,
+                BodyAxes, Rotors, Thrust, SpinAxis, Reference, Saturated, Failed, Cable, CameTaut,
+                ScaleBar, Path, Grid, Desired,
             ],
         }
     }
+
+    /// The marks the caption names in words after the legend's: drawn,
+    /// but with no entry of their own.
+    pub const CAPTION_ONLY: [Mark; 2] = [Mark::Wind, Mark::Shadow];
 }
 
 /// One entry: the mark and its words.
@@ -100,6 +120,19 @@ pub fn marks_drawn(stage: &Stage, content: &SceneContent) -> Vec<Mark> {
     if !content.cables.is_empty() && stage.tension_max.is_some() {
         marks.push(Mark::Cable);
     }
+    if content
+        .cables
+        .iter()
+        .take(super::MAX_CABLES)
+        .any(|c| c.taut && c.just_taut)
+    {
+        marks.push(Mark::CameTaut);
+    }
+    marks.extend(super::physics::physics_marks(stage, content));
+    let finite = |p: &&super::PoseMark| p.position.iter().all(|v| (*v as f32).is_finite());
+    if stage.shadow_plane().is_some() && poses.iter().take(super::MAX_POSES).any(|p| finite(&p)) {
+        marks.push(Mark::Shadow);
+    }
     marks.push(if stage.view == View::Iso {
         Mark::Grid
     } else {
@@ -136,6 +169,12 @@ impl Stage {
                 None => "1000.05 m".into(),
             },
             Mark::Grid => format!("grid {} m", trim_number(self.grid.spacing)),
+            Mark::SpinAxis => "spin axis".into(),
+            Mark::Thrust => "rotor thrust, hover 1/2 axis".into(),
+            Mark::CameTaut => "cable came taut".into(),
+            Mark::Wind => "wind at the drone, its speed at the tail".into(),
+            Mark::Shadow if self.ground.is_some() => "shadow and drop line on the ground".into(),
+            Mark::Shadow => "shadow and drop line on the grid's plane".into(),
         }
     }
 
@@ -189,7 +228,13 @@ impl Stage {
             marks.push(Mark::Failed);
         }
         if self.tension_max.is_some() {
-            marks.push(Mark::Cable);
+            marks.extend([Mark::Cable, Mark::CameTaut]);
+        }
+        if self.thrust_arrows {
+            marks.push(Mark::Thrust);
+        }
+        if !self.closed_loop {
+            marks.push(Mark::SpinAxis);
         }
         marks.push(if self.view == View::Iso {
             Mark::Grid
@@ -228,7 +273,7 @@ impl Stage {
     }
 
     /// Width of `mark`'s sample and the gap after it, pixels.
-    fn sample_width(&self, mark: Mark) -> f32 {
+    pub(super) fn sample_width(&self, mark: Mark) -> f32 {
         let em = self.legend_font_size();
         match mark {
             // The tension scale is its own width (in the labels' ems).
@@ -244,6 +289,7 @@ impl Stage {
         let drawn = marks_drawn(self, content);
         let key: Vec<String> = Mark::order(self.figure)
             .into_iter()
+            .chain(Mark::CAPTION_ONLY)
             .filter(|m| drawn.contains(m))
             .map(|m| self.entry_text(m, Some(&camera)))
             .chain(self.legend_lines.iter().flatten().cloned())
@@ -266,7 +312,7 @@ impl Stage {
 }
 
 /// Distance between a legend's rows, pixels, for text `em` pixels.
-fn row_height(em: f32) -> f32 {
+pub(super) fn row_height(em: f32) -> f32 {
     (1.12 * em).round()
 }
 
@@ -278,166 +324,4 @@ pub struct LegendBox {
     pub rect: [f64; 4],
     /// Its entries, top to bottom.
     pub entries: Vec<LegendEntry>,
-}
-
-impl Builder<'_> {
-    /// Draw the legend of `content` in the framing's corner.
-    pub(super) fn legend(&mut self, content: &SceneContent) {
-        let s = self.stage;
-        let entries = s.legend_entries(content, &self.camera);
-        if entries.is_empty() {
-            return;
-        }
-        let atlas = self.atlas;
-        let em = atlas.size * LEGEND_SCALE;
-        let pad = 0.4 * em;
-        let row = row_height(em);
-        let widest = entries
-            .iter()
-            .map(|e| self.sample_room(e.mark) + atlas.measure(&e.text) * LEGEND_SCALE)
-            .fold(0.0f32, f32::max);
-        let (w, h) = (widest + 3.0 * pad, entries.len() as f32 * row + 2.0 * pad);
-        let room = self.framing.legend.map(|v| v as f32);
-        let corner = self.framing.corner;
-        let right = matches!(corner, Corner::BottomRight | Corner::TopRight);
-        let bottom = matches!(corner, Corner::BottomRight | Corner::BottomLeft);
-        let x0 = if right { room[2] - w } else { room[0] };
-        let y0 = if bottom { room[3] - h } else { room[1] };
-        let rect = [x0, y0, x0 + w, y0 + h];
-        let panel = linear(s.palette.background, 0.85);
-        let edge = linear(s.palette.grid, 1.0);
-        atlas.panel(rect, panel, &mut self.out.text);
-        let t = (0.08 * em).max(1.0);
-        for (a, b) in [
-            ([rect[0], rect[1]], [rect[2], rect[1]]),
-            ([rect[2], rect[1]], [rect[2], rect[3]]),
-            ([rect[2], rect[3]], [rect[0], rect[3]]),
-            ([rect[0], rect[3]], [rect[0], rect[1]]),
-        ] {
-            atlas.segment(a, b, t, edge, &mut self.out.text);
-        }
-        let text = linear(s.palette.text, 1.0);
-        for (i, entry) in entries.iter().enumerate() {
-            let top = y0 + pad + i as f32 * row;
-            let mid = top + 0.5 * row;
-            let baseline = mid + 0.5 * atlas.ascent * LEGEND_SCALE;
-            let x = x0 + pad;
-            self.sample(entry.mark, x, mid, baseline, em);
-            let tx = x + self.sample_room(entry.mark);
-            self.write_scaled(&entry.text, tx, baseline, LEGEND_SCALE, f32::INFINITY, text);
-        }
-        self.out.legend = Some(LegendBox {
-            rect: rect.map(f64::from),
-            entries,
-        });
-    }
-
-    fn sample_room(&self, mark: Mark) -> f32 {
-        match mark {
-            Mark::Cable => self.tension_scale_room(),
-            _ => self.stage.sample_width(mark),
-        }
-    }
-
-    /// Draw `mark`'s sample from pixel column `x`, centred on row `mid`.
-    fn sample(&mut self, mark: Mark, x: f32, mid: f32, baseline: f32, em: f32) {
-        let s = self.stage;
-        let atlas = self.atlas;
-        let w = SAMPLE_EMS * em;
-        let stroke = (0.14 * em).max(1.5);
-        if mark == Mark::Cable {
-            self.tension_scale(x, baseline);
-            return;
-        }
-        let out = &mut self.out.text;
-        let ring = |out: &mut Vec<_>, cx: f32, r: f32, width: f32, colour: [f32; 4]| {
-            const SIDES: usize = 12;
-            for k in 0..SIDES {
-                let a0 = k as f32 / SIDES as f32 * std::f32::consts::TAU;
-                let a1 = (k + 1) as f32 / SIDES as f32 * std::f32::consts::TAU;
-                atlas.segment(
-                    [cx + r * a0.cos(), mid + r * a0.sin()],
-                    [cx + r * a1.cos(), mid + r * a1.sin()],
-                    width,
-                    colour,
-                    out,
-                );
-            }
-        };
-        let triad = |out: &mut Vec<_>, alpha: f32| {
-            let o = [x + 0.3 * w, mid + 0.3 * em];
-            let tips = [
-                [o[0] + 0.55 * w, o[1] + 0.15 * em],
-                [o[0] + 0.25 * w, o[1] - 0.75 * em],
-                [o[0] - 0.2 * w, o[1] + 0.15 * em],
-            ];
-            for (axis, tip) in tips.iter().enumerate() {
-                let colour = linear(s.palette.body[axis], alpha);
-                atlas.segment(o, *tip, stroke, colour, out);
-            }
-        };
-        match mark {
-            Mark::Path => {
-                let c = linear(s.palette.trace, 1.0);
-                atlas.segment([x, mid], [x + w, mid], 1.5 * stroke, c, out);
-            }
-            Mark::Reference => {
-                let c = linear(s.palette.reference, 1.0);
-                for k in 0..3 {
-                    let a = x + k as f32 * w / 3.0;
-                    atlas.segment([a, mid], [a + 0.2 * w, mid], stroke, c, out);
-                }
-            }
-            Mark::BodyAxes => triad(out, 1.0),
-            Mark::Desired => triad(out, 0.45),
-            Mark::Rotors => {
-                let r = 0.3 * em;
-                ring(
-                    out,
-                    x + 0.25 * w,
-                    r,
-                    stroke,
-                    linear(s.palette.rotor_cw, 1.0),
-                );
-                ring(
-                    out,
-                    x + 0.7 * w,
-                    r,
-                    stroke,
-                    linear(s.palette.rotor_ccw, 1.0),
-                );
-            }
-            Mark::Saturated => {
-                let c = linear(s.palette.saturated, 1.0);
-                ring(out, x + 0.4 * w, 0.32 * em, 2.0 * stroke, c);
-            }
-            Mark::Failed => {
-                let c = linear(s.palette.failed, 1.0);
-                let (cx, r) = (x + 0.4 * w, 0.32 * em);
-                ring(out, cx, r, stroke, c);
-                atlas.segment([cx - r, mid - r], [cx + r, mid + r], stroke, c, out);
-                atlas.segment([cx - r, mid + r], [cx + r, mid - r], stroke, c, out);
-            }
-            Mark::Cable => {}
-            Mark::ScaleBar => {
-                let (_, px) = s.scale_bar(&self.camera);
-                let c = linear(s.palette.text, 1.0);
-                let px = px as f32;
-                let tick = 0.3 * em;
-                atlas.segment([x, mid], [x + px, mid], stroke, c, out);
-                atlas.segment([x, mid - tick], [x, mid + tick], stroke, c, out);
-                atlas.segment([x + px, mid - tick], [x + px, mid + tick], stroke, c, out);
-            }
-            Mark::Grid => {
-                let c = linear(s.palette.grid, 1.0);
-                let (x1, y0, y1) = (x + 0.8 * w, mid - 0.4 * em, mid + 0.4 * em);
-                for u in [x, x + 0.4 * w, x1] {
-                    atlas.segment([u, y0], [u, y1], stroke, c, out);
-                }
-                for v in [y0, y1] {
-                    atlas.segment([x, v], [x1, v], stroke, c, out);
-                }
-            }
-        }
-    }
 }

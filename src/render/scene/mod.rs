@@ -62,6 +62,7 @@ mod geometry;
 mod ground;
 mod labels;
 pub mod legend;
+mod legend_draw;
 mod occlusion;
 pub mod palette;
 mod physics;

@@ -20,9 +20,10 @@ use nalgebra::Vector3;
 
 use super::environment::wind_text;
 use super::geometry::f32x3;
+use super::legend::Mark;
 use super::palette::srgb_to_linear as linear;
 use super::strip::Dashes;
-use super::{Builder, MAX_POSES, PoseMark, SceneContent};
+use super::{Builder, MAX_POSES, PoseMark, SceneContent, Stage};
 
 /// Least rate the spin axis is drawn at, rad/s: slower, the axis means
 /// little over a run's few seconds (under 1/20 of a turn a second).
@@ -32,6 +33,68 @@ pub const WIND_REFERENCE: f64 = 5.0;
 /// A thrust arrow's length at the hover share of thrust, over the body
 /// triad's length; longer arrows are cut at 3 times that.
 pub const THRUST_LENGTH: f64 = 0.5;
+
+/// The unit direction of `pose`'s spin axis (`R w` over its rate) and its
+/// half length, m, where the axis is drawn: the pose carries an angular
+/// velocity turning at least [`LEAST_SPIN`], and the axis's end is finite.
+pub(super) fn spin_axis_of(stage: &Stage, pose: &PoseMark) -> Option<(Vector3<f64>, f64)> {
+    let axis = pose.rotation * pose.angular_velocity?;
+    let rate = axis.norm();
+    if !(rate.is_finite() && rate >= LEAST_SPIN) {
+        return None;
+    }
+    let dir = axis / rate;
+    let half = 1.4 * stage.body_axis_length;
+    f32x3(pose.position + dir * half)
+        .iter()
+        .all(|v| v.is_finite())
+        .then_some((dir, half))
+}
+
+/// The length of a thrust arrow for the thrust share `share` (over the
+/// hover share), m, where one is drawn.
+fn thrust_length(stage: &Stage, share: f64) -> Option<f64> {
+    let length = THRUST_LENGTH * stage.body_axis_length * share.clamp(0.0, 3.0);
+    (length.is_finite() && length > 1e-3 * stage.body_axis_length).then_some(length)
+}
+
+/// The marks of the physics that `content` draws on `stage`: the spin
+/// axis, the thrust arrows and the wind's arrow, each where at least one
+/// is drawn.
+pub(super) fn physics_marks(stage: &Stage, content: &SceneContent) -> Vec<Mark> {
+    let poses = &content.poses[..content.poses.len().min(MAX_POSES)];
+    let mut marks = Vec::new();
+    if poses.iter().any(|p| spin_axis_of(stage, p).is_some()) {
+        marks.push(Mark::SpinAxis);
+    }
+    let thrust = |p: &PoseMark| {
+        let up = -p.rotation.column(2).into_owned();
+        p.thrust.is_some_and(|t| {
+            stage.rotors.positions.iter().zip(t).any(|(at, share)| {
+                thrust_length(stage, share).is_some_and(|l| {
+                    let hub = stage.body_point(p, *at);
+                    f32x3(hub + up * l).iter().all(|v| v.is_finite())
+                })
+            })
+        })
+    };
+    if stage.thrust_arrows && poses.iter().any(thrust) {
+        marks.push(Mark::Thrust);
+    }
+    if wind_arrow_of(content).is_some() {
+        marks.push(Mark::Wind);
+    }
+    marks
+}
+
+/// The wind and the first drone's position where the wind's arrow is
+/// drawn (in still air: its speed in words only).
+fn wind_arrow_of(content: &SceneContent) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    let (wind, pose) = (content.wind?, content.poses.first()?);
+    let speed = wind.norm();
+    let finite = f32x3(pose.position).iter().all(|v| v.is_finite());
+    (finite && speed.is_finite() && speed > 1e-9).then_some((wind, pose.position))
+}
 
 impl Builder<'_> {
     /// The physics marks of every pose and of the wind.
@@ -49,20 +112,10 @@ impl Builder<'_> {
     /// headed along `R w`, where the pose carries one.
     fn spin_axis(&mut self, pose: &PoseMark) {
         let s = self.stage;
-        let Some(w) = pose.angular_velocity else {
+        let Some((dir, half)) = spin_axis_of(s, pose) else {
             return;
         };
-        let axis = pose.rotation * w;
-        let rate = axis.norm();
-        if !(rate.is_finite() && rate >= LEAST_SPIN) {
-            return;
-        }
-        let dir = axis / rate;
-        let half = 1.4 * s.body_axis_length;
         let p = pose.position;
-        if !f32x3(p + dir * half).iter().all(|v| v.is_finite()) {
-            return;
-        }
         let colour = linear(s.palette.annotation, 1.0);
         let width = (2.5 * self.px).max(1.2);
         let period = f64::from((12.0 * self.px).max(6.0)) * self.camera.metres_per_pixel();
@@ -91,10 +144,9 @@ impl Builder<'_> {
         let colour = linear(s.palette.annotation, pose.alpha.max(0.3));
         let width = (3.0 * self.px).max(1.5);
         for (position, share) in s.rotors.positions.iter().zip(thrust) {
-            let length = THRUST_LENGTH * s.body_axis_length * share.clamp(0.0, 3.0);
-            if !(length.is_finite() && length > 1e-3 * s.body_axis_length) {
+            let Some(length) = thrust_length(s, share) else {
                 continue;
-            }
+            };
             let hub = s.body_point(pose, *position);
             if f32x3(hub + up * length).iter().all(|v| v.is_finite()) {
                 self.arrow(hub, up, length, width, colour);
@@ -114,14 +166,14 @@ impl Builder<'_> {
             return;
         }
         let colour = linear(s.palette.annotation, 1.0);
-        let speed = wind.norm();
         let gap = 0.7 * s.body_axis_length;
         let text = wind_text(wind);
-        if !(speed.is_finite() && speed > 1e-9) {
+        if wind_arrow_of(content).is_none() {
             let at = p - self.camera.towards_eye().cross(&Vector3::z()) * gap;
             self.label(at, p, &text, colour, false);
             return;
         }
+        let speed = wind.norm();
         let dir = wind / speed;
         let length = s.body_axis_length * (speed / WIND_REFERENCE).clamp(0.3, 2.0);
         let tail = p - dir * (gap + length);
