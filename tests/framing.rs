@@ -312,9 +312,27 @@ fn every_label_is_near_its_anchor_or_led_to_it_and_none_overlap() {
         camera: quadframe::render::CameraMode::Follow,
         ..RenderOptions::default()
     };
-    let (stage, content) = frame("formation", 0.5, &options);
-    let g = build(&stage, &content);
-    check_labels("formation, follow", &stage, &g);
+    for at in [0.0, 0.5, 1.0] {
+        let (stage, content) = frame("formation", at, &options);
+        let g = build(&stage, &content);
+        check_labels("formation, follow", &stage, &g);
+        // Every drone in the picture named, at the place the follow
+        // camera draws it.
+        let camera = stage.camera_for(&content);
+        for pose in &content.poses {
+            let name = pose.label.as_deref().expect("a name");
+            let (x, y, _) = camera.project(pose.position);
+            let inside = (0.0..f64::from(stage.width)).contains(&x)
+                && (0.0..f64::from(stage.height)).contains(&y);
+            let label = g.labels.iter().find(|l| l.text == name);
+            let Some(label) = label else {
+                assert!(!inside, "{name} not written at {at}");
+                continue;
+            };
+            let off = (label.anchor.0 - x).hypot(label.anchor.1 - y);
+            assert!(off < 1.0, "{name}'s anchor {off:.0} px from its drone");
+        }
+    }
 }
 
 #[test]
