@@ -8,6 +8,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
@@ -170,6 +171,33 @@ struct Plot<'a> {
 
 /// A tick label: a round number with no trailing zeros (`0.3`, not
 /// `0.30000000000000004`; `12`, not `12.0`).
+/// Draw the axes of a scatter `chart`: `x_desc` and `y_desc` in the
+/// `label` font, six round ticks a side in the `tick` font, the axis lines
+/// `stroke` pixels wide and the tick marks `tick_mark` long.
+fn mesh<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    x_desc: &str,
+    y_desc: &str,
+    tick: &FontDesc<'_>,
+    label: &FontDesc<'_>,
+    stroke: u32,
+    tick_mark: u32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_labels(6)
+        .y_labels(6)
+        .x_label_formatter(&|v| round_label(*v))
+        .y_label_formatter(&|v| round_label(*v))
+        .label_style(tick.clone())
+        .axis_desc_style(label.clone())
+        .axis_style(BLACK.stroke_width(stroke))
+        .set_all_tick_mark_size(tick_mark)
+        .draw()
+}
+
 fn round_label(v: f64) -> String {
     if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-3) {
         return format!("{v:.2e}");
@@ -260,19 +288,16 @@ impl Plot<'_> {
                 x0 - pad..x1 + pad,
                 lo - (hi - lo) * 0.05..hi + (hi - lo) * 0.05,
             )?;
-            chart
-                .configure_mesh()
-                .x_desc(self.axis_label(self.x))
-                .y_desc(self.axis_label(self.m))
-                .x_labels(6)
-                .y_labels(6)
-                .x_label_formatter(&|v| round_label(*v))
-                .y_label_formatter(&|v| round_label(*v))
-                .label_style(tick.clone())
-                .axis_desc_style(label.clone())
-                .axis_style(BLACK.stroke_width(px(0.5)))
-                .set_all_tick_mark_size(px(2.0))
-                .draw()?;
+            let (x_desc, y_desc) = (self.axis_label(self.x), self.axis_label(self.m));
+            mesh(
+                &mut chart,
+                &x_desc,
+                &y_desc,
+                &tick,
+                &label,
+                px(0.5),
+                px(2.0),
+            )?;
             let points = rows.iter().filter_map(|r| Some((r[self.x]?, r[self.m]?)));
             // The first series' colour, as in every figure.
             let [r, g, b] = crate::palette::SERIES[0];
@@ -293,19 +318,16 @@ impl Plot<'_> {
             };
             let mut chart = builder(&plot_area, &self.title, &title, px)
                 .build_cartesian_2d(range(self.x), range(yc))?;
-            chart
-                .configure_mesh()
-                .x_desc(self.axis_label(self.x))
-                .y_desc(self.axis_label(yc))
-                .x_labels(6)
-                .y_labels(6)
-                .x_label_formatter(&|v| round_label(*v))
-                .y_label_formatter(&|v| round_label(*v))
-                .label_style(tick.clone())
-                .axis_desc_style(label.clone())
-                .axis_style(BLACK.stroke_width(px(0.5)))
-                .set_all_tick_mark_size(px(2.0))
-                .draw()?;
+            let (x_desc, y_desc) = (self.axis_label(self.x), self.axis_label(yc));
+            mesh(
+                &mut chart,
+                &x_desc,
+                &y_desc,
+                &tick,
+                &label,
+                px(0.5),
+                px(2.0),
+            )?;
             let points = rows.iter().filter_map(|r| {
                 let fill = r[self.m].map_or(grey, |v| colour((v - lo) / (hi - lo)));
                 Some(Circle::new((r[self.x]?, r[yc]?), px(2.0), fill.filled()))
