@@ -80,13 +80,8 @@ impl Builder<'_> {
         {
             return;
         }
-        self.write(
-            text,
-            (cx - 0.5 * w) as f32,
-            (cy + 0.5 * h) as f32,
-            self.stage.width as f32,
-            color,
-        );
+        let pen = [(cx - 0.5 * w) as f32, (cy + 0.5 * h) as f32];
+        self.write(text, pen, 1.0, self.stage.width as f32, color);
         if self.out.labels.len() < super::MAX_POSES * 8 {
             self.out.labels.push(PlacedLabel {
                 text: text.chars().take(64).collect(),
@@ -240,13 +235,8 @@ impl Builder<'_> {
                 anchor: (cx, cy),
                 leader: far,
             });
-            self.write(
-                text,
-                rect[0] + pad as f32,
-                rect[3] - pad as f32,
-                s.width as f32,
-                linear(colour, 1.0),
-            );
+            let pen = [rect[0] + pad as f32, rect[3] - pad as f32];
+            self.write(text, pen, 1.0, s.width as f32, linear(colour, 1.0));
         }
     }
 
@@ -273,7 +263,7 @@ impl Builder<'_> {
             atlas.panel([0.0, 0.0, w + pad, h + pad], panel, &mut self.out.text);
             for (i, l) in shown.iter().take(MAX_TEXT_LINES).enumerate() {
                 let baseline = pad + atlas.ascent + i as f32 * line;
-                self.write(l, pad, baseline, right, text);
+                self.write(l, [pad, baseline], 1.0, right, text);
             }
         }
     }

@@ -51,7 +51,13 @@ impl Builder<'_> {
             let x = x0 + pad;
             self.sample(entry.mark, x, mid, baseline, em);
             let tx = x + self.sample_room(entry.mark);
-            self.write_scaled(&entry.text, tx, baseline, LEGEND_SCALE, f32::INFINITY, text);
+            self.write(
+                &entry.text,
+                [tx, baseline],
+                LEGEND_SCALE,
+                f32::INFINITY,
+                text,
+            );
         }
         self.out.legend = Some(LegendBox {
             rect: rect.map(f64::from),

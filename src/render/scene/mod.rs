@@ -255,44 +255,26 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    /// Lay out `text` as [`GlyphAtlas::layout_clipped`] does, and keep it
-    /// as a [`TextRun`] too. Every line of text goes through here.
-    fn write(&mut self, text: &str, x: f32, baseline: f32, right: f32, color: [f32; 4]) {
+    /// Lay out `text` with its pen starting at `pen` (x and the baseline,
+    /// pixels), `scale` times the atlas's size, up to column `right`, and
+    /// keep it as a [`TextRun`]. Every line of text goes through here: at
+    /// the atlas's size as [`GlyphAtlas::layout_clipped`] does (on whole
+    /// pixels), at another as [`GlyphAtlas::layout_scaled`] does (the
+    /// legend's 6 pt from the labels' 8 pt atlas).
+    fn write(&mut self, text: &str, pen: [f32; 2], scale: f32, right: f32, color: [f32; 4]) {
+        let [x, baseline] = pen;
         let start = self.out.text.len();
-        let laid = self
-            .atlas
-            .layout_clipped(text, x, baseline, right, color, &mut self.out.text);
+        let out = &mut self.out.text;
+        let laid = if scale == 1.0 {
+            self.atlas
+                .layout_clipped(text, x, baseline, right, color, out)
+        } else {
+            self.atlas
+                .layout_scaled(text, x, baseline, scale, right, color, out)
+        };
         if laid > 0 {
             self.out.text_runs.push(TextRun {
                 text: text[..laid].to_string(),
-                x: x.round(),
-                baseline: baseline.round(),
-                size: self.atlas.size,
-                color,
-                vertices: start..self.out.text.len(),
-            });
-        }
-    }
-}
-
-impl Builder<'_> {
-    /// Lay out `text` at `scale` times the atlas's size, as
-    /// [`GlyphAtlas::layout_scaled`] does, and keep it as a [`TextRun`].
-    fn write_scaled(
-        &mut self,
-        text: &str,
-        x: f32,
-        baseline: f32,
-        scale: f32,
-        right: f32,
-        color: [f32; 4],
-    ) {
-        let start = self.out.text.len();
-        self.atlas
-            .layout_scaled(text, x, baseline, scale, right, color, &mut self.out.text);
-        if self.out.text.len() > start {
-            self.out.text_runs.push(TextRun {
-                text: text.to_string(),
                 x: x.round(),
                 baseline: baseline.round(),
                 size: self.atlas.size * scale,

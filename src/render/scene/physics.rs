@@ -187,7 +187,13 @@ impl Builder<'_> {
             let (x, y, _) = self.camera.project(tail);
             if x.is_finite() && y.is_finite() {
                 let below = y as f32 + 1.5 * self.atlas.size;
-                self.write(&text, x as f32, below, self.stage.width as f32, colour);
+                self.write(
+                    &text,
+                    [x as f32, below],
+                    1.0,
+                    self.stage.width as f32,
+                    colour,
+                );
             }
         }
     }

@@ -1,4 +1,4 @@
-//! Unit tests of `text.rs`.
+//! Unit tests of the text module: the atlas and the layout.
 
 use super::*;
 
