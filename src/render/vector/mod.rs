@@ -3,8 +3,9 @@
 //! the same stage, camera and glyph atlas as the PNG; every primitive is
 //! projected to pixels with the camera's own matrices, the shaders' rules
 //! repeated ([`project`]: line widths in pixels with round caps, the mesh
-//! shading, linear colour to sRGB, a translucent mark's opacity set so
-//! that sRGB blending over the background gives the GPU's linear blend),
+//! shading; [`paint`]: linear colour to sRGB, a translucent mark's
+//! opacity set so that sRGB blending over the background gives the GPU's
+//! linear blend),
 //! sorted back to front (painter's
 //! order), and written as paths with fill, stroke and opacity; text stays
 //! text, `<text>` in DejaVu Sans at the pixel positions the atlas placed
@@ -29,10 +30,12 @@ use super::text::GlyphAtlas;
 use crate::print::PrintWidth;
 
 mod floor;
+pub mod paint;
 pub mod project;
 mod svg;
 
-pub use project::{Paint, Shape};
+pub use paint::Paint;
+pub use project::Shape;
 
 /// A picture as vector shapes, before it is written.
 #[derive(Debug, Clone)]

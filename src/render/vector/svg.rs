@@ -10,7 +10,8 @@
 
 use std::fmt::Write;
 
-use super::project::{Paint, Shape};
+use super::paint::Paint;
+use super::project::Shape;
 use crate::render::scene::{SceneGeometry, TextRun};
 use crate::render::text::{GlyphAtlas, TextVertex};
 
