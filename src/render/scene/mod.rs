@@ -225,7 +225,8 @@ pub struct TextRun {
     /// The characters laid out (a cut line's start only).
     pub text: String,
     /// Where the pen starts and the baseline, pixels (origin top left, y
-    /// down), on whole pixels as the glyphs are placed.
+    /// down), on whole pixels as the glyphs are placed (at the atlas's
+    /// size; a scaled run's as given).
     pub x: f32,
     /// The baseline, pixels from the top.
     pub baseline: f32,
@@ -272,11 +273,13 @@ impl Builder<'_> {
             self.atlas
                 .layout_scaled(text, x, baseline, scale, right, color, out)
         };
+        // At the atlas's size the glyphs sit on whole pixels; scaled not.
+        let place = |v: f32| if scale == 1.0 { v.round() } else { v };
         if laid > 0 {
             self.out.text_runs.push(TextRun {
                 text: text[..laid].to_string(),
-                x: x.round(),
-                baseline: baseline.round(),
+                x: place(x),
+                baseline: place(baseline),
                 size: self.atlas.size * scale,
                 color,
                 vertices: start..self.out.text.len(),

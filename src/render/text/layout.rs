@@ -81,20 +81,21 @@ impl GlyphAtlas {
         text.len()
     }
 
-    /// Where [`GlyphAtlas::layout`] puts the pen for each character of
+    /// Where [`GlyphAtlas::layout`] (at `scale` 1) or
+    /// [`GlyphAtlas::layout_scaled`] puts the pen for each character of
     /// `text` set from `x`, pixels: the glyph origins, kerning included,
     /// so that a writer of text as text (the vector still) can place each
     /// character where the picture's quads are.
-    pub fn pens(&self, text: &str, x: f32) -> Vec<f32> {
-        let mut pen = x.round();
+    pub fn pens(&self, text: &str, x: f32, scale: f32) -> Vec<f32> {
+        let mut pen = if scale == 1.0 { x.round() } else { x };
         let mut previous = None;
         let mut out = Vec::with_capacity(text.len());
         for c in text.chars() {
             let g = self.glyph(c);
-            pen += self.kern(previous, &g);
+            pen += scale * self.kern(previous, &g);
             previous = Some(g);
             out.push(pen);
-            pen += g.advance;
+            pen += scale * g.advance;
         }
         out
     }

@@ -134,7 +134,9 @@ fn write_run(run: &TextRun, atlas: &GlyphAtlas, out: &mut String) {
     }
     let paint = Paint::from_linear(run.color);
     out.push_str("<text x=\"");
-    for (i, pen) in atlas.pens(&run.text, run.x).iter().enumerate() {
+    // A legend's run is set smaller than the atlas, its pens scaled too.
+    let scale = run.size / atlas.size;
+    for (i, pen) in atlas.pens(&run.text, run.x, scale).iter().enumerate() {
         if i > 0 {
             out.push(' ');
         }
