@@ -19,6 +19,7 @@
 use nalgebra::Vector3;
 
 use super::environment::wind_text;
+use super::framing::overlaps;
 use super::geometry::f32x3;
 use super::legend::Mark;
 use super::palette::srgb_to_linear as linear;
@@ -183,10 +184,15 @@ impl Builder<'_> {
         self.label(tail, p, &text, colour, false);
         if self.out.text_runs.len() == before {
             // Beyond the tail it would cover another label; the speed
-            // matters more than the rule, so it goes under the tail.
+            // matters more than the rule, so it goes under the tail,
+            // unless it covers a label there too (the gizmo's letters).
             let (x, y, _) = self.camera.project(tail);
-            if x.is_finite() && y.is_finite() {
-                let below = y as f32 + 1.5 * self.atlas.size;
+            let below = y + 1.5 * f64::from(self.atlas.size);
+            let w = f64::from(self.atlas.measure_within(&text, self.stage.width as f32));
+            let rect = [x, below - f64::from(self.atlas.ascent), x + w, below];
+            let clear = !self.out.labels.iter().any(|l| overlaps(&l.rect, &rect));
+            if x.is_finite() && y.is_finite() && clear {
+                let below = below as f32;
                 self.write(
                     &text,
                     [x as f32, below],
