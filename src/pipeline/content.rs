@@ -5,7 +5,9 @@
 
 use std::sync::Arc;
 
-use crate::render::scene::{MAX_POSES, catenary, round_up_one_figure, world_legend};
+use crate::render::scene::{
+    MAX_POSES, TAUT_MARK_SECONDS, catenary, round_up_one_figure, world_legend,
+};
 use crate::render::{
     BodyTrace, Bounds, CableMark, LoadMark, PoseMark, SceneContent, Stage, Trace, TracePoint,
 };
@@ -15,35 +17,12 @@ use crate::sim::control::Reference;
 use crate::sim::run::RunSpec;
 use crate::sim::world::WorldSpec;
 
+mod traces;
+
+pub use traces::{BodyTraces, PushWorld, WorldTraces, push_world, world_traces};
+
 /// Most points of a run's reference path ([`reference_path`]).
 pub const REFERENCE_POINTS: usize = 2000;
-
-/// The paths so far of a world's bodies (vehicles, then loads), as the
-/// frame content takes them: one [`Trace`] per body (`Vec<Trace>`, see
-/// [`world_traces`]), or one `Trace`, the first vehicle's, for a single
-/// drone.
-pub trait BodyTraces {
-    /// The trace of body `index`, if kept.
-    fn body(&self, index: usize) -> Option<&Trace>;
-}
-
-impl BodyTraces for Trace {
-    fn body(&self, index: usize) -> Option<&Trace> {
-        (index == 0).then_some(self)
-    }
-}
-
-impl BodyTraces for [Trace] {
-    fn body(&self, index: usize) -> Option<&Trace> {
-        self.get(index)
-    }
-}
-
-impl BodyTraces for Vec<Trace> {
-    fn body(&self, index: usize) -> Option<&Trace> {
-        self.get(index)
-    }
-}
 
 /// The reference paths of a world's vehicles, as the frame content takes
 /// them: one per vehicle (`Vec`, see [`world_references`]), or the first
@@ -93,25 +72,6 @@ pub fn world_references(world: &WorldSpec) -> Vec<Arc<[TracePoint]>> {
         .iter()
         .map(|v| reference_path(&v.run))
         .collect()
-}
-
-/// One empty trace of `capacity` points per body of `world` (vehicles,
-/// then loads).
-pub fn world_traces(world: &WorldSpec, capacity: usize) -> Vec<Trace> {
-    let bodies = world.vehicles.len() + world.loads.len();
-    (0..bodies).map(|_| Trace::new(capacity)).collect()
-}
-
-/// Add `sample` to each body's trace (see [`world_traces`]).
-pub fn push_world(traces: &mut [Trace], sample: &WorldSample) {
-    let vehicles = sample.vehicles.iter().map(|v| v.state.position);
-    let positions = vehicles.chain(sample.loads.iter().map(|l| l.position));
-    for (trace, position) in traces.iter_mut().zip(positions) {
-        trace.push(TracePoint {
-            t: sample.t,
-            position,
-        });
-    }
 }
 
 /// What frame `sample` of `scenario` shows (see [`frame_content_with`]),
@@ -185,7 +145,12 @@ pub fn frame_content_with<T: BodyTraces + ?Sized, R: References + ?Sized>(
             colour: vehicles + j,
         })
         .collect();
-    let cables = cable_marks(world, sample);
+    // A mark at a load for a short span after its cable came taut.
+    let cables = cable_marks(world, sample, |c| {
+        traces
+            .came_taut(c)
+            .is_some_and(|t| t <= sample.t && sample.t - t < TAUT_MARK_SECONDS)
+    });
     SceneContent {
         poses,
         trace: traces.body(0).map(Trace::points).unwrap_or_default(),
@@ -259,19 +224,26 @@ pub fn environment_legend(world: &WorldSpec) -> Vec<String> {
     lines
 }
 
-/// The cables of `sample`, each from its vehicle to its load.
-pub fn cable_marks(world: &WorldSpec, sample: &WorldSample) -> Vec<CableMark> {
+/// The cables of `sample`, each from its vehicle to its load, cable `c`
+/// marked as just come taut where `just_taut(c)`.
+pub fn cable_marks(
+    world: &WorldSpec,
+    sample: &WorldSample,
+    just_taut: impl Fn(usize) -> bool,
+) -> Vec<CableMark> {
     sample
         .cables
         .iter()
         .zip(&world.cables)
-        .filter_map(|(cable, spec)| {
+        .enumerate()
+        .filter_map(|(c, (cable, spec))| {
             Some(CableMark {
                 from: sample.vehicles.get(spec.vehicle)?.state.position,
                 to: sample.loads.get(spec.load)?.position,
                 length: spec.length,
                 tension: cable.tension,
                 taut: cable.taut,
+                just_taut: cable.taut && just_taut(c),
             })
         })
         .collect()

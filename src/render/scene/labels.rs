@@ -39,8 +39,9 @@ pub fn distance_to(r: &[f64; 4], (x, y): (f64, f64)) -> f64 {
 impl Builder<'_> {
     /// Write `text` just beyond `at` (an arrow's tip), along the arrow
     /// from `from` on screen. With `on_floor`, a tip below the ground
-    /// (hidden by the floor) gets no label; a label that would overlap
-    /// one already written is left out.
+    /// (hidden by the floor) gets no label; nor does a tip behind a body
+    /// other than the one at `from` (a drone's disc, a load's sphere); a
+    /// label that would overlap one already written is left out.
     pub(super) fn label(
         &mut self,
         at: Vector3<f64>,
@@ -53,6 +54,9 @@ impl Builder<'_> {
             && let Some(ground) = &self.stage.ground
             && at.z > ground.height + 1e-9
         {
+            return;
+        }
+        if super::occlusion::hidden(&self.bodies, at, from, self.camera.towards_eye()) {
             return;
         }
         let (x, y, _) = self.camera.project(at);
@@ -76,13 +80,8 @@ impl Builder<'_> {
         {
             return;
         }
-        self.write(
-            text,
-            (cx - 0.5 * w) as f32,
-            (cy + 0.5 * h) as f32,
-            self.stage.width as f32,
-            color,
-        );
+        let pen = [(cx - 0.5 * w) as f32, (cy + 0.5 * h) as f32];
+        self.write(text, pen, 1.0, self.stage.width as f32, color);
         if self.out.labels.len() < super::MAX_POSES * 8 {
             self.out.labels.push(PlacedLabel {
                 text: text.chars().take(64).collect(),
@@ -236,13 +235,8 @@ impl Builder<'_> {
                 anchor: (cx, cy),
                 leader: far,
             });
-            self.write(
-                text,
-                rect[0] + pad as f32,
-                rect[3] - pad as f32,
-                s.width as f32,
-                linear(colour, 1.0),
-            );
+            let pen = [rect[0] + pad as f32, rect[3] - pad as f32];
+            self.write(text, pen, 1.0, s.width as f32, linear(colour, 1.0));
         }
     }
 
@@ -269,7 +263,7 @@ impl Builder<'_> {
             atlas.panel([0.0, 0.0, w + pad, h + pad], panel, &mut self.out.text);
             for (i, l) in shown.iter().take(MAX_TEXT_LINES).enumerate() {
                 let baseline = pad + atlas.ascent + i as f32 * line;
-                self.write(l, pad, baseline, right, text);
+                self.write(l, [pad, baseline], 1.0, right, text);
             }
         }
     }

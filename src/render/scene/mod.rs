@@ -62,6 +62,8 @@ mod geometry;
 mod ground;
 mod labels;
 pub mod legend;
+mod legend_draw;
+mod occlusion;
 pub mod palette;
 mod physics;
 pub mod stage;
@@ -81,8 +83,8 @@ pub use physics::{LEAST_SPIN, THRUST_LENGTH, WIND_REFERENCE};
 pub use stage::{Grid, MAX_GRID_LINES, Stage, font_size, round_up_nice};
 pub use trace::{Trace, TracePoint};
 pub use world::{
-    BodyTrace, CableMark, LoadMark, MAX_CABLES, MAX_LOADS, MAX_TRACES, round_up_one_figure,
-    world_legend,
+    BodyTrace, CableMark, LoadMark, MAX_CABLES, MAX_LOADS, MAX_TRACES, TAUT_MARK_SECONDS,
+    round_up_one_figure, world_legend,
 };
 
 /// How far the traces are drawn towards the eye, pixels of depth (the
@@ -223,7 +225,8 @@ pub struct TextRun {
     /// The characters laid out (a cut line's start only).
     pub text: String,
     /// Where the pen starts and the baseline, pixels (origin top left, y
-    /// down), on whole pixels as the glyphs are placed.
+    /// down), on whole pixels as the glyphs are placed (at the atlas's
+    /// size; a scaled run's as given).
     pub x: f32,
     /// The baseline, pixels from the top.
     pub baseline: f32,
@@ -246,50 +249,37 @@ struct Builder<'a> {
     /// on screen), so that a flown trace lies over the reference path it
     /// follows.
     trace_lift: Vector3<f64>,
+    /// The drones and loads drawn, which hide the labels of what lies
+    /// behind them.
+    bodies: Vec<occlusion::Occluder>,
     out: SceneGeometry,
 }
 
 impl Builder<'_> {
-    /// Lay out `text` as [`GlyphAtlas::layout_clipped`] does, and keep it
-    /// as a [`TextRun`] too. Every line of text goes through here.
-    fn write(&mut self, text: &str, x: f32, baseline: f32, right: f32, color: [f32; 4]) {
+    /// Lay out `text` with its pen starting at `pen` (x and the baseline,
+    /// pixels), `scale` times the atlas's size, up to column `right`, and
+    /// keep it as a [`TextRun`]. Every line of text goes through here: at
+    /// the atlas's size as [`GlyphAtlas::layout_clipped`] does (on whole
+    /// pixels), at another as [`GlyphAtlas::layout_scaled`] does (the
+    /// legend's 6 pt from the labels' 8 pt atlas).
+    fn write(&mut self, text: &str, pen: [f32; 2], scale: f32, right: f32, color: [f32; 4]) {
+        let [x, baseline] = pen;
         let start = self.out.text.len();
-        let laid = self
-            .atlas
-            .layout_clipped(text, x, baseline, right, color, &mut self.out.text);
+        let out = &mut self.out.text;
+        let laid = if scale == 1.0 {
+            self.atlas
+                .layout_clipped(text, x, baseline, right, color, out)
+        } else {
+            self.atlas
+                .layout_scaled(text, x, baseline, scale, right, color, out)
+        };
+        // At the atlas's size the glyphs sit on whole pixels; scaled not.
+        let place = |v: f32| if scale == 1.0 { v.round() } else { v };
         if laid > 0 {
             self.out.text_runs.push(TextRun {
                 text: text[..laid].to_string(),
-                x: x.round(),
-                baseline: baseline.round(),
-                size: self.atlas.size,
-                color,
-                vertices: start..self.out.text.len(),
-            });
-        }
-    }
-}
-
-impl Builder<'_> {
-    /// Lay out `text` at `scale` times the atlas's size, as
-    /// [`GlyphAtlas::layout_scaled`] does, and keep it as a [`TextRun`].
-    fn write_scaled(
-        &mut self,
-        text: &str,
-        x: f32,
-        baseline: f32,
-        scale: f32,
-        right: f32,
-        color: [f32; 4],
-    ) {
-        let start = self.out.text.len();
-        self.atlas
-            .layout_scaled(text, x, baseline, scale, right, color, &mut self.out.text);
-        if self.out.text.len() > start {
-            self.out.text_runs.push(TextRun {
-                text: text.to_string(),
-                x: x.round(),
-                baseline: baseline.round(),
+                x: place(x),
+                baseline: place(baseline),
                 size: self.atlas.size * scale,
                 color,
                 vertices: start..self.out.text.len(),
@@ -330,8 +320,11 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
         } else {
             Vector3::zeros()
         },
+        bodies: Vec::new(),
         out: SceneGeometry::default(),
     };
+    let least_load = world::MIN_LOAD_PIXELS * f64::from(b.px) * camera.metres_per_pixel();
+    b.bodies = occlusion::occluders(stage, content, least_load);
     b.ground();
     b.grid();
     b.shadows(content);
