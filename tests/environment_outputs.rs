@@ -55,8 +55,8 @@ fn first_frame(
     scenario: &Scenario,
     view: View,
     record: Option<EnvironmentSample>,
-) -> Option<(Frame, Stage, SceneContent)> {
-    let mut renderer = common::renderer(&options(view))?;
+) -> (Frame, Stage, SceneContent) {
+    let mut renderer = common::renderer(&options(view));
     let (bounds, tension) = world_extent(scenario);
     let mut stage = Stage::new(bounds, &scenario.spec().params, renderer.options());
     dress_stage(&mut stage, scenario, tension);
@@ -71,7 +71,7 @@ fn first_frame(
     quadframe::pipeline::push_world(std::slice::from_mut(&mut trace), &sample);
     let content = frame_content(scenario, &sample, &trace);
     let frame = common::render_one(&mut renderer, &stage, &content);
-    Some((frame, stage, content))
+    (frame, stage, content)
 }
 
 /// sRGB of `c` as the mesh shader shades a level face: two-sided Lambert,
@@ -109,9 +109,7 @@ fn a_frame_over_a_ground_shows_the_floor_under_the_drone_and_its_shadow() {
         ground: ground_at(0.5),
         ..Environment::default()
     });
-    let Some((frame, stage, content)) = first_frame(&scenario, View::Iso, None) else {
-        return;
-    };
+    let (frame, stage, content) = first_frame(&scenario, View::Iso, None);
     common::save_for_inspection("environment-ground-iso", &frame);
     let camera = stage.camera_for(&content);
     let floor = shaded_level(stage.palette.ground);
@@ -133,7 +131,7 @@ fn a_frame_over_a_ground_shows_the_floor_under_the_drone_and_its_shadow() {
     );
     // Without a ground the same place is background, and no shadow.
     let plain = hover(Environment::default());
-    let (frame, stage, content) = first_frame(&plain, View::Iso, None).unwrap();
+    let (frame, stage, content) = first_frame(&plain, View::Iso, None);
     let (x, y, _) = stage
         .camera_for(&content)
         .project(Vector3::new(0.6, -0.4, 0.5));
@@ -146,9 +144,7 @@ fn seen_from_the_front_the_ground_is_a_filled_band_with_the_shadow_on_its_line()
         ground: ground_at(0.5),
         ..Environment::default()
     });
-    let Some((frame, stage, content)) = first_frame(&scenario, View::Front, None) else {
-        return;
-    };
+    let (frame, stage, content) = first_frame(&scenario, View::Front, None);
     common::save_for_inspection("environment-ground-front", &frame);
     let camera = stage.camera_for(&content);
     let shadow = stage.palette.shadow;
@@ -186,9 +182,7 @@ fn a_failed_rotor_is_drawn_red_where_its_hub_is() {
         efficiency: [1.0, 0.0, 1.0, 1.0],
         ..EnvironmentSample::CALM
     };
-    let Some((frame, stage, content)) = first_frame(&scenario, View::Iso, Some(record)) else {
-        return;
-    };
+    let (frame, stage, content) = first_frame(&scenario, View::Iso, Some(record));
     common::save_for_inspection("environment-rotor-out", &frame);
     let camera = stage.camera_for(&content);
     let pose = &content.poses[0];
@@ -232,9 +226,7 @@ fn a_frame_in_wind_has_its_arrow_at_the_drone_and_its_speed() {
         wind: Vector3::new(3.0, 1.0, 0.0),
         ..EnvironmentSample::CALM
     };
-    let Some((frame, stage, content)) = first_frame(&scenario, View::Iso, Some(record)) else {
-        return;
-    };
+    let (frame, stage, content) = first_frame(&scenario, View::Iso, Some(record));
     assert_eq!(content.wind, Some(Vector3::new(3.0, 1.0, 0.0)));
     common::save_for_inspection("environment-wind", &frame);
     // The annotation colour (navy, 20, 20, 140), shaded on the cone or
@@ -269,7 +261,7 @@ fn a_frame_in_wind_has_its_arrow_at_the_drone_and_its_speed() {
         "{upwind} of {}",
         windy.len()
     );
-    let (calm, _, _) = first_frame(&hover(Environment::default()), View::Iso, None).unwrap();
+    let (calm, _, _) = first_frame(&hover(Environment::default()), View::Iso, None);
     assert_eq!(marks(&calm).len(), 0);
 }
 
@@ -399,9 +391,7 @@ fn the_still_over_a_ground_draws_the_floor_and_a_shadow_under_every_pose() {
     let poses = &still.content.poses;
     assert_eq!(poses[0].efficiency, [1.0; 4]);
     assert_eq!(poses.last().unwrap().efficiency, [1.0, 0.0, 1.0, 1.0]);
-    let Some(mut renderer) = common::renderer(&options.render) else {
-        return;
-    };
+    let mut renderer = common::renderer(&options.render);
     let frame = common::render_one(&mut renderer, &still.stage, &still.content);
     common::save_for_inspection("environment-still", &frame);
     let camera = still.stage.camera_for(&still.content);

@@ -15,9 +15,7 @@ fn quadframe(args: &[&str]) -> Output {
 
 #[test]
 fn every_frame_exists_decodes_and_has_the_requested_size() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let frames = dir.path().join("new/sub");
     let out = quadframe(&[
@@ -64,9 +62,7 @@ fn every_frame_exists_decodes_and_has_the_requested_size() {
 
 #[test]
 fn frames_into_a_folder_with_old_frames_leave_exactly_the_new_run() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     for old in [
         "frame_000000.png",
@@ -133,9 +129,7 @@ fn a_malformed_size_is_bad_input() {
 
 #[test]
 fn a_size_over_the_texture_limit_is_bad_input_and_names_the_limit() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let out = quadframe(&[
         "--scenario",
@@ -225,9 +219,7 @@ fn read_json(path: &Path) -> Option<serde_json::Value> {
 fn a_second_run_into_a_frames_folder_in_use_is_refused_naming_the_first() {
     // Symptom: two runs into one folder both exited 0, their frames mixed
     // under one manifest. Cause: no lock on the frames folder.
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let mut first = start_long_run(dir.path(), "cc");
     let out = run_in(
@@ -263,9 +255,7 @@ fn a_second_run_into_a_frames_folder_in_use_is_refused_naming_the_first() {
 fn a_killed_run_leaves_an_in_progress_manifest_not_the_old_one() {
     // Symptom: after SIGKILL the previous run's manifest stood over the new
     // frames. Cause: the manifest was only written at the end of a run.
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("k")).unwrap();
     std::fs::write(
@@ -366,9 +356,7 @@ fn frames_onto_a_regular_file_say_it_is_not_a_folder() {
 fn circle_frames_show_the_drone_over_its_dashed_reference() {
     use quadframe::pipeline::reference_path;
     use quadframe::render::RenderOptions;
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let frames = dir.path().join("out");
     let out = quadframe(&[
@@ -423,9 +411,7 @@ fn circle_frames_show_the_drone_over_its_dashed_reference() {
 
 #[test]
 fn thrust_arrows_are_drawn_with_the_flag_and_not_without() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     // The annotation colour on the light background (navy, 20, 20, 140),
     // full or nearly: blue well above red and green, both dark.
     let navy = |p: &image::Rgba<u8>| {

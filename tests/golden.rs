@@ -80,9 +80,7 @@ fn save(path: &Path, frame: &Frame, rgba: &[u8]) {
 
 #[test]
 fn every_built_in_scenario_matches_its_golden_frames() {
-    let Some(mut renderer) = common::renderer(&common::small()) else {
-        return;
-    };
+    let mut renderer = common::renderer(&common::small());
     let bless = std::env::var("QUADFRAME_BLESS").as_deref() == Ok("1");
     let mut failures = Vec::new();
     for name in Scenario::built_in_names() {
@@ -130,9 +128,7 @@ fn every_built_in_scenario_matches_its_golden_frames() {
 
 #[test]
 fn tolerance_rejects_the_next_frame() {
-    let Some(mut renderer) = common::renderer(&common::small()) else {
-        return;
-    };
+    let mut renderer = common::renderer(&common::small());
     let frames = common::scenario_frames(&mut renderer, "spin", &[120, 121]);
     let (mean, p99, _) = difference(&frames[0].0.rgba, &frames[1].0.rgba);
     eprintln!("spin 120 against 121: mean {mean:.3}, p99.7 {p99}");

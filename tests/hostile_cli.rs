@@ -88,9 +88,7 @@ fn ctrl_c_in_the_cameras_first_pass_stops_at_once_and_touches_nothing() {
 fn a_closed_stderr_does_not_panic_the_run() {
     // Issue 9 #8: `2>&1 >/dev/null | true` exited 101: eprintln! panics on
     // a closed pipe.
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let mut child = bin()
         .args([
@@ -118,9 +116,7 @@ fn stdout_and_stderr_on_a_full_disk_do_not_panic_the_run() {
     // Issue 9 #8 with both streams on a full disk (as /dev/full would be,
     // without touching a device file): diagnostics are dropped, the run's
     // own files are written.
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let Some(disk) = SmallDisk::mount() else {
         return;
     };
@@ -246,9 +242,7 @@ fn an_output_that_is_a_folder_is_refused_before_the_run() {
 fn a_still_beyond_the_texture_limit_is_refused_before_any_other_output() {
     // Issue 8: the still was refused only after every other output was
     // written (cli.rs:304 against cli.rs:325).
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let (code, err) = refused(
         dir.path(),

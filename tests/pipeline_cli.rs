@@ -11,9 +11,7 @@ use std::process::Output;
 
 #[test]
 fn frames_gif_and_mp4_come_from_one_run() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let mp4 = have_ffmpeg();
     let mut args = vec![
@@ -88,9 +86,7 @@ fn frames_gif_and_mp4_come_from_one_run() {
 
 #[test]
 fn start_end_and_every_choose_the_frames() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let out = run_in(
         dir.path(),
@@ -145,9 +141,7 @@ fn start_end_and_every_choose_the_frames() {
 
 #[test]
 fn with_no_output_flag_frames_go_to_out_scenario() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let out = run_in(
         dir.path(),
@@ -205,9 +199,7 @@ fn missing_ffmpeg_is_said_before_any_work() {
 
 #[test]
 fn ffmpeg_failing_mid_run_reports_its_stderr() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     // A stand-in ffmpeg that takes some input, complains and dies.
     let dir = tempfile::tempdir().unwrap();
     let bin_dir = tempfile::tempdir().unwrap();
@@ -273,9 +265,7 @@ fn peak_memory(out: &Output) -> f64 {
 
 #[test]
 fn a_long_run_peaks_at_the_memory_of_a_short_one() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     // 60 against 3000 frames (the trace fills its 2048 points and starts
     // decimating). Everything in flight is bounded, so the peak must not
     // grow with the run: allow 15% + 8 MB for allocator noise.
@@ -312,9 +302,7 @@ fn a_long_run_peaks_at_the_memory_of_a_short_one() {
 
 #[test]
 fn a_full_disk_stops_the_run_naming_the_file_and_leaves_no_truncated_file() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let Some(disk) = common::SmallDisk::mount() else {
         return;
     };

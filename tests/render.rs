@@ -24,9 +24,7 @@ fn body_colour(axis: usize) -> impl Fn([u8; 4]) -> bool {
 
 #[test]
 fn body_triad_arrow_tips_appear_where_r_and_the_camera_put_them() {
-    let Some(mut renderer) = common::renderer(&common::small()) else {
-        return;
-    };
+    let mut renderer = common::renderer(&common::small());
     let position = Vector3::new(0.6, 0.4, -0.5);
     let mut bounds = Bounds::point(Vector3::zeros());
     bounds.include(position);
@@ -84,9 +82,7 @@ fn trace_passes_through_the_projected_centre_of_mass_positions() {
         view: View::Side,
         ..common::small()
     };
-    let Some(mut renderer) = common::renderer(&options) else {
-        return;
-    };
+    let mut renderer = common::renderer(&options);
     let frames = common::scenario_frames(&mut renderer, "tumble", &[60]);
     let (frame, stage, content) = &frames[0];
     let camera = stage.camera_for(content);
@@ -114,9 +110,7 @@ fn trace_passes_through_the_projected_centre_of_mass_positions() {
 
 #[test]
 fn inertial_triad_does_not_move_between_frames() {
-    let Some(mut renderer) = common::renderer(&common::small()) else {
-        return;
-    };
+    let mut renderer = common::renderer(&common::small());
     // yaw spins the vehicle in place 1 m above the origin: whatever the
     // drone does, the triad at the origin must come out the same.
     let frames = common::scenario_frames(&mut renderer, "yaw", &[0, 90, 180]);
@@ -210,9 +204,7 @@ fn mean_row(
 
 #[test]
 fn down_is_down_on_screen() {
-    let Some(mut renderer) = common::renderer(&common::small()) else {
-        return;
-    };
+    let mut renderer = common::renderer(&common::small());
     // ascend climbs: the drone's rotors are drawn higher in the picture at
     // the end than at the start, read from the pixels, and where the
     // camera projects the vehicle.
@@ -264,9 +256,7 @@ fn several_poses_draw_a_stroboscopic_figure() {
         view: View::Side,
         ..common::small()
     };
-    let Some(mut renderer) = common::renderer(&options) else {
-        return;
-    };
+    let mut renderer = common::renderer(&options);
     let frames = common::scenario_frames(&mut renderer, "tumble", &[60]);
     let (_, stage, content) = &frames[0];
     let scenario = quadframe::scenario::Scenario::load("tumble").unwrap();
@@ -404,9 +394,7 @@ fn single_sample_frames_are_not_blank() {
             msaa: Some(msaa),
             ..common::small()
         };
-        let Some(mut renderer) = common::renderer(&options) else {
-            return;
-        };
+        let mut renderer = common::renderer(&options);
         let frames = common::scenario_frames(&mut renderer, "spin", &[0]);
         let (frame, stage, _) = &frames[0];
         let bg = stage.palette.background;

@@ -61,9 +61,7 @@ fn circle(n: usize) -> Vec<TracePoint> {
 
 #[test]
 fn a_reference_path_shows_in_its_colour_where_the_path_is_and_nowhere_else() {
-    let Some(mut renderer) = common::renderer(&options(View::Top)) else {
-        return;
-    };
+    let mut renderer = common::renderer(&options(View::Top));
     let path = circle(2000);
     let bounds = Bounds::point(path[0].position).including(path.iter().map(|p| p.position));
     let stage = Stage::new(bounds, &VehicleParams::default(), renderer.options());
@@ -139,9 +137,7 @@ fn a_reference_path_shows_in_its_colour_where_the_path_is_and_nowhere_else() {
 
 #[test]
 fn a_desired_rotation_unlike_the_pose_shows_a_ghost_triad() {
-    let Some(mut renderer) = common::renderer(&options(View::Iso)) else {
-        return;
-    };
+    let mut renderer = common::renderer(&options(View::Iso));
     let position = Vector3::new(0.6, 0.4, -0.5);
     let bounds = Bounds::point(Vector3::zeros()).including([position]);
     let stage = Stage::new(bounds, &VehicleParams::default(), renderer.options());
@@ -184,9 +180,7 @@ fn a_desired_rotation_unlike_the_pose_shows_a_ghost_triad() {
 
 #[test]
 fn a_saturated_rotor_carries_the_warning_colour_and_the_others_do_not() {
-    let Some(mut renderer) = common::renderer(&options(View::Top)) else {
-        return;
-    };
+    let mut renderer = common::renderer(&options(View::Top));
     let position = Vector3::new(0.0, 0.0, -0.5);
     let bounds = Bounds::point(position);
     let stage = Stage::new(bounds, &VehicleParams::default(), renderer.options());
@@ -349,9 +343,7 @@ fn closed_loop_frames_carry_the_reference_the_desired_frame_and_the_rotor_limits
 
 #[test]
 fn closed_loop_frames_through_the_pipeline_show_the_reference_open_loop_ones_do_not() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let magenta_in_last_frame = |scenario: &Scenario, name: &str| {
         let out = dir.path().join(name);

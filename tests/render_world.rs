@@ -79,9 +79,7 @@ fn inside(frame: &Frame, (x, y): (f64, f64)) -> bool {
 
 #[test]
 fn several_drones_draw_each_at_its_place_with_its_triad_colour_and_name() {
-    let Some(mut renderer) = common::renderer(&options()) else {
-        return;
-    };
+    let mut renderer = common::renderer(&options());
     let scenario = drones(&[
         (
             "alpha",
@@ -217,9 +215,7 @@ fn slung() -> (Scenario, WorldSample) {
 
 #[test]
 fn a_load_and_its_cables_show_where_they_are_taut_by_tension_and_slack_hanging() {
-    let Some(mut renderer) = common::renderer(&options()) else {
-        return;
-    };
+    let mut renderer = common::renderer(&options());
     let (scenario, sample) = slung();
     let world = &scenario.world;
     let drone = sample.vehicles[0].state.position;
@@ -405,9 +401,7 @@ fn one_drone_alone_has_no_world_marks_and_keeps_its_legend() {
 #[test]
 fn every_drone_of_a_world_has_its_reference_drawn() {
     use quadframe::sim::control::{ClosedLoop, Reference};
-    let Some(renderer) = common::renderer(&options()) else {
-        return;
-    };
+    let renderer = common::renderer(&options());
     let mut scenario = drones(&[
         ("alpha", Vector3::new(0.0, 0.0, -1.0), Vector3::zeros()),
         ("bravo", Vector3::new(2.0, 1.0, -1.0), Vector3::zeros()),
@@ -437,9 +431,7 @@ fn every_drone_of_a_world_has_its_reference_drawn() {
 
 #[test]
 fn the_pipelines_frames_of_two_drones_show_both_traces() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let scenario = drones(&[
         (
             "alpha",

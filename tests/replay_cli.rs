@@ -8,7 +8,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{frame_files, have_adapter, run_in, stderr};
+use common::{frame_files, require_adapter, run_in, stderr};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 fn data(name: &str) -> PathBuf {
@@ -125,9 +125,7 @@ fn a_replayed_quadframe_csv_writes_the_same_csv() {
 
 #[test]
 fn a_replayed_quadframe_csv_draws_the_frames_of_the_run() {
-    if !have_adapter() {
-        return;
-    }
+    require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let small = ["--size", "320x180", "--every", "40", "-q"];
     let mut run = vec!["--scenario", "spin", "--csv", "spin.csv", "--frames", "run"];
@@ -192,9 +190,7 @@ fn an_enu_file_and_its_ned_twin_give_the_same_poses_and_frames() {
         enu == ned,
         "the ENU file and its NED twin replay differently"
     );
-    if !have_adapter() {
-        return;
-    }
+    require_adapter();
     for frame in ["enu", "ned"] {
         let args = [
             "--replay",
@@ -229,23 +225,21 @@ fn the_crazyflie_preset_replays_a_cfclient_log_to_every_output() {
         "out.csv",
         "-q",
     ];
-    let renders = have_adapter();
-    if renders {
-        args.extend([
-            "--frames",
-            "f",
-            "--video",
-            "v.gif",
-            "--still",
-            "s.png",
-            "--plots",
-            "p",
-            "--size",
-            "160x90",
-            "--still-size",
-            "480x320",
-        ]);
-    }
+    require_adapter();
+    args.extend([
+        "--frames",
+        "f",
+        "--video",
+        "v.gif",
+        "--still",
+        "s.png",
+        "--plots",
+        "p",
+        "--size",
+        "160x90",
+        "--still-size",
+        "480x320",
+    ]);
     ok(dir.path(), &args);
     let out = rows(&dir.path().join("out.csv"));
     assert_eq!(out.len(), 38, "0.618 s of log at 60 fps");
@@ -265,11 +259,9 @@ fn the_crazyflie_preset_replays_a_cfclient_log_to_every_output() {
         );
         assert_eq!(&row[22..30], &[0.0; 8], "rotor speeds and command are zero");
     }
-    if renders {
-        assert_eq!(frame_files(&dir.path().join("f")).len(), 38);
-        for file in ["v.gif", "s.png", "p/position.png"] {
-            assert!(dir.path().join(file).is_file(), "{file}");
-        }
+    assert_eq!(frame_files(&dir.path().join("f")).len(), 38);
+    for file in ["v.gif", "s.png", "p/position.png"] {
+        assert!(dir.path().join(file).is_file(), "{file}");
     }
 }
 

@@ -91,9 +91,7 @@ fn assert_clean_stop(dir: &Path, out: &Output, video: &str) {
 
 #[test]
 fn sigint_mid_run_leaves_only_valid_files_and_exits_130() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let video = if have_ffmpeg() { "v.mp4" } else { "v.gif" };
     let (dir, out) = interrupt("-INT", video);
     assert_clean_stop(dir.path(), &out, video);
@@ -101,9 +99,7 @@ fn sigint_mid_run_leaves_only_valid_files_and_exits_130() {
 
 #[test]
 fn sigterm_mid_run_finishes_the_gif() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let (dir, out) = interrupt("-TERM", "v.gif");
     assert_clean_stop(dir.path(), &out, "v.gif");
 }

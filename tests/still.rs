@@ -117,9 +117,7 @@ fn check(name: &str, frame: &Frame, still: &Still, size: (u32, u32), poses: usiz
 
 #[test]
 fn still_of_a_moving_run_has_its_size_the_path_and_every_pose() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let flags = [
         "-s",
@@ -141,9 +139,7 @@ fn still_of_a_moving_run_has_its_size_the_path_and_every_pose() {
 
 #[test]
 fn still_of_a_run_in_place_draws_the_poses_side_by_side() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let flags = ["-s", "yaw", "--still-size", "480x320", "--still-count", "4"];
     let (frame, still) = still(dir.path(), &flags);
@@ -153,9 +149,7 @@ fn still_of_a_run_in_place_draws_the_poses_side_by_side() {
 
 #[test]
 fn still_comes_with_csv_and_frames_from_one_command() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let (still, csv, frames) = (
         dir.path().join("s.png"),
@@ -216,9 +210,7 @@ fn bad_still_flags_exit_2_with_a_clear_message_and_write_nothing() {
 
 #[test]
 fn a_still_too_large_for_the_adapter_exits_2_and_leaves_nothing() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("sub/s.png");
     let out = quadframe(&[
@@ -238,9 +230,7 @@ fn a_still_too_large_for_the_adapter_exits_2_and_leaves_nothing() {
 fn a_description_with_greek_letters_and_degrees_prints_them_not_question_marks() {
     // Symptom: "ω" or "°" in a description printed "?" in the still's title.
     // Cause: the GPU text atlas held printable ASCII only.
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let title = |description: &str| {
         let scenario = dir.path().join("s.toml");
@@ -289,9 +279,7 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
     use quadframe::sim::VehicleParams;
 
     use quadframe::sim::control::{ClosedLoop, Reference, YawLaw};
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let circle = Reference::Circle {
         centre: [0.0, 0.0],
         radius: 1.0,
@@ -384,9 +372,7 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
 fn the_still_of_recover_marks_the_rotors_held_at_a_limit() {
     // The still's poses carry the saturation of the command in force: at
     // t = 0 recover (released upside down) holds its rotors at a limit.
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let mut scenario = Scenario::load("recover").unwrap();
     scenario.spec_mut().duration = 1.0;
     let options = quadframe::still::StillOptions {

@@ -50,9 +50,7 @@ fn inside(frame: &Frame, (x, y): (f64, f64)) -> bool {
 
 #[test]
 fn the_still_of_several_drones_draws_every_pose_and_path_and_names_them() {
-    let Some(mut renderer) = common::renderer(&options()) else {
-        return;
-    };
+    let mut renderer = common::renderer(&options());
     let scenario = drones(&[
         (
             "alpha",
@@ -120,9 +118,7 @@ fn the_still_of_several_drones_draws_every_pose_and_path_and_names_them() {
 fn the_still_of_a_drone_in_place_moves_its_swinging_load_and_cable_apart_with_it() {
     use quadframe::render::CableMark;
     use quadframe::render::still::{PoseSample, StillInput, StillLoad, StillWorld, layout};
-    let Some(mut renderer) = common::renderer(&options()) else {
-        return;
-    };
+    let mut renderer = common::renderer(&options());
     let params = quadframe::sim::VehicleParams::default();
     let drone = Vector3::new(0.0, 0.0, -1.0);
     let times = [0.0, 0.4, 0.8, 1.2];

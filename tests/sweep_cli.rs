@@ -539,9 +539,7 @@ fn the_built_in_sweep_runs_and_draws_its_figure() {
 
 #[test]
 fn a_still_per_case_is_rendered_with_outputs_still() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tumble_dir();
     let d = dir.path();
     write(

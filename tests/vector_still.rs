@@ -288,9 +288,7 @@ fn difference(
 #[test]
 fn the_svg_rasterised_matches_the_png_still() {
     // The PNG needs an adapter; the SVG is rasterised by resvg.
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("figure.png");
     let mut args: Vec<&str> = TUMBLE.to_vec();

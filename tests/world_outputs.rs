@@ -213,9 +213,7 @@ fn a_single_drone_keeps_its_csv_figures_and_report_as_before() {
 
 #[test]
 fn the_manifest_lists_a_worlds_bodies_and_a_single_drones_has_none() {
-    if !common::have_adapter() {
-        return;
-    }
+    common::require_adapter();
     let manifest = |scenario: &Scenario| -> serde_json::Value {
         let dir = tempfile::tempdir().unwrap();
         let options = RunOptions {

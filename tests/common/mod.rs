@@ -12,28 +12,24 @@ use quadframe::render::{Frame, RenderError, RenderOptions, Renderer, SceneConten
 use quadframe::scenario::Scenario;
 use quadframe::sim::WorldSimulation;
 
-/// Set to 1 (CI does) to make a missing adapter a failure, not a skip.
-pub const REQUIRE_ADAPTER: &str = "QUADFRAME_REQUIRE_ADAPTER";
-
-/// A renderer for `options`, or `None` (after printing why) where no
-/// adapter exists at all and `QUADFRAME_REQUIRE_ADAPTER` is not 1.
-pub fn renderer(options: &RenderOptions) -> Option<Renderer> {
+/// A renderer for `options`. A machine with no graphics adapter fails the
+/// test, with what to install: a test that needs the renderer never
+/// passes without running it.
+pub fn renderer(options: &RenderOptions) -> Renderer {
     match Renderer::new(options) {
-        Ok(r) => Some(r),
-        Err(e @ RenderError::NoAdapter { .. }) => {
-            if std::env::var(REQUIRE_ADAPTER).as_deref() == Ok("1") {
-                panic!("{REQUIRE_ADAPTER}=1 but: {e}");
-            }
-            eprintln!("SKIPPED: no graphics adapter on this machine ({e})");
-            None
-        }
+        Ok(r) => r,
+        Err(e @ RenderError::NoAdapter { .. }) => panic!(
+            "this test renders and no graphics adapter was found ({e}); without a GPU, \
+             install Mesa's CPU rasterisers: apt-get install mesa-vulkan-drivers libvulkan1"
+        ),
         Err(e) => panic!("cannot create the renderer: {e}"),
     }
 }
 
-/// True where an adapter exists (or it is required); prints the skip reason otherwise.
-pub fn have_adapter() -> bool {
-    renderer(&small()).is_some()
+/// Fails the test (saying what to install) where no graphics adapter exists:
+/// for tests that render through the binary.
+pub fn require_adapter() {
+    renderer(&small());
 }
 
 /// The small size the tests render at.
