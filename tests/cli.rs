@@ -405,9 +405,17 @@ fn every_msaa_and_start_are_refused_with_what_was_expected() {
     );
     for (flag, value, expected) in [
         ("--every", "0", "1 or more (1 draws every sample), not 0"),
-        ("--every", "-1", "invalid digit"),
+        (
+            "--every",
+            "-1",
+            "expected a whole number (no sign, no decimal point), not `-1`",
+        ),
         ("--msaa", "2", "expected 1 or 4, not 2"),
-        ("--msaa", "four", "invalid digit"),
+        (
+            "--msaa",
+            "four",
+            "expected a whole number (no sign, no decimal point), not `four`",
+        ),
     ] {
         let out = run_in(
             dir.path(),

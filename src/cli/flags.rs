@@ -6,7 +6,9 @@ use std::path::PathBuf;
 use clap::builder::TypedValueParser;
 
 use super::Command;
-use super::values::{Size, parse_size, parse_still_count, parse_still_path, parse_whole_fps};
+use super::values::{
+    Size, parse_size, parse_still_count, parse_still_path, parse_whole, parse_whole_fps,
+};
 use crate::output::plots::PlotSize;
 use crate::pipeline::FrameSelection;
 use crate::render::{Backend, Background, CameraMode, RenderOptions, View, check_msaa};
@@ -232,7 +234,7 @@ pub struct AnimationFlags {
     pub start: Option<f64>,
 
     /// Draw every Nth output sample only (the trace still uses them all).
-    #[arg(long, value_name = "N", default_value_t = FrameSelection::default().every, allow_negative_numbers = true, value_parser = clap::value_parser!(u64).try_map(FrameSelection::check_every))]
+    #[arg(long, value_name = "N", default_value_t = FrameSelection::default().every, allow_negative_numbers = true, value_parser = parse_whole::<u64>.try_map(FrameSelection::check_every))]
     pub every: u64,
 }
 
@@ -264,7 +266,7 @@ pub struct PictureFlags {
 
     /// MSAA samples per pixel: 1 or 4. Default: 4 on a GPU, 1 on a CPU
     /// rasteriser (lines and text are anti-aliased by their shaders anyway).
-    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = clap::value_parser!(u32).try_map(check_msaa))]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_whole::<u32>.try_map(check_msaa))]
     pub msaa: Option<u32>,
 
     /// How wide the pictures will be printed (frames, the still and the

@@ -83,6 +83,17 @@ pub fn parse_still_count(text: &str) -> Result<usize, FlagError> {
     }
 }
 
+/// A whole number with no sign or decimal point, the first step of the
+/// flags whose range the library checks (`--every`, `--msaa`).
+pub fn parse_whole<T: std::str::FromStr>(text: &str) -> Result<T, String> {
+    text.trim().parse().map_err(|_| {
+        format!(
+            "expected a whole number (no sign, no decimal point), not `{}`",
+            crate::scenario::capped(text)
+        )
+    })
+}
+
 /// Parse `WIDTHxHEIGHT`, both positive whole numbers of pixels.
 pub fn parse_size(text: &str) -> Result<Size, FlagError> {
     let (width, height) =
