@@ -6,25 +6,7 @@
 
 mod common;
 
-use std::path::Path;
-
-use common::{run_in, stderr};
-
-/// Run, expecting success; the message.
-fn ok(dir: &Path, args: &[&str]) -> String {
-    let out = run_in(dir, args);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
-    err
-}
-
-/// Run, expecting bad input (exit 2); the message.
-fn refused(dir: &Path, args: &[&str]) -> String {
-    let out = run_in(dir, args);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    err
-}
+use common::{run_ok as ok, run_refused as refused};
 
 #[test]
 fn own_environment_groups_are_the_csv_writers() {

@@ -8,7 +8,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{frame_files, require_adapter, run_in, stderr};
+use common::{frame_files, require_adapter};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 fn data(name: &str) -> PathBuf {
@@ -17,21 +17,7 @@ fn data(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// Run, expecting success.
-fn ok(dir: &Path, args: &[&str]) -> String {
-    let out = run_in(dir, args);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
-    err
-}
-
-/// Run, expecting bad input (exit 2); the message.
-fn refused(dir: &Path, args: &[&str]) -> String {
-    let out = run_in(dir, args);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    err
-}
+use common::{run_ok as ok, run_refused as refused};
 
 /// The rows of a quadframe CSV, as numbers.
 fn rows(path: &Path) -> Vec<Vec<f64>> {

@@ -147,6 +147,22 @@ pub fn run_in(dir: &Path, args: &[&str]) -> Output {
         .expect("run quadframe")
 }
 
+/// Run in `dir`, expecting success; the message on stderr.
+pub fn run_ok(dir: &Path, args: &[&str]) -> String {
+    let out = run_in(dir, args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    err
+}
+
+/// Run in `dir`, expecting bad input (exit 2); the message on stderr.
+pub fn run_refused(dir: &Path, args: &[&str]) -> String {
+    let out = run_in(dir, args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    err
+}
+
 /// Send `signal` (`-INT`, `-TERM`, ...) to `child` with kill(1).
 pub fn send_signal(child: &std::process::Child, signal: &str) {
     let status = Command::new("kill")
