@@ -13,8 +13,8 @@ use crate::output::csv::CsvWriter;
 use crate::output::plots::TimeSeries;
 use crate::scenario::Scenario;
 use crate::sim::run::RunStats;
-use crate::sim::world::WorldStats;
-use crate::sim::{SimError, WorldSample};
+use crate::sim::world::{CableStep, StepWatch, WorldStats};
+use crate::sim::{SimError, StepSample, WorldSample};
 
 /// What the simulation thread hands back.
 pub(super) struct SimOutcome {
@@ -94,10 +94,9 @@ pub(super) fn simulate(
         // Their time is left out of the stepping's.
         let mut plotting = Duration::ZERO;
         let next = match series.as_mut() {
-            Some(series) => simulation.next_observed(&mut |step| {
-                let t = Instant::now();
-                series.push_step(step);
-                plotting += t.elapsed();
+            Some(series) => simulation.next_watched(&mut Timed {
+                series,
+                plotting: &mut plotting,
             }),
             None => simulation.next(),
         };
@@ -167,5 +166,25 @@ pub(super) fn simulate(
         series,
         failure,
         interrupted,
+    }
+}
+
+/// The figures told every integration step, timed.
+struct Timed<'a> {
+    series: &'a mut TimeSeries,
+    plotting: &'a mut Duration,
+}
+
+impl StepWatch for Timed<'_> {
+    fn vehicle_step(&mut self, step: &StepSample) {
+        let t = Instant::now();
+        self.series.push_step(step);
+        *self.plotting += t.elapsed();
+    }
+
+    fn cable_step(&mut self, step: &CableStep) {
+        let t = Instant::now();
+        self.series.push_cable_step(step);
+        *self.plotting += t.elapsed();
     }
 }

@@ -384,13 +384,27 @@ impl Simulation {
         self.next_sample(Some(observe))
     }
 
-    /// The step that ended at `t`, for an observer.
-    fn step_sample(&mut self, t: f64) -> StepSample {
+    /// The step of global index `n - 1` that ended at `t`, for an
+    /// observer; nothing the run goes on with is changed.
+    fn step_sample(&mut self, n: u64, t: f64) -> StepSample {
         let environment = self.surroundings.as_mut().map(|s| s.sample(t, &self.state));
+        let (rotor_rpm, command, control) = match &self.flight {
+            Some(flight) => {
+                let (rpm, command, control) = flight.step_view(n, t, &self.state);
+                (rpm, command, Some(control))
+            }
+            None => {
+                let rpm = self.rotors.rpm_at(t);
+                let wrench = Wrench::from_rotors(&self.model.params, &self.layout, &rpm);
+                (rpm, wrench, None)
+            }
+        };
         StepSample {
             t,
             state: self.state,
-            rotor_rpm: self.flight.is_none().then(|| self.rotors.rpm_at(t)),
+            rotor_rpm,
+            command,
+            control,
             environment,
         }
     }
@@ -417,7 +431,7 @@ impl Simulation {
                 if let Some(observe) = observe.as_mut()
                     && !step.last
                 {
-                    let sample = self.step_sample(step.t1);
+                    let sample = self.step_sample(step.n + 1, step.t1);
                     observe(&sample);
                 }
             }

@@ -85,9 +85,16 @@ pub struct StepSample {
     pub t: f64,
     /// State at time `t`.
     pub state: State,
-    /// Rotor speeds at time `t`, rpm, where the run is open loop (a
-    /// closed loop's are given at the output samples only).
-    pub rotor_rpm: Option<[f64; 4]>,
+    /// Rotor speeds at time `t`, rpm, rotors 1..4: the commanded ones of
+    /// an open-loop run, the actual (lagged) ones of a closed-loop run.
+    pub rotor_rpm: [f64; 4],
+    /// Thrust and moment in force up to time `t`: the controller's
+    /// `(f, M)` (an update due at `t` is made as the next step begins),
+    /// or, open loop, the wrench of the commanded rotor speeds.
+    pub command: Wrench,
+    /// What the controller was doing at `t`, where one flies the run
+    /// (the command in force up to `t`, as `command`).
+    pub control: Option<ControlSample>,
     /// The environment at time `t`, where any part of it is on.
     pub environment: Option<super::environment::EnvironmentSample>,
 }

@@ -7,7 +7,10 @@ use super::MAX_POINTS_PER_SERIES;
 use super::assemble_figure;
 use super::draw::{Figure, Guide, Panel, Span};
 use super::series::Series;
-use crate::sim::Sample;
+use crate::sim::control::ControlSample;
+use crate::sim::dynamics::Wrench;
+use crate::sim::{Sample, StepSample};
+use nalgebra::Matrix3;
 use crate::sim::control::mixer::RotorLimits;
 use crate::sim::run::RunSpec;
 
@@ -66,11 +69,23 @@ impl Held {
         }
     }
 
+    /// Mark sample `index` and count it.
     pub(super) fn push(&mut self, index: u64) {
+        self.mark(index);
+        self.samples += 1;
+    }
+
+    /// Mark the stretch of sample `index` without counting it (an
+    /// integration step between two samples).
+    pub(super) fn mark(&mut self, index: u64) {
         if let Some(b) = self.buckets.get_mut((index / self.bucket_len) as usize) {
             *b = true;
         }
-        self.samples += 1;
+    }
+
+    /// True where any stretch is marked.
+    pub(super) fn any(&self) -> bool {
+        self.buckets.contains(&true)
     }
 
     /// The marked stretches, s: from half a sample interval before the
@@ -98,6 +113,20 @@ impl Held {
         }
         spans
     }
+}
+
+/// What a sample or an integration step shows of a closed loop.
+struct Shown<'a> {
+    t: f64,
+    rotation: &'a Matrix3<f64>,
+    rpm: &'a [f64; 4],
+    command: &'a Wrench,
+    control: Option<&'a ControlSample>,
+}
+
+/// The index of the output sample nearest to time `t`, s, at `fps`.
+pub(super) fn nearest_sample(t: f64, fps: u32) -> u64 {
+    (t * f64::from(fps)).round().max(0.0) as u64
 }
 
 /// The closed-loop figures' series while samples come in.
@@ -135,24 +164,55 @@ impl ControlSeries {
     /// Take one sample; one without a controller's record (`control`
     /// `None`) adds only its rotor speeds and command.
     pub(super) fn push(&mut self, sample: &Sample) {
-        let t = sample.t;
-        for (series, rpm) in self.rotors.iter_mut().zip(sample.rotor_rpm) {
+        let shown = Shown {
+            t: sample.t,
+            rotation: &sample.state.rotation,
+            rpm: &sample.rotor_rpm,
+            command: &sample.command,
+            control: sample.control.as_ref(),
+        };
+        self.push_shown(&shown, Some(sample.index));
+    }
+
+    /// Take one integration step between two samples, so that a spike
+    /// shorter than a sample interval (a rotor saturating between two
+    /// samples) is in every closed-loop figure; a rotor held at a limit
+    /// there marks the stretch of the nearest sample, but is not counted
+    /// as a sample held.
+    pub(super) fn push_step(&mut self, step: &StepSample) {
+        let shown = Shown {
+            t: step.t,
+            rotation: &step.state.rotation,
+            rpm: &step.rotor_rpm,
+            command: &step.command,
+            control: step.control.as_ref(),
+        };
+        self.push_shown(&shown, None);
+    }
+
+    /// Take what a sample (of index `index`) or a step shows.
+    fn push_shown(&mut self, shown: &Shown, index: Option<u64>) {
+        let t = shown.t;
+        for (series, &rpm) in self.rotors.iter_mut().zip(shown.rpm) {
             series.push(t, rpm);
         }
-        self.thrust[0].push(t, sample.command.thrust_total);
-        for (series, m) in self.moment.iter_mut().zip(sample.command.torque.iter()) {
+        self.thrust[0].push(t, shown.command.thrust_total);
+        for (series, m) in self.moment.iter_mut().zip(shown.command.torque.iter()) {
             series.push(t, *m);
         }
-        let Some(control) = &sample.control else {
+        let Some(control) = shown.control else {
             return;
         };
         self.tracking[0].push(t, control.position_error.norm());
         self.attitude[0].push(t, control.attitude_error.norm());
-        let relative = control.desired_rotation.transpose() * sample.state.rotation;
+        let relative = control.desired_rotation.transpose() * shown.rotation;
         self.attitude[1].push(t, 0.5 * (3.0 - relative.trace()));
         for (held, saturated) in self.held.iter_mut().zip(control.saturated) {
             if saturated {
-                held.push(sample.index);
+                match index {
+                    Some(k) => held.push(k),
+                    None => held.mark(nearest_sample(t, self.fps)),
+                }
             }
         }
     }
@@ -208,7 +268,7 @@ impl ControlSeries {
         let mut held_note = Vec::new();
         for (i, held) in self.held.iter().enumerate() {
             panel.spans.extend(held.spans(i, self.fps, self.last_index));
-            if held.samples > 0 {
+            if held.any() {
                 held_note.push(format!("Ω{} {}", i + 1, held.samples));
             }
         }
@@ -218,10 +278,10 @@ impl ControlSeries {
             vec![(panel, self.rotors)],
         );
         f.notes.push(if held_note.is_empty() {
-            "No rotor was held at a limit at any sample.".to_string()
+            "No rotor was held at a limit at any sample or step.".to_string()
         } else {
             format!(
-                "Bars on top (Ω1 first): samples whose command held the rotor at a limit ({}).",
+                "Bars on top (Ω1 first): where the command held the rotor at a limit, at a sample or a step between (samples held: {}).",
                 held_note.join(", ")
             )
         });

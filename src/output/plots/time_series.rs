@@ -17,6 +17,7 @@ use super::world::{WorldSeries, WorldSetup};
 use super::{OutputError, PlotError, PlotReport, PlotSize, finish_series};
 use crate::sim::dynamics::Model;
 use crate::sim::run::RunSpec;
+use crate::sim::world::CableStep;
 use crate::sim::{
     Integrator, Invariants, Sample, SimError, State, StepSample, VehicleParams, WorldSample,
     WorldSpec, so3,
@@ -239,7 +240,7 @@ impl TimeSeries {
     /// Take one sample. Any of its values may be non-finite: those are
     /// left out of their lines and reported.
     pub fn push(&mut self, sample: &Sample) {
-        self.push_state(sample.t, &sample.state, Some(&sample.rotor_rpm));
+        self.push_state(sample.t, &sample.state, &sample.rotor_rpm);
         if let Some(control) = self.control.as_mut() {
             control.push(sample);
         }
@@ -249,19 +250,30 @@ impl TimeSeries {
     }
 
     /// Take one integration step between two samples (the first
-    /// vehicle's; see [`crate::sim::WorldSimulation::next_observed`]): its
-    /// state, its rotor speeds where the run is open loop and its
+    /// vehicle's; see [`crate::sim::WorldSimulation::next_watched`]): its
+    /// state, its rotor speeds, its controller's figures and its
     /// environment go into their lines, so that no event between two
-    /// samples is lost. The closed-loop figures take the samples only.
+    /// samples is lost.
     pub fn push_step(&mut self, step: &StepSample) {
-        self.push_state(step.t, &step.state, step.rotor_rpm.as_ref());
+        self.push_state(step.t, &step.state, &step.rotor_rpm);
+        if let Some(control) = self.control.as_mut() {
+            control.push_step(step);
+        }
         if let (Some(environment), Some(e)) = (self.environment.as_mut(), &step.environment) {
             environment.push(step.t, e);
         }
     }
 
-    /// The state's lines at `t`, and the rotors' where `rpm` is given.
-    fn push_state(&mut self, t: f64, s: &State, rpm: Option<&[f64; 4]>) {
+    /// Take one cable of the world after an integration step between two
+    /// samples, into the world's figures (tension, swing).
+    pub fn push_cable_step(&mut self, step: &CableStep) {
+        if let Some(world) = self.world.as_mut() {
+            world.push_cable_step(step);
+        }
+    }
+
+    /// The state's lines at `t`, and the rotors' at `rpm`.
+    fn push_state(&mut self, t: f64, s: &State, rpm: &[f64; 4]) {
         let [roll, pitch, yaw] = so3::to_euler_zyx(&s.rotation);
         let yaw = self.yaw.next(yaw);
         let drift = self.invariants.map(|inv| inv.drift(&self.model, s));
@@ -270,7 +282,7 @@ impl TimeSeries {
             Some(s.velocity.as_slice()),
             Some(s.body_rate.as_slice()),
             Some(&[roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()]),
-            rpm.map(|r| r.as_slice()),
+            Some(rpm.as_slice()),
             Some(&[s.orthogonality_error()]),
         ];
         for (group, v) in self.groups.iter_mut().zip(values) {

@@ -4,12 +4,12 @@
 //! Filled sample by sample from plain data, like the other time series.
 
 use super::assemble_figure;
-use super::control::Held;
+use super::control::{Held, nearest_sample};
 use super::draw::{Figure, Guide, Panel};
 use super::series::Series;
 use crate::sim::cable::Cable;
 use crate::sim::dynamics::Model;
-use crate::sim::world::energy;
+use crate::sim::world::{CableStep, energy};
 use crate::sim::{WorldSample, WorldSpec};
 
 /// File stems of the world figures, in the order they are written.
@@ -150,8 +150,8 @@ impl WorldSeries {
     /// Take one sample of the world.
     pub(super) fn push(&mut self, sample: &WorldSample) {
         let t = sample.t;
-        let world = &self.setup.world;
-        for (k, cable) in world.cables.iter().enumerate() {
+        for k in 0..self.setup.world.cables.len() {
+            let cable = &self.setup.world.cables[k];
             let (Some(vehicle), Some(load), Some(state)) = (
                 sample.vehicles.get(cable.vehicle),
                 sample.loads.get(cable.load),
@@ -159,24 +159,13 @@ impl WorldSeries {
             ) else {
                 continue;
             };
-            self.tension[k].push(t, state.tension);
-            self.swing[k].push(
-                t,
-                swing_angle(&(load.position - vehicle.state.position)).to_degrees(),
-            );
-            if !state.taut {
-                self.slack[k].push(sample.index);
-            }
-            let inextensible = cable.law == Cable::Inextensible;
-            if inextensible && self.was_taut[k] == Some(false) && state.taut {
-                self.jerks += 1;
-                self.first_jerk.get_or_insert(t);
-            }
-            self.was_taut[k] = Some(state.taut);
+            let offset = load.position - vehicle.state.position;
+            self.push_cable(k, t, state.tension, state.taut, &offset, Some(sample.index));
         }
         if !(self.setup.energy || self.setup.momentum) {
             return;
         }
+        let world = &self.setup.world;
         // What the jerks took is counted back in: E plus it holds.
         let e = energy::energy(world, sample) + sample.energy_lost;
         self.energy_lost = sample.energy_lost;
@@ -206,6 +195,44 @@ impl WorldSeries {
                 *largest = d;
             }
         }
+    }
+
+    /// Take one cable after an integration step between two samples, so
+    /// that a jerk shorter than a sample interval is in the tension
+    /// figure (its slack marks the stretch of the nearest sample, not
+    /// counted as a sample).
+    pub(super) fn push_cable_step(&mut self, step: &CableStep) {
+        let k = step.cable;
+        if k < self.tension.len() {
+            self.push_cable(k, step.t, step.tension, step.taut, &step.offset, None);
+        }
+    }
+
+    /// Cable `k` at `t`: its tension, N, whether taut, and the offset from
+    /// its drone to its load, m; `index` of a sample (`None` for a step).
+    fn push_cable(
+        &mut self,
+        k: usize,
+        t: f64,
+        tension: f64,
+        taut: bool,
+        offset: &nalgebra::Vector3<f64>,
+        index: Option<u64>,
+    ) {
+        self.tension[k].push(t, tension);
+        self.swing[k].push(t, swing_angle(offset).to_degrees());
+        if !taut {
+            match index {
+                Some(index) => self.slack[k].push(index),
+                None => self.slack[k].mark(nearest_sample(t, self.fps)),
+            }
+        }
+        let inextensible = self.setup.world.cables[k].law == Cable::Inextensible;
+        if inextensible && self.was_taut[k] == Some(false) && taut {
+            self.jerks += 1;
+            self.first_jerk.get_or_insert(t);
+        }
+        self.was_taut[k] = Some(taut);
     }
 
     /// The largest drift of each quantity of `world-drift`, where drawn.
@@ -241,16 +268,16 @@ impl WorldSeries {
             let mut slack_note = Vec::new();
             for (k, held) in self.slack.iter().enumerate() {
                 panel.spans.extend(held.spans(k, self.fps, self.last_index));
-                if held.samples > 0 {
+                if held.any() {
                     slack_note.push(format!("{} {}", world.cables[k].name, held.samples));
                 }
             }
             let mut f = figure(tension, "Cable tension", vec![(panel, self.tension)]);
             f.notes.push(if slack_note.is_empty() {
-                "Every cable was taut at every sample.".to_string()
+                "Every cable was taut at every sample and step.".to_string()
             } else {
                 format!(
-                    "Bars on top (first cable on top): samples where the cable was slack ({}).",
+                    "Bars on top (first cable on top): where the cable was slack, at a sample or a step between (samples slack: {}).",
                     slack_note.join(", ")
                 )
             });

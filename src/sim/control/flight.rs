@@ -54,6 +54,14 @@ impl Loop {
         self.evaluate_on(state, &flat)
     }
 
+    /// [`Loop::evaluate_on`] on a copy of the law: its memory, if it has
+    /// any, is not advanced.
+    fn peek_on(&self, state: &State, flat: &Flat) -> (Wrench, Mixed) {
+        let mut law = self.law.clone();
+        let command = law.command(&self.params, state, &self.adjusted(flat));
+        (command, self.mixer.mix(&command))
+    }
+
     /// The law's command at `state` for the reference sample `flat`, and its mix.
     #[inline]
     fn evaluate_on(&mut self, state: &State, flat: &Flat) -> (Wrench, Mixed) {
@@ -272,17 +280,45 @@ impl Flight {
                 (self.books.held.1.rpm, self.books.held)
             }
         };
-        let adjusted = self.lp.adjusted(&flat);
+        (rpm, command, self.shown(state, &flat, &mixed))
+    }
+
+    /// What an integration step ending at time `t` (global step index
+    /// `n`) shows, as [`Flight::sample`] but changing nothing, so that a
+    /// run told every step is the same bit for bit: the actual rotor
+    /// speeds at `n`; the command in force up to `t` (an update due at `n`
+    /// is made when the next step begins; a continuous law is evaluated
+    /// on a copy); and the law's figures at `state` and `t`.
+    pub(crate) fn step_view(
+        &self,
+        n: u64,
+        t: f64,
+        state: &State,
+    ) -> ([f64; 4], Wrench, ControlSample) {
+        let flat = self.lp.reference.at(t);
+        let (rpm, (command, mixed)) = match self.timing {
+            Timing::Sampled { .. } => (self.rpm_at(n), self.books.held),
+            Timing::Continuous => {
+                let held = self.lp.peek_on(state, &flat);
+                (held.1.rpm, held)
+            }
+        };
+        (rpm, command, self.shown(state, &flat, &mixed))
+    }
+
+    /// The law's figures at `state` for the reference sample `flat`, with
+    /// the mix `mixed` in force.
+    fn shown(&self, state: &State, flat: &Flat, mixed: &Mixed) -> ControlSample {
+        let adjusted = self.lp.adjusted(flat);
         let own = self.lp.law.sample(&self.lp.params, state, &adjusted);
-        let control = ControlSample {
+        ControlSample {
             reference: flat.position,
             desired_rotation: own.desired_rotation,
             position_error: own.position_error,
             attitude_error: own.attitude_error,
             rpm_command: mixed.rpm,
             saturated: mixed.saturated,
-        };
-        (rpm, command, control)
+        }
     }
 
     /// The figures so far.

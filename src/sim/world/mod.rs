@@ -22,7 +22,8 @@
 //! `impulse.rs` (the joint slack-to-taut impulse), `members.rs` (finding
 //! the rigs, the checks a scenario reader makes), `energy.rs` (the world's
 //! energy and momenta), `recording.rs` (a recorded motion that a world
-//! replays in place of stepping its vehicle, issue 13).
+//! replays in place of stepping its vehicle, issue 13), `watch.rs` (what
+//! a world tells of every step between two samples, for the plots).
 
 mod accel;
 mod drive;
@@ -35,6 +36,7 @@ mod rig_step;
 mod run;
 mod solve;
 mod stages;
+mod watch;
 
 use nalgebra::Vector3;
 
@@ -44,6 +46,7 @@ pub use recording::{
     RecordingError,
 };
 pub use run::{WorldSimulation, WorldStats};
+pub use watch::{CableStep, StepWatch};
 
 use super::cable::Cable;
 use super::run::RunSpec;

@@ -11,6 +11,7 @@ pub(super) use super::drive::Drive;
 use super::members::{RigMembers, check_rig, grid};
 use super::run::WorldStats;
 use super::stages::{Bodies, Frame, Link, Point, Scratch};
+use super::watch::StepWatch;
 use super::{CableSample, LoadSample, WorldSample, WorldSpec};
 use crate::sim::cable::{Cable, Phase, elastic_tension};
 use crate::sim::control::{Flight, StepForcing};
@@ -243,8 +244,13 @@ impl Rig {
     }
 
     /// Advance to the next output time and write the rig's bodies and
-    /// cables into `out`; `None` at the end or once stopped.
-    pub fn advance_into(&mut self, out: &mut WorldSample) -> Option<Result<(), SimError>> {
+    /// cables into `out`, telling `watch` (where given) every step before
+    /// the sample's own (`watch.rs`); `None` at the end or once stopped.
+    pub fn advance_watched(
+        &mut self,
+        out: &mut WorldSample,
+        mut watch: Option<&mut dyn StepWatch>,
+    ) -> Option<Result<(), SimError>> {
         if self.next_index >= self.sample_count || self.stop_requested() {
             return None;
         }
@@ -256,6 +262,11 @@ impl Rig {
                     return None;
                 }
                 self.grid_step(step.n, step.t0, step.t1);
+                if let Some(watch) = watch.as_deref_mut()
+                    && !step.last
+                {
+                    self.tell_step(step.n + 1, step.t1, watch);
+                }
             }
         }
         self.next_index += 1;
@@ -335,10 +346,7 @@ impl Rig {
         for (c, link) in self.links.iter().enumerate() {
             let (v, l) = (&self.now.vehicles[link.vehicle], &self.now.loads[link.load]);
             let distance = (l.position - v.position).norm();
-            let taut = match link.law {
-                Cable::Inextensible => link.phase == Phase::Taut,
-                Cable::Elastic { .. } => distance > link.length,
-            };
+            let taut = super::watch::taut(link, distance);
             if link.held() {
                 let error = (distance - link.length).abs();
                 self.world.max_length_error = self.world.max_length_error.max(error);

@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::recording::Recording;
 use super::rig::Rig;
+use super::watch::{FirstVehicle, StepWatch};
 use super::{CableSample, LoadSample, WorldSample, WorldSpec};
 use crate::sim::run::{RunStats, SimError, Simulation, StepObserver};
 use crate::sim::state::Sample;
@@ -251,7 +252,7 @@ impl WorldSimulation {
     /// (its buffers resized to the world on the first call, then reused:
     /// no allocation). `None` at the end, after an error, or once stopped.
     pub fn advance_into(&mut self, out: &mut WorldSample) -> Option<Result<(), SimError>> {
-        self.advance_observed(out, None)
+        self.advance_observed(out, None, false)
     }
 
     /// Whether [`WorldSimulation::next_observed`] tells its observer the
@@ -269,17 +270,41 @@ impl WorldSimulation {
         &mut self,
         observe: StepObserver<'_>,
     ) -> Option<Result<WorldSample, SimError>> {
+        let mut first = FirstVehicle(observe);
+        self.next_with(Some(&mut first), false)
+    }
+
+    /// [`Iterator::next`], telling `watch` every integration step before
+    /// the sample's own: the first vehicle's state (where it flies alone,
+    /// or in a rig) and every cable of a rig. The run is the same bit for
+    /// bit.
+    pub fn next_watched(
+        &mut self,
+        watch: &mut dyn StepWatch,
+    ) -> Option<Result<WorldSample, SimError>> {
+        self.next_with(Some(watch), true)
+    }
+
+    fn next_with(
+        &mut self,
+        watch: Option<&mut dyn StepWatch>,
+        rigs: bool,
+    ) -> Option<Result<WorldSample, SimError>> {
         let mut out = std::mem::replace(&mut self.buffer, WorldSample::empty());
-        let result = self.advance_observed(&mut out, Some(observe));
+        let result = self.advance_observed(&mut out, watch, rigs);
         let item = result.map(|r| r.map(|()| out.clone()));
         self.buffer = out;
         item
     }
 
+    /// One output interval; `watch` is told the first vehicle's steps
+    /// where it flies alone, and the rigs' (their first vehicle's and
+    /// their cables') where `rigs`.
     fn advance_observed(
         &mut self,
         out: &mut WorldSample,
-        mut observe: Option<StepObserver<'_>>,
+        mut watch: Option<&mut dyn StepWatch>,
+        rigs: bool,
     ) -> Option<Result<(), SimError>> {
         if let Some(error) = self.pending.take() {
             self.failed = true;
@@ -310,12 +335,11 @@ impl WorldSimulation {
         }
         let first_observed = self.replay.is_none();
         for (v, simulation) in &mut self.solos {
-            let next = match observe.take() {
-                Some(observe) if *v == 0 && first_observed => simulation.next_observed(observe),
-                other => {
-                    observe = other;
-                    simulation.next()
+            let next = match watch.as_deref_mut() {
+                Some(watch) if *v == 0 && first_observed => {
+                    simulation.next_observed(&mut |step| watch.vehicle_step(step))
                 }
+                _ => simulation.next(),
             };
             match next? {
                 Ok(sample) => out.vehicles[*v] = sample,
@@ -326,7 +350,11 @@ impl WorldSimulation {
             }
         }
         for rig in &mut self.rigs {
-            if let Err(e) = rig.advance_into(out)? {
+            let watch = match watch.as_mut() {
+                Some(watch) if rigs => Some(&mut **watch as &mut dyn StepWatch),
+                _ => None,
+            };
+            if let Err(e) = rig.advance_watched(out, watch)? {
                 self.failed = true;
                 return Some(Err(e));
             }
