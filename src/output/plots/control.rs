@@ -345,3 +345,87 @@ mod tests {
         held.push(n + 5);
     }
 }
+
+#[cfg(test)]
+mod step_tests {
+    use super::*;
+    use crate::scenario::Scenario;
+    use crate::sim::world::{CableStep, StepWatch};
+
+    /// The slowest and the fastest speed of each rotor, rpm.
+    #[derive(Debug, Clone, Copy)]
+    struct Range([(f64, f64); 4]);
+
+    impl Range {
+        const EMPTY: Range = Range([(f64::INFINITY, f64::NEG_INFINITY); 4]);
+
+        fn add(&mut self, rpm: &[f64; 4]) {
+            for ((low, high), &w) in self.0.iter_mut().zip(rpm) {
+                (*low, *high) = (low.min(w), high.max(w));
+            }
+        }
+    }
+
+    /// Feeds the first vehicle's steps to the closed-loop figures, as the
+    /// pipeline does, and keeps each rotor's range over the steps on its own.
+    struct Feed<'a> {
+        series: &'a mut ControlSeries,
+        range: Range,
+    }
+
+    impl StepWatch for Feed<'_> {
+        fn vehicle_step(&mut self, step: &StepSample) {
+            self.range.add(&step.rotor_rpm);
+            self.series.push_step(step);
+        }
+
+        fn cable_step(&mut self, _: &CableStep) {}
+    }
+
+    #[test]
+    fn a_closed_loop_rotor_spike_between_two_samples_is_in_the_rotor_figures() {
+        // slung-jerk's cable comes taut between two samples: the
+        // controller's answer (500 Hz) spins the front rotors up to
+        // 21,524 rpm for less than a sample interval, where the samples
+        // (60 Hz) see at most 20,987 rpm.
+        let scenario = Scenario::built_in("slung-jerk").unwrap().unwrap();
+        let mut world = scenario.world.clone();
+        world.vehicles[0].run.duration = 1.0;
+        let run = world.first();
+        let setup = ControlSetup::of(run).unwrap();
+        let mut series = ControlSeries::new(setup, run.sample_count(), run.fps);
+        let mut simulation = crate::sim::WorldSimulation::new(&world);
+        let (mut steps, mut samples) = (Range::EMPTY, Range::EMPTY);
+        loop {
+            let mut feed = Feed {
+                series: &mut series,
+                range: steps,
+            };
+            let next = simulation.next_watched(&mut feed);
+            steps = feed.range;
+            let Some(sample) = next else { break };
+            let sample = sample.unwrap();
+            samples.add(&sample.first().rotor_rpm);
+            series.push(sample.first());
+        }
+        assert!(
+            steps.0[0].1 > samples.0[0].1 + 300.0,
+            "steps {steps:?}, samples {samples:?}"
+        );
+        for (i, rotor) in series.rotors.into_iter().enumerate() {
+            let (_, points) = rotor.finish();
+            let low = points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            let high = points.iter().map(|p| p.1).fold(0.0, f64::max);
+            let (true_low, true_high) = (
+                steps.0[i].0.min(samples.0[i].0),
+                steps.0[i].1.max(samples.0[i].1),
+            );
+            assert!(
+                (high - true_high).abs() <= 1e-9 * true_high
+                    && (low - true_low).abs() <= 1e-9 * true_low,
+                "Ω{}: figure {low}..{high}, steps {true_low}..{true_high}",
+                i + 1
+            );
+        }
+    }
+}

@@ -238,3 +238,71 @@ fn a_drift_is_relative_to_the_sum_of_the_magnitudes_of_its_terms() {
     assert_eq!(weight[0].value, ml * g);
     assert_eq!(figures[2].panels.len(), 1);
 }
+
+/// Feeds a world's steps to its figures, as the pipeline does, and keeps
+/// the largest step tension of each cable on its own.
+struct Feed<'a> {
+    series: &'a mut WorldSeries,
+    largest: Vec<f64>,
+}
+
+impl crate::sim::world::StepWatch for Feed<'_> {
+    fn vehicle_step(&mut self, _: &crate::sim::StepSample) {}
+
+    fn cable_step(&mut self, step: &CableStep) {
+        self.largest[step.cable] = self.largest[step.cable].max(step.tension);
+        self.series.push_cable_step(step);
+    }
+}
+
+#[test]
+fn slung_jerks_tension_peak_between_two_samples_is_in_the_tension_figure() {
+    // The jerk lasts less than a sample interval (1/60 s); the figure
+    // takes every step of the rig (1500 Hz), so its peak is the steps'.
+    let mut world = built_in("slung-jerk");
+    world.vehicles[0].run.duration = 1.0;
+    let run = world.first();
+    let (n, fps) = (run.sample_count(), run.fps);
+    let mut series = WorldSeries::new(WorldSetup::of(&world).unwrap(), n, fps);
+    let mut feed_largest = vec![0.0];
+    let mut sample_largest: f64 = 0.0;
+    let mut simulation = crate::sim::WorldSimulation::new(&world);
+    loop {
+        let mut feed = Feed {
+            series: &mut series,
+            largest: feed_largest,
+        };
+        let next = simulation.next_watched(&mut feed);
+        feed_largest = feed.largest;
+        let Some(sample) = next else { break };
+        let sample = sample.unwrap();
+        sample_largest = sample_largest.max(sample.cables[0].tension);
+        series.push(&sample);
+    }
+    let step_largest = feed_largest[0].max(sample_largest);
+    let (_, points) = series.tension.swap_remove(0).finish();
+    let figure_largest = points.iter().map(|p| p.1).fold(0.0, f64::max);
+    assert!(
+        (figure_largest - step_largest).abs() <= 1e-9 * step_largest,
+        "figure {figure_largest} N, steps {step_largest} N"
+    );
+    // The peak falls between two samples: the samples alone miss it.
+    assert!(
+        step_largest > sample_largest,
+        "steps {step_largest} N, samples {sample_largest} N"
+    );
+    // The same world sampled at every step of its grid: its largest
+    // tension agrees (a sample's tension is under the command in force
+    // from it, a step's under the one before: 0.03 % apart here).
+    let mut every_step = world.clone();
+    every_step.vehicles[0].run.fps = 1500;
+    let fine = crate::sim::WorldSimulation::new(&every_step);
+    assert_eq!(fine.step_size(), simulation.step_size());
+    let fine_largest = fine
+        .map(|s| s.unwrap().cables[0].tension)
+        .fold(0.0, f64::max);
+    assert!(
+        (fine_largest - step_largest).abs() <= 1e-3 * fine_largest,
+        "every step sampled {fine_largest} N, steps {step_largest} N"
+    );
+}
