@@ -145,3 +145,120 @@ fn a_controlled_run_writes_and_lists_the_closed_loop_figures() {
         .collect();
     assert!(names.iter().all(|n| !n.ends_with(".partial")), "{names:?}");
 }
+
+/// The value of attribute `name` in the tag text `tag`.
+fn attribute<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
+    let start = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+    Some(&tag[start..start + tag[start..].find('"')?])
+}
+
+/// The points (px) of the SVG's `<polyline>` stroked `colour`.
+fn line_of(svg: &str, colour: [u8; 3]) -> Vec<(f64, f64)> {
+    let hex = format!("#{:02X}{:02X}{:02X}", colour[0], colour[1], colour[2]);
+    let tag = svg
+        .split("<polyline")
+        .skip(1)
+        .map(|rest| &rest[..rest.find('>').unwrap_or(rest.len())])
+        .find(|tag| attribute(tag, "stroke") == Some(hex.as_str()))
+        .expect("the line");
+    attribute(tag, "points")
+        .unwrap()
+        .split_whitespace()
+        .map(|p| {
+            let (x, y) = p.split_once(',').unwrap();
+            (x.parse().unwrap(), y.parse().unwrap())
+        })
+        .collect()
+}
+
+/// The value at pixel row `y` of the SVG's y axis: the straight line
+/// through its numeric tick labels (anchored at their end), and the
+/// value of one pixel.
+fn y_axis(svg: &str) -> (impl Fn(f64) -> f64, f64) {
+    let ticks: Vec<(f64, f64)> = svg
+        .split("<text")
+        .skip(1)
+        .filter_map(|rest| {
+            let (tag, after) = rest.split_once('>')?;
+            let text = after[..after.find('<')?].trim();
+            (attribute(tag, "text-anchor")? == "end").then_some(())?;
+            Some((attribute(tag, "y")?.parse().ok()?, text.parse().ok()?))
+        })
+        .collect();
+    assert!(ticks.len() >= 2, "{ticks:?}");
+    let ((y0, v0), (y1, v1)) = (ticks[0], ticks[ticks.len() - 1]);
+    let slope = (v1 - v0) / (y1 - y0);
+    (move |y| v0 + slope * (y - y0), slope.abs())
+}
+
+/// Keeps the first vehicle's fastest rotor 1 and each cable's largest
+/// tension over the steps between samples.
+#[derive(Default)]
+struct Largest {
+    rotor_1: f64,
+    tension: f64,
+}
+
+impl quadframe::sim::world::StepWatch for Largest {
+    fn vehicle_step(&mut self, step: &quadframe::sim::StepSample) {
+        self.rotor_1 = self.rotor_1.max(step.rotor_rpm[0]);
+    }
+
+    fn cable_step(&mut self, step: &quadframe::sim::world::CableStep) {
+        self.tension = self.tension.max(step.tension);
+    }
+}
+
+#[test]
+fn slung_jerks_rotor_spike_and_tension_peak_between_samples_are_in_its_figures() {
+    // The cable comes taut between two samples: the controller spins
+    // rotor 1 up for less than a sample interval, 500 rpm past anything a
+    // sample shows. The figures (`--plots`) draw every step of the rig.
+    let dir = tempfile::tempdir().unwrap();
+    let mut scenario = Scenario::load("slung-jerk").unwrap();
+    scenario.world.set_duration(1.0);
+    let mut opts = options(dir.path());
+    opts.outputs.plots = Some((dir.path().join("figs"), "1200x800".parse().unwrap()));
+    let report = run(&scenario, &opts).unwrap();
+    assert!(report.failure.is_none(), "{:?}", report.failure);
+
+    // The steps' own largest values, and the samples'.
+    let mut steps = Largest::default();
+    let mut samples = Largest::default();
+    let mut world = quadframe::sim::WorldSimulation::new(&scenario.world);
+    while let Some(sample) = world.next_watched(&mut steps) {
+        let sample = sample.unwrap();
+        samples.rotor_1 = samples.rotor_1.max(sample.first().rotor_rpm[0]);
+        samples.tension = samples.tension.max(sample.cables[0].tension);
+    }
+    assert!(steps.rotor_1 > samples.rotor_1 + 300.0);
+
+    let read = |stem: &str| std::fs::read_to_string(dir.path().join(format!("figs/{stem}.svg")));
+    let svg = read("rotor-limits").unwrap();
+    let (rpm, per_px) = y_axis(&svg);
+    let top = line_of(&svg, quadframe::palette::SERIES[0])
+        .iter()
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min);
+    let peak = rpm(top);
+    // Read off to a pixel (and the tick labels' rounding to one).
+    assert!(
+        (peak - steps.rotor_1).abs() <= 1.5 * per_px,
+        "figure {peak} rpm, steps {} rpm, a pixel {per_px} rpm",
+        steps.rotor_1
+    );
+    assert!(peak > samples.rotor_1 + 3.0 * per_px, "figure {peak} rpm");
+
+    let svg = read("tension").unwrap();
+    let (newtons, per_px) = y_axis(&svg);
+    let top = line_of(&svg, quadframe::palette::SERIES[0])
+        .iter()
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min);
+    let largest = steps.tension.max(samples.tension);
+    assert!(
+        (newtons(top) - largest).abs() <= 1.5 * per_px,
+        "figure {} N, steps {largest} N",
+        newtons(top)
+    );
+}
