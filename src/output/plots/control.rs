@@ -8,11 +8,11 @@ use super::assemble_figure;
 use super::draw::{Figure, Guide, Panel, Span};
 use super::series::Series;
 use crate::sim::control::ControlSample;
+use crate::sim::control::mixer::RotorLimits;
 use crate::sim::dynamics::Wrench;
+use crate::sim::run::RunSpec;
 use crate::sim::{Sample, StepSample};
 use nalgebra::Matrix3;
-use crate::sim::control::mixer::RotorLimits;
-use crate::sim::run::RunSpec;
 
 /// File stems of the closed-loop figures, in the order they are written.
 pub const CONTROL_FIGURES: [&str; 4] = [

@@ -145,7 +145,14 @@ mod tests {
         // rigs: sampled controllers, and one made continuous (the law
         // evaluated at every stage, and shown on a copy at every step).
         let mut worlds = Vec::new();
-        for name in ["land", "gust", "formation", "pair", "slung-jerk", "slung-elastic"] {
+        for name in [
+            "land",
+            "gust",
+            "formation",
+            "pair",
+            "slung-jerk",
+            "slung-elastic",
+        ] {
             let mut world = Scenario::built_in(name).unwrap().unwrap().world;
             world.set_duration(0.5);
             worlds.push((name, world));
@@ -170,12 +177,18 @@ mod tests {
             // Every step between two samples, in order, none at a sample.
             assert!(count.vehicle.windows(2).all(|w| w[0] < w[1]), "{name}");
             assert!(
-                count.vehicle.iter().all(|t| plain.iter().all(|s| s.t != *t)),
+                count
+                    .vehicle
+                    .iter()
+                    .all(|t| plain.iter().all(|s| s.t != *t)),
                 "{name}"
             );
             let between = (plain.len() - 1) as f64;
             let per = count.vehicle.len() as f64 / between + 1.0;
-            assert!(per >= 2.0 && per.fract() == 0.0, "{name}: {per} steps a sample");
+            assert!(
+                per >= 2.0 && per.fract() == 0.0,
+                "{name}: {per} steps a sample"
+            );
             assert_eq!(
                 count.cables as f64,
                 world.cables.len() as f64 * (per - 1.0) * between,
