@@ -396,6 +396,7 @@ mod step_tests {
         let mut series = ControlSeries::new(setup, run.sample_count(), run.fps);
         let mut simulation = crate::sim::WorldSimulation::new(&world);
         let (mut steps, mut samples) = (Range::EMPTY, Range::EMPTY);
+        let mut sample_count = 0;
         loop {
             let mut feed = Feed {
                 series: &mut series,
@@ -407,6 +408,16 @@ mod step_tests {
             let sample = sample.unwrap();
             samples.add(&sample.first().rotor_rpm);
             series.push(sample.first());
+            sample_count += 1;
+        }
+        // Every figure takes every step of the rig's grid (1500 Hz, 25 a
+        // sample): the errors and the command as well as the rotors.
+        let told = sample_count + 24 * (sample_count - 1);
+        for s in [&series.tracking[0], &series.attitude[0], &series.thrust[0]] {
+            assert_eq!(s.decimation().1, told, "{}", s.label);
+        }
+        for s in series.moment.iter().chain(&series.rotors) {
+            assert_eq!(s.decimation().1, told, "{}", s.label);
         }
         assert!(
             steps.0[0].1 > samples.0[0].1 + 300.0,
