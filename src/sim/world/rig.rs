@@ -244,12 +244,13 @@ impl Rig {
     }
 
     /// Advance to the next output time and write the rig's bodies and
-    /// cables into `out`, telling `watch` (where given) every step before
-    /// the sample's own (`watch.rs`); `None` at the end or once stopped.
-    pub fn advance_watched(
+    /// cables into `out`, telling `watch` every step before the sample's
+    /// own (`watch.rs`; `()` tells nothing); `None` at the end or once
+    /// stopped.
+    pub fn advance_watched<W: StepWatch + ?Sized>(
         &mut self,
         out: &mut WorldSample,
-        mut watch: Option<&mut dyn StepWatch>,
+        watch: &mut W,
     ) -> Option<Result<(), SimError>> {
         if self.next_index >= self.sample_count || self.stop_requested() {
             return None;
@@ -262,9 +263,7 @@ impl Rig {
                     return None;
                 }
                 self.grid_step(step.n, step.t0, step.t1);
-                if let Some(watch) = watch.as_deref_mut()
-                    && !step.last
-                {
+                if watch.watching() && !step.last {
                     self.tell_step(step.n + 1, step.t1, watch);
                 }
             }

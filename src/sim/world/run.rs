@@ -350,11 +350,11 @@ impl WorldSimulation {
             }
         }
         for rig in &mut self.rigs {
-            let watch = match watch.as_mut() {
-                Some(watch) if rigs => Some(&mut **watch as &mut dyn StepWatch),
-                _ => None,
+            let next = match watch.as_mut() {
+                Some(watch) if rigs => rig.advance_watched(out, &mut **watch),
+                _ => rig.advance_watched(out, &mut ()),
             };
-            if let Err(e) = rig.advance_watched(out, watch)? {
+            if let Err(e) = next? {
                 self.failed = true;
                 return Some(Err(e));
             }

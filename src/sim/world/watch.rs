@@ -37,6 +37,28 @@ pub trait StepWatch {
 
     /// A cable after a step of its rig.
     fn cable_step(&mut self, step: &CableStep);
+
+    /// False where nothing is watched: then no step is told, and nothing
+    /// is worked out for it.
+    #[inline]
+    fn watching(&self) -> bool {
+        true
+    }
+}
+
+/// Nothing watched: a rig stepped with it is the plain step, the branch
+/// that would tell a step compiled out.
+impl StepWatch for () {
+    #[inline]
+    fn vehicle_step(&mut self, _: &StepSample) {}
+
+    #[inline]
+    fn cable_step(&mut self, _: &CableStep) {}
+
+    #[inline]
+    fn watching(&self) -> bool {
+        false
+    }
 }
 
 /// [`StepWatch`] of a closure that sees the first vehicle's steps only.
@@ -66,7 +88,7 @@ impl Rig {
     /// this rig. Only what is worked out for this is written (the
     /// tension solve's buffers, a surroundings' sample): the run goes on
     /// as if nothing were told.
-    pub(super) fn tell_step(&mut self, n: u64, t: f64, watch: &mut dyn StepWatch) {
+    pub(super) fn tell_step<W: StepWatch + ?Sized>(&mut self, n: u64, t: f64, watch: &mut W) {
         let frame = Frame {
             models: &self.models,
             load_masses: &self.load_masses,
