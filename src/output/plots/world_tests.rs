@@ -306,3 +306,78 @@ fn slung_jerks_tension_peak_between_two_samples_is_in_the_tension_figure() {
         "every step sampled {fine_largest} N, steps {step_largest} N"
     );
 }
+
+/// Counts what a world tells of its steps, and keeps the times in order.
+#[derive(Default)]
+struct Count {
+    vehicle: Vec<f64>,
+    cables: usize,
+}
+
+impl crate::sim::world::StepWatch for Count {
+    fn vehicle_step(&mut self, step: &crate::sim::StepSample) {
+        self.vehicle.push(step.t);
+    }
+
+    fn cable_step(&mut self, _: &CableStep) {
+        self.cables += 1;
+    }
+}
+
+#[test]
+fn a_world_told_every_step_yields_the_same_samples_bit_for_bit() {
+    // A lone drone open loop and closed loop, drones side by side, and
+    // rigs: sampled controllers, and one made continuous (the law
+    // evaluated at every stage, and shown on a copy at every step).
+    let mut worlds = Vec::new();
+    for name in [
+        "land",
+        "gust",
+        "formation",
+        "pair",
+        "slung-jerk",
+        "slung-elastic",
+    ] {
+        let mut world = Scenario::built_in(name).unwrap().unwrap().world;
+        world.set_duration(0.5);
+        worlds.push((name, world));
+    }
+    let mut continuous = worlds[4].1.clone();
+    if let Some(c) = continuous.vehicles[0].run.controller.as_mut() {
+        c.rate = crate::sim::control::ControlRate::Continuous;
+    }
+    worlds.push(("slung-jerk continuous", continuous));
+    for (name, world) in worlds {
+        let mut alone = crate::sim::WorldSimulation::new(&world);
+        let plain: Vec<_> = alone.by_ref().map(Result::unwrap).collect();
+        let mut watched = crate::sim::WorldSimulation::new(&world);
+        let mut count = Count::default();
+        let mut samples = Vec::new();
+        while let Some(sample) = watched.next_watched(&mut count) {
+            samples.push(sample.unwrap());
+        }
+        assert_eq!(samples, plain, "{name}: the same samples");
+        assert_eq!(watched.stats(), alone.stats(), "{name}");
+        assert_eq!(watched.world_stats(), alone.world_stats(), "{name}");
+        // Every step between two samples, in order, none at a sample.
+        assert!(count.vehicle.windows(2).all(|w| w[0] < w[1]), "{name}");
+        assert!(
+            count
+                .vehicle
+                .iter()
+                .all(|t| plain.iter().all(|s| s.t != *t)),
+            "{name}"
+        );
+        let between = (plain.len() - 1) as f64;
+        let per = count.vehicle.len() as f64 / between + 1.0;
+        assert!(
+            per >= 2.0 && per.fract() == 0.0,
+            "{name}: {per} steps a sample"
+        );
+        assert_eq!(
+            count.cables as f64,
+            world.cables.len() as f64 * (per - 1.0) * between,
+            "{name}"
+        );
+    }
+}
