@@ -7,9 +7,12 @@ use super::MAX_POINTS_PER_SERIES;
 use super::assemble_figure;
 use super::draw::{Figure, Guide, Panel, Span};
 use super::series::Series;
-use crate::sim::Sample;
+use crate::sim::control::ControlSample;
 use crate::sim::control::mixer::RotorLimits;
+use crate::sim::dynamics::Wrench;
 use crate::sim::run::RunSpec;
+use crate::sim::{Sample, StepSample};
+use nalgebra::Matrix3;
 
 /// File stems of the closed-loop figures, in the order they are written.
 pub const CONTROL_FIGURES: [&str; 4] = [
@@ -66,11 +69,23 @@ impl Held {
         }
     }
 
+    /// Mark sample `index` and count it.
     pub(super) fn push(&mut self, index: u64) {
+        self.mark(index);
+        self.samples += 1;
+    }
+
+    /// Mark the stretch of sample `index` without counting it (an
+    /// integration step between two samples).
+    pub(super) fn mark(&mut self, index: u64) {
         if let Some(b) = self.buckets.get_mut((index / self.bucket_len) as usize) {
             *b = true;
         }
-        self.samples += 1;
+    }
+
+    /// True where any stretch is marked.
+    pub(super) fn any(&self) -> bool {
+        self.buckets.contains(&true)
     }
 
     /// The marked stretches, s: from half a sample interval before the
@@ -98,6 +113,20 @@ impl Held {
         }
         spans
     }
+}
+
+/// What a sample or an integration step shows of a closed loop.
+struct Shown<'a> {
+    t: f64,
+    rotation: &'a Matrix3<f64>,
+    rpm: &'a [f64; 4],
+    command: &'a Wrench,
+    control: Option<&'a ControlSample>,
+}
+
+/// The index of the output sample nearest to time `t`, s, at `fps`.
+pub(super) fn nearest_sample(t: f64, fps: u32) -> u64 {
+    (t * f64::from(fps)).round().max(0.0) as u64
 }
 
 /// The closed-loop figures' series while samples come in.
@@ -135,24 +164,55 @@ impl ControlSeries {
     /// Take one sample; one without a controller's record (`control`
     /// `None`) adds only its rotor speeds and command.
     pub(super) fn push(&mut self, sample: &Sample) {
-        let t = sample.t;
-        for (series, rpm) in self.rotors.iter_mut().zip(sample.rotor_rpm) {
+        let shown = Shown {
+            t: sample.t,
+            rotation: &sample.state.rotation,
+            rpm: &sample.rotor_rpm,
+            command: &sample.command,
+            control: sample.control.as_ref(),
+        };
+        self.push_shown(&shown, Some(sample.index));
+    }
+
+    /// Take one integration step between two samples, so that a spike
+    /// shorter than a sample interval (a rotor saturating between two
+    /// samples) is in every closed-loop figure; a rotor held at a limit
+    /// there marks the stretch of the nearest sample, but is not counted
+    /// as a sample held.
+    pub(super) fn push_step(&mut self, step: &StepSample) {
+        let shown = Shown {
+            t: step.t,
+            rotation: &step.state.rotation,
+            rpm: &step.rotor_rpm,
+            command: &step.command,
+            control: step.control.as_ref(),
+        };
+        self.push_shown(&shown, None);
+    }
+
+    /// Take what a sample (of index `index`) or a step shows.
+    fn push_shown(&mut self, shown: &Shown, index: Option<u64>) {
+        let t = shown.t;
+        for (series, &rpm) in self.rotors.iter_mut().zip(shown.rpm) {
             series.push(t, rpm);
         }
-        self.thrust[0].push(t, sample.command.thrust_total);
-        for (series, m) in self.moment.iter_mut().zip(sample.command.torque.iter()) {
+        self.thrust[0].push(t, shown.command.thrust_total);
+        for (series, m) in self.moment.iter_mut().zip(shown.command.torque.iter()) {
             series.push(t, *m);
         }
-        let Some(control) = &sample.control else {
+        let Some(control) = shown.control else {
             return;
         };
         self.tracking[0].push(t, control.position_error.norm());
         self.attitude[0].push(t, control.attitude_error.norm());
-        let relative = control.desired_rotation.transpose() * sample.state.rotation;
+        let relative = control.desired_rotation.transpose() * shown.rotation;
         self.attitude[1].push(t, 0.5 * (3.0 - relative.trace()));
         for (held, saturated) in self.held.iter_mut().zip(control.saturated) {
             if saturated {
-                held.push(sample.index);
+                match index {
+                    Some(k) => held.push(k),
+                    None => held.mark(nearest_sample(t, self.fps)),
+                }
             }
         }
     }
@@ -208,7 +268,7 @@ impl ControlSeries {
         let mut held_note = Vec::new();
         for (i, held) in self.held.iter().enumerate() {
             panel.spans.extend(held.spans(i, self.fps, self.last_index));
-            if held.samples > 0 {
+            if held.any() {
                 held_note.push(format!("Ω{} {}", i + 1, held.samples));
             }
         }
@@ -218,10 +278,10 @@ impl ControlSeries {
             vec![(panel, self.rotors)],
         );
         f.notes.push(if held_note.is_empty() {
-            "No rotor was held at a limit at any sample.".to_string()
+            "No rotor was held at a limit at any sample or step.".to_string()
         } else {
             format!(
-                "Bars on top (Ω1 first): samples whose command held the rotor at a limit ({}).",
+                "Bars on top (Ω1 first): where the command held the rotor at a limit, at a sample or a step between (samples held: {}).",
                 held_note.join(", ")
             )
         });
@@ -283,5 +343,100 @@ mod tests {
         assert!((spans[0].to - ((n - 1) as f64 + 0.5) / 60.0).abs() < 1e-9);
         // An index past the run is ignored, not a panic.
         held.push(n + 5);
+    }
+}
+
+#[cfg(test)]
+mod step_tests {
+    use super::*;
+    use crate::scenario::Scenario;
+    use crate::sim::world::{CableStep, StepWatch};
+
+    /// The slowest and the fastest speed of each rotor, rpm.
+    #[derive(Debug, Clone, Copy)]
+    struct Range([(f64, f64); 4]);
+
+    impl Range {
+        const EMPTY: Range = Range([(f64::INFINITY, f64::NEG_INFINITY); 4]);
+
+        fn add(&mut self, rpm: &[f64; 4]) {
+            for ((low, high), &w) in self.0.iter_mut().zip(rpm) {
+                (*low, *high) = (low.min(w), high.max(w));
+            }
+        }
+    }
+
+    /// Feeds the first vehicle's steps to the closed-loop figures, as the
+    /// pipeline does, and keeps each rotor's range over the steps on its own.
+    struct Feed<'a> {
+        series: &'a mut ControlSeries,
+        range: Range,
+    }
+
+    impl StepWatch for Feed<'_> {
+        fn vehicle_step(&mut self, step: &StepSample) {
+            self.range.add(&step.rotor_rpm);
+            self.series.push_step(step);
+        }
+
+        fn cable_step(&mut self, _: &CableStep) {}
+    }
+
+    #[test]
+    fn a_closed_loop_rotor_spike_between_two_samples_is_in_the_rotor_figures() {
+        // slung-jerk's cable comes taut between two samples: the
+        // controller's answer (500 Hz) spins the front rotors up to
+        // 21,524 rpm for less than a sample interval, where the samples
+        // (60 Hz) see at most 20,987 rpm.
+        let scenario = Scenario::built_in("slung-jerk").unwrap().unwrap();
+        let mut world = scenario.world.clone();
+        world.vehicles[0].run.duration = 1.0;
+        let run = world.first();
+        let setup = ControlSetup::of(run).unwrap();
+        let mut series = ControlSeries::new(setup, run.sample_count(), run.fps);
+        let mut simulation = crate::sim::WorldSimulation::new(&world);
+        let (mut steps, mut samples) = (Range::EMPTY, Range::EMPTY);
+        let mut sample_count = 0;
+        loop {
+            let mut feed = Feed {
+                series: &mut series,
+                range: steps,
+            };
+            let next = simulation.next_watched(&mut feed);
+            steps = feed.range;
+            let Some(sample) = next else { break };
+            let sample = sample.unwrap();
+            samples.add(&sample.first().rotor_rpm);
+            series.push(sample.first());
+            sample_count += 1;
+        }
+        // Every figure takes every step of the rig's grid (1500 Hz, 25 a
+        // sample): the errors and the command as well as the rotors.
+        let told = sample_count + 24 * (sample_count - 1);
+        for s in [&series.tracking[0], &series.attitude[0], &series.thrust[0]] {
+            assert_eq!(s.decimation().1, told, "{}", s.label);
+        }
+        for s in series.moment.iter().chain(&series.rotors) {
+            assert_eq!(s.decimation().1, told, "{}", s.label);
+        }
+        assert!(
+            steps.0[0].1 > samples.0[0].1 + 300.0,
+            "steps {steps:?}, samples {samples:?}"
+        );
+        for (i, rotor) in series.rotors.into_iter().enumerate() {
+            let (_, points) = rotor.finish();
+            let low = points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            let high = points.iter().map(|p| p.1).fold(0.0, f64::max);
+            let (true_low, true_high) = (
+                steps.0[i].0.min(samples.0[i].0),
+                steps.0[i].1.max(samples.0[i].1),
+            );
+            assert!(
+                (high - true_high).abs() <= 1e-9 * true_high
+                    && (low - true_low).abs() <= 1e-9 * true_low,
+                "Ω{}: figure {low}..{high}, steps {true_low}..{true_high}",
+                i + 1
+            );
+        }
     }
 }
