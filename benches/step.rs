@@ -1,6 +1,6 @@
 //! One integration step of each scheme, open loop and with the geometric
 //! controller evaluated at every step, whole 10 s runs, and worlds of
-//! bodies (issue 11): 100 independent drones, and one drone swinging a
+//! bodies: 100 independent drones, and one drone swinging a
 //! load, in body-steps a second.
 
 use std::hint::black_box;

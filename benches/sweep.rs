@@ -1,4 +1,4 @@
-//! Sweep throughput (issue 14): a 1,000-case sweep of 10 s open-loop
+//! Sweep throughput: a 1,000-case sweep of 10 s open-loop
 //! tumbles at dt = 1 ms (10 M integration steps in all), initial body rates
 //! drawn at random, run through the sweep's own pool with 1 and with 2
 //! threads: cases per second, median of 3, and the 2-thread speed-up

@@ -87,7 +87,7 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
     }
     let vehicles = world_spec.vehicles.len();
     let mut poses: Vec<Vec<PoseSample>> = vec![Vec::with_capacity(indices.len()); vehicles];
-    // The first vehicle's rotor efficiencies at its poses (issue 12).
+    // The first vehicle's rotor efficiencies at its poses.
     let mut efficiency: Vec<[f64; 4]> = Vec::with_capacity(indices.len());
     let mut world = StillWorld {
         names: world_spec.body_names().map(str::to_string).collect(),

@@ -2,7 +2,7 @@
 //! [`WorldSpec::is_single`]) has one row per output sample, as before
 //! issue 11; a world of several bodies has one row per body (vehicles,
 //! then loads, then cables) per sample, in long form, named in a `body`
-//! column. Where a part of the environment (issue 12) is on, its columns
+//! column. Where a part of the environment is on, its columns
 //! follow the others ([`EnvironmentColumns`]); with all of it off the file
 //! is what it was. What each column is, with its unit, is in
 //! `docs/files.md`.

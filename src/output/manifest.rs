@@ -74,7 +74,7 @@ pub struct Manifest {
     pub camera: String,
     /// Background, as the flag spells it.
     pub background: String,
-    /// The frames' caption (issue 20): the scenario's description and
+    /// The frames' caption: the scenario's description and
     /// the key of every mark drawn, also written to `caption.txt` beside
     /// this manifest.
     pub caption: String,

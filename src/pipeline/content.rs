@@ -358,7 +358,7 @@ pub fn dress_stage(stage: &mut Stage, scenario: &Scenario, max_tension: f64) {
     stage.legend_lines = Some(lines);
 }
 
-/// The lengths a drawn drone sits among (issue 20, part 4), m: each
+/// The lengths a drawn drone sits among, m: each
 /// cable's, the path's radius (half the largest side of `path`, the box
 /// the first drone's path lies in, where it moves more than its own
 /// span), the least gap between two drones at the start, and the first

@@ -23,7 +23,7 @@ pub(super) fn caption_lines(spread: Option<Spread>, initial: Vector3<f64>) -> Ve
 }
 
 /// Keep the time labels of the first and the last pose and of the event
-/// poses only (issue 20, part 3): the apex (the highest pose, where it is
+/// poses only: the apex (the highest pose, where it is
 /// neither end and stands above both by a tenth of the run's height
 /// range) and each pose where a cable came taut since the pose before
 /// (`taut[k]`: [`CableMark::just_taut`](crate::render::CableMark::just_taut) of

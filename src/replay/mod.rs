@@ -1,4 +1,4 @@
-//! Replay (issue 13): a trajectory quadframe did not simulate, read from a
+//! Replay: a trajectory quadframe did not simulate, read from a
 //! CSV ([`read_csv`]) or given as arrays ([`from_poses`]), made a
 //! [`Scenario`] ([`scenario`]) whose run yields the recorded poses at the
 //! output times `k / fps`, so that every output (frames, video, still,

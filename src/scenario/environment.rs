@@ -1,4 +1,4 @@
-//! The environment's tables (issue 12), read into a vehicle's
+//! The environment's tables, read into a vehicle's
 //! [`Environment`]: `[ground]`, `[ground_effect]`, `[drag]`, `[wind]` and
 //! `[[rotor_failure]]` (their serde form is `environment_format.rs`, their
 //! bounds `limits/environment.rs`, the format docs/environment.md); the
@@ -275,7 +275,7 @@ impl Reader<'_> {
         })?;
         // A clip far below the rotor's size lets the factor grow without
         // bound near the ground (1e-9 m: the drone thrown 1.7e12 m up;
-        // 1e-300: an infinite factor blamed on dt; issue 21 #10).
+        // 1e-300: an infinite factor blamed on dt).
         let most = effect.factor(0.0);
         if most.is_nan() || most > limits::MAX_GROUND_EFFECT_FACTOR {
             let span = t.clip_height.as_ref().map(Spanned::span);

@@ -1,4 +1,4 @@
-//! The environment's air and rotor tables (issue 12): `[wind]` (with
+//! The environment's air and rotor tables: `[wind]` (with
 //! `[[wind.point]]` and `[wind.turbulence]`) and `[[rotor_failure]]`,
 //! read for `environment.rs`; and the checks of a list's entries.
 

@@ -1,4 +1,4 @@
-//! The environment's tables as serde reads them (issue 12): `[ground]`,
+//! The environment's tables as serde reads them: `[ground]`,
 //! `[ground_effect]`, `[drag]`, `[wind]` (with `[[wind.point]]` and
 //! `[wind.turbulence]`) and `[[rotor_failure]]`; read and checked in
 //! `environment.rs`. Unknown fields are refused, each value keeps its
@@ -104,7 +104,7 @@ impl<'de> Deserialize<'de> for Whole {
                 Ok(Whole(v))
             }
             // Past i64 (a seed of 2^63 or more) is refused, not clamped:
-            // clamped, every such seed gave the wind of 2^63 - 1 (issue 21 #6).
+            // clamped, every such seed gave the wind of 2^63 - 1.
             fn visit_u64<E: de::Error>(self, v: u64) -> Result<Whole, E> {
                 i64::try_from(v).map(Whole).map_err(|_| too_large(v))
             }

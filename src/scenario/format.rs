@@ -30,7 +30,7 @@ pub(super) struct FileScenario {
     pub(super) reference: Option<Spanned<FileReference>>,
     pub(super) load: Option<Spanned<List<Spanned<FileLoad>>>>,
     pub(super) cable: Option<Spanned<List<Spanned<FileCable>>>>,
-    /// The environment (issue 12): `[ground]` and `[wind]` are a world's,
+    /// The environment: `[ground]` and `[wind]` are a world's,
     /// the others every vehicle's unless it gives its own.
     pub(super) ground: Option<Spanned<FileGround>>,
     pub(super) ground_effect: Option<Spanned<FileGroundEffect>>,

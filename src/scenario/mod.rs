@@ -43,7 +43,7 @@ pub struct Scenario {
     /// What to simulate: its vehicles, loads and cables.
     pub world: WorldSpec,
     /// A recorded motion to draw in place of simulating the first (only)
-    /// vehicle (issue 13, `crate::replay`); `None` for every scenario read
+    /// vehicle (`crate::replay`); `None` for every scenario read
     /// from a file.
     pub recording: Option<std::sync::Arc<Recording>>,
 }

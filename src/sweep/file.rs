@@ -176,7 +176,7 @@ impl Sweep {
                         )
                     } else {
                         // Both were set, the later winning, under one
-                        // column name twice (issue 21 #7).
+                        // column name twice.
                         format!(
                             "`{}` overlaps `{}` (line {line}): one is part of the other, so a case would set it twice; vary the whole or its entries, not both",
                             p.path.text, q.path.text

@@ -1,4 +1,4 @@
-//! Sweeps (issue 14): many runs of one scenario, its fields varied over a
+//! Sweeps: many runs of one scenario, its fields varied over a
 //! grid, random draws or a table of cases, on every core, with one summary
 //! row per case; split into shards for a cluster's job array and merged
 //! back into the table one machine would have written. The user's guide is

@@ -247,7 +247,7 @@ impl Reader<'_> {
                 }
                 if n == 1 && a != b {
                     // One value cannot span start to stop: `stop` was
-                    // dropped without a word (issue 21).
+                    // dropped without a word.
                     return Err(self.invalid(
                         Some(count.span()),
                         format!(

@@ -1,4 +1,4 @@
-//! The figures of the environment (issue 12), each only where its part is
+//! The figures of the environment, each only where its part is
 //! on: the height of the centre of mass above the ground (with the
 //! ground's contact force), the wind at the body, and each rotor's
 //! efficiency. Filled sample by sample from plain data, like the other

@@ -1,4 +1,4 @@
-//! The figures of a world of several bodies (issue 11): each cable's
+//! The figures of a world of several bodies: each cable's
 //! tension, each load's swing from the vertical per cable, and the drift
 //! of the world's energy and momenta where the physics conserves them.
 //! Filled sample by sample from plain data, like the other time series.

@@ -32,8 +32,7 @@ impl VideoSink {
                 frames += 1;
             }
             // A video of no frame (a stop before the first) is no video:
-            // dropped unfinished, it leaves the old file as it was
-            // (issue 21 #3).
+            // dropped unfinished, it leaves the old file as it was.
             if frames == 0 {
                 return Ok(None);
             }

@@ -1,4 +1,4 @@
-//! The wind's words (issue 12): its speed, written at the tail of its
+//! The wind's words: its speed, written at the tail of its
 //! arrow at the drone (`physics`), e.g. `wind 3.2 m/s`.
 
 use nalgebra::Vector3;

@@ -1,4 +1,4 @@
-//! Framing (issue 20, part 1): where the subject, the title band, the
+//! Framing: where the subject, the title band, the
 //! legend panel and the inset gizmo go in a picture, and the fit camera
 //! that puts the subject there.
 //!

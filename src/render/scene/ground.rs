@@ -1,4 +1,4 @@
-//! The ground (issue 12): a surface at its height, built once for the run
+//! The ground: a surface at its height, built once for the run
 //! ([`Stage::set_ground`]) and copied into every picture, and each pose's
 //! shadow on it, the centre of mass projected straight down.
 //!

@@ -1,4 +1,4 @@
-//! The legend (issue 20, part 2): a boxed panel of at most a few entries,
+//! The legend: a boxed panel of at most a few entries,
 //! each a small drawn sample of a mark (a line, a mini triad, a rotor
 //! icon, a scale bar) and a few words, listing only marks that are in
 //! the picture. Which marks are in it is decided from the content drawn

@@ -114,7 +114,7 @@ pub struct PoseMark {
     /// The body colour ([`Palette::body`]) the label is written in (a
     /// drone's name in a world); `None`: the text colour.
     pub colour: Option<usize>,
-    /// Efficiency of rotors 1..4 (issue 12): 1 healthy; a degraded rotor
+    /// Efficiency of rotors 1..4: 1 healthy; a degraded rotor
     /// (between 0 and 1) has its disc filled over that fraction of its
     /// turn and its rim dashed; a failed one (0 or less) is crossed out.
     /// All 1 where no schedule is on.

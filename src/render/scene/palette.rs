@@ -66,7 +66,7 @@ pub struct Palette {
     pub tension_names: (&'static str, &'static str),
     /// A slack cable (thin, dashed): the scale's no-tension end.
     pub slack: Srgb,
-    /// The ground's surface (issue 12).
+    /// The ground's surface.
     pub ground: Srgb,
     /// The ground's edge line, seen edge-on (front and side views).
     pub ground_edge: Srgb,

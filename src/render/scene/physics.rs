@@ -1,4 +1,4 @@
-//! The physics made visible at the drone (issue 20): the spin axis, the
+//! The physics made visible at the drone: the spin axis, the
 //! wind's arrow and the rotors' thrust arrows, all in the annotation
 //! colour.
 //!

@@ -264,7 +264,7 @@ impl Stage {
         2.0 * 1.55 * self.rotors.positions[0].norm() * self.drone_scale
     }
 
-    /// Honest scale (issue 20, part 4): draw the drone no larger than a
+    /// Honest scale: draw the drone no larger than a
     /// quarter of the least of `lengths` (m: its cable, the path's
     /// radius, the gap to the next drone, its height above the ground),
     /// but never below life size; the triad shrinks with it, and the fit

@@ -1,4 +1,4 @@
-//! Paths as joined strips (issue 20, clean lines): the trace, the
+//! Paths as joined strips: the trace, the
 //! reference path, the other bodies' traces and the cables' curves are
 //! each drawn as one run of segments that know their neighbours, so that
 //! the line shader mitres each join (no bead where two segments' caps

@@ -1,4 +1,4 @@
-//! The vector still (issue 20): a picture as SVG, from the very geometry
+//! The vector still: a picture as SVG, from the very geometry
 //! the GPU draws. The scene is built on the CPU ([`scene::build`]) with
 //! the same stage, camera and glyph atlas as the PNG; every primitive is
 //! projected to pixels with the camera's own matrices, the shaders' rules

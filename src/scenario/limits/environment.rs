@@ -1,4 +1,4 @@
-//! The bounds of the environment's tables (issue 12): the ground, its
+//! The bounds of the environment's tables: the ground, its
 //! contact, ground effect, drag, wind and turbulence, rotor failure;
 //! re-exported by `limits`. docs/scenario-format.md tabulates them.
 

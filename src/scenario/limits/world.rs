@@ -1,4 +1,4 @@
-//! The bounds of a world's loads and cables (issue 11), and its run's
+//! The bounds of a world's loads and cables, and its run's
 //! cost in body-steps; re-exported by `limits`.
 
 use super::{Bound, LimitError, MASS, MAX_STEPS, Min, step_count};

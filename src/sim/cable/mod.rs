@@ -1,5 +1,5 @@
 //! A point-mass load on a massless cable attached at the drone's centre of
-//! mass (issue 11), translational part only: the drone's attitude is given,
+//! mass, translational part only: the drone's attitude is given,
 //! so its rotor force `FQ = -f R e3` is an input held over a step, as the
 //! run holds the wrench. Pure functions, no I/O, no allocation.
 //!

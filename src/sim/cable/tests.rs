@@ -1,4 +1,4 @@
-//! Exact checks of the cable physics (issue 11's list), each run with a
+//! Exact checks of the cable physics, each run with a
 //! plain RK4 of [`pair_rhs`] where a run is needed. Figures printed with
 //! `--nocapture`.
 

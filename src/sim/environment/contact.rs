@@ -248,7 +248,7 @@ mod tests {
         // only roundoff on ~0.27 J remains (measured 6.8e-21 J).
         assert!(worst_smooth < 1e-15, "{worst_smooth}");
         // Steps across a kink are only first order there (measured 0 J here); the run must
-        // still split its step at the contact instant (issue 12, item 1).
+        // still split its step at the contact instant.
         assert!(worst_kink < 1e-12, "{worst_kink}");
         assert!((p.z - rest).abs() < 1e-9 && v.norm() < 1e-6, "{p} {v}");
     }

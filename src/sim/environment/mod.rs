@@ -1,4 +1,4 @@
-//! The environment around the vehicle (issue 12): ground contact, ground
+//! The environment around the vehicle: ground contact, ground
 //! effect, drag, wind and rotor failure.
 //!
 //! [`Environment`] is what a run's spec holds of all this (every part off

@@ -1,4 +1,4 @@
-//! A world of bodies (issue 11): drones, point-mass loads and the cables
+//! A world of bodies: drones, point-mass loads and the cables
 //! between them, stepped together and sampled as one [`WorldSample`] per
 //! output time.
 //!

@@ -1,4 +1,4 @@
-//! A recorded motion (issue 13): poses at known times, from a file or from
+//! A recorded motion: poses at known times, from a file or from
 //! arrays, that a [`super::WorldSimulation`] yields in place of stepping a
 //! vehicle. Poses are given in quadframe's convention (inertial NED, body
 //! FRD, `R` body to inertial); the reader (`crate::replay`) converts other
