@@ -3,12 +3,13 @@
 //! in a frame, the legend's entries and box, the labels, and the drawn
 //! drone's size against the lengths it sits among.
 
+mod common;
+
 use quadframe::pipeline::{frame_content, frame_stage, push_world, world_traces};
 use quadframe::render::scene::{self, Figure, SceneGeometry, marks_drawn};
 use quadframe::render::text::GlyphAtlas;
 use quadframe::render::{RenderOptions, SceneContent, Stage, Trace};
 use quadframe::scenario::Scenario;
-use quadframe::still::StillOptions;
 
 /// The stage and the content of frame `at` (a fraction of the run) of a
 /// built-in, as the binary lays them out.
@@ -32,18 +33,7 @@ fn frame(name: &str, at: f64, options: &RenderOptions) -> (Stage, SceneContent) 
 
 /// The still of a built-in, laid out as the binary lays it out.
 fn still(name: &str) -> (Stage, SceneContent) {
-    let scenario = Scenario::load(name).unwrap();
-    let options = StillOptions {
-        path: "unused.png".into(),
-        render: RenderOptions {
-            width: quadframe::still::DEFAULT_SIZE.0,
-            height: quadframe::still::DEFAULT_SIZE.1,
-            ..RenderOptions::default()
-        },
-        count: quadframe::still::DEFAULT_COUNT,
-        verbose: false,
-    };
-    let still = quadframe::still::layout(&scenario, &options).unwrap();
+    let still = common::default_still(name);
     (still.stage, still.content)
 }
 

@@ -2,13 +2,14 @@
 //! GPU): the ring at a load whose cable just came taut, and the labels
 //! of arrows hidden behind a body.
 
+mod common;
+
 use nalgebra::{Matrix3, Vector3};
 use quadframe::pipeline::{frame_content, frame_stage, push_world, world_traces};
 use quadframe::render::scene::{self, SceneGeometry, srgb_to_linear};
 use quadframe::render::text::GlyphAtlas;
 use quadframe::render::{LoadMark, PoseMark, RenderOptions, SceneContent, Stage, Trace};
 use quadframe::scenario::Scenario;
-use quadframe::still::StillOptions;
 
 fn build(stage: &Stage, content: &SceneContent) -> SceneGeometry {
     let mut atlas = GlyphAtlas::new(stage.font_size()).unwrap();
@@ -87,18 +88,7 @@ fn a_frame_rings_the_load_at_the_instant_its_cable_comes_taut_and_not_before() {
 
 #[test]
 fn a_still_rings_the_load_at_the_pose_after_its_cable_came_taut_and_labels_its_time() {
-    let scenario = Scenario::load("slung-jerk").unwrap();
-    let options = StillOptions {
-        path: "unused.png".into(),
-        render: RenderOptions {
-            width: quadframe::still::DEFAULT_SIZE.0,
-            height: quadframe::still::DEFAULT_SIZE.1,
-            ..RenderOptions::default()
-        },
-        count: quadframe::still::DEFAULT_COUNT,
-        verbose: false,
-    };
-    let still = quadframe::still::layout(&scenario, &options).unwrap();
+    let still = common::default_still("slung-jerk");
     let content = &still.content;
     let marked: Vec<usize> = content
         .cables
@@ -246,18 +236,7 @@ fn the_physics_marks_are_in_the_legend_or_the_caption_exactly_where_drawn() {
         assert!(seen.contains(m), "{m:?} drawn in no built-in");
     }
     // The still: the spin axis in its legend; the shadow in its caption.
-    let scenario = Scenario::load("relaxed-hover").unwrap();
-    let options = StillOptions {
-        path: "unused.png".into(),
-        render: RenderOptions {
-            width: quadframe::still::DEFAULT_SIZE.0,
-            height: quadframe::still::DEFAULT_SIZE.1,
-            ..RenderOptions::default()
-        },
-        count: quadframe::still::DEFAULT_COUNT,
-        verbose: false,
-    };
-    let still = quadframe::still::layout(&scenario, &options).unwrap();
+    let still = common::default_still("relaxed-hover");
     let g = build(&still.stage, &still.content);
     let listed: Vec<Mark> = g
         .legend

@@ -46,6 +46,23 @@ pub fn small() -> RenderOptions {
     }
 }
 
+/// The still of built-in `name` at the default size and pose count, laid
+/// out as the binary lays it out (nothing written).
+pub fn default_still(name: &str) -> quadframe::still::Still {
+    let scenario = Scenario::load(name).unwrap();
+    let options = quadframe::still::StillOptions {
+        path: "unused.png".into(),
+        render: RenderOptions {
+            width: quadframe::still::DEFAULT_SIZE.0,
+            height: quadframe::still::DEFAULT_SIZE.1,
+            ..RenderOptions::default()
+        },
+        count: quadframe::still::DEFAULT_COUNT,
+        verbose: false,
+    };
+    quadframe::still::layout(&scenario, &options).unwrap()
+}
+
 /// Render one picture and wait for it.
 pub fn render_one(renderer: &mut Renderer, stage: &Stage, content: &SceneContent) -> Frame {
     let mut frames: Vec<Frame> = renderer
