@@ -53,32 +53,9 @@ impl GlyphAtlas {
         color: [f32; 4],
         out: &mut Vec<TextVertex>,
     ) -> usize {
-        let mut pen = x.round();
-        let baseline = baseline.round();
-        let (aw, ah) = (self.width as f32, self.height as f32);
-        let mut previous = None;
-        for (at, c) in text.char_indices() {
-            if out.len() + 6 > MAX_TEXT_VERTICES {
-                return at;
-            }
-            let g = self.glyph(c);
-            pen += self.kern(previous, &g);
-            previous = Some(g);
-            let x0 = pen + g.left;
-            if x0 >= right {
-                return at;
-            }
-            let [gx, gy, w, h] = g.rect;
-            if w > 0 && h > 0 {
-                let y0 = baseline - g.top;
-                let (x1, y1) = (x0 + w as f32, y0 + h as f32);
-                let (u0, v0) = (gx as f32 / aw, gy as f32 / ah);
-                let (u1, v1) = ((gx + w) as f32 / aw, (gy + h) as f32 / ah);
-                push_quad(out, [x0, y0, x1, y1], [u0, v0, u1, v1], color);
-            }
-            pen += g.advance;
-        }
-        text.len()
+        // Whole pixels at scale 1: times 1.0 every product below is exact,
+        // so this is the unscaled layout, glyph for glyph.
+        self.layout_scaled(text, x.round(), baseline.round(), 1.0, right, color, out)
     }
 
     /// Where [`GlyphAtlas::layout`] (at `scale` 1) or
