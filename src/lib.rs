@@ -1,6 +1,9 @@
 //! quadframe: a quadrotor simulated from first principles and rendered
 //! headless.
 //!
+//! This crate is the face: the command line ([`cli`]) and the binary. It
+//! re-exports the layers, each a crate of its own, under the names below.
+//!
 //! Data flows one way: [`scenario`] -> [`sim`] (samples) -> [`render`]
 //! (pictures) and [`output`] (files); the run ([`pipeline`], [`still`],
 //! [`sweep`]) wires them together, and the face ([`cli`] and the binary)
@@ -12,9 +15,14 @@
 //! Top to bottom, one layer a line. A module imports only from its own
 //! group and from the layers below its own: never from a layer above, nor
 //! from a group beside its own on the same line (`|`), and no modules
-//! import each other round a circle. `tests/architecture.rs` reads this
-//! table and checks every file of `src/` and `python/src/` against it; the
-//! README's Layout section repeats it.
+//! import each other round a circle. Each group is a crate of the
+//! workspace, whose dependencies are the layers below it, so Cargo
+//! refuses an import upwards: `crates/base`, `crates/sim`,
+//! `crates/formats`, `crates/render` | `crates/output`, `crates/run`, and
+//! this crate (`src/`, the face) | `python/`. `tests/architecture.rs`
+//! reads this table and checks every file of `src/`, `crates/*/src/` and
+//! `python/src/` against it, inside each crate too; the README's Layout
+//! section repeats it.
 //!
 //! ```text
 //! face:     cli main | python
@@ -35,19 +43,9 @@
 //!   the progress bar;
 //! - face: the command line and the binary; the Python module.
 
-pub mod assets;
 pub mod cli;
-pub mod diag;
-pub mod error;
-pub mod output;
-pub mod palette;
-pub mod pipeline;
-pub mod print;
-pub mod progress;
-pub mod render;
-pub mod replay;
-pub mod scenario;
-pub mod sim;
-pub mod still;
-pub mod stop;
-pub mod sweep;
+
+pub use quadframe_run::{
+    assets, diag, error, note, note_inline, output, palette, pipeline, print, progress, render,
+    replay, scenario, sim, still, stop, sweep,
+};

@@ -1,18 +1,25 @@
 //! The layers import one way, and no modules import each other round a
 //! circle. The layers are written once, in the `# Layers` table of
 //! `src/lib.rs`'s module doc (top to bottom; groups beside each other on
-//! one line, split by `|`, import neither each other); this test reads that
-//! table, checks that the README's Layout section repeats it, and reads
-//! every file under `src/` and `python/src/`, failing, with the file, the
-//! line and the rule, where a module imports from a layer above its own or
-//! beside it, and, with the path round it, where modules import each other
-//! in a circle.
+//! one line, split by `|`, import neither each other). Each layer is a
+//! crate of the workspace (`crates/*`), so Cargo refuses an import of a
+//! crate that is not a dependency, and crates cannot depend round a
+//! circle; this test reads the table, checks that the README's Layout
+//! section repeats it, and reads every file under `src/`, `crates/*/src/`
+//! and `python/src/`, failing, with the file, the line and the rule, where
+//! a module imports from a layer above its own or beside it, and, with the
+//! path round it, where modules import each other in a circle (inside one
+//! crate, where Cargo does not look).
 //!
-//! An import is a path that begins `crate::` (or `$crate::`) in the library,
+//! The nodes are the modules of the table: a crate of one module
+//! (`crates/sim`) is that module; a crate of several
+//! (`crates/formats/src/scenario`) holds one a top-level module each; the
+//! root crate holds `cli` and `main`, and `python/src/` is `python`. An
+//! import is a path that begins `crate::` (or `$crate::`), the name of a
+//! layer crate (`quadframe_sim`, `quadframe_formats::scenario`),
 //! `quadframe::` in `src/main.rs` and the Python package's name for the
 //! library (`quadframe_core::`) in `python/src/`, with `{ ... }` groups
-//! read across lines and nested groups read at their first level. The
-//! nodes are the crate's top-level modules, `main` and `python`; a
+//! read across lines and nested groups read at their first level. A
 //! `#[macro_export]` macro belongs to the module that defines it.
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -131,7 +138,7 @@ struct Source {
     node: String,
     shown: String,
     text: String,
-    prefix: &'static str,
+    prefixes: Vec<String>,
 }
 
 fn is_ident(c: char) -> bool {
@@ -222,7 +229,20 @@ fn imports(sources: &[Source], nodes: &BTreeSet<String>) -> Vec<Import> {
     let mut found = Vec::new();
     for source in sources {
         let code = without_comments(&source.text);
-        for (name, offset) in imported_names(&code, source.prefix) {
+        let mut names: Vec<(String, usize)> = Vec::new();
+        for prefix in &source.prefixes {
+            names.extend(imported_names(&code, prefix));
+        }
+        // A crate of one module is imported by its name alone
+        // (`use quadframe_sim as sim;`, `quadframe_sim::State`).
+        for (krate, node) in one_module_crates(nodes) {
+            names.extend(
+                word_offsets(&code, &krate)
+                    .into_iter()
+                    .map(|at| (node.clone(), at)),
+            );
+        }
+        for (name, offset) in names {
             let Some(to) = owner.get(&name) else {
                 continue;
             };
@@ -348,26 +368,75 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 /// The name `python/Cargo.toml` gives the library (`quadframe-core = {
-/// package = "quadframe", ... }`), as Rust code spells it.
+/// package = "quadframe-run", ... }`), as Rust code spells it.
 fn python_library_name(manifest: &str) -> Option<String> {
     manifest.lines().find_map(|l| {
         let (name, spec) = l.split_once('=')?;
-        spec.contains("package = \"quadframe\"")
+        spec.contains("package = \"quadframe-run\"")
             .then(|| name.trim().replace('-', "_"))
     })
 }
 
-/// Every source file of the tree at `root` (`src/`, `python/src/`) with
-/// its node, and the files in no node.
+/// The layer crates that are one module of the table each, as
+/// (`quadframe_sim`, `sim`).
+fn one_module_crates(nodes: &BTreeSet<String>) -> Vec<(String, String)> {
+    nodes
+        .iter()
+        .map(|n| (format!("quadframe_{n}"), n.clone()))
+        .collect()
+}
+
+/// The byte offsets where `word` stands as a whole identifier in `code`.
+fn word_offsets(code: &str, word: &str) -> Vec<usize> {
+    code.match_indices(word)
+        .filter(|&(at, _)| {
+            let before = code[..at].chars().next_back();
+            let after = code[at + word.len()..].chars().next();
+            !before.is_some_and(is_ident) && !after.is_some_and(is_ident)
+        })
+        .map(|(at, _)| at)
+        .collect()
+}
+
+/// The trees to read: (folder, the crate's name in Rust, the one module it
+/// is where it is one), the root crate first.
+fn trees(root: &Path, layers: &Layers) -> Vec<(String, Option<String>)> {
+    let mut found = vec![("src".to_string(), None)];
+    let mut crates: Vec<PathBuf> = std::fs::read_dir(root.join("crates"))
+        .map(|d| d.map(|e| e.unwrap().path()).collect())
+        .unwrap_or_default();
+    crates.sort();
+    for dir in crates {
+        let name = dir.file_name().unwrap().to_str().unwrap().to_string();
+        let whole = layers.places.contains_key(&name).then_some(name.clone());
+        found.push((format!("crates/{name}/src"), whole));
+    }
+    found.push(("python/src".to_string(), Some("python".to_string())));
+    found
+}
+
+/// Every source file of the tree at `root` (`src/`, `crates/*/src/`,
+/// `python/src/`) with its node, and the files in no node.
 fn sources(root: &Path, layers: &Layers) -> (Vec<Source>, Vec<String>) {
-    let leak = |s: String| -> &'static str { Box::leak(s.into_boxed_str()) };
     let python_prefix = std::fs::read_to_string(root.join("python/Cargo.toml"))
         .ok()
         .and_then(|m| python_library_name(&m))
-        .map(|name| leak(format!("{name}::")));
+        .map(|name| format!("{name}::"));
+    // The layer crates of several modules, as `quadframe_formats::`.
+    let mut crate_prefixes: Vec<String> = vec!["crate::".to_string()];
     let mut found = Vec::new();
     let mut unplaced = Vec::new();
-    for (tree, prefix) in [("src", Some("crate::")), ("python/src", python_prefix)] {
+    let trees = trees(root, layers);
+    for (tree, whole) in &trees {
+        if let Some(name) = tree
+            .strip_prefix("crates/")
+            .and_then(|t| t.strip_suffix("/src"))
+            && whole.is_none()
+        {
+            crate_prefixes.push(format!("quadframe_{name}::"));
+        }
+    }
+    for (tree, whole) in &trees {
         let dir = root.join(tree);
         let mut files = Vec::new();
         rust_files(&dir, &mut files);
@@ -377,24 +446,35 @@ fn sources(root: &Path, layers: &Layers) -> (Vec<Source>, Vec<String>) {
             let shown = format!("{tree}/{}", relative.display());
             let first = relative.components().next().unwrap();
             let first = first.as_os_str().to_str().unwrap_or("");
-            let (node, prefix) = match (tree, first) {
-                ("src", "lib.rs") => continue, // declares the modules, imports none
-                ("src", "main.rs") => ("main".to_string(), Some("quadframe::")),
-                ("src", _) => (first.trim_end_matches(".rs").to_string(), prefix),
-                _ => ("python".to_string(), prefix),
+            let mut prefixes = crate_prefixes.clone();
+            let node = match (tree.as_str(), whole, first) {
+                ("python/src", ..) => match &python_prefix {
+                    Some(p) => {
+                        prefixes.push(p.clone());
+                        "python".to_string()
+                    }
+                    None => {
+                        unplaced.push(format!("{shown} (python/Cargo.toml names no library)"));
+                        continue;
+                    }
+                },
+                (_, Some(node), _) => node.clone(),
+                // A crate of several modules declares them in lib.rs.
+                (_, None, "lib.rs") => continue,
+                ("src", None, "main.rs") => {
+                    prefixes.push("quadframe::".to_string());
+                    "main".to_string()
+                }
+                (_, None, _) => first.trim_end_matches(".rs").to_string(),
             };
             if !layers.places.contains_key(&node) {
                 unplaced.push(shown.clone());
             }
-            let Some(prefix) = prefix else {
-                unplaced.push(format!("{shown} (python/Cargo.toml names no library)"));
-                continue;
-            };
             found.push(Source {
                 node,
                 shown,
                 text: std::fs::read_to_string(&file).unwrap(),
-                prefix,
+                prefixes,
             });
         }
     }
@@ -414,17 +494,26 @@ fn check(root: &Path) -> Vec<String> {
         .iter()
         .map(|f| format!("{f}: in no layer: add its module to the `# Layers` table in src/lib.rs"))
         .collect();
-    for line in lib.lines() {
-        if let Some(name) = line
-            .trim()
-            .strip_prefix("pub mod ")
-            .or(line.trim().strip_prefix("mod "))
-        {
-            let name = name.trim().trim_end_matches(';');
-            if !layers.places.contains_key(name) {
-                found.push(format!(
-                    "src/lib.rs: module `{name}` is in no layer of the table"
-                ));
+    // The modules each crate of several declares.
+    for (tree, whole) in trees(root, &layers) {
+        if whole.is_some() {
+            continue;
+        }
+        let Ok(lib) = std::fs::read_to_string(root.join(&tree).join("lib.rs")) else {
+            continue;
+        };
+        for line in lib.lines() {
+            if let Some(name) = line
+                .trim()
+                .strip_prefix("pub mod ")
+                .or(line.trim().strip_prefix("mod "))
+            {
+                let name = name.trim().trim_end_matches(';');
+                if !layers.places.contains_key(name) {
+                    found.push(format!(
+                        "{tree}/lib.rs: module `{name}` is in no layer of the table"
+                    ));
+                }
             }
         }
     }
@@ -482,7 +571,7 @@ fn fake_tree(files: &[(&str, &str)]) -> tempfile::TempDir {
         //! base:     sim diag\n\
         //! ```\n\npub mod cli;\npub mod diag;\npub mod error;\npub mod output;\n\
         pub mod pipeline;\npub mod render;\npub mod sim;\npub mod sweep;\n";
-    let manifest = "[dependencies]\nquadframe-core = { package = \"quadframe\", path = \"..\" }\n";
+    let manifest = "[dependencies]\nquadframe-core = { package = \"quadframe-run\", path = \"../crates/run\" }\n";
     let mut all = vec![("src/lib.rs", lib), ("python/Cargo.toml", manifest)];
     all.extend_from_slice(files);
     for (path, text) in all {
@@ -583,6 +672,47 @@ fn a_planted_upward_import_is_caught_with_file_line_and_rule() {
     assert!(found[2].contains(RULE) && found[2].ends_with("output::OutputError,"));
     assert!(found[3].starts_with("src/render/scene.rs:7: `render` (pictures layer) imports `cli`"));
     assert!(found[4].starts_with("src/sim/step.rs:1: `sim` (base layer) imports `pipeline`"));
+}
+
+#[test]
+fn a_planted_circle_inside_a_layer_crate_and_an_import_across_its_group_are_caught() {
+    let tree = fake_tree(&[
+        // The run crate holds pipeline, error and sweep: error <- sweep <-
+        // error, where Cargo does not look.
+        (
+            "crates/run/src/lib.rs",
+            "pub mod error;\npub mod pipeline;\npub mod sweep;\n",
+        ),
+        ("crates/run/src/error.rs", "use crate::sweep::Shard;\n"),
+        (
+            "crates/run/src/sweep/mod.rs",
+            "use crate::{error::Error, sim};\n",
+        ),
+        // A crate of one module is that module: render may use sim...
+        ("crates/render/src/lib.rs", "use quadframe_sim as sim;\n"),
+        // ... and output, beside render, may not use it.
+        ("crates/output/src/lib.rs", "mod png;\n"),
+        (
+            "crates/output/src/png.rs",
+            "\nfn f(_: quadframe_render::Frame) {}\n",
+        ),
+        ("crates/sim/src/lib.rs", "pub mod state;\n"),
+    ]);
+    let found = check(tree.path());
+    assert_eq!(found.len(), 2, "{found:#?}");
+    assert!(
+        found[0].starts_with(
+            "crates/output/src/png.rs:2: `output` (pictures layer) imports `render` (pictures layer)"
+        ),
+        "{}",
+        found[0]
+    );
+    assert!(
+        found[1].starts_with("modules import each other in a circle, error -> sweep -> error:"),
+        "{}",
+        found[1]
+    );
+    assert!(found[1].contains("sweep -> error at crates/run/src/sweep/mod.rs:1:"));
 }
 
 #[test]

@@ -3,4 +3,4 @@
 /// DejaVu Sans (`assets/DejaVuSans.ttf`, its licence in
 /// `assets/DejaVuSans-LICENSE.txt`): the GPU text atlas and the figures
 /// share these bytes.
-pub const FONT_TTF: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+pub const FONT_TTF: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");

@@ -2,8 +2,8 @@
 //! manifest's states. Everything inside a temporary folder.
 
 use super::*;
-use crate::output::lock::LOCK_NAME;
-use crate::output::manifest::{AdapterInfo, MANIFEST_NAME};
+use crate::lock::LOCK_NAME;
+use crate::manifest::{AdapterInfo, MANIFEST_NAME};
 
 fn manifest() -> Manifest {
     Manifest {

@@ -187,3 +187,7 @@ pub fn human_bytes(bytes: f64) -> String {
         _ => format!("{value:.1} {}", UNITS[unit]),
     }
 }
+
+use quadframe_base::{assets, palette, print, stop};
+use quadframe_formats::scenario;
+use quadframe_sim as sim;

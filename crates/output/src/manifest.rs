@@ -35,7 +35,7 @@ pub struct AdapterInfo {
 }
 
 /// What a run's frames are: plain data, written as `manifest.json`.
-/// [`crate::output::frames::FrameWriter::finish`] fills `frame_count`.
+/// [`crate::frames::FrameWriter::finish`] fills `frame_count`.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Manifest {
     /// Scenario name.

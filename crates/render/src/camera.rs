@@ -22,7 +22,7 @@ pub enum View {
     Top,
 }
 
-crate::render::names::named!(View, "view", {
+crate::names::named!(View, "view", {
     Iso => "iso",
     Front => "front",
     Side => "side",
@@ -54,7 +54,7 @@ pub enum CameraMode {
     Follow,
 }
 
-crate::render::names::named!(CameraMode, "camera", {
+crate::names::named!(CameraMode, "camera", {
     Fit => "fit",
     Follow => "follow",
 });

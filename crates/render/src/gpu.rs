@@ -15,7 +15,7 @@ pub enum Backend {
     Gl,
 }
 
-crate::render::names::named!(Backend, "backend", {
+crate::names::named!(Backend, "backend", {
     Auto => "auto",
     Vulkan => "vulkan",
     Gl => "gl",

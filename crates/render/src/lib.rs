@@ -42,7 +42,7 @@ pub use scene::{
 
 /// The uniforms every pipeline reads, the WGSL twin of [`Globals`]:
 /// written once, in front of each pipeline's source.
-pub const GLOBALS_WGSL: &str = include_str!("../../shaders/globals.wgsl");
+pub const GLOBALS_WGSL: &str = include_str!("../../../shaders/globals.wgsl");
 
 /// Each pipeline's WGSL source as compiled: `shaders/globals.wgsl`
 /// followed by the pipeline's file. (file name, text).
@@ -50,22 +50,22 @@ pub const SHADERS: [(&str, &str); 3] = [
     (
         "mesh.wgsl",
         concat!(
-            include_str!("../../shaders/globals.wgsl"),
-            include_str!("../../shaders/mesh.wgsl")
+            include_str!("../../../shaders/globals.wgsl"),
+            include_str!("../../../shaders/mesh.wgsl")
         ),
     ),
     (
         "line.wgsl",
         concat!(
-            include_str!("../../shaders/globals.wgsl"),
-            include_str!("../../shaders/line.wgsl")
+            include_str!("../../../shaders/globals.wgsl"),
+            include_str!("../../../shaders/line.wgsl")
         ),
     ),
     (
         "text.wgsl",
         concat!(
-            include_str!("../../shaders/globals.wgsl"),
-            include_str!("../../shaders/text.wgsl")
+            include_str!("../../../shaders/globals.wgsl"),
+            include_str!("../../../shaders/text.wgsl")
         ),
     ),
 ];
@@ -218,3 +218,6 @@ impl RenderError {
         )
     }
 }
+
+use quadframe_base::{assets, palette, print};
+use quadframe_sim as sim;

@@ -54,14 +54,14 @@ macro_rules! named {
         }
 
         impl std::str::FromStr for $ty {
-            type Err = $crate::render::names::UnknownName;
+            type Err = $crate::names::UnknownName;
 
             fn from_str(text: &str) -> Result<Self, Self::Err> {
                 Self::ALL
                     .iter()
                     .copied()
                     .find(|v| v.name() == text)
-                    .ok_or_else(|| $crate::render::names::UnknownName::new($what, text, Self::NAMES))
+                    .ok_or_else(|| $crate::names::UnknownName::new($what, text, Self::NAMES))
             }
         }
     };
@@ -70,7 +70,7 @@ pub(crate) use named;
 
 #[cfg(test)]
 mod tests {
-    use crate::render::{Backend, Background, CameraMode, View};
+    use crate::{Backend, Background, CameraMode, View};
 
     #[test]
     fn every_name_parses_back_to_its_value_and_others_are_refused() {

@@ -15,7 +15,7 @@ use super::{RenderError, RenderOptions, SHADERS};
 
 /// Direction towards the light, world frame (NED), unit length: the
 /// mesh shader's Lambert term, `shade = 0.6 + 0.4 |n . light|`
-/// (`shaders/mesh.wgsl`, which [`crate::render::vector`] repeats).
+/// (`shaders/mesh.wgsl`, which [`crate::vector`] repeats).
 pub fn light() -> nalgebra::Vector3<f64> {
     nalgebra::Vector3::new(0.3, 0.5, -1.0).normalize()
 }

@@ -4,7 +4,7 @@
 use nalgebra::Vector3;
 
 use super::{PoseMark, Spread};
-use crate::render::format::{significant, trim_number};
+use crate::format::{significant, trim_number};
 
 /// What the caption says besides the legend's key: where the poses were
 /// moved apart in time, how.
@@ -26,7 +26,7 @@ pub(super) fn caption_lines(spread: Option<Spread>, initial: Vector3<f64>) -> Ve
 /// poses only: the apex (the highest pose, where it is
 /// neither end and stands above both by a tenth of the run's height
 /// range) and each pose where a cable came taut since the pose before
-/// (`taut[k]`: [`CableMark::just_taut`](crate::render::CableMark::just_taut) of
+/// (`taut[k]`: [`CableMark::just_taut`](crate::CableMark::just_taut) of
 /// any cable at pose k). The touchdown and a rotor lost
 /// are added by [`super::Still::set_ground`] and
 /// [`super::Still::set_efficiency`].

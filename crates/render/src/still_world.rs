@@ -7,8 +7,8 @@
 use nalgebra::Vector3;
 
 use super::{PoseSample, Spread};
-use crate::render::scene::{BodyTrace, CableMark, LoadMark, catenary};
-use crate::render::{PoseMark, TracePoint};
+use crate::scene::{BodyTrace, CableMark, LoadMark, catenary};
+use crate::{PoseMark, TracePoint};
 
 /// A drone after the first, over the run.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -222,9 +222,9 @@ pub fn compare_integrators_until(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::Wrench;
-    use crate::sim::rotors::{RotorCommand, RotorLayout};
-    use crate::sim::test_specs;
+    use crate::Wrench;
+    use crate::rotors::{RotorCommand, RotorLayout};
+    use crate::test_specs;
 
     #[test]
     fn lie_euler_yaw_error_is_a_h_t_over_2_and_rkmk4_is_exact() {

@@ -205,10 +205,10 @@ impl ExactSolution {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::dynamics::Model;
-    use crate::sim::so3::hat as skew;
-    use crate::sim::test_specs;
-    use crate::sim::{Integrator, Simulation, so3};
+    use crate::dynamics::Model;
+    use crate::so3::hat as skew;
+    use crate::test_specs;
+    use crate::{Integrator, Simulation, so3};
 
     /// Largest mismatch, over `times`, between a law and the equations of
     /// motion of `model` under `wrench`, by central differences of the law

@@ -47,7 +47,7 @@ pub(crate) struct GridStep {
     /// Start and end, s.
     pub t0: f64,
     pub t1: f64,
-    /// True on every [`crate::sim::run::STOP_CHECK_INTERVAL`]-th step of
+    /// True on every [`crate::run::STOP_CHECK_INTERVAL`]-th step of
     /// an interval: the stop flag is read before it.
     pub check_stop: bool,
     /// The interval's last step (it ends at the sample itself).
@@ -64,7 +64,7 @@ impl GridClock {
     /// The steps of the output interval that ends at sample `k >= 1`.
     #[inline]
     pub fn interval(&self, k: u64) -> impl Iterator<Item = GridStep> + use<> {
-        use crate::sim::run::STOP_CHECK_INTERVAL;
+        use crate::run::STOP_CHECK_INTERVAL;
         let (t_prev, t) = (self.time(k - 1), self.time(k));
         let (per, h) = (self.steps_per_sample, self.step);
         (0..per).map(move |j| {

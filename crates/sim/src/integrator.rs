@@ -336,8 +336,8 @@ fn lgvi_step<F: Forcing>(model: &Model, s: &State, forcing: &mut F, h: f64) -> (
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::params::VehicleParams;
-    use crate::sim::rotors::RotorLayout;
+    use crate::params::VehicleParams;
+    use crate::rotors::RotorLayout;
 
     fn model() -> Model {
         Model::new(VehicleParams::default())

@@ -98,8 +98,8 @@ fn turbulence_out_of_range_is_yielded_as_the_first_item_not_a_panic() {
     // Symptom guarded: a spec the scenario reader did not check (an
     // airspeed of 0 makes the filters' time constants infinite) must end
     // the run with its reason, not panic or run on without turbulence.
-    use crate::sim::environment::wind::{DrydenParams, MeanWind, WindError};
-    use crate::sim::environment::{Turbulence, Wind};
+    use crate::environment::wind::{DrydenParams, MeanWind, WindError};
+    use crate::environment::{Turbulence, Wind};
     let mut spec = free_spin(1e-3, 60, 1.0);
     spec.environment.wind = Some(Wind {
         mean: MeanWind::Constant(Vector3::zeros()),
@@ -125,8 +125,8 @@ fn an_environment_turns_the_drift_invariants_off_and_counts_its_pieces() {
     // A torque-free spin has energy and momentum invariants; with a drag
     // on they are not invariants, so no drift is reported. A rotor
     // schedule point and an efficiency point inside steps add a piece each.
-    use crate::sim::environment::drag::Drag;
-    use crate::sim::environment::failure::{EfficiencyPoint, RotorHealth};
+    use crate::environment::drag::Drag;
+    use crate::environment::failure::{EfficiencyPoint, RotorHealth};
     let spec = free_spin(1e-3, 60, 1.0);
     assert!(Simulation::new(&spec).stats().energy_drift.is_some());
     let mut on = spec.clone();

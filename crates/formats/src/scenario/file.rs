@@ -430,7 +430,7 @@ fn compact_numbers(message: &str) -> String {
 }
 
 /// `message` cut to [`MAX_MESSAGE_CHARS`] characters.
-pub(crate) fn capped(message: &str) -> String {
+pub fn capped(message: &str) -> String {
     let mut chars = message.chars();
     let head: String = chars.by_ref().take(MAX_MESSAGE_CHARS).collect();
     match chars.count() {

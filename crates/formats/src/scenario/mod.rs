@@ -10,7 +10,7 @@ mod environment_air;
 mod environment_format;
 mod error;
 mod file;
-pub(crate) use file::capped;
+pub use file::capped;
 mod format;
 pub mod keys;
 pub mod limits;
@@ -50,44 +50,56 @@ pub struct Scenario {
 
 /// The built-in scenarios: name and the text of `scenarios/<name>.toml`.
 pub const BUILT_IN: [(&str, &str); 21] = [
-    ("tumble", include_str!("../../scenarios/tumble.toml")),
-    ("ascend", include_str!("../../scenarios/ascend.toml")),
-    ("spin", include_str!("../../scenarios/spin.toml")),
-    ("hover", include_str!("../../scenarios/hover.toml")),
-    ("yaw", include_str!("../../scenarios/yaw.toml")),
-    ("flip", include_str!("../../scenarios/flip.toml")),
-    ("hold", include_str!("../../scenarios/hold.toml")),
-    ("circle", include_str!("../../scenarios/circle.toml")),
+    ("tumble", include_str!("../../../../scenarios/tumble.toml")),
+    ("ascend", include_str!("../../../../scenarios/ascend.toml")),
+    ("spin", include_str!("../../../../scenarios/spin.toml")),
+    ("hover", include_str!("../../../../scenarios/hover.toml")),
+    ("yaw", include_str!("../../../../scenarios/yaw.toml")),
+    ("flip", include_str!("../../../../scenarios/flip.toml")),
+    ("hold", include_str!("../../../../scenarios/hold.toml")),
+    ("circle", include_str!("../../../../scenarios/circle.toml")),
     (
         "figure-eight",
-        include_str!("../../scenarios/figure-eight.toml"),
+        include_str!("../../../../scenarios/figure-eight.toml"),
     ),
-    ("waypoints", include_str!("../../scenarios/waypoints.toml")),
-    ("recover", include_str!("../../scenarios/recover.toml")),
+    (
+        "waypoints",
+        include_str!("../../../../scenarios/waypoints.toml"),
+    ),
+    (
+        "recover",
+        include_str!("../../../../scenarios/recover.toml"),
+    ),
     (
         "slung-hover",
-        include_str!("../../scenarios/slung-hover.toml"),
+        include_str!("../../../../scenarios/slung-hover.toml"),
     ),
     (
         "slung-jerk",
-        include_str!("../../scenarios/slung-jerk.toml"),
+        include_str!("../../../../scenarios/slung-jerk.toml"),
     ),
     (
         "slung-elastic",
-        include_str!("../../scenarios/slung-elastic.toml"),
+        include_str!("../../../../scenarios/slung-elastic.toml"),
     ),
-    ("pair", include_str!("../../scenarios/pair.toml")),
-    ("formation", include_str!("../../scenarios/formation.toml")),
-    ("land", include_str!("../../scenarios/land.toml")),
+    ("pair", include_str!("../../../../scenarios/pair.toml")),
+    (
+        "formation",
+        include_str!("../../../../scenarios/formation.toml"),
+    ),
+    ("land", include_str!("../../../../scenarios/land.toml")),
     (
         "ground-effect",
-        include_str!("../../scenarios/ground-effect.toml"),
+        include_str!("../../../../scenarios/ground-effect.toml"),
     ),
-    ("gust", include_str!("../../scenarios/gust.toml")),
-    ("rotor-out", include_str!("../../scenarios/rotor-out.toml")),
+    ("gust", include_str!("../../../../scenarios/gust.toml")),
+    (
+        "rotor-out",
+        include_str!("../../../../scenarios/rotor-out.toml"),
+    ),
     (
         "relaxed-hover",
-        include_str!("../../scenarios/relaxed-hover.toml"),
+        include_str!("../../../../scenarios/relaxed-hover.toml"),
     ),
 ];
 

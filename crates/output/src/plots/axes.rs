@@ -97,7 +97,7 @@ pub(super) fn linear_tick(v: f64, span: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::plots::draw::{Guide, Span};
+    use crate::plots::draw::{Guide, Span};
 
     #[test]
     fn tick_labels_fit_the_span() {

@@ -15,8 +15,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::axes::{linear_tick, y_range};
 use super::panel::{Look, wrap};
 use super::{PlotError, PlotSize};
-use crate::output::AtomicFile;
-use crate::output::png::{Channels, Speed, write_png};
+use crate::AtomicFile;
+use crate::png::{Channels, Speed, write_png};
 
 /// The font family every text of a figure uses. The name is what the SVG
 /// files ask for (a CSS font list, falling back to any sans-serif face);
@@ -201,7 +201,7 @@ impl Figure {
         write_png(&png_path, w, h, &pixels, Channels::Rgb, Speed::Best)?;
         let mut file = AtomicFile::create(&svg_path)?;
         file.write_all(text.as_bytes())
-            .map_err(|e| crate::output::OutputError::new(&svg_path, e))?;
+            .map_err(|e| crate::OutputError::new(&svg_path, e))?;
         let svg = file.commit()?;
         Ok([png_path, svg])
     }

@@ -181,7 +181,7 @@ impl EnvironmentSeries {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::plots::{SeriesSetup, TIME_SERIES_FIGURES, TimeSeries};
+    use crate::plots::{SeriesSetup, TIME_SERIES_FIGURES, TimeSeries};
     use crate::scenario::Scenario;
     use crate::sim::Simulation;
     use crate::sim::environment::{

@@ -97,7 +97,7 @@ impl FromStr for PlotSize {
     type Err = InvalidPlotSize;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let range = PlotSize::MIN_SIDE..=PlotSize::MAX_SIDE;
-        let (width, height) = crate::output::parse_wxh(s)
+        let (width, height) = crate::parse_wxh(s)
             .filter(|(w, h)| range.contains(w) && range.contains(h))
             .ok_or_else(|| InvalidPlotSize(s.to_string()))?;
         Ok(PlotSize {

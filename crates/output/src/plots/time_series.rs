@@ -401,7 +401,7 @@ impl TimeSeries {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::plots::{Dropped, TIME_SERIES_FIGURES};
+    use crate::plots::{Dropped, TIME_SERIES_FIGURES};
     use crate::scenario::Scenario;
     use crate::sim::Simulation;
 

@@ -11,8 +11,8 @@ use std::thread::JoinHandle;
 use tempfile::TempPath;
 
 use super::{VideoError, VideoKind};
-use crate::output::OutputError;
-use crate::output::atomic::{Target, temporary_beside};
+use crate::OutputError;
+use crate::atomic::{Target, temporary_beside};
 
 /// The `ffmpeg` executable on PATH, if any.
 pub fn find_ffmpeg() -> Option<PathBuf> {

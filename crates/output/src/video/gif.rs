@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use super::VideoError;
 use super::quantise::Quantizer;
-use crate::output::AtomicFile;
+use crate::AtomicFile;
 
 /// Largest GIF frame rate written: browsers slow GIFs with frame delays
 /// under 2 centiseconds down to 10, so faster runs keep one frame in

@@ -140,7 +140,7 @@ mod tests {
 
     use super::super::{TracePoint, build, stage};
     use super::*;
-    use crate::render::text::GlyphAtlas;
+    use crate::text::GlyphAtlas;
 
     fn circle(n: usize, radius: f64) -> Vec<TracePoint> {
         (0..n)

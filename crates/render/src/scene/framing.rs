@@ -15,7 +15,7 @@
 use nalgebra::Vector3;
 
 use super::stage::Stage;
-use crate::render::camera::{Camera, CameraMode};
+use crate::camera::{Camera, CameraMode};
 
 /// What a picture is: a frame of a video or a still for a report. Each
 /// has its own framing targets and legend size.
@@ -64,7 +64,7 @@ pub enum Title {
     None,
 }
 
-crate::render::names::named!(Title, "title", {
+crate::names::named!(Title, "title", {
     Short => "short",
     Full => "full",
     None => "none",

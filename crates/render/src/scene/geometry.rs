@@ -390,7 +390,7 @@ mod tests {
     use super::super::palette::srgb_to_linear;
     use super::super::{TracePoint, build, stage};
     use super::*;
-    use crate::render::text::GlyphAtlas;
+    use crate::text::GlyphAtlas;
 
     #[test]
     fn b1_has_an_arrowhead_at_every_pose_faint_ones_too() {

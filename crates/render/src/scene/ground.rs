@@ -18,8 +18,8 @@ use nalgebra::Vector3;
 use super::geometry::f32x3;
 use super::palette::{mix, srgb_to_linear as linear};
 use super::{Builder, LineInstance, MAX_POSES, MeshVertex, SceneContent, Stage};
-use crate::render::camera::{Bounds, View};
-use crate::render::format::trim_number;
+use crate::camera::{Bounds, View};
+use crate::format::trim_number;
 
 /// The ground as a stage draws it: fixed for a run.
 #[derive(Debug, Clone, PartialEq)]
@@ -240,8 +240,8 @@ impl Builder<'_> {
 mod tests {
     use super::super::{PoseMark, build, stage};
     use super::*;
-    use crate::render::text::GlyphAtlas;
-    use crate::render::{RenderOptions, View};
+    use crate::text::GlyphAtlas;
+    use crate::{RenderOptions, View};
     use nalgebra::Matrix3;
 
     fn grounded(view: View, height: f64) -> Stage {

@@ -11,10 +11,10 @@
 
 use super::framing::Figure;
 use super::{SceneContent, Stage};
-use crate::render::View;
-use crate::render::camera::Camera;
-use crate::render::format::trim_number;
-use crate::render::text::advance_width;
+use crate::View;
+use crate::camera::Camera;
+use crate::format::trim_number;
+use crate::text::advance_width;
 
 /// The legend's text size over the labels' (6 pt over 8 pt).
 pub const LEGEND_SCALE: f32 = 0.75;
@@ -218,7 +218,7 @@ impl Stage {
             return marks.clone();
         }
         let mut marks = vec![Mark::BodyAxes, Mark::Rotors];
-        if self.figure == Figure::Still || self.camera == crate::render::CameraMode::Fit {
+        if self.figure == Figure::Still || self.camera == crate::CameraMode::Fit {
             marks.push(Mark::Path);
         }
         if self.closed_loop {

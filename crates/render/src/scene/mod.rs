@@ -200,7 +200,7 @@ pub struct SceneGeometry {
     pub text: Vec<TextVertex>,
     /// Each line of `text` as characters (what its glyph quads spell), in
     /// the order laid out, for a writer that keeps text as text (the
-    /// vector still, [`crate::render::vector`]). Every glyph quad of
+    /// vector still, [`crate::vector`]). Every glyph quad of
     /// `text` lies in the vertex range of one run.
     pub text_runs: Vec<TextRun>,
     /// How many of `opaque`, `lines`, `translucent_lines` and
@@ -358,7 +358,7 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::{Bounds, CameraMode, RenderOptions, View};
+    use crate::{Bounds, CameraMode, RenderOptions, View};
 
     fn pose_at(position: Vector3<f64>) -> PoseMark {
         PoseMark::new(position, Matrix3::identity(), 1.0)
@@ -480,7 +480,7 @@ mod tests {
         let g = build(&s, &content, &atlas);
         assert!(started.elapsed().as_secs_f64() < 5.0);
         let bytes = std::mem::size_of_val(g.text.as_slice());
-        assert!(g.text.len() <= crate::render::text::MAX_TEXT_VERTICES);
+        assert!(g.text.len() <= crate::text::MAX_TEXT_VERTICES);
         assert!(bytes < 64 << 20, "{bytes} bytes of text vertices");
     }
 }

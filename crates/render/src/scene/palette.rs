@@ -12,7 +12,7 @@ pub enum Background {
     Dark,
 }
 
-crate::render::names::named!(Background, "background", {
+crate::names::named!(Background, "background", {
     Light => "light",
     Dark => "dark",
 });

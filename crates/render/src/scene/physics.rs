@@ -211,7 +211,7 @@ mod tests {
 
     use super::super::{build, stage};
     use super::*;
-    use crate::render::text::GlyphAtlas;
+    use crate::text::GlyphAtlas;
 
     fn annotation_marks(content: &SceneContent, thrust_arrows: bool) -> (usize, usize) {
         let mut s = stage::tests::stage();

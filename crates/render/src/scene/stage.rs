@@ -7,9 +7,9 @@ use super::framing::{Figure, Title};
 use super::ground::GroundMark;
 use super::palette::Palette;
 use super::{PoseMark, SceneContent};
+use crate::RenderOptions;
+use crate::camera::{Bounds, Camera, CameraMode, View};
 use crate::print::PrintWidth;
-use crate::render::RenderOptions;
-use crate::render::camera::{Bounds, Camera, CameraMode, View};
 use crate::sim::{RotorLayout, VehicleParams};
 
 /// Most grid lines drawn across each of the grid's two axes. The spacing
@@ -326,7 +326,7 @@ impl Stage {
         let shown = &content.overlay[..self.title.shown(content.overlay.len())];
         let title_width = shown
             .iter()
-            .map(|l| crate::render::text::advance_width(l, em))
+            .map(|l| crate::text::advance_width(l, em))
             .fold(0.0f32, f32::max)
             + 2.0 * em;
         self.framing(

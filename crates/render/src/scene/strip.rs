@@ -175,7 +175,7 @@ pub(super) fn dash_pieces(path: &[Vector3<f64>], dashes: Dashes) -> Vec<Vec<Vect
 mod tests {
     use super::super::{SceneContent, TracePoint, build, stage};
     use super::*;
-    use crate::render::text::GlyphAtlas;
+    use crate::text::GlyphAtlas;
 
     /// The segments of one colour, in the order drawn.
     fn of_colour(lines: &[LineInstance], colour: [f32; 4]) -> Vec<LineInstance> {

@@ -12,7 +12,7 @@ use super::catenary::catenary;
 use super::palette::{BODY_COLOUR_NAMES, mix, srgb_to_linear as linear};
 use super::strip::Dashes;
 use super::{Builder, SceneContent, Trace, TracePoint};
-use crate::render::format::trim_number;
+use crate::format::trim_number;
 
 /// The least part of its colour a trace keeps however old (blended
 /// towards the background with age down to this), so that its oldest
@@ -411,7 +411,7 @@ fn f32x3_finite(v: Vector3<f64>) -> bool {
 mod tests {
     use super::super::{build, stage};
     use super::*;
-    use crate::render::text::GlyphAtlas;
+    use crate::text::GlyphAtlas;
 
     #[test]
     fn the_tension_scale_ends_at_the_peak_rounded_up_to_one_figure_past_its_middle() {

@@ -6,7 +6,7 @@
 use std::collections::HashMap;
 
 use super::{ENSURE_SCAN, TextVertex, font};
-use crate::render::RenderError;
+use crate::RenderError;
 
 /// Most rows the atlas grows to (within every adapter's texture limit).
 const MAX_HEIGHT: u32 = 2048;

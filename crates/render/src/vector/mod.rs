@@ -80,8 +80,8 @@ pub fn picture(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::scene::{PoseMark, TracePoint, build};
-    use crate::render::{Bounds, RenderOptions};
+    use crate::scene::{PoseMark, TracePoint, build};
+    use crate::{Bounds, RenderOptions};
     use nalgebra::{Matrix3, Vector3};
 
     fn stage() -> Stage {

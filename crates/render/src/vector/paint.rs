@@ -68,7 +68,7 @@ pub fn linear_to_srgb(v: f32) -> u8 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::scene::srgb_to_linear;
+    use crate::scene::srgb_to_linear;
 
     #[test]
     fn a_faint_mark_over_the_background_matches_linear_blending() {

@@ -26,8 +26,8 @@ use nalgebra::Vector3;
 
 use super::floor::{Floor, MAX_FLOORS};
 use super::paint::Paint;
-use crate::render::camera::Camera;
-use crate::render::scene::{LineInstance, MeshVertex, SceneGeometry, Srgb, srgb_to_linear};
+use crate::camera::Camera;
+use crate::scene::{LineInstance, MeshVertex, SceneGeometry, Srgb, srgb_to_linear};
 
 /// Longest piece an opaque line is cut into for sorting, pixels.
 const PIECE_PX: f64 = 24.0;
@@ -155,7 +155,7 @@ impl View<'_> {
         let reach = REACH * w.max(h);
         View {
             camera,
-            light: crate::render::renderer::light(),
+            light: crate::renderer::light(),
             keep: [-reach, -reach, w + reach, h + reach],
             background,
         }

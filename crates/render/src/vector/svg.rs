@@ -12,8 +12,8 @@ use std::fmt::Write;
 
 use super::paint::Paint;
 use super::project::Shape;
-use crate::render::scene::{SceneGeometry, TextRun};
-use crate::render::text::{GlyphAtlas, TextVertex};
+use crate::scene::{SceneGeometry, TextRun};
+use crate::text::{GlyphAtlas, TextVertex};
 
 /// Width of the edge drawn round an opaque polygon in its own colour,
 /// pixels: it closes the hairline gaps an anti-aliasing SVG renderer

@@ -20,7 +20,7 @@ use crate::scenario::{Origin, Scenario};
 /// The built-in sweeps: name and the text of `scenarios/sweeps/<name>.toml`.
 pub const BUILT_IN: [(&str, &str); 1] = [(
     "tumble-rates",
-    include_str!("../../scenarios/sweeps/tumble-rates.toml"),
+    include_str!("../../../../scenarios/sweeps/tumble-rates.toml"),
 )];
 
 /// Longest sweep file (and base scenario file) read, bytes.

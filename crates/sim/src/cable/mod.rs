@@ -4,7 +4,7 @@
 //! run holds the wrench. Pure functions, no I/O, no allocation.
 //!
 //! The one-pair physics, tested exactly (`tests.rs`); the world's rigs
-//! ([`crate::sim::world`]) generalise it to several cables and bodies
+//! ([`crate::world`]) generalise it to several cables and bodies
 //! and use its tension law, its closed-form slack-to-taut instant and its
 //! event bounds.
 //!

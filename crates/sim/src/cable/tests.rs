@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 
 use super::*;
-use crate::sim::elliptic::complete_k;
+use crate::elliptic::complete_k;
 
 const G: f64 = 9.81;
 const MQ: f64 = 0.027;

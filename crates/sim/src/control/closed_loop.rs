@@ -1,6 +1,6 @@
 //! What a closed-loop run is given: the control law and its rate, the
 //! rotor limits the mixer keeps to, the motors' lag and the reference to
-//! follow. The run itself ([`crate::sim::Simulation`]) evaluates the law,
+//! follow. The run itself ([`crate::Simulation`]) evaluates the law,
 //! mixes, holds the command between updates and lags the rotors.
 
 use super::Law;
@@ -8,8 +8,8 @@ use super::geometric::GeometricGains;
 use super::mixer::{Mixer, MixerError, RotorLimits};
 use super::motor::MotorLag;
 use super::reference::Reference;
-use crate::sim::params::VehicleParams;
-use crate::sim::rotors::RotorLayout;
+use crate::params::VehicleParams;
+use crate::rotors::RotorLayout;
 
 /// How often the controller computes a new command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -24,7 +24,7 @@ pub enum ControlRate {
     /// motor lag with it flies instant motors (the scenario layer refuses
     /// the pair). With LGVI the end-of-step wrench would be implicit, so
     /// the start-of-step one serves the whole step (the scenario layer
-    /// refuses that pair too); see [`crate::sim::Integrator::step_forced`].
+    /// refuses that pair too); see [`crate::Integrator::step_forced`].
     Continuous,
 }
 
@@ -122,7 +122,7 @@ impl ClosedLoop {
     /// The mixer this loop flies `params` with, or why there is none (a
     /// rate of 0 Hz, rotor limits out of order, `c_T` or `c_M` not positive,
     /// a rotor layout that cannot make every wrench). What
-    /// [`crate::sim::Simulation::new`] checks before it starts; the scenario
+    /// [`crate::Simulation::new`] checks before it starts; the scenario
     /// layer calls it to refuse such a file up front.
     pub fn mixer(&self, params: &VehicleParams) -> Result<Mixer, ControllerError> {
         if self.rate == ControlRate::Hz(0) {

@@ -12,7 +12,7 @@
 use nalgebra::Vector3;
 
 use super::reference::Reference;
-use crate::sim::params::VehicleParams;
+use crate::params::VehicleParams;
 
 /// Uniform samples over `[0, duration]` (and every knot of a spline in it).
 pub const SAMPLES: usize = 20_001;
@@ -104,8 +104,8 @@ mod tests {
     use std::f64::consts::{PI, TAU};
 
     use super::*;
-    use crate::sim::control::reference::YawLaw;
-    use crate::sim::control::spline::{Knot, Spline};
+    use crate::control::reference::YawLaw;
+    use crate::control::spline::{Knot, Spline};
 
     #[test]
     fn circle_needs_the_closed_form_thrust_and_bank_all_the_way_round() {

@@ -5,7 +5,7 @@
 //!
 //! At a rate of r Hz the law (reference, [`Law::command`], mixer) runs at
 //! the global step indices that are multiples of `steps_per_update` (the
-//! grid of [`crate::sim::run::RunSpec`] puts `t = k / r` on them), from the
+//! grid of [`crate::run::RunSpec`] puts `t = k / r` on them), from the
 //! state there and the reference at `k as f64 / r`, and its mixed rotor
 //! speeds are held until the next update. The rotors follow the held
 //! command through [`MotorLag::advance`] from their speeds at the update,
@@ -16,10 +16,10 @@
 
 use nalgebra::Vector3;
 
-use crate::sim::dynamics::Wrench;
-use crate::sim::params::VehicleParams;
-use crate::sim::rotors::RotorLayout;
-use crate::sim::state::State;
+use crate::dynamics::Wrench;
+use crate::params::VehicleParams;
+use crate::rotors::RotorLayout;
+use crate::state::State;
 
 use super::Law;
 use super::closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats, ControllerError};

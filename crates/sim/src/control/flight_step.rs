@@ -16,11 +16,11 @@
 use nalgebra::Vector3;
 
 use super::{Books, Flight, Law, Timing};
-use crate::sim::dynamics::{Model, Wrench};
-use crate::sim::environment::hooks::{Forced, Hooks, RotorDrive, RotorSpeeds};
-use crate::sim::environment::split::{self, Advanced, Stepper};
-use crate::sim::integrator::Integrator;
-use crate::sim::state::State;
+use crate::dynamics::{Model, Wrench};
+use crate::environment::hooks::{Forced, Hooks, RotorDrive, RotorSpeeds};
+use crate::environment::split::{self, Advanced, Stepper};
+use crate::integrator::Integrator;
+use crate::state::State;
 
 /// Where one step (or piece of a step) of a flight gets its rotor speeds.
 #[derive(Debug, Clone, Copy, PartialEq)]

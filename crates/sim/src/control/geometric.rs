@@ -1,7 +1,7 @@
 //! The geometric tracking controller on SE(3) of Lee, Leok & McClamroch
 //! (2010), "Geometric tracking control of a quadrotor UAV on SE(3)", with
 //! e3 down and thrust along `-R e3` (the conventions of `shared/physics.md`
-//! and [`crate::sim::dynamics`]):
+//! and [`crate::dynamics`]):
 //!
 //! ```text
 //! ex = x - xd,  ev = v - vd
@@ -32,10 +32,10 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::law::{ControlLaw, LawSample};
-use crate::sim::dynamics::Wrench;
-use crate::sim::params::VehicleParams;
-use crate::sim::so3::vee;
-use crate::sim::state::State;
+use crate::dynamics::Wrench;
+use crate::params::VehicleParams;
+use crate::so3::vee;
+use crate::state::State;
 
 /// Gains of the geometric controller, per axis: the diagonals of the gain
 /// matrices of the law above.

@@ -5,10 +5,10 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::*;
-use crate::sim::control::reference::Reference;
-use crate::sim::dynamics::Model;
-use crate::sim::integrator::Integrator;
-use crate::sim::so3::{exp, from_euler_zyx};
+use crate::control::reference::Reference;
+use crate::dynamics::Model;
+use crate::integrator::Integrator;
+use crate::so3::{exp, from_euler_zyx};
 
 pub(super) fn crazyflie() -> (VehicleParams, Model) {
     let params = VehicleParams::default();

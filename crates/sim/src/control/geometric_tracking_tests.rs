@@ -6,8 +6,8 @@ use nalgebra::Vector3;
 
 use super::tests::{crazyflie, on_reference};
 use super::*;
-use crate::sim::control::reference::{Reference, YawLaw};
-use crate::sim::integrator::Integrator;
+use crate::control::reference::{Reference, YawLaw};
+use crate::integrator::Integrator;
 
 #[test]
 fn desired_rate_and_its_derivative_are_the_derivatives_of_the_desired_attitude() {
@@ -48,7 +48,7 @@ fn desired_rate_and_its_derivative_are_the_derivatives_of_the_desired_attitude()
             let t = 0.21 * n as f64;
             let (lo, mid, hi) = (desired(t - d), desired(t), desired(t + d));
             let rd_dot = (hi.desired - lo.desired) / (2.0 * d);
-            let wd = crate::sim::so3::vee(&(mid.desired.transpose() * rd_dot));
+            let wd = crate::so3::vee(&(mid.desired.transpose() * rd_dot));
             assert!(
                 (wd - mid.desired_rate).norm() < 1e-8,
                 "t {t}: {wd} vs {}",
@@ -137,8 +137,8 @@ fn default_gains_keep_the_test_paths_inside_the_rotor_limits() {
     // The command on the circle and eight above, turned into rotor speeds by
     // the mixer (the exact inverse of `Wrench::from_rotors`), is met in full
     // strictly inside 0..21,702 rpm (gym-pybullet-drones' Crazyflie limit).
-    use crate::sim::control::mixer::{Mixer, RotorLimits};
-    use crate::sim::rotors::RotorLayout;
+    use crate::control::mixer::{Mixer, RotorLimits};
+    use crate::rotors::RotorLayout;
     let params = VehicleParams::default();
     let gains = GeometricGains::default_for(&params);
     let limits = RotorLimits::CRAZYFLIE_2;

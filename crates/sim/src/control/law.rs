@@ -18,9 +18,9 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::geometric::Flat;
-use crate::sim::dynamics::Wrench;
-use crate::sim::params::VehicleParams;
-use crate::sim::state::State;
+use crate::dynamics::Wrench;
+use crate::params::VehicleParams;
+use crate::state::State;
 
 /// What a law shows at an output sample: the columns of the CSV and the
 /// plots that every tracking law has.
@@ -78,14 +78,14 @@ macro_rules! control_laws {
         impl Law {
             /// Every law's `[controller] type`, in the registry's order.
             pub const NAMES: &'static [&'static str] =
-                &[$(<$module::$law as $crate::sim::control::law::ControlLaw>::NAME),+];
+                &[$(<$module::$law as $crate::control::law::ControlLaw>::NAME),+];
 
             /// The law named `name` with its default gains for `params`.
             pub fn default_named(
                 name: &str,
-                params: &$crate::sim::params::VehicleParams,
+                params: &$crate::params::VehicleParams,
             ) -> Option<Law> {
-                use $crate::sim::control::law::ControlLaw;
+                use $crate::control::law::ControlLaw;
                 $(if name == <$module::$law>::NAME {
                     return Some(Law::$variant(<$module::$law>::default_for(params)));
                 })+
@@ -94,7 +94,7 @@ macro_rules! control_laws {
 
             /// Its `[controller] type`.
             pub fn name(&self) -> &'static str {
-                use $crate::sim::control::law::ControlLaw;
+                use $crate::control::law::ControlLaw;
                 match self {
                     $(Law::$variant(_) => <$module::$law>::NAME,)+
                 }
@@ -102,15 +102,15 @@ macro_rules! control_laws {
 
             /// Names of the gains a `[controller]` table may set.
             pub fn gain_names(&self) -> &'static [&'static str] {
-                use $crate::sim::control::law::ControlLaw;
+                use $crate::control::law::ControlLaw;
                 match self {
                     $(Law::$variant(_) => <$module::$law>::GAINS,)+
                 }
             }
 
-            /// Gain `name`, per axis ([`ControlLaw::gain`](crate::sim::control::law::ControlLaw::gain)).
+            /// Gain `name`, per axis ([`ControlLaw::gain`](crate::control::law::ControlLaw::gain)).
             pub fn gain(&self, name: &str) -> Option<nalgebra::Vector3<f64>> {
-                use $crate::sim::control::law::ControlLaw;
+                use $crate::control::law::ControlLaw;
                 match self {
                     $(Law::$variant(law) => law.gain(name),)+
                 }
@@ -118,34 +118,34 @@ macro_rules! control_laws {
 
             /// Sets gain `name`; false where the law has none of that name.
             pub fn set_gain(&mut self, name: &str, value: nalgebra::Vector3<f64>) -> bool {
-                use $crate::sim::control::law::ControlLaw;
+                use $crate::control::law::ControlLaw;
                 match self {
                     $(Law::$variant(law) => law.set_gain(name, value),)+
                 }
             }
 
-            /// The law's command ([`ControlLaw::command`](crate::sim::control::law::ControlLaw::command)).
+            /// The law's command ([`ControlLaw::command`](crate::control::law::ControlLaw::command)).
             #[inline]
             pub fn command(
                 &mut self,
-                params: &$crate::sim::params::VehicleParams,
-                state: &$crate::sim::state::State,
-                reference: &$crate::sim::control::Flat,
-            ) -> $crate::sim::dynamics::Wrench {
-                use $crate::sim::control::law::ControlLaw;
+                params: &$crate::params::VehicleParams,
+                state: &$crate::state::State,
+                reference: &$crate::control::Flat,
+            ) -> $crate::dynamics::Wrench {
+                use $crate::control::law::ControlLaw;
                 match self {
                     $(Law::$variant(law) => law.command(params, state, reference),)+
                 }
             }
 
-            /// What the law shows ([`ControlLaw::sample`](crate::sim::control::law::ControlLaw::sample)).
+            /// What the law shows ([`ControlLaw::sample`](crate::control::law::ControlLaw::sample)).
             pub fn sample(
                 &self,
-                params: &$crate::sim::params::VehicleParams,
-                state: &$crate::sim::state::State,
-                reference: &$crate::sim::control::Flat,
-            ) -> $crate::sim::control::law::LawSample {
-                use $crate::sim::control::law::ControlLaw;
+                params: &$crate::params::VehicleParams,
+                state: &$crate::state::State,
+                reference: &$crate::control::Flat,
+            ) -> $crate::control::law::LawSample {
+                use $crate::control::law::ControlLaw;
                 match self {
                     $(Law::$variant(law) => law.sample(params, state, reference),)+
                 }
@@ -157,9 +157,9 @@ macro_rules! control_laws {
 #[cfg(test)]
 mod tests {
     use super::super::{GeometricGains, Law, geometric};
-    use crate::sim::control::Flat;
-    use crate::sim::params::VehicleParams;
-    use crate::sim::state::State;
+    use crate::control::Flat;
+    use crate::params::VehicleParams;
+    use crate::state::State;
     use nalgebra::Vector3;
 
     #[test]

@@ -28,9 +28,9 @@
 
 use nalgebra::{Matrix4, Vector4};
 
-use crate::sim::dynamics::Wrench;
-use crate::sim::params::VehicleParams;
-use crate::sim::rotors::RotorLayout;
+use crate::dynamics::Wrench;
+use crate::params::VehicleParams;
+use crate::rotors::RotorLayout;
 
 /// Rotor speed range, rpm. Default 0 to 21,702 rpm (the gym-pybullet-drones
 /// Crazyflie model: 2.25 times hover thrust; `shared/physics.md`).

@@ -4,7 +4,7 @@
 //! (closed forms and splines through timed knots), the mixer from a
 //! commanded thrust and moment to rotor speeds within their limits, the
 //! first-order lag of each rotor's speed behind its command, and the
-//! per-run flight state the run ([`crate::sim::Simulation`]) steps with.
+//! per-run flight state the run ([`crate::Simulation`]) steps with.
 //! No I/O; nothing allocates once a run has started (a spline allocates its
 //! legs when it is built).
 

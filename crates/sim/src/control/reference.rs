@@ -284,7 +284,7 @@ mod tests {
 
     #[test]
     fn spline_reference_is_its_spline_over_its_span_and_the_others_have_none() {
-        use crate::sim::control::spline::{Knot, Spline};
+        use crate::control::spline::{Knot, Spline};
         let knot = |t: f64, north: f64| Knot {
             t,
             position: Vector3::new(north, 0.0, -1.0),

@@ -28,7 +28,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::sim::{RotorLayout, State};
+use crate::{RotorLayout, State};
 
 /// Contact force and moment on the body.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -138,7 +138,7 @@ impl GroundContact {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::VehicleParams;
+    use crate::VehicleParams;
 
     const M: f64 = 0.027;
     const G: f64 = 9.81;

@@ -21,7 +21,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::sim::RotorLayout;
+use crate::RotorLayout;
 
 /// rad/s per rpm: `2 pi / 60`.
 pub const RAD_PER_S_PER_RPM: f64 = std::f64::consts::TAU / 60.0;
@@ -149,7 +149,7 @@ pub fn airspeed_body(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::VehicleParams;
+    use crate::VehicleParams;
 
     const M: f64 = 0.027;
     const G: f64 = 9.81;

@@ -10,7 +10,7 @@
 
 use nalgebra::Vector3;
 
-use crate::sim::{VehicleParams, Wrench, rotors::RotorLayout};
+use crate::{VehicleParams, Wrench, rotors::RotorLayout};
 
 /// Most points an efficiency schedule may have.
 pub const MAX_EFFICIENCY_POINTS: usize = 10_000;
@@ -143,7 +143,7 @@ pub fn degraded_wrench(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::dynamics::Model;
+    use crate::dynamics::Model;
     use nalgebra::Matrix3;
 
     #[test]

@@ -26,7 +26,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::sim::RotorLayout;
+use crate::RotorLayout;
 
 /// Height of each rotor hub above the ground plane `z = ground_z` (NED),
 /// m: `h_i = ground_z - (x + R r_i)_z`, with the centre of mass at `x`
@@ -187,7 +187,7 @@ impl GroundEffect {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::VehicleParams;
+    use crate::VehicleParams;
 
     /// m g and the out-of-ground thrust of one rotor at 0.95 of hover, N
     /// (c_T in N/rpm^2, the crate's own units; the ratio is unit-free).
@@ -290,7 +290,7 @@ mod tests {
     fn a_level_hover_at_95_percent_with_a_little_drag_settles_at_the_equilibrium_height() {
         // 1-D: m zdot' = m g - k(h) 4 T - c zdot (NED, ground at z = 0, h = -z),
         // from 0.1 m at rest, linear body drag c = 0.05 N s/m (decay c/(2m) = 0.93/s).
-        use crate::sim::environment::drag::Drag;
+        use crate::environment::drag::Drag;
         let p = VehicleParams::default();
         let layout = RotorLayout::of(&p);
         let (weight, thrust) = weight_and_thrust_at_95_percent();

@@ -150,7 +150,7 @@ pub fn to_ned(mean: &Vector3<f64>, gust: &Vector3<f64>) -> Vector3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::environment::wind::DrydenParams;
+    use crate::environment::wind::DrydenParams;
 
     fn turbulence(seed: u64) -> Turbulence {
         Turbulence {

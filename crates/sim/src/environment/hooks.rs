@@ -10,9 +10,9 @@
 use nalgebra::Vector3;
 
 use super::surroundings::Surroundings;
-use crate::sim::dynamics::Wrench;
-use crate::sim::integrator::Forcing;
-use crate::sim::state::State;
+use crate::dynamics::Wrench;
+use crate::integrator::Forcing;
+use crate::state::State;
 
 /// Where a step's rotor speeds come from: a function of the offset into
 /// the step and of the (stage) state there.

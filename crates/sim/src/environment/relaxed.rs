@@ -27,9 +27,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::sim::dynamics::Wrench;
-use crate::sim::environment::failure::RotorHealth;
-use crate::sim::{RotorLayout, State, VehicleParams};
+use crate::dynamics::Wrench;
+use crate::environment::failure::RotorHealth;
+use crate::{RotorLayout, State, VehicleParams};
 
 /// Default thrust ratio of the rotor opposite the lost one to each rotor
 /// beside it: the Crazyflie's relaxed hover at about 20 degrees of tilt.

@@ -18,10 +18,10 @@
 
 use super::failure::MAX_EFFICIENCY_POINTS;
 use super::hooks::{Forced, HeldSpeeds, Hooks};
-use crate::sim::dynamics::{Model, Wrench};
-use crate::sim::integrator::Integrator;
-use crate::sim::rotors::{RotorCommand, RotorLayout};
-use crate::sim::state::State;
+use crate::dynamics::{Model, Wrench};
+use crate::integrator::Integrator;
+use crate::rotors::{RotorCommand, RotorLayout};
+use crate::state::State;
 
 /// Most bisection trials that locate one contact instant: 2^-64 of the
 /// step is far below one ulp of the time.
@@ -243,10 +243,10 @@ impl<H: Hooks> Stepper<H> for OpenLoop<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::environment::contact::GroundContact;
-    use crate::sim::environment::surroundings::Surroundings;
-    use crate::sim::environment::{Environment, Ground};
-    use crate::sim::params::VehicleParams;
+    use crate::environment::contact::GroundContact;
+    use crate::environment::surroundings::Surroundings;
+    use crate::environment::{Environment, Ground};
+    use crate::params::VehicleParams;
 
     /// Free fall, exactly, counting its steps.
     struct Falling {

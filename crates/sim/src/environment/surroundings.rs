@@ -23,7 +23,7 @@
 //! The wind acts only through drag: without `drag` a wind changes nothing
 //! in the motion (it is still reported in the samples). Drag and contact
 //! forces enter the translational equation as an inertial force besides
-//! thrust and gravity ([`crate::sim::integrator::Forcing::load_at`]); a
+//! thrust and gravity ([`crate::integrator::Forcing::load_at`]); a
 //! step asks for it through [`super::hooks::Hooks`].
 
 use nalgebra::Vector3;
@@ -34,10 +34,10 @@ use super::ground_effect::hub_heights;
 use super::gusts::Gusts;
 use super::wind::WindError;
 use super::{Environment, EnvironmentSample};
-use crate::sim::dynamics::Wrench;
-use crate::sim::params::VehicleParams;
-use crate::sim::rotors::RotorLayout;
-use crate::sim::state::State;
+use crate::dynamics::Wrench;
+use crate::params::VehicleParams;
+use crate::rotors::RotorLayout;
+use crate::state::State;
 
 pub use super::hooks::{HeldSpeeds, RotorSpeeds};
 
@@ -217,12 +217,12 @@ impl Surroundings {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::environment::contact::GroundContact;
-    use crate::sim::environment::drag::Drag;
-    use crate::sim::environment::failure::RotorHealth;
-    use crate::sim::environment::ground_effect::GroundEffect;
-    use crate::sim::environment::wind::MeanWind;
-    use crate::sim::environment::{Ground, Wind};
+    use crate::environment::contact::GroundContact;
+    use crate::environment::drag::Drag;
+    use crate::environment::failure::RotorHealth;
+    use crate::environment::ground_effect::GroundEffect;
+    use crate::environment::wind::MeanWind;
+    use crate::environment::{Ground, Wind};
 
     const RPM: [f64; 4] = [15_000.0, 14_000.0, 15_500.0, 14_200.0];
 

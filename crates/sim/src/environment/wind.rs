@@ -39,7 +39,7 @@
 
 use nalgebra::Vector3;
 
-use crate::sim::rng::Xoshiro256pp;
+use crate::rng::Xoshiro256pp;
 
 /// Most points a wind schedule may have.
 pub const MAX_WIND_POINTS: usize = 100_000;

@@ -6,8 +6,8 @@ use nalgebra::Vector3;
 use super::MAX_CABLES_PER_RIG;
 use super::solve::solve;
 use super::stages::{Bodies, Frame};
-use crate::sim::cable::{Cable, Phase, elastic_tension};
-use crate::sim::dynamics::Wrench;
+use crate::cable::{Cable, Phase, elastic_tension};
+use crate::dynamics::Wrench;
 
 type V3 = Vector3<f64>;
 

@@ -6,7 +6,7 @@
 //! A load is a point mass with no aerodynamic data of its own: it takes
 //! the environment of the first vehicle (in the rig's order) that a cable
 //! joins it to and that has one: that vehicle's ground (the point-contact
-//! law of [`crate::sim::environment::contact::GroundContact::force`] at the
+//! law of [`crate::environment::contact::GroundContact::force`] at the
 //! load's centre), its wind, and its `[drag]` table's body drag applied
 //! per inertial axis to the load's airspeed `v_L - wind`:
 //! `F = -C_lin v_a - C_quad |v_a| v_a` (a point mass has no attitude, so
@@ -16,12 +16,12 @@
 use nalgebra::Vector3;
 
 use super::stages::{Point, RigForcing};
-use crate::sim::control::{Flight, FlightDrive, StepForcing};
-use crate::sim::dynamics::{Model, Wrench};
-use crate::sim::environment::hooks::{HeldSpeeds, Hooks};
-use crate::sim::environment::surroundings::Surroundings;
-use crate::sim::rotors::{RotorCommand, RotorLayout};
-use crate::sim::state::State;
+use crate::control::{Flight, FlightDrive, StepForcing};
+use crate::dynamics::{Model, Wrench};
+use crate::environment::hooks::{HeldSpeeds, Hooks};
+use crate::environment::surroundings::Surroundings;
+use crate::rotors::{RotorCommand, RotorLayout};
+use crate::state::State;
 
 /// How the bodies of a rig are driven.
 #[derive(Debug, Clone)]

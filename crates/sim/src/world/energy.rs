@@ -7,8 +7,8 @@
 use nalgebra::Vector3;
 
 use super::{WorldSample, WorldSpec};
-use crate::sim::cable::Cable;
-use crate::sim::dynamics::Model;
+use crate::cable::Cable;
+use crate::dynamics::Model;
 
 /// Kinetic energy of every body (translation, and each drone's rotation),
 /// plus gravity's potential `-m g z` (NED, z down), plus the elastic

@@ -4,7 +4,7 @@
 //! on the load `-P q`), `q_c.(vL+ - v+) = 0` for every cable of the taut
 //! set is the system `sum_c' A_cc' P_c' = q_c.(vL - v)` with the matrix
 //! `A` of the tensions ([`super::stages`]). For one cable it is
-//! [`crate::sim::cable::jerk`]: `P = mu q.(vL - v)`, momentum conserved,
+//! [`crate::cable::jerk`]: `P = mu q.(vL - v)`, momentum conserved,
 //! `mu (q.(vL - v))^2 / 2` of energy lost. An impulse that comes out
 //! negative would push: that cable leaves the set (an already taut one
 //! goes slack) and the rest is solved again.
@@ -13,8 +13,8 @@ use nalgebra::Vector3;
 
 use super::MAX_CABLES_PER_RIG;
 use super::stages::{Bodies, Link, solve};
-use crate::sim::cable::{Cable, Phase};
-use crate::sim::dynamics::Model;
+use crate::cable::{Cable, Phase};
+use crate::dynamics::Model;
 
 /// The jerk at the instant the cables marked in `coming` come taut: the
 /// impulses applied to `state`, the cables of the taut set put taut, and

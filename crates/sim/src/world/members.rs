@@ -1,13 +1,13 @@
 //! Which bodies form a rig, and what a rig asks of its spec: the checks
 //! a scenario reader makes up front ([`WorldSpec::check_rigs`]), the same
 //! ones [`super::WorldSimulation`] yields as its first item, a
-//! [`crate::sim::SimError::Rig`], where they fail.
+//! [`crate::SimError::Rig`], where they fail.
 
 use super::{MAX_CABLES_PER_RIG, WorldSpec};
-use crate::sim::control::ControlRate;
-use crate::sim::grid::gcd;
-use crate::sim::integrator::Integrator;
-use crate::sim::run::RunSpec;
+use crate::control::ControlRate;
+use crate::grid::gcd;
+use crate::integrator::Integrator;
+use crate::run::RunSpec;
 
 /// Largest common step grid, Hz, of a rig's sample rate and controller
 /// rates (their lcm): 1 MHz. Rates of 500 and 499 Hz at 60 fps would ask

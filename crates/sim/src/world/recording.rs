@@ -15,9 +15,9 @@
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
-use crate::sim::dynamics::Wrench;
-use crate::sim::environment::EnvironmentSample;
-use crate::sim::state::{Sample, State};
+use crate::dynamics::Wrench;
+use crate::environment::EnvironmentSample;
+use crate::state::{Sample, State};
 
 /// What a quadframe CSV records beyond the pose.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -13,15 +13,15 @@ use super::run::WorldStats;
 use super::stages::{Bodies, Frame, Link, Point, Scratch};
 use super::watch::StepWatch;
 use super::{CableSample, LoadSample, WorldSample, WorldSpec};
-use crate::sim::cable::{Cable, Phase, elastic_tension};
-use crate::sim::control::{Flight, StepForcing};
-use crate::sim::dynamics::{Model, Wrench};
-use crate::sim::environment::hooks::HeldSpeeds;
-use crate::sim::environment::surroundings::Surroundings;
-use crate::sim::grid::GridClock;
-use crate::sim::rotors::RotorLayout;
-use crate::sim::run::{Invariants, RunStats, SimError};
-use crate::sim::state::{Sample, State};
+use crate::cable::{Cable, Phase, elastic_tension};
+use crate::control::{Flight, StepForcing};
+use crate::dynamics::{Model, Wrench};
+use crate::environment::hooks::HeldSpeeds;
+use crate::environment::surroundings::Surroundings;
+use crate::grid::GridClock;
+use crate::rotors::RotorLayout;
+use crate::run::{Invariants, RunStats, SimError};
+use crate::state::{Sample, State};
 
 /// Relative band around a cable's length within which a state counts as
 /// at the length (an initial state, a cable just gone slack).
@@ -219,7 +219,7 @@ impl Rig {
         })
     }
 
-    /// Let `flag` stop the rig, as [`crate::sim::Simulation::with_stop`].
+    /// Let `flag` stop the rig, as [`crate::Simulation::with_stop`].
     pub fn with_stop(mut self, flag: &'static AtomicBool) -> Self {
         self.stop = Some(flag);
         self

@@ -19,7 +19,7 @@
 //! where its end shows an event, the first instant is found by bisection
 //! on the length of the piece (each trial a fresh RKMK4 from the piece's
 //! start, a smooth function of its length) to
-//! [`EVENT_TOLERANCE`](crate::sim::cable::EVENT_TOLERANCE), the rig is
+//! [`EVENT_TOLERANCE`](crate::cable::EVENT_TOLERANCE), the rig is
 //! advanced to it, the switch is made (the joint jerk of
 //! [`super::impulse`], or the phase set slack) and the rest of the piece
 //! goes on. An armed slack cable's first crossing that the piece's end
@@ -37,11 +37,11 @@ use super::MAX_CABLES_PER_RIG;
 use super::impulse::jerk;
 use super::rig::{AT_LENGTH, Rig};
 use super::stages::{Frame, rkmk4};
-use crate::sim::cable::{
+use crate::cable::{
     Cable, EVENT_MAX_ITERATIONS, EVENT_TOLERANCE, Forces, MAX_EVENTS_PER_STEP, PairParams,
     PairState, Phase, taut_instant,
 };
-use crate::sim::control::Flight;
+use crate::control::Flight;
 use nalgebra::Vector3;
 
 /// Which cables switch, at a state.

@@ -10,8 +10,8 @@ use super::recording::Recording;
 use super::rig::Rig;
 use super::watch::{FirstVehicle, StepWatch};
 use super::{CableSample, LoadSample, WorldSample, WorldSpec};
-use crate::sim::run::{RunStats, SimError, Simulation, StepObserver};
-use crate::sim::state::Sample;
+use crate::run::{RunStats, SimError, Simulation, StepObserver};
+use crate::state::Sample;
 
 /// What a world's cables did, over all its rigs (all zero for a world
 /// without cables).
@@ -31,7 +31,7 @@ pub struct WorldStats {
     pub events: u64,
     /// Energy removed by the jerks, J.
     pub energy_lost: f64,
-    /// Steps that met [`crate::sim::cable::MAX_EVENTS_PER_STEP`] events
+    /// Steps that met [`crate::cable::MAX_EVENTS_PER_STEP`] events
     /// and finished without looking for more.
     pub capped_steps: u64,
     /// Time of the first event located, s.
@@ -386,7 +386,7 @@ fn first_sample(spec: &WorldSpec) -> Sample {
         t: 0.0,
         state: run.initial,
         rotor_rpm: [0.0; 4],
-        command: crate::sim::dynamics::Wrench::ZERO,
+        command: crate::dynamics::Wrench::ZERO,
         control: None,
         environment: None,
     }

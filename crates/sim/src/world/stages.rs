@@ -1,5 +1,5 @@
 //! The coupled RKMK4 of a rig: every vehicle's rigid body (its attitude
-//! by the RKMK4 stages of [`crate::sim::Integrator::Rkmk4`]) and every
+//! by the RKMK4 stages of [`crate::Integrator::Rkmk4`]) and every
 //! load's translation, through the same four stages, so that the rig is
 //! fourth order; at each stage the cable tensions of the stage state:
 //!
@@ -24,10 +24,10 @@ use nalgebra::{Matrix3, Vector3};
 use super::MAX_CABLES_PER_RIG;
 pub(super) use super::accel::accelerations;
 pub(super) use super::solve::solve;
-use crate::sim::cable::{Cable, Phase};
-use crate::sim::dynamics::{Model, Wrench};
-use crate::sim::so3::exp;
-use crate::sim::state::State;
+use crate::cable::{Cable, Phase};
+use crate::dynamics::{Model, Wrench};
+use crate::so3::exp;
+use crate::state::State;
 
 type V3 = Vector3<f64>;
 
