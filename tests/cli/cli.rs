@@ -1,9 +1,9 @@
 //! The real binary, run in a temporary folder: CSV output, built-in and
 //! example scenarios, and every kind of bad input.
 
-mod common;
+use crate::common;
 
-use common::{run_in, stderr};
+use common::{refused_parse, refused_scenario, run_in, stderr};
 use std::path::PathBuf;
 
 use quadframe::scenario::Scenario;
@@ -163,29 +163,21 @@ fn every_built_in_and_every_example_file_runs() {
     assert_eq!(files, names.len());
 }
 
-/// Run a scenario file with `body` and expect exit 2 with every needle in
-/// the error.
-fn rejects(body: &str, needles: &[&str]) {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("bad.toml"), body).unwrap();
-    let out = run_in(dir.path(), &["--scenario", "bad.toml", "--csv", "out.csv"]);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{body}\n{err}");
-    for needle in needles {
-        assert!(err.contains(needle), "expected `{needle}` in: {err}");
-    }
-    assert!(!dir.path().join("out.csv").exists(), "no CSV for bad input");
-}
-
 #[test]
 fn toml_syntax_error_names_file_and_line() {
-    rejects("duration = 1.0\nfps = = 3\n", &["bad.toml:2:"]);
+    refused_parse("duration = 1.0\nfps = = 3\n", &["bad.toml:2:"]);
+    // The binary refuses bad input with exit 2 and writes nothing.
+    refused_scenario(
+        "duration = 1.0\nfps = = 3\n",
+        &["--csv", "out.csv"],
+        &["bad.toml:2:"],
+    );
 }
 
 #[test]
 fn unknown_field_is_named_with_the_expected_ones() {
-    rejects("duration = 1.0\nfsp = 30\n", &["bad.toml:2:", "fsp", "fps"]);
-    rejects(
+    refused_parse("duration = 1.0\nfsp = 30\n", &["bad.toml:2:", "fsp", "fps"]);
+    refused_parse(
         "duration = 1.0\n[vehicle]\nmas = 0.03\n",
         &["bad.toml:3:", "mas", "mass"],
     );
@@ -193,11 +185,11 @@ fn unknown_field_is_named_with_the_expected_ones() {
 
 #[test]
 fn wrong_array_length_is_rejected() {
-    rejects(
+    refused_parse(
         "duration = 1.0\n[initial]\nvelocity = [1.0, 2.0]\n",
         &["bad.toml:3:", "3"],
     );
-    rejects(
+    refused_parse(
         "duration = 1.0\n[rotors]\nrpm = [1, 2, 3]\n",
         &["bad.toml:3:", "4"],
     );
@@ -205,7 +197,7 @@ fn wrong_array_length_is_rejected() {
 
 #[test]
 fn non_finite_numbers_are_rejected() {
-    rejects(
+    refused_parse(
         "duration = 1.0\n[initial]\nposition = [0.0, inf, 0.0]\n",
         &[
             "bad.toml:3:",
@@ -213,16 +205,16 @@ fn non_finite_numbers_are_rejected() {
             "entry 2 must be a finite number",
         ],
     );
-    rejects("duration = nan\n", &["bad.toml:1:", "duration", "finite"]);
+    refused_parse("duration = nan\n", &["bad.toml:1:", "duration", "finite"]);
 }
 
 #[test]
 fn non_positive_mass_and_inertia_are_rejected() {
-    rejects(
+    refused_parse(
         "duration = 1.0\n[vehicle]\nmass = 0.0\n",
         &["bad.toml:3:", "vehicle.mass", "greater than zero"],
     );
-    rejects(
+    refused_parse(
         "duration = 1.0\n[vehicle]\ninertia = [1e-5, -1e-5, 1e-5]\n",
         &[
             "bad.toml:3:",
@@ -234,7 +226,7 @@ fn non_positive_mass_and_inertia_are_rejected() {
 
 #[test]
 fn inertia_violating_the_triangle_inequality_is_rejected() {
-    rejects(
+    refused_parse(
         "duration = 1.0\n[vehicle]\ninertia = [1e-5, 1e-5, 3e-5]\n",
         &["bad.toml:3:", "triangle inequality", "J3"],
     );
@@ -242,35 +234,35 @@ fn inertia_violating_the_triangle_inequality_is_rejected() {
 
 #[test]
 fn bad_timing_is_rejected() {
-    rejects(
+    refused_parse(
         "duration = 1.0\ndt = 0.0\n",
         &["bad.toml:2:", "dt", "greater than zero"],
     );
-    rejects("duration = 1.0\ndt = -0.001\n", &["bad.toml:2:", "dt"]);
-    rejects("duration = 0.0\n", &["bad.toml:1:", "duration"]);
-    rejects("duration = -1.0\n", &["bad.toml:1:", "duration"]);
-    rejects(
+    refused_parse("duration = 1.0\ndt = -0.001\n", &["bad.toml:2:", "dt"]);
+    refused_parse("duration = 0.0\n", &["bad.toml:1:", "duration"]);
+    refused_parse("duration = -1.0\n", &["bad.toml:1:", "duration"]);
+    refused_parse(
         "duration = 1e9\n",
         &["bad.toml:1:", "duration", "1e9 s", "86400 s", "one day"],
     );
-    rejects(
+    refused_parse(
         "duration = 1.0\nfps = 0\n",
         &["bad.toml:2:", "fps", "from 1"],
     );
-    rejects("fps = 30\n", &["bad.toml", "duration"]);
+    refused_parse("fps = 30\n", &["bad.toml", "duration"]);
 }
 
 #[test]
 fn improper_rotations_are_rejected() {
-    rejects(
+    refused_parse(
         "duration = 1.0\n[initial]\nrotation = [[1,0,0],[0,1,0],[0,0.1,1]]\n",
         &["bad.toml:3:", "initial.rotation", "not orthonormal"],
     );
-    rejects(
+    refused_parse(
         "duration = 1.0\n[initial]\nrotation = [[1,0,0],[0,1,0],[0,0,-1]]\n",
         &["bad.toml:3:", "initial.rotation", "determinant"],
     );
-    rejects(
+    refused_parse(
         "duration = 1.0\n[initial]\nrotation = [[1,0,0],[0,1,0],[0,0,1]]\neuler_deg = [0, 0, 0]\n",
         &["bad.toml:3:", "not both"],
     );
@@ -289,15 +281,15 @@ fn a_nearly_orthonormal_rotation_is_accepted_and_made_exact() {
 
 #[test]
 fn negative_rpm_is_rejected() {
-    rejects(
+    refused_parse(
         "duration = 1.0\n[rotors]\nrpm = [1000, -5, 1000, 1000]\n",
         &["bad.toml:3:", "rotors.rpm", "rotor 2", "negative"],
     );
-    rejects(
+    refused_parse(
         "duration = 1.0\n[[rotors.schedule]]\nt = 0.0\nrpm = [1, 1, 1, 1]\n[[rotors.schedule]]\nt = 0.5\nrpm = [1, -1, 1, 1]\n",
         &["bad.toml:7:", "rotors.schedule.rpm", "negative"],
     );
-    rejects(
+    refused_parse(
         "duration = 1.0\n[[rotors.schedule]]\nt = 0.5\nrpm = [1, 1, 1, 1]\n[[rotors.schedule]]\nt = 0.2\nrpm = [1, 1, 1, 1]\n",
         &["bad.toml:6:", "increasing"],
     );
@@ -305,7 +297,7 @@ fn negative_rpm_is_rejected() {
 
 #[test]
 fn unknown_integrator_is_rejected_in_files_and_flags() {
-    rejects(
+    refused_parse(
         "duration = 1.0\nintegrator = \"rk4\"\n",
         &["bad.toml:2:", "rk4", "rkmk4, lie-euler, lgvi"],
     );

@@ -5,9 +5,9 @@
 //! their end through the library. Over 400 lines: it is a list of cases,
 //! one per bad input the format refuses, and reads best in one place.
 
-mod common;
+use crate::common;
 
-use common::{run_in, stderr};
+use common::{refused_parse, refused_scenario, run_in, stderr};
 
 /// A closed-loop scenario that is accepted: the base the bad cases edit.
 const GOOD: &str = "duration = 0.5\n\
@@ -19,27 +19,6 @@ position = [0, 0, -1]\n";
 
 /// The closed-loop built-ins.
 const BUILT_INS: [&str; 5] = ["hold", "circle", "figure-eight", "waypoints", "recover"];
-
-/// Write `body` as `bad.toml` in a fresh temporary folder, run it with
-/// `args` and `--csv c.csv`, expect exit 2 with every needle in the
-/// message and nothing written.
-fn refused(body: &str, args: &[&str], needles: &[&str]) -> String {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("bad.toml"), body).unwrap();
-    let mut all = vec!["--scenario", "bad.toml", "--csv", "c.csv"];
-    all.extend_from_slice(args);
-    let out = run_in(dir.path(), &all);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{body}\n{err}");
-    for needle in needles {
-        assert!(
-            err.contains(needle),
-            "expected `{needle}` in: {err}\n{body}"
-        );
-    }
-    assert_eq!(common::names(dir.path()), ["bad.toml"], "nothing written");
-    err
-}
 
 /// `GOOD` with `line` added at the end of the `[controller]` table (line 4).
 fn with_controller_line(line: &str) -> String {
@@ -56,16 +35,12 @@ fn the_good_closed_loop_file_runs() {
 
 #[test]
 fn an_unknown_controller_field_or_type_is_named() {
-    refused(&with_controller_line("kq = 1"), &[], &["bad.toml:4:", "kq"]);
-    refused(
-        &GOOD.replace("\"geometric\"", "\"pid\""),
-        &[],
-        &["bad.toml:3:8", "`controller.type`", "\"pid\"", "geometric"],
+    refused_parse(&with_controller_line("kq = 1"), &["bad.toml:4:", "kq"]);
+    refused_parse(
+        &GOOD.replace("\"geometric\"", "\"pid\""), &["bad.toml:3:8", "`controller.type`", "\"pid\"", "geometric"],
     );
-    refused(
-        &GOOD.replace("type = \"geometric\"\n", ""),
-        &[],
-        &["bad.toml:", "controller", "type"],
+    refused_parse(
+        &GOOD.replace("type = \"geometric\"\n", ""), &["bad.toml:", "controller", "type"],
     );
 }
 
@@ -83,16 +58,12 @@ fn a_gain_that_is_not_positive_finite_and_bounded_is_refused() {
         ("kr = 1e13", "controller.kr", "1e12 N m"),
         ("kx = 1e10", "controller.kx", "1e9 N/m"),
     ] {
-        refused(
-            &with_controller_line(line),
-            &[],
-            &["bad.toml:4:6", &format!("`{field}`"), needle],
+        refused_parse(
+            &with_controller_line(line), &["bad.toml:4:6", &format!("`{field}`"), needle],
         );
     }
-    refused(
-        &with_controller_line("kx = [1, 2]"),
-        &[],
-        &["bad.toml:4:", "`controller.kx`", "3 numbers", "2 entries"],
+    refused_parse(
+        &with_controller_line("kx = [1, 2]"), &["bad.toml:4:", "`controller.kx`", "3 numbers", "2 entries"],
     );
 }
 
@@ -104,10 +75,8 @@ fn a_rate_that_is_not_a_whole_number_of_hertz_or_continuous_is_refused() {
         ("rate = 500.5", "whole number"),
         ("rate = \"fast\"", "\"continuous\""),
     ] {
-        refused(
-            &with_controller_line(line),
-            &[],
-            &["bad.toml:4:8", "`controller.rate`", needle],
+        refused_parse(
+            &with_controller_line(line), &["bad.toml:4:8", "`controller.rate`", needle],
         );
     }
 }
@@ -115,20 +84,16 @@ fn a_rate_that_is_not_a_whole_number_of_hertz_or_continuous_is_refused() {
 #[test]
 fn a_continuous_law_with_lgvi_or_a_motor_lag_is_refused() {
     let continuous = with_controller_line("rate = \"continuous\"");
-    refused(
-        &format!("integrator = \"lgvi\"\n{continuous}"),
-        &[],
-        &["bad.toml:1:14", "`integrator`", "lgvi", "continuous"],
+    refused_parse(
+        &format!("integrator = \"lgvi\"\n{continuous}"), &["bad.toml:1:14", "`integrator`", "lgvi", "continuous"],
     );
-    refused(
+    refused_scenario(
         &continuous,
-        &["--integrator", "lgvi"],
+        &["--csv", "c.csv", "--integrator", "lgvi"],
         &["--integrator", "continuous"],
     );
-    refused(
-        &with_controller_line("rate = \"continuous\"\nmotor_time_constant = 0.05"),
-        &[],
-        &[
+    refused_parse(
+        &with_controller_line("rate = \"continuous\"\nmotor_time_constant = 0.05"), &[
             "bad.toml:4:8",
             "`controller.rate`",
             "instant motors",
@@ -139,48 +104,36 @@ fn a_continuous_law_with_lgvi_or_a_motor_lag_is_refused() {
 
 #[test]
 fn rotor_limits_out_of_order_or_bounds_are_refused() {
-    refused(
-        &with_controller_line("min_rpm = 5000\nmax_rpm = 4000"),
-        &[],
-        &[
+    refused_parse(
+        &with_controller_line("min_rpm = 5000\nmax_rpm = 4000"), &[
             "bad.toml:5:11",
             "`controller.max_rpm`",
             "4000 rpm",
             "5000 rpm",
         ],
     );
-    refused(
-        &with_controller_line("max_rpm = 2e6"),
-        &[],
-        &["bad.toml:4:11", "`controller.max_rpm`", "1e6 rpm"],
+    refused_parse(
+        &with_controller_line("max_rpm = 2e6"), &["bad.toml:4:11", "`controller.max_rpm`", "1e6 rpm"],
     );
-    refused(
-        &with_controller_line("min_rpm = -1"),
-        &[],
-        &["bad.toml:4:11", "`controller.min_rpm`", "negative"],
+    refused_parse(
+        &with_controller_line("min_rpm = -1"), &["bad.toml:4:11", "`controller.min_rpm`", "negative"],
     );
-    refused(
-        &with_controller_line("motor_time_constant = 0"),
-        &[],
-        &[
+    refused_parse(
+        &with_controller_line("motor_time_constant = 0"), &[
             "bad.toml:4:23",
             "`controller.motor_time_constant`",
             "greater than zero",
         ],
     );
-    refused(
-        &with_controller_line("initial_rpm = [1, 1, 1, 1]"),
-        &[],
-        &[
+    refused_parse(
+        &with_controller_line("initial_rpm = [1, 1, 1, 1]"), &[
             "bad.toml:4:15",
             "`controller.initial_rpm`",
             "motor_time_constant",
         ],
     );
-    refused(
-        &with_controller_line("motor_time_constant = 0.05\ninitial_rpm = [1, 1, 30000, 1]"),
-        &[],
-        &[
+    refused_parse(
+        &with_controller_line("motor_time_constant = 0.05\ninitial_rpm = [1, 1, 30000, 1]"), &[
             "bad.toml:5:15",
             "`controller.initial_rpm`",
             "rotor 3",
@@ -194,21 +147,17 @@ fn a_rate_whose_update_grid_makes_the_run_too_long_is_named() {
     // fps 9973 (prime) and 500 Hz: lcm 4,986,500 steps a second, 8.6e10 in
     // a day, where the open-loop run would take 9973 x 86400 = 8.6e8.
     let long = GOOD.replace("duration = 0.5", "duration = 86400\nfps = 9973");
-    refused(
+    refused_parse(
         &with_controller_line("rate = 500")
-            .replace("duration = 0.5", "duration = 86400\nfps = 9973"),
-        &[],
-        &[
+            .replace("duration = 0.5", "duration = 86400\nfps = 9973"), &[
             "bad.toml:5:8",
             "`controller.rate`",
             "integration steps",
             "--allow-long-run",
         ],
     );
-    refused(
-        &long,
-        &[],
-        &[
+    refused_parse(
+        &long, &[
             "bad.toml:3:1",
             "`controller.rate (default 500 Hz)`",
             "integration steps",
@@ -218,10 +167,8 @@ fn a_rate_whose_update_grid_makes_the_run_too_long_is_named() {
 
 #[test]
 fn controller_and_reference_come_together_and_without_rotors() {
-    refused(
-        &format!("{GOOD}[rotors]\nrpm = [0, 0, 0, 0]\n"),
-        &[],
-        &[
+    refused_parse(
+        &format!("{GOOD}[rotors]\nrpm = [0, 0, 0, 0]\n"), &[
             "bad.toml:2:",
             "`controller`",
             "[rotors]",
@@ -230,25 +177,21 @@ fn controller_and_reference_come_together_and_without_rotors() {
         ],
     );
     let alone = GOOD.split("[reference]").next().unwrap();
-    refused(alone, &[], &["bad.toml:2:", "`controller`", "[reference]"]);
+    refused_parse(alone, &["bad.toml:2:", "`controller`", "[reference]"]);
     let reference = format!(
         "duration = 0.5\n[reference]{}",
         GOOD.split("[reference]").nth(1).unwrap()
     );
-    refused(
-        &reference,
-        &[],
-        &["bad.toml:2:", "`reference`", "[controller]"],
+    refused_parse(
+        &reference, &["bad.toml:2:", "`reference`", "[controller]"],
     );
 }
 
 #[test]
 fn a_vehicle_the_mixer_cannot_serve_is_named_at_the_controller() {
     for coefficient in ["thrust_coefficient", "moment_coefficient"] {
-        refused(
-            &format!("{GOOD}[vehicle]\n{coefficient} = 0\n"),
-            &[],
-            &["bad.toml:2:", "`controller`", "mixer", "c_T"],
+        refused_parse(
+            &format!("{GOOD}[vehicle]\n{coefficient} = 0\n"), &["bad.toml:2:", "`controller`", "mixer", "c_T"],
         );
     }
 }
@@ -322,29 +265,23 @@ altitude = 1.0\n";
             &["bad.toml:9:", "hue"],
         ),
     ] {
-        refused(&circle.replace(from, to), &[], needles);
+        refused_parse(&circle.replace(from, to), needles);
     }
     let eight = circle
         .replace("\"circle\"", "\"figure-eight\"")
         .replace("radius = 1.0", "half_length = 1.0\nhalf_width = -0.5");
-    refused(
-        &eight,
-        &[],
-        &[
+    refused_parse(
+        &eight, &[
             "bad.toml:7:14",
             "`reference.half_width`",
             "greater than zero",
         ],
     );
-    refused(
-        &GOOD.replace("position = [0, 0, -1]", "position = [0, 0, 1e7]"),
-        &[],
-        &["bad.toml:6:12", "`reference.position`", "entry 3"],
+    refused_parse(
+        &GOOD.replace("position = [0, 0, -1]", "position = [0, 0, 1e7]"), &["bad.toml:6:12", "`reference.position`", "entry 3"],
     );
-    refused(
-        &GOOD.replace("position = [0, 0, -1]\n", ""),
-        &[],
-        &[
+    refused_parse(
+        &GOOD.replace("position = [0, 0, -1]\n", ""), &[
             "bad.toml:5:8",
             "`reference.position` is missing",
             "setpoint",
@@ -451,28 +388,22 @@ yaw_deg = 30\n";
     std::fs::write(ok.path().join("w.toml"), base).unwrap();
     let out = run_in(ok.path(), &["--scenario", "w.toml", "--csv", "c.csv"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    refused(
-        &base.replace("t = 2.0", "t = 0.0"),
-        &[],
-        &[
+    refused_parse(
+        &base.replace("t = 2.0", "t = 0.0"), &[
             "bad.toml:10:5",
             "`reference.waypoint` entry 2",
             "increasing time",
         ],
     );
-    refused(
-        &base.replace("position = [1, 0, -1]", "position = [1, 0]"),
-        &[],
-        &["bad.toml:11:", "reference.waypoint.position", "3 numbers"],
+    refused_parse(
+        &base.replace("position = [1, 0, -1]", "position = [1, 0]"), &["bad.toml:11:", "reference.waypoint.position", "3 numbers"],
     );
     let one = base
         .split("[[reference.waypoint]]\nt = 2.0")
         .next()
         .unwrap();
-    refused(
-        one,
-        &[],
-        &[
+    refused_parse(
+        one, &[
             "bad.toml:6:",
             "`reference.waypoint` has 1 entries",
             "at least 2",
@@ -485,10 +416,8 @@ yaw_deg = 30\n";
         "{}{many}",
         base.split("[[reference.waypoint]]").next().unwrap()
     );
-    refused(
-        &too_many,
-        &[],
-        &[
+    refused_parse(
+        &too_many, &[
             "bad.toml:6:",
             "`reference.waypoint`",
             "10001 entries",
@@ -505,41 +434,31 @@ samples = [[0, 0, 0, -1, 0], [1, 0.5, 0, -1, 10], [2, 1, 0, -1, 20]]\n";
     std::fs::write(ok.path().join("s.toml"), samples).unwrap();
     let out = run_in(ok.path(), &["--scenario", "s.toml", "--csv", "c.csv"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    refused(
-        &samples.replace("[2, 1, 0", "[1, 1, 0"),
-        &[],
-        &[
+    refused_parse(
+        &samples.replace("[2, 1, 0", "[1, 1, 0"), &[
             "bad.toml:6:",
             "`reference.samples` entry 3",
             "increasing time",
         ],
     );
-    refused(
-        &samples.replace("[1, 0.5, 0, -1, 10]", "[1, 0.5, 0, -1]"),
-        &[],
-        &["bad.toml:6:", "reference.samples", "5 numbers", "4 entries"],
+    refused_parse(
+        &samples.replace("[1, 0.5, 0, -1, 10]", "[1, 0.5, 0, -1]"), &["bad.toml:6:", "reference.samples", "5 numbers", "4 entries"],
     );
-    refused(
-        &samples.replace("[1, 0.5, 0, -1, 10]", "[-1, 0.5, 0, -1, 10]"),
-        &[],
-        &[
+    refused_parse(
+        &samples.replace("[1, 0.5, 0, -1, 10]", "[-1, 0.5, 0, -1, 10]"), &[
             "bad.toml:6:",
             "`reference.samples` row 2 column 1",
             "negative",
         ],
     );
-    refused(
-        &samples.replace(", [1, 0.5, 0, -1, 10], [2, 1, 0, -1, 20]", ""),
-        &[],
-        &["bad.toml:6:11", "`reference.samples` has 1 entries"],
+    refused_parse(
+        &samples.replace(", [1, 0.5, 0, -1, 10], [2, 1, 0, -1, 20]", ""), &["bad.toml:6:11", "`reference.samples` has 1 entries"],
     );
-    refused(
+    refused_parse(
         &samples.replace(
             "[1, 0.5, 0, -1, 10], [2, 1, 0, -1, 20]",
             "[1, 1e5, 0, -1, 10]",
-        ),
-        &[],
-        &[
+        ), &[
             "bad.toml:4:",
             "`reference`",
             "at t = ",
@@ -560,19 +479,15 @@ type = \"circle\"\n\
 radius = 1.0\n\
 period = 0.5\n\
 altitude = 1.0\n";
-    refused(
-        fast,
-        &[],
-        &["bad.toml:4:1", "`reference`", "at t = ", "4.27", "0.5950 N"],
+    refused_parse(
+        fast, &["bad.toml:4:1", "`reference`", "at t = ", "4.27", "0.5950 N"],
     );
     // A lower max_rpm makes even hovering impossible.
-    refused(
+    refused_parse(
         &GOOD.replace(
             "type = \"geometric\"",
             "type = \"geometric\"\nmax_rpm = 10000",
-        ),
-        &[],
-        &[
+        ), &[
             "bad.toml:5:1",
             "0.2649 N",
             "0.1263 N",
@@ -656,9 +571,7 @@ type = \"geometric\"\n\
 [reference]\n\
 type = \"samples\"\n\
 samples = [[0, 0, 0, 0, 0], [1e-9, 1000, 0, 0, 0]]\n";
-    refused(
-        jump,
-        &[],
-        &["bad.toml:4:1", "`reference`", "e20 N", "0.5950 N"],
+    refused_parse(
+        jump, &["bad.toml:4:1", "`reference`", "e20 N", "0.5950 N"],
     );
 }

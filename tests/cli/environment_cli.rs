@@ -3,9 +3,9 @@
 //! a world sharing its ground; and, through `--csv`, each table's effect
 //! on a short run.
 
-mod common;
+use crate::common;
 
-use common::{refused_scenario as refused, run_in, stderr};
+use common::{refused_parse, refused_scenario as refused, run_in, stderr};
 use quadframe::scenario::Scenario;
 
 #[test]
@@ -122,12 +122,15 @@ fn every_bad_environment_value_is_refused_at_its_line_naming_its_field() {
         ),
     ];
     for (body, needle) in cases {
-        refused(
-            &format!("duration = 0.5\n{body}"),
-            &["--csv", "out.csv"],
-            &[needle],
-        );
+        refused_parse(&format!("duration = 0.5\n{body}"), &[needle]);
     }
+    // The binary refuses them with exit 2 and writes nothing.
+    let (body, needle) = cases[0];
+    refused(
+        &format!("duration = 0.5\n{body}"),
+        &["--csv", "out.csv"],
+        &[needle],
+    );
 }
 
 #[test]
@@ -151,10 +154,8 @@ fn a_world_has_one_ground_and_wind_and_its_vehicles_their_own_drag() {
     assert!(out.status.success(), "{}", stderr(&out));
     // A vehicle's own ground is refused: the ground is the world's.
     let own = "duration = 0.5\n[[vehicle]]\nname = \"a\"\n[vehicle.ground]\nheight = 1\n";
-    refused(
-        own,
-        &[],
-        &["bad.toml:4:1: vehicle \"a\": `vehicle.ground`: the ground is the world's"],
+    refused_parse(
+        own, &["bad.toml:4:1: vehicle \"a\": `vehicle.ground`: the ground is the world's"],
     );
 }
 
@@ -383,18 +384,14 @@ fn a_relaxed_hover_started_in_the_ground_or_with_its_own_failures_is_refused() {
     // checked against the ground before `[relaxed_hover]` set it.
     let inside = "duration = 0.5\n[relaxed_hover]\nlost_rotor = 2\nposition = [0, 0, 1]\n\
         [ground]\nheight = 0.5\n";
-    refused(
-        inside,
-        &[],
-        &["bad.toml:6:10: `ground.height`: the vehicle starts in the ground"],
+    refused_parse(
+        inside, &["bad.toml:6:10: `ground.height`: the vehicle starts in the ground"],
     );
     // Symptom: a [[rotor_failure]] beside a relaxed hover was silently
     // dropped. Cause: the relaxed hover sets the rotors' health itself.
     let both = "duration = 0.5\n[relaxed_hover]\nlost_rotor = 2\n\
         [[rotor_failure]]\nt = 0\nrotor = 1\nefficiency = 0\n";
-    refused(
-        both,
-        &[],
-        &["bad.toml:4:1: `rotor_failure`: `[relaxed_hover]` (line 2)"],
+    refused_parse(
+        both, &["bad.toml:4:1: `rotor_failure`: `[relaxed_hover]` (line 2)"],
     );
 }

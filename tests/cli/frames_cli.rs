@@ -1,17 +1,11 @@
 //! `--frames` through the real binary: the files it writes and its errors.
 
-mod common;
+use crate::common;
 
-use common::{names, run_in, stderr};
+use common::{names, run_in, run_in_temp as quadframe, stderr};
 
 use std::path::Path;
 use std::process::{Output, Stdio};
-
-/// Run the binary in a fresh temporary folder (never the checkout).
-fn quadframe(args: &[&str]) -> Output {
-    let dir = tempfile::tempdir().unwrap();
-    run_in(dir.path(), args)
-}
 
 #[test]
 fn every_frame_exists_decodes_and_has_the_requested_size() {

@@ -5,13 +5,13 @@
 //! adapter, a pipe reader that goes away. Each is refused or handled
 //! before any work, or ends cleanly.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-use common::{SmallDisk, bin, frame_files, names, run_in, stderr};
+use common::{SmallDisk, bin, frame_files, names, run_code as refused, run_in, stderr};
 
 #[test]
 fn a_run_that_cannot_fit_on_its_disk_is_refused_before_any_work() {
@@ -149,12 +149,6 @@ fn stdout_and_stderr_on_a_full_disk_do_not_panic_the_run() {
     assert_eq!(status.code(), Some(0));
     assert_eq!(frame_files(&dir.path().join("x")).len(), 31);
     drop(disk);
-}
-
-/// Exit code and stderr of a run in `dir`.
-fn refused(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
-    let out = run_in(dir, args);
-    (out.status.code(), stderr(&out))
 }
 
 #[test]

@@ -5,21 +5,13 @@
 //! Every FIFO is made inside the test's temporary folder; no test opens a
 //! device, and every child that could block is waited for with a timeout.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{SmallDisk, bin, names, refused_scenario, run_in, stderr, wait_within};
-
-fn mkfifo(path: &Path) {
-    let status = std::process::Command::new("mkfifo")
-        .arg(path)
-        .status()
-        .unwrap();
-    assert!(status.success(), "mkfifo {}", path.display());
-}
+use common::{SmallDisk, bin, mkfifo, names, refused_parse, run_in, stderr, wait_within};
 
 /// Start quadframe with `args` in `dir`, its streams piped.
 fn spawn_in(dir: &Path, args: &[&str]) -> Child {
@@ -229,10 +221,8 @@ fn turbulence_seeds_past_2_63_are_refused_not_clamped() {
         "18446744073709551615",
         "18446744073709551616",
     ] {
-        refused_scenario(
-            &body(seed),
-            &["--csv", "x.csv"],
-            &["wind.turbulence.seed", "the largest whole number accepted"],
+        refused_parse(
+            &body(seed), &["wind.turbulence.seed", "the largest whole number accepted"],
         );
     }
     let dir = tempfile::tempdir().unwrap();
@@ -255,10 +245,8 @@ fn a_ground_effect_clip_far_below_the_rotor_is_refused_not_flown() {
         let body = format!(
             "duration = 1.0\n[rotors]\nrpm = [14000, 14000, 14000, 14000]\n[ground]\nheight = 0.0\n[ground_effect]\nclip_height = {clip}\n"
         );
-        refused_scenario(
-            &body,
-            &["--csv", "x.csv"],
-            &[
+        refused_parse(
+            &body, &[
                 "ground_effect.clip_height",
                 "thrust factor at the clip",
                 "at least",

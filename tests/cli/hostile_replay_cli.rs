@@ -4,7 +4,7 @@
 //! refusal of a world's long-form CSV, and a mapping file's message cut
 //! to size. Everything is written inside the test's temporary folder.
 
-mod common;
+use crate::common;
 
 use common::{run_ok as ok, run_refused as refused};
 

@@ -3,7 +3,7 @@
 //! whose table would replace its own sweep file. Every child that could
 //! block is waited for with a timeout.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Stdio;

@@ -1,8 +1,8 @@
 //! The streaming pipeline through the real binary: each output kind
 //! decoded, the time window, the default output, failures on the way out,
-//! and flat memory (stop signals: `tests/signals_cli.rs`).
+//! and flat memory (stop signals: `tests/cli/signals_cli.rs`).
 
-mod common;
+use crate::common;
 
 use common::media::{gif_delays, have_ffmpeg, probe};
 use common::{bin, frame_files, names, run_in, stderr};

@@ -1,9 +1,9 @@
 //! The `[relaxed_hover]` scenario table and the `relaxed-hover` built-in
 //! (issue 12, item 5), through the real binary in a temporary folder.
 
-mod common;
+use crate::common;
 
-use common::{refused_scenario as refused, run_in, stderr};
+use common::{refused_parse, refused_scenario as refused, run_in, stderr};
 
 /// The CSV at `path`: its header and its rows as numbers.
 fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
@@ -71,26 +71,18 @@ fn a_bad_relaxed_hover_table_is_refused_with_its_line() {
             "5",
         ],
     );
-    refused(
-        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nratio = -1\n",
-        &[],
-        &["bad.toml:4:9", "`relaxed_hover.ratio`", "-1"],
+    refused_parse(
+        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nratio = -1\n", &["bad.toml:4:9", "`relaxed_hover.ratio`", "-1"],
     );
     // Mueller & D'Andrea's own ratio needs aerodynamic yaw drag this model lacks.
-    refused(
-        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nratio = 0.5\n",
-        &[],
-        &["bad.toml:4:9", "`relaxed_hover`", "no relaxed hover", "rpm"],
+    refused_parse(
+        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nratio = 0.5\n", &["bad.toml:4:9", "`relaxed_hover`", "no relaxed hover", "rpm"],
     );
-    refused(
-        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nmax_rpm = 20000\n",
-        &[],
-        &["bad.toml:2:1", "rotor 4 would need", "20000 rpm"],
+    refused_parse(
+        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nmax_rpm = 20000\n", &["bad.toml:2:1", "rotor 4 would need", "20000 rpm"],
     );
-    refused(
-        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nspeed = 3\n",
-        &[],
-        &["bad.toml:4:1", "relaxed_hover", "speed"],
+    refused_parse(
+        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nspeed = 3\n", &["bad.toml:4:1", "relaxed_hover", "speed"],
     );
 }
 
@@ -106,10 +98,8 @@ fn relaxed_hover_with_the_tables_it_replaces_is_refused_naming_both() {
     ] {
         let key = &other[1..other.find(']').unwrap()];
         let body = format!("duration = 1.0\n{other}{TABLE}");
-        let err = refused(
-            &body,
-            &[],
-            &[
+        let err = refused_parse(
+            &body, &[
                 &format!("bad.toml:{line}:"),
                 &format!("`{key}`"),
                 &format!("`[relaxed_hover]` (line {})", other.lines().count() + 2),
@@ -120,9 +110,7 @@ fn relaxed_hover_with_the_tables_it_replaces_is_refused_naming_both() {
     let world = format!(
         "duration = 1.0\n{TABLE}[[vehicle]]\nname = \"a\"\n[vehicle.rotors]\nrpm = [0, 0, 0, 0]\n"
     );
-    refused(
-        &world,
-        &[],
-        &["bad.toml:", "`[relaxed_hover]` (line 2)", "[[vehicle]]"],
+    refused_parse(
+        &world, &["bad.toml:", "`[relaxed_hover]` (line 2)", "[[vehicle]]"],
     );
 }

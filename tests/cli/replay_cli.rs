@@ -4,7 +4,7 @@
 //! and column. (Over 400 lines: the whole of the replay's face, one
 //! helper set; the library's own tests are in src/replay.)
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 
@@ -41,28 +41,6 @@ fn ry(deg: f64) -> Matrix3<f64> {
     Rotation3::from_axis_angle(&Vector3::y_axis(), deg.to_radians()).into_inner()
 }
 
-/// Mean per-channel difference and the 99.7th percentile of the
-/// per-pixel largest one: the golden test's measures (tests/golden.rs).
-fn difference(a: &[u8], b: &[u8]) -> (f64, u8) {
-    let mut histogram = [0u64; 256];
-    let mut sum = 0u64;
-    for (pa, pb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
-        let d: [u8; 3] = std::array::from_fn(|c| pa[c].abs_diff(pb[c]));
-        sum += d.iter().map(|&v| u64::from(v)).sum::<u64>();
-        histogram[usize::from(d.into_iter().max().unwrap_or(0))] += 1;
-    }
-    let pixels: u64 = histogram.iter().sum();
-    let mut seen = 0;
-    let percentile = histogram
-        .iter()
-        .position(|n| {
-            seen += n;
-            seen as f64 >= 0.997 * pixels as f64
-        })
-        .unwrap_or(255);
-    (sum as f64 / (3 * pixels.max(1)) as f64, percentile as u8)
-}
-
 /// Every frame of `a` against the one of the same name in `b`, within the
 /// golden tolerance (mean at most 0.45, 99.7th percentile at most 48).
 fn assert_same_frames(a: &Path, b: &Path) {
@@ -73,7 +51,7 @@ fn assert_same_frames(a: &Path, b: &Path) {
         let x = image::open(a.join(&name)).unwrap().to_rgba8();
         let y = image::open(b.join(&name)).unwrap().to_rgba8();
         assert_eq!(x.dimensions(), y.dimensions(), "{name}");
-        let (mean, p997) = difference(x.as_raw(), y.as_raw());
+        let (mean, p997, _) = common::difference(x.as_raw(), y.as_raw());
         assert!(
             mean <= 0.45 && p997 <= 48,
             "{name}: mean {mean}, p99.7 {p997}"

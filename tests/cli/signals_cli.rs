@@ -1,7 +1,7 @@
 //! Stop signals through the real binary: SIGINT and SIGTERM mid-run leave
 //! only complete files, a finished video and a manifest that says so.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Child, Output, Stdio};

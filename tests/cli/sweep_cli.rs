@@ -4,14 +4,15 @@
 //! each in its own temporary folder. (Longer than 400 lines: the issue's
 //! list of tests, kept together with their shared scenarios.)
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{bin, run_in, stderr};
+use common::{assert_success as ok, bin, run_in, stderr};
+use quadframe::sweep::Sweep;
 
 /// An open-loop tumble; `W1` and `V1` are replaced for the one-by-one runs.
 const TUMBLE: &str = r#"name = "base"
@@ -39,10 +40,6 @@ position = [RX, 0.0, -1.0]
 
 fn write(dir: &Path, name: &str, text: &str) {
     std::fs::write(dir.join(name), text).unwrap();
-}
-
-fn ok(out: &Output) {
-    assert_eq!(out.status.code(), Some(0), "{}", stderr(out));
 }
 
 /// A table's rows as column name -> cell maps, in order.
@@ -385,18 +382,23 @@ fn bad_sweep_files_exit_2_naming_the_file_line_and_field() {
             "varied twice",
         ),
     ];
+    let text = |axis: &str| format!("scenario = \"base.toml\"\n[[grid]]\n{axis}\n");
     for (axis, place, what) in cases {
-        write(
-            d,
-            "sweep.toml",
-            &format!("scenario = \"base.toml\"\n[[grid]]\n{axis}\n"),
-        );
-        let out = run_in(d, &["sweep", "sweep.toml", "--out", "s"]);
-        assert_eq!(out.status.code(), Some(2), "{axis}: {}", stderr(&out));
-        let err = stderr(&out);
+        // The sweep file as the binary reads it, beside its base scenario.
+        let err = match Sweep::parse("sweep.toml", &text(axis), "sweep", Some(d)) {
+            Ok(_) => panic!("accepted: {axis}"),
+            Err(e) => format!("{:#}", anyhow::Error::new(e)),
+        };
         assert!(err.contains(place) && err.contains(what), "{axis}: {err}");
-        assert!(!d.join("s/summary.csv").exists());
     }
+    // The binary refuses them with exit 2 and writes nothing.
+    let (axis, place, what) = cases[0];
+    write(d, "sweep.toml", &text(axis));
+    let out = run_in(d, &["sweep", "sweep.toml", "--out", "s"]);
+    assert_eq!(out.status.code(), Some(2), "{axis}: {}", stderr(&out));
+    let err = stderr(&out);
+    assert!(err.contains(place) && err.contains(what), "{axis}: {err}");
+    assert!(!d.join("s/summary.csv").exists());
 }
 
 // Symptom: the table of a sweep with a refused case did not read as CSV;

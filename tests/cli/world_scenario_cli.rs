@@ -3,9 +3,9 @@
 //! worlds, and every bad world refused through the real binary with
 //! exit 2, naming the file, line, column and field.
 
-mod common;
+use crate::common;
 
-use common::{refused_scenario as refused, run_in, stderr};
+use common::{refused_parse, refused_scenario as refused, run_in, stderr};
 use quadframe::scenario::{Overrides, Scenario};
 use quadframe::sim::Integrator;
 use quadframe::sim::cable::Cable;
@@ -242,125 +242,97 @@ load = \"p\"
 length = 0.7
 stiffness = 1e-300
 ";
-    refused(text, &[], &["bad.toml:7:11", "`load.hanging`", "1e6 m"]);
+    refused_parse(text, &["bad.toml:7:11", "`load.hanging`", "1e6 m"]);
 }
 
 #[test]
 fn a_cable_naming_a_body_that_is_not_there_is_refused_with_the_names_there_are() {
     let body = format!("{TWO}[[cable]]\nvehicle = \"c\"\nload = \"p\"\nlength = 0.5\n");
-    refused(
-        &body,
-        &[],
-        &["bad.toml:13:11", "`cable.vehicle`", "\"c\"", "\"a\", \"b\""],
+    refused_parse(
+        &body, &["bad.toml:13:11", "`cable.vehicle`", "\"c\"", "\"a\", \"b\""],
     );
     let body = format!("{TWO}[[cable]]\nvehicle = \"a\"\nload = \"q\"\nlength = 0.5\n");
-    refused(
-        &body,
-        &[],
-        &["bad.toml:14:8", "`cable.load`", "\"q\"", "\"p\""],
+    refused_parse(
+        &body, &["bad.toml:14:8", "`cable.load`", "\"q\"", "\"p\""],
     );
 }
 
 #[test]
 fn duplicate_names_are_refused_at_the_second() {
     let body = TWO.replace("name = \"b\"", "name = \"a\"");
-    refused(
-        &format!("{body}{CABLE_AP}"),
-        &[],
-        &["bad.toml:5:8", "`vehicle.name`", "\"a\"", "line 3"],
+    refused_parse(
+        &format!("{body}{CABLE_AP}"), &["bad.toml:5:8", "`vehicle.name`", "\"a\"", "line 3"],
     );
     // A load named as a vehicle.
     let body = TWO.replace("name = \"p\"", "name = \"b\"");
-    refused(
-        &body,
-        &[],
-        &["bad.toml:9:8", "`load.name`", "\"b\"", "line 5"],
+    refused_parse(
+        &body, &["bad.toml:9:8", "`load.name`", "\"b\"", "line 5"],
     );
     // Two cables between the same bodies: refused for the pair, whatever
     // their names (a default-named second one is not told to take a name
     // of its own, only to be refused for the pair once named).
     let body = format!("{TWO}{CABLE_AP}{CABLE_AP}");
-    let err = refused(
-        &body,
-        &[],
-        &["bad.toml:18:8", "`cable.load`", "already joined", "line 12"],
+    let err = refused_parse(
+        &body, &["bad.toml:18:8", "`cable.load`", "already joined", "line 12"],
     );
     assert!(!err.contains("of its own"), "{err}");
     let named = CABLE_AP.replace("length", "name = \"other\"\nlength");
     let body = format!("{TWO}{CABLE_AP}{named}");
-    refused(&body, &[], &["`cable.load`", "already joined", "line 12"]);
+    refused_parse(&body, &["`cable.load`", "already joined", "line 12"]);
     // Two cables of one name on different pairs.
     let first = CABLE_AP.replace("length", "name = \"x\"\nlength");
     let second = first.replace("vehicle = \"a\"", "vehicle = \"b\"");
     let body = format!("{TWO}{first}{second}");
-    refused(&body, &[], &["`cable.name`", "\"x\"", "line 12"]);
+    refused_parse(&body, &["`cable.name`", "\"x\"", "line 12"]);
 }
 
 #[test]
 fn a_load_on_no_cable_is_refused() {
-    refused(
-        TWO,
-        &[],
-        &["bad.toml:9:8", "load \"p\" hangs from no cable"],
+    refused_parse(
+        TWO, &["bad.toml:9:8", "load \"p\" hangs from no cable"],
     );
 }
 
 #[test]
 fn a_cable_out_of_its_bounds_is_refused() {
     let long = CABLE_AP.replace("0.5", "1e4");
-    refused(
-        &format!("{TWO}{long}"),
-        &[],
-        &["bad.toml:15:10", "`cable.length`", "1000 m"],
+    refused_parse(
+        &format!("{TWO}{long}"), &["bad.toml:15:10", "`cable.length`", "1000 m"],
     );
     let short = CABLE_AP.replace("0.5", "1e-6");
-    refused(
-        &format!("{TWO}{short}"),
-        &[],
-        &["`cable.length`", "0.001 m"],
+    refused_parse(
+        &format!("{TWO}{short}"), &["`cable.length`", "0.001 m"],
     );
     let stiff = CABLE_AP.replace("length = 0.5", "length = 0.5\nstiffness = 1e12");
-    refused(
-        &format!("{TWO}{stiff}"),
-        &[],
-        &["`cable.stiffness`", "1e9 N/m"],
+    refused_parse(
+        &format!("{TWO}{stiff}"), &["`cable.stiffness`", "1e9 N/m"],
     );
     let damped = CABLE_AP.replace("length = 0.5", "length = 0.5\nstiffness = 1\ndamping = -1");
-    refused(
-        &format!("{TWO}{damped}"),
-        &[],
-        &["`cable.damping`", "negative"],
+    refused_parse(
+        &format!("{TWO}{damped}"), &["`cable.damping`", "negative"],
     );
     let loose = CABLE_AP.replace("length = 0.5", "length = 0.5\ndamping = 0.1");
-    refused(
-        &format!("{TWO}{loose}"),
-        &[],
-        &[
+    refused_parse(
+        &format!("{TWO}{loose}"), &[
             "bad.toml:16:11",
             "`cable.damping` goes with `cable.stiffness`",
         ],
     );
     let heavy = TWO.replace("mass = 0.01", "mass = 1e6");
-    refused(
-        &format!("{heavy}{CABLE_AP}"),
-        &[],
-        &["`load.mass`", "100000 kg"],
+    refused_parse(
+        &format!("{heavy}{CABLE_AP}"), &["`load.mass`", "100000 kg"],
     );
     let big = TWO.replace("mass = 0.01", "mass = 0.01\nradius = 1e3");
-    refused(
-        &format!("{big}{CABLE_AP}"),
-        &[],
-        &["`load.radius`", "100 m"],
+    refused_parse(
+        &format!("{big}{CABLE_AP}"), &["`load.radius`", "100 m"],
     );
 }
 
 #[test]
 fn an_inextensible_cable_stretched_at_the_start_is_refused() {
     let body = format!("{TWO}{}", CABLE_AP.replace("0.5", "0.4"));
-    refused(
-        &body,
-        &[],
-        &[
+    refused_parse(
+        &body, &[
             "bad.toml:15:10",
             "`cable.length`",
             "0.4 m long",
@@ -374,7 +346,7 @@ fn an_inextensible_cable_stretched_at_the_start_is_refused() {
     assert!(matches!(w.cables[0].law, Cable::Elastic { .. }));
     // A load at its vehicle's centre gives the cable no direction.
     let at_centre = TWO.replace("position = [0.0, 0.0, 0.5]", "position = [0.0, 0.0, 0.0]");
-    refused(&format!("{at_centre}{CABLE_AP}"), &[], &["no direction"]);
+    refused_parse(&format!("{at_centre}{CABLE_AP}"), &["no direction"]);
 }
 
 #[test]
@@ -382,10 +354,8 @@ fn an_elastic_cable_too_stiff_for_the_step_is_refused() {
     // k = 1e6 N/m between 27 g and 10 g moves at 1.2e4 rad/s: 12 rad in
     // a 1 ms step.
     let stiff = CABLE_AP.replace("length = 0.5", "length = 0.5\nstiffness = 1e6");
-    let err = refused(
-        &format!("{TWO}{stiff}"),
-        &[],
-        &["bad.toml:16:13", "`cable.stiffness`", "rad/s", "smaller dt"],
+    let err = refused_parse(
+        &format!("{TWO}{stiff}"), &["bad.toml:16:13", "`cable.stiffness`", "rad/s", "smaller dt"],
     );
     assert!(
         err.contains("11706 rad/s") && err.contains("11.48 rad a step"),
@@ -410,10 +380,8 @@ fn too_many_bodies_or_cables_are_refused() {
     for i in 0..257 {
         many.push_str(&format!("[[vehicle]]\nname = \"v{i}\"\n"));
     }
-    refused(
-        &many,
-        &[],
-        &["bad.toml:2:1", "`vehicle`", "257 entries", "256"],
+    refused_parse(
+        &many, &["bad.toml:2:1", "`vehicle`", "257 entries", "256"],
     );
     // 17 loads on one vehicle: 17 cables in one rig.
     let mut rig = String::from("duration = 0.1\n[[vehicle]]\nname = \"a\"\n");
@@ -422,16 +390,14 @@ fn too_many_bodies_or_cables_are_refused() {
             "[[load]]\nname = \"p{i}\"\nmass = 1e-4\nhanging = true\n[[cable]]\nvehicle = \"a\"\nload = \"p{i}\"\nlength = 0.5\n"
         ));
     }
-    refused(&rig, &[], &["`cable`", "\"a-p16\"", "16 cables"]);
+    refused_parse(&rig, &["`cable`", "\"a-p16\"", "16 cables"]);
 }
 
 #[test]
 fn vehicles_in_other_gravities_are_refused() {
     let body = TWO.replace("name = \"b\"", "name = \"b\"\ngravity = 1.62");
-    refused(
-        &format!("{body}{CABLE_AP}"),
-        &[],
-        &[
+    refused_parse(
+        &format!("{body}{CABLE_AP}"), &[
             "bad.toml:6:11",
             "`vehicle.gravity`",
             "1.62",
@@ -444,10 +410,8 @@ fn vehicles_in_other_gravities_are_refused() {
 #[test]
 fn the_single_form_and_a_world_are_not_mixed() {
     // A top-level [initial] with [[vehicle]] tables.
-    refused(
-        "duration = 1\n[initial]\nposition = [0, 0, -1]\n[[vehicle]]\nname = \"a\"\n",
-        &[],
-        &[
+    refused_parse(
+        "duration = 1\n[initial]\nposition = [0, 0, -1]\n[[vehicle]]\nname = \"a\"\n", &[
             "bad.toml:2:1",
             "`initial`",
             "single-vehicle form",
@@ -459,35 +423,27 @@ fn the_single_form_and_a_world_are_not_mixed() {
         "duration = 1\n[vehicle]\nmass = 0.03\n[[vehicle]]\nname = \"a\"\n",
         "duration = 1\n[[vehicle]]\nname = \"a\"\n[vehicle]\nmass = 0.03\n",
     ] {
-        refused(body, &[], &["bad.toml:4:", "`vehicle`", "not both"]);
+        refused_parse(body, &["bad.toml:4:", "`vehicle`", "not both"]);
     }
     // A sub-table under the single [vehicle].
-    refused(
-        "duration = 1\n[vehicle]\nmass = 0.03\n[vehicle.initial]\nposition = [0, 0, -1]\n",
-        &[],
-        &[
+    refused_parse(
+        "duration = 1\n[vehicle]\nmass = 0.03\n[vehicle.initial]\nposition = [0, 0, -1]\n", &[
             "bad.toml:4:1",
             "`vehicle.initial`",
             "[[vehicle]]",
             "top-level `[initial]`",
         ],
     );
-    refused(
-        "duration = 1\n[vehicle]\nname = \"x\"\n",
-        &[],
-        &["bad.toml:3:8", "`vehicle.name`", "[[vehicle]]"],
+    refused_parse(
+        "duration = 1\n[vehicle]\nname = \"x\"\n", &["bad.toml:3:8", "`vehicle.name`", "[[vehicle]]"],
     );
     // A load with the single form.
-    refused(
-        "duration = 1\n[[load]]\nname = \"p\"\nmass = 0.01\nhanging = true\n",
-        &[],
-        &["bad.toml:2:1", "`load`", "[[vehicle]]"],
+    refused_parse(
+        "duration = 1\n[[load]]\nname = \"p\"\nmass = 0.01\nhanging = true\n", &["bad.toml:2:1", "`load`", "[[vehicle]]"],
     );
     // A [[vehicle]] needs a name.
-    refused(
-        "duration = 1\n[[vehicle]]\nmass = 0.03\n",
-        &[],
-        &["bad.toml:2:1", "`vehicle.name`"],
+    refused_parse(
+        "duration = 1\n[[vehicle]]\nmass = 0.03\n", &["bad.toml:2:1", "`vehicle.name`"],
     );
 }
 
@@ -495,37 +451,29 @@ fn the_single_form_and_a_world_are_not_mixed() {
 fn a_world_vehicles_own_fields_are_named_with_their_place() {
     let body = "duration = 1\n[[vehicle]]\nname = \"a\"\n[[vehicle]]\nname = \"b\"\n\
         [vehicle.initial]\nposition = [1e308, 0, 0]\n";
-    refused(
-        body,
-        &[],
-        &["bad.toml:7:12", "`vehicle.initial.position`", "1e6 m"],
+    refused_parse(
+        body, &["bad.toml:7:12", "`vehicle.initial.position`", "1e6 m"],
     );
     // A type error from the TOML reader is named with its place too.
     let body = "duration = 1\n[[vehicle]]\nname = \"a\"\n[vehicle.initial]\nposition = [1, 2]\n";
-    refused(
-        body,
-        &[],
-        &["bad.toml:5:12", "`vehicle.initial.position`", "3 numbers"],
+    refused_parse(
+        body, &["bad.toml:5:12", "`vehicle.initial.position`", "3 numbers"],
     );
     let body =
         "duration = 1\n[[vehicle]]\nname = \"a\"\n[vehicle.controller]\ntype = \"geometric\"\n";
-    refused(
-        body,
-        &[],
-        &["bad.toml:4:1", "vehicle \"a\"", "`[reference]`"],
+    refused_parse(
+        body, &["bad.toml:4:1", "vehicle \"a\"", "`[reference]`"],
     );
 }
 
 #[test]
 fn a_load_gives_a_position_or_hangs() {
     let neither = TWO.replace("position = [0.0, 0.0, 0.5]\n", "");
-    refused(
-        &format!("{neither}{CABLE_AP}"),
-        &[],
-        &["bad.toml:9:8", "load \"p\"", "hanging = true"],
+    refused_parse(
+        &format!("{neither}{CABLE_AP}"), &["bad.toml:9:8", "load \"p\"", "hanging = true"],
     );
     let both = TWO.replace("mass = 0.01", "mass = 0.01\nhanging = true");
-    refused(&format!("{both}{CABLE_AP}"), &[], &["not both"]);
+    refused_parse(&format!("{both}{CABLE_AP}"), &["not both"]);
 }
 
 /// Two drones at 500 Hz (`rate` of the second given by `rate`) carrying
@@ -578,10 +526,8 @@ fn a_rig_the_physics_cannot_step_is_refused_at_the_field_that_makes_it() {
         quadframe::sim::control::ControlRate::Hz(200)
     );
     // 500 and 997 Hz at 60 fps need a 1.5 MHz grid.
-    refused(
-        &rig("rate = 997"),
-        &[],
-        &[
+    refused_parse(
+        &rig("rate = 997"), &[
             "bad.toml:18:8",
             "`vehicle.controller.rate`",
             "1495500 Hz",
@@ -590,7 +536,7 @@ fn a_rig_the_physics_cannot_step_is_refused_at_the_field_that_makes_it() {
     );
     // A rig flies rkmk4 only: the file's integrator, or the flag, is named.
     let lgvi = rig("").replace("\"rkmk4\"", "\"lgvi\"");
-    refused(&lgvi, &[], &["bad.toml:2:14", "`integrator`", "rkmk4 only"]);
+    refused_parse(&lgvi, &["bad.toml:2:14", "`integrator`", "rkmk4 only"]);
     refused(
         &rig(""),
         &["--integrator", "lie-euler"],
@@ -630,10 +576,8 @@ vehicle = \"a\"
 load = \"p\"
 length = 0.5
 ";
-    refused(
-        body,
-        &[],
-        &["bad.toml:4:1", "vehicle \"a\"", "1.962", "max_rpm"],
+    refused_parse(
+        body, &["bad.toml:4:1", "vehicle \"a\"", "1.962", "max_rpm"],
     );
 }
 
@@ -644,10 +588,8 @@ fn a_world_run_counts_body_steps() {
     for name in ["a", "b", "c"] {
         body.push_str(&format!("[[vehicle]]\nname = \"{name}\"\n"));
     }
-    refused(
-        &body,
-        &[],
-        &[
+    refused_parse(
+        &body, &[
             "bad.toml:2:6",
             "`dt`",
             "body-steps",

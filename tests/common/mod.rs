@@ -7,10 +7,14 @@ pub mod media;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
-use quadframe::pipeline::frame_content;
+use nalgebra::Vector3;
+use quadframe::pipeline::{frame_content, frame_stage, push_world, world_traces};
+use quadframe::render::scene::{self, SceneGeometry};
+use quadframe::render::text::GlyphAtlas;
 use quadframe::render::{Frame, RenderError, RenderOptions, Renderer, SceneContent, Stage, Trace};
 use quadframe::scenario::Scenario;
 use quadframe::sim::WorldSimulation;
+use quadframe::sim::world::Vehicle;
 
 /// A renderer for `options`. A machine with no graphics adapter fails the
 /// test, with what to install: a test that needs the renderer never
@@ -44,6 +48,66 @@ pub fn small() -> RenderOptions {
             .and_then(|v| v.parse().ok()),
         ..RenderOptions::default()
     }
+}
+
+/// The size the world tests render at, large enough for the names of
+/// several drones: 640x360, the rest as [`small`].
+pub fn wide() -> RenderOptions {
+    RenderOptions {
+        width: 640,
+        height: 360,
+        ..small()
+    }
+}
+
+/// The `hover` vehicle, once per (name, start, velocity), flying 1 s at
+/// 30 frames per second.
+pub fn hover_drones(bodies: &[(&str, Vector3<f64>, Vector3<f64>)]) -> Scenario {
+    let mut scenario = Scenario::load("hover").unwrap();
+    let run = scenario.spec().clone();
+    scenario.world.vehicles = bodies
+        .iter()
+        .map(|&(name, position, velocity)| {
+            let mut run = run.clone();
+            run.initial.position = position;
+            run.initial.velocity = velocity;
+            run.duration = 1.0;
+            run.fps = 30;
+            Vehicle {
+                name: name.to_string(),
+                run,
+            }
+        })
+        .collect();
+    scenario
+}
+
+/// The stage and the content of frame `at` (a fraction of the run) of a
+/// built-in, as the binary lays them out.
+pub fn built_in_frame(name: &str, at: f64, options: &RenderOptions) -> (Stage, SceneContent) {
+    let scenario = Scenario::load(name).unwrap();
+    let stage = frame_stage(&scenario, options);
+    let last = scenario.spec().sample_count().saturating_sub(1);
+    let wanted = (at * last as f64).round() as u64;
+    let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
+    for sample in scenario.simulation() {
+        let sample = sample.unwrap();
+        push_world(&mut traces, &sample);
+        if sample.index == wanted {
+            return (stage, frame_content(&scenario, &sample, &traces));
+        }
+    }
+    panic!("{name}: no sample {wanted}");
+}
+
+/// The geometry the renderer builds for `content` on `stage`, with every
+/// text of the scene in the glyph atlas (no GPU).
+pub fn scene_geometry(stage: &Stage, content: &SceneContent) -> SceneGeometry {
+    let mut atlas = GlyphAtlas::new(stage.font_size()).unwrap();
+    for l in scene::scene_texts(stage, content) {
+        atlas.ensure(l).unwrap();
+    }
+    scene::build(stage, content, &atlas)
 }
 
 /// The still of built-in `name` at the default size and pose count, laid
@@ -117,6 +181,45 @@ pub fn pixel(frame: &Frame, x: i64, y: i64) -> Option<[u8; 4]> {
     frame.rgba.get(i..i + 4).map(|p| [p[0], p[1], p[2], p[3]])
 }
 
+/// Within 40 of `want` (sRGB) in every channel.
+pub fn near(p: [u8; 4], want: [u8; 3]) -> bool {
+    (0..3).all(|c| p[c].abs_diff(want[c]) <= 40)
+}
+
+/// True when the point (x, y), pixels, lies on `frame`.
+pub fn inside(frame: &Frame, (x, y): (f64, f64)) -> bool {
+    (0.0..f64::from(frame.width)).contains(&x) && (0.0..f64::from(frame.height)).contains(&y)
+}
+
+/// The golden tolerance's measures of two RGBA images of one size: the
+/// mean per-channel RGB difference, the 99.7th percentile of the per-pixel
+/// largest channel difference, and an image of that largest difference
+/// (amplified four times).
+pub fn difference(a: &[u8], b: &[u8]) -> (f64, u8, Vec<u8>) {
+    let mut histogram = [0u64; 256];
+    let mut image = Vec::with_capacity(a.len());
+    let mut sum = 0u64;
+    for (pa, pb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+        let d: [u8; 3] = std::array::from_fn(|c| pa[c].abs_diff(pb[c]));
+        sum += d.iter().map(|&v| u64::from(v)).sum::<u64>();
+        let largest = d.into_iter().max().unwrap_or(0);
+        histogram[largest as usize] += 1;
+        let v = largest.saturating_mul(4);
+        image.extend_from_slice(&[v, v, v, 255]);
+    }
+    let pixels: u64 = histogram.iter().sum();
+    let mut seen = 0;
+    let mut percentile = 255;
+    for (v, n) in histogram.iter().enumerate() {
+        seen += n;
+        if seen as f64 >= 0.997 * pixels as f64 {
+            percentile = v as u8;
+            break;
+        }
+    }
+    (sum as f64 / (3 * pixels.max(1)) as f64, percentile, image)
+}
+
 /// True when some pixel within `radius` of (x, y) satisfies `test`.
 pub fn any_near(
     frame: &Frame,
@@ -164,6 +267,24 @@ pub fn run_in(dir: &Path, args: &[&str]) -> Output {
         .expect("run quadframe")
 }
 
+/// Run quadframe with `args` in a fresh temporary folder (paths given
+/// are absolute, so nothing lands in the checkout) and wait for it.
+pub fn run_in_temp(args: &[&str]) -> Output {
+    let dir = tempfile::tempdir().unwrap();
+    run_in(dir.path(), args)
+}
+
+/// The exit code of a run in `dir` and what it printed on stderr.
+pub fn run_code(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
+    let out = run_in(dir, args);
+    (out.status.code(), stderr(&out))
+}
+
+/// Fails the test, with the run's stderr, unless the run exited 0.
+pub fn assert_success(out: &Output) {
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(out));
+}
+
 /// Run in `dir`, expecting success; the message on stderr.
 pub fn run_ok(dir: &Path, args: &[&str]) -> String {
     let out = run_in(dir, args);
@@ -192,6 +313,18 @@ pub fn send_signal(child: &std::process::Child, signal: &str) {
 /// What a run printed on stderr.
 pub fn stderr(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Make a FIFO at `path` (inside the test's temporary folder).
+pub fn mkfifo(path: &Path) {
+    let status = Command::new("mkfifo").arg(path).status().expect("mkfifo");
+    assert!(status.success(), "mkfifo {}", path.display());
+}
+
+/// The value of attribute `name` in the SVG tag text `tag`.
+pub fn attribute<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
+    let start = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+    Some(&tag[start..start + tag[start..].find('"')?])
 }
 
 /// The frame files (`frame_*`) in a folder, sorted.
@@ -257,6 +390,22 @@ pub fn refused_scenario(body: &str, args: &[&str], needles: &[&str]) -> String {
         assert!(err.contains(needle), "expected `{needle}` in: {err}");
     }
     assert_eq!(names(dir.path()), ["bad.toml"], "nothing written");
+    err
+}
+
+/// What the binary prints after `error: ` for the scenario file `bad.toml`
+/// holding `body`: the error chain of the library call it makes to read
+/// the file, without a process. Fails where `body` is accepted or a
+/// needle is missing; the message. The exit code and the nothing written
+/// of a refused file are checked by spawning ([`refused_scenario`]).
+pub fn refused_parse(body: &str, needles: &[&str]) -> String {
+    let err = match Scenario::parse("bad.toml", body, "bad") {
+        Ok(_) => panic!("accepted: {}", body.chars().take(300).collect::<String>()),
+        Err(e) => format!("{:#}", anyhow::Error::new(e)),
+    };
+    for needle in needles {
+        assert!(err.contains(needle), "expected `{needle}` in: {err}");
+    }
     err
 }
 

@@ -5,6 +5,8 @@
 
 use std::path::Path;
 
+use crate::common::attribute;
+
 use nalgebra::Vector3;
 use quadframe::output::csv::{COLUMNS, STATE_COLUMNS};
 use quadframe::output::plots::{CONTROL_FIGURES, TIME_SERIES_FIGURES};
@@ -144,12 +146,6 @@ fn a_controlled_run_writes_and_lists_the_closed_loop_figures() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert!(names.iter().all(|n| !n.ends_with(".partial")), "{names:?}");
-}
-
-/// The value of attribute `name` in the tag text `tag`.
-fn attribute<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
-    let start = tag.find(&format!(" {name}=\""))? + name.len() + 3;
-    Some(&tag[start..start + tag[start..].find('"')?])
 }
 
 /// The points (px) of the SVG's `<polyline>` stroked `colour`.

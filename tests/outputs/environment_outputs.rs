@@ -4,7 +4,7 @@
 //! the CSV has the environment's columns only where their part is on, with
 //! the samples' values; the environment's figures exist and decode.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -6,9 +6,9 @@
 //! tall as the map. Each made by the real binary in a temporary folder,
 //! or through the library API the binary uses.
 
-mod common;
+use crate::common;
 
-use common::run_in;
+use common::{assert_success as ok, attribute, run_in};
 use std::path::Path;
 
 use quadframe::output::plots::{SeriesSetup, TimeSeries};
@@ -16,21 +16,6 @@ use quadframe::palette;
 use quadframe::print::PrintWidth;
 use quadframe::scenario::Scenario;
 use quadframe::sim::Simulation;
-
-fn ok(out: &std::process::Output) {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-/// The value of attribute `name` in the tag text `tag` (which starts with
-/// a space, as [`tags`] gives it).
-fn attribute<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
-    let start = tag.find(&format!(" {name}=\""))? + name.len() + 3;
-    Some(&tag[start..start + tag[start..].find('"')?])
-}
 
 /// Every `<name ...>` tag of an SVG: its text from the space after the
 /// name up to `>`.

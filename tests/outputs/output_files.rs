@@ -4,17 +4,12 @@
 //! one file leave one complete file. Only ever inside a temporary folder:
 //! FIFOs and links stand in for devices, which a test must never touch.
 
-mod common;
+use crate::common;
 
-use common::{run_in, stderr};
+use common::{mkfifo, run_in, stderr};
 use std::os::unix::fs::FileTypeExt;
 use std::path::Path;
 use std::process::{Command, Stdio};
-
-fn mkfifo(path: &Path) {
-    let status = Command::new("mkfifo").arg(path).status().expect("mkfifo");
-    assert!(status.success());
-}
 
 /// Data rows of a CSV text, after checking each has the 30 columns.
 fn checked_rows(text: &str) -> usize {

@@ -5,7 +5,7 @@
 //! dropped, and the closed-loop figures appear exactly where a controller
 //! flies the run.
 
-mod common;
+use crate::common;
 
 use common::run_in;
 use std::collections::BTreeSet;

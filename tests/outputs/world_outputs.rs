@@ -5,7 +5,7 @@
 //! bodies and cables, and a single drone's files as they were. (A little
 //! over 400 lines: every output shares these worlds and helpers.)
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -3,7 +3,9 @@
 //! in a frame, the legend's entries and box, the labels, and the drawn
 //! drone's size against the lengths it sits among.
 
-mod common;
+use crate::common;
+
+use common::{built_in_frame as frame, scene_geometry as build};
 
 use quadframe::pipeline::{frame_content, frame_stage, push_world, world_traces};
 use quadframe::render::scene::{self, Figure, SceneGeometry, marks_drawn};
@@ -11,38 +13,10 @@ use quadframe::render::text::GlyphAtlas;
 use quadframe::render::{RenderOptions, SceneContent, Stage, Trace};
 use quadframe::scenario::Scenario;
 
-/// The stage and the content of frame `at` (a fraction of the run) of a
-/// built-in, as the binary lays them out.
-fn frame(name: &str, at: f64, options: &RenderOptions) -> (Stage, SceneContent) {
-    let scenario = Scenario::load(name).unwrap();
-    let stage = frame_stage(&scenario, options);
-    let last = scenario.spec().sample_count().saturating_sub(1);
-    let wanted = (at * last as f64).round() as u64;
-    let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
-    let mut content = None;
-    for sample in scenario.simulation() {
-        let sample = sample.unwrap();
-        push_world(&mut traces, &sample);
-        if sample.index == wanted {
-            content = Some(frame_content(&scenario, &sample, &traces));
-            break;
-        }
-    }
-    (stage, content.expect("the frame's sample"))
-}
-
 /// The still of a built-in, laid out as the binary lays it out.
 fn still(name: &str) -> (Stage, SceneContent) {
     let still = common::default_still(name);
     (still.stage, still.content)
-}
-
-fn build(stage: &Stage, content: &SceneContent) -> SceneGeometry {
-    let mut atlas = GlyphAtlas::new(stage.font_size()).unwrap();
-    for l in &content.overlay {
-        atlas.ensure(l).unwrap();
-    }
-    scene::build(stage, content, &atlas)
 }
 
 fn names() -> Vec<&'static str> {

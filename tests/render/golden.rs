@@ -16,11 +16,13 @@
 //!
 //! The test `tolerance_rejects_the_next_frame` keeps the second claim true.
 //!
-//! `QUADFRAME_BLESS=1 cargo test --release --test golden` rewrites the
+//! `QUADFRAME_BLESS=1 cargo test --release --test render golden::` rewrites the
 //! goldens. On failure the actual image and an amplified difference are
 //! written under the target folder, and their paths printed.
 
-mod common;
+use crate::common;
+
+use common::difference;
 
 use std::path::{Path, PathBuf};
 
@@ -28,7 +30,6 @@ use quadframe::render::Frame;
 use quadframe::scenario::Scenario;
 
 const MEAN_MAX: f64 = 0.45;
-const PERCENTILE: f64 = 0.997;
 const P997_MAX: u8 = 48;
 
 fn golden_dir() -> PathBuf {
@@ -37,34 +38,6 @@ fn golden_dir() -> PathBuf {
 
 fn failure_dir() -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join("golden-failures")
-}
-
-/// Mean of the per-channel RGB difference, the 99.7th percentile of the
-/// per-pixel largest channel difference, and an image of the difference
-/// (amplified four times).
-fn difference(a: &[u8], b: &[u8]) -> (f64, u8, Vec<u8>) {
-    let mut histogram = [0u64; 256];
-    let mut image = Vec::with_capacity(a.len());
-    let mut sum = 0u64;
-    for (pa, pb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
-        let d: [u8; 3] = std::array::from_fn(|c| pa[c].abs_diff(pb[c]));
-        sum += d.iter().map(|&v| u64::from(v)).sum::<u64>();
-        let largest = d.into_iter().max().unwrap_or(0);
-        histogram[largest as usize] += 1;
-        let v = largest.saturating_mul(4);
-        image.extend_from_slice(&[v, v, v, 255]);
-    }
-    let pixels: u64 = histogram.iter().sum();
-    let mut seen = 0;
-    let mut percentile = 255;
-    for (v, n) in histogram.iter().enumerate() {
-        seen += n;
-        if seen as f64 >= PERCENTILE * pixels as f64 {
-            percentile = v as u8;
-            break;
-        }
-    }
-    (sum as f64 / (3 * pixels.max(1)) as f64, percentile, image)
 }
 
 fn save(path: &Path, frame: &Frame, rgba: &[u8]) {

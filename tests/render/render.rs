@@ -1,7 +1,7 @@
 //! Geometric checks of rendered frames that do not depend on a golden:
 //! marks appear where the simulation and the camera put them.
 
-mod common;
+use crate::common;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use quadframe::render::{Bounds, PoseMark, RenderOptions, SceneContent, Stage, TracePoint, View};

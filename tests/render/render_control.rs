@@ -3,7 +3,7 @@
 //! the desired attitude as a ghost triad, saturated rotors in the
 //! warning colour; and the run's reference path and camera bounds.
 
-mod common;
+use crate::common;
 
 use std::f64::consts::{PI, TAU};
 

@@ -2,7 +2,9 @@
 //! GPU): the ring at a load whose cable just came taut, and the labels
 //! of arrows hidden behind a body.
 
-mod common;
+use crate::common;
+
+use common::{built_in_frame as frame, scene_geometry as build};
 
 use nalgebra::{Matrix3, Vector3};
 use quadframe::pipeline::{frame_content, frame_stage, push_world, world_traces};
@@ -10,14 +12,6 @@ use quadframe::render::scene::{self, SceneGeometry, srgb_to_linear};
 use quadframe::render::text::GlyphAtlas;
 use quadframe::render::{LoadMark, PoseMark, RenderOptions, SceneContent, Stage, Trace};
 use quadframe::scenario::Scenario;
-
-fn build(stage: &Stage, content: &SceneContent) -> SceneGeometry {
-    let mut atlas = GlyphAtlas::new(stage.font_size()).unwrap();
-    for l in scene::scene_texts(stage, content) {
-        atlas.ensure(l).unwrap();
-    }
-    scene::build(stage, content, &atlas)
-}
 
 /// Segments in the annotation colour with both ends within `reach` m of
 /// `at` (the ring round a load, for a run that draws no other
@@ -160,24 +154,6 @@ fn a_body_axis_hidden_behind_another_drone_or_a_load_has_no_label() {
     let shown = labels(&stage, &behind_load);
     assert!(!shown.iter().any(|l| l == "b1"), "{shown:?}");
     assert!(shown.iter().any(|l| l == "b2"), "{shown:?}");
-}
-
-/// The stage and the content of frame `at` (a fraction of the run) of a
-/// built-in, as the binary lays them out.
-fn frame(name: &str, at: f64, options: &RenderOptions) -> (Stage, SceneContent) {
-    let scenario = Scenario::load(name).unwrap();
-    let stage = frame_stage(&scenario, options);
-    let last = scenario.spec().sample_count().saturating_sub(1);
-    let wanted = (at * last as f64).round() as u64;
-    let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
-    for sample in scenario.simulation() {
-        let sample = sample.unwrap();
-        push_world(&mut traces, &sample);
-        if sample.index == wanted {
-            return (stage, frame_content(&scenario, &sample, &traces));
-        }
-    }
-    panic!("{name}: no sample {wanted}");
 }
 
 #[test]

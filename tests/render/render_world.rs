@@ -4,11 +4,13 @@
 //! tension's colour, a slack one hanging below the straight line between
 //! its ends in grey; the camera framing bodies far apart; each drone's
 //! reference path; the pipeline's frames of two drones (the still of a
-//! world: tests/still_world.rs). Until the coupled rig steps loads and cables, their
+//! world: tests/render/still_world.rs). Until the coupled rig steps loads and cables, their
 //! samples are built by hand; several vehicles fly today. (About 500
 //! lines: each test builds its world in full, so that it reads alone.)
 
-mod common;
+use crate::common;
+
+use common::{hover_drones as drones, inside, near, wide as options};
 
 use std::sync::Arc;
 
@@ -22,35 +24,6 @@ use quadframe::sim::cable::Cable;
 use quadframe::sim::world::{CableSample, CableSpec, LoadSample, LoadSpec, Vehicle};
 use quadframe::sim::{WorldSample, WorldSimulation};
 
-fn options() -> RenderOptions {
-    RenderOptions {
-        width: 640,
-        height: 360,
-        ..common::small()
-    }
-}
-
-/// The hover vehicle, once per (name, start, velocity), flying 1 s.
-fn drones(bodies: &[(&str, Vector3<f64>, Vector3<f64>)]) -> Scenario {
-    let mut scenario = Scenario::load("hover").unwrap();
-    let run = scenario.spec().clone();
-    scenario.world.vehicles = bodies
-        .iter()
-        .map(|&(name, position, velocity)| {
-            let mut run = run.clone();
-            run.initial.position = position;
-            run.initial.velocity = velocity;
-            run.duration = 1.0;
-            run.fps = 30;
-            Vehicle {
-                name: name.to_string(),
-                run,
-            }
-        })
-        .collect();
-    scenario
-}
-
 /// The last sample of `scenario`'s world, with every body's trace.
 fn flown(scenario: &Scenario) -> (WorldSample, WorldTraces) {
     let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
@@ -63,18 +36,9 @@ fn flown(scenario: &Scenario) -> (WorldSample, WorldTraces) {
     (last.unwrap(), traces)
 }
 
-/// Within 40 of `want` (sRGB) in every channel.
-fn near(p: [u8; 4], want: [u8; 3]) -> bool {
-    (0..3).all(|c| p[c].abs_diff(want[c]) <= 40)
-}
-
 fn project(stage: &Stage, content: &SceneContent, p: Vector3<f64>) -> (f64, f64) {
     let (x, y, _) = stage.camera_for(content).project(p);
     (x, y)
-}
-
-fn inside(frame: &Frame, (x, y): (f64, f64)) -> bool {
-    (0.0..f64::from(frame.width)).contains(&x) && (0.0..f64::from(frame.height)).contains(&y)
 }
 
 #[test]

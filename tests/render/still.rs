@@ -1,9 +1,9 @@
 //! `--still` through the real binary: the picture it writes, where its
 //! marks are, and its errors.
 
-mod common;
+use crate::common;
 
-use common::{names, stderr};
+use common::{names, run_in_temp as quadframe, stderr};
 
 use std::path::Path;
 use std::process::Output;
@@ -13,13 +13,6 @@ use quadframe::cli::Args;
 use quadframe::render::Frame;
 use quadframe::scenario::Scenario;
 use quadframe::still::Still;
-
-/// Run the binary in a fresh temporary folder (the paths given are
-/// absolute, so nothing lands in the checkout).
-fn quadframe(args: &[&str]) -> Output {
-    let cwd = tempfile::tempdir().unwrap();
-    common::run_in(cwd.path(), args)
-}
 
 /// Run the binary with `flags` plus `--still PATH`, decode the still, and
 /// lay it out again from the same flags through the library, so that the
@@ -47,7 +40,7 @@ fn still(dir: &Path, flags: &[&str]) -> (Frame, Still) {
     )
 }
 
-/// Body-axis colour (red, green or blue, shaded), as tests/render.rs uses.
+/// Body-axis colour (red, green or blue, shaded), as tests/render/render.rs uses.
 fn body_colour(p: [u8; 4]) -> bool {
     let c = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];
     (0..3).any(|axis| {
@@ -56,7 +49,7 @@ fn body_colour(p: [u8; 4]) -> bool {
     })
 }
 
-/// The trace's reddish purple, as tests/render.rs finds it: red and blue
+/// The trace's reddish purple, as tests/render/render.rs finds it: red and blue
 /// above green.
 fn teal(p: [u8; 4]) -> bool {
     let [r, g, b] = [i32::from(p[0]), i32::from(p[1]), i32::from(p[2])];

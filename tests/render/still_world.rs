@@ -3,50 +3,14 @@
 //! moved apart in time with it (the load's samples built by hand until
 //! the coupled rig steps loads).
 
-mod common;
+use crate::common;
+
+use common::{hover_drones as drones, inside, near, wide as options};
 
 use nalgebra::Vector3;
 use quadframe::render::{Frame, RenderOptions};
 use quadframe::scenario::Scenario;
 use quadframe::sim::world::Vehicle;
-
-fn options() -> RenderOptions {
-    RenderOptions {
-        width: 640,
-        height: 360,
-        ..common::small()
-    }
-}
-
-/// The hover vehicle, once per (name, start, velocity), flying 1 s.
-fn drones(bodies: &[(&str, Vector3<f64>, Vector3<f64>)]) -> Scenario {
-    let mut scenario = Scenario::load("hover").unwrap();
-    let run = scenario.spec().clone();
-    scenario.world.vehicles = bodies
-        .iter()
-        .map(|&(name, position, velocity)| {
-            let mut run = run.clone();
-            run.initial.position = position;
-            run.initial.velocity = velocity;
-            run.duration = 1.0;
-            run.fps = 30;
-            Vehicle {
-                name: name.to_string(),
-                run,
-            }
-        })
-        .collect();
-    scenario
-}
-
-/// Within 40 of `want` (sRGB) in every channel.
-fn near(p: [u8; 4], want: [u8; 3]) -> bool {
-    (0..3).all(|c| p[c].abs_diff(want[c]) <= 40)
-}
-
-fn inside(frame: &Frame, (x, y): (f64, f64)) -> bool {
-    (0.0..f64::from(frame.width)).contains(&x) && (0.0..f64::from(frame.height)).contains(&y)
-}
 
 #[test]
 fn the_still_of_several_drones_draws_every_pose_and_path_and_names_them() {

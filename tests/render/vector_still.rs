@@ -4,7 +4,7 @@
 //! `--print-width`; the PDF opens (lopdf) with a page of that size and
 //! the font embedded; neither needs a GPU; a still of 64 poses stays small.
 
-mod common;
+use crate::common;
 
 use common::stderr;
 

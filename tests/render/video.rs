@@ -1,7 +1,9 @@
 //! The video writers through the library, on synthetic frames: what they
 //! write decodes, with the right frame count, size and duration.
 
-mod common;
+use crate::common;
+
+use common::media::have_ffmpeg;
 
 use std::path::Path;
 use std::process::Command;
@@ -87,9 +89,7 @@ fn ffprobe(path: &Path, entries: &str) -> String {
 
 #[test]
 fn mp4_has_frames_size_and_rate() {
-    if video::find_ffmpeg().is_none() {
-        eprintln!("skipped: ffmpeg is not installed (apt-get install ffmpeg)");
-        assert!(std::env::var_os("CI").is_none(), "CI installs ffmpeg");
+    if !have_ffmpeg() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -110,8 +110,7 @@ fn mp4_has_frames_size_and_rate() {
 
 #[test]
 fn odd_size_mp4_is_refused_before_any_work() {
-    if video::find_ffmpeg().is_none() {
-        eprintln!("skipped: ffmpeg is not installed (apt-get install ffmpeg)");
+    if !have_ffmpeg() {
         return;
     }
     let err = video::check(Path::new("a.mp4"), 65, 48).unwrap_err();
@@ -122,8 +121,7 @@ fn odd_size_mp4_is_refused_before_any_work() {
 fn dropped_writer_leaves_nothing() {
     let dir = tempfile::tempdir().unwrap();
     for name in ["a.gif", "a.mp4"] {
-        if name.ends_with("mp4") && video::find_ffmpeg().is_none() {
-            eprintln!("{name} skipped: ffmpeg is not installed (apt-get install ffmpeg)");
+        if name.ends_with("mp4") && !have_ffmpeg() {
             continue;
         }
         let path = dir.path().join(name);
@@ -172,8 +170,7 @@ fn a_video_symlink_stays_a_link_and_its_target_gets_the_video() {
     write(&link, 32, 32, 10.0, 3).unwrap();
     assert!(link.symlink_metadata().unwrap().file_type().is_symlink());
     assert!(image::open(dir.path().join("real.gif")).is_ok());
-    if video::find_ffmpeg().is_none() {
-        eprintln!("mp4 part skipped: ffmpeg is not installed (apt-get install ffmpeg)");
+    if !have_ffmpeg() {
         return;
     }
     let link = dir.path().join("link.mp4");
