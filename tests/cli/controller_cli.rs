@@ -37,10 +37,12 @@ fn the_good_closed_loop_file_runs() {
 fn an_unknown_controller_field_or_type_is_named() {
     refused_parse(&with_controller_line("kq = 1"), &["bad.toml:4:", "kq"]);
     refused_parse(
-        &GOOD.replace("\"geometric\"", "\"pid\""), &["bad.toml:3:8", "`controller.type`", "\"pid\"", "geometric"],
+        &GOOD.replace("\"geometric\"", "\"pid\""),
+        &["bad.toml:3:8", "`controller.type`", "\"pid\"", "geometric"],
     );
     refused_parse(
-        &GOOD.replace("type = \"geometric\"\n", ""), &["bad.toml:", "controller", "type"],
+        &GOOD.replace("type = \"geometric\"\n", ""),
+        &["bad.toml:", "controller", "type"],
     );
 }
 
@@ -59,11 +61,13 @@ fn a_gain_that_is_not_positive_finite_and_bounded_is_refused() {
         ("kx = 1e10", "controller.kx", "1e9 N/m"),
     ] {
         refused_parse(
-            &with_controller_line(line), &["bad.toml:4:6", &format!("`{field}`"), needle],
+            &with_controller_line(line),
+            &["bad.toml:4:6", &format!("`{field}`"), needle],
         );
     }
     refused_parse(
-        &with_controller_line("kx = [1, 2]"), &["bad.toml:4:", "`controller.kx`", "3 numbers", "2 entries"],
+        &with_controller_line("kx = [1, 2]"),
+        &["bad.toml:4:", "`controller.kx`", "3 numbers", "2 entries"],
     );
 }
 
@@ -76,7 +80,8 @@ fn a_rate_that_is_not_a_whole_number_of_hertz_or_continuous_is_refused() {
         ("rate = \"fast\"", "\"continuous\""),
     ] {
         refused_parse(
-            &with_controller_line(line), &["bad.toml:4:8", "`controller.rate`", needle],
+            &with_controller_line(line),
+            &["bad.toml:4:8", "`controller.rate`", needle],
         );
     }
 }
@@ -85,7 +90,8 @@ fn a_rate_that_is_not_a_whole_number_of_hertz_or_continuous_is_refused() {
 fn a_continuous_law_with_lgvi_or_a_motor_lag_is_refused() {
     let continuous = with_controller_line("rate = \"continuous\"");
     refused_parse(
-        &format!("integrator = \"lgvi\"\n{continuous}"), &["bad.toml:1:14", "`integrator`", "lgvi", "continuous"],
+        &format!("integrator = \"lgvi\"\n{continuous}"),
+        &["bad.toml:1:14", "`integrator`", "lgvi", "continuous"],
     );
     refused_scenario(
         &continuous,
@@ -93,7 +99,8 @@ fn a_continuous_law_with_lgvi_or_a_motor_lag_is_refused() {
         &["--integrator", "continuous"],
     );
     refused_parse(
-        &with_controller_line("rate = \"continuous\"\nmotor_time_constant = 0.05"), &[
+        &with_controller_line("rate = \"continuous\"\nmotor_time_constant = 0.05"),
+        &[
             "bad.toml:4:8",
             "`controller.rate`",
             "instant motors",
@@ -105,7 +112,8 @@ fn a_continuous_law_with_lgvi_or_a_motor_lag_is_refused() {
 #[test]
 fn rotor_limits_out_of_order_or_bounds_are_refused() {
     refused_parse(
-        &with_controller_line("min_rpm = 5000\nmax_rpm = 4000"), &[
+        &with_controller_line("min_rpm = 5000\nmax_rpm = 4000"),
+        &[
             "bad.toml:5:11",
             "`controller.max_rpm`",
             "4000 rpm",
@@ -113,27 +121,32 @@ fn rotor_limits_out_of_order_or_bounds_are_refused() {
         ],
     );
     refused_parse(
-        &with_controller_line("max_rpm = 2e6"), &["bad.toml:4:11", "`controller.max_rpm`", "1e6 rpm"],
+        &with_controller_line("max_rpm = 2e6"),
+        &["bad.toml:4:11", "`controller.max_rpm`", "1e6 rpm"],
     );
     refused_parse(
-        &with_controller_line("min_rpm = -1"), &["bad.toml:4:11", "`controller.min_rpm`", "negative"],
+        &with_controller_line("min_rpm = -1"),
+        &["bad.toml:4:11", "`controller.min_rpm`", "negative"],
     );
     refused_parse(
-        &with_controller_line("motor_time_constant = 0"), &[
+        &with_controller_line("motor_time_constant = 0"),
+        &[
             "bad.toml:4:23",
             "`controller.motor_time_constant`",
             "greater than zero",
         ],
     );
     refused_parse(
-        &with_controller_line("initial_rpm = [1, 1, 1, 1]"), &[
+        &with_controller_line("initial_rpm = [1, 1, 1, 1]"),
+        &[
             "bad.toml:4:15",
             "`controller.initial_rpm`",
             "motor_time_constant",
         ],
     );
     refused_parse(
-        &with_controller_line("motor_time_constant = 0.05\ninitial_rpm = [1, 1, 30000, 1]"), &[
+        &with_controller_line("motor_time_constant = 0.05\ninitial_rpm = [1, 1, 30000, 1]"),
+        &[
             "bad.toml:5:15",
             "`controller.initial_rpm`",
             "rotor 3",
@@ -149,7 +162,8 @@ fn a_rate_whose_update_grid_makes_the_run_too_long_is_named() {
     let long = GOOD.replace("duration = 0.5", "duration = 86400\nfps = 9973");
     refused_parse(
         &with_controller_line("rate = 500")
-            .replace("duration = 0.5", "duration = 86400\nfps = 9973"), &[
+            .replace("duration = 0.5", "duration = 86400\nfps = 9973"),
+        &[
             "bad.toml:5:8",
             "`controller.rate`",
             "integration steps",
@@ -157,7 +171,8 @@ fn a_rate_whose_update_grid_makes_the_run_too_long_is_named() {
         ],
     );
     refused_parse(
-        &long, &[
+        &long,
+        &[
             "bad.toml:3:1",
             "`controller.rate (default 500 Hz)`",
             "integration steps",
@@ -168,7 +183,8 @@ fn a_rate_whose_update_grid_makes_the_run_too_long_is_named() {
 #[test]
 fn controller_and_reference_come_together_and_without_rotors() {
     refused_parse(
-        &format!("{GOOD}[rotors]\nrpm = [0, 0, 0, 0]\n"), &[
+        &format!("{GOOD}[rotors]\nrpm = [0, 0, 0, 0]\n"),
+        &[
             "bad.toml:2:",
             "`controller`",
             "[rotors]",
@@ -182,16 +198,15 @@ fn controller_and_reference_come_together_and_without_rotors() {
         "duration = 0.5\n[reference]{}",
         GOOD.split("[reference]").nth(1).unwrap()
     );
-    refused_parse(
-        &reference, &["bad.toml:2:", "`reference`", "[controller]"],
-    );
+    refused_parse(&reference, &["bad.toml:2:", "`reference`", "[controller]"]);
 }
 
 #[test]
 fn a_vehicle_the_mixer_cannot_serve_is_named_at_the_controller() {
     for coefficient in ["thrust_coefficient", "moment_coefficient"] {
         refused_parse(
-            &format!("{GOOD}[vehicle]\n{coefficient} = 0\n"), &["bad.toml:2:", "`controller`", "mixer", "c_T"],
+            &format!("{GOOD}[vehicle]\n{coefficient} = 0\n"),
+            &["bad.toml:2:", "`controller`", "mixer", "c_T"],
         );
     }
 }
@@ -271,17 +286,20 @@ altitude = 1.0\n";
         .replace("\"circle\"", "\"figure-eight\"")
         .replace("radius = 1.0", "half_length = 1.0\nhalf_width = -0.5");
     refused_parse(
-        &eight, &[
+        &eight,
+        &[
             "bad.toml:7:14",
             "`reference.half_width`",
             "greater than zero",
         ],
     );
     refused_parse(
-        &GOOD.replace("position = [0, 0, -1]", "position = [0, 0, 1e7]"), &["bad.toml:6:12", "`reference.position`", "entry 3"],
+        &GOOD.replace("position = [0, 0, -1]", "position = [0, 0, 1e7]"),
+        &["bad.toml:6:12", "`reference.position`", "entry 3"],
     );
     refused_parse(
-        &GOOD.replace("position = [0, 0, -1]\n", ""), &[
+        &GOOD.replace("position = [0, 0, -1]\n", ""),
+        &[
             "bad.toml:5:8",
             "`reference.position` is missing",
             "setpoint",
@@ -389,21 +407,24 @@ yaw_deg = 30\n";
     let out = run_in(ok.path(), &["--scenario", "w.toml", "--csv", "c.csv"]);
     assert!(out.status.success(), "{}", stderr(&out));
     refused_parse(
-        &base.replace("t = 2.0", "t = 0.0"), &[
+        &base.replace("t = 2.0", "t = 0.0"),
+        &[
             "bad.toml:10:5",
             "`reference.waypoint` entry 2",
             "increasing time",
         ],
     );
     refused_parse(
-        &base.replace("position = [1, 0, -1]", "position = [1, 0]"), &["bad.toml:11:", "reference.waypoint.position", "3 numbers"],
+        &base.replace("position = [1, 0, -1]", "position = [1, 0]"),
+        &["bad.toml:11:", "reference.waypoint.position", "3 numbers"],
     );
     let one = base
         .split("[[reference.waypoint]]\nt = 2.0")
         .next()
         .unwrap();
     refused_parse(
-        one, &[
+        one,
+        &[
             "bad.toml:6:",
             "`reference.waypoint` has 1 entries",
             "at least 2",
@@ -417,7 +438,8 @@ yaw_deg = 30\n";
         base.split("[[reference.waypoint]]").next().unwrap()
     );
     refused_parse(
-        &too_many, &[
+        &too_many,
+        &[
             "bad.toml:6:",
             "`reference.waypoint`",
             "10001 entries",
@@ -435,30 +457,35 @@ samples = [[0, 0, 0, -1, 0], [1, 0.5, 0, -1, 10], [2, 1, 0, -1, 20]]\n";
     let out = run_in(ok.path(), &["--scenario", "s.toml", "--csv", "c.csv"]);
     assert!(out.status.success(), "{}", stderr(&out));
     refused_parse(
-        &samples.replace("[2, 1, 0", "[1, 1, 0"), &[
+        &samples.replace("[2, 1, 0", "[1, 1, 0"),
+        &[
             "bad.toml:6:",
             "`reference.samples` entry 3",
             "increasing time",
         ],
     );
     refused_parse(
-        &samples.replace("[1, 0.5, 0, -1, 10]", "[1, 0.5, 0, -1]"), &["bad.toml:6:", "reference.samples", "5 numbers", "4 entries"],
+        &samples.replace("[1, 0.5, 0, -1, 10]", "[1, 0.5, 0, -1]"),
+        &["bad.toml:6:", "reference.samples", "5 numbers", "4 entries"],
     );
     refused_parse(
-        &samples.replace("[1, 0.5, 0, -1, 10]", "[-1, 0.5, 0, -1, 10]"), &[
+        &samples.replace("[1, 0.5, 0, -1, 10]", "[-1, 0.5, 0, -1, 10]"),
+        &[
             "bad.toml:6:",
             "`reference.samples` row 2 column 1",
             "negative",
         ],
     );
     refused_parse(
-        &samples.replace(", [1, 0.5, 0, -1, 10], [2, 1, 0, -1, 20]", ""), &["bad.toml:6:11", "`reference.samples` has 1 entries"],
+        &samples.replace(", [1, 0.5, 0, -1, 10], [2, 1, 0, -1, 20]", ""),
+        &["bad.toml:6:11", "`reference.samples` has 1 entries"],
     );
     refused_parse(
         &samples.replace(
             "[1, 0.5, 0, -1, 10], [2, 1, 0, -1, 20]",
             "[1, 1e5, 0, -1, 10]",
-        ), &[
+        ),
+        &[
             "bad.toml:4:",
             "`reference`",
             "at t = ",
@@ -480,14 +507,16 @@ radius = 1.0\n\
 period = 0.5\n\
 altitude = 1.0\n";
     refused_parse(
-        fast, &["bad.toml:4:1", "`reference`", "at t = ", "4.27", "0.5950 N"],
+        fast,
+        &["bad.toml:4:1", "`reference`", "at t = ", "4.27", "0.5950 N"],
     );
     // A lower max_rpm makes even hovering impossible.
     refused_parse(
         &GOOD.replace(
             "type = \"geometric\"",
             "type = \"geometric\"\nmax_rpm = 10000",
-        ), &[
+        ),
+        &[
             "bad.toml:5:1",
             "0.2649 N",
             "0.1263 N",
@@ -571,7 +600,5 @@ type = \"geometric\"\n\
 [reference]\n\
 type = \"samples\"\n\
 samples = [[0, 0, 0, 0, 0], [1e-9, 1000, 0, 0, 0]]\n";
-    refused_parse(
-        jump, &["bad.toml:4:1", "`reference`", "e20 N", "0.5950 N"],
-    );
+    refused_parse(jump, &["bad.toml:4:1", "`reference`", "e20 N", "0.5950 N"]);
 }

@@ -155,7 +155,8 @@ fn a_world_has_one_ground_and_wind_and_its_vehicles_their_own_drag() {
     // A vehicle's own ground is refused: the ground is the world's.
     let own = "duration = 0.5\n[[vehicle]]\nname = \"a\"\n[vehicle.ground]\nheight = 1\n";
     refused_parse(
-        own, &["bad.toml:4:1: vehicle \"a\": `vehicle.ground`: the ground is the world's"],
+        own,
+        &["bad.toml:4:1: vehicle \"a\": `vehicle.ground`: the ground is the world's"],
     );
 }
 
@@ -385,13 +386,15 @@ fn a_relaxed_hover_started_in_the_ground_or_with_its_own_failures_is_refused() {
     let inside = "duration = 0.5\n[relaxed_hover]\nlost_rotor = 2\nposition = [0, 0, 1]\n\
         [ground]\nheight = 0.5\n";
     refused_parse(
-        inside, &["bad.toml:6:10: `ground.height`: the vehicle starts in the ground"],
+        inside,
+        &["bad.toml:6:10: `ground.height`: the vehicle starts in the ground"],
     );
     // Symptom: a [[rotor_failure]] beside a relaxed hover was silently
     // dropped. Cause: the relaxed hover sets the rotors' health itself.
     let both = "duration = 0.5\n[relaxed_hover]\nlost_rotor = 2\n\
         [[rotor_failure]]\nt = 0\nrotor = 1\nefficiency = 0\n";
     refused_parse(
-        both, &["bad.toml:4:1: `rotor_failure`: `[relaxed_hover]` (line 2)"],
+        both,
+        &["bad.toml:4:1: `rotor_failure`: `[relaxed_hover]` (line 2)"],
     );
 }

@@ -5,7 +5,7 @@ use crate::common;
 use common::{names, run_in, run_in_temp as quadframe, stderr};
 
 use std::path::Path;
-use std::process::{Output, Stdio};
+use std::process::Stdio;
 
 #[test]
 fn every_frame_exists_decodes_and_has_the_requested_size() {

@@ -7,11 +7,10 @@
 
 use crate::common;
 
-use std::path::Path;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-use common::{SmallDisk, bin, frame_files, names, run_code as refused, run_in, stderr};
+use common::{SmallDisk, bin, frame_files, names, run_code as refused, stderr};
 
 #[test]
 fn a_run_that_cannot_fit_on_its_disk_is_refused_before_any_work() {

@@ -222,7 +222,8 @@ fn turbulence_seeds_past_2_63_are_refused_not_clamped() {
         "18446744073709551616",
     ] {
         refused_parse(
-            &body(seed), &["wind.turbulence.seed", "the largest whole number accepted"],
+            &body(seed),
+            &["wind.turbulence.seed", "the largest whole number accepted"],
         );
     }
     let dir = tempfile::tempdir().unwrap();
@@ -246,7 +247,8 @@ fn a_ground_effect_clip_far_below_the_rotor_is_refused_not_flown() {
             "duration = 1.0\n[rotors]\nrpm = [14000, 14000, 14000, 14000]\n[ground]\nheight = 0.0\n[ground_effect]\nclip_height = {clip}\n"
         );
         refused_parse(
-            &body, &[
+            &body,
+            &[
                 "ground_effect.clip_height",
                 "thrust factor at the clip",
                 "at least",

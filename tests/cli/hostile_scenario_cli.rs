@@ -33,7 +33,8 @@ fn a_load_hung_almost_under_one_drone_is_that_drones_to_lift() {
     // own weight 0.68 N against the 0.595 N `a`'s rotors give.
     let body = shared_load([0.0, -0.14, -0.48], 0.5, [0.0, 0.8, -0.6], 1.0);
     refused_parse(
-        &body, &[
+        &body,
+        &[
             "vehicle \"a\"",
             "0.419230769",
             "cables pull with",
@@ -67,7 +68,8 @@ fn a_second_cable_between_the_same_drone_and_load_is_refused_for_the_pair_not_it
     for second in [cable.to_string(), format!("{cable}name = \"other\"\n")] {
         let body = drone_with(load, &format!("{cable}{second}"));
         let err = refused_parse(
-            &body, &["two cables may not join the same vehicle and load"],
+            &body,
+            &["two cables may not join the same vehicle and load"],
         );
         assert!(!err.contains("of its own"), "{err}");
     }
@@ -79,10 +81,12 @@ fn a_relaxed_hover_without_gravity_or_past_the_rotor_bound_says_why() {
     // speed 0 rpm" nobody gave; with 1000 kg the rotors were set to
     // 4.0e6 rpm, past the 1e6 rpm bound every other rotor speed keeps.
     refused_parse(
-        "duration = 1.0\n[vehicle]\ngravity = 0.0\n[relaxed_hover]\nlost_rotor = 2\n", &["bad.toml:4:", "`gravity` is 0", "no hover to relax"],
+        "duration = 1.0\n[vehicle]\ngravity = 0.0\n[relaxed_hover]\nlost_rotor = 2\n",
+        &["bad.toml:4:", "`gravity` is 0", "no hover to relax"],
     );
     refused_parse(
-        "duration = 1.0\n[vehicle]\nmass = 1000.0\n[relaxed_hover]\nlost_rotor = 2\n", &["bad.toml:4:", "1000 kg", "past the 1e6 rpm"],
+        "duration = 1.0\n[vehicle]\nmass = 1000.0\n[relaxed_hover]\nlost_rotor = 2\n",
+        &["bad.toml:4:", "1000 kg", "past the 1e6 rpm"],
     );
 }
 
@@ -102,7 +106,8 @@ fn a_duration_that_is_not_a_whole_number_of_frames_is_refused_with_the_nearest()
     );
     assert!(!err.contains("0 s or"), "{err}");
     refused_parse(
-        "duration = 0.6\nfps = 4\n", &["bad.toml:1:", "give 0.5 s or 0.75 s"],
+        "duration = 0.6\nfps = 4\n",
+        &["bad.toml:1:", "give 0.5 s or 0.75 s"],
     );
     // A whole number of frames within roundoff runs: 0.1 s at 60 fps is
     // 6.000000000000001 intervals.
@@ -124,7 +129,8 @@ fn a_rotor_failure_after_the_run_ends_is_refused() {
     // Issue 21: a `[[rotor_failure]]` at t = 100 in a 1 s run was
     // accepted with no note: a failure that never happens.
     refused_parse(
-        "duration = 1.0\n[rotors]\nrpm = [14000, 14000, 14000, 14000]\n[[rotor_failure]]\nt = 100.0\nrotor = 1\nefficiency = 0.0\n", &[
+        "duration = 1.0\n[rotors]\nrpm = [14000, 14000, 14000, 14000]\n[[rotor_failure]]\nt = 100.0\nrotor = 1\nefficiency = 0.0\n",
+        &[
             "bad.toml:5:",
             "`rotor_failure.t` of entry 1 is 100 s",
             "run ends at 1 s",
@@ -141,8 +147,6 @@ fn a_hanging_load_on_a_cable_too_soft_to_hold_it_names_a_finite_place() {
         "hanging = true\n",
         "[[cable]]\nvehicle = \"d\"\nload = \"l\"\nlength = 0.5\nstiffness = 5e-324\n",
     );
-    let err = refused_parse(
-        &body, &["`load.hanging`", "cable.stiffness"],
-    );
+    let err = refused_parse(&body, &["`load.hanging`", "cable.stiffness"]);
     assert!(!err.contains("NaN"), "{err}");
 }

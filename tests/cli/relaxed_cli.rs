@@ -72,17 +72,21 @@ fn a_bad_relaxed_hover_table_is_refused_with_its_line() {
         ],
     );
     refused_parse(
-        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nratio = -1\n", &["bad.toml:4:9", "`relaxed_hover.ratio`", "-1"],
+        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nratio = -1\n",
+        &["bad.toml:4:9", "`relaxed_hover.ratio`", "-1"],
     );
     // Mueller & D'Andrea's own ratio needs aerodynamic yaw drag this model lacks.
     refused_parse(
-        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nratio = 0.5\n", &["bad.toml:4:9", "`relaxed_hover`", "no relaxed hover", "rpm"],
+        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nratio = 0.5\n",
+        &["bad.toml:4:9", "`relaxed_hover`", "no relaxed hover", "rpm"],
     );
     refused_parse(
-        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nmax_rpm = 20000\n", &["bad.toml:2:1", "rotor 4 would need", "20000 rpm"],
+        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nmax_rpm = 20000\n",
+        &["bad.toml:2:1", "rotor 4 would need", "20000 rpm"],
     );
     refused_parse(
-        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nspeed = 3\n", &["bad.toml:4:1", "relaxed_hover", "speed"],
+        "duration = 1.0\n[relaxed_hover]\nlost_rotor = 2\nspeed = 3\n",
+        &["bad.toml:4:1", "relaxed_hover", "speed"],
     );
 }
 
@@ -99,7 +103,8 @@ fn relaxed_hover_with_the_tables_it_replaces_is_refused_naming_both() {
         let key = &other[1..other.find(']').unwrap()];
         let body = format!("duration = 1.0\n{other}{TABLE}");
         let err = refused_parse(
-            &body, &[
+            &body,
+            &[
                 &format!("bad.toml:{line}:"),
                 &format!("`{key}`"),
                 &format!("`[relaxed_hover]` (line {})", other.lines().count() + 2),
@@ -111,6 +116,7 @@ fn relaxed_hover_with_the_tables_it_replaces_is_refused_naming_both() {
         "duration = 1.0\n{TABLE}[[vehicle]]\nname = \"a\"\n[vehicle.rotors]\nrpm = [0, 0, 0, 0]\n"
     );
     refused_parse(
-        &world, &["bad.toml:", "`[relaxed_hover]` (line 2)", "[[vehicle]]"],
+        &world,
+        &["bad.toml:", "`[relaxed_hover]` (line 2)", "[[vehicle]]"],
     );
 }

@@ -249,31 +249,30 @@ stiffness = 1e-300
 fn a_cable_naming_a_body_that_is_not_there_is_refused_with_the_names_there_are() {
     let body = format!("{TWO}[[cable]]\nvehicle = \"c\"\nload = \"p\"\nlength = 0.5\n");
     refused_parse(
-        &body, &["bad.toml:13:11", "`cable.vehicle`", "\"c\"", "\"a\", \"b\""],
+        &body,
+        &["bad.toml:13:11", "`cable.vehicle`", "\"c\"", "\"a\", \"b\""],
     );
     let body = format!("{TWO}[[cable]]\nvehicle = \"a\"\nload = \"q\"\nlength = 0.5\n");
-    refused_parse(
-        &body, &["bad.toml:14:8", "`cable.load`", "\"q\"", "\"p\""],
-    );
+    refused_parse(&body, &["bad.toml:14:8", "`cable.load`", "\"q\"", "\"p\""]);
 }
 
 #[test]
 fn duplicate_names_are_refused_at_the_second() {
     let body = TWO.replace("name = \"b\"", "name = \"a\"");
     refused_parse(
-        &format!("{body}{CABLE_AP}"), &["bad.toml:5:8", "`vehicle.name`", "\"a\"", "line 3"],
+        &format!("{body}{CABLE_AP}"),
+        &["bad.toml:5:8", "`vehicle.name`", "\"a\"", "line 3"],
     );
     // A load named as a vehicle.
     let body = TWO.replace("name = \"p\"", "name = \"b\"");
-    refused_parse(
-        &body, &["bad.toml:9:8", "`load.name`", "\"b\"", "line 5"],
-    );
+    refused_parse(&body, &["bad.toml:9:8", "`load.name`", "\"b\"", "line 5"]);
     // Two cables between the same bodies: refused for the pair, whatever
     // their names (a default-named second one is not told to take a name
     // of its own, only to be refused for the pair once named).
     let body = format!("{TWO}{CABLE_AP}{CABLE_AP}");
     let err = refused_parse(
-        &body, &["bad.toml:18:8", "`cable.load`", "already joined", "line 12"],
+        &body,
+        &["bad.toml:18:8", "`cable.load`", "already joined", "line 12"],
     );
     assert!(!err.contains("of its own"), "{err}");
     let named = CABLE_AP.replace("length", "name = \"other\"\nlength");
@@ -288,51 +287,42 @@ fn duplicate_names_are_refused_at_the_second() {
 
 #[test]
 fn a_load_on_no_cable_is_refused() {
-    refused_parse(
-        TWO, &["bad.toml:9:8", "load \"p\" hangs from no cable"],
-    );
+    refused_parse(TWO, &["bad.toml:9:8", "load \"p\" hangs from no cable"]);
 }
 
 #[test]
 fn a_cable_out_of_its_bounds_is_refused() {
     let long = CABLE_AP.replace("0.5", "1e4");
     refused_parse(
-        &format!("{TWO}{long}"), &["bad.toml:15:10", "`cable.length`", "1000 m"],
+        &format!("{TWO}{long}"),
+        &["bad.toml:15:10", "`cable.length`", "1000 m"],
     );
     let short = CABLE_AP.replace("0.5", "1e-6");
-    refused_parse(
-        &format!("{TWO}{short}"), &["`cable.length`", "0.001 m"],
-    );
+    refused_parse(&format!("{TWO}{short}"), &["`cable.length`", "0.001 m"]);
     let stiff = CABLE_AP.replace("length = 0.5", "length = 0.5\nstiffness = 1e12");
-    refused_parse(
-        &format!("{TWO}{stiff}"), &["`cable.stiffness`", "1e9 N/m"],
-    );
+    refused_parse(&format!("{TWO}{stiff}"), &["`cable.stiffness`", "1e9 N/m"]);
     let damped = CABLE_AP.replace("length = 0.5", "length = 0.5\nstiffness = 1\ndamping = -1");
-    refused_parse(
-        &format!("{TWO}{damped}"), &["`cable.damping`", "negative"],
-    );
+    refused_parse(&format!("{TWO}{damped}"), &["`cable.damping`", "negative"]);
     let loose = CABLE_AP.replace("length = 0.5", "length = 0.5\ndamping = 0.1");
     refused_parse(
-        &format!("{TWO}{loose}"), &[
+        &format!("{TWO}{loose}"),
+        &[
             "bad.toml:16:11",
             "`cable.damping` goes with `cable.stiffness`",
         ],
     );
     let heavy = TWO.replace("mass = 0.01", "mass = 1e6");
-    refused_parse(
-        &format!("{heavy}{CABLE_AP}"), &["`load.mass`", "100000 kg"],
-    );
+    refused_parse(&format!("{heavy}{CABLE_AP}"), &["`load.mass`", "100000 kg"]);
     let big = TWO.replace("mass = 0.01", "mass = 0.01\nradius = 1e3");
-    refused_parse(
-        &format!("{big}{CABLE_AP}"), &["`load.radius`", "100 m"],
-    );
+    refused_parse(&format!("{big}{CABLE_AP}"), &["`load.radius`", "100 m"]);
 }
 
 #[test]
 fn an_inextensible_cable_stretched_at_the_start_is_refused() {
     let body = format!("{TWO}{}", CABLE_AP.replace("0.5", "0.4"));
     refused_parse(
-        &body, &[
+        &body,
+        &[
             "bad.toml:15:10",
             "`cable.length`",
             "0.4 m long",
@@ -355,7 +345,8 @@ fn an_elastic_cable_too_stiff_for_the_step_is_refused() {
     // a 1 ms step.
     let stiff = CABLE_AP.replace("length = 0.5", "length = 0.5\nstiffness = 1e6");
     let err = refused_parse(
-        &format!("{TWO}{stiff}"), &["bad.toml:16:13", "`cable.stiffness`", "rad/s", "smaller dt"],
+        &format!("{TWO}{stiff}"),
+        &["bad.toml:16:13", "`cable.stiffness`", "rad/s", "smaller dt"],
     );
     assert!(
         err.contains("11706 rad/s") && err.contains("11.48 rad a step"),
@@ -380,9 +371,7 @@ fn too_many_bodies_or_cables_are_refused() {
     for i in 0..257 {
         many.push_str(&format!("[[vehicle]]\nname = \"v{i}\"\n"));
     }
-    refused_parse(
-        &many, &["bad.toml:2:1", "`vehicle`", "257 entries", "256"],
-    );
+    refused_parse(&many, &["bad.toml:2:1", "`vehicle`", "257 entries", "256"]);
     // 17 loads on one vehicle: 17 cables in one rig.
     let mut rig = String::from("duration = 0.1\n[[vehicle]]\nname = \"a\"\n");
     for i in 0..17 {
@@ -397,7 +386,8 @@ fn too_many_bodies_or_cables_are_refused() {
 fn vehicles_in_other_gravities_are_refused() {
     let body = TWO.replace("name = \"b\"", "name = \"b\"\ngravity = 1.62");
     refused_parse(
-        &format!("{body}{CABLE_AP}"), &[
+        &format!("{body}{CABLE_AP}"),
+        &[
             "bad.toml:6:11",
             "`vehicle.gravity`",
             "1.62",
@@ -411,7 +401,8 @@ fn vehicles_in_other_gravities_are_refused() {
 fn the_single_form_and_a_world_are_not_mixed() {
     // A top-level [initial] with [[vehicle]] tables.
     refused_parse(
-        "duration = 1\n[initial]\nposition = [0, 0, -1]\n[[vehicle]]\nname = \"a\"\n", &[
+        "duration = 1\n[initial]\nposition = [0, 0, -1]\n[[vehicle]]\nname = \"a\"\n",
+        &[
             "bad.toml:2:1",
             "`initial`",
             "single-vehicle form",
@@ -427,7 +418,8 @@ fn the_single_form_and_a_world_are_not_mixed() {
     }
     // A sub-table under the single [vehicle].
     refused_parse(
-        "duration = 1\n[vehicle]\nmass = 0.03\n[vehicle.initial]\nposition = [0, 0, -1]\n", &[
+        "duration = 1\n[vehicle]\nmass = 0.03\n[vehicle.initial]\nposition = [0, 0, -1]\n",
+        &[
             "bad.toml:4:1",
             "`vehicle.initial`",
             "[[vehicle]]",
@@ -435,15 +427,18 @@ fn the_single_form_and_a_world_are_not_mixed() {
         ],
     );
     refused_parse(
-        "duration = 1\n[vehicle]\nname = \"x\"\n", &["bad.toml:3:8", "`vehicle.name`", "[[vehicle]]"],
+        "duration = 1\n[vehicle]\nname = \"x\"\n",
+        &["bad.toml:3:8", "`vehicle.name`", "[[vehicle]]"],
     );
     // A load with the single form.
     refused_parse(
-        "duration = 1\n[[load]]\nname = \"p\"\nmass = 0.01\nhanging = true\n", &["bad.toml:2:1", "`load`", "[[vehicle]]"],
+        "duration = 1\n[[load]]\nname = \"p\"\nmass = 0.01\nhanging = true\n",
+        &["bad.toml:2:1", "`load`", "[[vehicle]]"],
     );
     // A [[vehicle]] needs a name.
     refused_parse(
-        "duration = 1\n[[vehicle]]\nmass = 0.03\n", &["bad.toml:2:1", "`vehicle.name`"],
+        "duration = 1\n[[vehicle]]\nmass = 0.03\n",
+        &["bad.toml:2:1", "`vehicle.name`"],
     );
 }
 
@@ -452,25 +447,26 @@ fn a_world_vehicles_own_fields_are_named_with_their_place() {
     let body = "duration = 1\n[[vehicle]]\nname = \"a\"\n[[vehicle]]\nname = \"b\"\n\
         [vehicle.initial]\nposition = [1e308, 0, 0]\n";
     refused_parse(
-        body, &["bad.toml:7:12", "`vehicle.initial.position`", "1e6 m"],
+        body,
+        &["bad.toml:7:12", "`vehicle.initial.position`", "1e6 m"],
     );
     // A type error from the TOML reader is named with its place too.
     let body = "duration = 1\n[[vehicle]]\nname = \"a\"\n[vehicle.initial]\nposition = [1, 2]\n";
     refused_parse(
-        body, &["bad.toml:5:12", "`vehicle.initial.position`", "3 numbers"],
+        body,
+        &["bad.toml:5:12", "`vehicle.initial.position`", "3 numbers"],
     );
     let body =
         "duration = 1\n[[vehicle]]\nname = \"a\"\n[vehicle.controller]\ntype = \"geometric\"\n";
-    refused_parse(
-        body, &["bad.toml:4:1", "vehicle \"a\"", "`[reference]`"],
-    );
+    refused_parse(body, &["bad.toml:4:1", "vehicle \"a\"", "`[reference]`"]);
 }
 
 #[test]
 fn a_load_gives_a_position_or_hangs() {
     let neither = TWO.replace("position = [0.0, 0.0, 0.5]\n", "");
     refused_parse(
-        &format!("{neither}{CABLE_AP}"), &["bad.toml:9:8", "load \"p\"", "hanging = true"],
+        &format!("{neither}{CABLE_AP}"),
+        &["bad.toml:9:8", "load \"p\"", "hanging = true"],
     );
     let both = TWO.replace("mass = 0.01", "mass = 0.01\nhanging = true");
     refused_parse(&format!("{both}{CABLE_AP}"), &["not both"]);
@@ -527,7 +523,8 @@ fn a_rig_the_physics_cannot_step_is_refused_at_the_field_that_makes_it() {
     );
     // 500 and 997 Hz at 60 fps need a 1.5 MHz grid.
     refused_parse(
-        &rig("rate = 997"), &[
+        &rig("rate = 997"),
+        &[
             "bad.toml:18:8",
             "`vehicle.controller.rate`",
             "1495500 Hz",
@@ -576,9 +573,7 @@ vehicle = \"a\"
 load = \"p\"
 length = 0.5
 ";
-    refused_parse(
-        body, &["bad.toml:4:1", "vehicle \"a\"", "1.962", "max_rpm"],
-    );
+    refused_parse(body, &["bad.toml:4:1", "vehicle \"a\"", "1.962", "max_rpm"]);
 }
 
 #[test]
@@ -589,7 +584,8 @@ fn a_world_run_counts_body_steps() {
         body.push_str(&format!("[[vehicle]]\nname = \"{name}\"\n"));
     }
     refused_parse(
-        &body, &[
+        &body,
+        &[
             "bad.toml:2:6",
             "`dt`",
             "body-steps",

@@ -8,8 +8,7 @@ use crate::common;
 
 use common::{mkfifo, run_in, stderr};
 use std::os::unix::fs::FileTypeExt;
-use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 
 /// Data rows of a CSV text, after checking each has the 30 columns.
 fn checked_rows(text: &str) -> usize {

@@ -7,10 +7,8 @@ use crate::common;
 
 use common::{built_in_frame as frame, scene_geometry as build};
 
-use quadframe::pipeline::{frame_content, frame_stage, push_world, world_traces};
 use quadframe::render::scene::{self, Figure, SceneGeometry, marks_drawn};
-use quadframe::render::text::GlyphAtlas;
-use quadframe::render::{RenderOptions, SceneContent, Stage, Trace};
+use quadframe::render::{RenderOptions, SceneContent, Stage};
 use quadframe::scenario::Scenario;
 
 /// The still of a built-in, laid out as the binary lays it out.

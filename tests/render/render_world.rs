@@ -21,7 +21,7 @@ use quadframe::render::scene::{build, catenary, srgb_to_linear};
 use quadframe::render::{Bounds, Frame, RenderOptions, SceneContent, Stage, Trace};
 use quadframe::scenario::Scenario;
 use quadframe::sim::cable::Cable;
-use quadframe::sim::world::{CableSample, CableSpec, LoadSample, LoadSpec, Vehicle};
+use quadframe::sim::world::{CableSample, CableSpec, LoadSample, LoadSpec};
 use quadframe::sim::{WorldSample, WorldSimulation};
 
 /// The last sample of `scenario`'s world, with every body's trace.

@@ -6,7 +6,6 @@ use crate::common;
 use common::{names, run_in_temp as quadframe, stderr};
 
 use std::path::Path;
-use std::process::Output;
 
 use clap::Parser;
 use quadframe::cli::Args;

@@ -8,9 +8,6 @@ use crate::common;
 use common::{hover_drones as drones, inside, near, wide as options};
 
 use nalgebra::Vector3;
-use quadframe::render::{Frame, RenderOptions};
-use quadframe::scenario::Scenario;
-use quadframe::sim::world::Vehicle;
 
 #[test]
 fn the_still_of_several_drones_draws_every_pose_and_path_and_names_them() {
