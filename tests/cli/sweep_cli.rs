@@ -12,7 +12,6 @@ use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 use common::{assert_success as ok, bin, run_in, stderr};
-use quadframe::sweep::Sweep;
 
 /// An open-loop tumble; `W1` and `V1` are replaced for the one-by-one runs.
 const TUMBLE: &str = r#"name = "base"
@@ -382,23 +381,18 @@ fn bad_sweep_files_exit_2_naming_the_file_line_and_field() {
             "varied twice",
         ),
     ];
-    let text = |axis: &str| format!("scenario = \"base.toml\"\n[[grid]]\n{axis}\n");
     for (axis, place, what) in cases {
-        // The sweep file as the binary reads it, beside its base scenario.
-        let err = match Sweep::parse("sweep.toml", &text(axis), "sweep", Some(d)) {
-            Ok(_) => panic!("accepted: {axis}"),
-            Err(e) => format!("{:#}", anyhow::Error::new(e)),
-        };
+        write(
+            d,
+            "sweep.toml",
+            &format!("scenario = \"base.toml\"\n[[grid]]\n{axis}\n"),
+        );
+        let out = run_in(d, &["sweep", "sweep.toml", "--out", "s"]);
+        assert_eq!(out.status.code(), Some(2), "{axis}: {}", stderr(&out));
+        let err = stderr(&out);
         assert!(err.contains(place) && err.contains(what), "{axis}: {err}");
+        assert!(!d.join("s/summary.csv").exists());
     }
-    // The binary refuses them with exit 2 and writes nothing.
-    let (axis, place, what) = cases[0];
-    write(d, "sweep.toml", &text(axis));
-    let out = run_in(d, &["sweep", "sweep.toml", "--out", "s"]);
-    assert_eq!(out.status.code(), Some(2), "{axis}: {}", stderr(&out));
-    let err = stderr(&out);
-    assert!(err.contains(place) && err.contains(what), "{axis}: {err}");
-    assert!(!d.join("s/summary.csv").exists());
 }
 
 // Symptom: the table of a sweep with a refused case did not read as CSV;
