@@ -7,7 +7,7 @@
 
 use crate::common;
 
-use common::{refused_parse, refused_scenario, run_in, stderr};
+use common::{accepted, refused_parse, refused_scenario, run_in, stderr};
 
 /// A closed-loop scenario that is accepted: the base the bad cases edit.
 const GOOD: &str = "duration = 0.5\n\
@@ -221,10 +221,7 @@ type = \"circle\"\n\
 radius = 1.0\n\
 period = 4.0\n\
 altitude = 1.0\n";
-    let ok = tempfile::tempdir().unwrap();
-    std::fs::write(ok.path().join("c.toml"), circle).unwrap();
-    let out = run_in(ok.path(), &["--scenario", "c.toml", "--csv", "c.csv"]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    accepted(circle);
     for (from, to, needles) in [
         (
             "radius = 1.0",
@@ -402,10 +399,7 @@ position = [0, 0, -1]\n\
 t = 2.0\n\
 position = [1, 0, -1]\n\
 yaw_deg = 30\n";
-    let ok = tempfile::tempdir().unwrap();
-    std::fs::write(ok.path().join("w.toml"), base).unwrap();
-    let out = run_in(ok.path(), &["--scenario", "w.toml", "--csv", "c.csv"]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    accepted(base);
     refused_parse(
         &base.replace("t = 2.0", "t = 0.0"),
         &[
@@ -453,9 +447,7 @@ type = \"geometric\"\n\
 [reference]\n\
 type = \"samples\"\n\
 samples = [[0, 0, 0, -1, 0], [1, 0.5, 0, -1, 10], [2, 1, 0, -1, 20]]\n";
-    std::fs::write(ok.path().join("s.toml"), samples).unwrap();
-    let out = run_in(ok.path(), &["--scenario", "s.toml", "--csv", "c.csv"]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    accepted(samples);
     refused_parse(
         &samples.replace("[2, 1, 0", "[1, 1, 0"),
         &[

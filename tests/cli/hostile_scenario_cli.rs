@@ -7,7 +7,7 @@
 
 use crate::common;
 
-use common::{refused_parse, refused_scenario, run_in, stderr};
+use common::{accepted, refused_parse, refused_scenario, run_in, stderr};
 
 /// Two drones `a` and `b` carrying a 50 g load at the origin on cables
 /// from `a_at` (length `a_length`) and `b_at` (`b_length`).
@@ -45,10 +45,7 @@ fn a_load_hung_almost_under_one_drone_is_that_drones_to_lift() {
     let half = 0.5 * 30f64.to_radians().sin();
     let drop = 0.5 * 30f64.to_radians().cos();
     let body = shared_load([0.0, -half, -drop], 0.5, [0.0, half, -drop], 0.5);
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("ok.toml"), body).unwrap();
-    let out = run_in(dir.path(), &["-s", "ok.toml", "--csv", "x.csv", "-q"]);
-    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    accepted(&body);
 }
 
 /// One drone `d` on a setpoint and one 10 g load; `load` and `cables`

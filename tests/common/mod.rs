@@ -393,6 +393,18 @@ pub fn refused_scenario(body: &str, args: &[&str], needles: &[&str]) -> String {
     err
 }
 
+/// The scenario file `good.toml` holding `body`, read through the library
+/// as the binary reads it and simulated to its end; fails where it is
+/// refused or a sample fails.
+pub fn accepted(body: &str) -> Scenario {
+    let scenario = Scenario::parse("good.toml", body, "good")
+        .unwrap_or_else(|e| panic!("{:#}", anyhow::Error::new(e)));
+    for sample in scenario.simulation() {
+        sample.unwrap_or_else(|e| panic!("{:#}", anyhow::Error::new(e)));
+    }
+    scenario
+}
+
 /// What the binary prints after `error: ` for the scenario file `bad.toml`
 /// holding `body`: the error chain of the library call it makes to read
 /// the file, without a process. Fails where `body` is accepted or a
