@@ -1,5 +1,7 @@
 //! The real binary, run in a temporary folder: CSV output, built-in and
-//! example scenarios, and every kind of bad input.
+//! example scenarios, and every kind of bad input (bad scenario files
+//! through the library's reader, one through the binary for its exit
+//! code).
 
 use crate::common;
 

@@ -1,8 +1,9 @@
-//! The `[controller]` and `[reference]` tables of a scenario file (issue
-//! 10), through the real binary in a temporary folder: each bad input is
-//! refused with exit 2 and a message naming the file, line, column and
-//! field; the closed-loop built-ins are listed and run, and flown to
-//! their end through the library. Over 400 lines: it is a list of cases,
+//! The `[controller]` and `[reference]` tables of a scenario file: each
+//! bad input is refused with a message naming the file, line, column and
+//! field (read through the library; through the real binary, in a
+//! temporary folder, where a flag or the exit code is checked); the
+//! closed-loop built-ins are listed and run, and flown to their end
+//! through the library. Over 400 lines: it is a list of cases,
 //! one per bad input the format refuses, and reads best in one place.
 
 use crate::common;

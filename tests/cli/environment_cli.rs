@@ -1,5 +1,6 @@
-//! The environment's tables (issue 12) through the real binary: each bad
-//! value refused with exit 2 at its file:line:column, naming its field;
+//! The environment's tables: each bad value refused at its
+//! file:line:column, naming its field (through the library's reader, and
+//! one through the real binary for its exit code);
 //! a world sharing its ground; and, through `--csv`, each table's effect
 //! on a short run.
 

@@ -1,4 +1,4 @@
-//! Hostile input and a hostile machine through the real binary (issue 9):
+//! Hostile input and a hostile machine through the real binary:
 //! a run too large for its disk, Ctrl-C in the camera's first pass, closed
 //! and full standard streams, outputs that clash with each other or the
 //! scenario file, output paths that cannot be written, a still beyond the
@@ -14,7 +14,7 @@ use common::{SmallDisk, bin, frame_files, names, run_code as refused, stderr};
 
 #[test]
 fn a_run_that_cannot_fit_on_its_disk_is_refused_before_any_work() {
-    // Issue 9 #4: 864 million frames were accepted without a word, and
+    // 864 million frames were accepted without a word, and
     // ran until the disk filled.
     let Some(disk) = SmallDisk::mount() else {
         return;
@@ -43,7 +43,7 @@ fn a_run_that_cannot_fit_on_its_disk_is_refused_before_any_work() {
 
 #[test]
 fn ctrl_c_in_the_cameras_first_pass_stops_at_once_and_touches_nothing() {
-    // Issue 9 #4: the first pass ignored Ctrl-C for two minutes, then the
+    // The first pass ignored Ctrl-C for two minutes, then the
     // manifest said the run was not interrupted.
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(
@@ -85,7 +85,7 @@ fn ctrl_c_in_the_cameras_first_pass_stops_at_once_and_touches_nothing() {
 
 #[test]
 fn a_closed_stderr_does_not_panic_the_run() {
-    // Issue 9 #8: `2>&1 >/dev/null | true` exited 101: eprintln! panics on
+    // `2>&1 >/dev/null | true` exited 101: eprintln! panics on
     // a closed pipe.
     common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
@@ -152,7 +152,7 @@ fn stdout_and_stderr_on_a_full_disk_do_not_panic_the_run() {
 
 #[test]
 fn outputs_that_would_overwrite_each_other_are_refused_naming_both_flags() {
-    // Issue 9 #7: `--csv same.png --still same.png` exited 0 with the CSV
+    // `--csv same.png --still same.png` exited 0 with the CSV
     // gone; nothing compared the output paths.
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
@@ -186,7 +186,7 @@ fn outputs_that_would_overwrite_each_other_are_refused_naming_both_flags() {
 
 #[test]
 fn an_output_over_the_scenario_file_is_refused_and_the_file_kept() {
-    // Issue 9 #7: `-s my.toml --csv my.toml` destroyed the scenario.
+    // `-s my.toml --csv my.toml` destroyed the scenario.
     let dir = tempfile::tempdir().unwrap();
     let text = quadframe::scenario::BUILT_IN[2].1;
     std::fs::write(dir.path().join("my.toml"), text).unwrap();
@@ -207,7 +207,7 @@ fn an_output_over_the_scenario_file_is_refused_and_the_file_kept() {
 
 #[test]
 fn an_output_that_is_a_folder_is_refused_before_the_run() {
-    // Issue 9 #15: `--video dirx.mp4` with a folder of that name failed
+    // `--video dirx.mp4` with a folder of that name failed
     // with exit 1 only after the whole render.
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("dirx.gif")).unwrap();
@@ -233,7 +233,7 @@ fn an_output_that_is_a_folder_is_refused_before_the_run() {
 
 #[test]
 fn a_still_beyond_the_texture_limit_is_refused_before_any_other_output() {
-    // Issue 8: the still was refused only after every other output was
+    // The still was refused only after every other output was
     // written (cli.rs:304 against cli.rs:325).
     common::require_adapter();
     let dir = tempfile::tempdir().unwrap();

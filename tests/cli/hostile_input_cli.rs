@@ -1,4 +1,4 @@
-//! Hostile input on the newer surfaces through the real binary (issue 21):
+//! Hostile input on the newer surfaces through the real binary:
 //! FIFOs nothing opens, a stop before the first frame, outputs too large
 //! for their disk, seeds past their bound, a ground-effect clip far below
 //! the rotor, `--end` against the step limit, elastic cables' summary.
@@ -27,7 +27,7 @@ fn spawn_in(dir: &Path, args: &[&str]) -> Child {
 
 #[test]
 fn a_fifo_that_nothing_opens_does_not_stop_sigterm_or_ctrl_c() {
-    // Issue 21 #1: --replay, --replay-map, --scenario, the sweep file and
+    // --replay, --replay-map, --scenario, the sweep file and
     // --csv onto a FIFO blocked in open(2), and the stop signals only set
     // a flag nobody looked at: one run stayed up 616 s past `timeout 5`.
     let dir = tempfile::tempdir().unwrap();
@@ -79,7 +79,7 @@ fn a_fifo_that_nothing_opens_does_not_stop_sigterm_or_ctrl_c() {
 
 #[test]
 fn a_fifo_input_with_a_writer_is_still_read_whole() {
-    // Issue 21 #1, the other side: reading a FIFO on a thread must not
+    // The other side: reading a FIFO on a thread must not
     // lose or reorder what a writer sends.
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
@@ -99,7 +99,7 @@ fn a_fifo_input_with_a_writer_is_still_read_whole() {
 
 #[test]
 fn ctrl_c_before_the_first_frame_keeps_the_old_video_not_an_empty_one() {
-    // Issue 21 #3: a GIF of 80 kB became a 39-byte GIF of no frame (an MP4
+    // A GIF of 80 kB became a 39-byte GIF of no frame (an MP4
     // a 262-byte file of no stream) and the run said "every file written is
     // complete": a video with no frame was still renamed into place.
     let dir = tempfile::tempdir().unwrap();
@@ -151,7 +151,7 @@ fn ctrl_c_before_the_first_frame_keeps_the_old_video_not_an_empty_one() {
 
 #[test]
 fn a_csv_larger_than_its_disk_is_refused_not_written_until_full() {
-    // Issue 21 #11: only frames were checked against the free space; an
+    // Only frames were checked against the free space; an
     // 8.64e8-row CSV (220 GB against 74 GB free) just started writing.
     let Some(disk) = SmallDisk::mount() else {
         return;
@@ -175,7 +175,7 @@ fn a_csv_larger_than_its_disk_is_refused_not_written_until_full() {
 
 #[test]
 fn the_step_limit_counts_the_run_to_end_not_the_whole_duration() {
-    // Issue 21 #12: the 1e10-step limit was checked before --end cut the
+    // The 1e10-step limit was checked before --end cut the
     // run, so a run of 0.3 s was refused for the 86400 s it would not run.
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
@@ -209,7 +209,7 @@ fn the_step_limit_counts_the_run_to_end_not_the_whole_duration() {
 
 #[test]
 fn turbulence_seeds_past_2_63_are_refused_not_clamped() {
-    // Issue 21 #6: seeds 2^63 and 2^64 - 1 were clamped to 2^63 - 1 (the
+    // Seeds 2^63 and 2^64 - 1 were clamped to 2^63 - 1 (the
     // same wind), and 2^64 gave "invalid type: integer ... as i128".
     let body = |seed: &str| {
         format!(
@@ -239,7 +239,7 @@ fn turbulence_seeds_past_2_63_are_refused_not_clamped() {
 
 #[test]
 fn a_ground_effect_clip_far_below_the_rotor_is_refused_not_flown() {
-    // Issue 21 #10: clip_height 1e-9 m exited 0 with the drone 1.7e12 m up,
+    // clip_height 1e-9 m exited 0 with the drone 1.7e12 m up,
     // and 1e-300 failed as "non-finite ... try a smaller dt": nothing
     // bounded the thrust factor at the clip.
     for clip in ["1e-9", "1e-300", "0.001"] {
@@ -259,7 +259,7 @@ fn a_ground_effect_clip_far_below_the_rotor_is_refused_not_flown() {
 
 #[test]
 fn an_elastic_cable_going_slack_is_counted_and_its_stretch_reported() {
-    // Issue 21 #5: `slung-elastic` went slack three times in its first
+    // `slung-elastic` went slack three times in its first
     // second, but the summary said "0 cables gone slack" and gave the
     // inextensible cables' length error (0.0e0 m), meaningless here: only
     // inextensible cables' slackenings were counted.
@@ -293,7 +293,7 @@ fn an_elastic_cable_going_slack_is_counted_and_its_stretch_reported() {
 
 #[test]
 fn a_closed_loop_run_that_loses_its_drone_says_so_and_exits_1() {
-    // Issue 21 #4: a 1 s motor lag let the drone fall about 42 m and end
+    // A 1 s motor lag let the drone fall about 42 m and end
     // upside down, and the run exited 0 with a summary about rotor limits
     // only: nothing compared the flight with its reference.
     let dir = tempfile::tempdir().unwrap();
@@ -342,7 +342,7 @@ fn a_closed_loop_run_that_loses_its_drone_says_so_and_exits_1() {
 
 #[test]
 fn a_replay_map_that_cannot_be_read_names_replay_map() {
-    // Issue 21: a missing --replay-map was reported as "--replay: cannot
+    // A missing --replay-map was reported as "--replay: cannot
     // read nothere.toml", naming the wrong flag.
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
@@ -386,7 +386,7 @@ fn a_replay_map_that_cannot_be_read_names_replay_map() {
 
 #[test]
 fn frames_or_plots_into_dash_are_refused_not_a_folder_named_dash() {
-    // Issue 21: `--frames -` and `--plots -` made a folder named `-`,
+    // `--frames -` and `--plots -` made a folder named `-`,
     // where `--still -` is refused: `-` means standard output, one file.
     let dir = tempfile::tempdir().unwrap();
     for flag in ["--frames", "--plots"] {

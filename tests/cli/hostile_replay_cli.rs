@@ -1,4 +1,4 @@
-//! Hostile input on the replay through the real binary (issue 21): the
+//! Hostile input on the replay through the real binary: the
 //! round trip of quadframe's own CSV with every column it has (the
 //! reference of a closed-loop run, the environment's groups), the
 //! refusal of a world's long-form CSV, and a mapping file's message cut
@@ -24,7 +24,7 @@ fn own_environment_groups_are_the_csv_writers() {
 
 #[test]
 fn replaying_quadframes_own_csv_keeps_the_reference_and_the_environment_columns() {
-    // Issue 21 #9: `xd,yd,zd` came back zero (the replay has no
+    // `xd,yd,zd` came back zero (the replay has no
     // controller) and the environment's columns were dropped (the
     // replay's world has no environment): 34 columns in, 30 out for land.
     // Each built-in carries a different part: land the ground, circle a
@@ -88,7 +88,7 @@ fn replaying_a_worlds_csv_is_refused_naming_what_replay_reads() {
 
 #[test]
 fn a_replayed_closed_loop_run_draws_its_recorded_reference_path() {
-    // Issue 21 #9: a closed-loop run's replay drew no reference (the
+    // A closed-loop run's replay drew no reference (the
     // path came only from a controller, which a replay has none of).
     use quadframe::pipeline::{frame_content, scenario_references};
     use quadframe::render::Trace;
@@ -125,7 +125,7 @@ fn a_replayed_closed_loop_run_draws_its_recorded_reference_path() {
 
 #[test]
 fn a_huge_unknown_key_in_a_mapping_is_refused_with_a_short_message() {
-    // Issue 21: the mapping reader passed the TOML parser's message on
+    // The mapping reader passed the TOML parser's message on
     // uncut, and the parser echoes the key: a 200,000-character key gave
     // a message as long (the sweep and scenario readers cut theirs).
     let key = "k".repeat(200_000);

@@ -1,8 +1,9 @@
-//! Hostile scenario files through the real binary (issue 21, the
-//! smaller items): the lift of a load shared unevenly, two cables on one
-//! pair, a relaxed hover with nothing to relax or past the rotors' bound,
-//! a duration that is not a whole number of frames, a rotor failure after
-//! the run, a cable too soft to hold its load. Every run is in its own
+//! Hostile scenario files, read through the library as the binary reads
+//! them (through the binary where a flag is part of the case): the lift
+//! of a load shared unevenly, two cables on one pair, a relaxed hover
+//! with nothing to relax or past the rotors' bound, a duration that is
+//! not a whole number of frames, a rotor failure after the run, a cable
+//! too soft to hold its load. Every run of the binary is in its own
 //! temporary folder.
 
 use crate::common;
@@ -26,7 +27,7 @@ fn shared_load(a_at: [f64; 3], a_length: f64, b_at: [f64; 3], b_length: f64) -> 
 
 #[test]
 fn a_load_hung_almost_under_one_drone_is_that_drones_to_lift() {
-    // Issue 21 #4: the lift check gave each of a load's cables an equal
+    // The lift check gave each of a load's cables an equal
     // share; a 50 g load on a cable 16 deg off the vertical under `a` and
     // one 53 deg off under `b` puts 0.855 of its weight on `a`
     // (W sin b / sin(a + b) = 0.4905 N 0.8 / 0.936 = 0.41923 N): with its
@@ -58,7 +59,7 @@ fn drone_with(load: &str, cables: &str) -> String {
 
 #[test]
 fn a_second_cable_between_the_same_drone_and_load_is_refused_for_the_pair_not_its_name() {
-    // Issue 21: a second default-named cable was told to take a `name`
+    // A second default-named cable was told to take a `name`
     // of its own, and once named was refused for joining the same pair.
     let cable = "[[cable]]\nvehicle = \"d\"\nload = \"l\"\nlength = 0.5\n";
     let load = "position = [0.0, 0.0, -0.5]\n";
@@ -74,7 +75,7 @@ fn a_second_cable_between_the_same_drone_and_load_is_refused_for_the_pair_not_it
 
 #[test]
 fn a_relaxed_hover_without_gravity_or_past_the_rotor_bound_says_why() {
-    // Issue 21: with gravity 0 the message was about a "maximum rotor
+    // With gravity 0 the message was about a "maximum rotor
     // speed 0 rpm" nobody gave; with 1000 kg the rotors were set to
     // 4.0e6 rpm, past the 1e6 rpm bound every other rotor speed keeps.
     refused_parse(
@@ -89,7 +90,7 @@ fn a_relaxed_hover_without_gravity_or_past_the_rotor_bound_says_why() {
 
 #[test]
 fn a_duration_that_is_not_a_whole_number_of_frames_is_refused_with_the_nearest() {
-    // Issue 21: `--duration 0.24 --fps 4` ran to the last whole frame,
+    // `--duration 0.24 --fps 4` ran to the last whole frame,
     // t = 0, and exited 0 with nothing simulated.
     let err = refused_scenario(
         "duration = 1.0\n",
@@ -123,7 +124,7 @@ fn a_duration_that_is_not_a_whole_number_of_frames_is_refused_with_the_nearest()
 
 #[test]
 fn a_rotor_failure_after_the_run_ends_is_refused() {
-    // Issue 21: a `[[rotor_failure]]` at t = 100 in a 1 s run was
+    // A `[[rotor_failure]]` at t = 100 in a 1 s run was
     // accepted with no note: a failure that never happens.
     refused_parse(
         "duration = 1.0\n[rotors]\nrpm = [14000, 14000, 14000, 14000]\n[[rotor_failure]]\nt = 100.0\nrotor = 1\nefficiency = 0.0\n",
@@ -138,7 +139,7 @@ fn a_rotor_failure_after_the_run_ends_is_refused() {
 
 #[test]
 fn a_hanging_load_on_a_cable_too_soft_to_hold_it_names_a_finite_place() {
-    // Issue 21: `stiffness = 5e-324` made the static stretch mL g / k
+    // `stiffness = 5e-324` made the static stretch mL g / k
     // infinite and the load's place `e3 * inf`: "at [NaN, NaN, inf] m".
     let body = drone_with(
         "hanging = true\n",

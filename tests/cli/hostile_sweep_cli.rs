@@ -1,4 +1,4 @@
-//! Hostile sweeps through the real binary (issue 21): two sweeps into one
+//! Hostile sweeps through the real binary: two sweeps into one
 //! folder, a resume of another sweep's rows, overlapping fields, a sweep
 //! whose table would replace its own sweep file. Every child that could
 //! block is waited for with a timeout.
@@ -33,7 +33,7 @@ fn wait_for(path: &Path, limit: Duration) {
 
 #[test]
 fn a_second_sweep_into_a_folder_in_use_is_refused_naming_the_first() {
-    // Issue 21 #2: two sweeps into one folder appended to one
+    // Two sweeps into one folder appended to one
     // summary.unfinished.csv (rows of both under one header, some torn),
     // and the one that failed could replace the other's summary.csv: the
     // sweep folder had no lock, where the frames folder has one.
@@ -90,7 +90,7 @@ fn a_second_sweep_into_a_folder_in_use_is_refused_naming_the_first() {
 
 #[test]
 fn overlapping_sweep_fields_are_refused_not_set_twice() {
-    // Issue 21 #7: `initial.angular_velocity` with `initial.angular_velocity[0]`
+    // `initial.angular_velocity` with `initial.angular_velocity[0]`
     // gave two columns named `initial.angular_velocity[0]` (1 and 5) and
     // the case ran with 5: only identical paths were checked.
     let dir = tempfile::tempdir().unwrap();
@@ -115,7 +115,7 @@ fn overlapping_sweep_fields_are_refused_not_set_twice() {
 
 #[test]
 fn a_sweep_whose_table_would_replace_its_own_sweep_file_is_refused() {
-    // Issue 21 #8: `sweep s/summary.csv --out s` replaced its own sweep file
+    // `sweep s/summary.csv --out s` replaced its own sweep file
     // with its table (the single run refuses an output over its scenario).
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
@@ -157,7 +157,7 @@ fn a_sweep_whose_table_would_replace_its_own_sweep_file_is_refused() {
 
 #[test]
 fn sweep_merge_of_a_missing_input_is_bad_input_not_a_failed_write() {
-    // Issue 21: `sweep-merge nothere` exited 1 with "cannot write nothere":
+    // `sweep-merge nothere` exited 1 with "cannot write nothere":
     // a missing input was taken for a folder that could not be written.
     let dir = tempfile::tempdir().unwrap();
     let out = run_in(dir.path(), &["sweep-merge", "nothere"]);
@@ -171,7 +171,7 @@ fn sweep_merge_of_a_missing_input_is_bad_input_not_a_failed_write() {
 
 #[test]
 fn a_one_value_grid_from_start_to_a_different_stop_is_refused() {
-    // Issue 21: `count = 1` with start != stop ran start alone and dropped
+    // `count = 1` with start != stop ran start alone and dropped
     // stop without a word.
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
@@ -221,7 +221,7 @@ fn a_huge_unknown_key_in_a_sweep_file_is_refused_with_a_short_message() {
 
 #[test]
 fn a_sweep_with_plots_and_no_numeric_field_is_refused_before_it_runs() {
-    // Issue 21: `--plots` over a sweep of strings (or of infinities) ran
+    // `--plots` over a sweep of strings (or of infinities) ran
     // every case and only then failed (exit 2) for want of an axis.
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
@@ -254,7 +254,7 @@ fn a_sweep_with_plots_and_no_numeric_field_is_refused_before_it_runs() {
 
 #[test]
 fn a_uniform_draw_over_the_whole_double_range_draws_finite_values() {
-    // Issue 21: `low = -1.7e308, high = 1.7e308` drew `low + (high - low)
+    // `low = -1.7e308, high = 1.7e308` drew `low + (high - low)
     // u` with `high - low` infinite: every value infinite.
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

@@ -238,7 +238,7 @@ fn an_output_folder_that_cannot_be_created_is_named() {
             _ => "plain-file/frames",
         };
         let out = run_in(dir.path(), &["--scenario", "hover", flag, target]);
-        // Bad input, found before any work (issue 9 #14, #15).
+        // Bad input, found before any work.
         assert_eq!(out.status.code(), Some(2), "{flag}: {}", stderr(&out));
         assert!(stderr(&out).contains("plain-file"), "{}", stderr(&out));
     }

@@ -1,5 +1,6 @@
 //! The `[relaxed_hover]` scenario table and the `relaxed-hover` built-in
-//! (issue 12, item 5), through the real binary in a temporary folder.
+//! through the real binary in a temporary folder, and its bad tables
+//! through the library's reader.
 
 use crate::common;
 

@@ -1,4 +1,4 @@
-//! `--replay` through the real binary (issue 13): quadframe's own CSV
+//! `--replay` through the real binary: quadframe's own CSV
 //! round trip, the frame conversion, the presets on the files in
 //! tests/data, irregular times, and the bad files refused with their row
 //! and column. (Over 400 lines: the whole of the replay's face, one

@@ -1,8 +1,8 @@
-//! Sweeps through the real binary (issue 14): rows equal to the cases run
+//! Sweeps through the real binary: rows equal to the cases run
 //! one by one, shards merged equal to the whole, repeatable draws, bad
 //! sweep files, and a stopped sweep resumed. Small sweeps of short runs,
-//! each in its own temporary folder. (Longer than 400 lines: the issue's
-//! list of tests, kept together with their shared scenarios.)
+//! each in its own temporary folder. (Longer than 400 lines: the list of
+//! tests, kept together with their shared scenarios.)
 
 use crate::common;
 

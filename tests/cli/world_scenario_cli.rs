@@ -1,7 +1,8 @@
-//! The world's scenario format (issue 11): `[[vehicle]]`, `[[load]]` and
-//! `[[cable]]` tables read into the `WorldSpec` they mean, the built-in
-//! worlds, and every bad world refused through the real binary with
-//! exit 2, naming the file, line, column and field.
+//! The world's scenario format: `[[vehicle]]`, `[[load]]` and `[[cable]]`
+//! tables read into the `WorldSpec` they mean, the built-in worlds, and
+//! every bad world refused naming the file, line, column and field
+//! (through the library's reader; through the real binary where a flag
+//! or the exit code is checked).
 
 use crate::common;
 

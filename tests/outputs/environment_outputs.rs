@@ -1,4 +1,4 @@
-//! The environment's outputs (issue 12), through the real renderer and the
+//! The environment's outputs, through the real renderer and the
 //! run a user's command takes: a frame over a ground shows the floor under
 //! the drone and its shadow; a failed rotor is drawn red where its hub is;
 //! the CSV has the environment's columns only where their part is on, with

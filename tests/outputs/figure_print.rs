@@ -1,4 +1,4 @@
-//! The figures as printed (issue 20): the shared palette (x is axis 1's
+//! The figures as printed: the shared palette (x is axis 1's
 //! vermillion), fonts and lines in points for `--print-width`, PNGs
 //! rasterised from the SVG with one line width at any slope, every
 //! integration step plotted (the `land` touchdown's force peak is there),

@@ -1,4 +1,4 @@
-//! The files of a world of several bodies (issue 11), made through the run
+//! The files of a world of several bodies, made through the run
 //! a user's command takes (`pipeline::run`): the CSV's long form, one row
 //! per body per sample, each drone's rows bit for bit those of the drone
 //! run alone; the world's figures and why one is left out; the manifest's

@@ -1,4 +1,4 @@
-//! The relaxed hover on three rotors (issue 12, item 5): the exact steady
+//! The relaxed hover on three rotors: the exact steady
 //! state of `quadframe::sim::environment::relaxed`, run by the real
 //! integrator, and its solution's balances by the torque rows of
 //! `shared/physics.md`.

@@ -1,4 +1,4 @@
-//! A world of bodies against its exact solutions (issue 11): static
+//! A world of bodies against its exact solutions: static
 //! hover with a hanging load, the pendulum's period, static rigs of two
 //! cables, the controller holding a load, independent drones bit for bit.
 //! Built from `WorldSpec`s directly; figures printed with `--nocapture`.

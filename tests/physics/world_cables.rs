@@ -1,4 +1,4 @@
-//! A world's cables against their exact solutions (issue 11): the
+//! A world's cables against their exact solutions: the
 //! rotors-off spinning pair, the slack-to-taut jerk, the elastic cable's
 //! axial oscillation and its first slack instant. Figures printed with
 //! `--nocapture`.

@@ -1,4 +1,4 @@
-//! Controllers in a rig (issue 11): the common step grid of several rates,
+//! Controllers in a rig: the common step grid of several rates,
 //! and each kind of loop (sampled with instant or lagging motors,
 //! continuous) holding a hanging load at its reference.
 

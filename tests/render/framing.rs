@@ -1,4 +1,4 @@
-//! Issue 20, parts 1 to 4, measured on the scene the renderer builds (no
+//! Measured on the scene the renderer builds (no
 //! GPU): for every built-in scenario, the subject's box in the still and
 //! in a frame, the legend's entries and box, the labels, and the drawn
 //! drone's size against the lengths it sits among.
@@ -83,7 +83,7 @@ fn every_still_frames_its_subject_with_a_legend_of_what_it_draws() {
         assert_eq!(stage.figure, Figure::Still);
         let g = build(&stage, &content);
         let (w, h) = shares(g.framing.unwrap().subject, &stage);
-        // Issue 20: at least 60 % of the width or 65 % of the height,
+        // At least 60 % of the width or 65 % of the height,
         // inside the margins, and at most 65 % of the area (a thin
         // subject, a row of poses, fills less of it: see docs/rendering.md).
         assert!(

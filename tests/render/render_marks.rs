@@ -1,4 +1,4 @@
-//! Issue 20, parts 3 and 5, measured on the scene the renderer builds (no
+//! Measured on the scene the renderer builds (no
 //! GPU): the ring at a load whose cable just came taut, and the labels
 //! of arrows hidden behind a body.
 

@@ -4,9 +4,9 @@
 //! tension's colour, a slack one hanging below the straight line between
 //! its ends in grey; the camera framing bodies far apart; each drone's
 //! reference path; the pipeline's frames of two drones (the still of a
-//! world: tests/render/still_world.rs). Until the coupled rig steps loads and cables, their
-//! samples are built by hand; several vehicles fly today. (About 500
-//! lines: each test builds its world in full, so that it reads alone.)
+//! world: tests/render/still_world.rs). The loads' and cables' samples
+//! are built by hand, to put each exactly where the test looks. (About
+//! 500 lines: each test builds its world in full, so that it reads alone.)
 
 use crate::common;
 

@@ -1,7 +1,6 @@
 //! The still of a world: several drones' poses and paths in their
 //! colours and names; a drone in place with its swinging load and cable
-//! moved apart in time with it (the load's samples built by hand until
-//! the coupled rig steps loads).
+//! moved apart in time with it (the load's samples built by hand).
 
 use crate::common;
 
