@@ -1,7 +1,8 @@
 //! `--replay` through the real binary: quadframe's own CSV
 //! round trip, the frame conversion, the presets on the files in
 //! tests/data, irregular times, and the bad files refused with their row
-//! and column. (Over 400 lines: the whole of the replay's face, one
+//! and column (read through the library's reader, one through the
+//! binary for its exit code). (Over 400 lines: the whole of the replay's face, one
 //! helper set; the library's own tests are in src/replay.)
 
 use crate::common;
@@ -10,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use common::{frame_files, require_adapter};
 use nalgebra::{Matrix3, Rotation3, Vector3};
+use quadframe::replay::{self, Preset, Source};
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -329,22 +331,22 @@ fn a_gap_is_reported_with_its_lines() {
     );
 }
 
-/// A rotorpy-style file with `row` in place of its second data row.
+/// The error of the recording at `path`, read through the library as
+/// `--replay` reads it with `source`; fails where it is accepted.
+fn unreadable(path: &Path, source: &Source) -> String {
+    match replay::read_csv(path, source) {
+        Ok(_) => panic!("accepted: {}", path.display()),
+        Err(e) => format!("{:#}", anyhow::Error::new(e)),
+    }
+}
+
+/// A rotorpy-style file with `row` in place of its second data row, read
+/// as `--replay bad.csv --replay-preset rotorpy` reads it; the error.
 fn bad_rotorpy(dir: &Path, row: &str) -> String {
     let text =
         format!(",time,x,y,z,qx,qy,qz,qw\n0,0.0,0,0,0,0,0,0,1\n{row}\n2,0.2,0,0,0,0,0,0,1\n");
     std::fs::write(dir.join("bad.csv"), text).unwrap();
-    refused(
-        dir,
-        &[
-            "--replay",
-            "bad.csv",
-            "--replay-preset",
-            "rotorpy",
-            "--csv",
-            "o.csv",
-        ],
-    )
+    unreadable(&dir.join("bad.csv"), &Source::Preset(Preset::Rotorpy))
 }
 
 #[test]
@@ -377,7 +379,7 @@ fn bad_files_are_refused_with_their_row_and_column() {
     );
     // A missing column: the header's line, and what it has.
     std::fs::write(d.join("short.csv"), "time,x,y\n0,0,0\n1,0,0\n").unwrap();
-    let err = refused(d, &["--replay", "short.csv", "--replay-preset", "rotorpy"]);
+    let err = unreadable(&d.join("short.csv"), &Source::Preset(Preset::Rotorpy));
     assert!(
         err.contains(
             "short.csv:1:1: no column `z` (the position) in the header; it has: time, x, y"
@@ -390,12 +392,13 @@ fn bad_files_are_refused_with_their_row_and_column() {
         err.contains("bad.csv:3:1: a row of 8 fields, where the header has 9"),
         "{err}"
     );
-    // A world's long-form CSV: one vehicle only.
+    // A world's long-form CSV: one vehicle only (through the binary, which
+    // exits 2 on a bad recording).
     std::fs::write(d.join("world.csv"), "t,body,kind,x\n0,a,vehicle,0\n").unwrap();
     let err = refused(d, &["--replay", "world.csv"]);
     assert!(err.contains("world.csv:1:1: is a world's CSV"), "{err}");
     // Another tool's file with no mapping.
-    let err = refused(d, &["--replay", "short.csv"]);
+    let err = unreadable(&d.join("short.csv"), &Source::Own);
     assert!(
         err.contains("short.csv:1:1: is not a quadframe CSV"),
         "{err}"
