@@ -151,12 +151,7 @@ fn every_built_in_and_every_example_file_runs() {
         if path.is_dir() {
             continue; // scenarios/sweeps/ holds sweep files, not scenarios
         }
-        let out = run_in(
-            dir.path(),
-            &["--scenario", path.to_str().unwrap(), "--csv", "f.csv"],
-        );
-        assert!(out.status.success(), "{}: {}", path.display(), stderr(&out));
-        // Each example file is exactly its built-in.
+        // Each example file is exactly its built-in, run above.
         let stem = path.file_stem().unwrap().to_str().unwrap();
         let from_file = Scenario::load(path.to_str().unwrap()).unwrap();
         assert_eq!(from_file, Scenario::built_in(stem).unwrap().unwrap());
