@@ -7,7 +7,7 @@
 //! The load's drag: a point-mass load has no drag data of its own, so it
 //! takes the body drag of its vehicle's `[drag]` table, per inertial
 //! axis, at its airspeed `v_L - wind`: `F = -(c_lin + c_quad |v_a|) v_a`
-//! (`src/sim/world/drive.rs`, `docs/world.md`).
+//! (`crates/sim/src/world/drive.rs`, `docs/world.md`).
 
 use nalgebra::Vector3;
 use quadframe::sim::cable::Cable;

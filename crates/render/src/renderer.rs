@@ -21,7 +21,7 @@ pub fn light() -> nalgebra::Vector3<f64> {
 }
 
 /// Uniforms shared by every pipeline: the Rust twin of
-/// `shaders/globals.wgsl` (tests/shaders.rs checks their sizes agree).
+/// `shaders/globals.wgsl` (tests/render/shaders.rs checks their sizes agree).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct Globals {

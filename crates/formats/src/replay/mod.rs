@@ -49,7 +49,7 @@ pub const GAP_FACTOR: f64 = 10.0;
 pub const DEFAULT_FPS: u32 = limits::DEFAULT_FPS;
 
 /// The header of quadframe's own CSV (`output::csv::COLUMNS`, which this
-/// layer may not import; tests/replay_cli.rs checks they agree).
+/// layer may not import; tests/cli/replay_cli.rs checks they agree).
 pub const OWN_COLUMNS: [&str; 30] = [
     "t", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "r11", "r12", "r13", "r21", "r22",
     "r23", "r31", "r32", "r33", "xd", "yd", "zd", "rpm1", "rpm2", "rpm3", "rpm4", "thrust", "mx",
@@ -60,7 +60,7 @@ pub const OWN_STATE_COLUMNS: usize = 19;
 
 /// The groups of environment columns that may follow [`OWN_COLUMNS`] in
 /// quadframe's own CSV, in their order there: wind, efficiency, ground
-/// effect, ground (`output::csv`'s groups; tests/hostile_replay_cli.rs
+/// effect, ground (`output::csv`'s groups; tests/cli/hostile_replay_cli.rs
 /// checks they agree).
 pub const OWN_ENVIRONMENT_GROUPS: [&[&str]; 4] = [
     &["wind_n", "wind_e", "wind_d"],

@@ -11,7 +11,7 @@
 //! The laws are one enum, [`Law`], written by [`control_laws!`] from one
 //! line per law (in `control/mod.rs`): a closed-loop step dispatches by a
 //! `match` the compiler inlines, not through a vtable. Adding a law: its
-//! own file `src/sim/control/<law>.rs` with a type that implements
+//! own file `crates/sim/src/control/<law>.rs` with a type that implements
 //! [`ControlLaw`], and one line in the registry; the scenario reader takes
 //! its name and gains from the trait (see `docs/controllers.md`).
 
