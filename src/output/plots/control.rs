@@ -3,10 +3,9 @@
 //! the spans a rotor was held at one, and the commanded thrust and moment.
 //! Filled sample by sample from plain data, like the other time series.
 
-use super::MAX_POINTS_PER_SERIES;
-use super::assemble_figure;
-use super::draw::{Figure, Guide, Panel, Span};
+use super::draw::{Guide, Panel, Span};
 use super::series::Series;
+use super::{Figures, MAX_POINTS_PER_SERIES};
 use crate::sim::control::ControlSample;
 use crate::sim::control::mixer::RotorLimits;
 use crate::sim::dynamics::Wrench;
@@ -39,32 +38,36 @@ impl ControlSetup {
     }
 }
 
-/// Rotor labels, as in the `rotors` figure.
-const ROTORS: [&str; 4] = [
+/// Rotor labels, in the `rotors` figure and the closed-loop ones.
+pub(super) const ROTORS: [&str; 4] = [
     "Ω1 front-right",
     "Ω2 front-left",
     "Ω3 rear-left",
     "Ω4 rear-right",
 ];
 
-/// Which stretches of the run a rotor was held at a limit (or a cable was
-/// slack, `world.rs`): the run cut
-/// into at most [`MAX_POINTS_PER_SERIES`] buckets of consecutive samples,
-/// each marked if any of its samples was held, so memory stays flat.
+/// Which stretches of a run of output samples at `fps` a rotor was held
+/// at a limit (or a cable was slack, `world.rs`): the run cut into at
+/// most [`MAX_POINTS_PER_SERIES`] buckets of consecutive samples, each
+/// marked if any of its samples was held, so memory stays flat.
 #[derive(Debug, Clone)]
 pub(super) struct Held {
     bucket_len: u64,
     buckets: Vec<bool>,
+    fps: u32,
+    last_index: u64,
     /// How many samples were marked.
     pub(super) samples: u64,
 }
 
 impl Held {
-    pub(super) fn new(samples: u64) -> Self {
+    pub(super) fn new(samples: u64, fps: u32) -> Self {
         let bucket_len = samples.div_ceil(MAX_POINTS_PER_SERIES).max(1);
         Held {
             bucket_len,
             buckets: vec![false; samples.div_ceil(bucket_len) as usize],
+            fps,
+            last_index: samples.saturating_sub(1),
             samples: 0,
         }
     }
@@ -75,22 +78,44 @@ impl Held {
         self.samples += 1;
     }
 
-    /// Mark the stretch of sample `index` without counting it (an
-    /// integration step between two samples).
-    pub(super) fn mark(&mut self, index: u64) {
+    /// Mark the sample `index` and count it, or, for an integration step
+    /// between two samples (`None`), mark the stretch of the sample
+    /// nearest to its time `t`, s, without counting it.
+    pub(super) fn push_at(&mut self, index: Option<u64>, t: f64) {
+        match index {
+            Some(k) => self.push(k),
+            None => self.mark((t * f64::from(self.fps)).round().max(0.0) as u64),
+        }
+    }
+
+    /// Mark the stretch of sample `index` without counting it.
+    fn mark(&mut self, index: u64) {
         if let Some(b) = self.buckets.get_mut((index / self.bucket_len) as usize) {
             *b = true;
         }
     }
 
-    /// True where any stretch is marked.
-    pub(super) fn any(&self) -> bool {
-        self.buckets.contains(&true)
+    /// Put the marked stretches of each of `held` (series `i` for the
+    /// `i`th) on `panel`, and give `name(i) count` for each that has any.
+    pub(super) fn all_on(
+        held: &[Held],
+        panel: &mut Panel,
+        name: impl Fn(usize) -> String,
+    ) -> Vec<String> {
+        let mut counts = Vec::new();
+        for (i, held) in held.iter().enumerate() {
+            panel.spans.extend(held.spans(i));
+            if held.buckets.contains(&true) {
+                counts.push(format!("{} {}", name(i), held.samples));
+            }
+        }
+        counts
     }
 
     /// The marked stretches, s: from half a sample interval before the
     /// first sample of a run of marked buckets to half one after its last.
-    pub(super) fn spans(&self, series: usize, fps: u32, last_index: u64) -> Vec<Span> {
+    fn spans(&self, series: usize) -> Vec<Span> {
+        let (fps, last_index) = (self.fps, self.last_index);
         let t = |k: u64| k as f64 / f64::from(fps);
         let half = 0.5 / f64::from(fps);
         let mut spans = Vec::new();
@@ -124,16 +149,9 @@ struct Shown<'a> {
     control: Option<&'a ControlSample>,
 }
 
-/// The index of the output sample nearest to time `t`, s, at `fps`.
-pub(super) fn nearest_sample(t: f64, fps: u32) -> u64 {
-    (t * f64::from(fps)).round().max(0.0) as u64
-}
-
 /// The closed-loop figures' series while samples come in.
 pub(super) struct ControlSeries {
     limits: RotorLimits,
-    fps: u32,
-    last_index: u64,
     tracking: Vec<Series>,
     attitude: Vec<Series>,
     rotors: Vec<Series>,
@@ -145,19 +163,15 @@ pub(super) struct ControlSeries {
 impl ControlSeries {
     /// Ready for a run of `samples` output samples at `fps`.
     pub(super) fn new(setup: ControlSetup, samples: u64, fps: u32) -> Self {
-        let series = |labels: &[&str]| -> Vec<Series> {
-            labels.iter().map(|l| Series::new(*l, samples)).collect()
-        };
+        let series = |labels: &[&str]| Series::each(labels, samples);
         ControlSeries {
             limits: setup.limits,
-            fps,
-            last_index: samples.saturating_sub(1),
             tracking: series(&["|eₓ| = |x − x_d|"]),
             attitude: series(&["|e_R|", "Ψ = tr(I − R_dᵀR)/2"]),
             rotors: series(&ROTORS),
             thrust: series(&["f (thrust)"]),
             moment: series(&["M1 (roll)", "M2 (pitch)", "M3 (yaw)"]),
-            held: std::array::from_fn(|_| Held::new(samples)),
+            held: std::array::from_fn(|_| Held::new(samples, fps)),
         }
     }
 
@@ -209,98 +223,64 @@ impl ControlSeries {
         self.attitude[1].push(t, 0.5 * (3.0 - relative.trace()));
         for (held, saturated) in self.held.iter_mut().zip(control.saturated) {
             if saturated {
-                match index {
-                    Some(k) => held.push(k),
-                    None => held.mark(nearest_sample(t, self.fps)),
-                }
+                held.push_at(index, t);
             }
         }
     }
 
-    /// The four figures, each with `common` notes first; what was dropped
-    /// for not being finite goes into `dropped`.
-    pub(super) fn figures(
-        self,
-        title_suffix: &str,
-        common: &[String],
-        t_end: f64,
-        dropped: &mut Vec<super::Dropped>,
-    ) -> Vec<Figure> {
-        let mut figures = Vec::with_capacity(CONTROL_FIGURES.len());
-        let mut figure = |stem: &str, quantity: &str, panels: Vec<(Panel, Vec<Series>)>| {
-            assemble_figure(stem, quantity, panels, title_suffix, common, t_end, dropped)
-        };
+    /// Add the four figures to `figures`.
+    pub(super) fn figures(self, figures: &mut Figures) {
         let [tracking, attitude, rotors, thrust_moment] = CONTROL_FIGURES;
-        figures.push(figure(
+        figures.add(
             tracking,
             "Position tracking error",
             vec![(
                 Panel::new("position error |x − x_d| (m)", true),
                 self.tracking,
             )],
-        ));
-        let mut f = figure(
+            &[],
+        );
+        figures.add(
             attitude,
             "Attitude error",
             vec![(
                 Panel::new("attitude error (dimensionless)", true),
                 self.attitude,
             )],
+            &["e_R = vee(R_dᵀR − RᵀR_d)/2, so |e_R| = |sin θ| for the angle θ between R and R_d (small again near 180°); Ψ = 1 − cos θ grows all the way to 180°."],
         );
-        f.notes.push(
-            "e_R = vee(R_dᵀR − RᵀR_d)/2, so |e_R| = |sin θ| for the angle θ between R and R_d (small again near 180°); Ψ = 1 − cos θ grows all the way to 180°."
-                .to_string(),
-        );
-        figures.push(f);
 
         let limits = self.limits;
         let mut panel = Panel::new("rotor speed Ω (rpm)", false);
         panel.guides = vec![
-            Guide {
-                label: format!("min {} rpm", limits.min_rpm),
-                value: limits.min_rpm,
-            },
-            Guide {
-                label: format!("max {} rpm", limits.max_rpm),
-                value: limits.max_rpm,
-            },
+            Guide::new(format!("min {} rpm", limits.min_rpm), limits.min_rpm),
+            Guide::new(format!("max {} rpm", limits.max_rpm), limits.max_rpm),
         ];
-        let mut held_note = Vec::new();
-        for (i, held) in self.held.iter().enumerate() {
-            panel.spans.extend(held.spans(i, self.fps, self.last_index));
-            if held.any() {
-                held_note.push(format!("Ω{} {}", i + 1, held.samples));
-            }
-        }
-        let mut f = figure(
-            rotors,
-            "Rotor speeds against their limits",
-            vec![(panel, self.rotors)],
-        );
-        f.notes.push(if held_note.is_empty() {
+        let held = Held::all_on(&self.held, &mut panel, |i| format!("Ω{}", i + 1));
+        let held_note = if held.is_empty() {
             "No rotor was held at a limit at any sample or step.".to_string()
         } else {
             format!(
                 "Bars on top (Ω1 first): where the command held the rotor at a limit, at a sample or a step between (samples held: {}).",
-                held_note.join(", ")
+                held.join(", ")
             )
-        });
-        figures.push(f);
+        };
+        figures.add(
+            rotors,
+            "Rotor speeds against their limits",
+            vec![(panel, self.rotors)],
+            &[&held_note],
+        );
 
-        let mut f = figure(
+        figures.add(
             thrust_moment,
             "Commanded thrust and moment",
             vec![
                 (Panel::new("thrust f (N)", false), self.thrust),
                 (Panel::new("moment M (N m, body)", false), self.moment),
             ],
+            &["The controller's command (f, M), held between its updates; the rotors give it where none is held at a limit."],
         );
-        f.notes.push(
-            "The controller's command (f, M), held between its updates; the rotors give it where none is held at a limit."
-                .to_string(),
-        );
-        figures.push(f);
-        figures
     }
 }
 
@@ -310,11 +290,11 @@ mod tests {
 
     #[test]
     fn held_stretches_are_runs_of_samples_widened_by_half_an_interval() {
-        let mut held = Held::new(10);
+        let mut held = Held::new(10, 10);
         for k in [2, 3, 4, 9] {
             held.push(k);
         }
-        let spans = held.spans(1, 10, 9);
+        let spans = held.spans(1);
         assert_eq!(spans.len(), 2, "{spans:?}");
         let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
         assert!(
@@ -332,13 +312,13 @@ mod tests {
     #[test]
     fn a_long_run_keeps_at_most_the_bucket_limit() {
         let n = 100_000;
-        let mut held = Held::new(n);
+        let mut held = Held::new(n, 60);
         assert!(held.buckets.len() as u64 <= MAX_POINTS_PER_SERIES);
         for k in (0..n).filter(|k| k % 3 == 0) {
             held.push(k);
         }
         // Every bucket has a held sample: one stretch over the whole run.
-        let spans = held.spans(0, 60, n - 1);
+        let spans = held.spans(0);
         assert_eq!(spans.len(), 1);
         assert!((spans[0].to - ((n - 1) as f64 + 0.5) / 60.0).abs() < 1e-9);
         // An index past the run is ignored, not a panic.

@@ -93,6 +93,16 @@ pub struct Guide {
     pub value: f64,
 }
 
+impl Guide {
+    /// The line at `value` labelled `label`.
+    pub fn new(label: impl Into<String>, value: f64) -> Self {
+        Guide {
+            label: label.into(),
+            value,
+        }
+    }
+}
+
 /// A stretch of time marked for one series of a panel.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Span {

@@ -4,8 +4,8 @@
 //! efficiency. Filled sample by sample from plain data, like the other
 //! time series; in a world they show its first vehicle.
 
-use super::assemble_figure;
-use super::draw::{Figure, Guide, Panel};
+use super::Figures;
+use super::draw::{Guide, Panel};
 use super::series::Series;
 use crate::sim::environment::EnvironmentSample;
 use crate::sim::run::RunSpec;
@@ -79,9 +79,7 @@ pub(super) struct EnvironmentSeries {
 impl EnvironmentSeries {
     /// Ready for a run of `samples` output samples.
     pub(super) fn new(setup: EnvironmentSetup, samples: u64) -> Self {
-        let series = |labels: &[&str]| -> Vec<Series> {
-            labels.iter().map(|l| Series::new(*l, samples)).collect()
-        };
+        let series = |labels: &[&str]| Series::each(labels, samples);
         EnvironmentSeries {
             setup,
             height: series(&["h = z_ground − z"]),
@@ -105,76 +103,40 @@ impl EnvironmentSeries {
         }
     }
 
-    /// The figures whose part is on, each with `common` notes first; what
-    /// was dropped for not being finite goes into `dropped`.
-    pub(super) fn figures(
-        self,
-        title_suffix: &str,
-        common: &[String],
-        t_end: f64,
-        dropped: &mut Vec<super::Dropped>,
-    ) -> Vec<Figure> {
-        let mut figures = Vec::new();
-        let mut figure = |stem: &str, quantity: &str, panels: Vec<(Panel, Vec<Series>)>| {
-            assemble_figure(stem, quantity, panels, title_suffix, common, t_end, dropped)
-        };
+    /// Add the figures whose part is on to `figures`.
+    pub(super) fn figures(self, figures: &mut Figures) {
         let [height, wind, efficiency] = ENVIRONMENT_FIGURES;
         if self.setup.ground {
             let mut panel = Panel::new("height above the ground h (m)", false);
-            panel.guides = vec![Guide {
-                label: "ground".to_string(),
-                value: 0.0,
-            }];
-            let mut f = figure(
+            panel.guides = vec![Guide::new("ground", 0.0)];
+            figures.add(
                 height,
                 "Height above the ground",
                 vec![
                     (panel, self.height),
                     (Panel::new("contact force, upward (N)", false), self.contact),
                 ],
+                &["h: the centre of mass's height above the ground plane (NED: h = z_ground − z); the rotor hubs touch it a little lower. F_up: the ground's contact forces summed, upward."],
             );
-            f.notes.push(
-                "h: the centre of mass's height above the ground plane (NED: h = z_ground − z); the rotor hubs touch it a little lower. F_up: the ground's contact forces summed, upward."
-                    .to_string(),
-            );
-            figures.push(f);
         }
         if self.setup.wind {
-            let mut f = figure(
+            figures.add(
                 wind,
                 "Wind at the body",
                 vec![(Panel::new("wind w (m/s, inertial NED)", false), self.wind)],
+                &["The air's velocity at the centre of mass: the mean wind, plus Dryden turbulence where it is on."],
             );
-            f.notes.push(
-                "The air's velocity at the centre of mass: the mean wind, plus Dryden turbulence where it is on."
-                    .to_string(),
-            );
-            figures.push(f);
         }
         if self.setup.health {
             let mut panel = Panel::new("rotor efficiency η (1 healthy, 0 lost)", false);
-            panel.guides = vec![
-                Guide {
-                    label: "healthy".to_string(),
-                    value: 1.0,
-                },
-                Guide {
-                    label: "lost".to_string(),
-                    value: 0.0,
-                },
-            ];
-            let mut f = figure(
+            panel.guides = vec![Guide::new("healthy", 1.0), Guide::new("lost", 0.0)];
+            figures.add(
                 efficiency,
                 "Rotor efficiency",
                 vec![(panel, self.efficiency)],
+                &["η scales each rotor's thrust and moment; the schedule's steps take effect at their times."],
             );
-            f.notes.push(
-                "η scales each rotor's thrust and moment; the schedule's steps take effect at their times."
-                    .to_string(),
-            );
-            figures.push(f);
         }
-        figures
     }
 }
 
@@ -256,7 +218,8 @@ mod tests {
             ..Environment::default()
         };
         assert_eq!(extra(figures_of(only_health)), ["efficiency"]);
-        // Off: today's figures and no others (hover has no drift figure).
+        // Off: the time-series figures and no others (hover has no drift
+        // figure).
         let off = figures_of(Environment::default());
         assert_eq!(off, TIME_SERIES_FIGURES[..TIME_SERIES_FIGURES.len() - 1]);
     }

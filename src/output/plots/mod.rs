@@ -261,32 +261,63 @@ fn finish_series(
     kept
 }
 
-/// The figure `stem` of `quantity` with `panels`, each panel's series
-/// finished by [`finish_series`]: titled `quantity — title_suffix`, with
-/// the notes every figure of the run carries (`common`), ending at `t_end`.
-fn assemble_figure(
-    stem: &str,
-    quantity: &str,
-    panels: Vec<(draw::Panel, Vec<series::Series>)>,
-    title_suffix: &str,
-    common: &[String],
+/// The figures of one run as they are made: each titled `quantity —
+/// title_suffix`, its notes those every figure of the run carries
+/// (`common`), then its series' (by [`finish_series`]), then its own; its
+/// time axis ending at `t_end`.
+pub(super) struct Figures<'a> {
+    /// What follows the quantity in every title.
+    pub(super) title_suffix: &'a str,
+    common: &'a [String],
     t_end: f64,
-    dropped: &mut Vec<Dropped>,
-) -> draw::Figure {
-    let mut notes = common.to_vec();
-    let panels = panels
-        .into_iter()
-        .map(|(panel, series)| draw::Panel {
-            series: finish_series(stem, series, &mut notes, dropped),
-            ..panel
-        })
-        .collect();
-    draw::Figure {
-        stem: stem.to_string(),
-        title: format!("{quantity} — {title_suffix}"),
-        panels,
-        notes,
-        t_end,
+    dropped: &'a mut Vec<Dropped>,
+    /// The figures made so far, in order.
+    pub(super) made: Vec<draw::Figure>,
+}
+
+impl<'a> Figures<'a> {
+    /// None made yet; what is left out for not being finite goes into
+    /// `dropped`.
+    pub(super) fn new(
+        title_suffix: &'a str,
+        common: &'a [String],
+        t_end: f64,
+        dropped: &'a mut Vec<Dropped>,
+    ) -> Self {
+        Figures {
+            title_suffix,
+            common,
+            t_end,
+            dropped,
+            made: Vec::new(),
+        }
+    }
+
+    /// Make the figure `stem` of `quantity` with `panels` and the notes
+    /// `own` last.
+    pub(super) fn add(
+        &mut self,
+        stem: &str,
+        quantity: &str,
+        panels: Vec<(draw::Panel, Vec<series::Series>)>,
+        own: &[&str],
+    ) {
+        let mut notes = self.common.to_vec();
+        let panels = panels
+            .into_iter()
+            .map(|(panel, series)| draw::Panel {
+                series: finish_series(stem, series, &mut notes, self.dropped),
+                ..panel
+            })
+            .collect();
+        notes.extend(own.iter().map(|note| note.to_string()));
+        self.made.push(draw::Figure {
+            stem: stem.to_string(),
+            title: format!("{quantity} — {}", self.title_suffix),
+            panels,
+            notes,
+            t_end: self.t_end,
+        });
     }
 }
 

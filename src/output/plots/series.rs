@@ -148,6 +148,11 @@ impl Series {
         }
     }
 
+    /// An empty series of about `expected` points for each of `labels`.
+    pub fn each(labels: &[&str], expected: u64) -> Vec<Series> {
+        labels.iter().map(|l| Series::new(*l, expected)).collect()
+    }
+
     /// Add the value `y` at time `t`; a non-finite `y` is counted, not kept.
     pub fn push(&mut self, t: f64, y: f64) {
         if y.is_finite() {

@@ -4,17 +4,16 @@
 //! controller flies the run, and the environment's of `environment.rs`
 //! where its parts are on), filled sample by sample from plain
 //! data. In a world of several bodies these figures show its first
-//! vehicle, and the world's own figures (`world.rs`) follow them. (A
-//! little over 400 lines: the figure list is written in one place.)
+//! vehicle, and the world's own figures (`world.rs`) follow them.
 
 use std::path::Path;
 
-use super::control::{CONTROL_FIGURES, ControlSeries, ControlSetup};
-use super::draw::{Figure, Panel};
+use super::control::{CONTROL_FIGURES, ControlSeries, ControlSetup, ROTORS};
+use super::draw::Panel;
 use super::environment::{EnvironmentSeries, EnvironmentSetup};
 use super::series::{Series, Unwrap};
 use super::world::{WorldSeries, WorldSetup};
-use super::{OutputError, PlotError, PlotReport, PlotSize, finish_series};
+use super::{Figures, OutputError, PlotError, PlotReport, PlotSize};
 use crate::sim::dynamics::Model;
 use crate::sim::run::RunSpec;
 use crate::sim::world::CableStep;
@@ -46,7 +45,7 @@ impl Group {
             quantity,
             y_label,
             log,
-            series: labels.iter().map(|l| Series::new(*l, expected)).collect(),
+            series: Series::each(labels, expected),
         }
     }
 
@@ -182,12 +181,7 @@ impl TimeSeries {
                 "Rotor speeds",
                 "rotor speed Ω (rpm)",
                 false,
-                &[
-                    "Ω1 front-right",
-                    "Ω2 front-left",
-                    "Ω3 rear-left",
-                    "Ω4 rear-right",
-                ],
+                &ROTORS,
                 n,
             ),
             Group::new(
@@ -348,47 +342,25 @@ impl TimeSeries {
             None => world_suffix.clone(),
             Some(name) => format!("{}, vehicle {name} {timing}", self.scenario),
         };
-        let mut figures = Vec::new();
+        if let Some(world) = &self.world {
+            report.drifts = world.drifts();
+        }
+        let mut figures = Figures::new(&suffix, &common_notes, self.t_end, &mut report.dropped);
         for group in self.groups {
-            let mut notes = common_notes.clone();
-            let series = finish_series(group.stem, group.series, &mut notes, &mut report.dropped);
-            let figure = Figure {
-                stem: group.stem.to_string(),
-                title: format!("{} — {suffix}", group.quantity),
-                panels: vec![Panel {
-                    series,
-                    ..Panel::new(group.y_label, group.log)
-                }],
-                notes,
-                t_end: self.t_end,
-            };
-            figures.push(figure);
+            let panel = Panel::new(group.y_label, group.log);
+            figures.add(group.stem, group.quantity, vec![(panel, group.series)], &[]);
         }
         if let Some(control) = self.control {
-            figures.extend(control.figures(
-                &suffix,
-                &common_notes,
-                self.t_end,
-                &mut report.dropped,
-            ));
+            control.figures(&mut figures);
         }
         if let Some(environment) = self.environment {
-            figures.extend(environment.figures(
-                &suffix,
-                &common_notes,
-                self.t_end,
-                &mut report.dropped,
-            ));
+            environment.figures(&mut figures);
         }
         if let Some(world) = self.world {
-            report.drifts = world.drifts();
-            figures.extend(world.figures(
-                &world_suffix,
-                &common_notes,
-                self.t_end,
-                &mut report.dropped,
-            ));
+            figures.title_suffix = &world_suffix;
+            world.figures(&mut figures);
         }
+        let figures = figures.made;
         report.skipped.extend(self.skipped);
         for mut figure in figures {
             figure.add_automatic_notes();

@@ -3,9 +3,9 @@
 //! of the world's energy and momenta where the physics conserves them.
 //! Filled sample by sample from plain data, like the other time series.
 
-use super::assemble_figure;
-use super::control::{Held, nearest_sample};
-use super::draw::{Figure, Guide, Panel};
+use super::Figures;
+use super::control::Held;
+use super::draw::{Guide, Panel};
 use super::series::Series;
 use crate::sim::cable::Cable;
 use crate::sim::dynamics::Model;
@@ -31,8 +31,8 @@ pub struct WorldSetup {
 }
 
 impl WorldSetup {
-    /// The setup of `world`, or `None` for a single drone (whose figures
-    /// are those of before issue 11).
+    /// The setup of `world`, or `None` for a single drone (which has only
+    /// the time-series figures of its one vehicle).
     pub fn of(world: &WorldSpec) -> Option<Self> {
         if world.is_single() {
             return None;
@@ -84,8 +84,6 @@ struct Start {
 pub(super) struct WorldSeries {
     setup: WorldSetup,
     models: Vec<Model>,
-    fps: u32,
-    last_index: u64,
     tension: Vec<Series>,
     swing: Vec<Series>,
     slack: Vec<Held>,
@@ -119,19 +117,15 @@ impl WorldSeries {
             .iter()
             .map(|v| Model::new(v.run.params))
             .collect();
-        let series = |on: bool, labels: &[&str]| -> Vec<Series> {
-            match on {
-                true => labels.iter().map(|l| Series::new(*l, samples)).collect(),
-                false => Vec::new(),
-            }
+        let series = |on: bool, labels: &[&str]| match on {
+            true => Series::each(labels, samples),
+            false => Vec::new(),
         };
         WorldSeries {
             models,
-            fps,
-            last_index: samples.saturating_sub(1),
             tension,
             swing,
-            slack: cables.iter().map(|_| Held::new(samples)).collect(),
+            slack: cables.iter().map(|_| Held::new(samples, fps)).collect(),
             drift_energy: series(setup.energy, &["energy |E − E₀| / ΣE₀"]),
             drift_momentum: series(
                 setup.momentum,
@@ -222,10 +216,7 @@ impl WorldSeries {
         self.tension[k].push(t, tension);
         self.swing[k].push(t, swing_angle(offset).to_degrees());
         if !taut {
-            match index {
-                Some(index) => self.slack[k].push(index),
-                None => self.slack[k].mark(nearest_sample(t, self.fps)),
-            }
+            self.slack[k].push_at(index, t);
         }
         let inextensible = self.setup.world.cables[k].law == Cable::Inextensible;
         if inextensible && self.was_taut[k] == Some(false) && taut {
@@ -247,54 +238,37 @@ impl WorldSeries {
             .collect()
     }
 
-    /// The figures, each with `common` notes first; what was dropped for
-    /// not being finite goes into `dropped`.
-    pub(super) fn figures(
-        self,
-        title_suffix: &str,
-        common: &[String],
-        t_end: f64,
-        dropped: &mut Vec<super::Dropped>,
-    ) -> Vec<Figure> {
-        let mut figures = Vec::new();
-        let mut figure = |stem: &str, quantity: &str, panels: Vec<(Panel, Vec<Series>)>| {
-            assemble_figure(stem, quantity, panels, title_suffix, common, t_end, dropped)
-        };
+    /// Add the figures to `figures`.
+    pub(super) fn figures(self, figures: &mut Figures) {
         let [tension, swing, drift] = WORLD_FIGURES;
         let world = &self.setup.world;
         if !world.cables.is_empty() {
             let mut panel = Panel::new("cable tension T (N)", false);
             panel.guides = weight_guides(world);
-            let mut slack_note = Vec::new();
-            for (k, held) in self.slack.iter().enumerate() {
-                panel.spans.extend(held.spans(k, self.fps, self.last_index));
-                if held.any() {
-                    slack_note.push(format!("{} {}", world.cables[k].name, held.samples));
-                }
-            }
-            let mut f = figure(tension, "Cable tension", vec![(panel, self.tension)]);
-            f.notes.push(if slack_note.is_empty() {
+            let slack = Held::all_on(&self.slack, &mut panel, |k| world.cables[k].name.clone());
+            let slack_note = if slack.is_empty() {
                 "Every cable was taut at every sample and step.".to_string()
             } else {
                 format!(
                     "Bars on top (first cable on top): where the cable was slack, at a sample or a step between (samples slack: {}).",
-                    slack_note.join(", ")
+                    slack.join(", ")
                 )
-            });
-            figures.push(f);
-            let mut f = figure(
+            };
+            figures.add(
+                tension,
+                "Cable tension",
+                vec![(panel, self.tension)],
+                &[&slack_note],
+            );
+            figures.add(
                 swing,
                 "Swing of each load from the vertical",
                 vec![(
                     Panel::new("swing angle φ between q and e3 (deg)", false),
                     self.swing,
                 )],
+                &["φ = ∠(q, e3), q = (x_L − x)/|x_L − x| from the cable's drone to its load: 0° hanging straight down, 90° level with the drone."],
             );
-            f.notes.push(
-                "φ = ∠(q, e3), q = (x_L − x)/|x_L − x| from the cable's drone to its load: 0° hanging straight down, 90° level with the drone."
-                    .to_string(),
-            );
-            figures.push(f);
         }
         if self.setup.energy || self.setup.momentum {
             let mut panels = Vec::new();
@@ -307,17 +281,12 @@ impl WorldSeries {
                     self.drift_momentum,
                 ));
             }
-            let mut f = figure(drift, "Drift of the world's invariants", panels);
-            f.notes.push(
-                "Each drift is relative to the sum of the magnitudes of its terms at t = 0 (absolute where that is 0):"
-                    .to_string(),
-            );
-            f.notes.push(
-                "ΣE₀ of every kinetic, rotational, |m g z| and elastic energy; Σp₀ = Σ m|v|; ΣL₀ = Σ m|x × v| + |R J ω|."
-                    .to_string(),
-            );
+            let mut notes = vec![
+                "Each drift is relative to the sum of the magnitudes of its terms at t = 0 (absolute where that is 0):".to_string(),
+                "ΣE₀ of every kinetic, rotational, |m g z| and elastic energy; Σp₀ = Σ m|v|; ΣL₀ = Σ m|x × v| + |R J ω|.".to_string(),
+            ];
             if self.setup.energy && (self.jerks > 0 || self.energy_lost > 0.0) {
-                f.notes.push(format!(
+                notes.push(format!(
                     "E counts back what the slack-to-taut jerks took, μ (q·(v_L − v))²/2 each: {:.6e} J in all ({} seen between samples, the first by t = {:.4} s).",
                     self.energy_lost,
                     self.jerks,
@@ -325,18 +294,18 @@ impl WorldSeries {
                 ));
             }
             if !self.setup.momentum {
-                f.notes.push(
+                notes.push(
                     "Momentum is not drawn: gravity acts, so linear and angular momentum change."
                         .to_string(),
                 );
             } else if !self.setup.energy {
-                f.notes.push(
+                notes.push(
                     "Energy is not drawn: a damped elastic cable takes energy out.".to_string(),
                 );
             }
-            figures.push(f);
+            let notes: Vec<&str> = notes.iter().map(String::as_str).collect();
+            figures.add(drift, "Drift of the world's invariants", panels, &notes);
         }
-        figures
     }
 }
 
@@ -367,9 +336,9 @@ fn weight_guides(world: &WorldSpec) -> Vec<Guide> {
         .iter()
         .enumerate()
         .filter(|(k, _)| world.cables.iter().filter(|c| c.load == *k).count() == 1)
-        .map(|(_, load)| Guide {
-            label: format!("{} weight mL g = {:.4} N", load.name, load.mass * g),
-            value: load.mass * g,
+        .map(|(_, load)| {
+            let weight = load.mass * g;
+            Guide::new(format!("{} weight mL g = {weight:.4} N", load.name), weight)
         })
         .collect()
 }

@@ -8,6 +8,18 @@ use crate::scenario::Scenario;
 use crate::sim::world::{CableSample, CableSpec, LoadSample, LoadSpec, Vehicle};
 use crate::sim::{Sample, Simulation};
 
+/// The figures of `series`, titled `… — title_suffix`, up to `t_end`.
+fn figures_of(
+    series: WorldSeries,
+    title_suffix: &str,
+    t_end: f64,
+    dropped: &mut Vec<crate::output::plots::Dropped>,
+) -> Vec<crate::output::plots::draw::Figure> {
+    let mut figures = crate::output::plots::Figures::new(title_suffix, &[], t_end, dropped);
+    series.figures(&mut figures);
+    figures.made
+}
+
 fn built_in(name: &str) -> WorldSpec {
     Scenario::built_in(name).unwrap().unwrap().world
 }
@@ -158,7 +170,7 @@ fn tension_swing_and_slack_spans_are_the_samples_and_a_jerk_is_counted() {
     }
     let dir = tempfile::tempdir().unwrap();
     let mut dropped = Vec::new();
-    let figures = series.figures("spin (rkmk4)", &[], 5.0 / 60.0, &mut dropped);
+    let figures = figures_of(series, "spin (rkmk4)", 5.0 / 60.0, &mut dropped);
     let stems: Vec<&str> = figures.iter().map(|f| f.stem.as_str()).collect();
     assert_eq!(stems, WORLD_FIGURES);
     let tension = &figures[0];
@@ -232,7 +244,7 @@ fn a_drift_is_relative_to_the_sum_of_the_magnitudes_of_its_terms() {
     assert_eq!(drifts.len(), 1);
     assert_eq!(drifts[0].quantity, "energy |E − E₀| / ΣE₀");
     assert_eq!(drifts[0].largest, points[1].1);
-    let figures = series.figures("tumble", &[], 1.0 / 60.0, &mut Vec::new());
+    let figures = figures_of(series, "tumble", 1.0 / 60.0, &mut Vec::new());
     let weight = &figures[0].panels[0].guides;
     assert_eq!(weight.len(), 1);
     assert_eq!(weight[0].value, ml * g);
