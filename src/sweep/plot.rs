@@ -169,35 +169,17 @@ struct Plot<'a> {
     grid: bool,
 }
 
-/// A tick label: a round number with no trailing zeros (`0.3`, not
-/// `0.30000000000000004`; `12`, not `12.0`).
-/// Draw the axes of a scatter `chart`: `x_desc` and `y_desc` in the
-/// `label` font, six round ticks a side in the `tick` font, the axis lines
-/// `stroke` pixels wide and the tick marks `tick_mark` long.
-fn mesh<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
-    x_desc: &str,
-    y_desc: &str,
-    tick: &FontDesc<'_>,
-    label: &FontDesc<'_>,
+/// The axes' look: tick labels in `tick`, axis labels in `label`, axis
+/// lines `stroke` pixels wide and tick marks `tick_mark` long.
+struct AxisStyle<'a> {
+    tick: FontDesc<'a>,
+    label: FontDesc<'a>,
     stroke: u32,
     tick_mark: u32,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .x_labels(6)
-        .y_labels(6)
-        .x_label_formatter(&|v| round_label(*v))
-        .y_label_formatter(&|v| round_label(*v))
-        .label_style(tick.clone())
-        .axis_desc_style(label.clone())
-        .axis_style(BLACK.stroke_width(stroke))
-        .set_all_tick_mark_size(tick_mark)
-        .draw()
 }
 
+/// A tick label: a round number with no trailing zeros (`0.3`, not
+/// `0.30000000000000004`; `12`, not `12.0`).
 fn round_label(v: f64) -> String {
     if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-3) {
         return format!("{v:.2e}");
@@ -231,6 +213,36 @@ fn round_ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
 }
 
 impl Plot<'_> {
+    /// Draw the axes of `chart`, column `x` across and column `y` up, at
+    /// about `labels` ticks a side, each labelled by `format` ([`round_label`]
+    /// of its value for a scatter, the level at its place for a heat map,
+    /// whose grid lines are then left out).
+    fn axes<DB: DrawingBackend>(
+        &self,
+        chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+        y: usize,
+        labels: (usize, usize),
+        format: (&dyn Fn(&f64) -> String, &dyn Fn(&f64) -> String),
+        grid_lines: bool,
+        style: &AxisStyle<'_>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let mut mesh = chart.configure_mesh();
+        if !grid_lines {
+            mesh.disable_mesh();
+        }
+        mesh.x_desc(self.axis_label(self.x))
+            .y_desc(self.axis_label(y))
+            .x_labels(labels.0)
+            .y_labels(labels.1)
+            .x_label_formatter(format.0)
+            .y_label_formatter(format.1)
+            .label_style(style.tick.clone())
+            .axis_desc_style(style.label.clone())
+            .axis_style(BLACK.stroke_width(style.stroke))
+            .set_all_tick_mark_size(style.tick_mark)
+            .draw()
+    }
+
     /// The label of column `c`: its name and its unit.
     fn axis_label(&self, c: usize) -> String {
         let name = &self.c.names[c];
@@ -265,7 +277,13 @@ impl Plot<'_> {
         } else {
             (0.0, 1.0)
         };
-        let (tick, label) = (font(Points::TICK), font(Points::LABEL));
+        let style = AxisStyle {
+            tick: font(Points::TICK),
+            label: font(Points::LABEL),
+            stroke: px(0.5),
+            tick_mark: px(2.0),
+        };
+        let round = |v: &f64| round_label(*v);
         let title = font(Points::LABEL);
         fn builder<'a, 'b, DB: DrawingBackend>(
             area: &'a DrawingArea<DB, Shift>,
@@ -288,16 +306,7 @@ impl Plot<'_> {
                 x0 - pad..x1 + pad,
                 lo - (hi - lo) * 0.05..hi + (hi - lo) * 0.05,
             )?;
-            let (x_desc, y_desc) = (self.axis_label(self.x), self.axis_label(self.m));
-            mesh(
-                &mut chart,
-                &x_desc,
-                &y_desc,
-                &tick,
-                &label,
-                px(0.5),
-                px(2.0),
-            )?;
+            self.axes(&mut chart, self.m, (6, 6), (&round, &round), true, &style)?;
             let points = rows.iter().filter_map(|r| Some((r[self.x]?, r[self.m]?)));
             // The first series' colour, as in every figure.
             let [r, g, b] = crate::palette::SERIES[0];
@@ -307,7 +316,11 @@ impl Plot<'_> {
         };
         // Room right of the map for the colour bar, its ticks and label.
         let (plot_area, bar_area) = root.split_horizontally(w.saturating_sub(px(44.0)));
-        let grey = RGBColor(190, 190, 190);
+        // A case's colour by its metric, grey where it has none.
+        let fill = |r: &[Option<f64>]| {
+            let grey = RGBColor(190, 190, 190);
+            r[self.m].map_or(grey, |v| colour((v - lo) / (hi - lo)))
+        };
         if !self.grid {
             // Random draws or a table: each case a point, coloured.
             let range = |c: usize| {
@@ -318,20 +331,10 @@ impl Plot<'_> {
             };
             let mut chart = builder(&plot_area, &self.title, &title, px)
                 .build_cartesian_2d(range(self.x), range(yc))?;
-            let (x_desc, y_desc) = (self.axis_label(self.x), self.axis_label(yc));
-            mesh(
-                &mut chart,
-                &x_desc,
-                &y_desc,
-                &tick,
-                &label,
-                px(0.5),
-                px(2.0),
-            )?;
-            let points = rows.iter().filter_map(|r| {
-                let fill = r[self.m].map_or(grey, |v| colour((v - lo) / (hi - lo)));
-                Some(Circle::new((r[self.x]?, r[yc]?), px(2.0), fill.filled()))
-            });
+            self.axes(&mut chart, yc, (6, 6), (&round, &round), true, &style)?;
+            let points = rows
+                .iter()
+                .filter_map(|r| Some(Circle::new((r[self.x]?, r[yc]?), px(2.0), fill(r).filled())));
             chart.draw_series(points)?;
             let (_, ys) = chart.plotting_area().get_pixel_range();
             return self.colour_bar(&bar_area, lo, hi, pt, ys);
@@ -353,26 +356,15 @@ impl Plot<'_> {
         let (nx, ny) = (xs.len() as f64, ys.len() as f64);
         let mut chart = builder(&plot_area, &self.title, &title, px)
             .build_cartesian_2d(-0.5..nx - 0.5, -0.5..ny - 0.5)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_labels(xs.len().min(8))
-            .y_labels(ys.len().min(8))
-            .x_label_formatter(&|i| label_of(&xs, *i))
-            .y_label_formatter(&|i| label_of(&ys, *i))
-            .x_desc(self.axis_label(self.x))
-            .y_desc(self.axis_label(yc))
-            .label_style(tick.clone())
-            .axis_desc_style(label.clone())
-            .axis_style(BLACK.stroke_width(px(0.5)))
-            .set_all_tick_mark_size(px(2.0))
-            .draw()?;
+        let labels = (xs.len().min(8), ys.len().min(8));
+        let format: (&dyn Fn(&f64) -> String, &dyn Fn(&f64) -> String) =
+            (&|i| label_of(&xs, *i), &|i| label_of(&ys, *i));
+        self.axes(&mut chart, yc, labels, format, false, &style)?;
         let cells = rows.iter().filter_map(|r| {
             let (i, j) = (at(&xs, r[self.x]?)? as f64, at(&ys, r[yc]?)? as f64);
-            let fill = r[self.m].map_or(grey, |v| colour((v - lo) / (hi - lo)));
             Some(Rectangle::new(
                 [(i - 0.5, j - 0.5), (i + 0.5, j + 0.5)],
-                fill.filled(),
+                fill(r).filled(),
             ))
         });
         chart.draw_series(cells)?;
