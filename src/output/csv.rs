@@ -1,11 +1,10 @@
 //! The trajectory as CSV. A single drone's run (a world that
-//! [`WorldSpec::is_single`]) has one row per output sample, as before
-//! issue 11; a world of several bodies has one row per body (vehicles,
-//! then loads, then cables) per sample, in long form, named in a `body`
-//! column. Where a part of the environment is on, its columns
-//! follow the others ([`EnvironmentColumns`]); with all of it off the file
-//! is what it was. What each column is, with its unit, is in
-//! `docs/files.md`.
+//! [`WorldSpec::is_single`]) has one row per output sample; a world of
+//! several bodies has one row per body (vehicles, then loads, then cables)
+//! per sample, in long form, named in a `body` column. Where a part of the
+//! environment is on, its columns follow the others
+//! ([`EnvironmentColumns`]); with all of it off there are none. What each
+//! column is, with its unit, is in `docs/files.md`.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -26,8 +25,7 @@ pub const COLUMNS: [&str; 30] = [
     "my", "mz",
 ];
 
-/// The columns of every run before issue 10 (`t` to `r33`): these come
-/// first, unchanged.
+/// The state's columns (`t` to `r33`), first in every file.
 pub const STATE_COLUMNS: usize = 19;
 
 /// Column names of a world of several bodies: `t`, the body's name and
@@ -58,7 +56,7 @@ pub const KIND_CABLE: &str = "cable";
 
 /// Which columns of the environment a file has, after the others: each
 /// group only where its part is on (in any vehicle, for a world), so that
-/// a run with the environment off writes today's file bit for bit.
+/// a run with the environment off has none of them.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct EnvironmentColumns {
     /// `wind_n`, `wind_e`, `wind_d`: the wind at the body, m/s, NED.

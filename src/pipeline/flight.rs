@@ -1,7 +1,7 @@
 //! Whether a closed loop kept its vehicle: per controlled vehicle, the
 //! largest position error |x - xd| and tilt from level over the run, and
-//! the verdict at its end (issue 21 #4: runs that dropped the drone 42 m,
-//! or left it upside down, exited 0 with a summary about rotor limits).
+//! the verdict at its end, so that a run that dropped the drone or left it
+//! upside down does not exit 0 with only a summary about rotor limits.
 //!
 //! A vehicle is **lost** when the run lasted at least [`SETTLE_S`] and, at
 //! its end, the position error is more than [`LOST_ERROR_M`] and

@@ -39,8 +39,8 @@ const PROJECT_AFTER_SAMPLES: u64 = 2000;
 
 /// Refuse a CSV (a regular file; not standard output or a FIFO) whose rows
 /// so far, scaled to the run's `samples`, would not fit in the free space
-/// of its disk (issue 21 #11: a 220 GB CSV against 74 GB free just started
-/// writing). The partial file is removed; the old one stays.
+/// of its disk, rather than start writing a file that cannot be finished.
+/// The partial file is removed; the old one stays.
 fn check_csv_fits(writer: &mut CsvWriter, samples: u64) -> Result<(), OutputError> {
     use crate::output::atomic::Target;
     let Ok(Target::Replace(file)) = Target::of(writer.path()) else {

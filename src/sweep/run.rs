@@ -125,7 +125,7 @@ pub fn run(sweep: &Sweep, options: &SweepOptions) -> Result<SweepReport, SweepEr
     }
     std::fs::create_dir_all(out).map_err(|e| OutputError::new(out, e))?;
     // Two runs of one table in one folder would append to one unfinished
-    // file and replace each other's table (issue 21 #2): the table's own
+    // file and replace each other's table: the table's own
     // lock, held to the end, refuses the second, naming the first. Shards
     // have tables of their own, so share a folder.
     let _lock = FolderLock::acquire_named(
@@ -270,9 +270,9 @@ pub fn run(sweep: &Sweep, options: &SweepOptions) -> Result<SweepReport, SweepEr
 }
 
 /// Refuse a sweep whose `--out` folder would write over the sweep file or
-/// its base scenario (issue 21 #8: `sweep s/summary.csv --out s` replaced
-/// its own sweep file with its table), as the single run refuses an output
-/// over its scenario file.
+/// its base scenario (`sweep s/summary.csv --out s` would replace its own
+/// sweep file with its table), as the single run refuses an output over
+/// its scenario file.
 fn refuse_writing_inputs(sweep: &Sweep, options: &SweepOptions) -> Result<(), SweepError> {
     let Ok(out) = std::fs::canonicalize(&options.out) else {
         return Ok(()); // no folder yet: nothing in it to overwrite

@@ -24,7 +24,7 @@
 //! clamps negative rotor forces to zero and, where a rotor would exceed its
 //! maximum, lowers all four by the same amount: it keeps the moments and
 //! gives up thrust at the top, and has no separate yaw priority. The order
-//! here (yaw, then roll/pitch, thrust last) is the one issue 10 asks for.
+//! here is yaw, then roll/pitch, thrust last.
 
 use nalgebra::{Matrix4, Vector4};
 

@@ -42,7 +42,7 @@ pub fn hub_heights(
         .map(|r| ground_z - (position + rotation * r).z)
 }
 
-/// Crazyflie 2.0 rotor radius r, m, as issue 12 quotes it: gym-pybullet-drones'
+/// Crazyflie 2.0 rotor radius r, m: gym-pybullet-drones'
 /// `cf2x.urdf` `prop_radius` ([`GYM_URDF_ROTOR_RADIUS`]) rounded.
 pub const CRAZYFLIE_ROTOR_RADIUS: f64 = 0.0231;
 

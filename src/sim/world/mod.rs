@@ -22,7 +22,7 @@
 //! `impulse.rs` (the joint slack-to-taut impulse), `members.rs` (finding
 //! the rigs, the checks a scenario reader makes), `energy.rs` (the world's
 //! energy and momenta), `recording.rs` (a recorded motion that a world
-//! replays in place of stepping its vehicle, issue 13), `watch.rs` (what
+//! replays in place of stepping its vehicle), `watch.rs` (what
 //! a world tells of every step between two samples, for the plots).
 
 mod accel;
