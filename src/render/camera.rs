@@ -148,10 +148,7 @@ impl Camera {
         height: u32,
         insets: (f64, f64),
     ) -> Camera {
-        let (towards_eye, up) = view.axes();
-        let center = depth_box.center();
-        let radius = depth_box.size().norm().max(1e-6);
-        let look = look_at(center + towards_eye * radius * 2.0, center, up);
+        let (look, radius) = looking(view, depth_box);
         // Extent of the spheres in view space.
         let (mut lo, mut hi) = sphere_extent(&look, spheres);
         if spheres.is_empty() {
@@ -166,20 +163,31 @@ impl Camera {
         let band_half = (half_h.max(half_w / band_aspect)).max(1e-3) / (1.0 - 2.0 * FIT_MARGIN);
         let half_height = band_half * full / band;
         let aspect = f64::from(width) / full;
-        // Re-centre on the spheres' projected middle.
-        let shift = Vector3::new(0.5 * (hi.x + lo.x), 0.5 * (hi.y + lo.y), 0.0);
-        let view_matrix = Matrix4::new_translation(&-shift) * look;
-        // The eye sits 2 r from the box centre: the box lies within r of it,
-        // and so do the spheres, which it holds.
-        let near = 0.5 * radius;
-        let far = 3.5 * radius;
         // Move the picture's centre to the middle of the band.
         let band_centre = top + 0.5 * band;
         let ndc_y = 1.0 - 2.0 * band_centre / full;
-        let projection = Matrix4::new_translation(&Vector3::new(0.0, ndc_y, 0.0))
-            * orthographic(half_height * aspect, half_height, near, far);
+        let half = (half_height * aspect, half_height);
+        Camera::centred(look, radius, (lo, hi), (0.0, ndc_y), half, (width, height))
+    }
+
+    /// The camera of `look` (from [`looking`], at `radius`) with the view
+    /// space box `lo`..`hi` re-centred and drawn at `ndc` (normalised
+    /// device coordinates), `half` its half width and height, m.
+    fn centred(
+        look: Matrix4<f64>,
+        radius: f64,
+        (lo, hi): (Vector3<f64>, Vector3<f64>),
+        ndc: (f64, f64),
+        half: (f64, f64),
+        (width, height): (u32, u32),
+    ) -> Camera {
+        let shift = Vector3::new(0.5 * (hi.x + lo.x), 0.5 * (hi.y + lo.y), 0.0);
+        // The eye sits 2 r from the box centre: the box lies within r of it,
+        // and so do the spheres, which it holds.
+        let projection = Matrix4::new_translation(&Vector3::new(ndc.0, ndc.1, 0.0))
+            * orthographic(half.0, half.1, 0.5 * radius, 3.5 * radius);
         Camera {
-            view: view_matrix,
+            view: Matrix4::new_translation(&-shift) * look,
             projection,
             width,
             height,
@@ -198,10 +206,7 @@ impl Camera {
         height: u32,
         region: [f64; 4],
     ) -> Camera {
-        let (towards_eye, up) = view.axes();
-        let center = depth_box.center();
-        let radius = depth_box.size().norm().max(1e-6);
-        let look = look_at(center + towards_eye * radius * 2.0, center, up);
+        let (look, radius) = looking(view, depth_box);
         let (lo, hi) = view_extent(&look, spheres);
         let (rw, rh) = (
             (region[2] - region[0]).max(1.0),
@@ -212,24 +217,18 @@ impl Camera {
         let full = f64::from(height.max(1));
         let half_height = 0.5 * full * mpp;
         let aspect = f64::from(width.max(1)) / full;
-        let shift = Vector3::new(0.5 * (hi.x + lo.x), 0.5 * (hi.y + lo.y), 0.0);
-        let view_matrix = Matrix4::new_translation(&-shift) * look;
         // The region's centre in normalised device coordinates.
         let ndc_x = 2.0 * (0.5 * (region[0] + region[2])) / f64::from(width.max(1)) - 1.0;
         let ndc_y = 1.0 - 2.0 * (0.5 * (region[1] + region[3])) / full;
-        let projection = Matrix4::new_translation(&Vector3::new(ndc_x, ndc_y, 0.0))
-            * orthographic(
-                half_height * aspect,
-                half_height,
-                0.5 * radius,
-                3.5 * radius,
-            );
-        Camera {
-            view: view_matrix,
-            projection,
-            width,
-            height,
-        }
+        let half = (half_height * aspect, half_height);
+        Camera::centred(
+            look,
+            radius,
+            (lo, hi),
+            (ndc_x, ndc_y),
+            half,
+            (width, height),
+        )
     }
 
     /// Screen box (pixels: x0, y0, x1, y1) of the spheres `spheres`.
@@ -352,6 +351,18 @@ fn sphere_extent(
 }
 
 /// Right-handed look-at: the eye looks along its -z, with +y up.
+/// The view matrix of `view` looking at the centre of `depth_box` from
+/// twice its radius `r` (its diagonal, at least 1 µm), and `r`.
+fn looking(view: View, depth_box: &Bounds) -> (Matrix4<f64>, f64) {
+    let (towards_eye, up) = view.axes();
+    let center = depth_box.center();
+    let radius = depth_box.size().norm().max(1e-6);
+    (
+        look_at(center + towards_eye * radius * 2.0, center, up),
+        radius,
+    )
+}
+
 fn look_at(eye: Vector3<f64>, target: Vector3<f64>, up: Vector3<f64>) -> Matrix4<f64> {
     Matrix4::look_at_rh(&Point3::from(eye), &Point3::from(target), &up)
 }

@@ -225,14 +225,16 @@ pub fn pose_indices(samples: u64, count: usize) -> Vec<u64> {
 pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, RenderError> {
     let samples = &input.poses[..input.poses.len().min(MAX_COUNT)];
     let mut path = input.path.to_vec();
-    let step = input.reference.len().div_ceil(MAX_REFERENCE_POINTS).max(1);
-    let mut reference: Vec<TracePoint> = input
-        .reference
-        .iter()
-        .step_by(step)
-        .filter(|p| p.position.iter().all(|v| v.is_finite()))
-        .copied()
-        .collect();
+    // A reference path thinned to at most MAX_REFERENCE_POINTS finite points.
+    let thinned = |path: &[TracePoint]| -> Vec<TracePoint> {
+        let step = path.len().div_ceil(MAX_REFERENCE_POINTS).max(1);
+        path.iter()
+            .step_by(step)
+            .filter(|p| p.position.iter().all(|v| v.is_finite()))
+            .copied()
+            .collect()
+    };
+    let mut reference = thinned(input.reference);
     let framed = |path: &[TracePoint], reference: &[TracePoint], start: Vector3<f64>| {
         Bounds::point(start)
             .including(path.iter().map(|p| p.position))
@@ -241,13 +243,7 @@ pub fn layout(input: &StillInput<'_>, render: &RenderOptions) -> Result<Still, R
     let mut bounds = framed(&path, &reference, input.initial_position);
     let mut world = input.world.clone();
     for path in &mut world.references {
-        let step = path.len().div_ceil(MAX_REFERENCE_POINTS).max(1);
-        *path = path
-            .iter()
-            .step_by(step)
-            .filter(|p| p.position.iter().all(|v| v.is_finite()))
-            .copied()
-            .collect();
+        *path = thinned(path);
     }
     let times: Vec<f64> = samples.iter().map(|s| s.t).collect();
 
