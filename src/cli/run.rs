@@ -187,11 +187,7 @@ fn written(args: &Args, options: &RunOptions, scenario: &Scenario) -> Vec<(&'sta
         written.push(("--plots", Written::Figures(dir.clone(), paths::TIME_SERIES)));
     }
     if args.outputs.compare_integrators {
-        let dir = args
-            .outputs
-            .plots
-            .clone()
-            .unwrap_or_else(|| default_dir(scenario));
+        let dir = comparison_dir(scenario, args);
         written.push((
             "--compare-integrators",
             Written::Figures(dir, paths::COMPARISON),
@@ -289,12 +285,15 @@ fn list_scenarios() {
     }
 }
 
+/// Where the integrator comparison goes: the --plots DIR, or the
+/// scenario's default folder.
+fn comparison_dir(scenario: &Scenario, args: &Args) -> PathBuf {
+    let plots = args.outputs.plots.clone();
+    plots.unwrap_or_else(|| default_dir(scenario))
+}
+
 fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
-    let dir = args
-        .outputs
-        .plots
-        .clone()
-        .unwrap_or_else(|| default_dir(scenario));
+    let dir = comparison_dir(scenario, args);
     let spec = scenario.spec();
     let mut plot = plots::ComparisonPlot::new(&scenario.name, spec.sample_count(), spec.fps);
     let comparison = crate::sim::compare::compare_integrators_until(

@@ -106,20 +106,19 @@ impl Builder<'_> {
         let camera = self.camera;
         let per_metre = 1.0 / camera.metres_per_pixel().max(1e-12);
         let radius = 1.05 * s.body_axis_length * per_metre;
-        let centres: Vec<(f64, f64)> = poses
-            .iter()
-            .map(|p| {
-                let (x, y, _) = camera.project(p.position);
-                (x, y)
-            })
-            .collect();
+        // Where a point is in the image, pixels.
+        let on_screen = |p: Vector3<f64>| {
+            let (x, y, _) = camera.project(p);
+            (x, y)
+        };
+        let centres: Vec<(f64, f64)> = poses.iter().map(|p| on_screen(p.position)).collect();
         // The inertial triad's arrows and letters are in the way too.
         let em = f64::from(atlas.size);
         let mut marks: Vec<(f64, f64, f64)> = Vec::new();
         for axis in (0..3).filter(|_| self.framing.gizmo.is_none()) {
             for k in 1..=4 {
                 let p = s.inertial_axis_tip(axis) * (0.25 * f64::from(k));
-                let (x, y, _) = camera.project(p);
+                let (x, y) = on_screen(p);
                 marks.push((x, y, if k == 4 { 2.0 * em } else { 0.3 * em }));
             }
         }
@@ -128,10 +127,7 @@ impl Builder<'_> {
             .trace
             .iter()
             .step_by(step)
-            .map(|p| {
-                let (x, y, _) = camera.project(p.position);
-                (x, y)
-            })
+            .map(|p| on_screen(p.position))
             .collect();
         // A world's other paths, loads and cables are in the way too.
         self.world_marks(content, &mut path, &mut marks);
