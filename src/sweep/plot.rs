@@ -178,6 +178,9 @@ struct AxisStyle<'a> {
     tick_mark: u32,
 }
 
+/// What writes the label of a tick at a value.
+type TickFormat<'a> = &'a dyn Fn(&f64) -> String;
+
 /// A tick label: a round number with no trailing zeros (`0.3`, not
 /// `0.30000000000000004`; `12`, not `12.0`).
 fn round_label(v: f64) -> String {
@@ -222,7 +225,7 @@ impl Plot<'_> {
         chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
         y: usize,
         labels: (usize, usize),
-        format: (&dyn Fn(&f64) -> String, &dyn Fn(&f64) -> String),
+        format: (TickFormat<'_>, TickFormat<'_>),
         grid_lines: bool,
         style: &AxisStyle<'_>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
@@ -357,8 +360,7 @@ impl Plot<'_> {
         let mut chart = builder(&plot_area, &self.title, &title, px)
             .build_cartesian_2d(-0.5..nx - 0.5, -0.5..ny - 0.5)?;
         let labels = (xs.len().min(8), ys.len().min(8));
-        let format: (&dyn Fn(&f64) -> String, &dyn Fn(&f64) -> String) =
-            (&|i| label_of(&xs, *i), &|i| label_of(&ys, *i));
+        let format: (TickFormat, TickFormat) = (&|i| label_of(&xs, *i), &|i| label_of(&ys, *i));
         self.axes(&mut chart, yc, labels, format, false, &style)?;
         let cells = rows.iter().filter_map(|r| {
             let (i, j) = (at(&xs, r[self.x]?)? as f64, at(&ys, r[yc]?)? as f64);
