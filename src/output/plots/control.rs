@@ -97,7 +97,7 @@ impl Held {
 
     /// Put the marked stretches of each of `held` (series `i` for the
     /// `i`th) on `panel`, and give `name(i) count` for each that has any.
-    pub(super) fn all_on(
+    pub(super) fn mark_panel(
         held: &[Held],
         panel: &mut Panel,
         name: impl Fn(usize) -> String,
@@ -256,7 +256,7 @@ impl ControlSeries {
             Guide::new(format!("min {} rpm", limits.min_rpm), limits.min_rpm),
             Guide::new(format!("max {} rpm", limits.max_rpm), limits.max_rpm),
         ];
-        let held = Held::all_on(&self.held, &mut panel, |i| format!("Ω{}", i + 1));
+        let held = Held::mark_panel(&self.held, &mut panel, |i| format!("Ω{}", i + 1));
         let held_note = if held.is_empty() {
             "No rotor was held at a limit at any sample or step.".to_string()
         } else {

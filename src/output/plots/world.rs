@@ -245,7 +245,7 @@ impl WorldSeries {
         if !world.cables.is_empty() {
             let mut panel = Panel::new("cable tension T (N)", false);
             panel.guides = weight_guides(world);
-            let slack = Held::all_on(&self.slack, &mut panel, |k| world.cables[k].name.clone());
+            let slack = Held::mark_panel(&self.slack, &mut panel, |k| world.cables[k].name.clone());
             let slack_note = if slack.is_empty() {
                 "Every cable was taut at every sample and step.".to_string()
             } else {
