@@ -13,9 +13,9 @@ fn figures_of(
     series: WorldSeries,
     title_suffix: &str,
     t_end: f64,
-    dropped: &mut Vec<crate::output::plots::Dropped>,
-) -> Vec<crate::output::plots::draw::Figure> {
-    let mut figures = crate::output::plots::Figures::new(title_suffix, &[], t_end, dropped);
+    dropped: &mut Vec<crate::plots::Dropped>,
+) -> Vec<crate::plots::draw::Figure> {
+    let mut figures = crate::plots::Figures::new(title_suffix, &[], t_end, dropped);
     series.figures(&mut figures);
     figures.made
 }
