@@ -5,13 +5,14 @@
 //! the same scene as vectors, SVG or PDF ([`crate::render::vector`]),
 //! drawn on the CPU with no GPU at all.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
 use crate::pipeline::{
-    BodyTraces, cable_marks, ground_height, most_tension, push_world, scenario_references,
-    surrounding_lengths, tension_scale, world_traces,
+    BodyTraces, End, Sink, WorldTraces, cable_marks, drive, ground_height, most_tension,
+    push_world, scenario_references, surrounding_lengths, tension_scale, world_traces,
 };
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still};
 use crate::render::still::{
@@ -19,6 +20,7 @@ use crate::render::still::{
 };
 use crate::render::{Bounds, ReadbackError, RenderError, RenderOptions, Renderer, Trace};
 use crate::scenario::Scenario;
+use crate::sim::WorldSample;
 
 /// The still's default size, pixels (width, height): a full page width
 /// at 300 dpi is 8 inches.
@@ -71,52 +73,78 @@ pub struct StillOptions {
     pub verbose: bool,
 }
 
-/// Lay out the still of `scenario`: simulate the run once, keep the
-/// samples at the poses and the paths of every body, and let the renderer
-/// place them.
-pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Error> {
-    let spec = scenario.spec();
-    let world_spec = &scenario.world;
-    let indices = pose_indices(spec.sample_count(), options.count);
-    // The first drone's path as before; the other bodies' (vehicles, then
-    // loads) at the frames' capacity, so that memory stays flat however
-    // many there are.
-    let mut traces = world_traces(world_spec, Trace::DEFAULT_CAPACITY);
-    if let Some(first) = traces.first_mut() {
-        *first = Trace::new(TRACE_CAPACITY);
+/// The still's part of a run, a sink of its samples: the samples at the
+/// poses and the path of every body, collected as the run goes (riding a
+/// pass the run makes anyway: [`crate::pipeline::run_with`]), then laid
+/// out by [`Poses::layout`].
+pub struct Poses<'a> {
+    scenario: &'a Scenario,
+    indices: Vec<u64>,
+    traces: WorldTraces,
+    /// Each vehicle's samples at the poses.
+    poses: Vec<Vec<PoseSample>>,
+    /// The first vehicle's rotor efficiencies at its poses.
+    efficiency: Vec<[f64; 4]>,
+    world: StillWorld,
+    tension: f64,
+    /// The time of the last pose kept, s.
+    last_pose: Option<f64>,
+    /// How the run ended, where it did not reach its end.
+    cut: Option<Error>,
+}
+
+impl<'a> Poses<'a> {
+    /// The collection of `count` poses of `scenario`'s run.
+    pub fn new(scenario: &'a Scenario, count: usize) -> Self {
+        let world_spec = &scenario.world;
+        let indices = pose_indices(scenario.spec().sample_count(), count);
+        // The first drone's path as before; the other bodies' (vehicles,
+        // then loads) at the frames' capacity, so that memory stays flat
+        // however many there are.
+        let mut traces = world_traces(world_spec, Trace::DEFAULT_CAPACITY);
+        if let Some(first) = traces.first_mut() {
+            *first = Trace::new(TRACE_CAPACITY);
+        }
+        let vehicles = world_spec.vehicles.len();
+        Poses {
+            scenario,
+            poses: vec![Vec::with_capacity(indices.len()); vehicles],
+            efficiency: Vec::with_capacity(indices.len()),
+            indices,
+            traces,
+            world: StillWorld {
+                names: world_spec.body_names().map(str::to_string).collect(),
+                loads: world_spec
+                    .loads
+                    .iter()
+                    .map(|l| StillLoad {
+                        radius: l.radius,
+                        ..StillLoad::default()
+                    })
+                    .collect(),
+                ..StillWorld::default()
+            },
+            tension: 0.0,
+            last_pose: None,
+            cut: None,
+        }
     }
-    let vehicles = world_spec.vehicles.len();
-    let mut poses: Vec<Vec<PoseSample>> = vec![Vec::with_capacity(indices.len()); vehicles];
-    // The first vehicle's rotor efficiencies at its poses.
-    let mut efficiency: Vec<[f64; 4]> = Vec::with_capacity(indices.len());
-    let mut world = StillWorld {
-        names: world_spec.body_names().map(str::to_string).collect(),
-        loads: world_spec
-            .loads
-            .iter()
-            .map(|l| StillLoad {
-                radius: l.radius,
-                ..StillLoad::default()
-            })
-            .collect(),
-        ..StillWorld::default()
-    };
-    let mut tension = 0.0;
-    // The time of the last pose kept, s.
-    let mut last_pose: Option<f64> = None;
-    let mut simulation = scenario.simulation().with_stop(crate::stop::flag());
-    for sample in simulation.by_ref() {
-        let sample = sample?;
-        push_world(&mut traces, &sample);
-        tension = most_tension(tension, &sample);
-        if indices.binary_search(&sample.index).is_err() {
-            continue;
+}
+
+impl Sink for Poses<'_> {
+    fn sample(&mut self, sample: &WorldSample) -> ControlFlow<()> {
+        let world_spec = &self.scenario.world;
+        push_world(&mut self.traces, sample);
+        self.tension = most_tension(self.tension, sample);
+        if self.indices.binary_search(&sample.index).is_err() {
+            return ControlFlow::Continue(());
         }
         if let Some(first) = sample.vehicles.first() {
-            efficiency.push(first.environment.map_or([1.0; 4], |e| e.efficiency));
+            let efficiency = first.environment.map_or([1.0; 4], |e| e.efficiency);
+            self.efficiency.push(efficiency);
         }
         let vehicles = sample.vehicles.iter().zip(&world_spec.vehicles);
-        for (poses, (vehicle, spec)) in poses.iter_mut().zip(vehicles) {
+        for (poses, (vehicle, spec)) in self.poses.iter_mut().zip(vehicles) {
             poses.push(PoseSample {
                 t: vehicle.t,
                 position: vehicle.state.position,
@@ -127,75 +155,107 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
                 thrust: Some(crate::pipeline::rotor_thrust(&spec.run.params, vehicle)),
             });
         }
-        for (load, at) in world.loads.iter_mut().zip(&sample.loads) {
+        for (load, at) in self.world.loads.iter_mut().zip(&sample.loads) {
             load.positions.push(at.position);
         }
         if !world_spec.cables.is_empty() {
             // Marked where a cable came taut since the pose before.
-            let since = last_pose.replace(sample.t);
-            let traces = &traces;
-            world.cables.push(cable_marks(world_spec, &sample, |c| {
+            let since = self.last_pose.replace(sample.t);
+            let traces = &self.traces;
+            self.world.cables.push(cable_marks(world_spec, sample, |c| {
                 traces
                     .came_taut(c)
                     .is_some_and(|t| since.is_none_or(|before| t > before))
             }));
         }
+        ControlFlow::Continue(())
     }
-    if simulation.stats().stopped {
-        return Err(Error::Interrupted {
-            frames: 0,
-            untouched: Vec::new(),
-        });
+
+    fn finish(&mut self, end: &End) {
+        self.cut = match &end.failure {
+            Some(failure) => Some(failure.clone().into()),
+            None => end.interrupted.then_some(Error::Interrupted {
+                frames: 0,
+                untouched: Vec::new(),
+            }),
+        };
     }
-    let mut paths = traces.iter().map(Trace::points);
-    let first_path = paths.next().unwrap_or_default();
-    let mut poses = poses.into_iter();
-    let first_poses = poses.next().unwrap_or_default();
-    for ((pose_samples, path), name) in poses.zip(paths.by_ref()).zip(&world.names[1..]) {
-        world.vehicles.push(StillBody {
-            name: name.clone(),
-            poses: pose_samples,
-            path,
-        });
+}
+
+impl Poses<'_> {
+    /// The still of the run collected: the renderer places the poses and
+    /// paths. An error where the run failed or was stopped.
+    pub fn layout(self, options: &StillOptions) -> Result<Still, Error> {
+        if let Some(e) = self.cut {
+            return Err(e);
+        }
+        let scenario = self.scenario;
+        let world_spec = &scenario.world;
+        let spec = scenario.spec();
+        let mut world = self.world;
+        let mut paths = self.traces.iter().map(Trace::points);
+        let first_path = paths.next().unwrap_or_default();
+        let mut poses = self.poses.into_iter();
+        let first_poses = poses.next().unwrap_or_default();
+        for ((pose_samples, path), name) in poses.zip(paths.by_ref()).zip(&world.names[1..]) {
+            world.vehicles.push(StillBody {
+                name: name.clone(),
+                poses: pose_samples,
+                path,
+            });
+        }
+        for (load, path) in world.loads.iter_mut().zip(paths) {
+            load.path = path;
+        }
+        world.tension_max = tension_scale(world_spec, self.tension);
+        let references = scenario_references(scenario);
+        world.references = references.iter().skip(1).map(|r| r.to_vec()).collect();
+        // A replay takes no step: its title says so, with the output interval.
+        let (integrator, step) = match &scenario.recording {
+            Some(_) => ("replayed".to_string(), 1.0 / f64::from(spec.fps)),
+            None => (spec.integrator.to_string(), spec.step()),
+        };
+        let input = StillInput {
+            name: &scenario.name,
+            description: &scenario.description,
+            integrator: &integrator,
+            step,
+            params: &spec.params,
+            initial_position: spec.initial.position,
+            poses: &first_poses,
+            path: &first_path,
+            reference: references.first().map_or(&[][..], |r| &r[..]),
+            world: &world,
+        };
+        let mut still = crate::render::still::layout(&input, &options.render)?;
+        // Honest scale: the drone within a quarter of the lengths round it.
+        let path =
+            Bounds::point(spec.initial.position).including(first_path.iter().map(|p| p.position));
+        still
+            .stage
+            .limit_drone_scale(surrounding_lengths(world_spec, &path));
+        if let Some(height) = ground_height(world_spec) {
+            still.set_ground(height)?;
+        }
+        still.set_efficiency(
+            &self.efficiency,
+            "a rotor crossed out: failed there; its disc part filled, rim dashed: degraded",
+        )?;
+        Ok(still)
     }
-    for (load, path) in world.loads.iter_mut().zip(paths) {
-        load.path = path;
-    }
-    world.tension_max = tension_scale(world_spec, tension);
-    let references = scenario_references(scenario);
-    world.references = references.iter().skip(1).map(|r| r.to_vec()).collect();
-    // A replay takes no step: its title says so, with the output interval.
-    let (integrator, step) = match &scenario.recording {
-        Some(_) => ("replayed".to_string(), 1.0 / f64::from(spec.fps)),
-        None => (spec.integrator.to_string(), spec.step()),
-    };
-    let input = StillInput {
-        name: &scenario.name,
-        description: &scenario.description,
-        integrator: &integrator,
-        step,
-        params: &spec.params,
-        initial_position: spec.initial.position,
-        poses: &first_poses,
-        path: &first_path,
-        reference: references.first().map_or(&[][..], |r| &r[..]),
-        world: &world,
-    };
-    let mut still = crate::render::still::layout(&input, &options.render)?;
-    // Honest scale: the drone within a quarter of the lengths round it.
-    let path =
-        Bounds::point(spec.initial.position).including(first_path.iter().map(|p| p.position));
-    still
-        .stage
-        .limit_drone_scale(surrounding_lengths(world_spec, &path));
-    if let Some(height) = ground_height(world_spec) {
-        still.set_ground(height)?;
-    }
-    still.set_efficiency(
-        &efficiency,
-        "a rotor crossed out: failed there; its disc part filled, rim dashed: degraded",
-    )?;
-    Ok(still)
+}
+
+/// Lay out the still of `scenario`: simulate the run once, keep the
+/// samples at the poses and the paths of every body, and let the renderer
+/// place them.
+pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Error> {
+    let mut poses = Poses::new(scenario, options.count);
+    drive(
+        scenario.simulation(),
+        &mut [&mut poses],
+        crate::stop::flag(),
+    );
+    poses.layout(options)
 }
 
 /// What a written still holds.
@@ -212,7 +272,16 @@ pub struct StillReport {
 /// Lay out, render and write the still of `scenario`, as its path's
 /// extension says (a PNG where it says nothing known).
 pub fn render_still(scenario: &Scenario, options: &StillOptions) -> Result<StillReport, Error> {
-    let still = layout(scenario, options)?;
+    write_still(scenario, options, layout(scenario, options)?)
+}
+
+/// Render and write `still`, laid out from `scenario`'s run, as its path's
+/// extension says (a PNG where it says nothing known), with its caption.
+pub fn write_still(
+    scenario: &Scenario,
+    options: &StillOptions,
+    still: Still,
+) -> Result<StillReport, Error> {
     let format = StillFormat::of(&options.path).unwrap_or(StillFormat::Png);
     let report = match format {
         StillFormat::Png => write_png_still(&still, options)?,

@@ -2,10 +2,14 @@
 //! `--csv` prints (the CSV prints each f64 in its shortest round-trip form,
 //! so the two are equal bit for bit), simulated with the GIL released.
 
+use std::ops::ControlFlow;
+use std::sync::atomic::Ordering;
+
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use quadframe_core::pipeline::{Sink, drive};
 use quadframe_core::scenario::Scenario;
-use quadframe_core::sim::{SimError, WorldSample};
+use quadframe_core::sim::WorldSample;
 
 use crate::arrays::{self, MAX_BYTES};
 use crate::scenario::{self, Args};
@@ -59,8 +63,10 @@ impl Columns {
             cables: vec![Default::default(); world.cables.len()],
         }
     }
+}
 
-    fn push(&mut self, sample: &WorldSample) {
+impl Sink for Columns {
+    fn sample(&mut self, sample: &WorldSample) -> ControlFlow<()> {
         for (columns, s) in self.vehicles.iter_mut().zip(&sample.vehicles) {
             let state = &s.state;
             columns.t.push(s.t);
@@ -96,6 +102,7 @@ impl Columns {
             tension.push(cable.tension);
             taut.push(cable.taut);
         }
+        ControlFlow::Continue(())
     }
 }
 
@@ -248,25 +255,21 @@ pub fn trajectory<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     check_size(py, scenario, max_bytes)?;
     let total = scenario.spec().sample_count();
-    let (columns, failure) = watch::run(py, progress, total, |watch| {
+    let (columns, end) = watch::run(py, progress, total, |watch| {
         let mut columns = Columns::new(scenario);
-        let mut failure: Option<SimError> = None;
-        for next in scenario.simulation().with_stop(watch.stop) {
-            match next {
-                Ok(sample) => columns.push(&sample),
-                Err(e) => {
-                    failure = Some(e);
-                    break;
-                }
-            }
-            watch
-                .done
-                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        }
-        (columns, failure)
+        let mut count = |_: &WorldSample| {
+            watch.done.fetch_add(1, Ordering::Relaxed);
+            ControlFlow::Continue(())
+        };
+        let end = drive(
+            scenario.simulation(),
+            &mut [&mut columns, &mut count],
+            watch.stop,
+        );
+        (columns, end)
     })?;
     let dict = to_dict(py, scenario, &columns)?;
-    if let Some(failure) = failure {
+    if let Some(failure) = end.failure {
         let e = errors::to_py(py, failure.into());
         e.value(py).setattr("trajectory", dict)?;
         return Err(e);

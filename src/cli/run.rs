@@ -109,7 +109,11 @@ pub fn run(args: &Args) -> Result<(), Error> {
         Renderer::new(&still.render)?;
     }
 
-    let report = pipeline::run(&scenario, &options)?;
+    // The still's poses ride a pass the run makes anyway.
+    let mut poses = still
+        .as_ref()
+        .map(|still| crate::still::Poses::new(&scenario, still.count));
+    let report = pipeline::run_with(&scenario, &options, &mut [&mut poses])?;
     if !args.progress.quiet {
         match &replayed {
             Some(loaded) => super::replay::print_summary(&scenario, loaded, &report),
@@ -132,8 +136,8 @@ pub fn run(args: &Args) -> Result<(), Error> {
     if let Some(failure) = report.failure {
         return Err(failure.into());
     }
-    if let Some(still) = &still {
-        crate::still::render_still(&scenario, still)?;
+    if let (Some(still), Some(poses)) = (&still, poses) {
+        crate::still::write_still(&scenario, still, poses.layout(still)?)?;
     }
     if args.outputs.compare_integrators {
         compare_integrators(&scenario, args)?;

@@ -6,14 +6,14 @@
 //! as `--frames` writes it.
 
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
-use super::content::{push_world, world_traces};
-use super::draw::manifest;
-use super::{FrameSelection, Plan, RunOptions, frame_content_with, framed_stage};
+use super::draw::{Drawing, manifest};
+use super::drive::drive;
+use super::{FrameSelection, Plan, RunOptions, framed_stage};
 use crate::error::Error;
 use crate::output::frames::FrameWriter;
-use crate::render::{Frame, RenderOptions, Renderer, Trace};
+use crate::render::{Frame, RenderOptions, Renderer};
 use crate::scenario::Scenario;
 use crate::sim::SimError;
 
@@ -45,22 +45,20 @@ pub fn capture(
     let spec = scenario.spec();
     let planned = selection.frame_count(spec.sample_count(), spec.fps);
     Plan::new(planned, render.width, render.height).check_before_start(frames, false)?;
-    let Some(stage) = framed_stage(scenario, render, stop) else {
+    let Some((stage, _)) = framed_stage(scenario, render, &mut [], stop) else {
         return Ok(Captured {
             interrupted: true,
             ..Captured::default()
         });
     };
-    let mut renderer = Renderer::new(render)?;
+    let renderer = Renderer::new(render)?;
     let workers = super::default_workers();
     let mut writer = frames
         .map(|dir| FrameWriter::create(dir, workers, &scenario.name))
         .transpose()?;
 
-    let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
-    let references = super::scenario_references(scenario);
     let mut captured = Captured::default();
-    let mut deliver = |frame: Frame, time: f64, captured: &mut Captured| -> Result<(), Error> {
+    let deliver = |frame: Frame, time: f64| -> Result<(), Error> {
         each(&frame, time)?;
         if let Some(writer) = writer.as_mut() {
             writer.write(frame.index, frame.width, frame.height, frame.rgba)?;
@@ -68,39 +66,11 @@ pub fn capture(
         captured.frames += 1;
         Ok(())
     };
-    // Times of the frames in flight in the renderer's read-back ring.
-    let mut times = std::collections::VecDeque::new();
-    let first = selection.first_index(spec.fps);
-    let mut simulation = scenario.simulation().with_stop(stop);
-    let mut watch = super::flight::FlightWatch::default();
-    for next in simulation.by_ref() {
-        if stop.load(Ordering::Relaxed) {
-            break;
-        }
-        let sample = match next {
-            Ok(sample) => sample,
-            Err(e) => {
-                captured.failure = Some(e);
-                break;
-            }
-        };
-        push_world(&mut traces, &sample);
-        watch.push(&sample);
-        if !selection.draws(sample.index, first) {
-            continue;
-        }
-        times.push_back(sample.t);
-        let content = frame_content_with(scenario, &sample, &traces, &references);
-        if let Some(frame) = renderer.render(&stage, &content)? {
-            let time = times.pop_front().unwrap_or(sample.t);
-            deliver(frame, time, &mut captured)?;
-        }
-    }
-    captured.interrupted = simulation.stats().stopped || stop.load(Ordering::Relaxed);
-    for frame in renderer.finish()? {
-        let time = times.pop_front().unwrap_or_default();
-        deliver(frame, time, &mut captured)?;
-    }
+    let mut drawing = Drawing::new(scenario, &stage, renderer, selection, deliver);
+    let end = drive(scenario.simulation(), &mut [&mut drawing], stop);
+    let (renderer, watch) = drawing.finish()?;
+    captured.failure = end.failure;
+    captured.interrupted = end.interrupted;
     if let Some(writer) = writer {
         let options = RunOptions {
             outputs: super::Outputs {

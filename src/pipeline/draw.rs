@@ -1,20 +1,110 @@
 //! The render stage: keeps a trace per body, draws the chosen samples and hands
 //! each frame to the PNG pool and the video thread.
 
+use std::collections::VecDeque;
+use std::ops::ControlFlow;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::mpsc::Receiver;
 
-use super::content::{push_world, world_traces};
+use super::content::{WorldTraces, push_world, world_traces};
+use super::drive::Sink;
 use super::flight::FlightWatch;
-use super::{RunOptions, frame_content_with, with_size};
+use super::{FrameSelection, RunOptions, frame_content_with, with_size};
 use crate::error::Error;
 use crate::output::frames::{FrameWriter, WriteStats};
 use crate::output::manifest::{AdapterInfo, Manifest, WorldManifest};
 use crate::output::video::VideoSink;
 use crate::progress::Progress;
-use crate::render::{Frame, RenderTimings, Renderer, Stage, Trace};
+use crate::render::{Frame, RenderTimings, Renderer, Stage, Trace, TracePoint};
 use crate::scenario::Scenario;
 use crate::sim::WorldSample;
+
+/// The frames of a run being drawn, a sink of its samples: a trace per
+/// body (the vehicles, then the loads) from every sample, the samples
+/// `selection` chooses rendered on `stage`, and each frame handed to
+/// `deliver` with its simulated time, s, in order. An error ends the run
+/// and is kept for [`Drawing::finish`].
+pub(super) struct Drawing<'a, D> {
+    scenario: &'a Scenario,
+    stage: &'a Stage,
+    renderer: Renderer,
+    selection: FrameSelection,
+    first: u64,
+    traces: WorldTraces,
+    /// Fixed for the run: computed once, shared by every frame.
+    references: Vec<Arc<[TracePoint]>>,
+    /// Times of the frames in flight in the renderer's read-back ring.
+    times: VecDeque<f64>,
+    /// For the manifest: the flights of every sample, drawn or not.
+    watch: FlightWatch,
+    deliver: D,
+    error: Option<Error>,
+}
+
+impl<'a, D: FnMut(Frame, f64) -> Result<(), Error>> Drawing<'a, D> {
+    pub(super) fn new(
+        scenario: &'a Scenario,
+        stage: &'a Stage,
+        renderer: Renderer,
+        selection: FrameSelection,
+        deliver: D,
+    ) -> Self {
+        Drawing {
+            scenario,
+            stage,
+            renderer,
+            selection,
+            first: selection.first_index(scenario.spec().fps),
+            traces: world_traces(&scenario.world, Trace::DEFAULT_CAPACITY),
+            references: super::scenario_references(scenario),
+            times: VecDeque::new(),
+            watch: FlightWatch::default(),
+            deliver,
+            error: None,
+        }
+    }
+
+    fn push(&mut self, sample: &WorldSample) -> Result<(), Error> {
+        push_world(&mut self.traces, sample);
+        self.watch.push(sample);
+        if !self.selection.draws(sample.index, self.first) {
+            return Ok(());
+        }
+        self.times.push_back(sample.t);
+        let content = frame_content_with(self.scenario, sample, &self.traces, &self.references);
+        if let Some(frame) = self.renderer.render(self.stage, &content)? {
+            let time = self.times.pop_front().unwrap_or(sample.t);
+            (self.deliver)(frame, time)?;
+        }
+        Ok(())
+    }
+
+    /// The error that ended the run, or the frames still in the read-back
+    /// ring delivered; then the renderer and the flights of the samples.
+    pub(super) fn finish(mut self) -> Result<(Renderer, FlightWatch), Error> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        for frame in self.renderer.finish()? {
+            let time = self.times.pop_front().unwrap_or_default();
+            (self.deliver)(frame, time)?;
+        }
+        Ok((self.renderer, self.watch))
+    }
+}
+
+impl<D: FnMut(Frame, f64) -> Result<(), Error>> Sink for Drawing<'_, D> {
+    fn sample(&mut self, sample: &WorldSample) -> ControlFlow<()> {
+        match self.push(sample) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                self.error = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    }
+}
 
 /// What the render thread hands back.
 pub(super) struct Drawn {
@@ -27,28 +117,22 @@ pub(super) struct Drawn {
     pub(super) interrupted: bool,
 }
 
-/// The render stage: keeps the trace, draws the marked samples, and hands
-/// each frame to the PNG pool and the video thread.
+/// The render stage: draws the samples as they come, and hands each frame
+/// to the PNG pool and the video thread.
 pub(super) fn draw(
     scenario: &Scenario,
     options: &RunOptions,
-    mut renderer: Renderer,
+    renderer: Renderer,
     stage: &Stage,
-    samples: Receiver<(WorldSample, bool)>,
+    samples: Receiver<WorldSample>,
     mut frames: Option<FrameWriter>,
     mut video: Option<VideoSink>,
 ) -> Result<Drawn, Error> {
     let spec = scenario.spec();
     let planned = options.selection.frame_count(spec.sample_count(), spec.fps);
     let progress = Progress::new(planned, !options.verbose);
-    // One trace per body: the vehicles, then the loads.
-    let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
-    // Fixed for the run: computed once, shared by every frame.
-    let references = super::scenario_references(scenario);
     let mut interrupted = false;
-    // For the manifest: the flights of every sample, drawn or not.
-    let mut watch = FlightWatch::default();
-    let mut deliver = |frame: Frame, time: f64| -> Result<(), Error> {
+    let deliver = |frame: Frame, time: f64| -> Result<(), Error> {
         if let Some(video) = video.as_mut() {
             video.send(time, frame.rgba.clone())?;
         }
@@ -58,31 +142,19 @@ pub(super) fn draw(
         progress.inc();
         Ok(())
     };
-    // Times of the frames in flight in the renderer's read-back ring.
-    let mut times = std::collections::VecDeque::new();
-    for (sample, drawn) in samples.iter() {
+    let mut drawing = Drawing::new(scenario, stage, renderer, options.selection, deliver);
+    for sample in samples.iter() {
         if crate::stop::requested() {
             interrupted = true;
             break;
         }
-        push_world(&mut traces, &sample);
-        watch.push(&sample);
-        if !drawn {
-            continue;
-        }
-        times.push_back(sample.t);
-        let content = frame_content_with(scenario, &sample, &traces, &references);
-        if let Some(frame) = renderer.render(stage, &content)? {
-            let time = times.pop_front().unwrap_or(sample.t);
-            deliver(frame, time)?;
+        if drawing.sample(&sample).is_break() {
+            break;
         }
     }
     // Hang up first, so that a simulation still running stops now.
     drop(samples);
-    for frame in renderer.finish()? {
-        let time = times.pop_front().unwrap_or_default();
-        deliver(frame, time)?;
-    }
+    let (renderer, watch) = drawing.finish()?;
     progress.finish();
     let mut written = Vec::new();
     let mut write = WriteStats::default();

@@ -14,15 +14,17 @@
 mod capture;
 mod content;
 mod draw;
+mod drive;
 pub mod flight;
 mod options;
 mod plan;
 mod recorded;
 mod simulate;
 
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
-use std::sync::mpsc::sync_channel;
+use std::sync::mpsc::{SyncSender, sync_channel};
 use std::time::Instant;
 
 pub use capture::{Captured, capture};
@@ -32,11 +34,13 @@ pub use content::{
     most_tension, push_world, reference_path, rotor_thrust, surrounding_lengths, tension_scale,
     world_references, world_traces,
 };
+pub use drive::{End, Sink, drive};
 pub use options::{
     FrameSelection, NoSamples, Outputs, RunOptions, RunReport, StartOutside, default_workers,
 };
 pub use plan::Plan;
 pub use recorded::{recorded_path, scenario_references};
+pub use simulate::CsvSink;
 
 use crate::error::Error;
 use crate::output::csv::CsvWriter;
@@ -45,7 +49,7 @@ use crate::output::plots::{SeriesSetup, TimeSeries};
 use crate::output::video::VideoSink;
 use crate::render::{Bounds, RenderOptions, Renderer, Stage};
 use crate::scenario::Scenario;
-use crate::sim::WorldSimulation;
+use crate::sim::WorldSample;
 use draw::{Drawn, draw};
 use simulate::{SimOutcome, simulate};
 
@@ -68,8 +72,9 @@ pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
 /// (0 without cables): what the stage of a world's pictures needs
 /// ([`dress_stage`]).
 pub fn world_extent(scenario: &Scenario) -> (Bounds, f64) {
-    let (bounds, tension, _) = bounds_of(scenario, &mut scenario.simulation());
-    (bounds, tension)
+    static NEVER: AtomicBool = AtomicBool::new(false);
+    let (extent, _) = extent(scenario, &mut [], &NEVER).expect("never stopped");
+    (extent.bounds, extent.tension)
 }
 
 /// The stage of `scenario`'s frames, laid out as [`run`] lays it out
@@ -77,32 +82,58 @@ pub fn world_extent(scenario: &Scenario) -> (Bounds, f64) {
 /// test measures the frames' framing, legend and labels on.
 pub fn frame_stage(scenario: &Scenario, render: &RenderOptions) -> Stage {
     static NEVER: AtomicBool = AtomicBool::new(false);
-    framed_stage(scenario, render, &NEVER).unwrap_or_else(|| {
-        let spec = scenario.spec();
-        Stage::new(trajectory_bounds(scenario), &spec.params, render)
-    })
+    let (stage, _) = framed_stage(scenario, render, &mut [], &NEVER).expect("never stopped");
+    stage
 }
 
-/// The bounding box of the positions of every body `simulation` yields,
-/// from the start, and of the finite points of each vehicle's reference
-/// path, and of the slack cables' hanging curves; with the largest cable
-/// tension, N (0 without cables), and the least distance from the origin
-/// to a vehicle or a reference point, m (where the inertial triad would
-/// sit under a drone, [`Stage::origin_gap`]).
-fn bounds_of(scenario: &Scenario, simulation: &mut WorldSimulation) -> (Bounds, f64, f64) {
-    let mut bounds = Bounds::point(scenario.spec().initial.position);
-    let mut tension = 0.0;
-    let mut gap = f64::INFINITY;
-    for sample in simulation.map_while(Result::ok) {
+/// The first pass's measure of a run: the bounding box of the positions
+/// of every body, from the start, and of the slack cables' hanging
+/// curves; the largest cable tension, N (0 without cables); and the least
+/// distance from the origin to a vehicle, m.
+struct Extent<'a> {
+    scenario: &'a Scenario,
+    bounds: Bounds,
+    tension: f64,
+    gap: f64,
+}
+
+impl Sink for Extent<'_> {
+    fn sample(&mut self, sample: &WorldSample) -> ControlFlow<()> {
         for v in &sample.vehicles {
-            gap = gap.min(v.state.position.norm());
+            self.gap = self.gap.min(v.state.position.norm());
         }
         let vehicles = sample.vehicles.iter().map(|v| v.state.position);
-        bounds = bounds
+        self.bounds = self
+            .bounds
             .including(vehicles)
             .including(sample.loads.iter().map(|l| l.position))
-            .including(content::cable_points(&scenario.world, &sample));
-        tension = content::most_tension(tension, &sample);
+            .including(content::cable_points(&self.scenario.world, sample));
+        self.tension = content::most_tension(self.tension, sample);
+        ControlFlow::Continue(())
+    }
+}
+
+/// The [`Extent`] of `scenario`'s run, up to the first non-finite state if
+/// any, with the finite points of each vehicle's reference path (where the
+/// least distance from the origin may lie too: where the inertial triad
+/// would sit under a drone, [`Stage::origin_gap`]); `riders` see the same
+/// samples. `None` where `stop` was seen set during the pass.
+fn extent<'a>(
+    scenario: &'a Scenario,
+    riders: &mut [&mut dyn Sink],
+    stop: &'static AtomicBool,
+) -> Option<(Extent<'a>, End)> {
+    let mut extent = Extent {
+        scenario,
+        bounds: Bounds::point(scenario.spec().initial.position),
+        tension: 0.0,
+        gap: f64::INFINITY,
+    };
+    let mut sinks: Vec<&mut dyn Sink> = vec![&mut extent];
+    sinks.extend(riders.iter_mut().map(|r| &mut **r as &mut dyn Sink));
+    let end = drive(scenario.simulation(), &mut sinks, stop);
+    if end.interrupted {
+        return None;
     }
     for reference in scenario_references(scenario) {
         let wanted = reference
@@ -110,36 +141,44 @@ fn bounds_of(scenario: &Scenario, simulation: &mut WorldSimulation) -> (Bounds, 
             .map(|p| p.position)
             .filter(|p| p.iter().all(|v| v.is_finite()));
         for p in wanted.clone() {
-            gap = gap.min(p.norm());
+            extent.gap = extent.gap.min(p.norm());
         }
-        bounds = bounds.including(wanted);
+        extent.bounds = extent.bounds.including(wanted);
     }
-    (bounds, tension, gap)
+    Some((extent, end))
 }
 
 /// The stage of `scenario`'s frames, from a first pass of its simulation
-/// for the camera's bounds and the largest cable tension; `None` where
-/// `stop` was seen set during the pass.
+/// for the camera's bounds and the largest cable tension, which `riders`
+/// ride; `None` where `stop` was seen set during the pass.
 fn framed_stage(
     scenario: &Scenario,
     render: &RenderOptions,
+    riders: &mut [&mut dyn Sink],
     stop: &'static AtomicBool,
-) -> Option<Stage> {
-    let mut first_pass = scenario.simulation().with_stop(stop);
-    let (bounds, tension, gap) = bounds_of(scenario, &mut first_pass);
-    if first_pass.stats().stopped {
-        return None;
-    }
+) -> Option<(Stage, End)> {
+    let (extent, end) = extent(scenario, riders, stop)?;
     let spec = scenario.spec();
-    let mut stage = Stage::new(bounds, &spec.params, render);
-    stage.origin_gap = gap;
+    let mut stage = Stage::new(extent.bounds, &spec.params, render);
+    stage.origin_gap = extent.gap;
     stage.closed_loop = spec.controller.is_some();
-    content::dress_stage(&mut stage, scenario, tension);
-    Some(stage)
+    content::dress_stage(&mut stage, scenario, extent.tension);
+    Some((stage, end))
 }
 
 /// Run `scenario`, writing what `options` asks for.
 pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error> {
+    run_with(scenario, options, &mut [])
+}
+
+/// [`run`], with `riders` (the still's poses) handed every sample of the
+/// run once: in the first pass where the run draws, else in its only one,
+/// so that they cost no pass of their own.
+pub fn run_with(
+    scenario: &Scenario,
+    options: &RunOptions,
+    riders: &mut [&mut dyn Sink],
+) -> Result<RunReport, Error> {
     let started = Instant::now();
     let outputs = &options.outputs;
     crate::stop::install();
@@ -171,13 +210,14 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         .map(|_| TimeSeries::new(SeriesSetup::of_world(&scenario.name, &scenario.world)));
 
     if !outputs.renders() {
-        let outcome = simulate(scenario, csv, series, None, options.selection);
+        let outcome = simulate(scenario, csv, series, None, riders);
         return finish(scenario, options, started, outcome, None);
     }
 
     // First pass: the bounding box of the centre of mass, for the camera.
     // A stop here ends the run before any output folder is touched.
-    let Some(stage) = framed_stage(scenario, &options.render, crate::stop::flag()) else {
+    let Some((stage, first)) = framed_stage(scenario, &options.render, riders, crate::stop::flag())
+    else {
         return Err(Error::Interrupted {
             frames: 0,
             untouched: Vec::new(),
@@ -204,9 +244,8 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         .transpose()?;
 
     let (sender, receiver) = sync_channel(SAMPLE_QUEUE);
-    let selection = options.selection;
     let simulation = std::thread::scope(|scope| {
-        let producer = scope.spawn(|| simulate(scenario, csv, series, Some(sender), selection));
+        let producer = scope.spawn(|| simulate(scenario, csv, series, Some(sender), &mut []));
         let drawn = draw(scenario, options, renderer, &stage, receiver, frames, video);
         let outcome = producer
             .join()
@@ -214,7 +253,21 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<RunReport, Error
         (outcome, drawn)
     });
     let (outcome, drawn) = simulation;
-    finish(scenario, options, started, outcome, Some(drawn?))
+    let mut report = finish(scenario, options, started, outcome, Some(drawn?))?;
+    report.simulated_samples += first.samples;
+    Ok(report)
+}
+
+/// The render thread's feed: every sample, drawn or not (the traces need
+/// them all). A render thread that hung up ends the run: its error says
+/// why.
+impl Sink for SyncSender<WorldSample> {
+    fn sample(&mut self, sample: &WorldSample) -> ControlFlow<()> {
+        match self.send(sample.clone()) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(_) => ControlFlow::Break(()),
+        }
+    }
 }
 
 /// A path with its size on disk, bytes (0 if it cannot be read).
@@ -236,13 +289,15 @@ fn finish(
     outcome: SimOutcome,
     drawn: Option<Drawn>,
 ) -> Result<RunReport, Error> {
+    let end = outcome.end;
     let mut report = RunReport {
-        stats: outcome.stats,
-        vehicle_stats: outcome.vehicle_stats,
-        world_stats: outcome.world_stats,
-        simulate: outcome.busy,
-        failure: outcome.failure,
-        interrupted: outcome.interrupted,
+        stats: end.stats,
+        vehicle_stats: end.vehicle_stats,
+        world_stats: (!scenario.world.cables.is_empty()).then_some(end.world_stats),
+        simulate: end.busy,
+        simulated_samples: end.samples,
+        failure: end.failure,
+        interrupted: end.interrupted,
         ..RunReport::default()
     };
     if let Some(written) = outcome.csv? {

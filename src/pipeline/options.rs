@@ -147,6 +147,9 @@ pub struct RunReport {
     /// Time spent stepping the simulation (the main pass; the first pass
     /// for the camera costs about as much again).
     pub simulate: Duration,
+    /// Samples simulated, all passes together (the first pass for the
+    /// camera, where the run draws, is one; what rides it costs none).
+    pub simulated_samples: u64,
     /// Renderer: geometry build, submit and read-back.
     pub render: RenderTimings,
     /// PNG encoder threads.

@@ -1,35 +1,29 @@
-//! The simulation stage: steps the run, writes the CSV rows, collects the
-//! plot series and hands each sample to the render thread.
+//! The simulation stage: drives the run into the CSV rows, the plot
+//! series and the flights, and hands each sample to the render thread.
 
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::sync::mpsc::SyncSender;
-use std::time::{Duration, Instant};
 
-use super::FrameSelection;
+use super::drive::{End, Sink, drive};
 use super::flight::FlightWatch;
 use super::with_size;
 use crate::output::OutputError;
 use crate::output::csv::CsvWriter;
 use crate::output::plots::TimeSeries;
 use crate::scenario::Scenario;
-use crate::sim::run::RunStats;
-use crate::sim::world::{CableStep, StepWatch, WorldStats};
-use crate::sim::{SimError, StepSample, WorldSample};
+use crate::sim::world::CableStep;
+use crate::sim::{StepSample, WorldSample};
 
 /// What the simulation thread hands back.
 pub(super) struct SimOutcome {
-    pub(super) stats: RunStats,
-    pub(super) vehicle_stats: Vec<RunStats>,
-    pub(super) world_stats: Option<WorldStats>,
-    pub(super) busy: Duration,
+    pub(super) end: End,
     pub(super) csv: Result<Option<(PathBuf, u64)>, OutputError>,
     /// The CSV's path where a stop came before its first row (not written).
     pub(super) csv_untouched: Option<PathBuf>,
     /// The controlled vehicles' flights.
     pub(super) watch: FlightWatch,
     pub(super) series: Option<TimeSeries>,
-    pub(super) failure: Option<SimError>,
-    pub(super) interrupted: bool,
 }
 
 /// Samples after which the CSV's size is projected from what they took
@@ -39,7 +33,7 @@ const PROJECT_AFTER_SAMPLES: u64 = 2000;
 
 /// Refuse a CSV (a regular file; not standard output or a FIFO) whose rows
 /// so far, scaled to the run's `samples`, would not fit in the free space
-/// of its disk (issue 21 #11: a 220 GB CSV against 74 GB free just started
+/// of its disk (a 220 GB CSV against 74 GB free would otherwise start
 /// writing). The partial file is removed; the old one stays.
 fn check_csv_fits(writer: &mut CsvWriter, samples: u64) -> Result<(), OutputError> {
     use crate::output::atomic::Target;
@@ -66,125 +60,123 @@ fn check_csv_fits(writer: &mut CsvWriter, samples: u64) -> Result<(), OutputErro
     Ok(())
 }
 
-/// The simulation stage: steps the run, writes the CSV rows and collects
-/// the plot series, and hands every sample (marked when it is drawn) to the
-/// render thread. Stops at a stop signal, or when the render thread hangs up.
-pub(super) fn simulate(
-    scenario: &Scenario,
-    mut csv: Option<CsvWriter>,
-    mut series: Option<TimeSeries>,
-    sender: Option<SyncSender<(WorldSample, bool)>>,
-    selection: FrameSelection,
-) -> SimOutcome {
-    let mut busy = Duration::ZERO;
-    let mut simulation = scenario.simulation().with_stop(crate::stop::flag());
-    let first = selection.first_index(scenario.spec().fps);
-    let mut failure = None;
-    let mut csv_error = None;
-    let mut interrupted = false;
-    let mut watch = FlightWatch::default();
-    loop {
-        if crate::stop::requested() {
-            interrupted = true;
-            break;
-        }
-        let t0 = Instant::now();
-        // The figures see every integration step, so that an event
-        // shorter than a sample interval (a touchdown) is not lost.
-        // Their time is left out of the stepping's.
-        let mut plotting = Duration::ZERO;
-        let next = match series.as_mut() {
-            Some(series) => simulation.next_watched(&mut Timed {
-                series,
-                plotting: &mut plotting,
-            }),
-            None => simulation.next(),
-        };
-        busy += t0.elapsed().saturating_sub(plotting);
-        let Some(next) = next else {
-            // A stop inside a long sample interval ends the iterator too.
-            interrupted = simulation.stats().stopped;
-            break;
-        };
-        let sample = match next {
-            Ok(sample) => sample,
-            Err(e) => {
-                if let Some(series) = series.as_mut() {
-                    series.end_early(&e);
-                }
-                failure = Some(e);
-                break;
-            }
-        };
-        let index = sample.index;
-        if let Some(writer) = csv.as_mut() {
-            let written = writer.write(&sample).and_then(|()| {
-                if index + 1 == PROJECT_AFTER_SAMPLES {
-                    check_csv_fits(writer, scenario.world.sample_count())
-                } else {
-                    Ok(())
-                }
-            });
-            if let Err(e) = written {
-                csv_error = Some(e);
-                break;
-            }
-        }
-        if let Some(series) = series.as_mut() {
-            series.push_world(&sample);
-        }
-        watch.push(&sample);
-        if let Some(sender) = &sender
-            && sender
-                .send((sample, selection.draws(index, first)))
-                .is_err()
-        {
-            break; // the render thread stopped: its error says why
+/// The CSV as a sink: the rows of each sample, and, early in the run, its
+/// projected size checked against its disk. A write that fails ends the
+/// run; [`CsvSink::finish`] gives its error.
+pub struct CsvSink {
+    writer: CsvWriter,
+    samples: u64,
+    error: Option<OutputError>,
+}
+
+impl CsvSink {
+    /// The rows of a run of `samples` samples, into `writer`.
+    pub fn new(writer: CsvWriter, samples: u64) -> Self {
+        CsvSink {
+            writer,
+            samples,
+            error: None,
         }
     }
-    drop(sender);
-    // The rows written before a failure or a stop are complete: keep them.
+
+    /// The file completed, with its size, bytes; or the error that ended
+    /// the run. The rows written before a failure or a stop are complete.
+    pub fn finish(self) -> Result<(PathBuf, u64), OutputError> {
+        match self.error {
+            Some(e) => Err(e),
+            None => self.writer.finish().map(with_size),
+        }
+    }
+}
+
+impl Sink for CsvSink {
+    fn sample(&mut self, sample: &WorldSample) -> ControlFlow<()> {
+        let written = self.writer.write(sample).and_then(|()| {
+            if sample.index + 1 == PROJECT_AFTER_SAMPLES {
+                check_csv_fits(&mut self.writer, self.samples)
+            } else {
+                Ok(())
+            }
+        });
+        match written {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                self.error = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    }
+}
+
+/// The figures see every integration step, so that an event shorter than
+/// a sample interval (a touchdown) is not lost.
+impl Sink for TimeSeries {
+    fn sample(&mut self, sample: &WorldSample) -> ControlFlow<()> {
+        self.push_world(sample);
+        ControlFlow::Continue(())
+    }
+
+    fn watches_steps(&self) -> bool {
+        true
+    }
+
+    fn step(&mut self, step: &StepSample) {
+        self.push_step(step);
+    }
+
+    fn cable_step(&mut self, step: &CableStep) {
+        self.push_cable_step(step);
+    }
+
+    fn finish(&mut self, end: &End) {
+        if let Some(e) = &end.failure {
+            self.end_early(e);
+        }
+    }
+}
+
+impl Sink for FlightWatch {
+    fn sample(&mut self, sample: &WorldSample) -> ControlFlow<()> {
+        self.push(sample);
+        ControlFlow::Continue(())
+    }
+}
+
+/// The simulation stage: drives the run into the CSV rows, the plot
+/// series, the flights and `riders`, and hands every sample to the render
+/// thread through `feed`. Stops at a stop signal, or when the render
+/// thread hangs up.
+pub(super) fn simulate(
+    scenario: &Scenario,
+    csv: Option<CsvWriter>,
+    mut series: Option<TimeSeries>,
+    mut feed: Option<SyncSender<WorldSample>>,
+    riders: &mut [&mut dyn Sink],
+) -> SimOutcome {
+    let mut csv = csv.map(|writer| CsvSink::new(writer, scenario.world.sample_count()));
+    let mut watch = FlightWatch::default();
+    let mut sinks: Vec<&mut dyn Sink> = vec![&mut csv, &mut series, &mut watch];
+    sinks.extend(riders.iter_mut().map(|r| &mut **r as &mut dyn Sink));
+    sinks.push(&mut feed);
+    let end = drive(scenario.simulation(), &mut sinks, crate::stop::flag());
+    drop(sinks);
+    // Hang up first, so that the render thread finishes beside the CSV.
+    drop(feed);
     // A stop before the first row leaves the old file as it was.
     let mut csv_untouched = None;
-    let csv = match (csv_error, csv) {
-        (Some(e), _) => Err(e),
-        (None, Some(writer)) if interrupted && writer.rows() == 0 => {
-            csv_untouched = Some(writer.path().to_path_buf());
+    let csv = match csv {
+        Some(csv) if end.interrupted && csv.error.is_none() && csv.writer.rows() == 0 => {
+            csv_untouched = Some(csv.writer.path().to_path_buf());
             Ok(None)
         }
-        (None, Some(writer)) => writer.finish().map(|path| Some(with_size(path))),
-        (None, None) => Ok(None),
+        Some(csv) => csv.finish().map(Some),
+        None => Ok(None),
     };
     SimOutcome {
-        stats: simulation.stats(),
-        vehicle_stats: simulation.vehicle_stats(),
-        world_stats: (!scenario.world.cables.is_empty()).then(|| simulation.world_stats()),
-        busy,
+        end,
         csv,
         csv_untouched,
         watch,
         series,
-        failure,
-        interrupted,
-    }
-}
-
-/// The figures told every integration step, timed.
-struct Timed<'a> {
-    series: &'a mut TimeSeries,
-    plotting: &'a mut Duration,
-}
-
-impl StepWatch for Timed<'_> {
-    fn vehicle_step(&mut self, step: &StepSample) {
-        let t = Instant::now();
-        self.series.push_step(step);
-        *self.plotting += t.elapsed();
-    }
-
-    fn cable_step(&mut self, step: &CableStep) {
-        let t = Instant::now();
-        self.series.push_cable_step(step);
-        *self.plotting += t.elapsed();
     }
 }

@@ -2,6 +2,7 @@
 //! serialised and read back by the scenario reader (so checked exactly like
 //! a file), run without rendering, and measured.
 
+use std::ops::ControlFlow;
 use std::path::Path;
 
 use toml::{Table, Value};
@@ -10,8 +11,9 @@ use super::SweepError;
 use super::file::{Sweep, Written};
 use super::path::FieldPath;
 use crate::output::csv::CsvWriter;
+use crate::pipeline::{CsvSink, Sink, drive};
 use crate::scenario::{Overrides, Scenario, ScenarioError};
-use crate::sim::{SimError, State, WorldSimulation};
+use crate::sim::{SimError, State, WorldSample, WorldSimulation};
 
 /// How a case ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -263,61 +265,69 @@ fn error_names(e: &ScenarioError, path: &FieldPath) -> bool {
     }
 }
 
+/// What a case measures as its run goes, a sink of its samples (of its
+/// first vehicle).
+#[derive(Debug, Default)]
+struct Measure {
+    /// Time and state of the last sample, s.
+    last: Option<(f64, State)>,
+    max_tilt: f64,
+    max_error: Option<f64>,
+}
+
+impl Sink for Measure {
+    fn sample(&mut self, world: &WorldSample) -> ControlFlow<()> {
+        let sample = world.first();
+        let r33 = sample.state.rotation[(2, 2)].clamp(-1.0, 1.0);
+        self.max_tilt = self.max_tilt.max(r33.acos().to_degrees());
+        if let Some(c) = sample.control {
+            let e = c.position_error.norm();
+            self.max_error = Some(self.max_error.map_or(e, |m: f64| m.max(e)));
+        }
+        self.last = Some((sample.t, sample.state));
+        ControlFlow::Continue(())
+    }
+}
+
 /// Run case `index` of `scenario`, writing its trajectory to `csv` where
-/// given; `None` where a stop signal ended it (it has no row then).
+/// given, and handing its samples to `riders` too (a still's poses);
+/// `None` where a stop signal ended it (it has no row then).
 pub fn run_case(
     index: usize,
     values: Vec<Value>,
     scenario: &Scenario,
     csv: Option<&Path>,
+    riders: &mut [&mut dyn Sink],
 ) -> Result<Option<CaseOutcome>, SweepError> {
     let mut writer = csv
         .map(|path| CsvWriter::create(path, &scenario.world))
-        .transpose()?;
-    let mut simulation = WorldSimulation::new(&scenario.world).with_stop(crate::stop::flag());
-    let mut last: Option<(f64, State)> = None;
-    let mut max_tilt: f64 = 0.0;
-    let mut max_error: Option<f64> = None;
-    let mut failure = None;
-    for next in simulation.by_ref() {
-        let world = match next {
-            Ok(w) => w,
-            Err(e) => {
-                failure = Some(e);
-                break;
-            }
-        };
-        let sample = world.first();
-        if let Some(w) = writer.as_mut() {
-            w.write(&world)?;
-        }
-        let r33 = sample.state.rotation[(2, 2)].clamp(-1.0, 1.0);
-        max_tilt = max_tilt.max(r33.acos().to_degrees());
-        if let Some(c) = sample.control {
-            let e = c.position_error.norm();
-            max_error = Some(max_error.map_or(e, |m: f64| m.max(e)));
-        }
-        last = Some((sample.t, sample.state));
-    }
-    let stats = simulation.stats();
-    if stats.stopped || (failure.is_none() && crate::stop::requested()) {
+        .transpose()?
+        .map(|writer| CsvSink::new(writer, scenario.world.sample_count()));
+    let mut measure = Measure::default();
+    let mut sinks: Vec<&mut dyn Sink> = vec![&mut writer, &mut measure];
+    sinks.extend(riders.iter_mut().map(|r| &mut **r as &mut dyn Sink));
+    let stop = crate::stop::flag();
+    let end = drive(WorldSimulation::new(&scenario.world), &mut sinks, stop);
+    drop(sinks);
+    if end.interrupted || (end.failure.is_none() && crate::stop::requested()) {
         return Ok(None);
     }
     if let Some(w) = writer {
         w.finish()?;
     }
-    let (status, reason) = match &failure {
+    let (status, reason) = match &end.failure {
         None => (Status::Ok, String::new()),
         Some(e @ SimError::NonFinite { .. }) => (Status::NonFinite, e.to_string()),
         Some(e @ SimError::Controller(_)) => (Status::Controller, e.to_string()),
         Some(e @ (SimError::Rig(_) | SimError::Environment(_))) => (Status::Invalid, e.to_string()),
     };
-    let metrics = last.map(|(t_end, last)| Metrics {
+    let stats = end.stats;
+    let metrics = measure.last.map(|(t_end, last)| Metrics {
         t_end,
         last,
-        max_tilt_deg: max_tilt,
-        max_position_error: max_error,
-        non_finite_t: match failure {
+        max_tilt_deg: measure.max_tilt,
+        max_position_error: measure.max_error,
+        non_finite_t: match end.failure {
             Some(SimError::NonFinite { t }) => Some(t),
             _ => None,
         },
@@ -349,7 +359,7 @@ mod tests {
         // whose gyroscopic term overflows makes the state non-finite.
         let mut scenario = Scenario::built_in("tumble").unwrap().unwrap();
         scenario.spec_mut().initial.body_rate = Vector3::new(1e200, 2e200, 3e200);
-        let outcome = run_case(4, vec![Value::Float(1.0)], &scenario, None)
+        let outcome = run_case(4, vec![Value::Float(1.0)], &scenario, None, &mut [])
             .unwrap()
             .unwrap();
         assert_eq!(outcome.status, Status::NonFinite);

@@ -17,7 +17,7 @@ use super::table::{self, Unfinished};
 use crate::output::lock::FolderLock;
 use crate::output::{AtomicFile, OutputError};
 use crate::progress::Progress;
-use crate::still::StillOptions;
+use crate::still::{Poses, StillOptions};
 
 /// Most threads of a pool.
 pub const MAX_THREADS: usize = 1024;
@@ -338,8 +338,13 @@ fn one_case(
         file.commit()?;
     }
     let csv = outputs.csv.then(|| dir.join("trajectory.csv"));
-    let outcome = run_case(index, values, &scenario, csv.as_deref())?;
-    if let (Some(still), Some(o)) = (&outputs.still, &outcome)
+    // The still's poses ride the case's own run.
+    let mut poses = outputs
+        .still
+        .as_ref()
+        .map(|still| Poses::new(&scenario, still.count));
+    let outcome = run_case(index, values, &scenario, csv.as_deref(), &mut [&mut poses])?;
+    if let (Some(still), Some(poses), Some(o)) = (&outputs.still, poses, &outcome)
         && o.status == Status::Ok
     {
         let options = StillOptions {
@@ -348,7 +353,10 @@ fn one_case(
             ..still.clone()
         };
         let _one_at_a_time = stills.lock().unwrap_or_else(|p| p.into_inner());
-        match crate::still::render_still(&scenario, &options) {
+        let written = poses
+            .layout(&options)
+            .and_then(|laid_out| crate::still::write_still(&scenario, &options, laid_out));
+        match written {
             Ok(_) => {}
             Err(crate::error::Error::Interrupted { .. }) => return Ok(None),
             Err(e) => return Err(SweepError::Figure(Box::new(e))),
