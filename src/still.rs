@@ -1,5 +1,6 @@
-//! The stroboscopic still, the run layer's part: simulate the run once,
-//! hand the samples at the poses and the path to the renderer's layout
+//! The stroboscopic still, the run layer's part: collect the samples at
+//! the poses and the path from a pass of the run (one the run makes anyway
+//! where it can: [`Poses`]), hand them to the renderer's layout
 //! ([`crate::render::still`], which says what the figure shows), render
 //! it, and write it: a PNG drawn by the GPU, or (by the file's extension)
 //! the same scene as vectors, SVG or PDF ([`crate::render::vector`]),
@@ -11,8 +12,8 @@ use std::path::{Path, PathBuf};
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
 use crate::pipeline::{
-    BodyTraces, End, Sink, WorldTraces, cable_marks, drive, ground_height, most_tension,
-    push_world, scenario_references, surrounding_lengths, tension_scale, world_traces,
+    BodyTraces, Sink, WorldTraces, cable_marks, drive, ground_height, most_tension, push_world,
+    scenario_references, surrounding_lengths, tension_scale, world_traces,
 };
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still};
 use crate::render::still::{
@@ -89,8 +90,6 @@ pub struct Poses<'a> {
     tension: f64,
     /// The time of the last pose kept, s.
     last_pose: Option<f64>,
-    /// How the run ended, where it did not reach its end.
-    cut: Option<Error>,
 }
 
 impl<'a> Poses<'a> {
@@ -126,7 +125,6 @@ impl<'a> Poses<'a> {
             },
             tension: 0.0,
             last_pose: None,
-            cut: None,
         }
     }
 }
@@ -170,25 +168,12 @@ impl Sink for Poses<'_> {
         }
         ControlFlow::Continue(())
     }
-
-    fn finish(&mut self, end: &End) {
-        self.cut = match &end.failure {
-            Some(failure) => Some(failure.clone().into()),
-            None => end.interrupted.then_some(Error::Interrupted {
-                frames: 0,
-                untouched: Vec::new(),
-            }),
-        };
-    }
 }
 
 impl Poses<'_> {
-    /// The still of the run collected: the renderer places the poses and
-    /// paths. An error where the run failed or was stopped.
+    /// The still of the run collected (a whole run: one that failed or
+    /// was stopped has no still): the renderer places the poses and paths.
     pub fn layout(self, options: &StillOptions) -> Result<Still, Error> {
-        if let Some(e) = self.cut {
-            return Err(e);
-        }
         let scenario = self.scenario;
         let world_spec = &scenario.world;
         let spec = scenario.spec();

@@ -1,16 +1,17 @@
 //! The frames of a run handed to a caller, one by one, for callers that are
 //! not the command line (the Python package): the same camera, stage and
-//! frame content as [`super::run`], so the same pixels, but simulated and
-//! drawn on the calling thread, stopped by a flag the caller owns (no
-//! signal handler is installed), and with the optional PNG folder written
-//! as `--frames` writes it.
+//! frame content as [`super::run`], so the same pixels, but drawn on the
+//! calling thread (the simulation runs beside it), stopped by a flag the
+//! caller owns (no signal handler is installed), and with the optional PNG
+//! folder written as `--frames` writes it.
 
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
+use std::sync::mpsc::sync_channel;
 
-use super::draw::{Drawing, manifest};
+use super::draw::{draw, manifest};
 use super::drive::drive;
-use super::{FrameSelection, Plan, RunOptions, framed_stage};
+use super::{FrameSelection, Plan, SAMPLE_QUEUE, framed_stage};
 use crate::error::Error;
 use crate::output::frames::FrameWriter;
 use crate::render::{Frame, RenderOptions, Renderer};
@@ -66,26 +67,29 @@ pub fn capture(
         captured.frames += 1;
         Ok(())
     };
-    let mut drawing = Drawing::new(scenario, &stage, renderer, selection, deliver);
-    let end = drive(scenario.simulation(), &mut [&mut drawing], stop);
-    let (renderer, watch) = drawing.finish()?;
+    let (sender, receiver) = sync_channel(SAMPLE_QUEUE);
+    let (end, drawn) = std::thread::scope(|scope| {
+        let producer = scope.spawn(move || {
+            let mut feed = sender;
+            drive(scenario.simulation(), &mut [&mut feed], stop)
+        });
+        let drawn = draw(
+            scenario, selection, renderer, &stage, receiver, stop, deliver,
+        );
+        let end = producer
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (end, drawn)
+    });
+    let (renderer, watch, interrupted) = drawn?;
     captured.failure = end.failure;
-    captured.interrupted = end.interrupted;
+    captured.interrupted = end.interrupted || interrupted;
     if let Some(writer) = writer {
-        let options = RunOptions {
-            outputs: super::Outputs {
-                frames: frames.map(Path::to_path_buf),
-                ..super::Outputs::default()
-            },
-            selection,
-            render: *render,
-            workers,
-            verbose: false,
-        };
         let lost = watch.lost(&scenario.world.vehicle_names());
         let manifest = manifest(
             scenario,
-            &options,
+            render,
+            selection,
             &renderer,
             &stage,
             captured.interrupted,

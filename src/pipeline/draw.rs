@@ -1,14 +1,11 @@
 //! The render stage: keeps a trace per body, draws the chosen samples and hands
-//! each frame to the PNG pool and the video thread.
+//! each frame on (to the PNG pool and the video thread).
 
-use std::collections::VecDeque;
-use std::ops::ControlFlow;
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 
-use super::content::{WorldTraces, push_world, world_traces};
-use super::drive::Sink;
+use super::content::{push_world, world_traces};
 use super::flight::FlightWatch;
 use super::{FrameSelection, RunOptions, frame_content_with, with_size};
 use crate::error::Error;
@@ -16,95 +13,9 @@ use crate::output::frames::{FrameWriter, WriteStats};
 use crate::output::manifest::{AdapterInfo, Manifest, WorldManifest};
 use crate::output::video::VideoSink;
 use crate::progress::Progress;
-use crate::render::{Frame, RenderTimings, Renderer, Stage, Trace, TracePoint};
+use crate::render::{Frame, RenderOptions, RenderTimings, Renderer, Stage, Trace};
 use crate::scenario::Scenario;
 use crate::sim::WorldSample;
-
-/// The frames of a run being drawn, a sink of its samples: a trace per
-/// body (the vehicles, then the loads) from every sample, the samples
-/// `selection` chooses rendered on `stage`, and each frame handed to
-/// `deliver` with its simulated time, s, in order. An error ends the run
-/// and is kept for [`Drawing::finish`].
-pub(super) struct Drawing<'a, D> {
-    scenario: &'a Scenario,
-    stage: &'a Stage,
-    renderer: Renderer,
-    selection: FrameSelection,
-    first: u64,
-    traces: WorldTraces,
-    /// Fixed for the run: computed once, shared by every frame.
-    references: Vec<Arc<[TracePoint]>>,
-    /// Times of the frames in flight in the renderer's read-back ring.
-    times: VecDeque<f64>,
-    /// For the manifest: the flights of every sample, drawn or not.
-    watch: FlightWatch,
-    deliver: D,
-    error: Option<Error>,
-}
-
-impl<'a, D: FnMut(Frame, f64) -> Result<(), Error>> Drawing<'a, D> {
-    pub(super) fn new(
-        scenario: &'a Scenario,
-        stage: &'a Stage,
-        renderer: Renderer,
-        selection: FrameSelection,
-        deliver: D,
-    ) -> Self {
-        Drawing {
-            scenario,
-            stage,
-            renderer,
-            selection,
-            first: selection.first_index(scenario.spec().fps),
-            traces: world_traces(&scenario.world, Trace::DEFAULT_CAPACITY),
-            references: super::scenario_references(scenario),
-            times: VecDeque::new(),
-            watch: FlightWatch::default(),
-            deliver,
-            error: None,
-        }
-    }
-
-    fn push(&mut self, sample: &WorldSample) -> Result<(), Error> {
-        push_world(&mut self.traces, sample);
-        self.watch.push(sample);
-        if !self.selection.draws(sample.index, self.first) {
-            return Ok(());
-        }
-        self.times.push_back(sample.t);
-        let content = frame_content_with(self.scenario, sample, &self.traces, &self.references);
-        if let Some(frame) = self.renderer.render(self.stage, &content)? {
-            let time = self.times.pop_front().unwrap_or(sample.t);
-            (self.deliver)(frame, time)?;
-        }
-        Ok(())
-    }
-
-    /// The error that ended the run, or the frames still in the read-back
-    /// ring delivered; then the renderer and the flights of the samples.
-    pub(super) fn finish(mut self) -> Result<(Renderer, FlightWatch), Error> {
-        if let Some(e) = self.error {
-            return Err(e);
-        }
-        for frame in self.renderer.finish()? {
-            let time = self.times.pop_front().unwrap_or_default();
-            (self.deliver)(frame, time)?;
-        }
-        Ok((self.renderer, self.watch))
-    }
-}
-
-impl<D: FnMut(Frame, f64) -> Result<(), Error>> Sink for Drawing<'_, D> {
-    fn sample(&mut self, sample: &WorldSample) -> ControlFlow<()> {
-        match self.push(sample) {
-            Ok(()) => ControlFlow::Continue(()),
-            Err(e) => {
-                self.error = Some(e);
-                ControlFlow::Break(())
-            }
-        }
-    }
-}
 
 /// What the render thread hands back.
 pub(super) struct Drawn {
@@ -117,9 +28,59 @@ pub(super) struct Drawn {
     pub(super) interrupted: bool,
 }
 
-/// The render stage: draws the samples as they come, and hands each frame
-/// to the PNG pool and the video thread.
+/// Draw the `samples` of `scenario`'s run as they come: a trace per body
+/// from every sample, the samples `selection` chooses rendered on `stage`,
+/// each frame handed to `deliver` with its simulated time, s, in order;
+/// until the samples end or `stop` is set (then the flag returned is set).
+/// Gives back the renderer and the flights of every sample, drawn or not.
 pub(super) fn draw(
+    scenario: &Scenario,
+    selection: FrameSelection,
+    mut renderer: Renderer,
+    stage: &Stage,
+    samples: Receiver<WorldSample>,
+    stop: &AtomicBool,
+    mut deliver: impl FnMut(Frame, f64) -> Result<(), Error>,
+) -> Result<(Renderer, FlightWatch, bool), Error> {
+    let first = selection.first_index(scenario.spec().fps);
+    // One trace per body: the vehicles, then the loads.
+    let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
+    // Fixed for the run: computed once, shared by every frame.
+    let references = super::scenario_references(scenario);
+    let mut interrupted = false;
+    let mut watch = FlightWatch::default();
+    // Times of the frames in flight in the renderer's read-back ring.
+    let mut times = std::collections::VecDeque::new();
+    for sample in samples.iter() {
+        if stop.load(Ordering::Relaxed) {
+            interrupted = true;
+            break;
+        }
+        push_world(&mut traces, &sample);
+        watch.push(&sample);
+        if !selection.draws(sample.index, first) {
+            continue;
+        }
+        times.push_back(sample.t);
+        let content = frame_content_with(scenario, &sample, &traces, &references);
+        if let Some(frame) = renderer.render(stage, &content)? {
+            let time = times.pop_front().unwrap_or(sample.t);
+            deliver(frame, time)?;
+        }
+    }
+    // Hang up first, so that a simulation still running stops now.
+    drop(samples);
+    for frame in renderer.finish()? {
+        let time = times.pop_front().unwrap_or_default();
+        deliver(frame, time)?;
+    }
+    Ok((renderer, watch, interrupted))
+}
+
+/// The run's render stage: [`draw`], each frame to the PNG pool and the
+/// video thread, with the progress bar; then the frames' manifest and the
+/// video finished.
+pub(super) fn draw_run(
     scenario: &Scenario,
     options: &RunOptions,
     renderer: Renderer,
@@ -131,7 +92,6 @@ pub(super) fn draw(
     let spec = scenario.spec();
     let planned = options.selection.frame_count(spec.sample_count(), spec.fps);
     let progress = Progress::new(planned, !options.verbose);
-    let mut interrupted = false;
     let deliver = |frame: Frame, time: f64| -> Result<(), Error> {
         if let Some(video) = video.as_mut() {
             video.send(time, frame.rgba.clone())?;
@@ -142,26 +102,25 @@ pub(super) fn draw(
         progress.inc();
         Ok(())
     };
-    let mut drawing = Drawing::new(scenario, stage, renderer, options.selection, deliver);
-    for sample in samples.iter() {
-        if crate::stop::requested() {
-            interrupted = true;
-            break;
-        }
-        if drawing.sample(&sample).is_break() {
-            break;
-        }
-    }
-    // Hang up first, so that a simulation still running stops now.
-    drop(samples);
-    let (renderer, watch) = drawing.finish()?;
+    let stop = crate::stop::flag();
+    let selection = options.selection;
+    let (renderer, watch, interrupted) =
+        draw(scenario, selection, renderer, stage, samples, stop, deliver)?;
     progress.finish();
     let mut written = Vec::new();
     let mut write = WriteStats::default();
     if let Some(frames) = frames {
         let dir = frames.dir().to_path_buf();
         let lost = watch.lost(&scenario.world.vehicle_names());
-        let manifest = manifest(scenario, options, &renderer, stage, interrupted, lost);
+        let manifest = manifest(
+            scenario,
+            &options.render,
+            selection,
+            &renderer,
+            stage,
+            interrupted,
+            lost,
+        );
         let (stats, path) = frames.finish(manifest)?;
         write = stats;
         written.push((dir, write.bytes + with_size(path).1));
@@ -188,7 +147,8 @@ pub(super) fn draw(
 /// The frame folder's manifest of a run drawn with `renderer` on `stage`.
 pub(super) fn manifest(
     scenario: &Scenario,
-    options: &RunOptions,
+    render: &RenderOptions,
+    selection: FrameSelection,
     renderer: &Renderer,
     stage: &Stage,
     interrupted: bool,
@@ -204,10 +164,10 @@ pub(super) fn manifest(
         step_s: spec.step(),
         duration_s: spec.duration,
         fps: spec.fps,
-        start_s: options.selection.start,
-        every: options.selection.every,
-        width: options.render.width,
-        height: options.render.height,
+        start_s: selection.start,
+        every: selection.every,
+        width: render.width,
+        height: render.height,
         // Set by the frame writer from the frames it wrote.
         frame_count: 0,
         interrupted,
@@ -218,11 +178,11 @@ pub(super) fn manifest(
             driver: adapter.driver.clone(),
         },
         msaa_samples: renderer.sample_count(),
-        view: options.render.view.to_string(),
-        camera: options.render.camera.to_string(),
-        background: options.render.background.to_string(),
+        view: render.view.to_string(),
+        camera: render.camera.to_string(),
+        background: render.background.to_string(),
         caption: stage.caption(&scenario.description, &caption_content(scenario)),
-        title: options.render.title.to_string(),
+        title: render.title.to_string(),
         drone_scale: stage.drone_scale,
         grid_spacing_m: stage.grid.spacing,
         body_axis_length_m: stage.body_axis_length,

@@ -30,18 +30,13 @@ pub trait Sink {
 
     /// A cable after an integration step, where [`Sink::watches_steps`].
     fn cable_step(&mut self, _step: &CableStep) {}
-
-    /// The run is over as `end` says; no sample follows.
-    fn finish(&mut self, _end: &End) {}
 }
 
 /// A sink that is not there takes nothing.
 impl<S: Sink> Sink for Option<S> {
     fn sample(&mut self, sample: &WorldSample) -> ControlFlow<()> {
-        match self {
-            Some(sink) => sink.sample(sample),
-            None => ControlFlow::Continue(()),
-        }
+        self.as_mut()
+            .map_or(ControlFlow::Continue(()), |sink| sink.sample(sample))
     }
 
     fn watches_steps(&self) -> bool {
@@ -57,12 +52,6 @@ impl<S: Sink> Sink for Option<S> {
     fn cable_step(&mut self, step: &CableStep) {
         if let Some(sink) = self {
             sink.cable_step(step);
-        }
-    }
-
-    fn finish(&mut self, end: &End) {
-        if let Some(sink) = self {
-            sink.finish(end);
         }
     }
 }
@@ -95,7 +84,7 @@ pub struct End {
 }
 
 /// Run `simulation` to its end, handing each sample to every sink in
-/// order, then tell each sink how it ended. `stop` set (by a signal or
+/// order. `stop` set (by a signal or
 /// another thread) ends it before the next sample, or inside a long
 /// sample interval; a failure ends it at the failing sample, and a sink's
 /// `Break` at its sample.
@@ -145,9 +134,6 @@ pub fn drive(
     end.stats = simulation.stats();
     end.vehicle_stats = simulation.vehicle_stats();
     end.world_stats = simulation.world_stats();
-    for sink in sinks.iter_mut() {
-        sink.finish(&end);
-    }
     end
 }
 

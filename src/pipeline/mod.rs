@@ -50,7 +50,7 @@ use crate::output::video::VideoSink;
 use crate::render::{Bounds, RenderOptions, Renderer, Stage};
 use crate::scenario::Scenario;
 use crate::sim::WorldSample;
-use draw::{Drawn, draw};
+use draw::{Drawn, draw_run};
 use simulate::{SimOutcome, simulate};
 
 /// Samples in flight between the simulation and the render thread. A
@@ -73,8 +73,8 @@ pub fn trajectory_bounds(scenario: &Scenario) -> Bounds {
 /// ([`dress_stage`]).
 pub fn world_extent(scenario: &Scenario) -> (Bounds, f64) {
     static NEVER: AtomicBool = AtomicBool::new(false);
-    let (extent, _) = extent(scenario, &mut [], &NEVER).expect("never stopped");
-    (extent.bounds, extent.tension)
+    let (bounds, tension, _, _) = extent(scenario, &mut [], &NEVER).expect("never stopped");
+    (bounds, tension)
 }
 
 /// The stage of `scenario`'s frames, laid out as [`run`] lays it out
@@ -86,50 +86,35 @@ pub fn frame_stage(scenario: &Scenario, render: &RenderOptions) -> Stage {
     stage
 }
 
-/// The first pass's measure of a run: the bounding box of the positions
-/// of every body, from the start, and of the slack cables' hanging
-/// curves; the largest cable tension, N (0 without cables); and the least
-/// distance from the origin to a vehicle, m.
-struct Extent<'a> {
-    scenario: &'a Scenario,
-    bounds: Bounds,
-    tension: f64,
-    gap: f64,
-}
-
-impl Sink for Extent<'_> {
-    fn sample(&mut self, sample: &WorldSample) -> ControlFlow<()> {
-        for v in &sample.vehicles {
-            self.gap = self.gap.min(v.state.position.norm());
-        }
-        let vehicles = sample.vehicles.iter().map(|v| v.state.position);
-        self.bounds = self
-            .bounds
-            .including(vehicles)
-            .including(sample.loads.iter().map(|l| l.position))
-            .including(content::cable_points(&self.scenario.world, sample));
-        self.tension = content::most_tension(self.tension, sample);
-        ControlFlow::Continue(())
-    }
-}
-
-/// The [`Extent`] of `scenario`'s run, up to the first non-finite state if
-/// any, with the finite points of each vehicle's reference path (where the
-/// least distance from the origin may lie too: where the inertial triad
-/// would sit under a drone, [`Stage::origin_gap`]); `riders` see the same
-/// samples. `None` where `stop` was seen set during the pass.
-fn extent<'a>(
-    scenario: &'a Scenario,
+/// The extent of `scenario`'s run, from a pass of its simulation up to
+/// the first non-finite state if any, which `riders` ride: the bounding
+/// box of every body's positions from the start, of the slack cables'
+/// hanging curves and of the finite points of each vehicle's reference
+/// path; the largest cable tension, N (0 without cables); the least
+/// distance from the origin to a vehicle or a reference point, m (where
+/// the inertial triad would sit under a drone, [`Stage::origin_gap`]).
+/// `None` where `stop` was seen set during the pass.
+fn extent(
+    scenario: &Scenario,
     riders: &mut [&mut dyn Sink],
     stop: &'static AtomicBool,
-) -> Option<(Extent<'a>, End)> {
-    let mut extent = Extent {
-        scenario,
-        bounds: Bounds::point(scenario.spec().initial.position),
-        tension: 0.0,
-        gap: f64::INFINITY,
+) -> Option<(Bounds, f64, f64, End)> {
+    let mut bounds = Bounds::point(scenario.spec().initial.position);
+    let mut tension = 0.0;
+    let mut gap = f64::INFINITY;
+    let mut measure = |sample: &WorldSample| {
+        for v in &sample.vehicles {
+            gap = gap.min(v.state.position.norm());
+        }
+        let vehicles = sample.vehicles.iter().map(|v| v.state.position);
+        bounds = bounds
+            .including(vehicles)
+            .including(sample.loads.iter().map(|l| l.position))
+            .including(content::cable_points(&scenario.world, sample));
+        tension = content::most_tension(tension, sample);
+        ControlFlow::Continue(())
     };
-    let mut sinks: Vec<&mut dyn Sink> = vec![&mut extent];
+    let mut sinks: Vec<&mut dyn Sink> = vec![&mut measure];
     sinks.extend(riders.iter_mut().map(|r| &mut **r as &mut dyn Sink));
     let end = drive(scenario.simulation(), &mut sinks, stop);
     if end.interrupted {
@@ -141,11 +126,11 @@ fn extent<'a>(
             .map(|p| p.position)
             .filter(|p| p.iter().all(|v| v.is_finite()));
         for p in wanted.clone() {
-            extent.gap = extent.gap.min(p.norm());
+            gap = gap.min(p.norm());
         }
-        extent.bounds = extent.bounds.including(wanted);
+        bounds = bounds.including(wanted);
     }
-    Some((extent, end))
+    Some((bounds, tension, gap, end))
 }
 
 /// The stage of `scenario`'s frames, from a first pass of its simulation
@@ -157,12 +142,12 @@ fn framed_stage(
     riders: &mut [&mut dyn Sink],
     stop: &'static AtomicBool,
 ) -> Option<(Stage, End)> {
-    let (extent, end) = extent(scenario, riders, stop)?;
+    let (bounds, tension, gap, end) = extent(scenario, riders, stop)?;
     let spec = scenario.spec();
-    let mut stage = Stage::new(extent.bounds, &spec.params, render);
-    stage.origin_gap = extent.gap;
+    let mut stage = Stage::new(bounds, &spec.params, render);
+    stage.origin_gap = gap;
     stage.closed_loop = spec.controller.is_some();
-    content::dress_stage(&mut stage, scenario, extent.tension);
+    content::dress_stage(&mut stage, scenario, tension);
     Some((stage, end))
 }
 
@@ -246,7 +231,7 @@ pub fn run_with(
     let (sender, receiver) = sync_channel(SAMPLE_QUEUE);
     let simulation = std::thread::scope(|scope| {
         let producer = scope.spawn(|| simulate(scenario, csv, series, Some(sender), &mut []));
-        let drawn = draw(scenario, options, renderer, &stage, receiver, frames, video);
+        let drawn = draw_run(scenario, options, renderer, &stage, receiver, frames, video);
         let outcome = producer
             .join()
             .unwrap_or_else(|panic| std::panic::resume_unwind(panic));

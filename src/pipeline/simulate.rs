@@ -127,19 +127,6 @@ impl Sink for TimeSeries {
     fn cable_step(&mut self, step: &CableStep) {
         self.push_cable_step(step);
     }
-
-    fn finish(&mut self, end: &End) {
-        if let Some(e) = &end.failure {
-            self.end_early(e);
-        }
-    }
-}
-
-impl Sink for FlightWatch {
-    fn sample(&mut self, sample: &WorldSample) -> ControlFlow<()> {
-        self.push(sample);
-        ControlFlow::Continue(())
-    }
 }
 
 /// The simulation stage: drives the run into the CSV rows, the plot
@@ -155,13 +142,19 @@ pub(super) fn simulate(
 ) -> SimOutcome {
     let mut csv = csv.map(|writer| CsvSink::new(writer, scenario.world.sample_count()));
     let mut watch = FlightWatch::default();
-    let mut sinks: Vec<&mut dyn Sink> = vec![&mut csv, &mut series, &mut watch];
+    let mut flights = |sample: &WorldSample| {
+        watch.push(sample);
+        ControlFlow::Continue(())
+    };
+    let mut sinks: Vec<&mut dyn Sink> = vec![&mut csv, &mut series, &mut flights];
     sinks.extend(riders.iter_mut().map(|r| &mut **r as &mut dyn Sink));
     sinks.push(&mut feed);
     let end = drive(scenario.simulation(), &mut sinks, crate::stop::flag());
-    drop(sinks);
     // Hang up first, so that the render thread finishes beside the CSV.
     drop(feed);
+    if let (Some(series), Some(e)) = (series.as_mut(), &end.failure) {
+        series.end_early(e);
+    }
     // A stop before the first row leaves the old file as it was.
     let mut csv_untouched = None;
     let csv = match csv {

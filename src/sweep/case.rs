@@ -265,30 +265,6 @@ fn error_names(e: &ScenarioError, path: &FieldPath) -> bool {
     }
 }
 
-/// What a case measures as its run goes, a sink of its samples (of its
-/// first vehicle).
-#[derive(Debug, Default)]
-struct Measure {
-    /// Time and state of the last sample, s.
-    last: Option<(f64, State)>,
-    max_tilt: f64,
-    max_error: Option<f64>,
-}
-
-impl Sink for Measure {
-    fn sample(&mut self, world: &WorldSample) -> ControlFlow<()> {
-        let sample = world.first();
-        let r33 = sample.state.rotation[(2, 2)].clamp(-1.0, 1.0);
-        self.max_tilt = self.max_tilt.max(r33.acos().to_degrees());
-        if let Some(c) = sample.control {
-            let e = c.position_error.norm();
-            self.max_error = Some(self.max_error.map_or(e, |m: f64| m.max(e)));
-        }
-        self.last = Some((sample.t, sample.state));
-        ControlFlow::Continue(())
-    }
-}
-
 /// Run case `index` of `scenario`, writing its trajectory to `csv` where
 /// given, and handing its samples to `riders` too (a still's poses);
 /// `None` where a stop signal ended it (it has no row then).
@@ -303,12 +279,24 @@ pub fn run_case(
         .map(|path| CsvWriter::create(path, &scenario.world))
         .transpose()?
         .map(|writer| CsvSink::new(writer, scenario.world.sample_count()));
-    let mut measure = Measure::default();
+    let mut last: Option<(f64, State)> = None;
+    let mut max_tilt: f64 = 0.0;
+    let mut max_error: Option<f64> = None;
+    let mut measure = |world: &WorldSample| {
+        let sample = world.first();
+        let r33 = sample.state.rotation[(2, 2)].clamp(-1.0, 1.0);
+        max_tilt = max_tilt.max(r33.acos().to_degrees());
+        if let Some(c) = sample.control {
+            let e = c.position_error.norm();
+            max_error = Some(max_error.map_or(e, |m: f64| m.max(e)));
+        }
+        last = Some((sample.t, sample.state));
+        ControlFlow::Continue(())
+    };
     let mut sinks: Vec<&mut dyn Sink> = vec![&mut writer, &mut measure];
     sinks.extend(riders.iter_mut().map(|r| &mut **r as &mut dyn Sink));
     let stop = crate::stop::flag();
     let end = drive(WorldSimulation::new(&scenario.world), &mut sinks, stop);
-    drop(sinks);
     if end.interrupted || (end.failure.is_none() && crate::stop::requested()) {
         return Ok(None);
     }
@@ -322,11 +310,11 @@ pub fn run_case(
         Some(e @ (SimError::Rig(_) | SimError::Environment(_))) => (Status::Invalid, e.to_string()),
     };
     let stats = end.stats;
-    let metrics = measure.last.map(|(t_end, last)| Metrics {
+    let metrics = last.map(|(t_end, last)| Metrics {
         t_end,
         last,
-        max_tilt_deg: measure.max_tilt,
-        max_position_error: measure.max_error,
+        max_tilt_deg: max_tilt,
+        max_position_error: max_error,
         non_finite_t: match end.failure {
             Some(SimError::NonFinite { t }) => Some(t),
             _ => None,
