@@ -427,3 +427,64 @@ fn a_still_writes_its_caption_beside_it_and_title_none_draws_no_title() {
     ]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn a_still_rides_the_runs_first_pass_so_frames_and_a_still_simulate_twice() {
+    use quadframe::pipeline::{FrameSelection, Outputs, RunOptions, run_with};
+    use quadframe::still::{Poses, StillOptions, render_still, write_still};
+    common::require_adapter();
+    let mut scenario = Scenario::load("hover").unwrap();
+    scenario.world.set_duration(0.5);
+    let samples = scenario.spec().sample_count();
+    let dir = tempfile::tempdir().unwrap();
+    let still = StillOptions {
+        path: dir.path().join("ridden.png"),
+        render: quadframe::render::RenderOptions {
+            width: 480,
+            height: 320,
+            ..Default::default()
+        },
+        count: 4,
+        verbose: false,
+    };
+    let run = |outputs: Outputs| {
+        let options = RunOptions {
+            outputs,
+            selection: FrameSelection::default(),
+            render: common::small(),
+            workers: 1,
+            verbose: false,
+        };
+        let mut poses = Some(Poses::new(&scenario, still.count));
+        let mut seen = 0;
+        let mut count = |_: &quadframe::sim::WorldSample| {
+            seen += 1;
+            std::ops::ControlFlow::Continue(())
+        };
+        let report = run_with(&scenario, &options, &mut [&mut poses, &mut count]).unwrap();
+        assert_eq!(seen, samples, "the riders see each sample once");
+        (report.simulated_samples, poses.unwrap())
+    };
+    // Frames: the camera's pass, which the still rides, and the frames'.
+    let (simulated, poses) = run(Outputs {
+        frames: Some(dir.path().join("frames")),
+        csv: Some(dir.path().join("run.csv")),
+        ..Outputs::default()
+    });
+    assert_eq!(simulated, 2 * samples);
+    write_still(&scenario, &still, poses.layout(&still).unwrap()).unwrap();
+    // The same picture as the still of a pass of its own.
+    let alone = StillOptions {
+        path: dir.path().join("alone.png"),
+        ..still.clone()
+    };
+    render_still(&scenario, &alone).unwrap();
+    let ridden = std::fs::read(&still.path).unwrap();
+    assert!(ridden == std::fs::read(&alone.path).unwrap());
+    // No frames: one pass for the CSV and the still together.
+    let (simulated, _) = run(Outputs {
+        csv: Some(dir.path().join("run.csv")),
+        ..Outputs::default()
+    });
+    assert_eq!(simulated, samples);
+}
