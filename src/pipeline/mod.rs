@@ -8,8 +8,11 @@
 //! Every channel is bounded, so memory does not grow with the length of the
 //! run, and the stages overlap: the run goes as fast as its slowest stage.
 //! A first, cheap pass of the simulation gives the trajectory's bounding
-//! box for the camera. Data flows one way; each stage only reads what the
-//! one before it hands over (world samples, then RGBA frames).
+//! box for the camera. Every pass is one [`drive`] of the simulation into
+//! its [`Sink`]s, and what needs the samples once (the still's poses)
+//! rides a pass the run makes anyway. Data flows one way; each stage only
+//! reads what the one before it hands over (world samples, then RGBA
+//! frames).
 
 mod capture;
 mod content;
