@@ -232,14 +232,23 @@ impl Poses<'_> {
 
 /// Lay out the still of `scenario`: simulate the run once, keep the
 /// samples at the poses and the paths of every body, and let the renderer
-/// place them.
+/// place them; an error where the run fails or is stopped.
 pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Error> {
     let mut poses = Poses::new(scenario, options.count);
-    drive(
+    let end = drive(
         scenario.simulation(),
         &mut [&mut poses],
         crate::stop::flag(),
     );
+    if let Some(failure) = end.failure {
+        return Err(failure.into());
+    }
+    if end.interrupted {
+        return Err(Error::Interrupted {
+            frames: 0,
+            untouched: Vec::new(),
+        });
+    }
     poses.layout(options)
 }
 

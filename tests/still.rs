@@ -488,3 +488,19 @@ fn a_still_rides_the_runs_first_pass_so_frames_and_a_still_simulate_twice() {
     });
     assert_eq!(simulated, samples);
 }
+
+#[test]
+fn the_still_of_a_run_that_goes_non_finite_is_refused_with_its_time() {
+    // A body rate whose gyroscopic term overflows makes the state
+    // non-finite at the first step: the still lays out no half run.
+    let mut scenario = Scenario::built_in("tumble").unwrap().unwrap();
+    scenario.spec_mut().initial.body_rate = nalgebra::Vector3::new(1e200, 2e200, 3e200);
+    let options = quadframe::still::StillOptions {
+        path: "unused.png".into(),
+        render: quadframe::render::RenderOptions::default(),
+        count: 4,
+        verbose: false,
+    };
+    let e = quadframe::still::layout(&scenario, &options).unwrap_err();
+    assert!(e.to_string().contains("non-finite"), "{e}");
+}
