@@ -1,18 +1,19 @@
 //! The render stage: keeps a trace per body, draws the chosen samples and hands
-//! each frame to the PNG pool and the video thread.
+//! each frame on (to the PNG pool and the video thread).
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 
 use super::content::{push_world, world_traces};
 use super::flight::FlightWatch;
-use super::{RunOptions, frame_content_with, with_size};
+use super::{FrameSelection, RunOptions, frame_content_with, with_size};
 use crate::error::Error;
 use crate::output::frames::{FrameWriter, WriteStats};
 use crate::output::manifest::{AdapterInfo, Manifest, WorldManifest};
 use crate::output::video::VideoSink;
 use crate::progress::Progress;
-use crate::render::{Frame, RenderTimings, Renderer, Stage, Trace};
+use crate::render::{Frame, RenderOptions, RenderTimings, Renderer, Stage, Trace};
 use crate::scenario::Scenario;
 use crate::sim::WorldSample;
 
@@ -27,47 +28,37 @@ pub(super) struct Drawn {
     pub(super) interrupted: bool,
 }
 
-/// The render stage: keeps the trace, draws the marked samples, and hands
-/// each frame to the PNG pool and the video thread.
+/// Draw the `samples` of `scenario`'s run as they come: a trace per body
+/// from every sample, the samples `selection` chooses rendered on `stage`,
+/// each frame handed to `deliver` with its simulated time, s, in order;
+/// until the samples end or `stop` is set (then the flag returned is set).
+/// Gives back the renderer and the flights of every sample, drawn or not.
 pub(super) fn draw(
     scenario: &Scenario,
-    options: &RunOptions,
+    selection: FrameSelection,
     mut renderer: Renderer,
     stage: &Stage,
-    samples: Receiver<(WorldSample, bool)>,
-    mut frames: Option<FrameWriter>,
-    mut video: Option<VideoSink>,
-) -> Result<Drawn, Error> {
-    let spec = scenario.spec();
-    let planned = options.selection.frame_count(spec.sample_count(), spec.fps);
-    let progress = Progress::new(planned, !options.verbose);
+    samples: Receiver<WorldSample>,
+    stop: &AtomicBool,
+    mut deliver: impl FnMut(Frame, f64) -> Result<(), Error>,
+) -> Result<(Renderer, FlightWatch, bool), Error> {
+    let first = selection.first_index(scenario.spec().fps);
     // One trace per body: the vehicles, then the loads.
     let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
     // Fixed for the run: computed once, shared by every frame.
     let references = super::scenario_references(scenario);
     let mut interrupted = false;
-    // For the manifest: the flights of every sample, drawn or not.
     let mut watch = FlightWatch::default();
-    let mut deliver = |frame: Frame, time: f64| -> Result<(), Error> {
-        if let Some(video) = video.as_mut() {
-            video.send(time, frame.rgba.clone())?;
-        }
-        if let Some(frames) = frames.as_mut() {
-            frames.write(frame.index, frame.width, frame.height, frame.rgba)?;
-        }
-        progress.inc();
-        Ok(())
-    };
     // Times of the frames in flight in the renderer's read-back ring.
     let mut times = std::collections::VecDeque::new();
-    for (sample, drawn) in samples.iter() {
-        if crate::stop::requested() {
+    for sample in samples.iter() {
+        if stop.load(Ordering::Relaxed) {
             interrupted = true;
             break;
         }
         push_world(&mut traces, &sample);
         watch.push(&sample);
-        if !drawn {
+        if !selection.draws(sample.index, first) {
             continue;
         }
         times.push_back(sample.t);
@@ -83,13 +74,53 @@ pub(super) fn draw(
         let time = times.pop_front().unwrap_or_default();
         deliver(frame, time)?;
     }
+    Ok((renderer, watch, interrupted))
+}
+
+/// The run's render stage: [`draw`], each frame to the PNG pool and the
+/// video thread, with the progress bar; then the frames' manifest and the
+/// video finished.
+pub(super) fn draw_run(
+    scenario: &Scenario,
+    options: &RunOptions,
+    renderer: Renderer,
+    stage: &Stage,
+    samples: Receiver<WorldSample>,
+    mut frames: Option<FrameWriter>,
+    mut video: Option<VideoSink>,
+) -> Result<Drawn, Error> {
+    let spec = scenario.spec();
+    let planned = options.selection.frame_count(spec.sample_count(), spec.fps);
+    let progress = Progress::new(planned, !options.verbose);
+    let deliver = |frame: Frame, time: f64| -> Result<(), Error> {
+        if let Some(video) = video.as_mut() {
+            video.send(time, frame.rgba.clone())?;
+        }
+        if let Some(frames) = frames.as_mut() {
+            frames.write(frame.index, frame.width, frame.height, frame.rgba)?;
+        }
+        progress.inc();
+        Ok(())
+    };
+    let stop = crate::stop::flag();
+    let selection = options.selection;
+    let (renderer, watch, interrupted) =
+        draw(scenario, selection, renderer, stage, samples, stop, deliver)?;
     progress.finish();
     let mut written = Vec::new();
     let mut write = WriteStats::default();
     if let Some(frames) = frames {
         let dir = frames.dir().to_path_buf();
         let lost = watch.lost(&scenario.world.vehicle_names());
-        let manifest = manifest(scenario, options, &renderer, stage, interrupted, lost);
+        let manifest = manifest(
+            scenario,
+            &options.render,
+            selection,
+            &renderer,
+            stage,
+            interrupted,
+            lost,
+        );
         let (stats, path) = frames.finish(manifest)?;
         write = stats;
         written.push((dir, write.bytes + with_size(path).1));
@@ -116,7 +147,8 @@ pub(super) fn draw(
 /// The frame folder's manifest of a run drawn with `renderer` on `stage`.
 pub(super) fn manifest(
     scenario: &Scenario,
-    options: &RunOptions,
+    render: &RenderOptions,
+    selection: FrameSelection,
     renderer: &Renderer,
     stage: &Stage,
     interrupted: bool,
@@ -132,10 +164,10 @@ pub(super) fn manifest(
         step_s: spec.step(),
         duration_s: spec.duration,
         fps: spec.fps,
-        start_s: options.selection.start,
-        every: options.selection.every,
-        width: options.render.width,
-        height: options.render.height,
+        start_s: selection.start,
+        every: selection.every,
+        width: render.width,
+        height: render.height,
         // Set by the frame writer from the frames it wrote.
         frame_count: 0,
         interrupted,
@@ -146,11 +178,11 @@ pub(super) fn manifest(
             driver: adapter.driver.clone(),
         },
         msaa_samples: renderer.sample_count(),
-        view: options.render.view.to_string(),
-        camera: options.render.camera.to_string(),
-        background: options.render.background.to_string(),
+        view: render.view.to_string(),
+        camera: render.camera.to_string(),
+        background: render.background.to_string(),
         caption: stage.caption(&scenario.description, &caption_content(scenario)),
-        title: options.render.title.to_string(),
+        title: render.title.to_string(),
         drone_scale: stage.drone_scale,
         grid_spacing_m: stage.grid.spacing,
         body_axis_length_m: stage.body_axis_length,
