@@ -115,8 +115,8 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
         if let Some(first) = sample.vehicles.first() {
             efficiency.push(first.environment.map_or([1.0; 4], |e| e.efficiency));
         }
-        let vehicles = sample.vehicles.iter().zip(&world_spec.vehicles);
-        for (poses, (vehicle, spec)) in poses.iter_mut().zip(vehicles) {
+        let vehicles = sample.vehicles.iter().enumerate();
+        for (poses, (i, vehicle)) in poses.iter_mut().zip(vehicles) {
             poses.push(PoseSample {
                 t: vehicle.t,
                 position: vehicle.state.position,
@@ -124,7 +124,7 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
                 desired_rotation: vehicle.control.map(|c| c.desired_rotation),
                 saturated: vehicle.control.map_or([false; 4], |c| c.saturated),
                 angular_velocity: vehicle.control.is_none().then_some(vehicle.state.body_rate),
-                thrust: Some(crate::pipeline::rotor_thrust(&spec.run.params, vehicle)),
+                thrust: Some(crate::pipeline::rotor_thrust(&world_spec.params(i), vehicle)),
             });
         }
         for (load, at) in world.loads.iter_mut().zip(&sample.loads) {

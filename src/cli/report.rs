@@ -150,7 +150,7 @@ pub(super) fn print_summary(scenario: &Scenario, report: &RunReport) {
         }
     }
     for (vehicle, stats) in world.vehicles.iter().zip(&report.vehicle_stats) {
-        if let (Some(control), Some(closed)) = (&stats.control, &vehicle.run.controller) {
+        if let (Some(control), Some(closed)) = (&stats.control, &vehicle.controller) {
             if !world.is_single() {
                 crate::note_inline!("{}: ", vehicle.name);
             }

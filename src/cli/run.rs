@@ -239,7 +239,7 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
             message,
         })
     };
-    let duration = scenario.spec().duration;
+    let duration = scenario.world.timing.duration;
     if let Some(end) = args.simulation.end {
         if !(end > 0.0 && end <= duration) {
             return Err(invalid(
@@ -251,15 +251,12 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
                 ),
             ));
         }
-        scenario.world.set_duration(end);
+        scenario.world.timing.duration = end;
         if !args.simulation.allow_long_run {
             let whole = std::iter::once(limits::world_length(&scenario.world, false))
                 .chain(
-                    scenario
-                        .world
-                        .vehicles
-                        .iter()
-                        .map(|v| limits::run_length(&v.run, false)),
+                    (0..scenario.world.vehicles.len())
+                        .map(|i| limits::run_length(&scenario.world.run(i), false)),
                 )
                 .find(Result::is_err);
             if let Some(Err(e)) = whole {
@@ -268,7 +265,7 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
         }
     }
     let start = args.animation.start.unwrap_or(0.0);
-    let start = FrameSelection::check_start(start, scenario.spec().duration)
+    let start = FrameSelection::check_start(start, scenario.world.timing.duration)
         .map_err(|e| invalid("--start", e.to_string()))?;
     Ok(FrameSelection {
         start,
@@ -298,7 +295,7 @@ fn compare_integrators(scenario: &Scenario, args: &Args) -> Result<(), Error> {
     let spec = scenario.spec();
     let mut plot = plots::ComparisonPlot::new(&scenario.name, spec.sample_count(), spec.fps);
     let comparison = crate::sim::compare::compare_integrators_until(
-        spec,
+        &spec,
         Some(crate::stop::flag()),
         |integrator, e| plot.push(integrator, e),
     );

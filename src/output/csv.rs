@@ -95,10 +95,8 @@ impl EnvironmentColumns {
     /// The columns of `world`'s file: each group where any vehicle has
     /// its part on.
     pub fn of_world(world: &WorldSpec) -> Self {
-        let each = world
-            .vehicles
-            .iter()
-            .map(|v| EnvironmentColumns::of(&v.run.environment));
+        let each =
+            (0..world.vehicles.len()).map(|i| EnvironmentColumns::of(&world.run(i).environment));
         each.fold(EnvironmentColumns::default(), |a, b| EnvironmentColumns {
             wind: a.wind || b.wind,
             efficiency: a.efficiency || b.efficiency,

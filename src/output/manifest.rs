@@ -155,7 +155,7 @@ impl WorldManifest {
         let vehicles = world.vehicles.iter().map(|v| BodyEntry {
             name: v.name.clone(),
             kind: "vehicle",
-            mass_kg: v.run.params.mass,
+            mass_kg: v.params.mass,
             radius_m: None,
         });
         let loads = world.loads.iter().map(|l| BodyEntry {

@@ -67,10 +67,8 @@ impl References for Vec<Arc<[TracePoint]>> {
 /// Each vehicle's reference path ([`reference_path`]), in order: empty
 /// for one without a controller.
 pub fn world_references(world: &WorldSpec) -> Vec<Arc<[TracePoint]>> {
-    world
-        .vehicles
-        .iter()
-        .map(|v| reference_path(&v.run))
+    (0..world.vehicles.len())
+        .map(|i| reference_path(&world.run(i)))
         .collect()
 }
 
@@ -104,7 +102,7 @@ pub fn frame_content_with<T: BodyTraces + ?Sized, R: References + ?Sized>(
     references: &R,
 ) -> SceneContent {
     let world = &scenario.world;
-    let last = scenario.spec().sample_count().saturating_sub(1);
+    let last = world.sample_count().saturating_sub(1);
     let several = world.vehicles.len() > 1;
     let poses = sample
         .vehicles
@@ -121,7 +119,7 @@ pub fn frame_content_with<T: BodyTraces + ?Sized, R: References + ?Sized>(
                 colour: several.then_some(i),
                 efficiency: vehicle.environment.map_or([1.0; 4], |e| e.efficiency),
                 angular_velocity: control.is_none().then_some(vehicle.state.body_rate),
-                thrust: Some(rotor_thrust(&spec.run.params, vehicle)),
+                thrust: Some(rotor_thrust(&world.params(i), vehicle)),
                 ..PoseMark::new(vehicle.state.position, vehicle.state.rotation, 1.0)
             }
         })
@@ -184,21 +182,16 @@ pub fn rotor_thrust(params: &crate::sim::VehicleParams, sample: &crate::sim::Sam
     })
 }
 
-/// The wind at the first vehicle, where its run has wind on (and its
+/// The wind at the first vehicle, where the world has wind on (and its
 /// sample says what it is).
 fn first_wind(world: &WorldSpec, sample: &WorldSample) -> Option<nalgebra::Vector3<f64>> {
-    let spec = world.vehicles.first()?;
-    spec.run.environment.wind.as_ref()?;
+    world.wind.as_ref()?;
     Some(sample.vehicles.first()?.environment?.wind)
 }
 
-/// The ground a world's pictures draw: the first vehicle's that has one
-/// (the vehicles of a world normally share it), z of the plane, m.
+/// The ground a world's pictures draw, z of the plane, m.
 pub fn ground_height(world: &WorldSpec) -> Option<f64> {
-    world
-        .vehicles
-        .iter()
-        .find_map(|v| v.run.environment.ground.map(|g| g.height))
+    world.ground.map(|g| g.height)
 }
 
 /// The legend's lines for the environment's marks besides the ground's
@@ -206,11 +199,8 @@ pub fn ground_height(world: &WorldSpec) -> Option<f64> {
 /// degraded rotors, where a vehicle of `world` has them on.
 pub fn environment_legend(world: &WorldSpec) -> Vec<String> {
     let mut lines = Vec::new();
-    let any = |f: fn(&crate::sim::environment::Environment) -> bool| {
-        world.vehicles.iter().any(|v| f(&v.run.environment))
-    };
-    let wind = any(|e| e.wind.is_some());
-    let health = any(|e| e.health.is_some());
+    let wind = world.wind.is_some();
+    let health = world.vehicles.iter().any(|v| v.health.is_some());
     let mut parts = Vec::new();
     if wind {
         parts.push("arrow ending at the drone: the wind there, its speed at the tail".to_string());
@@ -284,7 +274,7 @@ pub fn tension_scale(world: &WorldSpec, max_tension: f64) -> Option<f64> {
     if world.cables.is_empty() {
         return None;
     }
-    let weight = world.loads.iter().map(|l| l.mass).fold(0.0, f64::max) * world.gravity();
+    let weight = world.loads.iter().map(|l| l.mass).fold(0.0, f64::max) * world.gravity;
     let top = if max_tension.is_finite() && max_tension > 0.0 {
         max_tension
     } else {
@@ -317,18 +307,14 @@ pub fn dress_stage(stage: &mut Stage, scenario: &Scenario, max_tension: f64) {
     // Drones drawn larger than life must not run into each other: their
     // triads (and the drones inside them) stay under half the least
     // distance between two of them at the start, but life size at least.
-    let starts: Vec<_> = world
-        .vehicles
-        .iter()
-        .map(|v| v.run.initial.position)
-        .collect();
+    let starts: Vec<_> = world.vehicles.iter().map(|v| v.initial.position).collect();
     let least = starts
         .iter()
         .enumerate()
         .flat_map(|(i, a)| starts[i + 1..].iter().map(move |b| (a - b).norm()))
         .filter(|d| d.is_finite() && *d > 0.0)
         .fold(f64::INFINITY, f64::min);
-    let life_size = 2.2 * scenario.spec().params.arm_length;
+    let life_size = 2.2 * world.vehicles[0].params.arm_length;
     let axis = (0.45 * least).max(life_size);
     if axis < stage.body_axis_length {
         stage.set_body_axis_length(axis);
@@ -370,21 +356,17 @@ pub fn surrounding_lengths(world: &WorldSpec, path: &Bounds) -> Vec<f64> {
     let Some(first) = world.vehicles.first() else {
         return lengths;
     };
-    let span = 2.0 * 1.55 * first.run.params.arm_length;
+    let span = 2.0 * 1.55 * first.params.arm_length;
     let radius = 0.5 * path.size().max();
     if radius > span {
         lengths.push(radius);
     }
-    let starts: Vec<_> = world
-        .vehicles
-        .iter()
-        .map(|v| v.run.initial.position)
-        .collect();
+    let starts: Vec<_> = world.vehicles.iter().map(|v| v.initial.position).collect();
     for (i, a) in starts.iter().enumerate() {
         lengths.extend(starts[i + 1..].iter().map(|b| (a - b).norm()));
     }
-    if let Some(ground) = first.run.environment.ground {
-        let height = ground.height - first.run.initial.position.z;
+    if let Some(ground) = world.ground {
+        let height = ground.height - first.initial.position.z;
         if height > span {
             lengths.push(height);
         }

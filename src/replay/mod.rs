@@ -315,7 +315,7 @@ pub fn scenario(
     let mut initial = recording.first_state();
     // No torque-free drift is measured of a recorded motion.
     initial.body_rate = Vector3::zeros();
-    scenario.spec_mut().initial = initial;
+    scenario.world.vehicles[0].initial = initial;
     scenario.recording = Some(Arc::new(recording));
     Ok(scenario)
 }

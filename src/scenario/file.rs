@@ -216,7 +216,7 @@ impl<'a> Reader<'a> {
         };
         self.relaxed_hover(&file, &mut world)?;
         // The relaxed hover sets the start: it too must be above the ground.
-        self.ground_start(&file, world.first())?;
+        self.ground_start(&file, &world.run(0))?;
         Ok(Scenario {
             name,
             description,

@@ -20,7 +20,8 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use toml::Spanned;
 
 use super::format::FileCable;
-use crate::sim::world::{CableSpec, LoadSpec, Vehicle};
+use crate::sim::WorldSpec;
+use crate::sim::world::{CableSpec, LoadSpec};
 
 /// Least tension counted as pulling, relative to the weight (roundoff of
 /// the solve).
@@ -53,7 +54,7 @@ pub fn static_tensions(directions: &[Vector3<f64>], weight: f64) -> Vec<f64> {
 /// the load under the taut cables that meet it (all its cables where none
 /// is taut: the load falls onto them).
 pub(super) fn cable_pulls(
-    vehicles: &[Vehicle],
+    world: &WorldSpec,
     loads: &[LoadSpec],
     cables: &[(&Spanned<FileCable>, CableSpec)],
 ) -> Vec<nalgebra::Vector3<f64>> {
@@ -63,12 +64,12 @@ pub(super) fn cable_pulls(
             .filter(|&k| cables[k].1.load == j)
             .collect();
         let toward = |k: usize| {
-            let x = vehicles[cables[k].1.vehicle].run.initial.position;
+            let x = world.vehicles[cables[k].1.vehicle].initial.position;
             (x - load.position).try_normalize(0.0).unwrap_or_default()
         };
         let taut = |k: &usize| {
             let c = &cables[*k].1;
-            let x = vehicles[c.vehicle].run.initial.position;
+            let x = world.vehicles[c.vehicle].initial.position;
             let slack = super::limits::STRETCH_TOLERANCE * c.length
                 + 4.0 * f64::EPSILON * (x.norm() + load.position.norm());
             (x - load.position).norm() >= c.length - slack
@@ -77,10 +78,10 @@ pub(super) fn cable_pulls(
         if holding.is_empty() {
             holding = mine;
         }
-        let Some(&first) = holding.first() else {
+        if holding.is_empty() {
             continue;
-        };
-        let g = vehicles[cables[first].1.vehicle].run.params.gravity;
+        }
+        let g = world.gravity;
         let directions: Vec<_> = holding.iter().map(|&k| toward(k)).collect();
         let tensions = static_tensions(&directions, load.mass * g);
         for ((&k, u), t) in holding.iter().zip(&directions).zip(tensions) {

@@ -118,15 +118,9 @@ impl Scenario {
         }
     }
 
-    /// The first vehicle's run: the whole run of a single-drone scenario,
-    /// and the timing (integrator, duration, dt, fps) of every vehicle.
-    pub fn spec(&self) -> &RunSpec {
-        self.world.first()
-    }
-
-    /// [`Scenario::spec`], to change.
-    pub fn spec_mut(&mut self) -> &mut RunSpec {
-        self.world.first_mut()
+    /// The first vehicle's run: the whole run of a single-drone scenario.
+    pub fn spec(&self) -> RunSpec {
+        self.world.run(0)
     }
 
     /// Names of the built-in scenarios.

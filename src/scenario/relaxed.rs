@@ -112,8 +112,8 @@ impl Reader<'_> {
             Some(v) => self.vector(v, "relaxed_hover.position", &limits::POSITION, "entry ")?,
             None => [0.0; 3],
         };
-        let spec = world.first_mut();
-        if spec.params.gravity == 0.0 {
+        let params = world.params(0);
+        if params.gravity == 0.0 {
             return Err(self.invalid(
                 Some(table.span()),
                 format!(
@@ -124,9 +124,9 @@ impl Reader<'_> {
         let solved = match &t.max_rpm {
             Some(v) => {
                 let max = self.scalar(v, "relaxed_hover.max_rpm", &MAX_RPM)?;
-                RelaxedHover::solve_within(&spec.params, lost as usize, ratio, max)
+                RelaxedHover::solve_within(&params, lost as usize, ratio, max)
             }
-            None => RelaxedHover::solve(&spec.params, lost as usize, ratio),
+            None => RelaxedHover::solve(&params, lost as usize, ratio),
         };
         let blame = t.ratio.as_ref().map_or(table.span(), Spanned::span);
         let hover =
@@ -137,16 +137,17 @@ impl Reader<'_> {
                 Some(table.span()),
                 format!(
                     "{here}: the relaxed hover of this vehicle ({} kg) needs a rotor at {} rpm, past the {} rpm a rotor speed may take ({}); lighten the vehicle or give it stronger rotors (`thrust_coefficient`)",
-                    limits::Num(spec.params.mass),
+                    limits::Num(params.mass),
                     limits::Num(fastest),
                     limits::Num(limits::RPM.max),
                     limits::RPM.why
                 ),
             ));
         }
-        spec.initial = hover.state_at(Vector3::from(position));
-        spec.rotors = crate::sim::RotorCommand::Constant(hover.rpm);
-        spec.environment.health = Some(hover.health());
+        let vehicle = &mut world.vehicles[0];
+        vehicle.initial = hover.state_at(Vector3::from(position));
+        vehicle.rotors = crate::sim::RotorCommand::Constant(hover.rpm);
+        vehicle.health = Some(hover.health());
         Ok(())
     }
 }

@@ -17,6 +17,7 @@ use super::limits;
 use super::text;
 use super::values::quote;
 use crate::sim::WorldSpec;
+use crate::sim::run::RunSpec;
 use crate::sim::cable::Cable;
 use crate::sim::world::{CableSpec, LoadSpec, MAX_CABLES, MAX_LOADS, MAX_VEHICLES, Vehicle};
 
@@ -106,10 +107,12 @@ impl Reader<'_> {
         }
         self.count(list_span, "vehicle", list.len(), MAX_VEHICLES)?;
         let mut bodies: Vec<(&str, Range<usize>)> = Vec::new();
-        let mut vehicles = Vec::with_capacity(list.len());
+        let mut runs = Vec::with_capacity(list.len());
         for table in list {
-            vehicles.push(self.world_vehicle(file, table, timing, overrides, &mut bodies)?);
+            runs.push(self.world_vehicle(file, table, timing, overrides, &mut bodies)?);
         }
+        self.one_gravity(list, &runs)?;
+        let world = WorldSpec::of_runs(&runs, Vec::new(), Vec::new());
         let loads = match &file.load {
             Some(l) => {
                 let entries = &l.get_ref().0;
@@ -129,14 +132,14 @@ impl Reader<'_> {
                 let mut out: Vec<(&Spanned<FileCable>, CableSpec)> =
                     Vec::with_capacity(entries.len());
                 for table in entries {
-                    let cable = self.cable(table, &vehicles, &loads, &out)?;
+                    let cable = self.cable(table, &world.vehicles, &loads, &out)?;
                     out.push((table, cable));
                 }
                 out
             }
             None => Vec::new(),
         };
-        self.checked_world(file, list, vehicles, loads, cables, overrides)
+        self.checked_world(file, list, world, loads, cables, overrides)
     }
 
     /// A list of 1 to `max` entries (the world's tables and the
@@ -164,7 +167,7 @@ impl Reader<'_> {
         )
     }
 
-    /// One `[[vehicle]]`: its name, then its run, read and checked as a
+    /// One `[[vehicle]]`: its name and its run, read and checked as a
     /// single vehicle's is, its fields named `vehicle.<field>`.
     fn world_vehicle<'f>(
         &self,
@@ -173,7 +176,7 @@ impl Reader<'_> {
         timing: &Timing,
         overrides: &Overrides,
         bodies: &mut Vec<(&'f str, Range<usize>)>,
-    ) -> Result<Vehicle, ScenarioError> {
+    ) -> Result<(&'f str, RunSpec), ScenarioError> {
         let v = table.get_ref();
         let Some(name) = &v.name else {
             return Err(self.invalid(
@@ -194,10 +197,7 @@ impl Reader<'_> {
         };
         let run = r.run_spec(file, &flight, (params, initial, rotors), timing, overrides)?;
         r.check_whole(file, flight.controller, &run, overrides)?;
-        Ok(Vehicle {
-            name: name.get_ref().clone(),
-            run,
-        })
+        Ok((name.get_ref(), run))
     }
 
     /// A vehicle's or load's name: valid, and unique among the bodies.

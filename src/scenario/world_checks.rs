@@ -16,21 +16,21 @@ use super::values::quote;
 use super::world::ReadLoad;
 use crate::sim::WorldSpec;
 use crate::sim::cable::Cable;
-use crate::sim::world::{CableSpec, LoadSpec, RigError, Vehicle};
+use crate::sim::run::RunSpec;
+use crate::sim::world::{CableSpec, LoadSpec, RigError};
 
 impl Reader<'_> {
-    /// The world of `vehicles`, `loads` and `cables` (each read from
-    /// `list` and the file's tables), checked as a whole.
+    /// `world` (its vehicles read from `list`) with `loads` and `cables`
+    /// (read from the file's tables), checked as a whole.
     pub(super) fn checked_world(
         &self,
         file: &FileScenario,
         list: &[Spanned<FileVehicle>],
-        vehicles: Vec<Vehicle>,
+        mut world: WorldSpec,
         loads: Vec<ReadLoad<'_>>,
         cables: Vec<(&Spanned<FileCable>, CableSpec)>,
         overrides: &Overrides,
     ) -> Result<WorldSpec, ScenarioError> {
-        self.one_gravity(list, &vehicles)?;
         let mut specs: Vec<LoadSpec> = Vec::with_capacity(loads.len());
         for (j, load) in loads.iter().enumerate() {
             let Some((_, first)) = cables.iter().find(|(_, c)| c.load == j) else {
@@ -46,8 +46,8 @@ impl Reader<'_> {
             let mut spec = load.spec.clone();
             if load.hanging {
                 // At rest where its first cable alone holds its weight.
-                let start = &vehicles[first.vehicle].run.initial;
-                let g = vehicles[first.vehicle].run.params.gravity;
+                let start = &world.vehicles[first.vehicle].initial;
+                let g = world.gravity;
                 let stretch = match first.law {
                     Cable::Inextensible => 0.0,
                     Cable::Elastic { stiffness, .. } => spec.mass * g / stiffness,
@@ -74,30 +74,29 @@ impl Reader<'_> {
             specs.push(spec);
         }
         for (table, cable) in &cables {
-            self.cable_start(table, cable, &vehicles, &specs)?;
+            self.cable_start(table, cable, &world, &specs)?;
         }
-        self.rig_cables(&vehicles, specs.len(), &cables)?;
-        self.lift(list, &vehicles, &specs, &cables)?;
-        let world = WorldSpec {
-            vehicles,
-            loads: specs,
-            cables: cables.into_iter().map(|(_, c)| c).collect(),
-        };
+        self.rig_cables(world.vehicles.len(), specs.len(), &cables)?;
+        self.lift(list, &world, &specs, &cables)?;
+        world.loads = specs;
+        world.cables = cables.into_iter().map(|(_, c)| c).collect();
         self.rig_rules(file, list, &world, overrides)?;
         let whole = limits::world_length(&world, overrides.allow_long_run);
         self.blame_timing(file, overrides, whole)?;
         Ok(world)
     }
 
-    /// Every vehicle of a world falls in the first one's gravity.
-    fn one_gravity(
+    /// Every `[[vehicle]]` (`list`, read into `runs`) gives the first
+    /// one's gravity, the world's: a vehicle table may name a `gravity`,
+    /// but a world has one.
+    pub(super) fn one_gravity(
         &self,
         list: &[Spanned<FileVehicle>],
-        vehicles: &[Vehicle],
+        runs: &[(&str, RunSpec)],
     ) -> Result<(), ScenarioError> {
-        let g = vehicles[0].run.params.gravity;
-        for (table, v) in list.iter().zip(vehicles).skip(1) {
-            if v.run.params.gravity == g {
+        let g = runs[0].1.params.gravity;
+        for (table, (name, run)) in list.iter().zip(runs).skip(1) {
+            if run.params.gravity == g {
                 continue;
             }
             let span = table
@@ -109,9 +108,9 @@ impl Reader<'_> {
                 Some(span),
                 format!(
                     "`vehicle.gravity`: vehicle {} has {} m/s^2 but vehicle {} has {} m/s^2; every vehicle of a world falls in the same gravity",
-                    quote(&v.name),
-                    Num(v.run.params.gravity),
-                    quote(&vehicles[0].name),
+                    quote(name),
+                    Num(run.params.gravity),
+                    quote(runs[0].0),
                     Num(g)
                 ),
             ));
@@ -126,13 +125,13 @@ impl Reader<'_> {
         &self,
         table: &Spanned<FileCable>,
         cable: &CableSpec,
-        vehicles: &[Vehicle],
+        world: &WorldSpec,
         loads: &[LoadSpec],
     ) -> Result<(), ScenarioError> {
         let c = table.get_ref();
-        let vehicle = &vehicles[cable.vehicle];
+        let vehicle = &world.vehicles[cable.vehicle];
         let load = &loads[cable.load];
-        let (x, xl) = (vehicle.run.initial.position, load.position);
+        let (x, xl) = (vehicle.initial.position, load.position);
         let distance = (xl - x).norm();
         let l = cable.length;
         let at = format!(
@@ -168,13 +167,13 @@ impl Reader<'_> {
             ));
         }
         if let Cable::Elastic { stiffness, damping } = cable.law {
-            let mu = crate::sim::cable::reduced_mass(vehicle.run.params.mass, load.mass);
+            let mu = crate::sim::cable::reduced_mass(vehicle.params.mass, load.mass);
             let disc = damping * damping - 4.0 * stiffness * mu;
             let rate = match disc >= 0.0 {
                 true => (damping + disc.sqrt()) / (2.0 * mu),
                 false => (stiffness / mu).sqrt(),
             };
-            let step = vehicle.run.step();
+            let step = world.run(cable.vehicle).step();
             if rate * step > limits::MAX_CABLE_MODE_STEP {
                 let span = c.stiffness.as_ref().map_or(table.span(), Spanned::span);
                 return Err(self.invalid(
@@ -183,7 +182,7 @@ impl Reader<'_> {
                         "`cable.stiffness`: {at}, k = {} N/m and c = {} N s/m between {} kg and {} kg (reduced mass {} kg), moves at {} rad/s, too fast for the step of {} s ({} rad a step, more than the {} accepted); give a smaller dt, a softer or less damped cable, or heavier bodies",
                         Num(stiffness),
                         Num(damping),
-                        Num(vehicle.run.params.mass),
+                        Num(vehicle.params.mass),
                         Num(load.mass),
                         significant(mu),
                         significant(rate),
@@ -202,11 +201,10 @@ impl Reader<'_> {
     /// cable that passes it (the physics' own checks follow, `rig_rules`).
     fn rig_cables(
         &self,
-        vehicles: &[Vehicle],
+        nv: usize,
         load_count: usize,
         cables: &[(&Spanned<FileCable>, CableSpec)],
     ) -> Result<(), ScenarioError> {
-        let nv = vehicles.len();
         // Union-find over the bodies: vehicles 0..nv, then the loads.
         let mut parent: Vec<usize> = (0..nv + load_count).collect();
         fn root(parent: &mut [usize], mut i: usize) -> usize {
@@ -306,14 +304,14 @@ impl Reader<'_> {
     fn lift(
         &self,
         list: &[Spanned<FileVehicle>],
-        vehicles: &[Vehicle],
+        world: &WorldSpec,
         loads: &[LoadSpec],
         cables: &[(&Spanned<FileCable>, CableSpec)],
     ) -> Result<(), ScenarioError> {
-        let pulls = super::load_share::cable_pulls(vehicles, loads, cables);
-        for (i, v) in vehicles.iter().enumerate() {
+        let pulls = super::load_share::cable_pulls(world, loads, cables);
+        for (i, v) in world.vehicles.iter().enumerate() {
             let (Some(closed), Some(span)) = (
-                &v.run.controller,
+                &v.controller,
                 list[i].get_ref().controller.as_ref().map(Spanned::span),
             ) else {
                 continue;
@@ -328,7 +326,7 @@ impl Reader<'_> {
             if pull == nalgebra::Vector3::zeros() {
                 continue;
             }
-            let p = &v.run.params;
+            let p = &world.params(i);
             // The rotors balance the vehicle's weight and the cables' pull.
             let need = (nalgebra::Vector3::z() * (p.mass * p.gravity) + pull).norm();
             let max = closed.limits.max_rpm;

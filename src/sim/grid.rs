@@ -19,6 +19,13 @@ pub(crate) fn whole_steps(interval: f64, dt: f64) -> f64 {
     below.ceil().max(1.0)
 }
 
+/// Number of output samples of `duration` s at `fps`, counting the one at
+/// t = 0. Saturates at `u64::MAX` for a span beyond reason (validation
+/// refuses those).
+pub(crate) fn sample_count(duration: f64, fps: u32) -> u64 {
+    ((duration * f64::from(fps) * (1.0 + 1e-12)).floor() as u64).saturating_add(1)
+}
+
 /// Greatest common divisor (of positive numbers).
 pub(crate) fn gcd(mut a: u64, mut b: u64) -> u64 {
     while b != 0 {

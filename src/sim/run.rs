@@ -21,7 +21,7 @@ use super::rotors::{RotorCommand, RotorLayout};
 use super::state::{Sample, State, StepSample};
 pub use super::stats::{Invariants, RunStats};
 
-use super::grid::{GridClock, gcd, whole_steps};
+use super::grid::{GridClock, gcd, sample_count, whole_steps};
 
 /// What a run needs: the vehicle, its start, its rotors and the timing.
 #[derive(Debug, Clone, PartialEq)]
@@ -98,7 +98,7 @@ impl RunSpec {
     /// Number of output samples, counting the one at t = 0. Saturates at
     /// `u64::MAX` for a span beyond reason (validation refuses those).
     pub fn sample_count(&self) -> u64 {
-        ((self.duration * f64::from(self.fps) * (1.0 + 1e-12)).floor() as u64).saturating_add(1)
+        sample_count(self.duration, self.fps)
     }
 
     /// Total integration steps of the run, `(sample_count - 1) *

@@ -110,7 +110,7 @@ impl SeriesSetup {
     pub fn of_world(scenario: &str, world: &WorldSpec) -> Self {
         SeriesSetup {
             world: WorldSetup::of(world),
-            ..SeriesSetup::of(scenario, world.first())
+            ..SeriesSetup::of(scenario, &world.run(0))
         }
     }
 }

@@ -45,7 +45,7 @@ impl WorldSetup {
         Some(WorldSetup {
             world: world.clone(),
             energy: rotors_off && undamped,
-            momentum: rotors_off && world.gravity() == 0.0,
+            momentum: rotors_off && world.gravity == 0.0,
         })
     }
 
@@ -117,7 +117,7 @@ impl WorldSeries {
             .world
             .vehicles
             .iter()
-            .map(|v| Model::new(v.run.params))
+            .map(|v| Model::new(v.params))
             .collect();
         let series = |on: bool, labels: &[&str]| -> Vec<Series> {
             match on {
@@ -346,7 +346,7 @@ fn rotors_off(world: &WorldSpec) -> bool {
     world
         .vehicles
         .iter()
-        .all(|v| v.run.controller.is_none() && v.run.rotors.all_speeds().iter().all(|&w| w == 0.0))
+        .all(|v| v.controller.is_none() && v.rotors.all_speeds().iter().all(|&w| w == 0.0))
 }
 
 /// The angle of `r` from e3 (down), rad, in [0, pi]: `atan2(|r x e3|, r . e3)`,
@@ -358,7 +358,7 @@ pub fn swing_angle(r: &nalgebra::Vector3<f64>) -> f64 {
 /// Dashed lines at the weight `mL g` of each load that hangs from one
 /// cable only: its tension hanging at rest.
 fn weight_guides(world: &WorldSpec) -> Vec<Guide> {
-    let g = world.gravity();
+    let g = world.gravity;
     if g == 0.0 {
         return Vec::new();
     }
@@ -377,10 +377,10 @@ fn weight_guides(world: &WorldSpec) -> Vec<Guide> {
 /// The sums of the magnitudes of the terms of the energy, the momentum and
 /// the angular momentum of `sample`.
 fn scales(world: &WorldSpec, models: &[Model], sample: &WorldSample) -> [f64; 3] {
-    let g = world.gravity();
+    let g = world.gravity;
     let mut sums = [0.0; 3];
     for ((vehicle, model), s) in world.vehicles.iter().zip(models).zip(&sample.vehicles) {
-        let (m, x, v) = (vehicle.run.params.mass, s.state.position, s.state.velocity);
+        let (m, x, v) = (vehicle.params.mass, s.state.position, s.state.velocity);
         sums[0] +=
             0.5 * m * v.norm_squared() + model.rotational_energy(&s.state) + (m * g * x.z).abs();
         sums[1] += m * v.norm();

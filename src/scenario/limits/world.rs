@@ -62,7 +62,7 @@ pub fn body_steps(world: &WorldSpec) -> f64 {
     let rigs = world.rigs();
     let alone: f64 = (0..world.vehicles.len())
         .filter(|i| !rigs.iter().any(|r| r.vehicles.contains(i)))
-        .map(|i| step_count(&world.vehicles[i].run))
+        .map(|i| step_count(&world.run(i)))
         .sum();
     let joined: f64 = rigs
         .iter()
@@ -74,24 +74,22 @@ pub fn body_steps(world: &WorldSpec) -> f64 {
 /// The steps of one rig: on the grid of the lcm of the fps and its
 /// controllers' rates in Hz, and at least each of its vehicles' own.
 fn rig_steps(world: &WorldSpec, rig: &RigMembers) -> f64 {
-    let runs = || rig.vehicles.iter().map(|&v| &world.vehicles[v].run);
-    let own = runs().map(step_count).fold(0.0, f64::max);
-    let first = world.first();
+    let runs = || rig.vehicles.iter().map(|&v| world.run(v));
+    let own = runs().map(|run| step_count(&run)).fold(0.0, f64::max);
     let rate = |run: &RunSpec| match run.controller.as_ref().map(|c| c.rate) {
         Some(ControlRate::Hz(r)) => Some(u64::from(r)),
         _ => None,
     };
-    let mut lcm = u64::from(first.fps.max(1));
-    for r in runs().filter_map(rate) {
+    let mut lcm = u64::from(world.timing.fps.max(1));
+    for r in runs().filter_map(|run| rate(&run)) {
         lcm = (lcm / gcd(lcm, r)).saturating_mul(r);
     }
-    let Some(mut base) = runs().find(|run| rate(run).is_some()).cloned() else {
+    let Some(mut base) = runs().find(|run| rate(run).is_some()) else {
         return own;
     };
     if let Some(c) = base.controller.as_mut() {
         c.rate = ControlRate::Hz(u32::try_from(lcm).unwrap_or(u32::MAX));
     }
-    (base.fps, base.dt) = (first.fps, first.dt);
     step_count(&base).max(own)
 }
 
@@ -108,12 +106,11 @@ fn gcd(mut a: u64, mut b: u64) -> u64 {
 pub fn world_length(world: &WorldSpec, allow_long_run: bool) -> Result<(), LimitError> {
     let body_steps = body_steps(world);
     if !allow_long_run && body_steps > MAX_STEPS {
-        let first = world.first();
         return Err(LimitError::TooManyBodySteps {
             body_steps,
             bodies: world.vehicles.len() + world.loads.len(),
-            duration: first.duration,
-            step: first.step(),
+            duration: world.timing.duration,
+            step: world.run(0).step(),
         });
     }
     Ok(())

@@ -14,11 +14,11 @@ use crate::sim::dynamics::Model;
 /// plus gravity's potential `-m g z` (NED, z down), plus the elastic
 /// energy of each stretched elastic cable, J.
 pub fn energy(spec: &WorldSpec, sample: &WorldSample) -> f64 {
-    let g = spec.gravity();
+    let g = spec.gravity;
     let mut total = 0.0;
     for (vehicle, s) in spec.vehicles.iter().zip(&sample.vehicles) {
-        let m = vehicle.run.params.mass;
-        let model = Model::new(vehicle.run.params);
+        let m = vehicle.params.mass;
+        let model = Model::new(vehicle.params);
         total += 0.5 * m * s.state.velocity.norm_squared() + model.rotational_energy(&s.state)
             - m * g * s.state.position.z;
     }
@@ -42,7 +42,7 @@ pub fn momentum(spec: &WorldSpec, sample: &WorldSample) -> Vector3<f64> {
         .vehicles
         .iter()
         .zip(&sample.vehicles)
-        .map(|(v, s)| s.state.velocity * v.run.params.mass);
+        .map(|(v, s)| s.state.velocity * v.params.mass);
     let loads = spec
         .loads
         .iter()
@@ -56,8 +56,8 @@ pub fn momentum(spec: &WorldSpec, sample: &WorldSample) -> Vector3<f64> {
 pub fn angular_momentum(spec: &WorldSpec, sample: &WorldSample) -> Vector3<f64> {
     let mut total = Vector3::zeros();
     for (vehicle, s) in spec.vehicles.iter().zip(&sample.vehicles) {
-        let m = vehicle.run.params.mass;
-        let model = Model::new(vehicle.run.params);
+        let m = vehicle.params.mass;
+        let model = Model::new(vehicle.params);
         total += s.state.position.cross(&s.state.velocity) * m + model.angular_momentum(&s.state);
     }
     for (load, s) in spec.loads.iter().zip(&sample.loads) {
@@ -71,8 +71,8 @@ pub fn centre_of_mass(spec: &WorldSpec, sample: &WorldSample) -> Vector3<f64> {
     let mut weighted = Vector3::zeros();
     let mut mass = 0.0;
     for (vehicle, s) in spec.vehicles.iter().zip(&sample.vehicles) {
-        weighted += s.state.position * vehicle.run.params.mass;
-        mass += vehicle.run.params.mass;
+        weighted += s.state.position * vehicle.params.mass;
+        mass += vehicle.params.mass;
     }
     for (load, s) in spec.loads.iter().zip(&sample.loads) {
         weighted += s.position * load.mass;

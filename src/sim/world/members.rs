@@ -7,7 +7,6 @@ use super::{MAX_CABLES_PER_RIG, WorldSpec};
 use crate::sim::control::ControlRate;
 use crate::sim::grid::gcd;
 use crate::sim::integrator::Integrator;
-use crate::sim::run::RunSpec;
 
 /// Largest common step grid, Hz, of a rig's sample rate and controller
 /// rates (their lcm): 1 MHz. Rates of 500 and 499 Hz at 60 fps would ask
@@ -149,14 +148,14 @@ pub(super) fn check_rig(spec: &WorldSpec, rig: &RigMembers) -> Result<(), RigErr
             body: body_name(spec, rig),
         });
     }
-    for &v in &rig.vehicles {
-        let run = &spec.vehicles[v].run;
-        if run.integrator != Integrator::Rkmk4 {
-            return Err(RigError::Integrator {
-                vehicle: spec.vehicles[v].name.clone(),
-                integrator: run.integrator,
-            });
-        }
+    if let (Some(&v), false) = (
+        rig.vehicles.first(),
+        spec.timing.integrator == Integrator::Rkmk4,
+    ) {
+        return Err(RigError::Integrator {
+            vehicle: spec.vehicles[v].name.clone(),
+            integrator: spec.timing.integrator,
+        });
     }
     grid(spec, rig).map(|_| ())
 }
@@ -166,50 +165,42 @@ pub(super) fn check_rig(spec: &WorldSpec, rig: &RigMembers) -> Result<(), RigErr
 /// `rig.vehicles`; 1 where it has no rate in Hz). With `L` the lcm of the
 /// fps and every controller rate, `n` steps of `1/(L n)` per `1/L` (the
 /// smallest `n` whose step is at most `dt`), by the rule of
-/// [`RunSpec::steps_per_sample`] itself, applied to a spec at the rate L:
+/// [`crate::sim::run::RunSpec::steps_per_sample`] itself, applied to a spec at the rate L:
 /// a rig of one rate has the grid of its vehicles flying alone.
 pub(super) fn grid(spec: &WorldSpec, rig: &RigMembers) -> Result<(u64, f64, Vec<u64>), RigError> {
-    let first = rig
-        .vehicles
-        .first()
-        .map_or(spec.first(), |&v| &spec.vehicles[v].run);
-    let rate_of = |run: &RunSpec| match run.controller.as_ref().map(|c| c.rate) {
+    let rate_of = |v: usize| match spec.vehicles[v].controller.as_ref().map(|c| c.rate) {
         Some(ControlRate::Hz(r)) if r > 0 => Some(u64::from(r)),
         _ => None,
     };
-    let controlled = rig
-        .vehicles
-        .iter()
-        .map(|&v| &spec.vehicles[v].run)
-        .find(|run| rate_of(run).is_some());
+    let controlled = rig.vehicles.iter().copied().find(|&v| rate_of(v).is_some());
     let Some(controlled) = controlled else {
+        let first = spec.run(rig.vehicles.first().copied().unwrap_or(0));
         let count = rig.vehicles.len();
         return Ok((first.steps_per_sample(), first.step(), vec![1; count]));
     };
-    let fps = u64::from(first.fps.max(1));
+    let fps = u64::from(spec.timing.fps.max(1));
     let mut lcm = fps;
     for &v in &rig.vehicles {
-        if let Some(r) = rate_of(&spec.vehicles[v].run) {
+        if let Some(r) = rate_of(v) {
             lcm = (lcm / gcd(lcm, r)).saturating_mul(r);
         }
     }
     if lcm > MAX_RIG_GRID_HZ {
         return Err(RigError::Grid {
             body: body_name(spec, rig),
-            fps: first.fps,
+            fps: spec.timing.fps,
             hz: lcm,
         });
     }
-    let mut base = controlled.clone();
+    let mut base = spec.run(controlled);
     if let Some(c) = base.controller.as_mut() {
         c.rate = ControlRate::Hz(lcm as u32);
     }
-    (base.fps, base.dt) = (first.fps, first.dt);
     let n = base.steps_per_update().unwrap_or(1);
     let per_update = rig
         .vehicles
         .iter()
-        .map(|&v| rate_of(&spec.vehicles[v].run).map_or(1, |r| (lcm / r).saturating_mul(n)))
+        .map(|&v| rate_of(v).map_or(1, |r| (lcm / r).saturating_mul(n)))
         .collect();
     Ok((base.steps_per_sample(), base.step(), per_update))
 }

@@ -49,8 +49,17 @@ pub use run::{WorldSimulation, WorldStats};
 pub use watch::{CableStep, StepWatch};
 
 use super::cable::Cable;
+use super::control::ClosedLoop;
+use super::environment::drag::Drag;
+use super::environment::failure::RotorHealth;
+use super::environment::ground_effect::GroundEffect;
+use super::environment::{Environment, Ground, Wind};
+use super::grid::sample_count;
+use super::integrator::Integrator;
+use super::params::VehicleParams;
+use super::rotors::RotorCommand;
 use super::run::RunSpec;
-use super::state::Sample;
+use super::state::{Sample, State};
 
 /// Most cables in one rig (a group of bodies that cables join): the
 /// taut cables' tensions are solved in fixed-size arrays of this size.
@@ -71,15 +80,69 @@ pub const MAX_LOADS: usize = 256;
 /// Most cables in a world.
 pub const MAX_CABLES: usize = 256;
 
-/// One vehicle of a world: its name and its own run (parameters, start,
-/// rotors or controller). Every vehicle of a world has the same
-/// integrator, duration, `dt` and fps (checked where the world is read).
+/// The timing every body of a world shares.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Integration scheme.
+    pub integrator: Integrator,
+    /// Simulated span, s (see [`RunSpec::duration`]).
+    pub duration: f64,
+    /// Largest integration step, s (see [`RunSpec::dt`]).
+    pub dt: f64,
+    /// Output samples per second of simulated time.
+    pub fps: u32,
+}
+
+impl Timing {
+    /// Number of output samples, counting t = 0 (the rule of
+    /// [`RunSpec::sample_count`]).
+    pub fn sample_count(&self) -> u64 {
+        sample_count(self.duration, self.fps)
+    }
+}
+
+/// One vehicle of a world: its name and what is its own (parameters,
+/// start, rotors or controller, and the parts of the environment that act
+/// on it alone). The world's timing, gravity, ground and wind are the
+/// world's ([`WorldSpec`]); [`WorldSpec::run`] joins the two into the run
+/// the vehicle flies.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Vehicle {
     /// Name, unique in the world (labels, the CSV's `body` column).
     pub name: String,
-    /// Its run, as if it flew alone.
-    pub run: RunSpec,
+    /// Its parameters. Their `gravity` is not read: a vehicle falls in
+    /// the world's [`WorldSpec::gravity`], which [`WorldSpec::run`] and
+    /// [`WorldSpec::params`] put in its place.
+    pub params: VehicleParams,
+    /// State at t = 0.
+    pub initial: State,
+    /// Rotor speeds over the run, open loop (unused where `controller`
+    /// flies it).
+    pub rotors: RotorCommand,
+    /// The closed loop that flies it, if any.
+    pub controller: Option<ClosedLoop>,
+    /// Ground effect on its rotors' thrust (needs the world's ground).
+    pub ground_effect: Option<GroundEffect>,
+    /// Its rotor and body drag, relative to the world's air.
+    pub drag: Option<Drag>,
+    /// Its rotors' efficiency schedule; every rotor healthy where `None`.
+    pub health: Option<RotorHealth>,
+}
+
+impl Vehicle {
+    /// The vehicle named `name` that flies `run`: its own parts of it.
+    pub fn new(name: &str, run: &RunSpec) -> Self {
+        Vehicle {
+            name: name.to_string(),
+            params: run.params,
+            initial: run.initial,
+            rotors: run.rotors.clone(),
+            controller: run.controller.clone(),
+            ground_effect: run.environment.ground_effect,
+            drag: run.environment.drag,
+            health: run.environment.health.clone(),
+        }
+    }
 }
 
 /// A point-mass load.
@@ -113,10 +176,20 @@ pub struct CableSpec {
     pub law: Cable,
 }
 
-/// What a world run needs. `vehicles` is never empty; a world of one
-/// vehicle and nothing else is today's single-drone run.
+/// What a world run needs: each world-level fact once (the timing,
+/// gravity, ground and wind), then its bodies and cables. `vehicles` is
+/// never empty; a world of one vehicle and nothing else is a single-drone
+/// run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WorldSpec {
+    /// Integrator, duration, dt and fps of every body.
+    pub timing: Timing,
+    /// Gravity g, m/s^2, along +e3.
+    pub gravity: f64,
+    /// A level ground plane with contact, if any.
+    pub ground: Option<Ground>,
+    /// The air's motion; still air where `None`.
+    pub wind: Option<Wind>,
     /// The vehicles, in the order of the file.
     pub vehicles: Vec<Vehicle>,
     /// The loads.
@@ -128,49 +201,83 @@ pub struct WorldSpec {
 impl WorldSpec {
     /// A world of one vehicle named `name`, flying `run`.
     pub fn single(name: &str, run: RunSpec) -> Self {
+        WorldSpec::of_runs(&[(name, run)], Vec::new(), Vec::new())
+    }
+
+    /// A world of the vehicles that fly `runs` (each named), `loads` and
+    /// `cables`: its timing, gravity, ground and wind are the first run's.
+    pub fn of_runs(
+        runs: &[(&str, RunSpec)],
+        loads: Vec<LoadSpec>,
+        cables: Vec<CableSpec>,
+    ) -> Self {
+        let first = &runs[0].1;
         WorldSpec {
-            vehicles: vec![Vehicle {
-                name: name.to_string(),
-                run,
-            }],
-            loads: Vec::new(),
-            cables: Vec::new(),
+            timing: Timing {
+                integrator: first.integrator,
+                duration: first.duration,
+                dt: first.dt,
+                fps: first.fps,
+            },
+            gravity: first.params.gravity,
+            ground: first.environment.ground,
+            wind: first.environment.wind.clone(),
+            vehicles: runs.iter().map(|(n, r)| Vehicle::new(n, r)).collect(),
+            loads,
+            cables,
         }
     }
 
-    /// The first vehicle's run: the whole run of a one-vehicle world, and
-    /// the timing (integrator, duration, dt, fps) every vehicle shares.
-    pub fn first(&self) -> &RunSpec {
-        &self.vehicles[0].run
+    /// The run vehicle `i` flies: its own parts and the world's.
+    pub fn run(&self, i: usize) -> RunSpec {
+        let v = &self.vehicles[i];
+        RunSpec {
+            params: self.params(i),
+            initial: v.initial,
+            rotors: v.rotors.clone(),
+            controller: v.controller.clone(),
+            integrator: self.timing.integrator,
+            duration: self.timing.duration,
+            dt: self.timing.dt,
+            fps: self.timing.fps,
+            environment: Environment {
+                ground: self.ground,
+                ground_effect: v.ground_effect,
+                drag: v.drag,
+                wind: self.wind.clone(),
+                health: v.health.clone(),
+            },
+        }
     }
 
-    /// [`WorldSpec::first`], to change.
-    pub fn first_mut(&mut self) -> &mut RunSpec {
-        &mut self.vehicles[0].run
+    /// Vehicle `i`'s parameters, in the world's gravity.
+    pub fn params(&self, i: usize) -> VehicleParams {
+        VehicleParams {
+            gravity: self.gravity,
+            ..self.vehicles[i].params
+        }
     }
 
-    /// True for one vehicle with no load: today's single-drone run, whose
+    /// True for one vehicle with no load: a single-drone run, whose
     /// outputs keep their single-body form.
     pub fn is_single(&self) -> bool {
         self.vehicles.len() == 1 && self.loads.is_empty()
     }
 
-    /// Gravity g, m/s^2, along +e3: the first vehicle's (every vehicle of
-    /// a world has the same, checked where the world is read).
-    pub fn gravity(&self) -> f64 {
-        self.first().params.gravity
-    }
-
     /// Number of output samples, counting t = 0.
     pub fn sample_count(&self) -> u64 {
-        self.first().sample_count()
+        self.timing.sample_count()
     }
 
-    /// Set every vehicle's duration, s.
-    pub fn set_duration(&mut self, duration: f64) {
-        for vehicle in &mut self.vehicles {
-            vehicle.run.duration = duration;
-        }
+    /// True where vehicle `i` has any part of the environment on, its own
+    /// or the world's.
+    pub fn has_environment(&self, i: usize) -> bool {
+        let v = &self.vehicles[i];
+        self.ground.is_some()
+            || self.wind.is_some()
+            || v.ground_effect.is_some()
+            || v.drag.is_some()
+            || v.health.is_some()
     }
 
     /// Names of the vehicles, in order.

@@ -69,7 +69,7 @@ impl Rig {
             vehicles: members
                 .vehicles
                 .iter()
-                .map(|&v| spec.vehicles[v].run.initial)
+                .map(|&v| spec.vehicles[v].initial)
                 .collect(),
             loads: members
                 .loads
@@ -102,7 +102,7 @@ impl Rig {
         // update, at t = 0: an elastic cable's own tension; a taut
         // inextensible one's share of its load's weight (each load shared
         // equally among its taut cables); a slack one nothing.
-        let g = Vector3::new(0.0, 0.0, spec.gravity());
+        let g = Vector3::new(0.0, 0.0, spec.gravity);
         let pull = |i: usize| -> Vector3<f64> {
             let taut_on = |j: usize| links.iter().filter(|l| l.load == j && l.held()).count();
             let mut force = Vector3::zeros();
@@ -131,7 +131,7 @@ impl Rig {
                     .iter()
                     .filter(|l| l.load == j)
                     .map(|l| l.vehicle)
-                    .filter(|&i| !spec.vehicles[members.vehicles[i]].run.environment.is_off())
+                    .filter(|&i| spec.has_environment(members.vehicles[i]))
                     .min()
             })
             .collect();
@@ -147,7 +147,7 @@ impl Rig {
         };
         let (mut models, mut invariants) = (Vec::new(), Vec::new());
         for (i, &v) in members.vehicles.iter().enumerate() {
-            let run = &spec.vehicles[v].run;
+            let run = &spec.run(v);
             let model = Model::new(run.params);
             let layout = RotorLayout::of(&run.params);
             let mut forcing = StepForcing::Held;
@@ -185,15 +185,11 @@ impl Rig {
                 ..RunStats::default()
             })
             .collect();
-        let first = members
-            .vehicles
-            .first()
-            .map_or(spec.first(), |&v| &spec.vehicles[v].run);
         Ok(Rig {
             vehicle_index: members.vehicles.clone(),
             load_index: members.loads.clone(),
             cable_index: members.cables.clone(),
-            gravity: Vector3::new(0.0, 0.0, spec.gravity()),
+            gravity: Vector3::new(0.0, 0.0, spec.gravity),
             scratch: Scratch::new(&now),
             trial: now.clone(),
             now,
@@ -205,12 +201,12 @@ impl Rig {
             stats,
             world: WorldStats::default(),
             clock: GridClock {
-                fps: f64::from(first.fps),
+                fps: f64::from(spec.timing.fps),
                 steps_per_sample,
                 step,
             },
             step,
-            sample_count: first.sample_count(),
+            sample_count: spec.sample_count(),
             next_index: 0,
             step_events: 0,
             now_offset: 0.0,

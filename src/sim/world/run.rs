@@ -132,16 +132,15 @@ impl WorldSimulation {
         for (v, place) in places.iter_mut().enumerate() {
             if *place == Place::Solo(0) {
                 *place = Place::Solo(solos.len());
-                solos.push((v, Simulation::new(&spec.vehicles[v].run)));
+                solos.push((v, Simulation::new(&spec.run(v))));
             }
         }
-        let first = spec.first();
         WorldSimulation {
             solos,
             rigs,
             places,
-            sample_count: first.sample_count(),
-            fps: f64::from(first.fps),
+            sample_count: spec.sample_count(),
+            fps: f64::from(spec.timing.fps),
             next_index: 0,
             failed: false,
             shape: (spec.vehicles.len(), spec.loads.len(), spec.cables.len()),
@@ -161,6 +160,7 @@ impl WorldSimulation {
             vehicles: spec.vehicles[..1].to_vec(),
             loads: Vec::new(),
             cables: Vec::new(),
+            ..spec.clone()
         });
         world.solos.clear();
         world.replay = Some(Replay {
@@ -380,11 +380,10 @@ const CABLE_PLACEHOLDER: CableSample = CableSample {
 
 /// A placeholder vehicle sample for the buffers (overwritten before use).
 fn first_sample(spec: &WorldSpec) -> Sample {
-    let run = spec.first();
     Sample {
         index: 0,
         t: 0.0,
-        state: run.initial,
+        state: spec.vehicles[0].initial,
         rotor_rpm: [0.0; 4],
         command: crate::sim::dynamics::Wrench::ZERO,
         control: None,
