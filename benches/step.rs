@@ -15,7 +15,7 @@ use quadframe::sim::control::{
 };
 use quadframe::sim::dynamics::Model;
 use quadframe::sim::run::RunSpec;
-use quadframe::sim::world::{CableSpec, LoadSpec, Vehicle, WorldSample, WorldSpec};
+use quadframe::sim::world::{CableSpec, LoadSpec, WorldSample, WorldSpec};
 use quadframe::sim::{
     Integrator, RotorCommand, RotorLayout, Simulation, State, VehicleParams, WorldSimulation,
     Wrench,
@@ -105,7 +105,7 @@ fn tumble_run(c: &mut Criterion) {
         duration: 10.0,
         dt: 1e-3,
         fps: 50, // 20 steps of exactly 1 ms per sample
-        ..scenario.spec().clone()
+        ..scenario.spec()
     };
     let steps = 10_000;
     assert_eq!(spec.steps_per_sample() * (spec.sample_count() - 1), steps);
@@ -192,40 +192,31 @@ fn world_run(c: &mut Criterion) {
             let mut initial = State::at_rest();
             initial.position = Vector3::new(f64::from(i % 10), f64::from(i / 10), -1.0);
             initial.body_rate = Vector3::new(3.0, -2.0, 5.0 + f64::from(i) * 0.01);
-            Vehicle {
-                name: format!("d{i}"),
-                run: run(initial, [15_000.0, 14_000.0, 15_500.0, 14_200.0]),
-            }
+            let rpm = [15_000.0, 14_000.0, 15_500.0, 14_200.0];
+            (format!("d{i}"), run(initial, rpm))
         })
-        .collect();
-    let swarm = WorldSpec {
-        vehicles: drones,
-        loads: Vec::new(),
-        cables: Vec::new(),
-    };
+        .collect::<Vec<_>>();
+    let swarm = WorldSpec::of_runs(&drones, Vec::new(), Vec::new());
     let (mq, ml, l) = (0.027, 0.010, 0.5);
     let hover = ((mq + ml) * 9.81 / (4.0 * params.thrust_coefficient)).sqrt();
     let phi: f64 = 10f64.to_radians();
-    let slung = WorldSpec {
-        vehicles: vec![Vehicle {
-            name: "d".to_string(),
-            run: run(State::at_rest(), [hover; 4]),
-        }],
-        loads: vec![LoadSpec {
+    let slung = WorldSpec::of_runs(
+        &[("d", run(State::at_rest(), [hover; 4]))],
+        vec![LoadSpec {
             name: "m".to_string(),
             mass: ml,
             radius: 0.02,
             position: Vector3::new(phi.sin(), 0.0, phi.cos()) * l,
             velocity: Vector3::zeros(),
         }],
-        cables: vec![CableSpec {
+        vec![CableSpec {
             name: "d-m".to_string(),
             vehicle: 0,
             load: 0,
             length: l,
             law: Cable::Inextensible,
         }],
-    };
+    );
     let mut group = c.benchmark_group("world");
     for (name, spec, bodies) in [
         ("100_drones_1s", &swarm, 100u64),

@@ -124,7 +124,10 @@ pub fn layout(scenario: &Scenario, options: &StillOptions) -> Result<Still, Erro
                 desired_rotation: vehicle.control.map(|c| c.desired_rotation),
                 saturated: vehicle.control.map_or([false; 4], |c| c.saturated),
                 angular_velocity: vehicle.control.is_none().then_some(vehicle.state.body_rate),
-                thrust: Some(crate::pipeline::rotor_thrust(&world_spec.params(i), vehicle)),
+                thrust: Some(crate::pipeline::rotor_thrust(
+                    &world_spec.params(i),
+                    vehicle,
+                )),
             });
         }
         for (load, at) in world.loads.iter_mut().zip(&sample.loads) {

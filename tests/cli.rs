@@ -53,7 +53,7 @@ fn csv_has_the_columns_and_rows_that_read_back_exactly() {
     // 0.5 s at 20 samples per second: k = 0..=10.
     assert_eq!(rows.len(), 11);
     let scenario = Scenario::load(dir.path().join("custom.toml").to_str().unwrap()).unwrap();
-    for (row, sample) in rows.iter().zip(Simulation::new(scenario.spec())) {
+    for (row, sample) in rows.iter().zip(Simulation::new(&scenario.spec())) {
         let s = sample.unwrap();
         assert_eq!(row.len(), 30);
         assert_eq!(row[0], s.index as f64 / 20.0);

@@ -19,13 +19,13 @@ use quadframe::sim::control::{ClosedLoop, Reference};
 fn controlled_step() -> Scenario {
     let mut scenario = Scenario::built_in("hover").unwrap().unwrap();
     scenario.name = "step".to_string();
-    let spec = scenario.spec_mut();
-    spec.duration = 1.5;
+    scenario.world.timing.duration = 1.5;
+    let drone = &mut scenario.world.vehicles[0];
     let setpoint = Reference::Setpoint {
-        position: spec.initial.position + Vector3::new(0.2, 0.0, -0.3),
+        position: drone.initial.position + Vector3::new(0.2, 0.0, -0.3),
         yaw: 0.0,
     };
-    spec.controller = Some(ClosedLoop::with_defaults(&spec.params, setpoint));
+    drone.controller = Some(ClosedLoop::with_defaults(&drone.params, setpoint));
     scenario
 }
 
@@ -56,12 +56,14 @@ fn a_controlled_run_writes_its_reference_rotor_speeds_and_command_to_the_csv() {
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
-    let samples: Vec<_> = Simulation::new(scenario.spec())
+    let samples: Vec<_> = Simulation::new(&scenario.spec())
         .map(Result::unwrap)
         .collect();
     assert_eq!(rows.len(), samples.len());
-    let Some(Reference::Setpoint { position: xd, .. }) =
-        scenario.spec().controller.as_ref().map(|c| &c.reference)
+    let Some(Reference::Setpoint { position: xd, .. }) = scenario.world.vehicles[0]
+        .controller
+        .as_ref()
+        .map(|c| &c.reference)
     else {
         unreachable!()
     };
@@ -216,7 +218,7 @@ fn slung_jerks_rotor_spike_and_tension_peak_between_samples_are_in_its_figures()
     // sample shows. The figures (`--plots`) draw every step of the rig.
     let dir = tempfile::tempdir().unwrap();
     let mut scenario = Scenario::load("slung-jerk").unwrap();
-    scenario.world.set_duration(1.0);
+    scenario.world.timing.duration = 1.0;
     let mut opts = options(dir.path());
     opts.outputs.plots = Some((dir.path().join("figs"), "1200x800".parse().unwrap()));
     let report = run(&scenario, &opts).unwrap();

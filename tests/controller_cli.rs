@@ -381,7 +381,7 @@ fn the_closed_loop_built_ins_are_listed_and_run() {
 /// after which the tilt stays under 2 degrees and the error under 5 cm.
 fn fly(name: &str) -> ([f64; 4], f64, f64, f64) {
     let scenario = quadframe::scenario::Scenario::load(name).unwrap();
-    let mut sim = quadframe::sim::Simulation::new(scenario.spec());
+    let mut sim = quadframe::sim::Simulation::new(&scenario.spec());
     let mut last = None;
     let mut settled = 0.0;
     for sample in sim.by_ref() {

@@ -140,9 +140,8 @@ fn a_world_has_one_ground_and_wind_and_its_vehicles_their_own_drag() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("w.toml"), body).unwrap();
     let s = Scenario::load(dir.path().join("w.toml").to_str().unwrap()).unwrap();
-    let [a, b] = [0, 1].map(|i| &s.world.vehicles[i].run.environment);
-    assert_eq!(a.ground.unwrap().height, 0.5);
-    assert_eq!((a.ground, &a.wind), (b.ground, &b.wind));
+    let [a, b] = [0, 1].map(|i| &s.world.vehicles[i]);
+    assert_eq!(s.world.ground.unwrap().height, 0.5);
     assert!(a.drag.is_some() && b.drag.is_none());
     let out = run_in(
         dir.path(),

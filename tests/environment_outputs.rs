@@ -26,10 +26,9 @@ use quadframe::sim::{Simulation, WorldSample, WorldSimulation};
 /// shadow), with `environment`.
 fn hover(environment: Environment) -> Scenario {
     let mut scenario = Scenario::load("hover").unwrap();
-    let run = &mut scenario.world.vehicles[0].run;
-    run.initial.position = Vector3::new(0.6, -0.4, -1.0);
-    run.duration = 0.25;
-    run.environment = environment;
+    scenario.world.vehicles[0].initial.position = Vector3::new(0.6, -0.4, -1.0);
+    scenario.world.timing.duration = 0.25;
+    scenario.world.set_environment(0, environment);
     scenario
 }
 
@@ -312,7 +311,7 @@ fn the_csv_has_the_environment_s_columns_only_where_on_with_the_samples_values()
         let header: Vec<&str> = records[0].iter().collect();
         assert_eq!(&header[..COLUMNS.len()], COLUMNS);
         assert_eq!(&header[COLUMNS.len()..], columns.names());
-        let samples: Vec<_> = Simulation::new(scenario.spec())
+        let samples: Vec<_> = Simulation::new(&scenario.spec())
             .map(Result::unwrap)
             .collect();
         assert_eq!(records.len(), 1 + samples.len());

@@ -144,7 +144,7 @@ fn a_line_is_as_wide_on_a_steep_stretch_as_on_a_flat_one_in_the_png() {
     // vertical, flat. y and z are left out (not finite), so the one line
     // drawn is x's.
     let hover = Scenario::built_in("hover").unwrap().unwrap();
-    let mut spec = hover.spec().clone();
+    let mut spec = hover.spec();
     spec.duration = 2.0;
     let mut plots = TimeSeries::new(SeriesSetup::of("hover", &spec));
     for sample in Simulation::new(&spec) {
@@ -386,9 +386,7 @@ fn a_run_told_every_step_is_the_same_run_bit_for_bit() {
     for name in ["land", "hold", "gust", "formation", "pair"] {
         let scenario = Scenario::built_in(name).unwrap().unwrap();
         let mut world = scenario.world.clone();
-        for v in &mut world.vehicles {
-            v.run.duration = v.run.duration.min(0.5);
-        }
+        world.timing.duration = world.timing.duration.min(0.5);
         let plain: Vec<_> = quadframe::sim::WorldSimulation::new(&world)
             .map(Result::unwrap)
             .collect();
@@ -405,7 +403,7 @@ fn a_run_told_every_step_is_the_same_run_bit_for_bit() {
         let per = if rig {
             1
         } else {
-            world.first().steps_per_sample()
+            world.run(0).steps_per_sample()
         };
         assert_eq!(
             steps.len() as u64,

@@ -375,7 +375,7 @@ fn circle_frames_show_the_drone_over_its_dashed_reference() {
         .to_rgba8();
     // Lay the run out again as the binary did, to find the path on screen.
     let mut scenario = quadframe::scenario::Scenario::load("circle").unwrap();
-    scenario.spec_mut().duration = 2.0;
+    scenario.world.timing.duration = 2.0;
     let options = RenderOptions {
         width: 480,
         height: 270,
@@ -384,7 +384,7 @@ fn circle_frames_show_the_drone_over_its_dashed_reference() {
     let stage = quadframe::pipeline::frame_stage(&scenario, &options);
     assert!(stage.closed_loop);
     let camera = stage.camera_for(&Default::default());
-    let reference = reference_path(scenario.spec());
+    let reference = reference_path(&scenario.spec());
     assert_eq!(reference.len(), 121);
     // Dark grey, the reference's colour (85, 85, 85), or the trace over
     // it where the drone has flown it.

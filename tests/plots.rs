@@ -194,7 +194,7 @@ fn compare_integrators_on_yaw_shows_lie_euler_worse_than_rkmk4() {
         Integrator::ALL.len(),
     );
 
-    let mut spec = Scenario::built_in("yaw").unwrap().unwrap().spec().clone();
+    let mut spec = Scenario::built_in("yaw").unwrap().unwrap().spec();
     spec.duration = 0.5;
     let comparison = compare_integrators(&spec, |_, _| {});
     let error = |i| comparison.run(i).unwrap().max_attitude;
@@ -305,7 +305,7 @@ fn closed_loop_figures_with_zeros_on_log_axes_and_saturated_spans_are_drawn() {
     // attitude error that is zero throughout (R = R_d), and rotors 1 and 3
     // held at a limit over two stretches.
     let hover = Scenario::built_in("hover").unwrap().unwrap();
-    let mut spec = hover.spec().clone();
+    let mut spec = hover.spec();
     spec.duration = 1.0;
     let limits = RotorLimits {
         min_rpm: 1000.0,

@@ -260,7 +260,7 @@ fn several_poses_draw_a_stroboscopic_figure() {
     let frames = common::scenario_frames(&mut renderer, "tumble", &[60]);
     let (_, stage, content) = &frames[0];
     let scenario = quadframe::scenario::Scenario::load("tumble").unwrap();
-    let samples: Vec<_> = quadframe::sim::Simulation::new(scenario.spec())
+    let samples: Vec<_> = quadframe::sim::Simulation::new(&scenario.spec())
         .map(Result::unwrap)
         .collect();
     let strobe = |alpha: f32| SceneContent {

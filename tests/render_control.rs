@@ -254,7 +254,7 @@ fn closed_loop(reference: Reference) -> ClosedLoop {
 #[test]
 fn the_reference_path_is_bounded_sampled_over_the_run_and_framed() {
     let mut scenario = Scenario::load("hover").unwrap();
-    assert!(reference_path(scenario.spec()).is_empty());
+    assert!(reference_path(&scenario.spec()).is_empty());
     let circle = Reference::Circle {
         centre: [3.0, 0.0],
         radius: 1.5,
@@ -262,17 +262,17 @@ fn the_reference_path_is_bounded_sampled_over_the_run_and_framed() {
         z: -2.0,
         yaw: YawLaw::Fixed(0.0),
     };
-    scenario.spec_mut().controller = Some(closed_loop(circle.clone()));
-    scenario.spec_mut().duration = 4.0;
-    scenario.spec_mut().fps = 60;
+    scenario.world.vehicles[0].controller = Some(closed_loop(circle.clone()));
+    scenario.world.timing.duration = 4.0;
+    scenario.world.timing.fps = 60;
     // At fps where the run has fewer samples than the bound.
-    let path = reference_path(scenario.spec());
+    let path = reference_path(&scenario.spec());
     assert_eq!(path.len() as u64, scenario.spec().sample_count());
     assert_eq!(path[60].t, 1.0);
     assert!((path[60].position - circle.at(1.0).position).norm() < 1e-15);
     // A long run of a closed path: one lap, drawn once.
-    scenario.spec_mut().duration = 1000.0;
-    let path = reference_path(scenario.spec());
+    scenario.world.timing.duration = 1000.0;
+    let path = reference_path(&scenario.spec());
     assert_eq!(path.len(), 241);
     assert_eq!(path.last().map(|p| p.t), Some(4.0));
     // A long run of an open one: at most the bound, over the whole run.
@@ -280,15 +280,15 @@ fn the_reference_path_is_bounded_sampled_over_the_run_and_framed() {
         position: Vector3::new(9.0, 0.0, -1.0),
         yaw: 0.0,
     };
-    scenario.spec_mut().controller = Some(closed_loop(far));
-    let path = reference_path(scenario.spec());
+    scenario.world.vehicles[0].controller = Some(closed_loop(far));
+    let path = reference_path(&scenario.spec());
     assert_eq!(path.len(), REFERENCE_POINTS);
     assert_eq!(path.last().map(|p| p.t), Some(1000.0));
-    scenario.spec_mut().controller = Some(closed_loop(circle.clone()));
+    scenario.world.vehicles[0].controller = Some(closed_loop(circle.clone()));
     // The camera's box holds the reference though the vehicle's path may not.
-    scenario.spec_mut().duration = 4.0;
+    scenario.world.timing.duration = 4.0;
     let bounds = trajectory_bounds(&scenario);
-    for p in reference_path(scenario.spec()).iter() {
+    for p in reference_path(&scenario.spec()).iter() {
         assert!(
             (0..3).all(|i| bounds.min[i] - 1e-12 <= p.position[i]
                 && p.position[i] <= bounds.max[i] + 1e-12)
@@ -308,18 +308,18 @@ fn circle_run() -> Scenario {
         yaw: YawLaw::Fixed(0.0),
     };
     scenario.name = "circle-test".into();
-    scenario.spec_mut().initial.position = circle.at(0.0).position;
-    scenario.spec_mut().initial.velocity = circle.at(0.0).velocity;
-    scenario.spec_mut().controller = Some(closed_loop(circle));
-    scenario.spec_mut().duration = 2.0;
-    scenario.spec_mut().fps = 30;
+    scenario.world.vehicles[0].initial.position = circle.at(0.0).position;
+    scenario.world.vehicles[0].initial.velocity = circle.at(0.0).velocity;
+    scenario.world.vehicles[0].controller = Some(closed_loop(circle));
+    scenario.world.timing.duration = 2.0;
+    scenario.world.timing.fps = 30;
     scenario
 }
 
 #[test]
 fn closed_loop_frames_carry_the_reference_the_desired_frame_and_the_rotor_limits() {
     let scenario = circle_run();
-    let reference = reference_path(scenario.spec());
+    let reference = reference_path(&scenario.spec());
     assert_eq!(reference.len() as u64, scenario.spec().sample_count());
     let mut trace = quadframe::render::Trace::new(64);
     let mut checked = 0;
@@ -379,7 +379,7 @@ fn closed_loop_frames_through_the_pipeline_show_the_reference_open_loop_ones_do_
         saved.display()
     );
     let mut open = circle_run();
-    open.spec_mut().controller = None;
+    open.world.vehicles[0].controller = None;
     let (open, saved) = magenta_in_last_frame(&open, "open");
     // Open loop: only the grey that text and the drone's edges
     // anti-alias through, far less.
@@ -406,11 +406,11 @@ fn a_spline_reference_path_passes_through_its_knots() {
         knot(9.0, 0.0, 1.0),
     ];
     let mut scenario = Scenario::load("hover").unwrap();
-    scenario.spec_mut().duration = 2.0;
-    scenario.spec_mut().fps = 60;
+    scenario.world.timing.duration = 2.0;
+    scenario.world.timing.fps = 60;
     let spline = Spline::through(&knots).unwrap();
-    scenario.spec_mut().controller = Some(closed_loop(Reference::Spline(spline)));
-    let path = reference_path(scenario.spec());
+    scenario.world.vehicles[0].controller = Some(closed_loop(Reference::Spline(spline)));
+    let path = reference_path(&scenario.spec());
     assert_eq!(path.len() as u64, scenario.spec().sample_count() + 2);
     assert!(path.windows(2).all(|w| w[0].t < w[1].t));
     for k in &knots[1..3] {

@@ -33,19 +33,15 @@ fn options() -> RenderOptions {
 /// The hover vehicle, once per (name, start, velocity), flying 1 s.
 fn drones(bodies: &[(&str, Vector3<f64>, Vector3<f64>)]) -> Scenario {
     let mut scenario = Scenario::load("hover").unwrap();
-    let run = scenario.spec().clone();
+    (scenario.world.timing.duration, scenario.world.timing.fps) = (1.0, 30);
+    let run = scenario.spec();
     scenario.world.vehicles = bodies
         .iter()
         .map(|&(name, position, velocity)| {
-            let mut run = run.clone();
-            run.initial.position = position;
-            run.initial.velocity = velocity;
-            run.duration = 1.0;
-            run.fps = 30;
-            Vehicle {
-                name: name.to_string(),
-                run,
-            }
+            let mut vehicle = Vehicle::new(name, &run);
+            vehicle.initial.position = position;
+            vehicle.initial.velocity = velocity;
+            vehicle
         })
         .collect();
     scenario
@@ -330,7 +326,7 @@ fn the_camera_fits_bodies_far_apart() {
             rgba: Vec::new(),
         };
         for vehicle in &scenario.world.vehicles {
-            let start = vehicle.run.initial.position;
+            let start = vehicle.initial.position;
             for p in [start, sample.vehicles[0].state.position] {
                 let (x, y, z) = camera.project(p);
                 assert!(
@@ -408,11 +404,10 @@ fn every_drone_of_a_world_has_its_reference_drawn() {
     ]);
     for vehicle in &mut scenario.world.vehicles {
         let setpoint = Reference::Setpoint {
-            position: vehicle.run.initial.position + Vector3::new(0.0, 0.5, -0.5),
+            position: vehicle.initial.position + Vector3::new(0.0, 0.5, -0.5),
             yaw: 0.0,
         };
-        let params = vehicle.run.params;
-        vehicle.run.controller = Some(ClosedLoop::with_defaults(&params, setpoint));
+        vehicle.controller = Some(ClosedLoop::with_defaults(&vehicle.params, setpoint));
     }
     let references = quadframe::pipeline::world_references(&scenario.world);
     let (sample, traces) = flown(&scenario);

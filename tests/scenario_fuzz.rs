@@ -180,7 +180,7 @@ fn check(text: &str, o: &Overrides) -> Result<(), TestCaseError> {
     };
     prop_assert!(text::name(&s.name).is_ok(), "bad name {:?}", s.name);
     prop_assert!(text::description(&s.description).is_ok());
-    let spec = s.spec();
+    let spec = &s.spec();
     within(&limits::DURATION, spec.duration, "duration")?;
     within(&limits::DT, spec.dt, "dt")?;
     prop_assert!(limits::fps(i64::from(spec.fps)).is_ok());
@@ -267,24 +267,18 @@ fn check(text: &str, o: &Overrides) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-/// A world's own values: every vehicle's timing the first one's and its
-/// run within bounds, loads and cables within theirs, references valid.
+/// A world's own values: every vehicle's run within bounds, loads and
+/// cables within theirs, references valid.
 fn world_within_bounds(w: &quadframe::sim::WorldSpec, o: &Overrides) -> Result<(), TestCaseError> {
     use quadframe::sim::cable::Cable;
     use quadframe::sim::world::{MAX_CABLES, MAX_LOADS, MAX_VEHICLES};
     prop_assert!((1..=MAX_VEHICLES).contains(&w.vehicles.len()));
     prop_assert!(w.loads.len() <= MAX_LOADS && w.cables.len() <= MAX_CABLES);
-    let first = w.first();
-    for v in &w.vehicles {
+    for (i, v) in w.vehicles.iter().enumerate() {
         prop_assert!(text::body_name(&v.name).is_ok() || w.vehicles.len() == 1);
-        let r = &v.run;
-        prop_assert_eq!(
-            (r.duration, r.dt, r.fps, r.integrator),
-            (first.duration, first.dt, first.fps, first.integrator)
-        );
-        prop_assert_eq!(r.params.gravity, first.params.gravity);
+        let r = &w.run(i);
         prop_assert!(limits::run_length(r, o.allow_long_run).is_ok());
-        environment_within_bounds(r, w)?;
+        environment_within_bounds(r)?;
     }
     for l in &w.loads {
         prop_assert!(text::body_name(&l.name).is_ok());
@@ -299,7 +293,7 @@ fn world_within_bounds(w: &quadframe::sim::WorldSpec, o: &Overrides) -> Result<(
     for c in &w.cables {
         prop_assert!(c.vehicle < w.vehicles.len() && c.load < w.loads.len());
         within(&limits::CABLE_LENGTH, c.length, "cable length")?;
-        let d = (w.loads[c.load].position - w.vehicles[c.vehicle].run.initial.position).norm();
+        let d = (w.loads[c.load].position - w.vehicles[c.vehicle].initial.position).norm();
         prop_assert!(d >= limits::MIN_LOAD_DISTANCE * c.length);
         match c.law {
             Cable::Inextensible => prop_assert!(d <= c.length * (1.0 + 1e-6)),
@@ -312,19 +306,11 @@ fn world_within_bounds(w: &quadframe::sim::WorldSpec, o: &Overrides) -> Result<(
     Ok(())
 }
 
-/// A vehicle's environment: every value within its bound, the ground and
-/// the wind the world's, ground effect only over a ground.
-fn environment_within_bounds(
-    r: &quadframe::sim::run::RunSpec,
-    w: &quadframe::sim::WorldSpec,
-) -> Result<(), TestCaseError> {
+/// A vehicle's environment: every value within its bound, ground effect
+/// only over a ground.
+fn environment_within_bounds(r: &quadframe::sim::run::RunSpec) -> Result<(), TestCaseError> {
     use quadframe::sim::environment::wind::MeanWind;
     let e = &r.environment;
-    prop_assert_eq!(&e.ground, &w.first().environment.ground);
-    prop_assert_eq!(
-        e.wind.as_ref().map(|w| &w.mean),
-        w.first().environment.wind.as_ref().map(|w| &w.mean)
-    );
     prop_assert!(e.ground_effect.is_none() || e.ground.is_some());
     if let Some(g) = &e.ground {
         within(&limits::GROUND_HEIGHT, g.height, "ground height")?;

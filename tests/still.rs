@@ -288,10 +288,10 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
         yaw: YawLaw::Fixed(0.0),
     };
     let mut scenario = Scenario::load("hover").unwrap();
-    scenario.spec_mut().initial.position = circle.at(0.0).position;
-    scenario.spec_mut().initial.velocity = circle.at(0.0).velocity;
-    scenario.spec_mut().duration = 3.0;
-    scenario.spec_mut().controller =
+    scenario.world.vehicles[0].initial.position = circle.at(0.0).position;
+    scenario.world.vehicles[0].initial.velocity = circle.at(0.0).velocity;
+    scenario.world.timing.duration = 3.0;
+    scenario.world.vehicles[0].controller =
         Some(ClosedLoop::with_defaults(&VehicleParams::default(), circle));
     let dir = tempfile::tempdir().unwrap();
     // Dark grey, the reference's colour (85, 85, 85).
@@ -350,7 +350,7 @@ fn the_still_of_a_closed_loop_run_draws_its_reference_and_names_it() {
         "{on} of {} reference points drawn",
         points.len()
     );
-    scenario.spec_mut().controller = None;
+    scenario.world.vehicles[0].controller = None;
     let (_, still) = drawn(&scenario, "open.png");
     assert!(still.content.reference.is_empty());
     let legend = still.stage.legend_lines.unwrap();
@@ -374,7 +374,7 @@ fn the_still_of_recover_marks_the_rotors_held_at_a_limit() {
     // t = 0 recover (released upside down) holds its rotors at a limit.
     common::require_adapter();
     let mut scenario = Scenario::load("recover").unwrap();
-    scenario.spec_mut().duration = 1.0;
+    scenario.world.timing.duration = 1.0;
     let options = quadframe::still::StillOptions {
         path: tempfile::tempdir().unwrap().path().join("r.png"),
         render: quadframe::render::RenderOptions {

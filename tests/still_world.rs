@@ -21,19 +21,15 @@ fn options() -> RenderOptions {
 /// The hover vehicle, once per (name, start, velocity), flying 1 s.
 fn drones(bodies: &[(&str, Vector3<f64>, Vector3<f64>)]) -> Scenario {
     let mut scenario = Scenario::load("hover").unwrap();
-    let run = scenario.spec().clone();
+    (scenario.world.timing.duration, scenario.world.timing.fps) = (1.0, 30);
+    let run = scenario.spec();
     scenario.world.vehicles = bodies
         .iter()
         .map(|&(name, position, velocity)| {
-            let mut run = run.clone();
-            run.initial.position = position;
-            run.initial.velocity = velocity;
-            run.duration = 1.0;
-            run.fps = 30;
-            Vehicle {
-                name: name.to_string(),
-                run,
-            }
+            let mut vehicle = Vehicle::new(name, &run);
+            vehicle.initial.position = position;
+            vehicle.initial.velocity = velocity;
+            vehicle
         })
         .collect();
     scenario

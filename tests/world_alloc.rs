@@ -11,7 +11,7 @@ use nalgebra::Vector3;
 use quadframe::sim::cable::Cable;
 use quadframe::sim::control::{ClosedLoop, Reference};
 use quadframe::sim::run::RunSpec;
-use quadframe::sim::world::{CableSpec, LoadSpec, Vehicle, WorldSample, WorldSpec};
+use quadframe::sim::world::{CableSpec, LoadSpec, WorldSample, WorldSpec};
 use quadframe::sim::{Integrator, RotorCommand, State, VehicleParams, WorldSimulation};
 
 struct Counting;
@@ -102,20 +102,14 @@ fn world() -> WorldSpec {
         length,
         law,
     };
-    WorldSpec {
-        vehicles: vehicles
-            .into_iter()
-            .map(|(name, run)| Vehicle {
-                name: name.to_string(),
-                run,
-            })
-            .collect(),
-        loads: vec![
+    WorldSpec::of_runs(
+        &vehicles,
+        vec![
             load("dropped", 2.3, 0.0),
             load("bounced", 4.0, 0.52),
             load("shared", 0.0, -0.6),
         ],
-        cables: vec![
+        vec![
             cable(1, 0, 0.5, Cable::Inextensible),
             cable(
                 2,
@@ -129,7 +123,7 @@ fn world() -> WorldSpec {
             cable(3, 2, 0.5, Cable::Inextensible),
             cable(4, 2, 0.5, Cable::Inextensible),
         ],
-    }
+    )
 }
 
 #[test]

@@ -16,7 +16,7 @@ use quadframe::pipeline::{FrameSelection, Outputs, RunOptions, run};
 use quadframe::render::RenderOptions;
 use quadframe::scenario::Scenario;
 use quadframe::sim::Simulation;
-use quadframe::sim::world::{Vehicle, WorldSpec};
+use quadframe::sim::world::WorldSpec;
 
 /// A world of the built-in `name`'s vehicle and a copy named `wing`, 1 m
 /// east, its rotors `scale` times as fast (so the two differ), for
@@ -24,25 +24,14 @@ use quadframe::sim::world::{Vehicle, WorldSpec};
 fn pair(name: &str, scale: f64, duration: f64) -> Scenario {
     let mut scenario = Scenario::built_in(name).unwrap().unwrap();
     scenario.name = format!("{name}-pair");
-    scenario.world.set_duration(duration);
-    let mut run = scenario.spec().clone();
+    scenario.world.timing.duration = duration;
+    let mut run = scenario.spec();
     run.initial.position += Vector3::new(0.0, 1.0, 0.0);
     if let quadframe::sim::RotorCommand::Constant(rpm) = &mut run.rotors {
         rpm.iter_mut().for_each(|w| *w *= scale);
     }
-    let lead = Vehicle {
-        name: "lead".to_string(),
-        run: scenario.spec().clone(),
-    };
-    let wing = Vehicle {
-        name: "wing".to_string(),
-        run,
-    };
-    scenario.world = WorldSpec {
-        vehicles: vec![lead, wing],
-        loads: Vec::new(),
-        cables: Vec::new(),
-    };
+    let runs = [("lead", scenario.spec()), ("wing", run)];
+    scenario.world = WorldSpec::of_runs(&runs, Vec::new(), Vec::new());
     scenario
 }
 
@@ -78,11 +67,12 @@ fn several_drones_write_a_row_each_per_sample_bit_for_bit_the_drone_run_alone() 
     assert!(report.failure.is_none(), "{:?}", report.failure);
     let records = records(&dir.path().join("run.csv"));
     assert_eq!(records[0].iter().collect::<Vec<_>>(), WORLD_COLUMNS);
-    let alone: Vec<Vec<_>> = scenario
-        .world
-        .vehicles
-        .iter()
-        .map(|v| Simulation::new(&v.run).map(Result::unwrap).collect())
+    let alone: Vec<Vec<_>> = (0..scenario.world.vehicles.len())
+        .map(|i| {
+            Simulation::new(&scenario.world.run(i))
+                .map(Result::unwrap)
+                .collect()
+        })
         .collect();
     let n = alone[0].len();
     assert_eq!(n, 31);
@@ -245,7 +235,7 @@ fn the_manifest_lists_a_worlds_bodies_and_a_single_drones_has_none() {
     assert_eq!(world["bodies"][0]["mass_kg"], 0.027);
     assert_eq!(world["cables"], serde_json::json!([]));
     let mut single = Scenario::built_in("hover").unwrap().unwrap();
-    single.world.set_duration(0.2);
+    single.world.timing.duration = 0.2;
     let single = manifest(&single);
     assert_eq!(single["state"], "finished");
     assert!(single.get("bodies").is_none() && single.get("cables").is_none());
@@ -283,7 +273,7 @@ length = 0.5
 fn a_slung_load_writes_its_drone_load_and_cable_rows_bit_for_bit_the_worlds_samples() {
     let dir = tempfile::tempdir().unwrap();
     let mut scenario = Scenario::load("slung-jerk").unwrap();
-    scenario.world.set_duration(0.5);
+    scenario.world.timing.duration = 0.5;
     let report = run(&scenario, &options(dir.path())).unwrap();
     assert!(report.failure.is_none(), "{:?}", report.failure);
     let samples: Vec<_> = quadframe::sim::WorldSimulation::new(&scenario.world)

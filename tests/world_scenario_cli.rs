@@ -44,7 +44,7 @@ const CABLE_AP: &str = "[[cable]]\nvehicle = \"a\"\nload = \"p\"\nlength = 0.5\n
 fn a_single_vehicle_file_is_still_a_world_of_one_drone() {
     let s = Scenario::load("hover").unwrap();
     assert!(s.world.is_single());
-    assert_eq!(s.world, WorldSpec::single("drone", s.spec().clone()));
+    assert_eq!(s.world, WorldSpec::single("drone", s.spec()));
 }
 
 #[test]
@@ -64,10 +64,10 @@ fn the_slung_built_ins_hold_a_10_g_load_on_a_half_metre_cable() {
         assert_eq!(w.vehicles.len(), 1, "{name}");
         assert_eq!((w.loads.len(), w.cables.len()), (1, 1), "{name}");
         let (v, l, c) = (&w.vehicles[0], &w.loads[0], &w.cables[0]);
-        assert!(v.run.controller.is_some(), "{name} holds a setpoint");
+        assert!(v.controller.is_some(), "{name} holds a setpoint");
         assert_eq!((l.mass, c.length, c.vehicle, c.load), (0.010, 0.5, 0, 0));
         assert_eq!(c.name, "drone-load", "the default name");
-        let r = l.position - v.run.initial.position;
+        let r = l.position - v.initial.position;
         match name {
             "slung-hover" => {
                 assert_eq!(c.law, Cable::Inextensible);
@@ -102,12 +102,12 @@ fn the_pair_carries_one_load_on_two_taut_cables_flying_one_path() {
     assert_eq!(names, ["west-load", "east-load"]);
     for c in &w.cables {
         assert_eq!((c.load, c.law), (0, Cable::Inextensible));
-        let r = w.loads[0].position - w.vehicles[c.vehicle].run.initial.position;
+        let r = w.loads[0].position - w.vehicles[c.vehicle].initial.position;
         assert!((r.norm() - c.length).abs() < 1e-15, "taut: {}", r.norm());
     }
     // The two references are one path, offset east by 0.5 m.
     let at = |i: usize, t: f64| {
-        let c = w.vehicles[i].run.controller.as_ref().unwrap();
+        let c = w.vehicles[i].controller.as_ref().unwrap();
         c.reference.at(t).position
     };
     for t in [0.0, 1.0, 2.5, 5.0, 6.0] {
@@ -127,7 +127,7 @@ fn the_formation_flies_four_offset_copies_of_one_circle() {
     assert!(w.loads.is_empty() && w.cables.is_empty());
     let mut centres = Vec::new();
     for v in &w.vehicles {
-        let c = v.run.controller.as_ref().expect("closed loop");
+        let c = v.controller.as_ref().expect("closed loop");
         match &c.reference {
             Reference::Circle {
                 centre,
@@ -141,7 +141,7 @@ fn the_formation_flies_four_offset_copies_of_one_circle() {
             other => panic!("{}: {other:?}", v.name),
         }
         // Each starts on its own circle, due north of its centre.
-        let start = v.run.initial.position;
+        let start = v.initial.position;
         let centre = centres.last().unwrap();
         assert_eq!([start.x - 0.5, start.y], *centre, "{}", v.name);
     }
@@ -173,7 +173,7 @@ fn the_world_built_ins_are_listed() {
 }
 
 #[test]
-fn the_overrides_apply_to_every_vehicle() {
+fn the_overrides_set_the_timing_every_vehicle_flies() {
     let o = Overrides {
         duration: Some(1.25),
         dt: Some(0.0005),
@@ -182,15 +182,11 @@ fn the_overrides_apply_to_every_vehicle() {
         allow_long_run: false,
     };
     let s = Scenario::load_with("formation", &o).unwrap();
-    for v in &s.world.vehicles {
-        let r = &v.run;
-        assert_eq!(
-            (r.duration, r.dt, r.fps, r.integrator),
-            (1.25, 0.0005, 40, Integrator::LieEuler),
-            "{}",
-            v.name
-        );
-    }
+    let t = &s.world.timing;
+    assert_eq!(
+        (t.duration, t.dt, t.fps, t.integrator),
+        (1.25, 0.0005, 40, Integrator::LieEuler)
+    );
 }
 
 #[test]
@@ -574,7 +570,7 @@ fn a_rig_the_physics_cannot_step_is_refused_at_the_field_that_makes_it() {
     // Rates of 500 and 200 Hz share a grid (the lcm with 60 fps, 3 kHz).
     let w = world(&rig("rate = 200"));
     assert_eq!(
-        w.vehicles[1].run.controller.as_ref().unwrap().rate,
+        w.vehicles[1].controller.as_ref().unwrap().rate,
         quadframe::sim::control::ControlRate::Hz(200)
     );
     // 500 and 997 Hz at 60 fps need a 1.5 MHz grid.
@@ -686,10 +682,7 @@ fn the_documented_world_example_is_slung_hovers_world() {
     let built = built_in("slung-hover");
     assert_eq!(documented.loads, built.loads);
     assert_eq!(documented.cables, built.cables);
-    assert_eq!(
-        documented.vehicles[0].run.initial,
-        built.vehicles[0].run.initial
-    );
+    assert_eq!(documented.vehicles[0].initial, built.vehicles[0].initial);
 }
 
 #[test]

@@ -44,12 +44,10 @@ struct Columns {
 impl Columns {
     fn new(scenario: &Scenario) -> Self {
         let world = &scenario.world;
-        let vehicles = world
-            .vehicles
-            .iter()
-            .map(|v| Vehicle {
-                reference: v.run.controller.is_some().then(Vec::new),
-                environment: (!v.run.environment.is_off()).then(Default::default),
+        let vehicles = (0..world.vehicles.len())
+            .map(|i| Vehicle {
+                reference: world.vehicles[i].controller.is_some().then(Vec::new),
+                environment: world.has_environment(i).then(Default::default),
                 ..Vehicle::default()
             })
             .collect();

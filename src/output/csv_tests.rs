@@ -8,7 +8,7 @@ use crate::sim::State;
 use crate::sim::cable::Cable;
 use crate::sim::control::ControlSample;
 use crate::sim::dynamics::Wrench;
-use crate::sim::world::{CableSample, CableSpec, LoadSample, LoadSpec, Vehicle};
+use crate::sim::world::{CableSample, CableSpec, LoadSample, LoadSpec};
 
 fn sample(control: Option<ControlSample>) -> Sample {
     Sample {
@@ -102,7 +102,7 @@ fn the_reference_rotor_speeds_and_wrench_follow_the_state_columns() {
 /// Two drones (one named with a comma, which the file quotes), one load on
 /// two cables, one inextensible and one elastic.
 fn pair_world() -> WorldSpec {
-    let run = hover_world().vehicles[0].run.clone();
+    let run = hover_world().run(0);
     let load = LoadSpec {
         name: "crate".to_string(),
         mass: 0.01,
@@ -117,19 +117,10 @@ fn pair_world() -> WorldSpec {
         length: 0.5,
         law,
     };
-    WorldSpec {
-        vehicles: vec![
-            Vehicle {
-                name: "left".to_string(),
-                run: run.clone(),
-            },
-            Vehicle {
-                name: "right, rear".to_string(),
-                run,
-            },
-        ],
-        loads: vec![load],
-        cables: vec![
+    WorldSpec::of_runs(
+        &[("left", run.clone()), ("right, rear", run)],
+        vec![load],
+        vec![
             cable("left-crate", 0, Cable::Inextensible),
             cable(
                 "right-crate",
@@ -140,7 +131,7 @@ fn pair_world() -> WorldSpec {
                 },
             ),
         ],
-    }
+    )
 }
 
 fn pair_sample(k: u64) -> WorldSample {
@@ -299,7 +290,7 @@ fn environment_columns_follow_only_where_their_part_is_on_and_read_back_exactly(
     ];
     for (what, env) in parts {
         let mut world = hover_world();
-        world.vehicles[0].run.environment = env.clone();
+        world.set_environment(0, env.clone());
         let mut s = sample(None);
         s.environment = Some(environment_sample(3));
         let (_, records) = written(&world, &single(&[s]));
@@ -348,7 +339,7 @@ fn environment_columns_follow_only_where_their_part_is_on_and_read_back_exactly(
 #[test]
 fn a_world_s_vehicle_rows_carry_the_environment_columns_and_its_loads_leave_them_empty() {
     let mut world = pair_world();
-    world.vehicles[1].run.environment = environment();
+    world.set_environment(1, environment());
     let mut samples: Vec<WorldSample> = (0..2).map(pair_sample).collect();
     for (k, s) in samples.iter_mut().enumerate() {
         s.vehicles[1].environment = Some(environment_sample(k as u64));

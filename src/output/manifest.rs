@@ -284,11 +284,8 @@ mod tests {
     fn a_single_drone_has_no_world_entries_and_a_world_lists_its_bodies_and_cables() {
         let mut world = Scenario::built_in("hover").unwrap().unwrap().world;
         assert_eq!(WorldManifest::of(&world), None);
-        let run = world.vehicles[0].run.clone();
-        world.vehicles.push(Vehicle {
-            name: "second".to_string(),
-            run,
-        });
+        let second = Vehicle::new("second", &world.run(0));
+        world.vehicles.push(second);
         world.loads.push(LoadSpec {
             name: "crate".to_string(),
             mass: 0.01,

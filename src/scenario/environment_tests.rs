@@ -108,11 +108,11 @@ fn a_world_shares_its_ground_and_a_vehicle_may_replace_the_drag() {
          [[vehicle]]\nname = \"b\"\n[vehicle.initial]\nposition = [1, 0, 0]\n",
     )
     .unwrap();
-    let (a, b) = (&s.world.vehicles[0].run, &s.world.vehicles[1].run);
-    assert_eq!(a.environment.ground, b.environment.ground);
-    assert_eq!(a.environment.drag.unwrap().body_linear, [1.0; 3]);
-    assert_eq!(a.environment.drag.unwrap().rotor_inplane, 0.0);
-    assert_eq!(b.environment.drag, Some(Drag::CRAZYFLIE_ROTORS));
+    let (a, b) = (&s.world.vehicles[0], &s.world.vehicles[1]);
+    assert_eq!(s.world.ground.unwrap().height, 0.5);
+    assert_eq!(a.drag.unwrap().body_linear, [1.0; 3]);
+    assert_eq!(a.drag.unwrap().rotor_inplane, 0.0);
+    assert_eq!(b.drag, Some(Drag::CRAZYFLIE_ROTORS));
 }
 
 #[test]

@@ -17,8 +17,8 @@ use super::limits;
 use super::text;
 use super::values::quote;
 use crate::sim::WorldSpec;
-use crate::sim::run::RunSpec;
 use crate::sim::cable::Cable;
+use crate::sim::run::RunSpec;
 use crate::sim::world::{CableSpec, LoadSpec, MAX_CABLES, MAX_LOADS, MAX_VEHICLES, Vehicle};
 
 /// Most names listed in an error about a name that is not there.

@@ -348,7 +348,7 @@ mod tests {
         // No file reaches this (the reader bounds the rates): a body rate
         // whose gyroscopic term overflows makes the state non-finite.
         let mut scenario = Scenario::built_in("tumble").unwrap().unwrap();
-        scenario.spec_mut().initial.body_rate = Vector3::new(1e200, 2e200, 3e200);
+        scenario.world.vehicles[0].initial.body_rate = Vector3::new(1e200, 2e200, 3e200);
         let outcome = run_case(4, vec![Value::Float(1.0)], &scenario, None)
             .unwrap()
             .unwrap();

@@ -349,7 +349,7 @@ fn open_loop_runs_are_bit_for_bit_the_recorded_ones() {
             let spec = RunSpec {
                 integrator,
                 duration: 1.0,
-                ..built_in(name).spec().clone()
+                ..built_in(name).spec()
             };
             found.push(format!(
                 "{name}/{integrator}: {:016x}",

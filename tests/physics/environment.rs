@@ -326,17 +326,17 @@ fn with_a_controller_a_lost_rotor_is_mixed_for_as_if_healthy_and_it_falls() {
 fn a_solo_vehicle_with_an_environment_flies_in_a_world_as_it_flies_alone() {
     // A vehicle in no cable runs its own Simulation, environment and all
     // (vehicles joined by cables: `world_environment.rs`).
-    use super::world::vehicle;
+    use super::world::{Parts, vehicle};
     use quadframe::sim::WorldSimulation;
-    use quadframe::sim::world::WorldSpec;
     let mut solo = vehicle("s", State::at_rest(), [0.0; 4], 1e-3, 50);
     solo.run.environment.ground = ground(1.0);
     solo.run.duration = 1.0;
-    let lone = WorldSpec {
+    let lone = Parts {
         vehicles: vec![solo.clone()],
         loads: vec![],
         cables: vec![],
-    };
+    }
+    .world();
     let out: Vec<_> = WorldSimulation::new(&lone).map(Result::unwrap).collect();
     let alone = samples(&solo.run);
     assert_eq!(out.last().unwrap().first(), alone.last().unwrap());

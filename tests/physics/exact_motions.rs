@@ -13,7 +13,7 @@ fn the_built_ins_get_the_laws_of_their_physics() {
     // The exact solution is found from a spec's physics, not its name: the
     // files must state the physics they claim in their comments.
     let law = |n| {
-        let e = ExactSolution::of(built_in(n).spec());
+        let e = ExactSolution::of(&built_in(n).spec());
         (e.position_law(), e.attitude_law())
     };
     let spin_e3 = Some("spin about body e3 under constant torque");
@@ -37,7 +37,7 @@ fn free_fall_while_tumbling_is_a_parabola() {
     for integrator in [Integrator::Rkmk4, Integrator::Lgvi] {
         let spec = RunSpec {
             integrator,
-            ..(*spec).clone()
+            ..spec.clone()
         };
         let run = samples(&spec);
         assert_eq!(run.len() as u64, spec.sample_count());
@@ -60,7 +60,7 @@ fn hover_at_exact_speed_holds_everything_still() {
     let scenario = built_in("hover");
     let params = scenario.spec().params;
     assert!((scenario.spec().rotors.rpm_at(0.0)[0] - params.hover_rpm()).abs() < 1e-9);
-    for s in samples(scenario.spec()) {
+    for s in samples(&scenario.spec()) {
         assert!((s.state.position - scenario.spec().initial.position).norm() < 1e-12);
         assert!(s.state.velocity.norm() < 1e-12);
         assert_eq!(s.state.rotation, Matrix3::identity());
@@ -78,7 +78,7 @@ fn balanced_ascent_climbs_at_constant_acceleration_without_rotating() {
     let omega = spec.rotors.rpm_at(0.0)[0];
     let zddot = p.gravity - 4.0 * p.thrust_coefficient * omega * omega / p.mass;
     assert!(zddot < -2.0, "the scenario must climb: {zddot}");
-    for s in samples(spec) {
+    for s in samples(&spec) {
         let z = spec.initial.position.z + 0.5 * zddot * s.t * s.t;
         assert!((s.state.position.z - z).abs() < 1e-12, "t={}", s.t);
         assert_eq!(s.state.position.x, 0.0);

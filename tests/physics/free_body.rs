@@ -220,7 +220,7 @@ fn intermediate_axis_flip_has_the_elliptic_period() {
     let spec = RunSpec {
         fps: 2000,
         duration: 2.2 * expected,
-        ..scenario.spec().clone()
+        ..scenario.spec()
     };
     let run = samples(&spec);
     let rising: Vec<f64> = run
@@ -240,7 +240,7 @@ fn intermediate_axis_flip_has_the_elliptic_period() {
     // The built-in, run as it is, shows a whole flip: w2 turns over to
     // near -w2(0) and comes back past +0.9 w2(0) within its own duration.
     let w20 = scenario.spec().initial.body_rate.y;
-    let own = samples(scenario.spec());
+    let own = samples(&scenario.spec());
     let over = own.iter().position(|s| s.state.body_rate.y < -0.9 * w20);
     let back = over.and_then(|k| {
         own[k..]

@@ -231,7 +231,7 @@ fn the_relaxed_hover_built_in_starts_in_the_exact_steady_state() {
     assert_eq!(spec.environment.health, Some(hover.health()));
     assert!(spec.controller.is_none());
     let w0 = hover.body_rate();
-    for s in samples(spec) {
+    for s in samples(&spec) {
         assert!((s.state.body_rate - w0).amax() < 1e-9, "t={}", s.t);
         assert!((s.state.position.z - start.z).abs() < 1e-9, "t={}", s.t);
     }

@@ -8,7 +8,7 @@ use quadframe::sim::cable::Cable;
 use quadframe::sim::control::{ClosedLoop, Reference};
 use quadframe::sim::elliptic::complete_k;
 use quadframe::sim::run::RunSpec;
-use quadframe::sim::world::{CableSpec, LoadSpec, RigError, Vehicle, WorldSample, WorldSpec};
+use quadframe::sim::world::{CableSpec, LoadSpec, RigError, WorldSample, WorldSpec};
 use quadframe::sim::{Integrator, SimError, State, VehicleParams, WorldSimulation};
 
 use super::{samples, spec_with};
@@ -24,9 +24,32 @@ pub(crate) fn rpm_for(thrust: f64) -> [f64; 4] {
     [(thrust / (4.0 * params.thrust_coefficient)).sqrt(); 4]
 }
 
+/// A vehicle of a test world: its name and the run it flies, as if alone.
+#[derive(Debug, Clone)]
+pub(crate) struct Drone {
+    pub name: String,
+    pub run: RunSpec,
+}
+
+/// The bodies and cables of a test world.
+pub(crate) struct Parts {
+    pub vehicles: Vec<Drone>,
+    pub loads: Vec<LoadSpec>,
+    pub cables: Vec<CableSpec>,
+}
+
+impl Parts {
+    /// The world of these parts: its timing, gravity, ground and wind the
+    /// first vehicle's run's.
+    pub(crate) fn world(self) -> WorldSpec {
+        let runs: Vec<_> = self.vehicles.into_iter().map(|d| (d.name, d.run)).collect();
+        WorldSpec::of_runs(&runs, self.loads, self.cables)
+    }
+}
+
 /// A vehicle at `initial` on constant `rotors`, dt and fps as given.
-pub(crate) fn vehicle(name: &str, initial: State, rotors: [f64; 4], dt: f64, fps: u32) -> Vehicle {
-    Vehicle {
+pub(crate) fn vehicle(name: &str, initial: State, rotors: [f64; 4], dt: f64, fps: u32) -> Drone {
+    Drone {
         name: name.to_string(),
         run: RunSpec {
             dt,
@@ -119,7 +142,7 @@ pub(crate) fn crossings(t: &[f64], y: &[f64], dy: &[f64]) -> Vec<f64> {
 fn hanging_load_at_hover_holds_tension_ml_g_and_nothing_moves() {
     // Thrust (mQ + mL) g, cable vertical, all at rest: T = mL g, and every
     // body stays put (roundoff of the thrust, ~1e-16 relative, over 2 s).
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: vec![vehicle(
             "d",
             at(Vector3::zeros()),
@@ -129,7 +152,8 @@ fn hanging_load_at_hover_holds_tension_ml_g_and_nothing_moves() {
         )],
         loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L), Vector3::zeros())],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
-    };
+    }
+    .world();
     let (out, sim) = world_samples(&world);
     let mut worst = (0.0f64, 0.0f64);
     for s in &out {
@@ -164,11 +188,12 @@ fn pendulum_swings_with_the_elliptic_period_and_the_centre_of_mass_stays() {
         1000,
     );
     drone.run.duration = 3.7;
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: vec![drone],
         loads: vec![load("m", ML, r0, Vector3::zeros())],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
-    };
+    }
+    .world();
     let (out, sim) = world_samples(&world);
     let (mut t, mut phi, mut dphi) = (Vec::new(), Vec::new(), Vec::new());
     let com = |s: &WorldSample| {
@@ -229,14 +254,15 @@ fn pair_of_drones_holds_one_load_at_the_exact_tensions() {
         let n = Vector3::new(0.0, 0.0, MQ * G) + q * tension;
         vehicles.push(vehicle(name, tilted(p, n), rpm_for(n.norm()), 1e-3, 50));
     }
-    let world = WorldSpec {
+    let world = Parts {
         vehicles,
         loads: vec![load("m", ML, load_at, Vector3::zeros())],
         cables: vec![
             cable(0, 0, L, Cable::Inextensible),
             cable(1, 0, L, Cable::Inextensible),
         ],
-    };
+    }
+    .world();
     let (out, _) = world_samples(&world);
     let mut worst = (0.0f64, 0.0f64);
     for s in &out {
@@ -265,7 +291,7 @@ fn two_loads_under_one_drone_hang_at_their_own_weights() {
     // The tensions are coupled through the drone (A has 1/mQ off the
     // diagonal); the solve must still give T_j = mL_j g.
     let (m2, l2) = (0.005, 0.3);
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: vec![vehicle(
             "d",
             at(Vector3::zeros()),
@@ -281,7 +307,8 @@ fn two_loads_under_one_drone_hang_at_their_own_weights() {
             cable(0, 0, L, Cable::Inextensible),
             cable(0, 1, l2, Cable::Inextensible),
         ],
-    };
+    }
+    .world();
     let (out, _) = world_samples(&world);
     for s in &out {
         for (c, m) in s.cables.iter().zip([ML, m2]) {
@@ -309,7 +336,7 @@ fn controller_carrying_a_load_holds_its_reference_and_the_load_weight() {
     };
     let mut drone = vehicle("d", at(hold), [0.0; 4], 1e-3, 50);
     drone.run.controller = Some(ClosedLoop::with_defaults(&params, reference));
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: vec![drone],
         loads: vec![load(
             "m",
@@ -318,7 +345,8 @@ fn controller_carrying_a_load_holds_its_reference_and_the_load_weight() {
             Vector3::zeros(),
         )],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
-    };
+    }
+    .world();
     let (out, _) = world_samples(&world);
     let last = out.last().unwrap();
     let sag = (last.vehicles[0].state.position - hold).norm();
@@ -348,18 +376,19 @@ fn independent_drones_fly_bit_for_bit_as_each_alone() {
         spec_with(at(Vector3::new(1.0, 2.0, -3.0)), [14_480.0; 4], heavy),
         spec_with(State::at_rest(), [0.0; 4], VehicleParams::default()),
     ];
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: runs
             .iter()
             .enumerate()
-            .map(|(i, run)| Vehicle {
+            .map(|(i, run)| Drone {
                 name: format!("v{i}"),
                 run: run.clone(),
             })
             .collect(),
         loads: Vec::new(),
         cables: Vec::new(),
-    };
+    }
+    .world();
     let (out, _) = world_samples(&world);
     for (i, run) in runs.iter().enumerate() {
         let alone = samples(run);
@@ -376,11 +405,12 @@ fn rig_on_another_integrator_is_refused_as_the_first_item() {
     // is the one the run yields.
     let mut drone = vehicle("d", at(Vector3::zeros()), rpm_for((MQ + ML) * G), 1e-3, 50);
     drone.run.integrator = Integrator::LieEuler;
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: vec![drone],
         loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L), Vector3::zeros())],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
-    };
+    }
+    .world();
     let expected = RigError::Integrator {
         vehicle: "d".to_string(),
         integrator: Integrator::LieEuler,

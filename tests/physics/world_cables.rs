@@ -8,7 +8,9 @@ use quadframe::sim::cable::Cable;
 use quadframe::sim::world::{WorldSample, WorldSpec, energy};
 use quadframe::sim::{State, VehicleParams};
 
-use super::world::{G, L, ML, MQ, at, cable, crossings, load, rpm_for, vehicle, world_samples};
+use super::world::{
+    G, L, ML, MQ, Parts, at, cable, crossings, load, rpm_for, vehicle, world_samples,
+};
 
 #[test]
 fn spinning_pair_with_rotors_off_keeps_energy_momentum_and_its_tension() {
@@ -30,7 +32,7 @@ fn spinning_pair_with_rotors_off_keeps_energy_momentum_and_its_tension() {
         gravity: 0.0,
         ..VehicleParams::default()
     };
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: vec![v],
         loads: vec![load(
             "m",
@@ -39,7 +41,8 @@ fn spinning_pair_with_rotors_off_keeps_energy_momentum_and_its_tension() {
             drift + relative * (MQ / m),
         )],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
-    };
+    }
+    .world();
     let (out, sim) = world_samples(&world);
     let mu = MQ * ML / m;
     let tension = mu * relative.norm_squared() / L;
@@ -85,11 +88,12 @@ fn dropped_load_jerks_taut_at_the_closed_form_instant_and_loses_the_formula() {
     let d = 0.3;
     let mut drone = vehicle("d", at(Vector3::zeros()), rpm_for(MQ * G), 1e-3, 100);
     drone.run.duration = 1.0;
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: vec![drone],
         loads: vec![load("m", ML, Vector3::new(d, 0.0, 0.0), Vector3::zeros())],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
-    };
+    }
+    .world();
     let (out, sim) = world_samples(&world);
     let stats = sim.world_stats();
     let t_star = (2.0 * (L * L - d * d).sqrt() / G).sqrt();
@@ -135,7 +139,7 @@ fn elastic(stiffness: f64, stretch: f64, duration: f64) -> (WorldSpec, Vec<World
         stiffness,
         damping: 0.0,
     };
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: vec![drone],
         loads: vec![load(
             "m",
@@ -144,7 +148,8 @@ fn elastic(stiffness: f64, stretch: f64, duration: f64) -> (WorldSpec, Vec<World
             Vector3::zeros(),
         )],
         cables: vec![cable(0, 0, L, law)],
-    };
+    }
+    .world();
     let (out, _) = world_samples(&world);
     (world, out)
 }
@@ -237,7 +242,7 @@ fn whirled_load_goes_slack_where_the_tension_falls_to_zero_at_120_degrees() {
     };
     let mut v = vehicle("d", drone, rpm_for(m * G), 1e-3, 1000);
     v.run.duration = 1.5;
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: vec![v],
         loads: vec![load(
             "m",
@@ -246,7 +251,8 @@ fn whirled_load_goes_slack_where_the_tension_falls_to_zero_at_120_degrees() {
             vr * (MQ / m),
         )],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
-    };
+    }
+    .world();
     let (out, sim) = world_samples(&world);
     let stats = sim.world_stats();
     let t_slack = stats.first_event.expect("the cable goes slack");
@@ -306,14 +312,15 @@ fn load_dropped_between_two_drones_jerks_both_cables_taut_in_one_joint_impulse()
         v.run.duration = 0.5;
         vehicles.push(v);
     }
-    let world = WorldSpec {
+    let world = Parts {
         vehicles,
         loads: vec![load("m", ML, Vector3::zeros(), Vector3::zeros())],
         cables: vec![
             cable(0, 0, L, Cable::Inextensible),
             cable(1, 0, L, Cable::Inextensible),
         ],
-    };
+    }
+    .world();
     let (out, sim) = world_samples(&world);
     let stats = sim.world_stats();
     let t_star = (2.0 * depth / G).sqrt();
@@ -364,11 +371,12 @@ fn rotors_cut_inside_a_step_drop_the_rig_from_that_instant() {
             rpm: [0.0; 4],
         },
     ]);
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: vec![drone],
         loads: vec![load("m", ML, Vector3::new(0.0, 0.0, L), Vector3::zeros())],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
-    };
+    }
+    .world();
     let (out, _) = world_samples(&world);
     let mut worst = 0.0f64;
     for s in &out {

@@ -6,10 +6,9 @@ use nalgebra::Vector3;
 use quadframe::sim::cable::Cable;
 use quadframe::sim::control::motor::MotorLag;
 use quadframe::sim::control::{ClosedLoop, ControlRate, Reference};
-use quadframe::sim::world::WorldSpec;
 use quadframe::sim::{VehicleParams, WorldSimulation};
 
-use super::world::{G, L, ML, at, cable, load, vehicle, world_samples};
+use super::world::{G, L, ML, Parts, at, cable, load, vehicle, world_samples};
 
 fn holding(position: Vector3<f64>, rate: ControlRate, motor: MotorLag) -> ClosedLoop {
     let reference = Reference::Setpoint { position, yaw: 0.0 };
@@ -33,7 +32,7 @@ fn rig_of_two_controller_rates_steps_on_their_lcm_and_updates_each_on_time() {
         v.run.controller = Some(holding(p, ControlRate::Hz(rate), MotorLag::INSTANT));
         vehicles.push(v);
     }
-    let world = WorldSpec {
+    let world = Parts {
         vehicles,
         loads: vec![load(
             "m",
@@ -45,7 +44,8 @@ fn rig_of_two_controller_rates_steps_on_their_lcm_and_updates_each_on_time() {
             cable(0, 0, L, Cable::Inextensible),
             cable(1, 0, L, Cable::Inextensible),
         ],
-    };
+    }
+    .world();
     world.check_rigs().unwrap();
     let (out, sim) = world_samples(&world);
     assert_eq!(sim.step_size(), 1.0 / 2000.0);
@@ -74,7 +74,7 @@ fn pair_of_controlled_drones_holds_its_references_against_the_cables_pull() {
         v.run.controller = Some(holding(p, ControlRate::Hz(500), MotorLag::INSTANT));
         vehicles.push(v);
     }
-    let world = WorldSpec {
+    let world = Parts {
         vehicles,
         loads: vec![load(
             "m",
@@ -86,7 +86,8 @@ fn pair_of_controlled_drones_holds_its_references_against_the_cables_pull() {
             cable(0, 0, L, Cable::Inextensible),
             cable(1, 0, L, Cable::Inextensible),
         ],
-    };
+    }
+    .world();
     let (out, _) = world_samples(&world);
     let last = out.last().unwrap();
     let tension = ML * G * L / (2.0 * 0.4);
@@ -119,7 +120,7 @@ fn every_kind_of_loop_holds_a_hanging_load_without_sagging() {
     ] {
         let mut drone = vehicle("d", at(hold), [0.0; 4], 1e-3, 50);
         drone.run.controller = Some(holding(hold, rate, motor));
-        let world = WorldSpec {
+        let world = Parts {
             vehicles: vec![drone],
             loads: vec![load(
                 "m",
@@ -128,7 +129,8 @@ fn every_kind_of_loop_holds_a_hanging_load_without_sagging() {
                 Vector3::zeros(),
             )],
             cables: vec![cable(0, 0, L, Cable::Inextensible)],
-        };
+        }
+        .world();
         let mut sim = WorldSimulation::new(&world);
         let last = sim.by_ref().last().unwrap().unwrap();
         let sag = (last.vehicles[0].state.position - hold).norm();
@@ -155,11 +157,12 @@ fn controlled_drone_stays_near_its_reference_and_the_swing_under_it_decays() {
     drone.run.duration = 10.0;
     drone.run.controller = Some(holding(hold, ControlRate::Hz(500), MotorLag::INSTANT));
     let start = hold + Vector3::new(phi0.sin(), 0.0, phi0.cos()) * L;
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: vec![drone],
         loads: vec![load("m", ML, start, Vector3::zeros())],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
-    };
+    }
+    .world();
     let (out, _) = world_samples(&world);
     let (mut wander, mut late) = (0.0f64, 0.0f64);
     for s in &out {
@@ -195,7 +198,7 @@ fn controlled_drone_with_a_bouncing_elastic_load_stays_near_its_reference() {
         stiffness: 20.0,
         damping: 0.05,
     };
-    let world = WorldSpec {
+    let world = Parts {
         vehicles: vec![drone],
         loads: vec![load(
             "m",
@@ -204,7 +207,8 @@ fn controlled_drone_with_a_bouncing_elastic_load_stays_near_its_reference() {
             Vector3::zeros(),
         )],
         cables: vec![cable(0, 0, L, law)],
-    };
+    }
+    .world();
     let (out, sim) = world_samples(&world);
     let wander = out
         .iter()

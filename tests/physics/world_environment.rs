@@ -20,14 +20,14 @@ use quadframe::sim::world::{CableSample, LoadSample, WorldSpec};
 use quadframe::sim::{State, VehicleParams, WorldSample};
 
 use super::environment::ground;
-use super::world::{G, L, ML, MQ, at, cable, load, rpm_for, vehicle, world_samples};
+use super::world::{G, L, ML, MQ, Parts, at, cable, load, rpm_for, vehicle, world_samples};
 
 /// A drone at the origin with a load hanging `phi` rad north of vertical
 /// on a taut inextensible cable of length L, for `duration` s.
 fn slung(rotors: [f64; 4], phi: f64, duration: f64) -> WorldSpec {
     let mut drone = vehicle("d", at(Vector3::zeros()), rotors, 1e-3, 50);
     drone.run.duration = duration;
-    WorldSpec {
+    Parts {
         vehicles: vec![drone],
         loads: vec![load(
             "m",
@@ -37,6 +37,7 @@ fn slung(rotors: [f64; 4], phi: f64, duration: f64) -> WorldSpec {
         )],
         cables: vec![cable(0, 0, L, Cable::Inextensible)],
     }
+    .world()
 }
 
 /// The bodies and cables of one sample.
@@ -75,7 +76,7 @@ fn a_rig_whose_environment_changes_nothing_is_the_plain_rig_bit_for_bit() {
     };
     let open = slung(rpm_for((MQ + ML) * G), 10f64.to_radians(), 1.0);
     let mut held = slung([0.0; 4], 10f64.to_radians(), 1.0);
-    held.vehicles[0].run.controller = Some(ClosedLoop::with_defaults(
+    held.vehicles[0].controller = Some(ClosedLoop::with_defaults(
         &params,
         Reference::Setpoint {
             position: Vector3::zeros(),
@@ -85,13 +86,13 @@ fn a_rig_whose_environment_changes_nothing_is_the_plain_rig_bit_for_bit() {
     for plain in [open, held] {
         let (today, _) = world_samples(&plain);
         let mut with = plain.clone();
-        with.vehicles[0].run.environment = nothing.clone();
+        with.set_environment(0, nothing.clone());
         let (through, _) = world_samples(&with);
         assert_eq!(motion(&through), motion(&today));
         assert!(through[0].vehicles[0].environment.is_some());
         assert!(today[0].vehicles[0].environment.is_none());
         let mut lost = plain.clone();
-        lost.vehicles[0].run.environment.health = Some(RotorHealth::rotor_lost_at(2, 0.5).unwrap());
+        lost.vehicles[0].health = Some(RotorHealth::rotor_lost_at(2, 0.5).unwrap());
         let (lost, sim) = world_samples(&lost);
         // Up to the loss at 0.5 s (sample 25) the same; the tension shown
         // at 0.5 s is already under the wrench in force from then on.
@@ -125,15 +126,14 @@ fn a_load_hanging_in_a_steady_wind_leans_at_atan_of_its_drag_over_its_weight() {
     let drag_force: f64 = (c_lin + c_quad * wind) * wind;
     let exact = (drag_force / (ML * G)).atan();
     let mut spec = slung([0.0; 4], exact, 20.0);
-    let drone = &mut spec.vehicles[0].run;
-    drone.controller = Some(ClosedLoop::with_defaults(
+    spec.vehicles[0].controller = Some(ClosedLoop::with_defaults(
         &params,
         Reference::Setpoint {
             position: Vector3::zeros(),
             yaw: 0.0,
         },
     ));
-    drone.environment = Environment {
+    let environment = Environment {
         drag: Some(Drag {
             body_linear: [c_lin; 3],
             body_quadratic: [c_quad; 3],
@@ -145,6 +145,7 @@ fn a_load_hanging_in_a_steady_wind_leans_at_atan_of_its_drag_over_its_weight() {
         }),
         ..Environment::default()
     };
+    spec.set_environment(0, environment);
     let (samples, _) = world_samples(&spec);
     let last = samples.last().unwrap();
     let (drone, weight) = (&last.vehicles[0].state, &last.loads[0]);
@@ -182,7 +183,7 @@ fn a_drone_and_its_load_landing_rest_on_the_ground_with_their_whole_weight() {
     drone.run.duration = 3.0;
     drone.run.environment.ground = ground(ground_z);
     let length = 0.6;
-    let spec = WorldSpec {
+    let spec = Parts {
         vehicles: vec![drone],
         loads: vec![load(
             "m",
@@ -191,7 +192,8 @@ fn a_drone_and_its_load_landing_rest_on_the_ground_with_their_whole_weight() {
             Vector3::zeros(),
         )],
         cables: vec![cable(0, 0, length, Cable::Inextensible)],
-    };
+    }
+    .world();
     let (samples, sim) = world_samples(&spec);
     let last = samples.last().unwrap();
     let drone = &last.vehicles[0];

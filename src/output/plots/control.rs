@@ -390,8 +390,8 @@ mod step_tests {
         // (60 Hz) see at most 20,987 rpm.
         let scenario = Scenario::built_in("slung-jerk").unwrap().unwrap();
         let mut world = scenario.world.clone();
-        world.vehicles[0].run.duration = 1.0;
-        let run = world.first();
+        world.timing.duration = 1.0;
+        let run = &world.run(0);
         let setup = ControlSetup::of(run).unwrap();
         let mut series = ControlSeries::new(setup, run.sample_count(), run.fps);
         let mut simulation = crate::sim::WorldSimulation::new(&world);

@@ -408,8 +408,8 @@ mod tests {
     #[test]
     fn nan_values_are_dropped_and_reported_not_plotted() {
         let scenario = Scenario::built_in("spin").unwrap().unwrap();
-        let mut plots = TimeSeries::new(SeriesSetup::of(&scenario.name, scenario.spec()));
-        let samples: Vec<Sample> = Simulation::new(scenario.spec())
+        let mut plots = TimeSeries::new(SeriesSetup::of(&scenario.name, &scenario.spec()));
+        let samples: Vec<Sample> = Simulation::new(&scenario.spec())
             .take(10)
             .map(Result::unwrap)
             .collect();

@@ -16,17 +16,14 @@ fn built_in(name: &str) -> WorldSpec {
 /// load 0.5 m below the first on a cable of `law`.
 fn slung(name: &str, law: Cable) -> WorldSpec {
     let mut world = built_in(name);
-    let mut run = world.vehicles[0].run.clone();
-    run.initial.position.y += 1.0;
-    world.vehicles.push(Vehicle {
-        name: "second".to_string(),
-        run,
-    });
+    let mut second = Vehicle::new("second", &world.run(0));
+    second.initial.position.y += 1.0;
+    world.vehicles.push(second);
     world.loads.push(LoadSpec {
         name: "crate".to_string(),
         mass: 0.01,
         radius: 0.02,
-        position: world.vehicles[0].run.initial.position + Vector3::new(0.0, 0.0, 0.5),
+        position: world.vehicles[0].initial.position + Vector3::new(0.0, 0.0, 0.5),
         velocity: Vector3::zeros(),
     });
     world.cables.push(CableSpec {
@@ -103,10 +100,8 @@ fn energy_is_conserved_only_with_every_rotor_off_and_no_damping_and_momentum_als
 /// rest where they start, spinning, the load swung `phi(t)` about the
 /// first along north, the cable taut where `taut(t)` with tension `2 t`.
 fn swinging(world: &WorldSpec, k: u64, phi: f64, taut: bool) -> WorldSample {
-    let vehicles: Vec<Sample> = world
-        .vehicles
-        .iter()
-        .map(|v| Simulation::new(&v.run).next().unwrap().unwrap())
+    let vehicles: Vec<Sample> = (0..world.vehicles.len())
+        .map(|i| Simulation::new(&world.run(i)).next().unwrap().unwrap())
         .collect();
     let t = k as f64 / 60.0;
     let top = vehicles[0].state.position;
@@ -208,10 +203,10 @@ fn a_drift_is_relative_to_the_sum_of_the_magnitudes_of_its_terms() {
     second.loads[0].position.z += 1e-3;
     series.push(&first);
     series.push(&second);
-    let (mq, ml, g) = (world.vehicles[0].run.params.mass, 0.01, world.gravity());
+    let (mq, ml, g) = (world.vehicles[0].params.mass, 0.01, world.gravity);
     let mut sum = 0.0;
     for (v, s) in world.vehicles.iter().zip(&first.vehicles) {
-        let model = Model::new(v.run.params);
+        let model = Model::new(v.params);
         sum += 0.5 * mq * s.state.velocity.norm_squared()
             + model.rotational_energy(&s.state)
             + (mq * g * s.state.position.z).abs();
@@ -260,9 +255,8 @@ fn slung_jerks_tension_peak_between_two_samples_is_in_the_tension_figure() {
     // The jerk lasts less than a sample interval (1/60 s); the figure
     // takes every step of the rig (1500 Hz), so its peak is the steps'.
     let mut world = built_in("slung-jerk");
-    world.vehicles[0].run.duration = 1.0;
-    let run = world.first();
-    let (n, fps) = (run.sample_count(), run.fps);
+    world.timing.duration = 1.0;
+    let (n, fps) = (world.sample_count(), world.timing.fps);
     let mut series = WorldSeries::new(WorldSetup::of(&world).unwrap(), n, fps);
     let mut feed_largest = vec![0.0];
     let mut sample_largest: f64 = 0.0;
@@ -295,7 +289,7 @@ fn slung_jerks_tension_peak_between_two_samples_is_in_the_tension_figure() {
     // tension agrees (a sample's tension is under the command in force
     // from it, a step's under the one before: 0.03 % apart here).
     let mut every_step = world.clone();
-    every_step.vehicles[0].run.fps = 1500;
+    every_step.timing.fps = 1500;
     let fine = crate::sim::WorldSimulation::new(&every_step);
     assert_eq!(fine.step_size(), simulation.step_size());
     let fine_largest = fine
@@ -339,11 +333,11 @@ fn a_world_told_every_step_yields_the_same_samples_bit_for_bit() {
         "slung-elastic",
     ] {
         let mut world = Scenario::built_in(name).unwrap().unwrap().world;
-        world.set_duration(0.5);
+        world.timing.duration = 0.5;
         worlds.push((name, world));
     }
     let mut continuous = worlds[4].1.clone();
-    if let Some(c) = continuous.vehicles[0].run.controller.as_mut() {
+    if let Some(c) = continuous.vehicles[0].controller.as_mut() {
         c.rate = crate::sim::control::ControlRate::Continuous;
     }
     worlds.push(("slung-jerk continuous", continuous));

@@ -206,8 +206,8 @@ impl WorldSpec {
 
     /// A world of the vehicles that fly `runs` (each named), `loads` and
     /// `cables`: its timing, gravity, ground and wind are the first run's.
-    pub fn of_runs(
-        runs: &[(&str, RunSpec)],
+    pub fn of_runs<N: AsRef<str>>(
+        runs: &[(N, RunSpec)],
         loads: Vec<LoadSpec>,
         cables: Vec<CableSpec>,
     ) -> Self {
@@ -222,7 +222,10 @@ impl WorldSpec {
             gravity: first.params.gravity,
             ground: first.environment.ground,
             wind: first.environment.wind.clone(),
-            vehicles: runs.iter().map(|(n, r)| Vehicle::new(n, r)).collect(),
+            vehicles: runs
+                .iter()
+                .map(|(n, r)| Vehicle::new(n.as_ref(), r))
+                .collect(),
             loads,
             cables,
         }
@@ -248,6 +251,16 @@ impl WorldSpec {
                 health: v.health.clone(),
             },
         }
+    }
+
+    /// Give vehicle `i` the parts of `environment` that are its own (drag,
+    /// ground effect, rotor health), and the world its ground and wind.
+    pub fn set_environment(&mut self, i: usize, environment: Environment) {
+        (self.ground, self.wind) = (environment.ground, environment.wind);
+        let v = &mut self.vehicles[i];
+        v.ground_effect = environment.ground_effect;
+        v.drag = environment.drag;
+        v.health = environment.health;
     }
 
     /// Vehicle `i`'s parameters, in the world's gravity.

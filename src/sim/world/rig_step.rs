@@ -85,6 +85,28 @@ impl Rig {
         self.now_offset = h;
     }
 
+    /// The cables' tensions at `now`, under the forcings of the step in
+    /// force at its offset `now_offset` into it: what a controller is told
+    /// of its cables and what a watched step reports.
+    pub(super) fn tensions_now(&mut self) -> [f64; MAX_CABLES_PER_RIG] {
+        self.tensions(false, 0.0, self.now_offset)
+    }
+
+    /// The cables' tensions at `trial` (else `now`), under the drive from
+    /// offset `a` into the step, `offset` s after it. Only the solve's
+    /// buffers change.
+    fn tensions(&mut self, trial: bool, a: f64, offset: f64) -> [f64; MAX_CABLES_PER_RIG] {
+        let frame = Frame {
+            models: &self.models,
+            load_masses: &self.load_masses,
+            links: &self.links,
+            gravity: self.gravity,
+        };
+        let state = if trial { &self.trial } else { &self.now };
+        let mut drive = self.drive.at(a, false);
+        self.scratch.tensions_at(&frame, state, &mut drive, offset)
+    }
+
     /// Tell each controller whose law reads it at global step index `n`
     /// the cables' force on its vehicle now, `sum T q` under the wrenches
     /// in force (the command held until this update).
@@ -93,17 +115,7 @@ impl Rig {
         if !self.drive.flights.iter().any(wants) {
             return;
         }
-        let frame = Frame {
-            models: &self.models,
-            load_masses: &self.load_masses,
-            links: &self.links,
-            gravity: self.gravity,
-        };
-        let offset = self.now_offset;
-        let mut drive = self.drive.at(0.0, false);
-        let tensions = self
-            .scratch
-            .tensions_at(&frame, &self.now, &mut drive, offset);
+        let tensions = self.tensions_now();
         for (i, flight) in self.drive.flights.iter_mut().enumerate() {
             let Some(flight) = flight.as_mut().filter(|f| f.wants_external(n)) else {
                 continue;
@@ -124,7 +136,7 @@ impl Rig {
 
     /// Integrate `now` by `s` from offset `a` into the step into `trial`.
     fn integrate(&mut self, a: f64, s: f64, record: bool) {
-        let frame = super::stages::Frame {
+        let frame = Frame {
             models: &self.models,
             load_masses: &self.load_masses,
             links: &self.links,
@@ -146,14 +158,7 @@ impl Rig {
     fn switching(&mut self, a: f64, s: f64, solve_tension: bool) -> Mask {
         let mut mask = [false; MAX_CABLES_PER_RIG];
         let tensions = if solve_tension {
-            let frame = super::stages::Frame {
-                models: &self.models,
-                load_masses: &self.load_masses,
-                links: &self.links,
-                gravity: self.gravity,
-            };
-            let mut drive = self.drive.at(a, false);
-            self.scratch.tensions_at(&frame, &self.trial, &mut drive, s)
+            self.tensions(true, a, s)
         } else {
             [0.0; MAX_CABLES_PER_RIG]
         };

@@ -7,7 +7,7 @@
 use nalgebra::Vector3;
 
 use super::rig::Rig;
-use super::stages::{Frame, Link};
+use super::stages::Link;
 use crate::sim::cable::{Cable, Phase};
 use crate::sim::run::StepObserver;
 use crate::sim::state::StepSample;
@@ -89,17 +89,7 @@ impl Rig {
     /// tension solve's buffers, a surroundings' sample): the run goes on
     /// as if nothing were told.
     pub(super) fn tell_step<W: StepWatch + ?Sized>(&mut self, n: u64, t: f64, watch: &mut W) {
-        let frame = Frame {
-            models: &self.models,
-            load_masses: &self.load_masses,
-            links: &self.links,
-            gravity: self.gravity,
-        };
-        let offset = self.now_offset;
-        let mut drive = self.drive.at(0.0, false);
-        let tensions = self
-            .scratch
-            .tensions_at(&frame, &self.now, &mut drive, offset);
+        let tensions = self.tensions_now();
         for (c, link) in self.links.iter().enumerate() {
             let (v, l) = (&self.now.vehicles[link.vehicle], &self.now.loads[link.load]);
             let r = l.position - v.position;
