@@ -47,7 +47,7 @@ impl Columns {
         let vehicles = (0..world.vehicles.len())
             .map(|i| Vehicle {
                 reference: world.vehicles[i].controller.is_some().then(Vec::new),
-                environment: world.has_environment(i).then(Default::default),
+                environment: (!world.run(i).environment.is_off()).then(Default::default),
                 ..Vehicle::default()
             })
             .collect();

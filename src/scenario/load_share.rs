@@ -21,7 +21,7 @@ use toml::Spanned;
 
 use super::format::FileCable;
 use crate::sim::WorldSpec;
-use crate::sim::world::{CableSpec, LoadSpec};
+use crate::sim::world::CableSpec;
 
 /// Least tension counted as pulling, relative to the weight (roundoff of
 /// the solve).
@@ -55,11 +55,10 @@ pub fn static_tensions(directions: &[Vector3<f64>], weight: f64) -> Vec<f64> {
 /// is taut: the load falls onto them).
 pub(super) fn cable_pulls(
     world: &WorldSpec,
-    loads: &[LoadSpec],
     cables: &[(&Spanned<FileCable>, CableSpec)],
 ) -> Vec<nalgebra::Vector3<f64>> {
     let mut pulls = vec![nalgebra::Vector3::zeros(); cables.len()];
-    for (j, load) in loads.iter().enumerate() {
+    for (j, load) in world.loads.iter().enumerate() {
         let mine: Vec<usize> = (0..cables.len())
             .filter(|&k| cables[k].1.load == j)
             .collect();

@@ -76,10 +76,10 @@ impl Reader<'_> {
         for (table, cable) in &cables {
             self.cable_start(table, cable, &world, &specs)?;
         }
-        self.rig_cables(world.vehicles.len(), specs.len(), &cables)?;
-        self.lift(list, &world, &specs, &cables)?;
         world.loads = specs;
-        world.cables = cables.into_iter().map(|(_, c)| c).collect();
+        world.cables = cables.iter().map(|(_, c)| c.clone()).collect();
+        self.rig_cables(&world, &cables)?;
+        self.lift(list, &world, &cables)?;
         self.rig_rules(file, list, &world, overrides)?;
         let whole = limits::world_length(&world, overrides.allow_long_run);
         self.blame_timing(file, overrides, whole)?;
@@ -198,42 +198,28 @@ impl Reader<'_> {
 
     /// Rigs (vehicles and loads joined by cables, stepped together): each
     /// of at most [`limits::MAX_CABLES_PER_RIG`] cables, named at the
-    /// cable that passes it (the physics' own checks follow, `rig_rules`).
+    /// first cable past it in the file (the physics' own checks follow,
+    /// `rig_rules`).
     fn rig_cables(
         &self,
-        nv: usize,
-        load_count: usize,
+        world: &WorldSpec,
         cables: &[(&Spanned<FileCable>, CableSpec)],
     ) -> Result<(), ScenarioError> {
-        // Union-find over the bodies: vehicles 0..nv, then the loads.
-        let mut parent: Vec<usize> = (0..nv + load_count).collect();
-        fn root(parent: &mut [usize], mut i: usize) -> usize {
-            while parent[i] != i {
-                parent[i] = parent[parent[i]];
-                i = parent[i];
-            }
-            i
-        }
-        for (_, c) in cables {
-            let (a, b) = (root(&mut parent, c.vehicle), root(&mut parent, nv + c.load));
-            parent[a.max(b)] = a.min(b);
-        }
-        let mut cables_in = vec![0usize; nv + load_count];
-        for (table, c) in cables {
-            let r = root(&mut parent, c.vehicle);
-            cables_in[r] += 1;
-            if cables_in[r] > limits::MAX_CABLES_PER_RIG {
-                return Err(self.invalid(
-                    Some(table.span()),
-                    format!(
-                        "`cable`: cable {} makes a rig (vehicles and loads joined by cables) of more than the {} cables whose tensions are solved together; split the rig",
-                        quote(&c.name),
-                        limits::MAX_CABLES_PER_RIG
-                    ),
-                ));
-            }
-        }
-        Ok(())
+        let rigs = world.rigs();
+        let past = rigs
+            .iter()
+            .filter_map(|r| r.cables.get(limits::MAX_CABLES_PER_RIG));
+        let Some(&c) = past.min() else {
+            return Ok(());
+        };
+        Err(self.invalid(
+            Some(cables[c].0.span()),
+            format!(
+                "`cable`: cable {} makes a rig (vehicles and loads joined by cables) of more than the {} cables whose tensions are solved together; split the rig",
+                quote(&cables[c].1.name),
+                limits::MAX_CABLES_PER_RIG
+            ),
+        ))
     }
 
     /// What the physics asks of a rig ([`WorldSpec::check_rigs`]): its
@@ -305,10 +291,9 @@ impl Reader<'_> {
         &self,
         list: &[Spanned<FileVehicle>],
         world: &WorldSpec,
-        loads: &[LoadSpec],
         cables: &[(&Spanned<FileCable>, CableSpec)],
     ) -> Result<(), ScenarioError> {
-        let pulls = super::load_share::cable_pulls(world, loads, cables);
+        let pulls = super::load_share::cable_pulls(world, cables);
         for (i, v) in world.vehicles.iter().enumerate() {
             let (Some(closed), Some(span)) = (
                 &v.controller,

@@ -93,14 +93,6 @@ pub struct Timing {
     pub fps: u32,
 }
 
-impl Timing {
-    /// Number of output samples, counting t = 0 (the rule of
-    /// [`RunSpec::sample_count`]).
-    pub fn sample_count(&self) -> u64 {
-        sample_count(self.duration, self.fps)
-    }
-}
-
 /// One vehicle of a world: its name and what is its own (parameters,
 /// start, rotors or controller, and the parts of the environment that act
 /// on it alone). The world's timing, gravity, ground and wind are the
@@ -279,18 +271,7 @@ impl WorldSpec {
 
     /// Number of output samples, counting t = 0.
     pub fn sample_count(&self) -> u64 {
-        self.timing.sample_count()
-    }
-
-    /// True where vehicle `i` has any part of the environment on, its own
-    /// or the world's.
-    pub fn has_environment(&self, i: usize) -> bool {
-        let v = &self.vehicles[i];
-        self.ground.is_some()
-            || self.wind.is_some()
-            || v.ground_effect.is_some()
-            || v.drag.is_some()
-            || v.health.is_some()
+        sample_count(self.timing.duration, self.timing.fps)
     }
 
     /// Names of the vehicles, in order.

@@ -131,7 +131,7 @@ impl Rig {
                     .iter()
                     .filter(|l| l.load == j)
                     .map(|l| l.vehicle)
-                    .filter(|&i| spec.has_environment(members.vehicles[i]))
+                    .filter(|&i| !spec.run(members.vehicles[i]).environment.is_off())
                     .min()
             })
             .collect();
