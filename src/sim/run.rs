@@ -1,9 +1,8 @@
 //! The sampled run: steps the integrator and yields a [`Sample`] at every
 //! output time `t = k / fps`. Every grid step is one call of the one
 //! stepping protocol ([`super::environment::hooks`]): open loop or a
-//! flight, through the environment's hooks, `()` where it is off. (Over
-//! 400 lines: the spec, its error and the run that reads it belong
-//! together.)
+//! flight, through the environment's hooks, `()` where it is off. The
+//! spec, its error and the run that reads it are kept together.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 

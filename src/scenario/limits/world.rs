@@ -3,8 +3,6 @@
 
 use super::{Bound, LimitError, MASS, MAX_STEPS, Min, step_count};
 use crate::sim::WorldSpec;
-use crate::sim::control::ControlRate;
-use crate::sim::run::RunSpec;
 use crate::sim::world::RigMembers;
 
 /// A load's mass, kg: the vehicle's bound.
@@ -72,32 +70,16 @@ pub fn body_steps(world: &WorldSpec) -> f64 {
 }
 
 /// The steps of one rig: on the grid of the lcm of the fps and its
-/// controllers' rates in Hz, and at least each of its vehicles' own.
+/// controllers' rates in Hz ([`WorldSpec::rig_grid`]), and at least each
+/// of its vehicles' own.
 fn rig_steps(world: &WorldSpec, rig: &RigMembers) -> f64 {
-    let runs = || rig.vehicles.iter().map(|&v| world.run(v));
-    let own = runs().map(|run| step_count(&run)).fold(0.0, f64::max);
-    let rate = |run: &RunSpec| match run.controller.as_ref().map(|c| c.rate) {
-        Some(ControlRate::Hz(r)) => Some(u64::from(r)),
-        _ => None,
-    };
-    let mut lcm = u64::from(world.timing.fps.max(1));
-    for r in runs().filter_map(|run| rate(&run)) {
-        lcm = (lcm / gcd(lcm, r)).saturating_mul(r);
+    let own = rig.vehicles.iter().map(|&v| step_count(&world.run(v)));
+    let own = own.fold(0.0, f64::max);
+    match world.rig_grid(rig) {
+        Ok((per_sample, _, _)) => ((world.sample_count() - 1) as f64 * per_sample as f64).max(own),
+        // A grid past its bound is refused by the rig's own check.
+        Err(_) => own,
     }
-    let Some(mut base) = runs().find(|run| rate(run).is_some()) else {
-        return own;
-    };
-    if let Some(c) = base.controller.as_mut() {
-        c.rate = ControlRate::Hz(u32::try_from(lcm).unwrap_or(u32::MAX));
-    }
-    step_count(&base).max(own)
-}
-
-fn gcd(mut a: u64, mut b: u64) -> u64 {
-    while b != 0 {
-        (a, b) = (b, a % b);
-    }
-    a
 }
 
 /// A whole world: at most [`MAX_STEPS`] body-steps ([`body_steps`])

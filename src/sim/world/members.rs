@@ -148,59 +148,61 @@ pub(super) fn check_rig(spec: &WorldSpec, rig: &RigMembers) -> Result<(), RigErr
             body: body_name(spec, rig),
         });
     }
-    if let (Some(&v), false) = (
-        rig.vehicles.first(),
-        spec.timing.integrator == Integrator::Rkmk4,
-    ) {
+    let integrator = spec.timing.integrator;
+    if let (Some(&v), true) = (rig.vehicles.first(), integrator != Integrator::Rkmk4) {
+        let vehicle = spec.vehicles[v].name.clone();
         return Err(RigError::Integrator {
-            vehicle: spec.vehicles[v].name.clone(),
-            integrator: spec.timing.integrator,
+            vehicle,
+            integrator,
         });
     }
-    grid(spec, rig).map(|_| ())
+    spec.rig_grid(rig).map(|_| ())
 }
 
-/// A rig's step grid: the steps per sample, the step (s), and each rig
-/// vehicle's steps per controller update (in the order of
-/// `rig.vehicles`; 1 where it has no rate in Hz). With `L` the lcm of the
-/// fps and every controller rate, `n` steps of `1/(L n)` per `1/L` (the
-/// smallest `n` whose step is at most `dt`), by the rule of
-/// [`crate::sim::run::RunSpec::steps_per_sample`] itself, applied to a spec at the rate L:
-/// a rig of one rate has the grid of its vehicles flying alone.
-pub(super) fn grid(spec: &WorldSpec, rig: &RigMembers) -> Result<(u64, f64, Vec<u64>), RigError> {
-    let rate_of = |v: usize| match spec.vehicles[v].controller.as_ref().map(|c| c.rate) {
-        Some(ControlRate::Hz(r)) if r > 0 => Some(u64::from(r)),
-        _ => None,
-    };
-    let controlled = rig.vehicles.iter().copied().find(|&v| rate_of(v).is_some());
-    let Some(controlled) = controlled else {
-        let first = spec.run(rig.vehicles.first().copied().unwrap_or(0));
-        let count = rig.vehicles.len();
-        return Ok((first.steps_per_sample(), first.step(), vec![1; count]));
-    };
-    let fps = u64::from(spec.timing.fps.max(1));
-    let mut lcm = fps;
-    for &v in &rig.vehicles {
-        if let Some(r) = rate_of(v) {
-            lcm = (lcm / gcd(lcm, r)).saturating_mul(r);
+impl WorldSpec {
+    /// A rig's step grid: the steps per sample, the step (s), and each rig
+    /// vehicle's steps per controller update (in the order of
+    /// `rig.vehicles`; 1 where it has no rate in Hz). With `L` the lcm of
+    /// the fps and every controller rate, `n` steps of `1/(L n)` per `1/L`
+    /// (the smallest `n` whose step is at most `dt`), by the rule of
+    /// [`crate::sim::run::RunSpec::steps_per_sample`] itself, applied to a
+    /// spec at the rate L: a rig of one rate has the grid of its vehicles
+    /// flying alone.
+    pub fn rig_grid(&self, rig: &RigMembers) -> Result<(u64, f64, Vec<u64>), RigError> {
+        let rate_of = |v: usize| match self.vehicles[v].controller.as_ref().map(|c| c.rate) {
+            Some(ControlRate::Hz(r)) if r > 0 => Some(u64::from(r)),
+            _ => None,
+        };
+        let controlled = rig.vehicles.iter().copied().find(|&v| rate_of(v).is_some());
+        let Some(controlled) = controlled else {
+            let first = self.run(rig.vehicles.first().copied().unwrap_or(0));
+            let count = rig.vehicles.len();
+            return Ok((first.steps_per_sample(), first.step(), vec![1; count]));
+        };
+        let fps = u64::from(self.timing.fps.max(1));
+        let mut lcm = fps;
+        for &v in &rig.vehicles {
+            if let Some(r) = rate_of(v) {
+                lcm = (lcm / gcd(lcm, r)).saturating_mul(r);
+            }
         }
+        if lcm > MAX_RIG_GRID_HZ {
+            return Err(RigError::Grid {
+                body: body_name(self, rig),
+                fps: self.timing.fps,
+                hz: lcm,
+            });
+        }
+        let mut base = self.run(controlled);
+        if let Some(c) = base.controller.as_mut() {
+            c.rate = ControlRate::Hz(lcm as u32);
+        }
+        let n = base.steps_per_update().unwrap_or(1);
+        let per_update = rig
+            .vehicles
+            .iter()
+            .map(|&v| rate_of(v).map_or(1, |r| (lcm / r).saturating_mul(n)))
+            .collect();
+        Ok((base.steps_per_sample(), base.step(), per_update))
     }
-    if lcm > MAX_RIG_GRID_HZ {
-        return Err(RigError::Grid {
-            body: body_name(spec, rig),
-            fps: spec.timing.fps,
-            hz: lcm,
-        });
-    }
-    let mut base = spec.run(controlled);
-    if let Some(c) = base.controller.as_mut() {
-        c.rate = ControlRate::Hz(lcm as u32);
-    }
-    let n = base.steps_per_update().unwrap_or(1);
-    let per_update = rig
-        .vehicles
-        .iter()
-        .map(|&v| rate_of(v).map_or(1, |r| (lcm / r).saturating_mul(n)))
-        .collect();
-    Ok((base.steps_per_sample(), base.step(), per_update))
 }

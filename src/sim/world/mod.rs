@@ -1,12 +1,11 @@
 //! A world of bodies: drones, point-mass loads and the cables
 //! between them, stepped together and sampled as one [`WorldSample`] per
-//! output time.
+//! output time. [`WorldSpec`] holds what is the world's (timing, gravity,
+//! ground, wind) once, and each [`Vehicle`] what is its own.
 //!
-//! One drone with no load is a world of one vehicle: it is stepped by the
-//! same [`Simulation`](super::Simulation) as before, so its samples are
-//! bit for bit those of a run of that vehicle alone. Vehicles that no
-//! cable joins to anything are stepped the same way, each by its own
-//! `Simulation`, in lock step.
+//! A vehicle that no cable joins to anything flies its own run
+//! ([`WorldSpec::run`]) in its own [`Simulation`](super::Simulation), in
+//! lock step with the others: its samples are those of it flying alone.
 //!
 //! Bodies that cables join form a *rig* ([`RigMembers`]), stepped as one
 //! system by one RKMK4 over all its bodies, with the taut cables' tensions
@@ -22,7 +21,7 @@
 //! `impulse.rs` (the joint slack-to-taut impulse), `members.rs` (finding
 //! the rigs, the checks a scenario reader makes), `energy.rs` (the world's
 //! energy and momenta), `recording.rs` (a recorded motion that a world
-//! replays in place of stepping its vehicle, issue 13), `watch.rs` (what
+//! replays in place of stepping its vehicle), `watch.rs` (what
 //! a world tells of every step between two samples, for the plots).
 
 mod accel;

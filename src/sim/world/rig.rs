@@ -8,9 +8,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use nalgebra::Vector3;
 
 pub(super) use super::drive::Drive;
-use super::members::{RigMembers, check_rig, grid};
+use super::members::{RigMembers, check_rig};
 use super::run::WorldStats;
-use super::stages::{Bodies, Frame, Link, Point, Scratch};
+use super::stages::{Bodies, Link, Point, Scratch};
 use super::watch::StepWatch;
 use super::{CableSample, LoadSample, WorldSample, WorldSpec};
 use crate::sim::cable::{Cable, Phase, elastic_tension};
@@ -62,7 +62,7 @@ impl Rig {
     /// The rig of `members` in `spec`, or why it cannot be stepped.
     pub fn new(spec: &WorldSpec, members: &RigMembers) -> Result<Rig, SimError> {
         check_rig(spec, members)?;
-        let (steps_per_sample, step, per_update) = grid(spec, members)?;
+        let (steps_per_sample, step, per_update) = spec.rig_grid(members)?;
         let local_load = |j: usize| members.loads.iter().position(|&l| l == j).unwrap_or(0);
         let local_vehicle = |i: usize| members.vehicles.iter().position(|&v| v == i).unwrap_or(0);
         let now = Bodies {
@@ -330,14 +330,7 @@ impl Rig {
         self.now_offset = 0.0;
         self.drive.t0 = t;
         // The tensions at the sample, under the wrenches in force from t.
-        let frame = Frame {
-            models: &self.models,
-            load_masses: &self.load_masses,
-            links: &self.links,
-            gravity: self.gravity,
-        };
-        let mut drive = self.drive.at(0.0, false);
-        let tensions = self.scratch.tensions_at(&frame, &self.now, &mut drive, 0.0);
+        let tensions = self.tensions_now();
         for (c, link) in self.links.iter().enumerate() {
             let (v, l) = (&self.now.vehicles[link.vehicle], &self.now.loads[link.load]);
             let distance = (l.position - v.position).norm();
