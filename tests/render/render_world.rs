@@ -294,7 +294,7 @@ fn the_camera_fits_bodies_far_apart() {
             rgba: Vec::new(),
         };
         for vehicle in &scenario.world.vehicles {
-            let start = vehicle.run.initial.position;
+            let start = vehicle.initial.position;
             for p in [start, sample.vehicles[0].state.position] {
                 let (x, y, z) = camera.project(p);
                 assert!(
@@ -372,11 +372,10 @@ fn every_drone_of_a_world_has_its_reference_drawn() {
     ]);
     for vehicle in &mut scenario.world.vehicles {
         let setpoint = Reference::Setpoint {
-            position: vehicle.run.initial.position + Vector3::new(0.0, 0.5, -0.5),
+            position: vehicle.initial.position + Vector3::new(0.0, 0.5, -0.5),
             yaw: 0.0,
         };
-        let params = vehicle.run.params;
-        vehicle.run.controller = Some(ClosedLoop::with_defaults(&params, setpoint));
+        vehicle.controller = Some(ClosedLoop::with_defaults(&vehicle.params, setpoint));
     }
     let references = quadframe::pipeline::world_references(&scenario.world);
     let (sample, traces) = flown(&scenario);

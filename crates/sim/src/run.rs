@@ -1,9 +1,8 @@
 //! The sampled run: steps the integrator and yields a [`Sample`] at every
 //! output time `t = k / fps`. Every grid step is one call of the one
 //! stepping protocol ([`super::environment::hooks`]): open loop or a
-//! flight, through the environment's hooks, `()` where it is off. (Over
-//! 400 lines: the spec, its error and the run that reads it belong
-//! together.)
+//! flight, through the environment's hooks, `()` where it is off. The
+//! spec, its error and the run that reads it are kept together.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -21,7 +20,7 @@ use super::rotors::{RotorCommand, RotorLayout};
 use super::state::{Sample, State, StepSample};
 pub use super::stats::{Invariants, RunStats};
 
-use super::grid::{GridClock, gcd, whole_steps};
+use super::grid::{GridClock, gcd, sample_count, whole_steps};
 
 /// What a run needs: the vehicle, its start, its rotors and the timing.
 #[derive(Debug, Clone, PartialEq)]
@@ -98,7 +97,7 @@ impl RunSpec {
     /// Number of output samples, counting the one at t = 0. Saturates at
     /// `u64::MAX` for a span beyond reason (validation refuses those).
     pub fn sample_count(&self) -> u64 {
-        ((self.duration * f64::from(self.fps) * (1.0 + 1e-12)).floor() as u64).saturating_add(1)
+        sample_count(self.duration, self.fps)
     }
 
     /// Total integration steps of the run, `(sample_count - 1) *

@@ -20,7 +20,8 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use toml::Spanned;
 
 use super::format::FileCable;
-use crate::sim::world::{CableSpec, LoadSpec, Vehicle};
+use crate::sim::WorldSpec;
+use crate::sim::world::CableSpec;
 
 /// Least tension counted as pulling, relative to the weight (roundoff of
 /// the solve).
@@ -53,22 +54,21 @@ pub fn static_tensions(directions: &[Vector3<f64>], weight: f64) -> Vec<f64> {
 /// the load under the taut cables that meet it (all its cables where none
 /// is taut: the load falls onto them).
 pub(super) fn cable_pulls(
-    vehicles: &[Vehicle],
-    loads: &[LoadSpec],
+    world: &WorldSpec,
     cables: &[(&Spanned<FileCable>, CableSpec)],
 ) -> Vec<nalgebra::Vector3<f64>> {
     let mut pulls = vec![nalgebra::Vector3::zeros(); cables.len()];
-    for (j, load) in loads.iter().enumerate() {
+    for (j, load) in world.loads.iter().enumerate() {
         let mine: Vec<usize> = (0..cables.len())
             .filter(|&k| cables[k].1.load == j)
             .collect();
         let toward = |k: usize| {
-            let x = vehicles[cables[k].1.vehicle].run.initial.position;
+            let x = world.vehicles[cables[k].1.vehicle].initial.position;
             (x - load.position).try_normalize(0.0).unwrap_or_default()
         };
         let taut = |k: &usize| {
             let c = &cables[*k].1;
-            let x = vehicles[c.vehicle].run.initial.position;
+            let x = world.vehicles[c.vehicle].initial.position;
             let slack = super::limits::STRETCH_TOLERANCE * c.length
                 + 4.0 * f64::EPSILON * (x.norm() + load.position.norm());
             (x - load.position).norm() >= c.length - slack
@@ -77,10 +77,10 @@ pub(super) fn cable_pulls(
         if holding.is_empty() {
             holding = mine;
         }
-        let Some(&first) = holding.first() else {
+        if holding.is_empty() {
             continue;
-        };
-        let g = vehicles[cables[first].1.vehicle].run.params.gravity;
+        }
+        let g = world.gravity;
         let directions: Vec<_> = holding.iter().map(|&k| toward(k)).collect();
         let tensions = static_tensions(&directions, load.mass * g);
         for ((&k, u), t) in holding.iter().zip(&directions).zip(tensions) {

@@ -109,7 +109,7 @@ impl SeriesSetup {
     pub fn of_world(scenario: &str, world: &WorldSpec) -> Self {
         SeriesSetup {
             world: WorldSetup::of(world),
-            ..SeriesSetup::of(scenario, world.first())
+            ..SeriesSetup::of(scenario, &world.run(0))
         }
     }
 }
@@ -380,8 +380,8 @@ mod tests {
     #[test]
     fn nan_values_are_dropped_and_reported_not_plotted() {
         let scenario = Scenario::built_in("spin").unwrap().unwrap();
-        let mut plots = TimeSeries::new(SeriesSetup::of(&scenario.name, scenario.spec()));
-        let samples: Vec<Sample> = Simulation::new(scenario.spec())
+        let mut plots = TimeSeries::new(SeriesSetup::of(&scenario.name, &scenario.spec()));
+        let samples: Vec<Sample> = Simulation::new(&scenario.spec())
             .take(10)
             .map(Result::unwrap)
             .collect();

@@ -4,10 +4,9 @@
 //! [`crate::SimError::Rig`], where they fail.
 
 use super::{MAX_CABLES_PER_RIG, WorldSpec};
-use crate::control::ControlRate;
-use crate::grid::gcd;
-use crate::integrator::Integrator;
-use crate::run::RunSpec;
+use crate::sim::control::ControlRate;
+use crate::sim::grid::gcd;
+use crate::sim::integrator::Integrator;
 
 /// Largest common step grid, Hz, of a rig's sample rate and controller
 /// rates (their lcm): 1 MHz. Rates of 500 and 499 Hz at 60 fps would ask
@@ -149,67 +148,61 @@ pub(super) fn check_rig(spec: &WorldSpec, rig: &RigMembers) -> Result<(), RigErr
             body: body_name(spec, rig),
         });
     }
-    for &v in &rig.vehicles {
-        let run = &spec.vehicles[v].run;
-        if run.integrator != Integrator::Rkmk4 {
-            return Err(RigError::Integrator {
-                vehicle: spec.vehicles[v].name.clone(),
-                integrator: run.integrator,
-            });
-        }
-    }
-    grid(spec, rig).map(|_| ())
-}
-
-/// A rig's step grid: the steps per sample, the step (s), and each rig
-/// vehicle's steps per controller update (in the order of
-/// `rig.vehicles`; 1 where it has no rate in Hz). With `L` the lcm of the
-/// fps and every controller rate, `n` steps of `1/(L n)` per `1/L` (the
-/// smallest `n` whose step is at most `dt`), by the rule of
-/// [`RunSpec::steps_per_sample`] itself, applied to a spec at the rate L:
-/// a rig of one rate has the grid of its vehicles flying alone.
-pub(super) fn grid(spec: &WorldSpec, rig: &RigMembers) -> Result<(u64, f64, Vec<u64>), RigError> {
-    let first = rig
-        .vehicles
-        .first()
-        .map_or(spec.first(), |&v| &spec.vehicles[v].run);
-    let rate_of = |run: &RunSpec| match run.controller.as_ref().map(|c| c.rate) {
-        Some(ControlRate::Hz(r)) if r > 0 => Some(u64::from(r)),
-        _ => None,
-    };
-    let controlled = rig
-        .vehicles
-        .iter()
-        .map(|&v| &spec.vehicles[v].run)
-        .find(|run| rate_of(run).is_some());
-    let Some(controlled) = controlled else {
-        let count = rig.vehicles.len();
-        return Ok((first.steps_per_sample(), first.step(), vec![1; count]));
-    };
-    let fps = u64::from(first.fps.max(1));
-    let mut lcm = fps;
-    for &v in &rig.vehicles {
-        if let Some(r) = rate_of(&spec.vehicles[v].run) {
-            lcm = (lcm / gcd(lcm, r)).saturating_mul(r);
-        }
-    }
-    if lcm > MAX_RIG_GRID_HZ {
-        return Err(RigError::Grid {
-            body: body_name(spec, rig),
-            fps: first.fps,
-            hz: lcm,
+    let integrator = spec.timing.integrator;
+    if let (Some(&v), true) = (rig.vehicles.first(), integrator != Integrator::Rkmk4) {
+        let vehicle = spec.vehicles[v].name.clone();
+        return Err(RigError::Integrator {
+            vehicle,
+            integrator,
         });
     }
-    let mut base = controlled.clone();
-    if let Some(c) = base.controller.as_mut() {
-        c.rate = ControlRate::Hz(lcm as u32);
+    spec.rig_grid(rig).map(|_| ())
+}
+
+impl WorldSpec {
+    /// A rig's step grid: the steps per sample, the step (s), and each rig
+    /// vehicle's steps per controller update (in the order of
+    /// `rig.vehicles`; 1 where it has no rate in Hz). With `L` the lcm of
+    /// the fps and every controller rate, `n` steps of `1/(L n)` per `1/L`
+    /// (the smallest `n` whose step is at most `dt`), by the rule of
+    /// [`crate::sim::run::RunSpec::steps_per_sample`] itself, applied to a
+    /// spec at the rate L: a rig of one rate has the grid of its vehicles
+    /// flying alone.
+    pub fn rig_grid(&self, rig: &RigMembers) -> Result<(u64, f64, Vec<u64>), RigError> {
+        let rate_of = |v: usize| match self.vehicles[v].controller.as_ref().map(|c| c.rate) {
+            Some(ControlRate::Hz(r)) if r > 0 => Some(u64::from(r)),
+            _ => None,
+        };
+        let controlled = rig.vehicles.iter().copied().find(|&v| rate_of(v).is_some());
+        let Some(controlled) = controlled else {
+            let first = self.run(rig.vehicles.first().copied().unwrap_or(0));
+            let count = rig.vehicles.len();
+            return Ok((first.steps_per_sample(), first.step(), vec![1; count]));
+        };
+        let fps = u64::from(self.timing.fps.max(1));
+        let mut lcm = fps;
+        for &v in &rig.vehicles {
+            if let Some(r) = rate_of(v) {
+                lcm = (lcm / gcd(lcm, r)).saturating_mul(r);
+            }
+        }
+        if lcm > MAX_RIG_GRID_HZ {
+            return Err(RigError::Grid {
+                body: body_name(self, rig),
+                fps: self.timing.fps,
+                hz: lcm,
+            });
+        }
+        let mut base = self.run(controlled);
+        if let Some(c) = base.controller.as_mut() {
+            c.rate = ControlRate::Hz(lcm as u32);
+        }
+        let n = base.steps_per_update().unwrap_or(1);
+        let per_update = rig
+            .vehicles
+            .iter()
+            .map(|&v| rate_of(v).map_or(1, |r| (lcm / r).saturating_mul(n)))
+            .collect();
+        Ok((base.steps_per_sample(), base.step(), per_update))
     }
-    (base.fps, base.dt) = (first.fps, first.dt);
-    let n = base.steps_per_update().unwrap_or(1);
-    let per_update = rig
-        .vehicles
-        .iter()
-        .map(|&v| rate_of(&spec.vehicles[v].run).map_or(1, |r| (lcm / r).saturating_mul(n)))
-        .collect();
-    Ok((base.steps_per_sample(), base.step(), per_update))
 }
