@@ -426,7 +426,7 @@ fn a_still_rides_the_runs_first_pass_so_frames_and_a_still_simulate_twice() {
     use quadframe::still::{Poses, StillOptions, render_still, write_still};
     common::require_adapter();
     let mut scenario = Scenario::load("hover").unwrap();
-    scenario.world.set_duration(0.5);
+    scenario.world.timing.duration = 0.5;
     let samples = scenario.spec().sample_count();
     let dir = tempfile::tempdir().unwrap();
     let still = StillOptions {
@@ -486,7 +486,7 @@ fn the_still_of_a_run_that_goes_non_finite_is_refused_with_its_time() {
     // A body rate whose gyroscopic term overflows makes the state
     // non-finite at the first step: the still lays out no half run.
     let mut scenario = Scenario::built_in("tumble").unwrap().unwrap();
-    scenario.spec_mut().initial.body_rate = nalgebra::Vector3::new(1e200, 2e200, 3e200);
+    scenario.world.vehicles[0].initial.body_rate = nalgebra::Vector3::new(1e200, 2e200, 3e200);
     let options = quadframe::still::StillOptions {
         path: "unused.png".into(),
         render: quadframe::render::RenderOptions::default(),

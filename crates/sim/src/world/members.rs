@@ -4,9 +4,9 @@
 //! [`crate::SimError::Rig`], where they fail.
 
 use super::{MAX_CABLES_PER_RIG, WorldSpec};
-use crate::sim::control::ControlRate;
-use crate::sim::grid::gcd;
-use crate::sim::integrator::Integrator;
+use crate::control::ControlRate;
+use crate::grid::gcd;
+use crate::integrator::Integrator;
 
 /// Largest common step grid, Hz, of a rig's sample rate and controller
 /// rates (their lcm): 1 MHz. Rates of 500 and 499 Hz at 60 fps would ask
@@ -165,7 +165,7 @@ impl WorldSpec {
     /// `rig.vehicles`; 1 where it has no rate in Hz). With `L` the lcm of
     /// the fps and every controller rate, `n` steps of `1/(L n)` per `1/L`
     /// (the smallest `n` whose step is at most `dt`), by the rule of
-    /// [`crate::sim::run::RunSpec::steps_per_sample`] itself, applied to a
+    /// [`crate::run::RunSpec::steps_per_sample`] itself, applied to a
     /// spec at the rate L: a rig of one rate has the grid of its vehicles
     /// flying alone.
     pub fn rig_grid(&self, rig: &RigMembers) -> Result<(u64, f64, Vec<u64>), RigError> {

@@ -8,9 +8,9 @@ use nalgebra::Vector3;
 
 use super::rig::Rig;
 use super::stages::Link;
-use crate::sim::cable::{Cable, Phase};
-use crate::sim::run::StepObserver;
-use crate::sim::state::StepSample;
+use crate::cable::{Cable, Phase};
+use crate::run::StepObserver;
+use crate::state::StepSample;
 
 /// A cable after one integration step between two output samples.
 #[derive(Debug, Clone, Copy, PartialEq)]
