@@ -41,7 +41,7 @@ pub const MAX_COLUMNS: usize = 4096;
 /// Longest number field read, bytes.
 pub const MAX_FIELD: usize = 256;
 /// Longest recording, s: the scenario's longest run, one day.
-pub const MAX_DURATION: f64 = limits::DURATION.max;
+pub const MAX_DURATION: f64 = limits::DURATION.bound.max;
 /// An interval between two rows longer than this many times the file's
 /// median interval is a gap (reported; the poses are interpolated across).
 pub const GAP_FACTOR: f64 = 10.0;

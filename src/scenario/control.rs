@@ -9,7 +9,7 @@ use super::Overrides;
 use super::error::{LimitError, Origin, ScenarioError};
 use super::file::{Flight, Reader};
 use super::format::{FileController, FileReference};
-use super::limits::{self, Bound, Min};
+use super::limits::{self, Bound, Field, Min};
 use super::values::{Gain, RateValue, quote};
 use crate::sim::control::mixer::{MixerError, RotorLimits};
 use crate::sim::control::motor::MotorLag;
@@ -131,15 +131,15 @@ impl Reader<'_> {
             ));
         };
         let fields = [
-            (&c.kx, "kx", &limits::KX),
-            (&c.kv, "kv", &limits::KV),
-            (&c.kr, "kr", &limits::KR),
-            (&c.kw, "kw", &limits::KW),
+            (&c.kx, &limits::KX),
+            (&c.kv, &limits::KV),
+            (&c.kr, &limits::KR),
+            (&c.kw, &limits::KW),
         ];
-        for (value, name, bound) in fields {
+        for (value, field) in fields {
             let Some(value) = value else { continue };
-            let field = format!("controller.{name}");
-            let gain = Vector3::from(self.gain(value, &field, bound)?);
+            let gain = Vector3::from(self.gain(value, field)?);
+            let (field, name) = (field.name, &field.name["controller.".len()..]);
             if !law.set_gain(name, gain) {
                 return Err(self.invalid(
                     Some(value.span()),
@@ -159,10 +159,11 @@ impl Reader<'_> {
         let motor = match &c.motor_time_constant {
             None => MotorLag::INSTANT,
             Some(given) => {
-                let field = "controller.motor_time_constant";
-                let tau = self.scalar(given, field, &limits::MOTOR_TIME_CONSTANT)?;
-                MotorLag::new(Some(tau))
-                    .map_err(|e| self.invalid(Some(given.span()), format!("`{field}`: {e}")))?
+                let field = &limits::MOTOR_TIME_CONSTANT;
+                let tau = self.scalar(given, field)?;
+                MotorLag::new(Some(tau)).map_err(|e| {
+                    self.invalid(Some(given.span()), format!("`{}`: {e}", field.name))
+                })?
             }
         };
         let initial_rpm = match &c.initial_rpm {
@@ -174,13 +175,14 @@ impl Reader<'_> {
                 ));
             }
             Some(rpm) => {
-                let within = Bound {
+                let mut within = limits::INITIAL_RPM;
+                within.bound = Bound {
                     min: Min::AtLeast(limits.min_rpm),
                     max: limits.max_rpm,
                     unit: "rpm",
                     why: "the rotor limits min_rpm to max_rpm",
                 };
-                Some(self.vector(rpm, "controller.initial_rpm", &within, "rotor ")?)
+                Some(self.vector(rpm, &within)?)
             }
         };
         Ok(ClosedLoop {
@@ -196,27 +198,21 @@ impl Reader<'_> {
         })
     }
 
-    fn gain(
-        &self,
-        value: &Spanned<Gain>,
-        field: &str,
-        bound: &Bound,
-    ) -> Result<[f64; 3], ScenarioError> {
+    fn gain(&self, value: &Spanned<Gain>, field: &Field) -> Result<[f64; 3], ScenarioError> {
         let gain = *value.get_ref();
         let checked = match gain {
-            Gain::All(v) => bound.check(v),
-            Gain::PerAxis(v) => bound.check_all(&v, "axis "),
+            Gain::All(v) => field.bound.check(v),
+            Gain::PerAxis(v) => field.check(&v),
         };
-        self.at(value.span(), field, checked.map(|()| gain.values()))
+        self.at(value.span(), field.name, checked.map(|()| gain.values()))
     }
 
     fn rate(&self, rate: &Spanned<RateValue>) -> Result<ControlRate, ScenarioError> {
         match rate.get_ref() {
-            RateValue::Whole(v) => self.at(
-                rate.span(),
-                "controller.rate",
-                limits::control_rate(*v).map(ControlRate::Hz),
-            ),
+            RateValue::Whole(v) => {
+                let checked = limits::control_rate(*v).map(ControlRate::Hz);
+                self.at(rate.span(), limits::CONTROL_RATE.name, checked)
+            }
             RateValue::Word(w) if w == "continuous" => Ok(ControlRate::Continuous),
             RateValue::Word(w) => Err(self.invalid(
                 Some(rate.span()),
@@ -231,12 +227,8 @@ impl Reader<'_> {
 
     fn rotor_limits(&self, c: &FileController) -> Result<RotorLimits, ScenarioError> {
         let mut limits = RotorLimits::default();
-        if let Some(v) = &c.min_rpm {
-            limits.min_rpm = self.scalar(v, "controller.min_rpm", &limits::RPM)?;
-        }
-        if let Some(v) = &c.max_rpm {
-            limits.max_rpm = self.scalar(v, "controller.max_rpm", &limits::RPM)?;
-        }
+        limits.min_rpm = self.or_default(c.min_rpm.as_ref(), &limits::MIN_RPM, limits.min_rpm)?;
+        limits.max_rpm = self.or_default(c.max_rpm.as_ref(), &limits::MAX_RPM, limits.max_rpm)?;
         if limits.min_rpm >= limits.max_rpm {
             let span = c.max_rpm.as_ref().or(c.min_rpm.as_ref()).map(|v| v.span());
             return Err(self.invalid(

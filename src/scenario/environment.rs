@@ -15,8 +15,8 @@ use super::environment_format::{FileDrag, FileGround, FileGroundEffect};
 use super::error::{Num, ScenarioError};
 use super::file::Reader;
 use super::format::{FileScenario, FileVehicle};
-use super::limits::{self, Bound};
-use super::values::quote;
+use super::limits;
+use super::values::{Number, quote};
 use crate::sim::RotorLayout;
 use crate::sim::environment::contact::{GroundContact, contact_points};
 use crate::sim::environment::drag::{self, Drag};
@@ -96,17 +96,6 @@ impl Reader<'_> {
         }
     }
 
-    /// An optional number within `bound`, else `default`.
-    fn or_default(
-        &self,
-        value: Option<&Spanned<super::values::Number>>,
-        field: &str,
-        bound: &Bound,
-        default: f64,
-    ) -> Result<f64, ScenarioError> {
-        value.map_or(Ok(default), |v| self.scalar(v, field, bound))
-    }
-
     /// `[ground]`, read by `top` and checked against this vehicle's run:
     /// its contact mode resolved by the step, its start not in the ground.
     fn ground(
@@ -116,33 +105,16 @@ impl Reader<'_> {
         spec: &RunSpec,
     ) -> Result<Ground, ScenarioError> {
         let g = table.get_ref();
-        let height = top.scalar(&g.height, "ground.height", &limits::GROUND_HEIGHT)?;
+        let height = top.scalar(&g.height, &limits::GROUND_HEIGHT)?;
         let d = GroundContact::CRAZYFLIE;
+        let read = |v: &Option<Spanned<Number>>, field, default| {
+            top.or_default(v.as_ref(), field, default)
+        };
         let contact = GroundContact {
-            stiffness: top.or_default(
-                g.stiffness.as_ref(),
-                "ground.stiffness",
-                &limits::CONTACT_STIFFNESS,
-                d.stiffness,
-            )?,
-            damping: top.or_default(
-                g.damping.as_ref(),
-                "ground.damping",
-                &limits::CONTACT_DAMPING,
-                d.damping,
-            )?,
-            friction: top.or_default(
-                g.friction.as_ref(),
-                "ground.friction",
-                &limits::CONTACT_FRICTION,
-                d.friction,
-            )?,
-            slip_speed: top.or_default(
-                g.slip_speed.as_ref(),
-                "ground.slip_speed",
-                &limits::CONTACT_SLIP_SPEED,
-                d.slip_speed,
-            )?,
+            stiffness: read(&g.stiffness, &limits::CONTACT_STIFFNESS, d.stiffness)?,
+            damping: read(&g.damping, &limits::CONTACT_DAMPING, d.damping)?,
+            friction: read(&g.friction, &limits::CONTACT_FRICTION, d.friction)?,
+            slip_speed: read(&g.slip_speed, &limits::CONTACT_SLIP_SPEED, d.slip_speed)?,
         };
         let quarter = spec.params.mass / 4.0;
         let rate = limits::mode_rate(quarter, contact.stiffness, contact.damping);
@@ -237,12 +209,8 @@ impl Reader<'_> {
                 ));
             }
         };
-        let r = self.or_default(
-            t.rotor_radius.as_ref(),
-            "ground_effect.rotor_radius",
-            &limits::ROTOR_RADIUS,
-            ge::CRAZYFLIE_ROTOR_RADIUS,
-        )?;
+        let radius = t.rotor_radius.as_ref();
+        let r = self.or_default(radius, &limits::ROTOR_RADIUS, ge::CRAZYFLIE_ROTOR_RADIUS)?;
         let model = match (gym, &t.coefficient) {
             (false, Some(c)) => {
                 return Err(self.invalid(
@@ -254,7 +222,6 @@ impl Reader<'_> {
             (true, c) => GroundEffectModel::Gym {
                 coefficient: self.or_default(
                     c.as_ref(),
-                    "ground_effect.coefficient",
                     &limits::GROUND_EFFECT_COEFFICIENT,
                     ge::GYM_COEFFICIENT,
                 )?,
@@ -263,7 +230,7 @@ impl Reader<'_> {
         // The defaults of `GroundEffect::gym_crazyflie` and
         // `cheeseman_bennett_crazyflie`, for this radius and coefficient.
         let clip = match (model, &t.clip_height) {
-            (_, Some(h)) => self.scalar(h, "ground_effect.clip_height", &limits::CLIP_HEIGHT)?,
+            (_, Some(h)) => self.scalar(h, &limits::CLIP_HEIGHT)?,
             (GroundEffectModel::Gym { coefficient }, None) => {
                 0.25 * r * (15.0 * coefficient / 4.0).sqrt()
             }
@@ -310,22 +277,15 @@ impl Reader<'_> {
             }
             _ => {
                 let (inplane, axial) = (t.rotor_inplane.as_ref(), t.rotor_axial.as_ref());
-                let bound = &limits::ROTOR_DRAG;
-                out.rotor_inplane = self.or_default(inplane, "drag.rotor_inplane", bound, 0.0)?;
-                out.rotor_axial = self.or_default(axial, "drag.rotor_axial", bound, 0.0)?;
+                out.rotor_inplane = self.or_default(inplane, &limits::ROTOR_DRAG, 0.0)?;
+                out.rotor_axial = self.or_default(axial, &limits::ROTOR_AXIAL_DRAG, 0.0)?;
             }
         }
         if let Some(v) = &t.body_linear {
-            out.body_linear =
-                self.vector(v, "drag.body_linear", &limits::BODY_LINEAR_DRAG, "axis ")?;
+            out.body_linear = self.vector(v, &limits::BODY_LINEAR_DRAG)?;
         }
         if let Some(v) = &t.body_quadratic {
-            out.body_quadratic = self.vector(
-                v,
-                "drag.body_quadratic",
-                &limits::BODY_QUADRATIC_DRAG,
-                "axis ",
-            )?;
+            out.body_quadratic = self.vector(v, &limits::BODY_QUADRATIC_DRAG)?;
         }
         Ok(out)
     }

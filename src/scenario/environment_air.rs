@@ -7,7 +7,7 @@ use toml::Spanned;
 use super::environment_format::{Efficiency, FileFailure, FileTurbulence, FileWind, FileWindPoint};
 use super::error::{LimitError, Num, ScenarioError};
 use super::file::Reader;
-use super::limits;
+use super::limits::{self, Field};
 use super::values::{List, Number};
 use crate::sim::environment::Ground;
 use crate::sim::environment::failure::{EfficiencyPoint, RotorHealth};
@@ -31,10 +31,7 @@ impl Reader<'_> {
                     "give either `wind.velocity` (a constant wind) or `[[wind.point]]` entries (a schedule), not both",
                 ));
             }
-            (Some(v), None) => MeanWind::Constant(
-                self.vector(v, "wind.velocity", &limits::WIND, "entry ")?
-                    .into(),
-            ),
+            (Some(v), None) => MeanWind::Constant(self.vector(v, &limits::WIND)?.into()),
             (None, Some(list)) => self.wind_schedule(list)?,
             (None, None) => MeanWind::Constant(nalgebra::Vector3::zeros()),
         };
@@ -62,16 +59,9 @@ impl Reader<'_> {
         let mut points = Vec::with_capacity(entries.len());
         for (n, entry) in entries.iter().enumerate() {
             let p = entry.get_ref();
-            let t = self.scalar(&p.t, "wind.point.t", &limits::WIND_T)?;
-            self.after_previous(
-                points.last().map(|p: &WindPoint| p.t),
-                t,
-                n,
-                &p.t,
-                "wind.point.t",
-            )?;
-            let velocity =
-                self.vector(&p.velocity, "wind.point.velocity", &limits::WIND, "entry ")?;
+            let previous = points.last().map(|p: &WindPoint| p.t);
+            let t = self.time_after(previous, n, &p.t, &limits::WIND_T)?;
+            let velocity = self.vector(&p.velocity, &limits::WIND_POINT_VELOCITY)?;
             points.push(WindPoint {
                 t,
                 velocity: velocity.into(),
@@ -89,7 +79,7 @@ impl Reader<'_> {
         let t = table.get_ref();
         let params = match (&t.w20, &t.scale_lengths, &t.intensities) {
             (Some(w), None, None) => {
-                let w20 = self.scalar(w, "wind.turbulence.w20", &limits::W20)?;
+                let w20 = self.scalar(w, &limits::W20)?;
                 DrydenParams::low_altitude(start_height, w20)
             }
             (Some(w), _, _) => {
@@ -99,18 +89,8 @@ impl Reader<'_> {
                 ));
             }
             (None, Some(l), Some(i)) => DrydenParams {
-                scale_lengths: self.vector(
-                    l,
-                    "wind.turbulence.scale_lengths",
-                    &limits::SCALE_LENGTH,
-                    "axis ",
-                )?,
-                intensities: self.vector(
-                    i,
-                    "wind.turbulence.intensities",
-                    &limits::INTENSITY,
-                    "axis ",
-                )?,
+                scale_lengths: self.vector(l, &limits::SCALE_LENGTH)?,
+                intensities: self.vector(i, &limits::INTENSITY)?,
             },
             _ => {
                 return Err(self.invalid(
@@ -120,17 +100,17 @@ impl Reader<'_> {
             }
         };
         let airspeed = match &t.airspeed {
-            Some(a) => self.scalar(a, "wind.turbulence.airspeed", &limits::AIRSPEED)?,
+            Some(a) => self.scalar(a, &limits::AIRSPEED)?,
             None => {
                 let speed = mean.at(0.0).norm();
-                if !limits::AIRSPEED.contains(speed) {
+                if !limits::AIRSPEED.bound.contains(speed) {
                     return Err(self.invalid(
                         Some(table.span()),
                         format!(
                             "`wind.turbulence.airspeed`: the Dryden filters need an airspeed V (their time constants are L / V); the mean wind at t = 0 is {} m/s, so give `airspeed` (m/s, {} to {})",
                             Num(speed),
                             Num(limits::MIN_AIRSPEED),
-                            Num(limits::AIRSPEED.max)
+                            Num(limits::AIRSPEED.bound.max)
                         ),
                     ));
                 }
@@ -140,11 +120,8 @@ impl Reader<'_> {
         let seed = match &t.seed {
             Some(s) if s.get_ref().0 >= 0 => s.get_ref().0 as u64,
             Some(s) => {
-                return Err(self.at(
-                    s.span(),
-                    "wind.turbulence.seed",
-                    Err(LimitError::Negative(s.get_ref().0 as f64)),
-                )?);
+                let negative = LimitError::Negative(s.get_ref().0 as f64);
+                return self.at(s.span(), limits::SEED.name, Err(negative));
             }
             None => 0,
         };
@@ -175,8 +152,7 @@ impl Reader<'_> {
         let mut now = [1.0; 4];
         for (n, entry) in entries.iter().enumerate() {
             let f = entry.get_ref();
-            let t = self.scalar(&f.t, "rotor_failure.t", &limits::FAILURE_T)?;
-            self.after_previous(points.last().map(|p| p.t), t, n, &f.t, "rotor_failure.t")?;
+            let t = self.time_after(points.last().map(|p| p.t), n, &f.t, &limits::FAILURE_T)?;
             if t > duration {
                 return Err(self.invalid(
                     Some(f.t.span()),
@@ -188,8 +164,7 @@ impl Reader<'_> {
                     ),
                 ));
             }
-            let field = "rotor_failure.efficiency";
-            let span = f.efficiency.span();
+            let (field, span) = (&limits::EFFICIENCY, f.efficiency.span());
             match (&f.rotor, *f.efficiency.get_ref()) {
                 (Some(r), Efficiency::One(e)) => {
                     let k = r.get_ref().0;
@@ -202,14 +177,10 @@ impl Reader<'_> {
                         ));
                     }
                     now[k as usize - 1] =
-                        self.at(span, field, limits::EFFICIENCY.check(e).map(|()| e))?;
+                        self.at(span, field.name, field.bound.check(e).map(|()| e))?;
                 }
                 (None, Efficiency::PerRotor(e)) => {
-                    now = self.at(
-                        span,
-                        field,
-                        limits::EFFICIENCY.check_all(&e, "rotor ").map(|()| e),
-                    )?;
+                    now = self.at(span, field.name, field.check(&e).map(|()| e))?;
                 }
                 (Some(r), Efficiency::PerRotor(_)) => {
                     return Err(self.invalid(
@@ -229,26 +200,28 @@ impl Reader<'_> {
         RotorHealth::new(points).map_err(|e| self.invalid(Some(list.span()), e.to_string()))
     }
 
-    /// Entry `n`'s time `t` after the previous entry's, if any.
-    fn after_previous(
+    /// Entry `n`'s time, `at`, of `field`: within its bound and after
+    /// the previous entry's, if any.
+    fn time_after(
         &self,
         previous: Option<f64>,
-        t: f64,
         n: usize,
         at: &Spanned<Number>,
-        field: &str,
-    ) -> Result<(), ScenarioError> {
+        field: &Field,
+    ) -> Result<f64, ScenarioError> {
+        let t = self.scalar(at, field)?;
         match previous {
             Some(prev) if t <= prev => Err(self.invalid(
                 Some(at.span()),
                 format!(
-                    "`{field}` of entry {} is {} s, not after the previous entry's {} s; entries must be in increasing time (give changes at one time as one entry)",
+                    "`{}` of entry {} is {} s, not after the previous entry's {} s; entries must be in increasing time (give changes at one time as one entry)",
+                    field.name,
                     n + 1,
                     Num(t),
                     Num(prev)
                 ),
             )),
-            _ => Ok(()),
+            _ => Ok(t),
         }
     }
 }

@@ -18,7 +18,7 @@ use super::error::{LimitError, Origin, ScenarioError};
 use super::format::{
     FileController, FileReference, FileRotors, FileScenario, FileVehicle, Vehicles,
 };
-use super::limits::{self, Bound};
+use super::limits::{self, Field};
 use super::text::line_column;
 use super::values::{Array, Number, quote};
 use super::{Overrides, Scenario, keys, text};
@@ -136,25 +136,34 @@ impl<'a> Reader<'a> {
         })
     }
 
+    /// The number `value` of `field`, checked against its bound.
     pub(super) fn scalar(
         &self,
         value: &Spanned<Number>,
-        field: &str,
-        bound: &Bound,
+        field: &Field,
     ) -> Result<f64, ScenarioError> {
         let v = value.get_ref().0;
-        self.at(value.span(), field, bound.check(v).map(|()| v))
+        self.at(value.span(), field.name, field.bound.check(v).map(|()| v))
     }
 
+    /// The numbers `value` of `field`, each checked against its bound.
     pub(super) fn vector<const N: usize>(
         &self,
         value: &Spanned<Array<Number, N>>,
-        field: &str,
-        bound: &Bound,
-        label: &'static str,
+        field: &Field,
     ) -> Result<[f64; N], ScenarioError> {
         let v = value.get_ref().values();
-        self.at(value.span(), field, bound.check_all(&v, label).map(|()| v))
+        self.at(value.span(), field.name, field.check(&v).map(|()| v))
+    }
+
+    /// The number `value` of `field` where given, else `default`.
+    pub(super) fn or_default(
+        &self,
+        value: Option<&Spanned<Number>>,
+        field: &Field,
+        default: f64,
+    ) -> Result<f64, ScenarioError> {
+        value.map_or(Ok(default), |v| self.scalar(v, field))
     }
 
     pub(super) fn read(
@@ -227,11 +236,8 @@ impl<'a> Reader<'a> {
 
     /// The file's `duration`, `dt`, `fps` and `integrator`.
     fn timing(&self, file: &FileScenario) -> Result<Timing, ScenarioError> {
-        let duration = self.scalar(&file.duration, "duration", &limits::DURATION)?;
-        let dt = match &file.dt {
-            Some(v) => self.scalar(v, "dt", &limits::DT)?,
-            None => limits::DEFAULT_DT,
-        };
+        let duration = self.scalar(&file.duration, &limits::DURATION)?;
+        let dt = self.or_default(file.dt.as_ref(), &limits::DT, limits::DEFAULT_DT)?;
         let fps = match &file.fps {
             Some(v) => self.at(v.span(), "fps", limits::fps(v.get_ref().0))?,
             None => limits::DEFAULT_FPS,
@@ -260,14 +266,11 @@ impl<'a> Reader<'a> {
         overrides: &Overrides,
     ) -> Result<Timing, ScenarioError> {
         if let Some(v) = overrides.duration {
-            timing.duration = from_flag(
-                "--duration",
-                "duration",
-                limits::DURATION.check(v).map(|()| v),
-            )?;
+            let checked = limits::DURATION.bound.check(v).map(|()| v);
+            timing.duration = from_flag("--duration", "duration", checked)?;
         }
         if let Some(v) = overrides.dt {
-            timing.dt = from_flag("--dt", "dt", limits::DT.check(v).map(|()| v))?;
+            timing.dt = from_flag("--dt", "dt", limits::DT.bound.check(v).map(|()| v))?;
         }
         if let Some(v) = overrides.fps {
             timing.fps = from_flag("--fps", "fps", limits::fps(v))?;

@@ -1,6 +1,8 @@
-//! What a valid scenario value is: one bound per field, used both for
-//! scenario files and for the command-line flags that override them.
-//! docs/scenario-format.md lists each bound and why it is where it is.
+//! What a valid scenario value is: each number field of the file
+//! declared once ([`FIELDS`]: its name, shape, bound, unit and reason),
+//! checked both in scenario files and in the command-line flags that
+//! override them. The table of bounds in docs/scenario-format.md is
+//! [`FIELDS`] (a test keeps it so), and the fuzz test takes its keys from it.
 //!
 //! Every check returns a [`LimitError`], the end of a sentence that starts
 //! with the field's name ("`vehicle.mass` must be greater than zero, got 0").
@@ -9,7 +11,10 @@ use nalgebra::Matrix3;
 
 pub use super::error::{LimitError, Num};
 use crate::sim::RotorCommand;
+use crate::sim::environment::relaxed::MAX_RATIO;
 use crate::sim::run::RunSpec;
+use Min::{AtLeast, Positive};
+use Shape::{Each, One, Whole};
 
 mod environment;
 mod frames;
@@ -17,8 +22,8 @@ mod world;
 pub use environment::*;
 pub use frames::{WHOLE_FRAMES_TOLERANCE, whole_frames};
 pub use world::{
-    CABLE_LENGTH, DAMPING, DEFAULT_LOAD_RADIUS, LOAD_MASS, LOAD_RADIUS, MAX_CABLE_MODE_STEP,
-    MAX_CABLES_PER_RIG, MIN_LOAD_DISTANCE, STIFFNESS, STRETCH_TOLERANCE, body_steps, world_length,
+    DEFAULT_LOAD_RADIUS, MAX_CABLE_MODE_STEP, MAX_CABLES_PER_RIG, MIN_LOAD_DISTANCE,
+    STRETCH_TOLERANCE, body_steps, world_length,
 };
 
 /// Default integration step, s.
@@ -42,6 +47,12 @@ pub const MAX_GROUND_EFFECT_FACTOR: f64 = 4.0;
 pub const MAX_FILE_BYTES: u64 = 16 << 20;
 /// Most points in a rotor schedule.
 pub const MAX_SCHEDULE_POINTS: usize = 100_000;
+/// Largest controller rate, updates per second (the output rate's bound).
+pub const MAX_CONTROL_RATE: i64 = 10_000;
+/// Fewest waypoints or samples a spline reference is given.
+pub const MIN_KNOTS: usize = 2;
+/// Most waypoints or samples a spline reference is given.
+pub const MAX_KNOTS: usize = crate::sim::control::MAX_KNOTS;
 
 /// The lowest value a field accepts.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,15 +77,6 @@ pub struct Bound {
 }
 
 impl Bound {
-    const fn symmetric(max: f64, unit: &'static str, why: &'static str) -> Bound {
-        Bound {
-            min: Min::AtLeast(-max),
-            max,
-            unit,
-            why,
-        }
-    }
-
     /// True when `v` is accepted.
     pub fn contains(&self, v: f64) -> bool {
         self.check(v).is_ok()
@@ -120,6 +122,40 @@ impl Bound {
     }
 }
 
+/// How many numbers a field holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    /// One number.
+    One,
+    /// An array, each entry within the bound; messages name a bad entry
+    /// with this label and its 1-based index ("entry 2", "J3").
+    Each(&'static str),
+    /// One whole number (no decimal point).
+    Whole,
+}
+
+/// One number field of the scenario file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Field {
+    /// Its dotted name, as messages give it (`initial.position`); a
+    /// `[[vehicle]]`'s own tables name theirs `vehicle.<name>`.
+    pub name: &'static str,
+    /// How many numbers it holds.
+    pub shape: Shape,
+    /// The values each of its numbers accepts, with unit and reason.
+    pub bound: Bound,
+}
+
+impl Field {
+    /// Check `v`, its numbers as the shape says.
+    pub fn check(&self, v: &[f64]) -> Result<(), LimitError> {
+        match self.shape {
+            Each(label) => self.bound.check_all(v, label),
+            One | Whole => v.iter().try_for_each(|x| self.bound.check(*x)),
+        }
+    }
+}
+
 fn in_entries<T>(
     v: &[T],
     label: &'static str,
@@ -135,149 +171,213 @@ fn in_entries<T>(
     Ok(())
 }
 
-/// Simulated span, s: one day is far past any battery.
-pub const DURATION: Bound = Bound {
-    min: Min::Positive,
-    max: 86_400.0,
-    unit: "s",
-    why: "one day",
-};
-/// Largest integration step, s.
-pub const DT: Bound = Bound {
-    min: Min::Positive,
-    max: 1.0,
-    unit: "s",
-    why: "a step longer than a second resolves no motion of a drone",
-};
-/// Mass, kg: from a gram-scale flapping robot to a heavy-lift helicopter.
-pub const MASS: Bound = Bound {
-    min: Min::AtLeast(1e-6),
-    max: 1e5,
-    unit: "kg",
-    why: "from a milligram to a hundred tonnes",
-};
-/// Centre of mass to each rotor axis, m.
-pub const ARM_LENGTH: Bound = Bound {
-    min: Min::AtLeast(1e-4),
-    max: 100.0,
-    unit: "m",
-    why: "from a tenth of a millimetre to a hundred metres",
-};
-/// Each principal moment of inertia, kg m^2.
-pub const INERTIA: Bound = Bound {
-    min: Min::AtLeast(1e-12),
-    max: 1e7,
-    unit: "kg m^2",
-    why: "a milligram at a millimetre to a hundred tonnes at ten metres",
-};
-/// Thrust per rpm squared, N/rpm^2 (the Crazyflie's is 3.2e-10).
-pub const THRUST_COEFFICIENT: Bound = Bound {
-    min: Min::AtLeast(0.0),
-    max: 1e-3,
-    unit: "N/rpm^2",
-    why: "a thousand times a heavy-lift rotor's",
-};
-/// Reaction moment per rpm squared, N m/rpm^2 (the Crazyflie's is 7.9e-12).
-pub const MOMENT_COEFFICIENT: Bound = Bound {
-    min: Min::AtLeast(0.0),
-    max: 1e-3,
-    unit: "N m/rpm^2",
-    why: "a thousand times a heavy-lift rotor's",
-};
-/// Gravity, m/s^2: the Sun's surface has 274.
-pub const GRAVITY: Bound = Bound {
-    min: Min::AtLeast(0.0),
-    max: 1e3,
-    unit: "m/s^2",
-    why: "more than three times the Sun's surface gravity",
-};
-/// Each initial position component, m.
-pub const POSITION: Bound = Bound::symmetric(1e6, "m", "a thousand kilometres from the origin");
-/// Each initial velocity component, m/s.
-pub const VELOCITY: Bound = Bound::symmetric(1e4, "m/s", "faster than an orbiting satellite");
-/// Each initial body rate component, rad/s.
-pub const ANGULAR_VELOCITY: Bound = Bound::symmetric(1e4, "rad/s", "about 95,000 rpm of tumbling");
-/// Each initial Euler angle, degrees.
-pub const EULER_DEG: Bound = Bound::symmetric(1e4, "deg", "about 28 turns");
-/// Each entry of a given initial rotation: orthonormal rows have
-/// entries within [-1, 1]; the orthonormality check does the rest.
-pub const ROTATION_ENTRY: Bound =
-    Bound::symmetric(2.0, "", "an orthonormal matrix has no entry beyond 1");
-/// Each rotor speed, rpm (a Crazyflie reaches 21,666).
-pub const RPM: Bound = Bound {
-    min: Min::AtLeast(0.0),
-    max: 1e6,
-    unit: "rpm",
-    why: "ten times the fastest small motor",
-};
-/// A rotor schedule point's time, s.
-pub const SCHEDULE_T: Bound = Bound {
-    min: Min::AtLeast(0.0),
-    max: DURATION.max,
-    unit: "s",
-    why: "the longest run",
-};
+/// Declares each number field of the scenario file as a [`Field`]
+/// constant, and [`FIELDS`], every one of them in order.
+macro_rules! fields {
+    ($($(#[$doc:meta])* $id:ident: $name:literal, $shape:expr, [$($bound:tt)*];)*) => {
+        $($(#[$doc])* pub const $id: Field = Field {
+            name: $name,
+            shape: $shape,
+            bound: bound!($($bound)*),
+        };)*
+        /// Every number field of the scenario file, in the order of the
+        /// table of bounds in docs/scenario-format.md.
+        pub const FIELDS: &[Field] = &[$($id),*];
+    };
+}
 
-/// Largest controller rate, updates per second (the output rate's bound).
-pub const MAX_CONTROL_RATE: i64 = 10_000;
-/// Fewest waypoints or samples a spline reference is given.
-pub const MIN_KNOTS: usize = 2;
-/// Most waypoints or samples a spline reference is given.
-pub const MAX_KNOTS: usize = crate::sim::control::MAX_KNOTS;
+/// A field's bound: `as OTHER` (another field's), or its own lowest
+/// value, highest value, unit and reason.
+macro_rules! bound {
+    (as $other:ident) => {
+        $other.bound
+    };
+    ($min:expr, $max:expr, $unit:literal, $why:literal) => {
+        Bound {
+            min: $min,
+            max: $max,
+            unit: $unit,
+            why: $why,
+        }
+    };
+}
 
-/// Position gain kx, each axis, N/m. The default is `m (6.5, 6.5, 15)`,
-/// 1.5e6 N/m for the heaviest vehicle accepted (1e5 kg).
-pub const KX: Bound = Bound {
-    min: Min::Positive,
-    max: 1e9,
-    unit: "N/m",
-    why: "over 600 times the default gain of the heaviest vehicle accepted",
-};
-/// Velocity gain kv, each axis, N s/m (default `m (4, 4, 9)`, at most 9e5).
-pub const KV: Bound = Bound {
-    min: Min::Positive,
-    max: 1e9,
-    unit: "N s/m",
-    why: "over 1000 times the default gain of the heaviest vehicle accepted",
-};
-/// Attitude gain kR, each axis, N m (default `544 J`, at most 5.44e9).
-pub const KR: Bound = Bound {
-    min: Min::Positive,
-    max: 1e12,
-    unit: "N m",
-    why: "over 180 times the default gain of the largest inertia accepted",
-};
-/// Body-rate gain kW, each axis, N m s (default `46.64 J`, at most 4.7e8).
-pub const KW: Bound = Bound {
-    min: Min::Positive,
-    max: 1e12,
-    unit: "N m s",
-    why: "over 2000 times the default gain of the largest inertia accepted",
-};
-/// Motor time constant tau, s (a Crazyflie's is 0.03 to 0.07 s).
-pub const MOTOR_TIME_CONSTANT: Bound = Bound {
-    min: Min::Positive,
-    max: 10.0,
-    unit: "s",
-    why: "a rotor that takes longer than that to spin up cannot fly",
-};
-/// A reference's size: a circle's radius, a figure eight's half length and
-/// half width, m.
-pub const REFERENCE_SIZE: Bound = Bound {
-    min: Min::Positive,
-    max: 1e4,
-    unit: "m",
-    why: "ten kilometres",
-};
-/// A periodic reference's period, s.
-pub const PERIOD: Bound = Bound {
-    min: Min::AtLeast(1e-3),
-    max: DURATION.max,
-    unit: "s",
-    why: "from a millisecond to the longest run",
-};
-/// A waypoint's or sample's time, s.
-pub const KNOT_T: Bound = SCHEDULE_T;
+fields! {
+    DURATION: "duration", One, [Positive, 86_400.0, "s", "one day"];
+    DT: "dt", One, [Positive, 1.0, "s", "a step longer than a second resolves no motion of a drone"];
+    FPS: "fps", Whole, [AtLeast(1.0), MAX_FPS as f64, "Hz", "a sample every tenth of a millisecond"];
+    /// From a gram-scale flapping robot to a heavy-lift helicopter.
+    MASS: "vehicle.mass", One, [AtLeast(1e-6), 1e5, "kg", "from a milligram to a hundred tonnes"];
+    /// Centre of mass to each rotor axis.
+    ARM_LENGTH: "vehicle.arm_length", One,
+        [AtLeast(1e-4), 100.0, "m", "from a tenth of a millimetre to a hundred metres"];
+    /// Each principal moment of inertia (and the triangle inequality, [`inertia`]).
+    INERTIA: "vehicle.inertia", Each("J"),
+        [AtLeast(1e-12), 1e7, "kg m^2", "a milligram at a millimetre to a hundred tonnes at ten metres"];
+    /// Thrust per rpm squared (the Crazyflie's is 3.2e-10).
+    THRUST_COEFFICIENT: "vehicle.thrust_coefficient", One,
+        [AtLeast(0.0), 1e-3, "N/rpm^2", "a thousand times a heavy-lift rotor's"];
+    /// Reaction moment per rpm squared (the Crazyflie's is 7.9e-12).
+    MOMENT_COEFFICIENT: "vehicle.moment_coefficient", One,
+        [AtLeast(0.0), 1e-3, "N m/rpm^2", "a thousand times a heavy-lift rotor's"];
+    /// The Sun's surface has 274.
+    GRAVITY: "vehicle.gravity", One,
+        [AtLeast(0.0), 1e3, "m/s^2", "more than three times the Sun's surface gravity"];
+    POSITION: "initial.position", Each("entry "),
+        [AtLeast(-1e6), 1e6, "m", "a thousand kilometres from the origin"];
+    VELOCITY: "initial.velocity", Each("entry "),
+        [AtLeast(-1e4), 1e4, "m/s", "faster than an orbiting satellite"];
+    ANGULAR_VELOCITY: "initial.angular_velocity", Each("entry "),
+        [AtLeast(-1e4), 1e4, "rad/s", "about 95,000 rpm of tumbling"];
+    EULER_DEG: "initial.euler_deg", Each("entry "), [AtLeast(-1e4), 1e4, "deg", "about 28 turns"];
+    /// Orthonormal rows have entries within [-1, 1]; [`proper_rotation`]
+    /// does the rest.
+    ROTATION_ENTRY: "initial.rotation", Each("entry "),
+        [AtLeast(-2.0), 2.0, "", "an orthonormal matrix has no entry beyond 1"];
+    /// A Crazyflie reaches 21,666 rpm.
+    RPM: "rotors.rpm", Each("rotor "), [AtLeast(0.0), 1e6, "rpm", "ten times the fastest small motor"];
+    SCHEDULE_T: "rotors.schedule.t", One, [AtLeast(0.0), DURATION.bound.max, "s", "the longest run"];
+    SCHEDULE_RPM: "rotors.schedule.rpm", Each("rotor "), [as RPM];
+    /// Or "continuous" ([`control_rate`]).
+    CONTROL_RATE: "controller.rate", Whole,
+        [AtLeast(1.0), MAX_CONTROL_RATE as f64, "Hz", "the output rate's bound"];
+    /// Position gain kx; the default `m (6.5, 6.5, 15)` is 1.5e6 N/m for
+    /// the heaviest vehicle accepted (1e5 kg).
+    KX: "controller.kx", Each("axis "),
+        [Positive, 1e9, "N/m", "over 600 times the default gain of the heaviest vehicle accepted"];
+    /// Velocity gain kv (default `m (4, 4, 9)`, at most 9e5).
+    KV: "controller.kv", Each("axis "),
+        [Positive, 1e9, "N s/m", "over 1000 times the default gain of the heaviest vehicle accepted"];
+    /// Attitude gain kR (default `544 J`, at most 5.44e9).
+    KR: "controller.kr", Each("axis "),
+        [Positive, 1e12, "N m", "over 180 times the default gain of the largest inertia accepted"];
+    /// Body-rate gain kW (default `46.64 J`, at most 4.7e8).
+    KW: "controller.kw", Each("axis "),
+        [Positive, 1e12, "N m s", "over 2000 times the default gain of the largest inertia accepted"];
+    MIN_RPM: "controller.min_rpm", One, [as RPM];
+    MAX_RPM: "controller.max_rpm", One, [as RPM];
+    /// Motor time constant tau (a Crazyflie's is 0.03 to 0.07 s).
+    MOTOR_TIME_CONSTANT: "controller.motor_time_constant", One,
+        [Positive, 10.0, "s", "a rotor that takes longer than that to spin up cannot fly"];
+    /// Within `min_rpm` to `max_rpm` besides (checked where it is read).
+    INITIAL_RPM: "controller.initial_rpm", Each("rotor "), [as RPM];
+    REFERENCE_POSITION: "reference.position", Each("entry "), [as POSITION];
+    YAW_DEG: "reference.yaw_deg", One, [as EULER_DEG];
+    CENTRE: "reference.centre", Each("entry "), [as POSITION];
+    /// A circle's radius.
+    RADIUS: "reference.radius", One, [Positive, 1e4, "m", "ten kilometres"];
+    /// A figure eight's half length.
+    HALF_LENGTH: "reference.half_length", One, [as RADIUS];
+    HALF_WIDTH: "reference.half_width", One, [as RADIUS];
+    PERIOD: "reference.period", One,
+        [AtLeast(1e-3), DURATION.bound.max, "s", "from a millisecond to the longest run"];
+    ALTITUDE: "reference.altitude", One, [as POSITION];
+    /// A waypoint's time, and a sample's (its first column).
+    KNOT_T: "reference.waypoint.t", One, [as SCHEDULE_T];
+    /// A waypoint's position, and a sample's (its columns 2 to 4).
+    WAYPOINT_POSITION: "reference.waypoint.position", Each("entry "), [as POSITION];
+    /// A waypoint's yaw, and a sample's (its last column).
+    WAYPOINT_YAW_DEG: "reference.waypoint.yaw_deg", One, [as EULER_DEG];
+    LOAD_MASS: "load.mass", One, [as MASS];
+    /// Drawn only: the physics takes a load as a point.
+    LOAD_RADIUS: "load.radius", One,
+        [AtLeast(1e-4), 100.0, "m", "from a tenth of a millimetre to a hundred metres, as an arm"];
+    LOAD_POSITION: "load.position", Each("entry "), [as POSITION];
+    LOAD_VELOCITY: "load.velocity", Each("entry "), [as VELOCITY];
+    /// A cable's rest length.
+    CABLE_LENGTH: "cable.length", One, [AtLeast(1e-3), 1e3, "m", "from a millimetre to a kilometre"];
+    /// An elastic cable's stiffness k (and its step check, [`MAX_CABLE_MODE_STEP`]).
+    STIFFNESS: "cable.stiffness", One,
+        [Positive, 1e9, "N/m", "a steel rod's, a centimetre thick and a metre long, is 1e7"];
+    /// An elastic cable's damping c.
+    DAMPING: "cable.damping", One,
+        [AtLeast(0.0), 1e6, "N s/m", "past any rope or rod a drone carries"];
+    /// z of the ground plane, NED.
+    GROUND_HEIGHT: "ground.height", One, [as POSITION];
+    /// Contact stiffness k per contact point (the Crazyflie default is
+    /// 662 N/m), and the step check of [`MAX_CONTACT_MODE_STEP`].
+    CONTACT_STIFFNESS: "ground.stiffness", One, [Positive, 1e9, "N/m",
+        "as a cable's: a steel rod's, a centimetre thick and a metre long, is 1e7"];
+    /// Contact damping c per contact point (default 2.114).
+    CONTACT_DAMPING: "ground.damping", One, [AtLeast(0.0), 1e6, "N s/m", "as a cable's"];
+    /// Coulomb friction coefficient mu (default 0.5).
+    CONTACT_FRICTION: "ground.friction", One,
+        [AtLeast(0.0), 10.0, "", "rubber on dry concrete is about 1"];
+    /// Slip speed below which friction is viscous (default 0.01).
+    CONTACT_SLIP_SPEED: "ground.slip_speed", One, [AtLeast(1e-6), 10.0, "m/s",
+        "from a micrometre a second, where the slip chatters at any step, to a fast slide"];
+    /// C of the gym law (11.37 for the Crazyflie).
+    GROUND_EFFECT_COEFFICIENT: "ground_effect.coefficient", One,
+        [Positive, 1e3, "", "a hundred times the Crazyflie's fitted 11.37"];
+    /// 0.0231 m for the Crazyflie.
+    ROTOR_RADIUS: "ground_effect.rotor_radius", One, [as ARM_LENGTH];
+    /// Above r/4 for Cheeseman-Bennett besides, checked with the radius, and
+    /// [`MAX_GROUND_EFFECT_FACTOR`] at the clip.
+    CLIP_HEIGHT: "ground_effect.clip_height", One,
+        [Positive, 100.0, "m", "as vehicle.arm_length: the effect is gone a few radii up"];
+    /// Rotor drag kd (RotorPy's Crazyflie: about 1e-6).
+    ROTOR_DRAG: "drag.rotor_inplane", One,
+        [AtLeast(0.0), 1e-2, "N s/(m rad)", "ten thousand times the Crazyflie's"];
+    /// Rotor drag kz.
+    ROTOR_AXIAL_DRAG: "drag.rotor_axial", One, [as ROTOR_DRAG];
+    BODY_LINEAR_DRAG: "drag.body_linear", Each("axis "),
+        [AtLeast(0.0), 1e6, "N s/m", "a hundred-tonne body stopped in a tenth of a second"];
+    BODY_QUADRATIC_DRAG: "drag.body_quadratic", Each("axis "),
+        [AtLeast(0.0), 1e6, "N s^2/m^2", "a flat plate of some million square metres in air"];
+    /// The mean wind, NED.
+    WIND: "wind.velocity", Each("entry "),
+        [AtLeast(-300.0), 300.0, "m/s", "past the fastest gust measured, 113 m/s"];
+    WIND_T: "wind.point.t", One, [as SCHEDULE_T];
+    WIND_POINT_VELOCITY: "wind.point.velocity", Each("entry "), [as WIND];
+    /// MIL-F-8785C's wind speed at 20 ft (severe: 45 kt, 23 m/s).
+    W20: "wind.turbulence.w20", One,
+        [AtLeast(0.0), 100.0, "m/s", "over four times the standard's severe 45 kt"];
+    /// Dryden scale lengths (MIL-F-8785C: 3 m to 533 m at low altitude).
+    SCALE_LENGTH: "wind.turbulence.scale_lengths", Each("axis "),
+        [AtLeast(1e-3), 1e5, "m", "from a millimetre to a hundred kilometres"];
+    /// Dryden intensities sigma.
+    INTENSITY: "wind.turbulence.intensities", Each("axis "), [AtLeast(0.0), 100.0, "m/s", "as w20"];
+    /// The airspeed of the Dryden filters.
+    AIRSPEED: "wind.turbulence.airspeed", One, [AtLeast(MIN_AIRSPEED), 1e3, "m/s",
+        "from a millimetre a second to three times the speed of sound"];
+    /// Past 2^63 - 1 refused, not clamped.
+    SEED: "wind.turbulence.seed", Whole,
+        [AtLeast(0.0), i64::MAX as f64, "", "the largest TOML integer"];
+    FAILURE_T: "rotor_failure.t", One, [as SCHEDULE_T];
+    FAILURE_ROTOR: "rotor_failure.rotor", Whole, [AtLeast(1.0), 4.0, "", "the rotors are 1 to 4"];
+    /// 0 is a lost rotor.
+    EFFICIENCY: "rotor_failure.efficiency", Each("rotor "),
+        [AtLeast(0.0), 1.0, "", "1 is a healthy rotor"];
+    LOST_ROTOR: "relaxed_hover.lost_rotor", Whole, [as FAILURE_ROTOR];
+    /// The opposite rotor's thrust over each beside it's: a rotor cannot pull downwards.
+    RELAXED_RATIO: "relaxed_hover.ratio", One, [AtLeast(0.0), MAX_RATIO, "",
+        "a hundred times the thrust of the rotors beside the lost one"];
+    RELAXED_POSITION: "relaxed_hover.position", Each("entry "), [as POSITION];
+    RELAXED_MAX_RPM: "relaxed_hover.max_rpm", One,
+        [Positive, RPM.bound.max, "rpm", "ten times the fastest small motor"];
+}
+
+/// The fields that are not numbers: names, words and switches, and the
+/// rows of `reference.samples` (whose columns are [`KNOT_T`],
+/// [`WAYPOINT_POSITION`] and [`WAYPOINT_YAW_DEG`]), each checked where it
+/// is read.
+pub const OTHER_FIELDS: [&str; 15] = [
+    "name",
+    "description",
+    "integrator",
+    "vehicle.name",
+    "controller.type",
+    "reference.type",
+    "reference.yaw",
+    "reference.samples",
+    "load.name",
+    "load.hanging",
+    "cable.name",
+    "cable.vehicle",
+    "cable.load",
+    "ground_effect.model",
+    "drag.rotor",
+];
 
 /// A controller rate: a whole number from 1 to [`MAX_CONTROL_RATE`].
 pub fn control_rate(v: i64) -> Result<u32, LimitError> {
@@ -300,7 +400,7 @@ pub fn fps(v: i64) -> Result<u32, LimitError> {
 /// Principal moments of inertia: each within [`INERTIA`], and each at most
 /// the sum of the other two (the triangle inequality every rigid body satisfies).
 pub fn inertia(j: [f64; 3]) -> Result<(), LimitError> {
-    INERTIA.check_all(&j, "J")?;
+    INERTIA.check(&j)?;
     for k in 0..3 {
         let others = j[(k + 1) % 3] + j[(k + 2) % 3];
         // A thin plate has J3 = J1 + J2 exactly; allow it within rounding.
@@ -319,7 +419,9 @@ pub fn inertia(j: [f64; 3]) -> Result<(), LimitError> {
 /// the nearest exact rotation (polar factor) so that the run starts
 /// orthogonal to roundoff.
 pub fn proper_rotation(rows: &[[f64; 3]; 3]) -> Result<Matrix3<f64>, LimitError> {
-    in_entries(rows, "row ", |row| ROTATION_ENTRY.check_all(row, "column "))?;
+    in_entries(rows, "row ", |row| {
+        ROTATION_ENTRY.bound.check_all(row, "column ")
+    })?;
     let m = Matrix3::from_fn(|i, j| rows[i][j]);
     let defect = (m.transpose() * m - Matrix3::identity()).amax();
     if defect > ROTATION_TOLERANCE {
@@ -385,17 +487,18 @@ mod tests {
 
     #[test]
     fn a_bound_says_which_side_was_crossed() {
-        assert_eq!(MASS.check(0.0), Err(LimitError::NotPositive(0.0)));
-        assert!(matches!(MASS.check(1e-9), Err(LimitError::TooSmall { .. })));
-        assert!(matches!(MASS.check(1e9), Err(LimitError::TooLarge { .. })));
-        assert_eq!(RPM.check(-1.0), Err(LimitError::Negative(-1.0)));
+        let (mass, position) = (MASS.bound, POSITION.bound);
+        assert_eq!(mass.check(0.0), Err(LimitError::NotPositive(0.0)));
+        assert!(matches!(mass.check(1e-9), Err(LimitError::TooSmall { .. })));
+        assert!(matches!(mass.check(1e9), Err(LimitError::TooLarge { .. })));
+        assert_eq!(RPM.bound.check(-1.0), Err(LimitError::Negative(-1.0)));
         assert!(matches!(
-            POSITION.check(-2e6),
+            position.check(-2e6),
             Err(LimitError::TooSmall { .. })
         ));
-        assert!(POSITION.contains(-1e6) && POSITION.contains(1e6));
+        assert!(position.contains(-1e6) && position.contains(1e6));
         assert_eq!(
-            DT.check(f64::INFINITY),
+            DT.bound.check(f64::INFINITY),
             Err(LimitError::NotFinite(f64::INFINITY))
         );
     }

@@ -10,7 +10,7 @@ use toml::Spanned;
 use super::error::{LimitError, ScenarioError};
 use super::file::Reader;
 use super::format::{FileReference, FileWaypoint};
-use super::limits;
+use super::limits::{self, Field};
 use super::values::{List, Number, Rows, quote};
 use crate::sim::control::{Knot, Reference, Spline, SplineError, YawLaw};
 
@@ -64,45 +64,39 @@ impl Reader<'_> {
             }
         }
         let fixed_yaw = match &r.yaw_deg {
-            Some(y) => self
-                .scalar(y, "reference.yaw_deg", &limits::EULER_DEG)?
-                .to_radians(),
+            Some(y) => self.scalar(y, &limits::YAW_DEG)?.to_radians(),
             None => 0.0,
         };
         match kind {
             "setpoint" => {
-                let position = self.required(&r.position, "position", kind, &r.kind)?;
+                let field = &limits::REFERENCE_POSITION;
+                let position = self.required(&r.position, field.name, kind, &r.kind)?;
                 Ok(Reference::Setpoint {
-                    position: Vector3::from(self.vector(
-                        position,
-                        "reference.position",
-                        &limits::POSITION,
-                        "entry ",
-                    )?),
+                    position: Vector3::from(self.vector(position, field)?),
                     yaw: fixed_yaw,
                 })
             }
             "circle" => Ok(Reference::Circle {
                 centre: self.centre(r)?,
-                radius: self.size(r, &r.radius, "radius")?,
-                period: self.period(r)?,
-                z: -self.altitude(r)?,
+                radius: self.needed(r, &r.radius, &limits::RADIUS)?,
+                period: self.needed(r, &r.period, &limits::PERIOD)?,
+                z: -self.needed(r, &r.altitude, &limits::ALTITUDE)?,
                 yaw: self.yaw_law(r, fixed_yaw)?,
             }),
             "waypoints" => {
-                let list = self.required(&r.waypoint, "waypoint", kind, &r.kind)?;
+                let list = self.required(&r.waypoint, "reference.waypoint", kind, &r.kind)?;
                 self.spline(list.span(), "reference.waypoint", &self.waypoints(list)?)
             }
             "samples" => {
-                let rows = self.required(&r.samples, "samples", kind, &r.kind)?;
+                let rows = self.required(&r.samples, "reference.samples", kind, &r.kind)?;
                 self.spline(rows.span(), "reference.samples", &self.samples(rows)?)
             }
             _ => Ok(Reference::FigureEight {
                 centre: self.centre(r)?,
-                half_length: self.size(r, &r.half_length, "half_length")?,
-                half_width: self.size(r, &r.half_width, "half_width")?,
-                period: self.period(r)?,
-                z: -self.altitude(r)?,
+                half_length: self.needed(r, &r.half_length, &limits::HALF_LENGTH)?,
+                half_width: self.needed(r, &r.half_width, &limits::HALF_WIDTH)?,
+                period: self.needed(r, &r.period, &limits::PERIOD)?,
+                z: -self.needed(r, &r.altitude, &limits::ALTITUDE)?,
                 yaw: self.yaw_law(r, fixed_yaw)?,
             }),
         }
@@ -164,18 +158,10 @@ impl Reader<'_> {
         self.knot_count(list.span(), "reference.waypoint", entries.len())?;
         let mut knots = Vec::with_capacity(entries.len());
         for (n, w) in entries.iter().enumerate() {
-            let t = self.scalar(&w.t, "reference.waypoint.t", &limits::KNOT_T)?;
+            let t = self.scalar(&w.t, &limits::KNOT_T)?;
             self.increasing(&knots, t, n, w.t.span(), "reference.waypoint")?;
-            let position = self.vector(
-                &w.position,
-                "reference.waypoint.position",
-                &limits::POSITION,
-                "entry ",
-            )?;
-            let yaw = match &w.yaw_deg {
-                Some(y) => self.scalar(y, "reference.waypoint.yaw_deg", &limits::EULER_DEG)?,
-                None => 0.0,
-            };
+            let position = self.vector(&w.position, &limits::WAYPOINT_POSITION)?;
+            let yaw = self.or_default(w.yaw_deg.as_ref(), &limits::WAYPOINT_YAW_DEG, 0.0)?;
             knots.push(Knot {
                 t,
                 position: Vector3::from(position),
@@ -192,13 +178,9 @@ impl Reader<'_> {
         let mut knots = Vec::with_capacity(entries.len());
         for (n, row) in entries.iter().enumerate() {
             let [t, north, east, down, yaw] = row.get_ref().values();
-            let bounds = [
-                &limits::KNOT_T,
-                &limits::POSITION,
-                &limits::POSITION,
-                &limits::POSITION,
-                &limits::EULER_DEG,
-            ];
+            let position = &limits::WAYPOINT_POSITION.bound;
+            let (t_bound, yaw_bound) = (&limits::KNOT_T.bound, &limits::WAYPOINT_YAW_DEG.bound);
+            let bounds = [t_bound, position, position, position, yaw_bound];
             for (column, (v, bound)) in [t, north, east, down, yaw].iter().zip(bounds).enumerate() {
                 let checked = bound.check(*v).map_err(|problem| LimitError::Entry {
                     label: "row ",
@@ -241,47 +223,39 @@ impl Reader<'_> {
         })
     }
 
-    /// `value`, or an error at the reference's `type` saying it is needed.
+    /// `value` of `field`, or an error at the reference's `type` saying
+    /// it is needed.
     fn required<'v, T>(
         &self,
         value: &'v Option<T>,
-        name: &str,
+        field: &str,
         kind: &str,
         at: &Spanned<String>,
     ) -> Result<&'v T, ScenarioError> {
         value.as_ref().ok_or_else(|| {
             self.invalid(
                 Some(at.span()),
-                format!("`reference.{name}` is missing: a {kind} reference needs it"),
+                format!("`{field}` is missing: a {kind} reference needs it"),
             )
         })
     }
 
-    fn centre(&self, r: &FileReference) -> Result<[f64; 2], ScenarioError> {
-        match &r.centre {
-            Some(c) => self.vector(c, "reference.centre", &limits::POSITION, "entry "),
-            None => Ok([0.0; 2]),
-        }
-    }
-
-    fn size(
+    /// The number `value` of `field`, which a reference of this type needs.
+    fn needed(
         &self,
         r: &FileReference,
         value: &Option<Spanned<Number>>,
-        name: &str,
+        field: &Field,
     ) -> Result<f64, ScenarioError> {
-        let value = self.required(value, name, r.kind.get_ref(), &r.kind)?;
-        self.scalar(value, &format!("reference.{name}"), &limits::REFERENCE_SIZE)
+        let value = self.required(value, field.name, r.kind.get_ref(), &r.kind)?;
+        self.scalar(value, field)
     }
 
-    fn period(&self, r: &FileReference) -> Result<f64, ScenarioError> {
-        let value = self.required(&r.period, "period", r.kind.get_ref(), &r.kind)?;
-        self.scalar(value, "reference.period", &limits::PERIOD)
-    }
-
-    fn altitude(&self, r: &FileReference) -> Result<f64, ScenarioError> {
-        let value = self.required(&r.altitude, "altitude", r.kind.get_ref(), &r.kind)?;
-        self.scalar(value, "reference.altitude", &limits::POSITION)
+    fn centre(&self, r: &FileReference) -> Result<[f64; 2], ScenarioError> {
+        match &r.centre {
+            Some(c) => self.vector(c, &limits::CENTRE),
+            None => Ok([0.0; 2]),
+        }
     }
 
     fn yaw_law(&self, r: &FileReference, fixed: f64) -> Result<YawLaw, ScenarioError> {

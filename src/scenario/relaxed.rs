@@ -18,26 +18,10 @@ use toml::Spanned;
 use super::error::ScenarioError;
 use super::file::Reader;
 use super::format::{FileScenario, Vec3, Vehicles};
-use super::limits::{self, Bound, Min};
+use super::limits;
 use super::values::Number;
 use crate::sim::WorldSpec;
-use crate::sim::environment::relaxed::{DEFAULT_RATIO, MAX_RATIO, RelaxedHover};
-
-/// The ratio's bound: a rotor cannot pull downwards.
-const RATIO: Bound = Bound {
-    min: Min::AtLeast(0.0),
-    max: MAX_RATIO,
-    unit: "",
-    why: "a hundred times the thrust of the rotors beside the lost one",
-};
-
-/// The top rotor speed's bound.
-const MAX_RPM: Bound = Bound {
-    min: Min::Positive,
-    max: limits::RPM.max,
-    unit: "rpm",
-    why: limits::RPM.why,
-};
+use crate::sim::environment::relaxed::{DEFAULT_RATIO, RelaxedHover};
 
 /// `[relaxed_hover]` as read.
 #[derive(Debug, Deserialize)]
@@ -104,12 +88,9 @@ impl Reader<'_> {
                 ),
             ));
         }
-        let ratio = match &t.ratio {
-            Some(v) => self.scalar(v, "relaxed_hover.ratio", &RATIO)?,
-            None => DEFAULT_RATIO,
-        };
+        let ratio = self.or_default(t.ratio.as_ref(), &limits::RELAXED_RATIO, DEFAULT_RATIO)?;
         let position = match &t.position {
-            Some(v) => self.vector(v, "relaxed_hover.position", &limits::POSITION, "entry ")?,
+            Some(v) => self.vector(v, &limits::RELAXED_POSITION)?,
             None => [0.0; 3],
         };
         let spec = world.first_mut();
@@ -123,7 +104,7 @@ impl Reader<'_> {
         }
         let solved = match &t.max_rpm {
             Some(v) => {
-                let max = self.scalar(v, "relaxed_hover.max_rpm", &MAX_RPM)?;
+                let max = self.scalar(v, &limits::RELAXED_MAX_RPM)?;
                 RelaxedHover::solve_within(&spec.params, lost as usize, ratio, max)
             }
             None => RelaxedHover::solve(&spec.params, lost as usize, ratio),
@@ -132,15 +113,15 @@ impl Reader<'_> {
         let hover =
             solved.map_err(|e| self.invalid(Some(blame), format!("`relaxed_hover`: {e}")))?;
         let fastest = hover.rpm.iter().copied().fold(0.0, f64::max);
-        if fastest > limits::RPM.max {
+        if fastest > limits::RPM.bound.max {
             return Err(self.invalid(
                 Some(table.span()),
                 format!(
                     "{here}: the relaxed hover of this vehicle ({} kg) needs a rotor at {} rpm, past the {} rpm a rotor speed may take ({}); lighten the vehicle or give it stronger rotors (`thrust_coefficient`)",
                     limits::Num(spec.params.mass),
                     limits::Num(fastest),
-                    limits::Num(limits::RPM.max),
-                    limits::RPM.why
+                    limits::Num(limits::RPM.bound.max),
+                    limits::RPM.bound.why
                 ),
             ));
         }

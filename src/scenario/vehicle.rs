@@ -21,38 +21,29 @@ impl Reader<'_> {
         let mut p = VehicleParams::default();
         let Some(v) = file else { return Ok(p) };
         let scalars = [
-            (&v.mass, "mass", &mut p.mass, &limits::MASS),
-            (
-                &v.arm_length,
-                "arm_length",
-                &mut p.arm_length,
-                &limits::ARM_LENGTH,
-            ),
+            (&v.mass, &mut p.mass, &limits::MASS),
+            (&v.arm_length, &mut p.arm_length, &limits::ARM_LENGTH),
             (
                 &v.thrust_coefficient,
-                "thrust_coefficient",
                 &mut p.thrust_coefficient,
                 &limits::THRUST_COEFFICIENT,
             ),
             (
                 &v.moment_coefficient,
-                "moment_coefficient",
                 &mut p.moment_coefficient,
                 &limits::MOMENT_COEFFICIENT,
             ),
-            (&v.gravity, "gravity", &mut p.gravity, &limits::GRAVITY),
+            (&v.gravity, &mut p.gravity, &limits::GRAVITY),
         ];
-        for (value, name, slot, bound) in scalars {
+        for (value, slot, field) in scalars {
             if let Some(value) = value {
-                *slot = self.scalar(value, &format!("vehicle.{name}"), bound)?;
+                *slot = self.scalar(value, field)?;
             }
         }
         if let Some(j) = &v.inertia {
-            p.inertia = self.at(
-                j.span(),
-                "vehicle.inertia",
-                limits::inertia(j.get_ref().values()).map(|()| j.get_ref().values()),
-            )?;
+            let values = j.get_ref().values();
+            let checked = limits::inertia(values).map(|()| values);
+            p.inertia = self.at(j.span(), limits::INERTIA.name, checked)?;
         }
         Ok(p)
     }
@@ -61,28 +52,17 @@ impl Reader<'_> {
         let mut s = State::at_rest();
         let Some(i) = file else { return Ok(s) };
         let vectors = [
-            (
-                &i.position,
-                "initial.position",
-                &mut s.position,
-                &limits::POSITION,
-            ),
-            (
-                &i.velocity,
-                "initial.velocity",
-                &mut s.velocity,
-                &limits::VELOCITY,
-            ),
+            (&i.position, &mut s.position, &limits::POSITION),
+            (&i.velocity, &mut s.velocity, &limits::VELOCITY),
             (
                 &i.angular_velocity,
-                "initial.angular_velocity",
                 &mut s.body_rate,
                 &limits::ANGULAR_VELOCITY,
             ),
         ];
-        for (value, name, slot, bound) in vectors {
+        for (value, slot, field) in vectors {
             if let Some(value) = value {
-                *slot = Vector3::from(self.vector(value, name, bound, "entry ")?);
+                *slot = Vector3::from(self.vector(value, field)?);
             }
         }
         match (&i.rotation, &i.euler_deg) {
@@ -94,12 +74,11 @@ impl Reader<'_> {
             }
             (Some(r), None) => {
                 let rows = r.get_ref().0.map(|row| row.values());
-                s.rotation =
-                    self.at(r.span(), "initial.rotation", limits::proper_rotation(&rows))?;
+                let field = limits::ROTATION_ENTRY.name;
+                s.rotation = self.at(r.span(), field, limits::proper_rotation(&rows))?;
             }
             (None, Some(e)) => {
-                let [roll, pitch, yaw] =
-                    self.vector(e, "initial.euler_deg", &limits::EULER_DEG, "entry ")?;
+                let [roll, pitch, yaw] = self.vector(e, &limits::EULER_DEG)?;
                 s.rotation =
                     so3::from_euler_zyx(roll.to_radians(), pitch.to_radians(), yaw.to_radians());
             }
@@ -117,12 +96,7 @@ impl Reader<'_> {
                 Some(rpm.span()),
                 "give either `rotors.rpm` or `[[rotors.schedule]]` entries, not both",
             )),
-            (Some(rpm), None) => Ok(RotorCommand::Constant(self.vector(
-                rpm,
-                "rotors.rpm",
-                &limits::RPM,
-                "rotor ",
-            )?)),
+            (Some(rpm), None) => Ok(RotorCommand::Constant(self.vector(rpm, &limits::RPM)?)),
             (None, Some(schedule)) => self.schedule(schedule),
             (None, None) => Ok(RotorCommand::Constant([0.0; 4])),
         }
@@ -151,7 +125,7 @@ impl Reader<'_> {
         }
         let mut points = Vec::with_capacity(entries.len());
         for (n, entry) in entries.iter().enumerate() {
-            let t = self.scalar(&entry.t, "rotors.schedule.t", &limits::SCHEDULE_T)?;
+            let t = self.scalar(&entry.t, &limits::SCHEDULE_T)?;
             if let Some(prev) = points.last().map(|p: &SchedulePoint| p.t)
                 && t <= prev
             {
@@ -165,7 +139,7 @@ impl Reader<'_> {
                     ),
                 ));
             }
-            let rpm = self.vector(&entry.rpm, "rotors.schedule.rpm", &limits::RPM, "rotor ")?;
+            let rpm = self.vector(&entry.rpm, &limits::SCHEDULE_RPM)?;
             points.push(SchedulePoint { t, rpm });
         }
         Ok(RotorCommand::Schedule(points))

@@ -231,11 +231,9 @@ impl Reader<'_> {
     ) -> Result<ReadLoad<'f>, ScenarioError> {
         let l = table.get_ref();
         self.body_name(&l.name, "load.name", bodies)?;
-        let mass = self.scalar(&l.mass, "load.mass", &limits::LOAD_MASS)?;
-        let radius = match &l.radius {
-            Some(r) => self.scalar(r, "load.radius", &limits::LOAD_RADIUS)?,
-            None => limits::DEFAULT_LOAD_RADIUS,
-        };
+        let mass = self.scalar(&l.mass, &limits::LOAD_MASS)?;
+        let radius = l.radius.as_ref();
+        let radius = self.or_default(radius, &limits::LOAD_RADIUS, limits::DEFAULT_LOAD_RADIUS)?;
         let hanging = l.hanging.as_ref().is_some_and(|h| *h.get_ref());
         let mut spec = LoadSpec {
             name: l.name.get_ref().clone(),
@@ -268,15 +266,9 @@ impl Reader<'_> {
             }
             (true, None, None) => {}
             (false, Some(p), v) => {
-                spec.position =
-                    Vector3::from(self.vector(p, "load.position", &limits::POSITION, "entry ")?);
+                spec.position = Vector3::from(self.vector(p, &limits::LOAD_POSITION)?);
                 if let Some(v) = v {
-                    spec.velocity = Vector3::from(self.vector(
-                        v,
-                        "load.velocity",
-                        &limits::VELOCITY,
-                        "entry ",
-                    )?);
+                    spec.velocity = Vector3::from(self.vector(v, &limits::LOAD_VELOCITY)?);
                 }
             }
         }
@@ -300,7 +292,7 @@ impl Reader<'_> {
         let load_names: Vec<&str> = loads.iter().map(|l| l.spec.name.as_str()).collect();
         let vehicle = self.find(&c.vehicle, "cable.vehicle", "[[vehicle]]", &vehicle_names)?;
         let load = self.find(&c.load, "cable.load", "[[load]]", &load_names)?;
-        let length = self.scalar(&c.length, "cable.length", &limits::CABLE_LENGTH)?;
+        let length = self.scalar(&c.length, &limits::CABLE_LENGTH)?;
         let law = match (&c.stiffness, &c.damping) {
             (None, Some(d)) => {
                 return Err(self.invalid(
@@ -310,11 +302,8 @@ impl Reader<'_> {
             }
             (None, None) => Cable::Inextensible,
             (Some(k), d) => Cable::Elastic {
-                stiffness: self.scalar(k, "cable.stiffness", &limits::STIFFNESS)?,
-                damping: match d {
-                    Some(d) => self.scalar(d, "cable.damping", &limits::DAMPING)?,
-                    None => 0.0,
-                },
+                stiffness: self.scalar(k, &limits::STIFFNESS)?,
+                damping: self.or_default(d.as_ref(), &limits::DAMPING, 0.0)?,
             },
         };
         let name = match &c.name {

@@ -58,7 +58,7 @@ impl Reader<'_> {
                 spec.position = start.position;
                 spec.position.z += below;
                 spec.velocity = start.velocity;
-                let within = limits::POSITION.check_all(spec.position.as_slice(), "entry ");
+                let within = limits::LOAD_POSITION.check(spec.position.as_slice());
                 if let (Err(e), Some(h)) = (within, &load.table.get_ref().hanging) {
                     return Err(self.invalid(
                         Some(h.span()),

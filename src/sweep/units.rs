@@ -1,66 +1,8 @@
 //! The unit of a swept field and of a sweep's metric, for the figure's
 //! labels: a field's is the unit its bound is checked in
-//! (`crate::scenario::limits`, the table in docs/scenario-format.md).
+//! (`crate::scenario::limits::FIELDS`, the table in docs/scenario-format.md).
 
-use crate::scenario::limits::{self, Bound};
-
-/// The fields of the scenario format with a unit, without their `[i]`
-/// indices, and the bound each is checked against.
-const FIELDS: [(&str, &Bound); 47] = [
-    ("duration", &limits::DURATION),
-    ("dt", &limits::DT),
-    ("vehicle.mass", &limits::MASS),
-    ("vehicle.arm_length", &limits::ARM_LENGTH),
-    ("vehicle.inertia", &limits::INERTIA),
-    ("vehicle.thrust_coefficient", &limits::THRUST_COEFFICIENT),
-    ("vehicle.moment_coefficient", &limits::MOMENT_COEFFICIENT),
-    ("vehicle.gravity", &limits::GRAVITY),
-    ("initial.position", &limits::POSITION),
-    ("initial.velocity", &limits::VELOCITY),
-    ("initial.angular_velocity", &limits::ANGULAR_VELOCITY),
-    ("initial.euler_deg", &limits::EULER_DEG),
-    ("rotors.rpm", &limits::RPM),
-    ("rotors.schedule.rpm", &limits::RPM),
-    ("rotors.schedule.t", &limits::SCHEDULE_T),
-    ("controller.kx", &limits::KX),
-    ("controller.kv", &limits::KV),
-    ("controller.kr", &limits::KR),
-    ("controller.kw", &limits::KW),
-    ("controller.min_rpm", &limits::RPM),
-    ("controller.max_rpm", &limits::RPM),
-    ("controller.initial_rpm", &limits::RPM),
-    (
-        "controller.motor_time_constant",
-        &limits::MOTOR_TIME_CONSTANT,
-    ),
-    ("reference.position", &limits::POSITION),
-    ("reference.centre", &limits::POSITION),
-    ("reference.altitude", &limits::POSITION),
-    ("reference.yaw_deg", &limits::EULER_DEG),
-    ("reference.radius", &limits::REFERENCE_SIZE),
-    ("reference.half_length", &limits::REFERENCE_SIZE),
-    ("reference.half_width", &limits::REFERENCE_SIZE),
-    ("reference.period", &limits::PERIOD),
-    ("load.mass", &limits::LOAD_MASS),
-    ("load.radius", &limits::LOAD_RADIUS),
-    ("load.position", &limits::POSITION),
-    ("load.velocity", &limits::VELOCITY),
-    ("cable.length", &limits::CABLE_LENGTH),
-    ("cable.stiffness", &limits::STIFFNESS),
-    ("cable.damping", &limits::DAMPING),
-    ("ground.height", &limits::GROUND_HEIGHT),
-    ("ground.stiffness", &limits::CONTACT_STIFFNESS),
-    ("ground.damping", &limits::CONTACT_DAMPING),
-    ("ground.slip_speed", &limits::CONTACT_SLIP_SPEED),
-    ("ground_effect.rotor_radius", &limits::ROTOR_RADIUS),
-    ("ground_effect.clip_height", &limits::CLIP_HEIGHT),
-    ("wind.velocity", &limits::WIND),
-    ("wind.turbulence.w20", &limits::W20),
-    ("wind.turbulence.airspeed", &limits::AIRSPEED),
-];
-
-/// Fields in whole units without a bound of their own.
-const COUNTS: [(&str, &str); 2] = [("fps", "Hz"), ("controller.rate", "Hz")];
+use crate::scenario::limits::FIELDS;
 
 /// The unit of the field at `path` (`initial.angular_velocity[2]`,
 /// `vehicle[1].mass`), where it has one: `None` for a number without a
@@ -78,9 +20,8 @@ pub fn field_unit(path: &str) -> Option<&'static str> {
     }
     FIELDS
         .iter()
-        .find(|(k, _)| *k == key)
-        .map(|(_, b)| b.unit)
-        .or_else(|| COUNTS.iter().find(|(k, _)| *k == key).map(|(_, u)| *u))
+        .find(|f| f.name == key)
+        .map(|f| f.bound.unit)
         .filter(|u| !u.is_empty())
 }
 

@@ -1,44 +1,14 @@
-//! The bounds of a world's loads and cables, and its run's
-//! cost in body-steps; re-exported by `limits`.
+//! A world's limits besides its fields' bounds: its loads' and cables'
+//! starts, and its run's cost in body-steps; re-exported by `limits`.
 
-use super::{Bound, LimitError, MASS, MAX_STEPS, Min, step_count};
+use super::{LimitError, MAX_STEPS, step_count};
 use crate::sim::WorldSpec;
 use crate::sim::control::ControlRate;
 use crate::sim::run::RunSpec;
 use crate::sim::world::RigMembers;
 
-/// A load's mass, kg: the vehicle's bound.
-pub const LOAD_MASS: Bound = MASS;
-/// The radius a load is drawn with, m (the physics takes it as a point).
-pub const LOAD_RADIUS: Bound = Bound {
-    min: Min::AtLeast(1e-4),
-    max: 100.0,
-    unit: "m",
-    why: "from a tenth of a millimetre to a hundred metres, as an arm",
-};
 /// A load's drawing radius where the file gives none, m.
 pub const DEFAULT_LOAD_RADIUS: f64 = 0.02;
-/// A cable's rest length, m.
-pub const CABLE_LENGTH: Bound = Bound {
-    min: Min::AtLeast(1e-3),
-    max: 1e3,
-    unit: "m",
-    why: "from a millimetre to a kilometre",
-};
-/// An elastic cable's stiffness k, N/m.
-pub const STIFFNESS: Bound = Bound {
-    min: Min::Positive,
-    max: 1e9,
-    unit: "N/m",
-    why: "a steel rod's, a centimetre thick and a metre long, is 1e7",
-};
-/// An elastic cable's damping c, N s/m.
-pub const DAMPING: Bound = Bound {
-    min: Min::AtLeast(0.0),
-    max: 1e6,
-    unit: "N s/m",
-    why: "past any rope or rod a drone carries",
-};
 /// How far past its length an inextensible cable may start, as a
 /// fraction of its length (a load placed by hand, printed to 10 digits):
 /// more is a cable stretched past what it can be.
