@@ -25,7 +25,7 @@ use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
-use quadframe::scenario::limits::{self, Bound};
+use quadframe::scenario::limits::{self, Field};
 use quadframe::scenario::{BUILT_IN, Overrides, Scenario, text};
 use quadframe::sim::{Integrator, Simulation};
 
@@ -35,7 +35,8 @@ mod inputs;
 mod mutate;
 
 use mutate::{
-    CONTROL_TOKENS, ENVIRONMENT_TOKENS, EXTREMES, Mutation, TOKENS, WORLD_TOKENS, apply, mutation,
+    CONTROL_TOKENS, ENVIRONMENT_TOKENS, EXTREMES, Mutation, WORLD_TOKENS, apply, keys, mutation,
+    tokens,
 };
 
 /// The seed of a plain run's inputs (any fixed number: the inputs it
@@ -145,10 +146,10 @@ fn overrides() -> impl Strategy<Value = Overrides> {
     )
 }
 
-fn within(b: &Bound, v: f64, what: &str) -> Result<(), TestCaseError> {
+fn within(f: &Field, v: f64, what: &str) -> Result<(), TestCaseError> {
     prop_assert!(
-        b.contains(v),
-        "{what} = {v:e} passed outside its bound {b:?}"
+        f.bound.contains(v),
+        "{what} = {v:e} passed outside the bound of {f:?}"
     );
     Ok(())
 }
@@ -227,11 +228,11 @@ fn check(text: &str, o: &Overrides) -> Result<(), TestCaseError> {
         match &c.reference {
             Reference::Setpoint { position, .. } => {
                 for i in 0..3 {
-                    within(&limits::POSITION, position[i], "setpoint")?;
+                    within(&limits::REFERENCE_POSITION, position[i], "setpoint")?;
                 }
             }
             Reference::Circle { radius, period, .. } => {
-                within(&limits::REFERENCE_SIZE, *radius, "radius")?;
+                within(&limits::RADIUS, *radius, "radius")?;
                 within(&limits::PERIOD, *period, "period")?;
             }
             Reference::FigureEight {
@@ -240,8 +241,8 @@ fn check(text: &str, o: &Overrides) -> Result<(), TestCaseError> {
                 period,
                 ..
             } => {
-                within(&limits::REFERENCE_SIZE, *half_length, "half_length")?;
-                within(&limits::REFERENCE_SIZE, *half_width, "half_width")?;
+                within(&limits::HALF_LENGTH, *half_length, "half_length")?;
+                within(&limits::HALF_WIDTH, *half_width, "half_width")?;
                 within(&limits::PERIOD, *period, "period")?;
             }
             Reference::Spline(spline) => {
@@ -291,8 +292,8 @@ fn world_within_bounds(w: &quadframe::sim::WorldSpec, o: &Overrides) -> Result<(
         within(&limits::LOAD_MASS, l.mass, "load mass")?;
         within(&limits::LOAD_RADIUS, l.radius, "load radius")?;
         for i in 0..3 {
-            within(&limits::POSITION, l.position[i], "load position")?;
-            within(&limits::VELOCITY, l.velocity[i], "load velocity")?;
+            within(&limits::LOAD_POSITION, l.position[i], "load position")?;
+            within(&limits::LOAD_VELOCITY, l.velocity[i], "load velocity")?;
         }
         prop_assert!(w.cables.iter().any(|c| std::ptr::eq(&w.loads[c.load], l)));
     }
@@ -337,7 +338,7 @@ fn environment_within_bounds(
     }
     if let Some(d) = &e.drag {
         within(&limits::ROTOR_DRAG, d.rotor_inplane, "kd")?;
-        within(&limits::ROTOR_DRAG, d.rotor_axial, "kz")?;
+        within(&limits::ROTOR_AXIAL_DRAG, d.rotor_axial, "kz")?;
         for i in 0..3 {
             within(&limits::BODY_LINEAR_DRAG, d.body_linear[i], "linear drag")?;
             within(
@@ -382,8 +383,8 @@ fn environment_within_bounds(
 
 #[test]
 fn arbitrary_text_never_panics_and_is_runnable_or_refused() {
-    let tokens =
-        prop::collection::vec(prop::sample::select(TOKENS), 0..80).prop_map(|t| t.concat());
+    let pieces =
+        prop::collection::vec(prop::sample::select(tokens()), 0..80).prop_map(|t| t.concat());
     let chars = prop::collection::vec(any::<char>(), 0..200).prop_map(String::from_iter);
     // Lines of `key = value` under random headers: well-formed TOML that
     // reaches the checks of each field.
@@ -411,17 +412,10 @@ fn arbitrary_text_never_panics_and_is_runnable_or_refused() {
         "[[rotor_failure]]\n",
         "[[rotor_failure]]\nt = 0.1\n",
     ]);
-    let field_names: Vec<&str> = TOKENS[..23]
-        .iter()
-        .chain(&CONTROL_TOKENS[..19])
-        .chain(&WORLD_TOKENS[..11])
-        .chain(&ENVIRONMENT_TOKENS[..22])
-        .copied()
-        .collect();
-    let keys = prop::sample::select(field_names);
+    let keys = prop::sample::select(keys());
     let values = prop_oneof![
         prop::sample::select(EXTREMES),
-        prop::sample::select(TOKENS),
+        prop::sample::select(tokens()),
         prop::sample::select(CONTROL_TOKENS),
         prop::sample::select(WORLD_TOKENS),
         prop::sample::select(ENVIRONMENT_TOKENS)
@@ -431,7 +425,7 @@ fn arbitrary_text_never_panics_and_is_runnable_or_refused() {
         let start = if d { "duration = 0.5\n" } else { "" };
         format!("{start}{}", l.concat())
     });
-    let text = prop_oneof![3 => tokens, 1 => chars, 4 => lines];
+    let text = prop_oneof![3 => pieces, 1 => chars, 4 => lines];
     fuzz("arbitrary text", (text, overrides()), |(t, o)| {
         check(&t, &o)
     });

@@ -2,6 +2,7 @@
 //! pieces of TOML it builds arbitrary text from.
 
 use proptest::prelude::*;
+use quadframe::scenario::limits::{FIELDS, OTHER_FIELDS};
 
 /// Numbers, and things that are not, that a hostile file might hold.
 pub const EXTREMES: &[&str] = &[
@@ -42,31 +43,8 @@ pub const EXTREMES: &[&str] = &[
     "3e-5",
 ];
 
-/// Pieces of TOML to build arbitrary text from.
-pub const TOKENS: &[&str] = &[
-    "name",
-    "description",
-    "duration",
-    "dt",
-    "fps",
-    "integrator",
-    "vehicle",
-    "mass",
-    "arm_length",
-    "inertia",
-    "thrust_coefficient",
-    "moment_coefficient",
-    "gravity",
-    "initial",
-    "position",
-    "velocity",
-    "rotation",
-    "euler_deg",
-    "angular_velocity",
-    "rotors",
-    "rpm",
-    "schedule",
-    "t",
+/// Pieces of TOML to build arbitrary text from, besides the keys ([`keys`]).
+pub const PIECES: &[&str] = &[
     "[vehicle]\n",
     "[initial]\n",
     "[rotors]\n",
@@ -105,28 +83,9 @@ pub const TOKENS: &[&str] = &[
     "[[1,0,0],[0,1,0],[0,0,1]]",
 ];
 
-/// The keys of the `[controller]` and `[reference]` tables, and values
-/// only they take.
+/// The headers of the `[controller]` and `[reference]` tables, and
+/// values only they take.
 pub const CONTROL_TOKENS: &[&str] = &[
-    "type",
-    "rate",
-    "kx",
-    "kv",
-    "kr",
-    "kw",
-    "min_rpm",
-    "max_rpm",
-    "motor_time_constant",
-    "initial_rpm",
-    "yaw_deg",
-    "yaw",
-    "centre",
-    "radius",
-    "half_length",
-    "half_width",
-    "period",
-    "altitude",
-    "samples",
     "\"geometric\"",
     "\"continuous\"",
     "\"setpoint\"",
@@ -138,20 +97,9 @@ pub const CONTROL_TOKENS: &[&str] = &[
     "[[reference.waypoint]]\n",
 ];
 
-/// The keys of the world's tables (`[[vehicle]]`, `[[load]]`,
-/// `[[cable]]`), then their headers and values only they take.
+/// The headers of the world's tables (`[[vehicle]]`, `[[load]]`,
+/// `[[cable]]`), and values only they take.
 pub const WORLD_TOKENS: &[&str] = &[
-    "name",
-    "mass",
-    "radius",
-    "position",
-    "velocity",
-    "hanging",
-    "vehicle",
-    "load",
-    "length",
-    "stiffness",
-    "damping",
     "[[vehicle]]\n",
     "[vehicle.initial]\n",
     "[vehicle.rotors]\n",
@@ -174,31 +122,8 @@ pub const WORLD_TOKENS: &[&str] = &[
     "0.01",
 ];
 
-/// The keys of the environment's tables (issue 12), then their headers
-/// and values only they take.
+/// The headers of the environment's tables, and values only they take.
 pub const ENVIRONMENT_TOKENS: &[&str] = &[
-    "height",
-    "stiffness",
-    "damping",
-    "friction",
-    "slip_speed",
-    "model",
-    "coefficient",
-    "rotor_radius",
-    "clip_height",
-    "rotor",
-    "rotor_inplane",
-    "rotor_axial",
-    "body_linear",
-    "body_quadratic",
-    "velocity",
-    "w20",
-    "scale_lengths",
-    "intensities",
-    "airspeed",
-    "seed",
-    "t",
-    "efficiency",
     "[ground]\nheight = 0.5\n",
     "[ground_effect]\n",
     "[drag]\n",
@@ -213,6 +138,21 @@ pub const ENVIRONMENT_TOKENS: &[&str] = &[
     "[1,0.5,1,0]",
     "true",
 ];
+
+/// The keys of the scenario format: every part of every field's dotted
+/// name, as the format declares them.
+pub fn keys() -> Vec<&'static str> {
+    let names = FIELDS.iter().map(|f| f.name).chain(OTHER_FIELDS);
+    let mut keys: Vec<&str> = names.flat_map(|n| n.split('.')).collect();
+    keys.sort_unstable();
+    keys.dedup();
+    keys
+}
+
+/// The keys and [`PIECES`]: what arbitrary text is built from.
+pub fn tokens() -> Vec<&'static str> {
+    keys().into_iter().chain(PIECES.iter().copied()).collect()
+}
 
 /// One edit of a scenario file.
 #[derive(Debug, Clone)]
@@ -241,7 +181,7 @@ pub fn mutation() -> impl Strategy<Value = Mutation> {
         1 => n.clone().prop_map(Mutation::Shorten),
         1 => (n.clone(), prop_oneof![0usize..2000, Just(70), Just(1001), Just(200_000)])
             .prop_map(|(i, len)| Mutation::HugeString(i, len)),
-        1 => (n, prop::collection::vec(prop::sample::select(TOKENS), 0..8))
+        1 => (n, prop::collection::vec(prop::sample::select(tokens()), 0..8))
             .prop_map(|(i, t)| Mutation::Insert(i, t.concat())),
     ]
 }
