@@ -59,10 +59,7 @@ pub(super) struct Reader<'a> {
 impl Reader<'_> {
     pub(super) fn invalid(&self, position: Option<(usize, usize)>, message: String) -> ReplayError {
         ReplayError::Invalid {
-            origin: Origin::File {
-                path: self.path.to_string(),
-                position,
-            },
+            origin: Origin::at(self.path, position),
             message,
         }
     }
@@ -226,10 +223,7 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
     let file = crate::stop::open_input(path).map_err(read_error)?;
     let size = file.regular_size().map_err(read_error)?.unwrap_or(0);
     let too_big = || ReplayError::Invalid {
-        origin: Origin::File {
-            path: shown.clone(),
-            position: None,
-        },
+        origin: Origin::at(&shown, None),
         message: format!(
             "is more than the {} MiB a recording may take",
             MAX_CSV_BYTES >> 20
@@ -369,10 +363,7 @@ fn csv_problem(shown: &str, e: csv::Error, path: &Path) -> ReplayError {
         },
     };
     ReplayError::Invalid {
-        origin: Origin::File {
-            path: shown.to_string(),
-            position: line.map(|l| (l, 1)),
-        },
+        origin: Origin::at(shown, line.map(|l| (l, 1))),
         message,
     }
 }

@@ -1,6 +1,7 @@
 //! Errors of reading a scenario, each naming where the bad input was.
 
 use std::fmt;
+use std::ops::Range;
 use std::path::PathBuf;
 
 use super::limits::{MAX_CONTROL_RATE, MAX_FPS, MAX_STEPS, ROTATION_TOLERANCE};
@@ -18,6 +19,22 @@ pub enum Origin {
     },
     /// A command-line flag that overrides a scenario field.
     Flag(&'static str),
+}
+
+impl Origin {
+    /// Byte `span.start` of `text`, the text of the file `path`, as its
+    /// 1-based line and column; the file alone without a span.
+    pub fn in_text(path: &str, text: &str, span: Option<Range<usize>>) -> Origin {
+        Origin::at(path, span.map(|s| super::text::line_column(text, s.start)))
+    }
+
+    /// The file `path` at a 1-based line and column, where known.
+    pub fn at(path: &str, position: Option<(usize, usize)>) -> Origin {
+        Origin::File {
+            path: path.to_string(),
+            position,
+        }
+    }
 }
 
 impl fmt::Display for Origin {

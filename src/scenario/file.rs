@@ -94,13 +94,6 @@ impl<'a> Reader<'a> {
         line_column(self.text, offset)
     }
 
-    fn origin(&self, span: Option<Range<usize>>) -> Origin {
-        Origin::File {
-            path: self.path.to_string(),
-            position: span.map(|s| line_column(self.text, s.start)),
-        }
-    }
-
     pub(super) fn invalid(
         &self,
         span: Option<Range<usize>>,
@@ -111,7 +104,7 @@ impl<'a> Reader<'a> {
             None => message.into(),
         };
         ScenarioError::Invalid {
-            origin: self.origin(span),
+            origin: Origin::in_text(self.path, self.text, span),
             message,
         }
     }
@@ -130,7 +123,7 @@ impl<'a> Reader<'a> {
             _ => field.to_string(),
         };
         result.map_err(|problem| ScenarioError::Field {
-            origin: self.origin(Some(span)),
+            origin: Origin::in_text(self.path, self.text, Some(span)),
             field,
             problem: Box::new(problem),
         })

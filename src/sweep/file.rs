@@ -219,11 +219,7 @@ impl Sweep {
 
     /// `origin` of byte range `at` of the sweep file.
     pub fn origin(&self, at: &Range<usize>) -> Origin {
-        Reader {
-            path: &self.path,
-            text: &self.text,
-        }
-        .origin(Some(at.clone()))
+        Origin::in_text(&self.path, &self.text, Some(at.clone()))
     }
 }
 
@@ -233,20 +229,13 @@ pub(super) struct Reader<'a> {
 }
 
 impl Reader<'_> {
-    fn origin(&self, span: Option<Range<usize>>) -> Origin {
-        Origin::File {
-            path: self.path.to_string(),
-            position: span.map(|s| line_column(self.text, s.start)),
-        }
-    }
-
     pub(super) fn invalid(
         &self,
         span: Option<Range<usize>>,
         message: impl Into<String>,
     ) -> SweepError {
         SweepError::Invalid {
-            origin: self.origin(span),
+            origin: Origin::in_text(self.path, self.text, span),
             message: message.into(),
         }
     }
