@@ -290,3 +290,66 @@ fn a_file_larger_than_any_scenario_is_not_read_whole() {
     let body = "#".repeat(17 << 20);
     refused(&body, &["--csv", "c.csv"], &["bad.toml", "16 MiB"]);
 }
+
+/// The table of bounds in docs/scenario-format.md, as the declared
+/// fields (`limits::FIELDS`) write it: one row a field.
+fn bounds_table() -> String {
+    use quadframe::scenario::limits::{FIELDS, Min, Num, Shape};
+    let mut table = String::from("| field | accepted | why there |\n|---|---|---|\n");
+    for f in FIELDS {
+        let b = &f.bound;
+        let max = match b.max == i64::MAX as f64 {
+            true => "2^63 - 1".to_string(),
+            false => Num(b.max).to_string(),
+        };
+        let range = match b.min {
+            Min::Positive => format!("> 0 to {max}"),
+            Min::AtLeast(min) => format!("{} to {max}", Num(min)),
+        };
+        let unit = match b.unit {
+            "" => String::new(),
+            u => format!(" {u}"),
+        };
+        let (each, accepted) = match f.shape {
+            Shape::One => ("", format!("{range}{unit}")),
+            Shape::Each(_) => (", each", format!("{range}{unit}")),
+            Shape::Whole => ("", format!("whole number, {range}{unit}")),
+        };
+        table += &format!("| `{}`{each} | {accepted} | {} |\n", f.name, b.why);
+    }
+    table
+}
+
+#[test]
+fn the_docs_table_of_bounds_is_the_declared_fields() {
+    // A bound changed or a field added in `limits::FIELDS` fails here
+    // until docs/scenario-format.md says so.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/scenario-format.md");
+    let doc = std::fs::read_to_string(path).unwrap();
+    let (begin, end) = ("<!-- bounds: limits::FIELDS -->\n", "<!-- end of bounds -->");
+    let start = doc.find(begin).expect("the table's opening marker") + begin.len();
+    let length = doc[start..].find(end).expect("the table's closing marker");
+    let expected = bounds_table();
+    assert!(
+        doc[start..start + length] == expected,
+        "docs/scenario-format.md's table of bounds is stale: between its markers it should read\n{expected}"
+    );
+}
+
+#[test]
+fn every_declared_field_is_a_field_of_the_format() {
+    // Each name of the table is a key the file format reads: written in
+    // its table (or array of tables), it is never an unknown field.
+    use quadframe::scenario::limits::{FIELDS, OTHER_FIELDS};
+    for name in FIELDS.iter().map(|f| f.name).chain(OTHER_FIELDS) {
+        let (table, key) = name.rsplit_once('.').unwrap_or(("", name));
+        let unknown = format!("unknown field `{key}`");
+        for header in [format!("[{table}]\n"), format!("[[{table}]]\n")] {
+            let header = if table.is_empty() { "" } else { &header };
+            let text = format!("duration = 1\n{header}{key} = \"x\"\n");
+            if let Err(e) = Scenario::parse("f.toml", &text, "f") {
+                assert!(!e.to_string().contains(&unknown), "{name}: {e}");
+            }
+        }
+    }
+}
