@@ -326,7 +326,10 @@ fn the_docs_table_of_bounds_is_the_declared_fields() {
     // until docs/scenario-format.md says so.
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/scenario-format.md");
     let doc = std::fs::read_to_string(path).unwrap();
-    let (begin, end) = ("<!-- bounds: limits::FIELDS -->\n", "<!-- end of bounds -->");
+    let (begin, end) = (
+        "<!-- bounds: limits::FIELDS -->\n",
+        "<!-- end of bounds -->",
+    );
     let start = doc.find(begin).expect("the table's opening marker") + begin.len();
     let length = doc[start..].find(end).expect("the table's closing marker");
     let expected = bounds_table();

@@ -202,7 +202,7 @@ impl Reader<'_> {
 
     /// Entry `n`'s time, `at`, of `field`: within its bound and after
     /// the previous entry's, if any.
-    fn time_after(
+    pub(super) fn time_after(
         &self,
         previous: Option<f64>,
         n: usize,

@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 use toml::Spanned;
 
-use super::error::{LimitError, ScenarioError};
+use super::error::ScenarioError;
 use super::file::Reader;
 use super::format::{FileInitial, FileRotors, FileSchedulePoint, FileVehicle};
 use super::limits;
@@ -107,38 +107,12 @@ impl Reader<'_> {
         schedule: &Spanned<List<FileSchedulePoint>>,
     ) -> Result<RotorCommand, ScenarioError> {
         let entries = &schedule.get_ref().0;
-        if entries.is_empty() {
-            return Err(self.invalid(
-                Some(schedule.span()),
-                "`rotors.schedule` is empty; expected at least one entry with `t` and `rpm`",
-            ));
-        }
-        if entries.len() > limits::MAX_SCHEDULE_POINTS {
-            return Err(self.at(
-                schedule.span(),
-                "rotors.schedule",
-                Err(LimitError::TooMany {
-                    count: entries.len(),
-                    max: limits::MAX_SCHEDULE_POINTS,
-                }),
-            )?);
-        }
+        let max = limits::MAX_SCHEDULE_POINTS;
+        self.count(schedule.span(), "rotors.schedule", entries.len(), max)?;
         let mut points = Vec::with_capacity(entries.len());
         for (n, entry) in entries.iter().enumerate() {
-            let t = self.scalar(&entry.t, &limits::SCHEDULE_T)?;
-            if let Some(prev) = points.last().map(|p: &SchedulePoint| p.t)
-                && t <= prev
-            {
-                return Err(self.invalid(
-                    Some(entry.t.span()),
-                    format!(
-                        "`rotors.schedule.t` of entry {} is {} s, not after the previous entry's {} s; entries must be in increasing time",
-                        n + 1,
-                        limits::Num(t),
-                        limits::Num(prev)
-                    ),
-                ));
-            }
+            let previous = points.last().map(|p: &SchedulePoint| p.t);
+            let t = self.time_after(previous, n, &entry.t, &limits::SCHEDULE_T)?;
             let rpm = self.vector(&entry.rpm, &limits::SCHEDULE_RPM)?;
             points.push(SchedulePoint { t, rpm });
         }
