@@ -24,10 +24,6 @@ use super::values::{Array, Number, quote};
 use super::{Overrides, Scenario, keys, text};
 use crate::sim::{Integrator, RotorCommand, State, VehicleParams, WorldSpec, run::RunSpec};
 
-/// Longest message of the TOML parser passed on, characters (an unknown
-/// key is quoted in it, and a key can be megabytes long).
-const MAX_MESSAGE_CHARS: usize = 400;
-
 /// The tables of a vehicle's own under a `[[vehicle]]` of a world: their
 /// fields are named `vehicle.<field>` in its errors.
 const VEHICLE_TABLES: [&str; 7] = [
@@ -165,15 +161,10 @@ impl<'a> Reader<'a> {
         overrides: &Overrides,
     ) -> Result<Scenario, ScenarioError> {
         let file: FileScenario = toml::from_str(self.text).map_err(|e| {
-            let message = capped(&compact_numbers(e.message().trim_end()));
-            let tables_only = message.starts_with("missing field");
-            let field = e
-                .span()
-                .and_then(|s| keys::field_at(self.text, &s, tables_only));
-            match (field, e.span()) {
-                (Some(f), span) => self.invalid(span, format!("`{}`: {message}", capped(&f))),
+            match (keys::toml_problem(self.text, &e), e.span()) {
+                ((Some(f), message), span) => self.invalid(span, format!("`{f}`: {message}")),
                 // The parser names no key in this one.
-                (None, Some(span)) if message == "duplicate key" => {
+                ((None, message), Some(span)) if message == "duplicate key" => {
                     let key = self.text.get(span.clone()).unwrap_or_default();
                     if key.trim() == "vehicle" {
                         return self.invalid(
@@ -181,9 +172,9 @@ impl<'a> Reader<'a> {
                             "`vehicle`: a file gives either one `[vehicle]` table (a single vehicle, with the top-level `[initial]`, `[rotors]` or `[controller]`) or `[[vehicle]]` tables (a world of named vehicles), not both",
                         );
                     }
-                    self.invalid(Some(span), format!("duplicate key `{}`", capped(key)))
+                    self.invalid(Some(span), format!("duplicate key `{}`", keys::capped(key)))
                 }
-                (None, span) => self.invalid(span, message),
+                ((None, message), span) => self.invalid(span, message),
             }
         })?;
 
@@ -407,34 +398,3 @@ fn from_flag<T>(
         problem: Box::new(problem),
     })
 }
-
-/// `message` with every long number it quotes in backticks (serde writes
-/// 1e308 as `100000...0`, 309 digits) written as [`limits::Num`] writes it.
-fn compact_numbers(message: &str) -> String {
-    let mut out = String::with_capacity(message.len());
-    for (i, piece) in message.split('`').enumerate() {
-        if i > 0 {
-            out.push('`');
-        }
-        match piece.parse::<f64>() {
-            // Odd pieces are the quoted ones.
-            Ok(v) if i % 2 == 1 && piece.len() > 12 => out.push_str(&limits::Num(v).to_string()),
-            _ => out.push_str(piece),
-        }
-    }
-    out
-}
-
-/// `message` cut to [`MAX_MESSAGE_CHARS`] characters.
-pub(crate) fn capped(message: &str) -> String {
-    let mut chars = message.chars();
-    let head: String = chars.by_ref().take(MAX_MESSAGE_CHARS).collect();
-    match chars.count() {
-        0 => head,
-        more => format!("{head}... ({more} more characters)"),
-    }
-}
-
-#[cfg(test)]
-#[path = "file_tests.rs"]
-mod tests;

@@ -167,6 +167,14 @@ mod tests {
     }
 
     #[test]
+    fn line_column_counts_from_one() {
+        let text = "a = 1\nbb = 2\n";
+        assert_eq!(line_column(text, 0), (1, 1));
+        assert_eq!(line_column(text, 6), (2, 1));
+        assert_eq!(line_column(text, 11), (2, 6));
+    }
+
+    #[test]
     fn a_file_stem_becomes_a_valid_name() {
         for (stem, expected) in [
             ("my case", "my_case"),

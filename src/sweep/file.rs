@@ -13,7 +13,7 @@ use toml::{Spanned, Value};
 use super::path::FieldPath;
 use super::plan::{FileAxis, FileCases, FileRandom, Plan};
 use super::{MAX_FIELDS, SweepError};
-use crate::scenario::keys::field_at;
+use crate::scenario::keys::toml_problem;
 use crate::scenario::text::{line_column, quote};
 use crate::scenario::{Origin, Scenario};
 
@@ -126,19 +126,9 @@ impl Sweep {
     ) -> Result<Sweep, SweepError> {
         let r = Reader { path, text };
         let file: FileSweep = toml::from_str(text).map_err(|e| {
-            let field = e.span().and_then(|s| field_at(text, &s, false));
-            // Cut as the scenario reader cuts its own: a hostile key or
-            // value is echoed by the parser, and must not make the message
-            // as large as the input.
-            let message = crate::scenario::capped(
-                &e.message()
-                    .trim_end()
-                    .replace("expected i64", "expected a whole number")
-                    .replace("expected f64", "expected a number"),
-            );
-            let message = match field {
-                Some(f) => format!("`{}`: {message}", crate::scenario::capped(&f)),
-                None => message,
+            let message = match toml_problem(text, &e) {
+                (Some(f), message) => format!("`{f}`: {message}"),
+                (None, message) => message,
             };
             r.invalid(e.span(), message)
         })?;
