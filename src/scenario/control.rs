@@ -55,7 +55,7 @@ impl Reader<'_> {
             (Some(c), Some(r)) => (c, r),
         };
         if let Some(rotors) = file.rotors {
-            let (line, _) = self.position(rotors.span().start);
+            let line = self.line(rotors.span().start);
             return Err(self.invalid(
                 Some(c.span()),
                 format!(
@@ -264,7 +264,7 @@ impl Reader<'_> {
                 Some(rate.span()),
                 format!(
                     "`controller.rate`: a \"continuous\" law needs instant motors, but `controller.motor_time_constant` (line {}) is {} s; give a rate in Hz or remove the motor lag",
-                    self.position(t.span().start).0,
+                    self.line(t.span().start),
                     limits::Num(tau)
                 ),
             ));

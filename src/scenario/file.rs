@@ -85,9 +85,9 @@ impl<'a> Reader<'a> {
         Reader::new(self.path, self.text)
     }
 
-    /// 1-based line and column of byte `offset`.
-    pub(super) fn position(&self, offset: usize) -> (usize, usize) {
-        line_column(self.text, offset)
+    /// 1-based line of byte `offset`.
+    pub(super) fn line(&self, offset: usize) -> usize {
+        line_column(self.text, offset).0
     }
 
     pub(super) fn invalid(

@@ -45,7 +45,7 @@ impl Reader<'_> {
         let Some(table) = &file.relaxed_hover else {
             return Ok(());
         };
-        let (line, _) = self.position(table.span().start);
+        let line = self.line(table.span().start);
         let here = format!("`[relaxed_hover]` (line {line})");
         if let Some(list) = file
             .vehicle

@@ -215,7 +215,7 @@ impl Reader<'_> {
                 format!(
                     "`{field}`: a body named {} is already given at line {}; each vehicle and load needs a name of its own",
                     quote(n),
-                    self.position(first.start).0
+                    self.line(first.start)
                 ),
             ));
         }
@@ -327,7 +327,7 @@ impl Reader<'_> {
                     "`cable.load`: vehicle {} and load {} are already joined by the cable at line {}; two cables may not join the same vehicle and load (both would run from the vehicle's centre to the load's, so they act as one cable: give one cable with the length and stiffness you mean)",
                     quote(vehicle_names[vehicle]),
                     quote(load_names[load]),
-                    self.position(first.span().start).0
+                    self.line(first.span().start)
                 ),
             ));
         }
@@ -338,7 +338,7 @@ impl Reader<'_> {
                 format!(
                     "`cable.name`: a cable named {} is already given at line {}; give this one a `name` of its own",
                     quote(&name),
-                    self.position(first.span().start).0
+                    self.line(first.span().start)
                 ),
             ));
         }

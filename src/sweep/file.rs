@@ -56,6 +56,15 @@ pub struct Written {
     pub at: Range<usize>,
 }
 
+impl From<&Spanned<Value>> for Written {
+    fn from(v: &Spanned<Value>) -> Written {
+        Written {
+            value: v.get_ref().clone(),
+            at: v.span(),
+        }
+    }
+}
+
 /// The base scenario as read.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BaseText {

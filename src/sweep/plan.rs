@@ -178,15 +178,7 @@ impl Reader<'_> {
                     ),
                 ));
             }
-            table.push(
-                row.get_ref()
-                    .iter()
-                    .map(|v| Written {
-                        value: v.get_ref().clone(),
-                        at: v.span(),
-                    })
-                    .collect(),
-            );
+            table.push(row.get_ref().iter().map(Written::from).collect());
         }
         Ok((params, Plan::Table(table)))
     }
@@ -223,14 +215,7 @@ impl Reader<'_> {
                         "`grid.spacing` goes with `start`, `stop` and `count`, not with `values`",
                     ));
                 }
-                Ok(values
-                    .get_ref()
-                    .iter()
-                    .map(|v| Written {
-                        value: v.get_ref().clone(),
-                        at: v.span(),
-                    })
-                    .collect())
+                Ok(values.get_ref().iter().map(Written::from).collect())
             }
             (None, Some(start), Some(stop), Some(count)) => {
                 let n = usize::try_from(*count.get_ref()).unwrap_or(0);
