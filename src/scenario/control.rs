@@ -10,7 +10,7 @@ use super::error::{LimitError, Origin, ScenarioError};
 use super::file::{Flight, Reader};
 use super::format::{FileController, FileReference};
 use super::limits::{self, Bound, Field, Min};
-use super::values::{Gain, RateValue, quote};
+use super::values::{RateValue, Spread, quote};
 use crate::sim::control::mixer::{MixerError, RotorLimits};
 use crate::sim::control::motor::MotorLag;
 use crate::sim::control::{ClosedLoop, ControlRate, ControllerError, Law, Reference, peak_thrust};
@@ -139,7 +139,7 @@ impl Reader<'_> {
         for (value, field) in fields {
             let Some(value) = value else { continue };
             let gain = Vector3::from(self.gain(value, field)?);
-            let (field, name) = (field.name, &field.name["controller.".len()..]);
+            let (field, name) = (field.name, field.name.trim_start_matches("controller."));
             if !law.set_gain(name, gain) {
                 return Err(self.invalid(
                     Some(value.span()),
@@ -198,11 +198,11 @@ impl Reader<'_> {
         })
     }
 
-    fn gain(&self, value: &Spanned<Gain>, field: &Field) -> Result<[f64; 3], ScenarioError> {
+    fn gain(&self, value: &Spanned<Spread<3>>, field: &Field) -> Result<[f64; 3], ScenarioError> {
         let gain = *value.get_ref();
         let checked = match gain {
-            Gain::All(v) => field.bound.check(v),
-            Gain::PerAxis(v) => field.check(&v),
+            Spread::All(v) => field.bound.check(v),
+            Spread::Each(v) => field.check(&v),
         };
         self.at(value.span(), field.name, checked.map(|()| gain.values()))
     }

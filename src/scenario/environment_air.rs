@@ -4,11 +4,11 @@
 
 use toml::Spanned;
 
-use super::environment_format::{Efficiency, FileFailure, FileTurbulence, FileWind, FileWindPoint};
+use super::environment_format::{FileFailure, FileTurbulence, FileWind, FileWindPoint};
 use super::error::{LimitError, Num, ScenarioError};
 use super::file::Reader;
 use super::limits::{self, Field};
-use super::values::{List, Number};
+use super::values::{List, Number, Spread};
 use crate::sim::environment::Ground;
 use crate::sim::environment::failure::{EfficiencyPoint, RotorHealth};
 use crate::sim::environment::wind::{DrydenParams, MeanWind, WindPoint};
@@ -166,7 +166,7 @@ impl Reader<'_> {
             }
             let (field, span) = (&limits::EFFICIENCY, f.efficiency.span());
             match (&f.rotor, *f.efficiency.get_ref()) {
-                (Some(r), Efficiency::One(e)) => {
+                (Some(r), Spread::All(e)) => {
                     let k = r.get_ref().0;
                     if !(1..=4).contains(&k) {
                         return Err(self.invalid(
@@ -179,16 +179,16 @@ impl Reader<'_> {
                     now[k as usize - 1] =
                         self.at(span, field.name, field.bound.check(e).map(|()| e))?;
                 }
-                (None, Efficiency::PerRotor(e)) => {
+                (None, Spread::Each(e)) => {
                     now = self.at(span, field.name, field.check(&e).map(|()| e))?;
                 }
-                (Some(r), Efficiency::PerRotor(_)) => {
+                (Some(r), Spread::Each(_)) => {
                     return Err(self.invalid(
                         Some(r.span()),
                         "`rotor_failure.rotor` goes with one efficiency (`efficiency = 0.0`); an array of 4 gives every rotor's, with no `rotor`",
                     ));
                 }
-                (None, Efficiency::One(_)) => {
+                (None, Spread::All(_)) => {
                     return Err(self.invalid(
                         Some(span),
                         "`rotor_failure.efficiency`: a single efficiency needs the `rotor` it belongs to (1 to 4); or give an array of 4, rotors 1..4",

@@ -7,11 +7,11 @@
 use std::fmt;
 
 use serde::Deserialize;
-use serde::de::{self, Deserializer, IgnoredAny, SeqAccess, Visitor};
+use serde::de::{self, Deserializer, Visitor};
 use toml::Spanned;
 
 use super::format::Vec3;
-use super::values::{List, Number};
+use super::values::{List, Number, Spread};
 
 /// `[ground]`: the plane and its contact law.
 #[derive(Debug, Deserialize)]
@@ -85,7 +85,8 @@ pub(super) struct FileTurbulence {
 pub(super) struct FileFailure {
     pub(super) t: Spanned<Number>,
     pub(super) rotor: Option<Spanned<Whole>>,
-    pub(super) efficiency: Spanned<Efficiency>,
+    /// Of its `rotor`, or of rotors 1..4.
+    pub(super) efficiency: Spanned<Spread<4>>,
 }
 
 /// A whole number (a seed, a rotor number), checked where it is read.
@@ -126,62 +127,6 @@ impl<'de> Deserialize<'de> for Whole {
                 "{v} is more than {}, the largest whole number accepted (2^63 - 1)",
                 i64::MAX
             ))
-        }
-        d.deserialize_any(V)
-    }
-}
-
-/// An efficiency as written: one number (of the entry's `rotor`), or four
-/// (rotors 1..4).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) enum Efficiency {
-    /// One rotor's.
-    One(f64),
-    /// Every rotor's.
-    PerRotor([f64; 4]),
-}
-
-impl<'de> Deserialize<'de> for Efficiency {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = Efficiency;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a number (with `rotor`) or an array of 4 numbers (rotors 1..4)")
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Efficiency, E> {
-                Ok(Efficiency::One(v))
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Efficiency, E> {
-                Ok(Efficiency::One(v as f64))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Efficiency, E> {
-                Ok(Efficiency::One(v as f64))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Efficiency, A::Error> {
-                let mut out = [0.0; 4];
-                for (i, slot) in out.iter_mut().enumerate() {
-                    match seq.next_element::<Number>()? {
-                        Some(v) => *slot = v.0,
-                        None => {
-                            return Err(de::Error::custom(format!(
-                                "expected an array of 4 numbers (rotors 1..4), found {i} entries"
-                            )));
-                        }
-                    }
-                }
-                let mut extra = 0usize;
-                while seq.next_element::<IgnoredAny>()?.is_some() {
-                    extra += 1;
-                }
-                if extra > 0 {
-                    return Err(de::Error::custom(format!(
-                        "expected an array of 4 numbers (rotors 1..4), found {} entries",
-                        4 + extra
-                    )));
-                }
-                Ok(Efficiency::PerRotor(out))
-            }
         }
         d.deserialize_any(V)
     }

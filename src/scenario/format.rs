@@ -8,7 +8,7 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use toml::Spanned;
 
 use super::environment_format::{FileDrag, FileFailure, FileGround, FileGroundEffect, FileWind};
-use super::values::{Array, Gain, List, Number, RateValue, Rows, WholeFps};
+use super::values::{Array, List, Number, RateValue, Rows, Spread, WholeFps};
 
 pub(super) type Vec3 = Spanned<Array<Number, 3>>;
 pub(super) type Rpm = Spanned<Array<Number, 4>>;
@@ -123,10 +123,10 @@ pub(super) struct FileController {
     #[serde(rename = "type")]
     pub(super) kind: Spanned<String>,
     pub(super) rate: Option<Spanned<RateValue>>,
-    pub(super) kx: Option<Spanned<Gain>>,
-    pub(super) kv: Option<Spanned<Gain>>,
-    pub(super) kr: Option<Spanned<Gain>>,
-    pub(super) kw: Option<Spanned<Gain>>,
+    pub(super) kx: Option<Spanned<Spread<3>>>,
+    pub(super) kv: Option<Spanned<Spread<3>>>,
+    pub(super) kr: Option<Spanned<Spread<3>>>,
+    pub(super) kw: Option<Spanned<Spread<3>>>,
     pub(super) min_rpm: Option<Spanned<Number>>,
     pub(super) max_rpm: Option<Spanned<Number>>,
     pub(super) motor_time_constant: Option<Spanned<Number>>,

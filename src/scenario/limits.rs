@@ -130,7 +130,7 @@ pub enum Shape {
     /// An array, each entry within the bound; messages name a bad entry
     /// with this label and its 1-based index ("entry 2", "J3").
     Each(&'static str),
-    /// One whole number (no decimal point).
+    /// One whole number.
     Whole,
 }
 

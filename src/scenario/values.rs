@@ -204,62 +204,52 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for List<T> {
     }
 }
 
-/// A gain: one number for all three axes, or an array of 3, one per axis.
+/// One number for every entry, or an array of `N`, one each: a gain (the
+/// same on every axis, or one per axis) or a rotor failure's efficiency
+/// (of its `rotor`, or of rotors 1..4).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) enum Gain {
-    /// The same gain on every axis.
+pub(super) enum Spread<const N: usize> {
+    /// One number, for every entry.
     All(f64),
-    /// One gain per axis.
-    PerAxis([f64; 3]),
+    /// One number per entry.
+    Each([f64; N]),
 }
 
-impl Gain {
-    /// The gain on each axis.
-    pub fn values(&self) -> [f64; 3] {
+impl<const N: usize> Spread<N> {
+    /// The number of each entry.
+    pub fn values(&self) -> [f64; N] {
         match *self {
-            Gain::All(v) => [v; 3],
-            Gain::PerAxis(v) => v,
+            Spread::All(v) => [v; N],
+            Spread::Each(v) => v,
         }
     }
 }
 
-impl<'de> Deserialize<'de> for Gain {
+impl<'de, const N: usize> Deserialize<'de> for Spread<N> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = Gain;
+        struct V<const N: usize>;
+        impl<'de, const N: usize> Visitor<'de> for V<N> {
+            type Value = Spread<N>;
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a number or an array of 3 numbers (one per axis)")
+                write!(f, "a number or an array of {N} numbers")
             }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Gain, E> {
-                Ok(Gain::All(v))
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Spread<N>, E> {
+                Ok(Spread::All(v))
             }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Gain, E> {
-                Ok(Gain::All(v as f64))
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Spread<N>, E> {
+                Ok(Spread::All(v as f64))
             }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Gain, E> {
-                Ok(Gain::All(v as f64))
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Spread<N>, E> {
+                Ok(Spread::All(v as f64))
             }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Gain, A::Error> {
-                let mut out = [0.0; 3];
-                for (i, slot) in out.iter_mut().enumerate() {
-                    match seq.next_element::<Number>()? {
-                        Some(v) => *slot = v.0,
-                        None => return Err(found(format!("{i} entries"), &self)),
-                    }
-                }
-                let mut extra = 0usize;
-                while seq.next_element::<IgnoredAny>()?.is_some() {
-                    extra += 1;
-                }
-                if extra > 0 {
-                    return Err(found(format!("{} entries", 3 + extra), &self));
-                }
-                Ok(Gain::PerAxis(out))
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Spread<N>, A::Error> {
+                let array =
+                    Array::<Number, N>::deserialize(de::value::SeqAccessDeserializer::new(seq))?;
+                Ok(Spread::Each(array.values()))
             }
             refuse!(bool str map);
         }
-        d.deserialize_any(V)
+        d.deserialize_any(V::<N>)
     }
 }
 
