@@ -18,15 +18,11 @@ use super::error::{LimitError, Origin, ScenarioError};
 use super::format::{
     FileController, FileReference, FileRotors, FileScenario, FileVehicle, Vehicles,
 };
-use super::limits::{self, Bound};
+use super::limits::{self, Field};
 use super::text::line_column;
 use super::values::{Array, Number, quote};
 use super::{Overrides, Scenario, keys, text};
 use crate::sim::{Integrator, RotorCommand, State, VehicleParams, WorldSpec, run::RunSpec};
-
-/// Longest message of the TOML parser passed on, characters (an unknown
-/// key is quoted in it, and a key can be megabytes long).
-const MAX_MESSAGE_CHARS: usize = 400;
 
 /// The tables of a vehicle's own under a `[[vehicle]]` of a world: their
 /// fields are named `vehicle.<field>` in its errors.
@@ -89,16 +85,9 @@ impl<'a> Reader<'a> {
         Reader::new(self.path, self.text)
     }
 
-    /// 1-based line and column of byte `offset`.
-    pub(super) fn position(&self, offset: usize) -> (usize, usize) {
-        line_column(self.text, offset)
-    }
-
-    fn origin(&self, span: Option<Range<usize>>) -> Origin {
-        Origin::File {
-            path: self.path.to_string(),
-            position: span.map(|s| line_column(self.text, s.start)),
-        }
+    /// 1-based line of byte `offset`.
+    pub(super) fn line(&self, offset: usize) -> usize {
+        line_column(self.text, offset).0
     }
 
     pub(super) fn invalid(
@@ -111,7 +100,7 @@ impl<'a> Reader<'a> {
             None => message.into(),
         };
         ScenarioError::Invalid {
-            origin: self.origin(span),
+            origin: Origin::in_text(self.path, self.text, span),
             message,
         }
     }
@@ -130,31 +119,40 @@ impl<'a> Reader<'a> {
             _ => field.to_string(),
         };
         result.map_err(|problem| ScenarioError::Field {
-            origin: self.origin(Some(span)),
+            origin: Origin::in_text(self.path, self.text, Some(span)),
             field,
             problem: Box::new(problem),
         })
     }
 
+    /// The number `value` of `field`, checked against its bound.
     pub(super) fn scalar(
         &self,
         value: &Spanned<Number>,
-        field: &str,
-        bound: &Bound,
+        field: &Field,
     ) -> Result<f64, ScenarioError> {
         let v = value.get_ref().0;
-        self.at(value.span(), field, bound.check(v).map(|()| v))
+        self.at(value.span(), field.name, field.bound.check(v).map(|()| v))
     }
 
+    /// The numbers `value` of `field`, each checked against its bound.
     pub(super) fn vector<const N: usize>(
         &self,
         value: &Spanned<Array<Number, N>>,
-        field: &str,
-        bound: &Bound,
-        label: &'static str,
+        field: &Field,
     ) -> Result<[f64; N], ScenarioError> {
         let v = value.get_ref().values();
-        self.at(value.span(), field, bound.check_all(&v, label).map(|()| v))
+        self.at(value.span(), field.name, field.check(&v).map(|()| v))
+    }
+
+    /// The number `value` of `field` where given, else `default`.
+    pub(super) fn or_default(
+        &self,
+        value: Option<&Spanned<Number>>,
+        field: &Field,
+        default: f64,
+    ) -> Result<f64, ScenarioError> {
+        value.map_or(Ok(default), |v| self.scalar(v, field))
     }
 
     pub(super) fn read(
@@ -163,15 +161,10 @@ impl<'a> Reader<'a> {
         overrides: &Overrides,
     ) -> Result<Scenario, ScenarioError> {
         let file: FileScenario = toml::from_str(self.text).map_err(|e| {
-            let message = capped(&compact_numbers(e.message().trim_end()));
-            let tables_only = message.starts_with("missing field");
-            let field = e
-                .span()
-                .and_then(|s| keys::field_at(self.text, &s, tables_only));
-            match (field, e.span()) {
-                (Some(f), span) => self.invalid(span, format!("`{}`: {message}", capped(&f))),
+            match (keys::toml_problem(self.text, &e), e.span()) {
+                ((Some(f), message), span) => self.invalid(span, format!("`{f}`: {message}")),
                 // The parser names no key in this one.
-                (None, Some(span)) if message == "duplicate key" => {
+                ((None, message), Some(span)) if message == "duplicate key" => {
                     let key = self.text.get(span.clone()).unwrap_or_default();
                     if key.trim() == "vehicle" {
                         return self.invalid(
@@ -179,9 +172,9 @@ impl<'a> Reader<'a> {
                             "`vehicle`: a file gives either one `[vehicle]` table (a single vehicle, with the top-level `[initial]`, `[rotors]` or `[controller]`) or `[[vehicle]]` tables (a world of named vehicles), not both",
                         );
                     }
-                    self.invalid(Some(span), format!("duplicate key `{}`", capped(key)))
+                    self.invalid(Some(span), format!("duplicate key `{}`", keys::capped(key)))
                 }
-                (None, span) => self.invalid(span, message),
+                ((None, message), span) => self.invalid(span, message),
             }
         })?;
 
@@ -227,11 +220,8 @@ impl<'a> Reader<'a> {
 
     /// The file's `duration`, `dt`, `fps` and `integrator`.
     fn timing(&self, file: &FileScenario) -> Result<Timing, ScenarioError> {
-        let duration = self.scalar(&file.duration, "duration", &limits::DURATION)?;
-        let dt = match &file.dt {
-            Some(v) => self.scalar(v, "dt", &limits::DT)?,
-            None => limits::DEFAULT_DT,
-        };
+        let duration = self.scalar(&file.duration, &limits::DURATION)?;
+        let dt = self.or_default(file.dt.as_ref(), &limits::DT, limits::DEFAULT_DT)?;
         let fps = match &file.fps {
             Some(v) => self.at(v.span(), "fps", limits::fps(v.get_ref().0))?,
             None => limits::DEFAULT_FPS,
@@ -260,14 +250,11 @@ impl<'a> Reader<'a> {
         overrides: &Overrides,
     ) -> Result<Timing, ScenarioError> {
         if let Some(v) = overrides.duration {
-            timing.duration = from_flag(
-                "--duration",
-                "duration",
-                limits::DURATION.check(v).map(|()| v),
-            )?;
+            let checked = limits::DURATION.bound.check(v).map(|()| v);
+            timing.duration = from_flag("--duration", "duration", checked)?;
         }
         if let Some(v) = overrides.dt {
-            timing.dt = from_flag("--dt", "dt", limits::DT.check(v).map(|()| v))?;
+            timing.dt = from_flag("--dt", "dt", limits::DT.bound.check(v).map(|()| v))?;
         }
         if let Some(v) = overrides.fps {
             timing.fps = from_flag("--fps", "fps", limits::fps(v))?;
@@ -411,34 +398,3 @@ fn from_flag<T>(
         problem: Box::new(problem),
     })
 }
-
-/// `message` with every long number it quotes in backticks (serde writes
-/// 1e308 as `100000...0`, 309 digits) written as [`limits::Num`] writes it.
-fn compact_numbers(message: &str) -> String {
-    let mut out = String::with_capacity(message.len());
-    for (i, piece) in message.split('`').enumerate() {
-        if i > 0 {
-            out.push('`');
-        }
-        match piece.parse::<f64>() {
-            // Odd pieces are the quoted ones.
-            Ok(v) if i % 2 == 1 && piece.len() > 12 => out.push_str(&limits::Num(v).to_string()),
-            _ => out.push_str(piece),
-        }
-    }
-    out
-}
-
-/// `message` cut to [`MAX_MESSAGE_CHARS`] characters.
-pub fn capped(message: &str) -> String {
-    let mut chars = message.chars();
-    let head: String = chars.by_ref().take(MAX_MESSAGE_CHARS).collect();
-    match chars.count() {
-        0 => head,
-        more => format!("{head}... ({more} more characters)"),
-    }
-}
-
-#[cfg(test)]
-#[path = "file_tests.rs"]
-mod tests;

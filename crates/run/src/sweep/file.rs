@@ -13,7 +13,7 @@ use toml::{Spanned, Value};
 use super::path::FieldPath;
 use super::plan::{FileAxis, FileCases, FileRandom, Plan};
 use super::{MAX_FIELDS, SweepError};
-use crate::scenario::keys::field_at;
+use crate::scenario::keys::toml_problem;
 use crate::scenario::text::{line_column, quote};
 use crate::scenario::{Origin, Scenario};
 
@@ -54,6 +54,15 @@ pub struct Written {
     pub value: Value,
     /// Where it (or what makes it: a range's `start`, a draw's table) is.
     pub at: Range<usize>,
+}
+
+impl From<&Spanned<Value>> for Written {
+    fn from(v: &Spanned<Value>) -> Written {
+        Written {
+            value: v.get_ref().clone(),
+            at: v.span(),
+        }
+    }
 }
 
 /// The base scenario as read.
@@ -126,19 +135,9 @@ impl Sweep {
     ) -> Result<Sweep, SweepError> {
         let r = Reader { path, text };
         let file: FileSweep = toml::from_str(text).map_err(|e| {
-            let field = e.span().and_then(|s| field_at(text, &s, false));
-            // Cut as the scenario reader cuts its own: a hostile key or
-            // value is echoed by the parser, and must not make the message
-            // as large as the input.
-            let message = crate::scenario::capped(
-                &e.message()
-                    .trim_end()
-                    .replace("expected i64", "expected a whole number")
-                    .replace("expected f64", "expected a number"),
-            );
-            let message = match field {
-                Some(f) => format!("`{}`: {message}", crate::scenario::capped(&f)),
-                None => message,
+            let message = match toml_problem(text, &e) {
+                (Some(f), message) => format!("`{f}`: {message}"),
+                (None, message) => message,
             };
             r.invalid(e.span(), message)
         })?;
@@ -219,11 +218,7 @@ impl Sweep {
 
     /// `origin` of byte range `at` of the sweep file.
     pub fn origin(&self, at: &Range<usize>) -> Origin {
-        Reader {
-            path: &self.path,
-            text: &self.text,
-        }
-        .origin(Some(at.clone()))
+        Origin::in_text(&self.path, &self.text, Some(at.clone()))
     }
 }
 
@@ -233,20 +228,13 @@ pub(super) struct Reader<'a> {
 }
 
 impl Reader<'_> {
-    fn origin(&self, span: Option<Range<usize>>) -> Origin {
-        Origin::File {
-            path: self.path.to_string(),
-            position: span.map(|s| line_column(self.text, s.start)),
-        }
-    }
-
     pub(super) fn invalid(
         &self,
         span: Option<Range<usize>>,
         message: impl Into<String>,
     ) -> SweepError {
         SweepError::Invalid {
-            origin: self.origin(span),
+            origin: Origin::in_text(self.path, self.text, span),
             message: message.into(),
         }
     }
