@@ -18,6 +18,8 @@ mod hostile_sweep_cli;
 mod pipeline_cli;
 mod relaxed_cli;
 mod replay_cli;
+mod scenario_cli;
+mod scenario_fuzz;
 mod signals_cli;
 mod sweep_cli;
 mod world_scenario_cli;

@@ -4,6 +4,8 @@
 //!
 //! - [`gpu`]: instance, adapter choice, the adapter summary;
 //! - [`camera`]: NED-correct orthographic views, fit and follow;
+//! - [`content`]: what a frame of a scenario shows, and its stage dressed
+//!   (legends, ground, catenaries, reference paths), from the world;
 //! - [`scene`]: the picture as CPU geometry (testable without a GPU);
 //! - [`still`]: the layout of the stroboscopic still, from plain data;
 //! - [`text`]: the embedded font's glyph atlas;
@@ -17,6 +19,7 @@
 //! - `pipelines`: vertex streams, layouts, pipeline creation, atlas upload.
 
 pub mod camera;
+pub mod content;
 pub mod format;
 pub mod frame;
 pub mod gpu;
@@ -220,4 +223,5 @@ impl RenderError {
 }
 
 use quadframe_base::{assets, palette, print};
+use quadframe_formats::scenario;
 use quadframe_sim as sim;

@@ -1,6 +1,5 @@
 //! The renderer: its pipelines (built from [`super::pipelines`]) and the
-//! per-frame draw. (A little over 400 lines: the draw is one sequence of
-//! uploads and passes that reads best in one place.)
+//! per-frame draw, one sequence of uploads and passes.
 
 use std::time::{Duration, Instant};
 

@@ -15,10 +15,6 @@
 //!
 //! Text is bounded whatever it is given (see [`super::wrap`]): a few
 //! lines a block, the last ending in `…` where text was left out.
-//!
-//! (A little over 400 lines: the layout and the environment's additions
-//! to it, `Still::set_ground` and `Still::set_efficiency`, share its
-//! legend's wrapping.)
 
 use nalgebra::{Matrix3, Vector3};
 

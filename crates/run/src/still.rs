@@ -97,7 +97,7 @@ impl<'a> Poses<'a> {
     pub fn new(scenario: &'a Scenario, count: usize) -> Self {
         let world_spec = &scenario.world;
         let indices = pose_indices(scenario.spec().sample_count(), count);
-        // The first drone's path as before; the other bodies' (vehicles,
+        // The first drone's path in full; the other bodies' (vehicles,
         // then loads) at the frames' capacity, so that memory stays flat
         // however many there are.
         let mut traces = world_traces(world_spec, Trace::DEFAULT_CAPACITY);

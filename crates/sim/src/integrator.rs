@@ -194,6 +194,7 @@ impl FromStr for Integrator {
 /// stage rotations `R_i = R exp(hat(s_i))` with `s2 = h/2 k1`,
 /// `s3 = h/2 k2 + h^2/8 (k1 x k2)`, `s4 = h k3`, and
 /// `R+ = R exp(hat(h/6 (k1 + 2k2 + 2k3 + k4) + h^2/12 (k1 x k4)))`.
+#[inline]
 fn rkmk4_step<F: Forcing>(model: &Model, s: &State, forcing: &mut F, h: f64) -> State {
     let half = 0.5 * h;
     let r = &s.rotation;
@@ -250,6 +251,7 @@ fn stage(
 }
 
 /// The report's first-order scheme.
+#[inline]
 fn lie_euler_step<F: Forcing>(model: &Model, s: &State, forcing: &mut F, h: f64) -> State {
     let (wrench, acceleration) = evaluate(model, forcing, 0.0, s);
     State {
@@ -280,6 +282,7 @@ pub const LGVI_TOLERANCE: f64 = 1e-12;
 /// `g = h J w_k + h^2/2 tau` and Rodrigues' `a`, `b`; then `R+ = R F`,
 /// `J w+ = F^T (J w_k + h/2 tau) + h/2 tau`, and Stormer-Verlet for x, v.
 /// The flag says whether the solve converged (see [`LGVI_TOLERANCE`]).
+#[inline]
 fn lgvi_step<F: Forcing>(model: &Model, s: &State, forcing: &mut F, h: f64) -> (State, bool) {
     let j = &model.inertia;
     let (wrench, force) = load(forcing, 0.0, s);

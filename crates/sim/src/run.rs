@@ -192,7 +192,7 @@ pub struct Simulation {
     pending: Option<SimError>,
     failed: bool,
     stop: Option<&'static AtomicBool>,
-    /// The environment, where any part of it is on (`None`: today's run).
+    /// The environment, where any part of it is on (`None`: the plain rigid-body run).
     surroundings: Option<Box<Surroundings>>,
 }
 

@@ -279,7 +279,7 @@ impl<'a> Reader<'a> {
         Ok(timing)
     }
 
-    /// A single-vehicle file: today's format, read exactly as before.
+    /// A single-vehicle file: one `[vehicle]` table.
     fn single(
         &self,
         file: &FileScenario,

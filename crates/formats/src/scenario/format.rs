@@ -40,7 +40,7 @@ pub(super) struct FileScenario {
     pub(super) relaxed_hover: Option<Spanned<super::relaxed::FileRelaxedHover>>,
 }
 
-/// A vehicle: the single `[vehicle]` table of today's files (parameters
+/// A vehicle: the single `[vehicle]` table of a one-vehicle file (parameters
 /// only; its name and sub-tables are refused where it is read), or one
 /// `[[vehicle]]` of a world, with its name and its own sub-tables.
 #[derive(Debug, Deserialize)]
@@ -167,7 +167,7 @@ pub(super) struct FileWaypoint {
 /// The `vehicle` key: one `[vehicle]` table or `[[vehicle]]` tables.
 #[derive(Debug)]
 pub(super) enum Vehicles {
-    /// `[vehicle]`: today's single vehicle.
+    /// `[vehicle]`: a file's single vehicle.
     Single(Box<FileVehicle>),
     /// `[[vehicle]]`: the vehicles of a world, in the order of the file.
     World(Vec<Spanned<FileVehicle>>),

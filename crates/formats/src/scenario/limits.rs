@@ -36,7 +36,7 @@ pub const MAX_FPS: i64 = 10_000;
 pub const ROTATION_TOLERANCE: f64 = 1e-6;
 /// Most integration steps a run may take unless the user says they mean it
 /// (`Overrides::allow_long_run`): over half an hour of stepping at the
-/// ~5e6 steps/s a run makes today.
+/// ~5e6 steps/s of a run on one core.
 pub const MAX_STEPS: f64 = 1e10;
 
 /// Largest ground-effect thrust factor `T_IGE / T_OGE` a clipping height

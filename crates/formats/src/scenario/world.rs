@@ -1,4 +1,4 @@
-//! A world's tables: `[[vehicle]]` (each today's `[vehicle]` with a
+//! A world's tables: `[[vehicle]]` (each a `[vehicle]` with a
 //! `name` and its own `[vehicle.initial]`, `[vehicle.rotors]` or
 //! `[vehicle.controller]` + `[vehicle.reference]`), `[[load]]` and
 //! `[[cable]]`, read into a [`WorldSpec`] and checked as a whole

@@ -325,7 +325,7 @@ impl Builder<'_> {
             } else {
                 (rim_colour, rim_width)
             };
-            // Issue 12: a failed rotor (efficiency 0) has no disc, a rim
+            // A failed rotor (efficiency 0) has no disc, a rim
             // and a cross over it in the failure colour; a degraded one has its disc
             // filled over the fraction of its turn that it still gives,
             // and its rim dashed. NaN counts as healthy.

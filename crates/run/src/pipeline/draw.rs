@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 
-use super::content::{push_world, world_traces};
 use super::flight::FlightWatch;
 use super::{FrameSelection, RunOptions, frame_content_with, with_size};
 use crate::error::Error;
@@ -13,6 +12,7 @@ use crate::output::frames::{FrameWriter, WriteStats};
 use crate::output::manifest::{AdapterInfo, Manifest, WorldManifest};
 use crate::output::video::VideoSink;
 use crate::progress::Progress;
+use crate::render::content::{push_world, world_traces};
 use crate::render::{Frame, RenderOptions, RenderTimings, Renderer, Stage, Trace};
 use crate::scenario::Scenario;
 use crate::sim::WorldSample;

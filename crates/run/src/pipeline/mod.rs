@@ -15,13 +15,11 @@
 //! frames).
 
 mod capture;
-mod content;
 mod draw;
 mod drive;
 pub mod flight;
 mod options;
 mod plan;
-mod recorded;
 mod simulate;
 
 use std::ops::ControlFlow;
@@ -30,19 +28,19 @@ use std::sync::atomic::AtomicBool;
 use std::sync::mpsc::{SyncSender, sync_channel};
 use std::time::Instant;
 
-pub use capture::{Captured, capture};
-pub use content::{
+pub use crate::render::content::{
     BodyTraces, PushWorld, REFERENCE_POINTS, References, WorldTraces, cable_marks, cable_points,
     dress_stage, environment_legend, frame_content, frame_content_with, ground_height,
     most_tension, push_world, reference_path, rotor_thrust, surrounding_lengths, tension_scale,
     world_references, world_traces,
 };
+pub use crate::render::content::{recorded_path, scenario_references};
+pub use capture::{Captured, capture};
 pub use drive::{End, Sink, drive};
 pub use options::{
     FrameSelection, NoSamples, Outputs, RunOptions, RunReport, StartOutside, default_workers,
 };
 pub use plan::Plan;
-pub use recorded::{recorded_path, scenario_references};
 pub use simulate::CsvSink;
 
 use crate::error::Error;
@@ -113,8 +111,11 @@ fn extent(
         bounds = bounds
             .including(vehicles)
             .including(sample.loads.iter().map(|l| l.position))
-            .including(content::cable_points(&scenario.world, sample));
-        tension = content::most_tension(tension, sample);
+            .including(crate::render::content::cable_points(
+                &scenario.world,
+                sample,
+            ));
+        tension = crate::render::content::most_tension(tension, sample);
         ControlFlow::Continue(())
     };
     let mut sinks: Vec<&mut dyn Sink> = vec![&mut measure];
@@ -150,7 +151,7 @@ fn framed_stage(
     let mut stage = Stage::new(bounds, &spec.params, render);
     stage.origin_gap = gap;
     stage.closed_loop = spec.controller.is_some();
-    content::dress_stage(&mut stage, scenario, tension);
+    crate::render::content::dress_stage(&mut stage, scenario, tension);
     Some((stage, end))
 }
 

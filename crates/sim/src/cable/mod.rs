@@ -148,7 +148,7 @@ pub enum Phase {
 pub struct Forces {
     /// On the drone: its rotor force `FQ = -f R e3`.
     pub drone: Vector3<f64>,
-    /// On the load: `FL` (drag, later; zero today).
+    /// On the load: `FL` (the load's own drag, which is not modelled: zero).
     pub load: Vector3<f64>,
 }
 

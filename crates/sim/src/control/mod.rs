@@ -1,5 +1,5 @@
 //! Closed-loop flight, the sim-layer parts: the control laws ([`Law`],
-//! each one implementation of [`ControlLaw`]: today the geometric
+//! each one implementation of [`ControlLaw`], such as the geometric
 //! tracking controller on SE(3)) and the flat reference trajectories they follow
 //! (closed forms and splines through timed knots), the mixer from a
 //! commanded thrust and moment to rotor speeds within their limits, the

@@ -74,7 +74,7 @@ use wind::{DrydenParams, MeanWind};
 
 /// The surroundings of one vehicle's run. Every part is optional and off
 /// by default ([`Environment::default`]); with all of them off the run is
-/// today's run bit for bit.
+/// the plain rigid-body run, bit for bit.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Environment {
     /// A level ground plane with contact, if any.

@@ -4,8 +4,8 @@
 
 use std::sync::Arc;
 
-use super::content::{REFERENCE_POINTS, world_references};
-use crate::render::TracePoint;
+use super::{REFERENCE_POINTS, world_references};
+use crate::TracePoint;
 use crate::scenario::Scenario;
 use crate::sim::world::Recording;
 

@@ -71,8 +71,8 @@ fn mutated_sweep_files_are_planned_within_bounds_or_refused() {
 #[test]
 fn mutated_replay_csvs_are_read_within_bounds_or_refused() {
     let files = [
-        (include_str!("../data/crazyflie-log.csv"), Preset::Crazyflie),
-        (include_str!("../data/rotorpy-state.csv"), Preset::Rotorpy),
+        (include_str!("../../data/crazyflie-log.csv"), Preset::Crazyflie),
+        (include_str!("../../data/rotorpy-state.csv"), Preset::Rotorpy),
     ];
     let strategy = (
         prop::sample::select(vec![0usize, 1]),
@@ -93,7 +93,7 @@ fn mutated_replay_csvs_are_read_within_bounds_or_refused() {
 
 #[test]
 fn mutated_replay_mappings_are_read_or_refused() {
-    let recording = include_str!("../data/rotorpy-state.csv");
+    let recording = include_str!("../../data/rotorpy-state.csv");
     let (_keep, csv) = as_file(recording, "r.csv");
     let strategy = prop::collection::vec(mutation(), 1..4);
     fuzz("mutated replay mappings", strategy, |ms| {

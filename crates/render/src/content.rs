@@ -1,24 +1,23 @@
-//! What one frame shows: the world at a sample, turned into the
-//! renderer's [`SceneContent`]. (A little over 400 lines: the stage's
-//! dressing for worlds and for the environment reads best beside the
-//! content it frames.)
+//! What one frame shows: the world of a scenario at a sample, turned into
+//! a [`SceneContent`], and the stage dressed for it (legends, the ground,
+//! the cables' catenaries, the reference paths).
 
 use std::sync::Arc;
 
-use crate::render::scene::{
-    MAX_POSES, TAUT_MARK_SECONDS, catenary, round_up_one_figure, world_legend,
-};
-use crate::render::{
-    BodyTrace, Bounds, CableMark, LoadMark, PoseMark, SceneContent, Stage, Trace, TracePoint,
-};
 use crate::scenario::Scenario;
+use crate::scene::{MAX_POSES, TAUT_MARK_SECONDS, catenary, round_up_one_figure, world_legend};
 use crate::sim::WorldSample;
 use crate::sim::control::Reference;
 use crate::sim::run::RunSpec;
 use crate::sim::world::WorldSpec;
+use crate::{
+    BodyTrace, Bounds, CableMark, LoadMark, PoseMark, SceneContent, Stage, Trace, TracePoint,
+};
 
+mod recorded;
 mod traces;
 
+pub use recorded::{recorded_path, scenario_references};
 pub use traces::{BodyTraces, PushWorld, WorldTraces, push_world, world_traces};
 
 /// Most points of a run's reference path ([`reference_path`]).
@@ -80,12 +79,7 @@ pub fn frame_content<T: BodyTraces + ?Sized>(
     sample: &WorldSample,
     traces: &T,
 ) -> SceneContent {
-    frame_content_with(
-        scenario,
-        sample,
-        traces,
-        &super::scenario_references(scenario),
-    )
+    frame_content_with(scenario, sample, traces, &scenario_references(scenario))
 }
 
 /// What frame `sample` of `scenario` shows: every vehicle at the sample
@@ -94,7 +88,7 @@ pub fn frame_content<T: BodyTraces + ?Sized>(
 /// trace so far (the first vehicle's in the trace colour, the others' in
 /// theirs), the loads and the cables, the vehicles' `references` paths
 /// (shared, not copied), and the overlay line (name, time, frame
-/// number). A single drone's content is what it was before worlds.
+/// number).
 pub fn frame_content_with<T: BodyTraces + ?Sized, R: References + ?Sized>(
     scenario: &Scenario,
     sample: &WorldSample,

@@ -1,9 +1,9 @@
 //! The state a world's pictures keep from one sample to the next: each
 //! body's path so far and when each cable last came taut.
 
-use crate::render::{Trace, TracePoint};
 use crate::sim::WorldSample;
 use crate::sim::world::WorldSpec;
+use crate::{Trace, TracePoint};
 
 /// The paths so far of a world's bodies (vehicles, then loads), as the
 /// frame content takes them: one [`Trace`] per body (`Vec<Trace>`, see
@@ -52,7 +52,7 @@ impl BodyTraces for WorldTraces {
 /// body's path so far (vehicles, then loads: [`WorldTraces::bodies`],
 /// which it derefs to) and when each cable last came taut after being
 /// slack, seen from one sample to the next (the renderer marks that
-/// instant: [`CableMark::just_taut`](crate::render::CableMark::just_taut)).
+/// instant: [`CableMark::just_taut`](crate::CableMark::just_taut)).
 #[derive(Debug, Clone, Default)]
 pub struct WorldTraces {
     /// One trace per body, vehicles then loads.

@@ -2,7 +2,7 @@
 //! binary in a temporary folder: each is refused with exit 2 and a message
 //! naming the file, line, column and field (or the flag) and the limit.
 
-mod common;
+use crate::common;
 
 use common::{refused_scenario as refused, run_in};
 
@@ -269,7 +269,7 @@ fn messages_speak_the_files_terms() {
 
 #[test]
 fn a_huge_unknown_integrator_gives_a_bounded_message() {
-    // Symptom (found by tests/scenario_fuzz.rs): a 200,000-character
+    // Symptom (found by tests/cli/scenario_fuzz.rs): a 200,000-character
     // integrator name was echoed whole. Cause: the message quoted all of it.
     let err = refused(
         &format!("duration=0.2\nintegrator=\"{}\"\n", "a".repeat(200_000)),
