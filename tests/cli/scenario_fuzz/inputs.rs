@@ -71,8 +71,14 @@ fn mutated_sweep_files_are_planned_within_bounds_or_refused() {
 #[test]
 fn mutated_replay_csvs_are_read_within_bounds_or_refused() {
     let files = [
-        (include_str!("../../data/crazyflie-log.csv"), Preset::Crazyflie),
-        (include_str!("../../data/rotorpy-state.csv"), Preset::Rotorpy),
+        (
+            include_str!("../../data/crazyflie-log.csv"),
+            Preset::Crazyflie,
+        ),
+        (
+            include_str!("../../data/rotorpy-state.csv"),
+            Preset::Rotorpy,
+        ),
     ];
     let strategy = (
         prop::sample::select(vec![0usize, 1]),
