@@ -154,7 +154,7 @@ pub(super) fn print_summary(scenario: &Scenario, report: &RunReport) {
             if !world.is_single() {
                 crate::note_inline!("{}: ", vehicle.name);
             }
-            print_control(control, closed.rate);
+            print_control(control, closed.law.name(), closed.rate);
         }
     }
     for flight in &report.flights {
@@ -193,17 +193,14 @@ fn count(n: usize, thing: &str) -> String {
     }
 }
 
-/// The controller's line: its rate, its updates and how long each rotor
-/// was held at a speed limit.
-fn print_control(control: &ControlStats, rate: ControlRate) {
+/// The controller's line: its law, its rate, its updates and how long
+/// each rotor was held at a speed limit.
+fn print_control(control: &ControlStats, law: &str, rate: ControlRate) {
     let rate = match rate {
         ControlRate::Hz(hz) => format!("at {hz} Hz"),
         ControlRate::Continuous => "continuous".to_string(),
     };
-    crate::note_inline!(
-        "controller: geometric {rate}, {} updates; ",
-        control.updates
-    );
+    crate::note_inline!("controller: {law} {rate}, {} updates; ", control.updates);
     if control.saturated_updates.iter().all(|&n| n == 0) {
         crate::note!("no rotor reached a speed limit");
         return;

@@ -165,7 +165,7 @@ mod tests {
     #[test]
     fn the_registry_names_builds_and_dispatches_each_law() {
         let p = VehicleParams::default();
-        assert_eq!(Law::NAMES, ["geometric"]);
+        assert_eq!(Law::NAMES.first(), Some(&"geometric"));
         assert_eq!(Law::default_named("pid", &p), None);
         let mut law = Law::default_named("geometric", &p).unwrap();
         assert_eq!(law, Law::Geometric(GeometricGains::default_for(&p)));
@@ -175,8 +175,10 @@ mod tests {
         assert!(law.set_gain("kx", kx));
         assert!(!law.set_gain("ki", kx));
         assert_eq!((law.gain("kx"), law.gain("ki")), (Some(kx), None));
+        let mut gains = GeometricGains::default_for(&p);
+        gains.kx = kx;
+        assert_eq!(law, Law::Geometric(gains.clone()));
         // Through the enum: the geometric law's own command and figures.
-        let Law::Geometric(gains) = law;
         let mut state = State::at_rest();
         state.position = Vector3::new(0.1, -0.2, -0.9);
         state.body_rate = Vector3::new(0.3, 0.1, -0.2);
