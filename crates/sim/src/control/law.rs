@@ -177,7 +177,7 @@ mod tests {
         assert_eq!((law.gain("kx"), law.gain("ki")), (Some(kx), None));
         let mut gains = GeometricGains::default_for(&p);
         gains.kx = kx;
-        assert_eq!(law, Law::Geometric(gains.clone()));
+        assert_eq!(law, Law::Geometric(gains));
         // Through the enum: the geometric law's own command and figures.
         let mut state = State::at_rest();
         state.position = Vector3::new(0.1, -0.2, -0.9);
