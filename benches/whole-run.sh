@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Whole-run figures for the streaming pipeline (issue 4), on this machine's
+# Whole-run figures for the streaming pipeline, on this machine's
 # adapter: peak memory (maximum resident set size, /usr/bin/time -v) of a
 # 600-frame and a 20,000-frame spin run at 1280x720 to PNG, and end-to-end
 # frames per second of spin at 1280x720 to PNG, GIF and MP4 (median of 3).
