@@ -8,8 +8,12 @@ import pytest
 
 import quadframe
 
-# About a second of simulation on this machine: 2.5 million steps.
+# A quarter to half a second of simulation on this machine: 2.5 million
+# steps.
 LONG = dict(duration=25.0, dt=1e-5)
+# Twice as many, so that the run lasts well past the 0.2 s the thread
+# test needs to count its ticks in, however fast the step.
+LONGER = dict(duration=25.0, dt=5e-6)
 
 
 def test_a_python_thread_runs_during_a_long_simulate():
@@ -25,7 +29,7 @@ def test_a_python_thread_runs_during_a_long_simulate():
     time.sleep(0.05)
     before = ticks[0]
     started = time.monotonic()
-    quadframe.simulate("spin", **LONG)
+    quadframe.simulate("spin", **LONGER)
     elapsed = time.monotonic() - started
     during = ticks[0] - before
     stop.set()
