@@ -24,6 +24,7 @@ use crate::state::State;
 use super::Law;
 use super::closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats, ControllerError};
 use super::geometric::Flat;
+use super::law::Actuation;
 use super::mixer::{Mixed, Mixer};
 use super::motor::MotorLag;
 use super::reference::Reference;
@@ -58,17 +59,27 @@ impl Loop {
     /// any, is not advanced.
     fn peek_on(&self, state: &State, flat: &Flat) -> (Wrench, Mixed) {
         let mut law = self.law.clone();
-        let command = law.command(&self.params, state, &self.adjusted(flat));
-        (command, self.mixer.mix(&command))
+        let actuation = law.command(&self.params, state, &self.adjusted(flat));
+        self.actuate(actuation)
     }
 
     /// The law's command at `state` for the reference sample `flat`, and its mix.
     #[inline]
     fn evaluate_on(&mut self, state: &State, flat: &Flat) -> (Wrench, Mixed) {
         let adjusted = self.adjusted(flat);
-        let command = self.law.command(&self.params, state, &adjusted);
-        let mixed = self.mixer.mix(&command);
-        (command, mixed)
+        let actuation = self.law.command(&self.params, state, &adjusted);
+        self.actuate(actuation)
+    }
+
+    /// The command and rotor speeds of a law's actuation: a wrench is
+    /// mixed; rotor speeds the law chose are taken as they are, and the
+    /// command is their wrench.
+    #[inline]
+    fn actuate(&self, actuation: Actuation) -> (Wrench, Mixed) {
+        match actuation {
+            Actuation::Wrench(command) => (command, self.mixer.mix(&command)),
+            Actuation::Rotors(mixed) => (self.wrench(&mixed.rpm), mixed),
+        }
     }
 
     /// The reference the law flies where an external force `F` acts:

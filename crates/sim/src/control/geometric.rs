@@ -31,7 +31,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::law::{ControlLaw, LawSample};
+use super::law::{Actuation, ControlLaw, LawSample};
 use crate::dynamics::Wrench;
 use crate::params::VehicleParams;
 use crate::so3::vee;
@@ -100,8 +100,8 @@ impl ControlLaw for GeometricGains {
     }
 
     #[inline]
-    fn command(&mut self, params: &VehicleParams, state: &State, reference: &Flat) -> Wrench {
-        geometric(params, self, state, reference).wrench()
+    fn command(&mut self, params: &VehicleParams, state: &State, reference: &Flat) -> Actuation {
+        Actuation::Wrench(geometric(params, self, state, reference).wrench())
     }
 
     fn sample(&self, params: &VehicleParams, state: &State, reference: &Flat) -> LawSample {

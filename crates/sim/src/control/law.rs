@@ -2,9 +2,11 @@
 //! flies it, and the registry that names every law.
 //!
 //! A law maps the vehicle's state and one sample of the reference
-//! ([`Flat`]) to a collective thrust and a body moment ([`Wrench`]), which
-//! the loop around it mixes into rotor speeds, holds between updates and
-//! lags through the motors (`flight.rs`). What it shows at an output
+//! ([`Flat`]) to an [`Actuation`]: a collective thrust and a body moment
+//! ([`Wrench`]), which the loop around it mixes into rotor speeds, or the
+//! rotor speeds themselves (a law with a mixer of its own, such as a
+//! flight controller's power distribution). The loop holds the speeds
+//! between updates and lags them through the motors (`flight.rs`). What it shows at an output
 //! sample ([`LawSample`]) is asked separately, so that a law with memory
 //! (integrators, filters) is not advanced by a sample.
 //!
@@ -18,6 +20,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::geometric::Flat;
+use super::mixer::Mixed;
 use crate::dynamics::Wrench;
 use crate::params::VehicleParams;
 use crate::state::State;
@@ -34,6 +37,16 @@ pub struct LawSample {
     pub attitude_error: Vector3<f64>,
 }
 
+/// What a law commands at an update.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Actuation {
+    /// A collective thrust and body moment, for the loop's mixer.
+    Wrench(Wrench),
+    /// Rotor speeds chosen by the law itself, within the rotor limits;
+    /// `saturated` marks the rotors it held at a limit.
+    Rotors(Mixed),
+}
+
 /// A control law: a command from the state and the reference, and what
 /// it shows at a sample. Pure apart from its own memory: no I/O, no
 /// allocation.
@@ -44,6 +57,11 @@ pub trait ControlLaw: std::fmt::Debug + Clone + PartialEq {
     /// Names of the three-axis gains a `[controller]` table may set.
     const GAINS: &'static [&'static str];
 
+    /// The only update rate the law runs at, Hz, where it has one (a
+    /// flight controller's main loop, whose inner loops count its ticks);
+    /// `None`: any rate the run chooses, or continuous.
+    const RATE: Option<u32> = None;
+
     /// The law with its default gains for a vehicle of `params`.
     fn default_for(params: &VehicleParams) -> Self;
 
@@ -53,9 +71,10 @@ pub trait ControlLaw: std::fmt::Debug + Clone + PartialEq {
     /// Sets gain `name`; false where the law has no such gain.
     fn set_gain(&mut self, name: &str, value: Vector3<f64>) -> bool;
 
-    /// The collective thrust (N, along body `-e3`) and body moment (N m)
-    /// the law commands at `state` for the reference sample `reference`.
-    fn command(&mut self, params: &VehicleParams, state: &State, reference: &Flat) -> Wrench;
+    /// What the law commands at `state` for the reference sample
+    /// `reference`: a collective thrust (N, along body `-e3`) and body
+    /// moment (N m), or rotor speeds (rpm).
+    fn command(&mut self, params: &VehicleParams, state: &State, reference: &Flat) -> Actuation;
 
     /// What the law shows at `state` for `reference`, without advancing
     /// any memory it has.
@@ -63,22 +82,29 @@ pub trait ControlLaw: std::fmt::Debug + Clone + PartialEq {
 }
 
 /// Writes [`Law`], the enum of every law, and its dispatch, from one line
-/// per law: `Variant(module::Type),` with a doc comment. The module is
-/// declared here (`pub mod module;`, the file `control/module.rs`).
+/// per law: `Variant(path::Type),` with a doc comment.
 macro_rules! control_laws {
-    ($($(#[$doc:meta])* $variant:ident($module:ident :: $law:ident),)+) => {
-        $(pub mod $module;)+
+    ($($(#[$doc:meta])* $variant:ident($law:ty),)+) => {
 
         /// The law a closed loop flies: one variant per registered law.
         #[derive(Debug, Clone, PartialEq)]
         pub enum Law {
-            $($(#[$doc])* $variant($module::$law),)+
+            $($(#[$doc])* $variant($law),)+
         }
 
         impl Law {
             /// Every law's `[controller] type`, in the registry's order.
             pub const NAMES: &'static [&'static str] =
-                &[$(<$module::$law as $crate::control::law::ControlLaw>::NAME),+];
+                &[$(<$law as $crate::control::law::ControlLaw>::NAME),+];
+
+            /// The only update rate the law runs at, Hz, if it has one
+            /// ([`ControlLaw::RATE`](crate::control::law::ControlLaw::RATE)).
+            pub fn rate(&self) -> Option<u32> {
+                use $crate::control::law::ControlLaw;
+                match self {
+                    $(Law::$variant(_) => <$law>::RATE,)+
+                }
+            }
 
             /// The law named `name` with its default gains for `params`.
             pub fn default_named(
@@ -86,8 +112,8 @@ macro_rules! control_laws {
                 params: &$crate::params::VehicleParams,
             ) -> Option<Law> {
                 use $crate::control::law::ControlLaw;
-                $(if name == <$module::$law>::NAME {
-                    return Some(Law::$variant(<$module::$law>::default_for(params)));
+                $(if name == <$law>::NAME {
+                    return Some(Law::$variant(<$law>::default_for(params)));
                 })+
                 None
             }
@@ -96,7 +122,7 @@ macro_rules! control_laws {
             pub fn name(&self) -> &'static str {
                 use $crate::control::law::ControlLaw;
                 match self {
-                    $(Law::$variant(_) => <$module::$law>::NAME,)+
+                    $(Law::$variant(_) => <$law>::NAME,)+
                 }
             }
 
@@ -104,7 +130,7 @@ macro_rules! control_laws {
             pub fn gain_names(&self) -> &'static [&'static str] {
                 use $crate::control::law::ControlLaw;
                 match self {
-                    $(Law::$variant(_) => <$module::$law>::GAINS,)+
+                    $(Law::$variant(_) => <$law>::GAINS,)+
                 }
             }
 
@@ -131,7 +157,7 @@ macro_rules! control_laws {
                 params: &$crate::params::VehicleParams,
                 state: &$crate::state::State,
                 reference: &$crate::control::Flat,
-            ) -> $crate::dynamics::Wrench {
+            ) -> $crate::control::law::Actuation {
                 use $crate::control::law::ControlLaw;
                 match self {
                     $(Law::$variant(law) => law.command(params, state, reference),)+
@@ -157,6 +183,7 @@ macro_rules! control_laws {
 #[cfg(test)]
 mod tests {
     use super::super::{GeometricGains, Law, geometric};
+    use super::Actuation;
     use crate::control::Flat;
     use crate::params::VehicleParams;
     use crate::state::State;
@@ -184,7 +211,9 @@ mod tests {
         state.body_rate = Vector3::new(0.3, 0.1, -0.2);
         let flat = Flat::hold(Vector3::new(0.0, 0.0, -1.0), 0.4);
         let direct = geometric(&p, &gains, &state, &flat);
-        assert_eq!(law.command(&p, &state, &flat), direct.wrench());
+        let wrench = Actuation::Wrench(direct.wrench());
+        assert_eq!(law.command(&p, &state, &flat), wrench);
+        assert_eq!(law.rate(), None);
         let shown = law.sample(&p, &state, &flat);
         assert_eq!(shown.desired_rotation, direct.desired);
         assert_eq!(shown.position_error, direct.errors.position);

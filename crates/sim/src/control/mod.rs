@@ -9,8 +9,10 @@
 //! legs when it is built).
 
 pub mod closed_loop;
+pub mod crazyflie;
 pub mod feasibility;
 mod flight;
+pub mod geometric;
 #[macro_use]
 pub mod law;
 pub mod mixer;
@@ -22,12 +24,12 @@ pub use closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats, Cont
 pub use feasibility::{Peak, peak_thrust};
 pub(crate) use flight::{Flight, FlightDrive, StepForcing};
 pub use geometric::{Command, Flat, GeometricGains, TrackingErrors, geometric};
-pub use law::{ControlLaw, LawSample};
+pub use law::{Actuation, ControlLaw, LawSample};
 pub use reference::{Reference, YawLaw};
 pub use spline::{Knot, MAX_KNOTS, Spline, SplineError};
 
-// The registry of control laws: one line per law, its module and type
-// (see `law.rs`; a law's `NAME` is its `[controller] type`).
+// The registry of control laws: one line per law, its type (see
+// `law.rs`; a law's `NAME` is its `[controller] type`).
 control_laws! {
     /// Lee, Leok & McClamroch's geometric tracking law on SE(3).
     Geometric(geometric::GeometricGains),
