@@ -18,6 +18,9 @@
 
 use nalgebra::{Quaternion, Vector3};
 
+#[cfg(test)]
+pub(crate) mod recorded;
+
 /// A vector in the firmware's units (`Axis3f`, `point_t`, ...).
 pub type Vec3 = Vector3<f32>;
 
