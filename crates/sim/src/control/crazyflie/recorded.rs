@@ -212,7 +212,7 @@ mod tests {
             roll: -3015,
             pitch: 0,
             yaw: 0,
-            thrust: 41042.578,
+            thrust: 41_042.58,
         };
         assert_eq!(ticks[9].expected, want);
         // Within a count and 1e-5 relative; not two counts, nor another mode.
@@ -220,14 +220,14 @@ mod tests {
             roll: -3014,
             pitch: 1,
             yaw: -1,
-            thrust: 41042.578 * (1.0 + 5e-6),
+            thrust: 41_042.58 * (1.0 + 5e-6),
         };
         assert!(close(&near, &want));
         let off = Control::Legacy {
             roll: -3013,
             pitch: 0,
             yaw: 0,
-            thrust: 41042.578,
+            thrust: 41_042.58,
         };
         assert!(!close(&off, &want));
         let other = Control::ForceTorque {
