@@ -18,6 +18,7 @@
 
 use nalgebra::{Quaternion, Vector3};
 
+pub mod filter;
 #[cfg(test)]
 pub(crate) mod recorded;
 
