@@ -189,7 +189,7 @@ pub struct Gain {
 /// A flight controller of the firmware: its state between calls is its
 /// own (the firmware's statics, or its `controllerX_t`).
 pub trait Firmware: std::fmt::Debug + Clone + PartialEq {
-    /// Its name after `crazyflie-` in `[controller] type`: `pid`, ...
+    /// Its `[controller] type`: `crazyflie-pid`, `crazyflie-mellinger`, ...
     const NAME: &'static str;
 
     /// The gains a `[controller]` table may set.
