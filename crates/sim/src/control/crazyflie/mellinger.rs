@@ -304,6 +304,14 @@ fn as_legacy(control: Control) -> Control {
     }
 }
 
+/// A gain of one value.
+const fn one(name: &'static str) -> Gain {
+    Gain {
+        name,
+        axes: Axes::One,
+    }
+}
+
 impl Mellinger {
     /// Zeroes the position and attitude integrals
     /// (`controller_mellinger.c:93-101`); the rate memory stays.
@@ -345,82 +353,25 @@ impl Firmware for Mellinger {
     /// The `ctrlMel` parameters, in the order the firmware lists them
     /// (`controller_mellinger.c:363-435`), named in snake case.
     const GAINS: &'static [Gain] = &[
-        Gain {
-            name: "kp_xy",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "kd_xy",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "ki_xy",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "i_range_xy",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "kp_z",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "kd_z",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "ki_z",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "i_range_z",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "mass",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "mass_thrust",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "kr_xy",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "kr_z",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "kw_xy",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "kw_z",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "ki_m_xy",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "ki_m_z",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "kd_omega_rp",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "i_range_m_xy",
-            axes: Axes::One,
-        },
-        Gain {
-            name: "i_range_m_z",
-            axes: Axes::One,
-        },
+        one("kp_xy"),
+        one("kd_xy"),
+        one("ki_xy"),
+        one("i_range_xy"),
+        one("kp_z"),
+        one("kd_z"),
+        one("ki_z"),
+        one("i_range_z"),
+        one("mass"),
+        one("mass_thrust"),
+        one("kr_xy"),
+        one("kr_z"),
+        one("kw_xy"),
+        one("kw_z"),
+        one("ki_m_xy"),
+        one("ki_m_z"),
+        one("kd_omega_rp"),
+        one("i_range_m_xy"),
+        one("i_range_m_z"),
     ];
 
     /// The default gains, the integrals and the rate memory at zero
