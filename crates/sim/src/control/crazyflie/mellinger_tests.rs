@@ -265,3 +265,53 @@ fn the_desired_attitude_is_the_commanded_heading_and_tilt() {
         "{tilted:?}"
     );
 }
+
+#[test]
+fn its_desired_attitude_asked_for_in_manual_mode_gives_the_same_axes() {
+    // The desired attitude is in the setpoint's own convention: flown as a
+    // manual (attitude-only) setpoint it asks for the same body axes.
+    let setpoint = Setpoint {
+        position: Vec3::new(0.3, -0.2, 1.2),
+        velocity: Vec3::new(0.5, 0.4, 0.0),
+        acceleration: Vec3::new(1.5, -2.0, 0.5),
+        attitude: Vec3::new(0.0, 0.0, -140.0),
+        mode: Modes::FULL_STATE,
+        ..Setpoint::default()
+    };
+    let state = FwState {
+        position: Vec3::new(0.0, 0.0, 1.0),
+        quaternion: Quaternion::identity(),
+        ..FwState::default()
+    };
+    let sensors = Sensors::default();
+    let mut full = Mellinger::new();
+    full.step(&mut Control::default(), &setpoint, &sensors, &state, 2);
+    let attitude = full.desired_attitude().expect("a desired attitude");
+    assert!(
+        attitude.y.abs() > 5.0 && attitude.x.abs() > 5.0,
+        "{attitude:?}"
+    );
+    let manual_setpoint = Setpoint {
+        attitude,
+        thrust: 30000.0,
+        mode: Modes {
+            roll: AxisMode::Absolute,
+            pitch: AxisMode::Absolute,
+            yaw: AxisMode::Absolute,
+            ..Modes::default()
+        },
+        ..Setpoint::default()
+    };
+    let mut manual = Mellinger::new();
+    manual.step(
+        &mut Control::default(),
+        &manual_setpoint,
+        &sensors,
+        &state,
+        2,
+    );
+    let (a, b) = (full.desired_axes.unwrap(), manual.desired_axes.unwrap());
+    for (u, v) in a.iter().zip(&b) {
+        assert!((u - v).norm() < 1e-5, "{a:?} vs {b:?}");
+    }
+}
