@@ -7,7 +7,8 @@ gains, or the gains a case changes after the init) and a zeroed
 `control_t` over consecutive stabilizer ticks from the case's first tick;
 the controller runs on even ticks (500 Hz) and leaves the command as it
 was on odd ones. The cases cover: two seconds from boot along a moving
-circle (integrators, the memory of the previous body rates), hover, small
+circle (integrators, the memory of the previous body rates), 1.2 s from
+boot along a faster figure eight with the yaw through +-180 deg, hover, small
 and large attitude errors (to 100 deg of roll), moving setpoints with
 velocity, acceleration and jerk, yaw near +-180 deg, high speed,
 saturation of the moment commands, a negative thrust (the zeroed command
@@ -116,6 +117,51 @@ def boot_circle(ticks):
     return out
 
 
+def tilt_into(acc, yaw):
+    """Roll and true pitch, deg, of the body whose z axis is along
+    `acc + g e3` with heading `yaw` deg (the axes of paper eq. 6-8)."""
+    z = (acc[0], acc[1], acc[2] + G)
+    n = math.sqrt(sum(c * c for c in z))
+    z = tuple(c / n for c in z)
+    xc = (math.cos(math.radians(yaw)), math.sin(math.radians(yaw)), 0.0)
+    y = (z[1] * xc[2] - z[2] * xc[1], z[2] * xc[0] - z[0] * xc[2], z[0] * xc[1] - z[1] * xc[0])
+    n = math.sqrt(sum(c * c for c in y))
+    y = tuple(c / n for c in y)
+    x = (y[1] * z[2] - y[2] * z[1], y[2] * z[0] - y[0] * z[2], y[0] * z[1] - y[1] * z[0])
+    return math.degrees(math.atan2(y[2], z[2])), math.degrees(math.asin(-x[2]))
+
+
+def boot_eight(ticks):
+    """A figure eight of 1.5 m by 0.75 m at up to 2.4 m/s, one lap in 3 s,
+    with the yaw setpoint turning at 60 deg/s through +-180 deg and the
+    state's yaw trailing it by a few degrees; the state lags 0.05 m behind
+    and tilts into the turns, with a wobble."""
+    out = []
+    omega = 2 * math.pi / 3.0
+    for t in range(1, ticks + 1):
+        s = t / 1000.0
+        a = omega * s
+        pos = (1.5 * math.sin(a), 0.75 * math.sin(2 * a), 1.0 + 0.2 * math.sin(a))
+        vel = (1.5 * omega * math.cos(a), 1.5 * omega * math.cos(2 * a), 0.2 * omega * math.cos(a))
+        acc = (-1.5 * omega**2 * math.sin(a), -3.0 * omega**2 * math.sin(2 * a), -0.2 * omega**2 * math.sin(a))
+        jerk = (-1.5 * omega**3 * math.cos(a), -6.0 * omega**3 * math.cos(2 * a), -0.2 * omega**3 * math.cos(a))
+        yaw_sp = wrap(150.0 + 60.0 * s)
+        sp = merge(vec("sp_pos_", pos), vec("sp_vel_", vel), vec("sp_acc_", acc), vec("sp_jerk_", jerk), {"sp_att_y": yaw_sp})
+        yaw = wrap(yaw_sp - 3.0 + 2 * math.sin(5 * s))
+        roll, pitch = tilt_into(tuple(0.9 * c for c in acc), yaw)
+        st = merge(
+            vec("pos_", (pos[0] - 0.05 * math.cos(a), pos[1] - 0.05 * math.cos(2 * a), pos[2] - 0.01)),
+            vec("vel_", (0.95 * vel[0], 0.95 * vel[1], 0.9 * vel[2])),
+            attitude(roll + 1.5 * math.sin(9 * s), pitch - 1.5 * math.cos(8 * s), yaw),
+        )
+        se = merge(
+            gyro((15 * math.cos(9 * s) + 3 * math.sin(50 * s), -12 * math.sin(8 * s), 60 + 10 * math.cos(5 * s))),
+            {"acc_z": 1.1},
+        )
+        out.append(r.tick(t, st, se, sp, FULL))
+    return out
+
+
 def ramp(first, count, fn, modes=FULL, thrust=0.0):
     """Ticks whose inputs `fn(k)` (k from 0) give as (state, sensors, setpoint)."""
     out = []
@@ -133,6 +179,8 @@ def cases():
     c = []
     # Two seconds from boot along a moving circle.
     c.append(boot_circle(2000))
+    # A faster figure eight from boot, the yaw through +-180 deg.
+    c.append(boot_eight(1200))
     # Hover at the setpoint, level and still.
     c.append(steady(1, 12, AT_HOVER, {"acc_z": 1.0}, HOVER_SP))
     # Small attitude errors, with body rates (the derivative kick at the

@@ -3,7 +3,8 @@ use crate::control::crazyflie::{Modes, recorded};
 
 /// The firmware's Mellinger controller with its default gains, recorded by
 /// `tools/crazyflie/record_mellinger.py`: two seconds from boot along a
-/// moving circle, hover, small and large attitude errors (to 100 deg of
+/// moving circle, 1.2 s from boot along a faster figure eight with the yaw
+/// through +-180 deg, hover, small and large attitude errors (to 100 deg of
 /// roll, with the thrust down and up), moving setpoints, yaw near +-180
 /// deg, high speed, saturated moments, a negative thrust and the reset
 /// after it, the yaw-rate, quaternion, manual and fallback modes, a NaN
