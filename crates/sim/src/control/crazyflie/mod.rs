@@ -8,13 +8,14 @@
 //! and quirks (every number cites the firmware's file:line); none is a copy
 //! or a transliteration of the firmware's source (GPL-3.0).
 //!
-//! Conventions, as the firmware's `stabilizer_types.h` documents them:
-//! the world frame has x forward, y left and z up; the body frame is FLU
-//! (x forward, y left, z up); attitude angles are in degrees, with pitch
-//! in the legacy CF2 sign (the negative of the FLU angle about y: nose up is positive); body rates from
-//! the gyro in deg/s; accelerations in g. One call of a controller is one
-//! tick of the 1 kHz stabilizer loop, counted from 1 at boot; a controller
-//! runs its inner loops on the ticks where `tick % (1000 / rate) == 0`.
+//! Conventions, as the firmware's `stabilizer_types.h` documents them: the
+//! world frame has x forward, y left and z up; the body frame is FLU (x
+//! forward, y left, z up); attitude angles are in degrees, with pitch in
+//! the legacy CF2 sign (the negative of the FLU angle about y: nose up is
+//! positive); body rates from the gyro in deg/s; accelerations in g. One
+//! call of a controller is one tick of the 1 kHz stabilizer loop, counted
+//! from 1 at boot; a controller runs its inner loops on the ticks where
+//! `tick % (1000 / rate) == 0`.
 
 use nalgebra::{Quaternion, Vector3};
 
