@@ -130,7 +130,7 @@ def cases():
     # which the absolute position mode overrides), the vehicle swaying
     # behind it.
     c = []
-    for t in range(1, 701):
+    for t in range(1, 501):
         s = t / 1000.0
         w = 2 * math.pi * 0.5
         st, se = wobble(t, 0.5)
@@ -164,6 +164,16 @@ def cases():
                        gyro_y=3.0)
         sp = {"sp_pos_z": 1.0, "sp_att_r": -5.0, "sp_att_p": 4.0, "sp_att_y": -100.0}
         c.append(r.tick(t, st, se, sp, {"z": ABS, "roll": ABS, "pitch": ABS, "yaw": ABS}))
+    out.append(c)
+    # 12: the yaw rate mode from a zero thrust: the yaw setpoint reset to
+    # the state's yaw (in degrees) while the thrust is zero, then carried
+    # on from there once it rises (at an odd tick), and zero again.
+    c = []
+    for t in range(1, 301):
+        thrust = 0.0 if t < 51 else (35000.0 if t < 201 else 0.0)
+        st, se = level(rpy_r=-2.0, rpy_p=1.0, rpy_y=q(-150.0 + 0.1 * t), gyro_z=q(100.0 * math.sin(t / 40.0)))
+        sp = {"sp_att_r": 0.5, "sp_rate_y": -60.0}
+        c.append(r.tick(t, st, se, sp, {"roll": ABS, "pitch": ABS, "yaw": VEL}, thrust))
     out.append(c)
     return out
 

@@ -2,7 +2,7 @@ use super::*;
 use crate::control::crazyflie::{Modes, recorded};
 
 /// The firmware's INDI through its Python bindings
-/// (`tools/crazyflie/record_indi.py`): twelve cases from boot, 5800 ticks.
+/// (`tools/crazyflie/record_indi.py`): thirteen cases from boot, 5900 ticks.
 /// 0: 2 s of hover at a full-state setpoint while the vehicle sways
 /// (rates, angles, accelerations, position and velocity all moving);
 /// 1: a still hover; 2: small attitude errors on all axes (attitude
@@ -12,18 +12,19 @@ use crate::control::crazyflie::{Modes, recorded};
 /// zero and above it, changing on skipped ticks; 8: a circling position
 /// setpoint with yaw; 9: velocity setpoints; 10: far position setpoints
 /// (the tilt clamp, the thrust at 60000, then at 0); 11: height held with
-/// roll and pitch given as angles.
+/// roll and pitch given as angles; 12: the yaw rate mode from a zero
+/// thrust, up and back to zero.
 const RECORDING: &str = include_str!("../../../tests/data/crazyflie/indi.csv");
 
 #[test]
 fn every_recorded_tick_matches_the_firmware_s_indi_to_float32_roundoff() {
-    assert_eq!(recorded::check::<Indi>(RECORDING), 5800);
+    assert_eq!(recorded::check::<Indi>(RECORDING), 5900);
 }
 
 #[test]
 fn the_recording_covers_the_saturations_and_the_skipped_ticks() {
     let cases = recorded::cases(RECORDING);
-    assert_eq!(cases.len(), 12);
+    assert_eq!(cases.len(), 13);
     let commands = |n: usize| cases[n].iter().map(|t| t.expected).collect::<Vec<_>>();
     let legacy = |c: &Control| match *c {
         Control::Legacy {
