@@ -25,7 +25,23 @@ attitude stay). A case here starts from boot, so each case runs in a
 process of its own, which imports the bindings afresh (all statics zero)
 and calls `controllerINDIInit` once, as the firmware does at boot.
 
+For the cases with other gains than the defaults (`--gains`, written to
+`indi-gains.csv`), the bindings need a way to set INDI's parameters, which
+are file statics: `tools/crazyflie/indi_params.c` includes the two INDI
+sources and sets a parameter by name through their own parameter tables.
+It was copied to `bindings/indi_params.c` and built in their place:
+
+  - `bindings/setup.py`: "bindings/indi_params.c" in `fw_sources` instead
+    of the two INDI sources above, and "src/modules/src/controller" added
+    to `include` (after "src/modules/interface/controller");
+  - `bindings/cffirmware.i`: the declaration
+    `int indiSetParam(const char *name, float value);` after each of the
+    two `position_controller_indi.h` lines above.
+
+The default cases record the same numbers with either build.
+
 Use: PYTHONPATH=<that checkout>/build python3 record_indi.py > indi.csv
+     PYTHONPATH=<that checkout>/build python3 record_indi.py --gains > indi-gains.csv
 """
 
 import io
@@ -178,31 +194,77 @@ def cases():
     return out
 
 
-def run_case(n):
+# Gains other than the defaults, by the firmware's parameter names (and
+# K_thr), set before `controllerINDIInit` so that its filters take the
+# cutoffs, as quadframe's `set_gain` does.
+ALL_GAINS = {
+    "g1_p": 0.005, "g1_q": 0.006, "g1_r": 0.002, "g2": 0.00006,
+    "ref_err_p": 4.0, "ref_err_q": 6.0, "ref_err_r": 3.0,
+    "ref_rate_p": 20.0, "ref_rate_q": 28.0, "ref_rate_r": 15.0,
+    "act_dyn_p": 0.05, "act_dyn_q": 0.02, "act_dyn_r": 0.04,
+    "filt_cutoff": 12.0, "filt_cutoff_r": 5.0,
+    "K_xi_x": 1.5, "K_xi_y": 0.8, "K_xi_z": 2.0,
+    "K_dxi_x": 4.0, "K_dxi_y": 6.0, "K_dxi_z": 3.0,
+    "pq_clamping": 20.0, "K_thr": 0.0003,
+}
+LIMITS = {"thrust_threshold": 30000.0, "bound_ctrl_input": 12000.0}
+
+
+def gain_cases():
+    """Cases with other gains: (gains, ticks)."""
+    out = []
+    # 0: every gain but the limits changed, a moving position setpoint.
+    c = []
+    for t in range(1, 601):
+        s = t / 1000.0
+        st, se = wobble(t, 0.7)
+        sp = {"sp_pos_x": q(0.8 * math.sin(2 * math.pi * 0.4 * s)), "sp_pos_y": 0.3, "sp_pos_z": 1.5,
+              "sp_att_y": q(-40.0 * s)}
+        c.append(r.tick(t, st, se, sp, r.FULL_STATE))
+    out.append((ALL_GAINS, c))
+    # 1: the threshold and the bound changed: an attitude setpoint 60 deg
+    # off in roll with a thrust that crosses 30000 up and down.
+    c = []
+    for t in range(1, 401):
+        thrust = 35000.0 if (t // 50) % 2 == 1 else 25000.0
+        st, se = level(rpy_r=-20.0, rpy_p=5.0, rpy_y=-30.0, gyro_x=q(20.0 * math.sin(t / 30.0)))
+        c.append(r.tick(t, st, se, {"sp_att_r": 40.0, "sp_att_y": 20.0}, ATTITUDE, thrust))
+    out.append((LIMITS, c))
+    return out
+
+
+def run_case(n, with_gains):
     """Runs case n in this process, from boot, and writes its rows."""
     import cffirmware as fw
 
+    gains, ticks = gain_cases()[n] if with_gains else ({}, cases()[n])
+
     def init():
+        for name, value in gains.items():
+            assert fw.indiSetParam(name, value) == 1, name
         fw.controllerINDIInit()
 
     def call(ctrl, control, setpoint, sensors, state, t):
         fw.controllerINDI(control, setpoint, sensors, state, t)
 
     buf = io.StringIO()
-    r.record([cases()[n]], init, call, out=buf)
+    r.record([ticks], init, call, out=buf)
     rows = buf.getvalue().splitlines()[1:]
     for row in rows:
         sys.stdout.write(str(n) + row[row.index(","):] + "\n")
 
 
 def main():
-    if len(sys.argv) == 3 and sys.argv[1] == "--case":
-        run_case(int(sys.argv[2]))
+    if len(sys.argv) == 3 and sys.argv[1] in ("--case", "--gain-case"):
+        run_case(int(sys.argv[2]), sys.argv[1] == "--gain-case")
         return
+    with_gains = sys.argv[1:] == ["--gains"]
     sys.stdout.write(",".join(r.HEADER) + "\n")
     sys.stdout.flush()
-    for n in range(len(cases())):
-        subprocess.run([sys.executable, os.path.abspath(__file__), "--case", str(n)], check=True)
+    count = len(gain_cases()) if with_gains else len(cases())
+    flag = "--gain-case" if with_gains else "--case"
+    for n in range(count):
+        subprocess.run([sys.executable, os.path.abspath(__file__), flag, str(n)], check=True)
 
 
 if __name__ == "__main__":

@@ -102,7 +102,9 @@ const OUTER_CUTOFF_HZ: f32 = 8.0;
 const OUTER_ACT_DYN: f32 = 0.03149;
 
 /// The Butterworth quality factor the firmware passes, `0.7071`
-/// (`filter.h:171`), as the f32 its argument holds.
+/// (`filter.h:169`), as the f32 its argument holds: four digits, not
+/// `1 / sqrt(2)`, and its roundoff is the firmware's.
+#[allow(clippy::approx_constant)]
 const BUTTERWORTH_Q: f32 = 0.7071;
 
 /// Degrees to radians as the firmware computes it: `(pi / 180) x`, in f32
@@ -159,7 +161,7 @@ pub struct Butterworth2 {
 }
 
 impl Butterworth2 {
-    /// The Butterworth case (`Q = 0.7071`, `filter.h:169-172`) with its
+    /// The Butterworth case (`Q = 0.7071`, `filter.h:167-170`) with its
     /// cutoff at `cutoff_hz`, sampled every `sample_time` s, its history
     /// all at `value`. The time constant is `tau = 1 / (2 pi fc)`
     /// (`controller_indi.c:64-65`).
@@ -530,11 +532,7 @@ impl Indi {
 
         let bound = gains.bound_ctrl_input;
         for i in 0..3 {
-            self.command[i] = clamp(
-                self.actuator[i].last() + self.increment[i],
-                -1.0 * bound,
-                bound,
-            );
+            self.command[i] = clamp(self.actuator[i].last() + self.increment[i], -bound, bound);
             self.actuator_estimate[i] +=
                 gains.act_dyn[i] * (self.command[i] - self.actuator_estimate[i]);
         }

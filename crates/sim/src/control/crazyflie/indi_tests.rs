@@ -72,7 +72,7 @@ fn a_pitch_rate_left_in_flu_is_caught_by_the_recording() {
 fn the_butterworth_filter_has_its_bilinear_coefficients_and_unit_dc_gain() {
     // 8 Hz at 500 Hz: K = tan(pi fc / fs), in f64 for the reference.
     let k = (std::f64::consts::PI * 8.0 / 500.0).tan();
-    let q = 0.7071f32 as f64;
+    let q = BUTTERWORTH_Q as f64;
     let poly = k * k + k / q + 1.0;
     let f = Butterworth2::new(8.0, 1.0 / 500.0, 0.0);
     let near = |a: f32, b: f64| ((a as f64) - b).abs() <= 1e-6 * b.abs().max(1e-3);
@@ -205,4 +205,54 @@ fn a_cutoff_rebuilds_the_gyro_and_actuator_filters() {
     assert_eq!(law.rate[0], Butterworth2::new(20.0, DT, 0.0));
     assert_eq!(law.actuator[1], Butterworth2::new(20.0, DT, 0.0));
     assert_eq!(law.rate[2], before, "yaw keeps filt_cutoff_r");
+}
+
+/// The firmware's INDI with other gains than its defaults, set by name
+/// before its init (`record_indi.py --gains`): 0, every gain but the two
+/// limits, at a moving position setpoint, 600 ticks; 1, the thrust
+/// threshold at 30000 and the command bound at 12000, a thrust crossing
+/// the threshold, 400 ticks.
+const GAINS_RECORDING: &str = include_str!("../../../tests/data/crazyflie/indi-gains.csv");
+
+#[test]
+fn gains_set_by_name_fly_as_the_firmware_s_parameters() {
+    let v = Vec3::new;
+    let all: &[(&str, Vec3)] = &[
+        ("g1", v(0.005, 0.006, 0.002)),
+        ("g2", v(0.00006, 0.0, 0.0)),
+        ("ref_err", v(4.0, 6.0, 3.0)),
+        ("ref_rate", v(20.0, 28.0, 15.0)),
+        ("act_dyn", v(0.05, 0.02, 0.04)),
+        ("filt_cutoff", v(12.0, 0.0, 0.0)),
+        ("filt_cutoff_r", v(5.0, 0.0, 0.0)),
+        ("k_xi", v(1.5, 0.8, 2.0)),
+        ("k_dxi", v(4.0, 6.0, 3.0)),
+        ("pq_clamping", v(20.0, 0.0, 0.0)),
+        ("k_thr", v(0.0003, 0.0, 0.0)),
+    ];
+    let limits: &[(&str, Vec3)] = &[
+        ("thrust_threshold", v(30000.0, 0.0, 0.0)),
+        ("bound_ctrl_input", v(12000.0, 0.0, 0.0)),
+    ];
+    let cases = recorded::cases(GAINS_RECORDING);
+    assert_eq!(cases.len(), 2);
+    let mut checked = 0;
+    for (n, (case, gains)) in cases.iter().zip([all, limits]).enumerate() {
+        let mut law = Indi::new();
+        for (name, value) in gains {
+            assert!(law.set_gain(name, *value), "{name}");
+        }
+        let mut control = Control::default();
+        for t in case {
+            law.step(&mut control, &t.setpoint, &t.sensors, &t.state, t.tick);
+            assert!(
+                recorded::close(&control, &t.expected),
+                "case {n}, tick {}: got {control:?}, the firmware wrote {:?}",
+                t.tick,
+                t.expected
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 1000);
 }
