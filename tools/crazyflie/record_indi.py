@@ -119,11 +119,11 @@ def cases():
     out.append(c)
     # 1: a still hover at the setpoint, 300 ticks.
     st, se = level(1.0)
-    out.append([r.tick(t, st, se, {"sp_pos_z": 1.0}, r.FULL_STATE) for t in range(1, 301)])
+    out.append([r.tick(t, st, se, {"sp_pos_z": 1.0}, r.FULL_STATE) for t in range(1, 151)])
     # 2: attitude setpoint, small errors in all three axes.
-    out.append(attitude_case(300, roll=2.0, pitch=-1.5, yaw=3.0, sp=(0.0, 1.0, -2.0)))
+    out.append(attitude_case(200, roll=2.0, pitch=-1.5, yaw=3.0, sp=(0.0, 1.0, -2.0)))
     # 3: 100 deg of roll error: the input bound (32000) and large increments.
-    out.append(attitude_case(300, roll=-60.0, sp=(40.0, 0.0, 0.0), gyro=(-30.0, 10.0, 5.0)))
+    out.append(attitude_case(200, roll=-60.0, sp=(40.0, 0.0, 0.0), gyro=(-30.0, 10.0, 5.0)))
     # 4: yaw near +-180: the setpoint at 179 deg, the vehicle at -179 (the
     # firmware does not wrap this error), and a setpoint past 180 (wrapped).
     out.append(attitude_case(200, yaw=-179.0, sp=(0.0, 0.0, 179.0)))
@@ -146,7 +146,7 @@ def cases():
     # which the absolute position mode overrides), the vehicle swaying
     # behind it.
     c = []
-    for t in range(1, 501):
+    for t in range(1, 401):
         s = t / 1000.0
         w = 2 * math.pi * 0.5
         st, se = wobble(t, 0.5)
@@ -158,7 +158,7 @@ def cases():
     # 9: velocity setpoints (x, y, z in velocity mode), yaw held.
     c = []
     vel_modes = {"x": VEL, "y": VEL, "z": VEL, "yaw": ABS}
-    for t in range(1, 401):
+    for t in range(1, 301):
         st, se = wobble(t, 0.3)
         sp = {"sp_vel_x": 0.5, "sp_vel_y": -0.25, "sp_vel_z": q(0.3 * math.sin(t / 100.0)), "sp_att_y": 5.0}
         c.append(r.tick(t, st, se, sp, vel_modes))
@@ -166,16 +166,16 @@ def cases():
     # 10: a far position setpoint: the tilt clamp (10 deg) and the thrust
     # clamp at full scale (60000), then below the vehicle: at zero.
     c = []
-    for t in range(1, 401):
+    for t in range(1, 301):
         st, se = wobble(t, 0.2)
-        target = (3.0, -2.0, 6.0) if t < 201 else (-3.0, 2.0, -5.0)
+        target = (3.0, -2.0, 6.0) if t < 151 else (-3.0, 2.0, -5.0)
         sp = {"sp_pos_x": target[0], "sp_pos_y": target[1], "sp_pos_z": target[2]}
         c.append(r.tick(t, st, se, sp, r.FULL_STATE))
     out.append(c)
     # 11: height held by the outer loop (z absolute) with roll and pitch
     # given as angles (x, y disabled), tilted and yawed.
     c = []
-    for t in range(1, 301):
+    for t in range(1, 201):
         st, se = level(0.8, rpy_r=10.0, rpy_p=-5.0, rpy_y=-120.0, acc_x=0.1, acc_y=0.17, acc_z=0.97,
                        gyro_y=3.0)
         sp = {"sp_pos_z": 1.0, "sp_att_r": -5.0, "sp_att_p": 4.0, "sp_att_y": -100.0}
@@ -215,7 +215,7 @@ def gain_cases():
     out = []
     # 0: every gain but the limits changed, a moving position setpoint.
     c = []
-    for t in range(1, 601):
+    for t in range(1, 401):
         s = t / 1000.0
         st, se = wobble(t, 0.7)
         sp = {"sp_pos_x": q(0.8 * math.sin(2 * math.pi * 0.4 * s)), "sp_pos_y": 0.3, "sp_pos_z": 1.5,

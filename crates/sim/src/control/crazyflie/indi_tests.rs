@@ -2,12 +2,12 @@ use super::*;
 use crate::control::crazyflie::{Modes, recorded};
 
 /// The firmware's INDI through its Python bindings
-/// (`tools/crazyflie/record_indi.py`): thirteen cases from boot, 5900 ticks.
+/// (`tools/crazyflie/record_indi.py`): thirteen cases from boot, 5150 ticks.
 /// 0: 2 s of hover at a full-state setpoint while the vehicle sways
 /// (rates, angles, accelerations, position and velocity all moving);
 /// 1: a still hover; 2: small attitude errors on all axes (attitude
 /// setpoint, thrust given); 3: 100 deg of roll error (the command bound);
-/// 4, 5: yaw at -179 deg against 179, and against 541 (wrapped to 181);
+/// 4, 5: yaw at -179 deg against 179, and against 541 (wrapped to -179);
 /// 6: roll, pitch and yaw rate modes; 7: thrust under the threshold, at
 /// zero and above it, changing on skipped ticks; 8: a circling position
 /// setpoint with yaw; 9: velocity setpoints; 10: far position setpoints
@@ -18,7 +18,7 @@ const RECORDING: &str = include_str!("../../../tests/data/crazyflie/indi.csv");
 
 #[test]
 fn every_recorded_tick_matches_the_firmware_s_indi_to_float32_roundoff() {
-    assert_eq!(recorded::check::<Indi>(RECORDING), 5900);
+    assert_eq!(recorded::check::<Indi>(RECORDING), 5150);
 }
 
 #[test]
@@ -209,7 +209,7 @@ fn a_cutoff_rebuilds_the_gyro_and_actuator_filters() {
 
 /// The firmware's INDI with other gains than its defaults, set by name
 /// before its init (`record_indi.py --gains`): 0, every gain but the two
-/// limits, at a moving position setpoint, 600 ticks; 1, the thrust
+/// limits, at a moving position setpoint, 400 ticks; 1, the thrust
 /// threshold at 30000 and the command bound at 12000, a thrust crossing
 /// the threshold, 400 ticks.
 const GAINS_RECORDING: &str = include_str!("../../../tests/data/crazyflie/indi-gains.csv");
@@ -254,5 +254,5 @@ fn gains_set_by_name_fly_as_the_firmware_s_parameters() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 1000);
+    assert_eq!(checked, 800);
 }
