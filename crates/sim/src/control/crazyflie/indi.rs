@@ -456,8 +456,9 @@ fn pseudo_inverse_times(g: &[[f32; 3]; 3], e: &Vec3) -> [f32; 3] {
 /// and the memory of its filters, actuator models and increments.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Indi {
-    /// Gains and limits.
-    pub gains: IndiGains,
+    /// Gains and limits (set through [`Firmware::set_gain`], which
+    /// rebuilds the filters when a cutoff changes).
+    gains: IndiGains,
     /// Roll, pitch, yaw asked for, rad, FRD/NED (see the module's notes on
     /// the yaw in degrees).
     attitude_desired: Vec3,
@@ -478,6 +479,11 @@ pub struct Indi {
 }
 
 impl Indi {
+    /// Its gains and limits.
+    pub fn gains(&self) -> &IndiGains {
+        &self.gains
+    }
+
     /// The inner loop at an attitude tick.
     fn attitude_tick(&mut self, setpoint: &Setpoint, sensors: &Sensors, state: &FwState) {
         let gains = self.gains;

@@ -7,7 +7,8 @@ use crate::control::crazyflie::{Modes, recorded};
 /// (rates, angles, accelerations, position and velocity all moving);
 /// 1: a still hover; 2: small attitude errors on all axes (attitude
 /// setpoint, thrust given); 3: 100 deg of roll error (the command bound);
-/// 4, 5: yaw at -179 deg against 179, and against 541 (wrapped to -179);
+/// 4: yaw at -179 deg, its setpoint at 179 (the error is not wrapped); 5:
+/// yaw at 178, its setpoint at 541 (wrapped to -179);
 /// 6: roll, pitch and yaw rate modes; 7: thrust under the threshold, at
 /// zero and above it, changing on skipped ticks; 8: a circling position
 /// setpoint with yaw; 9: velocity setpoints; 10: far position setpoints
@@ -113,6 +114,7 @@ fn every_gain_reads_its_firmware_default_and_sets() {
     assert_eq!(law.gain("pq_clamping"), one(10.0));
     assert_eq!(law.gain("k_thr"), one(0.00024730));
     assert_eq!(law.gain("kp"), None);
+    assert_eq!(*law.gains(), IndiGains::default());
     for gain in Indi::GAINS {
         let mut law = Indi::new();
         let value = Vec3::new(1.5, 2.5, 3.5);
