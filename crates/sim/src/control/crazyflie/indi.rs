@@ -49,9 +49,9 @@
 //! roll and pitch commands to `+-pq_clamping` deg (`:262-263`).
 //!
 //! **Thrust threshold** (`controller_indi.c:309-326`), every tick: below
-//! `thrust_threshold` the reference acceleration, the actuator estimate and
-//! the command are zeroed (not the filters nor the yaw increment's
-//! memory); at a thrust of exactly zero the yaw setpoint is reset to the
+//! `thrust_threshold` the actuator estimate and the command are zeroed
+//! (and the reference acceleration, which is formed afresh before each
+//! use; not the filters nor the yaw increment's memory); at a thrust of exactly zero the yaw setpoint is reset to the
 //! state's yaw, in degrees where the loop keeps radians (`:324`), a quirk
 //! kept here: the next attitude tick overwrites it in the absolute yaw
 //! mode, and carries it on in the rate mode.
