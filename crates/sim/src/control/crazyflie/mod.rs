@@ -20,6 +20,7 @@
 use nalgebra::{Quaternion, Vector3};
 
 pub mod filter;
+pub mod indi;
 pub mod mellinger;
 #[cfg(test)]
 pub(crate) mod recorded;
