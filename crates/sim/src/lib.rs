@@ -24,7 +24,7 @@ pub mod world;
 pub use dynamics::Wrench;
 pub use exact::ExactSolution;
 pub use integrator::Integrator;
-pub use params::VehicleParams;
+pub use params::{RotorSpin, VehicleParams};
 pub use rotors::{RotorCommand, RotorLayout};
 pub use run::{Invariants, RunStats, SimError, Simulation};
 pub use state::{Sample, State, StepSample};

@@ -29,6 +29,47 @@ pub struct VehicleParams {
     /// Gravitational acceleration g along +e3 of the inertial (NED) frame, m/s^2.
     /// Default 9.81.
     pub gravity: f64,
+    /// Which way each rotor turns. Default the report's.
+    #[serde(skip_serializing_if = "RotorSpin::is_report")]
+    pub spin: RotorSpin,
+}
+
+/// The senses the four rotors turn in (rotor 1 front-right, 2 front-left,
+/// 3 rear-left, 4 rear-right), which set the sign of each rotor's reaction
+/// moment `s_i c_M Omega_i^2 e3`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RotorSpin {
+    /// The report's torque rows: rotors 1 and 3 turn clockwise seen from
+    /// above (reaction moment `-e3`), 2 and 4 counter-clockwise (`+e3`).
+    #[default]
+    Report,
+    /// The Crazyflie's, as its firmware's mixers assume: the front-right
+    /// and rear-left rotors (its M1 and M3) turn counter-clockwise seen
+    /// from above, the others clockwise; the mirror of the report's.
+    Crazyflie,
+}
+
+impl RotorSpin {
+    /// Its name in a scenario file.
+    pub fn name(self) -> &'static str {
+        match self {
+            RotorSpin::Report => "report",
+            RotorSpin::Crazyflie => "crazyflie",
+        }
+    }
+
+    /// The reaction-moment signs `s_i` of rotors 1 to 4.
+    pub fn signs(self) -> [f64; 4] {
+        match self {
+            RotorSpin::Report => [-1.0, 1.0, -1.0, 1.0],
+            RotorSpin::Crazyflie => [1.0, -1.0, 1.0, -1.0],
+        }
+    }
+
+    fn is_report(&self) -> bool {
+        *self == RotorSpin::Report
+    }
 }
 
 impl Default for VehicleParams {
@@ -46,6 +87,7 @@ impl VehicleParams {
         thrust_coefficient: 3.1582e-10,
         moment_coefficient: 7.9379e-12,
         gravity: 9.81,
+        spin: RotorSpin::Report,
     };
 
     /// Inertia tensor J in the body frame, kg m^2 (diagonal: principal axes).

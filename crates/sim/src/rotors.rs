@@ -31,9 +31,13 @@ impl RotorLayout {
         }
     }
 
-    /// Layout of the given vehicle.
+    /// Layout of the given vehicle: the X layout at its arm length, its
+    /// rotors turning as its [`RotorSpin`](crate::params::RotorSpin) says.
     pub fn of(params: &VehicleParams) -> Self {
-        Self::x_layout(params.arm_length)
+        RotorLayout {
+            spin_signs: params.spin.signs(),
+            ..Self::x_layout(params.arm_length)
+        }
     }
 }
 
@@ -96,6 +100,31 @@ impl RotorCommand {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_crazyflie_spun_vehicle_yaws_the_other_way_on_the_same_speeds() {
+        use crate::dynamics::Wrench;
+        use crate::params::RotorSpin;
+        let report = VehicleParams::default();
+        let crazyflie = VehicleParams {
+            spin: RotorSpin::Crazyflie,
+            ..report
+        };
+        assert_eq!(
+            RotorLayout::of(&report),
+            RotorLayout::x_layout(report.arm_length)
+        );
+        // Rotors 1 and 3 faster: the report's turn clockwise seen from
+        // above, so their reaction yaws the body counter-clockwise (-e3);
+        // the Crazyflie's turn the other way.
+        let rpm = [15_000.0, 14_000.0, 15_000.0, 14_000.0];
+        let a = Wrench::from_rotors(&report, &RotorLayout::of(&report), &rpm);
+        let b = Wrench::from_rotors(&crazyflie, &RotorLayout::of(&crazyflie), &rpm);
+        assert!(a.torque.z < 0.0, "{}", a.torque.z);
+        assert_eq!(b.torque.z, -a.torque.z);
+        assert_eq!((b.torque.x, b.torque.y), (a.torque.x, a.torque.y));
+        assert_eq!(b.thrust_total, a.thrust_total);
+    }
 
     #[test]
     fn an_empty_schedule_is_rotors_off_not_a_panic() {

@@ -53,6 +53,7 @@ pub(super) struct FileVehicle {
     pub(super) thrust_coefficient: Option<Spanned<Number>>,
     pub(super) moment_coefficient: Option<Spanned<Number>>,
     pub(super) gravity: Option<Spanned<Number>>,
+    pub(super) spin: Option<Spanned<String>>,
     pub(super) initial: Option<Spanned<FileInitial>>,
     pub(super) rotors: Option<Spanned<FileRotors>>,
     pub(super) controller: Option<Spanned<FileController>>,

@@ -9,9 +9,9 @@ use super::error::ScenarioError;
 use super::file::Reader;
 use super::format::{FileInitial, FileRotors, FileSchedulePoint, FileVehicle};
 use super::limits;
-use super::values::List;
+use super::values::{List, quote};
 use crate::sim::rotors::SchedulePoint;
-use crate::sim::{RotorCommand, State, VehicleParams, so3};
+use crate::sim::{RotorCommand, RotorSpin, State, VehicleParams, so3};
 
 impl Reader<'_> {
     pub(super) fn vehicle(
@@ -44,6 +44,21 @@ impl Reader<'_> {
             let values = j.get_ref().values();
             let checked = limits::inertia(values).map(|()| values);
             p.inertia = self.at(j.span(), limits::INERTIA.name, checked)?;
+        }
+        if let Some(spin) = &v.spin {
+            p.spin = match spin.get_ref().as_str() {
+                "report" => RotorSpin::Report,
+                "crazyflie" => RotorSpin::Crazyflie,
+                other => {
+                    return Err(self.invalid(
+                        Some(spin.span()),
+                        format!(
+                            "`vehicle.spin`: unknown rotor spin {}; expected \"report\" (rotors 1 and 3 clockwise seen from above) or \"crazyflie\" (its M1 and M3, front-right and rear-left, counter-clockwise)",
+                            quote(other)
+                        ),
+                    ));
+                }
+            };
         }
         Ok(p)
     }
