@@ -19,6 +19,7 @@
 use nalgebra::{Quaternion, Vector3};
 
 pub mod filter;
+pub mod pid;
 #[cfg(test)]
 pub(crate) mod recorded;
 
