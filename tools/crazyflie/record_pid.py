@@ -257,7 +257,8 @@ def case_mode_changes():
     """One run through every setpoint mode the PID branches on, each change
     resetting the loops: full state; velocity in x, y, z with a yaw rate
     (world, then body velocities); x absolute with y disabled; attitude with
-    a manual thrust; roll and pitch rates; a zero thrust; full state again."""
+    a manual thrust; roll and pitch rates; a zero thrust, then thrust in the same
+    modes; full state again."""
     ticks = []
     for t in range(1, 1501):
         s = t / 1000.0
@@ -279,8 +280,10 @@ def case_mode_changes():
             sp = {"sp_rate_r": 20.0, "sp_rate_p": -15.0, "sp_att_y": -30.0}
             modes, thrust = RATE, 40000.0
         elif 1200 < t <= 1300:
+            # No thrust, then thrust again in the same modes: the yaw to fly
+            # restarts from the estimate.
             sp = {"sp_att_r": 5.0, "sp_rate_y": 20.0}
-            modes, thrust = ATTITUDE, 0.0
+            modes, thrust = ATTITUDE, (0.0 if t <= 1250 else 37000.0)
         ticks.append(motion(t, pos, vel, rpy, rates, sp=sp, modes=modes, thrust=thrust, vbody=vbody))
     return ticks
 
@@ -303,14 +306,16 @@ def case_quaternion_yaw():
 
 
 def case_gains():
-    """1 s from boot with gains set (`GAINS` below) and the rate loops'
-    derivative filters on: a hover that settles, then velocity mode."""
+    """1 s from boot with gains set (`GAINS` below) and the attitude and
+    rate loops' derivative filters on: a hover that settles, velocity mode,
+    and the hover again (each change a reset of every loop, and of the
+    position and velocity loops' filters only)."""
     ticks = []
     for t in range(1, 1001):
         s = t / 1000.0
         pos, vel, rpy, rates = hover_motion(s, z_offset=-0.2)
         sp, modes = {"sp_pos_x": 0.1, "sp_pos_z": 1.0, "sp_att_y": 5.0}, FULL
-        if t > 700:
+        if 500 < t <= 700:
             sp, modes = {"sp_vel_x": 0.3, "sp_vel_z": 0.1, "sp_rate_y": 10.0}, VEL_XYZ
         ticks.append(motion(t, pos, vel, rpy, rates, sp=sp, modes=modes))
     return ticks
@@ -340,16 +345,26 @@ GAINS = [
     ("pidYawRate", "ki", 20.0),  # rate_ki yaw
     ("pidRollRate", "iLimit", 10.0),  # rate_i_limit roll
     ("this.VX", "kp", 20.0),  # vel_kp x
+    ("this.VX", "kd", 0.1),  # vel_kd x
     ("this.VZ", "kd", 0.5),  # vel_kd z
+    ("this.Z", "kd", 0.2),  # pos_kd z
     ("this.X", "ki", 0.3),  # pos_ki x
     ("this.X", "iLimit", 0.05),  # pos_i_limit x
     ("this.Z", "kff", 0.1),  # pos_kff z
     ("this", "thrustBase", 38000),  # thrust_base
     ("this", "thrustMin", 15000),  # thrust_min
 ]
-# The rate loops' derivative filters on (rate_filter_enable), with these
-# cutoffs, Hz (rate_filter_cutoff).
-RATE_FILTER_CUTOFFS = (("pidRollRate", 30.0), ("pidPitchRate", 25.0), ("pidYawRate", 40.0))
+# The attitude and rate loops' derivative filters on (att_filter_enable,
+# rate_filter_enable), with these cutoffs, Hz (att_filter_cutoff,
+# rate_filter_cutoff).
+FILTER_CUTOFFS = (
+    ("pidRoll", 12.0),
+    ("pidPitch", 12.0),
+    ("pidYaw", 12.0),
+    ("pidRollRate", 30.0),
+    ("pidPitchRate", 25.0),
+    ("pidYawRate", 40.0),
+)
 
 
 class Lpf2pData(ctypes.Structure):
@@ -398,7 +413,7 @@ def set_gains():
             setattr(getattr(position, obj[5:]).pid, field, value)
         else:
             setattr(PidObject.in_dll(lib, obj), field, value)
-    for obj, cutoff in RATE_FILTER_CUTOFFS:
+    for obj, cutoff in FILTER_CUTOFFS:
         pid = PidObject.in_dll(lib, obj)
         pid.enableDFilter = True
         lib.lpf2pInit(ctypes.byref(pid.dFilter), ctypes.c_float(500.0), ctypes.c_float(cutoff))

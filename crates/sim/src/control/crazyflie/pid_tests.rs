@@ -14,7 +14,8 @@ use crate::control::crazyflie::{Modes, recorded};
 const RECORDED: &str = include_str!("../../../tests/data/crazyflie/pid.csv");
 
 /// The same firmware with gains set before its first tick (see
-/// `GAINS` in `record_pid.py`), the rate loops' derivative filters on.
+/// `GAINS` in `record_pid.py`), the attitude and rate loops' derivative
+/// filters on.
 const RECORDED_GAINS: &str = include_str!("../../../tests/data/crazyflie/pid-gains.csv");
 
 /// Twelve ticks from boot recorded before this controller existed.
@@ -69,12 +70,15 @@ fn gains_set_before_the_first_tick_give_the_firmware_s_commands_with_those_gains
     set(&mut pid, "rate_ki", Vec3::new(500.0, 500.0, 20.0));
     set(&mut pid, "rate_i_limit", Vec3::new(10.0, 33.3, 166.7));
     set(&mut pid, "vel_kp", Vec3::new(20.0, 25.0, 25.0));
-    set(&mut pid, "vel_kd", Vec3::new(0.0, 0.0, 0.5));
+    set(&mut pid, "vel_kd", Vec3::new(0.1, 0.0, 0.5));
+    set(&mut pid, "pos_kd", Vec3::new(0.0, 0.0, 0.2));
     set(&mut pid, "pos_ki", Vec3::new(0.3, 0.0, 0.5));
     set(&mut pid, "pos_i_limit", Vec3::new(0.05, 5000.0, 5000.0));
     set(&mut pid, "pos_kff", Vec3::new(0.0, 0.0, 0.1));
     set(&mut pid, "thrust_base", Vec3::repeat(38000.0));
     set(&mut pid, "thrust_min", Vec3::repeat(15000.0));
+    set(&mut pid, "att_filter_enable", Vec3::repeat(1.0));
+    set(&mut pid, "att_filter_cutoff", Vec3::repeat(12.0));
     set(&mut pid, "rate_filter_enable", Vec3::repeat(1.0));
     set(&mut pid, "rate_filter_cutoff", Vec3::new(30.0, 25.0, 40.0));
 
@@ -204,4 +208,24 @@ fn a_fresh_controller_outputs_nothing_until_its_first_position_tick() {
     let before = control;
     pid.step(&mut control, &setpoint, &sensors, &state, 11);
     assert_eq!(control, before);
+}
+
+#[test]
+fn a_derivative_filter_without_a_valid_cutoff_gives_a_zero_derivative() {
+    // The firmware leaves a filter with a cutoff at or below zero unset,
+    // its coefficients zero (its output 0); one with a NaN cutoff outputs
+    // NaN, which the PID takes as 0.
+    for cutoff in [0.0, -5.0, f32::NAN] {
+        let filter = DerivativeFilter::new(true, 500.0, cutoff);
+        let mut pid = Loop::new([0.0, 0.0, 1.0, 0.0], 0.0, 0.002, filter);
+        for measured in [1.0, 3.0, -2.0] {
+            assert_eq!(pid.update(0.0, measured, 0.0, false), 0.0, "{cutoff}");
+        }
+    }
+    // Off, or at a valid cutoff, the same loop passes the derivative on.
+    let mut pid = Loop::new([0.0, 0.0, 1.0, 0.0], 0.0, 0.002, DerivativeFilter::Off);
+    assert_eq!(pid.update(0.0, 1.0, 0.0, false), -1.0 / 0.002);
+    let filter = DerivativeFilter::new(true, 500.0, 30.0);
+    let mut pid = Loop::new([0.0, 0.0, 1.0, 0.0], 0.0, 0.002, filter);
+    assert!(pid.update(0.0, 1.0, 0.0, false) < 0.0);
 }
