@@ -38,7 +38,10 @@ impl Lpf2p {
             };
         }
         let ratio = sample_hz / cutoff_hz;
-        let w = (std::f32::consts::PI / ratio).tan();
+        // `black_box`: the C library's `tanf`, as the firmware calls it at
+        // run time; with constant arguments the compiler would fold `tan`
+        // itself, to a value that can differ in the last bits.
+        let w = std::hint::black_box(std::f32::consts::PI / ratio).tan();
         let root2 = 2.0 * (std::f32::consts::PI / 4.0).cos();
         let c = 1.0 + root2 * w + w * w;
         let b0 = w * w / c;

@@ -229,3 +229,14 @@ fn a_derivative_filter_without_a_valid_cutoff_gives_a_zero_derivative() {
     let mut pid = Loop::new([0.0, 0.0, 1.0, 0.0], 0.0, 0.002, filter);
     assert!(pid.update(0.0, 1.0, 0.0, false) < 0.0);
 }
+
+/// The position loops' derivative filters (100 Hz, 20 Hz cutoff) took
+/// ulps off the firmware's: built from constants, their `tan` was folded
+/// by the compiler instead of computed by the C library's `tanf`.
+#[test]
+fn a_filter_built_from_constants_has_the_firmware_s_coefficients() {
+    // b0 of the firmware's filter at 100 Hz with a 20 Hz cutoff, read from
+    // its bindings: the first output for a unit step from rest.
+    let mut filter = Lpf2p::new(100.0, 20.0);
+    assert_eq!(filter.apply(1.0), 0.206_572_115_421_295_17_f32);
+}
