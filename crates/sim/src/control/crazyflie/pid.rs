@@ -145,7 +145,7 @@ impl DerivativeFilter {
     }
 
     /// Back to rest: the delay line zeroed, the coefficients kept.
-    fn to_rest(&mut self) {
+    fn come_to_rest(&mut self) {
         if let DerivativeFilter::On { filter, at_rest } = self {
             *filter = *at_rest;
         }
@@ -448,8 +448,8 @@ impl Pid {
         for axis in 0..3 {
             self.position[axis].reset(state.position[axis]);
             self.velocity[axis].reset(0.0);
-            self.position[axis].filter.to_rest();
-            self.velocity[axis].filter.to_rest();
+            self.position[axis].filter.come_to_rest();
+            self.velocity[axis].filter.come_to_rest();
             self.attitude[axis].reset(state.attitude[axis]);
             self.rate[axis].reset(0.0);
         }

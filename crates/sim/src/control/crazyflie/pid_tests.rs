@@ -238,5 +238,5 @@ fn a_filter_built_from_constants_has_the_firmware_s_coefficients() {
     // b0 of the firmware's filter at 100 Hz with a 20 Hz cutoff, read from
     // its bindings: the first output for a unit step from rest.
     let mut filter = Lpf2p::new(100.0, 20.0);
-    assert_eq!(filter.apply(1.0), 0.206_572_115_421_295_17_f32);
+    assert_eq!(filter.apply(1.0), 0.206_572_12_f32);
 }
