@@ -23,9 +23,6 @@
 //!   error in x and y is taken in the yaw-aligned frame (the world rotated
 //!   by the estimated yaw), z in the world; each PID gives a velocity
 //!   setpoint, limited to `1.1 vel_max` (z to at least `1.1 * 0.5` m/s).
-//!   Axes in velocity mode take the setpoint's velocity instead, rotated
-//!   into the yaw-aligned frame unless it is already given in the body
-//!   frame.
 //! - **Velocity** (`position_controller_pid.c:236-267`): PIDs on the
 //!   yaw-aligned velocity give the pitch (from x, negated) and roll (from y,
 //!   negated) to fly, each limited to its tilt limit; the z PID, times 1000,
@@ -37,18 +34,34 @@
 //!   commands, each saturated to +-32767 and truncated to an integer; the
 //!   yaw command is negated (`controller_pid.c:149`).
 //!
-//! And around them (`controller_pid.c:74-180`): a setpoint whose modes
-//! differ from the last tick's resets every PID (a fresh controller's
-//! last modes are all disabled, so a first tick with any axis enabled
-//! resets it); the yaw setpoint is kept between ticks (integrated from a
-//! yaw rate in velocity mode); a tick where the thrust is 0 outputs
-//! nothing and resets every PID, so a fresh controller outputs nothing
-//! until its first position tick (tick 10) gives a thrust; a tick where
-//! only the attitude loops run keeps the last thrust and tilt.
+//! The setpoint's modes (`controller_pid.c:85-139`,
+//! `position_controller_pid.c:211-231`): an x, y or z not in absolute mode
+//! takes the setpoint's velocity instead of a position loop's (x and y
+//! rotated from the world into the yaw-aligned frame, unless given in the
+//! body frame); with x or y disabled the roll and pitch to fly are the
+//! setpoint's (the velocity loops still run), with z disabled the thrust is
+//! the setpoint's; roll and pitch in velocity mode fly the setpoint's rates;
+//! the yaw to fly follows a yaw rate (velocity mode), the setpoint's yaw
+//! (absolute), or else the yaw of its quaternion (quaternion mode), and is
+//! kept between ticks. The setpoint's acceleration and jerk are not used,
+//! and nothing feeds its velocity forward in absolute mode (only `kff`
+//! times each loop's own setpoint).
+//!
+//! Ticks and resets (`controller_pid.c:74-180`): the attitude and rate
+//! loops run on even ticks (500 Hz), the position and velocity loops on
+//! multiples of 10 (100 Hz), before them; an attitude tick between position
+//! ticks flies the last tilt and thrust the velocity loop gave, and an odd
+//! tick leaves the commands as they were. A setpoint whose modes differ
+//! from the last tick's resets every loop (a fresh controller's last modes
+//! are all disabled, so a first tick with any axis enabled resets it). A
+//! tick where the thrust is 0 outputs nothing, resets every loop and takes
+//! the yaw to fly from the estimate; so a fresh controller outputs nothing
+//! until its first position tick (tick 10) gives a thrust.
 //!
 //! Everything is computed in `f32`, in the firmware's order of operations;
-//! sines and cosines are the C library's (`cosf`, `sinf`, `atan2f`, as
-//! Rust's `f32` methods call them).
+//! sines, cosines, `tan` and `atan2` are the C library's (`sinf`, `cosf`,
+//! `tanf`, `atan2f`, which Rust's `f32` methods call at run time), as in
+//! the firmware's bindings, where the outputs were recorded.
 
 use super::filter::Lpf2p;
 use super::{Axes, AxisMode, Control, Firmware, FwState, Gain, Sensors, Setpoint, Vec3, runs_at};
