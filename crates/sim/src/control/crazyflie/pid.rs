@@ -607,7 +607,7 @@ impl Firmware for Pid {
     /// Every gain the firmware's parameters set (`PARAM_ADD`,
     /// `position_controller_pid.c:462-603`, `attitude_pid_controller.c:318-450`)
     /// and the loops' integral limits (`*_i_limit`), which it fixes at
-    /// build time: x, y, z for the position and velocity loops (x and
+    /// build time (`attitude_pid_controller.c:118-131`, `pid.c:48`): x, y, z for the position and velocity loops (x and
     /// y in the yaw-aligned frame), roll, pitch, yaw for the attitude and
     /// rate loops.
     const GAINS: &'static [Gain] = &[
