@@ -22,6 +22,7 @@ use nalgebra::{Quaternion, Vector3};
 pub mod filter;
 pub mod indi;
 pub mod mellinger;
+pub mod pid;
 #[cfg(test)]
 pub(crate) mod recorded;
 
