@@ -19,6 +19,8 @@
 use nalgebra::{Quaternion, Vector3};
 
 pub mod filter;
+pub mod power;
+pub mod stabilizer;
 #[cfg(test)]
 pub(crate) mod recorded;
 
