@@ -31,7 +31,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::law::{Actuation, ControlLaw, LawSample};
+use super::law::{Actuation, ControlLaw, Gain, LawSample};
 use crate::dynamics::Wrench;
 use crate::params::VehicleParams;
 use crate::so3::vee;
@@ -71,7 +71,12 @@ impl GeometricGains {
 /// The geometric law as a [`ControlLaw`]: its state is its gains alone.
 impl ControlLaw for GeometricGains {
     const NAME: &'static str = "geometric";
-    const GAINS: &'static [&'static str] = &["kx", "kv", "kr", "kw"];
+    const GAINS: &'static [Gain] = &[
+        Gain::three("kx"),
+        Gain::three("kv"),
+        Gain::three("kr"),
+        Gain::three("kw"),
+    ];
 
     fn default_for(params: &VehicleParams) -> Self {
         GeometricGains::default_for(params)

@@ -47,6 +47,55 @@ pub enum Actuation {
     Rotors(Mixed),
 }
 
+/// How many values a gain or setting has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axes {
+    /// One value.
+    One,
+    /// One per axis (x, y, z; or roll, pitch, yaw).
+    Three,
+}
+
+/// A gain or setting a `[controller]` table may set: its name (its key in
+/// the table) and its shape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Gain {
+    /// Its key in `[controller]`.
+    pub name: &'static str,
+    /// One value or one per axis.
+    pub axes: Axes,
+}
+
+impl Gain {
+    /// A one-value gain named `name`.
+    pub const fn one(name: &'static str) -> Gain {
+        Gain {
+            name,
+            axes: Axes::One,
+        }
+    }
+
+    /// A three-axis gain named `name`.
+    pub const fn three(name: &'static str) -> Gain {
+        Gain {
+            name,
+            axes: Axes::Three,
+        }
+    }
+}
+
+/// The values a gain or setting accepts besides being finite: from `min`
+/// to `max`, inclusive, in `unit`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GainBound {
+    /// Lowest value.
+    pub min: f64,
+    /// Highest value.
+    pub max: f64,
+    /// Unit, as a message prints it after a number ("Hz").
+    pub unit: &'static str,
+}
+
 /// A control law: a command from the state and the reference, and what
 /// it shows at a sample. Pure apart from its own memory: no I/O, no
 /// allocation.
@@ -54,21 +103,35 @@ pub trait ControlLaw: std::fmt::Debug + Clone + PartialEq {
     /// The `[controller] type` that names the law.
     const NAME: &'static str;
 
-    /// Names of the three-axis gains a `[controller]` table may set.
-    const GAINS: &'static [&'static str];
+    /// The gains a `[controller]` table may set, with their shapes.
+    const GAINS: &'static [Gain];
+
+    /// Settings of the loop around the law (a flight controller's sensor
+    /// filters, its motor map) a `[controller]` table may set, read and
+    /// written as gains are.
+    const SETTINGS: &'static [Gain] = &[];
 
     /// The only update rate the law runs at, Hz, where it has one (a
     /// flight controller's main loop, whose inner loops count its ticks);
     /// `None`: any rate the run chooses, or continuous.
     const RATE: Option<u32> = None;
 
+    /// What gain or setting `name` accepts besides a finite value; `None`:
+    /// any finite value.
+    fn gain_bound(_name: &str) -> Option<GainBound> {
+        None
+    }
+
     /// The law with its default gains for a vehicle of `params`.
     fn default_for(params: &VehicleParams) -> Self;
 
-    /// Gain `name` (one of [`ControlLaw::GAINS`]), per axis.
+    /// Gain or setting `name` (one of [`ControlLaw::GAINS`] or
+    /// [`ControlLaw::SETTINGS`]), per axis; a one-value gain as three equal
+    /// values.
     fn gain(&self, name: &str) -> Option<Vector3<f64>>;
 
-    /// Sets gain `name`; false where the law has no such gain.
+    /// Sets gain or setting `name` (a one-value one takes `value.x`); false
+    /// where the law has no such gain.
     fn set_gain(&mut self, name: &str, value: Vector3<f64>) -> bool;
 
     /// What the law commands at `state` for the reference sample
@@ -126,11 +189,28 @@ macro_rules! control_laws {
                 }
             }
 
-            /// Names of the gains a `[controller]` table may set.
-            pub fn gain_names(&self) -> &'static [&'static str] {
+            /// The gains a `[controller]` table may set.
+            pub fn gains(&self) -> &'static [$crate::control::law::Gain] {
                 use $crate::control::law::ControlLaw;
                 match self {
                     $(Law::$variant(_) => <$law>::GAINS,)+
+                }
+            }
+
+            /// The settings of the loop around the law a `[controller]`
+            /// table may set.
+            pub fn settings(&self) -> &'static [$crate::control::law::Gain] {
+                use $crate::control::law::ControlLaw;
+                match self {
+                    $(Law::$variant(_) => <$law>::SETTINGS,)+
+                }
+            }
+
+            /// What gain or setting `name` accepts besides a finite value.
+            pub fn gain_bound(&self, name: &str) -> Option<$crate::control::law::GainBound> {
+                use $crate::control::law::ControlLaw;
+                match self {
+                    $(Law::$variant(_) => <$law>::gain_bound(name),)+
                 }
             }
 
@@ -197,7 +277,10 @@ mod tests {
         let mut law = Law::default_named("geometric", &p).unwrap();
         assert_eq!(law, Law::Geometric(GeometricGains::default_for(&p)));
         assert_eq!(law.name(), "geometric");
-        assert_eq!(law.gain_names(), ["kx", "kv", "kr", "kw"]);
+        let names: Vec<_> = law.gains().iter().map(|g| (g.name, g.axes)).collect();
+        let three = super::Axes::Three;
+        assert_eq!(names, [("kx", three), ("kv", three), ("kr", three), ("kw", three)]);
+        assert!(law.settings().is_empty() && law.gain_bound("kx").is_none());
         let kx = Vector3::new(0.1, 0.2, 0.3);
         assert!(law.set_gain("kx", kx));
         assert!(!law.set_gain("ki", kx));

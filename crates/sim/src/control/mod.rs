@@ -24,7 +24,7 @@ pub use closed_loop::{ClosedLoop, ControlRate, ControlSample, ControlStats, Cont
 pub use feasibility::{Peak, peak_thrust};
 pub(crate) use flight::{Flight, FlightDrive, StepForcing};
 pub use geometric::{Command, Flat, GeometricGains, TrackingErrors, geometric};
-pub use law::{Actuation, ControlLaw, LawSample};
+pub use law::{Actuation, Axes, ControlLaw, Gain, GainBound, LawSample};
 pub use reference::{Reference, YawLaw};
 pub use spline::{Knot, MAX_KNOTS, Spline, SplineError};
 

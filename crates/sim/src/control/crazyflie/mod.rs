@@ -11,12 +11,14 @@
 //! Conventions, as the firmware's `stabilizer_types.h` documents them:
 //! the world frame has x forward, y left and z up; the body frame is FLU
 //! (x forward, y left, z up); attitude angles are in degrees, with pitch
-//! in the legacy CF2 sign (negated: nose up is negative); body rates from
+//! in the legacy CF2 sign (the FLU pitch negated: nose up is positive); body rates from
 //! the gyro in deg/s; accelerations in g. One call of a controller is one
 //! tick of the 1 kHz stabilizer loop, counted from 1 at boot; a controller
 //! runs its inner loops on the ticks where `tick % (1000 / rate) == 0`.
 
 use nalgebra::{Quaternion, Vector3};
+
+pub use super::law::{Axes, Gain};
 
 pub mod filter;
 pub mod power;
@@ -168,24 +170,6 @@ impl Default for Control {
             thrust: 0.0,
         }
     }
-}
-
-/// How many values a gain has.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Axes {
-    /// One value.
-    One,
-    /// One per axis (x, y, z; or roll, pitch, yaw).
-    Three,
-}
-
-/// A gain a `[controller]` table may set: its name and its shape.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Gain {
-    /// Its name in `[controller.gains]`.
-    pub name: &'static str,
-    /// One value or one per axis.
-    pub axes: Axes,
 }
 
 /// A flight controller of the firmware: its state between calls is its

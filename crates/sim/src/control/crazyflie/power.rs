@@ -240,13 +240,14 @@ impl PwmMap {
     };
 
     /// The rotor speed, rpm, at `pwm`, and whether the PWM was at or past
-    /// either end of the range.
+    /// either end of the range (where `pwm_min > pwm_max`, the speed at
+    /// `pwm_max`).
     #[inline]
     pub fn rpm(&self, pwm: u16) -> (f64, bool) {
         let pwm = f64::from(pwm);
         let at_limit = pwm <= self.pwm_min || pwm >= self.pwm_max;
         (
-            self.slope * pwm.clamp(self.pwm_min, self.pwm_max) + self.offset,
+            self.slope * pwm.max(self.pwm_min).min(self.pwm_max) + self.offset,
             at_limit,
         )
     }
