@@ -13,7 +13,9 @@ use super::limits::{self, Bound, Field, Min};
 use super::values::{RateValue, Spread, quote};
 use crate::sim::control::mixer::{MixerError, RotorLimits};
 use crate::sim::control::motor::MotorLag;
-use crate::sim::control::{ClosedLoop, ControlRate, ControllerError, Law, Reference, peak_thrust};
+use crate::sim::control::{
+    Axes, ClosedLoop, ControlRate, ControllerError, Gain, GainBound, Law, Reference, peak_thrust,
+};
 use crate::sim::run::RunSpec;
 use crate::sim::{Integrator, VehicleParams};
 
@@ -146,15 +148,13 @@ impl Reader<'_> {
                     format!(
                         "`{field}`: the {} controller has no gain {name}; its gains: {}",
                         quote(kind),
-                        law.gain_names().join(", ")
+                        gain_names(law.gains()).join(", ")
                     ),
                 ));
             }
         }
-        let rate = match &c.rate {
-            None => ControlRate::DEFAULT,
-            Some(rate) => self.rate(rate)?,
-        };
+        self.law_keys(&mut law, kind, &c.law_keys)?;
+        let rate = self.law_rate(c.rate.as_ref(), law.rate(), kind)?;
         let limits = self.rotor_limits(c)?;
         let motor = match &c.motor_time_constant {
             None => MotorLag::INSTANT,
@@ -196,6 +196,122 @@ impl Reader<'_> {
                 yaw: 0.0,
             },
         })
+    }
+
+    /// The rate of a law named `kind` from `given` (`controller.rate`): a
+    /// law that runs at one rate only (`fixed`) gets it by default and
+    /// refuses any other; another law defaults to [`ControlRate::DEFAULT`].
+    pub(super) fn law_rate(
+        &self,
+        given: Option<&Spanned<RateValue>>,
+        fixed: Option<u32>,
+        kind: &str,
+    ) -> Result<ControlRate, ScenarioError> {
+        let Some(given) = given else {
+            return Ok(fixed.map_or(ControlRate::DEFAULT, ControlRate::Hz));
+        };
+        let rate = self.rate(given)?;
+        match fixed {
+            Some(hz) if rate != ControlRate::Hz(hz) => Err(self.invalid(
+                Some(given.span()),
+                format!(
+                    "`controller.rate`: the {} controller runs at {hz} Hz only (its main loop, whose ticks its inner loops count); give rate = {hz} or leave it out",
+                    quote(kind)
+                ),
+            )),
+            _ => Ok(rate),
+        }
+    }
+
+    /// Sets the law's own gains and settings from the `[controller]` keys
+    /// `keys` (those that are not common to every law nor the geometric
+    /// law's): each must be one of the law's, of its shape (one number; or
+    /// one number or three for a three-axis one), finite, and within the
+    /// law's bound where it has one.
+    pub(super) fn law_keys<L: LawKeys>(
+        &self,
+        law: &mut L,
+        kind: &str,
+        keys: &[(String, Spanned<toml::Value>)],
+    ) -> Result<(), ScenarioError> {
+        for (key, value) in keys {
+            let field = format!("controller.{key}");
+            let span = value.span();
+            let Some(gain) = law.gains().iter().chain(law.settings()).find(|g| g.name == key)
+            else {
+                let mut known: Vec<&str> = FileController::COMMON.to_vec();
+                known.extend(gain_names(law.gains()));
+                known.extend(gain_names(law.settings()));
+                return Err(self.invalid(
+                    Some(span),
+                    format!(
+                        "`{field}`: unknown field {} for the {} controller; its fields: {}",
+                        quote(key),
+                        quote(kind),
+                        known.join(", ")
+                    ),
+                ));
+            };
+            let expected = match gain.axes {
+                Axes::One => "a number",
+                Axes::Three => "a number or an array of 3 numbers",
+            };
+            let wrong = |found: String| {
+                self.invalid(Some(span.clone()), format!("`{field}`: expected {expected}, found {found}"))
+            };
+            let number = |v: &toml::Value| match v {
+                toml::Value::Integer(i) => Some(*i as f64),
+                toml::Value::Float(f) => Some(*f),
+                _ => None,
+            };
+            let values: Vec<f64> = match value.get_ref() {
+                toml::Value::Array(items) => {
+                    let numbers: Option<Vec<f64>> = items.iter().map(number).collect();
+                    let Some(numbers) = numbers else {
+                        return Err(wrong("an array with an entry that is not a number".into()));
+                    };
+                    match (gain.axes, numbers.len()) {
+                        (Axes::Three, 3) => numbers,
+                        (_, n) => return Err(wrong(format!("an array of {n} entries"))),
+                    }
+                }
+                other => match number(other) {
+                    Some(v) => vec![v],
+                    None => return Err(wrong(format!("{} {}", article(other), other.type_str()))),
+                },
+            };
+            let bound = match law.gain_bound(key) {
+                Some(b) => Bound {
+                    min: Min::AtLeast(b.min),
+                    max: b.max,
+                    unit: b.unit,
+                    why: "the range the controller takes",
+                },
+                None => Bound {
+                    min: Min::AtLeast(f64::MIN),
+                    max: f64::MAX,
+                    unit: "",
+                    why: "the largest number",
+                },
+            };
+            let checked = if values.len() == 1 {
+                bound.check(values[0])
+            } else {
+                bound.check_all(&values, "axis ")
+            };
+            self.at(span.clone(), &field, checked)?;
+            let v = match values[..] {
+                [x, y, z] => Vector3::new(x, y, z),
+                _ => Vector3::repeat(values[0]),
+            };
+            if !law.set_gain(key, v) {
+                return Err(self.invalid(
+                    Some(span),
+                    format!("`{field}`: the {} controller did not take it", quote(kind)),
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn gain(&self, value: &Spanned<Spread<3>>, field: &Field) -> Result<[f64; 3], ScenarioError> {
@@ -314,6 +430,47 @@ impl Reader<'_> {
     }
 }
 
+/// What the reader asks of a law to set its own `[controller]` keys (a
+/// trait, so that the tests can give it a law of their own).
+pub(super) trait LawKeys {
+    /// The law's gains.
+    fn gains(&self) -> &'static [Gain];
+    /// The settings of the loop around it.
+    fn settings(&self) -> &'static [Gain];
+    /// What a gain or setting accepts besides a finite value.
+    fn gain_bound(&self, name: &str) -> Option<GainBound>;
+    /// Sets one; false where the law has none of that name.
+    fn set_gain(&mut self, name: &str, value: Vector3<f64>) -> bool;
+}
+
+impl LawKeys for Law {
+    fn gains(&self) -> &'static [Gain] {
+        Law::gains(self)
+    }
+    fn settings(&self) -> &'static [Gain] {
+        Law::settings(self)
+    }
+    fn gain_bound(&self, name: &str) -> Option<GainBound> {
+        Law::gain_bound(self, name)
+    }
+    fn set_gain(&mut self, name: &str, value: Vector3<f64>) -> bool {
+        Law::set_gain(self, name, value)
+    }
+}
+
+fn gain_names(gains: &[Gain]) -> Vec<&'static str> {
+    gains.iter().map(|g| g.name).collect()
+}
+
+/// "a" or "an" before a TOML type's name.
+fn article(v: &toml::Value) -> &'static str {
+    if matches!(v, toml::Value::Integer(_) | toml::Value::Array(_)) {
+        "an"
+    } else {
+        "a"
+    }
+}
+
 /// `v` to four significant figures (a thrust of 0.59497557695712 N reads
 /// 0.5950, one of 2.0003760000000004e7 N reads 2.000e7): a message's
 /// figure, not a value to read back.
@@ -328,3 +485,7 @@ pub(super) fn significant(v: f64) -> String {
     let decimals = (3 - magnitude.log10().floor() as i64).clamp(0, 6) as usize;
     format!("{v:.decimals$}")
 }
+
+#[cfg(test)]
+#[path = "control_tests.rs"]
+mod tests;

@@ -117,10 +117,12 @@ pub(super) struct FileSchedulePoint {
     pub(super) rpm: Rpm,
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields, expecting = "a table of controller fields")]
+/// The `[controller]` table: the fields every law has, the geometric
+/// law's gains, and every other key with its value, for the law named by
+/// `type` to take as its own gains and settings (checked where the table
+/// is read, against that law's list).
+#[derive(Debug)]
 pub(super) struct FileController {
-    #[serde(rename = "type")]
     pub(super) kind: Spanned<String>,
     pub(super) rate: Option<Spanned<RateValue>>,
     pub(super) kx: Option<Spanned<Spread<3>>>,
@@ -131,6 +133,69 @@ pub(super) struct FileController {
     pub(super) max_rpm: Option<Spanned<Number>>,
     pub(super) motor_time_constant: Option<Spanned<Number>>,
     pub(super) initial_rpm: Option<Rpm>,
+    /// The law's own keys, in the order the TOML reader gives them.
+    pub(super) law_keys: Vec<(String, Spanned<toml::Value>)>,
+}
+
+impl FileController {
+    /// The keys every `[controller]` table takes, whatever its law.
+    pub(super) const COMMON: [&'static str; 6] = [
+        "type",
+        "rate",
+        "min_rpm",
+        "max_rpm",
+        "motor_time_constant",
+        "initial_rpm",
+    ];
+}
+
+impl<'de> Deserialize<'de> for FileController {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = FileController;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a table of controller fields")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<FileController, A::Error> {
+                let mut c = FileController {
+                    kind: Spanned::new(0..0, String::new()),
+                    rate: None,
+                    kx: None,
+                    kv: None,
+                    kr: None,
+                    kw: None,
+                    min_rpm: None,
+                    max_rpm: None,
+                    motor_time_constant: None,
+                    initial_rpm: None,
+                    law_keys: Vec::new(),
+                };
+                let mut kind = None;
+                while let Some(key) = map.next_key::<String>()? {
+                    match key.as_str() {
+                        "type" => kind = Some(map.next_value()?),
+                        "rate" => c.rate = Some(map.next_value()?),
+                        "kx" => c.kx = Some(map.next_value()?),
+                        "kv" => c.kv = Some(map.next_value()?),
+                        "kr" => c.kr = Some(map.next_value()?),
+                        "kw" => c.kw = Some(map.next_value()?),
+                        "min_rpm" => c.min_rpm = Some(map.next_value()?),
+                        "max_rpm" => c.max_rpm = Some(map.next_value()?),
+                        "motor_time_constant" => c.motor_time_constant = Some(map.next_value()?),
+                        "initial_rpm" => c.initial_rpm = Some(map.next_value()?),
+                        _ => {
+                            let value = map.next_value()?;
+                            c.law_keys.push((key, value));
+                        }
+                    }
+                }
+                c.kind = kind.ok_or_else(|| de::Error::missing_field("type"))?;
+                Ok(c)
+            }
+        }
+        d.deserialize_map(V)
+    }
 }
 
 /// Every reference type's fields; which of them a type takes is checked
