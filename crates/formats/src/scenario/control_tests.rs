@@ -146,3 +146,29 @@ fn a_law_with_one_rate_gets_it_and_refuses_another() {
         assert!(e.contains(needle), "{e}");
     }
 }
+
+/// A geometric closed loop with `lines` added to its `[controller]`.
+fn geometric(lines: &str) -> String {
+    format!(
+        "duration = 0.5\n[controller]\ntype = \"geometric\"\n{lines}\n[reference]\ntype = \"setpoint\"\nposition = [0, 0, -1]\n"
+    )
+}
+
+#[test]
+fn geometric_gains_read_as_they_always_did() {
+    use crate::scenario::Scenario;
+    let parsed = Scenario::parse("g.toml", &geometric("kx = [1, 2, 3]\nkw = 0.5"), "g").unwrap();
+    let closed = parsed.world.vehicles[0].controller.clone().unwrap();
+    assert_eq!(closed.law.name(), "geometric");
+    assert_eq!(closed.law.gain("kx"), Some(Vector3::new(1.0, 2.0, 3.0)));
+    assert_eq!(closed.law.gain("kw"), Some(Vector3::repeat(0.5)));
+    assert_eq!(closed.rate, ControlRate::DEFAULT);
+    // Its bounds and messages are the format's own fields'.
+    let e = Scenario::parse("bad.toml", &geometric("kx = 1e10"), "g").unwrap_err().to_string();
+    assert!(e.contains("bad.toml:4:6") && e.contains("`controller.kx`") && e.contains("1e9 N/m"), "{e}");
+    // A key it does not have is refused with its keys.
+    let e = Scenario::parse("bad.toml", &geometric("pos_kp = 1"), "g").unwrap_err().to_string();
+    for needle in ["bad.toml:4:10", "`controller.pos_kp`", "\"geometric\"", "initial_rpm, kx, kv, kr, kw"] {
+        assert!(e.contains(needle), "{e}");
+    }
+}
