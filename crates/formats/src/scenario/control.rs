@@ -237,7 +237,11 @@ impl Reader<'_> {
         for (key, value) in keys {
             let field = format!("controller.{key}");
             let span = value.span();
-            let Some(gain) = law.gains().iter().chain(law.settings()).find(|g| g.name == key)
+            let Some(gain) = law
+                .gains()
+                .iter()
+                .chain(law.settings())
+                .find(|g| g.name == key)
             else {
                 let mut known: Vec<&str> = FileController::COMMON.to_vec();
                 known.extend(gain_names(law.gains()));
@@ -257,7 +261,10 @@ impl Reader<'_> {
                 Axes::Three => "a number or an array of 3 numbers",
             };
             let wrong = |found: String| {
-                self.invalid(Some(span.clone()), format!("`{field}`: expected {expected}, found {found}"))
+                self.invalid(
+                    Some(span.clone()),
+                    format!("`{field}`: expected {expected}, found {found}"),
+                )
             };
             let number = |v: &toml::Value| match v {
                 toml::Value::Integer(i) => Some(*i as f64),

@@ -87,7 +87,10 @@ fn a_laws_own_gains_and_settings_are_read_in_their_shapes() {
         ]
     );
     // One number for a three-axis gain is every axis.
-    assert_eq!(read("pos_kp = 2").unwrap(), [("pos_kp", Vector3::repeat(2.0))]);
+    assert_eq!(
+        read("pos_kp = 2").unwrap(),
+        [("pos_kp", Vector3::repeat(2.0))]
+    );
     // The common keys are not the law's.
     assert_eq!(read("min_rpm = 5000\nrate = 1000").unwrap(), []);
 }
@@ -108,7 +111,10 @@ fn an_unknown_key_names_the_laws_keys() {
 #[test]
 fn a_value_of_the_wrong_shape_says_what_was_expected() {
     for (line, found) in [
-        ("thrust_base = [1, 2, 3]", "expected a number, found an array of 3 entries"),
+        (
+            "thrust_base = [1, 2, 3]",
+            "expected a number, found an array of 3 entries",
+        ),
         (
             "pos_kp = [1, 2]",
             "expected a number or an array of 3 numbers, found an array of 2 entries",
@@ -117,15 +123,31 @@ fn a_value_of_the_wrong_shape_says_what_was_expected() {
         ("thrust_base = true", "found a boolean"),
         ("pos_kp = [1, \"a\", 2]", "an entry that is not a number"),
     ] {
-        refused(line, &["bad.toml:4:", &format!("`controller.{}`", line.split(' ').next().unwrap()), found]);
+        refused(
+            line,
+            &[
+                "bad.toml:4:",
+                &format!("`controller.{}`", line.split(' ').next().unwrap()),
+                found,
+            ],
+        );
     }
 }
 
 #[test]
 fn a_value_that_is_not_finite_or_out_of_the_laws_bound_is_refused() {
-    refused("battery_voltage = 6", &["bad.toml:4:19", "`controller.battery_voltage`", "5 V"]);
-    refused("battery_voltage = -1", &["`controller.battery_voltage`", "negative"]);
-    refused("pos_kp = [1, nan, 1]", &["bad.toml:4:10", "`controller.pos_kp`", "axis 2", "finite"]);
+    refused(
+        "battery_voltage = 6",
+        &["bad.toml:4:19", "`controller.battery_voltage`", "5 V"],
+    );
+    refused(
+        "battery_voltage = -1",
+        &["`controller.battery_voltage`", "negative"],
+    );
+    refused(
+        "pos_kp = [1, nan, 1]",
+        &["bad.toml:4:10", "`controller.pos_kp`", "axis 2", "finite"],
+    );
     refused("thrust_base = inf", &["`controller.thrust_base`", "finite"]);
     // Unbounded gains take any finite number.
     assert!(read("thrust_base = -1e300").is_ok());
@@ -137,12 +159,32 @@ fn a_law_with_one_rate_gets_it_and_refuses_another() {
     let file: File = toml::from_str(&text).unwrap();
     let reader = Reader::new("bad.toml", &text);
     let given = file.controller.get_ref().rate.as_ref();
-    assert_eq!(reader.law_rate(None, Some(1000), "test").unwrap(), ControlRate::Hz(1000));
-    assert_eq!(reader.law_rate(None, None, "test").unwrap(), ControlRate::DEFAULT);
-    assert_eq!(reader.law_rate(given, None, "test").unwrap(), ControlRate::Hz(500));
-    assert_eq!(reader.law_rate(given, Some(500), "test").unwrap(), ControlRate::Hz(500));
-    let e = reader.law_rate(given, Some(1000), "test").unwrap_err().to_string();
-    for needle in ["bad.toml:4:8", "`controller.rate`", "runs at 1000 Hz only", "rate = 1000"] {
+    assert_eq!(
+        reader.law_rate(None, Some(1000), "test").unwrap(),
+        ControlRate::Hz(1000)
+    );
+    assert_eq!(
+        reader.law_rate(None, None, "test").unwrap(),
+        ControlRate::DEFAULT
+    );
+    assert_eq!(
+        reader.law_rate(given, None, "test").unwrap(),
+        ControlRate::Hz(500)
+    );
+    assert_eq!(
+        reader.law_rate(given, Some(500), "test").unwrap(),
+        ControlRate::Hz(500)
+    );
+    let e = reader
+        .law_rate(given, Some(1000), "test")
+        .unwrap_err()
+        .to_string();
+    for needle in [
+        "bad.toml:4:8",
+        "`controller.rate`",
+        "runs at 1000 Hz only",
+        "rate = 1000",
+    ] {
         assert!(e.contains(needle), "{e}");
     }
 }
@@ -164,11 +206,23 @@ fn geometric_gains_read_as_they_always_did() {
     assert_eq!(closed.law.gain("kw"), Some(Vector3::repeat(0.5)));
     assert_eq!(closed.rate, ControlRate::DEFAULT);
     // Its bounds and messages are the format's own fields'.
-    let e = Scenario::parse("bad.toml", &geometric("kx = 1e10"), "g").unwrap_err().to_string();
-    assert!(e.contains("bad.toml:4:6") && e.contains("`controller.kx`") && e.contains("1e9 N/m"), "{e}");
+    let e = Scenario::parse("bad.toml", &geometric("kx = 1e10"), "g")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bad.toml:4:6") && e.contains("`controller.kx`") && e.contains("1e9 N/m"),
+        "{e}"
+    );
     // A key it does not have is refused with its keys.
-    let e = Scenario::parse("bad.toml", &geometric("pos_kp = 1"), "g").unwrap_err().to_string();
-    for needle in ["bad.toml:4:10", "`controller.pos_kp`", "\"geometric\"", "initial_rpm, kx, kv, kr, kw"] {
+    let e = Scenario::parse("bad.toml", &geometric("pos_kp = 1"), "g")
+        .unwrap_err()
+        .to_string();
+    for needle in [
+        "bad.toml:4:10",
+        "`controller.pos_kp`",
+        "\"geometric\"",
+        "initial_rpm, kx, kv, kr, kw",
+    ] {
         assert!(e.contains(needle), "{e}");
     }
 }

@@ -279,7 +279,10 @@ mod tests {
         assert_eq!(law.name(), "geometric");
         let names: Vec<_> = law.gains().iter().map(|g| (g.name, g.axes)).collect();
         let three = super::Axes::Three;
-        assert_eq!(names, [("kx", three), ("kv", three), ("kr", three), ("kw", three)]);
+        assert_eq!(
+            names,
+            [("kx", three), ("kv", three), ("kr", three), ("kw", three)]
+        );
         assert!(law.settings().is_empty() && law.gain_bound("kx").is_none());
         let kx = Vector3::new(0.1, 0.2, 0.3);
         assert!(law.set_gain("kx", kx));

@@ -22,9 +22,9 @@ pub use super::law::{Axes, Gain};
 
 pub mod filter;
 pub mod power;
-pub mod stabilizer;
 #[cfg(test)]
 pub(crate) mod recorded;
+pub mod stabilizer;
 
 /// A vector in the firmware's units (`Axis3f`, `point_t`, ...).
 pub type Vec3 = Vector3<f32>;

@@ -23,18 +23,14 @@ pub const ARM_LENGTH: f32 = 0.046;
 /// configuration selects).
 pub const THRUST_MAX: f32 = 0.12;
 /// Yaw torque per unit thrust, m (`platform_defaults_cf2.h:75`).
-pub const THRUST2TORQUE: f32 = 0.006_992_895;
+pub const THRUST2TORQUE: f32 = 0.006_992_894_7;
 /// Smallest thrust the compensation inverts, N, per motor; below it the
 /// motor is stopped (`platform_defaults_cf2.h:73`, `motors.c:199-201`).
 pub const THRUST_MIN: f32 = 0.012_817_578;
 /// The cubic from motor voltage v (V) to thrust (N, per motor),
-/// `c0 + c1 v + c2 v^2 + c3 v^3` (`platform_defaults_cf2.h:58-72`).
-pub const VMOTOR2THRUST: [f32; 4] = [
-    -0.024_765_379,
-    0.065_237_935,
-    -0.026_792_505,
-    0.006_776_789,
-];
+/// `c0 + c1 v + c2 v^2 + c3 v^3` (`platform_defaults_cf2.h:58-72`; here and
+/// above, the firmware's values written to f32 precision).
+pub const VMOTOR2THRUST: [f32; 4] = [-0.024_765_38, 0.065_237_93, -0.026_792_505, 0.006_776_789];
 /// The thrust every motor keeps at least, PWM counts: 0 for the cf2,
 /// whose configuration neither sets an idle thrust nor requires arming
 /// (`power_distribution_quadrotor.c:44-46,183-189`).

@@ -64,7 +64,9 @@ fn rows() -> Vec<Row> {
 }
 
 fn within(ours: [i32; 4], theirs: [i32; 4], counts: i32) -> bool {
-    ours.iter().zip(theirs).all(|(a, b)| (a - b).abs() <= counts)
+    ours.iter()
+        .zip(theirs)
+        .all(|(a, b)| (a - b).abs() <= counts)
 }
 
 #[test]
@@ -73,13 +75,21 @@ fn the_mixers_give_the_firmwares_uncapped_counts_exactly() {
     let (mut legacy, mut torque) = (0, 0);
     for row in &rows {
         let Some(control) = row.control else { continue };
-        assert_eq!(distribute(&control), row.uncapped, "line {}: {control:?}", row.line);
+        assert_eq!(
+            distribute(&control),
+            row.uncapped,
+            "line {}: {control:?}",
+            row.line
+        );
         match control {
             Control::Legacy { .. } => legacy += 1,
             Control::ForceTorque { .. } => torque += 1,
         }
     }
-    assert!(legacy >= 90 && torque >= 80, "{legacy} legacy, {torque} force/torque rows");
+    assert!(
+        legacy >= 90 && torque >= 80,
+        "{legacy} legacy, {torque} force/torque rows"
+    );
 }
 
 #[test]
@@ -118,7 +128,11 @@ fn the_battery_compensation_gives_the_firmwares_pwm_within_two_counts() {
         exact += usize::from(ours == row.compensated);
         let (pwm, capped) = cap(ours, IDLE_THRUST);
         let theirs = row.compensated_pwm.map(i32::from);
-        assert!(within(pwm.map(i32::from), theirs, PWM_COUNTS), "line {}", row.line);
+        assert!(
+            within(pwm.map(i32::from), theirs, PWM_COUNTS),
+            "line {}",
+            row.line
+        );
         assert_eq!(capped, row.compensated_capped, "line {}", row.line);
     }
     // Same libm, same order of operations: all but none differ.
@@ -133,7 +147,10 @@ fn the_cap_takes_the_excess_from_every_motor_and_keeps_the_differences() {
     // At full scale exactly nothing is taken; below 0 a motor stops.
     assert_eq!(cap([65_535, 0, -3, 12], 0), ([65_535, 0, 0, 12], false));
     // An idle thrust (a brushless build's) holds every motor above it.
-    assert_eq!(cap([100, 5_000, -3, 40_000], 3_000), ([3_000, 5_000, 3_000, 40_000], false));
+    assert_eq!(
+        cap([100, 5_000, -3, 40_000], 3_000),
+        ([3_000, 5_000, 3_000, 40_000], false)
+    );
 }
 
 #[test]
@@ -156,7 +173,7 @@ fn the_pwm_map_is_affine_inside_its_range_and_clamped_outside() {
     assert_eq!(gym, PwmMap::GYM);
     assert_eq!(gym.rpm(40_000), (0.2685 * 40_000.0 + 4070.3, false));
     assert_eq!(gym.rpm(0), (0.2685 * 20_000.0 + 4070.3, true));
-    assert_eq!(gym.rpm(20_000).1, true);
+    assert!(gym.rpm(20_000).1);
     assert_eq!(gym.rpm(65_535), (0.2685 * 65_535.0 + 4070.3, true));
     let swarm = PwmMap::CRAZYSWARM2;
     assert_eq!(swarm.rpm(30_000), (0.326536 * 30_000.0 + 3374.95, false));
@@ -164,4 +181,21 @@ fn the_pwm_map_is_affine_inside_its_range_and_clamped_outside() {
     let hover = gym.pwm_for(14_480.0);
     assert!((hover - 38_770.0).abs() < 1.0, "{hover}");
     assert!((gym.rpm(hover.round() as u16).0 - 14_480.0).abs() < 0.2685);
+}
+
+#[test]
+fn the_constants_are_the_firmwares_to_f32_precision() {
+    // The cf2 platform's values as its source writes them (as f64 here,
+    // each then rounded to f32 as the C compiler rounds the literal).
+    assert_eq!(ARM_LENGTH, 0.046_f64 as f32);
+    assert_eq!(THRUST_MAX, 0.12_f64 as f32);
+    assert_eq!(THRUST2TORQUE, 0.006_992_894_899_247_056_5_f64 as f32);
+    assert_eq!(THRUST_MIN, 0.012_817_578_393_224_994_f64 as f32);
+    let firmware = [
+        -0.024_765_379_159_584_03_f64,
+        0.065_237_935_275_194_85,
+        -0.026_792_504_967_750_107,
+        0.006_776_789_303_971_145,
+    ];
+    assert_eq!(VMOTOR2THRUST, firmware.map(|c| c as f32));
 }

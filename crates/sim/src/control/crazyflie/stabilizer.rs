@@ -440,7 +440,11 @@ pub fn firmware_state(state: &State, acceleration: &Vector3<f64>, g: f64) -> FwS
     let rotation = firmware_rotation(&state.rotation);
     let [roll, pitch, yaw] = to_euler_zyx(&rotation);
     let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(rotation));
-    let q = if q.w < 0.0 { -q.into_inner() } else { q.into_inner() };
+    let q = if q.w < 0.0 {
+        -q.into_inner()
+    } else {
+        q.into_inner()
+    };
     FwState {
         position: to_firmware(&state.position),
         velocity: to_firmware(&state.velocity),

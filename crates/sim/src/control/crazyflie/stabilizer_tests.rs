@@ -90,7 +90,10 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 fn the_law_names_its_rate_gains_and_settings() {
     assert_eq!(<Crazyflie<Fixed> as ControlLaw>::NAME, "test-fixed");
     assert_eq!(<Crazyflie<Fixed> as ControlLaw>::RATE, Some(1000));
-    assert_eq!(<Crazyflie<Fixed> as ControlLaw>::GAINS, [Gain::one("scale")]);
+    assert_eq!(
+        <Crazyflie<Fixed> as ControlLaw>::GAINS,
+        [Gain::one("scale")]
+    );
     assert_eq!(<Crazyflie<Fixed> as ControlLaw>::SETTINGS, SETTINGS);
     for setting in SETTINGS {
         assert!(<Crazyflie<Fixed> as ControlLaw>::gain_bound(setting.name).is_some());
@@ -117,8 +120,15 @@ fn a_level_hover_reads_as_the_firmware_reads_it() {
     );
     // Climbing at 0.5 g: the estimate's acceleration is +0.5 g, z up.
     let climb = Vector3::new(0.0, 0.0, -0.5 * p.gravity);
-    assert_eq!(firmware_state(&state, &climb, p.gravity).acc, Vec3::new(0.0, 0.0, 0.5));
-    assert!(close(specific_force_g(&state, &climb, p.gravity).z, 1.5, 1e-15));
+    assert_eq!(
+        firmware_state(&state, &climb, p.gravity).acc,
+        Vec3::new(0.0, 0.0, 0.5)
+    );
+    assert!(close(
+        specific_force_g(&state, &climb, p.gravity).z,
+        1.5,
+        1e-15
+    ));
 }
 
 #[test]
@@ -126,11 +136,18 @@ fn a_90_degree_yaw_east_is_minus_90_degrees_in_the_firmware() {
     let mut state = State::at_rest();
     state.rotation = from_euler_zyx(0.0, 0.0, FRAC_PI_2);
     let fw = firmware_state(&state, &Vector3::zeros(), 9.81);
-    assert!(close(fw.attitude.z.into(), -90.0, 1e-5), "{:?}", fw.attitude);
+    assert!(
+        close(fw.attitude.z.into(), -90.0, 1e-5),
+        "{:?}",
+        fw.attitude
+    );
     assert!(close(fw.attitude.x.into(), 0.0, 1e-6) && close(fw.attitude.y.into(), 0.0, 1e-6));
     let h = std::f32::consts::FRAC_1_SQRT_2;
     let q = fw.quaternion;
-    assert!((q.w - h).abs() < 1e-7 && (q.k + h).abs() < 1e-7 && q.i == 0.0 && q.j == 0.0, "{q:?}");
+    assert!(
+        (q.w - h).abs() < 1e-7 && (q.k + h).abs() < 1e-7 && q.i == 0.0 && q.j == 0.0,
+        "{q:?}"
+    );
     // The nose (body x) points east: -y in the firmware's world.
     let r = firmware_rotation(&state.rotation);
     assert!(close(r[(1, 0)], -1.0, 1e-15));
@@ -181,7 +198,10 @@ fn the_gyro_reads_a_step_of_body_rate_through_the_80_hz_filter() {
     // 60 ticks (about five time constants) all of it.
     let gyro = law.last_tick().sensors.gyro;
     for axis in 0..3 {
-        assert!((gyro[axis] - truth[axis]).abs() < 1e-3 * truth[axis].abs(), "{gyro:?}");
+        assert!(
+            (gyro[axis] - truth[axis]).abs() < 1e-3 * truth[axis].abs(),
+            "{gyro:?}"
+        );
     }
     let mut fresh = with(Control::default());
     fresh.command(&p, &state, &hold());
@@ -205,7 +225,10 @@ fn the_accelerometer_reads_the_velocitys_change_over_the_tick() {
     state.velocity.x = 1e-3;
     law.command(&p, &state, &hold());
     let acc = law.last_tick().sensors.acc;
-    assert!((acc.x - (1.0 / p.gravity) as f32).abs() < 1e-6 && acc.z == 1.0, "{acc:?}");
+    assert!(
+        (acc.x - (1.0 / p.gravity) as f32).abs() < 1e-6 && acc.z == 1.0,
+        "{acc:?}"
+    );
     assert!((law.last_tick().state.acc.x - acc.x).abs() < 1e-6);
 }
 
@@ -262,14 +285,20 @@ fn the_setpoints_body_rates_are_the_flat_trajectorys() {
     let mut flat = hold();
     flat.jerk = Vector3::new(1.0, 0.0, 0.0);
     let sp = full_state_setpoint(&flat);
-    assert!((sp.attitude_rate.y - (1.0 / 9.81f32).to_degrees()).abs() < 1e-5, "{sp:?}");
+    assert!(
+        (sp.attitude_rate.y - (1.0 / 9.81f32).to_degrees()).abs() < 1e-5,
+        "{sp:?}"
+    );
     assert!(sp.attitude_rate.x.abs() < 1e-6);
     // A jerk east rolls it right: negative about x forward... in FLU the
     // right side goes down, which is positive about x.
     let mut flat = hold();
     flat.jerk = Vector3::new(0.0, 1.0, 0.0);
     let sp = full_state_setpoint(&flat);
-    assert!((sp.attitude_rate.x - (1.0 / 9.81f32).to_degrees()).abs() < 1e-5, "{sp:?}");
+    assert!(
+        (sp.attitude_rate.x - (1.0 / 9.81f32).to_degrees()).abs() < 1e-5,
+        "{sp:?}"
+    );
 }
 
 /// The body moment (FRD, N m) of quadframe rotor speeds `rpm` with spin
@@ -324,7 +353,10 @@ fn roll_pitch_and_yaw_commands_turn_the_body_the_firmwares_way() {
         // the opposite yaw moment, and the same roll and pitch moments.
         let own = moment(&p, &rpm, quadframe);
         let expected = if is_yaw { -along } else { along };
-        assert!(close(own.dot(&axis), expected, 1e-12 * along.abs()), "{command:?}: {own:?}");
+        assert!(
+            close(own.dot(&axis), expected, 1e-12 * along.abs()),
+            "{command:?}: {own:?}"
+        );
     }
 }
 
@@ -347,7 +379,10 @@ fn the_pwm_of_quadframes_hover_speed_holds_the_vehicle() {
     let wrench = Wrench::from_rotors(&p, &RotorLayout::of(&p), &mixed.rpm);
     // Within half a PWM count of the speed: 2 * 0.5 * 0.2685 / 14,480 of the weight.
     let weight = p.mass * p.gravity;
-    assert!((wrench.thrust_total - weight).abs() < 2e-5 * weight, "{wrench:?}");
+    assert!(
+        (wrench.thrust_total - weight).abs() < 2e-5 * weight,
+        "{wrench:?}"
+    );
     assert!(wrench.torque.norm() < 1e-18, "{wrench:?}");
 }
 
@@ -377,7 +412,10 @@ fn the_battery_compensation_follows_the_filtered_voltage() {
     let p = VehicleParams::default();
     let mut law = with(legacy(36_000.0, 0, 0, 0));
     assert!(law.set_gain("battery_voltage", Vector3::repeat(3.7)));
-    assert_eq!(law.gain("battery_voltage"), Some(Vector3::repeat(3.7f32 as f64)));
+    assert_eq!(
+        law.gain("battery_voltage"),
+        Some(Vector3::repeat(3.7f32 as f64))
+    );
     let mut battery = power::BatteryFilter::default();
     for _ in 0..20 {
         law.command(&p, &State::at_rest(), &hold());
@@ -451,11 +489,7 @@ fn the_sample_shows_the_controllers_desired_attitude_in_quadframes_frame() {
     assert_eq!(shown.position_error, Vector3::new(0.5, 0.0, -0.5));
     // Roll 10, legacy pitch 20 (nose up), firmware yaw 30 (nose left):
     // quadframe's roll 10, pitch 20, yaw -30 deg.
-    let expected = from_euler_zyx(
-        10f64.to_radians(),
-        20f64.to_radians(),
-        -30f64.to_radians(),
-    );
+    let expected = from_euler_zyx(10f64.to_radians(), 20f64.to_radians(), -30f64.to_radians());
     assert!((shown.desired_rotation - expected).abs().max() < 1e-6);
     assert!(shown.attitude_error.norm() > 0.1);
     state.rotation = expected;
