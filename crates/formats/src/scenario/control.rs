@@ -108,10 +108,18 @@ impl Reader<'_> {
             return Ok(());
         }
         let (span, field) = match &c.get_ref().rate {
-            Some(rate) => (rate.span(), "controller.rate"),
-            None => (c.span(), "controller.rate (default 500 Hz)"),
+            Some(rate) => (rate.span(), "controller.rate".to_string()),
+            // The law's own rate where it has one, else the default.
+            None => match spec
+                .controller
+                .as_ref()
+                .map_or(ControlRate::DEFAULT, |c| c.rate)
+            {
+                ControlRate::Hz(hz) => (c.span(), format!("controller.rate (default {hz} Hz)")),
+                ControlRate::Continuous => (c.span(), "controller.rate".to_string()),
+            },
         };
-        self.at(span, field, Err(problem.clone()))
+        self.at(span, &field, Err(problem.clone()))
     }
 
     /// The `[controller]` table, with a still reference at the origin (the
