@@ -19,12 +19,16 @@
 
 use nalgebra::{Quaternion, Vector3};
 
+pub use super::law::{Axes, Gain};
+
 pub mod filter;
 pub mod indi;
 pub mod mellinger;
 pub mod pid;
+pub mod power;
 #[cfg(test)]
 pub(crate) mod recorded;
+pub mod stabilizer;
 
 /// A vector in the firmware's units (`Axis3f`, `point_t`, ...).
 pub type Vec3 = Vector3<f32>;
@@ -170,24 +174,6 @@ impl Default for Control {
             thrust: 0.0,
         }
     }
-}
-
-/// How many values a gain has.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Axes {
-    /// One value.
-    One,
-    /// One per axis (x, y, z; or roll, pitch, yaw).
-    Three,
-}
-
-/// A gain a `[controller]` table may set: its name and its shape.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Gain {
-    /// Its name in `[controller.gains]`.
-    pub name: &'static str,
-    /// One value or one per axis.
-    pub axes: Axes,
 }
 
 /// A flight controller of the firmware: its state between calls is its
