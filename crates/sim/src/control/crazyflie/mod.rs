@@ -19,6 +19,7 @@
 use nalgebra::{Quaternion, Vector3};
 
 pub mod filter;
+pub mod lee;
 #[cfg(test)]
 pub(crate) mod recorded;
 
