@@ -552,6 +552,44 @@ pub(crate) mod math3d {
         ]
     }
 
+    /// The firmware's quaternion product `qqmul(q, p)` (`math3d.h:745-751`),
+    /// each component summed in its order: the Hamilton product `p q`, its
+    /// factors the reverse of their written order, so that its rotation
+    /// matrix is `R(p) R(q)` (the rotation `q`, then `p`, both about the
+    /// fixed axes).
+    #[inline]
+    pub fn quat_mul_reversed(q: Quat, p: Quat) -> Quat {
+        let [qx, qy, qz, qw] = q;
+        let [px, py, pz, pw] = p;
+        [
+            qw * px + qz * py - qy * pz + qx * pw,
+            -qz * px + qw * py + qx * pz + qy * pw,
+            qy * px - qx * py + qw * pz + qz * pw,
+            -qx * px - qy * py - qz * pz + qw * pw,
+        ]
+    }
+
+    /// The conjugate `[-x, -y, -z, w]`, the inverse of a unit quaternion
+    /// (`math3d.h:753`).
+    #[inline]
+    pub fn quat_conj(q: Quat) -> Quat {
+        [-q[0], -q[1], -q[2], q[3]]
+    }
+
+    /// `-q`, the same rotation (`math3d.h:758`).
+    #[inline]
+    pub fn quat_neg(q: Quat) -> Quat {
+        [-q[0], -q[1], -q[2], -q[3]]
+    }
+
+    /// `q / |q|`, as `q` scaled by `1 / sqrt(x^2 + y^2 + z^2 + w^2)`
+    /// (`math3d.h:769,784-787`).
+    #[inline]
+    pub fn quat_normalize(q: Quat) -> Quat {
+        let s = 1.0 / (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+        [s * q[0], s * q[1], s * q[2], s * q[3]]
+    }
+
     /// The state's or a setpoint's quaternion (`w`, `x`, `y`, `z`) as `[x, y, z, w]`.
     #[inline]
     pub fn quat_of(q: &nalgebra::Quaternion<f32>) -> Quat {
@@ -580,6 +618,24 @@ pub(crate) mod math3d {
             let x_body = mat_vec(&m, Vec3::x());
             assert_eq!(x_body, column(&m, 0));
             assert!((cross(column(&m, 0), column(&m, 1)) - column(&m, 2)).norm() < 1e-6);
+        }
+
+        #[test]
+        fn the_firmware_s_quaternion_product_composes_its_factors_in_reverse() {
+            let q = rpy_to_quat(Vec3::new(0.2, 0.1, -1.0));
+            let p = rpy_to_quat(Vec3::new(-0.5, 0.4, 0.3));
+            let product = quat_to_matrix(quat_mul_reversed(q, p));
+            let composed = mat_mul(&quat_to_matrix(p), &quat_to_matrix(q));
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert!((product[i][j] - composed[i][j]).abs() < 1e-6);
+                }
+            }
+            let unit = quat_mul_reversed(q, quat_conj(q));
+            assert!((unit[3] - 1.0).abs() < 1e-6 && unit[..3].iter().all(|c| c.abs() < 1e-6));
+            let n = quat_normalize([2.0, 0.0, 0.0, 0.0]);
+            assert_eq!(n, [1.0, 0.0, 0.0, 0.0]);
+            assert_eq!(quat_neg([0.0, 0.0, 0.0, 1.0]), [0.0, 0.0, 0.0, -1.0]);
         }
     }
 }

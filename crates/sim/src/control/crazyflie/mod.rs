@@ -18,6 +18,7 @@
 
 use nalgebra::{Quaternion, Vector3};
 
+pub mod brescianini;
 pub mod filter;
 pub mod lee;
 #[cfg(test)]

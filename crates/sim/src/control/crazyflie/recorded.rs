@@ -15,7 +15,6 @@ pub(crate) struct Tick {
     /// The state estimate.
     pub state: FwState,
     /// The sensor readings.
-    #[allow(dead_code)] // until a controller's tests read it
     pub sensors: Sensors,
     /// The setpoint.
     pub setpoint: Setpoint,
@@ -159,7 +158,6 @@ pub(crate) fn close(got: &Control, want: &Control) -> bool {
 /// Runs every case of `text` through a fresh `F` and panics at the first
 /// tick whose command differs from the firmware's, naming the case and
 /// tick. Returns the number of ticks checked.
-#[allow(dead_code)] // until a controller's tests call it
 pub(crate) fn check<F: Firmware>(text: &str) -> usize {
     let mut checked = 0;
     for (n, case) in cases(text).iter().enumerate() {
