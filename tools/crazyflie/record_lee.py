@@ -17,7 +17,8 @@ Writes three recordings into the folder given as the first argument
   large attitude errors (to 100 deg of roll), moving setpoints, yaw near
   +-180 deg, high speed and clamped errors, thrust below zero (the
   integrals reset), the attitude modes (thrust from the setpoint; below
-  1000 with z disabled: zero output and reset), yaw rate mode, quaternion
+  1000 with z disabled: zero output and reset; zero thrust with z as a
+  rate), a desired force along the heading, yaw rate mode, quaternion
   mode, no yaw mode.
 
 Floats are written in their shortest float32 form, which reads back as the
@@ -190,6 +191,25 @@ def random_case(rng, kind):
             thrust = rng.choice((u(0, 999), u(1000, 65535), u(10000, 50000)))
             sp = {"sp_att_r": u(-30, 30), "sp_att_p": u(-30, 30), "sp_rate_y": u(-90, 90),
                   "sp_jerk_x": u(-5, 5)}
+        elif kind == "zero_thrust":
+            # An attitude setpoint with z given as a rate and no thrust:
+            # zero thrust, so the jerk's feed-forward is skipped.
+            modes = {"z": VEL, "roll": ABS, "pitch": ABS, "yaw": ABS}
+            thrust = 0.0
+            sp = {"sp_att_r": u(-30, 30), "sp_att_p": u(-30, 30),
+                  "sp_jerk_x": u(-5, 5), "sp_jerk_y": u(-5, 5)}
+        elif kind == "sideways":
+            # At the setpoint, asked to accelerate along the desired yaw and
+            # fall at g: the desired force is horizontal along the heading,
+            # so body z and the heading are parallel (y falls back to e2).
+            heading = rng.choice((0.0, 90.0))
+            sp = {"sp_pos_x": st["pos_x"], "sp_pos_y": st["pos_y"], "sp_pos_z": st["pos_z"],
+                  "sp_acc_x": 5.0 if heading == 0.0 else 0.0,
+                  "sp_acc_y": 5.0 if heading == 90.0 else 0.0, "sp_acc_z": -9.81}
+            st.update(vel_x=0.0, vel_y=0.0, vel_z=0.0)
+            sp_yaw = heading
+            yaw = heading
+            roll, pitch = 0.0, 30.0
         elif kind == "yawrate":
             modes = {"x": ABS, "y": ABS, "z": ABS, "yaw": VEL}
             sp["sp_rate_y"] = u(-300, 300)
@@ -199,7 +219,7 @@ def random_case(rng, kind):
             sp.update(sp_q_w=qw, sp_q_x=qx, sp_q_y=qy, sp_q_z=qz)
         elif kind == "noyaw":
             modes = {"x": ABS, "y": OFF, "z": OFF}
-        if kind != "attitude":
+        if kind not in ("attitude", "zero_thrust"):
             sp["sp_att_y"] = wrap180(sp_yaw)
         st.update(attitude(roll, pitch, yaw))
         ticks.append(r.tick(t, state=st, sensors=se, setpoint=sp, modes=modes, thrust=thrust))
@@ -207,7 +227,7 @@ def random_case(rng, kind):
 
 
 KINDS = ("hover", "small", "large", "moving", "yaw180", "fast", "falling",
-         "attitude", "yawrate", "quat", "noyaw")
+         "attitude", "zero_thrust", "sideways", "yawrate", "quat", "noyaw")
 
 
 def main():

@@ -651,9 +651,10 @@ mod tests {
     const BOOT: &str = include_str!("../../../tests/data/crazyflie/lee-boot.csv");
     /// The same flight for 1000 ticks with every gain changed ([`set_recorded_gains`]).
     const GAINS_CHANGED: &str = include_str!("../../../tests/data/crazyflie/lee-gains.csv");
-    /// 154 runs of 12 ticks from random start ticks: hover, small and large
+    /// 182 runs of 12 ticks from random start ticks: hover, small and large
     /// attitude errors, moving setpoints, yaw near +-180 deg, high speed
-    /// and clamped errors, thrust below zero, attitude modes, yaw rate,
+    /// and clamped errors, thrust below zero, attitude modes (zero thrust
+    /// among them), a desired force along the heading, yaw rate,
     /// quaternion and no-yaw modes.
     const CASES: &str = include_str!("../../../tests/data/crazyflie/lee-cases.csv");
 
@@ -684,7 +685,7 @@ mod tests {
 
     #[test]
     fn every_kind_of_case_matches_the_firmware() {
-        assert_eq!(recorded::check::<Lee>(CASES), 154 * 12);
+        assert_eq!(recorded::check::<Lee>(CASES), 182 * 12);
     }
 
     /// Runs every case of `text` through a fresh [`Lee`] set up by
