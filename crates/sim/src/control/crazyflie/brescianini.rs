@@ -16,11 +16,11 @@
 //!   by the largest `r` in [0, 1] with `|(r a_x, r a_y, (r f + 1 - f) a_z' + g)| = 18`
 //!   (`a_z' = a_z - g`, `f` the fairness, `:202-232`), and the collective is
 //!   then held to [1, 18] m/s^2 (`:233`). The attitude error is the full
-//!   one, `q_e = q^-1 q_d` with `q_d` the tilt from world z to the desired
-//!   thrust direction followed by the setpoint's yaw, taken with `w >= 0`
-//!   (`:286-319`); with a mixing factor below 1 it is the reduced (tilt
-//!   only) error turned towards the full one by that fraction of the yaw
-//!   angle between them (`:253-280,326-350`). The rate command is
+//!   one, from `q_d`, the tilt from world z to the desired thrust direction
+//!   and the setpoint's yaw, taken with `w >= 0` (`:286-319`); with a
+//!   mixing factor below 1 it is the reduced (tilt only) error turned
+//!   towards the full one by that fraction of the yaw angle between them
+//!   (`:253-280,326-350`). The rate command is
 //!   `2 / tau_rp` times the error's vector part, plus the setpoint's yaw
 //!   rate on z (`:355-357`); an axis turning faster than 12 rad/s (yaw:
 //!   5 rad/s) against the command is commanded instead to 30 rad/s (yaw:
@@ -32,14 +32,22 @@
 //!   With z disabled the output is zero, while the outer loop still runs
 //!   (`:384-388`).
 //!
-//! Its quirks, kept: a demand that normalises to within roundoff of
-//! straight up, but not exactly (z = 1 - 2^-24), is 3.45e-4 rad from world
-//! z, over one arc minute, and its tilt axis is then the normalised zero
-//! vector: the torques are NaN (`:240,291-292`). It always flies the position, velocity and
-//! acceleration of the setpoint and the yaw of `setpoint.attitude`,
-//! whatever their modes (only a disabled z stops it); its loops keep their
-//! last commands from before boot as zero, so the ticks before the first
-//! outer tick command zero thrust and damp the rates towards zero.
+//! Its quirks, kept: the firmware's quaternion product `qqmul(a, b)` is the
+//! Hamilton product `b a` (`math3d.h:745-751`, whatever its comment says;
+//! [`math3d::quat_mul_reversed`]), so that, in Hamilton terms, its desired
+//! attitude is `q_d = q_yaw q_tilt`, the tilt and then the yaw about world z,
+//! whose body z is the desired thrust direction turned by the yaw, and its
+//! errors are `q_d q^-1` (full), `q_full q_reduced^-1` and `q_share
+//! q_reduced` (mixed), in the world frame, fed to the body rates as they are
+//! (`:307,310,337,349`). A demand that normalises to within roundoff of
+//! straight up, but not exactly (z = 1 - 2^-24), is 3.45e-4 rad from world z,
+//! over one arc minute, and its tilt axis is then the normalised zero vector:
+//! the torques are NaN (`:240,291-292`). It always flies the position,
+//! velocity and acceleration of the setpoint and the yaw of
+//! `setpoint.attitude`, whatever their modes (only a disabled z stops it);
+//! its loops keep their last commands from before boot as zero, so the ticks
+//! before the first outer tick command zero thrust and damp the rates towards
+//! zero.
 //!
 //! The gains are the seven parameters of its `ctrlAtt` group
 //! (`:412-419`); its other constants are not parameters in the firmware
@@ -229,8 +237,8 @@ impl Brescianini {
         let yaw_turn = [0.0, 0.0, (yaw / 2.0).sin(), (yaw / 2.0).cos()];
         let desired = math3d::quat_mul_reversed(about_axis(tilt_axis, tilt_angle), yaw_turn);
         self.desired = Some(math3d::quat_normalize(desired));
-        // The error q^-1 q_d, the shorter way round (w >= 0). The firmware
-        // then recomputes q_d as q q_e, which is the same rotation.
+        // The error, qqmul(q^-1, q_d), the shorter way round (w >= 0). The
+        // firmware then recomputes q_d from it and q, the same rotation.
         let mut full = math3d::quat_mul_reversed(math3d::quat_conj(q), desired);
         if full[3] < 0.0 {
             full = math3d::quat_neg(full);

@@ -40,7 +40,7 @@
 //!
 //! Gains and mass are the firmware's defaults (`controller_lee.c:46-67`,
 //! `CF_MASS` 0.029 kg at `platform_defaults_cf2.h:54`); all of them are
-//! parameters of its `ctrlLee` group (`controller_lee.c:285-319`).
+//! parameters of its `ctrlLee` group (`controller_lee.c:282-317`).
 
 use super::{Axes, AxisMode, Control, Firmware, FwState, Gain, Sensors, Setpoint, Vec3, runs_at};
 use math3d::Mat3;
@@ -483,7 +483,7 @@ pub(crate) mod math3d {
 
     /// The rotation matrix of a unit quaternion `[x, y, z, w]`: diagonal
     /// `1 - 2(b^2 + c^2)` written `1 - 2b b - 2c c`, off-diagonal `2ab -+ 2cw`
-    /// (`math3d.h:709-731`).
+    /// (`math3d.h:709-727`).
     #[inline]
     pub fn quat_to_matrix(q: Quat) -> Mat3 {
         let [x, y, z, w] = q;
