@@ -19,13 +19,15 @@
 
 use nalgebra::{Quaternion, Vector3};
 
-pub use super::law::{Axes, Gain};
 
+pub mod brescianini;
 pub mod filter;
 pub mod indi;
+pub mod lee;
 pub mod mellinger;
 pub mod pid;
 pub mod power;
+pub use super::law::{Axes, Gain};
 #[cfg(test)]
 pub(crate) mod recorded;
 pub mod stabilizer;
