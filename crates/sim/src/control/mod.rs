@@ -33,4 +33,14 @@ pub use spline::{Knot, MAX_KNOTS, Spline, SplineError};
 control_laws! {
     /// Lee, Leok & McClamroch's geometric tracking law on SE(3).
     Geometric(geometric::GeometricGains),
+    /// The Crazyflie firmware's default cascaded PID.
+    CrazyfliePid(crazyflie::stabilizer::Crazyflie<crazyflie::pid::Pid>),
+    /// The Crazyflie firmware's Mellinger controller.
+    CrazyflieMellinger(crazyflie::stabilizer::Crazyflie<crazyflie::mellinger::Mellinger>),
+    /// The Crazyflie firmware's INDI controller with its position loop.
+    CrazyflieIndi(crazyflie::stabilizer::Crazyflie<crazyflie::indi::Indi>),
+    /// The Crazyflie firmware's Lee controller (force/torque).
+    CrazyflieLee(crazyflie::stabilizer::Crazyflie<crazyflie::lee::Lee>),
+    /// The Crazyflie firmware's tilt-prioritised Brescianini controller.
+    CrazyflieBrescianini(crazyflie::stabilizer::Crazyflie<crazyflie::brescianini::Brescianini>),
 }

@@ -19,6 +19,7 @@
 
 use nalgebra::{Quaternion, Vector3};
 
+pub use super::law::{Axes, Gain};
 
 pub mod brescianini;
 pub mod filter;
@@ -27,7 +28,6 @@ pub mod lee;
 pub mod mellinger;
 pub mod pid;
 pub mod power;
-pub use super::law::{Axes, Gain};
 #[cfg(test)]
 pub(crate) mod recorded;
 pub mod stabilizer;
