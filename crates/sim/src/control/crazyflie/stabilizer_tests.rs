@@ -35,8 +35,11 @@ impl Firmware for Fixed {
     }
 
     fn set_gain(&mut self, name: &str, value: Vec3) -> bool {
+        if name != "scale" {
+            return false;
+        }
         self.scale = value.x;
-        name == "scale"
+        true
     }
 
     fn step(
@@ -494,4 +497,87 @@ fn the_sample_shows_the_controllers_desired_attitude_in_quadframes_frame() {
     assert!(shown.attitude_error.norm() > 0.1);
     state.rotation = expected;
     assert!(law.sample(&p, &state, &hold()).attitude_error.norm() < 1e-6);
+}
+
+/// An altitude-hold P-D law on the setpoint's z at 100 Hz, in legacy or
+/// force/torque mode, with no attitude command.
+#[derive(Debug, Clone, PartialEq)]
+struct Altitude {
+    force_torque: bool,
+}
+
+impl Firmware for Altitude {
+    const NAME: &'static str = "test-altitude";
+    const GAINS: &'static [Gain] = &[];
+
+    fn new() -> Self {
+        Altitude {
+            force_torque: false,
+        }
+    }
+
+    fn gain(&self, _: &str) -> Option<Vec3> {
+        None
+    }
+
+    fn set_gain(&mut self, _: &str, _: Vec3) -> bool {
+        false
+    }
+
+    fn step(
+        &mut self,
+        control: &mut Control,
+        setpoint: &Setpoint,
+        _: &Sensors,
+        state: &FwState,
+        tick: u32,
+    ) {
+        if !runs_at(100, tick) || setpoint.mode.z != super::super::AxisMode::Absolute {
+            return;
+        }
+        let error = setpoint.position.z - state.position.z;
+        // About 16 m/s^2 per m and 8 per m/s at quadframe's hover on the
+        // gym map: 3.64e-4 m/s^2 a PWM count, 1.34 N of thrust a newton of
+        // thrust_si.
+        *control = if self.force_torque {
+            Control::ForceTorque {
+                thrust_si: 0.284 + 0.322 * error - 0.161 * state.velocity.z,
+                torque: Vec3::zeros(),
+            }
+        } else {
+            legacy(
+                38_770.0 + 44_000.0 * error - 22_000.0 * state.velocity.z,
+                0,
+                0,
+                0,
+            )
+        };
+    }
+}
+
+#[test]
+fn an_altitude_law_through_the_loop_climbs_to_its_setpoint_in_either_mode() {
+    use crate::dynamics::Model;
+    use crate::integrator::Integrator;
+    let p = VehicleParams::default();
+    let model = Model::new(p);
+    let layout = RotorLayout::of(&p);
+    for force_torque in [false, true] {
+        let mut law = Crazyflie::new(Altitude { force_torque });
+        let mut state = State::at_rest();
+        state.position.z = -0.9;
+        let reference = hold();
+        for _ in 0..4000 {
+            let mixed = rotors(law.command(&p, &state, &reference));
+            let wrench = Wrench::from_rotors(&p, &layout, &mixed.rpm);
+            state = Integrator::Rkmk4.step(&model, &state, &wrench, 1e-3);
+        }
+        // Up is -z in NED, +z for the firmware: the law climbed 0.1 m.
+        assert!(
+            (state.position.z + 1.0).abs() < 2e-3,
+            "{force_torque}: {state:?}"
+        );
+        assert!(state.velocity.norm() < 1e-2, "{force_torque}: {state:?}");
+        assert_eq!(law.capped_ticks(), 0);
+    }
 }
