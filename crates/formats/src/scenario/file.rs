@@ -52,6 +52,8 @@ pub(super) struct Flight<'f> {
     pub(super) reference: Option<&'f Spanned<FileReference>>,
     /// The `[[vehicle]]` of a world (its own environment tables), if any.
     pub(super) own: Option<&'f FileVehicle>,
+    /// The vehicle's `spin` key, if it gives one.
+    pub(super) spin: Option<&'f Spanned<String>>,
 }
 
 /// What every vehicle of a run shares, as read (before the overrides).
@@ -297,6 +299,7 @@ impl<'a> Reader<'a> {
             controller: file.controller.as_ref(),
             reference: file.reference.as_ref(),
             own: None,
+            spin: params.and_then(|v| v.spin.as_ref()),
         };
         let open = (vehicle_params, initial, rotors);
         let spec = self.run_spec(file, &flight, open, &timing, overrides)?;
@@ -310,7 +313,7 @@ impl<'a> Reader<'a> {
         &self,
         file: &FileScenario,
         flight: &Flight<'_>,
-        (params, initial, rotors): (VehicleParams, State, RotorCommand),
+        (mut params, initial, rotors): (VehicleParams, State, RotorCommand),
         timing: &Timing,
         overrides: &Overrides,
     ) -> Result<RunSpec, ScenarioError> {
@@ -325,6 +328,9 @@ impl<'a> Reader<'a> {
             integrator_from,
             timing.duration,
         )?;
+        if let Some(closed) = &controller {
+            self.take_law_spin(flight, closed, &mut params)?;
+        }
         let mut spec = RunSpec {
             params,
             initial,
@@ -338,6 +344,37 @@ impl<'a> Reader<'a> {
         };
         spec.environment = self.environment(file, flight.own, &spec)?;
         Ok(spec)
+    }
+
+    /// A law with a mixer of its own (a Crazyflie firmware controller)
+    /// flies rotors that turn as it assumes: the vehicle takes that spin
+    /// unless its `spin` key says otherwise, which is refused (the law's
+    /// yaw loop would turn the vehicle the wrong way).
+    fn take_law_spin(
+        &self,
+        flight: &Flight<'_>,
+        closed: &crate::sim::control::ClosedLoop,
+        params: &mut VehicleParams,
+    ) -> Result<(), ScenarioError> {
+        let Some(needed) = closed.law.spin() else {
+            return Ok(());
+        };
+        if let Some(given) = flight.spin
+            && params.spin != needed
+        {
+            return Err(self.invalid(
+                Some(given.span()),
+                format!(
+                    "`vehicle.spin`: the {} controller mixes for rotors that turn as the Crazyflie's (spin = \"{}\"); with spin = \"{}\" its yaw commands would turn the vehicle the wrong way. Remove the key or set it to \"{}\"",
+                    closed.law.name(),
+                    needed.name(),
+                    params.spin.name(),
+                    needed.name()
+                ),
+            ));
+        }
+        params.spin = needed;
+        Ok(())
     }
 
     /// The whole run of one vehicle, blamed on its controller's rate where

@@ -194,6 +194,7 @@ impl Reader<'_> {
             controller: v.controller.as_ref(),
             reference: v.reference.as_ref(),
             own: Some(v),
+            spin: v.spin.as_ref(),
         };
         let run = r.run_spec(file, &flight, (params, initial, rotors), timing, overrides)?;
         r.check_whole(file, flight.controller, &run, overrides)?;

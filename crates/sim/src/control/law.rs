@@ -116,6 +116,11 @@ pub trait ControlLaw: std::fmt::Debug + Clone + PartialEq {
     /// `None`: any rate the run chooses, or continuous.
     const RATE: Option<u32> = None;
 
+    /// The senses the vehicle's rotors must turn in for the law's mixer,
+    /// where it has its own (a flight controller's power distribution);
+    /// `None`: the law mixes for any.
+    const SPIN: Option<crate::params::RotorSpin> = None;
+
     /// What gain or setting `name` accepts besides a finite value; `None`:
     /// any finite value.
     fn gain_bound(_name: &str) -> Option<GainBound> {
@@ -166,6 +171,15 @@ macro_rules! control_laws {
                 use $crate::control::law::ControlLaw;
                 match self {
                     $(Law::$variant(_) => <$law>::RATE,)+
+                }
+            }
+
+            /// The rotor spin the law's own mixer needs, if it has one
+            /// ([`ControlLaw::SPIN`](crate::control::law::ControlLaw::SPIN)).
+            pub fn spin(&self) -> Option<$crate::params::RotorSpin> {
+                use $crate::control::law::ControlLaw;
+                match self {
+                    $(Law::$variant(_) => <$law>::SPIN,)+
                 }
             }
 

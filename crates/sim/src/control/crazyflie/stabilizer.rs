@@ -50,7 +50,7 @@ use super::{Control, Firmware, FwState, MAIN_LOOP_HZ, Modes, Sensors, Setpoint, 
 use crate::control::Flat;
 use crate::control::law::{Actuation, ControlLaw, Gain, GainBound, LawSample};
 use crate::control::mixer::Mixed;
-use crate::params::VehicleParams;
+use crate::params::{RotorSpin, VehicleParams};
 use crate::rng::Xoshiro256pp;
 use crate::so3::{from_euler_zyx, to_euler_zyx, vee};
 use crate::state::State;
@@ -328,6 +328,7 @@ impl<F: Firmware> ControlLaw for Crazyflie<F> {
     const GAINS: &'static [Gain] = F::GAINS;
     const SETTINGS: &'static [Gain] = SETTINGS;
     const RATE: Option<u32> = Some(MAIN_LOOP_HZ);
+    const SPIN: Option<RotorSpin> = Some(RotorSpin::Crazyflie);
 
     fn gain_bound(name: &str) -> Option<GainBound> {
         setting_bound(name)

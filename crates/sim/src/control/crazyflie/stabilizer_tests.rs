@@ -328,6 +328,12 @@ fn roll_pitch_and_yaw_commands_turn_the_body_the_firmwares_way() {
     let p = VehicleParams::default();
     let state = State::at_rest();
     let quadframe = RotorLayout::of(&p).spin_signs;
+    let crazyflie = RotorLayout::of(&VehicleParams {
+        spin: crate::params::RotorSpin::Crazyflie,
+        ..p
+    })
+    .spin_signs;
+    assert_eq!(crazyflie, CRAZYFLIE_SPIN);
     let base = {
         let mut law = with(legacy(40_000.0, 0, 0, 0));
         rotors(law.command(&p, &state, &hold())).rpm
@@ -352,8 +358,10 @@ fn roll_pitch_and_yaw_commands_turn_the_body_the_firmwares_way() {
         let along = tau.dot(&axis);
         let across = (tau - axis * along).norm();
         assert!(along > 0.0 && across < 1e-9 * along, "{command:?}: {tau:?}");
-        // quadframe's own rotors spin the other way: the same speeds give
-        // the opposite yaw moment, and the same roll and pitch moments.
+        // A vehicle with the Crazyflie's spin senses is the firmware's;
+        // the report's rotors spin the other way: the same speeds give the
+        // opposite yaw moment, and the same roll and pitch moments.
+        assert_eq!(moment(&p, &rpm, crazyflie), tau);
         let own = moment(&p, &rpm, quadframe);
         let expected = if is_yaw { -along } else { along };
         assert!(
