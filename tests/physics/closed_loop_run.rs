@@ -93,7 +93,9 @@ fn the_command_in_force_is_the_law_at_the_last_update() {
     let closed_loop = spec.controller.clone().unwrap();
     let mixer = closed_loop.mixer(&spec.params).unwrap();
     let run = samples(&spec);
-    let Law::Geometric(gains) = &closed_loop.law;
+    let Law::Geometric(gains) = &closed_loop.law else {
+        panic!("a geometric law");
+    };
     let mut changed = 0;
     for s in &run {
         let at = &run[(s.index - s.index % 5) as usize];

@@ -156,6 +156,10 @@ macro_rules! control_laws {
 
         /// The law a closed loop flies: one variant per registered law.
         #[derive(Debug, Clone, PartialEq)]
+        // One law per flight, held by value so that a step reaches it
+        // without a pointer: its size (a firmware controller's filters and
+        // memory, under 2 kB) costs nothing per step.
+        #[allow(clippy::large_enum_variant)]
         pub enum Law {
             $($(#[$doc])* $variant($law),)+
         }
