@@ -8,7 +8,7 @@ use crate::output::plots::PlotReport;
 use crate::pipeline::{RunOptions, RunReport};
 use crate::scenario::Scenario;
 use crate::sim::cable::Cable;
-use crate::sim::control::{ControlRate, ControlStats};
+use crate::sim::control::{ControlRate, ControlStats, Law};
 
 /// The closing line: frames, wall time, frames per second, bytes written
 /// and where they went, and the peak memory.
@@ -154,7 +154,7 @@ pub(super) fn print_summary(scenario: &Scenario, report: &RunReport) {
             if !world.is_single() {
                 crate::note_inline!("{}: ", vehicle.name);
             }
-            print_control(control, closed.law.name(), closed.rate);
+            print_control(control, &closed.law, closed.rate);
         }
     }
     for flight in &report.flights {
@@ -195,12 +195,23 @@ fn count(n: usize, thing: &str) -> String {
 
 /// The controller's line: its law, its rate, its updates and how long
 /// each rotor was held at a speed limit.
-fn print_control(control: &ControlStats, law: &str, rate: ControlRate) {
+fn print_control(control: &ControlStats, law: &Law, rate: ControlRate) {
     let rate = match rate {
         ControlRate::Hz(hz) => format!("at {hz} Hz"),
         ControlRate::Continuous => "continuous".to_string(),
     };
-    crate::note_inline!("controller: {law} {rate}, {} updates; ", control.updates);
+    let loops = law.loops().map(|l| format!(" ({l})")).unwrap_or_default();
+    crate::note_inline!(
+        "controller: {} {rate}{loops}, {} updates; ",
+        law.name(),
+        control.updates
+    );
+    if let Some(capped) = control.capped_updates {
+        crate::note_inline!(
+            "power distribution capped on {}; ",
+            count(capped as usize, "tick")
+        );
+    }
     if control.saturated_updates.iter().all(|&n| n == 0) {
         crate::note!("no rotor reached a speed limit");
         return;

@@ -49,7 +49,7 @@ pub struct Scenario {
 }
 
 /// The built-in scenarios: name and the text of `scenarios/<name>.toml`.
-pub const BUILT_IN: [(&str, &str); 21] = [
+pub const BUILT_IN: [(&str, &str); 23] = [
     ("tumble", include_str!("../../../../scenarios/tumble.toml")),
     ("ascend", include_str!("../../../../scenarios/ascend.toml")),
     ("spin", include_str!("../../../../scenarios/spin.toml")),
@@ -100,6 +100,14 @@ pub const BUILT_IN: [(&str, &str); 21] = [
     (
         "relaxed-hover",
         include_str!("../../../../scenarios/relaxed-hover.toml"),
+    ),
+    (
+        "crazyflie-step",
+        include_str!("../../../../scenarios/crazyflie-step.toml"),
+    ),
+    (
+        "crazyflie-circle",
+        include_str!("../../../../scenarios/crazyflie-circle.toml"),
     ),
 ];
 

@@ -91,6 +91,9 @@ pub struct ControlStats {
     /// update periods but for the last); for a continuous law, each step's
     /// share of stages that saturated it times the step.
     pub saturated_time: [f64; 4],
+    /// Updates whose command the law's own mixer capped (a flight
+    /// controller's power distribution); `None` for a law the loop mixes.
+    pub capped_updates: Option<u64>,
 }
 
 /// Why a closed loop cannot fly a vehicle.

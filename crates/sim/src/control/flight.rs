@@ -336,6 +336,7 @@ impl Flight {
     pub(crate) fn stats(&self) -> ControlStats {
         let counters = &self.books.counters;
         let mut stats = counters.stats;
+        stats.capped_updates = self.lp.law.capped_updates();
         if let Timing::Sampled { .. } = self.timing {
             for i in 0..4 {
                 stats.saturated_time[i] = counters.saturated_steps[i] as f64 * self.step;

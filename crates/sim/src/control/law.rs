@@ -121,6 +121,10 @@ pub trait ControlLaw: std::fmt::Debug + Clone + PartialEq {
     /// `None`: the law mixes for any.
     const SPIN: Option<crate::params::RotorSpin> = None;
 
+    /// The law's inner loops and their rates, where it has several (a
+    /// flight controller's), for the run's summary.
+    const LOOPS: Option<&'static str> = None;
+
     /// What gain or setting `name` accepts besides a finite value; `None`:
     /// any finite value.
     fn gain_bound(_name: &str) -> Option<GainBound> {
@@ -147,6 +151,12 @@ pub trait ControlLaw: std::fmt::Debug + Clone + PartialEq {
     /// What the law shows at `state` for `reference`, without advancing
     /// any memory it has.
     fn sample(&self, params: &VehicleParams, state: &State, reference: &Flat) -> LawSample;
+
+    /// How many updates so far the law's own mixer had to cap (a flight
+    /// controller's power distribution); `None` for a law the loop mixes.
+    fn capped_updates(&self) -> Option<u64> {
+        None
+    }
 }
 
 /// Writes [`Law`], the enum of every law, and its dispatch, from one line
@@ -184,6 +194,24 @@ macro_rules! control_laws {
                 use $crate::control::law::ControlLaw;
                 match self {
                     $(Law::$variant(_) => <$law>::SPIN,)+
+                }
+            }
+
+            /// Its inner loops and their rates, where it has several
+            /// ([`ControlLaw::LOOPS`](crate::control::law::ControlLaw::LOOPS)).
+            pub fn loops(&self) -> Option<&'static str> {
+                use $crate::control::law::ControlLaw;
+                match self {
+                    $(Law::$variant(_) => <$law>::LOOPS,)+
+                }
+            }
+
+            /// Updates its own mixer capped so far, where it has one
+            /// ([`ControlLaw::capped_updates`](crate::control::law::ControlLaw::capped_updates)).
+            pub fn capped_updates(&self) -> Option<u64> {
+                use $crate::control::law::ControlLaw;
+                match self {
+                    $(Law::$variant(law) => law.capped_updates(),)+
                 }
             }
 

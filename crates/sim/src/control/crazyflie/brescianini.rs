@@ -317,6 +317,7 @@ impl Brescianini {
 
 impl Firmware for Brescianini {
     const NAME: &'static str = "crazyflie-brescianini";
+    const LOOPS: &'static str = "position and attitude at 100 Hz, rate at 1000 Hz";
     const GAINS: &'static [Gain] = GAINS;
 
     fn new() -> Self {

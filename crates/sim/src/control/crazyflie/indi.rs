@@ -554,6 +554,7 @@ fn counts(value: f32) -> i16 {
 
 impl Firmware for Indi {
     const NAME: &'static str = "crazyflie-indi";
+    const LOOPS: &'static str = "position and attitude at 500 Hz";
 
     const GAINS: &'static [Gain] = &[
         Gain {

@@ -170,6 +170,7 @@ const GAINS: &[Gain] = &[
 
 impl Firmware for Lee {
     const NAME: &'static str = "crazyflie-lee";
+    const LOOPS: &'static str = "position and attitude at 500 Hz";
     const GAINS: &'static [Gain] = GAINS;
 
     fn new() -> Self {

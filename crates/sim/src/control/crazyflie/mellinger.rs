@@ -349,6 +349,7 @@ impl Mellinger {
 
 impl Firmware for Mellinger {
     const NAME: &'static str = "crazyflie-mellinger";
+    const LOOPS: &'static str = "position and attitude at 500 Hz";
 
     /// The `ctrlMel` parameters, in the order the firmware lists them
     /// (`controller_mellinger.c:363-435`), named in snake case.

@@ -184,6 +184,9 @@ pub trait Firmware: std::fmt::Debug + Clone + PartialEq {
     /// Its `[controller] type`: `crazyflie-pid`, `crazyflie-mellinger`, ...
     const NAME: &'static str;
 
+    /// Its loops and the rates they run at, for the run's summary.
+    const LOOPS: &'static str;
+
     /// The gains a `[controller]` table may set.
     const GAINS: &'static [Gain];
 

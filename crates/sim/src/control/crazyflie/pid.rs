@@ -603,6 +603,7 @@ impl Pid {
 
 impl Firmware for Pid {
     const NAME: &'static str = "crazyflie-pid";
+    const LOOPS: &'static str = "position and velocity at 100 Hz, attitude and rate at 500 Hz";
 
     /// Every gain the firmware's parameters set (`PARAM_ADD`,
     /// `position_controller_pid.c:462-603`, `attitude_pid_controller.c:318-450`)

@@ -329,6 +329,7 @@ impl<F: Firmware> ControlLaw for Crazyflie<F> {
     const SETTINGS: &'static [Gain] = SETTINGS;
     const RATE: Option<u32> = Some(MAIN_LOOP_HZ);
     const SPIN: Option<RotorSpin> = Some(RotorSpin::Crazyflie);
+    const LOOPS: Option<&'static str> = Some(F::LOOPS);
 
     fn gain_bound(name: &str) -> Option<GainBound> {
         setting_bound(name)
@@ -392,6 +393,10 @@ impl<F: Firmware> ControlLaw for Crazyflie<F> {
 
     /// The position error, the attitude the controller last asked for
     /// (the current attitude where it keeps none) and the error to it.
+    fn capped_updates(&self) -> Option<u64> {
+        Some(self.capped_ticks)
+    }
+
     fn sample(&self, _params: &VehicleParams, state: &State, reference: &Flat) -> LawSample {
         let desired = self
             .firmware
