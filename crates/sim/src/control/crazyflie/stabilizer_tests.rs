@@ -20,6 +20,7 @@ struct Fixed {
 
 impl Firmware for Fixed {
     const NAME: &'static str = "test-fixed";
+    const LOOPS: &'static str = "a fixed command";
     const GAINS: &'static [Gain] = &[Gain::one("scale")];
 
     fn new() -> Self {
@@ -516,6 +517,7 @@ struct Altitude {
 
 impl Firmware for Altitude {
     const NAME: &'static str = "test-altitude";
+    const LOOPS: &'static str = "altitude at 1000 Hz";
     const GAINS: &'static [Gain] = &[];
 
     fn new() -> Self {
