@@ -338,3 +338,46 @@ fn a_still_labels_its_first_last_and_event_poses_only() {
     let labelled = content.poses.iter().filter(|p| p.label.is_some()).count();
     assert!(labelled >= 3, "{labelled}");
 }
+
+#[test]
+fn a_drone_flown_by_a_firmware_controller_is_drawn_with_the_firmware_s_motor_numbers() {
+    let (stage, content) = frame("crazyflie-step", 0.5, &RenderOptions::default());
+    let g = build(&stage, &content);
+    let camera = stage.camera_for(&content);
+    let pose = &*stage.drawn_pose(&content.poses[0]);
+    // quadframe's rotors 1 to 4 (front-right, front-left, rear-left,
+    // rear-right) are the firmware's M1, M4, M3, M2; each number sits just
+    // beyond its rotor, on the side away from the body, unless it would
+    // overlap a label written before it (here M3 meets the body axis b3).
+    let mut shown = 0;
+    for (name, rotor) in [("M1", 0), ("M4", 1), ("M3", 2), ("M2", 3)] {
+        let written: Vec<_> = g.labels.iter().filter(|l| l.text == name).collect();
+        assert!(written.len() <= 1, "{name}: {:?}", g.labels);
+        if written.is_empty() {
+            continue;
+        }
+        shown += 1;
+        let hub = stage.rotors.positions[rotor] * stage.drone_scale;
+        let beyond = pose.position + pose.rotation * (hub * 1.6);
+        let (x, y, _) = camera.project(beyond);
+        let (cx, cy, _) = camera.project(pose.position);
+        let (ax, ay) = written[0].anchor;
+        assert!((ax - x).hypot(ay - y) < 1.0, "{name} at {ax:.0},{ay:.0}");
+        let r = &written[0].rect;
+        let (lx, ly) = (0.5 * (r[0] + r[2]), 0.5 * (r[1] + r[3]));
+        assert!(
+            (lx - cx).hypot(ly - cy) > (x - cx).hypot(y - cy),
+            "{name} inward"
+        );
+    }
+    assert!(shown >= 3, "{:?}", g.labels);
+    // The report's vehicle numbers its rotors 1 to 4 and writes none.
+    let (stage, content) = frame("hold", 0.5, &RenderOptions::default());
+    let g = build(&stage, &content);
+    assert!(stage.motor_names.is_none());
+    assert!(
+        !g.labels.iter().any(|l| l.text.starts_with('M')),
+        "{:?}",
+        g.labels
+    );
+}

@@ -237,6 +237,19 @@ impl Builder<'_> {
         }
     }
 
+    /// Write the vehicle's motor numbers (where it has its own, as
+    /// [`super::Stage::motor_names`]) just beyond each rotor's rim of
+    /// `pose`, where they overlap no label already written.
+    pub(super) fn motor_labels(&mut self, pose: &PoseMark) {
+        let s = self.stage;
+        let Some(names) = s.motor_names else { return };
+        let colour = linear(s.palette.text, 1.0);
+        for (p, name) in s.rotors.positions.iter().zip(names) {
+            let beyond = s.body_point(pose, p * 1.6);
+            self.label(beyond, pose.position, name, colour, true);
+        }
+    }
+
     pub(super) fn drone(&mut self, pose: &PoseMark) {
         let s = self.stage;
         let arm = s.rotors.positions[0].norm();

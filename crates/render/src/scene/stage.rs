@@ -10,7 +10,7 @@ use super::{PoseMark, SceneContent};
 use crate::RenderOptions;
 use crate::camera::{Bounds, Camera, CameraMode, View};
 use crate::print::PrintWidth;
-use crate::sim::{RotorLayout, VehicleParams};
+use crate::sim::{RotorLayout, RotorSpin, VehicleParams};
 
 /// Most grid lines drawn across each of the grid's two axes. The spacing
 /// is chosen from the extent so that a run draws about 20; this bounds
@@ -32,6 +32,10 @@ pub struct Stage {
     pub fit_spheres: Vec<(Vector3<f64>, f64)>,
     /// Rotor positions and spin senses of the vehicle, true size.
     pub rotors: RotorLayout,
+    /// The names written beside rotors 1 to 4, where the vehicle numbers
+    /// its motors its own way: a Crazyflie-spun vehicle (a firmware
+    /// controller's) has the firmware's M1 to M4.
+    pub motor_names: Option<[&'static str; 4]>,
     /// Drawn size over true size of the drone (the vehicle is drawn larger
     /// than life so that its attitude reads at any trajectory size).
     pub drone_scale: f64,
@@ -227,6 +231,12 @@ impl Stage {
             scene,
             fit_spheres,
             rotors: RotorLayout::of(params),
+            motor_names: match params.spin {
+                RotorSpin::Report => None,
+                // quadframe's rotors 1 to 4 (front-right, front-left,
+                // rear-left, rear-right) are the firmware's M1, M4, M3, M2.
+                RotorSpin::Crazyflie => Some(["M1", "M4", "M3", "M2"]),
+            },
             drone_scale,
             inertial_axis_length,
             body_axis_length,
