@@ -350,7 +350,7 @@ pub fn build(stage: &Stage, content: &SceneContent, atlas: &GlyphAtlas) -> Scene
     b.physics(content);
     // A frame's pose, or a still's last: one set of motor numbers, before
     // the poses' labels, which find places clear of them.
-    if let Some(last) = content.poses.iter().take(MAX_POSES).last() {
+    if let Some(last) = content.poses[..content.poses.len().min(MAX_POSES)].last() {
         b.motor_labels(&stage.drawn_pose(last));
     }
     b.pose_labels(content);
