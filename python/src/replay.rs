@@ -13,9 +13,9 @@ use quadframe_core::replay::{
     self as reader, AngleUnit, Attitudes, Frame, Mapping, Preset, QuaternionOrder, ReplayError,
     Source,
 };
+use quadframe_core::replay::{Extras, Recording};
 use quadframe_core::scenario::{Origin, Scenario, ScenarioError, limits};
 use quadframe_core::sim::Wrench;
-use quadframe_core::sim::world::{Extras, Recording};
 
 use crate::arrays::{MAX_BYTES, read_f64s};
 use crate::{errors, scenario, simulate};

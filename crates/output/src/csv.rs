@@ -10,9 +10,9 @@ use std::path::Path;
 use std::sync::Arc;
 
 use super::{AtomicFile, OutputError};
+use crate::replay::{RecordedGroups, Recording};
 use crate::scenario::Scenario;
 use crate::sim::environment::{Environment, EnvironmentSample};
-use crate::sim::world::{RecordedGroups, Recording};
 use crate::sim::{Sample, WorldSample, WorldSpec};
 
 /// Column names of a single drone's file, in order: time, inertial

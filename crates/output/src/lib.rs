@@ -189,5 +189,5 @@ pub fn human_bytes(bytes: f64) -> String {
 }
 
 use quadframe_base::{assets, palette, print, stop};
-use quadframe_formats::scenario;
+use quadframe_formats::{replay, scenario};
 use quadframe_sim as sim;

@@ -223,5 +223,5 @@ impl RenderError {
 }
 
 use quadframe_base::{assets, palette, print};
-use quadframe_formats::scenario;
+use quadframe_formats::{replay, scenario};
 use quadframe_sim as sim;

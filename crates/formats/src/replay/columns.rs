@@ -1,10 +1,10 @@
 //! Which columns of a recorded CSV's header the reader takes: quadframe's
 //! own, or those a mapping (a preset's, or the user's) names.
 
+use super::RecordedGroups;
 use super::mapping::{AttitudeColumns, Frame, Mapping, TimeUnit};
 use super::reader::{Attitude, Columns, OwnExtras, Reader};
 use super::{OWN_COLUMNS, OWN_ENVIRONMENT_GROUPS, OWN_STATE_COLUMNS, ReplayError, Source};
-use crate::sim::world::RecordedGroups;
 
 impl Reader<'_> {
     /// The index of column `name`: the exact name, else the one name that

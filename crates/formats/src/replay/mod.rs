@@ -7,12 +7,14 @@
 //! Files: `mapping.rs` (which columns mean what; the presets; the TOML
 //! mapping file), `convert.rs` (one pose into NED/FRD, exactly; the
 //! attitude forms, checked), `columns.rs` (which columns of the header
-//! are read), `reader.rs` (the CSV, row by row).
+//! are read), `reader.rs` (the CSV, row by row), `recording.rs` (the
+//! poses read, and the motion between them).
 
 mod columns;
 mod convert;
 mod mapping;
 mod reader;
+mod recording;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -28,9 +30,12 @@ pub use mapping::{
     TimeUnit,
 };
 pub use reader::read_csv;
+pub use recording::{
+    Extras, RECORDING_ROTATION_TOLERANCE, RecordedEnvironment, RecordedGroups, Recording,
+    RecordingError,
+};
 
 use crate::scenario::{Origin, Scenario, ScenarioError, limits};
-use crate::sim::world::Recording;
 
 /// Largest CSV read, bytes.
 pub const MAX_CSV_BYTES: u64 = 1 << 30;

@@ -10,6 +10,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::convert::{self, MAX_POSITION};
 use super::mapping::{AngleUnit, Frame, QuaternionOrder, TimeUnit};
+use super::{Extras, RecordedEnvironment, RecordedGroups, Recording, RecordingError};
 use super::{
     MAX_COLUMNS, MAX_CSV_BYTES, MAX_DURATION, MAX_FIELD, MAX_ROWS, ReplayError, Replayed, Source,
     gaps,
@@ -17,7 +18,6 @@ use super::{
 use crate::scenario::Origin;
 use crate::sim::Wrench;
 use crate::sim::environment::EnvironmentSample;
-use crate::sim::world::{Extras, RecordedEnvironment, RecordedGroups, Recording};
 
 /// The attitude's columns, by index.
 pub(super) enum Attitude {
@@ -325,7 +325,7 @@ pub fn read_csv(path: &Path, source: &Source) -> Result<Replayed, ReplayError> {
     }
     let (gaps, median) = gaps(&times, |k| lines[k]);
     let rows = times.len();
-    let invalid = |e: crate::sim::world::RecordingError| reader.invalid(None, e.to_string());
+    let invalid = |e: RecordingError| reader.invalid(None, e.to_string());
     let mut recording = Recording::new(times, positions, rotations, extras).map_err(invalid)?;
     if let Some(references) = references {
         recording = recording.with_references(references).map_err(invalid)?;

@@ -28,9 +28,9 @@ use std::path::Path;
 
 pub use error::{LimitError, Num, Origin, ScenarioError};
 
+use crate::replay::Recording;
 use crate::sim::Integrator;
 use crate::sim::run::RunSpec;
-use crate::sim::world::Recording;
 use crate::sim::{WorldSimulation, WorldSpec};
 
 /// A checked scenario, ready to run.

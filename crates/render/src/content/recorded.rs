@@ -6,8 +6,8 @@ use std::sync::Arc;
 
 use super::{REFERENCE_POINTS, world_references};
 use crate::TracePoint;
+use crate::replay::Recording;
 use crate::scenario::Scenario;
-use crate::sim::world::Recording;
 
 /// Each vehicle's reference path: the recorded one for a replay that
 /// records a reference, else the controllers' ([`world_references`]).

@@ -20,16 +20,14 @@
 //! `solve.rs` (their small dense solve),
 //! `impulse.rs` (the joint slack-to-taut impulse), `members.rs` (finding
 //! the rigs, the checks a scenario reader makes), `energy.rs` (the world's
-//! energy and momenta), `recording.rs` (a recorded motion that a world
-//! replays in place of stepping its vehicle), `watch.rs` (what
-//! a world tells of every step between two samples, for the plots).
+//! energy and momenta), `watch.rs` (what a world tells of every step
+//! between two samples, for the plots).
 
 mod accel;
 mod drive;
 pub mod energy;
 mod impulse;
 mod members;
-mod recording;
 mod rig;
 mod rig_step;
 mod run;
@@ -40,11 +38,7 @@ mod watch;
 use nalgebra::Vector3;
 
 pub use members::{MAX_RIG_GRID_HZ, RigError, RigMembers};
-pub use recording::{
-    Extras, RECORDING_ROTATION_TOLERANCE, RecordedEnvironment, RecordedGroups, Recording,
-    RecordingError,
-};
-pub use run::{WorldSimulation, WorldStats};
+pub use run::{Prescribed, WorldSimulation, WorldStats};
 pub use watch::{CableStep, StepWatch};
 
 use super::cable::Cable;

@@ -6,7 +6,6 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::recording::Recording;
 use super::rig::Rig;
 use super::watch::{FirstVehicle, StepWatch};
 use super::{CableSample, LoadSample, WorldSample, WorldSpec};
@@ -95,10 +94,18 @@ pub struct WorldSimulation {
     replay: Option<Replay>,
 }
 
-/// A recording being replayed: where it is, and its figures.
+/// A motion given in advance, which a world yields in place of stepping
+/// a vehicle (a replay): the sample at each output time.
+pub trait Prescribed: std::fmt::Debug + Send + Sync {
+    /// Sample `index` at time `t`, s; `cursor` is the motion's own place,
+    /// kept between calls (start it at 0, ask in increasing time).
+    fn sample(&self, index: u64, t: f64, cursor: &mut usize) -> Sample;
+}
+
+/// A prescribed motion being replayed: where it is, and its figures.
 #[derive(Debug, Clone)]
 struct Replay {
-    recording: Arc<Recording>,
+    motion: Arc<dyn Prescribed>,
     cursor: usize,
     stop: Option<&'static AtomicBool>,
     stats: RunStats,
@@ -151,11 +158,11 @@ impl WorldSimulation {
         }
     }
 
-    /// A run of a one-vehicle world that yields `recording` (at the
-    /// world's output times `k / fps`, `k` up to its sample count) in place
-    /// of stepping the vehicle: no integration step is taken, and the
-    /// stats count none.
-    pub fn replay(spec: &WorldSpec, recording: Arc<Recording>) -> Self {
+    /// A run of a one-vehicle world that yields `motion` (at the world's
+    /// output times `k / fps`, `k` up to its sample count) in place of
+    /// stepping the vehicle: no integration step is taken, and the stats
+    /// count none.
+    pub fn replay(spec: &WorldSpec, motion: Arc<dyn Prescribed>) -> Self {
         let mut world = WorldSimulation::new(&WorldSpec {
             vehicles: spec.vehicles[..1].to_vec(),
             loads: Vec::new(),
@@ -164,7 +171,7 @@ impl WorldSimulation {
         });
         world.solos.clear();
         world.replay = Some(Replay {
-            recording,
+            motion,
             cursor: 0,
             stop: None,
             stats: RunStats::default(),
@@ -325,7 +332,7 @@ impl WorldSimulation {
             }
             let k = self.next_index;
             let t = k as f64 / self.fps;
-            let sample = replay.recording.sample(k, t, &mut replay.cursor);
+            let sample = replay.motion.sample(k, t, &mut replay.cursor);
             let stats = &mut replay.stats;
             stats.simulated_time = t;
             stats.max_orthogonality_error = stats

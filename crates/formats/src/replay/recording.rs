@@ -1,8 +1,8 @@
 //! A recorded motion: poses at known times, from a file or from
-//! arrays, that a [`super::WorldSimulation`] yields in place of stepping a
-//! vehicle. Poses are given in quadframe's convention (inertial NED, body
-//! FRD, `R` body to inertial); the reader (`crate::replay`) converts other
-//! conventions before they get here.
+//! arrays, that a world yields in place of stepping a vehicle (a
+//! [`Prescribed`] motion). Poses are given in quadframe's convention
+//! (inertial NED, body FRD, `R` body to inertial); the reader converts
+//! other conventions before they get here.
 //!
 //! At an output time `t = k / fps` the recording gives the pose at `t`:
 //! exactly the recorded one where `t` is a recorded time, else linear in
@@ -15,9 +15,10 @@
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
-use crate::dynamics::Wrench;
-use crate::environment::EnvironmentSample;
-use crate::state::{Sample, State};
+use crate::sim::dynamics::Wrench;
+use crate::sim::environment::EnvironmentSample;
+use crate::sim::state::{Sample, State};
+use crate::sim::world::Prescribed;
 
 /// What a quadframe CSV records beyond the pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -316,11 +317,13 @@ impl Recording {
     pub fn first_state(&self) -> State {
         self.sample(0, 0.0, &mut 0).state
     }
+}
 
+impl Prescribed for Recording {
     /// Sample `index` at time `t` (clamped to the recording), searching
     /// forward from `cursor` (the index of the pose at or before the last
     /// time asked; start it at 0, ask in increasing time).
-    pub fn sample(&self, index: u64, t: f64, cursor: &mut usize) -> Sample {
+    fn sample(&self, index: u64, t: f64, cursor: &mut usize) -> Sample {
         let Place { i, exact, u } = self.locate(t, cursor);
         let h = self.times[i + 1] - self.times[i];
         // The interval's own motion: the chord and the slerp's rotation.
