@@ -28,7 +28,7 @@
 //! face:     cli main | python
 //! run:      sweep still pipeline error progress
 //! pictures: render | output
-//! formats:  scenario replay
+//! formats:  scenario replay recording
 //! physics:  sim
 //! base:     assets diag palette print stop
 //! ```

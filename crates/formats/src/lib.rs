@@ -1,6 +1,8 @@
 //! quadframe's formats layer: scenario files ([`scenario`]) and recorded
-//! trajectories ([`replay`]), read into the physics layer's specs.
+//! trajectories ([`replay`]), read into the physics layer's specs; a
+//! recording ([`recording`]), which a scenario holds and a replay reads.
 
+pub mod recording;
 pub mod replay;
 pub mod scenario;
 

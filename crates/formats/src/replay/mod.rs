@@ -7,20 +7,23 @@
 //! Files: `mapping.rs` (which columns mean what; the presets; the TOML
 //! mapping file), `convert.rs` (one pose into NED/FRD, exactly; the
 //! attitude forms, checked), `columns.rs` (which columns of the header
-//! are read), `reader.rs` (the CSV, row by row), `recording.rs` (the
-//! poses read, and the motion between them).
+//! are read), `reader.rs` (the CSV, row by row). The poses read, and the
+//! motion between them, are a [`Recording`] (`crate::recording`).
 
 mod columns;
 mod convert;
 mod mapping;
 mod reader;
-mod recording;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 
+pub use crate::recording::{
+    Extras, RECORDING_ROTATION_TOLERANCE, RecordedEnvironment, RecordedGroups, Recording,
+    RecordingError,
+};
 pub use convert::{
     EXACT_ROTATION, MATRIX_TOLERANCE, MAX_EULER_DEG, MAX_POSITION, QUATERNION_TOLERANCE, euler_zyx,
     position_to_ned, rotation_to_ned,
@@ -30,10 +33,6 @@ pub use mapping::{
     TimeUnit,
 };
 pub use reader::read_csv;
-pub use recording::{
-    Extras, RECORDING_ROTATION_TOLERANCE, RecordedEnvironment, RecordedGroups, Recording,
-    RecordingError,
-};
 
 use crate::scenario::{Origin, Scenario, ScenarioError, limits};
 

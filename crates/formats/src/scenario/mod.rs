@@ -28,7 +28,7 @@ use std::path::Path;
 
 pub use error::{LimitError, Num, Origin, ScenarioError};
 
-use crate::replay::Recording;
+use crate::recording::Recording;
 use crate::sim::Integrator;
 use crate::sim::run::RunSpec;
 use crate::sim::{WorldSimulation, WorldSpec};
