@@ -10,9 +10,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use quadframe::pipeline::{
-    FrameSelection, Outputs, RunOptions, RunReport, frame_content, run, trajectory_bounds,
-};
+use quadframe::pipeline::{FrameSelection, Outputs, RunOptions, RunReport, run, trajectory_bounds};
+use quadframe::render::content::frame_content;
 use quadframe::render::{RenderOptions, Renderer, Stage, Trace, TracePoint};
 use quadframe::scenario::Scenario;
 use quadframe::sim::WorldSimulation;

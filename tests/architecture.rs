@@ -415,28 +415,30 @@ fn trees(root: &Path, layers: &Layers) -> Vec<(String, Option<String>)> {
     found
 }
 
-/// Every source file of the tree at `root` (`src/`, `crates/*/src/`,
-/// `python/src/`) with its node, and the files in no node.
-fn sources(root: &Path, layers: &Layers) -> (Vec<Source>, Vec<String>) {
+/// Every source file of `trees` (`src/`, `crates/*/src/`, `python/src/`
+/// at `root`) with its node, and the files in no node.
+fn sources(
+    root: &Path,
+    layers: &Layers,
+    trees: &[(String, Option<String>)],
+) -> (Vec<Source>, Vec<String>) {
     let python_prefix = std::fs::read_to_string(root.join("python/Cargo.toml"))
         .ok()
         .and_then(|m| python_library_name(&m))
         .map(|name| format!("{name}::"));
     // The layer crates of several modules, as `quadframe_formats::`.
-    let mut crate_prefixes: Vec<String> = vec!["crate::".to_string()];
+    let crate_prefixes: Vec<String> = std::iter::once("crate::".to_string())
+        .chain(
+            trees
+                .iter()
+                .filter(|(_, whole)| whole.is_none())
+                .filter_map(|(tree, _)| tree.strip_prefix("crates/")?.strip_suffix("/src"))
+                .map(|name| format!("quadframe_{name}::")),
+        )
+        .collect();
     let mut found = Vec::new();
     let mut unplaced = Vec::new();
-    let trees = trees(root, layers);
-    for (tree, whole) in &trees {
-        if let Some(name) = tree
-            .strip_prefix("crates/")
-            .and_then(|t| t.strip_suffix("/src"))
-            && whole.is_none()
-        {
-            crate_prefixes.push(format!("quadframe_{name}::"));
-        }
-    }
-    for (tree, whole) in &trees {
+    for (tree, whole) in trees {
         let dir = root.join(tree);
         let mut files = Vec::new();
         rust_files(&dir, &mut files);
@@ -489,17 +491,18 @@ fn check(root: &Path) -> Vec<String> {
         Ok(l) => l,
         Err(e) => return vec![format!("src/lib.rs: {e}")],
     };
-    let (sources, unplaced) = sources(root, &layers);
+    let trees = trees(root, &layers);
+    let (sources, unplaced) = sources(root, &layers, &trees);
     let mut found: Vec<String> = unplaced
         .iter()
         .map(|f| format!("{f}: in no layer: add its module to the `# Layers` table in src/lib.rs"))
         .collect();
     // The modules each crate of several declares.
-    for (tree, whole) in trees(root, &layers) {
+    for (tree, whole) in &trees {
         if whole.is_some() {
             continue;
         }
-        let Ok(lib) = std::fs::read_to_string(root.join(&tree).join("lib.rs")) else {
+        let Ok(lib) = std::fs::read_to_string(root.join(tree).join("lib.rs")) else {
             continue;
         };
         for line in lib.lines() {
@@ -533,7 +536,7 @@ fn every_module_imports_only_from_the_layers_below_it_and_in_no_circle() {
     let root = root();
     let lib = std::fs::read_to_string(root.join("src/lib.rs")).unwrap();
     let layers = Layers::from_doc(&lib).unwrap();
-    let (sources, _) = sources(&root, &layers);
+    let (sources, _) = sources(&root, &layers, &trees(&root, &layers));
     assert!(
         sources.iter().filter(|s| s.node == "python").count() >= 5,
         "python/src/ was not read"

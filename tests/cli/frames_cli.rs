@@ -348,8 +348,8 @@ fn frames_onto_a_regular_file_say_it_is_not_a_folder() {
 
 #[test]
 fn circle_frames_show_the_drone_over_its_dashed_reference() {
-    use quadframe::pipeline::reference_path;
     use quadframe::render::RenderOptions;
+    use quadframe::render::content::reference_path;
     common::require_adapter();
     let dir = tempfile::tempdir().unwrap();
     let frames = dir.path().join("out");

@@ -90,8 +90,8 @@ fn replaying_a_worlds_csv_is_refused_naming_what_replay_reads() {
 fn a_replayed_closed_loop_run_draws_its_recorded_reference_path() {
     // A closed-loop run's replay drew no reference (the
     // path came only from a controller, which a replay has none of).
-    use quadframe::pipeline::{frame_content, scenario_references};
     use quadframe::render::Trace;
+    use quadframe::render::content::{frame_content, scenario_references};
     use quadframe::replay::{self, Source};
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

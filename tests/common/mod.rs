@@ -8,7 +8,8 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
 use nalgebra::Vector3;
-use quadframe::pipeline::{frame_content, frame_stage, push_world, world_traces};
+use quadframe::pipeline::frame_stage;
+use quadframe::render::content::{frame_content, push_world, world_traces};
 use quadframe::render::scene::{self, SceneGeometry};
 use quadframe::render::text::GlyphAtlas;
 use quadframe::render::{Frame, RenderError, RenderOptions, Renderer, SceneContent, Stage, Trace};
@@ -146,12 +147,13 @@ pub fn scenario_frames(
     let mut stage = Stage::new(bounds, &scenario.spec().params, renderer.options());
     // A world's legend, tension scale and drone size (a single drone's
     // stage is left as it is).
-    quadframe::pipeline::dress_stage(&mut stage, &scenario, tension);
-    let mut traces = quadframe::pipeline::world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
+    quadframe::render::content::dress_stage(&mut stage, &scenario, tension);
+    let mut traces =
+        quadframe::render::content::world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
     let mut out = Vec::new();
     for sample in WorldSimulation::new(&scenario.world) {
         let sample = sample.unwrap();
-        quadframe::pipeline::push_world(&mut traces, &sample);
+        quadframe::render::content::push_world(&mut traces, &sample);
         if indices.contains(&sample.index) {
             let content = frame_content(&scenario, &sample, &traces);
             let mut frame = render_one(renderer, &stage, &content);

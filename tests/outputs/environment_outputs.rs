@@ -11,9 +11,8 @@ use std::path::Path;
 use nalgebra::Vector3;
 use quadframe::output::csv::{COLUMNS, EnvironmentColumns};
 use quadframe::output::plots::{ENVIRONMENT_FIGURES, PlotSize};
-use quadframe::pipeline::{
-    FrameSelection, Outputs, RunOptions, dress_stage, frame_content, run, world_extent,
-};
+use quadframe::pipeline::{FrameSelection, Outputs, RunOptions, run, world_extent};
+use quadframe::render::content::{dress_stage, frame_content};
 use quadframe::render::{Frame, RenderOptions, SceneContent, Stage, Trace, View};
 use quadframe::scenario::Scenario;
 use quadframe::sim::environment::{
@@ -67,7 +66,7 @@ fn first_frame(
         sample.vehicles[0].environment = record;
     }
     let mut trace = Trace::new(16);
-    quadframe::pipeline::push_world(std::slice::from_mut(&mut trace), &sample);
+    quadframe::render::content::push_world(std::slice::from_mut(&mut trace), &sample);
     let content = frame_content(scenario, &sample, &trace);
     let frame = common::render_one(&mut renderer, &stage, &content);
     (frame, stage, content)

@@ -197,7 +197,8 @@ fn the_drawn_drone_is_within_a_quarter_of_the_lengths_round_it() {
     for name in names() {
         let scenario = Scenario::load(name).unwrap();
         let (stage, _) = frame(name, 0.5, &RenderOptions::default());
-        let lengths = quadframe::pipeline::surrounding_lengths(&scenario.world, &stage.trajectory);
+        let lengths =
+            quadframe::render::content::surrounding_lengths(&scenario.world, &stage.trajectory);
         let least = lengths
             .iter()
             .copied()
@@ -207,7 +208,7 @@ fn the_drawn_drone_is_within_a_quarter_of_the_lengths_round_it() {
         // the ground (its path's radius is the first drone's alone).
         let (still_stage, _) = still(name);
         let start = quadframe::render::Bounds::point(scenario.spec().initial.position);
-        let around = quadframe::pipeline::surrounding_lengths(&scenario.world, &start)
+        let around = quadframe::render::content::surrounding_lengths(&scenario.world, &start)
             .into_iter()
             .filter(|l| l.is_finite() && *l > 0.0)
             .fold(f64::INFINITY, f64::min);

@@ -8,7 +8,8 @@ use crate::common;
 use std::f64::consts::{PI, TAU};
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
-use quadframe::pipeline::{REFERENCE_POINTS, reference_path, trajectory_bounds};
+use quadframe::pipeline::trajectory_bounds;
+use quadframe::render::content::{REFERENCE_POINTS, reference_path};
 use quadframe::render::{
     Bounds, Frame, PoseMark, RenderOptions, SceneContent, Stage, TracePoint, View,
 };
@@ -331,7 +332,7 @@ fn closed_loop_frames_carry_the_reference_the_desired_frame_and_the_rotor_limits
         });
         let control = sample.first().control.expect("a controller flies the run");
         let content =
-            quadframe::pipeline::frame_content_with(&scenario, &sample, &trace, &reference);
+            quadframe::render::content::frame_content_with(&scenario, &sample, &trace, &reference);
         let pose = &content.poses[0];
         assert_eq!(pose.desired_rotation, Some(control.desired_rotation));
         assert_eq!(pose.saturated, control.saturated);

@@ -7,7 +7,8 @@ use crate::common;
 use common::{built_in_frame as frame, scene_geometry as build};
 
 use nalgebra::{Matrix3, Vector3};
-use quadframe::pipeline::{frame_content, frame_stage, push_world, world_traces};
+use quadframe::pipeline::frame_stage;
+use quadframe::render::content::{frame_content, push_world, world_traces};
 use quadframe::render::scene::{self, SceneGeometry, srgb_to_linear};
 use quadframe::render::{LoadMark, PoseMark, RenderOptions, SceneContent, Stage, Trace};
 use quadframe::scenario::Scenario;

@@ -15,7 +15,9 @@ use common::{hover_drones as drones, inside, near, wide as options};
 use std::sync::Arc;
 
 use nalgebra::Vector3;
-use quadframe::pipeline::{WorldTraces, dress_stage, frame_content_with, push_world, world_traces};
+use quadframe::render::content::{
+    WorldTraces, dress_stage, frame_content_with, push_world, world_traces,
+};
 use quadframe::render::scene::palette::mix;
 use quadframe::render::scene::{build, catenary, srgb_to_linear};
 use quadframe::render::{Bounds, Frame, RenderOptions, SceneContent, Stage, Trace};
@@ -377,7 +379,7 @@ fn every_drone_of_a_world_has_its_reference_drawn() {
         };
         vehicle.controller = Some(ClosedLoop::with_defaults(&vehicle.params, setpoint));
     }
-    let references = quadframe::pipeline::world_references(&scenario.world);
+    let references = quadframe::render::content::world_references(&scenario.world);
     let (sample, traces) = flown(&scenario);
     let content = frame_content_with(&scenario, &sample, &traces, &references);
     assert!(Arc::ptr_eq(&content.reference, &references[0]));

@@ -11,8 +11,9 @@ use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 use crate::output::png::{Channels, Speed, write_png};
-use crate::pipeline::{
-    BodyTraces, Sink, WorldTraces, cable_marks, drive, ground_height, most_tension, push_world,
+use crate::pipeline::{Sink, drive};
+use crate::render::content::{
+    BodyTraces, WorldTraces, cable_marks, ground_height, most_tension, push_world,
     scenario_references, surrounding_lengths, tension_scale, world_traces,
 };
 pub use crate::render::still::{DEFAULT_COUNT, DRONE_ALPHA, MAX_COUNT, Spread, Still};
@@ -150,7 +151,7 @@ impl Sink for Poses<'_> {
                 desired_rotation: vehicle.control.map(|c| c.desired_rotation),
                 saturated: vehicle.control.map_or([false; 4], |c| c.saturated),
                 angular_velocity: vehicle.control.is_none().then_some(vehicle.state.body_rate),
-                thrust: Some(crate::pipeline::rotor_thrust(
+                thrust: Some(crate::render::content::rotor_thrust(
                     &world_spec.params(i),
                     vehicle,
                 )),

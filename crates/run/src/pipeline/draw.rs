@@ -6,13 +6,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 
 use super::flight::FlightWatch;
-use super::{FrameSelection, RunOptions, frame_content_with, with_size};
+use super::{FrameSelection, RunOptions, with_size};
 use crate::error::Error;
 use crate::output::frames::{FrameWriter, WriteStats};
 use crate::output::manifest::{AdapterInfo, Manifest, WorldManifest};
 use crate::output::video::VideoSink;
 use crate::progress::Progress;
-use crate::render::content::{push_world, world_traces};
+use crate::render::content::{frame_content_with, push_world, scenario_references, world_traces};
 use crate::render::{Frame, RenderOptions, RenderTimings, Renderer, Stage, Trace};
 use crate::scenario::Scenario;
 use crate::sim::WorldSample;
@@ -46,7 +46,7 @@ pub(super) fn draw(
     // One trace per body: the vehicles, then the loads.
     let mut traces = world_traces(&scenario.world, Trace::DEFAULT_CAPACITY);
     // Fixed for the run: computed once, shared by every frame.
-    let references = super::scenario_references(scenario);
+    let references = scenario_references(scenario);
     let mut interrupted = false;
     let mut watch = FlightWatch::default();
     // Times of the frames in flight in the renderer's read-back ring.
@@ -202,7 +202,7 @@ fn caption_content(scenario: &Scenario) -> crate::render::SceneContent {
         t: 0.0,
         position: spec.initial.position,
     };
-    let references = super::scenario_references(scenario);
+    let references = scenario_references(scenario);
     crate::render::SceneContent {
         poses: vec![PoseMark {
             desired_rotation: spec.controller.is_some().then(nalgebra::Matrix3::identity),

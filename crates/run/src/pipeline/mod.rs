@@ -28,13 +28,6 @@ use std::sync::atomic::AtomicBool;
 use std::sync::mpsc::{SyncSender, sync_channel};
 use std::time::Instant;
 
-pub use crate::render::content::{
-    BodyTraces, PushWorld, REFERENCE_POINTS, References, WorldTraces, cable_marks, cable_points,
-    dress_stage, environment_legend, frame_content, frame_content_with, ground_height,
-    most_tension, push_world, reference_path, rotor_thrust, surrounding_lengths, tension_scale,
-    world_references, world_traces,
-};
-pub use crate::render::content::{recorded_path, scenario_references};
 pub use capture::{Captured, capture};
 pub use drive::{End, Sink, drive};
 pub use options::{
@@ -48,6 +41,7 @@ use crate::output::csv::CsvWriter;
 use crate::output::frames::FrameWriter;
 use crate::output::plots::{SeriesSetup, TimeSeries};
 use crate::output::video::VideoSink;
+use crate::render::content::scenario_references;
 use crate::render::{Bounds, RenderOptions, Renderer, Stage};
 use crate::scenario::Scenario;
 use crate::sim::WorldSample;
