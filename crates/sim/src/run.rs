@@ -446,26 +446,21 @@ impl Simulation {
             s.committed(t);
             sample
         });
-        if let Some(flight) = &mut self.flight {
-            let n = k * self.clock.steps_per_sample;
-            let (rotor_rpm, command, control) = flight.sample(n, t, &self.state);
-            return Some(Ok(Sample {
-                index: k,
-                t,
-                state: self.state,
-                rotor_rpm,
-                command,
-                control: Some(control),
-                environment,
-            }));
-        }
+        let (rotor_rpm, command, control) = match &mut self.flight {
+            Some(flight) => {
+                let n = k * self.clock.steps_per_sample;
+                let (rpm, command, control) = flight.sample(n, t, &self.state);
+                (rpm, command, Some(control))
+            }
+            None => (self.rotors.rpm_at(t), self.wrench_at(t), None),
+        };
         Some(Ok(Sample {
             index: k,
             t,
             state: self.state,
-            rotor_rpm: self.rotors.rpm_at(t),
-            command: self.wrench_at(t),
-            control: None,
+            rotor_rpm,
+            command,
+            control,
             environment,
         }))
     }

@@ -120,3 +120,18 @@ pub struct Sample {
     /// The environment at time `t`, where any part of it is on.
     pub environment: Option<super::environment::EnvironmentSample>,
 }
+
+impl Sample {
+    /// What this sample shows of the run at `t`, as a step that ends at
+    /// it would.
+    pub fn step(&self) -> StepSample {
+        StepSample {
+            t: self.t,
+            state: self.state,
+            rotor_rpm: self.rotor_rpm,
+            command: self.command,
+            control: self.control,
+            environment: self.environment,
+        }
+    }
+}

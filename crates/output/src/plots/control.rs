@@ -6,12 +6,9 @@
 use super::draw::{Guide, Panel, Span};
 use super::series::Series;
 use super::{Figures, MAX_POINTS_PER_SERIES};
-use crate::sim::control::ControlSample;
+use crate::sim::StepSample;
 use crate::sim::control::mixer::RotorLimits;
-use crate::sim::dynamics::Wrench;
 use crate::sim::run::RunSpec;
-use crate::sim::{Sample, StepSample};
-use nalgebra::Matrix3;
 
 /// File stems of the closed-loop figures, in the order they are written.
 pub const CONTROL_FIGURES: [&str; 4] = [
@@ -140,15 +137,6 @@ impl Held {
     }
 }
 
-/// What a sample or an integration step shows of a closed loop.
-struct Shown<'a> {
-    t: f64,
-    rotation: &'a Matrix3<f64>,
-    rpm: &'a [f64; 4],
-    command: &'a Wrench,
-    control: Option<&'a ControlSample>,
-}
-
 /// The closed-loop figures' series while samples come in.
 pub(super) struct ControlSeries {
     limits: RotorLimits,
@@ -175,51 +163,28 @@ impl ControlSeries {
         }
     }
 
-    /// Take one sample; one without a controller's record (`control`
-    /// `None`) adds only its rotor speeds and command.
-    pub(super) fn push(&mut self, sample: &Sample) {
-        let shown = Shown {
-            t: sample.t,
-            rotation: &sample.state.rotation,
-            rpm: &sample.rotor_rpm,
-            command: &sample.command,
-            control: sample.control.as_ref(),
-        };
-        self.push_shown(&shown, Some(sample.index));
-    }
-
-    /// Take one integration step between two samples, so that a spike
-    /// shorter than a sample interval (a rotor saturating between two
-    /// samples) is in every closed-loop figure; a rotor held at a limit
-    /// there marks the stretch of the nearest sample, but is not counted
-    /// as a sample held.
-    pub(super) fn push_step(&mut self, step: &StepSample) {
-        let shown = Shown {
-            t: step.t,
-            rotation: &step.state.rotation,
-            rpm: &step.rotor_rpm,
-            command: &step.command,
-            control: step.control.as_ref(),
-        };
-        self.push_shown(&shown, None);
-    }
-
-    /// Take what a sample (of index `index`) or a step shows.
-    fn push_shown(&mut self, shown: &Shown, index: Option<u64>) {
+    /// Take what sample `index` shows, or (`index` `None`) one
+    /// integration step between two samples, so that a spike shorter than
+    /// a sample interval (a rotor saturating between two samples) is in
+    /// every closed-loop figure; a rotor held at a limit at a step marks
+    /// the stretch of the nearest sample, but is not counted as a sample
+    /// held. One without a controller's record (`control` `None`) adds
+    /// only its rotor speeds and command.
+    pub(super) fn push(&mut self, shown: &StepSample, index: Option<u64>) {
         let t = shown.t;
-        for (series, &rpm) in self.rotors.iter_mut().zip(shown.rpm) {
+        for (series, &rpm) in self.rotors.iter_mut().zip(&shown.rotor_rpm) {
             series.push(t, rpm);
         }
         self.thrust[0].push(t, shown.command.thrust_total);
         for (series, m) in self.moment.iter_mut().zip(shown.command.torque.iter()) {
             series.push(t, *m);
         }
-        let Some(control) = shown.control else {
+        let Some(control) = &shown.control else {
             return;
         };
         self.tracking[0].push(t, control.position_error.norm());
         self.attitude[0].push(t, control.attitude_error.norm());
-        let relative = control.desired_rotation.transpose() * shown.rotation;
+        let relative = control.desired_rotation.transpose() * shown.state.rotation;
         self.attitude[1].push(t, 0.5 * (3.0 - relative.trace()));
         for (held, saturated) in self.held.iter_mut().zip(control.saturated) {
             if saturated {
@@ -356,7 +321,7 @@ mod step_tests {
     impl StepWatch for Feed<'_> {
         fn vehicle_step(&mut self, step: &StepSample) {
             self.range.add(&step.rotor_rpm);
-            self.series.push_step(step);
+            self.series.push(step, None);
         }
 
         fn cable_step(&mut self, _: &CableStep) {}
@@ -387,7 +352,7 @@ mod step_tests {
             let Some(sample) = next else { break };
             let sample = sample.unwrap();
             samples.add(&sample.first().rotor_rpm);
-            series.push(sample.first());
+            series.push(&sample.first().step(), Some(sample.first().index));
             sample_count += 1;
         }
         // Every figure takes every step of the rig's grid (1500 Hz, 25 a

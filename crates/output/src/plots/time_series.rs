@@ -234,13 +234,7 @@ impl TimeSeries {
     /// Take one sample. Any of its values may be non-finite: those are
     /// left out of their lines and reported.
     pub fn push(&mut self, sample: &Sample) {
-        self.push_state(sample.t, &sample.state, &sample.rotor_rpm);
-        if let Some(control) = self.control.as_mut() {
-            control.push(sample);
-        }
-        if let (Some(environment), Some(e)) = (self.environment.as_mut(), &sample.environment) {
-            environment.push(sample.t, e);
-        }
+        self.take(&sample.step(), Some(sample.index));
     }
 
     /// Take one integration step between two samples (the first
@@ -249,9 +243,14 @@ impl TimeSeries {
     /// environment go into their lines, so that no event between two
     /// samples is lost.
     pub fn push_step(&mut self, step: &StepSample) {
+        self.take(step, None);
+    }
+
+    /// Take sample `index`, or (`index` `None`) a step between two.
+    fn take(&mut self, step: &StepSample, index: Option<u64>) {
         self.push_state(step.t, &step.state, &step.rotor_rpm);
         if let Some(control) = self.control.as_mut() {
-            control.push_step(step);
+            control.push(step, index);
         }
         if let (Some(environment), Some(e)) = (self.environment.as_mut(), &step.environment) {
             environment.push(step.t, e);

@@ -35,22 +35,11 @@ pub fn rk4_step(
     forces: &Forces,
     h: f64,
 ) -> (PairState, f64) {
-    let (k1, t) = pair_rhs(params, cable, phase, state, forces);
-    let (k2, _) = pair_rhs(
-        params,
-        cable,
-        phase,
-        &state.add_scaled(&k1, h / 2.0),
-        forces,
-    );
-    let (k3, _) = pair_rhs(
-        params,
-        cable,
-        phase,
-        &state.add_scaled(&k2, h / 2.0),
-        forces,
-    );
-    let (k4, _) = pair_rhs(params, cable, phase, &state.add_scaled(&k3, h), forces);
+    let rhs = |s: &PairState| pair_rhs(params, cable, phase, s, forces);
+    let (k1, t) = rhs(state);
+    let (k2, _) = rhs(&state.add_scaled(&k1, h / 2.0));
+    let (k3, _) = rhs(&state.add_scaled(&k2, h / 2.0));
+    let (k4, _) = rhs(&state.add_scaled(&k3, h));
     let next = state
         .add_scaled(&k1, h / 6.0)
         .add_scaled(&k2, h / 3.0)

@@ -301,31 +301,23 @@ impl Rig {
                 s.committed(t);
                 sample
             });
-            let sample = match &mut self.drive.flights[i] {
+            let (rotor_rpm, command, control) = match &mut self.drive.flights[i] {
                 Some(flight) => {
-                    let (rotor_rpm, command, control) = flight.sample(n, t, state);
+                    let (rpm, command, control) = flight.sample(n, t, state);
                     self.drive.forcings[i] = flight.begin_step(n, state, t, 0.0);
-                    Sample {
-                        index: k,
-                        t,
-                        state: *state,
-                        rotor_rpm,
-                        command,
-                        control: Some(control),
-                        environment,
-                    }
+                    (rpm, command, Some(control))
                 }
-                None => Sample {
-                    index: k,
-                    t,
-                    state: *state,
-                    rotor_rpm: self.drive.open[i].rpm,
-                    command: self.drive.open[i].wrench,
-                    control: None,
-                    environment,
-                },
+                None => (self.drive.open[i].rpm, self.drive.open[i].wrench, None),
             };
-            out.vehicles[self.vehicle_index[i]] = sample;
+            out.vehicles[self.vehicle_index[i]] = Sample {
+                index: k,
+                t,
+                state: *state,
+                rotor_rpm,
+                command,
+                control,
+                environment,
+            };
         }
         self.now_offset = 0.0;
         self.drive.t0 = t;
