@@ -48,43 +48,39 @@ fn an_unknown_controller_field_or_type_is_named() {
 }
 
 #[test]
-fn a_gain_that_is_not_positive_finite_and_bounded_is_refused() {
-    for (line, field, needle) in [
+fn a_gain_or_rate_out_of_its_bounds_is_refused_at_its_value() {
+    // Gains: positive, finite and bounded, one or three numbers; rates: a
+    // whole number of hertz or "continuous". The column is the value's.
+    for (line, at, field, needle) in [
         (
             "kx = [1, 0, 1]",
-            "controller.kx",
+            6,
+            "kx",
             "axis 2 must be greater than zero",
         ),
-        ("kv = -0.5", "controller.kv", "greater than zero"),
-        ("kr = nan", "controller.kr", "finite"),
-        ("kw = [1, 1, inf]", "controller.kw", "finite"),
-        ("kr = 1e13", "controller.kr", "1e12 N m"),
-        ("kx = 1e10", "controller.kx", "1e9 N/m"),
+        ("kv = -0.5", 6, "kv", "greater than zero"),
+        ("kr = nan", 6, "kr", "finite"),
+        ("kw = [1, 1, inf]", 6, "kw", "finite"),
+        ("kr = 1e13", 6, "kr", "1e12 N m"),
+        ("kx = 1e10", 6, "kx", "1e9 N/m"),
+        ("rate = 0", 8, "rate", "from 1 to 10000"),
+        ("rate = 20000", 8, "rate", "from 1 to 10000"),
+        ("rate = 500.5", 8, "rate", "whole number"),
+        ("rate = \"fast\"", 8, "rate", "\"continuous\""),
     ] {
         refused_parse(
             &with_controller_line(line),
-            &["bad.toml:4:6", &format!("`{field}`"), needle],
+            &[
+                &format!("bad.toml:4:{at}"),
+                &format!("`controller.{field}`"),
+                needle,
+            ],
         );
     }
     refused_parse(
         &with_controller_line("kx = [1, 2]"),
         &["bad.toml:4:", "`controller.kx`", "3 numbers", "2 entries"],
     );
-}
-
-#[test]
-fn a_rate_that_is_not_a_whole_number_of_hertz_or_continuous_is_refused() {
-    for (line, needle) in [
-        ("rate = 0", "from 1 to 10000"),
-        ("rate = 20000", "from 1 to 10000"),
-        ("rate = 500.5", "whole number"),
-        ("rate = \"fast\"", "\"continuous\""),
-    ] {
-        refused_parse(
-            &with_controller_line(line),
-            &["bad.toml:4:8", "`controller.rate`", needle],
-        );
-    }
 }
 
 #[test]

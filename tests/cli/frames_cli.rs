@@ -290,60 +290,58 @@ fn a_killed_run_leaves_an_in_progress_manifest_not_the_old_one() {
     );
 }
 
-#[test]
-fn a_subfolder_named_like_a_frame_is_refused_before_any_frame() {
-    // Symptom: `mkdir -p sl/frame_000001.png` broke the run midway, frames 0
-    // and 2 left and no manifest. Cause: the folder was not checked first.
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::create_dir_all(dir.path().join("sl/frame_000001.png")).unwrap();
-    let out = run_in(
-        dir.path(),
-        &[
-            "-s",
-            "spin",
-            "--duration",
-            "0.1",
-            "--size",
-            "64x36",
-            "--frames",
-            "sl",
-        ],
-    );
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("frame_000001.png is a folder named like a frame"),
-        "{err}"
-    );
-    assert_eq!(names(&dir.path().join("sl")), ["frame_000001.png"]);
+/// A `--frames` path that is not a folder to write frames into: made by
+/// `plant`, refused with `message` before any frame, and left as `check`
+/// finds it.
+struct NotAFramesFolder {
+    frames: &'static str,
+    plant: fn(&Path),
+    message: &'static str,
+    check: fn(&Path),
 }
 
 #[test]
-fn frames_onto_a_regular_file_say_it_is_not_a_folder() {
-    // Symptom: `--frames FILE` said "File exists (os error 17)". Cause: the
-    // folder was created without looking at what the path was.
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("plain"), b"mine").unwrap();
-    let out = run_in(
-        dir.path(),
-        &[
-            "-s",
-            "spin",
-            "--duration",
-            "0.1",
-            "--size",
-            "64x36",
-            "--frames",
-            "plain",
-        ],
-    );
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("plain is a regular file, not a folder"),
-        "{err}"
-    );
-    assert_eq!(std::fs::read(dir.path().join("plain")).unwrap(), b"mine");
+fn a_frames_path_that_is_not_a_frames_folder_is_refused_before_any_frame() {
+    let cases = [
+        // Symptom: `mkdir -p sl/frame_000001.png` broke the run midway,
+        // frames 0 and 2 left and no manifest. Cause: the folder was not
+        // checked first.
+        NotAFramesFolder {
+            frames: "sl",
+            plant: |dir| std::fs::create_dir_all(dir.join("sl/frame_000001.png")).unwrap(),
+            message: "frame_000001.png is a folder named like a frame",
+            check: |dir| assert_eq!(names(&dir.join("sl")), ["frame_000001.png"]),
+        },
+        // Symptom: `--frames FILE` said "File exists (os error 17)". Cause:
+        // the folder was created without looking at what the path was.
+        NotAFramesFolder {
+            frames: "plain",
+            plant: |dir| std::fs::write(dir.join("plain"), b"mine").unwrap(),
+            message: "plain is a regular file, not a folder",
+            check: |dir| assert_eq!(std::fs::read(dir.join("plain")).unwrap(), b"mine"),
+        },
+    ];
+    for case in cases {
+        let dir = tempfile::tempdir().unwrap();
+        (case.plant)(dir.path());
+        let out = run_in(
+            dir.path(),
+            &[
+                "-s",
+                "spin",
+                "--duration",
+                "0.1",
+                "--size",
+                "64x36",
+                "--frames",
+                case.frames,
+            ],
+        );
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{}: {err}", case.frames);
+        assert!(err.contains(case.message), "{}: {err}", case.frames);
+        (case.check)(dir.path());
+    }
 }
 
 #[test]
