@@ -91,6 +91,15 @@ fn check_figure(dir: &Path, stem: &str, panels: usize, quantities: usize) {
     );
 }
 
+/// Every time-series figure (the drift one included) in `figs`, one
+/// panel each with its quantities' lines.
+fn check_time_series_figures(figs: &Path) {
+    let quantities = [3, 3, 3, 3, 4, 1, 2];
+    for (stem, n) in TIME_SERIES_FIGURES.iter().zip(quantities) {
+        check_figure(figs, stem, 1, n);
+    }
+}
+
 #[test]
 fn every_time_series_figure_is_a_png_and_an_svg_with_one_line_per_quantity() {
     let dir = tempfile::tempdir().unwrap();
@@ -114,10 +123,7 @@ fn every_time_series_figure_is_a_png_and_an_svg_with_one_line_per_quantity() {
         String::from_utf8_lossy(&out.stderr)
     );
     let figs = dir.path().join("figs");
-    let quantities = [3, 3, 3, 3, 4, 1, 2];
-    for (stem, n) in TIME_SERIES_FIGURES.iter().zip(quantities) {
-        check_figure(&figs, stem, 1, n);
-    }
+    check_time_series_figures(&figs);
     let mut names: Vec<String> = std::fs::read_dir(&figs)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -274,10 +280,7 @@ angular_velocity = [300.0, 200.0, 100.0]
     let figs = dir.path().join("figs");
     // Every figure is still there, each with all its lines (the dropped
     // drift values are one point of ten).
-    let quantities = [3, 3, 3, 3, 4, 1, 2];
-    for (stem, n) in TIME_SERIES_FIGURES.iter().zip(quantities) {
-        check_figure(&figs, stem, 1, n);
-    }
+    check_time_series_figures(&figs);
     let drift = std::fs::read_to_string(figs.join("drift.svg")).unwrap();
     assert!(
         drift.contains("Left out, not finite"),
@@ -358,13 +361,7 @@ fn closed_loop_figures_with_zeros_on_log_axes_and_saturated_spans_are_drawn() {
     // Four speeds; the limits are black dashed lines, not data lines.
     check_figure(dir.path(), "rotor-limits", 1, 4);
     // Thrust (1 line) over moment (3): four legend entries, four colours.
-    let lines = svg_lines(&dir.path().join("thrust-moment.svg"));
-    let colours: BTreeSet<[u8; 3]> = lines.iter().map(|&(c, _)| c).collect();
-    assert_eq!((lines.len(), colours.len()), (4, 4), "{lines:?}");
-    check_png(
-        &dir.path().join("thrust-moment.png"),
-        &colours.into_iter().collect::<Vec<_>>(),
-    );
+    check_figure(dir.path(), "thrust-moment", 1, 4);
 
     // Zeros on a log axis are drawn on the floor and the figure says so.
     for stem in ["tracking-error", "attitude-error"] {
