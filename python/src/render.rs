@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use pyo3::prelude::*;
 use quadframe_core::pipeline::{FrameSelection, capture};
 use quadframe_core::render::{RenderOptions, check_msaa, names::UnknownName};
-use quadframe_core::scenario::{Origin, Scenario, ScenarioError};
+use quadframe_core::scenario::{Scenario, ScenarioError};
 
 use crate::arrays::{self, MAX_BYTES};
 use crate::scenario::Args;
@@ -22,19 +22,12 @@ pub struct Look {
     pub msaa: Option<u32>,
 }
 
-fn invalid(flag: &'static str, message: String) -> ScenarioError {
-    ScenarioError::Invalid {
-        origin: Origin::Flag(flag),
-        message,
-    }
-}
-
 impl Look {
     fn options(&self) -> Result<RenderOptions, ScenarioError> {
-        let name = |flag, e: UnknownName| invalid(flag, e.to_string());
+        let name = |flag, e: UnknownName| ScenarioError::flag(flag, e.to_string());
         let msaa = self
             .msaa
-            .map(|n| check_msaa(n).map_err(|e| invalid("msaa", e.to_string())))
+            .map(|n| check_msaa(n).map_err(|e| ScenarioError::flag("msaa", e.to_string())))
             .transpose()?;
         Ok(RenderOptions {
             width: self.size.0,
@@ -60,9 +53,10 @@ fn quiet_wayland(py: Python<'_>) -> PyResult<()> {
 
 /// `start` and `every` checked against the run, as `--start` and `--every`.
 fn selection(scenario: &Scenario, start: f64, every: u64) -> Result<FrameSelection, ScenarioError> {
-    let every = FrameSelection::check_every(every).map_err(|e| invalid("every", e.to_string()))?;
+    let every = FrameSelection::check_every(every)
+        .map_err(|e| ScenarioError::flag("every", e.to_string()))?;
     let start = FrameSelection::check_start(start, scenario.spec().duration)
-        .map_err(|e| invalid("start", e.to_string()))?;
+        .map_err(|e| ScenarioError::flag("start", e.to_string()))?;
     Ok(FrameSelection { start, every })
 }
 

@@ -14,7 +14,7 @@ use quadframe_core::replay::{
     Source,
 };
 use quadframe_core::replay::{Extras, Recording};
-use quadframe_core::scenario::{Origin, Scenario, ScenarioError, limits};
+use quadframe_core::scenario::{Scenario, ScenarioError, limits};
 use quadframe_core::sim::Wrench;
 
 use crate::arrays::{MAX_BYTES, read_f64s};
@@ -43,13 +43,6 @@ impl Default for Poses {
     }
 }
 
-fn invalid(flag: &'static str, message: String) -> ScenarioError {
-    ScenarioError::Invalid {
-        origin: Origin::Flag(flag),
-        message,
-    }
-}
-
 /// One of `names` (of `what`), or an error naming them.
 fn choose<T: Copy>(
     flag: &'static str,
@@ -62,7 +55,7 @@ fn choose<T: Copy>(
         .map(|(_, v)| *v)
         .ok_or_else(|| {
             let expected: Vec<&str> = names.iter().map(|(n, _)| *n).collect();
-            invalid(
+            ScenarioError::flag(
                 flag,
                 format!(
                     "unknown value `{given}`; expected one of: {}",
@@ -95,7 +88,7 @@ fn rows(
     if got != shape {
         return Err(errors::scenario(
             py,
-            invalid(
+            ScenarioError::flag(
                 "trajectory",
                 format!("`{key}` has shape {got:?}; expected {shape:?}"),
             ),
@@ -158,15 +151,19 @@ pub fn from_arrays(
 
     let t_value = dict
         .get_item("t")?
-        .ok_or_else(|| bad(invalid("trajectory", "has no `t`".to_string())))?;
+        .ok_or_else(|| bad(ScenarioError::flag("trajectory", "has no `t`")))?;
     let (shape, times) = read_f64s(&t_value)?;
     if shape.len() != 1 {
         let message = format!("`t` has shape {shape:?}; expected (n,)");
-        return Err(bad(invalid("trajectory", message)));
+        return Err(bad(ScenarioError::flag("trajectory", message)));
     }
     let n = times.len();
-    let position = rows(py, dict, "position", &[n, 3])?
-        .ok_or_else(|| bad(invalid("trajectory", "has no `position`".to_string())))?;
+    let position = rows(py, dict, "position", &[n, 3])?.ok_or_else(|| {
+        bad(ScenarioError::flag(
+            "trajectory",
+            "has no `position`".to_string(),
+        ))
+    })?;
     let positions = chunks::<3>(&position);
     let rotation = rows(py, dict, "rotation", &[n, 3, 3])?;
     let quaternion = rows(py, dict, "quaternion", &[n, 4])?;
@@ -188,7 +185,7 @@ pub fn from_arrays(
         (None, None, None) => Attitudes::Level,
         _ => {
             let message = "gives more than one of `rotation`, `quaternion`, `euler`".to_string();
-            return Err(bad(invalid("trajectory", message)));
+            return Err(bad(ScenarioError::flag("trajectory", message)));
         }
     };
     let to_scenario = |e: ReplayError| bad(e.into());
@@ -216,7 +213,7 @@ pub fn from_arrays(
         let positions = positions.iter().map(|p| Vector3::from(*p)).collect();
         let rotations = r.chunks_exact(9).map(Matrix3::from_row_slice).collect();
         recording = Recording::new(shifted, positions, rotations, Some(extras))
-            .map_err(|e| bad(invalid("trajectory", e.to_string())))?;
+            .map_err(|e| bad(ScenarioError::flag("trajectory", e.to_string())))?;
     }
     let fps = fps.unwrap_or_else(|| inferred_fps(&times));
     reader::scenario(name, "a trajectory given as arrays", recording, fps).map_err(to_scenario)
@@ -252,7 +249,7 @@ fn from_csv(
     let source = match (preset, mapping_value) {
         (Some(_), Some(_)) => {
             let message = "give a preset or a mapping, not both".to_string();
-            return Err(bad(invalid("preset", message)));
+            return Err(bad(ScenarioError::flag("preset", message)));
         }
         (Some(name), None) => {
             let names: Vec<(&str, Preset)> = Preset::ALL.iter().map(|p| (p.name(), *p)).collect();
@@ -312,7 +309,10 @@ pub fn render_source(
     ];
     if let Some((flag, _)) = simulated.iter().find(|(_, given)| *given) {
         let message = "applies to a scenario, not to a trajectory (fps= does)".to_string();
-        return Err(errors::scenario(source.py(), invalid(flag, message)));
+        return Err(errors::scenario(
+            source.py(),
+            ScenarioError::flag(flag, message),
+        ));
     }
     from_arrays(source.py(), dict, &Poses::default(), fps, "trajectory")
 }

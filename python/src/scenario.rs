@@ -5,7 +5,7 @@
 
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use quadframe_core::scenario::{Origin, Overrides, Scenario, ScenarioError};
+use quadframe_core::scenario::{Overrides, Scenario, ScenarioError};
 use quadframe_core::sim::Integrator;
 
 use crate::errors;
@@ -39,10 +39,7 @@ impl Args {
             .as_deref()
             .map(|name| {
                 name.parse::<Integrator>()
-                    .map_err(|e| ScenarioError::Invalid {
-                        origin: Origin::Flag("integrator"),
-                        message: e.to_string(),
-                    })
+                    .map_err(|e| ScenarioError::flag("integrator", e.to_string()))
             })
             .transpose()?;
         Ok(Overrides {

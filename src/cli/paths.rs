@@ -8,7 +8,7 @@ use std::path::{Component, Path, PathBuf};
 use crate::output::check_output_file;
 use crate::output::frames::{check_frames_dir, is_frame_name};
 use crate::output::plots::{COMPARISON_FIGURE, PLOTS_FIGURES};
-use crate::scenario::{Origin, ScenarioError};
+use crate::scenario::ScenarioError;
 
 /// What one flag writes.
 #[derive(Debug, Clone)]
@@ -95,19 +95,16 @@ pub(super) fn check_places(outputs: &[(&'static str, Written)]) -> Result<(), Sc
         {
             // `-` is standard output for a file; a folder of files cannot
             // go there, and a folder named `-` is surely not what was meant.
-            return Err(ScenarioError::Invalid {
-                origin: Origin::Flag(flag),
-                message: "`-` (standard output) takes one file, not a folder of them: give a folder (./- for one named `-`)".to_string(),
-            });
+            return Err(ScenarioError::flag(
+                flag,
+                "`-` (standard output) takes one file, not a folder of them: give a folder (./- for one named `-`)",
+            ));
         }
         let checked = match written {
             Written::File(path) => check_output_file(path),
             Written::Frames(dir) | Written::Figures(dir, _) => check_frames_dir(dir),
         };
-        checked.map_err(|e| ScenarioError::Invalid {
-            origin: Origin::Flag(flag),
-            message: e.to_string(),
-        })?;
+        checked.map_err(|e| ScenarioError::flag(flag, e.to_string()))?;
     }
     Ok(())
 }
@@ -123,12 +120,14 @@ pub(super) fn check_clashes(
         .filter(|(_, w)| w.path() != Path::new("-"))
         .map(|(flag, w)| (*flag, w, resolve(w.path())))
         .collect();
-    let clash = |a: &'static str, b: &str, path: &Path, what: &str| ScenarioError::Invalid {
-        origin: Origin::Flag(a),
-        message: format!(
-            "{a} and {b} would both write {}{what}: give them different paths",
-            path.display()
-        ),
+    let clash = |a: &'static str, b: &str, path: &Path, what: &str| {
+        ScenarioError::flag(
+            a,
+            format!(
+                "{a} and {b} would both write {}{what}: give them different paths",
+                path.display()
+            ),
+        )
     };
     if let Some(input) = input {
         let input = resolve(input);
@@ -144,13 +143,13 @@ pub(super) fn check_clashes(
                 }
             };
             if hits || *path == input {
-                return Err(ScenarioError::Invalid {
-                    origin: Origin::Flag(flag),
-                    message: format!(
+                return Err(ScenarioError::flag(
+                    flag,
+                    format!(
                         "{flag} would overwrite the scenario file {} that the run reads",
                         input.display()
                     ),
-                });
+                ));
             }
         }
     }

@@ -27,10 +27,9 @@ pub(super) fn load(args: &Args, path: &Path) -> Result<(Scenario, Loaded), Error
             // A mapping that cannot be read is --replay-map's fault, not
             // --replay's.
             let mapping = replay::read_mapping(map).map_err(|e| match e {
-                replay::ReplayError::Read { .. } => ScenarioError::Invalid {
-                    origin: crate::scenario::Origin::Flag("--replay-map"),
-                    message: e.to_string(),
-                },
+                replay::ReplayError::Read { .. } => {
+                    ScenarioError::flag("--replay-map", e.to_string())
+                }
                 other => ScenarioError::from(other),
             })?;
             (

@@ -11,7 +11,7 @@ use crate::error::Error;
 use crate::output::plots;
 use crate::pipeline::{self, FrameSelection, Outputs, RunOptions};
 use crate::render::{CameraMode, RenderOptions, Renderer};
-use crate::scenario::{Num, Origin, Overrides, Scenario, ScenarioError, limits};
+use crate::scenario::{Num, Overrides, Scenario, ScenarioError, limits};
 use crate::still::{StillFormat, StillOptions};
 
 /// The folder a scenario's outputs go to when no flag names one:
@@ -35,11 +35,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
             (None, None) => None,
         };
         if let Some(flag) = flag {
-            return Err(Error::Scenario(ScenarioError::Invalid {
-                origin: Origin::Flag(flag),
-                message: "describes the columns of a --replay file, and no --replay is given"
-                    .to_string(),
-            }));
+            return Err(Error::Scenario(ScenarioError::flag(
+                flag,
+                "describes the columns of a --replay file, and no --replay is given",
+            )));
         }
     }
     let name = args.source.scenario.as_deref().unwrap_or_default();
@@ -60,15 +59,15 @@ pub fn run(args: &Args) -> Result<(), Error> {
         None => (Scenario::load_with(name, &overrides)?, None),
     };
     if args.outputs.compare_integrators && !scenario.world.is_single() {
-        return Err(Error::Scenario(ScenarioError::Invalid {
-            origin: Origin::Flag("--compare-integrators"),
-            message: format!(
+        return Err(Error::Scenario(ScenarioError::flag(
+            "--compare-integrators",
+            format!(
                 "compares the integrators on one drone alone; `{}` is a world of {} vehicle(s) and {} load(s)",
                 scenario.name,
                 scenario.world.vehicles.len(),
                 scenario.world.loads.len()
             ),
-        }));
+        )));
     }
     let selection = selection(args, &mut scenario)?;
     let options = RunOptions {
@@ -233,12 +232,8 @@ fn outputs(args: &Args, scenario: &Scenario) -> Outputs {
 
 /// Check `--start` and `--end` against the run, and apply `--end`.
 fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Error> {
-    let invalid = |flag: &'static str, message: String| {
-        Error::Scenario(ScenarioError::Invalid {
-            origin: Origin::Flag(flag),
-            message,
-        })
-    };
+    let invalid =
+        |flag: &'static str, message: String| Error::Scenario(ScenarioError::flag(flag, message));
     let duration = scenario.world.timing.duration;
     if let Some(end) = args.simulation.end {
         if !(end > 0.0 && end <= duration) {

@@ -148,10 +148,7 @@ impl From<ReplayError> for ScenarioError {
     fn from(e: ReplayError) -> Self {
         match e {
             ReplayError::Invalid { origin, message } => ScenarioError::Invalid { origin, message },
-            other => ScenarioError::Invalid {
-                origin: Origin::Flag("--replay"),
-                message: other.to_string(),
-            },
+            other => ScenarioError::flag("--replay", other.to_string()),
         }
     }
 }

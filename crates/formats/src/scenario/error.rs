@@ -107,6 +107,17 @@ pub enum ScenarioError {
     },
 }
 
+impl ScenarioError {
+    /// The value of command-line flag (or keyword argument) `flag` is
+    /// refused: `message` says why and what was expected.
+    pub fn flag(flag: &'static str, message: impl Into<String>) -> Self {
+        ScenarioError::Invalid {
+            origin: Origin::Flag(flag),
+            message: message.into(),
+        }
+    }
+}
+
 /// A number as messages print it: plain near 1, in exponent form far from
 /// it (1e308 rather than 309 digits).
 #[derive(Debug, Clone, Copy, PartialEq)]

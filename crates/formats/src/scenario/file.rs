@@ -265,14 +265,8 @@ impl<'a> Reader<'a> {
         if let Err(message) = super::limits::whole_frames(timing.duration, timing.fps) {
             // Blamed on the value given last: a flag, else the file's duration.
             return Err(match (overrides.duration, overrides.fps) {
-                (Some(_), _) => ScenarioError::Invalid {
-                    origin: Origin::Flag("--duration"),
-                    message,
-                },
-                (None, Some(_)) => ScenarioError::Invalid {
-                    origin: Origin::Flag("--fps"),
-                    message,
-                },
+                (Some(_), _) => ScenarioError::flag("--duration", message),
+                (None, Some(_)) => ScenarioError::flag("--fps", message),
                 (None, None) => self.invalid(Some(file.duration.span()), message),
             });
         }

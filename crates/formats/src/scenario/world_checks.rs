@@ -8,7 +8,7 @@ use toml::Spanned;
 
 use super::Overrides;
 use super::control::significant;
-use super::error::{Num, Origin, ScenarioError};
+use super::error::{Num, ScenarioError};
 use super::file::Reader;
 use super::format::{FileCable, FileScenario, FileVehicle};
 use super::limits;
@@ -240,10 +240,7 @@ impl Reader<'_> {
         let span = match &problem {
             RigError::Integrator { .. } => match (overrides.integrator, &file.integrator) {
                 (Some(_), _) | (None, None) => {
-                    return Err(ScenarioError::Invalid {
-                        origin: Origin::Flag("--integrator"),
-                        message,
-                    });
+                    return Err(ScenarioError::flag("--integrator", message));
                 }
                 (None, Some(given)) => {
                     return Err(
