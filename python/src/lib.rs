@@ -28,14 +28,7 @@ use quadframe_core::scenario::Scenario;
 /// `quadframe --list-scenarios` prints them.
 #[pyfunction]
 fn list_scenarios(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
-    let pairs = Scenario::built_in_names().into_iter().map(|name| {
-        let description = Scenario::built_in(name)
-            .and_then(Result::ok)
-            .map(|s| s.description)
-            .unwrap_or_default();
-        (name, description)
-    });
-    PyList::new(py, pairs)
+    PyList::new(py, Scenario::built_in_descriptions())
 }
 
 /// A quadrotor simulated from first principles and rendered headless.

@@ -270,13 +270,9 @@ fn selection(args: &Args, scenario: &mut Scenario) -> Result<FrameSelection, Err
 
 fn list_scenarios() {
     let mut out = std::io::stdout().lock();
-    let names = Scenario::built_in_names();
-    let width = names.iter().map(|n| n.len()).max().unwrap_or(0);
-    for name in names {
-        let description = Scenario::built_in(name)
-            .and_then(Result::ok)
-            .map(|s| s.description)
-            .unwrap_or_default();
+    let built_ins = Scenario::built_in_descriptions();
+    let width = built_ins.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
+    for (name, description) in built_ins {
         let _ = writeln!(out, "{name:<width$} {description}");
     }
 }

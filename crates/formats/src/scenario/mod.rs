@@ -140,6 +140,18 @@ impl Scenario {
         BUILT_IN.iter().map(|(n, _)| *n).collect()
     }
 
+    /// The built-in scenarios as `(name, description)` pairs, in the order
+    /// `quadframe --list-scenarios` prints them.
+    pub fn built_in_descriptions() -> Vec<(&'static str, String)> {
+        BUILT_IN
+            .iter()
+            .map(|(name, _)| {
+                let scenario = Scenario::built_in(name).and_then(Result::ok);
+                (*name, scenario.map(|s| s.description).unwrap_or_default())
+            })
+            .collect()
+    }
+
     /// A built-in scenario by name.
     pub fn built_in(name: &str) -> Option<Result<Scenario, ScenarioError>> {
         BUILT_IN
