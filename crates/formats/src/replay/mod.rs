@@ -7,7 +7,8 @@
 //! Files: `mapping.rs` (which columns mean what; the presets; the TOML
 //! mapping file), `convert.rs` (one pose into NED/FRD, exactly; the
 //! attitude forms, checked), `columns.rs` (which columns of the header
-//! are read), `reader.rs` (the CSV, row by row).
+//! are read), `reader.rs` (the CSV, row by row). The poses read, and the
+//! motion between them, are a [`Recording`] (`crate::recording`).
 
 mod columns;
 mod convert;
@@ -19,6 +20,10 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 
+pub use crate::recording::{
+    Extras, RECORDING_ROTATION_TOLERANCE, RecordedEnvironment, RecordedGroups, Recording,
+    RecordingError,
+};
 pub use convert::{
     EXACT_ROTATION, MATRIX_TOLERANCE, MAX_EULER_DEG, MAX_POSITION, QUATERNION_TOLERANCE, euler_zyx,
     position_to_ned, rotation_to_ned,
@@ -30,7 +35,6 @@ pub use mapping::{
 pub use reader::read_csv;
 
 use crate::scenario::{Origin, Scenario, ScenarioError, limits};
-use crate::sim::world::Recording;
 
 /// Largest CSV read, bytes.
 pub const MAX_CSV_BYTES: u64 = 1 << 30;
@@ -144,10 +148,7 @@ impl From<ReplayError> for ScenarioError {
     fn from(e: ReplayError) -> Self {
         match e {
             ReplayError::Invalid { origin, message } => ScenarioError::Invalid { origin, message },
-            other => ScenarioError::Invalid {
-                origin: Origin::Flag("--replay"),
-                message: other.to_string(),
-            },
+            other => ScenarioError::flag("--replay", other.to_string()),
         }
     }
 }

@@ -28,9 +28,9 @@ use std::path::Path;
 
 pub use error::{LimitError, Num, Origin, ScenarioError};
 
+use crate::recording::Recording;
 use crate::sim::Integrator;
 use crate::sim::run::RunSpec;
-use crate::sim::world::Recording;
 use crate::sim::{WorldSimulation, WorldSpec};
 
 /// A checked scenario, ready to run.
@@ -146,6 +146,18 @@ impl Scenario {
     /// Names of the built-in scenarios.
     pub fn built_in_names() -> Vec<&'static str> {
         BUILT_IN.iter().map(|(n, _)| *n).collect()
+    }
+
+    /// The built-in scenarios as `(name, description)` pairs, in the order
+    /// `quadframe --list-scenarios` prints them.
+    pub fn built_in_descriptions() -> Vec<(&'static str, String)> {
+        BUILT_IN
+            .iter()
+            .map(|(name, _)| {
+                let scenario = Scenario::built_in(name).and_then(Result::ok);
+                (*name, scenario.map(|s| s.description).unwrap_or_default())
+            })
+            .collect()
     }
 
     /// A built-in scenario by name.
