@@ -21,6 +21,7 @@ use nalgebra::{Quaternion, Vector3};
 
 pub use super::law::{Axes, Gain};
 
+pub mod any;
 pub mod brescianini;
 pub mod filter;
 pub mod indi;
