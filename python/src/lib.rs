@@ -7,12 +7,14 @@
 //! - [`simulate`]: the trajectory as arrays, the values of `--csv`;
 //! - [`render`]: frames as an `(n, h, w, 4)` array or a PNG folder;
 //! - [`replay`]: recorded trajectories (a CSV, or arrays) drawn and resampled;
+//! - [`crazyflie`]: the Crazyflie firmware's controllers, one tick at a time;
 //! - [`watch`]: the work on a thread of its own with the GIL released,
 //!   a progress callback and Ctrl-C;
 //! - [`arrays`]: NumPy arrays from Rust buffers and back;
 //! - [`errors`]: the exceptions, with the command line's messages.
 
 mod arrays;
+mod crazyflie;
 mod errors;
 mod render;
 mod replay;
@@ -50,6 +52,7 @@ fn quadframe(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
     m.add_function(wrap_pyfunction!(replay::replay, m)?)?;
+    crazyflie::add(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_BYTES", arrays::MAX_BYTES)?;
     Ok(())
