@@ -12,6 +12,7 @@
 //! gain, key or value raises `quadframe.InputError` (a `ValueError`) that
 //! names it, and a value of the wrong type `TypeError`.
 
+use nalgebra::Quaternion;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList, PyString};
@@ -19,7 +20,6 @@ use quadframe_core::sim::control::crazyflie::any::{self, MotorPwm};
 use quadframe_core::sim::control::crazyflie::{
     Axes, AxisMode, Control, FwState, Modes, Sensors, Setpoint, Vec3,
 };
-use nalgebra::Quaternion;
 
 use crate::errors;
 
@@ -107,7 +107,9 @@ fn entries<'py>(
     let py = dict.py();
     let Ok(dict) = dict.cast::<PyDict>() else {
         let kind = dict.get_type().name()?;
-        return Err(PyTypeError::new_err(format!("{what} must be a dict; got {kind}")));
+        return Err(PyTypeError::new_err(format!(
+            "{what} must be a dict; got {kind}"
+        )));
     };
     for key in dict.keys() {
         let known = key
@@ -130,7 +132,10 @@ fn entries<'py>(
 /// The three numbers at `key` of `dict`, or `default` where it is absent.
 fn vec3(dict: &Bound<'_, PyDict>, what: &str, key: &str, default: Vec3) -> PyResult<Vec3> {
     match dict.get_item(key)? {
-        Some(value) => Ok(Vec3::from(numbers::<3>(&value, &format!("{what}[{key:?}]"))?)),
+        Some(value) => Ok(Vec3::from(numbers::<3>(
+            &value,
+            &format!("{what}[{key:?}]"),
+        )?)),
         None => Ok(default),
     }
 }
@@ -232,7 +237,10 @@ fn read_setpoint(setpoint: &Bound<'_, PyAny>) -> PyResult<Setpoint> {
         Some(v) => {
             return Err(input_error(
                 v.py(),
-                format!("setpoint[\"velocity_body\"] must be a bool; got {}", v.repr()?),
+                format!(
+                    "setpoint[\"velocity_body\"] must be a bool; got {}",
+                    v.repr()?
+                ),
             ));
         }
         None => false,
@@ -345,13 +353,20 @@ impl Controller {
         let Ok(name) = name.extract::<String>() else {
             return Err(input_error(
                 py,
-                format!("the controller's name must be one of {}; got {}", known(), name.repr()?),
+                format!(
+                    "the controller's name must be one of {}; got {}",
+                    known(),
+                    name.repr()?
+                ),
             ));
         };
         let Some(mut firmware) = any::Controller::named(&name) else {
             return Err(input_error(
                 py,
-                format!("no Crazyflie controller {name:?}; the controllers are {}", known()),
+                format!(
+                    "no Crazyflie controller {name:?}; the controllers are {}",
+                    known()
+                ),
             ));
         };
         let vbat = supply_voltage(py, vbat)?;
@@ -374,7 +389,10 @@ impl Controller {
                 Axes::Three => Vec3::from(numbers::<3>(&value, &what)?),
             };
             if !firmware.set_gain(&key, value) {
-                return Err(input_error(py, format!("{} refused gain {key:?}", firmware.name())));
+                return Err(input_error(
+                    py,
+                    format!("{} refused gain {key:?}", firmware.name()),
+                ));
             }
         }
         Ok(Controller {
@@ -456,7 +474,9 @@ fn read_control(control: &Bound<'_, PyAny>) -> PyResult<Control> {
     let py = control.py();
     let Ok(d) = control.cast::<PyDict>() else {
         let kind = control.get_type().name()?;
-        return Err(PyTypeError::new_err(format!("control must be a dict; got {kind}")));
+        return Err(PyTypeError::new_err(format!(
+            "control must be a dict; got {kind}"
+        )));
     };
     let mode = match d.get_item("controlMode")? {
         Some(m) => m.extract::<String>().ok(),

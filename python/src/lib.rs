@@ -44,7 +44,8 @@ fn list_scenarios(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
 ///
 /// `simulate(scenario, **overrides)` returns the trajectory as NumPy
 /// arrays, `render(trajectory_or_scenario, size=(w, h), ...)` its frames,
-/// `replay(csv_or_arrays, ...)` a recorded trajectory, `list_scenarios()` the built-in scenarios. See docs/python.md.
+/// `replay(csv_or_arrays, ...)` a recorded trajectory, `list_scenarios()` the built-in scenarios,
+/// `crazyflie.Controller(name)` the Crazyflie firmware's controllers tick by tick. See docs/python.md.
 #[pymodule]
 fn quadframe(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::add(m)?;

@@ -146,10 +146,8 @@ pub struct MotorPwm {
 pub fn motor_pwm(control: &Control, supply_voltage: f32) -> MotorPwm {
     let uncapped = power::distribute(control);
     let (pwm, capped) = power::cap(uncapped, IDLE_THRUST);
-    let (compensated, compensated_capped) = power::cap(
-        power::compensate(uncapped, supply_voltage),
-        IDLE_THRUST,
-    );
+    let (compensated, compensated_capped) =
+        power::cap(power::compensate(uncapped, supply_voltage), IDLE_THRUST);
     MotorPwm {
         pwm,
         capped,
