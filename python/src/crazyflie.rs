@@ -92,7 +92,17 @@ fn numbers<const N: usize>(value: &Bound<'_, PyAny>, what: &str) -> PyResult<[f3
         Err(_) => return Err(wrong(value.repr()?.to_string())),
     }
     for i in 0..N {
-        put(i, &value.get_item(i)?)?;
+        // A sized thing that cannot be indexed (a dict, a set) is no sequence.
+        let item = value.get_item(i).map_err(|_| {
+            wrong(
+                value
+                    .get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default(),
+            )
+        })?;
+        put(i, &item)?;
     }
     Ok(out)
 }

@@ -264,6 +264,7 @@ BAD_STEPS = [
     ({"pos": [1.0, 2.0]}, {}, 1, 'state["pos"] must be a sequence of 3 numbers; got 2 values'),
     ({"quat": [1.0, 0.0, 0.0]}, {}, 1, 'state["quat"] must be a sequence of 4 numbers'),
     ({"gyro": "abc"}, {}, 1, 'state["gyro"] must be a sequence of 3 numbers'),
+    ({"gyro": {"x": 1, "y": 2, "z": 3}}, {}, 1, 'state["gyro"] must be a sequence of 3 numbers; got dict'),
     ({"vel": [0.0, float("nan"), 0.0]}, {}, 1, 'state["vel"] must be finite'),
     ({"position": [0.0, 0.0, 0.0]}, {}, 1, "state has no key 'position'; its keys are pos, vel"),
     ({}, {"yaw": [1.0, 2.0, 3.0]}, 1, 'setpoint["yaw"] must be a number'),
