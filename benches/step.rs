@@ -1,24 +1,31 @@
-//! One integration step of each scheme, open loop and with the geometric
-//! controller evaluated at every step, whole 10 s runs, and worlds of
+//! One integration step of each scheme, open loop, with the geometric
+//! controller evaluated at every step and under the firmware's PID and
+//! Mellinger in the Crazyflie's stabilizer loop, whole 10 s runs, and worlds of
 //! bodies: 100 independent drones, and one drone swinging a
 //! load, in body-steps a second.
 
 use std::hint::black_box;
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use quadframe::scenario::Scenario;
 use quadframe::sim::cable::Cable;
+use quadframe::sim::control::crazyflie::Firmware;
+use quadframe::sim::control::crazyflie::mellinger::Mellinger;
+use quadframe::sim::control::crazyflie::pid::Pid;
+use quadframe::sim::control::crazyflie::stabilizer::Crazyflie;
 use quadframe::sim::control::mixer::{Mixer, RotorLimits};
 use quadframe::sim::control::{
-    ClosedLoop, ControlRate, GeometricGains, Reference, YawLaw, geometric,
+    Actuation, ClosedLoop, ControlLaw, ControlRate, Flat, GeometricGains, Reference, YawLaw,
+    geometric,
 };
 use quadframe::sim::dynamics::Model;
 use quadframe::sim::run::RunSpec;
 use quadframe::sim::world::{CableSpec, LoadSpec, WorldSample, WorldSpec};
 use quadframe::sim::{
-    Integrator, RotorCommand, RotorLayout, Simulation, State, VehicleParams, WorldSimulation,
-    Wrench,
+    Integrator, RotorCommand, RotorLayout, RotorSpin, Simulation, State, VehicleParams,
+    WorldSimulation, Wrench,
 };
 
 fn one_step(c: &mut Criterion) {
@@ -96,6 +103,47 @@ fn closed_loop_step(c: &mut Criterion) {
             Integrator::Rkmk4.step(black_box(&model), state, &wrench, black_box(1e-3))
         })
     });
+    group.finish();
+}
+
+/// A closed-loop step under a firmware law: one stabilizer tick (sensors
+/// through the gyro and accelerometer filters, the setpoint on its 100 Hz
+/// ticks, the controller's loops on theirs, power distribution, PWM map)
+/// and an RKMK4 step of 1 ms under the wrench of the rotor speeds it
+/// chose. The vehicle flies in closed loop (the state carried from step
+/// to step), from a 1 m step north into the hover it settles in, so the
+/// ticks cycle through every mix of loops the firmware runs.
+fn firmware_step<L: ControlLaw>(group: &mut BenchmarkGroup<'_, WallTime>, law: L) {
+    let params = VehicleParams {
+        spin: RotorSpin::Crazyflie,
+        ..VehicleParams::default()
+    };
+    let model = Model::new(params);
+    let layout = RotorLayout::of(&params);
+    let reference = Flat::hold(Vector3::new(1.0, 0.0, -1.0), 0.0);
+    let mut start = State::at_rest();
+    start.position = Vector3::new(0.0, 0.0, -1.0);
+    let mut law = law;
+    let mut state = start;
+    group.bench_function(format!("rkmk4_closed_loop_{}", L::NAME), |b| {
+        b.iter(|| {
+            let Actuation::Rotors(mixed) = law.command(&params, black_box(&state), &reference)
+            else {
+                unreachable!("a firmware law chooses its rotor speeds")
+            };
+            let wrench = Wrench::from_rotors(&params, &layout, &mixed.rpm);
+            state = Integrator::Rkmk4.step(black_box(&model), &state, &wrench, black_box(1e-3));
+        })
+    });
+    assert!(state.position.iter().all(|x| x.is_finite()));
+}
+
+/// The closed-loop step under `crazyflie-pid` and `crazyflie-mellinger`.
+fn firmware_closed_loop_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("step");
+    group.throughput(Throughput::Elements(1));
+    firmware_step(&mut group, Crazyflie::new(Pid::new()));
+    firmware_step(&mut group, Crazyflie::new(Mellinger::new()));
     group.finish();
 }
 
@@ -232,6 +280,7 @@ criterion_group!(
     benches,
     one_step,
     closed_loop_step,
+    firmware_closed_loop_step,
     tumble_run,
     circle_run,
     world_run

@@ -8,6 +8,7 @@ mod common;
 
 mod cli;
 mod controller_cli;
+mod crazyflie_cli;
 mod environment_cli;
 mod frames_cli;
 mod hostile_cli;

@@ -3,6 +3,7 @@
 
 mod closed_loop;
 mod closed_loop_run;
+mod crazyflie;
 mod environment;
 mod environment_contact;
 mod exact_motions;
