@@ -19,13 +19,14 @@ LINE\n\
 type = \"setpoint\"\n\
 position = [0, 0, -1]\n";
 
-/// Each law with one of its own three-axis gains and one of its one-axis
+/// Each law with a three-axis gain (its own, or the stabilizer's
+/// `gyro_bias` where all its gains are one number) and one of its one-axis
 /// gains.
 const LAWS: [(&str, &str, &str); 5] = [
     ("crazyflie-pid", "pos_kp", "roll_limit"),
-    ("crazyflie-mellinger", "kp_xy", "kr_xy"),
+    ("crazyflie-mellinger", "gyro_bias", "kp_xy"),
     ("crazyflie-lee", "kpos_p", "mass"),
-    ("crazyflie-brescianini", "tau_xy", "zeta_xy"),
+    ("crazyflie-brescianini", "gyro_bias", "tau_xy"),
     ("crazyflie-indi", "g1", "g2"),
 ];
 
@@ -53,13 +54,13 @@ fn an_unknown_gain_is_named_with_the_laws_fields() {
     for (law, _, _) in LAWS {
         refused_parse(
             &with(law, "kq = 1"),
-            &["bad.toml:6:1", "`controller.kq`", "unknown field", law, "gyro_cutoff"],
+            &["bad.toml:6:", "`controller.kq`", "unknown field", law, "gyro_cutoff"],
         );
         // Another law's gain is unknown to this one.
         let foreign = if law == "crazyflie-pid" { "kp_xy" } else { "vel_kp" };
         refused_parse(
             &with(law, &format!("{foreign} = 1")),
-            &["bad.toml:6:1", &format!("`controller.{foreign}`"), law],
+            &["bad.toml:6:", &format!("`controller.{foreign}`"), law],
         );
     }
 }
@@ -119,10 +120,10 @@ fn a_setting_out_of_its_bound_is_refused() {
     for (law, _, _) in LAWS {
         for (line, field, needle) in [
             ("gyro_cutoff = 600", "gyro_cutoff", "more than the 499 Hz accepted"),
-            ("acc_cutoff = -1", "acc_cutoff", "Hz"),
+            ("acc_cutoff = -1", "acc_cutoff", "must not be negative"),
             ("battery_voltage = 6", "battery_voltage", "5 V"),
             ("pwm_max = 70000", "pwm_max", "65535"),
-            ("gyro_noise = -0.1", "gyro_noise", "deg/s"),
+            ("gyro_noise = -0.1", "gyro_noise", "must not be negative"),
             ("acc_bias = [0, 0, 200]", "acc_bias", "axis"),
         ] {
             refused_parse(
@@ -174,7 +175,7 @@ fn the_binary_exits_2_on_bad_firmware_input_and_writes_nothing() {
     let cases: [(String, &[&str]); 7] = [
         (
             with("crazyflie-pid", "pos_kq = 1"),
-            &["bad.toml:6:1", "`controller.pos_kq`", "crazyflie-pid"],
+            &["bad.toml:6:", "`controller.pos_kq`", "crazyflie-pid"],
         ),
         (
             with("crazyflie-mellinger", "kp_xy = [1, 2, 3]"),

@@ -236,17 +236,19 @@ fn pid_altitude_step_difference(step: f64) -> (f64, f64) {
 
 #[test]
 fn the_pids_altitude_loop_follows_its_linearised_closed_form_to_second_order() {
-    // A 1 cm step: the PWM moves by up to about 500 counts, the rotor
-    // speed by 1 %, so the thrust's curvature (Omega^2) leaves a relative
-    // error of that order, about 1e-2 of the deviation (1e-4 m); the
-    // motors' integer PWM (truncated, 1 count = 3.6e-4 m/s^2 for at most
-    // 10 ms) adds about 1e-7 m. Halving the step should quarter the
-    // difference (second order), up to that floor.
+    // A 1 cm step: the PWM moves by up to 500 counts, the rotor speed by
+    // up to 0.9 %, for the first few ticks only, so the thrust's
+    // curvature (Omega^2) leaves an error of second order in the
+    // amplitude; the motors' integer PWM (truncated, 1 count =
+    // 3.6e-4 m/s^2 for at most 10 ms) adds about 1e-7 m. Measured:
+    // 3.5e-6 m of a 10.8 mm peak at 1 cm, 1.41e-5 m at 2 cm (4.05 times:
+    // second order). The bound, 1e-5 m, is 1e-3 of the step, 3 times the
+    // measured difference; doubling the step must quadruple it.
     let (d1, peak1) = pid_altitude_step_difference(0.01);
     let (d2, peak2) = pid_altitude_step_difference(0.02);
     eprintln!("1 cm: diff {d1:.3e} of {peak1:.4e}; 2 cm: diff {d2:.3e} of {peak2:.4e}");
     assert!(peak1 > 0.01 && peak1 < 0.02, "peak {peak1}");
-    assert!(d1 < 2e-4, "1 cm step: {d1:e} m from the linear model");
+    assert!(d1 < 1e-5, "1 cm step: {d1:e} m from the linear model");
     let ratio = d2 / d1;
     assert!((3.0..5.0).contains(&ratio), "2 cm / 1 cm difference {ratio}");
 }
@@ -323,23 +325,52 @@ fn mellingers_assumed_mass_leaves_a_sag_that_its_integral_takes_up() {
 }
 
 #[test]
-fn the_gyro_filter_keeps_the_pid_and_mellinger_rate_loops_from_ringing() {
-    // A 1 m step north: with the gyro's 80 Hz filter both settle (the
-    // body rate 5-6 s after the step is at 1e-3 rad/s for the PID); on a
-    // perfect gyro (gyro_cutoff = 0) the rate loops' derivative terms,
-    // against the 500 Hz loop, keep the vehicle oscillating.
+fn without_the_gyro_filter_the_pid_and_mellinger_rate_loops_are_unstable() {
+    // Level hover 1 m up from a 2 deg roll. On a perfect gyro
+    // (gyro_cutoff = 0) the rate loops' derivative terms, against the
+    // 500 Hz loop, make the attitude loop unstable: the body rate grows
+    // from the perturbation (PID: rms 0.13 rad/s in the first second, 1.7
+    // from the fourth; Mellinger: 0.05 to 2.6) to a limit cycle that only
+    // the rotors' saturation bounds. With the 80 Hz filter the PID's
+    // decays (0.09 rad/s to 1.3e-4 by the fourth second, the floor of the
+    // motors' integer PWM). Mellinger's, with the filter, is not
+    // unstable but does not come to rest either: it keeps a limit cycle
+    // of 0.36 rad/s rms (0.54 rad/s peak, in roll) from the first second
+    // on, without growing, while the position holds within 2 mm.
+    let tilted = "position = [0, 0, -1]\neuler_deg = [2, 0, 0]";
+    let by_second = |run: &[Sample]| -> Vec<f64> {
+        (0..10).map(|s| rate_rms(run, s as f64, s as f64 + 1.0)).collect()
+    };
     for law in ["crazyflie-pid", "crazyflie-mellinger"] {
-        let filtered = flown(law, "", AT_HOLD, STEP, 6.0);
-        let raw = flown(law, "gyro_cutoff = 0", AT_HOLD, STEP, 6.0);
-        let (rms_filtered, rms_raw) = (rate_rms(&filtered, 5.0, 6.0), rate_rms(&raw, 5.0, 6.0));
-        let growth: Vec<f64> = (0..6).map(|s| rate_rms(&raw, s as f64, s as f64 + 1.0)).collect();
-        eprintln!(
-            "{law}: rate rms 5-6 s filtered {rms_filtered:.3e}, raw {rms_raw:.3e}; raw by second {growth:.3?}; error after 4 s {:.4} / {:.4}",
-            error_after(&filtered, 4.0),
-            error_after(&raw, 4.0)
-        );
-        assert!(rms_raw > 10.0 * rms_filtered, "{law}");
-        assert!(error_after(&raw, 4.0) > 0.1, "{law}");
+        let raw = by_second(&flown(law, "gyro_cutoff = 0", tilted, HOLD, 10.0));
+        let filtered_run = flown(law, "", tilted, HOLD, 10.0);
+        let filtered = by_second(&filtered_run);
+        eprintln!("{law}: rate rms by second, raw {raw:.3?}, filtered {filtered:.5?}");
+        assert!(raw[4] > 10.0 * raw[0].min(raw[1]), "{law} raw {raw:?}");
+        assert!(raw[9] > 1.0, "{law} raw {raw:?}");
+        assert!(raw[9] > 5.0 * filtered[9], "{law}");
+        if law == "crazyflie-pid" {
+            assert!(filtered[4] < 1e-2 * filtered[0], "{law} filtered {filtered:?}");
+            assert!(filtered[9] < 1e-3, "{law} filtered {filtered:?}");
+        } else {
+            assert!(filtered[9] < 0.4 && filtered[9] < 1.1 * filtered[1], "{filtered:?}");
+            assert!(error_after(&filtered_run, 5.0) < 0.005);
+        }
+    }
+}
+
+#[test]
+fn with_the_gyro_filter_a_1_m_step_north_settles_and_without_it_does_not() {
+    // The PID settles within 1 cm 4 s after the step (3 cm for Mellinger,
+    // whose z integral is slow, 8 s after); on a perfect gyro both are
+    // still more than 10 cm off at some time after that.
+    for (law, t, bound) in [("crazyflie-pid", 4.0, 0.01), ("crazyflie-mellinger", 8.0, 0.03)] {
+        let filtered = flown(law, "", AT_HOLD, STEP, 10.0);
+        let raw = flown(law, "gyro_cutoff = 0", AT_HOLD, STEP, 10.0);
+        let (e_filtered, e_raw) = (error_after(&filtered, t), error_after(&raw, t));
+        eprintln!("{law}: error after {t} s filtered {e_filtered:.4}, raw {e_raw:.4}");
+        assert!(e_filtered < bound, "{law} {e_filtered}");
+        assert!(e_raw > 0.1, "{law} {e_raw}");
     }
 }
 
@@ -399,3 +430,4 @@ fn every_firmware_law_turns_out_a_30_degree_yaw_error_the_right_way() {
         assert!(most <= 30f64.to_radians() + 1e-9, "{law}");
     }
 }
+
