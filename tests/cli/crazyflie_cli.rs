@@ -54,10 +54,20 @@ fn an_unknown_gain_is_named_with_the_laws_fields() {
     for (law, _, _) in LAWS {
         refused_parse(
             &with(law, "kq = 1"),
-            &["bad.toml:6:", "`controller.kq`", "unknown field", law, "gyro_cutoff"],
+            &[
+                "bad.toml:6:",
+                "`controller.kq`",
+                "unknown field",
+                law,
+                "gyro_cutoff",
+            ],
         );
         // Another law's gain is unknown to this one.
-        let foreign = if law == "crazyflie-pid" { "kp_xy" } else { "vel_kp" };
+        let foreign = if law == "crazyflie-pid" {
+            "kp_xy"
+        } else {
+            "vel_kp"
+        };
         refused_parse(
             &with(law, &format!("{foreign} = 1")),
             &["bad.toml:6:", &format!("`controller.{foreign}`"), law],
@@ -119,7 +129,11 @@ fn a_gain_or_setting_that_is_not_finite_is_refused() {
 fn a_setting_out_of_its_bound_is_refused() {
     for (law, _, _) in LAWS {
         for (line, field, needle) in [
-            ("gyro_cutoff = 600", "gyro_cutoff", "more than the 499 Hz accepted"),
+            (
+                "gyro_cutoff = 600",
+                "gyro_cutoff",
+                "more than the 499 Hz accepted",
+            ),
             ("acc_cutoff = -1", "acc_cutoff", "must not be negative"),
             ("battery_voltage = 6", "battery_voltage", "5 V"),
             ("pwm_max = 70000", "pwm_max", "65535"),
@@ -161,7 +175,11 @@ fn a_firmware_law_on_rotors_of_the_reports_spin_or_an_unknown_spin_is_refused() 
         );
         refused_parse(
             &file.replace("spin = \"crazyflie\"", "spin = \"ccw\""),
-            &["bad.toml:3:8", "`vehicle.spin`", "unknown rotor spin \"ccw\""],
+            &[
+                "bad.toml:3:8",
+                "`vehicle.spin`",
+                "unknown rotor spin \"ccw\"",
+            ],
         );
         // Left out, the spin is the law's.
         accepted(&file.replace("spin = \"crazyflie\"\n", ""));

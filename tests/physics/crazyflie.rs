@@ -13,9 +13,7 @@ use quadframe::sim::control::crazyflie::stabilizer::Crazyflie;
 use quadframe::sim::control::crazyflie::{Control, Firmware};
 use quadframe::sim::control::{Actuation, ControlLaw, Flat};
 use quadframe::sim::dynamics::Model;
-use quadframe::sim::{
-    Integrator, RotorLayout, RotorSpin, Sample, State, VehicleParams, Wrench,
-};
+use quadframe::sim::{Integrator, RotorLayout, RotorSpin, Sample, State, VehicleParams, Wrench};
 
 use super::samples;
 
@@ -250,7 +248,10 @@ fn the_pids_altitude_loop_follows_its_linearised_closed_form_to_second_order() {
     assert!(peak1 > 0.01 && peak1 < 0.02, "peak {peak1}");
     assert!(d1 < 1e-5, "1 cm step: {d1:e} m from the linear model");
     let ratio = d2 / d1;
-    assert!((3.0..5.0).contains(&ratio), "2 cm / 1 cm difference {ratio}");
+    assert!(
+        (3.0..5.0).contains(&ratio),
+        "2 cm / 1 cm difference {ratio}"
+    );
 }
 
 #[test]
@@ -287,7 +288,10 @@ fn the_pids_velocity_integral_carries_the_thrust_base_short_of_hover() {
     let expected_sag = (p_h - 36000.0) / 25_000.0 / 2.0;
     eprintln!("sag {sag:.6} vs {expected_sag:.6}");
     // A PWM count is 1/50000 m of sag.
-    assert!((sag - expected_sag).abs() < 5e-5, "sag {sag} vs {expected_sag}");
+    assert!(
+        (sag - expected_sag).abs() < 5e-5,
+        "sag {sag} vs {expected_sag}"
+    );
 }
 
 #[test]
@@ -321,7 +325,10 @@ fn mellingers_assumed_mass_leaves_a_sag_that_its_integral_takes_up() {
     let integral = (thrust / 132_000.0 - 0.029 * 9.81) / 0.05;
     eprintln!("Mellinger after 200 s: sag {sag:.3e}, integral {integral:.4}");
     assert!(sag.abs() < 1e-4, "sag {sag}");
-    assert!((integral - shortfall / 0.05).abs() < 2e-3, "integral {integral}");
+    assert!(
+        (integral - shortfall / 0.05).abs() < 2e-3,
+        "integral {integral}"
+    );
 }
 
 #[test]
@@ -339,7 +346,9 @@ fn without_the_gyro_filter_the_pid_and_mellinger_rate_loops_are_unstable() {
     // on, without growing, while the position holds within 2 mm.
     let tilted = "position = [0, 0, -1]\neuler_deg = [2, 0, 0]";
     let by_second = |run: &[Sample]| -> Vec<f64> {
-        (0..10).map(|s| rate_rms(run, s as f64, s as f64 + 1.0)).collect()
+        (0..10)
+            .map(|s| rate_rms(run, s as f64, s as f64 + 1.0))
+            .collect()
     };
     for law in ["crazyflie-pid", "crazyflie-mellinger"] {
         let raw = by_second(&flown(law, "gyro_cutoff = 0", tilted, HOLD, 10.0));
@@ -350,10 +359,16 @@ fn without_the_gyro_filter_the_pid_and_mellinger_rate_loops_are_unstable() {
         assert!(raw[9] > 1.0, "{law} raw {raw:?}");
         assert!(raw[9] > 5.0 * filtered[9], "{law}");
         if law == "crazyflie-pid" {
-            assert!(filtered[4] < 1e-2 * filtered[0], "{law} filtered {filtered:?}");
+            assert!(
+                filtered[4] < 1e-2 * filtered[0],
+                "{law} filtered {filtered:?}"
+            );
             assert!(filtered[9] < 1e-3, "{law} filtered {filtered:?}");
         } else {
-            assert!(filtered[9] < 0.4 && filtered[9] < 1.1 * filtered[1], "{filtered:?}");
+            assert!(
+                filtered[9] < 0.4 && filtered[9] < 1.1 * filtered[1],
+                "{filtered:?}"
+            );
             assert!(error_after(&filtered_run, 5.0) < 0.005);
         }
     }
@@ -364,7 +379,10 @@ fn with_the_gyro_filter_a_1_m_step_north_settles_and_without_it_does_not() {
     // The PID settles within 1 cm 4 s after the step (3 cm for Mellinger,
     // whose z integral is slow, 8 s after); on a perfect gyro both are
     // still more than 10 cm off at some time after that.
-    for (law, t, bound) in [("crazyflie-pid", 4.0, 0.01), ("crazyflie-mellinger", 8.0, 0.03)] {
+    for (law, t, bound) in [
+        ("crazyflie-pid", 4.0, 0.01),
+        ("crazyflie-mellinger", 8.0, 0.03),
+    ] {
         let filtered = flown(law, "", AT_HOLD, STEP, 10.0);
         let raw = flown(law, "gyro_cutoff = 0", AT_HOLD, STEP, 10.0);
         let (e_filtered, e_raw) = (error_after(&filtered, t), error_after(&raw, t));
@@ -391,7 +409,10 @@ fn every_firmware_law_holds_a_hover_and_settles_a_step() {
         let hover = flown(law, "", AT_HOLD, HOLD, 10.0);
         let step = flown(law, "", AT_HOLD, STEP, 10.0);
         let (h, s) = (error_after(&hover, 5.0), error_after(&step, 5.0));
-        eprintln!("{law}: hover error after 5 s {h:.5}, step {s:.5}; whole hover {:.4}", error_after(&hover, 0.0));
+        eprintln!(
+            "{law}: hover error after 5 s {h:.5}, step {s:.5}; whole hover {:.4}",
+            error_after(&hover, 0.0)
+        );
         assert!(h < hover_bound, "{law} hover {h}");
         assert!(s < step_bound, "{law} step {s}");
         assert!(error_after(&hover, 0.0) < 0.1, "{law} hover whole run");
@@ -418,16 +439,25 @@ fn every_firmware_law_turns_out_a_30_degree_yaw_error_the_right_way() {
     // would turn it away, and on). Within 1 deg after 2 s, and never past
     // 30 deg.
     for law in LAWS {
-        let run = flown(law, "", "position = [0, 0, -1]\neuler_deg = [0, 0, 30]", HOLD, 4.0);
+        let run = flown(
+            law,
+            "",
+            "position = [0, 0, -1]\neuler_deg = [0, 0, 30]",
+            HOLD,
+            4.0,
+        );
         let late = run
             .iter()
             .filter(|s| s.t >= 2.0)
             .map(|s| yaw(s).abs())
             .fold(0.0, f64::max);
         let most = run.iter().map(|s| yaw(s).abs()).fold(0.0, f64::max);
-        eprintln!("{law}: yaw after 2 s {:.3} deg, largest {:.3} deg", late.to_degrees(), most.to_degrees());
+        eprintln!(
+            "{law}: yaw after 2 s {:.3} deg, largest {:.3} deg",
+            late.to_degrees(),
+            most.to_degrees()
+        );
         assert!(late < 1f64.to_radians(), "{law}: {}", late.to_degrees());
         assert!(most <= 30f64.to_radians() + 1e-9, "{law}");
     }
 }
-

@@ -260,7 +260,11 @@ impl<F: Firmware> Crazyflie<F> {
     }
 
     /// One stabilizer tick at `state` with the reference sample
-    /// `reference`: the motors' PWM and whether any is saturated, M1 to M4.
+    /// `reference`: the motors' PWM, M1 to M4. The tick's record is
+    /// written in place, field by field, and the controller reads the
+    /// setpoint where the record holds it: a tick copies no setpoint or
+    /// record (a few hundred bytes) whole.
+    #[inline]
     fn tick(&mut self, params: &VehicleParams, state: &State, reference: &Flat) -> [u16; 4] {
         let tick = self.last.tick + 1;
         let dt = 1.0 / f64::from(MAIN_LOOP_HZ);
@@ -271,36 +275,38 @@ impl<F: Firmware> Crazyflie<F> {
         let g = params.gravity;
         let gyro_truth = body_rates_deg(state);
         let acc_truth = specific_force_g(state, &acceleration, g);
-        let s = self.settings;
-        let sensors = Sensors {
-            gyro: self.sense(gyro_truth, s.gyro_bias, s.gyro_noise, true),
-            acc: self.sense(acc_truth, s.acc_bias, s.acc_noise, false),
+        let (gyro_bias, gyro_noise) = (self.settings.gyro_bias, self.settings.gyro_noise);
+        let (acc_bias, acc_noise) = (self.settings.acc_bias, self.settings.acc_noise);
+        self.last.sensors = Sensors {
+            gyro: self.sense(gyro_truth, gyro_bias, gyro_noise, true),
+            acc: self.sense(acc_truth, acc_bias, acc_noise, false),
         };
-        let fw_state = firmware_state(state, &acceleration, g);
-        let mut setpoint = self.last.setpoint;
+        self.last.state = firmware_state(state, &acceleration, g);
+        // Between the commander's ticks the setpoint holds.
         if runs_at(SETPOINT_HZ, tick) {
-            setpoint = full_state_setpoint(reference);
+            self.last.setpoint = full_state_setpoint(reference);
         }
-        let mut control = self.last.control;
-        self.firmware
-            .step(&mut control, &setpoint, &sensors, &fw_state, tick);
-        let mut uncapped = power::distribute(&control);
-        if s.battery_voltage > 0.0 {
-            let supply = self.battery.update(s.battery_voltage);
+        let last = &mut self.last;
+        self.firmware.step(
+            &mut last.control,
+            &last.setpoint,
+            &last.sensors,
+            &last.state,
+            tick,
+        );
+        let mut uncapped = power::distribute(&last.control);
+        let battery_voltage = self.settings.battery_voltage;
+        if battery_voltage > 0.0 {
+            let supply = self.battery.update(battery_voltage);
             uncapped = power::compensate(uncapped, supply);
         }
         let (pwm, capped) = power::cap(uncapped, IDLE_THRUST);
         self.capped_ticks += u64::from(capped);
-        self.last = TickRecord {
-            tick,
-            state: fw_state,
-            sensors,
-            setpoint,
-            control,
-            uncapped,
-            pwm,
-            capped,
-        };
+        let last = &mut self.last;
+        last.tick = tick;
+        last.uncapped = uncapped;
+        last.pwm = pwm;
+        last.capped = capped;
         pwm
     }
 
