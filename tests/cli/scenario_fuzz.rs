@@ -209,7 +209,8 @@ fn check(text: &str, o: &Overrides) -> Result<(), TestCaseError> {
         within(&limits::RPM, rpm, "rpm")?;
     }
     if let Some(c) = &spec.controller {
-        for i in 0..3 {
+        // The geometric law's gains; a firmware law's are the firmware's.
+        for i in (0..3).filter(|_| c.law.name() == "geometric") {
             within(&limits::KX, c.law.gain("kx").unwrap()[i], "kx")?;
             within(&limits::KV, c.law.gain("kv").unwrap()[i], "kv")?;
             within(&limits::KR, c.law.gain("kr").unwrap()[i], "kr")?;

@@ -351,4 +351,37 @@ mod tests {
         assert_eq!(shown.position_error, direct.errors.position);
         assert_eq!(shown.attitude_error, direct.errors.attitude);
     }
+
+    #[test]
+    fn every_law_s_default_gains_and_settings_lie_within_their_bounds() {
+        let p = VehicleParams::default();
+        let mut bounded = 0;
+        for name in Law::NAMES {
+            let law = Law::default_named(name, &p).unwrap();
+            for gain in law.gains().iter().chain(law.settings()) {
+                let value = law.gain(gain.name).unwrap();
+                let Some(bound) = law.gain_bound(gain.name) else {
+                    continue;
+                };
+                bounded += 1;
+                for v in value.iter() {
+                    assert!(
+                        (bound.min..=bound.max).contains(v),
+                        "{name}.{}: {v} outside {}..{}",
+                        gain.name,
+                        bound.min,
+                        bound.max
+                    );
+                }
+            }
+            if name.starts_with("crazyflie-") {
+                // A firmware law's every gain has a bound: finite in f32.
+                for gain in law.gains() {
+                    let bound = law.gain_bound(gain.name).expect(gain.name);
+                    assert!(bound.max <= f64::from(f32::MAX) && bound.min >= 0.0);
+                }
+            }
+        }
+        assert!(bounded > 100, "{bounded}");
+    }
 }

@@ -153,6 +153,20 @@ fn setting_bound(name: &str) -> Option<GainBound> {
     Some(GainBound { min, max, unit })
 }
 
+/// The bound on a firmware controller's gain `name`: not negative (the
+/// firmware's gains, masses, limits and cutoffs all are at least 0) and at
+/// most 1e6 (its largest default, Mellinger's 70,000 counts per rad, with
+/// room), so that every value is finite in the f32 it computes in; a
+/// thrust in PWM counts at most 65535, the register it is stored in.
+fn firmware_gain_bound(name: &str) -> GainBound {
+    let counts = name.starts_with("thrust_base") || name.starts_with("thrust_min");
+    GainBound {
+        min: 0.0,
+        max: if counts { f64::from(u16::MAX) } else { 1e6 },
+        unit: if counts { "counts" } else { "" },
+    }
+}
+
 /// What the loop read and sent at its last tick, for inspection.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TickRecord {
@@ -338,7 +352,12 @@ impl<F: Firmware> ControlLaw for Crazyflie<F> {
     const LOOPS: Option<&'static str> = Some(F::LOOPS);
 
     fn gain_bound(name: &str) -> Option<GainBound> {
-        setting_bound(name)
+        setting_bound(name).or_else(|| {
+            F::GAINS
+                .iter()
+                .any(|g| g.name == name)
+                .then(|| firmware_gain_bound(name))
+        })
     }
 
     /// The firmware at boot: it flies with its own assumed mass and

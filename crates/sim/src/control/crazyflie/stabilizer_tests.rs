@@ -102,7 +102,13 @@ fn the_law_names_its_rate_gains_and_settings() {
     for setting in SETTINGS {
         assert!(<Crazyflie<Fixed> as ControlLaw>::gain_bound(setting.name).is_some());
     }
-    assert_eq!(<Crazyflie<Fixed> as ControlLaw>::gain_bound("scale"), None);
+    // A firmware gain: not negative, and finite in f32.
+    let scale = <Crazyflie<Fixed> as ControlLaw>::gain_bound("scale").unwrap();
+    assert_eq!((scale.min, scale.max), (0.0, 1e6));
+    assert_eq!(
+        <Crazyflie<Fixed> as ControlLaw>::gain_bound("no-such"),
+        None
+    );
 }
 
 #[test]
