@@ -6,16 +6,18 @@
 //! ([`Wrench`]), which the loop around it mixes into rotor speeds, or the
 //! rotor speeds themselves (a law with a mixer of its own, such as a
 //! flight controller's power distribution). The loop holds the speeds
-//! between updates and lags them through the motors (`flight.rs`). What it shows at an output
-//! sample ([`LawSample`]) is asked separately, so that a law with memory
-//! (integrators, filters) is not advanced by a sample.
+//! between updates and lags them through the motors (`flight.rs`). What
+//! it shows at an output sample ([`LawSample`]) is asked separately, so
+//! that a law with memory (integrators, filters) is not advanced by a
+//! sample.
 //!
 //! The laws are one enum, [`Law`], written by [`control_laws!`] from one
 //! line per law (in `control/mod.rs`): a closed-loop step dispatches by a
 //! `match` the compiler inlines, not through a vtable. Adding a law: its
-//! own file `crates/sim/src/control/<law>.rs` with a type that implements
-//! [`ControlLaw`], and one line in the registry; the scenario reader takes
-//! its name and gains from the trait (see `docs/controllers.md`).
+//! own file `crates/sim/src/control/<law>.rs` (declared by a `pub mod`
+//! line beside it) with a type that implements [`ControlLaw`], and one
+//! line in the registry; the scenario reader takes its name, gains and
+//! settings from the trait (see `docs/controllers.md`).
 
 use nalgebra::{Matrix3, Vector3};
 
