@@ -53,7 +53,7 @@
 //! (`:412-419`); its other constants are not parameters in the firmware
 //! (`:420-427`) and are fixed here.
 
-use super::lee::math3d::{self, Quat};
+use super::math3d::{self, Quat};
 use super::{Axes, AxisMode, Control, Firmware, FwState, Gain, Sensors, Setpoint, Vec3, runs_at};
 
 /// The outer loop's rate, Hz (`UPDATE_RATE`, `controller_brescianini.c:96`).

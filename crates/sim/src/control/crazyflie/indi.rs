@@ -76,6 +76,7 @@
 
 use std::f32::consts::PI;
 
+use super::math3d::{clamp, radians};
 use super::{Axes, AxisMode, Control, Firmware, FwState, Gain, Sensors, Setpoint, Vec3, runs_at};
 
 /// Both loops' rate, Hz (`ATTITUDE_RATE`, `stabilizer_types.h:365,372`).
@@ -106,26 +107,6 @@ const OUTER_ACT_DYN: f32 = 0.03149;
 /// `1 / sqrt(2)`, and its roundoff is the firmware's.
 #[allow(clippy::approx_constant)]
 const BUTTERWORTH_Q: f32 = 0.7071;
-
-/// Degrees to radians as the firmware computes it: `(pi / 180) x`, in f32
-/// (`math3d.h:46`).
-#[inline]
-fn radians(degrees: f32) -> f32 {
-    (PI / 180.0) * degrees
-}
-
-/// `value` held to `[min, max]`, min first; a NaN passes
-/// (`math3d.h:77-81`).
-#[inline]
-fn clamp(value: f32, min: f32, max: f32) -> f32 {
-    if value < min {
-        min
-    } else if value > max {
-        max
-    } else {
-        value
-    }
-}
 
 /// `angle` (deg) brought into [-180, 180] by whole turns
 /// (`controller_indi.c:102-114,157-160`).

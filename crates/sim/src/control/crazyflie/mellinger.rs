@@ -30,10 +30,9 @@
 //! cites the firmware's file:line (paths under `src/` of
 //! bitcraze/crazyflie-firmware at 2a18fc2).
 
-use std::f32::consts::PI;
-
 use nalgebra::Quaternion;
 
+use super::math3d::{clamp, cross, degrees, dot, normalize, radians};
 use super::{Axes, AxisMode, Control, Firmware, FwState, Gain, Sensors, Setpoint, Vec3, runs_at};
 
 /// The rate the controller runs at, Hz: `ATTITUDE_RATE`
@@ -185,57 +184,6 @@ pub struct Mellinger {
     /// The body axes the last run asked for (`x_d`, `y_d`, `z_d`, world);
     /// none before the first run.
     desired_axes: Option<[Vec3; 3]>,
-}
-
-/// The firmware's `radians` (`math3d.h:46`): `(pi / 180) deg` in f32.
-#[inline]
-fn radians(deg: f32) -> f32 {
-    (PI / 180.0) * deg
-}
-
-/// The firmware's `degrees` (`math3d.h:47`): `(180 / pi) rad` in f32.
-#[inline]
-fn degrees(rad: f32) -> f32 {
-    (180.0 / PI) * rad
-}
-
-/// `value` bounded to `[min, max]` as the firmware's `clamp` bounds it
-/// (`math3d.h:77-81`): below `min` gives `min`, else above `max` gives
-/// `max`, else the value itself (a NaN passes through; `min > max` gives
-/// `min` for values below it).
-#[inline]
-fn clamp(value: f32, min: f32, max: f32) -> f32 {
-    if value < min {
-        min
-    } else if value > max {
-        max
-    } else {
-        value
-    }
-}
-
-/// `a . b`, summed x, y, z in order (`math3d.h:157-159`).
-#[inline]
-fn dot(a: Vec3, b: Vec3) -> f32 {
-    a.x * b.x + a.y * b.y + a.z * b.z
-}
-
-/// `a x b` (`math3d.h:201-203`).
-#[inline]
-fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    Vec3::new(
-        a.y * b.z - a.z * b.y,
-        a.z * b.x - a.x * b.z,
-        a.x * b.y - a.y * b.x,
-    )
-}
-
-/// `v / |v|`, as the reciprocal of the norm times each component
-/// (`math3d.h:145-147,177-179,189-191`).
-#[inline]
-fn normalize(v: Vec3) -> Vec3 {
-    let inverse = 1.0 / dot(v, v).sqrt();
-    Vec3::new(inverse * v.x, inverse * v.y, inverse * v.z)
 }
 
 /// The columns of the rotation matrix of quaternion `(w, x, y, z)`,

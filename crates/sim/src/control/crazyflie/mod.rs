@@ -26,6 +26,7 @@ pub mod brescianini;
 pub mod filter;
 pub mod indi;
 pub mod lee;
+pub mod math3d;
 pub mod mellinger;
 pub mod pid;
 pub mod power;
